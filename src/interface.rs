@@ -1,0 +1,367 @@
+//! The framework interface: the fixed contract between a student's shader pair and
+//! the runner. Vertex inputs live at fixed locations, framework uniforms are known by
+//! name and type, `texNormalMap` is the scene's normal map, and every other loose
+//! uniform is a user parameter. The compiler checks declarations against these tables;
+//! the runner fills values by the same names. `docs/shader-interface.md` is the prose
+//! version and `shadelab list` prints [`describe`].
+
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// A GLSL type that can cross the framework interface.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum GlslType {
+    Float,
+    Vec2,
+    Vec3,
+    Vec4,
+    Int,
+    IVec2,
+    IVec3,
+    IVec4,
+    UInt,
+    UVec2,
+    UVec3,
+    UVec4,
+    Bool,
+    BVec2,
+    BVec3,
+    BVec4,
+    Mat2,
+    Mat3,
+    Mat4,
+}
+
+/// The scalar kind of a [`GlslType`]'s components.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ScalarKind {
+    Float,
+    Int,
+    UInt,
+    Bool,
+}
+
+impl GlslType {
+    /// Every type, for parsing and listing.
+    pub const ALL: [GlslType; 19] = [
+        GlslType::Float,
+        GlslType::Vec2,
+        GlslType::Vec3,
+        GlslType::Vec4,
+        GlslType::Int,
+        GlslType::IVec2,
+        GlslType::IVec3,
+        GlslType::IVec4,
+        GlslType::UInt,
+        GlslType::UVec2,
+        GlslType::UVec3,
+        GlslType::UVec4,
+        GlslType::Bool,
+        GlslType::BVec2,
+        GlslType::BVec3,
+        GlslType::BVec4,
+        GlslType::Mat2,
+        GlslType::Mat3,
+        GlslType::Mat4,
+    ];
+
+    /// The GLSL spelling (`vec3`, `mat4`, ...).
+    pub fn name(self) -> &'static str {
+        match self {
+            GlslType::Float => "float",
+            GlslType::Vec2 => "vec2",
+            GlslType::Vec3 => "vec3",
+            GlslType::Vec4 => "vec4",
+            GlslType::Int => "int",
+            GlslType::IVec2 => "ivec2",
+            GlslType::IVec3 => "ivec3",
+            GlslType::IVec4 => "ivec4",
+            GlslType::UInt => "uint",
+            GlslType::UVec2 => "uvec2",
+            GlslType::UVec3 => "uvec3",
+            GlslType::UVec4 => "uvec4",
+            GlslType::Bool => "bool",
+            GlslType::BVec2 => "bvec2",
+            GlslType::BVec3 => "bvec3",
+            GlslType::BVec4 => "bvec4",
+            GlslType::Mat2 => "mat2",
+            GlslType::Mat3 => "mat3",
+            GlslType::Mat4 => "mat4",
+        }
+    }
+
+    /// Parses a GLSL type keyword.
+    pub fn from_name(name: &str) -> Option<GlslType> {
+        GlslType::ALL.iter().copied().find(|t| t.name() == name)
+    }
+
+    /// The number of scalar components (16 for mat4).
+    pub fn components(self) -> usize {
+        match self {
+            GlslType::Float | GlslType::Int | GlslType::UInt | GlslType::Bool => 1,
+            GlslType::Vec2 | GlslType::IVec2 | GlslType::UVec2 | GlslType::BVec2 => 2,
+            GlslType::Vec3 | GlslType::IVec3 | GlslType::UVec3 | GlslType::BVec3 => 3,
+            GlslType::Vec4 | GlslType::IVec4 | GlslType::UVec4 | GlslType::BVec4 => 4,
+            GlslType::Mat2 => 4,
+            GlslType::Mat3 => 9,
+            GlslType::Mat4 => 16,
+        }
+    }
+
+    /// The kind of each component.
+    pub fn scalar_kind(self) -> ScalarKind {
+        match self {
+            GlslType::Int | GlslType::IVec2 | GlslType::IVec3 | GlslType::IVec4 => ScalarKind::Int,
+            GlslType::UInt | GlslType::UVec2 | GlslType::UVec3 | GlslType::UVec4 => {
+                ScalarKind::UInt
+            }
+            GlslType::Bool | GlslType::BVec2 | GlslType::BVec3 | GlslType::BVec4 => {
+                ScalarKind::Bool
+            }
+            _ => ScalarKind::Float,
+        }
+    }
+
+    /// Matrices have columns; everything else is 1 "column".
+    pub fn columns(self) -> usize {
+        match self {
+            GlslType::Mat2 => 2,
+            GlslType::Mat3 => 3,
+            GlslType::Mat4 => 4,
+            _ => 1,
+        }
+    }
+
+    /// The type that carries this one in a uniform block: bool is not
+    /// host-shareable in SPIR-V, so bool uniforms travel as uint.
+    pub fn block_carrier(self) -> GlslType {
+        match self {
+            GlslType::Bool => GlslType::UInt,
+            GlslType::BVec2 => GlslType::UVec2,
+            GlslType::BVec3 => GlslType::UVec3,
+            GlslType::BVec4 => GlslType::UVec4,
+            other => other,
+        }
+    }
+
+    /// std140 (size, alignment) in bytes of a member of this type.
+    pub fn std140_size_align(self) -> (u32, u32) {
+        match self.block_carrier() {
+            GlslType::Mat2 => (32, 16),
+            GlslType::Mat3 => (48, 16),
+            GlslType::Mat4 => (64, 16),
+            t => match t.components() {
+                1 => (4, 4),
+                2 => (8, 8),
+                3 => (12, 16),
+                _ => (16, 16),
+            },
+        }
+    }
+}
+
+impl fmt::Display for GlslType {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// One vertex input of the fixed layout.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct VertexInput {
+    pub name: &'static str,
+    pub ty: GlslType,
+    pub location: u32,
+    pub meaning: &'static str,
+}
+
+/// The fixed vertex layout. The runner's vertex buffer interleaves these in this
+/// order; a pipeline declares only the ones its vertex shader reads.
+pub const VERTEX_INPUTS: [VertexInput; 5] = [
+    VertexInput {
+        name: "position",
+        ty: GlslType::Vec3,
+        location: 0,
+        meaning: "vertex position, object space",
+    },
+    VertexInput {
+        name: "normal",
+        ty: GlslType::Vec3,
+        location: 1,
+        meaning: "vertex normal, object space",
+    },
+    VertexInput {
+        name: "color",
+        ty: GlslType::Vec3,
+        location: 2,
+        meaning: "per-vertex colour",
+    },
+    VertexInput {
+        name: "in_parameter",
+        ty: GlslType::Vec2,
+        location: 3,
+        meaning: "surface parameter (u, v) in radians, 0..2*pi, parametric models only",
+    },
+    VertexInput {
+        name: "texcoord",
+        ty: GlslType::Vec2,
+        location: 4,
+        meaning: "texture coordinate",
+    },
+];
+
+/// Looks up a vertex input by name.
+pub fn vertex_input(name: &str) -> Option<&'static VertexInput> {
+    VERTEX_INPUTS.iter().find(|v| v.name == name)
+}
+
+/// One uniform the framework supplies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FrameworkUniform {
+    pub name: &'static str,
+    pub ty: GlslType,
+    pub meaning: &'static str,
+}
+
+const fn fu(name: &'static str, ty: GlslType, meaning: &'static str) -> FrameworkUniform {
+    FrameworkUniform { name, ty, meaning }
+}
+
+/// The uniforms the framework fills by name.
+pub const FRAMEWORK_UNIFORMS: [FrameworkUniform; 16] = [
+    fu("Model", GlslType::Mat4, "object space -> world space"),
+    fu("View", GlslType::Mat4, "world space -> camera space"),
+    fu(
+        "Projection",
+        GlslType::Mat4,
+        "camera space -> clip space (OpenGL style)",
+    ),
+    fu("ModelView", GlslType::Mat4, "View * Model"),
+    fu(
+        "ModelViewProjection",
+        GlslType::Mat4,
+        "Projection * View * Model",
+    ),
+    fu("ModelInverse", GlslType::Mat4, "inverse(Model)"),
+    fu("ViewInverse", GlslType::Mat4, "inverse(View)"),
+    fu("ProjectionInverse", GlslType::Mat4, "inverse(Projection)"),
+    fu("ModelViewInverse", GlslType::Mat4, "inverse(ModelView)"),
+    fu(
+        "ModelViewProjectionInverse",
+        GlslType::Mat4,
+        "inverse(ModelViewProjection)",
+    ),
+    fu(
+        "NormalMatrix",
+        GlslType::Mat3,
+        "inverse transpose of ModelView's upper 3x3",
+    ),
+    fu(
+        "light_position",
+        GlslType::Vec3,
+        "light position, world space",
+    ),
+    fu(
+        "light_direction",
+        GlslType::Vec3,
+        "unit vector from the model's centre toward the light, world space",
+    ),
+    fu(
+        "camera_position",
+        GlslType::Vec3,
+        "camera position, world space",
+    ),
+    fu("time", GlslType::Float, "seconds since the start"),
+    fu(
+        "viewport_size",
+        GlslType::Vec2,
+        "framebuffer size in pixels",
+    ),
+];
+
+/// Looks up a framework uniform by name.
+pub fn framework_uniform(name: &str) -> Option<&'static FrameworkUniform> {
+    FRAMEWORK_UNIFORMS.iter().find(|u| u.name == name)
+}
+
+/// The name of the scene's normal map sampler.
+pub const NORMAL_MAP: &str = "texNormalMap";
+
+/// The uniform block every loose uniform is gathered into.
+pub const UNIFORM_SET: u32 = 0;
+pub const UNIFORM_BINDING: u32 = 0;
+
+/// The text `shadelab list` prints.
+pub fn describe() -> String {
+    let mut s = String::new();
+    s.push_str("Vertex inputs (fixed locations, declare any subset by name):\n");
+    for v in &VERTEX_INPUTS {
+        s.push_str(&format!(
+            "  in {:<5} {:<13} location {}  {}\n",
+            v.ty.name(),
+            v.name,
+            v.location,
+            v.meaning
+        ));
+    }
+    s.push_str("\nFramework uniforms (loose `uniform` declarations):\n");
+    for u in &FRAMEWORK_UNIFORMS {
+        s.push_str(&format!(
+            "  uniform {:<5} {:<27} {}\n",
+            u.ty.name(),
+            u.name,
+            u.meaning
+        ));
+    }
+    s.push_str("\nSamplers:\n");
+    s.push_str(&format!(
+        "  uniform sampler2D {NORMAL_MAP};  the scene's normal map (RGB = tangent-space normal * 0.5 + 0.5)\n"
+    ));
+    s.push_str("  uniform sampler2D <other>;     a texture the user supplies\n");
+    s.push_str("\nUser parameters: any other scalar or vector uniform; its initialiser is its\n");
+    s.push_str("default (`uniform float shininess = 32.0;`), `--set NAME=VALUE` overrides it.\n");
+    s.push_str("\nFragment output: one `out vec3` or `out vec4` (vec3 means alpha 1).\n");
+    s.push_str("\nConventions: right-handed world; camera space looks down -Z; OpenGL-style\n");
+    s.push_str("projection (the runner maps depth and y to Vulkan's conventions).\n");
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn std140_sizes_follow_the_spec() {
+        assert_eq!(GlslType::Float.std140_size_align(), (4, 4));
+        assert_eq!(GlslType::Vec2.std140_size_align(), (8, 8));
+        assert_eq!(GlslType::Vec3.std140_size_align(), (12, 16));
+        assert_eq!(GlslType::Mat3.std140_size_align(), (48, 16));
+        assert_eq!(GlslType::Bool.std140_size_align(), (4, 4));
+    }
+
+    #[test]
+    fn vertex_locations_are_unique_and_dense() {
+        for (i, v) in VERTEX_INPUTS.iter().enumerate() {
+            assert_eq!(v.location as usize, i);
+        }
+    }
+
+    #[test]
+    fn type_names_round_trip() {
+        for t in GlslType::ALL {
+            assert_eq!(GlslType::from_name(t.name()), Some(t));
+        }
+    }
+
+    #[test]
+    fn describe_names_every_input_and_uniform() {
+        let text = describe();
+        for v in &VERTEX_INPUTS {
+            assert!(text.contains(v.name));
+        }
+        for u in &FRAMEWORK_UNIFORMS {
+            assert!(text.contains(u.name));
+        }
+    }
+}
