@@ -15,6 +15,8 @@
 //! - `cache`: results by content hash
 
 pub mod diagnostic;
+pub mod external;
+pub mod naga_path;
 
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
