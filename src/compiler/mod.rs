@@ -16,7 +16,9 @@
 
 pub mod diagnostic;
 pub mod external;
+pub mod glslang;
 pub mod naga_path;
+pub mod spirv_val;
 
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
