@@ -18,6 +18,7 @@ pub mod diagnostic;
 pub mod external;
 pub mod glslang;
 pub mod naga_path;
+pub mod reflect;
 pub mod spirv_val;
 
 use serde::{Deserialize, Serialize};
