@@ -15,6 +15,7 @@
 //! - `cache`: results by content hash
 
 pub mod diagnostic;
+pub mod discover;
 pub mod external;
 pub mod glslang;
 pub mod naga_path;

@@ -1,0 +1,340 @@
+//! Finding shader pairs: command-line paths -> the pairs and single files to check.
+//!
+//! In: files, directories, or a problem name. A file's stage comes from its name:
+//! a `vs`/`fs` prefix (`vsPhong_b.txt`, the course's convention) or a
+//! `.vert`/`.frag` ending. A file is checked together with its partner when the
+//! partner exists (`vsX.txt` <-> `fsX.txt`, `x.vert` <-> `x.frag`); a directory
+//! stands for every shader in it. Out: [`CheckUnit`]s with the files' bytes, paths
+//! kept as given so messages stay relative. Refuses a missing path, an unreadable
+//! file, a file whose stage cannot be told from its name, and an unknown problem
+//! name (listing the names there are and suggesting the closest).
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use super::{PairSources, ShaderSource, Stage};
+
+#[derive(Debug, thiserror::Error)]
+pub enum DiscoverError {
+    #[error("{}: no such file or directory", .0.display())]
+    NotFound(PathBuf),
+    #[error("{}: cannot be read: {source}", path.display())]
+    Unreadable {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error(
+        "{}: cannot tell the stage from the name; name shaders vsNAME.txt / fsNAME.txt or NAME.vert / NAME.frag",
+        .0.display()
+    )]
+    UnknownStage(PathBuf),
+    #[error("{}: no shader files (vsNAME.txt, fsNAME.txt, *.vert, *.frag) in it", .0.display())]
+    NoShaders(PathBuf),
+    #[error("no shader pair named `{name}` in {}{}; available: {}",
+        dir.display(),
+        suggestion.as_ref().map(|s| format!(" (did you mean `{s}`?)")).unwrap_or_default(),
+        if available.is_empty() { "none".to_string() } else { available.join(", ") })]
+    UnknownName {
+        name: String,
+        dir: PathBuf,
+        available: Vec<String>,
+        suggestion: Option<String>,
+    },
+    #[error("{}: its partner {} does not exist", path.display(), partner.display())]
+    NoPartner { path: PathBuf, partner: PathBuf },
+}
+
+/// What `check` compiles: a pair, or a file whose partner does not exist.
+#[derive(Debug, Clone)]
+pub enum CheckUnit {
+    Pair(PairSources),
+    Single { name: String, source: ShaderSource },
+}
+
+/// How a file is named, which decides its partner's name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+enum Naming {
+    /// `vsNAME.ext` / `fsNAME.ext`
+    Prefix,
+    /// `NAME.vert` / `NAME.frag`
+    Ending,
+}
+
+/// A file's stage and pair name from its file name.
+pub fn stage_of(path: &Path) -> Option<(Stage, String)> {
+    stage_and_naming(path).map(|(s, n, _)| (s, n))
+}
+
+fn stage_and_naming(path: &Path) -> Option<(Stage, String, Naming)> {
+    let file = path.file_name()?.to_str()?;
+    if let Some(stem) = file.strip_suffix(".vert") {
+        return (!stem.is_empty()).then(|| (Stage::Vertex, stem.to_string(), Naming::Ending));
+    }
+    if let Some(stem) = file.strip_suffix(".frag") {
+        return (!stem.is_empty()).then(|| (Stage::Fragment, stem.to_string(), Naming::Ending));
+    }
+    let stage = if file.starts_with("vs") {
+        Stage::Vertex
+    } else if file.starts_with("fs") {
+        Stage::Fragment
+    } else {
+        return None;
+    };
+    let rest = &file[2..];
+    let name = rest.split('.').next().unwrap_or_default();
+    (!name.is_empty()).then(|| (stage, name.to_string(), Naming::Prefix))
+}
+
+/// The partner file's path (which may not exist).
+pub fn partner_path(path: &Path) -> Option<PathBuf> {
+    let (stage, _, naming) = stage_and_naming(path)?;
+    let file = path.file_name()?.to_str()?;
+    let partner = match (naming, stage) {
+        (Naming::Ending, Stage::Vertex) => format!("{}.frag", file.strip_suffix(".vert")?),
+        (Naming::Ending, Stage::Fragment) => format!("{}.vert", file.strip_suffix(".frag")?),
+        (Naming::Prefix, Stage::Vertex) => format!("fs{}", &file[2..]),
+        (Naming::Prefix, Stage::Fragment) => format!("vs{}", &file[2..]),
+    };
+    Some(path.with_file_name(partner))
+}
+
+/// Reads one shader file.
+pub fn read_source(path: &Path, stage: Stage) -> Result<ShaderSource, DiscoverError> {
+    let bytes = std::fs::read(path).map_err(|source| {
+        if source.kind() == std::io::ErrorKind::NotFound {
+            DiscoverError::NotFound(path.to_path_buf())
+        } else {
+            DiscoverError::Unreadable {
+                path: path.to_path_buf(),
+                source,
+            }
+        }
+    })?;
+    Ok(ShaderSource {
+        path: path.to_path_buf(),
+        bytes,
+        stage,
+    })
+}
+
+fn read_pair(name: String, vertex: &Path, fragment: &Path) -> Result<PairSources, DiscoverError> {
+    Ok(PairSources {
+        name,
+        vertex: read_source(vertex, Stage::Vertex)?,
+        fragment: read_source(fragment, Stage::Fragment)?,
+    })
+}
+
+/// The shader files directly inside `dir`, sorted, as (path, stage, name, naming).
+fn shader_files(dir: &Path) -> Result<Vec<(PathBuf, Stage, String, Naming)>, DiscoverError> {
+    let entries = std::fs::read_dir(dir).map_err(|source| DiscoverError::Unreadable {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    let mut files: Vec<(PathBuf, Stage, String, Naming)> = entries
+        .filter_map(Result::ok)
+        .map(|e| e.path())
+        .filter(|p| p.is_file())
+        .filter_map(|p| stage_and_naming(&p).map(|(s, n, k)| (p, s, n, k)))
+        .collect();
+    files.sort_by(|a, b| a.0.cmp(&b.0));
+    Ok(files)
+}
+
+/// Resolves command-line paths to what `check` compiles. A pair named twice
+/// (both files given, or a file and its directory) is checked once.
+pub fn discover(paths: &[PathBuf]) -> Result<Vec<CheckUnit>, DiscoverError> {
+    let mut files: Vec<PathBuf> = Vec::new();
+    for path in paths {
+        if path.is_dir() {
+            let found = shader_files(path)?;
+            if found.is_empty() {
+                return Err(DiscoverError::NoShaders(path.clone()));
+            }
+            files.extend(found.into_iter().map(|(p, ..)| p));
+        } else if path.is_file() {
+            if stage_of(path).is_none() {
+                return Err(DiscoverError::UnknownStage(path.clone()));
+            }
+            files.push(path.clone());
+        } else {
+            return Err(DiscoverError::NotFound(path.clone()));
+        }
+    }
+
+    // Group by the vertex file's path (a fragment file stands for its partner).
+    let mut units: BTreeMap<PathBuf, CheckUnit> = BTreeMap::new();
+    let mut order: Vec<PathBuf> = Vec::new();
+    for file in files {
+        let (stage, name) =
+            stage_of(&file).ok_or_else(|| DiscoverError::UnknownStage(file.clone()))?;
+        let partner = partner_path(&file).filter(|p| p.is_file());
+        let (vertex, fragment) = match (stage, partner) {
+            (Stage::Vertex, Some(p)) => (file.clone(), Some(p)),
+            (Stage::Fragment, Some(p)) => (p, Some(file.clone())),
+            (_, None) => (file.clone(), None),
+        };
+        let key = std::fs::canonicalize(&vertex).unwrap_or_else(|_| vertex.clone());
+        if units.contains_key(&key) {
+            continue;
+        }
+        let unit = match fragment {
+            Some(fragment) => CheckUnit::Pair(read_pair(name, &vertex, &fragment)?),
+            None => CheckUnit::Single {
+                name,
+                source: read_source(&file, stage)?,
+            },
+        };
+        order.push(key.clone());
+        units.insert(key, unit);
+    }
+    Ok(order.into_iter().filter_map(|k| units.remove(&k)).collect())
+}
+
+/// The pair the runner draws: `name_or_path` is a problem name, matched
+/// case-insensitively in `shader_dir` (`phong_b` -> `vsPhong_b.txt` +
+/// `fsPhong_b.txt`), or a path to either file of a pair.
+pub fn find_pair(shader_dir: &Path, name_or_path: &str) -> Result<PairSources, DiscoverError> {
+    let as_path = Path::new(name_or_path);
+    if as_path.is_file() {
+        let (stage, name) =
+            stage_of(as_path).ok_or_else(|| DiscoverError::UnknownStage(as_path.to_path_buf()))?;
+        let partner = partner_path(as_path)
+            .ok_or_else(|| DiscoverError::UnknownStage(as_path.to_path_buf()))?;
+        if !partner.is_file() {
+            return Err(DiscoverError::NoPartner {
+                path: as_path.to_path_buf(),
+                partner,
+            });
+        }
+        return match stage {
+            Stage::Vertex => read_pair(name, as_path, &partner),
+            Stage::Fragment => read_pair(name, &partner, as_path),
+        };
+    }
+    if !shader_dir.is_dir() {
+        return Err(DiscoverError::NotFound(shader_dir.to_path_buf()));
+    }
+    let files = shader_files(shader_dir)?;
+    // A name is available when both of its files exist.
+    let mut pairs: BTreeMap<String, (Option<PathBuf>, Option<PathBuf>)> = BTreeMap::new();
+    for (path, stage, name, _) in files {
+        let slot = pairs.entry(name).or_default();
+        match stage {
+            Stage::Vertex => slot.0 = Some(path),
+            Stage::Fragment => slot.1 = Some(path),
+        }
+    }
+    let complete: Vec<(String, PathBuf, PathBuf)> = pairs
+        .into_iter()
+        .filter_map(|(n, (v, f))| Some((n, v?, f?)))
+        .collect();
+    let wanted = name_or_path.to_lowercase();
+    if let Some((name, v, f)) = complete.iter().find(|(n, ..)| n.to_lowercase() == wanted) {
+        return read_pair(name.clone(), v, f);
+    }
+    let available: Vec<String> = complete.iter().map(|(n, ..)| n.clone()).collect();
+    let suggestion = available
+        .iter()
+        .map(|n| (strsim::jaro_winkler(&n.to_lowercase(), &wanted), n))
+        .filter(|(score, _)| *score > 0.7)
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, n)| n.clone());
+    Err(DiscoverError::UnknownName {
+        name: name_or_path.to_string(),
+        dir: shader_dir.to_path_buf(),
+        available,
+        suggestion,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn touch(dir: &Path, name: &str) -> PathBuf {
+        let p = dir.join(name);
+        std::fs::write(&p, format!("// {name}\n")).unwrap();
+        p
+    }
+
+    #[test]
+    fn stages_and_partners_follow_the_file_name() {
+        assert_eq!(
+            stage_of(Path::new("glsl/vsPhong_b.txt")),
+            Some((Stage::Vertex, "Phong_b".to_string()))
+        );
+        assert_eq!(
+            stage_of(Path::new("x/toon.frag")),
+            Some((Stage::Fragment, "toon".to_string()))
+        );
+        assert_eq!(stage_of(Path::new("notes.txt")), None);
+        assert_eq!(stage_of(Path::new(".vert")), None);
+        assert_eq!(
+            partner_path(Path::new("glsl/fsPhong_b.txt")),
+            Some(PathBuf::from("glsl/vsPhong_b.txt"))
+        );
+        assert_eq!(
+            partner_path(Path::new("a/toon.vert")),
+            Some(PathBuf::from("a/toon.frag"))
+        );
+    }
+
+    #[test]
+    fn a_directory_yields_pairs_and_lone_files_once_each() {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        let vs = touch(d, "vsA.txt");
+        touch(d, "fsA.txt");
+        touch(d, "fsLone.txt");
+        touch(d, "b.vert");
+        touch(d, "b.frag");
+        touch(d, "README.md");
+        let units = discover(&[d.to_path_buf(), vs]).unwrap();
+        let names: Vec<String> = units
+            .iter()
+            .map(|u| match u {
+                CheckUnit::Pair(p) => format!("pair {}", p.name),
+                CheckUnit::Single { name, source } => {
+                    format!("single {name} {:?}", source.stage)
+                }
+            })
+            .collect();
+        assert_eq!(names, vec!["pair b", "pair A", "single Lone Fragment"]);
+    }
+
+    #[test]
+    fn missing_paths_and_nameless_files_are_errors() {
+        let dir = tempfile::tempdir().unwrap();
+        let err = discover(&[dir.path().join("nope")]).unwrap_err();
+        assert!(matches!(err, DiscoverError::NotFound(_)));
+        let notes = touch(dir.path(), "notes.txt");
+        let err = discover(&[notes]).unwrap_err();
+        assert!(err.to_string().contains("cannot tell the stage"), "{err}");
+        let err = discover(&[dir.path().to_path_buf()]).unwrap_err();
+        assert!(matches!(err, DiscoverError::NoShaders(_)), "{err}");
+    }
+
+    #[test]
+    fn find_pair_matches_names_case_insensitively_and_suggests() {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        touch(d, "vsPhong_b.txt");
+        touch(d, "fsPhong_b.txt");
+        touch(d, "vsToon.txt");
+        touch(d, "fsToon.txt");
+        touch(d, "vsHalf.txt");
+        let pair = find_pair(d, "phong_b").unwrap();
+        assert_eq!(pair.name, "Phong_b");
+        assert!(pair.vertex.path.ends_with("vsPhong_b.txt"));
+        assert!(pair.fragment.path.ends_with("fsPhong_b.txt"));
+        let by_path = find_pair(d, d.join("fsToon.txt").to_str().unwrap()).unwrap();
+        assert_eq!(by_path.name, "Toon");
+        let err = find_pair(d, "phong_c").unwrap_err();
+        let text = err.to_string();
+        assert!(text.contains("did you mean `Phong_b`?"), "{text}");
+        assert!(text.contains("available: Phong_b, Toon"), "{text}");
+        let err = find_pair(d, d.join("vsHalf.txt").to_str().unwrap()).unwrap_err();
+        assert!(matches!(err, DiscoverError::NoPartner { .. }), "{err}");
+    }
+}
