@@ -14,6 +14,7 @@
 //! - `diagnostic`: errors and warnings on the student's file, line and column
 //! - `cache`: results by content hash
 
+pub mod cache;
 pub mod diagnostic;
 pub mod discover;
 pub mod external;
