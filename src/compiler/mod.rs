@@ -17,6 +17,7 @@
 pub mod cache;
 pub mod diagnostic;
 pub mod discover;
+pub mod driver;
 pub mod external;
 pub mod glslang;
 pub mod naga_path;
@@ -25,8 +26,10 @@ pub mod spirv_val;
 
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
+use std::time::Duration;
 
 use crate::interface::GlslType;
+pub use diagnostic::Diagnostic;
 
 /// The two programmable stages the framework uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -153,10 +156,52 @@ pub struct PairInterface {
 }
 
 /// A compiled pair, ready to draw.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct CompiledPair {
     pub name: String,
     pub vertex_spv: Vec<u32>,
     pub fragment_spv: Vec<u32>,
     pub interface: PairInterface,
+}
+
+/// How [`compile_pair`] runs.
+#[derive(Debug, Clone, Default)]
+pub struct CompileOptions {
+    /// Ask glslang for its second opinion (original and adapted text).
+    pub glslang: bool,
+    /// A missing or crashing glslang is an error instead of a warning.
+    pub require_glslang: bool,
+    /// Keep this compiler's SPIR-V or fail (the runner's `--compiler`).
+    pub force: Option<CompilerKind>,
+    /// Generic GLSL 1.50, not bound to the framework interface.
+    pub free_interface: bool,
+    /// The cache folder; `None` compiles every time.
+    pub cache: Option<PathBuf>,
+}
+
+/// Where the time of one compile went.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+pub struct CompileTimings {
+    pub adapt: Duration,
+    pub naga: Duration,
+    pub glslang_original: Duration,
+    pub glslang_adapted: Duration,
+    pub spirv_val: Duration,
+    pub reflect: Duration,
+    pub total: Duration,
+}
+
+/// A pair that compiled, with the warnings on the way.
+#[derive(Debug, Clone)]
+pub struct Compiled {
+    pub pair: CompiledPair,
+    pub warnings: Vec<Diagnostic>,
+    pub from_cache: bool,
+    pub timings: CompileTimings,
+}
+
+/// A pair that did not compile: its errors, then its warnings.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct CompileFailure {
+    pub diagnostics: Vec<Diagnostic>,
 }

@@ -1,0 +1,782 @@
+//! The compile driver's verdicts: which compiler's SPIR-V is kept, and what the
+//! student is told.
+//!
+//! In: the original stages, their adapted text with a position map back to the
+//! original, and glslang's verdict on the original (started in parallel by the
+//! caller). Out: per stage the kept SPIR-V and its reflection, which compiler it
+//! came from and why, and the diagnostics on the student's files. The rules
+//! (issue 2, section 4):
+//! - glslang rejects the GLSL 1.50 original: an error, on the student's lines.
+//! - naga and glslang both accept the adapted text: naga's SPIR-V is kept.
+//! - naga rejects or panics, glslang accepts: a warning naming the naga
+//!   limitation, and glslang's SPIR-V is kept.
+//! - glslang missing, crashing or hanging: "no second opinion", a warning, or an
+//!   error when it is required.
+//! - `force` keeps one compiler's SPIR-V or fails.
+//! - spirv-val checks every SPIR-V produced; the reflections of naga's and
+//!   glslang's SPIR-V are compared and a disagreement is reported.
+
+use std::time::Instant;
+
+use super::diagnostic::{line_span, Diagnostic, Label, Origin, Severity, SourceTexts};
+use super::external::ToolError;
+use super::glslang::{self, AdaptedOutput, GlslangMessage, OriginalVerdict};
+use super::naga_path::{self, NagaError};
+use super::reflect::{self, DeclaredStage, StageReflection};
+use super::{CompileOptions, CompileTimings, CompilerKind, ShaderSource, Stage};
+
+/// Adapted positions -> the student's positions. The adapter's source map
+/// implements it; a stage the adapter passed through unchanged maps 1:1.
+pub trait PositionMap: Sync {
+    /// Byte offset in the adapted text -> byte offset in the original file.
+    fn to_original(&self, adapted_offset: usize) -> usize;
+    /// 1-based adapted line -> 1-based original line.
+    fn line_to_original(&self, adapted_line: usize) -> usize;
+}
+
+/// One stage as the driver sees it.
+pub struct StageJob<'a> {
+    pub original: &'a ShaderSource,
+    pub adapted: &'a str,
+    pub map: &'a dyn PositionMap,
+    /// What the adapter assigned, checked against the kept SPIR-V.
+    pub declared: DeclaredStage,
+}
+
+/// The kept output of one stage.
+#[derive(Debug, Clone)]
+pub struct KeptStage {
+    pub stage: Stage,
+    pub spv: Vec<u32>,
+    pub reflection: StageReflection,
+}
+
+/// What the driver decided.
+#[derive(Debug, Clone)]
+pub struct Verdict {
+    pub compiler: CompilerKind,
+    pub fallback_reason: Option<String>,
+    pub stages: Vec<KeptStage>,
+    pub warnings: Vec<Diagnostic>,
+}
+
+/// The original text of a source, for placing diagnostics.
+pub fn original_text(src: &ShaderSource) -> String {
+    String::from_utf8_lossy(&src.bytes).into_owned()
+}
+
+/// glslang's messages on the original files -> diagnostics there. A message
+/// without a file (a link error) goes on the first file, with the place of the
+/// name it mentions in each file when that can be found.
+pub fn original_messages(messages: &[GlslangMessage], stages: &[&ShaderSource]) -> Vec<Diagnostic> {
+    let texts: Vec<String> = stages.iter().map(|s| original_text(s)).collect();
+    let mut out = Vec::new();
+    for m in messages {
+        let index = m
+            .stage
+            .and_then(|st| stages.iter().position(|s| s.stage == st))
+            .unwrap_or(0);
+        let Some(src) = stages.get(index) else {
+            continue;
+        };
+        let text = &texts[index];
+        let mut d = Diagnostic::new(m.severity, Origin::Glslang, &src.path, &m.message);
+        match m.line {
+            Some(line) => {
+                if let Some(span) = token_span(text, line, m.token.as_deref()) {
+                    d = d.at(span, text);
+                }
+            }
+            None => {
+                // `Types must match: ... " float k" ... " int k"`: point at `k`.
+                if let Some(name) = linked_name(&m.message) {
+                    let places: Vec<(usize, std::ops::Range<usize>)> = texts
+                        .iter()
+                        .enumerate()
+                        .filter_map(|(i, t)| declaration_span(t, &name).map(|s| (i, s)))
+                        .collect();
+                    let primary = places
+                        .iter()
+                        .find(|(i, _)| stages[*i].stage == Stage::Fragment)
+                        .or(places.first());
+                    if let Some((i, span)) = primary.cloned() {
+                        d = Diagnostic::new(m.severity, Origin::Link, &stages[i].path, &m.message)
+                            .at(span, &texts[i]);
+                        for (j, s) in places.iter().filter(|(j, _)| *j != i) {
+                            d = d.with_label(Label {
+                                file: stages[*j].path.clone(),
+                                span: s.clone(),
+                                message: format!("`{name}` is declared here too"),
+                            });
+                        }
+                    }
+                }
+            }
+        }
+        out.push(d);
+    }
+    out
+}
+
+/// The span of `token` on 1-based `line` of `text`, else the line's text
+/// without its indentation.
+fn token_span(text: &str, line: usize, token: Option<&str>) -> Option<std::ops::Range<usize>> {
+    let span = line_span(text, line).or_else(|| {
+        // glslang reports errors at the end of input on the line after the last.
+        let last = text.lines().count().max(1);
+        line_span(text, last)
+    })?;
+    let line_text = &text[span.clone()];
+    if let Some(tok) = token.filter(|t| !t.is_empty()) {
+        if let Some(i) = find_word(line_text, tok) {
+            return Some(span.start + i..span.start + i + tok.len());
+        }
+    }
+    let indent = line_text.len() - line_text.trim_start().len();
+    Some(span.start + indent..span.end)
+}
+
+/// The first occurrence of `word` in `text` not inside a longer identifier.
+fn find_word(text: &str, word: &str) -> Option<usize> {
+    let is_ident = |c: char| c.is_ascii_alphanumeric() || c == '_';
+    let mut from = 0;
+    while let Some(i) = text[from..].find(word).map(|i| i + from) {
+        let before = text[..i].chars().next_back();
+        let after = text[i + word.len()..].chars().next();
+        let word_is_ident = word.chars().all(is_ident);
+        if !word_is_ident || (!before.is_some_and(is_ident) && !after.is_some_and(is_ident)) {
+            return Some(i);
+        }
+        from = i + word.len().max(1);
+    }
+    None
+}
+
+/// The name a glslang link message is about: the last word of its first
+/// quoted declaration (`" float k"` -> `k`).
+fn linked_name(message: &str) -> Option<String> {
+    let start = message.find('"')? + 1;
+    let end = message[start..].find('"')? + start;
+    let decl = message[start..end].trim();
+    let name = decl.rsplit(' ').next()?;
+    let name = name.split('[').next()?;
+    (!name.is_empty()).then(|| name.to_string())
+}
+
+/// Where `name` is declared at file scope (a line that starts with a storage
+/// qualifier and names it).
+fn declaration_span(text: &str, name: &str) -> Option<std::ops::Range<usize>> {
+    let mut start = 0;
+    for line in text.split_inclusive('\n') {
+        let t = line.trim_start();
+        let qualified = [
+            "uniform",
+            "in ",
+            "out ",
+            "varying",
+            "attribute",
+            "flat",
+            "smooth",
+            "noperspective",
+            "centroid",
+        ]
+        .iter()
+        .any(|q| t.starts_with(q));
+        if qualified {
+            if let Some(i) = find_word(line, name) {
+                return Some(start + i..start + i + name.len());
+            }
+        }
+        start += line.len();
+    }
+    None
+}
+
+/// Adapted byte range -> original byte range.
+fn map_span(map: &dyn PositionMap, span: std::ops::Range<usize>) -> std::ops::Range<usize> {
+    let start = map.to_original(span.start);
+    let end = if span.end > span.start {
+        map.to_original(span.end - 1) + 1
+    } else {
+        start
+    };
+    start..end.max(start)
+}
+
+/// naga's error on a stage -> a diagnostic on the student's file.
+fn naga_diagnostic(err: &NagaError, job: &StageJob, severity: Severity) -> Vec<Diagnostic> {
+    let text = original_text(job.original);
+    let file = &job.original.path;
+    let place = |d: Diagnostic, span: &Option<std::ops::Range<usize>>| match span {
+        Some(s) => d.at(map_span(job.map, s.clone()), &text),
+        None => d,
+    };
+    match err {
+        NagaError::Parse(messages) => messages
+            .iter()
+            .map(|m| {
+                place(
+                    Diagnostic::new(severity, Origin::Naga, file, &m.message),
+                    &m.span,
+                )
+            })
+            .collect(),
+        NagaError::Invalid(m) => {
+            let mut d = place(
+                Diagnostic::new(
+                    severity,
+                    Origin::Naga,
+                    file,
+                    format!("naga's validator: {}", m.message),
+                ),
+                &m.span,
+            );
+            d.notes.extend(m.notes.iter().cloned());
+            vec![d]
+        }
+        NagaError::Write(_) | NagaError::Panicked(_) => {
+            vec![Diagnostic::new(
+                severity,
+                Origin::Naga,
+                file,
+                err.to_string(),
+            )]
+        }
+    }
+}
+
+/// glslang's messages on the adapted text -> diagnostics on the student's files.
+fn adapted_messages(messages: &[GlslangMessage], jobs: &[StageJob]) -> Vec<Diagnostic> {
+    messages
+        .iter()
+        .filter(|m| m.severity == Severity::Error)
+        .filter_map(|m| {
+            let job = jobs
+                .iter()
+                .find(|j| Some(j.original.stage) == m.stage)
+                .or(jobs.first())?;
+            let text = original_text(job.original);
+            let mut d = Diagnostic::error(Origin::Glslang, &job.original.path, &m.message);
+            if let Some(line) = m.line {
+                let line = job.map.line_to_original(line);
+                if let Some(span) = token_span(&text, line, m.token.as_deref()) {
+                    d = d.at(span, &text);
+                }
+            }
+            Some(d)
+        })
+        .collect()
+}
+
+fn no_second_opinion(err: &ToolError, file: &std::path::Path, required: bool) -> Diagnostic {
+    let severity = if required {
+        Severity::Error
+    } else {
+        Severity::Warning
+    };
+    Diagnostic::new(
+        severity,
+        Origin::Glslang,
+        file,
+        format!("no second opinion: {err}"),
+    )
+    .with_note(if required {
+        "--require-glslang is set; install glslang-tools (tools/setup) or drop the flag"
+    } else {
+        "the shader was checked by naga alone; install glslang-tools (tools/setup) for the glslang check"
+    })
+}
+
+/// Runs naga and (when asked) glslang on the adapted stages, checks every output
+/// with spirv-val, reflects the kept SPIR-V and decides. `original` is glslang's
+/// verdict on the original text, `None` when glslang was not asked.
+pub fn decide(
+    jobs: &[StageJob],
+    original: Option<Result<OriginalVerdict, ToolError>>,
+    opts: &CompileOptions,
+    timings: &mut CompileTimings,
+) -> Result<Verdict, Vec<Diagnostic>> {
+    let first_file = &jobs[0].original.path;
+    let mut warnings: Vec<Diagnostic> = Vec::new();
+    let mut errors: Vec<Diagnostic> = Vec::new();
+    let originals: Vec<&ShaderSource> = jobs.iter().map(|j| j.original).collect();
+    let want_glslang =
+        opts.glslang || opts.require_glslang || opts.force == Some(CompilerKind::Glslang);
+
+    // glslang on the adapted text runs in its own process while naga runs here.
+    let (naga_out, glslang_out) = std::thread::scope(|s| {
+        let glslang_thread = want_glslang.then(|| {
+            s.spawn(|| {
+                let t = Instant::now();
+                let stages: Vec<(Stage, &str)> =
+                    jobs.iter().map(|j| (j.original.stage, j.adapted)).collect();
+                (glslang::compile_adapted(&stages), t.elapsed())
+            })
+        });
+        let t = Instant::now();
+        let naga_out: Vec<Result<Vec<u32>, NagaError>> = jobs
+            .iter()
+            .map(|j| naga_path::compile_stage(j.adapted, j.original.stage))
+            .collect();
+        timings.naga = t.elapsed();
+        let glslang_out = glslang_thread.map(|h| {
+            h.join().unwrap_or_else(|_| {
+                (
+                    Err(ToolError::Crashed {
+                        program: glslang::program(),
+                        how: "its runner thread panicked".into(),
+                    }),
+                    Default::default(),
+                )
+            })
+        });
+        (naga_out, glslang_out)
+    });
+    let glslang_out: Option<Result<AdaptedOutput, ToolError>> = glslang_out.map(|(out, took)| {
+        timings.glslang_adapted = took;
+        out
+    });
+
+    // The original check.
+    let mut glslang_missing = false;
+    match original {
+        Some(Ok(verdict)) => {
+            let diags = original_messages(&verdict.messages, &originals);
+            if !verdict.accepted {
+                return Err(diags);
+            }
+            warnings.extend(diags);
+        }
+        Some(Err(err)) => {
+            glslang_missing = true;
+            let d = no_second_opinion(&err, first_file, opts.require_glslang);
+            if d.is_error() {
+                errors.push(d);
+            } else {
+                warnings.push(d);
+            }
+        }
+        None => {}
+    }
+
+    // glslang's SPIR-V per stage, if it produced all of them.
+    let glslang_words: Option<Vec<Vec<u32>>> = match &glslang_out {
+        Some(Ok(out)) => jobs
+            .iter()
+            .map(|j| match j.original.stage {
+                Stage::Vertex => out.vertex.clone(),
+                Stage::Fragment => out.fragment.clone(),
+            })
+            .collect(),
+        Some(Err(err)) => {
+            if !glslang_missing {
+                let d = no_second_opinion(err, first_file, opts.require_glslang);
+                if d.is_error() {
+                    errors.push(d);
+                } else {
+                    warnings.push(d);
+                }
+            }
+            None
+        }
+        None => None,
+    };
+    let glslang_errors = || match &glslang_out {
+        Some(Ok(out)) => adapted_messages(&out.messages, jobs),
+        _ => Vec::new(),
+    };
+    let naga_words: Option<Vec<Vec<u32>>> =
+        naga_out.iter().map(|r| r.as_ref().ok().cloned()).collect();
+    let naga_failures = || -> Vec<Diagnostic> {
+        jobs.iter()
+            .zip(&naga_out)
+            .filter_map(|(j, r)| r.as_ref().err().map(|e| (j, e)))
+            .flat_map(|(j, e)| naga_diagnostic(e, j, Severity::Error))
+            .collect()
+    };
+
+    let (compiler, kept, fallback_reason) = match (opts.force, naga_words, glslang_words.clone()) {
+        (Some(CompilerKind::Glslang), _, Some(g)) => (
+            CompilerKind::Glslang,
+            g,
+            Some("glslang was chosen with --compiler glslang".to_string()),
+        ),
+        (Some(CompilerKind::Glslang), _, None) => {
+            let mut e = glslang_errors();
+            if e.is_empty() {
+                e.push(Diagnostic::error(Origin::Glslang, first_file, "glslang's SPIR-V was asked for (--compiler glslang), but glslang produced none"));
+            }
+            errors.extend(e);
+            return Err(errors);
+        }
+        (_, Some(n), _) => (CompilerKind::Naga, n, None),
+        (Some(CompilerKind::Naga), None, _) => {
+            errors.extend(naga_failures());
+            return Err(errors);
+        }
+        (None, None, Some(g)) => {
+            let reason = naga_out
+                .iter()
+                .find_map(|r| r.as_ref().err())
+                .map(|err| format!("naga cannot compile this shader: {err}"))
+                .unwrap_or_else(|| "naga cannot compile this shader".to_string());
+            for mut d in jobs
+                .iter()
+                .zip(&naga_out)
+                .filter_map(|(j, r)| r.as_ref().err().map(|e| (j, e)))
+                .flat_map(|(j, e)| naga_diagnostic(e, j, Severity::Warning))
+            {
+                d.message = format!(
+                    "naga limitation, glslang's SPIR-V is used instead: {}",
+                    d.message
+                );
+                warnings.push(d);
+            }
+            (CompilerKind::Glslang, g, Some(reason))
+        }
+        (None, None, None) => {
+            errors.extend(naga_failures());
+            errors.extend(glslang_errors());
+            return Err(errors);
+        }
+    };
+
+    // spirv-val on every output, in parallel; the kept one must pass.
+    let t = Instant::now();
+    let mut to_validate: Vec<(usize, bool, &[u32])> = kept
+        .iter()
+        .enumerate()
+        .map(|(i, w)| (i, true, w.as_slice()))
+        .collect();
+    let other: Option<&Vec<Vec<u32>>> = match compiler {
+        CompilerKind::Naga => glslang_words.as_ref(),
+        CompilerKind::Glslang => None,
+    };
+    if let Some(other) = other {
+        to_validate.extend(
+            other
+                .iter()
+                .enumerate()
+                .map(|(i, w)| (i, false, w.as_slice())),
+        );
+    }
+    let results: Vec<_> = std::thread::scope(|s| {
+        let handles: Vec<_> = to_validate
+            .iter()
+            .map(|(i, is_kept, words)| {
+                (
+                    *i,
+                    *is_kept,
+                    s.spawn(move || super::spirv_val::validate(words)),
+                )
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|(i, k, h)| (i, k, h.join().ok()))
+            .collect()
+    });
+    timings.spirv_val = t.elapsed();
+    let mut val_missing = false;
+    for (i, is_kept, result) in results {
+        let job = &jobs[i];
+        let who = if is_kept {
+            compiler
+        } else {
+            CompilerKind::Glslang
+        };
+        match result {
+            Some(Ok(Ok(()))) => {}
+            Some(Ok(Err(message))) => {
+                let d = Diagnostic::new(
+                    if is_kept {
+                        Severity::Error
+                    } else {
+                        Severity::Warning
+                    },
+                    Origin::SpirvVal,
+                    &job.original.path,
+                    format!("{}'s SPIR-V for this stage is invalid", compiler_name(who)),
+                )
+                .with_note(message);
+                if is_kept {
+                    errors.push(d);
+                } else {
+                    warnings.push(d);
+                }
+            }
+            Some(Err(err)) => {
+                if !val_missing {
+                    val_missing = true;
+                    warnings.push(Diagnostic::warning(
+                        Origin::SpirvVal,
+                        &job.original.path,
+                        format!("SPIR-V not validated: {err}"),
+                    ));
+                }
+            }
+            None => {}
+        }
+    }
+
+    // Reflection of the kept SPIR-V, compared with the other compiler's.
+    let t = Instant::now();
+    let mut stages = Vec::new();
+    for (job, words) in jobs.iter().zip(&kept) {
+        match reflect::reflect(words, job.original.stage) {
+            Ok(reflection) => {
+                for problem in reflect::check_declared(&job.declared, &reflection) {
+                    errors.push(Diagnostic::error(
+                        Origin::Link,
+                        &job.original.path,
+                        format!("the compiled interface differs from the declared one: {problem}"),
+                    ));
+                }
+                stages.push(KeptStage {
+                    stage: job.original.stage,
+                    spv: words.clone(),
+                    reflection,
+                });
+            }
+            Err(e) => errors.push(Diagnostic::error(
+                Origin::Link,
+                &job.original.path,
+                e.to_string(),
+            )),
+        }
+    }
+    if let (CompilerKind::Naga, Some(g)) = (compiler, &glslang_words) {
+        for ((job, kept_stage), words) in jobs.iter().zip(&stages).zip(g) {
+            if let Ok(theirs) = reflect::reflect(words, job.original.stage) {
+                for problem in reflect::compare(&kept_stage.reflection, &theirs) {
+                    warnings.push(Diagnostic::warning(
+                        Origin::Link,
+                        &job.original.path,
+                        format!("naga's and glslang's SPIR-V disagree ({problem}); naga's is used"),
+                    ));
+                }
+            }
+        }
+    }
+    timings.reflect = t.elapsed();
+
+    if errors.is_empty() {
+        Ok(Verdict {
+            compiler,
+            fallback_reason,
+            stages,
+            warnings,
+        })
+    } else {
+        errors.extend(warnings);
+        Err(errors)
+    }
+}
+
+pub fn compiler_name(c: CompilerKind) -> &'static str {
+    match c {
+        CompilerKind::Naga => "naga",
+        CompilerKind::Glslang => "glslang",
+    }
+}
+
+/// The texts of the given sources, for rendering diagnostics.
+pub fn source_texts<'a>(sources: impl IntoIterator<Item = &'a ShaderSource>) -> SourceTexts {
+    let mut t = SourceTexts::new();
+    for s in sources {
+        t.add(&s.path, &s.bytes);
+    }
+    t
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::PathBuf;
+
+    /// The adapted text in these tests is written line for line like the
+    /// original, so positions map 1:1.
+    struct Identity;
+    impl PositionMap for Identity {
+        fn to_original(&self, o: usize) -> usize {
+            o
+        }
+        fn line_to_original(&self, l: usize) -> usize {
+            l
+        }
+    }
+
+    fn source(path: &str, stage: Stage, text: &str) -> ShaderSource {
+        ShaderSource {
+            path: PathBuf::from(path),
+            bytes: text.as_bytes().to_vec(),
+            stage,
+        }
+    }
+
+    const VS_150: &str = "#version 150
+uniform mat4 ModelViewProjection;
+in vec3 position;
+out vec3 c;
+void main() { gl_Position = ModelViewProjection * vec4(position, 1.0); c = position; }
+";
+    const VS_450: &str = "#version 450
+layout(std140, set = 0, binding = 0) uniform ShadelabUniforms { mat4 ModelViewProjection; };
+layout(location = 0) in vec3 position;
+layout(location = 0) out vec3 c;
+void main() { gl_Position = ModelViewProjection * vec4(position, 1.0); c = position; }
+";
+    const FS_150: &str = "#version 150
+struct S { float v; };
+in vec3 c;
+out vec4 o;
+void one(out float x) { x = 1.0; }
+void main() { S s; one(s.v); o = vec4(c * s.v, 1.0); }
+";
+    const FS_450: &str = "#version 450
+struct S { float v; };
+layout(location = 0) in vec3 c;
+layout(location = 0) out vec4 o;
+void one(out float x) { x = 1.0; }
+void main() { S s; one(s.v); o = vec4(c * s.v, 1.0); }
+";
+
+    fn run(
+        fs_150: &str,
+        fs_450: &str,
+        opts: &CompileOptions,
+    ) -> Option<Result<Verdict, Vec<Diagnostic>>> {
+        let vs = source("glsl/vsT.txt", Stage::Vertex, VS_150);
+        let fs = source("glsl/fsT.txt", Stage::Fragment, fs_150);
+        let original =
+            glslang::check_original(&[(Stage::Vertex, &vs.bytes), (Stage::Fragment, &fs.bytes)]);
+        if let Err(e) = &original {
+            eprintln!("note: glslang unavailable ({e}), test skipped");
+            return None;
+        }
+        let jobs = [
+            StageJob {
+                original: &vs,
+                adapted: VS_450,
+                map: &Identity,
+                declared: DeclaredStage::default(),
+            },
+            StageJob {
+                original: &fs,
+                adapted: fs_450,
+                map: &Identity,
+                declared: DeclaredStage::default(),
+            },
+        ];
+        Some(decide(
+            &jobs,
+            Some(original),
+            opts,
+            &mut CompileTimings::default(),
+        ))
+    }
+
+    fn with_glslang() -> CompileOptions {
+        CompileOptions {
+            glslang: true,
+            ..CompileOptions::default()
+        }
+    }
+
+    #[test]
+    fn both_accept_keeps_naga() {
+        let fs_150 = FS_150.replace("one(s.v);", "s.v = 1.0;");
+        let fs_450 = FS_450.replace("one(s.v);", "s.v = 1.0;");
+        let Some(v) = run(&fs_150, &fs_450, &with_glslang()) else {
+            return;
+        };
+        let v = v.unwrap();
+        assert_eq!(v.compiler, CompilerKind::Naga);
+        assert_eq!(v.fallback_reason, None);
+        assert_eq!(v.stages.len(), 2);
+        assert!(v.warnings.is_empty(), "{:?}", v.warnings);
+        assert_eq!(v.stages[0].reflection.inputs[0].location, 0);
+    }
+
+    #[test]
+    fn a_naga_panic_falls_back_to_glslang_with_a_warning() {
+        let Some(v) = run(FS_150, FS_450, &with_glslang()) else {
+            return;
+        };
+        let v = v.unwrap();
+        assert_eq!(v.compiler, CompilerKind::Glslang);
+        let reason = v.fallback_reason.unwrap();
+        assert!(reason.contains("naga panicked"), "{reason}");
+        let w = &v.warnings[0];
+        assert_eq!(w.severity, Severity::Warning);
+        assert_eq!(w.file, PathBuf::from("glsl/fsT.txt"));
+        assert!(w.message.contains("naga limitation"), "{}", w.message);
+    }
+
+    #[test]
+    fn forcing_naga_on_a_naga_panic_is_an_error() {
+        let opts = CompileOptions {
+            force: Some(CompilerKind::Naga),
+            ..with_glslang()
+        };
+        let Some(v) = run(FS_150, FS_450, &opts) else {
+            return;
+        };
+        let errors = v.unwrap_err();
+        assert!(
+            errors
+                .iter()
+                .any(|d| d.is_error() && d.origin == Origin::Naga),
+            "{errors:?}"
+        );
+    }
+
+    #[test]
+    fn a_glslang_rejection_of_the_original_is_an_error_on_the_students_line() {
+        let fs_150 = FS_150.replace(
+            "o = vec4(c * s.v, 1.0);",
+            "o = vec4(c * s.v, 1.0) + missing;",
+        );
+        let Some(v) = run(&fs_150, FS_450, &with_glslang()) else {
+            return;
+        };
+        let errors = v.unwrap_err();
+        let e = &errors[0];
+        assert_eq!(e.file, PathBuf::from("glsl/fsT.txt"));
+        assert_eq!(e.line, Some(6));
+        let span = e.span.clone().unwrap();
+        assert_eq!(&fs_150[span], "missing");
+    }
+
+    #[test]
+    fn a_uniform_type_mismatch_names_both_files() {
+        let vs = source("glsl/vsT.txt", Stage::Vertex, "#version 150\nuniform float k;\nin vec3 position;\nvoid main() { gl_Position = vec4(position * k, 1.0); }\n");
+        let fs_text =
+            "#version 150\nout vec4 o;\nuniform int k;\nvoid main() { o = vec4(float(k)); }\n";
+        let fs = source("glsl/fsT.txt", Stage::Fragment, fs_text);
+        let Ok(verdict) =
+            glslang::check_original(&[(Stage::Vertex, &vs.bytes), (Stage::Fragment, &fs.bytes)])
+        else {
+            return;
+        };
+        let d = original_messages(&verdict.messages, &[&vs, &fs]);
+        let link = d
+            .iter()
+            .find(|d| d.origin == Origin::Link)
+            .expect("a link error");
+        assert_eq!(link.file, PathBuf::from("glsl/fsT.txt"));
+        assert_eq!(link.line, Some(3));
+        assert_eq!(link.labels.len(), 1);
+        assert_eq!(link.labels[0].file, PathBuf::from("glsl/vsT.txt"));
+    }
+
+    #[test]
+    fn words_are_found_whole() {
+        assert_eq!(find_word("kk k", "k"), Some(3));
+        assert_eq!(find_word("a_k k_", "k"), None);
+        assert_eq!(
+            linked_name("Types must match: stage: \" float k\" x"),
+            Some("k".into())
+        );
+    }
+}
