@@ -14,6 +14,7 @@
 //! - `diagnostic`: errors and warnings on the student's file, line and column
 //! - `cache`: results by content hash
 
+pub mod adapt;
 pub mod diagnostic;
 
 use serde::{Deserialize, Serialize};

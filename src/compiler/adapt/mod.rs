@@ -1,0 +1,2 @@
+pub mod lex;
+pub mod source_map;

@@ -1,0 +1,292 @@
+//! Edits on the original text, and the map from the adapted text back to it.
+//!
+//! In: the student's text and a set of [`Edit`]s (replace a byte range with pieces
+//! of new text and re-rendered original ranges). Out: the adapted text and a
+//! [`SourceMap`] in which every adapted byte maps to an original byte: copied text
+//! to itself, inserted text to the place it was inserted for. Refuses edits that
+//! overlap without nesting: such an edit is dropped rather than corrupting the text
+//! (the rules that create edits never produce them).
+
+use std::ops::Range;
+
+/// One part of an edit's replacement.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Piece {
+    /// New text; its bytes map onto `anchor` (byte `i` to `anchor.start + i`,
+    /// clamped to the anchor's last byte), so a renamed identifier keeps its column.
+    Text { text: String, anchor: Range<usize> },
+    /// A range of the original, rendered with the edits nested inside it.
+    Original(Range<usize>),
+}
+
+/// Replace `range` of the original with `pieces`. An empty range inserts.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Edit {
+    pub range: Range<usize>,
+    pub pieces: Vec<Piece>,
+}
+
+impl Edit {
+    pub fn replace(range: Range<usize>, text: impl Into<String>) -> Edit {
+        Edit {
+            pieces: vec![Piece::Text {
+                text: text.into(),
+                anchor: range.clone(),
+            }],
+            range,
+        }
+    }
+
+    fn is_deletion(&self) -> bool {
+        self.pieces
+            .iter()
+            .all(|p| matches!(p, Piece::Text { text, .. } if text.is_empty()))
+    }
+
+    pub fn insert(at: usize, text: impl Into<String>) -> Edit {
+        Edit {
+            range: at..at,
+            pieces: vec![Piece::Text {
+                text: text.into(),
+                anchor: at..at,
+            }],
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq)]
+struct Segment {
+    adapted_start: usize,
+    len: usize,
+    /// Copied text: the original offset of its first byte. Inserted text: the
+    /// anchor's start.
+    original_start: usize,
+    /// 0 for copied text (offsets advance together); for inserted text the
+    /// anchor's length, which bounds how far the offsets advance.
+    anchor_len: usize,
+    copied: bool,
+}
+
+/// Adapted byte offset -> original byte offset, and the same for lines.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SourceMap {
+    segments: Vec<Segment>,
+    adapted_line_starts: Vec<usize>,
+    original_line_starts: Vec<usize>,
+    original_len: usize,
+}
+
+fn line_starts(text: &str) -> Vec<usize> {
+    std::iter::once(0)
+        .chain(text.bytes().enumerate().filter(|(_, b)| *b == b'\n').map(|(i, _)| i + 1))
+        .collect()
+}
+
+impl SourceMap {
+    /// Byte offset in the adapted text -> byte offset in the student's original file.
+    pub fn to_original(&self, adapted_offset: usize) -> usize {
+        let idx = self
+            .segments
+            .partition_point(|s| s.adapted_start <= adapted_offset);
+        let Some(seg) = idx.checked_sub(1).and_then(|i| self.segments.get(i)) else {
+            return 0;
+        };
+        let delta = adapted_offset - seg.adapted_start;
+        let mapped = if seg.copied {
+            seg.original_start + delta.min(seg.len.saturating_sub(1))
+        } else {
+            seg.original_start + delta.min(seg.anchor_len.saturating_sub(1))
+        };
+        mapped.min(self.original_len)
+    }
+
+    /// Adapted 1-based line -> original 1-based line (glslang reports lines only).
+    pub fn line_to_original(&self, adapted_line: usize) -> usize {
+        let Some(&start) = self
+            .adapted_line_starts
+            .get(adapted_line.saturating_sub(1))
+        else {
+            return self.original_line_starts.len();
+        };
+        self.original_line_of(self.to_original(start))
+    }
+
+    /// The 1-based line of an original byte offset.
+    pub fn original_line_of(&self, original_offset: usize) -> usize {
+        self.original_line_starts
+            .partition_point(|&s| s <= original_offset)
+            .max(1)
+    }
+
+    /// 1-based (line, column) of an original byte offset; the column counts bytes.
+    pub fn original_line_column(&self, original_offset: usize) -> (usize, usize) {
+        let line = self.original_line_of(original_offset);
+        let start = self.original_line_starts[line - 1];
+        (line, original_offset.saturating_sub(start) + 1)
+    }
+}
+
+/// Applies `edits` to `original`; returns the adapted text and its map.
+pub fn apply(original: &str, edits: Vec<Edit>) -> (String, SourceMap) {
+    // Inserts at a place before the edit that starts there, outer edits before
+    // the ones nested in them, otherwise in the order the rules made them.
+    let mut edits: Vec<(usize, Edit)> = edits.into_iter().enumerate().collect();
+    edits.sort_by(|(ia, a), (ib, b)| {
+        a.range
+            .start
+            .cmp(&b.range.start)
+            .then((!a.range.is_empty()).cmp(&!b.range.is_empty()))
+            .then(b.range.end.cmp(&a.range.end))
+            .then(ia.cmp(ib))
+    });
+    let edits: Vec<Edit> = edits.into_iter().map(|(_, e)| e).collect();
+    let mut out = Output::default();
+    let mut used = vec![false; edits.len()];
+    render(original, &edits, &mut used, 0..original.len(), &mut out);
+    let map = SourceMap {
+        adapted_line_starts: line_starts(&out.text),
+        original_line_starts: line_starts(original),
+        original_len: original.len(),
+        segments: out.segments,
+    };
+    (out.text, map)
+}
+
+#[derive(Default)]
+struct Output {
+    text: String,
+    segments: Vec<Segment>,
+}
+
+impl Output {
+    fn copy(&mut self, original: &str, range: Range<usize>) {
+        if range.is_empty() {
+            return;
+        }
+        self.segments.push(Segment {
+            adapted_start: self.text.len(),
+            len: range.len(),
+            original_start: range.start,
+            anchor_len: 0,
+            copied: true,
+        });
+        self.text.push_str(&original[range]);
+    }
+
+    fn insert(&mut self, text: &str, anchor: &Range<usize>) {
+        if text.is_empty() {
+            return;
+        }
+        self.segments.push(Segment {
+            adapted_start: self.text.len(),
+            len: text.len(),
+            original_start: anchor.start,
+            anchor_len: anchor.len(),
+            copied: false,
+        });
+        self.text.push_str(text);
+    }
+}
+
+/// Renders `range` of the original with the edits inside it. Each edit is
+/// rendered once: where its range is first reached, or inside the piece that
+/// re-renders the original text around it.
+fn render(original: &str, edits: &[Edit], used: &mut [bool], range: Range<usize>, out: &mut Output) {
+    let nested = range != (0..original.len());
+    let mut cursor = range.start;
+    let mut i = edits.partition_point(|e| e.range.start < range.start);
+    while i < edits.len() && edits[i].range.start <= range.end {
+        let e = &edits[i];
+        // The deletion that moves this very range elsewhere is not part of it.
+        let moving_deletion = nested && e.range == range && e.is_deletion();
+        if !used[i] && !moving_deletion && e.range.start >= cursor && e.range.end <= range.end && range_ok(original, &e.range) {
+            used[i] = true;
+            out.copy(original, cursor..e.range.start);
+            for piece in &e.pieces {
+                match piece {
+                    Piece::Text { text, anchor } => out.insert(text, anchor),
+                    Piece::Original(r) if range_ok(original, r) => {
+                        render(original, edits, used, r.clone(), out)
+                    }
+                    Piece::Original(_) => {}
+                }
+            }
+            cursor = e.range.end;
+        }
+        i += 1;
+    }
+    out.copy(original, cursor..range.end);
+}
+
+fn range_ok(original: &str, r: &Range<usize>) -> bool {
+    r.start <= r.end
+        && r.end <= original.len()
+        && original.is_char_boundary(r.start)
+        && original.is_char_boundary(r.end)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn copied_text_maps_to_itself() {
+        let (text, map) = apply("abc\ndef", vec![]);
+        assert_eq!(text, "abc\ndef");
+        for i in 0..text.len() {
+            assert_eq!(map.to_original(i), i);
+        }
+        assert_eq!(map.line_to_original(2), 2);
+    }
+
+    #[test]
+    fn inserted_lines_map_to_their_anchor() {
+        let src = "#version 150\nfloat x;\n";
+        let (text, map) = apply(
+            src,
+            vec![
+                Edit::replace(9..12, "450"),
+                Edit::insert(13, "// header\n"),
+            ],
+        );
+        assert_eq!(text, "#version 450\n// header\nfloat x;\n");
+        assert_eq!(map.line_to_original(2), 2);
+        assert_eq!(map.line_to_original(3), 2);
+        let x = text.find('x').unwrap();
+        assert_eq!(map.to_original(x), src.find('x').unwrap());
+        assert_eq!(map.to_original(10), 10);
+    }
+
+    #[test]
+    fn renamed_identifier_keeps_its_columns() {
+        let src = "a sample b";
+        let (text, map) = apply(src, vec![Edit::replace(2..8, "sample_")]);
+        assert_eq!(text, "a sample_ b");
+        assert_eq!(map.to_original(3), 3);
+        assert_eq!(map.to_original(8), 7);
+        assert_eq!(map.to_original(10), 9);
+    }
+
+    #[test]
+    fn moved_text_keeps_nested_edits_and_maps_home() {
+        // Move "f(sample)" behind "main{" and rename `sample` inside it.
+        let src = "x = f(sample); main{}";
+        let init = 4..13;
+        let edits = vec![
+            Edit::replace(init.clone(), ""),
+            Edit::replace(6..12, "sample_"),
+            Edit {
+                range: 20..20,
+                pieces: vec![
+                    Piece::Text { text: "x = ".into(), anchor: 0..1 },
+                    Piece::Original(init),
+                    Piece::Text { text: ";".into(), anchor: 13..14 },
+                ],
+            },
+        ];
+        let (text, map) = apply(src, edits);
+        assert_eq!(text, "x = ; main{x = f(sample_);}");
+        let moved = text.rfind("f(").unwrap();
+        assert_eq!(map.to_original(moved), 4);
+    }
+}
