@@ -12,7 +12,9 @@ use std::ops::Range;
 pub enum TokenKind {
     Whitespace,
     LineComment,
-    BlockComment { terminated: bool },
+    BlockComment {
+        terminated: bool,
+    },
     /// A whole preprocessor line (`#version 150`), continuation lines included,
     /// without the final newline.
     Preprocessor,
@@ -44,8 +46,8 @@ impl Token {
 
 /// Longest operators first, so `<<=` wins over `<<` and `<`.
 const PUNCTS: [&str; 24] = [
-    "<<=", ">>=", "&&", "||", "^^", "==", "!=", "<=", ">=", "++", "--", "+=", "-=", "*=",
-    "/=", "%=", "&=", "|=", "^=", "<<", ">>", "::", "->", "##",
+    "<<=", ">>=", "&&", "||", "^^", "==", "!=", "<=", ">=", "++", "--", "+=", "-=", "*=", "/=",
+    "%=", "&=", "|=", "^=", "<<", ">>", "::", "->", "##",
 ];
 
 /// Splits `text` into tokens whose spans cover it without gaps or overlaps.
@@ -112,7 +114,9 @@ pub fn tokenize(text: &str) -> Vec<Token> {
                 i += 1;
             }
             TokenKind::Ident
-        } else if b.is_ascii_digit() || (b == b'.' && bytes.get(i + 1).is_some_and(u8::is_ascii_digit)) {
+        } else if b.is_ascii_digit()
+            || (b == b'.' && bytes.get(i + 1).is_some_and(u8::is_ascii_digit))
+        {
             i = number_end(bytes, i);
             TokenKind::Number
         } else if b.is_ascii_punctuation() {
@@ -217,7 +221,10 @@ mod tests {
     #[test]
     fn unterminated_comment_runs_to_the_end() {
         let k = kinds("a /* open");
-        assert_eq!(k[1], (TokenKind::BlockComment { terminated: false }, "/* open"));
+        assert_eq!(
+            k[1],
+            (TokenKind::BlockComment { terminated: false }, "/* open")
+        );
     }
 
     #[test]

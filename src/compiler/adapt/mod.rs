@@ -1,2 +1,953 @@
-pub mod lex;
+//! GLSL 1.50 -> Vulkan GLSL 450: the text naga and glslang compile, the interface
+//! the adapter assigned, and the map back to the student's bytes.
+//!
+//! In: a vertex and a fragment [`ShaderSource`] (or one stage alone) as the student
+//! wrote them. Out: an [`AdaptedPair`]: for each stage Vulkan GLSL 450 text with
+//! explicit locations and bindings, loose uniforms gathered into one std140 block,
+//! samplers split into texture + sampler, naga's gaps closed, and a [`SourceMap`];
+//! plus the [`DeclaredInterface`] and warnings. Refuses, with [`Diagnostic`]s on the
+//! student's lines: non-UTF-8 text, a missing or non-1.50 `#version`, names and
+//! types outside the framework interface (`crate::interface`), and link errors
+//! between the stages. Syntax errors are left for the compilers, whose positions
+//! the source map takes home. Never panics, on any input.
+//!
+//! The steps, one file each: `lex` (tokens with spans), `declarations` (global
+//! items), `bindings` (what a stage declares), `rewrite` (the interface edits),
+//! `gaps` (naga's missing features, closed in the text), `source_map` (edits ->
+//! text + map).
+
+mod bindings;
+mod declarations;
+mod gaps;
+mod lex;
+mod rewrite;
 pub mod source_map;
+#[cfg(test)]
+mod tests;
+
+use std::collections::{BTreeMap, HashMap};
+use std::ops::Range;
+use std::path::Path;
+
+pub use source_map::SourceMap;
+
+use super::diagnostic::{Diagnostic, Label, Origin, Severity};
+use super::{
+    FragmentOutput, InputBinding, ShaderSource, Stage, TextureBinding, UniformSource,
+    VaryingBinding,
+};
+use crate::interface::{self, GlslType};
+use bindings::{IoDecl, Located, SamplerKind, StageScan, Version};
+
+/// How strictly the framework interface is enforced.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct AdaptOptions {
+    /// Any GLSL 1.50 file: inputs and varyings get locations in declaration
+    /// order, every loose uniform is a user uniform, no framework checks.
+    pub free_interface: bool,
+}
+
+/// One stage, adapted.
+#[derive(Debug, Clone)]
+pub struct AdaptedStage {
+    pub stage: Stage,
+    /// Vulkan GLSL 450 that naga and glslang -V accept.
+    pub text: String,
+    pub source_map: SourceMap,
+    /// Identifiers the adapted text spells differently: (adapted, original), e.g.
+    /// (`sample_`, `sample`), (`shadelab_modf`, `modf`). See [`AdaptedStage::original_names`].
+    pub renames: Vec<(String, String)>,
+}
+
+impl AdaptedStage {
+    /// A compiler message about the adapted text, with the student's spellings of
+    /// renamed identifiers put back.
+    pub fn original_names(&self, message: &str) -> String {
+        let mut out = String::with_capacity(message.len());
+        let bytes = message.as_bytes();
+        let mut i = 0;
+        while i < bytes.len() {
+            if bytes[i].is_ascii_alphabetic() || bytes[i] == b'_' {
+                let start = i;
+                while i < bytes.len() && (bytes[i].is_ascii_alphanumeric() || bytes[i] == b'_') {
+                    i += 1;
+                }
+                let word = &message[start..i];
+                match self.renames.iter().find(|(a, _)| a == word) {
+                    Some((_, orig)) => out.push_str(orig),
+                    None => out.push_str(word),
+                }
+            } else {
+                let ch = message[i..].chars().next().unwrap_or('\u{fffd}');
+                out.push(ch);
+                i += ch.len_utf8().max(1);
+            }
+        }
+        out
+    }
+}
+
+/// A loose uniform of either stage, as a member of the std140 block.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DeclaredUniform {
+    /// The student's name.
+    pub name: String,
+    /// The member's name in the block (differs for bool uniforms, carried as
+    /// uint in `NAME_u`, and for names that are keywords under 450).
+    pub block_name: String,
+    /// The type as declared (bool stays bool; the block carries it as uint).
+    pub ty: GlslType,
+    pub source: UniformSource,
+    /// The initialiser's value, scalar components in column-major order.
+    pub default: Option<Vec<f64>>,
+    pub stages: Vec<Stage>,
+    /// Where each stage declares it, in that stage's original text.
+    pub spans: Vec<(Stage, Range<usize>)>,
+}
+
+/// What the adapter assigned; the driver checks the compilers' reflection
+/// against it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DeclaredInterface {
+    pub vertex_inputs: Vec<InputBinding>,
+    /// Interface-block members are named `Block.member`.
+    pub varyings: Vec<VaryingBinding>,
+    /// In block member order.
+    pub uniforms: Vec<DeclaredUniform>,
+    pub textures: Vec<TextureBinding>,
+    pub fragment_output: FragmentOutput,
+}
+
+/// What one stage alone declares (`adapt_stage`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct StageInterface {
+    /// Vertex stage: vertex inputs; fragment stage: the varyings it reads.
+    pub inputs: Vec<VaryingBinding>,
+    /// Vertex stage: varyings; fragment stage: colour outputs.
+    pub outputs: Vec<VaryingBinding>,
+    pub uniforms: Vec<DeclaredUniform>,
+    pub textures: Vec<TextureBinding>,
+    /// The fragment stage's (first) colour output.
+    pub fragment_output: Option<FragmentOutput>,
+}
+
+/// A pair, adapted.
+#[derive(Debug, Clone)]
+pub struct AdaptedPair {
+    pub vertex: AdaptedStage,
+    pub fragment: AdaptedStage,
+    /// What the adapter assigned; the driver checks naga's/glslang's reflection
+    /// against it and builds the PairInterface from reflection + this.
+    pub declared: DeclaredInterface,
+    /// Deprecations, uniforms without initialiser, ...
+    pub warnings: Vec<Diagnostic>,
+}
+
+/// Everything the adapter refuses or warns about.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum AdaptProblem {
+    #[error("the file is not UTF-8 text (invalid byte at offset {offset})")]
+    NotUtf8 { offset: usize },
+    #[error("unterminated block comment: `/*` without `*/`")]
+    UnterminatedComment,
+    #[error("missing `#version 150`: the first line of a course shader must be `#version 150`")]
+    MissingVersion,
+    #[error("`#version {found}`: GLSL 1.50 is expected (`#version 150` or `#version 150 core`)")]
+    WrongVersion { found: String },
+    #[error("uniform `{name}` is an array; the framework interface takes single values only")]
+    UniformArray { name: String },
+    #[error(
+        "uniform `{name}` has type `{ty}`; uniforms are scalars, vectors, matrices or samplers"
+    )]
+    UniformType { name: String, ty: String },
+    #[error("the initialiser of uniform `{name}` is not a constant `{ty}` the adapter can evaluate (use literals, constructors such as `vec3(1.0, 0.5, 0.0)`, and + - * /)")]
+    UniformInitialiser { name: String, ty: GlslType },
+    #[error("framework uniform `{name}` must have type `{expected}`, not `{found}`")]
+    FrameworkUniformType {
+        name: String,
+        expected: GlslType,
+        found: String,
+    },
+    #[error("`{name}` is the scene's normal map and must be declared `uniform sampler2D {name};`")]
+    NormalMapType { name: String },
+    #[error("uniform `{name}` is declared `{vertex}` in the vertex shader and `{fragment}` in the fragment shader")]
+    UniformTypeConflict {
+        name: String,
+        vertex: String,
+        fragment: String,
+    },
+    #[error("unknown vertex input `{name}`")]
+    UnknownVertexInput { name: String },
+    #[error("vertex input `{name}` must have type `{expected}`, not `{found}`")]
+    VertexInputType {
+        name: String,
+        expected: GlslType,
+        found: String,
+    },
+    #[error("fragment input `{name}` is never written by the vertex shader (it declares no `out` named `{name}`)")]
+    MissingVarying { name: String },
+    #[error("varying `{name}` is `{vertex}` in the vertex shader but `{fragment}` in the fragment shader")]
+    VaryingTypeMismatch {
+        name: String,
+        vertex: String,
+        fragment: String,
+    },
+    #[error("varying `{name}` is `{vertex}` in the vertex shader but `{fragment}` in the fragment shader")]
+    InterpolationMismatch {
+        name: String,
+        vertex: String,
+        fragment: String,
+    },
+    #[error("the fragment shader declares {count} outputs; the framework takes one `out vec3` or `out vec4`")]
+    FragmentOutputCount { count: usize },
+    #[error("fragment output `{name}` has type `{found}`; it must be `vec3` or `vec4`")]
+    FragmentOutputType { name: String, found: String },
+    #[error("the fragment shader has no colour output: declare `out vec4 NAME;` (or `out vec3`)")]
+    NoFragmentOutput,
+    #[error("`{old}` is deprecated; use `{new}`")]
+    Deprecated { old: String, new: String },
+    #[error("user uniform `{name}` has no initialiser; it defaults to 0")]
+    NoInitialiser { name: String },
+}
+
+impl AdaptProblem {
+    fn severity(&self) -> Severity {
+        match self {
+            AdaptProblem::Deprecated { .. } | AdaptProblem::NoInitialiser { .. } => {
+                Severity::Warning
+            }
+            _ => Severity::Error,
+        }
+    }
+
+    fn origin(&self) -> Origin {
+        match self {
+            AdaptProblem::NotUtf8 { .. } => Origin::Io,
+            AdaptProblem::UniformTypeConflict { .. }
+            | AdaptProblem::MissingVarying { .. }
+            | AdaptProblem::VaryingTypeMismatch { .. }
+            | AdaptProblem::InterpolationMismatch { .. } => Origin::Link,
+            _ => Origin::Adapter,
+        }
+    }
+
+    /// What to do about it, where the message alone does not say.
+    fn notes(&self) -> Vec<String> {
+        match self {
+            AdaptProblem::UnknownVertexInput { .. } | AdaptProblem::VertexInputType { .. } => {
+                let list = interface::VERTEX_INPUTS
+                    .iter()
+                    .map(|v| format!("in {} {}", v.ty, v.name))
+                    .collect::<Vec<_>>()
+                    .join(", ");
+                vec![format!("the vertex inputs are: {list}")]
+            }
+            AdaptProblem::FrameworkUniformType { .. } => {
+                let list = interface::FRAMEWORK_UNIFORMS
+                    .iter()
+                    .map(|u| format!("{} {}", u.ty, u.name))
+                    .collect::<Vec<_>>()
+                    .join(", ");
+                vec![format!("the framework uniforms are: {list}")]
+            }
+            _ => Vec::new(),
+        }
+    }
+}
+
+/// One source file, decoded, with what diagnostics need.
+struct Input<'a> {
+    src: &'a ShaderSource,
+    text: &'a str,
+}
+
+fn diagnostic(input: &Input, problem: &AdaptProblem, span: Option<Range<usize>>) -> Diagnostic {
+    let (line, column) = match &span {
+        Some(s) => {
+            let (l, c) = line_column(input.text, s.start);
+            (Some(l), Some(c))
+        }
+        None => (None, None),
+    };
+    Diagnostic {
+        severity: problem.severity(),
+        origin: problem.origin(),
+        message: problem.to_string(),
+        file: input.src.path.clone(),
+        span,
+        line,
+        column,
+        labels: Vec::new(),
+        notes: problem.notes(),
+    }
+}
+
+/// 1-based line and byte column of `offset` in `text`.
+fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let offset = offset.min(text.len());
+    let before = &text.as_bytes()[..offset];
+    let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
+    let col = offset
+        - before
+            .iter()
+            .rposition(|&b| b == b'\n')
+            .map_or(0, |p| p + 1)
+        + 1;
+    (line, col)
+}
+
+fn label(file: &Path, span: Range<usize>, message: impl Into<String>) -> Label {
+    Label {
+        file: file.to_path_buf(),
+        span,
+        message: message.into(),
+    }
+}
+
+fn decode(src: &ShaderSource) -> Result<&str, Diagnostic> {
+    std::str::from_utf8(&src.bytes).map_err(|e| {
+        let offset = e.valid_up_to();
+        let text = std::str::from_utf8(&src.bytes[..offset]).unwrap_or("");
+        diagnostic(
+            &Input { src, text },
+            &AdaptProblem::NotUtf8 { offset },
+            Some(offset..offset + 1),
+        )
+    })
+}
+
+fn located(input: &Input, errors: Vec<Located>) -> Vec<Diagnostic> {
+    errors
+        .into_iter()
+        .map(|(p, s)| diagnostic(input, &p, s))
+        .collect()
+}
+
+/// What the pair-level assignment decided for one stage's rewrite.
+pub(crate) struct StagePlan {
+    pub stage: Stage,
+    pub free: bool,
+    /// Locations of this stage's inputs and outputs, by declared name.
+    pub input_locations: HashMap<String, u32>,
+    pub output_locations: HashMap<String, u32>,
+    /// The text of the uniform block and texture declarations, the same in both
+    /// stages.
+    pub shared_header: String,
+    /// Loose uniform name -> (member name, declared type).
+    pub members: HashMap<String, (String, GlslType)>,
+    /// Sampler name -> its kind.
+    pub samplers: HashMap<String, SamplerKind>,
+    /// Keyword renames shared by both stages: original -> adapted.
+    pub keyword_renames: BTreeMap<String, String>,
+}
+
+/// Adapts a vertex/fragment pair into one interface.
+///
+/// Never panics, on any input (empty, binary, non-UTF-8, megabytes long).
+pub fn adapt_pair(
+    vertex: &ShaderSource,
+    fragment: &ShaderSource,
+    opts: &AdaptOptions,
+) -> Result<AdaptedPair, Vec<Diagnostic>> {
+    let texts = [decode(vertex), decode(fragment)];
+    let (vtext, ftext) = match texts {
+        [Ok(v), Ok(f)] => (v, f),
+        [a, b] => return Err(a.err().into_iter().chain(b.err()).collect()),
+    };
+    let vin = Input {
+        src: vertex,
+        text: vtext,
+    };
+    let fin = Input {
+        src: fragment,
+        text: ftext,
+    };
+    let (vs, fs) = match (
+        bindings::scan(vtext, Stage::Vertex),
+        bindings::scan(ftext, Stage::Fragment),
+    ) {
+        (Ok(v), Ok(f)) => (v, f),
+        (v, f) => {
+            let mut errs = Vec::new();
+            if let Err(e) = v {
+                errs.extend(located(&vin, e));
+            }
+            if let Err(e) = f {
+                errs.extend(located(&fin, e));
+            }
+            return Err(errs);
+        }
+    };
+    let mut errors = Vec::new();
+    let mut warnings = Vec::new();
+    let stages = [(&vin, &vs, Stage::Vertex), (&fin, &fs, Stage::Fragment)];
+    for (input, scan, stage) in stages {
+        if !opts.free_interface && scan.version == Version::Glsl150 {
+            errors.extend(located(input, framework_checks(scan, stage)));
+        }
+    }
+    let (uniforms, textures, header, members, samplers) =
+        match gather_uniforms(&stages, opts, &mut warnings) {
+            Ok(u) => u,
+            Err(e) => {
+                errors.extend(e);
+                return Err(errors);
+            }
+        };
+    let keyword_renames = rewrite::keyword_renames(&[&vs, &fs]);
+    // Vertex inputs: fixed locations, or declaration order in free mode.
+    let mut vertex_inputs = Vec::new();
+    let mut vin_locs = HashMap::new();
+    let mut next = 0;
+    for d in &vs.inputs {
+        let loc = if opts.free_interface {
+            let l = next;
+            next += d.slots;
+            l
+        } else {
+            interface::vertex_input(&d.name).map_or(0, |v| v.location)
+        };
+        vin_locs.insert(d.name.clone(), loc);
+        if let Some(ty) = GlslType::from_name(&d.ty) {
+            vertex_inputs.push(InputBinding {
+                name: d.name.clone(),
+                location: loc,
+                ty,
+            });
+        }
+    }
+    vertex_inputs.sort_by_key(|b| b.location);
+    // Varyings: by name (framework) or declaration order (free), from the vertex
+    // outputs; the fragment inputs take the same locations.
+    let vouts = &vs.outputs;
+    let out_locs = varying_locations(vouts, opts.free_interface);
+    let mut varyings = Vec::new();
+    for d in vouts {
+        let base = out_locs[&d.name];
+        push_varyings(&mut varyings, d, base);
+    }
+    varyings.sort_by_key(|v| v.location);
+    for f in &fs.inputs {
+        let Some(v) = vouts.iter().find(|v| v.name == f.name) else {
+            let mut d = diagnostic(
+                &fin,
+                &AdaptProblem::MissingVarying {
+                    name: f.name.clone(),
+                },
+                Some(f.span.clone()),
+            );
+            let at = vs
+                .functions
+                .get("main")
+                .and_then(|m| match vs.items.get(m[0]) {
+                    Some(declarations::Item::Function(func)) => Some(vs.toks.span(func.name_tok)),
+                    _ => None,
+                })
+                .unwrap_or(0..0);
+            d.labels.push(label(
+                &vertex.path,
+                at,
+                format!(
+                    "the vertex shader would have to declare `out {} {};`",
+                    f.ty, f.name
+                ),
+            ));
+            errors.push(d);
+            continue;
+        };
+        let vshape = shape(v);
+        let fshape = shape(f);
+        if vshape != fshape {
+            let mut d = diagnostic(
+                &fin,
+                &AdaptProblem::VaryingTypeMismatch {
+                    name: f.name.clone(),
+                    vertex: vshape,
+                    fragment: fshape,
+                },
+                Some(f.span.clone()),
+            );
+            d.labels.push(label(
+                &vertex.path,
+                v.span.clone(),
+                "declared here in the vertex shader",
+            ));
+            errors.push(d);
+        } else if v.interpolation != f.interpolation {
+            let mut d = diagnostic(
+                &fin,
+                &AdaptProblem::InterpolationMismatch {
+                    name: f.name.clone(),
+                    vertex: v.interpolation.clone(),
+                    fragment: f.interpolation.clone(),
+                },
+                Some(f.span.clone()),
+            );
+            d.labels.push(label(
+                &vertex.path,
+                v.span.clone(),
+                "declared here in the vertex shader",
+            ));
+            errors.push(d);
+        }
+    }
+    let (frag_outputs, fragment_output) = fragment_outputs(&fs);
+    if !opts.free_interface && fs.version == Version::Glsl150 {
+        if fs.outputs.len() > 1 {
+            errors.push(diagnostic(
+                &fin,
+                &AdaptProblem::FragmentOutputCount {
+                    count: fs.outputs.len(),
+                },
+                Some(fs.outputs[1].span.clone()),
+            ));
+        }
+        if let Some(o) = fs.outputs.first() {
+            if !matches!(o.ty.as_str(), "vec3" | "vec4") || o.array.is_some() || o.is_block {
+                errors.push(diagnostic(
+                    &fin,
+                    &AdaptProblem::FragmentOutputType {
+                        name: o.name.clone(),
+                        found: shape(o),
+                    },
+                    Some(o.span.clone()),
+                ));
+            }
+        } else if !rewrite::uses_frag_color(&fs) {
+            errors.push(diagnostic(&fin, &AdaptProblem::NoFragmentOutput, None));
+        }
+    }
+    if !errors.is_empty() {
+        return Err(errors);
+    }
+    let plan = |stage: Stage, input_locations, output_locations| StagePlan {
+        stage,
+        free: opts.free_interface,
+        input_locations,
+        output_locations,
+        shared_header: header.clone(),
+        members: members.clone(),
+        samplers: samplers.clone(),
+        keyword_renames: keyword_renames.clone(),
+    };
+    let vplan = plan(Stage::Vertex, vin_locs, out_locs.clone());
+    let fplan = plan(Stage::Fragment, out_locs, frag_outputs);
+    let (vstage, vwarn) = rewrite::adapt(&vs, &vplan);
+    let (fstage, fwarn) = rewrite::adapt(&fs, &fplan);
+    warnings.extend(located(&vin, vwarn));
+    warnings.extend(located(&fin, fwarn));
+    Ok(AdaptedPair {
+        vertex: vstage,
+        fragment: fstage,
+        declared: DeclaredInterface {
+            vertex_inputs,
+            varyings,
+            uniforms,
+            textures,
+            fragment_output,
+        },
+        warnings,
+    })
+}
+
+/// One stage alone (`check` of a single file, `--free-interface` files).
+///
+/// Never panics, on any input.
+pub fn adapt_stage(
+    src: &ShaderSource,
+    opts: &AdaptOptions,
+) -> Result<(AdaptedStage, StageInterface, Vec<Diagnostic>), Vec<Diagnostic>> {
+    let text = decode(src).map_err(|d| vec![d])?;
+    let input = Input { src, text };
+    let scan = bindings::scan(text, src.stage).map_err(|e| located(&input, e))?;
+    let mut errors = Vec::new();
+    if !opts.free_interface && scan.version == Version::Glsl150 {
+        errors.extend(located(&input, framework_checks(&scan, src.stage)));
+    }
+    let mut warnings = Vec::new();
+    let stages = [(&input, &scan, src.stage)];
+    let gathered = gather_uniforms(&stages, opts, &mut warnings);
+    let (uniforms, textures, header, members, samplers) = match gathered {
+        Ok(g) if errors.is_empty() => g,
+        Ok(_) => return Err(errors),
+        Err(e) => {
+            errors.extend(e);
+            return Err(errors);
+        }
+    };
+    let vertex = src.stage == Stage::Vertex;
+    let input_locations = if vertex && !opts.free_interface {
+        scan.inputs
+            .iter()
+            .map(|d| {
+                (
+                    d.name.clone(),
+                    interface::vertex_input(&d.name).map_or(0, |v| v.location),
+                )
+            })
+            .collect()
+    } else {
+        varying_locations(&scan.inputs, opts.free_interface)
+    };
+    let (output_locations, fragment_output) = if vertex {
+        (varying_locations(&scan.outputs, opts.free_interface), None)
+    } else {
+        let (locs, out) = fragment_outputs(&scan);
+        (locs, Some(out))
+    };
+    let bindings_of = |list: &[IoDecl], locs: &HashMap<String, u32>| {
+        let mut out = Vec::new();
+        for d in list {
+            push_varyings(&mut out, d, locs.get(&d.name).copied().unwrap_or(0));
+        }
+        out.sort_by_key(|v: &VaryingBinding| v.location);
+        out
+    };
+    let iface = StageInterface {
+        inputs: bindings_of(&scan.inputs, &input_locations),
+        outputs: bindings_of(&scan.outputs, &output_locations),
+        uniforms,
+        textures,
+        fragment_output,
+    };
+    let plan = StagePlan {
+        stage: src.stage,
+        free: opts.free_interface,
+        input_locations,
+        output_locations,
+        shared_header: header,
+        members,
+        samplers,
+        keyword_renames: rewrite::keyword_renames(&[&scan]),
+    };
+    let (stage, warn) = rewrite::adapt(&scan, &plan);
+    warnings.extend(located(&input, warn));
+    Ok((stage, iface, warnings))
+}
+
+/// `vec3`, `vec3[2]`, or a block's member list: what must agree across stages.
+fn shape(d: &IoDecl) -> String {
+    if d.is_block {
+        let m: Vec<String> = d
+            .members
+            .iter()
+            .map(|(n, t, _, _)| format!("{t} {n}"))
+            .collect();
+        format!("{} {{ {} }}", d.name, m.join("; "))
+    } else {
+        match d.array {
+            Some(n) => format!("{}[{n}]", d.ty),
+            None => d.ty.clone(),
+        }
+    }
+}
+
+fn varying_locations(list: &[IoDecl], declaration_order: bool) -> HashMap<String, u32> {
+    let mut order: Vec<&IoDecl> = list.iter().collect();
+    if !declaration_order {
+        order.sort_by(|a, b| a.name.cmp(&b.name));
+    }
+    let mut next = 0u32;
+    let mut out = HashMap::new();
+    for d in order {
+        if out.contains_key(&d.name) {
+            continue;
+        }
+        out.insert(d.name.clone(), next);
+        next = next.saturating_add(d.slots);
+    }
+    out
+}
+
+fn push_varyings(out: &mut Vec<VaryingBinding>, d: &IoDecl, base: u32) {
+    if d.is_block {
+        let mut loc = base;
+        for (name, ty, _, slots) in &d.members {
+            if let Some(t) = GlslType::from_name(ty) {
+                out.push(VaryingBinding {
+                    name: format!("{}.{name}", d.name),
+                    location: loc,
+                    ty: t,
+                    interpolation: d.interpolation.clone(),
+                });
+            }
+            loc = loc.saturating_add(*slots);
+        }
+    } else if let Some(t) = GlslType::from_name(&d.ty) {
+        out.push(VaryingBinding {
+            name: d.name.clone(),
+            location: base,
+            ty: t,
+            interpolation: d.interpolation.clone(),
+        });
+    }
+}
+
+/// Locations of the fragment outputs (declaration order) and the first one, or
+/// the legacy `gl_FragColor`.
+fn fragment_outputs(fs: &StageScan) -> (HashMap<String, u32>, FragmentOutput) {
+    let locs = varying_locations(&fs.outputs, true);
+    let first = fs
+        .outputs
+        .first()
+        .map(|o| FragmentOutput {
+            name: o.name.clone(),
+            ty: GlslType::from_name(&o.ty).unwrap_or(GlslType::Vec4),
+        })
+        .unwrap_or(FragmentOutput {
+            name: "gl_FragColor".into(),
+            ty: GlslType::Vec4,
+        });
+    (locs, first)
+}
+
+/// Names and types against the framework tables.
+fn framework_checks(scan: &StageScan, stage: Stage) -> Vec<Located> {
+    let mut errors = Vec::new();
+    for u in &scan.uniforms {
+        if let Some(f) = interface::framework_uniform(&u.name) {
+            if f.ty != u.ty {
+                errors.push((
+                    AdaptProblem::FrameworkUniformType {
+                        name: u.name.clone(),
+                        expected: f.ty,
+                        found: u.ty.to_string(),
+                    },
+                    Some(u.span.clone()),
+                ));
+            }
+        } else if u.name == interface::NORMAL_MAP {
+            errors.push((
+                AdaptProblem::NormalMapType {
+                    name: u.name.clone(),
+                },
+                Some(u.span.clone()),
+            ));
+        }
+    }
+    for s in &scan.samplers {
+        if let Some(f) = interface::framework_uniform(&s.name) {
+            errors.push((
+                AdaptProblem::FrameworkUniformType {
+                    name: s.name.clone(),
+                    expected: f.ty,
+                    found: s.kind.combined.into(),
+                },
+                Some(s.span.clone()),
+            ));
+        } else if s.name == interface::NORMAL_MAP && s.kind.combined != "sampler2D" {
+            errors.push((
+                AdaptProblem::NormalMapType {
+                    name: s.name.clone(),
+                },
+                Some(s.span.clone()),
+            ));
+        }
+    }
+    if stage == Stage::Vertex {
+        for d in &scan.inputs {
+            match interface::vertex_input(&d.name) {
+                None => errors.push((
+                    AdaptProblem::UnknownVertexInput {
+                        name: d.name.clone(),
+                    },
+                    Some(d.span.clone()),
+                )),
+                Some(v) if v.ty.name() != d.ty || d.array.is_some() => errors.push((
+                    AdaptProblem::VertexInputType {
+                        name: d.name.clone(),
+                        expected: v.ty,
+                        found: shape(d),
+                    },
+                    Some(d.span.clone()),
+                )),
+                Some(_) => {}
+            }
+        }
+    }
+    errors
+}
+
+type Gathered = (
+    Vec<DeclaredUniform>,
+    Vec<TextureBinding>,
+    String,
+    HashMap<String, (String, GlslType)>,
+    HashMap<String, SamplerKind>,
+);
+
+/// The union of both stages' uniforms and samplers, in declaration order (vertex
+/// first), with the shared header text that declares them.
+fn gather_uniforms(
+    stages: &[(&Input, &StageScan, Stage)],
+    opts: &AdaptOptions,
+    warnings: &mut Vec<Diagnostic>,
+) -> Result<Gathered, Vec<Diagnostic>> {
+    let mut errors = Vec::new();
+    let mut uniforms: Vec<DeclaredUniform> = Vec::new();
+    let mut first_place: HashMap<String, (usize, Range<usize>, String)> = HashMap::new();
+    let mut textures: Vec<TextureBinding> = Vec::new();
+    let mut samplers: HashMap<String, SamplerKind> = HashMap::new();
+    let all_idents: Vec<&str> = stages
+        .iter()
+        .flat_map(|(_, s, _)| s.idents.iter().copied())
+        .collect();
+    let renames = rewrite::keyword_renames(&stages.iter().map(|(_, s, _)| *s).collect::<Vec<_>>());
+    for (si, (input, scan, stage)) in stages.iter().enumerate() {
+        for u in &scan.uniforms {
+            if let Some((osi, ospan, oty)) = first_place.get(&u.name) {
+                if oty != u.ty.name() {
+                    let (vertex, fragment) = if *osi == 0 {
+                        (oty.clone(), u.ty.to_string())
+                    } else {
+                        (u.ty.to_string(), oty.clone())
+                    };
+                    let mut d = diagnostic(
+                        input,
+                        &AdaptProblem::UniformTypeConflict {
+                            name: u.name.clone(),
+                            vertex,
+                            fragment,
+                        },
+                        Some(u.span.clone()),
+                    );
+                    d.labels.push(label(
+                        &stages[*osi].0.src.path,
+                        ospan.clone(),
+                        format!("declared `{oty}` here"),
+                    ));
+                    errors.push(d);
+                    continue;
+                }
+                let existing = uniforms.iter_mut().find(|m| m.name == u.name);
+                if let Some(m) = existing {
+                    if !m.stages.contains(stage) {
+                        m.stages.push(*stage);
+                    }
+                    m.spans.push((*stage, u.span.clone()));
+                    if m.default.is_none() {
+                        m.default = u.default.clone();
+                    }
+                }
+                continue;
+            }
+            first_place.insert(u.name.clone(), (si, u.span.clone(), u.ty.to_string()));
+            let source = if !opts.free_interface && interface::framework_uniform(&u.name).is_some()
+            {
+                UniformSource::Framework
+            } else {
+                UniformSource::User
+            };
+            let adapted = renames
+                .get(&u.name)
+                .cloned()
+                .unwrap_or_else(|| u.name.clone());
+            let block_name = if u.ty.block_carrier() != u.ty {
+                rewrite::fresh_name(&format!("{adapted}_u"), &all_idents)
+            } else {
+                adapted
+            };
+            uniforms.push(DeclaredUniform {
+                name: u.name.clone(),
+                block_name,
+                ty: u.ty,
+                source,
+                default: u.default.clone(),
+                stages: vec![*stage],
+                spans: vec![(*stage, u.span.clone())],
+            });
+        }
+        for s in &scan.samplers {
+            if let Some((osi, ospan, oty)) = first_place.get(&s.name) {
+                if oty != s.kind.combined {
+                    let mut d = diagnostic(
+                        input,
+                        &AdaptProblem::UniformTypeConflict {
+                            name: s.name.clone(),
+                            vertex: if *osi == 0 {
+                                oty.clone()
+                            } else {
+                                s.kind.combined.into()
+                            },
+                            fragment: if *osi == 0 {
+                                s.kind.combined.into()
+                            } else {
+                                oty.clone()
+                            },
+                        },
+                        Some(s.span.clone()),
+                    );
+                    d.labels.push(label(
+                        &stages[*osi].0.src.path,
+                        ospan.clone(),
+                        format!("declared `{oty}` here"),
+                    ));
+                    errors.push(d);
+                } else if let Some(t) = textures.iter_mut().find(|t| t.name == s.name) {
+                    if !t.stages.contains(stage) {
+                        t.stages.push(*stage);
+                    }
+                }
+                continue;
+            }
+            first_place.insert(
+                s.name.clone(),
+                (si, s.span.clone(), s.kind.combined.to_string()),
+            );
+            samplers.insert(s.name.clone(), s.kind);
+            let k = textures.len() as u32;
+            textures.push(TextureBinding {
+                name: s.name.clone(),
+                set: interface::UNIFORM_SET,
+                texture_binding: interface::UNIFORM_BINDING + 1 + 2 * k,
+                sampler_binding: interface::UNIFORM_BINDING + 2 + 2 * k,
+                stages: vec![*stage],
+            });
+        }
+    }
+    if !errors.is_empty() {
+        return Err(errors);
+    }
+    for u in &uniforms {
+        if u.source == UniformSource::User && u.default.is_none() {
+            let (stage, span) = u.spans[0].clone();
+            if let Some((input, _, _)) = stages.iter().find(|(_, _, s)| *s == stage) {
+                warnings.push(diagnostic(
+                    input,
+                    &AdaptProblem::NoInitialiser {
+                        name: u.name.clone(),
+                    },
+                    Some(span),
+                ));
+            }
+        }
+    }
+    let mut header = String::new();
+    if !uniforms.is_empty() {
+        header.push_str(&format!(
+            "layout(std140, set = {}, binding = {}) uniform ShadelabUniforms {{",
+            interface::UNIFORM_SET,
+            interface::UNIFORM_BINDING
+        ));
+        for u in &uniforms {
+            header.push_str(&format!(" {} {};", u.ty.block_carrier(), u.block_name));
+        }
+        header.push_str(" };");
+    }
+    for t in &textures {
+        let kind = samplers[&t.name];
+        let name = renames
+            .get(&t.name)
+            .cloned()
+            .unwrap_or_else(|| t.name.clone());
+        header.push_str(&format!(
+            " layout(set = {}, binding = {}) uniform {} {name}; layout(set = {}, binding = {}) uniform {} {name}_sampler;",
+            t.set, t.texture_binding, kind.texture, t.set, t.sampler_binding, kind.sampler
+        ));
+    }
+    let members = uniforms
+        .iter()
+        .map(|u| (u.name.clone(), (u.block_name.clone(), u.ty)))
+        .collect();
+    Ok((uniforms, textures, header, members, samplers))
+}

@@ -24,6 +24,10 @@ pub enum Piece {
 pub struct Edit {
     pub range: Range<usize>,
     pub pieces: Vec<Piece>,
+    /// The edit applies only where the range stands; a piece that copies exactly
+    /// this range elsewhere shows the original (e.g. a moved initialiser, or an
+    /// argument replaced by a temporary that is also copied into and out of).
+    pub local: bool,
 }
 
 impl Edit {
@@ -34,13 +38,16 @@ impl Edit {
                 anchor: range.clone(),
             }],
             range,
+            local: false,
         }
     }
 
-    fn is_deletion(&self) -> bool {
-        self.pieces
-            .iter()
-            .all(|p| matches!(p, Piece::Text { text, .. } if text.is_empty()))
+    /// Removes `range` here; copies of it elsewhere keep the text.
+    pub fn remove_local(range: Range<usize>) -> Edit {
+        Edit {
+            local: true,
+            ..Edit::replace(range, "")
+        }
     }
 
     pub fn insert(at: usize, text: impl Into<String>) -> Edit {
@@ -50,6 +57,7 @@ impl Edit {
                 text: text.into(),
                 anchor: at..at,
             }],
+            local: false,
         }
     }
 }
@@ -78,7 +86,12 @@ pub struct SourceMap {
 
 fn line_starts(text: &str) -> Vec<usize> {
     std::iter::once(0)
-        .chain(text.bytes().enumerate().filter(|(_, b)| *b == b'\n').map(|(i, _)| i + 1))
+        .chain(
+            text.bytes()
+                .enumerate()
+                .filter(|(_, b)| *b == b'\n')
+                .map(|(i, _)| i + 1),
+        )
         .collect()
 }
 
@@ -102,10 +115,7 @@ impl SourceMap {
 
     /// Adapted 1-based line -> original 1-based line (glslang reports lines only).
     pub fn line_to_original(&self, adapted_line: usize) -> usize {
-        let Some(&start) = self
-            .adapted_line_starts
-            .get(adapted_line.saturating_sub(1))
-        else {
+        let Some(&start) = self.adapted_line_starts.get(adapted_line.saturating_sub(1)) else {
             return self.original_line_starts.len();
         };
         self.original_line_of(self.to_original(start))
@@ -141,8 +151,7 @@ pub fn apply(original: &str, edits: Vec<Edit>) -> (String, SourceMap) {
     });
     let edits: Vec<Edit> = edits.into_iter().map(|(_, e)| e).collect();
     let mut out = Output::default();
-    let mut used = vec![false; edits.len()];
-    render(original, &edits, &mut used, 0..original.len(), &mut out);
+    render(original, &edits, 0..original.len(), false, &mut out);
     let map = SourceMap {
         adapted_line_starts: line_starts(&out.text),
         original_line_starts: line_starts(original),
@@ -188,25 +197,30 @@ impl Output {
     }
 }
 
-/// Renders `range` of the original with the edits inside it. Each edit is
-/// rendered once: where its range is first reached, or inside the piece that
-/// re-renders the original text around it.
-fn render(original: &str, edits: &[Edit], used: &mut [bool], range: Range<usize>, out: &mut Output) {
-    let nested = range != (0..original.len());
+/// Renders `range` of the original with the edits inside it. `nested`: this is
+/// a piece re-rendering original text, where inserts on its boundaries belong
+/// to the text around it and a `local` edit of exactly this range is not applied.
+fn render(original: &str, edits: &[Edit], range: Range<usize>, nested: bool, out: &mut Output) {
     let mut cursor = range.start;
     let mut i = edits.partition_point(|e| e.range.start < range.start);
     while i < edits.len() && edits[i].range.start <= range.end {
         let e = &edits[i];
-        // The deletion that moves this very range elsewhere is not part of it.
-        let moving_deletion = nested && e.range == range && e.is_deletion();
-        if !used[i] && !moving_deletion && e.range.start >= cursor && e.range.end <= range.end && range_ok(original, &e.range) {
-            used[i] = true;
+        let boundary_insert = nested
+            && e.range.is_empty()
+            && (e.range.start == range.start || e.range.start == range.end);
+        let own_local = nested && e.local && e.range == range;
+        if !boundary_insert
+            && !own_local
+            && e.range.start >= cursor
+            && e.range.end <= range.end
+            && range_ok(original, &e.range)
+        {
             out.copy(original, cursor..e.range.start);
             for piece in &e.pieces {
                 match piece {
                     Piece::Text { text, anchor } => out.insert(text, anchor),
                     Piece::Original(r) if range_ok(original, r) => {
-                        render(original, edits, used, r.clone(), out)
+                        render(original, edits, r.clone(), true, out)
                     }
                     Piece::Original(_) => {}
                 }
@@ -244,10 +258,7 @@ mod tests {
         let src = "#version 150\nfloat x;\n";
         let (text, map) = apply(
             src,
-            vec![
-                Edit::replace(9..12, "450"),
-                Edit::insert(13, "// header\n"),
-            ],
+            vec![Edit::replace(9..12, "450"), Edit::insert(13, "// header\n")],
         );
         assert_eq!(text, "#version 450\n// header\nfloat x;\n");
         assert_eq!(map.line_to_original(2), 2);
@@ -273,15 +284,22 @@ mod tests {
         let src = "x = f(sample); main{}";
         let init = 4..13;
         let edits = vec![
-            Edit::replace(init.clone(), ""),
+            Edit::remove_local(init.clone()),
             Edit::replace(6..12, "sample_"),
             Edit {
                 range: 20..20,
                 pieces: vec![
-                    Piece::Text { text: "x = ".into(), anchor: 0..1 },
+                    Piece::Text {
+                        text: "x = ".into(),
+                        anchor: 0..1,
+                    },
                     Piece::Original(init),
-                    Piece::Text { text: ";".into(), anchor: 13..14 },
+                    Piece::Text {
+                        text: ";".into(),
+                        anchor: 13..14,
+                    },
                 ],
+                local: false,
             },
         ];
         let (text, map) = apply(src, edits);

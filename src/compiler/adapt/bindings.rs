@@ -1,0 +1,624 @@
+//! What one stage declares at global scope: its version, loose uniforms, samplers,
+//! inputs and outputs, with their places.
+//!
+//! In: the parsed items of a stage. Out: a [`StageScan`] listing each interface
+//! declaration with its type, span and initialiser value. Refuses (as
+//! [`AdaptProblem`]s with spans): a missing or non-1.50 `#version`, uniform arrays
+//! and struct uniforms, uniform initialisers that are not constants it can evaluate.
+
+use std::collections::{BTreeSet, HashMap};
+use std::ops::Range;
+
+use super::declarations::{parse, Item, Storage, Tokens};
+use super::lex::{tokenize, Token, TokenKind};
+use super::AdaptProblem;
+use crate::compiler::Stage;
+use crate::interface::GlslType;
+
+/// The GLSL version a stage asks for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Version {
+    /// `#version 150` or `150 core`: adapted.
+    Glsl150,
+    /// `#version 450`: passed through as written.
+    Vulkan450,
+}
+
+/// A sampler type of GLSL 1.50 and what it becomes under Vulkan GLSL.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SamplerKind {
+    /// `sampler2D`: the combined type, also the constructor in the rewritten uses.
+    pub combined: &'static str,
+    /// `texture2D`: the separate image type.
+    pub texture: &'static str,
+    /// `sampler` or `samplerShadow`.
+    pub sampler: &'static str,
+}
+
+const fn sk(combined: &'static str, texture: &'static str, sampler: &'static str) -> SamplerKind {
+    SamplerKind {
+        combined,
+        texture,
+        sampler,
+    }
+}
+
+pub const SAMPLER_KINDS: [SamplerKind; 16] = [
+    sk("sampler1D", "texture1D", "sampler"),
+    sk("sampler2D", "texture2D", "sampler"),
+    sk("sampler3D", "texture3D", "sampler"),
+    sk("samplerCube", "textureCube", "sampler"),
+    sk("sampler2DRect", "texture2DRect", "sampler"),
+    sk("sampler1DArray", "texture1DArray", "sampler"),
+    sk("sampler2DArray", "texture2DArray", "sampler"),
+    sk("sampler1DShadow", "texture1D", "samplerShadow"),
+    sk("sampler2DShadow", "texture2D", "samplerShadow"),
+    sk("samplerCubeShadow", "textureCube", "samplerShadow"),
+    sk("sampler2DArrayShadow", "texture2DArray", "samplerShadow"),
+    sk("isampler2D", "itexture2D", "sampler"),
+    sk("usampler2D", "utexture2D", "sampler"),
+    sk("isampler3D", "itexture3D", "sampler"),
+    sk("usampler3D", "utexture3D", "sampler"),
+    sk("isamplerCube", "itextureCube", "sampler"),
+];
+
+pub fn sampler_kind(ty: &str) -> Option<SamplerKind> {
+    SAMPLER_KINDS.iter().copied().find(|k| k.combined == ty)
+}
+
+/// A loose, non-sampler uniform.
+#[derive(Debug, Clone)]
+pub struct UniformDecl {
+    pub name: String,
+    pub ty: GlslType,
+    pub default: Option<Vec<f64>>,
+    pub span: Range<usize>,
+}
+
+#[derive(Debug, Clone)]
+pub struct SamplerDecl {
+    pub name: String,
+    pub kind: SamplerKind,
+    pub span: Range<usize>,
+}
+
+/// An `in` or `out` of a stage: a variable, or an interface block as one unit.
+#[derive(Debug, Clone)]
+pub struct IoDecl {
+    /// The variable's name, or the block's name.
+    pub name: String,
+    /// The type as written (the block name for blocks).
+    pub ty: String,
+    pub array: Option<u32>,
+    /// Locations it takes (matrix columns times array length; blocks: the sum).
+    pub slots: u32,
+    pub interpolation: String,
+    /// Index of the item and of the declarator in it.
+    pub item: usize,
+    pub declarator: usize,
+    pub span: Range<usize>,
+    /// Block members: name, type, span, slots.
+    pub members: Vec<(String, String, Range<usize>, u32)>,
+    pub is_block: bool,
+    /// Declared with `attribute` or `varying`.
+    pub legacy: bool,
+}
+
+/// One stage, read.
+pub struct StageScan<'a> {
+    pub text: &'a str,
+    pub all: Vec<Token>,
+    pub toks: Tokens<'a>,
+    pub items: Vec<Item>,
+    pub version: Version,
+    /// The version number (and profile) inside the `#version` line.
+    pub version_span: Range<usize>,
+    pub uniforms: Vec<UniformDecl>,
+    pub samplers: Vec<SamplerDecl>,
+    pub inputs: Vec<IoDecl>,
+    pub outputs: Vec<IoDecl>,
+    /// Item indices of the loose-uniform declarations (removed from the text).
+    pub uniform_items: Vec<usize>,
+    /// Functions by name: item indices.
+    pub functions: HashMap<String, Vec<usize>>,
+    pub idents: BTreeSet<&'a str>,
+}
+
+/// A problem with a place: (problem, span in this stage's original text).
+pub type Located = (AdaptProblem, Option<Range<usize>>);
+
+/// Reads a stage. Errors are returned all at once where they are independent.
+pub fn scan(text: &str, stage: Stage) -> Result<StageScan<'_>, Vec<Located>> {
+    let all = tokenize(text);
+    let mut errors = Vec::new();
+    if let Some(t) = all
+        .iter()
+        .find(|t| t.kind == TokenKind::BlockComment { terminated: false })
+    {
+        errors.push((
+            AdaptProblem::UnterminatedComment,
+            Some(t.span.start..t.span.start + 2),
+        ));
+    }
+    let (version, version_span) = match read_version(text, &all) {
+        Ok(v) => v,
+        Err(e) => {
+            errors.push(e);
+            return Err(errors);
+        }
+    };
+    let toks = Tokens::new(text, &all);
+    let items = parse(&toks);
+    let idents = toks
+        .toks
+        .iter()
+        .filter(|t| t.kind == TokenKind::Ident)
+        .map(|t| &text[t.span.clone()])
+        .collect();
+    let mut s = StageScan {
+        text,
+        all: all.clone(),
+        toks,
+        items: Vec::new(),
+        version,
+        version_span,
+        uniforms: Vec::new(),
+        samplers: Vec::new(),
+        inputs: Vec::new(),
+        outputs: Vec::new(),
+        uniform_items: Vec::new(),
+        functions: HashMap::new(),
+        idents,
+    };
+    for (idx, item) in items.iter().enumerate() {
+        match item {
+            Item::Function(f) => s.functions.entry(f.name.clone()).or_default().push(idx),
+            Item::Decl(d) => {
+                let legacy = matches!(d.storage, Storage::Attribute | Storage::Varying);
+                let interpolation = d.interpolation.clone().unwrap_or_else(|| "smooth".into());
+                match d.storage {
+                    Storage::Uniform if d.block.is_none() && version == Version::Glsl150 => {
+                        s.uniform_items.push(idx);
+                        for decl in &d.declarators {
+                            let span = decl.name_span.clone();
+                            if let Some(kind) = sampler_kind(&d.ty) {
+                                s.samplers.push(SamplerDecl {
+                                    name: decl.name.clone(),
+                                    kind,
+                                    span,
+                                });
+                                continue;
+                            }
+                            if decl.array.is_some() {
+                                errors.push((
+                                    AdaptProblem::UniformArray {
+                                        name: decl.name.clone(),
+                                    },
+                                    Some(span),
+                                ));
+                                continue;
+                            }
+                            let Some(ty) = GlslType::from_name(&d.ty) else {
+                                errors.push((
+                                    AdaptProblem::UniformType {
+                                        name: decl.name.clone(),
+                                        ty: d.ty.clone(),
+                                    },
+                                    Some(s.toks.span(d.ty_tok)),
+                                ));
+                                continue;
+                            };
+                            let default = match decl.init {
+                                None => None,
+                                Some((a, b)) => match evaluate(&s.toks, a, b, ty) {
+                                    Some(v) => Some(v),
+                                    None => {
+                                        errors.push((
+                                            AdaptProblem::UniformInitialiser {
+                                                name: decl.name.clone(),
+                                                ty,
+                                            },
+                                            Some(s.toks.range(a, b)),
+                                        ));
+                                        continue;
+                                    }
+                                },
+                            };
+                            s.uniforms.push(UniformDecl {
+                                name: decl.name.clone(),
+                                ty,
+                                default,
+                                span,
+                            });
+                        }
+                    }
+                    Storage::In | Storage::Out | Storage::Attribute | Storage::Varying => {
+                        let list: Vec<IoDecl> = if let Some(b) = &d.block {
+                            let members: Vec<_> = b
+                                .members
+                                .iter()
+                                .map(|m| {
+                                    let n = m.array.as_ref().map_or(1, |a| a.len.unwrap_or(1));
+                                    (
+                                        m.name.clone(),
+                                        m.ty.clone(),
+                                        m.name_span.clone(),
+                                        slots_of(&m.ty) * n,
+                                    )
+                                })
+                                .collect();
+                            vec![IoDecl {
+                                name: b.name.clone(),
+                                ty: b.name.clone(),
+                                array: None,
+                                slots: members.iter().map(|m| m.3).sum::<u32>().max(1),
+                                interpolation,
+                                item: idx,
+                                declarator: 0,
+                                span: b.name_span.clone(),
+                                members,
+                                is_block: true,
+                                legacy,
+                            }]
+                        } else {
+                            d.declarators
+                                .iter()
+                                .enumerate()
+                                .map(|(k, decl)| {
+                                    let array = decl.array.as_ref().map(|a| a.len.unwrap_or(1));
+                                    IoDecl {
+                                        name: decl.name.clone(),
+                                        ty: d.ty.clone(),
+                                        array,
+                                        slots: slots_of(&d.ty) * array.unwrap_or(1),
+                                        interpolation: interpolation.clone(),
+                                        item: idx,
+                                        declarator: k,
+                                        span: decl.name_span.clone(),
+                                        members: Vec::new(),
+                                        is_block: false,
+                                        legacy,
+                                    }
+                                })
+                                .collect()
+                        };
+                        // `varying` is an output of the vertex stage and an input of
+                        // the fragment stage; the caller sorts that out by stage.
+                        match (d.storage, stage) {
+                            (Storage::Out, _) | (Storage::Varying, Stage::Vertex) => {
+                                s.outputs.extend(list)
+                            }
+                            _ => s.inputs.extend(list),
+                        }
+                    }
+                    _ => {}
+                }
+            }
+            _ => {}
+        }
+    }
+    s.items = items;
+    if errors.is_empty() {
+        Ok(s)
+    } else {
+        Err(errors)
+    }
+}
+
+/// Locations a value of this type takes: one per matrix column.
+pub fn slots_of(ty: &str) -> u32 {
+    match ty.strip_prefix("mat").or_else(|| ty.strip_prefix("dmat")) {
+        Some(rest) => rest
+            .chars()
+            .next()
+            .and_then(|c| c.to_digit(10))
+            .unwrap_or(1),
+        None => 1,
+    }
+}
+
+fn read_version(text: &str, all: &[Token]) -> Result<(Version, Range<usize>), Located> {
+    let Some(first) = all
+        .iter()
+        .find(|t| !t.is_trivia() || t.kind == TokenKind::Preprocessor)
+    else {
+        return Err((AdaptProblem::MissingVersion, None));
+    };
+    let line = &text[first.span.clone()];
+    let body = line.trim_start_matches('#').trim_start();
+    let Some(rest) = body.strip_prefix("version") else {
+        return Err((
+            AdaptProblem::MissingVersion,
+            Some(first.span.start..first.span.start + 1),
+        ));
+    };
+    let words: Vec<&str> = rest.split_whitespace().collect();
+    let rest_start = first.span.start + (line.len() - rest.len());
+    let lead = rest.len() - rest.trim_start().len();
+    let span = rest_start + lead..rest_start + rest.trim_end().len();
+    match words.as_slice() {
+        ["150"] | ["150", "core"] => Ok((Version::Glsl150, span)),
+        ["450"] | ["450", "core"] => Ok((Version::Vulkan450, span)),
+        _ => Err((
+            AdaptProblem::WrongVersion {
+                found: rest.trim().to_string(),
+            },
+            Some(span),
+        )),
+    }
+}
+
+/// A constant value: components and whether they are integers.
+#[derive(Debug, Clone)]
+struct Value {
+    comps: Vec<f64>,
+    int: bool,
+}
+
+/// Evaluates a constant initialiser (literals, constructors, unary and binary
+/// `+ - * /` componentwise) to the components of `ty`, or `None`.
+pub fn evaluate(t: &Tokens, a: usize, b: usize, ty: GlslType) -> Option<Vec<f64>> {
+    let mut p = ConstParser {
+        t,
+        i: a,
+        end: b + 1,
+    };
+    let v = p.expr(0)?;
+    if p.i != p.end {
+        return None;
+    }
+    if v.comps.len() != ty.components() {
+        return None;
+    }
+    Some(v.comps)
+}
+
+struct ConstParser<'t, 'a> {
+    t: &'t Tokens<'a>,
+    i: usize,
+    end: usize,
+}
+
+impl ConstParser<'_, '_> {
+    fn peek(&self) -> &str {
+        if self.i < self.end {
+            self.t.s(self.i)
+        } else {
+            ""
+        }
+    }
+
+    fn expr(&mut self, depth: usize) -> Option<Value> {
+        // Deeply nested input is refused rather than overflowing the stack.
+        if depth > 64 {
+            return None;
+        }
+        let mut v = self.term(depth)?;
+        while matches!(self.peek(), "+" | "-") {
+            let op = self.peek().to_string();
+            self.i += 1;
+            let r = self.term(depth)?;
+            v = combine(v, r, |a, b| if op == "+" { a + b } else { a - b }, false)?;
+        }
+        Some(v)
+    }
+
+    fn term(&mut self, depth: usize) -> Option<Value> {
+        let mut v = self.unary(depth)?;
+        while matches!(self.peek(), "*" | "/") {
+            let op = self.peek().to_string();
+            self.i += 1;
+            let r = self.unary(depth)?;
+            if op == "/" {
+                v = combine(v, r, |a, b| a / b, true)?;
+            } else {
+                v = combine(v, r, |a, b| a * b, false)?;
+            }
+        }
+        Some(v)
+    }
+
+    fn unary(&mut self, depth: usize) -> Option<Value> {
+        match self.peek() {
+            "-" => {
+                self.i += 1;
+                let mut v = self.unary(depth + 1)?;
+                v.comps.iter_mut().for_each(|c| *c = -*c);
+                Some(v)
+            }
+            "+" => {
+                self.i += 1;
+                self.unary(depth + 1)
+            }
+            _ => self.primary(depth),
+        }
+    }
+
+    fn primary(&mut self, depth: usize) -> Option<Value> {
+        let tok = self.peek().to_string();
+        self.i += 1;
+        if tok == "(" {
+            let v = self.expr(depth + 1)?;
+            (self.peek() == ")").then_some(())?;
+            self.i += 1;
+            return Some(v);
+        }
+        if tok == "true" || tok == "false" {
+            return Some(Value {
+                comps: vec![if tok == "true" { 1.0 } else { 0.0 }],
+                int: true,
+            });
+        }
+        if tok.starts_with(|c: char| c.is_ascii_digit() || c == '.') {
+            return parse_number(&tok);
+        }
+        let ty = match tok.as_str() {
+            "float" => GlslType::Float,
+            "int" => GlslType::Int,
+            "uint" => GlslType::UInt,
+            "bool" => GlslType::Bool,
+            other => GlslType::from_name(other)?,
+        };
+        (self.peek() == "(").then_some(())?;
+        self.i += 1;
+        let mut args = Vec::new();
+        loop {
+            args.push(self.expr(depth + 1)?);
+            match self.peek() {
+                "," => self.i += 1,
+                ")" => {
+                    self.i += 1;
+                    break;
+                }
+                _ => return None,
+            }
+        }
+        construct(ty, &args)
+    }
+}
+
+fn parse_number(tok: &str) -> Option<Value> {
+    let lower = tok.to_ascii_lowercase();
+    if let Some(hex) = lower.strip_prefix("0x") {
+        let digits = hex.trim_end_matches('u');
+        return Some(Value {
+            comps: vec![u64::from_str_radix(digits, 16).ok()? as f64],
+            int: true,
+        });
+    }
+    let is_float = lower.contains(['.', 'e']) || lower.ends_with('f');
+    let digits = lower.trim_end_matches(['u', 'f', 'l']);
+    let v: f64 = digits.parse().ok()?;
+    Some(Value {
+        comps: vec![v],
+        int: !is_float,
+    })
+}
+
+fn combine(a: Value, b: Value, f: impl Fn(f64, f64) -> f64, divide: bool) -> Option<Value> {
+    let int = a.int && b.int;
+    let n = match (a.comps.len(), b.comps.len()) {
+        (x, y) if x == y => x,
+        (1, y) => y,
+        (x, 1) => x,
+        _ => return None,
+    };
+    // Matrix products are not componentwise; only vectors and scalars here.
+    if n > 4 {
+        return None;
+    }
+    let get = |v: &Value, i: usize| {
+        if v.comps.len() == 1 {
+            v.comps[0]
+        } else {
+            v.comps[i]
+        }
+    };
+    let mut comps = Vec::with_capacity(n);
+    for i in 0..n {
+        let (x, y) = (get(&a, i), get(&b, i));
+        if divide && int && y == 0.0 {
+            return None;
+        }
+        let r = f(x, y);
+        comps.push(if divide && int { r.trunc() } else { r });
+    }
+    Some(Value { comps, int })
+}
+
+fn construct(ty: GlslType, args: &[Value]) -> Option<Value> {
+    let n = ty.components();
+    let flat: Vec<f64> = args.iter().flat_map(|a| a.comps.iter().copied()).collect();
+    let mut comps = if args.len() == 1 && args[0].comps.len() == 1 {
+        let x = args[0].comps[0];
+        if ty.columns() > 1 {
+            // A scalar makes a diagonal matrix.
+            let c = ty.columns();
+            (0..n)
+                .map(|i| if i / c == i % c { x } else { 0.0 })
+                .collect()
+        } else {
+            vec![x; n]
+        }
+    } else if flat.len() >= n && (ty.columns() == 1 || flat.len() == n) {
+        flat[..n].to_vec()
+    } else {
+        return None;
+    };
+    let int = match ty.scalar_kind() {
+        crate::interface::ScalarKind::Float => false,
+        crate::interface::ScalarKind::Bool => {
+            comps
+                .iter_mut()
+                .for_each(|c| *c = if *c != 0.0 { 1.0 } else { 0.0 });
+            true
+        }
+        _ => {
+            comps.iter_mut().for_each(|c| *c = c.trunc());
+            true
+        }
+    };
+    Some(Value { comps, int })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn eval(src: &str, ty: GlslType) -> Option<Vec<f64>> {
+        let all = tokenize(src);
+        let t = Tokens::new(src, &all);
+        evaluate(&t, 0, t.toks.len() - 1, ty)
+    }
+
+    #[test]
+    fn evaluates_constant_initialisers() {
+        assert_eq!(eval("32.0", GlslType::Float), Some(vec![32.0]));
+        assert_eq!(eval("-1", GlslType::Float), Some(vec![-1.0]));
+        assert_eq!(
+            eval("vec3(1, 0.5, -2.0)", GlslType::Vec3),
+            Some(vec![1.0, 0.5, -2.0])
+        );
+        assert_eq!(eval("vec3(0.25)", GlslType::Vec3), Some(vec![0.25; 3]));
+        assert_eq!(
+            eval("vec4(vec2(1.0, 2.0), 3.0, 4.0)", GlslType::Vec4),
+            Some(vec![1.0, 2.0, 3.0, 4.0])
+        );
+        assert_eq!(
+            eval("1.0 / 4.0 + 2.0 * 3.0", GlslType::Float),
+            Some(vec![6.25])
+        );
+        assert_eq!(eval("7 / 2", GlslType::Int), Some(vec![3.0]));
+        assert_eq!(eval("true", GlslType::Bool), Some(vec![1.0]));
+        assert_eq!(
+            eval("mat2(2.0)", GlslType::Mat2),
+            Some(vec![2.0, 0.0, 0.0, 2.0])
+        );
+        assert_eq!(eval("1.5e1f", GlslType::Float), Some(vec![15.0]));
+    }
+
+    #[test]
+    fn refuses_what_it_cannot_evaluate() {
+        assert_eq!(eval("sin(1.0)", GlslType::Float), None);
+        assert_eq!(eval("vec3(1.0, 2.0)", GlslType::Vec3), None);
+        assert_eq!(eval("other", GlslType::Float), None);
+        assert_eq!(eval("1.0 1.0", GlslType::Float), None);
+        assert_eq!(eval("vec3(1.0)", GlslType::Float), None);
+        assert_eq!(eval("1 / 0", GlslType::Int), None);
+    }
+
+    #[test]
+    fn reads_the_version() {
+        let v = |s: &str| {
+            read_version(s, &tokenize(s))
+                .map(|(v, _)| v)
+                .map_err(|e| e.0.to_string())
+        };
+        assert_eq!(v("#version 150\n"), Ok(Version::Glsl150));
+        assert_eq!(v("// x\n#version 150 core\n"), Ok(Version::Glsl150));
+        assert_eq!(v("#version 450\n"), Ok(Version::Vulkan450));
+        assert!(v("#version 330\n").unwrap_err().contains("1.50"));
+        assert!(v("void main(){}").unwrap_err().contains("#version"));
+        assert!(v("").unwrap_err().contains("#version"));
+    }
+}

@@ -1,0 +1,518 @@
+//! The global structure of one GLSL stage: declarations, interface blocks,
+//! structs and functions, with their byte spans.
+//!
+//! In: the significant tokens of a stage (trivia removed). Out: [`Item`]s in source
+//! order. Refuses nothing: a stretch it cannot read becomes [`Item::Other`], left
+//! for the compilers to report, so a syntax error never stops the adapter.
+
+use std::ops::Range;
+
+use super::lex::{Token, TokenKind};
+
+/// The significant tokens of a stage and the text they point into.
+pub struct Tokens<'a> {
+    pub text: &'a str,
+    pub toks: Vec<Token>,
+}
+
+impl<'a> Tokens<'a> {
+    pub fn new(text: &'a str, all: &[Token]) -> Tokens<'a> {
+        Tokens {
+            text,
+            toks: all.iter().filter(|t| !t.is_trivia()).cloned().collect(),
+        }
+    }
+
+    /// The text of token `i`, or "" past the end.
+    pub fn s(&self, i: usize) -> &'a str {
+        self.toks.get(i).map_or("", |t| &self.text[t.span.clone()])
+    }
+
+    pub fn span(&self, i: usize) -> Range<usize> {
+        self.toks
+            .get(i)
+            .map_or(self.text.len()..self.text.len(), |t| t.span.clone())
+    }
+
+    pub fn is_ident(&self, i: usize) -> bool {
+        self.toks.get(i).is_some_and(|t| t.kind == TokenKind::Ident)
+    }
+
+    /// Byte range from the start of token `a` to the end of token `b` (inclusive).
+    pub fn range(&self, a: usize, b: usize) -> Range<usize> {
+        let start = self.span(a).start;
+        let end = self.span(b).end.max(start);
+        start..end
+    }
+
+    /// The index of the bracket closing the one at `open`, or the last token.
+    pub fn matching(&self, open: usize) -> usize {
+        let mut depth = 0usize;
+        let mut i = open;
+        while i < self.toks.len() {
+            match self.s(i) {
+                "(" | "[" | "{" => depth += 1,
+                ")" | "]" | "}" => {
+                    depth = depth.saturating_sub(1);
+                    if depth == 0 {
+                        return i;
+                    }
+                }
+                _ => {}
+            }
+            i += 1;
+        }
+        self.toks.len().saturating_sub(1)
+    }
+
+    /// The first index at or after `from` (and before `end`) where `stop` holds at
+    /// bracket depth 0, or `end`.
+    pub fn find_at_depth0(&self, from: usize, end: usize, stop: impl Fn(&str) -> bool) -> usize {
+        let mut depth = 0usize;
+        let mut i = from;
+        while i < end {
+            let s = self.s(i);
+            if depth == 0 && stop(s) {
+                return i;
+            }
+            match s {
+                "(" | "[" | "{" => depth += 1,
+                ")" | "]" | "}" => {
+                    if depth == 0 {
+                        return i;
+                    }
+                    depth -= 1;
+                }
+                _ => {}
+            }
+            i += 1;
+        }
+        end
+    }
+}
+
+/// Storage qualifier of a global declaration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Storage {
+    None,
+    Const,
+    Uniform,
+    In,
+    Out,
+    Attribute,
+    Varying,
+}
+
+#[derive(Debug, Clone)]
+pub struct ArraySpec {
+    /// The size when it is a plain integer literal.
+    pub len: Option<u32>,
+    pub span: Range<usize>,
+}
+
+#[derive(Debug, Clone)]
+pub struct Declarator {
+    pub name: String,
+    /// Token index of the name.
+    pub name_tok: usize,
+    pub name_span: Range<usize>,
+    pub array: Option<ArraySpec>,
+    /// The initialiser expression (after `=`), as token indices (inclusive).
+    pub init: Option<(usize, usize)>,
+    /// Token index of the `=`.
+    pub eq_tok: Option<usize>,
+    /// Token index of the `,` or `;` that ends this declarator.
+    pub end_tok: usize,
+}
+
+#[derive(Debug, Clone)]
+pub struct BlockMember {
+    pub ty: String,
+    pub name: String,
+    pub name_span: Range<usize>,
+    pub array: Option<ArraySpec>,
+}
+
+#[derive(Debug, Clone)]
+pub struct InterfaceBlock {
+    pub name: String,
+    pub name_span: Range<usize>,
+    pub members: Vec<BlockMember>,
+}
+
+/// A global variable or interface-block declaration.
+#[derive(Debug, Clone)]
+pub struct GlobalDecl {
+    /// Token indices of the first token and of the closing `;`.
+    pub first: usize,
+    pub last: usize,
+    pub storage: Storage,
+    pub storage_tok: Option<usize>,
+    /// Token index of the type (or of the block name for blocks).
+    pub ty_tok: usize,
+    pub ty: String,
+    pub layout: bool,
+    /// `flat`, `smooth`, `noperspective`, as written.
+    pub interpolation: Option<String>,
+    pub declarators: Vec<Declarator>,
+    pub block: Option<InterfaceBlock>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ParamDir {
+    In,
+    Out,
+    InOut,
+}
+
+#[derive(Debug, Clone)]
+pub struct Param {
+    pub dir: ParamDir,
+    pub ty: String,
+    pub ty_tok: usize,
+    pub name: Option<String>,
+    pub name_tok: Option<usize>,
+    /// Token indices of the whole parameter (inclusive).
+    pub first: usize,
+    pub last: usize,
+}
+
+#[derive(Debug, Clone)]
+pub struct Function {
+    pub ret_ty: String,
+    pub name: String,
+    pub name_tok: usize,
+    pub params: Vec<Param>,
+    /// Token indices of `{` and `}` of the body; `None` for a prototype.
+    pub body: Option<(usize, usize)>,
+}
+
+#[derive(Debug, Clone)]
+pub enum Item {
+    Decl(GlobalDecl),
+    Function(Function),
+    /// `struct S { ... };` (any declarators after it are not interface).
+    Struct {
+        name: String,
+        first: usize,
+        last: usize,
+    },
+    Other {
+        first: usize,
+        last: usize,
+    },
+}
+
+const PRECISIONS: [&str; 3] = ["highp", "mediump", "lowp"];
+
+/// Reads the global items of a stage.
+pub fn parse(t: &Tokens) -> Vec<Item> {
+    let n = t.toks.len();
+    let mut items = Vec::new();
+    let mut i = 0;
+    while i < n {
+        if t.s(i) == ";" {
+            i += 1;
+            continue;
+        }
+        // An item ends at `;` at depth 0, or at the `}` of a function body.
+        let mut j = i;
+        let mut depth = 0usize;
+        let end = loop {
+            if j >= n {
+                break n - 1;
+            }
+            match t.s(j) {
+                "(" | "[" => depth += 1,
+                ")" | "]" => depth = depth.saturating_sub(1),
+                "{" if depth == 0 => {
+                    let close = t.matching(j);
+                    if j > i && t.s(j - 1) == ")" {
+                        break close;
+                    }
+                    j = close;
+                }
+                "{" => depth += 1,
+                "}" => depth = depth.saturating_sub(1),
+                ";" if depth == 0 => break j,
+                _ => {}
+            }
+            j += 1;
+        };
+        items.push(parse_item(t, i, end));
+        i = end + 1;
+    }
+    items
+}
+
+fn parse_item(t: &Tokens, first: usize, last: usize) -> Item {
+    let other = Item::Other { first, last };
+    let mut i = first;
+    let mut storage = Storage::None;
+    let mut storage_tok = None;
+    let mut layout = false;
+    let mut interpolation = None;
+    loop {
+        match t.s(i) {
+            "layout" if t.s(i + 1) == "(" => {
+                layout = true;
+                i = t.matching(i + 1) + 1;
+                continue;
+            }
+            "precision" => return other,
+            "const" => (storage, storage_tok) = (Storage::Const, Some(i)),
+            "uniform" => (storage, storage_tok) = (Storage::Uniform, Some(i)),
+            "in" => (storage, storage_tok) = (Storage::In, Some(i)),
+            "out" => (storage, storage_tok) = (Storage::Out, Some(i)),
+            "attribute" => (storage, storage_tok) = (Storage::Attribute, Some(i)),
+            "varying" => (storage, storage_tok) = (Storage::Varying, Some(i)),
+            "flat" | "smooth" | "noperspective" => interpolation = Some(t.s(i).to_string()),
+            "centroid" | "invariant" | "precise" => {}
+            s if PRECISIONS.contains(&s) => {}
+            _ => break,
+        }
+        i += 1;
+        if i > last {
+            return other;
+        }
+    }
+    if t.s(i) == "struct" {
+        let name = if t.is_ident(i + 1) {
+            t.s(i + 1).to_string()
+        } else {
+            String::new()
+        };
+        return Item::Struct { name, first, last };
+    }
+    if !t.is_ident(i) {
+        return other;
+    }
+    // An interface block: `in NAME { ... } instance;`.
+    if t.s(i + 1) == "{" && matches!(storage, Storage::In | Storage::Out | Storage::Uniform) {
+        let close = t.matching(i + 1);
+        let members = parse_members(t, i + 2, close);
+        let mut declarators = Vec::new();
+        if t.is_ident(close + 1) && close < last {
+            declarators = parse_declarators(t, close + 1, last);
+        }
+        return Item::Decl(GlobalDecl {
+            first,
+            last,
+            storage,
+            storage_tok,
+            ty_tok: i,
+            ty: t.s(i).to_string(),
+            layout,
+            interpolation,
+            declarators,
+            block: Some(InterfaceBlock {
+                name: t.s(i).to_string(),
+                name_span: t.span(i),
+                members,
+            }),
+        });
+    }
+    let ty_tok = i;
+    let ty = t.s(i).to_string();
+    i += 1;
+    // A sized array type (`float[3] a`) is read as the element type.
+    if t.s(i) == "[" {
+        i = t.matching(i) + 1;
+    }
+    if t.is_ident(i) && t.s(i + 1) == "(" {
+        let close = t.matching(i + 1);
+        let params = parse_params(t, i + 2, close);
+        let body = (t.s(close + 1) == "{").then(|| (close + 1, t.matching(close + 1)));
+        return Item::Function(Function {
+            ret_ty: ty,
+            name: t.s(i).to_string(),
+            name_tok: i,
+            params,
+            body,
+        });
+    }
+    if !t.is_ident(i) {
+        return other;
+    }
+    Item::Decl(GlobalDecl {
+        first,
+        last,
+        storage,
+        storage_tok,
+        ty_tok,
+        ty,
+        layout,
+        interpolation,
+        declarators: parse_declarators(t, i, last),
+        block: None,
+    })
+}
+
+fn parse_array(t: &Tokens, i: usize) -> (Option<ArraySpec>, usize) {
+    if t.s(i) != "[" {
+        return (None, i);
+    }
+    let close = t.matching(i);
+    let len = if close == i + 2 {
+        t.s(i + 1).parse::<u32>().ok()
+    } else {
+        None
+    };
+    (
+        Some(ArraySpec {
+            len,
+            span: t.range(i, close),
+        }),
+        close + 1,
+    )
+}
+
+/// `a [N] = init, b, c = init ;` from token `i` to the `;` at `last`.
+fn parse_declarators(t: &Tokens, mut i: usize, last: usize) -> Vec<Declarator> {
+    let mut out = Vec::new();
+    while i <= last && t.is_ident(i) {
+        let name_tok = i;
+        let (array, next) = parse_array(t, i + 1);
+        i = next;
+        let mut init = None;
+        let mut eq_tok = None;
+        if t.s(i) == "=" {
+            eq_tok = Some(i);
+            let end = t.find_at_depth0(i + 1, last + 1, |s| s == "," || s == ";");
+            if end > i + 1 {
+                init = Some((i + 1, end - 1));
+            }
+            i = end;
+        }
+        if !matches!(t.s(i), "," | ";") || i > last {
+            break;
+        }
+        out.push(Declarator {
+            name: t.s(name_tok).to_string(),
+            name_tok,
+            name_span: t.span(name_tok),
+            array,
+            init,
+            eq_tok,
+            end_tok: i,
+        });
+        i += 1;
+    }
+    out
+}
+
+fn parse_members(t: &Tokens, mut i: usize, close: usize) -> Vec<BlockMember> {
+    let mut out = Vec::new();
+    while i < close {
+        let end = t.find_at_depth0(i, close, |s| s == ";");
+        let mut k = i;
+        while k < end
+            && (PRECISIONS.contains(&t.s(k))
+                || matches!(
+                    t.s(k),
+                    "flat" | "smooth" | "noperspective" | "centroid" | "invariant"
+                ))
+        {
+            k += 1;
+        }
+        if t.is_ident(k) {
+            let ty = t.s(k).to_string();
+            for d in parse_declarators(t, k + 1, end) {
+                out.push(BlockMember {
+                    ty: ty.clone(),
+                    name: d.name,
+                    name_span: d.name_span,
+                    array: d.array,
+                });
+            }
+        }
+        i = end + 1;
+    }
+    out
+}
+
+fn parse_params(t: &Tokens, open_after: usize, close: usize) -> Vec<Param> {
+    let mut out = Vec::new();
+    let mut i = open_after;
+    while i < close {
+        let end = t.find_at_depth0(i, close, |s| s == ",");
+        let first = i;
+        let mut dir = ParamDir::In;
+        let mut k = i;
+        while k < end {
+            match t.s(k) {
+                "in" | "const" => {}
+                "out" => dir = ParamDir::Out,
+                "inout" => dir = ParamDir::InOut,
+                s if PRECISIONS.contains(&s) => {}
+                _ => break,
+            }
+            k += 1;
+        }
+        if k < end && !(t.s(k) == "void" && end == k + 1) {
+            let name_tok = (k + 1 < end && t.is_ident(k + 1)).then_some(k + 1);
+            out.push(Param {
+                dir,
+                ty: t.s(k).to_string(),
+                ty_tok: k,
+                name: name_tok.map(|n| t.s(n).to_string()),
+                name_tok,
+                first,
+                last: end - 1,
+            });
+        }
+        i = end + 1;
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::compiler::adapt::lex::tokenize;
+
+    fn items(src: &str) -> Vec<Item> {
+        let all = tokenize(src);
+        parse(&Tokens::new(src, &all))
+    }
+
+    #[test]
+    fn reads_uniforms_with_initialisers() {
+        let it = items("uniform float a = 1.0, b; uniform vec3 c = vec3(1, 2, 3);");
+        let Item::Decl(d) = &it[0] else {
+            panic!("{it:?}")
+        };
+        assert_eq!(d.storage, Storage::Uniform);
+        assert_eq!(d.declarators.len(), 2);
+        assert!(d.declarators[0].init.is_some() && d.declarators[1].init.is_none());
+        let Item::Decl(d) = &it[1] else { panic!() };
+        assert_eq!(d.ty, "vec3");
+        assert_eq!(d.declarators[0].name, "c");
+    }
+
+    #[test]
+    fn reads_functions_blocks_and_structs() {
+        let it = items(
+            "struct L { vec3 p; }; out V { vec3 n; flat int k; } v; \
+             float f(in float x, out vec3 y); void main() { if (a) { b; } }",
+        );
+        assert!(matches!(&it[0], Item::Struct { name, .. } if name == "L"));
+        let Item::Decl(d) = &it[1] else { panic!() };
+        let b = d.block.as_ref().unwrap();
+        assert_eq!(b.members.len(), 2);
+        assert_eq!(d.declarators[0].name, "v");
+        let Item::Function(f) = &it[2] else { panic!() };
+        assert_eq!(f.params[1].dir, ParamDir::Out);
+        assert!(f.body.is_none());
+        let Item::Function(m) = &it[3] else { panic!() };
+        assert_eq!(m.name, "main");
+        assert!(m.body.is_some());
+        assert_eq!(it.len(), 4);
+    }
+
+    #[test]
+    fn garbage_becomes_other_items() {
+        let it = items("}}} ( [ uniform ; 3 + ;");
+        assert!(it.iter().all(|i| matches!(i, Item::Other { .. })));
+    }
+}
