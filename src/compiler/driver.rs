@@ -268,6 +268,52 @@ fn adapted_messages(messages: &[GlslangMessage], jobs: &[StageJob]) -> Vec<Diagn
         .collect()
 }
 
+const NO_SECOND_OPINION: &str = "no second opinion: ";
+const NOT_VALIDATED: &str = "SPIR-V not validated: ";
+
+/// Whether a diagnostic is about the machine (a tool missing, crashing or
+/// hanging) rather than the shader.
+pub fn is_environmental(d: &Diagnostic) -> bool {
+    d.message.starts_with(NO_SECOND_OPINION) || d.message.starts_with(NOT_VALIDATED)
+}
+
+/// The adapter refused the files: its errors, unless glslang also rejected the
+/// original, in which case glslang's errors come first (they are what the
+/// course's OpenGL viewer would have said) and the adapter's are added where
+/// they are on other lines.
+pub fn merge_with_original(
+    adapter: Vec<Diagnostic>,
+    original: Option<Result<OriginalVerdict, ToolError>>,
+    sources: &[&ShaderSource],
+    opts: &CompileOptions,
+) -> Vec<Diagnostic> {
+    let mut out = Vec::new();
+    match original {
+        Some(Ok(verdict)) if !verdict.accepted => {
+            let glslang = original_messages(&verdict.messages, sources);
+            let covered: Vec<(std::path::PathBuf, Option<usize>)> = glslang
+                .iter()
+                .filter(|d| d.is_error())
+                .map(|d| (d.file.clone(), d.line))
+                .collect();
+            out.extend(glslang);
+            out.extend(
+                adapter
+                    .into_iter()
+                    .filter(|d| !d.is_error() || !covered.contains(&(d.file.clone(), d.line))),
+            );
+        }
+        Some(Err(err)) if opts.require_glslang => {
+            out.extend(adapter);
+            out.push(no_second_opinion(&err, &sources[0].path, true));
+        }
+        _ => out.extend(adapter),
+    }
+    // Errors first, in file order, then warnings.
+    out.sort_by_key(|d| std::cmp::Reverse(d.severity));
+    out
+}
+
 fn no_second_opinion(err: &ToolError, file: &std::path::Path, required: bool) -> Diagnostic {
     let severity = if required {
         Severity::Error
@@ -278,7 +324,7 @@ fn no_second_opinion(err: &ToolError, file: &std::path::Path, required: bool) ->
         severity,
         Origin::Glslang,
         file,
-        format!("no second opinion: {err}"),
+        format!("{NO_SECOND_OPINION}{err}"),
     )
     .with_note(if required {
         "--require-glslang is set; install glslang-tools (tools/setup) or drop the flag"
@@ -505,16 +551,15 @@ pub fn decide(
                     warnings.push(d);
                 }
             }
-            Some(Err(err)) => {
-                if !val_missing {
-                    val_missing = true;
-                    warnings.push(Diagnostic::warning(
-                        Origin::SpirvVal,
-                        &job.original.path,
-                        format!("SPIR-V not validated: {err}"),
-                    ));
-                }
+            Some(Err(err)) if !val_missing => {
+                val_missing = true;
+                warnings.push(Diagnostic::warning(
+                    Origin::SpirvVal,
+                    &job.original.path,
+                    format!("{NOT_VALIDATED}{err}"),
+                ));
             }
+            Some(Err(_)) => {}
             None => {}
         }
     }

@@ -111,7 +111,7 @@ pub fn compile_adapted(stages: &[(Stage, &str)]) -> Result<AdaptedOutput, ToolEr
 
 /// SPIR-V bytes -> words; `None` when the length is not a whole number of words.
 pub fn words_from_bytes(bytes: &[u8]) -> Option<Vec<u32>> {
-    if bytes.is_empty() || bytes.len() % 4 != 0 {
+    if bytes.is_empty() || !bytes.len().is_multiple_of(4) {
         return None;
     }
     Some(

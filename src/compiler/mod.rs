@@ -206,3 +206,471 @@ pub struct Compiled {
 pub struct CompileFailure {
     pub diagnostics: Vec<Diagnostic>,
 }
+
+/// A single file compiled alone (a `check` of a file without its partner).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct CompiledStage {
+    pub stage: Stage,
+    pub spv: Vec<u32>,
+    pub compiler: CompilerKind,
+    pub fallback_reason: Option<String>,
+    pub warnings: Vec<Diagnostic>,
+    #[serde(skip)]
+    pub from_cache: bool,
+}
+
+/// What the cache keeps: a compile that succeeded or failed for reasons in the
+/// files themselves.
+#[derive(Serialize, Deserialize)]
+enum CachedPair {
+    Compiled {
+        pair: CompiledPair,
+        warnings: Vec<Diagnostic>,
+    },
+    Failed(Vec<Diagnostic>),
+}
+
+#[derive(Serialize, Deserialize)]
+enum CachedStage {
+    Compiled(CompiledStage),
+    Failed(Vec<Diagnostic>),
+}
+
+impl driver::PositionMap for adapt::SourceMap {
+    fn to_original(&self, adapted_offset: usize) -> usize {
+        adapt::SourceMap::to_original(self, adapted_offset)
+    }
+    fn line_to_original(&self, adapted_line: usize) -> usize {
+        adapt::SourceMap::line_to_original(self, adapted_line)
+    }
+}
+
+/// A result that depends on the machine rather than the files (glslang or
+/// spirv-val missing, crashed or timed out) is not cached: the next run may
+/// have the tool.
+fn cacheable(diagnostics: &[Diagnostic]) -> bool {
+    !diagnostics.iter().any(driver::is_environmental)
+}
+
+fn cache_key(sources: &[&ShaderSource], name: &str, opts: &CompileOptions) -> cache::CacheKey {
+    let mut k = cache::KeyBuilder::new();
+    k.field("name", name.as_bytes());
+    for s in sources {
+        k.field("path", s.path.to_string_lossy().as_bytes());
+        k.field("stage", format!("{:?}", s.stage).as_bytes());
+        k.field("bytes", &s.bytes);
+    }
+    k.field(
+        "options",
+        format!(
+            "glslang={} require={} force={:?} free={}",
+            opts.glslang, opts.require_glslang, opts.force, opts.free_interface
+        )
+        .as_bytes(),
+    );
+    k.finish()
+}
+
+fn open_cache(opts: &CompileOptions) -> Option<cache::Cache> {
+    opts.cache
+        .as_deref()
+        .and_then(|d| cache::Cache::open(d).ok())
+}
+
+/// Starts glslang's check of the original text on its own thread, when asked.
+fn spawn_original_check<'s>(
+    scope: &'s std::thread::Scope<'s, '_>,
+    sources: &'s [&'s ShaderSource],
+    opts: &CompileOptions,
+) -> Option<
+    std::thread::ScopedJoinHandle<
+        's,
+        (
+            Result<glslang::OriginalVerdict, external::ToolError>,
+            Duration,
+        ),
+    >,
+> {
+    (opts.glslang || opts.require_glslang).then(|| {
+        scope.spawn(move || {
+            let t = std::time::Instant::now();
+            let stages: Vec<(Stage, &[u8])> = sources
+                .iter()
+                .map(|s| (s.stage, s.bytes.as_slice()))
+                .collect();
+            (glslang::check_original(&stages), t.elapsed())
+        })
+    })
+}
+
+fn join_original(
+    handle: Option<
+        std::thread::ScopedJoinHandle<
+            '_,
+            (
+                Result<glslang::OriginalVerdict, external::ToolError>,
+                Duration,
+            ),
+        >,
+    >,
+    timings: &mut CompileTimings,
+) -> Option<Result<glslang::OriginalVerdict, external::ToolError>> {
+    handle.map(|h| {
+        let (result, took) = h.join().unwrap_or_else(|_| {
+            (
+                Err(external::ToolError::Crashed {
+                    program: glslang::program(),
+                    how: "its runner thread panicked".into(),
+                }),
+                Duration::ZERO,
+            )
+        });
+        timings.glslang_original = took;
+        result
+    })
+}
+
+/// Compiles a vertex/fragment pair: glslang checks the original (in parallel),
+/// the adapter rewrites it to Vulkan GLSL 450, naga and glslang compile that,
+/// spirv-val checks both, reflection builds the [`PairInterface`]. See
+/// `driver` for the verdicts and `docs/compiler.md` for the whole story.
+pub fn compile_pair(src: &PairSources, opts: &CompileOptions) -> Result<Compiled, CompileFailure> {
+    let started = std::time::Instant::now();
+    let sources = [&src.vertex, &src.fragment];
+    let cache = open_cache(opts);
+    let key = cache.as_ref().map(|_| cache_key(&sources, &src.name, opts));
+    if let (Some(cache), Some(key)) = (&cache, &key) {
+        match cache.get::<CachedPair>(key) {
+            Some(CachedPair::Compiled { pair, warnings }) => {
+                return Ok(Compiled {
+                    pair,
+                    warnings,
+                    from_cache: true,
+                    timings: CompileTimings {
+                        total: started.elapsed(),
+                        ..CompileTimings::default()
+                    },
+                })
+            }
+            Some(CachedPair::Failed(diagnostics)) => return Err(CompileFailure { diagnostics }),
+            None => {}
+        }
+    }
+
+    let mut timings = CompileTimings::default();
+    let result = std::thread::scope(|scope| {
+        let original = spawn_original_check(scope, &sources, opts);
+        let t = std::time::Instant::now();
+        let adapted = adapt::adapt_pair(
+            &src.vertex,
+            &src.fragment,
+            &adapt::AdaptOptions {
+                free_interface: opts.free_interface,
+            },
+        );
+        timings.adapt = t.elapsed();
+        let adapted = match adapted {
+            Ok(a) => a,
+            Err(adapter_errors) => {
+                let original = join_original(original, &mut timings);
+                return Err(driver::merge_with_original(
+                    adapter_errors,
+                    original,
+                    &sources,
+                    opts,
+                ));
+            }
+        };
+        let declared = &adapted.declared;
+        let jobs = [
+            driver::StageJob {
+                original: &src.vertex,
+                adapted: &adapted.vertex.text,
+                map: &adapted.vertex.source_map,
+                declared: declared_stage(declared, Stage::Vertex),
+            },
+            driver::StageJob {
+                original: &src.fragment,
+                adapted: &adapted.fragment.text,
+                map: &adapted.fragment.source_map,
+                declared: declared_stage(declared, Stage::Fragment),
+            },
+        ];
+        let original = join_original(original, &mut timings);
+        let verdict = driver::decide(&jobs, original, opts, &mut timings).map_err(|mut d| {
+            rename_back(
+                &mut d,
+                &[
+                    (&src.vertex.path, &adapted.vertex),
+                    (&src.fragment.path, &adapted.fragment),
+                ],
+            );
+            d
+        })?;
+        let mut warnings = adapted.warnings.clone();
+        warnings.extend(verdict.warnings.iter().cloned());
+        rename_back(
+            &mut warnings,
+            &[
+                (&src.vertex.path, &adapted.vertex),
+                (&src.fragment.path, &adapted.fragment),
+            ],
+        );
+        let interface = pair_interface(declared, &verdict);
+        let mut stages = verdict.stages.into_iter();
+        let (Some(v), Some(f)) = (stages.next(), stages.next()) else {
+            return Err(vec![Diagnostic::error(
+                diagnostic::Origin::Link,
+                &src.vertex.path,
+                "a stage produced no SPIR-V",
+            )]);
+        };
+        Ok((
+            CompiledPair {
+                name: src.name.clone(),
+                vertex_spv: v.spv,
+                fragment_spv: f.spv,
+                interface,
+            },
+            warnings,
+        ))
+    });
+    timings.total = started.elapsed();
+
+    match result {
+        Ok((pair, warnings)) => {
+            if let (Some(cache), Some(key)) = (&cache, &key) {
+                if cacheable(&warnings) {
+                    cache.put(
+                        key,
+                        &CachedPair::Compiled {
+                            pair: pair.clone(),
+                            warnings: warnings.clone(),
+                        },
+                    );
+                }
+            }
+            Ok(Compiled {
+                pair,
+                warnings,
+                from_cache: false,
+                timings,
+            })
+        }
+        Err(diagnostics) => {
+            if let (Some(cache), Some(key)) = (&cache, &key) {
+                if cacheable(&diagnostics) {
+                    cache.put(key, &CachedPair::Failed(diagnostics.clone()));
+                }
+            }
+            Err(CompileFailure { diagnostics })
+        }
+    }
+}
+
+/// Compiles one file alone, for `check` of a file whose partner does not exist.
+pub fn compile_single(
+    src: &ShaderSource,
+    opts: &CompileOptions,
+) -> Result<CompiledStage, CompileFailure> {
+    let sources = [src];
+    let name = src.path.to_string_lossy().into_owned();
+    let cache = open_cache(opts);
+    let key = cache.as_ref().map(|_| cache_key(&sources, &name, opts));
+    if let (Some(cache), Some(key)) = (&cache, &key) {
+        match cache.get::<CachedStage>(key) {
+            Some(CachedStage::Compiled(mut stage)) => {
+                stage.from_cache = true;
+                return Ok(stage);
+            }
+            Some(CachedStage::Failed(diagnostics)) => return Err(CompileFailure { diagnostics }),
+            None => {}
+        }
+    }
+    let mut timings = CompileTimings::default();
+    let result = std::thread::scope(|scope| {
+        let original = spawn_original_check(scope, &sources, opts);
+        let adapted = adapt::adapt_stage(
+            src,
+            &adapt::AdaptOptions {
+                free_interface: opts.free_interface,
+            },
+        );
+        let (stage, iface, adapter_warnings) = match adapted {
+            Ok(a) => a,
+            Err(adapter_errors) => {
+                let original = join_original(original, &mut timings);
+                return Err(driver::merge_with_original(
+                    adapter_errors,
+                    original,
+                    &sources,
+                    opts,
+                ));
+            }
+        };
+        let job = driver::StageJob {
+            original: src,
+            adapted: &stage.text,
+            map: &stage.source_map,
+            declared: reflect::DeclaredStage {
+                inputs: iface
+                    .inputs
+                    .iter()
+                    .map(|v| (v.name.clone(), v.location, v.ty))
+                    .collect(),
+                outputs: iface
+                    .outputs
+                    .iter()
+                    .map(|v| (v.name.clone(), v.location, v.ty))
+                    .collect(),
+                uniforms: iface
+                    .uniforms
+                    .iter()
+                    .map(|u| (u.block_name.clone(), u.ty.block_carrier()))
+                    .collect(),
+            },
+        };
+        let original = join_original(original, &mut timings);
+        let verdict = driver::decide(std::slice::from_ref(&job), original, opts, &mut timings)
+            .map_err(|mut d| {
+                rename_back(&mut d, &[(&src.path, &stage)]);
+                d
+            })?;
+        let mut warnings = adapter_warnings;
+        warnings.extend(verdict.warnings);
+        rename_back(&mut warnings, &[(&src.path, &stage)]);
+        let spv = verdict
+            .stages
+            .into_iter()
+            .next()
+            .map(|s| s.spv)
+            .unwrap_or_default();
+        Ok(CompiledStage {
+            stage: src.stage,
+            spv,
+            compiler: verdict.compiler,
+            fallback_reason: verdict.fallback_reason,
+            warnings,
+            from_cache: false,
+        })
+    });
+    if let (Some(cache), Some(key)) = (&cache, &key) {
+        match &result {
+            Ok(stage) if cacheable(&stage.warnings) => {
+                cache.put(key, &CachedStage::Compiled(stage.clone()))
+            }
+            Err(d) if cacheable(d) => cache.put(key, &CachedStage::Failed(d.clone())),
+            _ => {}
+        }
+    }
+    result.map_err(|diagnostics| CompileFailure { diagnostics })
+}
+
+/// Compiler messages about the adapted text use its spellings (`sample_`);
+/// the student wrote `sample`.
+fn rename_back(
+    diagnostics: &mut [Diagnostic],
+    stages: &[(&std::path::Path, &adapt::AdaptedStage)],
+) {
+    for d in diagnostics {
+        if matches!(
+            d.origin,
+            diagnostic::Origin::Naga | diagnostic::Origin::Glslang
+        ) {
+            if let Some((_, stage)) = stages.iter().find(|(path, _)| d.file == *path) {
+                d.message = stage.original_names(&d.message);
+            }
+        }
+    }
+}
+
+/// The adapter's promises for one stage, in reflection's terms.
+fn declared_stage(declared: &adapt::DeclaredInterface, stage: Stage) -> reflect::DeclaredStage {
+    let varyings = || {
+        declared
+            .varyings
+            .iter()
+            .map(|v| (v.name.clone(), v.location, v.ty))
+            .collect::<Vec<_>>()
+    };
+    let uniforms = declared
+        .uniforms
+        .iter()
+        .filter(|u| u.stages.contains(&stage))
+        .map(|u| (u.block_name.clone(), u.ty.block_carrier()))
+        .collect();
+    match stage {
+        Stage::Vertex => reflect::DeclaredStage {
+            inputs: declared
+                .vertex_inputs
+                .iter()
+                .map(|i| (i.name.clone(), i.location, i.ty))
+                .collect(),
+            outputs: varyings(),
+            uniforms,
+        },
+        Stage::Fragment => reflect::DeclaredStage {
+            inputs: varyings(),
+            outputs: vec![(
+                declared.fragment_output.name.clone(),
+                0,
+                declared.fragment_output.ty,
+            )],
+            uniforms,
+        },
+    }
+}
+
+/// The interface the runner binds by: names, types, defaults and locations as
+/// the adapter declared them, uniform offsets and the block size as the kept
+/// SPIR-V has them.
+fn pair_interface(declared: &adapt::DeclaredInterface, verdict: &driver::Verdict) -> PairInterface {
+    let block = verdict.stages.iter().find_map(|s| {
+        s.reflection.blocks.iter().find(|b| {
+            b.set == crate::interface::UNIFORM_SET && b.binding == crate::interface::UNIFORM_BINDING
+        })
+    });
+    let uniform_block = (!declared.uniforms.is_empty()).then(|| {
+        let offset_of = |block_name: &str| {
+            verdict
+                .stages
+                .iter()
+                .flat_map(|s| &s.reflection.blocks)
+                .flat_map(|b| &b.members)
+                .find(|m| m.name.as_deref() == Some(block_name))
+                .map(|m| m.offset)
+        };
+        let members: Vec<UniformMember> = declared
+            .uniforms
+            .iter()
+            .map(|u| UniformMember {
+                name: u.name.clone(),
+                ty: u.ty,
+                offset: offset_of(&u.block_name).unwrap_or(0),
+                source: u.source,
+                default: u.default.clone(),
+            })
+            .collect();
+        let needed = members
+            .iter()
+            .map(|m| m.offset + m.ty.std140_size_align().0)
+            .max()
+            .unwrap_or(0);
+        let size = block.map(|b| b.size).unwrap_or(0).max(needed);
+        UniformBlock {
+            set: crate::interface::UNIFORM_SET,
+            binding: crate::interface::UNIFORM_BINDING,
+            size: size.div_ceil(16) * 16,
+            members,
+        }
+    });
+    PairInterface {
+        vertex_inputs: declared.vertex_inputs.clone(),
+        varyings: declared.varyings.clone(),
+        uniform_block,
+        textures: declared.textures.clone(),
+        fragment_output: declared.fragment_output.clone(),
+        compiler: verdict.compiler,
+        fallback_reason: verdict.fallback_reason.clone(),
+    }
+}
