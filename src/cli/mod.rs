@@ -1,6 +1,9 @@
 //! Command-line flags (clap) and their translation into the library's checked
 //! configuration types. The library never sees clap.
 
+mod build;
+mod check;
+
 use clap::{Parser, Subcommand};
 use shadelab::{exit, UsageError};
 use std::process::ExitCode;
@@ -20,6 +23,11 @@ struct Cli {
 enum Command {
     /// Print the framework interface: vertex inputs, uniforms, samplers, outputs.
     List,
+    /// Check shaders: GLSL 1.50 as the course's OpenGL viewer takes it, then
+    /// compiled for Vulkan with naga and glslang.
+    Check(check::CheckArgs),
+    /// Compile shader pairs to SPIR-V plus an interface description.
+    Build(build::BuildArgs),
 }
 
 pub fn main() -> ExitCode {
@@ -39,6 +47,8 @@ pub fn main() -> ExitCode {
             print!("{}", shadelab::interface::describe());
             Ok(ExitCode::from(exit::OK))
         }
+        Command::Check(args) => check::run(args),
+        Command::Build(args) => build::run(args),
     };
     match result {
         Ok(code) => code,

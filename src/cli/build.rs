@@ -1,0 +1,174 @@
+//! `shadelab build [PATHS] [--out DIR]`: flags -> [`CompileOptions`], then each
+//! pair compiled and written as `NAME.vert.spv`, `NAME.frag.spv` and
+//! `NAME.interface.json`. Writes nothing else, and nothing for a pair that fails.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::Context;
+use clap::{Args, ValueEnum};
+use rayon::prelude::*;
+use shadelab::compiler::diagnostic::{render_human, Diagnostic, Origin, SourceTexts};
+use shadelab::compiler::discover::{discover, partner_path, CheckUnit};
+use shadelab::compiler::{cache, compile_pair, CompileOptions, CompiledPair, CompilerKind};
+use shadelab::{exit, UsageError};
+
+use super::check::{discovery_error, paths_or_default};
+
+#[derive(Args, Debug)]
+pub struct BuildArgs {
+    /// Shader files, pairs or directories (default: glsl/).
+    pub paths: Vec<PathBuf>,
+    /// Where the SPIR-V and interface files go.
+    #[arg(long, default_value = "spirv")]
+    pub out: PathBuf,
+    /// Keep this compiler's SPIR-V (default: naga's, glslang's where naga fails).
+    #[arg(long, value_enum)]
+    pub compiler: Option<CompilerArg>,
+    /// Skip glslang's second opinion.
+    #[arg(long)]
+    pub no_glslang: bool,
+    /// Fail when glslang is missing or crashes instead of warning.
+    #[arg(long, conflicts_with = "no_glslang")]
+    pub require_glslang: bool,
+    /// Generic GLSL 1.50, not bound to the framework interface.
+    #[arg(long)]
+    pub free_interface: bool,
+    /// Compile everything again instead of using `.shadelab-cache/`.
+    #[arg(long)]
+    pub no_cache: bool,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum CompilerArg {
+    Naga,
+    Glslang,
+}
+
+pub fn options(args: &BuildArgs) -> CompileOptions {
+    CompileOptions {
+        glslang: !args.no_glslang,
+        require_glslang: args.require_glslang,
+        force: args.compiler.map(|c| match c {
+            CompilerArg::Naga => CompilerKind::Naga,
+            CompilerArg::Glslang => CompilerKind::Glslang,
+        }),
+        free_interface: args.free_interface,
+        cache: (!args.no_cache).then(cache::default_dir),
+    }
+}
+
+/// The three files of a built pair.
+pub fn output_paths(out: &Path, name: &str) -> [PathBuf; 3] {
+    [
+        out.join(format!("{name}.vert.spv")),
+        out.join(format!("{name}.frag.spv")),
+        out.join(format!("{name}.interface.json")),
+    ]
+}
+
+fn write_outputs(out: &Path, pair: &CompiledPair) -> anyhow::Result<[PathBuf; 3]> {
+    let paths = output_paths(out, &pair.name);
+    let bytes = |words: &[u32]| -> Vec<u8> { words.iter().flat_map(|w| w.to_le_bytes()).collect() };
+    let json = serde_json::to_string_pretty(&pair.interface)? + "\n";
+    let contents = [
+        bytes(&pair.vertex_spv),
+        bytes(&pair.fragment_spv),
+        json.into_bytes(),
+    ];
+    for (path, data) in paths.iter().zip(contents) {
+        if path.is_dir() {
+            anyhow::bail!("{} is a directory; not replacing it", path.display());
+        }
+        std::fs::write(path, data).with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    Ok(paths)
+}
+
+pub fn run(args: BuildArgs) -> anyhow::Result<ExitCode> {
+    let opts = options(&args);
+    if args.out.exists() && !args.out.is_dir() {
+        return Err(UsageError(format!(
+            "--out {}: exists and is not a directory",
+            args.out.display()
+        ))
+        .into());
+    }
+    let units = discover(&paths_or_default(&args.paths)).map_err(discovery_error)?;
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("cannot create {}", args.out.display()))?;
+
+    let results: Vec<(
+        String,
+        Result<(CompiledPair, Vec<Diagnostic>), Vec<Diagnostic>>,
+    )> = units
+        .par_iter()
+        .map(|unit| match unit {
+            CheckUnit::Pair(pair) => (
+                pair.name.clone(),
+                compile_pair(pair, &opts)
+                    .map(|c| (c.pair, c.warnings))
+                    .map_err(|f| f.diagnostics),
+            ),
+            CheckUnit::Single { name, source } => {
+                let partner = partner_path(&source.path).unwrap_or_default();
+                (
+                    name.clone(),
+                    Err(vec![Diagnostic::error(
+                        Origin::Io,
+                        &source.path,
+                        format!(
+                            "build needs both stages; the partner {} does not exist",
+                            partner.display()
+                        ),
+                    )]),
+                )
+            }
+        })
+        .collect();
+
+    let mut texts = SourceTexts::new();
+    for unit in &units {
+        match unit {
+            CheckUnit::Pair(p) => {
+                texts.add(&p.vertex.path, &p.vertex.bytes);
+                texts.add(&p.fragment.path, &p.fragment.bytes);
+            }
+            CheckUnit::Single { source, .. } => texts.add(&source.path, &source.bytes),
+        }
+    }
+    let mut out = std::io::stdout().lock();
+    let mut failed = false;
+    for (name, result) in results {
+        match result {
+            Ok((pair, warnings)) => {
+                write!(out, "{}", render_human(&warnings, &texts))?;
+                let written = write_outputs(&args.out, &pair)?;
+                let compiler = match pair.interface.compiler {
+                    CompilerKind::Naga => "naga",
+                    CompilerKind::Glslang => "glslang",
+                };
+                writeln!(
+                    out,
+                    "{name}: wrote {} ({compiler})",
+                    written
+                        .iter()
+                        .map(|p| p.display().to_string())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )?;
+            }
+            Err(diagnostics) => {
+                failed = true;
+                write!(out, "{}", render_human(&diagnostics, &texts))?;
+                writeln!(out, "{name}: FAILED, nothing written")?;
+            }
+        }
+    }
+    Ok(ExitCode::from(if failed {
+        exit::FAILURE
+    } else {
+        exit::OK
+    }))
+}

@@ -1,0 +1,209 @@
+//! `shadelab check [PATHS]`: flags -> [`CompileOptions`], then every pair and lone
+//! file compiled and its diagnostics printed.
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Args, ValueEnum};
+use rayon::prelude::*;
+use serde::Serialize;
+use shadelab::compiler::diagnostic::{render_human, Diagnostic, Severity, SourceTexts};
+use shadelab::compiler::discover::{discover, CheckUnit, DiscoverError};
+use shadelab::compiler::{
+    cache, compile_pair, compile_single, CompileOptions, CompilerKind, ShaderSource,
+};
+use shadelab::{exit, UsageError};
+
+#[derive(Args, Debug)]
+pub struct CheckArgs {
+    /// Shader files, pairs or directories (default: glsl/).
+    pub paths: Vec<PathBuf>,
+    /// `human`: messages with snippets of the shader; `json`: for tools.
+    #[arg(long, value_enum, default_value_t = Format::Human)]
+    pub format: Format,
+    /// Skip glslang's second opinion (faster; naga alone decides).
+    #[arg(long)]
+    pub no_glslang: bool,
+    /// Fail when glslang is missing or crashes instead of warning.
+    #[arg(long, conflicts_with = "no_glslang")]
+    pub require_glslang: bool,
+    /// Generic GLSL 1.50, not bound to the framework interface.
+    #[arg(long)]
+    pub free_interface: bool,
+    /// Compile everything again instead of using `.shadelab-cache/`.
+    #[arg(long)]
+    pub no_cache: bool,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Format {
+    Human,
+    Json,
+}
+
+/// The checked configuration the flags stand for.
+pub fn options(args: &CheckArgs) -> CompileOptions {
+    CompileOptions {
+        glslang: !args.no_glslang,
+        require_glslang: args.require_glslang,
+        force: None,
+        free_interface: args.free_interface,
+        cache: (!args.no_cache).then(cache::default_dir),
+    }
+}
+
+/// Paths given, or the default shader folder.
+pub fn paths_or_default(paths: &[PathBuf]) -> Vec<PathBuf> {
+    if paths.is_empty() {
+        vec![PathBuf::from("glsl")]
+    } else {
+        paths.to_vec()
+    }
+}
+
+/// A discovery problem: a wrong path is a usage mistake (exit 2), an unreadable
+/// file a failure (exit 1).
+pub fn discovery_error(err: DiscoverError) -> anyhow::Error {
+    match err {
+        DiscoverError::Unreadable { .. } => anyhow::Error::new(err),
+        other => anyhow::Error::new(UsageError(other.to_string())),
+    }
+}
+
+/// One checked unit's outcome.
+#[derive(Debug, Serialize)]
+pub struct UnitReport {
+    pub name: String,
+    pub files: Vec<PathBuf>,
+    pub ok: bool,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub compiler: Option<CompilerKind>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fallback_reason: Option<String>,
+    pub from_cache: bool,
+    pub diagnostics: Vec<Diagnostic>,
+}
+
+#[derive(Debug, Serialize)]
+struct Report<'a> {
+    units: &'a [UnitReport],
+    errors: usize,
+    warnings: usize,
+}
+
+fn sources_of(unit: &CheckUnit) -> Vec<&ShaderSource> {
+    match unit {
+        CheckUnit::Pair(p) => vec![&p.vertex, &p.fragment],
+        CheckUnit::Single { source, .. } => vec![source],
+    }
+}
+
+/// Compiles one unit into its report.
+pub fn check_unit(unit: &CheckUnit, opts: &CompileOptions) -> UnitReport {
+    let files = sources_of(unit).iter().map(|s| s.path.clone()).collect();
+    match unit {
+        CheckUnit::Pair(pair) => match compile_pair(pair, opts) {
+            Ok(c) => UnitReport {
+                name: pair.name.clone(),
+                files,
+                ok: true,
+                compiler: Some(c.pair.interface.compiler),
+                fallback_reason: c.pair.interface.fallback_reason.clone(),
+                from_cache: c.from_cache,
+                diagnostics: c.warnings,
+            },
+            Err(f) => UnitReport {
+                name: pair.name.clone(),
+                files,
+                ok: false,
+                compiler: None,
+                fallback_reason: None,
+                from_cache: false,
+                diagnostics: f.diagnostics,
+            },
+        },
+        CheckUnit::Single { name, source } => match compile_single(source, opts) {
+            Ok(c) => UnitReport {
+                name: name.clone(),
+                files,
+                ok: true,
+                compiler: Some(c.compiler),
+                fallback_reason: c.fallback_reason,
+                from_cache: c.from_cache,
+                diagnostics: c.warnings,
+            },
+            Err(f) => UnitReport {
+                name: name.clone(),
+                files,
+                ok: false,
+                compiler: None,
+                fallback_reason: None,
+                from_cache: false,
+                diagnostics: f.diagnostics,
+            },
+        },
+    }
+}
+
+pub fn run(args: CheckArgs) -> anyhow::Result<ExitCode> {
+    let opts = options(&args);
+    let units = discover(&paths_or_default(&args.paths)).map_err(discovery_error)?;
+    // Units are independent; most of their time is spent waiting on glslang.
+    let reports: Vec<UnitReport> = units.par_iter().map(|u| check_unit(u, &opts)).collect();
+
+    let count = |s: Severity| {
+        reports
+            .iter()
+            .flat_map(|r| &r.diagnostics)
+            .filter(|d| d.severity == s)
+            .count()
+    };
+    let (errors, warnings) = (count(Severity::Error), count(Severity::Warning));
+    let failed = reports.iter().any(|r| !r.ok);
+
+    let mut out = std::io::stdout().lock();
+    match args.format {
+        Format::Json => {
+            let report = Report {
+                units: &reports,
+                errors,
+                warnings,
+            };
+            serde_json::to_writer_pretty(&mut out, &report)?;
+            writeln!(out)?;
+        }
+        Format::Human => {
+            let mut texts = SourceTexts::new();
+            for unit in &units {
+                for s in sources_of(unit) {
+                    texts.add(&s.path, &s.bytes);
+                }
+            }
+            for r in &reports {
+                write!(out, "{}", render_human(&r.diagnostics, &texts))?;
+                let verdict = match (r.ok, r.compiler) {
+                    (true, Some(CompilerKind::Glslang)) => {
+                        "ok (glslang's SPIR-V: naga cannot compile it)"
+                    }
+                    (true, _) => "ok",
+                    (false, _) => "FAILED",
+                };
+                writeln!(out, "{}: {verdict}", r.name)?;
+            }
+            writeln!(
+                out,
+                "checked {} shader{}: {errors} error{}, {warnings} warning{}",
+                reports.len(),
+                if reports.len() == 1 { "" } else { "s" },
+                if errors == 1 { "" } else { "s" },
+                if warnings == 1 { "" } else { "s" },
+            )?;
+        }
+    }
+    Ok(ExitCode::from(if failed {
+        exit::FAILURE
+    } else {
+        exit::OK
+    }))
+}
