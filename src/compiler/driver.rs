@@ -72,6 +72,25 @@ pub fn original_messages(messages: &[GlslangMessage], stages: &[&ShaderSource]) 
     let texts: Vec<String> = stages.iter().map(|s| original_text(s)).collect();
     let mut out = Vec::new();
     for m in messages {
+        // In `-l` mode glslang calls the vertex stage "unknown stage".
+        let message = m
+            .message
+            .replace("unknown stage stage", "vertex stage")
+            .replace("unknown stage", "vertex");
+        let named_stage = m.stage.or_else(|| {
+            let v = message.contains("vertex");
+            let f = message.contains("fragment");
+            match (v, f) {
+                (true, false) => Some(Stage::Vertex),
+                (false, true) => Some(Stage::Fragment),
+                _ => None,
+            }
+        });
+        let m = &GlslangMessage {
+            message,
+            stage: named_stage,
+            ..m.clone()
+        };
         let index = m
             .stage
             .and_then(|st| stages.iter().position(|s| s.stage == st))
