@@ -316,11 +316,9 @@ pub fn merge_with_original(
                 .map(|d| (d.file.clone(), d.line))
                 .collect();
             out.extend(glslang);
-            out.extend(
-                adapter
-                    .into_iter()
-                    .filter(|d| !d.is_error() || !covered.contains(&(d.file.clone(), d.line))),
-            );
+            out.extend(adapter.into_iter().filter(|d| {
+                !d.is_error() || d.line.is_none() || !covered.contains(&(d.file.clone(), d.line))
+            }));
         }
         Some(Err(err)) if opts.require_glslang => {
             out.extend(adapter);
