@@ -221,9 +221,11 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
                 edits.push(Edit::insert(t.span(d.first).start, layout));
             } else {
                 let comma = d.declarators[k - 1].end_tok;
+                let spaced = s.text[t.span(comma).end..].starts_with(char::is_whitespace);
+                let sep = if spaced { "" } else { " " };
                 edits.push(Edit::replace(
                     t.span(comma),
-                    format!("; {layout}{qualifiers} {} ", d.ty),
+                    format!("; {layout}{qualifiers} {}{sep}", d.ty),
                 ));
             }
         }

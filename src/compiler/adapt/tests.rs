@@ -169,3 +169,481 @@ fn simple_pair_compiles_with_both_compilers() {
     assert_eq!(p.declared.fragment_output.name, "color");
     assert_eq!(p.declared.fragment_output.ty, GlslType::Vec4);
 }
+
+fn fs_with(body: &str) -> String {
+    format!("#version 150\nin vec3 n;\nout vec4 color;\n{body}")
+}
+
+fn warnings_of(p: &AdaptedPair) -> Vec<String> {
+    p.warnings
+        .iter()
+        .filter(|w| w.severity == Severity::Warning)
+        .map(|w| w.message.clone())
+        .collect()
+}
+
+// ---- version ----
+
+#[test]
+fn other_versions_are_refused_saying_150_is_expected() {
+    let e = errors(&VS.replace("150", "330"), FS);
+    assert_eq!(e.len(), 1);
+    assert!(
+        e[0].message.contains("GLSL 1.50 is expected"),
+        "{}",
+        e[0].message
+    );
+    assert_eq!((e[0].line, e[0].column), (Some(1), Some(10)));
+    assert_eq!(e[0].file, PathBuf::from("vsTest.txt"));
+}
+
+#[test]
+fn missing_version_is_an_error() {
+    let e = errors(&VS.replace("#version 150\n", ""), FS);
+    assert!(e[0].message.contains("#version 150"), "{}", e[0].message);
+}
+
+#[test]
+fn version_150_core_is_accepted() {
+    let p = ok_pair(&VS.replace("150", "150 core"), FS);
+    assert!(p.vertex.text.starts_with("#version 450\n"));
+    both_compile(&p);
+}
+
+#[test]
+fn vulkan_450_source_passes_through_unchanged() {
+    let vs = "#version 450\nlayout(location = 0) in vec3 position;\nvoid main() { gl_Position = vec4(position, 1.0); }\n";
+    let fs =
+        "#version 450\nlayout(location = 0) out vec4 color;\nvoid main() { color = vec4(1.0); }\n";
+    let p = ok_pair(vs, fs);
+    assert_eq!(p.vertex.text, vs);
+    assert_eq!(p.fragment.text, fs);
+    both_compile(&p);
+}
+
+// ---- uniforms ----
+
+fn block_line(text: &str) -> &str {
+    let start = text.find("layout(std140").expect("no uniform block");
+    let end = start + text[start..].find("};").unwrap() + 2;
+    &text[start..end]
+}
+
+#[test]
+fn both_stages_declare_the_same_uniform_block() {
+    let p = ok_pair(VS, FS);
+    assert_eq!(block_line(&p.vertex.text), block_line(&p.fragment.text));
+    assert_eq!(
+        block_line(&p.vertex.text),
+        "layout(std140, set = 0, binding = 0) uniform ShadelabUniforms { mat4 ModelViewProjection; \
+         mat3 NormalMatrix; vec3 light_direction; float shininess; };"
+    );
+    // The loose declarations and their initialisers are gone.
+    assert!(!p.fragment.text.contains("32.0"));
+    assert!(!p.fragment.text.contains("uniform float"));
+}
+
+#[test]
+fn adapted_text_keeps_the_line_structure() {
+    let p = ok_pair(VS, FS);
+    assert_eq!(p.vertex.text.lines().count(), VS.lines().count());
+    assert_eq!(p.fragment.text.lines().count(), FS.lines().count());
+    for line in 1..=VS.lines().count() {
+        assert_eq!(p.vertex.source_map.line_to_original(line), line);
+    }
+}
+
+#[test]
+fn a_uniform_with_two_types_is_a_link_error_naming_both_places() {
+    let vs = VS.replace(
+        "uniform mat3 NormalMatrix;",
+        "uniform mat3 NormalMatrix;\nuniform vec3 tint;",
+    );
+    let fs = FS.replace(
+        "uniform vec3 light_direction;",
+        "uniform vec3 light_direction;\nuniform vec4 tint;",
+    );
+    let e = errors(&vs, &fs);
+    let d = e
+        .iter()
+        .find(|d| d.message.contains("tint"))
+        .expect("no link error");
+    assert_eq!(d.origin, Origin::Link);
+    assert!(
+        d.message.contains("`vec3` in the vertex") && d.message.contains("`vec4` in the fragment"),
+        "{}",
+        d.message
+    );
+    assert_eq!(d.file, PathBuf::from("fsTest.txt"));
+    assert_eq!(d.line, Some(3));
+    assert_eq!(d.labels.len(), 1);
+    assert_eq!(d.labels[0].file, PathBuf::from("vsTest.txt"));
+    assert_eq!(&vs[d.labels[0].span.clone()], "tint");
+}
+
+#[test]
+fn framework_uniform_with_the_wrong_type_lists_the_valid_ones() {
+    let e = errors(
+        &VS.replace("uniform mat3 NormalMatrix", "uniform mat4 NormalMatrix"),
+        FS,
+    );
+    assert!(e[0].message.contains("`mat3`"), "{}", e[0].message);
+    assert!(
+        e[0].notes[0].contains("mat4 ModelView") && e[0].notes[0].contains("vec2 viewport_size")
+    );
+}
+
+#[test]
+fn user_uniform_defaults_are_parsed_and_missing_ones_warned() {
+    let fs = fs_with(
+        "uniform vec3 tint = vec3(1.0, 0.5, -0.25);\nuniform float k;\nuniform int steps = 4;\n\
+         void main() { color = vec4(tint * k * float(steps) * n, 1.0); }\n",
+    );
+    let vs = "#version 150\nin vec3 position;\nout vec3 n;\nvoid main() { n = position; gl_Position = vec4(position, 1.0); }\n";
+    let p = ok_pair(vs, &fs);
+    let get = |name: &str| p.declared.uniforms.iter().find(|u| u.name == name).unwrap();
+    assert_eq!(get("tint").default, Some(vec![1.0, 0.5, -0.25]));
+    assert_eq!(get("k").default, None);
+    assert_eq!(get("steps").default, Some(vec![4.0]));
+    let w = warnings_of(&p);
+    assert!(
+        w.iter()
+            .any(|m| m.contains("`k`") && m.contains("defaults to 0")),
+        "{w:?}"
+    );
+    both_compile(&p);
+}
+
+#[test]
+fn a_uniform_initialiser_that_is_not_constant_is_an_error() {
+    let fs = fs_with("uniform float k = sin(1.0);\nvoid main() { color = vec4(k); }\n");
+    let e = errors(VS, &fs);
+    assert!(
+        e[0].message.contains("initialiser of uniform `k`"),
+        "{}",
+        e[0].message
+    );
+    assert_eq!(e[0].line, Some(4));
+}
+
+#[test]
+fn bool_uniforms_travel_as_uint() {
+    let fs = fs_with(
+        "uniform bool use_tint = true;\nuniform bvec2 flags;\n\
+         void main() { color = vec4(n, 1.0); if (use_tint && flags.x) color.r = 1.0; }\n",
+    );
+    let p = ok_pair(VS, &fs);
+    let block = block_line(&p.fragment.text);
+    assert!(
+        block.contains("uint use_tint_u;") && block.contains("uvec2 flags_u;"),
+        "{block}"
+    );
+    assert!(
+        p.fragment
+            .text
+            .contains("if (bool(use_tint_u) && bvec2(flags_u).x)"),
+        "{}",
+        p.fragment.text
+    );
+    let u = p
+        .declared
+        .uniforms
+        .iter()
+        .find(|u| u.name == "use_tint")
+        .unwrap();
+    assert_eq!(
+        (u.ty, u.block_name.as_str(), u.default.clone()),
+        (GlslType::Bool, "use_tint_u", Some(vec![1.0]))
+    );
+    assert_eq!(block_line(&p.vertex.text), block);
+    both_compile(&p);
+}
+
+// ---- samplers ----
+
+#[test]
+fn samplers_become_texture_and_sampler_pairs_with_every_use_rewritten() {
+    let fs = "#version 150\nuniform sampler2D texNormalMap;\nuniform sampler2D albedo;\nin vec3 n;\nout vec4 color;\n\
+              vec3 fetch(sampler2D s, vec2 uv) { return texture(s, uv).rgb; }\n\
+              void main() {\n  vec3 a = texture2D(albedo, n.xy).rgb;\n  vec3 b = fetch(texNormalMap, n.xy);\n\
+              ivec2 size = textureSize(albedo, 0);\n  color = vec4(a + b + vec3(size, 0), 1.0);\n}\n";
+    let p = ok_pair(VS, fs);
+    let t = &p.fragment.text;
+    assert!(t.contains("layout(set = 0, binding = 1) uniform texture2D texNormalMap; layout(set = 0, binding = 2) uniform sampler texNormalMap_sampler;"), "{t}");
+    assert!(
+        t.contains("layout(set = 0, binding = 3) uniform texture2D albedo;"),
+        "{t}"
+    );
+    assert!(
+        t.contains("texture(sampler2D(albedo, albedo_sampler), n.xy)"),
+        "{t}"
+    );
+    assert!(
+        t.contains("fetch(texNormalMap, texNormalMap_sampler, n.xy)"),
+        "{t}"
+    );
+    assert!(t.contains("vec3 fetch(texture2D s, sampler s_sampler, vec2 uv) { return texture(sampler2D(s, s_sampler), uv).rgb; }"), "{t}");
+    assert!(
+        t.contains("textureSize(sampler2D(albedo, albedo_sampler), 0)"),
+        "{t}"
+    );
+    assert_eq!(p.declared.textures.len(), 2);
+    assert_eq!(
+        (
+            p.declared.textures[1].texture_binding,
+            p.declared.textures[1].sampler_binding
+        ),
+        (3, 4)
+    );
+    assert!(warnings_of(&p)
+        .iter()
+        .any(|w| w.contains("`texture2D` is deprecated")));
+    both_compile(&p);
+}
+
+#[test]
+fn samplers_of_both_stages_share_bindings() {
+    let vs = VS.replace("uniform mat3 NormalMatrix;", "uniform mat3 NormalMatrix;\nuniform sampler2D height;")
+        .replace("gl_Position = ModelViewProjection * vec4(position, 1.0);", "gl_Position = ModelViewProjection * vec4(position + textureLod(height, position.xy, 0.0).r, 1.0);");
+    let fs = FS
+        .replace(
+            "uniform vec3 light_direction;",
+            "uniform sampler2D albedo;\nuniform sampler2D height;\nuniform vec3 light_direction;",
+        )
+        .replace(
+            "1.0);\n}",
+            "1.0) * texture(albedo, n.xy) * texture(height, n.xy);\n}",
+        );
+    let p = ok_pair(&vs, &fs);
+    let names: Vec<(&str, u32)> = p
+        .declared
+        .textures
+        .iter()
+        .map(|t| (t.name.as_str(), t.texture_binding))
+        .collect();
+    assert_eq!(names, [("height", 1), ("albedo", 3)]);
+    assert!(p
+        .vertex
+        .text
+        .contains("binding = 3) uniform texture2D albedo;"));
+    assert!(p
+        .fragment
+        .text
+        .contains("binding = 1) uniform texture2D height;"));
+    both_compile(&p);
+}
+
+#[test]
+fn cube_and_shadow_samplers_are_split_too() {
+    let fs = fs_with(
+        "uniform samplerCube sky;\nuniform sampler2DShadow shadow;\n\
+         void main() { color = texture(sky, n) * texture(shadow, vec3(n.xy, 0.5)); }\n",
+    );
+    let p = ok_pair(VS, &fs);
+    assert!(p.fragment.text.contains("uniform textureCube sky;"));
+    assert!(p
+        .fragment
+        .text
+        .contains("uniform samplerShadow shadow_sampler;"));
+    assert!(p
+        .fragment
+        .text
+        .contains("texture(sampler2DShadow(shadow, shadow_sampler), vec3(n.xy, 0.5))"));
+    both_compile(&p);
+}
+
+// ---- vertex inputs ----
+
+#[test]
+fn vertex_inputs_get_the_fixed_locations() {
+    let vs = "#version 150\nattribute vec2 texcoord;\nin vec3 position, color;\nout vec3 n;\n\
+              void main() { n = color + vec3(texcoord, 0.0); gl_Position = vec4(position, 1.0); }\n";
+    let p = ok_pair(vs, FS);
+    let t = &p.vertex.text;
+    assert!(t.contains("layout(location = 4) in vec2 texcoord;"), "{t}");
+    assert!(
+        t.contains("layout(location = 0) in vec3 position; layout(location = 2) in vec3 color;"),
+        "{t}"
+    );
+    let locs: Vec<(&str, u32)> = p
+        .declared
+        .vertex_inputs
+        .iter()
+        .map(|b| (b.name.as_str(), b.location))
+        .collect();
+    assert_eq!(locs, [("position", 0), ("color", 2), ("texcoord", 4)]);
+    assert!(warnings_of(&p)
+        .iter()
+        .any(|w| w.contains("`attribute` is deprecated")));
+    both_compile(&p);
+}
+
+#[test]
+fn unknown_or_mistyped_vertex_inputs_list_the_valid_ones() {
+    let e = errors(&VS.replace("in vec3 normal;", "in vec3 tangent;"), FS);
+    assert!(e[0].message.contains("unknown vertex input `tangent`"));
+    assert!(
+        e[0].notes[0].contains("in vec3 position")
+            && e[0].notes[0].contains("in vec2 in_parameter")
+    );
+    assert_eq!(e[0].line, Some(5));
+    let e = errors(&VS.replace("in vec3 normal;", "in vec4 normal;"), FS);
+    assert!(
+        e[0].message.contains("must have type `vec3`, not `vec4`"),
+        "{}",
+        e[0].message
+    );
+}
+
+// ---- varyings ----
+
+#[test]
+fn varyings_get_locations_by_name_in_both_stages() {
+    let vs = "#version 150\nin vec3 position;\nout vec2 uv;\nflat out int id;\nout mat3 frame;\nout vec3 a_first;\n\
+              void main() { uv = position.xy; id = 1; frame = mat3(1.0); a_first = position; gl_Position = vec4(position, 1.0); }\n";
+    let fs = "#version 150\nin vec3 a_first;\nin mat3 frame;\nflat in int id;\nin vec2 uv;\nout vec4 color;\n\
+              void main() { color = vec4(frame * a_first + vec3(uv, float(id)), 1.0); }\n";
+    let p = ok_pair(vs, fs);
+    let locs: Vec<(&str, u32)> = p
+        .declared
+        .varyings
+        .iter()
+        .map(|v| (v.name.as_str(), v.location))
+        .collect();
+    assert_eq!(locs, [("a_first", 0), ("frame", 1), ("id", 4), ("uv", 5)]);
+    assert!(
+        p.vertex
+            .text
+            .contains("layout(location = 4) flat out int id;"),
+        "{}",
+        p.vertex.text
+    );
+    assert!(
+        p.fragment
+            .text
+            .contains("layout(location = 4) flat in int id;"),
+        "{}",
+        p.fragment.text
+    );
+    assert!(p
+        .fragment
+        .text
+        .contains("layout(location = 1) in mat3 frame;"));
+    assert_eq!(p.declared.varyings[2].interpolation, "flat");
+    // naga cannot pass matrices between stages (not IO-shareable); glslang can,
+    // and the driver falls back to it.
+    for s in [&p.vertex, &p.fragment] {
+        if let Some(Err(e)) = glslang_accepts(s) {
+            panic!("{e}");
+        }
+    }
+}
+
+#[test]
+fn legacy_varyings_work_with_a_warning() {
+    let vs = VS.replace("out vec3 n;", "varying vec3 n;");
+    let fs = FS.replace("in vec3 n;", "varying vec3 n;");
+    let p = ok_pair(&vs, &fs);
+    assert!(p.vertex.text.contains("layout(location = 0) out vec3 n;"));
+    assert!(p.fragment.text.contains("layout(location = 0) in vec3 n;"));
+    assert!(
+        warnings_of(&p)
+            .iter()
+            .filter(|w| w.contains("`varying` is deprecated"))
+            .count()
+            == 2
+    );
+    both_compile(&p);
+}
+
+#[test]
+fn interface_blocks_match_by_block_name() {
+    let vs = "#version 150\nin vec3 position;\nout Data { vec3 normal; vec2 uv; } vo;\nout vec3 z;\n\
+              void main() { vo.normal = position; vo.uv = position.xy; z = position; gl_Position = vec4(position, 1.0); }\n";
+    let fs = "#version 150\nin Data { vec3 normal; vec2 uv; } fi;\nin vec3 z;\nout vec4 color;\n\
+              void main() { color = vec4(fi.normal + z + vec3(fi.uv, 0.0), 1.0); }\n";
+    let p = ok_pair(vs, fs);
+    let locs: Vec<(&str, u32)> = p
+        .declared
+        .varyings
+        .iter()
+        .map(|v| (v.name.as_str(), v.location))
+        .collect();
+    assert_eq!(locs, [("Data.normal", 0), ("Data.uv", 1), ("z", 2)]);
+    assert!(p.vertex.text.contains("layout(location = 0) out Data {"));
+    assert!(p.fragment.text.contains("layout(location = 0) in Data {"));
+    both_compile(&p);
+}
+
+#[test]
+fn a_fragment_input_the_vertex_shader_never_writes_is_a_link_error() {
+    let fs = FS.replace("in vec3 n;", "in vec3 n;\nin vec2 uv;");
+    let e = errors(VS, &fs);
+    assert_eq!(e.len(), 1);
+    assert_eq!(e[0].origin, Origin::Link);
+    assert!(
+        e[0].message.contains("`uv` is never written"),
+        "{}",
+        e[0].message
+    );
+    assert_eq!((e[0].line, e[0].column), (Some(5), Some(9)));
+    assert_eq!(e[0].labels[0].file, PathBuf::from("vsTest.txt"));
+}
+
+#[test]
+fn a_varying_type_mismatch_is_a_link_error_with_both_places() {
+    let e = errors(VS, &FS.replace("in vec3 n;", "in vec4 n;"));
+    assert!(
+        e[0].message.contains("`vec3`") && e[0].message.contains("`vec4`"),
+        "{}",
+        e[0].message
+    );
+    assert_eq!(e[0].labels[0].file, PathBuf::from("vsTest.txt"));
+    assert_eq!(&VS[e[0].labels[0].span.clone()], "n");
+}
+
+// ---- fragment output ----
+
+#[test]
+fn gl_frag_color_becomes_a_declared_output_with_a_warning() {
+    let fs = "#version 150\nin vec3 n;\nvoid main() {\n  gl_FragColor = vec4(n, 1.0);\n}\n";
+    let p = ok_pair(VS, fs);
+    assert!(p
+        .fragment
+        .text
+        .contains("layout(location = 0) out vec4 shadelab_FragColor;"));
+    assert!(p
+        .fragment
+        .text
+        .contains("shadelab_FragColor = vec4(n, 1.0);"));
+    assert!(warnings_of(&p)
+        .iter()
+        .any(|w| w.contains("`gl_FragColor` is deprecated")));
+    assert_eq!(
+        p.fragment.original_names("`shadelab_FragColor` is bad"),
+        "`gl_FragColor` is bad"
+    );
+    both_compile(&p);
+}
+
+#[test]
+fn vec3_output_and_bad_outputs() {
+    let p = ok_pair(
+        VS,
+        &FS.replace("out vec4 color;", "out vec3 color;")
+            .replace("color = vec4(", "color = vec3(")
+            .replace(", 1.0);", ");"),
+    );
+    assert_eq!(p.declared.fragment_output.ty, GlslType::Vec3);
+    assert!(p
+        .fragment
+        .text
+        .contains("layout(location = 0) out vec3 color;"));
+    let e = errors(
+        VS,
+        &FS.replace("out vec4 color;", "out vec4 color;\nout vec4 extra;"),
+    );
+    assert!(e[0].message.contains("2 outputs"));
+    let e = errors(VS, &FS.replace("out vec4 color;", "out float color;"));
+    assert!(e[0].message.contains("`vec3` or `vec4`"));
+}
