@@ -93,21 +93,15 @@ pub struct IoDecl {
     /// Locations it takes (matrix columns times array length; blocks: the sum).
     pub slots: u32,
     pub interpolation: String,
-    /// Index of the item and of the declarator in it.
-    pub item: usize,
-    pub declarator: usize,
     pub span: Range<usize>,
     /// Block members: name, type, span, slots.
     pub members: Vec<(String, String, Range<usize>, u32)>,
     pub is_block: bool,
-    /// Declared with `attribute` or `varying`.
-    pub legacy: bool,
 }
 
 /// One stage, read.
 pub struct StageScan<'a> {
     pub text: &'a str,
-    pub all: Vec<Token>,
     pub toks: Tokens<'a>,
     pub items: Vec<Item>,
     pub version: Version,
@@ -157,7 +151,6 @@ pub fn scan(text: &str, stage: Stage) -> Result<StageScan<'_>, Vec<Located>> {
         .collect();
     let mut s = StageScan {
         text,
-        all: all.clone(),
         toks,
         items: Vec::new(),
         version,
@@ -174,7 +167,6 @@ pub fn scan(text: &str, stage: Stage) -> Result<StageScan<'_>, Vec<Located>> {
         match item {
             Item::Function(f) => s.functions.entry(f.name.clone()).or_default().push(idx),
             Item::Decl(d) => {
-                let legacy = matches!(d.storage, Storage::Attribute | Storage::Varying);
                 let interpolation = d.interpolation.clone().unwrap_or_else(|| "smooth".into());
                 match d.storage {
                     Storage::Uniform if d.block.is_none() && version == Version::Glsl150 => {
@@ -253,18 +245,14 @@ pub fn scan(text: &str, stage: Stage) -> Result<StageScan<'_>, Vec<Located>> {
                                 array: None,
                                 slots: members.iter().map(|m| m.3).sum::<u32>().max(1),
                                 interpolation,
-                                item: idx,
-                                declarator: 0,
                                 span: b.name_span.clone(),
                                 members,
                                 is_block: true,
-                                legacy,
                             }]
                         } else {
                             d.declarators
                                 .iter()
-                                .enumerate()
-                                .map(|(k, decl)| {
+                                .map(|decl| {
                                     let array = decl.array.as_ref().map(|a| a.len.unwrap_or(1));
                                     IoDecl {
                                         name: decl.name.clone(),
@@ -272,12 +260,9 @@ pub fn scan(text: &str, stage: Stage) -> Result<StageScan<'_>, Vec<Located>> {
                                         array,
                                         slots: slots_of(&d.ty) * array.unwrap_or(1),
                                         interpolation: interpolation.clone(),
-                                        item: idx,
-                                        declarator: k,
                                         span: decl.name_span.clone(),
                                         members: Vec::new(),
                                         is_block: false,
-                                        legacy,
                                     }
                                 })
                                 .collect()

@@ -107,14 +107,11 @@ pub enum Storage {
 pub struct ArraySpec {
     /// The size when it is a plain integer literal.
     pub len: Option<u32>,
-    pub span: Range<usize>,
 }
 
 #[derive(Debug, Clone)]
 pub struct Declarator {
     pub name: String,
-    /// Token index of the name.
-    pub name_tok: usize,
     pub name_span: Range<usize>,
     pub array: Option<ArraySpec>,
     /// The initialiser expression (after `=`), as token indices (inclusive).
@@ -172,9 +169,6 @@ pub struct Param {
     pub ty_tok: usize,
     pub name: Option<String>,
     pub name_tok: Option<usize>,
-    /// Token indices of the whole parameter (inclusive).
-    pub first: usize,
-    pub last: usize,
 }
 
 #[derive(Debug, Clone)]
@@ -192,15 +186,8 @@ pub enum Item {
     Decl(GlobalDecl),
     Function(Function),
     /// `struct S { ... };` (any declarators after it are not interface).
-    Struct {
-        name: String,
-        first: usize,
-        last: usize,
-    },
-    Other {
-        first: usize,
-        last: usize,
-    },
+    Struct,
+    Other,
 }
 
 const PRECISIONS: [&str; 3] = ["highp", "mediump", "lowp"];
@@ -246,7 +233,7 @@ pub fn parse(t: &Tokens) -> Vec<Item> {
 }
 
 fn parse_item(t: &Tokens, first: usize, last: usize) -> Item {
-    let other = Item::Other { first, last };
+    let other = Item::Other;
     let mut i = first;
     let mut storage = Storage::None;
     let mut storage_tok = None;
@@ -277,12 +264,7 @@ fn parse_item(t: &Tokens, first: usize, last: usize) -> Item {
         }
     }
     if t.s(i) == "struct" {
-        let name = if t.is_ident(i + 1) {
-            t.s(i + 1).to_string()
-        } else {
-            String::new()
-        };
-        return Item::Struct { name, first, last };
+        return Item::Struct;
     }
     if !t.is_ident(i) {
         return other;
@@ -358,13 +340,7 @@ fn parse_array(t: &Tokens, i: usize) -> (Option<ArraySpec>, usize) {
     } else {
         None
     };
-    (
-        Some(ArraySpec {
-            len,
-            span: t.range(i, close),
-        }),
-        close + 1,
-    )
+    (Some(ArraySpec { len }), close + 1)
 }
 
 /// `a [N] = init, b, c = init ;` from token `i` to the `;` at `last`.
@@ -389,7 +365,6 @@ fn parse_declarators(t: &Tokens, mut i: usize, last: usize) -> Vec<Declarator> {
         }
         out.push(Declarator {
             name: t.s(name_tok).to_string(),
-            name_tok,
             name_span: t.span(name_tok),
             array,
             init,
@@ -436,7 +411,6 @@ fn parse_params(t: &Tokens, open_after: usize, close: usize) -> Vec<Param> {
     let mut i = open_after;
     while i < close {
         let end = t.find_at_depth0(i, close, |s| s == ",");
-        let first = i;
         let mut dir = ParamDir::In;
         let mut k = i;
         while k < end {
@@ -457,8 +431,6 @@ fn parse_params(t: &Tokens, open_after: usize, close: usize) -> Vec<Param> {
                 ty_tok: k,
                 name: name_tok.map(|n| t.s(n).to_string()),
                 name_tok,
-                first,
-                last: end - 1,
             });
         }
         i = end + 1;
@@ -496,7 +468,7 @@ mod tests {
             "struct L { vec3 p; }; out V { vec3 n; flat int k; } v; \
              float f(in float x, out vec3 y); void main() { if (a) { b; } }",
         );
-        assert!(matches!(&it[0], Item::Struct { name, .. } if name == "L"));
+        assert!(matches!(&it[0], Item::Struct));
         let Item::Decl(d) = &it[1] else { panic!() };
         let b = d.block.as_ref().unwrap();
         assert_eq!(b.members.len(), 2);
@@ -513,6 +485,6 @@ mod tests {
     #[test]
     fn garbage_becomes_other_items() {
         let it = items("}}} ( [ uniform ; 3 + ;");
-        assert!(it.iter().all(|i| matches!(i, Item::Other { .. })));
+        assert!(it.iter().all(|i| matches!(i, Item::Other)));
     }
 }

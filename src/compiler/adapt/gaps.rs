@@ -147,7 +147,10 @@ fn global_initialisers(s: &StageScan, plan: &StagePlan, g: &mut GapEdits) {
                 continue;
             }
             let init = t.range(a, b);
-            g.edits.push(Edit::replace(t.span(eq).start..init.end, ""));
+            // From the end of the declarator's name (or array size) to the end of
+            // the initialiser, so no blank is left before the `;`.
+            g.edits
+                .push(Edit::replace(t.span(eq - 1).end..init.end, ""));
             let name = plan.keyword_renames.get(&decl.name).unwrap_or(&decl.name);
             g.edits.push(Edit {
                 range: at..at,
@@ -426,6 +429,17 @@ fn statement_of(t: &Tokens, open: usize, close: usize, at: usize) -> Option<(usi
             _ => {}
         }
     };
-    let stop = t.find_at_depth0(at, close, |w| w == ";");
-    (stop < close && t.s(stop) == ";").then_some((start, stop, braces))
+    // Forward to the `;` that ends the statement; the call may sit inside
+    // brackets that close before it.
+    let mut depth = 0isize;
+    for stop in at..close {
+        match t.s(stop) {
+            "(" | "[" => depth += 1,
+            ")" | "]" => depth -= 1,
+            ";" if depth <= 0 => return Some((start, stop, braces)),
+            "{" | "}" => return None,
+            _ => {}
+        }
+    }
+    None
 }

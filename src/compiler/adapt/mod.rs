@@ -304,15 +304,15 @@ fn label(file: &Path, span: Range<usize>, message: impl Into<String>) -> Label {
     }
 }
 
-fn decode(src: &ShaderSource) -> Result<&str, Diagnostic> {
+fn decode(src: &ShaderSource) -> Result<&str, Vec<Diagnostic>> {
     std::str::from_utf8(&src.bytes).map_err(|e| {
         let offset = e.valid_up_to();
         let text = std::str::from_utf8(&src.bytes[..offset]).unwrap_or("");
-        diagnostic(
+        vec![diagnostic(
             &Input { src, text },
             &AdaptProblem::NotUtf8 { offset },
             Some(offset..offset + 1),
-        )
+        )]
     })
 }
 
@@ -326,7 +326,6 @@ fn located(input: &Input, errors: Vec<Located>) -> Vec<Diagnostic> {
 /// What the pair-level assignment decided for one stage's rewrite.
 pub(crate) struct StagePlan {
     pub stage: Stage,
-    pub free: bool,
     /// Locations of this stage's inputs and outputs, by declared name.
     pub input_locations: HashMap<String, u32>,
     pub output_locations: HashMap<String, u32>,
@@ -352,7 +351,7 @@ pub fn adapt_pair(
     let texts = [decode(vertex), decode(fragment)];
     let (vtext, ftext) = match texts {
         [Ok(v), Ok(f)] => (v, f),
-        [a, b] => return Err(a.err().into_iter().chain(b.err()).collect()),
+        [a, b] => return Err(a.err().into_iter().chain(b.err()).flatten().collect()),
     };
     let vin = Input {
         src: vertex,
@@ -522,7 +521,6 @@ pub fn adapt_pair(
     }
     let plan = |stage: Stage, input_locations, output_locations| StagePlan {
         stage,
-        free: opts.free_interface,
         input_locations,
         output_locations,
         shared_header: header.clone(),
@@ -557,7 +555,7 @@ pub fn adapt_stage(
     src: &ShaderSource,
     opts: &AdaptOptions,
 ) -> Result<(AdaptedStage, StageInterface, Vec<Diagnostic>), Vec<Diagnostic>> {
-    let text = decode(src).map_err(|d| vec![d])?;
+    let text = decode(src)?;
     let input = Input { src, text };
     let scan = bindings::scan(text, src.stage).map_err(|e| located(&input, e))?;
     let mut errors = Vec::new();
@@ -612,7 +610,6 @@ pub fn adapt_stage(
     };
     let plan = StagePlan {
         stage: src.stage,
-        free: opts.free_interface,
         input_locations,
         output_locations,
         shared_header: header,

@@ -275,7 +275,7 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
     }
     let mut calls: Vec<(Option<String>, usize)> = Vec::new();
     let mut current = 0usize;
-    for i in 0..t.toks.len() {
+    for (i, &is_removed) in removed.iter().enumerate() {
         let word = t.s(i);
         match word {
             "(" | "[" | "{" => {
@@ -308,7 +308,7 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
             .filter(|(a, b, _)| *a <= i && i <= *b)
             .map(|l| &l.2);
         let called = t.s(i + 1) == "(";
-        if removed[i] {
+        if is_removed {
             continue;
         }
         let sampler = locals

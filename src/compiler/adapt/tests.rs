@@ -647,3 +647,449 @@ fn vec3_output_and_bad_outputs() {
     let e = errors(VS, &FS.replace("out vec4 color;", "out float color;"));
     assert!(e[0].message.contains("`vec3` or `vec4`"));
 }
+
+// ---- naga's gaps ----
+
+fn gap_pair(fs_body: &str) -> AdaptedPair {
+    ok_pair(VS, &fs_with(fs_body))
+}
+
+#[test]
+fn modf_becomes_a_helper_that_assigns_the_whole_part() {
+    let p = gap_pair(
+        "void main() { float whole; float f = modf(n.x * 3.0, whole); vec3 w3; vec3 f3 = modf(n, w3); \
+         color = vec4(f, whole, f3.x + w3.y, 1.0); }\n",
+    );
+    let t = &p.fragment.text;
+    assert!(
+        t.contains(
+            "float shadelab_modf(float x, out float i) { i = trunc(x); return x - trunc(x); }"
+        ),
+        "{t}"
+    );
+    assert!(t.contains("shadelab_modf(n.x * 3.0, whole)") && t.contains("shadelab_modf(n, w3)"));
+    assert!(p
+        .fragment
+        .renames
+        .contains(&("shadelab_modf".into(), "modf".into())));
+    both_compile(&p);
+}
+
+#[test]
+fn matrix_comp_mult_becomes_a_helper() {
+    let p = gap_pair("void main() { mat3 m = matrixCompMult(mat3(2.0), mat3(n, n, n)); color = vec4(m[0], 1.0); }\n");
+    let t = &p.fragment.text;
+    assert!(t.contains("mat3 shadelab_matrixCompMult(mat3 a, mat3 b) { return mat3(a[0] * b[0], a[1] * b[1], a[2] * b[2]); }"), "{t}");
+    assert!(t.contains("mat3 m = shadelab_matrixCompMult(mat3(2.0), mat3(n, n, n));"));
+    both_compile(&p);
+}
+
+#[test]
+fn non_constant_global_initialisers_move_to_the_start_of_main() {
+    let fs = "#version 150\nuniform vec3 light_direction;\nin vec3 n;\nout vec4 color;\n\
+              vec3 L = normalize(light_direction);\nconst float k = 0.5;\nfloat a = 2.0, b = L.x * k;\n\
+              void main() {\n  color = vec4(L * a * b, 1.0);\n}\n";
+    let p = ok_pair(VS, fs);
+    let t = &p.fragment.text;
+    assert!(
+        t.contains("vec3 L;\nconst float k = 0.5;\nfloat a = 2.0, b;\n"),
+        "{t}"
+    );
+    assert!(
+        t.contains("void main() { L = normalize(light_direction); b = L.x * k;\n"),
+        "{t}"
+    );
+    // The moved text maps back to where the student wrote it.
+    let moved = t.find("normalize").unwrap();
+    assert_eq!(
+        p.fragment.source_map.to_original(moved),
+        fs.find("normalize").unwrap()
+    );
+    both_compile(&p);
+}
+
+#[test]
+fn and_and_or_with_a_user_function_on_the_right_short_circuit() {
+    let p = gap_pair(
+        "float hits = 0.0;\nbool probe(float x) { hits += 1.0; return x > 0.0; }\n\
+         void main() { bool a = n.x > 0.5 && probe(n.y); bool b = n.y < 0.0 || !a && probe(n.z);\n\
+         bool c = n.x > 0.0 && n.y > 0.0; color = vec4(float(a), float(b), float(c), hits); }\n",
+    );
+    let t = &p.fragment.text;
+    assert!(
+        t.contains("bool a = ((n.x > 0.5) ? (probe(n.y)) : false);"),
+        "{t}"
+    );
+    assert!(
+        t.contains("bool b = ((n.y < 0.0) ? true : (((!a) ? (probe(n.z)) : false)));"),
+        "{t}"
+    );
+    // Built-ins and plain comparisons keep their operators.
+    assert!(t.contains("bool c = n.x > 0.0 && n.y > 0.0;"), "{t}");
+    both_compile(&p);
+}
+
+#[test]
+fn members_elements_and_components_passed_as_out_arguments_go_through_temporaries() {
+    let p = gap_pair(
+        "struct S { float v; vec3 w; };\nvoid twice(inout float x) { x *= 2.0; }\n\
+         void set(out vec3 y) { y = vec3(1.0); }\nfloat get(out float z) { z = 3.0; return 1.0; }\n\
+         float ret(inout float q) { return get(q); }\n\
+         void main() { S s; s.v = 1.0; float arr[2]; arr[0] = 0.0; vec3 c = n;\n\
+         twice(s.v); set(s.w); twice(c.x); float r = get(arr[1]);\n\
+         if (r > 0.0) twice(arr[0]);\n\
+         color = vec4(s.v + arr[0] + arr[1] + r, s.w.x, c.x, ret(c.y)); }\n",
+    );
+    let t = &p.fragment.text;
+    assert!(
+        t.contains("{ float shadelab_tmp0 = s.v; twice(shadelab_tmp0); s.v = shadelab_tmp0; }"),
+        "{t}"
+    );
+    assert!(
+        t.contains("{ vec3 shadelab_tmp1 = s.w; set(shadelab_tmp1); s.w = shadelab_tmp1; }"),
+        "{t}"
+    );
+    assert!(
+        t.contains(
+            "float shadelab_tmp3 = arr[1]; float r = get(shadelab_tmp3); arr[1] = shadelab_tmp3;"
+        ),
+        "{t}"
+    );
+    assert!(t.contains("if (r > 0.0) { float shadelab_tmp4 = arr[0]; twice(shadelab_tmp4); arr[0] = shadelab_tmp4; }"), "{t}");
+    // naga's SPIR-V writer panics on the original form; here it writes SPIR-V.
+    both_compile(&p);
+}
+
+#[test]
+fn return_int_literal_in_a_float_function_becomes_a_float() {
+    let p = gap_pair(
+        "float f(float x) { if (x < 0.0) return 0; return -1; }\nint g() { return 2; }\n\
+         void main() { color = vec4(f(n.x), float(g()), 0.0, 1.0); }\n",
+    );
+    let t = &p.fragment.text;
+    assert!(
+        t.contains("return 0.0;") && t.contains("return -1.0;") && t.contains("return 2;"),
+        "{t}"
+    );
+    both_compile(&p);
+}
+
+#[test]
+fn identifiers_that_are_keywords_under_450_are_renamed_and_mapped_back() {
+    let fs = fs_with(
+        "uniform float sample = 1.0;\nfloat filter(float buffer) { return buffer * 2.0; }\n\
+         void main() { float texture = filter(sample); vec3 input = n * texture; color = vec4(input, 1.0); }\n",
+    );
+    let p = ok_pair(VS, &fs);
+    let t = &p.fragment.text;
+    assert!(t.contains("float sample_;"), "{t}");
+    assert!(
+        t.contains("float filter_(float buffer_) { return buffer_ * 2.0; }"),
+        "{t}"
+    );
+    assert!(
+        t.contains("float texture_ = filter_(sample_); vec3 input_ = n * texture_;"),
+        "{t}"
+    );
+    let u = p
+        .declared
+        .uniforms
+        .iter()
+        .find(|u| u.name == "sample")
+        .unwrap();
+    assert_eq!(u.block_name, "sample_");
+    assert_eq!(
+        p.fragment
+            .original_names("no overload of `filter_` for `sample_`"),
+        "no overload of `filter` for `sample`"
+    );
+    both_compile(&p);
+}
+
+// ---- source map ----
+
+#[test]
+fn a_misplaced_token_is_found_at_its_original_line_and_column() {
+    // Line 7, column 20: the stray `*`; the adapted text moves it (new header,
+    // layout qualifiers), the map brings naga's position home.
+    let fs = "#version 150\nuniform vec3 light_direction;\nuniform float shininess = 32.0;\nin vec3 n;\nout vec4 color;\n\
+              void main() {\n    color = vec4(n, * 1.0);\n}\n";
+    let p = ok_pair(VS, fs);
+    let err = naga::front::glsl::Frontend::default()
+        .parse(
+            &naga::front::glsl::Options::from(naga::ShaderStage::Fragment),
+            &p.fragment.text,
+        )
+        .expect_err("naga accepted a syntax error");
+    let span = err.errors[0].meta.to_range().expect("naga gave no span");
+    assert_eq!(&p.fragment.text[span.clone()], "*");
+    let original = p.fragment.source_map.to_original(span.start);
+    assert_eq!(&fs[original..original + 1], "*");
+    assert_eq!(
+        p.fragment.source_map.original_line_column(original),
+        (7, 21)
+    );
+    let adapted_line = p.fragment.text[..span.start].matches('\n').count() + 1;
+    assert_eq!(p.fragment.source_map.line_to_original(adapted_line), 7);
+}
+
+#[test]
+fn every_adapted_byte_maps_inside_the_original() {
+    let p = ok_pair(VS, FS);
+    for s in [(&p.vertex, VS), (&p.fragment, FS)] {
+        for i in 0..=s.0.text.len() {
+            assert!(s.0.source_map.to_original(i) <= s.1.len());
+        }
+    }
+    // Copied bytes map to the same bytes.
+    let at = p.vertex.text.find("gl_Position").unwrap();
+    assert_eq!(
+        p.vertex.source_map.to_original(at),
+        VS.find("gl_Position").unwrap()
+    );
+}
+
+// ---- free interface ----
+
+#[test]
+fn free_interface_takes_any_names_in_declaration_order() {
+    let opts = AdaptOptions {
+        free_interface: true,
+    };
+    let vs = "#version 150\nuniform mat4 mvp;\nuniform float NormalMatrix = 2.0;\nin vec4 pos;\nin vec3 nrm;\nout vec3 b;\nout vec3 a;\n\
+              void main() { a = nrm; b = nrm * NormalMatrix; gl_Position = mvp * pos; }\n";
+    let fs = "#version 150\nin vec3 a;\nin vec3 b;\nout vec4 frag;\nvoid main() { frag = vec4(a + b, 1.0); }\n";
+    let p = adapt_pair(
+        &source(Stage::Vertex, vs),
+        &source(Stage::Fragment, fs),
+        &opts,
+    )
+    .unwrap();
+    let locs: Vec<(&str, u32)> = p
+        .declared
+        .vertex_inputs
+        .iter()
+        .map(|b| (b.name.as_str(), b.location))
+        .collect();
+    assert_eq!(locs, [("pos", 0), ("nrm", 1)]);
+    let vlocs: Vec<(&str, u32)> = p
+        .declared
+        .varyings
+        .iter()
+        .map(|b| (b.name.as_str(), b.location))
+        .collect();
+    assert_eq!(vlocs, [("b", 0), ("a", 1)]);
+    assert!(p.fragment.text.contains("layout(location = 1) in vec3 a;"));
+    assert!(p
+        .declared
+        .uniforms
+        .iter()
+        .all(|u| u.source == UniformSource::User));
+    both_compile(&p);
+    // A single stage alone.
+    let (stage, iface, _) = adapt_stage(&source(Stage::Vertex, vs), &opts).unwrap();
+    assert_eq!(iface.outputs[0].name, "b");
+    assert!(naga_accepts(&stage).is_ok());
+}
+
+#[test]
+fn a_single_framework_stage_adapts_alone() {
+    let (stage, iface, warnings) =
+        adapt_stage(&source(Stage::Fragment, FS), &AdaptOptions::default()).unwrap();
+    assert_eq!(iface.fragment_output.unwrap().name, "color");
+    assert_eq!(iface.inputs[0].name, "n");
+    assert!(warnings.is_empty());
+    naga_accepts(&stage).unwrap();
+    let e = adapt_stage(
+        &source(Stage::Vertex, &VS.replace("normal;", "nrm;")),
+        &AdaptOptions::default(),
+    )
+    .unwrap_err();
+    assert!(e[0].message.contains("unknown vertex input `nrm`"));
+}
+
+// ---- never panics ----
+
+/// A small deterministic generator, so failures reproduce.
+struct XorShift(u64);
+
+impl XorShift {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        self.0
+    }
+}
+
+fn survive(vs: &[u8], fs: &[u8]) {
+    let v = ShaderSource {
+        path: "vs.txt".into(),
+        bytes: vs.to_vec(),
+        stage: Stage::Vertex,
+    };
+    let f = ShaderSource {
+        path: "fs.txt".into(),
+        bytes: fs.to_vec(),
+        stage: Stage::Fragment,
+    };
+    for opts in [
+        AdaptOptions::default(),
+        AdaptOptions {
+            free_interface: true,
+        },
+    ] {
+        match adapt_pair(&v, &f, &opts) {
+            Ok(p) => {
+                for s in [&p.vertex, &p.fragment] {
+                    for i in (0..=s.text.len()).step_by(97) {
+                        s.source_map.to_original(i);
+                    }
+                    s.source_map.line_to_original(usize::MAX);
+                    s.source_map.line_to_original(0);
+                }
+            }
+            Err(e) => assert!(!e.is_empty()),
+        }
+        let _ = adapt_stage(&v, &opts);
+        let _ = adapt_stage(&f, &opts);
+    }
+}
+
+#[test]
+fn never_panics_on_hostile_input() {
+    let v150 = "#version 150\n";
+    survive(b"", b"");
+    survive(b"#version 150", b"#version 150 core");
+    survive(&[0xff, 0xfe, 0x00, 0x80], FS.as_bytes());
+    survive(
+        format!("{v150}uniform float a = 1.0; /* never closed").as_bytes(),
+        FS.as_bytes(),
+    );
+    survive(
+        format!("{v150}void main() {{ {{ {{ ((( [[ ").as_bytes(),
+        format!("{v150}}}}} ))) ]] ;;").as_bytes(),
+    );
+    survive(format!("{v150}uniform float a = ((((((((((((((((((((((((((((((((((((((((((((((((((((((((((((((((((((((1.0;").as_bytes(), FS.as_bytes());
+    survive(format!("{v150}in vec3 position, ;\nout vec3 , n;\nuniform ;\nuniform sampler2D;\nvoid f(sampler2D) ; void main() {{ f(x.y, ) && f(; return 0; }}").as_bytes(), FS.as_bytes());
+    // Random bytes, and random soups of GLSL tokens (which reach deeper).
+    let pieces = [
+        "uniform",
+        "in",
+        "out",
+        "varying",
+        "attribute",
+        "vec3",
+        "float",
+        "sampler2D",
+        "bool",
+        "mat3",
+        "struct",
+        "{",
+        "}",
+        "(",
+        ")",
+        "[",
+        "]",
+        ";",
+        ",",
+        "=",
+        "&&",
+        "||",
+        "?",
+        ":",
+        "return",
+        "main",
+        "void",
+        "f",
+        "x",
+        ".",
+        "1",
+        "0.5",
+        "modf",
+        "matrixCompMult",
+        "texture2D",
+        "sample",
+        "gl_FragColor",
+        "position",
+        "n",
+        "#define X\n",
+        "/*",
+        "*/",
+        "//",
+        "\n",
+        "-",
+        "flat",
+        "out vec4 c;",
+        "layout",
+        "if",
+        "else",
+        "inout",
+        "\u{e9}",
+    ];
+    let mut rng = XorShift(0x9e37_79b9_7f4a_7c15);
+    for round in 0..400 {
+        let len = (rng.next() % 200) as usize;
+        let mut text = String::from(v150);
+        let mut bytes = Vec::new();
+        for _ in 0..len {
+            text.push_str(pieces[(rng.next() % pieces.len() as u64) as usize]);
+            text.push(' ');
+            bytes.push(rng.next() as u8);
+        }
+        if round % 2 == 0 {
+            survive(text.as_bytes(), FS.as_bytes());
+            survive(VS.as_bytes(), text.as_bytes());
+        } else {
+            survive(&bytes, text.as_bytes());
+        }
+    }
+}
+
+#[test]
+fn adapts_a_four_megabyte_file() {
+    let mut fs =
+        String::from("#version 150\nin vec3 n;\nout vec4 color;\nuniform float sample = 1.0;\n");
+    let mut i = 0;
+    while fs.len() < 4 << 20 {
+        fs.push_str(&format!(
+            "float f{i}(float x) {{ return x * sample + 0; }} // filler\n"
+        ));
+        i += 1;
+    }
+    fs.push_str("void main() { color = vec4(f0(n.x)); }\n");
+    let p = ok_pair(VS, &fs);
+    assert_eq!(p.fragment.text.lines().count(), fs.lines().count());
+    let last = p.fragment.text.rfind("void main").unwrap();
+    assert_eq!(
+        p.fragment.source_map.to_original(last),
+        fs.rfind("void main").unwrap()
+    );
+}
+
+#[test]
+fn non_utf8_input_is_a_diagnostic_with_the_offset() {
+    let mut bytes = FS.as_bytes().to_vec();
+    bytes[20] = 0xff;
+    let f = ShaderSource {
+        path: "fsBad.txt".into(),
+        bytes,
+        stage: Stage::Fragment,
+    };
+    let e = adapt_pair(&source(Stage::Vertex, VS), &f, &AdaptOptions::default()).unwrap_err();
+    assert_eq!(e.len(), 1);
+    assert!(
+        e[0].message.contains("not UTF-8") && e[0].message.contains("offset 20"),
+        "{}",
+        e[0].message
+    );
+    assert_eq!(e[0].file, PathBuf::from("fsBad.txt"));
+    assert_eq!(e[0].line, Some(2));
+}
+
+#[test]
+fn unterminated_comment_is_reported_where_it_opens() {
+    let e = errors(VS, &format!("{FS}/* open"));
+    assert!(e[0].message.contains("unterminated block comment"));
+    assert_eq!(e[0].line, Some(FS.lines().count() + 1));
+}
