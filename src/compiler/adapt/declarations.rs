@@ -169,6 +169,10 @@ pub struct Param {
     pub ty_tok: usize,
     pub name: Option<String>,
     pub name_tok: Option<usize>,
+    /// `const` and precision qualifiers: legal, but naga refuses them on
+    /// parameters, and they change nothing a compiler that accepted the
+    /// original would do.
+    pub droppable: Vec<usize>,
 }
 
 #[derive(Debug, Clone)]
@@ -412,15 +416,21 @@ fn parse_params(t: &Tokens, open_after: usize, close: usize) -> Vec<Param> {
     while i < close {
         let end = t.find_at_depth0(i, close, |s| s == ",");
         let mut dir = ParamDir::In;
+        let mut droppable = Vec::new();
         let mut k = i;
         while k < end {
             match t.s(k) {
-                "in" | "const" => {}
+                "in" => {}
                 "out" => dir = ParamDir::Out,
                 "inout" => dir = ParamDir::InOut,
-                s if PRECISIONS.contains(&s) => {}
+                s if s == "const" || PRECISIONS.contains(&s) => droppable.push(k),
                 _ => break,
             }
+            k += 1;
+        }
+        // A precision qualifier may also follow the direction (`in highp float x`).
+        if PRECISIONS.contains(&t.s(k)) {
+            droppable.push(k);
             k += 1;
         }
         if k < end && !(t.s(k) == "void" && end == k + 1) {
@@ -431,6 +441,7 @@ fn parse_params(t: &Tokens, open_after: usize, close: usize) -> Vec<Param> {
                 ty_tok: k,
                 name: name_tok.map(|n| t.s(n).to_string()),
                 name_tok,
+                droppable,
             });
         }
         i = end + 1;

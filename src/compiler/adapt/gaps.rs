@@ -43,6 +43,7 @@ pub fn close(s: &StageScan, plan: &StagePlan) -> GapEdits {
     global_initialisers(s, plan, &mut g);
     short_circuits(s, &mut g);
     out_arguments(s, &taken, &mut g);
+    parameter_qualifiers(s, &mut g);
     g
 }
 
@@ -161,6 +162,26 @@ fn global_initialisers(s: &StageScan, plan: &StagePlan, g: &mut GapEdits) {
                 ],
                 local: false,
             });
+        }
+    }
+}
+
+/// `const in float x` / `highp float x` parameters -> `in float x` /
+/// `float x`: naga rejects both qualifiers on parameters.
+fn parameter_qualifiers(s: &StageScan, g: &mut GapEdits) {
+    for f in functions(s) {
+        for p in &f.params {
+            for &k in &p.droppable {
+                let span = s.toks.span(k);
+                // Take the blank after the qualifier too, so the columns of the
+                // rest stay readable.
+                let end = if s.text[span.end..].starts_with(' ') {
+                    span.end + 1
+                } else {
+                    span.end
+                };
+                g.edits.push(Edit::replace(span.start..end, ""));
+            }
         }
     }
 }

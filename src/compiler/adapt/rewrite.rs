@@ -360,6 +360,30 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
                 continue;
             }
         }
+        if called && plan.stage == Stage::Vertex && !s.functions.contains_key(word) {
+            // `texture(s, uv)` in a vertex shader samples level 0 (there are no
+            // derivatives); naga refuses the implicit form there, so say it.
+            let legacy = LEGACY_TEXTURE_FUNCTIONS
+                .iter()
+                .find(|(old, new)| *old == word && *new == "texture");
+            if word == "texture" || legacy.is_some() {
+                let close = t.matching(i + 1);
+                let mut args = 0;
+                let mut k = i + 2;
+                while k < close {
+                    k = t.find_at_depth0(k, close, |w| w == ",") + 1;
+                    args += 1;
+                }
+                if args == 2 {
+                    if legacy.is_some() {
+                        deprecated(word, "texture", t.span(i), &mut warnings);
+                    }
+                    edits.push(Edit::replace(t.span(i), "textureLod"));
+                    edits.push(Edit::insert(t.span(close).start, ", 0.0"));
+                    continue;
+                }
+            }
+        }
         if called {
             if let Some((_, new)) = LEGACY_TEXTURE_FUNCTIONS
                 .iter()

@@ -404,7 +404,7 @@ fn samplers_become_texture_and_sampler_pairs_with_every_use_rewritten() {
 #[test]
 fn samplers_of_both_stages_share_bindings() {
     let vs = VS.replace("uniform mat3 NormalMatrix;", "uniform mat3 NormalMatrix;\nuniform sampler2D height;")
-        .replace("gl_Position = ModelViewProjection * vec4(position, 1.0);", "gl_Position = ModelViewProjection * vec4(position + textureLod(height, position.xy, 0.0).r, 1.0);");
+        .replace("gl_Position = ModelViewProjection * vec4(position, 1.0);", "gl_Position = ModelViewProjection * vec4(position + texture(height, position.xy).r, 1.0);");
     let fs = FS
         .replace(
             "uniform vec3 light_direction;",
@@ -757,6 +757,22 @@ fn members_elements_and_components_passed_as_out_arguments_go_through_temporarie
     );
     assert!(t.contains("if (r > 0.0) { float shadelab_tmp4 = arr[0]; twice(shadelab_tmp4); arr[0] = shadelab_tmp4; }"), "{t}");
     // naga's SPIR-V writer panics on the original form; here it writes SPIR-V.
+    both_compile(&p);
+}
+
+#[test]
+fn const_and_precision_qualified_parameters_are_simplified() {
+    let p = gap_pair(
+        "float f(const in float x, highp float y, in mediump float z) { return x + y + z; }\n\
+         void main() { color = vec4(f(n.x, n.y, n.z)); }\n",
+    );
+    assert!(
+        p.fragment
+            .text
+            .contains("float f(in float x, float y, in float z)"),
+        "{}",
+        p.fragment.text
+    );
     both_compile(&p);
 }
 
