@@ -329,9 +329,8 @@ pub(crate) struct StagePlan {
     /// Locations of this stage's inputs and outputs, by declared name.
     pub input_locations: HashMap<String, u32>,
     pub output_locations: HashMap<String, u32>,
-    /// The text of the uniform block and texture declarations, the same in both
-    /// stages.
-    pub shared_header: String,
+    /// The uniform block and texture declarations (same layout in both stages).
+    pub header: String,
     /// Loose uniform name -> (member name, declared type).
     pub members: HashMap<String, (String, GlslType)>,
     /// Sampler name -> its kind.
@@ -385,7 +384,7 @@ pub fn adapt_pair(
             errors.extend(located(input, framework_checks(scan, stage)));
         }
     }
-    let (uniforms, textures, header, members, samplers) =
+    let (uniforms, textures, members, samplers) =
         match gather_uniforms(&stages, opts, &mut warnings) {
             Ok(u) => u,
             Err(e) => {
@@ -519,17 +518,24 @@ pub fn adapt_pair(
     if !errors.is_empty() {
         return Err(errors);
     }
-    let plan = |stage: Stage, input_locations, output_locations| StagePlan {
+    let plan = |stage: Stage, scan: &StageScan, input_locations, output_locations| StagePlan {
         stage,
         input_locations,
         output_locations,
-        shared_header: header.clone(),
+        header: stage_header(
+            &uniforms,
+            &textures,
+            &samplers,
+            &keyword_renames,
+            scan,
+            stage,
+        ),
         members: members.clone(),
         samplers: samplers.clone(),
         keyword_renames: keyword_renames.clone(),
     };
-    let vplan = plan(Stage::Vertex, vin_locs, out_locs.clone());
-    let fplan = plan(Stage::Fragment, out_locs, frag_outputs);
+    let vplan = plan(Stage::Vertex, &vs, vin_locs, out_locs.clone());
+    let fplan = plan(Stage::Fragment, &fs, out_locs, frag_outputs);
     let (vstage, vwarn) = rewrite::adapt(&vs, &vplan);
     let (fstage, fwarn) = rewrite::adapt(&fs, &fplan);
     warnings.extend(located(&vin, vwarn));
@@ -565,7 +571,7 @@ pub fn adapt_stage(
     let mut warnings = Vec::new();
     let stages = [(&input, &scan, src.stage)];
     let gathered = gather_uniforms(&stages, opts, &mut warnings);
-    let (uniforms, textures, header, members, samplers) = match gathered {
+    let (uniforms, textures, members, samplers) = match gathered {
         Ok(g) if errors.is_empty() => g,
         Ok(_) => return Err(errors),
         Err(e) => {
@@ -601,6 +607,15 @@ pub fn adapt_stage(
         out.sort_by_key(|v: &VaryingBinding| v.location);
         out
     };
+    let keyword_renames = rewrite::keyword_renames(&[&scan]);
+    let header = stage_header(
+        &uniforms,
+        &textures,
+        &samplers,
+        &keyword_renames,
+        &scan,
+        src.stage,
+    );
     let iface = StageInterface {
         inputs: bindings_of(&scan.inputs, &input_locations),
         outputs: bindings_of(&scan.outputs, &output_locations),
@@ -612,10 +627,10 @@ pub fn adapt_stage(
         stage: src.stage,
         input_locations,
         output_locations,
-        shared_header: header,
+        header,
         members,
         samplers,
-        keyword_renames: rewrite::keyword_renames(&[&scan]),
+        keyword_renames,
     };
     let (stage, warn) = rewrite::adapt(&scan, &plan);
     warnings.extend(located(&input, warn));
@@ -768,13 +783,12 @@ fn framework_checks(scan: &StageScan, stage: Stage) -> Vec<Located> {
 type Gathered = (
     Vec<DeclaredUniform>,
     Vec<TextureBinding>,
-    String,
     HashMap<String, (String, GlslType)>,
     HashMap<String, SamplerKind>,
 );
 
 /// The union of both stages' uniforms and samplers, in declaration order (vertex
-/// first), with the shared header text that declares them.
+/// first).
 fn gather_uniforms(
     stages: &[(&Input, &StageScan, Stage)],
     opts: &AdaptOptions,
@@ -919,6 +933,33 @@ fn gather_uniforms(
             }
         }
     }
+    let members = uniforms
+        .iter()
+        .map(|u| (u.name.clone(), (u.block_name.clone(), u.ty)))
+        .collect();
+    Ok((uniforms, textures, members, samplers))
+}
+
+/// The uniform block and texture declarations of one stage: the same members,
+/// types and bindings in both stages. A member only the other stage declares
+/// gets a private name where this stage uses that name for something else
+/// (offsets, not names, are what the stages share).
+fn stage_header(
+    uniforms: &[DeclaredUniform],
+    textures: &[TextureBinding],
+    samplers: &HashMap<String, SamplerKind>,
+    renames: &BTreeMap<String, String>,
+    scan: &StageScan,
+    stage: Stage,
+) -> String {
+    let taken: Vec<&str> = scan.idents.iter().copied().collect();
+    let private = |name: &str, declared_here: bool| {
+        if declared_here || !scan.idents.contains(name) {
+            name.to_string()
+        } else {
+            rewrite::fresh_name(&format!("shadelab_unused_{name}"), &taken)
+        }
+    };
     let mut header = String::new();
     if !uniforms.is_empty() {
         header.push_str(&format!(
@@ -926,25 +967,25 @@ fn gather_uniforms(
             interface::UNIFORM_SET,
             interface::UNIFORM_BINDING
         ));
-        for u in &uniforms {
-            header.push_str(&format!(" {} {};", u.ty.block_carrier(), u.block_name));
+        for u in uniforms {
+            let name = private(&u.block_name, u.stages.contains(&stage));
+            header.push_str(&format!(" {} {name};", u.ty.block_carrier()));
         }
         header.push_str(" };");
     }
-    for t in &textures {
-        let kind = samplers[&t.name];
+    for t in textures {
+        let Some(kind) = samplers.get(&t.name) else {
+            continue;
+        };
         let name = renames
             .get(&t.name)
             .cloned()
             .unwrap_or_else(|| t.name.clone());
+        let name = private(&name, t.stages.contains(&stage));
         header.push_str(&format!(
             " layout(set = {}, binding = {}) uniform {} {name}; layout(set = {}, binding = {}) uniform {} {name}_sampler;",
             t.set, t.texture_binding, kind.texture, t.set, t.sampler_binding, kind.sampler
         ));
     }
-    let members = uniforms
-        .iter()
-        .map(|u| (u.name.clone(), (u.block_name.clone(), u.ty)))
-        .collect();
-    Ok((uniforms, textures, header, members, samplers))
+    header
 }

@@ -149,7 +149,7 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
     edits.extend(gap.edits);
     renames.extend(gap.renames);
 
-    let mut header = plan.shared_header.clone();
+    let mut header = plan.header.clone();
     if let Some(name) = &frag_color_name {
         header.push_str(&format!(" layout(location = 0) out vec4 {name};"));
         renames.push((name.clone(), "gl_FragColor".into()));

@@ -434,6 +434,32 @@ fn samplers_of_both_stages_share_bindings() {
 }
 
 #[test]
+fn a_uniform_of_the_other_stage_does_not_clash_with_a_global_here() {
+    // The fragment uniform `tint` shares its name with a vertex global: the
+    // vertex stage's copy of the block gives that member a private name.
+    let vs = VS
+        .replace("out vec3 n;", "out vec3 n;\nvec3 tint = vec3(1.0);")
+        .replace(
+            "n = NormalMatrix * normal;",
+            "n = NormalMatrix * normal * tint;",
+        );
+    let fs = FS
+        .replace(
+            "uniform float shininess = 32.0;",
+            "uniform vec3 tint = vec3(0.5);",
+        )
+        .replace("light_direction), 0.0)", "light_direction), 0.0) * tint");
+    let p = ok_pair(&vs, &fs);
+    assert!(
+        block_line(&p.vertex.text).contains("vec3 shadelab_unused_tint;"),
+        "{}",
+        p.vertex.text
+    );
+    assert!(block_line(&p.fragment.text).contains("vec3 tint;"));
+    both_compile(&p);
+}
+
+#[test]
 fn cube_and_shadow_samplers_are_split_too() {
     let fs = fs_with(
         "uniform samplerCube sky;\nuniform sampler2DShadow shadow;\n\
