@@ -344,7 +344,9 @@ fn out_arguments(s: &StageScan, taken: &[&str], g: &mut GapEdits) {
             };
             for (p, &(a, b)) in args.iter().enumerate() {
                 let param = &first.params[p];
-                if param.dir == ParamDir::In || (a == b && t.is_ident(a)) || b < a {
+                // An array parameter would need an array temporary: left as is.
+                let array_param = param.name_tok.is_some_and(|n| t.s(n + 1) == "[");
+                if param.dir == ParamDir::In || (a == b && t.is_ident(a)) || b < a || array_param {
                     continue;
                 }
                 // Overloads that disagree on this parameter: leave it to glslang.

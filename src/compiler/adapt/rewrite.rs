@@ -274,6 +274,22 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
         }
     }
     let mut calls: Vec<(Option<String>, usize)> = Vec::new();
+    // Names a parameter or local declaration takes over from a bool uniform,
+    // per open brace: those uses are the local's, not the uniform's.
+    let mut scopes: Vec<Vec<&str>> = Vec::new();
+    let body_params: HashMap<usize, Vec<&str>> = s
+        .items
+        .iter()
+        .filter_map(|item| match item {
+            Item::Function(f) => f.body.map(|(open, _)| {
+                (
+                    open,
+                    f.params.iter().filter_map(|p| p.name.as_deref()).collect(),
+                )
+            }),
+            _ => None,
+        })
+        .collect();
     let mut current = 0usize;
     for (i, &is_removed) in removed.iter().enumerate() {
         let word = t.s(i);
@@ -282,10 +298,16 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
                 let callee =
                     (word == "(" && i > 0 && t.is_ident(i - 1)).then(|| t.s(i - 1).to_string());
                 calls.push((callee, 0));
+                if word == "{" {
+                    scopes.push(body_params.get(&i).cloned().unwrap_or_default());
+                }
                 continue;
             }
             ")" | "]" | "}" => {
                 calls.pop();
+                if word == "}" {
+                    scopes.pop();
+                }
                 continue;
             }
             "," => {
@@ -342,7 +364,14 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
             continue;
         }
         if let (Some((member, ty)), false) = (plan.members.get(word), after_dot) {
-            if ty.block_carrier() != *ty && !is_declaration_name(s, i) {
+            let declared = is_declaration_name(s, i);
+            if declared {
+                if let Some(scope) = scopes.last_mut() {
+                    scope.push(word);
+                }
+            }
+            let shadowed = declared || scopes.iter().any(|sc| sc.contains(&word));
+            if ty.block_carrier() != *ty && !shadowed {
                 edits.push(Edit::replace(t.span(i), format!("{}({member})", ty.name())));
                 renames.push((member.clone(), word.to_string()));
                 continue;

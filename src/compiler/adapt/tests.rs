@@ -357,6 +357,19 @@ fn bool_uniforms_travel_as_uint() {
     );
     assert_eq!(block_line(&p.vertex.text), block);
     both_compile(&p);
+    // A parameter or local of the same name is the local's, not the uniform's.
+    let fs = fs_with(
+        "uniform bool flag = true;\nfloat pick(bool flag) { return flag ? 1.0 : 0.0; }\n\
+         void main() { float a = pick(flag); { bool flag = false; a += float(flag); } color = vec4(a, float(flag), 0.0, 1.0); }\n",
+    );
+    let p = ok_pair(VS, &fs);
+    let t = &p.fragment.text;
+    assert!(
+        t.contains("float pick(bool flag) { return flag ? 1.0 : 0.0; }"),
+        "{t}"
+    );
+    assert!(t.contains("float a = pick(bool(flag_u)); { bool flag = false; a += float(flag); } color = vec4(a, float(bool(flag_u))"), "{t}");
+    both_compile(&p);
 }
 
 // ---- samplers ----
