@@ -149,7 +149,7 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
     edits.extend(gap.edits);
     renames.extend(gap.renames);
 
-    let mut header = plan.shared_header.clone();
+    let mut header = plan.header.clone();
     if let Some(name) = &frag_color_name {
         header.push_str(&format!(" layout(location = 0) out vec4 {name};"));
         renames.push((name.clone(), "gl_FragColor".into()));
@@ -221,9 +221,11 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
                 edits.push(Edit::insert(t.span(d.first).start, layout));
             } else {
                 let comma = d.declarators[k - 1].end_tok;
+                let spaced = s.text[t.span(comma).end..].starts_with(char::is_whitespace);
+                let sep = if spaced { "" } else { " " };
                 edits.push(Edit::replace(
                     t.span(comma),
-                    format!("; {layout}{qualifiers} {} ", d.ty),
+                    format!("; {layout}{qualifiers} {}{sep}", d.ty),
                 ));
             }
         }
@@ -272,18 +274,40 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
         }
     }
     let mut calls: Vec<(Option<String>, usize)> = Vec::new();
+    // Names a parameter or local declaration takes over from a bool uniform,
+    // per open brace: those uses are the local's, not the uniform's.
+    let mut scopes: Vec<Vec<&str>> = Vec::new();
+    let body_params: HashMap<usize, Vec<&str>> = s
+        .items
+        .iter()
+        .filter_map(|item| match item {
+            Item::Function(f) => f.body.map(|(open, _)| {
+                (
+                    open,
+                    f.params.iter().filter_map(|p| p.name.as_deref()).collect(),
+                )
+            }),
+            _ => None,
+        })
+        .collect();
     let mut current = 0usize;
-    for i in 0..t.toks.len() {
+    for (i, &is_removed) in removed.iter().enumerate() {
         let word = t.s(i);
         match word {
             "(" | "[" | "{" => {
                 let callee =
                     (word == "(" && i > 0 && t.is_ident(i - 1)).then(|| t.s(i - 1).to_string());
                 calls.push((callee, 0));
+                if word == "{" {
+                    scopes.push(body_params.get(&i).cloned().unwrap_or_default());
+                }
                 continue;
             }
             ")" | "]" | "}" => {
                 calls.pop();
+                if word == "}" {
+                    scopes.pop();
+                }
                 continue;
             }
             "," => {
@@ -306,7 +330,7 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
             .filter(|(a, b, _)| *a <= i && i <= *b)
             .map(|l| &l.2);
         let called = t.s(i + 1) == "(";
-        if removed[i] {
+        if is_removed {
             continue;
         }
         let sampler = locals
@@ -340,7 +364,14 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
             continue;
         }
         if let (Some((member, ty)), false) = (plan.members.get(word), after_dot) {
-            if ty.block_carrier() != *ty && !is_declaration_name(s, i) {
+            let declared = is_declaration_name(s, i);
+            if declared {
+                if let Some(scope) = scopes.last_mut() {
+                    scope.push(word);
+                }
+            }
+            let shadowed = declared || scopes.iter().any(|sc| sc.contains(&word));
+            if ty.block_carrier() != *ty && !shadowed {
                 edits.push(Edit::replace(t.span(i), format!("{}({member})", ty.name())));
                 renames.push((member.clone(), word.to_string()));
                 continue;
@@ -356,6 +387,30 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
                 );
                 edits.push(Edit::replace(t.span(i), name.clone()));
                 continue;
+            }
+        }
+        if called && plan.stage == Stage::Vertex && !s.functions.contains_key(word) {
+            // `texture(s, uv)` in a vertex shader samples level 0 (there are no
+            // derivatives); naga refuses the implicit form there, so say it.
+            let legacy = LEGACY_TEXTURE_FUNCTIONS
+                .iter()
+                .find(|(old, new)| *old == word && *new == "texture");
+            if word == "texture" || legacy.is_some() {
+                let close = t.matching(i + 1);
+                let mut args = 0;
+                let mut k = i + 2;
+                while k < close {
+                    k = t.find_at_depth0(k, close, |w| w == ",") + 1;
+                    args += 1;
+                }
+                if args == 2 {
+                    if legacy.is_some() {
+                        deprecated(word, "texture", t.span(i), &mut warnings);
+                    }
+                    edits.push(Edit::replace(t.span(i), "textureLod"));
+                    edits.push(Edit::insert(t.span(close).start, ", 0.0"));
+                    continue;
+                }
             }
         }
         if called {
