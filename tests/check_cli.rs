@@ -241,3 +241,47 @@ fn build_can_keep_glslangs_spirv_on_request() {
         .unwrap()
         .contains("--compiler glslang"));
 }
+
+#[test]
+fn a_lone_file_is_checked_alone_and_free_interface_takes_any_names() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("blur.frag");
+    std::fs::write(
+        &file,
+        "#version 150\nuniform float radius = 2.0;\nin vec2 anything;\nout vec4 result;\nvoid main() { result = vec4(anything * radius, 0.0, 1.0); }\n",
+    )
+    .unwrap();
+    let path = file.to_str().unwrap();
+    let (code, stdout, stderr) = run(shadelab(&["check", "--no-cache", "--free-interface", path]));
+    assert_no_panic(&stderr);
+    assert_eq!(code, 0, "{stdout}{stderr}");
+    assert!(stdout.contains("blur: ok"), "{stdout}");
+
+    let vs = dir.path().join("vsLone.txt");
+    std::fs::write(
+        &vs,
+        "#version 150\nin vec3 tangent;\nvoid main() { gl_Position = vec4(tangent, 1.0); }\n",
+    )
+    .unwrap();
+    let (code, stdout, _) = run(shadelab(&["check", "--no-cache", vs.to_str().unwrap()]));
+    assert_eq!(
+        code, 1,
+        "framework rules apply without --free-interface: {stdout}"
+    );
+    assert!(
+        stdout.contains("unknown vertex input `tangent`"),
+        "{stdout}"
+    );
+    // build needs both stages.
+    let out = dir.path().join("out");
+    let (code, stdout, _) = run(shadelab(&[
+        "build",
+        "--no-cache",
+        "--out",
+        out.to_str().unwrap(),
+        "--free-interface",
+        vs.to_str().unwrap(),
+    ]));
+    assert_eq!(code, 1, "{stdout}");
+    assert!(stdout.contains("build needs both stages"), "{stdout}");
+}

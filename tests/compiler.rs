@@ -234,16 +234,16 @@ fn what_naga_rejects_and_glslang_accepts_falls_back_to_glslang_with_a_warning() 
     if !glslang_present() {
         return;
     }
-    // Precision qualifiers on parameters are legal GLSL 1.50 that naga's front
-    // end rejects.
+    // Comparing structs with == is legal GLSL 1.50 that naga's front end
+    // rejects and the adapter leaves alone.
     let dir = tempfile::tempdir().unwrap();
     let fs = "#version 150
+struct S { float v; };
 in vec3 p;
 out vec4 o;
-float half_of(highp float x) { return x * 0.5; }
-void main() { o = vec4(p * half_of(1.0), 1.0); }
+void main() { S a = S(1.0); S b = S(p.x); o = vec4(p, a == b ? 1.0 : 0.0); }
 ";
-    let pair = pair_from(dir.path(), "Precision", VS_PLAIN, fs);
+    let pair = pair_from(dir.path(), "StructEq", VS_PLAIN, fs);
     let compiled =
         compile_pair(&pair, &opts(None)).unwrap_or_else(|f| panic!("{:#?}", f.diagnostics));
     let iface = &compiled.pair.interface;
@@ -255,8 +255,8 @@ void main() { o = vec4(p * half_of(1.0), 1.0); }
         .iter()
         .find(|w| w.message.contains("naga limitation"))
         .expect("a warning naming the naga limitation");
-    assert!(warning.file.ends_with("fsPrecision.txt"));
-    assert_eq!(warning.line, Some(4), "{warning:#?}");
+    assert!(warning.file.ends_with("fsStructEq.txt"));
+    assert_eq!(warning.line, Some(5), "{warning:#?}");
     assert_eq!(
         spirv_val::validate(&compiled.pair.fragment_spv).unwrap(),
         Ok(())

@@ -351,11 +351,13 @@ fn no_second_opinion(err: &ToolError, file: &std::path::Path, required: bool) ->
 }
 
 /// Runs naga and (when asked) glslang on the adapted stages, checks every output
-/// with spirv-val, reflects the kept SPIR-V and decides. `original` is glslang's
-/// verdict on the original text, `None` when glslang was not asked.
+/// with spirv-val, reflects the kept SPIR-V and decides. `original` waits for
+/// glslang's verdict on the original text (`None` when glslang was not asked);
+/// it is called only once naga and glslang have compiled the adapted text, so
+/// that all three run at the same time.
 pub fn decide(
     jobs: &[StageJob],
-    original: Option<Result<OriginalVerdict, ToolError>>,
+    original: impl FnOnce() -> Option<Result<OriginalVerdict, ToolError>>,
     opts: &CompileOptions,
     timings: &mut CompileTimings,
 ) -> Result<Verdict, Vec<Diagnostic>> {
@@ -400,15 +402,14 @@ pub fn decide(
         out
     });
 
-    // The original check.
+    // The original check. Its warnings on an accepted original are deprecations
+    // the adapter reports too, in its own words; only its errors count.
     let mut glslang_missing = false;
-    match original {
+    match original() {
         Some(Ok(verdict)) => {
-            let diags = original_messages(&verdict.messages, &originals);
             if !verdict.accepted {
-                return Err(diags);
+                return Err(original_messages(&verdict.messages, &originals));
             }
-            warnings.extend(diags);
         }
         Some(Err(err)) => {
             glslang_missing = true;

@@ -313,10 +313,10 @@ fn join_original(
             ),
         >,
     >,
-    timings: &mut CompileTimings,
+    took: &mut Duration,
 ) -> Option<Result<glslang::OriginalVerdict, external::ToolError>> {
     handle.map(|h| {
-        let (result, took) = h.join().unwrap_or_else(|_| {
+        let (result, elapsed) = h.join().unwrap_or_else(|_| {
             (
                 Err(external::ToolError::Crashed {
                     program: glslang::program(),
@@ -325,7 +325,7 @@ fn join_original(
                 Duration::ZERO,
             )
         });
-        timings.glslang_original = took;
+        *took = elapsed;
         result
     })
 }
@@ -372,7 +372,7 @@ pub fn compile_pair(src: &PairSources, opts: &CompileOptions) -> Result<Compiled
         let adapted = match adapted {
             Ok(a) => a,
             Err(adapter_errors) => {
-                let original = join_original(original, &mut timings);
+                let original = join_original(original, &mut timings.glslang_original);
                 return Err(driver::merge_with_original(
                     adapter_errors,
                     original,
@@ -396,8 +396,15 @@ pub fn compile_pair(src: &PairSources, opts: &CompileOptions) -> Result<Compiled
                 declared: declared_stage(declared, Stage::Fragment),
             },
         ];
-        let original = join_original(original, &mut timings);
-        let verdict = driver::decide(&jobs, original, opts, &mut timings).map_err(|mut d| {
+        let mut original_took = Duration::ZERO;
+        let verdict = driver::decide(
+            &jobs,
+            || join_original(original, &mut original_took),
+            opts,
+            &mut timings,
+        );
+        timings.glslang_original = original_took;
+        let verdict = verdict.map_err(|mut d| {
             rename_back(
                 &mut d,
                 &[
@@ -499,7 +506,7 @@ pub fn compile_single(
         let (stage, iface, adapter_warnings) = match adapted {
             Ok(a) => a,
             Err(adapter_errors) => {
-                let original = join_original(original, &mut timings);
+                let original = join_original(original, &mut timings.glslang_original);
                 return Err(driver::merge_with_original(
                     adapter_errors,
                     original,
@@ -530,12 +537,18 @@ pub fn compile_single(
                     .collect(),
             },
         };
-        let original = join_original(original, &mut timings);
-        let verdict = driver::decide(std::slice::from_ref(&job), original, opts, &mut timings)
-            .map_err(|mut d| {
-                rename_back(&mut d, &[(&src.path, &stage)]);
-                d
-            })?;
+        let mut original_took = Duration::ZERO;
+        let verdict = driver::decide(
+            std::slice::from_ref(&job),
+            || join_original(original, &mut original_took),
+            opts,
+            &mut timings,
+        );
+        timings.glslang_original = original_took;
+        let verdict = verdict.map_err(|mut d| {
+            rename_back(&mut d, &[(&src.path, &stage)]);
+            d
+        })?;
         let mut warnings = adapter_warnings;
         warnings.extend(verdict.warnings);
         rename_back(&mut warnings, &[(&src.path, &stage)]);
