@@ -86,6 +86,9 @@ fn write_outputs(out: &Path, pair: &CompiledPair) -> anyhow::Result<[PathBuf; 3]
     Ok(paths)
 }
 
+/// A compiled pair with its warnings, or the diagnostics of its failure.
+type PairOutcome = Result<(CompiledPair, Vec<Diagnostic>), Vec<Diagnostic>>;
+
 pub fn run(args: BuildArgs) -> anyhow::Result<ExitCode> {
     let opts = options(&args);
     if args.out.exists() && !args.out.is_dir() {
@@ -99,10 +102,7 @@ pub fn run(args: BuildArgs) -> anyhow::Result<ExitCode> {
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
 
-    let results: Vec<(
-        String,
-        Result<(CompiledPair, Vec<Diagnostic>), Vec<Diagnostic>>,
-    )> = units
+    let results: Vec<(String, PairOutcome)> = units
         .par_iter()
         .map(|unit| match unit {
             CheckUnit::Pair(pair) => (

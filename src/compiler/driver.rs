@@ -406,11 +406,10 @@ pub fn decide(
     // the adapter reports too, in its own words; only its errors count.
     let mut glslang_missing = false;
     match original() {
-        Some(Ok(verdict)) => {
-            if !verdict.accepted {
-                return Err(original_messages(&verdict.messages, &originals));
-            }
+        Some(Ok(verdict)) if !verdict.accepted => {
+            return Err(original_messages(&verdict.messages, &originals));
         }
+        Some(Ok(_)) => {}
         Some(Err(err)) => {
             glslang_missing = true;
             let d = no_second_opinion(&err, first_file, opts.require_glslang);
@@ -733,7 +732,7 @@ void main() { S s; one(s.v); o = vec4(c * s.v, 1.0); }
         ];
         Some(decide(
             &jobs,
-            Some(original),
+            || Some(original),
             opts,
             &mut CompileTimings::default(),
         ))

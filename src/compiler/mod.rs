@@ -224,7 +224,7 @@ pub struct CompiledStage {
 #[derive(Serialize, Deserialize)]
 enum CachedPair {
     Compiled {
-        pair: CompiledPair,
+        pair: Box<CompiledPair>,
         warnings: Vec<Diagnostic>,
     },
     Failed(Vec<Diagnostic>),
@@ -343,7 +343,7 @@ pub fn compile_pair(src: &PairSources, opts: &CompileOptions) -> Result<Compiled
         match cache.get::<CachedPair>(key) {
             Some(CachedPair::Compiled { pair, warnings }) => {
                 return Ok(Compiled {
-                    pair,
+                    pair: *pair,
                     warnings,
                     from_cache: true,
                     timings: CompileTimings {
@@ -451,7 +451,7 @@ pub fn compile_pair(src: &PairSources, opts: &CompileOptions) -> Result<Compiled
                     cache.put(
                         key,
                         &CachedPair::Compiled {
-                            pair: pair.clone(),
+                            pair: Box::new(pair.clone()),
                             warnings: warnings.clone(),
                         },
                     );
