@@ -404,6 +404,9 @@ impl ConstParser<'_, '_> {
     }
 
     fn unary(&mut self, depth: usize) -> Option<Value> {
+        if depth > 64 {
+            return None;
+        }
         match self.peek() {
             "-" => {
                 self.i += 1;

@@ -13,13 +13,34 @@ use super::lex::{Token, TokenKind};
 pub struct Tokens<'a> {
     pub text: &'a str,
     pub toks: Vec<Token>,
+    /// For each bracket token, the index of its partner (`NO_PARTNER` when it
+    /// is unbalanced), found once so every lookup is constant time.
+    partner: Vec<usize>,
 }
+
+const NO_PARTNER: usize = usize::MAX;
 
 impl<'a> Tokens<'a> {
     pub fn new(text: &'a str, all: &[Token]) -> Tokens<'a> {
+        let toks: Vec<Token> = all.iter().filter(|t| !t.is_trivia()).cloned().collect();
+        let mut partner = vec![NO_PARTNER; toks.len()];
+        let mut open = Vec::new();
+        for (i, t) in toks.iter().enumerate() {
+            match &text[t.span.clone()] {
+                "(" | "[" | "{" => open.push(i),
+                ")" | "]" | "}" => {
+                    if let Some(o) = open.pop() {
+                        partner[o] = i;
+                        partner[i] = o;
+                    }
+                }
+                _ => {}
+            }
+        }
         Tokens {
             text,
-            toks: all.iter().filter(|t| !t.is_trivia()).cloned().collect(),
+            toks,
+            partner,
         }
     }
 
@@ -47,22 +68,28 @@ impl<'a> Tokens<'a> {
 
     /// The index of the bracket closing the one at `open`, or the last token.
     pub fn matching(&self, open: usize) -> usize {
-        let mut depth = 0usize;
-        let mut i = open;
-        while i < self.toks.len() {
-            match self.s(i) {
-                "(" | "[" | "{" => depth += 1,
-                ")" | "]" | "}" => {
-                    depth = depth.saturating_sub(1);
-                    if depth == 0 {
-                        return i;
-                    }
-                }
-                _ => {}
-            }
-            i += 1;
+        match self.partner.get(open) {
+            Some(&p) if p != NO_PARTNER && p > open => p,
+            _ => self.toks.len().saturating_sub(1),
         }
-        self.toks.len().saturating_sub(1)
+    }
+
+    /// Like [`Tokens::matching`], but `None` when the bracket does not close
+    /// within `limit` tokens.
+    pub fn matching_within(&self, open: usize, limit: usize) -> Option<usize> {
+        match self.partner.get(open) {
+            Some(&p) if p != NO_PARTNER && p > open && p - open <= limit => Some(p),
+            _ => None,
+        }
+    }
+
+    /// The index of the bracket opening the one at `close`, if it is at or
+    /// after `floor`.
+    pub fn opening(&self, close: usize, floor: usize) -> Option<usize> {
+        match self.partner.get(close) {
+            Some(&p) if p != NO_PARTNER && p < close && p >= floor => Some(p),
+            _ => None,
+        }
     }
 
     /// The first index at or after `from` (and before `end`) where `stop` holds at

@@ -14,7 +14,7 @@
 //! arguments (copied through a temporary, naga's SPIR-V writer panics on them),
 //! and `return 0;` in float functions.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 
 use super::bindings::StageScan;
 use super::declarations::{Function, Item, ParamDir, Storage, Tokens};
@@ -37,12 +37,12 @@ const MATRIX_TYPES: [(&str, usize); 3] = [("mat2", 2), ("mat3", 3), ("mat4", 4)]
 
 pub fn close(s: &StageScan, plan: &StagePlan) -> GapEdits {
     let mut g = GapEdits::default();
-    let taken: Vec<&str> = s.idents.iter().copied().collect();
-    missing_builtins(s, &taken, &mut g);
+    let taken = &s.idents;
+    missing_builtins(s, taken, &mut g);
     return_int_literals(s, &mut g);
     global_initialisers(s, plan, &mut g);
     short_circuits(s, &mut g);
-    out_arguments(s, &taken, &mut g);
+    out_arguments(s, taken, &mut g);
     parameter_qualifiers(s, &mut g);
     g
 }
@@ -56,7 +56,7 @@ fn text(t: impl Into<String>, anchor: std::ops::Range<usize>) -> Piece {
 
 /// `modf` and `matrixCompMult` -> generated helpers (unless the student defines
 /// functions by those names).
-fn missing_builtins(s: &StageScan, taken: &[&str], g: &mut GapEdits) {
+fn missing_builtins(s: &StageScan, taken: &BTreeSet<&str>, g: &mut GapEdits) {
     let t = &s.toks;
     for builtin in ["modf", "matrixCompMult"] {
         if s.functions.contains_key(builtin) {
@@ -186,27 +186,10 @@ fn parameter_qualifiers(s: &StageScan, g: &mut GapEdits) {
     }
 }
 
-/// The index of the `(`/`[` that the `)`/`]` at `close` closes.
-fn matching_back(t: &Tokens, close: usize, floor: usize) -> Option<usize> {
-    let mut depth = 0usize;
-    let mut i = close;
-    loop {
-        match t.s(i) {
-            ")" | "]" => depth += 1,
-            "(" | "[" => {
-                depth = depth.saturating_sub(1);
-                if depth == 0 {
-                    return Some(i);
-                }
-            }
-            _ => {}
-        }
-        if i <= floor {
-            return None;
-        }
-        i -= 1;
-    }
-}
+/// The longest `&&`/`||` chain that is rewritten.
+const MAX_CHAIN: usize = 64;
+/// How far (in tokens) an operand or statement is looked for.
+const SCAN_LIMIT: usize = 4096;
 
 const ASSIGN: [&str; 11] = [
     "=", "+=", "-=", "*=", "/=", "%=", "<<=", ">>=", "&=", "|=", "^=",
@@ -237,28 +220,39 @@ fn short_circuits(s: &StageScan, g: &mut GapEdits) {
                     || w == "||"
                     || (and && matches!(w, "&&" | "^^"))
             };
+            // Operands are scanned within bounds: a longer chain or operand is
+            // left to glslang rather than rewritten in quadratic time or nested
+            // without limit.
+            let mut operators = 0usize;
             let mut j = i - 1;
             let left = loop {
                 if j <= open {
-                    break open + 1;
+                    break Some(open + 1);
+                }
+                if i - j > SCAN_LIMIT || operators > MAX_CHAIN {
+                    break None;
                 }
                 let w = t.s(j);
                 if matches!(w, ")" | "]") {
-                    match matching_back(t, j, open) {
+                    match t.opening(j, open.max(j.saturating_sub(SCAN_LIMIT))) {
                         Some(o) => j = o - 1,
-                        None => break j + 1,
+                        None => break None,
                     }
                     continue;
                 }
                 if stop_left(w) {
-                    break j + 1;
+                    break Some(j + 1);
                 }
+                operators += usize::from(matches!(w, "&&" | "||" | "^^"));
                 j -= 1;
             };
             let mut j = i + 1;
             let right = loop {
                 if j >= close {
-                    break close - 1;
+                    break Some(close - 1);
+                }
+                if j - i > SCAN_LIMIT || operators > MAX_CHAIN {
+                    break None;
                 }
                 let w = t.s(j);
                 if matches!(w, "(" | "[") {
@@ -266,9 +260,13 @@ fn short_circuits(s: &StageScan, g: &mut GapEdits) {
                     continue;
                 }
                 if stop_right(w) {
-                    break j - 1;
+                    break Some(j - 1);
                 }
+                operators += usize::from(matches!(w, "&&" | "||" | "^^"));
                 j += 1;
+            };
+            let (Some(left), Some(right)) = (left, right) else {
+                continue;
             };
             if left >= i || right <= i {
                 continue;
@@ -307,7 +305,7 @@ struct OutArg {
 
 /// `f(s.m)` with an `out`/`inout` parameter -> a temporary copied in before the
 /// statement and back after it.
-fn out_arguments(s: &StageScan, taken: &[&str], g: &mut GapEdits) {
+fn out_arguments(s: &StageScan, taken: &BTreeSet<&str>, g: &mut GapEdits) {
     let t = &s.toks;
     let mut counter = 0usize;
     for f in functions(s) {
@@ -324,7 +322,9 @@ fn out_arguments(s: &StageScan, taken: &[&str], g: &mut GapEdits) {
                 continue;
             };
             let paren = i + 1;
-            let end = t.matching(paren);
+            let Some(end) = t.matching_within(paren, SCAN_LIMIT) else {
+                continue;
+            };
             let mut args = Vec::new();
             let mut k = paren + 1;
             while k < end {
@@ -346,7 +346,7 @@ fn out_arguments(s: &StageScan, taken: &[&str], g: &mut GapEdits) {
                 let param = &first.params[p];
                 // An array parameter would need an array temporary: left as is.
                 let array_param = param.name_tok.is_some_and(|n| t.s(n + 1) == "[");
-                if param.dir == ParamDir::In || (a == b && t.is_ident(a)) || b < a || array_param {
+                if param.dir == ParamDir::In || b < a || array_param || !is_lvalue(t, a, b) {
                     continue;
                 }
                 // Overloads that disagree on this parameter: leave it to glslang.
@@ -423,6 +423,26 @@ fn out_arguments(s: &StageScan, taken: &[&str], g: &mut GapEdits) {
     }
 }
 
+/// `s.m`, `a[i].v`, `v.x`: a variable with member, element or component
+/// selection (a plain variable needs no temporary; anything else is no lvalue).
+fn is_lvalue(t: &Tokens, a: usize, b: usize) -> bool {
+    if !t.is_ident(a) || a == b {
+        return false;
+    }
+    let mut k = a + 1;
+    while k <= b {
+        match t.s(k) {
+            "." if t.is_ident(k + 1) => k += 2,
+            "[" => match t.matching_within(k, b - k + 1) {
+                Some(close) => k = close + 1,
+                None => return false,
+            },
+            _ => return false,
+        }
+    }
+    k == b + 1
+}
+
 /// The statement around token `at` in a body: (first token, `;` token, whether
 /// it is the unbraced body of `if`/`else`/`while`/`for`). `None` where the call
 /// sits in a condition or loop header, which a temporary cannot wrap.
@@ -432,6 +452,9 @@ fn statement_of(t: &Tokens, open: usize, close: usize, at: usize) -> Option<(usi
         j -= 1;
         if j <= open {
             break (open + 1, false);
+        }
+        if at - j > SCAN_LIMIT {
+            return None;
         }
         match t.s(j) {
             ";" | "{" | "}" => break (j + 1, false),
@@ -443,7 +466,7 @@ fn statement_of(t: &Tokens, open: usize, close: usize, at: usize) -> Option<(usi
                 }
             }
             ")" | "]" => {
-                let o = matching_back(t, j, open)?;
+                let o = t.opening(j, open.max(j.saturating_sub(SCAN_LIMIT)))?;
                 if matches!(t.s(o.saturating_sub(1)), "if" | "while" | "for") {
                     break (j + 1, true);
                 }
@@ -455,7 +478,7 @@ fn statement_of(t: &Tokens, open: usize, close: usize, at: usize) -> Option<(usi
     // Forward to the `;` that ends the statement; the call may sit inside
     // brackets that close before it.
     let mut depth = 0isize;
-    for stop in at..close {
+    for stop in at..close.min(at + SCAN_LIMIT) {
         match t.s(stop) {
             "(" | "[" => depth += 1,
             ")" | "]" => depth -= 1,

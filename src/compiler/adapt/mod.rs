@@ -259,12 +259,36 @@ impl AdaptProblem {
 struct Input<'a> {
     src: &'a ShaderSource,
     text: &'a str,
+    /// Byte offsets of line starts, computed on the first diagnostic.
+    line_starts: std::cell::OnceCell<Vec<usize>>,
+}
+
+impl<'a> Input<'a> {
+    fn new(src: &'a ShaderSource, text: &'a str) -> Input<'a> {
+        Input {
+            src,
+            text,
+            line_starts: std::cell::OnceCell::new(),
+        }
+    }
+
+    /// 1-based line and byte column of `offset`.
+    fn line_column(&self, offset: usize) -> (usize, usize) {
+        let starts = self.line_starts.get_or_init(|| {
+            std::iter::once(0)
+                .chain(self.text.match_indices('\n').map(|(i, _)| i + 1))
+                .collect()
+        });
+        let offset = offset.min(self.text.len());
+        let line = starts.partition_point(|&s| s <= offset).max(1);
+        (line, offset - starts[line - 1] + 1)
+    }
 }
 
 fn diagnostic(input: &Input, problem: &AdaptProblem, span: Option<Range<usize>>) -> Diagnostic {
     let (line, column) = match &span {
         Some(s) => {
-            let (l, c) = line_column(input.text, s.start);
+            let (l, c) = input.line_column(s.start);
             (Some(l), Some(c))
         }
         None => (None, None),
@@ -282,20 +306,6 @@ fn diagnostic(input: &Input, problem: &AdaptProblem, span: Option<Range<usize>>)
     }
 }
 
-/// 1-based line and byte column of `offset` in `text`.
-fn line_column(text: &str, offset: usize) -> (usize, usize) {
-    let offset = offset.min(text.len());
-    let before = &text.as_bytes()[..offset];
-    let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
-    let col = offset
-        - before
-            .iter()
-            .rposition(|&b| b == b'\n')
-            .map_or(0, |p| p + 1)
-        + 1;
-    (line, col)
-}
-
 fn label(file: &Path, span: Range<usize>, message: impl Into<String>) -> Label {
     Label {
         file: file.to_path_buf(),
@@ -309,7 +319,7 @@ fn decode(src: &ShaderSource) -> Result<&str, Vec<Diagnostic>> {
         let offset = e.valid_up_to();
         let text = std::str::from_utf8(&src.bytes[..offset]).unwrap_or("");
         vec![diagnostic(
-            &Input { src, text },
+            &Input::new(src, text),
             &AdaptProblem::NotUtf8 { offset },
             Some(offset..offset + 1),
         )]
@@ -352,14 +362,8 @@ pub fn adapt_pair(
         [Ok(v), Ok(f)] => (v, f),
         [a, b] => return Err(a.err().into_iter().chain(b.err()).flatten().collect()),
     };
-    let vin = Input {
-        src: vertex,
-        text: vtext,
-    };
-    let fin = Input {
-        src: fragment,
-        text: ftext,
-    };
+    let vin = Input::new(vertex, vtext);
+    let fin = Input::new(fragment, ftext);
     let (vs, fs) = match (
         bindings::scan(vtext, Stage::Vertex),
         bindings::scan(ftext, Stage::Fragment),
@@ -420,13 +424,15 @@ pub fn adapt_pair(
     let vouts = &vs.outputs;
     let out_locs = varying_locations(vouts, opts.free_interface);
     let mut varyings = Vec::new();
-    for d in vouts {
+    let mut vout_index: HashMap<&str, usize> = HashMap::new();
+    for (k, d) in vouts.iter().enumerate() {
+        vout_index.entry(d.name.as_str()).or_insert(k);
         let base = out_locs[&d.name];
         push_varyings(&mut varyings, d, base);
     }
     varyings.sort_by_key(|v| v.location);
     for f in &fs.inputs {
-        let Some(v) = vouts.iter().find(|v| v.name == f.name) else {
+        let Some(v) = vout_index.get(f.name.as_str()).map(|&k| &vouts[k]) else {
             let mut d = diagnostic(
                 &fin,
                 &AdaptProblem::MissingVarying {
@@ -562,7 +568,7 @@ pub fn adapt_stage(
     opts: &AdaptOptions,
 ) -> Result<(AdaptedStage, StageInterface, Vec<Diagnostic>), Vec<Diagnostic>> {
     let text = decode(src)?;
-    let input = Input { src, text };
+    let input = Input::new(src, text);
     let scan = bindings::scan(text, src.stage).map_err(|e| located(&input, e))?;
     let mut errors = Vec::new();
     if !opts.free_interface && scan.version == Version::Glsl150 {
@@ -798,8 +804,10 @@ fn gather_uniforms(
     let mut uniforms: Vec<DeclaredUniform> = Vec::new();
     let mut first_place: HashMap<String, (usize, Range<usize>, String)> = HashMap::new();
     let mut textures: Vec<TextureBinding> = Vec::new();
+    let mut uniform_index: HashMap<String, usize> = HashMap::new();
+    let mut texture_index: HashMap<String, usize> = HashMap::new();
     let mut samplers: HashMap<String, SamplerKind> = HashMap::new();
-    let all_idents: Vec<&str> = stages
+    let all_idents: std::collections::BTreeSet<&str> = stages
         .iter()
         .flat_map(|(_, s, _)| s.idents.iter().copied())
         .collect();
@@ -830,7 +838,9 @@ fn gather_uniforms(
                     errors.push(d);
                     continue;
                 }
-                let existing = uniforms.iter_mut().find(|m| m.name == u.name);
+                let existing = uniform_index
+                    .get(&u.name)
+                    .and_then(|&k| uniforms.get_mut(k));
                 if let Some(m) = existing {
                     if !m.stages.contains(stage) {
                         m.stages.push(*stage);
@@ -858,6 +868,7 @@ fn gather_uniforms(
             } else {
                 adapted
             };
+            uniform_index.insert(u.name.clone(), uniforms.len());
             uniforms.push(DeclaredUniform {
                 name: u.name.clone(),
                 block_name,
@@ -894,7 +905,10 @@ fn gather_uniforms(
                         format!("declared `{oty}` here"),
                     ));
                     errors.push(d);
-                } else if let Some(t) = textures.iter_mut().find(|t| t.name == s.name) {
+                } else if let Some(t) = texture_index
+                    .get(&s.name)
+                    .and_then(|&k| textures.get_mut(k))
+                {
                     if !t.stages.contains(stage) {
                         t.stages.push(*stage);
                     }
@@ -907,6 +921,7 @@ fn gather_uniforms(
             );
             samplers.insert(s.name.clone(), s.kind);
             let k = textures.len() as u32;
+            texture_index.insert(s.name.clone(), textures.len());
             textures.push(TextureBinding {
                 name: s.name.clone(),
                 set: interface::UNIFORM_SET,
@@ -952,12 +967,11 @@ fn stage_header(
     scan: &StageScan,
     stage: Stage,
 ) -> String {
-    let taken: Vec<&str> = scan.idents.iter().copied().collect();
     let private = |name: &str, declared_here: bool| {
         if declared_here || !scan.idents.contains(name) {
             name.to_string()
         } else {
-            rewrite::fresh_name(&format!("shadelab_unused_{name}"), &taken)
+            rewrite::fresh_name(&format!("shadelab_unused_{name}"), &scan.idents)
         }
     };
     let mut header = String::new();

@@ -6,7 +6,7 @@
 //! the [`AdaptedStage`] (text + source map + renames) and deprecation warnings.
 //! Refuses nothing: every check happened before; this only writes.
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::{BTreeMap, BTreeSet, HashMap};
 
 use super::bindings::{sampler_kind, SamplerKind, StageScan, Version};
 use super::declarations::{Item, Storage};
@@ -70,9 +70,9 @@ const LEGACY_TEXTURE_FUNCTIONS: [(&str, &str); 10] = [
 ];
 
 /// A name like `base` that none of `taken` uses.
-pub fn fresh_name(base: &str, taken: &[&str]) -> String {
+pub fn fresh_name(base: &str, taken: &BTreeSet<&str>) -> String {
     let mut name = base.to_string();
-    while taken.contains(&name.as_str()) {
+    while taken.contains(name.as_str()) {
         name.push('_');
     }
     name
@@ -80,7 +80,7 @@ pub fn fresh_name(base: &str, taken: &[&str]) -> String {
 
 /// original -> adapted, for the identifiers of these stages that 450 reserves.
 pub fn keyword_renames(scans: &[&StageScan]) -> BTreeMap<String, String> {
-    let taken: Vec<&str> = scans
+    let taken: BTreeSet<&str> = scans
         .iter()
         .flat_map(|s| s.idents.iter().copied())
         .collect();
@@ -141,10 +141,7 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
     edits.push(Edit::replace(s.version_span.clone(), "450"));
 
     let frag_color = plan.stage == Stage::Fragment && s.outputs.is_empty() && uses_frag_color(s);
-    let frag_color_name = frag_color.then(|| {
-        let taken: Vec<&str> = s.idents.iter().copied().collect();
-        fresh_name("shadelab_FragColor", &taken)
-    });
+    let frag_color_name = frag_color.then(|| fresh_name("shadelab_FragColor", &s.idents));
     let gap = gaps::close(s, plan);
     edits.extend(gap.edits);
     renames.extend(gap.renames);
