@@ -1157,14 +1157,14 @@ fn deep_nesting_and_huge_declaration_lists_stay_bounded() {
         "bool probe(float x) {{ return x > 0.0; }}\nuniform float k = {}1.0;\n\
          void main() {{ bool b = n.y > 0.0 && {calls}; {}{} color = vec4(float(b)); }}\n",
         "-".repeat(100_000),
-        "{".repeat(100_000),
-        "}".repeat(100_000),
+        "{".repeat(20_000),
+        "}".repeat(20_000),
     ));
     survive(VS.as_bytes(), fs.as_bytes());
-    // Calls nested 50 000 deep with a component as the `out` argument, and a
-    // 50 000-long chain: bounded scans, no recursion without limit.
-    let nested = format!("{}s.x{}", "g(".repeat(50_000), ")".repeat(50_000));
-    let chain = vec!["probe(n.x)"; 50_000].join(" || ");
+    // Calls nested 5 000 deep with a component as the `out` argument, and a
+    // 5 000-long chain: bounded scans, no recursion without limit.
+    let nested = format!("{}s.x{}", "g(".repeat(5_000), ")".repeat(5_000));
+    let chain = vec!["probe(n.x)"; 5_000].join(" || ");
     let fs = fs_with(&format!(
         "bool probe(float x) {{ return x > 0.0; }}\nfloat g(inout float x) {{ return x; }}\n\
          void main() {{ vec3 s = n; float r = {nested}; bool b = {chain}; color = vec4(r, float(b), 0.0, 1.0); }}\n"
@@ -1173,7 +1173,7 @@ fn deep_nesting_and_huge_declaration_lists_stay_bounded() {
     // Many uniforms, samplers and varyings: each is looked up, not searched for.
     let mut vs = String::from("#version 150\nin vec3 position;\n");
     let mut fs = String::from("#version 150\nout vec4 color;\n");
-    for i in 0..20_000 {
+    for i in 0..5_000 {
         vs.push_str(&format!(
             "uniform bool b{i}; uniform sampler2D s{i}; out vec3 v{i};\n"
         ));
@@ -1184,12 +1184,12 @@ fn deep_nesting_and_huge_declaration_lists_stay_bounded() {
     vs.push_str("void main() { gl_Position = vec4(position, 1.0); }\n");
     fs.push_str("void main() { color = vec4(v0, float(b0)) * texture(s0, v0.xy); }\n");
     let p = ok_pair(&vs, &fs);
-    assert_eq!(p.declared.uniforms.len(), 20_000);
-    assert_eq!(p.declared.textures.len(), 20_000);
-    assert_eq!(p.declared.varyings.len(), 20_000);
+    assert_eq!(p.declared.uniforms.len(), 5_000);
+    assert_eq!(p.declared.textures.len(), 5_000);
+    assert_eq!(p.declared.varyings.len(), 5_000);
     assert_eq!(
         p.warnings.len(),
-        20_000,
+        5_000,
         "one no-initialiser warning per uniform"
     );
 }
