@@ -496,31 +496,6 @@ pub fn adapt_pair(
         }
     }
     let (frag_outputs, fragment_output) = fragment_outputs(&fs);
-    if !opts.free_interface && fs.version == Version::Glsl150 {
-        if fs.outputs.len() > 1 {
-            errors.push(diagnostic(
-                &fin,
-                &AdaptProblem::FragmentOutputCount {
-                    count: fs.outputs.len(),
-                },
-                Some(fs.outputs[1].span.clone()),
-            ));
-        }
-        if let Some(o) = fs.outputs.first() {
-            if !matches!(o.ty.as_str(), "vec3" | "vec4") || o.array.is_some() || o.is_block {
-                errors.push(diagnostic(
-                    &fin,
-                    &AdaptProblem::FragmentOutputType {
-                        name: o.name.clone(),
-                        found: shape(o),
-                    },
-                    Some(o.span.clone()),
-                ));
-            }
-        } else if !rewrite::uses_frag_color(&fs) {
-            errors.push(diagnostic(&fin, &AdaptProblem::NoFragmentOutput, None));
-        }
-    }
     if !errors.is_empty() {
         return Err(errors);
     }
@@ -760,6 +735,33 @@ fn framework_checks(scan: &StageScan, stage: Stage) -> Vec<Located> {
                 },
                 Some(s.span.clone()),
             ));
+        }
+    }
+    if stage == Stage::Fragment {
+        if let Some(extra) = scan.outputs.get(1) {
+            errors.push((
+                AdaptProblem::FragmentOutputCount {
+                    count: scan.outputs.len(),
+                },
+                Some(extra.span.clone()),
+            ));
+        }
+        match scan.outputs.first() {
+            Some(o)
+                if !matches!(o.ty.as_str(), "vec3" | "vec4") || o.array.is_some() || o.is_block =>
+            {
+                errors.push((
+                    AdaptProblem::FragmentOutputType {
+                        name: o.name.clone(),
+                        found: shape(o),
+                    },
+                    Some(o.span.clone()),
+                ));
+            }
+            None if !rewrite::uses_frag_color(scan) => {
+                errors.push((AdaptProblem::NoFragmentOutput, None));
+            }
+            _ => {}
         }
     }
     if stage == Stage::Vertex {

@@ -685,6 +685,26 @@ fn vec3_output_and_bad_outputs() {
     assert!(e[0].message.contains("2 outputs"));
     let e = errors(VS, &FS.replace("out vec4 color;", "out float color;"));
     assert!(e[0].message.contains("`vec3` or `vec4`"));
+    let e = errors(VS, "#version 150\nin vec3 n;\nvoid main() {}\n");
+    assert!(
+        e[0].message.contains("no colour output"),
+        "{}",
+        e[0].message
+    );
+    // The same rules for a fragment file checked alone.
+    let alone = adapt_stage(
+        &source(
+            Stage::Fragment,
+            &FS.replace("out vec4 color;", "out vec2 color;"),
+        ),
+        &AdaptOptions::default(),
+    )
+    .unwrap_err();
+    assert!(
+        alone[0].message.contains("`vec3` or `vec4`"),
+        "{}",
+        alone[0].message
+    );
 }
 
 // ---- naga's gaps ----
