@@ -92,6 +92,9 @@ pub struct IoDecl {
     pub array: Option<u32>,
     /// Locations it takes (matrix columns times array length; blocks: the sum).
     pub slots: u32,
+    /// An explicit `layout(location = N)` (450 sources, or 1.50 with the
+    /// explicit-location extension): kept as written.
+    pub location: Option<u32>,
     pub interpolation: String,
     pub span: Range<usize>,
     /// Block members: name, type, span, slots.
@@ -244,6 +247,7 @@ pub fn scan(text: &str, stage: Stage) -> Result<StageScan<'_>, Vec<Located>> {
                                 ty: b.name.clone(),
                                 array: None,
                                 slots: members.iter().map(|m| m.3).sum::<u32>().max(1),
+                                location: d.location,
                                 interpolation,
                                 span: b.name_span.clone(),
                                 members,
@@ -259,6 +263,8 @@ pub fn scan(text: &str, stage: Stage) -> Result<StageScan<'_>, Vec<Located>> {
                                         ty: d.ty.clone(),
                                         array,
                                         slots: slots_of(&d.ty) * array.unwrap_or(1),
+                                        // Only the first declarator gets the layout.
+                                        location: d.location.filter(|_| d.declarators.len() == 1),
                                         interpolation: interpolation.clone(),
                                         span: decl.name_span.clone(),
                                         members: Vec::new(),

@@ -176,6 +176,8 @@ pub struct GlobalDecl {
     pub ty_tok: usize,
     pub ty: String,
     pub layout: bool,
+    /// `layout(location = N)` as written.
+    pub location: Option<u32>,
     /// `flat`, `smooth`, `noperspective`, as written.
     pub interpolation: Option<String>,
     pub declarators: Vec<Declarator>,
@@ -269,12 +271,19 @@ fn parse_item(t: &Tokens, first: usize, last: usize) -> Item {
     let mut storage = Storage::None;
     let mut storage_tok = None;
     let mut layout = false;
+    let mut location = None;
     let mut interpolation = None;
     loop {
         match t.s(i) {
             "layout" if t.s(i + 1) == "(" => {
                 layout = true;
-                i = t.matching(i + 1) + 1;
+                let close = t.matching(i + 1);
+                for k in i + 2..close {
+                    if t.s(k) == "location" && t.s(k + 1) == "=" {
+                        location = t.s(k + 2).parse().ok();
+                    }
+                }
+                i = close + 1;
                 continue;
             }
             "precision" => return other,
@@ -316,6 +325,7 @@ fn parse_item(t: &Tokens, first: usize, last: usize) -> Item {
             ty_tok: i,
             ty: t.s(i).to_string(),
             layout,
+            location,
             interpolation,
             declarators,
             block: Some(InterfaceBlock {
@@ -355,6 +365,7 @@ fn parse_item(t: &Tokens, first: usize, last: usize) -> Item {
         ty_tok,
         ty,
         layout,
+        location,
         interpolation,
         declarators: parse_declarators(t, i, last),
         block: None,

@@ -402,7 +402,9 @@ pub fn adapt_pair(
     let mut vin_locs = HashMap::new();
     let mut next = 0;
     for d in &vs.inputs {
-        let loc = if opts.free_interface {
+        let loc = if let Some(l) = d.location {
+            l
+        } else if opts.free_interface {
             let l = next;
             next += d.slots;
             l
@@ -567,7 +569,9 @@ pub fn adapt_stage(
             .map(|d| {
                 (
                     d.name.clone(),
-                    interface::vertex_input(&d.name).map_or(0, |v| v.location),
+                    d.location
+                        .or(interface::vertex_input(&d.name).map(|v| v.location))
+                        .unwrap_or(0),
                 )
             })
             .collect()
@@ -644,6 +648,10 @@ fn varying_locations(list: &[IoDecl], declaration_order: bool) -> HashMap<String
     let mut out = HashMap::new();
     for d in order {
         if out.contains_key(&d.name) {
+            continue;
+        }
+        if let Some(l) = d.location {
+            out.insert(d.name.clone(), l);
             continue;
         }
         out.insert(d.name.clone(), next);

@@ -212,12 +212,18 @@ fn version_150_core_is_accepted() {
 
 #[test]
 fn vulkan_450_source_passes_through_unchanged() {
-    let vs = "#version 450\nlayout(location = 0) in vec3 position;\nvoid main() { gl_Position = vec4(position, 1.0); }\n";
+    let vs =
+        "#version 450\nlayout(location = 0) in vec3 position;\nlayout(location = 3) out vec3 v;\n\
+              void main() { v = position; gl_Position = vec4(position, 1.0); }\n";
     let fs =
-        "#version 450\nlayout(location = 0) out vec4 color;\nvoid main() { color = vec4(1.0); }\n";
+        "#version 450\nlayout(location = 3) in vec3 v;\nlayout(location = 0) out vec4 color;\n\
+              void main() { color = vec4(v, 1.0); }\n";
     let p = ok_pair(vs, fs);
     assert_eq!(p.vertex.text, vs);
     assert_eq!(p.fragment.text, fs);
+    // The declared interface is what the layouts say.
+    assert_eq!(p.declared.varyings[0].location, 3);
+    assert_eq!(p.declared.vertex_inputs[0].location, 0);
     both_compile(&p);
 }
 
