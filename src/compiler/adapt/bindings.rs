@@ -172,7 +172,12 @@ pub fn scan(text: &str, stage: Stage) -> Result<StageScan<'_>, Vec<Located>> {
             Item::Decl(d) => {
                 let interpolation = d.interpolation.clone().unwrap_or_else(|| "smooth".into());
                 match d.storage {
-                    Storage::Uniform if d.block.is_none() && version == Version::Glsl150 => {
+                    Storage::Uniform if version == Version::Glsl150 && d.block.is_some() => {
+                        let name = d.block.as_ref().map(|b| b.name.clone()).unwrap_or_default();
+                        let span = d.block.as_ref().map(|b| b.name_span.clone());
+                        errors.push((AdaptProblem::UniformBlock { name }, span));
+                    }
+                    Storage::Uniform if version == Version::Glsl150 => {
                         s.uniform_items.push(idx);
                         for decl in &d.declarators {
                             let span = decl.name_span.clone();

@@ -156,6 +156,8 @@ pub enum AdaptProblem {
     WrongVersion { found: String },
     #[error("uniform `{name}` is an array; the framework interface takes single values only")]
     UniformArray { name: String },
+    #[error("uniform block `{name}`: the framework takes loose uniforms (`uniform vec3 name;`), which it gathers into one block itself")]
+    UniformBlock { name: String },
     #[error(
         "uniform `{name}` has type `{ty}`; uniforms are scalars, vectors, matrices or samplers"
     )]

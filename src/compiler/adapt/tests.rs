@@ -321,6 +321,31 @@ fn user_uniform_defaults_are_parsed_and_missing_ones_warned() {
 }
 
 #[test]
+fn uniform_blocks_arrays_and_structs_are_refused() {
+    let e = errors(
+        VS,
+        &fs_with("uniform Light { vec3 p; } light;\nvoid main() { color = vec4(light.p, 1.0); }\n"),
+    );
+    assert!(
+        e[0].message.contains("uniform block `Light`"),
+        "{}",
+        e[0].message
+    );
+    assert_eq!(e[0].line, Some(4));
+    let e = errors(
+        VS,
+        &fs_with("uniform vec3 lights[4];\nvoid main() { color = vec4(lights[0], 1.0); }\n"),
+    );
+    assert!(
+        e[0].message.contains("`lights` is an array"),
+        "{}",
+        e[0].message
+    );
+    let e = errors(VS, &fs_with("struct L { vec3 p; };\nuniform L light;\nvoid main() { color = vec4(light.p, 1.0); }\n"));
+    assert!(e[0].message.contains("has type `L`"), "{}", e[0].message);
+}
+
+#[test]
 fn a_uniform_initialiser_that_is_not_constant_is_an_error() {
     let fs = fs_with("uniform float k = sin(1.0);\nvoid main() { color = vec4(k); }\n");
     let e = errors(VS, &fs);
