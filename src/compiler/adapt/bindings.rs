@@ -92,6 +92,9 @@ pub struct IoDecl {
     pub array: Option<u32>,
     /// Locations it takes (matrix columns times array length; blocks: the sum).
     pub slots: u32,
+    /// An explicit `layout(location = N)` (450 sources, or 1.50 with the
+    /// explicit-location extension): kept as written.
+    pub location: Option<u32>,
     pub interpolation: String,
     pub span: Range<usize>,
     /// Block members: name, type, span, slots.
@@ -169,7 +172,12 @@ pub fn scan(text: &str, stage: Stage) -> Result<StageScan<'_>, Vec<Located>> {
             Item::Decl(d) => {
                 let interpolation = d.interpolation.clone().unwrap_or_else(|| "smooth".into());
                 match d.storage {
-                    Storage::Uniform if d.block.is_none() && version == Version::Glsl150 => {
+                    Storage::Uniform if version == Version::Glsl150 && d.block.is_some() => {
+                        let name = d.block.as_ref().map(|b| b.name.clone()).unwrap_or_default();
+                        let span = d.block.as_ref().map(|b| b.name_span.clone());
+                        errors.push((AdaptProblem::UniformBlock { name }, span));
+                    }
+                    Storage::Uniform if version == Version::Glsl150 => {
                         s.uniform_items.push(idx);
                         for decl in &d.declarators {
                             let span = decl.name_span.clone();
@@ -244,6 +252,7 @@ pub fn scan(text: &str, stage: Stage) -> Result<StageScan<'_>, Vec<Located>> {
                                 ty: b.name.clone(),
                                 array: None,
                                 slots: members.iter().map(|m| m.3).sum::<u32>().max(1),
+                                location: d.location,
                                 interpolation,
                                 span: b.name_span.clone(),
                                 members,
@@ -259,6 +268,8 @@ pub fn scan(text: &str, stage: Stage) -> Result<StageScan<'_>, Vec<Located>> {
                                         ty: d.ty.clone(),
                                         array,
                                         slots: slots_of(&d.ty) * array.unwrap_or(1),
+                                        // Only the first declarator gets the layout.
+                                        location: d.location.filter(|_| d.declarators.len() == 1),
                                         interpolation: interpolation.clone(),
                                         span: decl.name_span.clone(),
                                         members: Vec::new(),
@@ -404,6 +415,9 @@ impl ConstParser<'_, '_> {
     }
 
     fn unary(&mut self, depth: usize) -> Option<Value> {
+        if depth > 64 {
+            return None;
+        }
         match self.peek() {
             "-" => {
                 self.i += 1;

@@ -13,13 +13,34 @@ use super::lex::{Token, TokenKind};
 pub struct Tokens<'a> {
     pub text: &'a str,
     pub toks: Vec<Token>,
+    /// For each bracket token, the index of its partner (`NO_PARTNER` when it
+    /// is unbalanced), found once so every lookup is constant time.
+    partner: Vec<usize>,
 }
+
+const NO_PARTNER: usize = usize::MAX;
 
 impl<'a> Tokens<'a> {
     pub fn new(text: &'a str, all: &[Token]) -> Tokens<'a> {
+        let toks: Vec<Token> = all.iter().filter(|t| !t.is_trivia()).cloned().collect();
+        let mut partner = vec![NO_PARTNER; toks.len()];
+        let mut open = Vec::new();
+        for (i, t) in toks.iter().enumerate() {
+            match &text[t.span.clone()] {
+                "(" | "[" | "{" => open.push(i),
+                ")" | "]" | "}" => {
+                    if let Some(o) = open.pop() {
+                        partner[o] = i;
+                        partner[i] = o;
+                    }
+                }
+                _ => {}
+            }
+        }
         Tokens {
             text,
-            toks: all.iter().filter(|t| !t.is_trivia()).cloned().collect(),
+            toks,
+            partner,
         }
     }
 
@@ -47,22 +68,28 @@ impl<'a> Tokens<'a> {
 
     /// The index of the bracket closing the one at `open`, or the last token.
     pub fn matching(&self, open: usize) -> usize {
-        let mut depth = 0usize;
-        let mut i = open;
-        while i < self.toks.len() {
-            match self.s(i) {
-                "(" | "[" | "{" => depth += 1,
-                ")" | "]" | "}" => {
-                    depth = depth.saturating_sub(1);
-                    if depth == 0 {
-                        return i;
-                    }
-                }
-                _ => {}
-            }
-            i += 1;
+        match self.partner.get(open) {
+            Some(&p) if p != NO_PARTNER && p > open => p,
+            _ => self.toks.len().saturating_sub(1),
         }
-        self.toks.len().saturating_sub(1)
+    }
+
+    /// Like [`Tokens::matching`], but `None` when the bracket does not close
+    /// within `limit` tokens.
+    pub fn matching_within(&self, open: usize, limit: usize) -> Option<usize> {
+        match self.partner.get(open) {
+            Some(&p) if p != NO_PARTNER && p > open && p - open <= limit => Some(p),
+            _ => None,
+        }
+    }
+
+    /// The index of the bracket opening the one at `close`, if it is at or
+    /// after `floor`.
+    pub fn opening(&self, close: usize, floor: usize) -> Option<usize> {
+        match self.partner.get(close) {
+            Some(&p) if p != NO_PARTNER && p < close && p >= floor => Some(p),
+            _ => None,
+        }
     }
 
     /// The first index at or after `from` (and before `end`) where `stop` holds at
@@ -149,6 +176,8 @@ pub struct GlobalDecl {
     pub ty_tok: usize,
     pub ty: String,
     pub layout: bool,
+    /// `layout(location = N)` as written.
+    pub location: Option<u32>,
     /// `flat`, `smooth`, `noperspective`, as written.
     pub interpolation: Option<String>,
     pub declarators: Vec<Declarator>,
@@ -242,12 +271,19 @@ fn parse_item(t: &Tokens, first: usize, last: usize) -> Item {
     let mut storage = Storage::None;
     let mut storage_tok = None;
     let mut layout = false;
+    let mut location = None;
     let mut interpolation = None;
     loop {
         match t.s(i) {
             "layout" if t.s(i + 1) == "(" => {
                 layout = true;
-                i = t.matching(i + 1) + 1;
+                let close = t.matching(i + 1);
+                for k in i + 2..close {
+                    if t.s(k) == "location" && t.s(k + 1) == "=" {
+                        location = t.s(k + 2).parse().ok();
+                    }
+                }
+                i = close + 1;
                 continue;
             }
             "precision" => return other,
@@ -289,6 +325,7 @@ fn parse_item(t: &Tokens, first: usize, last: usize) -> Item {
             ty_tok: i,
             ty: t.s(i).to_string(),
             layout,
+            location,
             interpolation,
             declarators,
             block: Some(InterfaceBlock {
@@ -328,6 +365,7 @@ fn parse_item(t: &Tokens, first: usize, last: usize) -> Item {
         ty_tok,
         ty,
         layout,
+        location,
         interpolation,
         declarators: parse_declarators(t, i, last),
         block: None,
