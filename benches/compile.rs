@@ -10,8 +10,11 @@ use shadelab::compiler::adapt::{adapt_pair, AdaptOptions};
 use shadelab::compiler::discover::{discover, CheckUnit};
 use shadelab::compiler::{compile_pair, naga_path, CompileOptions, PairSources, Stage};
 
+/// The pairs in `glsl/`, or in `$SHADELAB_BENCH_DIR` when set.
 fn pairs() -> Vec<PairSources> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("glsl");
+    let dir = std::env::var_os("SHADELAB_BENCH_DIR")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("glsl"));
     discover(&[dir])
         .expect("glsl/ has shaders")
         .into_iter()
