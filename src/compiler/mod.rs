@@ -11,8 +11,15 @@
 //! - `naga_path`: adapted text -> naga module -> validated -> SPIR-V (panics guarded)
 //! - `glslang`: the second opinion (glslangValidator), on the original and adapted text
 //! - `reflect`: SPIR-V -> [`PairInterface`], for both compilers' output
+//! - `spirv_val`: spirv-val on every SPIR-V produced
+//! - `driver`: the verdicts (which SPIR-V is kept, what the student is told)
 //! - `diagnostic`: errors and warnings on the student's file, line and column
 //! - `cache`: results by content hash
+//! - `discover`: command-line paths and problem names -> pairs
+//! - `external`: glslangValidator and spirv-val under a time limit
+//!
+//! [`compile_pair`] runs them for a pair, [`compile_single`] for a lone file;
+//! `docs/compiler.md` tells the whole story.
 
 pub mod adapt;
 pub mod cache;
