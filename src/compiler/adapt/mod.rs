@@ -206,7 +206,7 @@ pub enum AdaptProblem {
     FragmentOutputType { name: String, found: String },
     #[error("the fragment shader has no colour output: declare `out vec4 NAME;` (or `out vec3`)")]
     NoFragmentOutput,
-    #[error("`{old}` is deprecated; use `{new}`")]
+    #[error("`{old}` is deprecated; use {new}")]
     Deprecated { old: String, new: String },
     #[error("user uniform `{name}` has no initialiser; it defaults to 0")]
     NoInitialiser { name: String },

@@ -132,7 +132,7 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
             warnings.push((
                 AdaptProblem::Deprecated {
                     old: old.into(),
-                    new: new.into(),
+                    new: new.to_string(),
                 },
                 Some(span),
             ));
@@ -185,7 +185,7 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
         if let Some(st) = d.storage_tok {
             let word = t.s(st);
             if word == "attribute" || word == "varying" {
-                deprecated(word, storage, t.span(st), &mut warnings);
+                deprecated(word, &format!("`{storage}`"), t.span(st), &mut warnings);
                 edits.push(Edit::replace(t.span(st), storage));
             }
         }
@@ -378,7 +378,7 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
             if word == "gl_FragColor" {
                 deprecated(
                     "gl_FragColor",
-                    "an `out vec4` declaration",
+                    "a declared `out vec4`",
                     t.span(i),
                     &mut warnings,
                 );
@@ -402,7 +402,7 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
                 }
                 if args == 2 {
                     if legacy.is_some() {
-                        deprecated(word, "texture", t.span(i), &mut warnings);
+                        deprecated(word, "`texture`", t.span(i), &mut warnings);
                     }
                     edits.push(Edit::replace(t.span(i), "textureLod"));
                     edits.push(Edit::insert(t.span(close).start, ", 0.0"));
@@ -416,7 +416,7 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
                 .find(|(old, _)| *old == word)
             {
                 if !s.functions.contains_key(word) {
-                    deprecated(word, new, t.span(i), &mut warnings);
+                    deprecated(word, &format!("`{new}`"), t.span(i), &mut warnings);
                     edits.push(Edit::replace(t.span(i), *new));
                     continue;
                 }

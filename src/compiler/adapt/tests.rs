@@ -1244,3 +1244,66 @@ fn deep_nesting_and_huge_declaration_lists_stay_bounded() {
         "one no-initialiser warning per uniform"
     );
 }
+
+// ---- the whole adapted text ----
+
+/// A pair that uses most rules at once; its adapted text is committed, so any
+/// change to what the compilers see shows up in review.
+#[test]
+fn adapted_text_of_a_pair_that_uses_most_rules() {
+    let vs = "#version 150\n\
+// Per-vertex lighting inputs.\n\
+uniform mat4 ModelViewProjection;\n\
+uniform mat3 NormalMatrix;\n\
+uniform sampler2D height;\n\
+attribute vec3 position;\n\
+in vec3 normal, color;\n\
+varying vec3 vColor;\n\
+flat out int side;\n\
+out vec3 n;\n\
+void main() {\n\
+    vColor = color;\n\
+    side = normal.z > 0.0 ? 1 : 0;\n\
+    n = NormalMatrix * normal;\n\
+    float h = texture2D(height, position.xy).r;\n\
+    gl_Position = ModelViewProjection * vec4(position + h * normal, 1.0);\n\
+}\n";
+    let fs = "#version 150\n\
+uniform vec3 light_direction;\n\
+uniform float shininess = 32.0;\n\
+uniform bool toon = false;\n\
+uniform sampler2D texNormalMap;\n\
+varying vec3 vColor;\n\
+flat in int side;\n\
+in vec3 n;\n\
+vec3 L = normalize(light_direction);\n\
+float sample = 0.0;\n\
+bool lit(vec3 m) { sample += 1.0; return dot(m, L) > 0.0; }\n\
+float band(float x) { if (x < 0.5) return 0; return 1; }\n\
+void bump(inout float v) { v = v * 0.5 + 0.5; }\n\
+void main() {\n\
+    vec3 m = normalize(n + texture2D(texNormalMap, n.xy).xyz * 2.0 - 1.0);\n\
+    float whole;\n\
+    float d = modf(max(dot(m, L), 0.0) * 4.0, whole) + whole;\n\
+    vec3 c = vColor;\n\
+    bump(c.y);\n\
+    if (toon && lit(m)) d = band(d);\n\
+    gl_FragColor = vec4(c * pow(d, shininess / 32.0) * float(side), 1.0);\n\
+}\n";
+    let p = ok_pair(vs, fs);
+    both_compile(&p);
+    let mut shown = format!(
+        "---- vertex ----\n{}\n---- fragment ----\n{}\n---- warnings ----\n",
+        p.vertex.text, p.fragment.text
+    );
+    for w in &p.warnings {
+        shown.push_str(&format!(
+            "{}:{}:{}: {}\n",
+            w.file.display(),
+            w.line.unwrap_or(0),
+            w.column.unwrap_or(0),
+            w.message
+        ));
+    }
+    insta::assert_snapshot!(shown);
+}
