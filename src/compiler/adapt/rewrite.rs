@@ -339,7 +339,8 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
                 continue;
             }
             let name = plan.keyword_renames.get(word).map_or(word, String::as_str);
-            let whole_arg = matches!(t.s(i - 1), "(" | ",") && matches!(t.s(i + 1), ")" | ",");
+            let whole_arg = matches!(i.checked_sub(1).map_or("", |k| t.s(k)), "(" | ",")
+                && matches!(t.s(i + 1), ")" | ",");
             let to_user_function = calls.last().and_then(|(callee, arg)| {
                 let callee = callee.as_ref()?;
                 let overloads = s.functions.get(callee)?;

@@ -1068,6 +1068,15 @@ fn never_panics_on_hostile_input() {
     survive(b"", b"");
     survive(b"#version 150", b"#version 150 core");
     survive(&[0xff, 0xfe, 0x00, 0x80], FS.as_bytes());
+    // Names the other stage declares, as the very first token here.
+    survive(
+        b"#version 150\nuniform sampler2D tex; uniform bool b;\n",
+        b"#version 150\ntex b",
+    );
+    survive(
+        b"#version 150\ntex b",
+        b"#version 150\nuniform sampler2D tex; uniform bool b;\n",
+    );
     survive(
         format!("{v150}uniform float a = 1.0; /* never closed").as_bytes(),
         FS.as_bytes(),
@@ -1134,7 +1143,8 @@ fn never_panics_on_hostile_input() {
         "\u{e9}",
     ];
     let mut rng = XorShift(0x9e37_79b9_7f4a_7c15);
-    for round in 0..400 {
+    let mut previous = String::from(v150);
+    for round in 0..600 {
         let len = (rng.next() % 200) as usize;
         let mut text = String::from(v150);
         let mut bytes = Vec::new();
@@ -1143,12 +1153,16 @@ fn never_panics_on_hostile_input() {
             text.push(' ');
             bytes.push(rng.next() as u8);
         }
-        if round % 2 == 0 {
-            survive(text.as_bytes(), FS.as_bytes());
-            survive(VS.as_bytes(), text.as_bytes());
-        } else {
-            survive(&bytes, text.as_bytes());
+        match round % 3 {
+            0 => {
+                survive(text.as_bytes(), FS.as_bytes());
+                survive(VS.as_bytes(), text.as_bytes());
+            }
+            1 => survive(&bytes, text.as_bytes()),
+            // Two soups: names declared in one stage and used in the other.
+            _ => survive(previous.as_bytes(), text.as_bytes()),
         }
+        previous = text;
     }
 }
 
