@@ -1321,3 +1321,100 @@ void main() {\n\
     }
     insta::assert_snapshot!(shown);
 }
+
+/// Every call of the function named `callee` in `main`, with whether it sits
+/// inside a branch (`if`), as naga's IR has it.
+fn calls_in_branches(text: &str, callee: &str) -> Vec<bool> {
+    use naga::Statement;
+    fn walk(
+        module: &naga::Module,
+        block: &naga::Block,
+        callee: &str,
+        in_branch: bool,
+        out: &mut Vec<bool>,
+    ) {
+        for st in block.iter() {
+            match st {
+                Statement::Call { function, .. } => {
+                    if module.functions[*function].name.as_deref() == Some(callee) {
+                        out.push(in_branch);
+                    }
+                }
+                Statement::If { accept, reject, .. } => {
+                    walk(module, accept, callee, true, out);
+                    walk(module, reject, callee, true, out);
+                }
+                Statement::Block(b) => walk(module, b, callee, in_branch, out),
+                _ => {}
+            }
+        }
+    }
+    let module = naga::front::glsl::Frontend::default()
+        .parse(
+            &naga::front::glsl::Options::from(naga::ShaderStage::Fragment),
+            text,
+        )
+        .expect("naga parses it");
+    let mut out = Vec::new();
+    // naga's entry point wraps the shader's `main`, which is a module function.
+    for (_, f) in module.functions.iter() {
+        if f.name.as_deref() == Some("main") {
+            walk(&module, &f.body, callee, false, &mut out);
+        }
+    }
+    out
+}
+
+#[test]
+fn short_circuit_rewrite_puts_the_call_behind_a_branch_in_naga() {
+    let body = "bool probe(float x) { return x > 0.0; }\n\
+                void main() { bool a = n.x > 0.5 && probe(n.y); color = vec4(float(a)); }\n";
+    // As written (in 450 form), naga calls `probe` unconditionally: the gap.
+    let raw = format!(
+        "#version 450\nlayout(location = 0) in vec3 n;\nlayout(location = 0) out vec4 color;\n{body}"
+    );
+    assert_eq!(calls_in_branches(&raw, "probe"), [false]);
+    // Adapted, the call only runs when the left side is true.
+    let p = gap_pair(body);
+    assert_eq!(calls_in_branches(&p.fragment.text, "probe"), [true]);
+}
+
+/// (whether the global `name` kept an initialiser, whether naga's `main` stores
+/// to it at its top level).
+fn global_setup(text: &str, name: &str) -> (bool, bool) {
+    let module = naga::front::glsl::Frontend::default()
+        .parse(
+            &naga::front::glsl::Options::from(naga::ShaderStage::Fragment),
+            text,
+        )
+        .expect("naga parses it");
+    let (handle, global) = module
+        .global_variables
+        .iter()
+        .find(|(_, g)| g.name.as_deref() == Some(name))
+        .expect("the global exists");
+    let main = module
+        .functions
+        .iter()
+        .find(|(_, f)| f.name.as_deref() == Some("main"))
+        .map(|(_, f)| f)
+        .expect("main exists");
+    let stored = main.body.iter().any(|st| match st {
+        naga::Statement::Store { pointer, .. } => {
+            matches!(main.expressions[*pointer], naga::Expression::GlobalVariable(h) if h == handle)
+        }
+        _ => false,
+    });
+    (global.init.is_some(), stored)
+}
+
+#[test]
+fn moved_global_initialiser_is_stored_by_main_in_naga() {
+    let decls = "layout(location = 0) in vec3 n;\nlayout(location = 0) out vec4 color;\n";
+    let body = "vec3 L = normalize(n);\nvoid main() { color = vec4(L, 1.0); }\n";
+    // As written, naga keeps neither an initialiser nor a store: `L` reads 0.
+    let raw = format!("#version 450\n{decls}{body}");
+    assert_eq!(global_setup(&raw, "L"), (false, false));
+    let p = gap_pair(body);
+    assert_eq!(global_setup(&p.fragment.text, "L"), (false, true));
+}
