@@ -1335,10 +1335,10 @@ fn calls_in_branches(text: &str, callee: &str) -> Vec<bool> {
     ) {
         for st in block.iter() {
             match st {
-                Statement::Call { function, .. } => {
-                    if module.functions[*function].name.as_deref() == Some(callee) {
-                        out.push(in_branch);
-                    }
+                Statement::Call { function, .. }
+                    if module.functions[*function].name.as_deref() == Some(callee) =>
+                {
+                    out.push(in_branch);
                 }
                 Statement::If { accept, reject, .. } => {
                     walk(module, accept, callee, true, out);
