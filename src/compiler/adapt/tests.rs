@@ -848,6 +848,17 @@ fn members_elements_and_components_passed_as_out_arguments_go_through_temporarie
     assert!(t.contains("if (r > 0.0) { float shadelab_tmp4 = arr[0]; twice(shadelab_tmp4); arr[0] = shadelab_tmp4; }"), "{t}");
     // naga's SPIR-V writer panics on the original form; here it writes SPIR-V.
     both_compile(&p);
+    let raw = AdaptedStage {
+        stage: Stage::Fragment,
+        text: "#version 450\nlayout(location = 0) out vec4 color;\nstruct S { float v; };\n\
+               void twice(inout float x) { x *= 2.0; }\n\
+               void main() { S s; s.v = 1.0; twice(s.v); color = vec4(s.v); }\n"
+            .into(),
+        source_map: SourceMap::default(),
+        renames: Vec::new(),
+    };
+    let e = naga_accepts(&raw).unwrap_err();
+    assert!(e.contains("panicked"), "{e}");
 }
 
 #[test]
