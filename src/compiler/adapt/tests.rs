@@ -1429,3 +1429,30 @@ fn moved_global_initialiser_is_stored_by_main_in_naga() {
     let p = gap_pair(body);
     assert_eq!(global_setup(&p.fragment.text, "L"), (false, true));
 }
+
+#[test]
+fn each_closed_gap_is_one_naga_has_unadapted() {
+    // The same forms in hand-written 450 (explicit layouts), without the
+    // adapter's rewrites: naga refuses each one (or panics writing SPIR-V).
+    let head =
+        "#version 450\nlayout(location = 0) in vec3 n;\nlayout(location = 0) out vec4 color;\n";
+    let cases = [
+        "void main() { float w; color = vec4(modf(n.x, w)); }",
+        "void main() { mat2 m = matrixCompMult(mat2(1.0), mat2(2.0)); color = vec4(m[0], 0.0, 1.0); }",
+        "float f(float x) { return 0; }\nvoid main() { color = vec4(f(n.x)); }",
+        "void main() { float sample = n.x; color = vec4(sample); }",
+        "float f(const in float x) { return x; }\nvoid main() { color = vec4(f(n.x)); }",
+    ];
+    for body in cases {
+        let raw = AdaptedStage {
+            stage: Stage::Fragment,
+            text: format!("{head}{body}\n"),
+            source_map: SourceMap::default(),
+            renames: Vec::new(),
+        };
+        assert!(naga_accepts(&raw).is_err(), "naga accepted: {body}");
+        // The 1.50 form through the adapter compiles.
+        let p = gap_pair(&format!("{body}\n"));
+        naga_accepts(&p.fragment).unwrap();
+    }
+}
