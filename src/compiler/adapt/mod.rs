@@ -21,7 +21,7 @@ mod declarations;
 mod gaps;
 mod lex;
 mod rewrite;
-pub mod source_map;
+mod source_map;
 #[cfg(test)]
 mod tests;
 

@@ -42,14 +42,6 @@ impl Edit {
         }
     }
 
-    /// Removes `range` here; copies of it elsewhere keep the text.
-    pub fn remove_local(range: Range<usize>) -> Edit {
-        Edit {
-            local: true,
-            ..Edit::replace(range, "")
-        }
-    }
-
     pub fn insert(at: usize, text: impl Into<String>) -> Edit {
         Edit {
             range: at..at,
@@ -284,7 +276,10 @@ mod tests {
         let src = "x = f(sample); main{}";
         let init = 4..13;
         let edits = vec![
-            Edit::remove_local(init.clone()),
+            Edit {
+                local: true,
+                ..Edit::replace(init.clone(), "")
+            },
             Edit::replace(6..12, "sample_"),
             Edit {
                 range: 20..20,
