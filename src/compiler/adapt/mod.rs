@@ -432,7 +432,7 @@ pub fn adapt_pair(
     for (k, d) in vouts.iter().enumerate() {
         vout_index.entry(d.name.as_str()).or_insert(k);
         let base = out_locs[&d.name];
-        push_varyings(&mut varyings, d, base);
+        push_varyings(&mut varyings, d, base, vs.version == Version::Glsl150);
     }
     varyings.sort_by_key(|v| v.location);
     for f in &fs.inputs {
@@ -586,10 +586,13 @@ pub fn adapt_stage(
         let (locs, out) = fragment_outputs(&scan);
         (locs, Some(out))
     };
-    let bindings_of = |list: &[IoDecl], locs: &HashMap<String, u32>| {
+    // Varyings (fragment inputs, vertex outputs) of a 1.50 stage travel as
+    // columns when they are matrices.
+    let bindings_of = |list: &[IoDecl], locs: &HashMap<String, u32>, varyings: bool| {
         let mut out = Vec::new();
+        let split = varyings && scan.version == Version::Glsl150;
         for d in list {
-            push_varyings(&mut out, d, locs.get(&d.name).copied().unwrap_or(0));
+            push_varyings(&mut out, d, locs.get(&d.name).copied().unwrap_or(0), split);
         }
         out.sort_by_key(|v: &VaryingBinding| v.location);
         out
@@ -604,8 +607,8 @@ pub fn adapt_stage(
         src.stage,
     );
     let iface = StageInterface {
-        inputs: bindings_of(&scan.inputs, &input_locations),
-        outputs: bindings_of(&scan.outputs, &output_locations),
+        inputs: bindings_of(&scan.inputs, &input_locations, !vertex),
+        outputs: bindings_of(&scan.outputs, &output_locations, vertex),
         uniforms,
         textures,
         fragment_output,
@@ -662,8 +665,21 @@ fn varying_locations(list: &[IoDecl], declaration_order: bool) -> HashMap<String
     out
 }
 
-fn push_varyings(out: &mut Vec<VaryingBinding>, d: &IoDecl, base: u32) {
-    if d.is_block {
+/// The bindings of one input or output. `split_matrices`: a 1.50 stage, whose
+/// matrix varyings the adapter passes as one vector per column.
+fn push_varyings(out: &mut Vec<VaryingBinding>, d: &IoDecl, base: u32, split_matrices: bool) {
+    let columns = rewrite::matrix_columns(&d.ty).filter(|_| split_matrices && d.array.is_none());
+    if let (Some(n), false) = (columns, d.is_block) {
+        let column_ty = [GlslType::Vec2, GlslType::Vec3, GlslType::Vec4][n - 2];
+        for k in 0..n {
+            out.push(VaryingBinding {
+                name: format!("{}[{k}]", d.name),
+                location: base + k as u32,
+                ty: column_ty,
+                interpolation: d.interpolation.clone(),
+            });
+        }
+    } else if d.is_block {
         let mut loc = base;
         for (name, ty, _, slots) in &d.members {
             if let Some(t) = GlslType::from_name(ty) {

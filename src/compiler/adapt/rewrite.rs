@@ -9,7 +9,7 @@
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 
 use super::bindings::{sampler_kind, SamplerKind, StageScan, Version};
-use super::declarations::{Item, Storage};
+use super::declarations::{GlobalDecl, Item, Storage};
 use super::gaps;
 use super::source_map::{apply, Edit};
 use super::{AdaptProblem, AdaptedStage, Located, StagePlan};
@@ -173,6 +173,9 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
         }
     }
 
+    // Edits that must come before others at the same place (a fragment stage
+    // assembles its matrix varyings before moved initialisers read them).
+    let mut early = Vec::new();
     // Inputs and outputs: explicit locations, one declaration per declarator.
     for item in &s.items {
         let Item::Decl(d) = item else { continue };
@@ -212,6 +215,24 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
             })
             .collect();
         let qualifiers = qualifiers.join(" ");
+        let varying = (plan.stage == Stage::Vertex) != is_input;
+        if let (true, [decl]) = (varying, d.declarators.as_slice()) {
+            if let Some(columns) = matrix_columns(&d.ty).filter(|_| decl.array.is_none()) {
+                let name = plan.keyword_renames.get(&decl.name).unwrap_or(&decl.name);
+                split_matrix_varying(
+                    s,
+                    plan,
+                    d,
+                    name,
+                    columns,
+                    location(&decl.name),
+                    &qualifiers,
+                    &mut edits,
+                    &mut early,
+                );
+                continue;
+            }
+        }
         for (k, decl) in d.declarators.iter().enumerate() {
             let layout = format!("layout(location = {}) ", location(&decl.name));
             if k == 0 {
@@ -429,7 +450,8 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
             }
         }
     }
-    let (text, source_map) = apply(s.text, edits);
+    early.extend(edits);
+    let (text, source_map) = apply(s.text, early);
     renames.sort();
     renames.dedup();
     (
@@ -441,6 +463,75 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
         },
         warnings,
     )
+}
+
+/// The column count of a square matrix type.
+pub fn matrix_columns(ty: &str) -> Option<usize> {
+    match ty {
+        "mat2" => Some(2),
+        "mat3" => Some(3),
+        "mat4" => Some(4),
+        _ => None,
+    }
+}
+
+/// A matrix varying travels as its columns: naga cannot pass matrices between
+/// stages. `out mat3 m;` becomes a private `mat3 m;` plus one `vec3` output per
+/// column at consecutive locations (the locations the matrix would take), copied
+/// from `m` wherever `main` ends; a fragment stage assembles `m` from the columns
+/// at the start of `main`.
+#[allow(clippy::too_many_arguments)]
+fn split_matrix_varying(
+    s: &StageScan,
+    plan: &StagePlan,
+    d: &GlobalDecl,
+    name: &str,
+    columns: usize,
+    location: u32,
+    qualifiers: &str,
+    edits: &mut Vec<Edit>,
+    early: &mut Vec<Edit>,
+) {
+    let t = &s.toks;
+    let cols: Vec<String> = (0..columns)
+        .map(|k| fresh_name(&format!("{name}_c{k}"), &s.idents))
+        .collect();
+    let mut text = format!("{} {name};", d.ty);
+    for (k, col) in cols.iter().enumerate() {
+        text.push_str(&format!(
+            " layout(location = {}) {qualifiers} vec{columns} {col};",
+            location + k as u32
+        ));
+    }
+    edits.push(Edit::replace(t.range(d.first, d.last), text));
+    let Some((open, close)) = s.functions.get("main").and_then(|m| {
+        m.iter().find_map(|&fi| match s.items.get(fi) {
+            Some(Item::Function(f)) => f.body,
+            _ => None,
+        })
+    }) else {
+        return;
+    };
+    if plan.stage == Stage::Fragment {
+        early.push(Edit::insert(
+            t.span(open).end,
+            format!(" {name} = {}({});", d.ty, cols.join(", ")),
+        ));
+        return;
+    }
+    let copies: String = cols
+        .iter()
+        .enumerate()
+        .map(|(k, col)| format!(" {col} = {name}[{k}];"))
+        .collect();
+    for i in open + 1..close {
+        if t.s(i) == "return" {
+            let end = t.find_at_depth0(i, close, |w| w == ";");
+            edits.push(Edit::insert(t.span(i).start, format!("{{{copies} ")));
+            edits.push(Edit::insert(t.span(end).end, " }"));
+        }
+    }
+    edits.push(Edit::insert(t.span(close).start, format!("{copies} ")));
 }
 
 /// Whether token `i` is the name in a local declaration (`vec3 name = ...`), so

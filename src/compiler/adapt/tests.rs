@@ -580,7 +580,17 @@ fn varyings_get_locations_by_name_in_both_stages() {
         .iter()
         .map(|v| (v.name.as_str(), v.location))
         .collect();
-    assert_eq!(locs, [("a_first", 0), ("frame", 1), ("id", 4), ("uv", 5)]);
+    assert_eq!(
+        locs,
+        [
+            ("a_first", 0),
+            ("frame[0]", 1),
+            ("frame[1]", 2),
+            ("frame[2]", 3),
+            ("id", 4),
+            ("uv", 5)
+        ]
+    );
     assert!(
         p.vertex
             .text
@@ -595,18 +605,22 @@ fn varyings_get_locations_by_name_in_both_stages() {
         "{}",
         p.fragment.text
     );
+    // naga cannot pass matrices between stages (not IO-shareable), so the
+    // matrix travels as its three columns, at the locations it takes.
+    assert!(p.fragment.text.contains("mat3 frame; layout(location = 1) in vec3 frame_c0; layout(location = 2) in vec3 frame_c1; layout(location = 3) in vec3 frame_c2;"), "{}", p.fragment.text);
     assert!(p
         .fragment
         .text
-        .contains("layout(location = 1) in mat3 frame;"));
-    assert_eq!(p.declared.varyings[2].interpolation, "flat");
-    // naga cannot pass matrices between stages (not IO-shareable); glslang can,
-    // and the driver falls back to it.
-    for s in [&p.vertex, &p.fragment] {
-        if let Some(Err(e)) = glslang_accepts(s) {
-            panic!("{e}");
-        }
-    }
+        .contains("void main() { frame = mat3(frame_c0, frame_c1, frame_c2);"));
+    assert!(
+        p.vertex
+            .text
+            .contains(" frame_c0 = frame[0]; frame_c1 = frame[1]; frame_c2 = frame[2]; }"),
+        "{}",
+        p.vertex.text
+    );
+    assert_eq!(p.declared.varyings[4].interpolation, "flat");
+    both_compile(&p);
 }
 
 #[test]
@@ -1455,4 +1469,23 @@ fn each_closed_gap_is_one_naga_has_unadapted() {
         let p = gap_pair(&format!("{body}\n"));
         naga_accepts(&p.fragment).unwrap();
     }
+}
+
+#[test]
+fn a_matrix_varying_is_copied_out_on_every_exit_of_main() {
+    let vs = "#version 150\nin vec3 position;\nflat out mat2 m;\n\
+              void main() { m = mat2(position.x); gl_Position = vec4(position, 1.0); if (position.z > 1.0) return; m[1] = vec2(0.0); }\n";
+    let fs = "#version 150\nflat in mat2 m;\nout vec4 color;\nvoid main() { color = vec4(m[0], m[1]); }\n";
+    let p = ok_pair(vs, fs);
+    let t = &p.vertex.text;
+    assert!(t.contains("mat2 m; layout(location = 0) flat out vec2 m_c0; layout(location = 1) flat out vec2 m_c1;"), "{t}");
+    assert!(
+        t.contains("if (position.z > 1.0) { m_c0 = m[0]; m_c1 = m[1]; return; }"),
+        "{t}"
+    );
+    assert!(
+        t.contains("m[1] = vec2(0.0);  m_c0 = m[0]; m_c1 = m[1]; }"),
+        "{t}"
+    );
+    both_compile(&p);
 }
