@@ -1,0 +1,421 @@
+//! The pair-level assignment: one interface for both stages.
+//!
+//! In: the [`StageScan`]s of the stages. Out: locations for inputs and varyings,
+//! the union of both stages' uniforms and samplers with their block members and
+//! bindings, and each stage's copy of the uniform block and texture declarations.
+//! Refuses (as diagnostics with places in both files): names and types outside
+//! the framework tables, and a uniform declared with two types in the two stages.
+
+use std::collections::{BTreeMap, HashMap};
+use std::ops::Range;
+
+use super::bindings::{IoDecl, Located, SamplerKind, StageScan};
+use super::{diagnostic, label, rewrite, AdaptOptions, AdaptProblem, DeclaredUniform, Input};
+use crate::compiler::diagnostic::Diagnostic;
+use crate::compiler::{FragmentOutput, Stage, TextureBinding, UniformSource, VaryingBinding};
+use crate::interface::{self, GlslType};
+
+/// `vec3`, `vec3[2]`, or a block's member list: what must agree across stages.
+pub fn shape(d: &IoDecl) -> String {
+    if d.is_block {
+        let m: Vec<String> = d
+            .members
+            .iter()
+            .map(|(n, t, _, _)| format!("{t} {n}"))
+            .collect();
+        format!("{} {{ {} }}", d.name, m.join("; "))
+    } else {
+        match d.array {
+            Some(n) => format!("{}[{n}]", d.ty),
+            None => d.ty.clone(),
+        }
+    }
+}
+
+pub fn varying_locations(list: &[IoDecl], declaration_order: bool) -> HashMap<String, u32> {
+    let mut order: Vec<&IoDecl> = list.iter().collect();
+    if !declaration_order {
+        order.sort_by(|a, b| a.name.cmp(&b.name));
+    }
+    let mut next = 0u32;
+    let mut out = HashMap::new();
+    for d in order {
+        if out.contains_key(&d.name) {
+            continue;
+        }
+        if let Some(l) = d.location {
+            out.insert(d.name.clone(), l);
+            continue;
+        }
+        out.insert(d.name.clone(), next);
+        next = next.saturating_add(d.slots);
+    }
+    out
+}
+
+/// The bindings of one input or output. `split_matrices`: a 1.50 stage, whose
+/// matrix varyings the adapter passes as one vector per column.
+pub fn push_varyings(out: &mut Vec<VaryingBinding>, d: &IoDecl, base: u32, split_matrices: bool) {
+    let columns = rewrite::matrix_columns(&d.ty).filter(|_| split_matrices && d.array.is_none());
+    if let (Some(n), false) = (columns, d.is_block) {
+        let column_ty = [GlslType::Vec2, GlslType::Vec3, GlslType::Vec4][n - 2];
+        for k in 0..n {
+            out.push(VaryingBinding {
+                name: format!("{}[{k}]", d.name),
+                location: base + k as u32,
+                ty: column_ty,
+                interpolation: d.interpolation.clone(),
+            });
+        }
+    } else if d.is_block {
+        let mut loc = base;
+        for (name, ty, _, slots) in &d.members {
+            if let Some(t) = GlslType::from_name(ty) {
+                out.push(VaryingBinding {
+                    name: format!("{}.{name}", d.name),
+                    location: loc,
+                    ty: t,
+                    interpolation: d.interpolation.clone(),
+                });
+            }
+            loc = loc.saturating_add(*slots);
+        }
+    } else if let Some(t) = GlslType::from_name(&d.ty) {
+        out.push(VaryingBinding {
+            name: d.name.clone(),
+            location: base,
+            ty: t,
+            interpolation: d.interpolation.clone(),
+        });
+    }
+}
+
+/// Locations of the fragment outputs (declaration order) and the first one, or
+/// the legacy `gl_FragColor`.
+pub fn fragment_outputs(fs: &StageScan) -> (HashMap<String, u32>, FragmentOutput) {
+    let locs = varying_locations(&fs.outputs, true);
+    let first = fs
+        .outputs
+        .first()
+        .map(|o| FragmentOutput {
+            name: o.name.clone(),
+            ty: GlslType::from_name(&o.ty).unwrap_or(GlslType::Vec4),
+        })
+        .unwrap_or(FragmentOutput {
+            name: "gl_FragColor".into(),
+            ty: GlslType::Vec4,
+        });
+    (locs, first)
+}
+
+/// Names and types against the framework tables.
+pub fn framework_checks(scan: &StageScan, stage: Stage) -> Vec<Located> {
+    let mut errors = Vec::new();
+    for u in &scan.uniforms {
+        if let Some(f) = interface::framework_uniform(&u.name) {
+            if f.ty != u.ty {
+                errors.push((
+                    AdaptProblem::FrameworkUniformType {
+                        name: u.name.clone(),
+                        expected: f.ty,
+                        found: u.ty.to_string(),
+                    },
+                    Some(u.span.clone()),
+                ));
+            }
+        } else if u.name == interface::NORMAL_MAP {
+            errors.push((
+                AdaptProblem::NormalMapType {
+                    name: u.name.clone(),
+                },
+                Some(u.span.clone()),
+            ));
+        }
+    }
+    for s in &scan.samplers {
+        if let Some(f) = interface::framework_uniform(&s.name) {
+            errors.push((
+                AdaptProblem::FrameworkUniformType {
+                    name: s.name.clone(),
+                    expected: f.ty,
+                    found: s.kind.combined.into(),
+                },
+                Some(s.span.clone()),
+            ));
+        } else if s.name == interface::NORMAL_MAP && s.kind.combined != "sampler2D" {
+            errors.push((
+                AdaptProblem::NormalMapType {
+                    name: s.name.clone(),
+                },
+                Some(s.span.clone()),
+            ));
+        }
+    }
+    if stage == Stage::Fragment {
+        if let Some(extra) = scan.outputs.get(1) {
+            errors.push((
+                AdaptProblem::FragmentOutputCount {
+                    count: scan.outputs.len(),
+                },
+                Some(extra.span.clone()),
+            ));
+        }
+        match scan.outputs.first() {
+            Some(o)
+                if !matches!(o.ty.as_str(), "vec3" | "vec4") || o.array.is_some() || o.is_block =>
+            {
+                errors.push((
+                    AdaptProblem::FragmentOutputType {
+                        name: o.name.clone(),
+                        found: shape(o),
+                    },
+                    Some(o.span.clone()),
+                ));
+            }
+            None if !rewrite::uses_frag_color(scan) => {
+                errors.push((AdaptProblem::NoFragmentOutput, None));
+            }
+            _ => {}
+        }
+    }
+    if stage == Stage::Vertex {
+        for d in &scan.inputs {
+            match interface::vertex_input(&d.name) {
+                None => errors.push((
+                    AdaptProblem::UnknownVertexInput {
+                        name: d.name.clone(),
+                    },
+                    Some(d.span.clone()),
+                )),
+                Some(v) if v.ty.name() != d.ty || d.array.is_some() => errors.push((
+                    AdaptProblem::VertexInputType {
+                        name: d.name.clone(),
+                        expected: v.ty,
+                        found: shape(d),
+                    },
+                    Some(d.span.clone()),
+                )),
+                Some(_) => {}
+            }
+        }
+    }
+    errors
+}
+
+pub type Gathered = (
+    Vec<DeclaredUniform>,
+    Vec<TextureBinding>,
+    HashMap<String, (String, GlslType)>,
+    HashMap<String, SamplerKind>,
+);
+
+/// The union of both stages' uniforms and samplers, in declaration order (vertex
+/// first).
+pub fn gather_uniforms(
+    stages: &[(&Input, &StageScan, Stage)],
+    opts: &AdaptOptions,
+    warnings: &mut Vec<Diagnostic>,
+) -> Result<Gathered, Vec<Diagnostic>> {
+    let mut errors = Vec::new();
+    let mut uniforms: Vec<DeclaredUniform> = Vec::new();
+    let mut first_place: HashMap<String, (usize, Range<usize>, String)> = HashMap::new();
+    let mut textures: Vec<TextureBinding> = Vec::new();
+    let mut uniform_index: HashMap<String, usize> = HashMap::new();
+    let mut texture_index: HashMap<String, usize> = HashMap::new();
+    let mut samplers: HashMap<String, SamplerKind> = HashMap::new();
+    let all_idents: std::collections::BTreeSet<&str> = stages
+        .iter()
+        .flat_map(|(_, s, _)| s.idents.iter().copied())
+        .collect();
+    let renames = rewrite::keyword_renames(&stages.iter().map(|(_, s, _)| *s).collect::<Vec<_>>());
+    for (si, (input, scan, stage)) in stages.iter().enumerate() {
+        for u in &scan.uniforms {
+            if let Some((osi, ospan, oty)) = first_place.get(&u.name) {
+                if oty != u.ty.name() {
+                    let (vertex, fragment) = if *osi == 0 {
+                        (oty.clone(), u.ty.to_string())
+                    } else {
+                        (u.ty.to_string(), oty.clone())
+                    };
+                    let mut d = diagnostic(
+                        input,
+                        &AdaptProblem::UniformTypeConflict {
+                            name: u.name.clone(),
+                            vertex,
+                            fragment,
+                        },
+                        Some(u.span.clone()),
+                    );
+                    d.labels.push(label(
+                        &stages[*osi].0.src.path,
+                        ospan.clone(),
+                        format!("declared `{oty}` here"),
+                    ));
+                    errors.push(d);
+                    continue;
+                }
+                let existing = uniform_index
+                    .get(&u.name)
+                    .and_then(|&k| uniforms.get_mut(k));
+                if let Some(m) = existing {
+                    if !m.stages.contains(stage) {
+                        m.stages.push(*stage);
+                    }
+                    m.spans.push((*stage, u.span.clone()));
+                    if m.default.is_none() {
+                        m.default = u.default.clone();
+                    }
+                }
+                continue;
+            }
+            first_place.insert(u.name.clone(), (si, u.span.clone(), u.ty.to_string()));
+            let source = if !opts.free_interface && interface::framework_uniform(&u.name).is_some()
+            {
+                UniformSource::Framework
+            } else {
+                UniformSource::User
+            };
+            let adapted = renames
+                .get(&u.name)
+                .cloned()
+                .unwrap_or_else(|| u.name.clone());
+            let block_name = if u.ty.block_carrier() != u.ty {
+                rewrite::fresh_name(&format!("{adapted}_u"), &all_idents)
+            } else {
+                adapted
+            };
+            uniform_index.insert(u.name.clone(), uniforms.len());
+            uniforms.push(DeclaredUniform {
+                name: u.name.clone(),
+                block_name,
+                ty: u.ty,
+                source,
+                default: u.default.clone(),
+                stages: vec![*stage],
+                spans: vec![(*stage, u.span.clone())],
+            });
+        }
+        for s in &scan.samplers {
+            if let Some((osi, ospan, oty)) = first_place.get(&s.name) {
+                if oty != s.kind.combined {
+                    let mut d = diagnostic(
+                        input,
+                        &AdaptProblem::UniformTypeConflict {
+                            name: s.name.clone(),
+                            vertex: if *osi == 0 {
+                                oty.clone()
+                            } else {
+                                s.kind.combined.into()
+                            },
+                            fragment: if *osi == 0 {
+                                s.kind.combined.into()
+                            } else {
+                                oty.clone()
+                            },
+                        },
+                        Some(s.span.clone()),
+                    );
+                    d.labels.push(label(
+                        &stages[*osi].0.src.path,
+                        ospan.clone(),
+                        format!("declared `{oty}` here"),
+                    ));
+                    errors.push(d);
+                } else if let Some(t) = texture_index
+                    .get(&s.name)
+                    .and_then(|&k| textures.get_mut(k))
+                {
+                    if !t.stages.contains(stage) {
+                        t.stages.push(*stage);
+                    }
+                }
+                continue;
+            }
+            first_place.insert(
+                s.name.clone(),
+                (si, s.span.clone(), s.kind.combined.to_string()),
+            );
+            samplers.insert(s.name.clone(), s.kind);
+            let k = textures.len() as u32;
+            texture_index.insert(s.name.clone(), textures.len());
+            textures.push(TextureBinding {
+                name: s.name.clone(),
+                set: interface::UNIFORM_SET,
+                texture_binding: interface::UNIFORM_BINDING + 1 + 2 * k,
+                sampler_binding: interface::UNIFORM_BINDING + 2 + 2 * k,
+                stages: vec![*stage],
+            });
+        }
+    }
+    if !errors.is_empty() {
+        return Err(errors);
+    }
+    for u in &uniforms {
+        if u.source == UniformSource::User && u.default.is_none() {
+            let (stage, span) = u.spans[0].clone();
+            if let Some((input, _, _)) = stages.iter().find(|(_, _, s)| *s == stage) {
+                warnings.push(diagnostic(
+                    input,
+                    &AdaptProblem::NoInitialiser {
+                        name: u.name.clone(),
+                    },
+                    Some(span),
+                ));
+            }
+        }
+    }
+    let members = uniforms
+        .iter()
+        .map(|u| (u.name.clone(), (u.block_name.clone(), u.ty)))
+        .collect();
+    Ok((uniforms, textures, members, samplers))
+}
+
+/// The uniform block and texture declarations of one stage: the same members,
+/// types and bindings in both stages. A member only the other stage declares
+/// gets a private name where this stage uses that name for something else
+/// (offsets, not names, are what the stages share).
+pub fn stage_header(
+    uniforms: &[DeclaredUniform],
+    textures: &[TextureBinding],
+    samplers: &HashMap<String, SamplerKind>,
+    renames: &BTreeMap<String, String>,
+    scan: &StageScan,
+    stage: Stage,
+) -> String {
+    let private = |name: &str, declared_here: bool| {
+        if declared_here || !scan.idents.contains(name) {
+            name.to_string()
+        } else {
+            rewrite::fresh_name(&format!("shadelab_unused_{name}"), &scan.idents)
+        }
+    };
+    let mut header = String::new();
+    if !uniforms.is_empty() {
+        header.push_str(&format!(
+            "layout(std140, set = {}, binding = {}) uniform ShadelabUniforms {{",
+            interface::UNIFORM_SET,
+            interface::UNIFORM_BINDING
+        ));
+        for u in uniforms {
+            let name = private(&u.block_name, u.stages.contains(&stage));
+            header.push_str(&format!(" {} {name};", u.ty.block_carrier()));
+        }
+        header.push_str(" };");
+    }
+    for t in textures {
+        let Some(kind) = samplers.get(&t.name) else {
+            continue;
+        };
+        let name = renames
+            .get(&t.name)
+            .cloned()
+            .unwrap_or_else(|| t.name.clone());
+        let name = private(&name, t.stages.contains(&stage));
+        header.push_str(&format!(
+            " layout(set = {}, binding = {}) uniform {} {name}; layout(set = {}, binding = {}) uniform {} {name}_sampler;",
+            t.set, t.texture_binding, kind.texture, t.set, t.sampler_binding, kind.sampler
+        ));
+    }
+    header
+}
