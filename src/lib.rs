@@ -16,8 +16,10 @@
 pub mod camera;
 pub mod compiler;
 pub mod frame;
+pub mod gpu;
 pub mod interface;
 pub mod model;
+pub mod render;
 pub mod texture;
 
 /// A mistake in how shadelab was called (bad flag value, unknown name): exit code 2.

@@ -1,0 +1,128 @@
+//! One command buffer, its pool and the fence its submission signals.
+//!
+//! In: recorded commands. Out: a submission waited for with a time limit. Refuses
+//! to wait forever: when the fence does not signal in time (a shader in an endless
+//! loop), the device is marked lost and [`GpuError::Timeout`] is returned; the
+//! caller must then leak what the submission used (see `gpu` ownership notes).
+
+use ash::vk;
+use std::sync::Arc;
+use std::time::Duration;
+
+use super::device::Device;
+use super::{vk_check, GpuError};
+
+pub struct Commands {
+    pub cmd: vk::CommandBuffer,
+    pool: vk::CommandPool,
+    fence: vk::Fence,
+    device: Arc<Device>,
+}
+
+impl Commands {
+    /// A pool with one primary command buffer, already in the recording state.
+    pub fn begin(device: &Arc<Device>, name: &str) -> Result<Self, GpuError> {
+        let pool_info = vk::CommandPoolCreateInfo::default()
+            .queue_family_index(device.queue_family)
+            .flags(vk::CommandPoolCreateFlags::TRANSIENT);
+        // SAFETY: the queue family exists on this device.
+        let pool = vk_check(
+            unsafe { device.raw.create_command_pool(&pool_info, None) },
+            "vkCreateCommandPool",
+            name.to_string(),
+        )?;
+        let mut commands = Commands {
+            cmd: vk::CommandBuffer::null(),
+            pool,
+            fence: vk::Fence::null(),
+            device: device.clone(),
+        };
+        let alloc = vk::CommandBufferAllocateInfo::default()
+            .command_pool(pool)
+            .level(vk::CommandBufferLevel::PRIMARY)
+            .command_buffer_count(1);
+        // SAFETY: the pool is alive; one buffer is asked for.
+        commands.cmd = vk_check(
+            unsafe { device.raw.allocate_command_buffers(&alloc) },
+            "vkAllocateCommandBuffers",
+            name.to_string(),
+        )?[0];
+        // SAFETY: the device is alive.
+        commands.fence = vk_check(
+            unsafe {
+                device
+                    .raw
+                    .create_fence(&vk::FenceCreateInfo::default(), None)
+            },
+            "vkCreateFence",
+            name.to_string(),
+        )?;
+        device.set_name(commands.cmd, name);
+        device.set_name(commands.fence, &format!("{name} fence"));
+        let begin = vk::CommandBufferBeginInfo::default()
+            .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
+        // SAFETY: the buffer was just allocated and is in the initial state.
+        vk_check(
+            unsafe { device.raw.begin_command_buffer(commands.cmd, &begin) },
+            "vkBeginCommandBuffer",
+            name.to_string(),
+        )?;
+        Ok(commands)
+    }
+
+    /// Ends recording, submits and waits at most `limit`.
+    pub fn submit_and_wait(&self, limit: Duration) -> Result<(), GpuError> {
+        let device = &self.device;
+        // SAFETY: the buffer is in the recording state (from `begin`).
+        vk_check(
+            unsafe { device.raw.end_command_buffer(self.cmd) },
+            "vkEndCommandBuffer",
+            "the frame's commands",
+        )?;
+        let cmds = [self.cmd];
+        let submit = [vk::SubmitInfo::default().command_buffers(&cmds)];
+        // SAFETY: the buffer is executable, the fence unsignalled, and the queue is
+        // used only from this thread.
+        vk_check(
+            unsafe { device.raw.queue_submit(device.queue, &submit, self.fence) },
+            "vkQueueSubmit",
+            "the frame's commands",
+        )?;
+        let nanos = u64::try_from(limit.as_nanos()).unwrap_or(u64::MAX);
+        // SAFETY: the fence was submitted above.
+        match unsafe { device.raw.wait_for_fences(&[self.fence], true, nanos) } {
+            Ok(()) => Ok(()),
+            Err(vk::Result::TIMEOUT) => {
+                device.mark_lost();
+                Err(GpuError::Timeout(limit))
+            }
+            Err(vk::Result::ERROR_DEVICE_LOST) => {
+                device.mark_lost();
+                Err(GpuError::DeviceLost)
+            }
+            // Whatever else went wrong, the submission may still be running.
+            Err(result) => {
+                device.mark_lost();
+                Err(GpuError::Vk {
+                    call: "vkWaitForFences",
+                    what: "the frame's commands".into(),
+                    result,
+                })
+            }
+        }
+    }
+}
+
+impl Drop for Commands {
+    fn drop(&mut self) {
+        if self.device.is_lost() {
+            return;
+        }
+        // SAFETY: the submission (if any) was waited for; freeing the pool frees its
+        // command buffer; null handles are allowed.
+        unsafe {
+            self.device.raw.destroy_fence(self.fence, None);
+            self.device.raw.destroy_command_pool(self.pool, None);
+        }
+    }
+}

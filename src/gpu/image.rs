@@ -1,0 +1,176 @@
+//! 2D images with one view: colour and depth targets and sampled textures.
+//!
+//! In: an [`ImageDesc`]. Out: an [`Image`] that owns the `VkImage`, its view and
+//! its memory. Refuses: sizes of zero or beyond the device's 2D limit.
+
+use ash::vk;
+use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
+use gpu_allocator::MemoryLocation;
+use std::sync::Arc;
+
+use super::device::Device;
+use super::{vk_check, GpuError};
+
+#[derive(Debug, Clone)]
+pub struct ImageDesc {
+    pub name: String,
+    pub width: u32,
+    pub height: u32,
+    pub format: vk::Format,
+    pub usage: vk::ImageUsageFlags,
+    pub samples: vk::SampleCountFlags,
+    pub aspect: vk::ImageAspectFlags,
+}
+
+pub struct Image {
+    pub raw: vk::Image,
+    pub view: vk::ImageView,
+    pub desc: ImageDesc,
+    allocation: Option<Allocation>,
+    device: Arc<Device>,
+}
+
+/// Checks a requested size against the device before anything is allocated.
+pub fn check_size(device: &Device, width: u32, height: u32) -> Result<(), GpuError> {
+    let max = device.limits.max_image_dimension_2d;
+    let bad = |reason: String| GpuError::BadSize {
+        width,
+        height,
+        reason,
+    };
+    if width == 0 || height == 0 {
+        return Err(bad("both sides must be at least 1 pixel".into()));
+    }
+    if width > max || height > max {
+        return Err(bad(format!(
+            "the device allows at most {max} pixels per side"
+        )));
+    }
+    Ok(())
+}
+
+impl Image {
+    pub fn new(device: &Arc<Device>, desc: ImageDesc) -> Result<Self, GpuError> {
+        check_size(device, desc.width, desc.height)?;
+        let info = vk::ImageCreateInfo::default()
+            .image_type(vk::ImageType::TYPE_2D)
+            .format(desc.format)
+            .extent(vk::Extent3D {
+                width: desc.width,
+                height: desc.height,
+                depth: 1,
+            })
+            .mip_levels(1)
+            .array_layers(1)
+            .samples(desc.samples)
+            .tiling(vk::ImageTiling::OPTIMAL)
+            .usage(desc.usage)
+            .sharing_mode(vk::SharingMode::EXCLUSIVE)
+            .initial_layout(vk::ImageLayout::UNDEFINED);
+        // SAFETY: the size was checked against the device limit; the format and
+        // usages are ones every Vulkan 1.3 device supports for these roles.
+        let raw = vk_check(
+            unsafe { device.raw.create_image(&info, None) },
+            "vkCreateImage",
+            desc.name.clone(),
+        )?;
+        // SAFETY: `raw` was just created on this device.
+        let requirements = unsafe { device.raw.get_image_memory_requirements(raw) };
+        let allocation = match device.allocate(&AllocationCreateDesc {
+            name: &desc.name,
+            requirements,
+            location: MemoryLocation::GpuOnly,
+            linear: false,
+            allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+        }) {
+            Ok(a) => a,
+            Err(e) => {
+                // SAFETY: the image has no memory and is not in use.
+                unsafe { device.raw.destroy_image(raw, None) };
+                return Err(e);
+            }
+        };
+        let mut image = Image {
+            raw,
+            view: vk::ImageView::null(),
+            desc,
+            allocation: None,
+            device: device.clone(),
+        };
+        // SAFETY: the allocation satisfies the image's requirements.
+        let bound = unsafe {
+            device
+                .raw
+                .bind_image_memory(raw, allocation.memory(), allocation.offset())
+        };
+        image.allocation = Some(allocation);
+        vk_check(bound, "vkBindImageMemory", image.desc.name.clone())?;
+        let view_info = vk::ImageViewCreateInfo::default()
+            .image(raw)
+            .view_type(vk::ImageViewType::TYPE_2D)
+            .format(image.desc.format)
+            .subresource_range(image.subresource_range());
+        // SAFETY: the image has memory bound and the view matches its format.
+        image.view = vk_check(
+            unsafe { device.raw.create_image_view(&view_info, None) },
+            "vkCreateImageView",
+            image.desc.name.clone(),
+        )?;
+        device.set_name(raw, &image.desc.name);
+        device.set_name(image.view, &format!("{} view", image.desc.name));
+        Ok(image)
+    }
+
+    pub fn subresource_range(&self) -> vk::ImageSubresourceRange {
+        vk::ImageSubresourceRange::default()
+            .aspect_mask(self.desc.aspect)
+            .level_count(1)
+            .layer_count(1)
+    }
+
+    pub fn extent(&self) -> vk::Extent2D {
+        vk::Extent2D {
+            width: self.desc.width,
+            height: self.desc.height,
+        }
+    }
+
+    /// Records a layout transition of the whole image.
+    pub fn transition(
+        &self,
+        cmd: vk::CommandBuffer,
+        from: (vk::ImageLayout, vk::PipelineStageFlags2, vk::AccessFlags2),
+        to: (vk::ImageLayout, vk::PipelineStageFlags2, vk::AccessFlags2),
+    ) {
+        let barrier = [vk::ImageMemoryBarrier2::default()
+            .image(self.raw)
+            .subresource_range(self.subresource_range())
+            .old_layout(from.0)
+            .src_stage_mask(from.1)
+            .src_access_mask(from.2)
+            .new_layout(to.0)
+            .dst_stage_mask(to.1)
+            .dst_access_mask(to.2)];
+        let dep = vk::DependencyInfo::default().image_memory_barriers(&barrier);
+        // SAFETY: `cmd` is recording on this image's device; the barrier names a
+        // live image and a whole-image range.
+        unsafe { self.device.raw.cmd_pipeline_barrier2(cmd, &dep) };
+    }
+}
+
+impl Drop for Image {
+    fn drop(&mut self) {
+        if self.device.is_lost() {
+            return;
+        }
+        // SAFETY: the renderer waits for the fence before dropping what a command
+        // buffer used; the view goes before its image.
+        unsafe {
+            self.device.raw.destroy_image_view(self.view, None);
+            self.device.raw.destroy_image(self.raw, None);
+        }
+        if let Some(a) = self.allocation.take() {
+            self.device.free(a);
+        }
+    }
+}

@@ -1,0 +1,122 @@
+//! The Vulkan back end: instance, device, memory, the offscreen target, the
+//! pipeline built from a compiled pair, uniform upload, the draw and the readback.
+//!
+//! In: a [`crate::compiler::CompiledPair`] (SPIR-V + reflected interface), a
+//! [`crate::model::Mesh`] and the frame's values. Out: GPU objects and the image
+//! read back as f32. Refuses: a machine without a Vulkan loader or device
+//! ([`GpuError::NoVulkan`], exit code 3), sizes beyond the device's limits,
+//! unknown user parameters, a draw that does not finish in time.
+//!
+//! # Ownership
+//! - [`instance::Instance`] owns the loader, the `VkInstance` and the validation
+//!   messenger. [`device::Device`] holds an `Arc<Instance>`; every other wrapper
+//!   (buffer, image, pipeline, cache, query pool) holds an `Arc<Device>`, owns exactly
+//!   one raw handle (plus its memory) and destroys it in `Drop`. So a device always
+//!   outlives what was made from it and the instance outlives the device.
+//! - The device waits idle before it is destroyed. After a fence timeout the GPU
+//!   may still be running the shader: the device is then marked lost and
+//!   everything that might still be in use is leaked on purpose (see
+//!   `Device::mark_lost`), because destroying objects the driver still runs on, or
+//!   waiting for a shader that never ends, is worse than leaking at exit.
+//! - Memory comes from one `gpu_allocator::vulkan::Allocator` owned by the device.
+//! - Every object is named through debug utils when validation is on, so a
+//!   validation message says which buffer or image it is about.
+
+pub mod buffer;
+pub mod commands;
+pub mod descriptors;
+pub mod device;
+pub mod image;
+pub mod instance;
+pub mod pipeline;
+pub mod pipeline_cache;
+pub mod readback;
+pub mod target;
+pub mod texture;
+pub mod timing;
+pub mod uniforms;
+pub mod validation;
+
+use ash::vk;
+use std::time::Duration;
+
+/// Everything that can go wrong in the Vulkan back end.
+#[derive(Debug, thiserror::Error)]
+pub enum GpuError {
+    #[error(
+        "no Vulkan loader could be opened ({reason}); install the Debian packages \
+         libvulkan1 and mesa-vulkan-drivers (lavapipe, a CPU Vulkan driver), \
+         for example with `sudo tools/setup`"
+    )]
+    NoVulkan { reason: String },
+    #[error(
+        "the Vulkan loader found no usable device ({reason}); install \
+         mesa-vulkan-drivers for lavapipe (`sudo tools/setup`) or a GPU driver"
+    )]
+    NoDevice { reason: String },
+    #[error("--device {index}: there are only {count} Vulkan devices (0..{count}); see `shadelab devices`")]
+    DeviceIndex { index: usize, count: usize },
+    #[error(
+        "validation was asked for but the layer VK_LAYER_KHRONOS_validation is not \
+         installed; install the Debian package vulkan-validationlayers (`sudo tools/setup`)"
+    )]
+    NoValidationLayer,
+    #[error("device '{device}' lacks {what}, which shadelab needs")]
+    MissingFeature { device: String, what: String },
+    #[error("{call} failed for {what}: {result}")]
+    Vk {
+        call: &'static str,
+        what: String,
+        result: vk::Result,
+    },
+    #[error("allocating {size} bytes of GPU memory for {what} failed: {source}")]
+    Alloc {
+        what: String,
+        size: u64,
+        source: gpu_allocator::AllocationError,
+    },
+    #[error("image size {width}x{height}: {reason}")]
+    BadSize {
+        width: u32,
+        height: u32,
+        reason: String,
+    },
+    #[error("--msaa {0}: the device offers {1}")]
+    BadMsaa(u32, String),
+    #[error("the draw did not finish within {0:?} (an endless loop in the shader?); the GPU was abandoned")]
+    Timeout(Duration),
+    #[error("the GPU device was lost after an earlier timeout; start a new renderer")]
+    DeviceLost,
+    #[error("--set {name}: the shader has no such user parameter; {available}")]
+    UnknownParameter { name: String, available: String },
+    #[error("--set {name}: expected {expected} value(s) for a {ty}, got {got}")]
+    ParameterArity {
+        name: String,
+        ty: String,
+        expected: usize,
+        got: usize,
+    },
+    #[error("uniform '{name}' at offset {offset} ({ty}) does not fit the {size}-byte block")]
+    BlockLayout {
+        name: String,
+        ty: String,
+        offset: u32,
+        size: u32,
+    },
+    #[error("SPIR-V of the {stage} shader: {reason}")]
+    BadSpirv { stage: &'static str, reason: String },
+}
+
+/// The one mapper from `vk::Result` to [`GpuError`]: keeps which call failed and
+/// for which object.
+pub(crate) fn vk_check<T>(
+    result: Result<T, vk::Result>,
+    call: &'static str,
+    what: impl Into<String>,
+) -> Result<T, GpuError> {
+    result.map_err(|result| GpuError::Vk {
+        call,
+        what: what.into(),
+        result,
+    })
+}

@@ -1,0 +1,412 @@
+//! The graphics pipeline of one compiled pair.
+//!
+//! In: a [`CompiledPair`] (two SPIR-V modules and the reflected
+//! [`PairInterface`]), the target's sample count and the pipeline cache. Out: a
+//! [`Pipeline`] owning the `VkPipeline`, its layout and the descriptor set layout.
+//! The vertex input state declares only the attributes the vertex shader reads,
+//! at the fixed offsets of [`Vertex`]; set 0 holds the uniform block and the
+//! textures' images and samplers at the reflected bindings. OpenGL conventions:
+//! the viewport is given a negative height (core since Vulkan 1.1) so +Y is up,
+//! and depth takes OpenGL's [-w, w] through VK_EXT_depth_clip_control where the
+//! device has it (else `uniforms::DepthMapping::ProjectionFixup`). No culling, as
+//! in OpenGL's default; counter-clockwise is front. Refuses: descriptor sets other
+//! than 0, vertex locations outside the fixed layout, empty SPIR-V.
+
+use ash::vk;
+use std::sync::Arc;
+
+use crate::compiler::{CompiledPair, PairInterface, Stage};
+use crate::interface::{GlslType, UNIFORM_SET, VERTEX_INPUTS};
+use crate::model::Vertex;
+
+use super::device::Device;
+use super::pipeline_cache::PipelineCache;
+use super::target::{COLOR_FORMAT, DEPTH_FORMAT};
+use super::{vk_check, GpuError};
+
+/// Creating a pipeline: the reflected interface plus the target's sample count.
+pub struct PipelineDesc<'a> {
+    pub pair: &'a CompiledPair,
+    pub samples: vk::SampleCountFlags,
+}
+
+pub struct Pipeline {
+    pub raw: vk::Pipeline,
+    pub layout: vk::PipelineLayout,
+    pub set_layout: vk::DescriptorSetLayout,
+    /// The descriptor counts set 0 needs, for the pool.
+    pub pool_sizes: Vec<vk::DescriptorPoolSize>,
+    device: Arc<Device>,
+}
+
+fn stage_flags(stages: &[Stage]) -> vk::ShaderStageFlags {
+    stages.iter().fold(vk::ShaderStageFlags::empty(), |f, s| {
+        f | match s {
+            Stage::Vertex => vk::ShaderStageFlags::VERTEX,
+            Stage::Fragment => vk::ShaderStageFlags::FRAGMENT,
+        }
+    })
+}
+
+fn vertex_format(ty: GlslType) -> Option<vk::Format> {
+    Some(match ty {
+        GlslType::Float => vk::Format::R32_SFLOAT,
+        GlslType::Vec2 => vk::Format::R32G32_SFLOAT,
+        GlslType::Vec3 => vk::Format::R32G32B32_SFLOAT,
+        GlslType::Vec4 => vk::Format::R32G32B32A32_SFLOAT,
+        _ => return None,
+    })
+}
+
+/// The vertex attributes of the fixed layout the vertex shader reads, and nothing
+/// else: an attribute the shader does not consume is a validation warning.
+pub fn vertex_attributes(
+    interface: &PairInterface,
+) -> Result<Vec<vk::VertexInputAttributeDescription>, GpuError> {
+    interface
+        .vertex_inputs
+        .iter()
+        .map(|input| {
+            let fixed = VERTEX_INPUTS
+                .get(input.location as usize)
+                .filter(|f| f.name == input.name)
+                .ok_or_else(|| GpuError::BadSpirv {
+                    stage: "vertex",
+                    reason: format!(
+                        "input '{}' at location {} is not in the fixed vertex layout",
+                        input.name, input.location
+                    ),
+                })?;
+            // The buffer always carries the fixed layout's type; the shader may
+            // read fewer components (a vec4 position gets w = 1 from Vulkan).
+            let format = vertex_format(fixed.ty).ok_or_else(|| GpuError::BadSpirv {
+                stage: "vertex",
+                reason: format!("input '{}' has no vertex format", input.name),
+            })?;
+            Ok(vk::VertexInputAttributeDescription {
+                location: input.location,
+                binding: 0,
+                format,
+                offset: Vertex::OFFSETS[input.location as usize],
+            })
+        })
+        .collect()
+}
+
+/// The bindings of descriptor set 0.
+pub fn set_layout_bindings(
+    interface: &PairInterface,
+) -> Result<Vec<vk::DescriptorSetLayoutBinding<'static>>, GpuError> {
+    let mut bindings = Vec::new();
+    if let Some(block) = &interface.uniform_block {
+        if block.set != UNIFORM_SET {
+            return Err(GpuError::BadSpirv {
+                stage: "vertex or fragment",
+                reason: format!("the uniform block is in set {}, expected 0", block.set),
+            });
+        }
+        bindings.push(
+            vk::DescriptorSetLayoutBinding::default()
+                .binding(block.binding)
+                .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER)
+                .descriptor_count(1)
+                // The reflection does not say which stage reads the block; both
+                // may, and declaring an unused stage is allowed.
+                .stage_flags(vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT),
+        );
+    }
+    for t in &interface.textures {
+        if t.set != UNIFORM_SET {
+            return Err(GpuError::BadSpirv {
+                stage: "fragment",
+                reason: format!("texture '{}' is in set {}, expected 0", t.name, t.set),
+            });
+        }
+        let stages = stage_flags(&t.stages);
+        let stages = if stages.is_empty() {
+            vk::ShaderStageFlags::FRAGMENT
+        } else {
+            stages
+        };
+        bindings.push(
+            vk::DescriptorSetLayoutBinding::default()
+                .binding(t.texture_binding)
+                .descriptor_type(vk::DescriptorType::SAMPLED_IMAGE)
+                .descriptor_count(1)
+                .stage_flags(stages),
+        );
+        bindings.push(
+            vk::DescriptorSetLayoutBinding::default()
+                .binding(t.sampler_binding)
+                .descriptor_type(vk::DescriptorType::SAMPLER)
+                .descriptor_count(1)
+                .stage_flags(stages),
+        );
+    }
+    Ok(bindings)
+}
+
+struct ShaderModule<'d> {
+    raw: vk::ShaderModule,
+    device: &'d Device,
+}
+
+impl<'d> ShaderModule<'d> {
+    fn new(
+        device: &'d Device,
+        spv: &[u32],
+        stage: &'static str,
+        name: &str,
+    ) -> Result<Self, GpuError> {
+        if spv.is_empty() || spv[0] != 0x0723_0203 {
+            return Err(GpuError::BadSpirv {
+                stage,
+                reason: "not a SPIR-V module (bad magic number)".into(),
+            });
+        }
+        let info = vk::ShaderModuleCreateInfo::default().code(spv);
+        // SAFETY: the code is a whole number of words starting with the SPIR-V magic;
+        // the compiler validated it.
+        let raw = vk_check(
+            unsafe { device.raw.create_shader_module(&info, None) },
+            "vkCreateShaderModule",
+            format!("{name} ({stage})"),
+        )?;
+        device.set_name(raw, &format!("{name} {stage} shader"));
+        Ok(ShaderModule { raw, device })
+    }
+}
+
+impl Drop for ShaderModule<'_> {
+    fn drop(&mut self) {
+        // SAFETY: a module is only needed while pipelines are created from it.
+        unsafe { self.device.raw.destroy_shader_module(self.raw, None) };
+    }
+}
+
+impl Pipeline {
+    pub fn new(
+        device: &Arc<Device>,
+        cache: &PipelineCache,
+        desc: &PipelineDesc<'_>,
+    ) -> Result<Self, GpuError> {
+        let pair = desc.pair;
+        let interface = &pair.interface;
+        let attributes = vertex_attributes(interface)?;
+        let bindings = set_layout_bindings(interface)?;
+        let mut pool_sizes: Vec<vk::DescriptorPoolSize> = Vec::new();
+        for b in &bindings {
+            match pool_sizes.iter_mut().find(|p| p.ty == b.descriptor_type) {
+                Some(p) => p.descriptor_count += 1,
+                None => pool_sizes.push(vk::DescriptorPoolSize {
+                    ty: b.descriptor_type,
+                    descriptor_count: 1,
+                }),
+            }
+        }
+
+        let vs = ShaderModule::new(device, &pair.vertex_spv, "vertex", &pair.name)?;
+        let fs = ShaderModule::new(device, &pair.fragment_spv, "fragment", &pair.name)?;
+
+        let set_info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings);
+        // SAFETY: the bindings are unique per the reflection and the device is alive.
+        let set_layout = vk_check(
+            unsafe { device.raw.create_descriptor_set_layout(&set_info, None) },
+            "vkCreateDescriptorSetLayout",
+            pair.name.clone(),
+        )?;
+        let mut pipeline = Pipeline {
+            raw: vk::Pipeline::null(),
+            layout: vk::PipelineLayout::null(),
+            set_layout,
+            pool_sizes,
+            device: device.clone(),
+        };
+        device.set_name(set_layout, &format!("{} set 0", pair.name));
+        let set_layouts = [set_layout];
+        let layout_info = vk::PipelineLayoutCreateInfo::default().set_layouts(&set_layouts);
+        // SAFETY: the set layout is alive.
+        pipeline.layout = vk_check(
+            unsafe { device.raw.create_pipeline_layout(&layout_info, None) },
+            "vkCreatePipelineLayout",
+            pair.name.clone(),
+        )?;
+        device.set_name(pipeline.layout, &format!("{} layout", pair.name));
+
+        let stages = [
+            vk::PipelineShaderStageCreateInfo::default()
+                .stage(vk::ShaderStageFlags::VERTEX)
+                .module(vs.raw)
+                .name(c"main"),
+            vk::PipelineShaderStageCreateInfo::default()
+                .stage(vk::ShaderStageFlags::FRAGMENT)
+                .module(fs.raw)
+                .name(c"main"),
+        ];
+        let vertex_bindings = [vk::VertexInputBindingDescription {
+            binding: 0,
+            stride: Vertex::STRIDE,
+            input_rate: vk::VertexInputRate::VERTEX,
+        }];
+        let vertex_input = if attributes.is_empty() {
+            vk::PipelineVertexInputStateCreateInfo::default()
+        } else {
+            vk::PipelineVertexInputStateCreateInfo::default()
+                .vertex_binding_descriptions(&vertex_bindings)
+                .vertex_attribute_descriptions(&attributes)
+        };
+        let input_assembly = vk::PipelineInputAssemblyStateCreateInfo::default()
+            .topology(vk::PrimitiveTopology::TRIANGLE_LIST);
+        let mut clip_control =
+            vk::PipelineViewportDepthClipControlCreateInfoEXT::default().negative_one_to_one(true);
+        let mut viewport = vk::PipelineViewportStateCreateInfo::default()
+            .viewport_count(1)
+            .scissor_count(1);
+        if device.depth_clip_control {
+            viewport = viewport.push_next(&mut clip_control);
+        }
+        let raster = vk::PipelineRasterizationStateCreateInfo::default()
+            .polygon_mode(vk::PolygonMode::FILL)
+            .cull_mode(vk::CullModeFlags::NONE)
+            .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
+            .line_width(1.0);
+        let multisample =
+            vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(desc.samples);
+        let depth = vk::PipelineDepthStencilStateCreateInfo::default()
+            .depth_test_enable(true)
+            .depth_write_enable(true)
+            .depth_compare_op(vk::CompareOp::LESS);
+        // A vec3 output leaves alpha alone, so it keeps the clear's 1.
+        let write_mask = if interface.fragment_output.ty == GlslType::Vec3 {
+            vk::ColorComponentFlags::R | vk::ColorComponentFlags::G | vk::ColorComponentFlags::B
+        } else {
+            vk::ColorComponentFlags::RGBA
+        };
+        let blend_attachments = [vk::PipelineColorBlendAttachmentState::default()
+            .blend_enable(false)
+            .color_write_mask(write_mask)];
+        let blend =
+            vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
+        let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
+        let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
+        let color_formats = [COLOR_FORMAT];
+        let mut rendering = vk::PipelineRenderingCreateInfo::default()
+            .color_attachment_formats(&color_formats)
+            .depth_attachment_format(DEPTH_FORMAT);
+        let info = [vk::GraphicsPipelineCreateInfo::default()
+            .stages(&stages)
+            .vertex_input_state(&vertex_input)
+            .input_assembly_state(&input_assembly)
+            .viewport_state(&viewport)
+            .rasterization_state(&raster)
+            .multisample_state(&multisample)
+            .depth_stencil_state(&depth)
+            .color_blend_state(&blend)
+            .dynamic_state(&dynamic)
+            .layout(pipeline.layout)
+            .push_next(&mut rendering)];
+        // SAFETY: every state struct and handle referenced by `info` is alive for the
+        // call; the formats match the offscreen target's; depth clip control is only
+        // chained when the device enabled it.
+        let created = unsafe { device.raw.create_graphics_pipelines(cache.raw, &info, None) };
+        pipeline.raw = vk_check(
+            created.map(|p| p[0]).map_err(|(_, e)| e),
+            "vkCreateGraphicsPipelines",
+            pair.name.clone(),
+        )?;
+        device.set_name(pipeline.raw, &format!("{} pipeline", pair.name));
+        Ok(pipeline)
+    }
+}
+
+impl Drop for Pipeline {
+    fn drop(&mut self) {
+        if self.device.is_lost() {
+            return;
+        }
+        // SAFETY: pipelines are dropped only after the fences of the draws that used
+        // them; destroying null handles is allowed.
+        unsafe {
+            self.device.raw.destroy_pipeline(self.raw, None);
+            self.device.raw.destroy_pipeline_layout(self.layout, None);
+            self.device
+                .raw
+                .destroy_descriptor_set_layout(self.set_layout, None);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::compiler::{
+        CompilerKind, FragmentOutput, InputBinding, TextureBinding, UniformBlock,
+    };
+
+    fn interface(inputs: &[(&str, u32)]) -> PairInterface {
+        PairInterface {
+            vertex_inputs: inputs
+                .iter()
+                .map(|(n, l)| InputBinding {
+                    name: n.to_string(),
+                    location: *l,
+                    ty: GlslType::Vec3,
+                })
+                .collect(),
+            varyings: vec![],
+            uniform_block: Some(UniformBlock {
+                set: 0,
+                binding: 0,
+                size: 64,
+                members: vec![],
+            }),
+            textures: vec![TextureBinding {
+                name: "texNormalMap".into(),
+                set: 0,
+                texture_binding: 1,
+                sampler_binding: 2,
+                stages: vec![Stage::Fragment],
+            }],
+            fragment_output: FragmentOutput {
+                name: "color".into(),
+                ty: GlslType::Vec4,
+            },
+            compiler: CompilerKind::Naga,
+            fallback_reason: None,
+        }
+    }
+
+    #[test]
+    fn only_declared_attributes_at_fixed_offsets() {
+        let attrs = vertex_attributes(&interface(&[("position", 0), ("color", 2)])).unwrap();
+        assert_eq!(attrs.len(), 2);
+        assert_eq!((attrs[0].location, attrs[0].offset), (0, 0));
+        assert_eq!((attrs[1].location, attrs[1].offset), (2, 24));
+        let uv = vertex_attributes(&interface(&[("texcoord", 4)])).unwrap();
+        assert_eq!(
+            (uv[0].offset, uv[0].format),
+            (44, vk::Format::R32G32_SFLOAT)
+        );
+    }
+
+    #[test]
+    fn an_input_off_the_fixed_layout_is_refused() {
+        assert!(vertex_attributes(&interface(&[("position", 7)])).is_err());
+        assert!(vertex_attributes(&interface(&[("normal", 0)])).is_err());
+    }
+
+    #[test]
+    fn set_0_has_the_block_and_each_texture_split_in_two() {
+        let b = set_layout_bindings(&interface(&[])).unwrap();
+        let kinds: Vec<_> = b.iter().map(|b| (b.binding, b.descriptor_type)).collect();
+        assert_eq!(
+            kinds,
+            vec![
+                (0, vk::DescriptorType::UNIFORM_BUFFER),
+                (1, vk::DescriptorType::SAMPLED_IMAGE),
+                (2, vk::DescriptorType::SAMPLER)
+            ]
+        );
+        assert_eq!(b[1].stage_flags, vk::ShaderStageFlags::FRAGMENT);
+    }
+}

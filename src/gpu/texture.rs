@@ -1,0 +1,145 @@
+//! Sampled textures: the scene's normal map and placeholders for other samplers.
+//!
+//! In: an RGBA8 image (row 0 at the top, v = 0) and a command buffer being
+//! recorded. Out: a [`SampledTexture`]: an R8G8B8A8_UNORM image (UNORM, not sRGB:
+//! a normal map is data, not colour) in SHADER_READ_ONLY layout once the commands
+//! run, and a linear, repeating sampler. The staging buffer lives in the texture
+//! until it is dropped, after the frame's fence.
+
+use ash::vk;
+use std::sync::Arc;
+
+use super::buffer::Buffer;
+use super::device::Device;
+use super::image::{Image, ImageDesc};
+use super::{vk_check, GpuError};
+
+pub struct SampledTexture {
+    pub image: Image,
+    pub sampler: vk::Sampler,
+    // Read by the upload copy; kept until the frame's fence has signalled.
+    _staging: Buffer,
+    device: Arc<Device>,
+}
+
+impl SampledTexture {
+    /// Creates the texture and records its upload into `cmd`.
+    pub fn upload(
+        device: &Arc<Device>,
+        cmd: vk::CommandBuffer,
+        name: &str,
+        width: u32,
+        height: u32,
+        rgba8: &[u8],
+    ) -> Result<Self, GpuError> {
+        let expected = width as usize * height as usize * 4;
+        if rgba8.len() != expected {
+            return Err(GpuError::BadSize {
+                width,
+                height,
+                reason: format!(
+                    "texture '{name}' has {} bytes, expected {expected}",
+                    rgba8.len()
+                ),
+            });
+        }
+        let staging = Buffer::with_data(
+            device,
+            format!("{name} staging"),
+            vk::BufferUsageFlags::TRANSFER_SRC,
+            rgba8,
+        )?;
+        let image = Image::new(
+            device,
+            ImageDesc {
+                name: name.to_string(),
+                width,
+                height,
+                format: vk::Format::R8G8B8A8_UNORM,
+                usage: vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST,
+                samples: vk::SampleCountFlags::TYPE_1,
+                aspect: vk::ImageAspectFlags::COLOR,
+            },
+        )?;
+        let sampler_info = vk::SamplerCreateInfo::default()
+            .mag_filter(vk::Filter::LINEAR)
+            .min_filter(vk::Filter::LINEAR)
+            .mipmap_mode(vk::SamplerMipmapMode::NEAREST)
+            .address_mode_u(vk::SamplerAddressMode::REPEAT)
+            .address_mode_v(vk::SamplerAddressMode::REPEAT)
+            .address_mode_w(vk::SamplerAddressMode::REPEAT)
+            .max_lod(0.0);
+        // SAFETY: a plain sampler; no anisotropy or compare features are used.
+        let sampler = vk_check(
+            unsafe { device.raw.create_sampler(&sampler_info, None) },
+            "vkCreateSampler",
+            name.to_string(),
+        )?;
+        device.set_name(sampler, &format!("{name} sampler"));
+
+        image.transition(
+            cmd,
+            (
+                vk::ImageLayout::UNDEFINED,
+                vk::PipelineStageFlags2::TOP_OF_PIPE,
+                vk::AccessFlags2::NONE,
+            ),
+            (
+                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                vk::PipelineStageFlags2::COPY,
+                vk::AccessFlags2::TRANSFER_WRITE,
+            ),
+        );
+        let region = [vk::BufferImageCopy::default()
+            .image_subresource(
+                vk::ImageSubresourceLayers::default()
+                    .aspect_mask(vk::ImageAspectFlags::COLOR)
+                    .layer_count(1),
+            )
+            .image_extent(vk::Extent3D {
+                width,
+                height,
+                depth: 1,
+            })];
+        // SAFETY: `cmd` is recording outside rendering; the staging buffer holds
+        // exactly width * height * 4 bytes and the image is in TRANSFER_DST.
+        unsafe {
+            device.raw.cmd_copy_buffer_to_image(
+                cmd,
+                staging.raw,
+                image.raw,
+                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                &region,
+            )
+        };
+        image.transition(
+            cmd,
+            (
+                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                vk::PipelineStageFlags2::COPY,
+                vk::AccessFlags2::TRANSFER_WRITE,
+            ),
+            (
+                vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+                vk::PipelineStageFlags2::VERTEX_SHADER | vk::PipelineStageFlags2::FRAGMENT_SHADER,
+                vk::AccessFlags2::SHADER_SAMPLED_READ,
+            ),
+        );
+        Ok(SampledTexture {
+            image,
+            sampler,
+            _staging: staging,
+            device: device.clone(),
+        })
+    }
+}
+
+impl Drop for SampledTexture {
+    fn drop(&mut self) {
+        if self.device.is_lost() {
+            return;
+        }
+        // SAFETY: textures are dropped after the fence of the frame that sampled them.
+        unsafe { self.device.raw.destroy_sampler(self.sampler, None) };
+    }
+}

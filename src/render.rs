@@ -1,0 +1,637 @@
+//! One picture: a compiled pair drawn on a mesh, read back as float RGBA.
+//!
+//! In: a [`CompiledPair`], a [`Mesh`], an optional [`NormalMap`] and
+//! [`RenderSettings`]. Out: a [`RenderOutput`] (unclamped f32 pixels, timings,
+//! what was bound, NaN and infinity counts), and PNG / EXR files written from it.
+//! A [`Renderer`] owns the instance, the device and the pipeline cache and is
+//! reused for many SHADER x MODEL renders in one process. Only what the pair uses
+//! is made: the vertex attributes it reads, the uniform members it declares
+//! (framework values computed per member), a normal-map image only when it
+//! samples `texNormalMap`. Refuses: sizes of 0 or beyond the device limit or the
+//! memory budget, `--set` names that are not user parameters, meshes with
+//! out-of-range indices, draws that do not finish within the fence limit.
+
+use ash::vk;
+use serde::Serialize;
+use std::collections::{BTreeMap, HashMap};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use crate::camera::{Light, OrbitCamera};
+use crate::compiler::CompiledPair;
+use crate::frame::FrameInputs;
+use crate::gpu::buffer::Buffer;
+use crate::gpu::commands::Commands;
+use crate::gpu::descriptors::DescriptorSet;
+use crate::gpu::device::Device;
+use crate::gpu::image::check_size;
+use crate::gpu::instance::Instance;
+use crate::gpu::pipeline::{Pipeline, PipelineDesc};
+use crate::gpu::pipeline_cache::{self, PipelineCache};
+use crate::gpu::readback::{count_non_finite, Readback};
+use crate::gpu::target::{sample_count, OffscreenTarget};
+use crate::gpu::texture::SampledTexture;
+use crate::gpu::timing::TimestampQueries;
+use crate::gpu::uniforms::{check_parameters, fill_block, DepthMapping};
+use crate::gpu::GpuError;
+use crate::interface::NORMAL_MAP;
+use crate::model::Mesh;
+use crate::texture::NormalMap;
+
+/// What one picture looks like.
+#[derive(Debug, Clone)]
+pub struct RenderSettings {
+    pub size: (u32, u32),
+    /// 1 or 4.
+    pub msaa: u32,
+    pub background: [f32; 3],
+    pub camera: OrbitCamera,
+    pub light: Light,
+    /// User parameter overrides (`--set NAME=VALUE`), by name.
+    pub params: BTreeMap<String, Vec<f64>>,
+    pub time: f64,
+    pub validation: bool,
+    pub device_index: Option<usize>,
+    pub verbose: bool,
+}
+
+impl Default for RenderSettings {
+    fn default() -> Self {
+        RenderSettings {
+            size: (512, 512),
+            msaa: 1,
+            background: [0.0, 0.0, 0.0],
+            camera: OrbitCamera::default(),
+            light: Light::default(),
+            params: BTreeMap::new(),
+            time: 0.0,
+            validation: false,
+            device_index: None,
+            verbose: false,
+        }
+    }
+}
+
+impl RenderSettings {
+    /// The options of a renderer made for these settings.
+    pub fn renderer_options(&self) -> RendererOptions {
+        RendererOptions {
+            validation: self.validation,
+            device_index: self.device_index,
+            ..RendererOptions::default()
+        }
+    }
+}
+
+/// How a [`Renderer`] is set up; fixed for its lifetime.
+#[derive(Debug, Clone)]
+pub struct RendererOptions {
+    pub validation: bool,
+    pub device_index: Option<usize>,
+    /// Where the pipeline cache file lives; `None` keeps it in memory only.
+    pub cache_dir: Option<PathBuf>,
+    /// How long a draw may take before it is abandoned.
+    pub fence_timeout: Duration,
+    /// The most memory the target, depth buffer and readback of one picture may
+    /// take: a guard against sizes that would exhaust a CPU driver's host memory.
+    pub max_target_bytes: u64,
+}
+
+impl Default for RendererOptions {
+    fn default() -> Self {
+        RendererOptions {
+            validation: false,
+            device_index: None,
+            cache_dir: pipeline_cache::default_dir(),
+            fence_timeout: Duration::from_secs(5),
+            max_target_bytes: 4 << 30,
+        }
+    }
+}
+
+/// Wall-clock and GPU times of one render, in milliseconds.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct RenderTimings {
+    /// Getting (or reusing) the pipeline; near zero when it was made earlier in
+    /// this process, small when the disk cache had it.
+    pub pipeline_ms: f64,
+    pub pipeline_reused: bool,
+    /// Buffers, images, uniforms and recording.
+    pub setup_ms: f64,
+    /// Submission until the fence signalled.
+    pub submit_wait_ms: f64,
+    /// The draw alone, from GPU timestamps; `None` without timestamp support.
+    pub gpu_draw_ms: Option<f64>,
+    /// Copying the mapped pixels out and counting non-finite ones.
+    pub readback_ms: f64,
+    pub total_ms: f64,
+}
+
+/// One rendered picture.
+#[derive(Debug, Clone)]
+pub struct RenderOutput {
+    pub width: u32,
+    pub height: u32,
+    /// Row-major RGBA, row 0 at the top, unclamped, as the shader wrote it.
+    pub rgba: Vec<f32>,
+    pub timings: RenderTimings,
+    /// What was bound, one line each, for `--verbose` and `--json`.
+    pub bound: Vec<String>,
+    pub nan_pixels: usize,
+    pub inf_pixels: usize,
+    pub first_bad_pixel: Option<(u32, u32)>,
+}
+
+impl RenderOutput {
+    /// The RGBA value at (x, y), y = 0 at the top.
+    pub fn pixel(&self, x: u32, y: u32) -> [f32; 4] {
+        let i = (y as usize * self.width as usize + x as usize) * 4;
+        [
+            self.rgba[i],
+            self.rgba[i + 1],
+            self.rgba[i + 2],
+            self.rgba[i + 3],
+        ]
+    }
+
+    /// The 8-bit RGB the PNG holds: clamped to [0, 1], no sRGB encoding, NaN as 0.
+    pub fn rgb8(&self) -> Vec<u8> {
+        self.rgba
+            .chunks_exact(4)
+            .flat_map(|p| [to_u8(p[0]), to_u8(p[1]), to_u8(p[2])])
+            .collect()
+    }
+}
+
+fn to_u8(x: f32) -> u8 {
+    if x.is_nan() {
+        0
+    } else {
+        (x.clamp(0.0, 1.0) * 255.0).round() as u8
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    #[error(transparent)]
+    Gpu(#[from] GpuError),
+    #[error("model '{name}': {reason}")]
+    BadMesh { name: String, reason: String },
+    #[error("writing {path}: {source}")]
+    Write {
+        path: PathBuf,
+        source: image::ImageError,
+    },
+}
+
+/// The instance, device and pipelines, reused across renders.
+pub struct Renderer {
+    // Field order is drop order: pipelines before the cache they were made with
+    // is saved, the device last.
+    pipelines: HashMap<(blake3::Hash, u32), Pipeline>,
+    cache: PipelineCache,
+    device: Arc<Device>,
+    options: RendererOptions,
+    startup: Duration,
+}
+
+impl Renderer {
+    pub fn new(options: RendererOptions) -> Result<Self, GpuError> {
+        let start = Instant::now();
+        let instance = Instance::new(options.validation)?;
+        let device = Device::new(instance, options.device_index)?;
+        let cache = PipelineCache::new(&device, options.cache_dir.as_deref())?;
+        Ok(Renderer {
+            pipelines: HashMap::new(),
+            cache,
+            device,
+            options,
+            startup: start.elapsed(),
+        })
+    }
+
+    /// The device picked and why (for `--verbose`).
+    pub fn device_choice(&self) -> &str {
+        &self.device.choice.reason
+    }
+
+    pub fn device_name(&self) -> &str {
+        &self.device.summary.name
+    }
+
+    /// Instance, device and cache creation time.
+    pub fn startup(&self) -> Duration {
+        self.startup
+    }
+
+    /// How clip-space depth is mapped on this device.
+    pub fn depth_mapping(&self) -> DepthMapping {
+        if self.device.depth_clip_control {
+            DepthMapping::NegativeOneToOne
+        } else {
+            DepthMapping::ProjectionFixup
+        }
+    }
+
+    /// The pipeline cache: where it lives and how many bytes were loaded.
+    pub fn pipeline_cache(&self) -> (Option<&Path>, usize, Option<&str>) {
+        (
+            self.cache.path(),
+            self.cache.loaded_bytes,
+            self.cache.note.as_deref(),
+        )
+    }
+
+    /// Every validation warning and error so far (empty without validation).
+    pub fn validation_messages(&self) -> Vec<String> {
+        self.device.instance.messages()
+    }
+
+    pub fn render(
+        &mut self,
+        pair: &CompiledPair,
+        mesh: &Mesh,
+        normal_map: Option<&NormalMap>,
+        settings: &RenderSettings,
+    ) -> Result<RenderOutput, RenderError> {
+        if self.device.is_lost() {
+            return Err(GpuError::DeviceLost.into());
+        }
+        let start = Instant::now();
+        let (width, height) = settings.size;
+        let device = self.device.clone();
+        check_size(&device, width, height)?;
+        let samples = sample_count(&device, settings.msaa)?;
+        self.check_budget(width, height, settings.msaa)?;
+        check_mesh(mesh)?;
+        let interface = &pair.interface;
+        check_parameters(interface.uniform_block.as_ref(), &settings.params)?;
+
+        let mut bound = vec![format!(
+            "device: {} ({})",
+            device.summary.name,
+            device.summary.kind.describe()
+        )];
+        let frame = FrameInputs {
+            model: mesh.model_matrix,
+            camera: settings.camera,
+            light: settings.light,
+            viewport: (width, height),
+            time: settings.time,
+        };
+        let filled = interface
+            .uniform_block
+            .as_ref()
+            .map(|b| fill_block(b, &frame, &settings.params, self.depth_mapping()))
+            .transpose()?;
+
+        let t = Instant::now();
+        let key = (pipeline_key(pair), settings.msaa);
+        let pipeline_reused = self.pipelines.contains_key(&key);
+        if !pipeline_reused {
+            let p = Pipeline::new(&device, &self.cache, &PipelineDesc { pair, samples })?;
+            self.pipelines.insert(key, p);
+        }
+        let pipeline = &self.pipelines[&key];
+        let pipeline_ms = ms(t.elapsed());
+
+        let t = Instant::now();
+        let target = OffscreenTarget::new(&device, width, height, settings.msaa)?;
+        let readback = Readback::new(&device, width, height)?;
+        bound.push(format!(
+            "target: {width}x{height} RGBA32F + D32, {}x MSAA, depth {}",
+            settings.msaa,
+            match self.depth_mapping() {
+                DepthMapping::NegativeOneToOne =>
+                    "[-w, w] via VK_EXT_depth_clip_control negativeOneToOne",
+                DepthMapping::ProjectionFixup => "remapped to [0, w] in the uploaded projection",
+            }
+        ));
+        let vertices = if interface.vertex_inputs.is_empty() {
+            None
+        } else {
+            Some(Buffer::with_data(
+                &device,
+                format!("{} vertices", mesh.name),
+                vk::BufferUsageFlags::VERTEX_BUFFER,
+                bytemuck::cast_slice(&mesh.vertices),
+            )?)
+        };
+        bound.push(format!(
+            "vertex attributes: {}",
+            if interface.vertex_inputs.is_empty() {
+                "none (no vertex buffer bound)".to_string()
+            } else {
+                interface
+                    .vertex_inputs
+                    .iter()
+                    .map(|v| format!("{} (location {})", v.name, v.location))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            }
+        ));
+        let indices = Buffer::with_data(
+            &device,
+            format!("{} indices", mesh.name),
+            vk::BufferUsageFlags::INDEX_BUFFER,
+            bytemuck::cast_slice(&mesh.indices),
+        )?;
+        bound.push(format!(
+            "mesh: {} ({} vertices, {} triangles)",
+            mesh.name,
+            mesh.vertices.len(),
+            mesh.triangle_count()
+        ));
+        let uniforms = match &filled {
+            Some(f) => {
+                bound.extend(f.bound.iter().cloned());
+                Some(Buffer::with_data(
+                    &device,
+                    "uniform block",
+                    vk::BufferUsageFlags::UNIFORM_BUFFER,
+                    &f.bytes,
+                )?)
+            }
+            None => None,
+        };
+
+        let commands = Commands::begin(&device, &format!("draw {} on {}", pair.name, mesh.name))?;
+        let cmd = commands.cmd;
+        let mut textures = Vec::with_capacity(interface.textures.len());
+        for t in &interface.textures {
+            let (tex, what) = texture_for(&t.name, normal_map);
+            bound.push(format!(
+                "texture {} (bindings {}+{}): {what}, {}x{}",
+                t.name, t.texture_binding, t.sampler_binding, tex.width, tex.height
+            ));
+            textures.push(SampledTexture::upload(
+                &device, cmd, &t.name, tex.width, tex.height, &tex.rgba8,
+            )?);
+        }
+        let set = DescriptorSet::new(&device, pipeline, interface, uniforms.as_ref(), &textures)?;
+        let queries = TimestampQueries::new(&device)?;
+
+        if let Some(q) = &queries {
+            q.reset(cmd);
+        }
+        target.begin(&device, cmd, settings.background);
+        let viewport = [vk::Viewport {
+            x: 0.0,
+            // Negative height: OpenGL's +Y-up clip space lands upright.
+            y: height as f32,
+            width: width as f32,
+            height: -(height as f32),
+            min_depth: 0.0,
+            max_depth: 1.0,
+        }];
+        let scissor = [vk::Rect2D {
+            offset: vk::Offset2D { x: 0, y: 0 },
+            extent: vk::Extent2D { width, height },
+        }];
+        // SAFETY: `cmd` is recording inside dynamic rendering on a target whose
+        // formats and samples match the pipeline; every bound buffer and set is
+        // alive until the fence below, and the index count matches the buffer.
+        unsafe {
+            let raw = &device.raw;
+            raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
+            raw.cmd_set_viewport(cmd, 0, &viewport);
+            raw.cmd_set_scissor(cmd, 0, &scissor);
+            if let Some(v) = &vertices {
+                raw.cmd_bind_vertex_buffers(cmd, 0, &[v.raw], &[0]);
+            }
+            raw.cmd_bind_index_buffer(cmd, indices.raw, 0, vk::IndexType::UINT32);
+            if let Some(s) = &set {
+                raw.cmd_bind_descriptor_sets(
+                    cmd,
+                    vk::PipelineBindPoint::GRAPHICS,
+                    pipeline.layout,
+                    0,
+                    &[s.raw],
+                    &[],
+                );
+            }
+        }
+        if let Some(q) = &queries {
+            q.write(cmd, true);
+        }
+        // SAFETY: as above.
+        unsafe {
+            device
+                .raw
+                .cmd_draw_indexed(cmd, mesh.indices.len() as u32, 1, 0, 0, 0)
+        };
+        if let Some(q) = &queries {
+            q.write(cmd, false);
+        }
+        target.end(&device, cmd);
+        readback.record(&device, cmd, target.output());
+        let setup_ms = ms(t.elapsed());
+
+        let t = Instant::now();
+        // On a timeout the device is marked lost and every wrapper above skips its
+        // destruction when dropped: the driver may still be running the shader.
+        commands.submit_and_wait(self.options.fence_timeout)?;
+        let submit_wait_ms = ms(t.elapsed());
+        let gpu_draw_ms = queries.as_ref().and_then(|q| q.elapsed_ms());
+
+        let t = Instant::now();
+        let rgba = readback.pixels();
+        let bad = count_non_finite(&rgba, width);
+        let readback_ms = ms(t.elapsed());
+        Ok(RenderOutput {
+            width,
+            height,
+            rgba,
+            timings: RenderTimings {
+                pipeline_ms,
+                pipeline_reused,
+                setup_ms,
+                submit_wait_ms,
+                gpu_draw_ms,
+                readback_ms,
+                total_ms: ms(start.elapsed()),
+            },
+            bound,
+            nan_pixels: bad.nan_pixels,
+            inf_pixels: bad.inf_pixels,
+            first_bad_pixel: bad.first_bad_pixel,
+        })
+    }
+
+    fn check_budget(&self, width: u32, height: u32, msaa: u32) -> Result<(), GpuError> {
+        let pixels = width as u64 * height as u64;
+        // Colour (16 B) and depth (4 B) per sample, a resolve image with MSAA,
+        // and the 16 B readback.
+        let per_pixel = 20 * msaa as u64 + if msaa > 1 { 16 } else { 0 } + 16;
+        let bytes = pixels * per_pixel;
+        if bytes > self.options.max_target_bytes {
+            return Err(GpuError::BadSize {
+                width,
+                height,
+                reason: format!(
+                    "the target and readback would take {} MiB, over the {} MiB limit",
+                    bytes >> 20,
+                    self.options.max_target_bytes >> 20
+                ),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Pipelines are reused for the same SPIR-V and interface.
+fn pipeline_key(pair: &CompiledPair) -> blake3::Hash {
+    let mut h = blake3::Hasher::new();
+    h.update(bytemuck::cast_slice(&pair.vertex_spv));
+    h.update(&[0xff]);
+    h.update(bytemuck::cast_slice(&pair.fragment_spv));
+    h.update(
+        serde_json::to_string(&pair.interface)
+            .unwrap_or_default()
+            .as_bytes(),
+    );
+    h.finalize()
+}
+
+fn ms(d: Duration) -> f64 {
+    d.as_secs_f64() * 1e3
+}
+
+/// Index checks the GPU would not make: an index past the vertices reads
+/// outside the buffer.
+fn check_mesh(mesh: &Mesh) -> Result<(), RenderError> {
+    let bad = |reason: String| RenderError::BadMesh {
+        name: mesh.name.clone(),
+        reason,
+    };
+    if !mesh.indices.len().is_multiple_of(3) {
+        return Err(bad(format!(
+            "{} indices is not a whole number of triangles",
+            mesh.indices.len()
+        )));
+    }
+    if mesh.indices.is_empty() {
+        return Err(bad("no triangles".into()));
+    }
+    let n = mesh.vertices.len();
+    if let Some((i, v)) = mesh
+        .indices
+        .iter()
+        .enumerate()
+        .find(|(_, v)| **v as usize >= n)
+    {
+        return Err(bad(format!(
+            "index {i} is {v}, but there are only {n} vertices"
+        )));
+    }
+    Ok(())
+}
+
+/// The image bound to a sampler: the scene's normal map for `texNormalMap` (a
+/// flat one when none was given), a 1x1 white texture for any other sampler.
+fn texture_for(name: &str, normal_map: Option<&NormalMap>) -> (NormalMap, String) {
+    if name == NORMAL_MAP {
+        if let Some(m) = normal_map {
+            return (m.clone(), format!("normal map '{}'", m.name));
+        }
+        return (
+            NormalMap {
+                name: "flat".into(),
+                width: 1,
+                height: 1,
+                rgba8: vec![128, 128, 255, 255],
+            },
+            "flat normal map (none given)".into(),
+        );
+    }
+    (
+        NormalMap {
+            name: "white".into(),
+            width: 1,
+            height: 1,
+            rgba8: vec![255; 4],
+        },
+        "1x1 white placeholder (no texture for this sampler)".into(),
+    )
+}
+
+/// Writes the picture as an 8-bit RGB PNG: values clamped to [0, 1], no sRGB
+/// encoding (the shader's numbers, as the course's OpenGL viewer showed them),
+/// alpha dropped.
+pub fn write_png(path: &Path, out: &RenderOutput) -> Result<(), RenderError> {
+    image::RgbImage::from_raw(out.width, out.height, out.rgb8())
+        .expect("rgb8 has width * height * 3 bytes")
+        .save_with_format(path, image::ImageFormat::Png)
+        .map_err(|source| RenderError::Write {
+            path: path.to_path_buf(),
+            source,
+        })
+}
+
+/// Writes the picture as RGBA32F OpenEXR, unclamped.
+pub fn write_exr(path: &Path, out: &RenderOutput) -> Result<(), RenderError> {
+    image::Rgba32FImage::from_raw(out.width, out.height, out.rgba.clone())
+        .expect("rgba has width * height * 4 floats")
+        .save_with_format(path, image::ImageFormat::OpenExr)
+        .map_err(|source| RenderError::Write {
+            path: path.to_path_buf(),
+            source,
+        })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Vertex;
+    use glam::DMat4;
+
+    fn mesh(indices: Vec<u32>) -> Mesh {
+        Mesh {
+            name: "tri".into(),
+            vertices: vec![Vertex::default(); 3],
+            indices,
+            model_matrix: DMat4::IDENTITY,
+        }
+    }
+
+    #[test]
+    fn meshes_with_bad_indices_are_refused() {
+        assert!(check_mesh(&mesh(vec![0, 1, 2])).is_ok());
+        let err = check_mesh(&mesh(vec![0, 1, 3])).unwrap_err().to_string();
+        assert!(err.contains("index 2 is 3") && err.contains("tri"), "{err}");
+        assert!(check_mesh(&mesh(vec![0, 1])).is_err());
+        assert!(check_mesh(&mesh(vec![])).is_err());
+    }
+
+    #[test]
+    fn png_values_are_clamped_without_srgb() {
+        let out = RenderOutput {
+            width: 2,
+            height: 1,
+            rgba: vec![0.5, -1.0, 7.0, 1.0, f32::NAN, 0.2, 1.0, 0.0],
+            timings: RenderTimings::default(),
+            bound: vec![],
+            nan_pixels: 1,
+            inf_pixels: 0,
+            first_bad_pixel: Some((1, 0)),
+        };
+        assert_eq!(out.rgb8(), vec![128, 0, 255, 0, 51, 255]);
+    }
+
+    #[test]
+    fn only_texnormalmap_gets_the_normal_map() {
+        let map = NormalMap {
+            name: "bumpy".into(),
+            width: 2,
+            height: 1,
+            rgba8: vec![0; 8],
+        };
+        assert_eq!(texture_for(NORMAL_MAP, Some(&map)).0, map);
+        assert_eq!(
+            texture_for(NORMAL_MAP, None).0.rgba8,
+            vec![128, 128, 255, 255]
+        );
+        assert_eq!(texture_for("texOther", Some(&map)).0.rgba8, vec![255; 4]);
+    }
+}
