@@ -14,6 +14,7 @@
 #![warn(unsafe_op_in_unsafe_fn)]
 
 pub mod camera;
+pub mod compare;
 pub mod compiler;
 pub mod frame;
 pub mod interface;

@@ -5,6 +5,19 @@
 //! matrix that centres it and scales it to the unit sphere. Refuses: missing or
 //! malformed files, meshes without faces, out-of-range indices, non-finite
 //! coordinates, meshes over the size limit, each with the file and line.
+//!
+//! [`load`] is the entry point: a built-in name (see [`BUILTIN_MODELS`]) or a path.
+//! `obj` reads files, `builtin` generates the parametric shapes, `normals` computes
+//! smooth normals for files that have none.
+
+pub mod builtin;
+mod normals;
+mod obj;
+
+pub use normals::smooth_normals;
+
+use std::fmt;
+use std::path::PathBuf;
 
 use bytemuck::{Pod, Zeroable};
 use glam::{DMat4, DVec3};
@@ -64,6 +77,224 @@ impl Mesh {
             .fold(0.0f64, f64::max);
         let scale = if radius > 0.0 { 1.0 / radius } else { 1.0 };
         DMat4::from_scale(DVec3::splat(scale)) * DMat4::from_translation(-centre)
+    }
+}
+
+/// The colour of vertices that have neither an OBJ vertex colour nor a material Kd.
+pub const DEFAULT_COLOR: [f32; 3] = [0.8, 0.8, 0.8];
+
+/// The uv-torus resolution when none is asked for: 64 x 64 quads.
+pub const DEFAULT_GRID: u32 = 64;
+
+/// The default triangle limit. 20 million triangles is about 1 GiB of vertex data in
+/// the worst case (every corner its own vertex, 52 bytes each) and well past any
+/// model a lighting exercise needs.
+pub const DEFAULT_MAX_TRIANGLES: usize = 20_000_000;
+
+/// The names [`load`] knows without a file, in the order they are listed to users.
+pub const BUILTIN_MODELS: [&str; 7] = [
+    "bunny.obj",
+    "teapot.obj",
+    "sphere",
+    "torus",
+    "cube",
+    "plane",
+    "uv-torus",
+];
+
+/// How models are built.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ModelOptions {
+    /// The uv-torus has `grid` x `grid` quads (2 * grid^2 triangles).
+    pub grid: u32,
+    /// Models with more triangles are refused with [`ModelError::TooManyTriangles`].
+    pub max_triangles: usize,
+}
+
+impl Default for ModelOptions {
+    fn default() -> Self {
+        ModelOptions {
+            grid: DEFAULT_GRID,
+            max_triangles: DEFAULT_MAX_TRIANGLES,
+        }
+    }
+}
+
+/// Something a model file got wrong; each names the file, and the line where the
+/// file has one.
+#[derive(Debug, thiserror::Error)]
+pub enum ModelError {
+    #[error("{path}: no such file, and `{name}` is not a built-in model (built-ins: {list}){hint}",
+        path = path.display(), list = BUILTIN_MODELS.join(", "),
+        hint = suggestion.as_ref().map(|s| format!("; did you mean `{s}`?")).unwrap_or_default())]
+    NotFound {
+        name: String,
+        path: PathBuf,
+        suggestion: Option<String>,
+    },
+    #[error("{path}: cannot read: {source}", path = path.display())]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{path}:{line}: {message}", path = path.display())]
+    Malformed {
+        path: PathBuf,
+        line: usize,
+        message: String,
+    },
+    #[error("{path}:{line}: {what} is not a finite number (`{text}`)", path = path.display())]
+    NonFinite {
+        path: PathBuf,
+        line: usize,
+        what: &'static str,
+        text: String,
+    },
+    #[error("{path}:{line}: {kind} index {index} is out of range: the file has {count} {kind}s{defined}",
+        path = path.display(),
+        defined = if *relative { " defined before this line" } else { "" })]
+    IndexOutOfRange {
+        path: PathBuf,
+        line: usize,
+        kind: IndexKind,
+        index: i64,
+        count: usize,
+        relative: bool,
+    },
+    #[error("{path}: the model has no faces (no `f` lines with three or more vertices)", path = path.display())]
+    NoFaces { path: PathBuf },
+    #[error("{path}: the model has {count} triangles, over the limit of {limit}", path = path.display())]
+    TooManyTriangles {
+        path: PathBuf,
+        count: usize,
+        limit: usize,
+    },
+    #[error("uv-torus grid {grid} is out of range: it must be 1..={max} (and 2 * grid^2 within the triangle limit of {limit})")]
+    GridOutOfRange { grid: u32, max: u32, limit: usize },
+    #[error("{path}: {source}", path = path.display())]
+    Obj {
+        path: PathBuf,
+        source: tobj::LoadError,
+    },
+}
+
+/// Which of an OBJ face's three index kinds is meant.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum IndexKind {
+    Position,
+    Texcoord,
+    Normal,
+}
+
+impl fmt::Display for IndexKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            IndexKind::Position => "vertex",
+            IndexKind::Texcoord => "texture coordinate",
+            IndexKind::Normal => "normal",
+        })
+    }
+}
+
+/// Something a model file does that is allowed but probably not meant; the model
+/// still loads.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ModelWarning {
+    /// `vn` lines of zero length, kept as they are (the shaders must cope).
+    ZeroLengthNormals {
+        path: PathBuf,
+        count: usize,
+        first_line: usize,
+    },
+    /// Some faces carry normals and others do not, so every normal was computed.
+    PartialNormals { path: PathBuf },
+    /// Some faces carry texture coordinates and others do not, so none are used.
+    PartialTexcoords { path: PathBuf },
+    /// The material library could not be used; the default colour stands in.
+    Materials { path: PathBuf, message: String },
+    /// Computed normals: vertices touched only by zero-area triangles, given the
+    /// direction from the model's centre instead.
+    DegenerateVertices { path: PathBuf, count: usize },
+}
+
+impl fmt::Display for ModelWarning {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ModelWarning::ZeroLengthNormals {
+                path,
+                count,
+                first_line,
+            } => write!(
+                f,
+                "{}:{first_line}: {count} normal(s) of zero length, kept as they are",
+                path.display()
+            ),
+            ModelWarning::PartialNormals { path } => write!(
+                f,
+                "{}: only some faces have normals; all normals were computed instead",
+                path.display()
+            ),
+            ModelWarning::PartialTexcoords { path } => write!(
+                f,
+                "{}: only some faces have texture coordinates; none are used",
+                path.display()
+            ),
+            ModelWarning::Materials { path, message } => write!(
+                f,
+                "{}: materials not used ({message}); vertices get the default colour",
+                path.display()
+            ),
+            ModelWarning::DegenerateVertices { path, count } => write!(
+                f,
+                "{}: {count} vertex(es) touch only zero-area triangles; their normals point away from the centre",
+                path.display()
+            ),
+        }
+    }
+}
+
+/// A loaded model and what was odd about it.
+#[derive(Debug, Clone)]
+pub struct LoadedModel {
+    pub mesh: Mesh,
+    pub warnings: Vec<ModelWarning>,
+}
+
+/// Loads a built-in model by name or an OBJ file by path; warnings are dropped (use
+/// [`load_with_warnings`] to show them).
+pub fn load(name_or_path: &str, opts: &ModelOptions) -> Result<Mesh, ModelError> {
+    load_with_warnings(name_or_path, opts).map(|loaded| loaded.mesh)
+}
+
+/// Like [`load`], also returning the warnings.
+pub fn load_with_warnings(
+    name_or_path: &str,
+    opts: &ModelOptions,
+) -> Result<LoadedModel, ModelError> {
+    if let Some(loaded) = builtin::load(name_or_path, opts)? {
+        return Ok(loaded);
+    }
+    let path = PathBuf::from(name_or_path);
+    if !path.exists() {
+        return Err(ModelError::NotFound {
+            name: name_or_path.to_string(),
+            path,
+            suggestion: builtin::closest(name_or_path),
+        });
+    }
+    obj::load_file(&path, opts)
+}
+
+impl Mesh {
+    /// Builds a mesh whose Model matrix fits it to the unit sphere.
+    pub(crate) fn fitted(name: &str, vertices: Vec<Vertex>, indices: Vec<u32>) -> Mesh {
+        let model_matrix = Mesh::fit_unit_sphere(vertices.iter().map(|v| v.position));
+        Mesh {
+            name: name.to_string(),
+            vertices,
+            indices,
+            model_matrix,
+        }
     }
 }
 

@@ -1,0 +1,373 @@
+//! Image comparison: the verdict at the end of the pipeline, for `shadelab compare`
+//! and for the golden-image tests.
+//!
+//! In: two images (8- or 16-bit PNG, EXR, or RGBA pixels in memory) and a
+//! [`Tolerance`]. Out: a [`Comparison`] (per-channel mean and max absolute error,
+//! the pixels over the tolerance) and a difference image. Refuses: unreadable files
+//! and images of different sizes. Values are compared in [0, 1] units: an 8-bit
+//! channel value c counts as c / 255. A NaN matches only a NaN; against a number it
+//! is an infinite error.
+
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// How close two images must be. Kept as data beside each golden image.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Tolerance {
+    /// A pixel is over the tolerance when any channel differs by more than this, in
+    /// [0, 1] units (2/255: two steps of an 8-bit channel).
+    pub per_channel: f32,
+    /// The images match when at most this fraction of pixels is over (0: none).
+    pub max_fraction_over: f32,
+}
+
+impl Default for Tolerance {
+    fn default() -> Self {
+        Tolerance {
+            per_channel: 2.0 / 255.0,
+            max_fraction_over: 0.0,
+        }
+    }
+}
+
+/// An RGBA image with f32 channels, row 0 at the top.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Image {
+    pub width: u32,
+    pub height: u32,
+    /// width * height * 4 values.
+    pub rgba: Vec<f32>,
+}
+
+/// Why two images could not be compared, or a golden check did not pass.
+#[derive(Debug, thiserror::Error)]
+pub enum CompareError {
+    #[error("{path}: cannot read the image: {message}", path = path.display())]
+    Read { path: PathBuf, message: String },
+    #[error("{path}: cannot write the image: {message}", path = path.display())]
+    Write { path: PathBuf, message: String },
+    #[error("{a_name} is {}x{}, {b_name} is {}x{}: images of different sizes cannot be compared", a.0, a.1, b.0, b.1)]
+    SizeMismatch {
+        a_name: String,
+        a: (u32, u32),
+        b_name: String,
+        b: (u32, u32),
+    },
+    #[error("{width}x{height} RGBA needs {expected} values, got {got}")]
+    BufferSize {
+        width: u32,
+        height: u32,
+        expected: usize,
+        got: usize,
+    },
+    #[error("{expected}: no golden image yet; the rendered image is in {actual} (review it, then copy it to the golden's name, or run with SHADELAB_UPDATE_GOLDENS=1)",
+        expected = expected.display(), actual = actual.display())]
+    GoldenMissing { expected: PathBuf, actual: PathBuf },
+    #[error("{expected}: the image differs: {summary}; see {actual} and {diff}",
+        expected = expected.display(), actual = actual.display(), diff = diff.display())]
+    GoldenMismatch {
+        expected: PathBuf,
+        actual: PathBuf,
+        diff: PathBuf,
+        summary: String,
+        comparison: Box<Comparison>,
+    },
+}
+
+impl Image {
+    /// Wraps RGBA f32 values.
+    pub fn from_rgba32f(width: u32, height: u32, rgba: Vec<f32>) -> Result<Image, CompareError> {
+        check_len(width, height, rgba.len())?;
+        Ok(Image {
+            width,
+            height,
+            rgba,
+        })
+    }
+
+    /// Converts RGBA8 values (c -> c / 255).
+    pub fn from_rgba8(width: u32, height: u32, rgba8: &[u8]) -> Result<Image, CompareError> {
+        check_len(width, height, rgba8.len())?;
+        Ok(Image {
+            width,
+            height,
+            rgba: rgba8.iter().map(|&c| c as f32 / 255.0).collect(),
+        })
+    }
+
+    /// Reads a PNG (any bit depth and colour type) or an EXR; missing channels are
+    /// filled as the `image` crate does (grey to RGB, alpha 1).
+    pub fn load(path: &Path) -> Result<Image, CompareError> {
+        let read_error = |message: String| CompareError::Read {
+            path: path.to_path_buf(),
+            message,
+        };
+        let reader = image::ImageReader::open(path)
+            .map_err(|e| read_error(e.to_string()))?
+            .with_guessed_format()
+            .map_err(|e| read_error(e.to_string()))?;
+        if reader.format().is_none() {
+            return Err(read_error("not a PNG or EXR image".to_string()));
+        }
+        let decoded = reader.decode().map_err(|e| read_error(e.to_string()))?;
+        let rgba = decoded.into_rgba32f();
+        Ok(Image {
+            width: rgba.width(),
+            height: rgba.height(),
+            rgba: rgba.into_raw(),
+        })
+    }
+
+    /// The values clamped to [0, 1] and rounded to 8 bits (NaN becomes 0).
+    pub fn to_rgba8(&self) -> Vec<u8> {
+        self.rgba
+            .iter()
+            .map(|&v| (v.clamp(0.0, 1.0) * 255.0).round() as u8)
+            .collect()
+    }
+
+    /// Writes an 8-bit RGBA PNG.
+    pub fn save_png(&self, path: &Path) -> Result<(), CompareError> {
+        image::save_buffer(
+            path,
+            &self.to_rgba8(),
+            self.width,
+            self.height,
+            image::ExtendedColorType::Rgba8,
+        )
+        .map_err(|e| CompareError::Write {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })
+    }
+}
+
+fn check_len(width: u32, height: u32, got: usize) -> Result<(), CompareError> {
+    let expected = width as usize * height as usize * 4;
+    if got == expected {
+        Ok(())
+    } else {
+        Err(CompareError::BufferSize {
+            width,
+            height,
+            expected,
+            got,
+        })
+    }
+}
+
+/// The result of comparing two images of the same size.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Comparison {
+    pub width: u32,
+    pub height: u32,
+    /// Mean absolute error per channel (R, G, B, A), [0, 1] units; infinite when a
+    /// NaN meets a number.
+    pub mean_abs: [f32; 4],
+    /// Largest absolute error per channel.
+    pub max_abs: [f32; 4],
+    /// Pixels where some channel differs by more than the tolerance.
+    pub pixels_over: usize,
+    pub fraction_over: f32,
+    pub tolerance: Tolerance,
+    /// `fraction_over <= tolerance.max_fraction_over`.
+    pub within: bool,
+}
+
+impl Comparison {
+    /// One line for people: the verdict and the numbers.
+    pub fn summary(&self) -> String {
+        let f = |v: [f32; 4]| v.map(|x| format!("{:.2}", x * 255.0)).join(" ");
+        format!(
+            "{}: {} of {} pixels ({:.3}%) differ by more than {:.2}/255 (allowed {:.3}%); mean |error| RGBA {} /255, max {} /255",
+            if self.within { "within tolerance" } else { "outside tolerance" },
+            self.pixels_over,
+            self.width as usize * self.height as usize,
+            self.fraction_over * 100.0,
+            self.tolerance.per_channel * 255.0,
+            self.tolerance.max_fraction_over * 100.0,
+            f(self.mean_abs),
+            f(self.max_abs),
+        )
+    }
+}
+
+/// The absolute difference of two channel values; NaN only matches NaN.
+fn channel_error(a: f32, b: f32) -> f32 {
+    match (a.is_nan(), b.is_nan()) {
+        (true, true) => 0.0,
+        (false, false) => (a - b).abs(),
+        _ => f32::INFINITY,
+    }
+}
+
+fn same_size(a: &Image, b: &Image, a_name: &str, b_name: &str) -> Result<(), CompareError> {
+    if (a.width, a.height) == (b.width, b.height) {
+        Ok(())
+    } else {
+        Err(CompareError::SizeMismatch {
+            a_name: a_name.to_string(),
+            a: (a.width, a.height),
+            b_name: b_name.to_string(),
+            b: (b.width, b.height),
+        })
+    }
+}
+
+/// Compares `actual` with `expected`.
+pub fn compare_images(
+    expected: &Image,
+    actual: &Image,
+    tol: &Tolerance,
+) -> Result<Comparison, CompareError> {
+    same_size(expected, actual, "the expected image", "the actual image")?;
+    let mut sum = [0f64; 4];
+    let mut max = [0f32; 4];
+    let mut over = 0usize;
+    for (pa, pb) in expected
+        .rgba
+        .chunks_exact(4)
+        .zip(actual.rgba.chunks_exact(4))
+    {
+        let mut pixel_over = false;
+        for c in 0..4 {
+            let e = channel_error(pa[c], pb[c]);
+            sum[c] += e as f64;
+            max[c] = max[c].max(e);
+            pixel_over |= e > tol.per_channel;
+        }
+        over += pixel_over as usize;
+    }
+    let pixels = (expected.width as usize * expected.height as usize).max(1);
+    let fraction_over = over as f32 / pixels as f32;
+    Ok(Comparison {
+        width: expected.width,
+        height: expected.height,
+        mean_abs: sum.map(|s| (s / pixels as f64) as f32),
+        max_abs: max,
+        pixels_over: over,
+        fraction_over,
+        tolerance: *tol,
+        within: fraction_over <= tol.max_fraction_over,
+    })
+}
+
+/// A picture of where two images differ: pixels within the tolerance are the
+/// expected image in dim grey (for orientation), pixels over it a heat colour from
+/// red (just over) through yellow to white (an error of 1 or more, or NaN).
+pub fn difference_image(
+    expected: &Image,
+    actual: &Image,
+    tol: &Tolerance,
+) -> Result<Image, CompareError> {
+    same_size(expected, actual, "the expected image", "the actual image")?;
+    let mut rgba = Vec::with_capacity(expected.rgba.len());
+    for (pa, pb) in expected
+        .rgba
+        .chunks_exact(4)
+        .zip(actual.rgba.chunks_exact(4))
+    {
+        let e = (0..4)
+            .map(|c| channel_error(pa[c], pb[c]))
+            .fold(0.0f32, f32::max);
+        if e > tol.per_channel {
+            // Heat ramp over [tolerance, 1]: red rises first, then green, then blue.
+            let span = (1.0 - tol.per_channel).max(f32::EPSILON);
+            let h = ((e - tol.per_channel) / span).clamp(0.0, 1.0);
+            let h = if e.is_infinite() { 1.0 } else { h };
+            rgba.extend([
+                0.5 + 0.5 * (3.0 * h).min(1.0),
+                (3.0 * h - 1.0).clamp(0.0, 1.0),
+                (3.0 * h - 2.0).clamp(0.0, 1.0),
+                1.0,
+            ]);
+        } else {
+            let luma = 0.2126 * pa[0] + 0.7152 * pa[1] + 0.0722 * pa[2];
+            let grey = if luma.is_finite() {
+                0.25 * luma.clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            rgba.extend([grey, grey, grey, 1.0]);
+        }
+    }
+    Ok(Image {
+        width: expected.width,
+        height: expected.height,
+        rgba,
+    })
+}
+
+/// `NAME-actual.png` and `NAME-diff.png` beside `expected` (`NAME.png`).
+pub fn golden_outputs(expected: &Path) -> (PathBuf, PathBuf) {
+    let stem = expected
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "golden".to_string());
+    let dir = expected.parent().unwrap_or(Path::new(""));
+    (
+        dir.join(format!("{stem}-actual.png")),
+        dir.join(format!("{stem}-diff.png")),
+    )
+}
+
+/// Checks a rendered RGBA8 image against the golden PNG at `expected`. On a
+/// mismatch writes `NAME-actual.png` and `NAME-diff.png` next to it and fails with
+/// the numbers; on success removes stale ones. With the environment variable
+/// `SHADELAB_UPDATE_GOLDENS=1` a missing or different golden is (re)written instead
+/// and the result is `Ok` with the comparison against what was there before (or
+/// against itself, when nothing was).
+pub fn check_golden(
+    expected: &Path,
+    actual_rgba8: &[u8],
+    width: u32,
+    height: u32,
+    tol: &Tolerance,
+) -> Result<Comparison, CompareError> {
+    let actual = Image::from_rgba8(width, height, actual_rgba8)?;
+    let (actual_path, diff_path) = golden_outputs(expected);
+    let update = std::env::var_os("SHADELAB_UPDATE_GOLDENS").is_some_and(|v| v == "1");
+    if !expected.exists() {
+        if update {
+            actual.save_png(expected)?;
+            return compare_images(&actual, &actual, tol);
+        }
+        actual.save_png(&actual_path)?;
+        return Err(CompareError::GoldenMissing {
+            expected: expected.to_path_buf(),
+            actual: actual_path,
+        });
+    }
+    let golden = Image::load(expected)?;
+    let golden_name = format!("the golden image {}", expected.display());
+    if let Err(e) = same_size(&golden, &actual, &golden_name, "the rendered image") {
+        if update {
+            actual.save_png(expected)?;
+            return compare_images(&actual, &actual, tol);
+        }
+        actual.save_png(&actual_path)?;
+        return Err(e);
+    }
+    let comparison = compare_images(&golden, &actual, tol)?;
+    if comparison.within {
+        for stale in [&actual_path, &diff_path] {
+            // A leftover from an earlier failure would suggest a failure now.
+            let _ = std::fs::remove_file(stale);
+        }
+        return Ok(comparison);
+    }
+    if update {
+        actual.save_png(expected)?;
+        return Ok(comparison);
+    }
+    actual.save_png(&actual_path)?;
+    difference_image(&golden, &actual, tol)?.save_png(&diff_path)?;
+    Err(CompareError::GoldenMismatch {
+        expected: expected.to_path_buf(),
+        actual: actual_path,
+        diff: diff_path,
+        summary: comparison.summary(),
+        comparison: Box::new(comparison),
+    })
+}

@@ -1,0 +1,432 @@
+//! OBJ files: a line-by-line check, then tobj.
+//!
+//! In: the text of an OBJ file (read from disk, or one of the embedded assets) and
+//! the folder its `mtllib` files are relative to. Out: a [`LoadedModel`], triangulated
+//! and single-indexed, with colours (vertex colour, else the material's Kd, else
+//! [`DEFAULT_COLOR`]) and normals (the file's, else computed). Refuses what tobj
+//! would refuse or silently get wrong, with the line: the check runs first because
+//! tobj's errors carry no line number and tobj does not look at the numbers.
+
+use super::{
+    smooth_normals, IndexKind, LoadedModel, Mesh, ModelError, ModelOptions, ModelWarning, Vertex,
+    DEFAULT_COLOR,
+};
+use std::path::{Path, PathBuf};
+
+/// Reads and loads an OBJ file from disk.
+pub(super) fn load_file(path: &Path, opts: &ModelOptions) -> Result<LoadedModel, ModelError> {
+    let bytes = std::fs::read(path).map_err(|source| ModelError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let text = std::str::from_utf8(&bytes).map_err(|e| ModelError::Malformed {
+        path: path.to_path_buf(),
+        line: 1 + bytes[..e.valid_up_to()]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count(),
+        message: "not UTF-8 text; is this an OBJ file?".to_string(),
+    })?;
+    let name = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "model".to_string());
+    let folder = path.parent().map(Path::to_path_buf);
+    load_text(path, &name, text, folder.as_deref(), opts)
+}
+
+/// Loads OBJ text. `path` is only for messages; `material_dir` is where `mtllib`
+/// names are looked up (`None`: the text has no material files beside it).
+pub(super) fn load_text(
+    path: &Path,
+    name: &str,
+    text: &str,
+    material_dir: Option<&Path>,
+    opts: &ModelOptions,
+) -> Result<LoadedModel, ModelError> {
+    let scan = Scan::run(path, text)?;
+    if scan.triangles == 0 {
+        return Err(ModelError::NoFaces {
+            path: path.to_path_buf(),
+        });
+    }
+    if scan.triangles > opts.max_triangles {
+        return Err(ModelError::TooManyTriangles {
+            path: path.to_path_buf(),
+            count: scan.triangles,
+            limit: opts.max_triangles,
+        });
+    }
+    let mut warnings = Vec::new();
+    if let Some(first_line) = scan.first_zero_normal {
+        warnings.push(ModelWarning::ZeroLengthNormals {
+            path: path.to_path_buf(),
+            count: scan.zero_normals,
+            first_line,
+        });
+    }
+
+    let load_options = tobj::LoadOptions {
+        triangulate: true,
+        single_index: true,
+        // Points and lines are not surfaces; drawn as triangles they would be
+        // degenerate ones.
+        ignore_points: true,
+        ignore_lines: true,
+        ..Default::default()
+    };
+    let (models, materials) = tobj::load_obj_buf(
+        &mut text.as_bytes(),
+        &load_options,
+        |mtl: &Path| match material_dir {
+            Some(dir) => tobj::load_mtl(dir.join(mtl)),
+            None => Err(tobj::LoadError::OpenFileFailed),
+        },
+    )
+    .map_err(|source| ModelError::Obj {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let materials = match materials {
+        Ok(m) => m,
+        Err(e) => {
+            warnings.push(ModelWarning::Materials {
+                path: path.to_path_buf(),
+                message: format!("{}: {e}", scan.mtllib.as_deref().unwrap_or("mtllib")),
+            });
+            Vec::new()
+        }
+    };
+
+    let mut vertices = Vec::new();
+    let mut indices = Vec::new();
+    // Vertices of models (tobj splits objects, groups and materials) without normals
+    // in the file; their normals are computed over the whole mesh at once, so a
+    // model split by `usemtl` is lit as one surface.
+    let mut needs_normal = Vec::new();
+    for model in &models {
+        let m = &model.mesh;
+        let count = m.positions.len() / 3;
+        let base = vertices.len() as u32;
+        let kd = m
+            .material_id
+            .and_then(|id| materials.get(id))
+            .and_then(|mat| mat.diffuse)
+            .unwrap_or(DEFAULT_COLOR);
+        let has_normals = m.normals.len() == m.positions.len();
+        let has_colors = m.vertex_color.len() == m.positions.len();
+        let has_texcoords = m.texcoords.len() / 2 == count;
+        if !m.normals.is_empty() && !has_normals {
+            warnings.push(ModelWarning::PartialNormals {
+                path: path.to_path_buf(),
+            });
+        }
+        if !m.texcoords.is_empty() && !has_texcoords {
+            warnings.push(ModelWarning::PartialTexcoords {
+                path: path.to_path_buf(),
+            });
+        }
+        for i in 0..count {
+            let triple = |v: &[f32]| [v[3 * i], v[3 * i + 1], v[3 * i + 2]];
+            // OBJ puts v = 0 at the bottom of the image; the runner's textures have
+            // row 0 (v = 0) at the top.
+            let texcoord = if has_texcoords {
+                [m.texcoords[2 * i], 1.0 - m.texcoords[2 * i + 1]]
+            } else {
+                [0.0, 0.0]
+            };
+            vertices.push(Vertex {
+                position: triple(&m.positions),
+                normal: if has_normals {
+                    triple(&m.normals)
+                } else {
+                    [0.0; 3]
+                },
+                color: if has_colors {
+                    triple(&m.vertex_color)
+                } else {
+                    kd
+                },
+                in_parameter: [0.0, 0.0],
+                texcoord,
+            });
+            needs_normal.push(!has_normals);
+        }
+        indices.extend(m.indices.iter().map(|&i| base + i));
+    }
+    if needs_normal.iter().any(|&n| n) {
+        let positions: Vec<[f32; 3]> = vertices.iter().map(|v| v.position).collect();
+        let (normals, degenerate) = smooth_normals(&positions, &indices);
+        for ((v, n), needs) in vertices.iter_mut().zip(normals).zip(&needs_normal) {
+            if *needs {
+                v.normal = n;
+            }
+        }
+        if degenerate > 0 {
+            warnings.push(ModelWarning::DegenerateVertices {
+                path: path.to_path_buf(),
+                count: degenerate,
+            });
+        }
+    }
+    if indices.is_empty() {
+        return Err(ModelError::NoFaces {
+            path: path.to_path_buf(),
+        });
+    }
+    Ok(LoadedModel {
+        mesh: Mesh::fitted(name, vertices, indices),
+        warnings,
+    })
+}
+
+/// What the line-by-line check found.
+struct Scan {
+    triangles: usize,
+    zero_normals: usize,
+    first_zero_normal: Option<usize>,
+    mtllib: Option<String>,
+}
+
+impl Scan {
+    fn run(path: &Path, text: &str) -> Result<Scan, ModelError> {
+        let mut c = Checker {
+            path: path.to_path_buf(),
+            line: 0,
+        };
+        let mut counts = [0usize; 3];
+        let mut colored: Option<(bool, usize)> = None;
+        let mut zero_normals = 0;
+        let mut first_zero_normal = None;
+        let mut mtllib = None;
+        // Pass 1: every number, and how many of each kind there are. Positive face
+        // indices may point forward (tobj resolves them after reading the whole
+        // file), so faces are checked in a second pass against the final counts.
+        for (n, line) in text.lines().enumerate() {
+            c.line = n + 1;
+            let mut words = line.split_whitespace();
+            match words.next() {
+                Some("v") => {
+                    let fields: Vec<&str> = words.collect();
+                    if fields.len() < 3 {
+                        return Err(c.malformed(format!(
+                            "a vertex needs three coordinates (`v x y z`), found {}",
+                            fields.len()
+                        )));
+                    }
+                    let xyz = [
+                        c.number(fields[0], "vertex coordinate")?,
+                        c.number(fields[1], "vertex coordinate")?,
+                        c.number(fields[2], "vertex coordinate")?,
+                    ];
+                    let has_color = match fields.len() {
+                        3 => false,
+                        4 => {
+                            let w = c.number(fields[3], "vertex w")?;
+                            if w == 0.0 || xyz.iter().any(|x| !(x / w).is_finite()) {
+                                return Err(c.malformed(format!(
+                                    "vertex w `{}` makes the position infinite",
+                                    fields[3]
+                                )));
+                            }
+                            false
+                        }
+                        6 => {
+                            for f in &fields[3..] {
+                                c.number(f, "vertex colour")?;
+                            }
+                            true
+                        }
+                        k => {
+                            return Err(c.malformed(format!(
+                                "a vertex has 3 coordinates, then optionally w or r g b; this one has {k} numbers"
+                            )))
+                        }
+                    };
+                    match colored {
+                        None => colored = Some((has_color, c.line)),
+                        Some((first, first_line)) if first != has_color => {
+                            let (with, without) = if first {
+                                (first_line, c.line)
+                            } else {
+                                (c.line, first_line)
+                            };
+                            return Err(c.malformed(format!(
+                                "vertex colours on some vertices only: line {with} has r g b, line {without} has none"
+                            )));
+                        }
+                        Some(_) => {}
+                    }
+                    counts[0] += 1;
+                }
+                Some("vt") => {
+                    let fields: Vec<&str> = words.collect();
+                    if fields.len() < 2 {
+                        return Err(c.malformed(
+                            "a texture coordinate needs two numbers (`vt u v`)".to_string(),
+                        ));
+                    }
+                    for f in &fields[..fields.len().min(3)] {
+                        c.number(f, "texture coordinate")?;
+                    }
+                    counts[1] += 1;
+                }
+                Some("vn") => {
+                    let fields: Vec<&str> = words.collect();
+                    if fields.len() < 3 {
+                        return Err(
+                            c.malformed("a normal needs three numbers (`vn x y z`)".to_string())
+                        );
+                    }
+                    let mut length2 = 0.0f64;
+                    for f in &fields[..3] {
+                        let x = c.number(f, "normal component")? as f64;
+                        length2 += x * x;
+                    }
+                    if length2 == 0.0 {
+                        zero_normals += 1;
+                        first_zero_normal.get_or_insert(c.line);
+                    }
+                    counts[2] += 1;
+                }
+                Some("usemtl") if words.next().is_none() => {
+                    return Err(c.malformed("`usemtl` needs a material name".to_string()));
+                }
+                Some("mtllib") => {
+                    mtllib = Some(line.trim_start()["mtllib".len()..].trim().to_string());
+                }
+                _ => {}
+            }
+        }
+
+        let mut triangles = 0usize;
+        let mut seen = [0usize; 3];
+        for (n, line) in text.lines().enumerate() {
+            c.line = n + 1;
+            let mut words = line.split_whitespace();
+            match words.next() {
+                Some("v") => seen[0] += 1,
+                Some("vt") => seen[1] += 1,
+                Some("vn") => seen[2] += 1,
+                Some(kw @ ("f" | "l")) => {
+                    let corners: Vec<&str> = words.collect();
+                    let is_face = kw == "f";
+                    if is_face && corners.len() < 3 {
+                        return Err(c.malformed(format!(
+                            "a face needs at least three vertices, found {}",
+                            corners.len()
+                        )));
+                    }
+                    for corner in &corners {
+                        let refs = c.corner(corner)?;
+                        if is_face {
+                            for (k, r) in refs.iter().enumerate() {
+                                if let Some(index) = *r {
+                                    c.resolve(index, k, counts[k], seen[k])?;
+                                }
+                            }
+                        }
+                    }
+                    if is_face {
+                        triangles = triangles.saturating_add(corners.len() - 2);
+                    }
+                }
+                _ => {}
+            }
+        }
+        Ok(Scan {
+            triangles,
+            zero_normals,
+            first_zero_normal,
+            mtllib,
+        })
+    }
+}
+
+/// Makes errors at the current line.
+struct Checker {
+    path: PathBuf,
+    line: usize,
+}
+
+const KINDS: [IndexKind; 3] = [IndexKind::Position, IndexKind::Texcoord, IndexKind::Normal];
+
+impl Checker {
+    fn malformed(&self, message: String) -> ModelError {
+        ModelError::Malformed {
+            path: self.path.clone(),
+            line: self.line,
+            message,
+        }
+    }
+
+    /// A finite f32, as tobj will read it.
+    fn number(&self, text: &str, what: &'static str) -> Result<f32, ModelError> {
+        let x: f32 = text
+            .parse()
+            .map_err(|_| self.malformed(format!("{what} `{text}` is not a number")))?;
+        if !x.is_finite() {
+            return Err(ModelError::NonFinite {
+                path: self.path.clone(),
+                line: self.line,
+                what,
+                text: text.to_string(),
+            });
+        }
+        Ok(x)
+    }
+
+    /// The indices of one face corner, `v`, `v/vt`, `v//vn` or `v/vt/vn`.
+    fn corner(&self, text: &str) -> Result<[Option<i64>; 3], ModelError> {
+        let parts: Vec<&str> = text.split('/').collect();
+        if parts.len() > 3 || parts[0].is_empty() {
+            return Err(self.malformed(format!(
+                "face corner `{text}` is not `v`, `v/vt`, `v//vn` or `v/vt/vn`"
+            )));
+        }
+        let mut refs = [None; 3];
+        for (k, part) in parts.iter().enumerate() {
+            if part.is_empty() {
+                continue;
+            }
+            let index: i64 = part.parse().map_err(|_| {
+                self.malformed(format!("face corner `{text}`: `{part}` is not an index"))
+            })?;
+            if index == 0 {
+                return Err(self.malformed(format!(
+                    "face corner `{text}`: index 0, but OBJ indices start at 1 (or count back from -1)"
+                )));
+            }
+            refs[k] = Some(index);
+        }
+        Ok(refs)
+    }
+
+    /// Checks a 1-based (or negative, relative) index against the `total` entries of
+    /// its kind in the file, of which `before` come before this line.
+    fn resolve(
+        &self,
+        index: i64,
+        kind: usize,
+        total: usize,
+        before: usize,
+    ) -> Result<(), ModelError> {
+        let (ok, relative) = if index > 0 {
+            (index as u64 <= total as u64, false)
+        } else {
+            (index.unsigned_abs() <= before as u64, true)
+        };
+        if ok {
+            Ok(())
+        } else {
+            Err(ModelError::IndexOutOfRange {
+                path: self.path.clone(),
+                line: self.line,
+                kind: KINDS[kind],
+                index,
+                count: if relative { before } else { total },
+                relative,
+            })
+        }
+    }
+}
