@@ -121,12 +121,21 @@ fn sphere() -> Mesh {
         |s, t| {
             // t runs from the south pole (t = 0) to the north pole, so that
             // dp/ds x dp/dt points outward.
-            let (phi, theta) = (TAU * s, PI * (1.0 - t));
-            let p = DVec3::new(
-                theta.sin() * phi.sin(),
-                theta.cos(),
-                theta.sin() * phi.cos(),
-            );
+            // The seam (s = 1) and the poles get exactly the positions of s = 0 and
+            // of each other, so the surface is watertight: no crack for a pixel
+            // to fall through.
+            let phi = TAU * (s % 1.0);
+            let (sin_theta, cos_theta) = match t {
+                0.0 => (0.0, -1.0),
+                1.0 => (0.0, 1.0),
+                _ => (PI * (1.0 - t)).sin_cos(),
+            };
+            let p = if sin_theta == 0.0 {
+                // Not 0 * sin(phi): that is -0.0 for half the pole's copies.
+                DVec3::new(0.0, cos_theta, 0.0)
+            } else {
+                DVec3::new(sin_theta * phi.sin(), cos_theta, sin_theta * phi.cos())
+            };
             Sample {
                 position: p,
                 normal: p,
@@ -153,7 +162,8 @@ fn torus() -> Mesh {
         64,
         32,
         |s, t| {
-            let (position, normal) = torus_point(TAU * s, TAU * t);
+            // The seams repeat the positions of s = 0 and t = 0 exactly (watertight).
+            let (position, normal) = torus_point(TAU * (s % 1.0), TAU * (t % 1.0));
             Sample { position, normal }
         },
         &mut vertices,
@@ -247,4 +257,246 @@ fn uv_torus(opts: &ModelOptions) -> Result<Mesh, ModelError> {
         indices,
         model_matrix: DMat4::IDENTITY,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::collections::HashMap;
+
+    fn p(v: &Vertex) -> DVec3 {
+        glam::Vec3::from_array(v.position).as_dvec3()
+    }
+
+    fn n(v: &Vertex) -> DVec3 {
+        glam::Vec3::from_array(v.normal).as_dvec3()
+    }
+
+    /// Twice the signed area vector of each triangle, and its centroid.
+    fn faces(positions: &[DVec3], indices: &[u32]) -> Vec<(DVec3, DVec3)> {
+        indices
+            .chunks_exact(3)
+            .map(|t| {
+                let [a, b, c] = [0, 1, 2].map(|k| positions[t[k] as usize]);
+                ((b - a).cross(c - a), (a + b + c) / 3.0)
+            })
+            .collect()
+    }
+
+    /// Every edge (between positions, seams welded) is used once in each direction:
+    /// the surface is closed and consistently oriented.
+    fn assert_closed_and_oriented(mesh: &Mesh) {
+        let key = |i: u32| {
+            glam::Vec3::from_array(mesh.vertices[i as usize].position)
+                .to_array()
+                .map(f32::to_bits)
+        };
+        let mut edges: HashMap<([u32; 3], [u32; 3]), i32> = HashMap::new();
+        for t in mesh.indices.chunks_exact(3) {
+            for k in 0..3 {
+                let (a, b) = (key(t[k]), key(t[(k + 1) % 3]));
+                *edges.entry((a, b)).or_default() += 1;
+            }
+        }
+        for (&(a, b), &count) in &edges {
+            assert_eq!(count, 1, "{}: edge used {count} times one way", mesh.name);
+            assert_eq!(edges.get(&(b, a)), Some(&1), "{}: open edge", mesh.name);
+        }
+    }
+
+    fn builtin(name: &str) -> Mesh {
+        load(name, &ModelOptions::default()).unwrap().unwrap().mesh
+    }
+
+    #[test]
+    fn the_sphere_is_closed_with_unit_outward_normals() {
+        let mesh = builtin("sphere");
+        assert_closed_and_oriented(&mesh);
+        for v in &mesh.vertices {
+            assert!((n(v).length() - 1.0).abs() < 1e-6);
+            assert!(n(v).dot(p(v)) > 0.999);
+            assert_eq!(v.color, DEFAULT_COLOR);
+        }
+        let positions: Vec<DVec3> = mesh.vertices.iter().map(p).collect();
+        for (area, centroid) in faces(&positions, &mesh.indices) {
+            assert!(area.dot(centroid) > 0.0, "a triangle faces inward");
+        }
+        let top = positions.iter().map(|q| q.y).fold(f64::MIN, f64::max);
+        assert!((top - 1.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn the_torus_mesh_is_the_assignments_torus_facing_out() {
+        let mesh = builtin("torus");
+        assert_closed_and_oriented(&mesh);
+        for v in &mesh.vertices {
+            let q = p(v);
+            let ring = DVec3::new(q.x, q.y, 0.0).normalize() * TORUS_R;
+            assert!(((q - ring).length() - TORUS_TUBE_R).abs() < 1e-6);
+            assert!((n(v) - (q - ring) / TORUS_TUBE_R).length() < 1e-5);
+        }
+        let positions: Vec<DVec3> = mesh.vertices.iter().map(p).collect();
+        for (t, (area, _)) in mesh
+            .indices
+            .chunks_exact(3)
+            .zip(faces(&positions, &mesh.indices))
+        {
+            assert!(area.dot(n(&mesh.vertices[t[0] as usize])) > 0.0);
+        }
+        // Fitted: the outer equator (radius R + r) lands on the unit sphere.
+        let far = positions
+            .iter()
+            .map(|q| mesh.model_matrix.transform_point3(*q).length())
+            .fold(0.0, f64::max);
+        assert!((far - 1.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_cube_has_sharp_faces_pointing_out() {
+        let mesh = builtin("cube");
+        assert_eq!(mesh.triangle_count(), 6 * 8 * 8 * 2);
+        assert_closed_and_oriented(&mesh);
+        let positions: Vec<DVec3> = mesh.vertices.iter().map(p).collect();
+        for (t, (area, centroid)) in mesh
+            .indices
+            .chunks_exact(3)
+            .zip(faces(&positions, &mesh.indices))
+        {
+            let normal = n(&mesh.vertices[t[0] as usize]);
+            assert!((area.normalize() - normal).length() < 1e-9);
+            // The face normal is the axis the centroid lies farthest along.
+            assert!((centroid.dot(normal) - 1.0).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn the_plane_faces_up() {
+        let mesh = builtin("plane");
+        let positions: Vec<DVec3> = mesh.vertices.iter().map(p).collect();
+        for (area, _) in faces(&positions, &mesh.indices) {
+            assert!(area.normalize().dot(DVec3::Y) > 0.999999);
+        }
+        assert!(mesh
+            .vertices
+            .iter()
+            .all(|v| v.normal == [0.0, 1.0, 0.0] && v.position[1] == 0.0));
+    }
+
+    #[test]
+    fn the_uv_torus_covers_the_parameter_square_with_seams_duplicated() {
+        let opts = ModelOptions {
+            grid: 16,
+            ..ModelOptions::default()
+        };
+        let mesh = load("uv-torus", &opts).unwrap().unwrap().mesh;
+        assert_eq!(mesh.vertices.len(), 17 * 17);
+        assert_eq!(mesh.triangle_count(), 2 * 16 * 16);
+        assert_eq!(mesh.model_matrix, DMat4::IDENTITY);
+        let (mut lo, mut hi) = ([f32::MAX; 2], [f32::MIN; 2]);
+        for v in &mesh.vertices {
+            assert_eq!(v.position, [0.0; 3]);
+            assert_eq!(v.normal, [0.0; 3]);
+            for k in 0..2 {
+                lo[k] = lo[k].min(v.in_parameter[k]);
+                hi[k] = hi[k].max(v.in_parameter[k]);
+                assert!((v.texcoord[k] - v.in_parameter[k] / TAU as f32).abs() < 1e-6);
+            }
+        }
+        assert_eq!(lo, [0.0, 0.0]);
+        assert_eq!(hi, [TAU as f32, TAU as f32]);
+        // The seam: u = 0 and u = 2pi both exist on every row, as separate vertices.
+        for j in 0..=16 {
+            let row: Vec<&Vertex> = mesh.vertices[j * 17..(j + 1) * 17].iter().collect();
+            assert_eq!(row[0].in_parameter[0], 0.0);
+            assert_eq!(row[16].in_parameter[0], TAU as f32);
+            assert_eq!(row[0].in_parameter[1], row[16].in_parameter[1]);
+        }
+        // Made into the torus the way a shader would, every triangle faces out.
+        let made: Vec<(DVec3, DVec3)> = mesh
+            .vertices
+            .iter()
+            .map(|v| torus_point(v.in_parameter[0] as f64, v.in_parameter[1] as f64))
+            .collect();
+        let positions: Vec<DVec3> = made.iter().map(|m| m.0).collect();
+        for (t, (area, _)) in mesh
+            .indices
+            .chunks_exact(3)
+            .zip(faces(&positions, &mesh.indices))
+        {
+            assert!(area.dot(made[t[0] as usize].1) > 0.0);
+        }
+    }
+
+    #[test]
+    fn uv_torus_grids_outside_the_limits_are_refused() {
+        for grid in [0, MAX_GRID + 1] {
+            let opts = ModelOptions {
+                grid,
+                ..ModelOptions::default()
+            };
+            let err = load("uv-torus", &opts).unwrap_err();
+            assert!(matches!(err, ModelError::GridOutOfRange { .. }), "{err}");
+        }
+        let opts = ModelOptions {
+            grid: 100,
+            max_triangles: 1000,
+        };
+        let err = load("uv-torus", &opts).unwrap_err().to_string();
+        assert!(err.contains("1000"), "{err}");
+    }
+
+    #[test]
+    fn bunny_and_teapot_load_upright_and_fitted() {
+        for (name, vertices, triangles) in [("bunny.obj", 1839, 3674), ("teapot", 529, 992)] {
+            let loaded = load(name, &ModelOptions::default()).unwrap().unwrap();
+            assert!(loaded.warnings.is_empty(), "{:?}", loaded.warnings);
+            let mesh = loaded.mesh;
+            assert_eq!(mesh.vertices.len(), vertices, "{name}");
+            assert_eq!(mesh.triangle_count(), triangles, "{name}");
+            let world: Vec<DVec3> = mesh
+                .vertices
+                .iter()
+                .map(|v| mesh.model_matrix.transform_point3(p(v)))
+                .collect();
+            let far = world.iter().map(|q| q.length()).fold(0.0, f64::max);
+            assert!((far - 1.0).abs() < 1e-6, "{name}: {far}");
+            // Counter-clockwise outside: the enclosed volume is positive.
+            let volume: f64 = mesh
+                .indices
+                .chunks_exact(3)
+                .map(|t| {
+                    let [a, b, c] = [0, 1, 2].map(|k| world[t[k] as usize]);
+                    a.dot(b.cross(c)) / 6.0
+                })
+                .sum();
+            assert!(volume > 0.0, "{name}: volume {volume}");
+            for v in &mesh.vertices {
+                assert!((n(v).length() - 1.0).abs() < 1e-5);
+                assert_eq!(v.color, DEFAULT_COLOR);
+            }
+        }
+        // +Y up: the teapot's highest point is the lid's knob, on the body's axis,
+        // and its widest extent (spout to handle) is along x.
+        let teapot = builtin("teapot");
+        let top = teapot
+            .vertices
+            .iter()
+            .max_by(|a, b| a.position[1].total_cmp(&b.position[1]))
+            .unwrap();
+        let bottom = teapot
+            .vertices
+            .iter()
+            .min_by(|a, b| a.position[1].total_cmp(&b.position[1]))
+            .unwrap();
+        assert!((top.position[0] - bottom.position[0]).abs() < 1e-6);
+        assert!(top.normal[1] > 0.9 && bottom.normal[1] < -0.9);
+    }
+
+    #[test]
+    fn near_misses_of_builtin_names_are_suggested() {
+        assert_eq!(closest("bunny.ob").as_deref(), Some("bunny.obj"));
+        assert_eq!(closest("Sphere").as_deref(), Some("sphere"));
+        assert_eq!(closest("uvtorus").as_deref(), Some("uv-torus"));
+        assert_eq!(closest("my_model.obj"), None);
+    }
 }
