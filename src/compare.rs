@@ -325,9 +325,21 @@ pub fn check_golden(
     height: u32,
     tol: &Tolerance,
 ) -> Result<Comparison, CompareError> {
+    let update = std::env::var_os("SHADELAB_UPDATE_GOLDENS").is_some_and(|v| v == "1");
+    check_golden_or_update(expected, actual_rgba8, width, height, tol, update)
+}
+
+/// [`check_golden`] with the update decision made by the caller.
+fn check_golden_or_update(
+    expected: &Path,
+    actual_rgba8: &[u8],
+    width: u32,
+    height: u32,
+    tol: &Tolerance,
+    update: bool,
+) -> Result<Comparison, CompareError> {
     let actual = Image::from_rgba8(width, height, actual_rgba8)?;
     let (actual_path, diff_path) = golden_outputs(expected);
-    let update = std::env::var_os("SHADELAB_UPDATE_GOLDENS").is_some_and(|v| v == "1");
     if !expected.exists() {
         if update {
             actual.save_png(expected)?;
@@ -370,4 +382,226 @@ pub fn check_golden(
         summary: comparison.summary(),
         comparison: Box::new(comparison),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A w x h image where pixel (x, y) is `f(x, y)`.
+    fn image(w: u32, h: u32, f: impl Fn(u32, u32) -> [f32; 4]) -> Image {
+        let rgba = (0..h)
+            .flat_map(|y| (0..w).map(move |x| (x, y)))
+            .flat_map(|(x, y)| f(x, y))
+            .collect();
+        Image::from_rgba32f(w, h, rgba).unwrap()
+    }
+
+    #[test]
+    fn identical_images_match_with_zero_error() {
+        let a = image(8, 4, |x, y| [x as f32 / 8.0, y as f32 / 4.0, 0.5, 1.0]);
+        let c = compare_images(&a, &a.clone(), &Tolerance::default()).unwrap();
+        assert!(c.within);
+        assert_eq!(c.pixels_over, 0);
+        assert_eq!(c.mean_abs, [0.0; 4]);
+        assert_eq!(c.max_abs, [0.0; 4]);
+    }
+
+    #[test]
+    fn errors_are_measured_per_channel() {
+        let a = image(10, 10, |_, _| [0.5, 0.5, 0.5, 1.0]);
+        // One pixel off by 0.1 in green, every pixel off by 1/255 in red.
+        let b = image(10, 10, |x, y| {
+            let g = if (x, y) == (3, 7) { 0.6 } else { 0.5 };
+            [0.5 + 1.0 / 255.0, g, 0.5, 1.0]
+        });
+        let c = compare_images(&a, &b, &Tolerance::default()).unwrap();
+        assert!((c.max_abs[0] - 1.0 / 255.0).abs() < 1e-6);
+        assert!((c.mean_abs[0] - 1.0 / 255.0).abs() < 1e-6);
+        assert!((c.max_abs[1] - 0.1).abs() < 1e-6);
+        assert!((c.mean_abs[1] - 0.001).abs() < 1e-6);
+        assert_eq!((c.max_abs[2], c.max_abs[3]), (0.0, 0.0));
+        // Only the green pixel is over 2/255; with none allowed that fails...
+        assert_eq!(c.pixels_over, 1);
+        assert!((c.fraction_over - 0.01).abs() < 1e-7);
+        assert!(!c.within);
+        // ...and with 1% allowed it passes; with a loose tolerance nothing is over.
+        let some = Tolerance {
+            max_fraction_over: 0.01,
+            ..Tolerance::default()
+        };
+        assert!(compare_images(&a, &b, &some).unwrap().within);
+        let loose = Tolerance {
+            per_channel: 0.2,
+            max_fraction_over: 0.0,
+        };
+        assert_eq!(compare_images(&a, &b, &loose).unwrap().pixels_over, 0);
+    }
+
+    #[test]
+    fn nan_matches_only_nan() {
+        let a = image(2, 1, |x, _| {
+            [if x == 0 { f32::NAN } else { 0.0 }, 0.0, 0.0, 1.0]
+        });
+        let same = compare_images(&a, &a.clone(), &Tolerance::default()).unwrap();
+        assert!(same.within);
+        let b = image(2, 1, |_, _| [0.0, 0.0, 0.0, 1.0]);
+        let c = compare_images(&a, &b, &Tolerance::default()).unwrap();
+        assert_eq!(c.pixels_over, 1);
+        assert!(c.max_abs[0].is_infinite());
+    }
+
+    #[test]
+    fn different_sizes_are_refused() {
+        let a = image(4, 4, |_, _| [0.0; 4]);
+        let b = image(4, 5, |_, _| [0.0; 4]);
+        let err = compare_images(&a, &b, &Tolerance::default()).unwrap_err();
+        assert!(matches!(err, CompareError::SizeMismatch { .. }));
+        assert!(err.to_string().contains("4x4") && err.to_string().contains("4x5"));
+        assert!(matches!(
+            Image::from_rgba8(2, 2, &[0; 15]),
+            Err(CompareError::BufferSize { expected: 16, .. })
+        ));
+    }
+
+    #[test]
+    fn the_difference_image_marks_exactly_the_pixels_over() {
+        let a = image(4, 1, |_, _| [0.5, 0.5, 0.5, 1.0]);
+        let b = image(4, 1, |x, _| match x {
+            0 => [0.5, 0.5, 0.5, 1.0],
+            1 => [0.5 + 1.0 / 255.0, 0.5, 0.5, 1.0],
+            2 => [0.6, 0.5, 0.5, 1.0],
+            _ => [1.5, 0.5, 0.5, 1.0],
+        });
+        let d = difference_image(&a, &b, &Tolerance::default()).unwrap();
+        let px = |x: usize| &d.rgba[4 * x..4 * x + 4];
+        // Within tolerance: dim grey, equal channels.
+        for x in [0, 1] {
+            assert_eq!(px(x)[0], px(x)[1]);
+            assert!(px(x)[0] < 0.3);
+        }
+        // Over: red dominates; the larger error is brighter and yellower.
+        assert!(px(2)[0] > 0.5 && px(2)[0] > px(2)[2]);
+        assert!(px(3)[1] > px(2)[1]);
+        assert_eq!(px(3), [1.0, 1.0, 1.0, 1.0]);
+    }
+
+    #[test]
+    fn tolerances_round_trip_through_toml_and_json() {
+        let tol = Tolerance {
+            per_channel: 3.0 / 255.0,
+            max_fraction_over: 0.001,
+        };
+        let text = toml::to_string(&tol).unwrap();
+        assert_eq!(toml::from_str::<Tolerance>(&text).unwrap(), tol);
+        let json = serde_json::to_string(&tol).unwrap();
+        assert_eq!(serde_json::from_str::<Tolerance>(&json).unwrap(), tol);
+        assert!(toml::from_str::<Tolerance>("per_channel = 0.1").is_err());
+    }
+
+    #[test]
+    fn png_and_exr_files_read_back_as_written() {
+        let dir = tempfile::tempdir().unwrap();
+        let a = image(3, 2, |x, y| [x as f32 / 2.0, y as f32, 0.25, 1.0]);
+        let png = dir.path().join("a.png");
+        a.save_png(&png).unwrap();
+        let back = Image::load(&png).unwrap();
+        assert!(
+            compare_images(&a, &back, &Tolerance::default())
+                .unwrap()
+                .within
+        );
+        // EXR keeps values outside [0, 1] that PNG would clamp.
+        let wide = image(2, 2, |x, _| [2.0 * x as f32, -1.0, 0.5, 1.0]);
+        let exr = dir.path().join("wide.exr");
+        image::save_buffer(
+            &exr,
+            bytemuck::cast_slice(&wide.rgba),
+            2,
+            2,
+            image::ExtendedColorType::Rgba32F,
+        )
+        .unwrap();
+        assert_eq!(Image::load(&exr).unwrap(), wide);
+        let text = dir.path().join("not-an-image.png");
+        std::fs::write(&text, "hello").unwrap();
+        let err = Image::load(&text).unwrap_err().to_string();
+        assert!(err.contains("not-an-image.png"), "{err}");
+    }
+
+    fn rgba8(w: u32, h: u32, value: u8) -> Vec<u8> {
+        vec![value; (w * h * 4) as usize]
+    }
+
+    fn check(
+        golden: &Path,
+        rgba8: &[u8],
+        w: u32,
+        h: u32,
+        tol: &Tolerance,
+    ) -> Result<Comparison, CompareError> {
+        check_golden_or_update(golden, rgba8, w, h, tol, false)
+    }
+
+    #[test]
+    fn updating_writes_the_golden_instead_of_failing() {
+        let dir = tempfile::tempdir().unwrap();
+        let golden = dir.path().join("scene.png");
+        let tol = Tolerance::default();
+        check_golden_or_update(&golden, &rgba8(2, 2, 10), 2, 2, &tol, true).unwrap();
+        assert!(check(&golden, &rgba8(2, 2, 10), 2, 2, &tol).unwrap().within);
+        let before = check_golden_or_update(&golden, &rgba8(2, 2, 90), 2, 2, &tol, true).unwrap();
+        assert!(!before.within);
+        assert!(check(&golden, &rgba8(2, 2, 90), 2, 2, &tol).unwrap().within);
+        let (actual, diff) = golden_outputs(&golden);
+        assert!(!actual.exists() && !diff.exists());
+    }
+
+    #[test]
+    fn check_golden_writes_actual_and_diff_beside_the_golden_on_failure() {
+        let dir = tempfile::tempdir().unwrap();
+        let golden = dir.path().join("scene.png");
+        let tol = Tolerance::default();
+        // No golden yet: the rendering is kept as scene-actual.png for review.
+        let err = check(&golden, &rgba8(4, 4, 100), 4, 4, &tol).unwrap_err();
+        assert!(matches!(err, CompareError::GoldenMissing { .. }), "{err}");
+        let (actual, diff) = golden_outputs(&golden);
+        assert_eq!(actual, dir.path().join("scene-actual.png"));
+        assert_eq!(diff, dir.path().join("scene-diff.png"));
+        assert!(actual.exists());
+        std::fs::rename(&actual, &golden).unwrap();
+
+        // Within tolerance (1/255 off): passes, writes nothing.
+        let ok = check(&golden, &rgba8(4, 4, 101), 4, 4, &tol).unwrap();
+        assert!(ok.within);
+        assert!(!actual.exists() && !diff.exists());
+
+        // Outside: both images written, and the message points at them.
+        let err = check(&golden, &rgba8(4, 4, 120), 4, 4, &tol).unwrap_err();
+        let text = err.to_string();
+        assert!(matches!(err, CompareError::GoldenMismatch { .. }));
+        assert!(
+            text.contains("scene-actual.png") && text.contains("scene-diff.png"),
+            "{text}"
+        );
+        assert!(text.contains("16 of 16 pixels"), "{text}");
+        assert_eq!(
+            Image::load(&actual).unwrap(),
+            Image::from_rgba8(4, 4, &rgba8(4, 4, 120)).unwrap()
+        );
+        assert!(diff.exists());
+
+        // Passing again removes the stale outputs.
+        check(&golden, &rgba8(4, 4, 100), 4, 4, &tol).unwrap();
+        assert!(!actual.exists() && !diff.exists());
+
+        // A different size is an error naming both sizes and the golden.
+        let err = check(&golden, &rgba8(2, 4, 100), 2, 4, &tol)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("4x4") && err.contains("2x4") && err.contains("scene.png"),
+            "{err}"
+        );
+    }
 }

@@ -1,6 +1,8 @@
 //! Command-line flags (clap) and their translation into the library's checked
 //! configuration types. The library never sees clap.
 
+mod compare;
+
 use clap::{Parser, Subcommand};
 use shadelab::{exit, UsageError};
 use std::process::ExitCode;
@@ -20,6 +22,8 @@ struct Cli {
 enum Command {
     /// Print the framework interface: vertex inputs, uniforms, samplers, outputs.
     List,
+    /// Compare two images: exit 0 within tolerance, 1 outside, 2 unreadable or mismatched.
+    Compare(compare::CompareArgs),
 }
 
 pub fn main() -> ExitCode {
@@ -39,6 +43,7 @@ pub fn main() -> ExitCode {
             print!("{}", shadelab::interface::describe());
             Ok(ExitCode::from(exit::OK))
         }
+        Command::Compare(args) => compare::run(args),
     };
     match result {
         Ok(code) => code,
