@@ -2,6 +2,7 @@
 //! configuration types. The library never sees clap.
 
 mod compare;
+mod devices;
 
 use clap::{Parser, Subcommand};
 use shadelab::{exit, UsageError};
@@ -24,6 +25,8 @@ enum Command {
     List,
     /// Compare two images: exit 0 within tolerance, 1 outside, 2 unreadable or mismatched.
     Compare(compare::CompareArgs),
+    /// List the Vulkan devices and which one would be picked.
+    Devices(devices::DevicesArgs),
 }
 
 pub fn main() -> ExitCode {
@@ -44,6 +47,7 @@ pub fn main() -> ExitCode {
             Ok(ExitCode::from(exit::OK))
         }
         Command::Compare(args) => compare::run(args),
+        Command::Devices(args) => devices::run(args),
     };
     match result {
         Ok(code) => code,
@@ -56,11 +60,19 @@ pub fn main() -> ExitCode {
 
 /// The exit code for an error that reached the top.
 fn exit_code_for(err: &anyhow::Error) -> u8 {
+    use shadelab::gpu::GpuError;
+    let no_vulkan =
+        |e: &GpuError| matches!(e, GpuError::NoVulkan { .. } | GpuError::NoDevice { .. });
     if err
         .chain()
         .any(|e| e.downcast_ref::<UsageError>().is_some())
     {
         exit::USAGE
+    } else if err.chain().any(|e| {
+        e.downcast_ref::<GpuError>().is_some_and(no_vulkan)
+            || matches!(e.downcast_ref(), Some(shadelab::render::RenderError::Gpu(g)) if no_vulkan(g))
+    }) {
+        exit::NO_VULKAN
     } else {
         exit::FAILURE
     }

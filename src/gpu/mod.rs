@@ -120,3 +120,39 @@ pub(crate) fn vk_check<T>(
         result,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn no_vulkan_names_the_packages_and_the_setup_tool() {
+        let msg = GpuError::NoVulkan {
+            reason: "libvulkan.so.1: cannot open shared object file".into(),
+        }
+        .to_string();
+        for needle in [
+            "libvulkan1",
+            "mesa-vulkan-drivers",
+            "tools/setup",
+            "libvulkan.so.1",
+        ] {
+            assert!(msg.contains(needle), "{msg}");
+        }
+    }
+
+    #[test]
+    fn vk_errors_keep_the_call_and_the_object() {
+        let err = vk_check::<()>(
+            Err(vk::Result::ERROR_OUT_OF_DEVICE_MEMORY),
+            "vkCreateImage",
+            "colour target",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            err.contains("vkCreateImage") && err.contains("colour target"),
+            "{err}"
+        );
+    }
+}

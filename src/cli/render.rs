@@ -1,0 +1,417 @@
+//! `shadelab render SHADER MODEL` and the default command `shadelab SHADER MODEL`:
+//! the flags, their translation into [`RenderSettings`], the output-file policy,
+//! and the report (path, timings, `--verbose` bindings, `--json`).
+//!
+//! Output policy: `-o FILE` writes FILE (replacing it: the user named it). Without
+//! `-o` the picture goes to `SHADER-MODEL.png` in the current folder, and when
+//! that file exists to `SHADER-MODEL-1.png`, `-2`, ...: a file is never replaced
+//! without being named.
+
+use anyhow::Context;
+use clap::Args;
+use serde::Serialize;
+use shadelab::camera::{Light, OrbitCamera};
+use shadelab::compiler::discover::{find_pair, DiscoverError};
+use shadelab::compiler::driver::source_texts;
+use shadelab::compiler::{compile_pair, diagnostic, CompileOptions, CompilerKind};
+use shadelab::gpu::GpuError;
+use shadelab::interface::NORMAL_MAP;
+use shadelab::model::{self, ModelOptions};
+use shadelab::render::{
+    write_exr, write_png, RenderError, RenderSettings, RenderTimings, Renderer, RendererOptions,
+};
+use shadelab::{exit, texture, UsageError};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+#[derive(Args, Debug, Clone)]
+pub struct RenderArgs {
+    /// A problem name (`phong_b` -> vsPhong_b.txt + fsPhong_b.txt in the shader
+    /// folder, any case) or the path of either file of a pair.
+    pub shader: String,
+    /// A model file (OBJ) or a built-in: bunny.obj, teapot.obj, sphere, torus,
+    /// cube, plane, uv-torus.
+    pub model: String,
+    /// The PNG to write (replaced if it exists). Default: SHADER-MODEL.png in the
+    /// current folder, never replacing a file (-1, -2, ... are appended).
+    #[arg(short, long, value_name = "PNG")]
+    pub output: Option<PathBuf>,
+    /// Image size.
+    #[arg(long, value_name = "WxH", default_value = "512x512", value_parser = parse_size)]
+    pub size: (u32, u32),
+    /// Also write the unclamped RGBA32F picture as OpenEXR.
+    #[arg(long = "float", value_name = "EXR")]
+    pub float: Option<PathBuf>,
+    /// The normal map bound to texNormalMap: a built-in name or a PNG file.
+    #[arg(long, value_name = "NAME|FILE")]
+    pub normal_map: Option<String>,
+    /// Set a user parameter: NAME=VALUE, a vector as NAME=X,Y,Z; repeatable.
+    #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_set)]
+    pub set: Vec<(String, Vec<f64>)>,
+    /// Light position in world space.
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3)]
+    pub light: Option<[f64; 3]>,
+    /// Orbit camera: degrees around +Y, degrees of elevation, distance.
+    #[arg(long, value_name = "AZIMUTH,ELEVATION,DISTANCE", value_parser = parse_vec3)]
+    pub camera: Option<[f64; 3]>,
+    /// Background colour, components in [0, 1].
+    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
+    pub background: Option<[f64; 3]>,
+    /// Samples per pixel: 1 or 4.
+    #[arg(long, default_value_t = 1, value_parser = parse_msaa)]
+    pub msaa: u32,
+    /// Draw this compiler's SPIR-V (default: naga's, glslang's when naga fails).
+    #[arg(long, value_enum)]
+    pub compiler: Option<CompilerArg>,
+    /// Where problem names are looked up.
+    #[arg(long, value_name = "DIR", default_value = "glsl")]
+    pub shader_dir: PathBuf,
+    /// Use Vulkan device N (see `shadelab devices`).
+    #[arg(long, value_name = "N")]
+    pub device: Option<usize>,
+    /// Turn on the Vulkan validation layers and fail on any message.
+    #[arg(long)]
+    pub validation: bool,
+    /// Print the device choice and everything that was bound.
+    #[arg(long)]
+    pub verbose: bool,
+    /// Print a JSON record of what was drawn and the timings on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Grid resolution of the uv-torus.
+    #[arg(long, value_name = "N")]
+    pub grid: Option<u32>,
+    /// Seconds a draw may take before it is abandoned.
+    #[arg(long, value_name = "SECONDS", default_value_t = 5.0)]
+    pub timeout: f64,
+}
+
+#[derive(clap::ValueEnum, Debug, Clone, Copy)]
+pub enum CompilerArg {
+    Naga,
+    Glslang,
+}
+
+fn parse_size(text: &str) -> Result<(u32, u32), String> {
+    let (w, h) = text
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("`{text}` is not WIDTHxHEIGHT (e.g. 512x512)"))?;
+    let side = |s: &str| {
+        s.trim()
+            .parse::<u32>()
+            .map_err(|_| format!("`{s}` in `{text}` is not a whole number of pixels"))
+    };
+    Ok((side(w)?, side(h)?))
+}
+
+fn parse_numbers(text: &str) -> Result<Vec<f64>, String> {
+    text.split(',')
+        .map(|s| {
+            let s = s.trim();
+            match s {
+                "true" => Ok(1.0),
+                "false" => Ok(0.0),
+                _ => s
+                    .parse::<f64>()
+                    .ok()
+                    .filter(|v| v.is_finite())
+                    .ok_or_else(|| format!("`{s}` is not a finite number")),
+            }
+        })
+        .collect()
+}
+
+fn parse_vec3(text: &str) -> Result<[f64; 3], String> {
+    let v = parse_numbers(text)?;
+    <[f64; 3]>::try_from(v.as_slice())
+        .map_err(|_| format!("`{text}` needs three comma-separated numbers"))
+}
+
+fn parse_set(text: &str) -> Result<(String, Vec<f64>), String> {
+    let (name, value) = text
+        .split_once('=')
+        .ok_or_else(|| format!("`{text}` is not NAME=VALUE"))?;
+    let name = name.trim();
+    if name.is_empty() {
+        return Err(format!("`{text}` has no name before `=`"));
+    }
+    Ok((name.to_string(), parse_numbers(value)?))
+}
+
+fn parse_msaa(text: &str) -> Result<u32, String> {
+    match text.trim() {
+        "1" => Ok(1),
+        "4" => Ok(4),
+        _ => Err(format!("`{text}`: 1 or 4")),
+    }
+}
+
+impl RenderArgs {
+    /// The checked settings.
+    pub fn settings(&self) -> Result<RenderSettings, UsageError> {
+        let defaults = RenderSettings::default();
+        let mut camera = OrbitCamera::default();
+        if let Some([az, el, dist]) = self.camera {
+            if dist <= 0.0 {
+                return Err(UsageError(format!(
+                    "--camera: the distance must be positive, not {dist}"
+                )));
+            }
+            camera.azimuth_deg = az;
+            camera.elevation_deg = el;
+            camera.distance = dist;
+        }
+        let mut params = BTreeMap::new();
+        for (name, value) in &self.set {
+            if params.insert(name.clone(), value.clone()).is_some() {
+                return Err(UsageError(format!("--set {name} is given twice")));
+            }
+        }
+        if !(self.timeout > 0.0 && self.timeout <= 3600.0) {
+            return Err(UsageError(format!(
+                "--timeout {}: between 0 and 3600 seconds",
+                self.timeout
+            )));
+        }
+        Ok(RenderSettings {
+            size: self.size,
+            msaa: self.msaa,
+            background: self
+                .background
+                .map(|b| b.map(|c| c as f32))
+                .unwrap_or(defaults.background),
+            camera,
+            light: self.light.map(|p| Light { position: p }).unwrap_or_default(),
+            params,
+            time: 0.0,
+            validation: self.validation,
+            device_index: self.device,
+            verbose: self.verbose,
+        })
+    }
+}
+
+/// `STEM.png` in `dir`, or `STEM-1.png`, `STEM-2.png`, ... when taken.
+pub fn unused_output_path(dir: &Path, stem: &str) -> PathBuf {
+    let first = dir.join(format!("{stem}.png"));
+    if !first.exists() {
+        return first;
+    }
+    (1..)
+        .map(|n| dir.join(format!("{stem}-{n}.png")))
+        .find(|p| !p.exists())
+        .expect("some numbered name is free")
+}
+
+#[derive(Serialize)]
+struct Report<'a> {
+    shader: &'a str,
+    model: &'a str,
+    output: &'a Path,
+    float: Option<&'a Path>,
+    width: u32,
+    height: u32,
+    msaa: u32,
+    device: &'a str,
+    compiler: CompilerKind,
+    compile_ms: f64,
+    compile_cached: bool,
+    startup_ms: f64,
+    timings: &'a RenderTimings,
+    process_ms: f64,
+    nan_pixels: usize,
+    inf_pixels: usize,
+    first_bad_pixel: Option<(u32, u32)>,
+    bound: &'a [String],
+    validation_messages: Vec<String>,
+}
+
+/// Errors of the renderer that are the caller's mistake, as usage errors (exit 2).
+fn classify(err: RenderError) -> anyhow::Error {
+    match err {
+        RenderError::Gpu(
+            e @ (GpuError::UnknownParameter { .. }
+            | GpuError::ParameterArity { .. }
+            | GpuError::BadSize { .. }
+            | GpuError::BadMsaa(..)
+            | GpuError::DeviceIndex { .. }),
+        ) => UsageError(e.to_string()).into(),
+        other => other.into(),
+    }
+}
+
+pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
+    let started = Instant::now();
+    let settings = args.settings()?;
+
+    let sources = find_pair(&args.shader_dir, &args.shader).map_err(|e| match e {
+        e @ DiscoverError::UnknownName { .. } => anyhow::Error::from(UsageError(e.to_string())),
+        e => anyhow::Error::from(e),
+    })?;
+    let force = args.compiler.map(|c| match c {
+        CompilerArg::Naga => CompilerKind::Naga,
+        CompilerArg::Glslang => CompilerKind::Glslang,
+    });
+    let options = CompileOptions {
+        glslang: force == Some(CompilerKind::Glslang),
+        force,
+        cache: shadelab::gpu::pipeline_cache::default_dir().map(|d| d.join("compile")),
+        ..CompileOptions::default()
+    };
+    let texts = source_texts([&sources.vertex, &sources.fragment]);
+    let compiled = match compile_pair(&sources, &options) {
+        Ok(c) => c,
+        Err(failure) => {
+            eprint!("{}", diagnostic::render_human(&failure.diagnostics, &texts));
+            eprintln!("error: {} did not compile", sources.name);
+            return Ok(ExitCode::from(exit::FAILURE));
+        }
+    };
+    if !compiled.warnings.is_empty() && !args.json {
+        eprint!("{}", diagnostic::render_human(&compiled.warnings, &texts));
+    }
+    let compile_ms = compiled.timings.total.as_secs_f64() * 1e3;
+    let pair = compiled.pair;
+
+    let mut model_options = ModelOptions::default();
+    if let Some(grid) = args.grid {
+        model_options.grid = grid;
+    }
+    let mesh = model::load(&args.model, &model_options)?;
+    let normal_map = match &args.normal_map {
+        Some(name) => Some(texture::load_normal_map(name)?),
+        None => None,
+    };
+    let samples_normal_map = pair.interface.textures.iter().any(|t| t.name == NORMAL_MAP);
+    if normal_map.is_some() && !samples_normal_map && args.verbose {
+        eprintln!("note: --normal-map is not bound: {} does not sample {NORMAL_MAP}", pair.name);
+    }
+
+    let output = match &args.output {
+        Some(p) => p.clone(),
+        None => unused_output_path(Path::new("."), &format!("{}-{}", pair.name, mesh.name)),
+    };
+
+    let mut renderer = Renderer::new(RendererOptions {
+        fence_timeout: Duration::from_secs_f64(args.timeout),
+        ..settings.renderer_options()
+    })?;
+    if args.verbose {
+        eprintln!("device: {}", renderer.device_choice());
+    }
+    let out = renderer
+        .render(&pair, &mesh, normal_map.as_ref(), &settings)
+        .map_err(classify)?;
+    write_png(&output, &out)?;
+    if let Some(exr) = &args.float {
+        write_exr(exr, &out)?;
+    }
+    let messages = renderer.validation_messages();
+    let startup_ms = renderer.startup().as_secs_f64() * 1e3;
+    let device = renderer.device_name().to_string();
+    drop(renderer);
+    let process_ms = started.elapsed().as_secs_f64() * 1e3;
+
+    if args.json {
+        let report = Report {
+            shader: &pair.name,
+            model: &mesh.name,
+            output: &output,
+            float: args.float.as_deref(),
+            width: out.width,
+            height: out.height,
+            msaa: settings.msaa,
+            device: &device,
+            compiler: pair.interface.compiler,
+            compile_ms,
+            compile_cached: compiled.from_cache,
+            startup_ms,
+            timings: &out.timings,
+            process_ms,
+            nan_pixels: out.nan_pixels,
+            inf_pixels: out.inf_pixels,
+            first_bad_pixel: out.first_bad_pixel,
+            bound: &out.bound,
+            validation_messages: messages.clone(),
+        };
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        if args.verbose {
+            for line in &out.bound {
+                eprintln!("bound: {line}");
+            }
+        }
+        println!("{}", output.display());
+        let t = &out.timings;
+        println!(
+            "compile {compile_ms:.1} ms{}, vulkan start {startup_ms:.1} ms, pipeline {:.1} ms, \
+             draw {} (GPU), readback {:.1} ms, total {process_ms:.1} ms",
+            if compiled.from_cache { " (cached)" } else { "" },
+            t.pipeline_ms,
+            t.gpu_draw_ms
+                .map(|d| format!("{d:.2} ms"))
+                .unwrap_or_else(|| "n/a".into()),
+            t.readback_ms,
+        );
+    }
+    if out.nan_pixels + out.inf_pixels > 0 {
+        let (x, y) = out.first_bad_pixel.unwrap_or_default();
+        eprintln!(
+            "warning: {} pixel(s) are NaN and {} infinite (first at x {x}, y {y}); the PNG shows them as 0 or 1",
+            out.nan_pixels, out.inf_pixels
+        );
+    }
+    if !messages.is_empty() {
+        for m in &messages {
+            eprintln!("validation {m}");
+        }
+        return Err(anyhow::anyhow!(
+            "the validation layer reported {} message(s)",
+            messages.len()
+        ))
+        .context(format!("rendering {} on {}", pair.name, mesh.name));
+    }
+    Ok(ExitCode::from(exit::OK))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes_vectors_and_parameters_parse() {
+        assert_eq!(parse_size("640x480"), Ok((640, 480)));
+        assert_eq!(parse_size("0x0"), Ok((0, 0)));
+        assert!(parse_size("640").is_err());
+        assert!(parse_size("-1x5").is_err());
+        assert_eq!(parse_vec3("1, 2.5,-3"), Ok([1.0, 2.5, -3.0]));
+        assert!(parse_vec3("1,2").is_err());
+        assert!(parse_vec3("1,2,nan").is_err());
+        assert_eq!(
+            parse_set("tint=1,0,0.5"),
+            Ok(("tint".to_string(), vec![1.0, 0.0, 0.5]))
+        );
+        assert_eq!(parse_set("use_map=true"), Ok(("use_map".to_string(), vec![1.0])));
+        assert!(parse_set("=3").is_err());
+        assert!(parse_set("shininess").is_err());
+        assert_eq!(parse_msaa("4"), Ok(4));
+        assert!(parse_msaa("2").is_err());
+    }
+
+    #[test]
+    fn the_default_output_never_replaces_a_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let first = unused_output_path(dir.path(), "Phong_b-bunny");
+        assert_eq!(first, dir.path().join("Phong_b-bunny.png"));
+        std::fs::write(&first, b"mine").unwrap();
+        let second = unused_output_path(dir.path(), "Phong_b-bunny");
+        assert_eq!(second, dir.path().join("Phong_b-bunny-1.png"));
+        std::fs::write(&second, b"mine too").unwrap();
+        assert_eq!(
+            unused_output_path(dir.path(), "Phong_b-bunny"),
+            dir.path().join("Phong_b-bunny-2.png")
+        );
+    }
+}
