@@ -96,6 +96,9 @@ pub struct RendererOptions {
     /// The most memory the target, depth buffer and readback of one picture may
     /// take: a guard against sizes that would exhaust a CPU driver's host memory.
     pub max_target_bytes: u64,
+    /// Use VK_EXT_depth_clip_control where offered; `false` forces the projection
+    /// fix-up (`DepthMapping::ProjectionFixup`), as on devices without it.
+    pub depth_clip_control: bool,
 }
 
 impl Default for RendererOptions {
@@ -106,6 +109,7 @@ impl Default for RendererOptions {
             cache_dir: pipeline_cache::default_dir(),
             fence_timeout: Duration::from_secs(5),
             max_target_bytes: 4 << 30,
+            depth_clip_control: true,
         }
     }
 }
@@ -200,7 +204,7 @@ impl Renderer {
     pub fn new(options: RendererOptions) -> Result<Self, GpuError> {
         let start = Instant::now();
         let instance = Instance::new(options.validation)?;
-        let device = Device::new(instance, options.device_index)?;
+        let device = Device::new(instance, options.device_index, options.depth_clip_control)?;
         let cache = PipelineCache::new(&device, options.cache_dir.as_deref())?;
         Ok(Renderer {
             pipelines: HashMap::new(),

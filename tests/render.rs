@@ -396,3 +396,41 @@ fn pipelines_are_reused_in_process_and_the_cache_is_kept_on_disk() {
     assert!(loaded > 0, "{path:?} was loaded ({note:?})");
     assert_clean(&r);
 }
+
+#[test]
+fn both_depth_mappings_draw_the_same_picture() {
+    let mut mesh = cube();
+    // A quad close to the near plane and one behind the cube.
+    push_quad(&mut mesh, [0.3, 0.3], [0.5, 0.5], 1.2, [1.0, 0.0, 1.0]);
+    push_quad(&mut mesh, [-1.0, -1.0], [1.0, 1.0], -1.0, [0.5, 0.5, 0.5]);
+    let mut with_ext = renderer(None);
+    let mut fixup = shadelab::render::Renderer::new(shadelab::render::RendererOptions {
+        validation: true,
+        cache_dir: None,
+        depth_clip_control: false,
+        ..shadelab::render::RendererOptions::default()
+    })
+    .unwrap();
+    assert_eq!(
+        fixup.depth_mapping(),
+        shadelab::gpu::uniforms::DepthMapping::ProjectionFixup
+    );
+    let a = with_ext
+        .render(&flat_pair(), &mesh, None, &angled(64))
+        .unwrap();
+    let b = fixup
+        .render(&flat_pair(), &mesh, None, &angled(64))
+        .unwrap();
+    assert_clean(&with_ext);
+    assert_clean(&fixup);
+    let differing = a
+        .rgba
+        .chunks_exact(4)
+        .zip(b.rgba.chunks_exact(4))
+        .filter(|(p, q)| (0..3).any(|c| (p[c] - q[c]).abs() > 1.0 / 255.0))
+        .count();
+    // Depth values round differently, so a pixel or two on an intersection may
+    // flip; coverage and occlusion must match.
+    assert!(differing <= 2, "{differing} pixels differ");
+    assert!(covered(&a, [0.0; 3]).len() > 1000);
+}

@@ -230,7 +230,14 @@ pub struct Device {
 }
 
 impl Device {
-    pub fn new(instance: Arc<Instance>, index: Option<usize>) -> Result<Arc<Self>, GpuError> {
+    /// `depth_clip_control: false` leaves VK_EXT_depth_clip_control off even where
+    /// the device offers it (the projection fix-up is used instead).
+    pub fn new(
+        instance: Arc<Instance>,
+        index: Option<usize>,
+        depth_clip_control: bool,
+    ) -> Result<Arc<Self>, GpuError> {
+        let wanted_clip_control = depth_clip_control;
         let devices = list(&instance)?;
         let summaries: Vec<DeviceSummary> = devices.iter().map(|(_, s)| s.clone()).collect();
         let choice = choose(&summaries, index)?;
@@ -253,9 +260,10 @@ impl Device {
                     .get_physical_device_queue_family_properties(physical),
             )
         };
-        let depth_clip_control = extensions
-            .iter()
-            .any(|e| e.extension_name_as_c_str() == Ok(ash::ext::depth_clip_control::NAME));
+        let depth_clip_control = wanted_clip_control
+            && extensions
+                .iter()
+                .any(|e| e.extension_name_as_c_str() == Ok(ash::ext::depth_clip_control::NAME));
         let mut clip_features = vk::PhysicalDeviceDepthClipControlFeaturesEXT::default();
         if depth_clip_control {
             let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut clip_features);
