@@ -1,8 +1,11 @@
 //! Command-line flags (clap) and their translation into the library's checked
 //! configuration types. The library never sees clap.
 
+mod build;
+mod check;
 mod compare;
 mod devices;
+mod render;
 
 use clap::{Parser, Subcommand};
 use shadelab::{exit, UsageError};
@@ -12,11 +15,17 @@ use std::process::ExitCode;
 #[command(
     name = "shadelab",
     version,
-    about = "Compile, check and render GLSL 1.50 lighting shaders"
+    about = "Compile, check and render GLSL 1.50 lighting shaders",
+    args_conflicts_with_subcommands = true,
+    subcommand_negates_reqs = true
 )]
 struct Cli {
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
+    /// `shadelab SHADER MODEL [flags]`: the default command, `render` with the
+    /// output named SHADER-MODEL.png.
+    #[command(flatten)]
+    default: Option<render::RenderArgs>,
 }
 
 #[derive(Subcommand, Debug)]
@@ -27,6 +36,13 @@ enum Command {
     Compare(compare::CompareArgs),
     /// List the Vulkan devices and which one would be picked.
     Devices(devices::DevicesArgs),
+    /// Check shaders: GLSL 1.50 as the course's OpenGL viewer takes it, then
+    /// compiled for Vulkan with naga and glslang.
+    Check(check::CheckArgs),
+    /// Compile shader pairs to SPIR-V plus an interface description.
+    Build(build::BuildArgs),
+    /// Render a shader pair on a model to a PNG (and EXR) on Vulkan.
+    Render(render::RenderArgs),
 }
 
 pub fn main() -> ExitCode {
@@ -41,13 +57,26 @@ pub fn main() -> ExitCode {
             });
         }
     };
-    let result = match cli.command {
+    let command = match (cli.command, cli.default) {
+        (Some(c), _) => c,
+        // The seam for the interactive viewer: until it exists (and whenever no
+        // display is available) the default command renders to a file.
+        (None, Some(args)) => Command::Render(args),
+        (None, None) => {
+            let _ = <Cli as clap::CommandFactory>::command().print_help();
+            return ExitCode::from(exit::USAGE);
+        }
+    };
+    let result = match command {
         Command::List => {
             print!("{}", shadelab::interface::describe());
             Ok(ExitCode::from(exit::OK))
         }
         Command::Compare(args) => compare::run(args),
         Command::Devices(args) => devices::run(args),
+        Command::Check(args) => check::run(args),
+        Command::Build(args) => build::run(args),
+        Command::Render(args) => render::run(args),
     };
     match result {
         Ok(code) => code,

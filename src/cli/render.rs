@@ -183,7 +183,10 @@ impl RenderArgs {
                 .map(|b| b.map(|c| c as f32))
                 .unwrap_or(defaults.background),
             camera,
-            light: self.light.map(|p| Light { position: p }).unwrap_or_default(),
+            light: self
+                .light
+                .map(|p| Light { position: p })
+                .unwrap_or_default(),
             params,
             time: 0.0,
             validation: self.validation,
@@ -286,7 +289,10 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     };
     let samples_normal_map = pair.interface.textures.iter().any(|t| t.name == NORMAL_MAP);
     if normal_map.is_some() && !samples_normal_map && args.verbose {
-        eprintln!("note: --normal-map is not bound: {} does not sample {NORMAL_MAP}", pair.name);
+        eprintln!(
+            "note: --normal-map is not bound: {} does not sample {NORMAL_MAP}",
+            pair.name
+        );
     }
 
     let output = match &args.output {
@@ -393,7 +399,10 @@ mod tests {
             parse_set("tint=1,0,0.5"),
             Ok(("tint".to_string(), vec![1.0, 0.0, 0.5]))
         );
-        assert_eq!(parse_set("use_map=true"), Ok(("use_map".to_string(), vec![1.0])));
+        assert_eq!(
+            parse_set("use_map=true"),
+            Ok(("use_map".to_string(), vec![1.0]))
+        );
         assert!(parse_set("=3").is_err());
         assert!(parse_set("shininess").is_err());
         assert_eq!(parse_msaa("4"), Ok(4));
