@@ -303,7 +303,8 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     let mut renderer = Renderer::new(RendererOptions {
         fence_timeout: Duration::from_secs_f64(args.timeout),
         ..settings.renderer_options()
-    })?;
+    })
+    .map_err(|e| classify(e.into()))?;
     if args.verbose {
         eprintln!("device: {}", renderer.device_choice());
     }

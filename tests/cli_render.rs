@@ -1,0 +1,184 @@
+//! `shadelab render` and `shadelab SHADER MODEL` as a user runs them: real
+//! compiles and real lavapipe renders with validation on, checked by exit code,
+//! output files and messages.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::time::{Duration, Instant};
+
+fn shaders() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/shaders")
+}
+
+fn shadelab(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_shadelab"))
+        .current_dir(dir)
+        .args(args)
+        .env("XDG_CACHE_HOME", dir.join("cache"))
+        .output()
+        .unwrap()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn assert_no_panic(o: &Output) {
+    let e = stderr(o);
+    assert!(
+        !e.contains("panicked") && !e.contains("RUST_BACKTRACE"),
+        "{e}"
+    );
+}
+
+#[test]
+fn render_writes_the_png_the_exr_and_a_json_record() {
+    let dir = tempfile::tempdir().unwrap();
+    let sd = shaders();
+    let out = shadelab(
+        dir.path(),
+        &[
+            "render",
+            "normals",
+            "cube",
+            "-o",
+            "a.png",
+            "--float",
+            "a.exr",
+            "--size",
+            "64x48",
+            "--shader-dir",
+            sd.to_str().unwrap(),
+            "--validation",
+            "--json",
+            "--set",
+            "tint=1,0.5,0.25",
+        ],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(
+        (v["width"].as_u64(), v["height"].as_u64()),
+        (Some(64), Some(48))
+    );
+    assert_eq!(v["nan_pixels"].as_u64(), Some(0));
+    assert_eq!(v["validation_messages"].as_array().map(Vec::len), Some(0));
+    let bound = v["bound"].to_string();
+    assert!(bound.contains("tint = 1,0.5,0.25 (--set)"), "{bound}");
+    assert!(!bound.contains("texture"), "{bound}");
+    assert!(v["timings"]["gpu_draw_ms"].as_f64().is_some());
+    let png = image::open(dir.path().join("a.png")).unwrap();
+    assert_eq!((png.width(), png.height()), (64, 48));
+    let exr = image::open(dir.path().join("a.exr")).unwrap().to_rgba32f();
+    assert_eq!(exr.dimensions(), (64, 48));
+}
+
+#[test]
+fn the_default_command_never_replaces_a_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let sd = shaders();
+    let args = [
+        "Normals",
+        "cube",
+        "--size",
+        "32x32",
+        "--shader-dir",
+        sd.to_str().unwrap(),
+    ];
+    let first = shadelab(dir.path(), &args);
+    assert!(first.status.success(), "{}", stderr(&first));
+    let stdout = String::from_utf8_lossy(&first.stdout);
+    assert!(
+        stdout.contains("Normals-cube.png") && stdout.contains("draw"),
+        "{stdout}"
+    );
+    let made = dir.path().join("Normals-cube.png");
+    std::fs::write(&made, b"the user's own file").unwrap();
+    let second = shadelab(dir.path(), &args);
+    assert!(second.status.success(), "{}", stderr(&second));
+    assert_eq!(std::fs::read(&made).unwrap(), b"the user's own file");
+    assert!(String::from_utf8_lossy(&second.stdout).contains("Normals-cube-1.png"));
+    assert!(image::open(dir.path().join("Normals-cube-1.png")).is_ok());
+}
+
+#[test]
+fn bad_input_gives_a_clear_message_and_a_non_zero_exit() {
+    let dir = tempfile::tempdir().unwrap();
+    let sd = shaders();
+    let sd = sd.to_str().unwrap();
+    let not_png = shaders().join("not-a-png.txt");
+    let cases: Vec<(Vec<&str>, i32, &str)> = vec![
+        (vec!["--size", "0x0"], 2, "at least 1 pixel"),
+        (vec!["--size", "100000x100000"], 2, "at most"),
+        (vec!["--size", "huge"], 2, "WIDTHxHEIGHT"),
+        (
+            vec!["--set", "shininess=8"],
+            2,
+            "tint (vec3, default 1,1,1)",
+        ),
+        (vec!["--set", "tint=1"], 2, "expected 3 value(s)"),
+        (vec!["--msaa", "2"], 2, "1 or 4"),
+        (vec!["--device", "7"], 2, "--device 7"),
+        (
+            vec!["--normal-map", not_png.to_str().unwrap()],
+            1,
+            "not-a-png.txt",
+        ),
+    ];
+    for (extra, code, needle) in cases {
+        let mut args = vec![
+            "render",
+            "normals",
+            "cube",
+            "-o",
+            "x.png",
+            "--shader-dir",
+            sd,
+        ];
+        args.extend(&extra);
+        let out = shadelab(dir.path(), &args);
+        assert_eq!(out.status.code(), Some(code), "{extra:?}: {}", stderr(&out));
+        assert!(stderr(&out).contains(needle), "{extra:?}: {}", stderr(&out));
+        assert_no_panic(&out);
+    }
+    let out = shadelab(
+        dir.path(),
+        &["render", "normalz", "cube", "--shader-dir", sd],
+    );
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("Normals"), "{}", stderr(&out));
+    assert!(!dir.path().join("x.png").exists());
+}
+
+#[test]
+fn an_endless_shader_ends_with_an_error_in_a_few_seconds() {
+    let dir = tempfile::tempdir().unwrap();
+    let sd = shaders();
+    let start = Instant::now();
+    let out = shadelab(
+        dir.path(),
+        &[
+            "render",
+            "endless",
+            "sphere",
+            "-o",
+            "x.png",
+            "--timeout",
+            "1",
+            "--shader-dir",
+            sd.to_str().unwrap(),
+        ],
+    );
+    let took = start.elapsed();
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("did not finish within 1s"),
+        "{}",
+        stderr(&out)
+    );
+    assert_no_panic(&out);
+    assert!(
+        took < Duration::from_secs(15),
+        "the process took {took:?} to end"
+    );
+}
