@@ -18,6 +18,7 @@ pub mod compiler;
 pub mod frame;
 pub mod interface;
 pub mod model;
+pub mod scene;
 pub mod texture;
 
 /// A mistake in how shadelab was called (bad flag value, unknown name): exit code 2.

@@ -1,0 +1,673 @@
+//! Scenes: everything one picture needs besides the shader source.
+//!
+//! In: a small TOML file (`scenes/phong_b.toml`, format in `docs/scenes.md`) naming
+//! the shader pair, the model, the normal map, the light, the camera, the image size,
+//! MSAA, the background and user-parameter values; or the name of such a file in a
+//! scenes folder (case-insensitive, `Scene::find`). Out: a checked [`Scene`], with
+//! file references resolved relative to the scene file, that command-line
+//! [`SceneOverrides`] can be laid over. Refuses: unreadable files, TOML syntax errors
+//! and unknown keys (with line and column), out-of-range values (size, MSAA, camera
+//! distance, non-finite numbers), malformed parameter values, unknown scene names
+//! (with the available names and the closest one).
+
+use crate::camera::{Light, OrbitCamera};
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+/// The largest image side a scene may ask for; the runner may refuse less when the
+/// device's limit is lower.
+pub const MAX_SIZE: u32 = 16384;
+
+/// The image size when a scene does not say.
+pub const DEFAULT_SIZE: (u32, u32) = (512, 512);
+
+#[derive(Debug, thiserror::Error)]
+pub enum SceneError {
+    #[error("cannot read scene {}: {source}", path.display())]
+    Read {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("scene {}: {message}", path.display())]
+    Parse { path: PathBuf, message: String },
+    #[error("scene {}: `{field}`: {message}", path.display())]
+    Invalid {
+        path: PathBuf,
+        field: String,
+        message: String,
+    },
+    #[error("cannot list scenes in {}: {source}", dir.display())]
+    ReadDir {
+        dir: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("no scene named `{name}` in {}{}", dir.display(), not_found_hint(available, suggestion))]
+    NotFound {
+        name: String,
+        dir: PathBuf,
+        available: Vec<String>,
+        suggestion: Option<String>,
+    },
+    #[error("override `{field}`: {message}")]
+    Override { field: String, message: String },
+}
+
+fn not_found_hint(available: &[String], suggestion: &Option<String>) -> String {
+    let mut s = String::new();
+    if let Some(best) = suggestion {
+        s.push_str(&format!("; did you mean `{best}`?"));
+    }
+    if available.is_empty() {
+        s.push_str(" (the folder has no .toml scenes)");
+    } else {
+        s.push_str(&format!(" (available: {})", available.join(", ")));
+    }
+    s
+}
+
+/// A model or normal map: a built-in name the loaders know (`bunny`, `uv-torus`,
+/// `bumpy`), or a file.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum AssetRef {
+    Builtin(String),
+    File(PathBuf),
+}
+
+impl AssetRef {
+    /// Reads a value as written in a scene or on the command line. A value with a
+    /// path separator, or one that names an existing file under `base`, is a file
+    /// (kept relative to `base`); anything else is a built-in name, so that a scene
+    /// saying `model = "bunny.obj"` gets the built-in bunny unless a `bunny.obj`
+    /// lies next to it.
+    pub fn resolve(value: &str, base: &Path) -> AssetRef {
+        let candidate = base.join(value);
+        if value.contains('/') || value.contains(std::path::MAIN_SEPARATOR) || candidate.is_file() {
+            AssetRef::File(candidate)
+        } else {
+            AssetRef::Builtin(value.to_string())
+        }
+    }
+
+    /// The argument for `model::load` / `texture::load_normal_map`, which take a
+    /// built-in name or a path.
+    pub fn load_arg(&self) -> String {
+        match self {
+            AssetRef::Builtin(name) => name.clone(),
+            AssetRef::File(path) => path.to_string_lossy().into_owned(),
+        }
+    }
+}
+
+impl fmt::Display for AssetRef {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            AssetRef::Builtin(name) => f.write_str(name),
+            AssetRef::File(path) => write!(f, "{}", path.display()),
+        }
+    }
+}
+
+/// One checked scene.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scene {
+    /// The file stem (`phong_b`), or `command-line` for a scene built from flags.
+    pub name: String,
+    /// Where it was read from.
+    pub path: Option<PathBuf>,
+    /// A problem name (`Phong_b`) or a path to either file of a pair.
+    pub shader: String,
+    pub model: AssetRef,
+    pub normal_map: Option<AssetRef>,
+    /// Grid resolution for parametric models (the uv-torus); `None`: the loader's
+    /// default.
+    pub grid: Option<u32>,
+    pub light: Light,
+    pub camera: OrbitCamera,
+    pub size: (u32, u32),
+    /// 1 or 4.
+    pub msaa: u32,
+    /// Linear RGB in [0, 1].
+    pub background: [f32; 3],
+    /// User-parameter values by uniform name, scalar components in order (a bool or
+    /// int is one component; a `vec3` three).
+    pub params: BTreeMap<String, Vec<f64>>,
+}
+
+/// Values given on the command line; each `Some` replaces the scene's value and
+/// `params` are laid over the scene's parameters name by name.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SceneOverrides {
+    /// A model name or a path relative to the current folder.
+    pub model: Option<String>,
+    pub normal_map: Option<String>,
+    pub grid: Option<u32>,
+    pub light: Option<[f64; 3]>,
+    /// Azimuth, elevation (degrees) and distance.
+    pub camera: Option<(f64, f64, f64)>,
+    pub size: Option<(u32, u32)>,
+    pub msaa: Option<u32>,
+    pub background: Option<[f32; 3]>,
+    pub params: BTreeMap<String, Vec<f64>>,
+}
+
+/// The file format as written (see `docs/scenes.md`); checked into a [`Scene`].
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SceneFile {
+    shader: String,
+    model: String,
+    normal_map: Option<String>,
+    grid: Option<u32>,
+    light: Option<[f64; 3]>,
+    camera: Option<CameraFile>,
+    size: Option<[u32; 2]>,
+    msaa: Option<u32>,
+    background: Option<[f32; 3]>,
+    #[serde(default)]
+    params: BTreeMap<String, toml::Value>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CameraFile {
+    azimuth: Option<f64>,
+    elevation: Option<f64>,
+    distance: Option<f64>,
+    fov_y: Option<f64>,
+}
+
+impl Scene {
+    /// Reads and checks one scene file.
+    pub fn load(path: &Path) -> Result<Scene, SceneError> {
+        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Scene::parse(&text, path)
+    }
+
+    /// Checks scene text as if read from `path` (which names it and anchors its
+    /// relative file references).
+    pub fn parse(text: &str, path: &Path) -> Result<Scene, SceneError> {
+        let file: SceneFile = toml::from_str(text).map_err(|e| SceneError::Parse {
+            path: path.to_path_buf(),
+            message: e.to_string().trim_end().to_string(),
+        })?;
+        let invalid = |field: &str, message: String| SceneError::Invalid {
+            path: path.to_path_buf(),
+            field: field.to_string(),
+            message,
+        };
+        let base = path.parent().unwrap_or(Path::new("."));
+        if file.shader.trim().is_empty() {
+            return Err(invalid("shader", "must name a shader pair".into()));
+        }
+        if file.model.trim().is_empty() {
+            return Err(invalid("model", "must name a model".into()));
+        }
+        let defaults = OrbitCamera::default();
+        let camera = match file.camera {
+            None => defaults,
+            Some(c) => OrbitCamera {
+                azimuth_deg: c.azimuth.unwrap_or(defaults.azimuth_deg),
+                elevation_deg: c.elevation.unwrap_or(defaults.elevation_deg),
+                distance: c.distance.unwrap_or(defaults.distance),
+                fov_y_deg: c.fov_y.unwrap_or(defaults.fov_y_deg),
+            },
+        };
+        let mut params = BTreeMap::new();
+        for (name, value) in &file.params {
+            let components =
+                param_components(value).map_err(|m| invalid(&format!("params.{name}"), m))?;
+            params.insert(name.clone(), components);
+        }
+        let scene = Scene {
+            name: path
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default(),
+            path: Some(path.to_path_buf()),
+            shader: file.shader,
+            model: AssetRef::resolve(&file.model, base),
+            normal_map: file.normal_map.map(|n| AssetRef::resolve(&n, base)),
+            grid: file.grid,
+            light: file
+                .light
+                .map(|position| Light { position })
+                .unwrap_or_default(),
+            camera,
+            size: file.size.map(|[w, h]| (w, h)).unwrap_or(DEFAULT_SIZE),
+            msaa: file.msaa.unwrap_or(1),
+            background: file.background.unwrap_or([0.0; 3]),
+            params,
+        };
+        scene
+            .check()
+            .map_err(|(field, message)| invalid(field, message))?;
+        Ok(scene)
+    }
+
+    /// Finds the scene called `name` (the file stem, case-insensitive) in `dir`.
+    pub fn find(name: &str, dir: &Path) -> Result<Scene, SceneError> {
+        let available = Scene::available(dir)?;
+        let wanted = name.to_lowercase();
+        if let Some((_, path)) = available.iter().find(|(n, _)| n.to_lowercase() == wanted) {
+            return Scene::load(path);
+        }
+        let names: Vec<String> = available.into_iter().map(|(n, _)| n).collect();
+        let suggestion = names
+            .iter()
+            .map(|n| (strsim::jaro_winkler(&wanted, &n.to_lowercase()), n))
+            .filter(|(score, _)| *score > 0.8)
+            .max_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|(_, n)| n.clone());
+        Err(SceneError::NotFound {
+            name: name.to_string(),
+            dir: dir.to_path_buf(),
+            available: names,
+            suggestion,
+        })
+    }
+
+    /// The scenes in `dir`: (name, path) for every `*.toml`, sorted by name.
+    pub fn available(dir: &Path) -> Result<Vec<(String, PathBuf)>, SceneError> {
+        let read_dir = |source| SceneError::ReadDir {
+            dir: dir.to_path_buf(),
+            source,
+        };
+        let mut found = Vec::new();
+        for entry in std::fs::read_dir(dir).map_err(read_dir)? {
+            let path = entry.map_err(read_dir)?.path();
+            if path.extension().is_some_and(|e| e == "toml") && path.is_file() {
+                if let Some(stem) = path.file_stem() {
+                    found.push((stem.to_string_lossy().into_owned(), path));
+                }
+            }
+        }
+        found.sort();
+        Ok(found)
+    }
+
+    /// Lays command-line values over the scene; paths in `overrides` are relative to
+    /// the current folder. The result is checked like a scene file.
+    pub fn with_overrides(mut self, overrides: &SceneOverrides) -> Result<Scene, SceneError> {
+        let cwd = Path::new(".");
+        if let Some(model) = &overrides.model {
+            self.model = AssetRef::resolve(model, cwd);
+        }
+        if let Some(map) = &overrides.normal_map {
+            self.normal_map = Some(AssetRef::resolve(map, cwd));
+        }
+        if let Some(grid) = overrides.grid {
+            self.grid = Some(grid);
+        }
+        if let Some(position) = overrides.light {
+            self.light = Light { position };
+        }
+        if let Some((azimuth, elevation, distance)) = overrides.camera {
+            self.camera.azimuth_deg = azimuth;
+            self.camera.elevation_deg = elevation;
+            self.camera.distance = distance;
+        }
+        if let Some(size) = overrides.size {
+            self.size = size;
+        }
+        if let Some(msaa) = overrides.msaa {
+            self.msaa = msaa;
+        }
+        if let Some(background) = overrides.background {
+            self.background = background;
+        }
+        for (name, value) in &overrides.params {
+            self.params.insert(name.clone(), value.clone());
+        }
+        self.check()
+            .map_err(|(field, message)| SceneError::Override {
+                field: field.to_string(),
+                message,
+            })?;
+        Ok(self)
+    }
+
+    /// The range checks shared by files and overrides: (field, message) on failure.
+    fn check(&self) -> Result<(), (&'static str, String)> {
+        let (w, h) = self.size;
+        if w == 0 || h == 0 || w > MAX_SIZE || h > MAX_SIZE {
+            return Err((
+                "size",
+                format!("{w}x{h} is outside 1x1 ..= {MAX_SIZE}x{MAX_SIZE}"),
+            ));
+        }
+        if self.msaa != 1 && self.msaa != 4 {
+            return Err(("msaa", format!("{} is not 1 or 4", self.msaa)));
+        }
+        if self.grid == Some(0) {
+            return Err(("grid", "must be at least 1".into()));
+        }
+        if !self.light.position.iter().all(|x| x.is_finite()) {
+            return Err(("light", "coordinates must be finite".into()));
+        }
+        let c = &self.camera;
+        if !(c.azimuth_deg.is_finite() && c.elevation_deg.is_finite()) {
+            return Err(("camera", "angles must be finite".into()));
+        }
+        if !(c.distance.is_finite() && c.distance > 0.0) {
+            return Err((
+                "camera",
+                format!("distance {} must be finite and > 0", c.distance),
+            ));
+        }
+        if !(c.fov_y_deg > 0.0 && c.fov_y_deg < 180.0) {
+            return Err((
+                "camera",
+                format!("fov_y {} must lie in (0, 180) degrees", c.fov_y_deg),
+            ));
+        }
+        if !self
+            .background
+            .iter()
+            .all(|x| x.is_finite() && (0.0..=1.0).contains(x))
+        {
+            return Err(("background", "components must lie in [0, 1]".into()));
+        }
+        for (name, value) in &self.params {
+            if !is_identifier(name) {
+                return Err(("params", format!("`{name}` is not a GLSL identifier")));
+            }
+            if value.is_empty() || value.len() > 4 || !value.iter().all(|x| x.is_finite()) {
+                return Err(("params", format!("`{name}` needs 1 to 4 finite components")));
+            }
+        }
+        Ok(())
+    }
+}
+
+fn is_identifier(name: &str) -> bool {
+    let mut chars = name.chars();
+    chars
+        .next()
+        .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+}
+
+/// A TOML parameter value as scalar components: a number, a bool (1 or 0), or an
+/// array of 1 to 4 numbers.
+fn param_components(value: &toml::Value) -> Result<Vec<f64>, String> {
+    let scalar = |v: &toml::Value| match v {
+        toml::Value::Float(f) => Some(*f),
+        toml::Value::Integer(i) => Some(*i as f64),
+        toml::Value::Boolean(b) => Some(if *b { 1.0 } else { 0.0 }),
+        _ => None,
+    };
+    let components = match value {
+        toml::Value::Array(items) => items
+            .iter()
+            .map(scalar)
+            .collect::<Option<Vec<f64>>>()
+            .ok_or_else(|| "array items must be numbers or booleans".to_string())?,
+        other => vec![scalar(other).ok_or_else(|| {
+            format!(
+                "a {} is not a parameter value (use a number, a boolean or an array)",
+                other.type_str()
+            )
+        })?],
+    };
+    if components.is_empty() || components.len() > 4 {
+        return Err(format!("{} components; 1 to 4 expected", components.len()));
+    }
+    if !components.iter().all(|x| x.is_finite()) {
+        return Err("components must be finite".into());
+    }
+    Ok(components)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<Scene, SceneError> {
+        Scene::parse(text, Path::new("/scenes/test.toml"))
+    }
+
+    #[test]
+    fn a_minimal_scene_takes_the_documented_defaults() {
+        let s = parse("shader = \"Phong_b\"\nmodel = \"bunny\"\n").unwrap();
+        assert_eq!(s.name, "test");
+        assert_eq!(s.shader, "Phong_b");
+        assert_eq!(s.model, AssetRef::Builtin("bunny".into()));
+        assert_eq!(s.normal_map, None);
+        assert_eq!(s.camera, OrbitCamera::default());
+        assert_eq!(s.light, Light::default());
+        assert_eq!(s.size, DEFAULT_SIZE);
+        assert_eq!(s.msaa, 1);
+        assert!(s.params.is_empty());
+    }
+
+    #[test]
+    fn every_field_is_read() {
+        let s = parse(
+            r#"
+            shader = "UV"
+            model = "uv-torus"
+            normal_map = "bumpy"
+            grid = 96
+            light = [1.0, 2.0, 3.0]
+            camera = { azimuth = 30.0, elevation = 45.0, distance = 2.5, fov_y = 40.0 }
+            size = [320, 200]
+            msaa = 4
+            background = [0.1, 0.2, 0.3]
+            [params]
+            shininess = 64
+            rho0 = [1.0, 0.5, 0.25]
+            use_normal_map = false
+            "#,
+        )
+        .unwrap();
+        assert_eq!(s.normal_map, Some(AssetRef::Builtin("bumpy".into())));
+        assert_eq!(s.grid, Some(96));
+        assert_eq!(s.light.position, [1.0, 2.0, 3.0]);
+        assert_eq!(
+            (
+                s.camera.azimuth_deg,
+                s.camera.elevation_deg,
+                s.camera.distance
+            ),
+            (30.0, 45.0, 2.5)
+        );
+        assert_eq!(s.camera.fov_y_deg, 40.0);
+        assert_eq!(s.size, (320, 200));
+        assert_eq!(s.msaa, 4);
+        assert_eq!(s.background, [0.1, 0.2, 0.3]);
+        assert_eq!(s.params["shininess"], vec![64.0]);
+        assert_eq!(s.params["rho0"], vec![1.0, 0.5, 0.25]);
+        assert_eq!(s.params["use_normal_map"], vec![0.0]);
+    }
+
+    #[test]
+    fn a_partial_camera_keeps_the_other_defaults() {
+        let s = parse("shader = \"a\"\nmodel = \"cube\"\ncamera = { azimuth = 90.0 }\n").unwrap();
+        let d = OrbitCamera::default();
+        assert_eq!(s.camera.azimuth_deg, 90.0);
+        assert_eq!(s.camera.elevation_deg, d.elevation_deg);
+        assert_eq!(s.camera.distance, d.distance);
+    }
+
+    #[test]
+    fn files_are_resolved_relative_to_the_scene() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("mine.obj"), "v 0 0 0\n").unwrap();
+        let path = dir.path().join("s.toml");
+        std::fs::write(
+            &path,
+            "shader = \"Phong_b\"\nmodel = \"mine.obj\"\nnormal_map = \"maps/n.png\"\n",
+        )
+        .unwrap();
+        let s = Scene::load(&path).unwrap();
+        assert_eq!(s.model, AssetRef::File(dir.path().join("mine.obj")));
+        assert_eq!(
+            s.normal_map,
+            Some(AssetRef::File(dir.path().join("maps/n.png")))
+        );
+    }
+
+    #[test]
+    fn a_builtin_name_stays_a_name_when_no_file_shadows_it() {
+        let s = parse("shader = \"a\"\nmodel = \"bunny.obj\"\n").unwrap();
+        assert_eq!(s.model, AssetRef::Builtin("bunny.obj".into()));
+        assert_eq!(s.model.load_arg(), "bunny.obj");
+    }
+
+    #[test]
+    fn syntax_errors_name_the_file_and_line() {
+        let err = parse("shader = \"a\"\nmodel = \n").unwrap_err();
+        let text = err.to_string();
+        assert!(matches!(err, SceneError::Parse { .. }));
+        assert!(text.contains("/scenes/test.toml"), "{text}");
+        assert!(text.contains("line 2"), "{text}");
+    }
+
+    #[test]
+    fn unknown_keys_are_refused_with_their_name() {
+        let err = parse("shader = \"a\"\nmodel = \"cube\"\nshinyness = 3.0\n").unwrap_err();
+        assert!(err.to_string().contains("shinyness"), "{err}");
+        let err =
+            parse("shader = \"a\"\nmodel = \"cube\"\ncamera = { azimut = 3.0 }\n").unwrap_err();
+        assert!(err.to_string().contains("azimut"), "{err}");
+    }
+
+    #[test]
+    fn missing_required_fields_are_named() {
+        let err = parse("model = \"cube\"\n").unwrap_err();
+        assert!(err.to_string().contains("shader"), "{err}");
+    }
+
+    #[test]
+    fn out_of_range_values_are_refused() {
+        let cases = [
+            ("size = [0, 10]", "size"),
+            ("size = [100000, 10]", "size"),
+            ("msaa = 2", "msaa"),
+            ("grid = 0", "grid"),
+            ("camera = { distance = 0.0 }", "camera"),
+            ("camera = { distance = -3.0 }", "camera"),
+            ("camera = { fov_y = 180.0 }", "camera"),
+            ("light = [1.0, nan, 0.0]", "light"),
+            ("background = [2.0, 0.0, 0.0]", "background"),
+        ];
+        for (line, field) in cases {
+            let err = parse(&format!("shader = \"a\"\nmodel = \"cube\"\n{line}\n")).unwrap_err();
+            match &err {
+                SceneError::Invalid { field: f, .. } => assert_eq!(f, field, "{line}"),
+                other => panic!("{line}: {other}"),
+            }
+        }
+    }
+
+    #[test]
+    fn malformed_parameters_are_refused() {
+        for value in ["\"shiny\"", "[]", "[1, 2, 3, 4, 5]", "[1, \"x\"]", "inf"] {
+            let err = parse(&format!(
+                "shader = \"a\"\nmodel = \"cube\"\n[params]\nshininess = {value}\n"
+            ))
+            .unwrap_err();
+            assert!(
+                err.to_string().contains("params.shininess"),
+                "{value}: {err}"
+            );
+        }
+    }
+
+    #[test]
+    fn overrides_replace_and_merge() {
+        let s = parse("shader = \"a\"\nmodel = \"cube\"\n[params]\nshininess = 8.0\nks = 0.5\n")
+            .unwrap();
+        let mut params = BTreeMap::new();
+        params.insert("shininess".to_string(), vec![64.0]);
+        params.insert("m".to_string(), vec![0.4]);
+        let o = SceneOverrides {
+            model: Some("sphere".into()),
+            light: Some([0.0, 5.0, 0.0]),
+            camera: Some((10.0, 5.0, 4.0)),
+            size: Some((64, 32)),
+            msaa: Some(4),
+            params,
+            ..SceneOverrides::default()
+        };
+        let s = s.with_overrides(&o).unwrap();
+        assert_eq!(s.model, AssetRef::Builtin("sphere".into()));
+        assert_eq!(s.light.position, [0.0, 5.0, 0.0]);
+        assert_eq!(
+            (
+                s.camera.azimuth_deg,
+                s.camera.elevation_deg,
+                s.camera.distance
+            ),
+            (10.0, 5.0, 4.0)
+        );
+        assert_eq!(s.camera.fov_y_deg, OrbitCamera::default().fov_y_deg);
+        assert_eq!(s.size, (64, 32));
+        assert_eq!(s.msaa, 4);
+        assert_eq!(s.params["shininess"], vec![64.0]);
+        assert_eq!(s.params["ks"], vec![0.5]);
+        assert_eq!(s.params["m"], vec![0.4]);
+    }
+
+    #[test]
+    fn bad_overrides_are_refused() {
+        let s = parse("shader = \"a\"\nmodel = \"cube\"\n").unwrap();
+        let o = SceneOverrides {
+            size: Some((0, 0)),
+            ..SceneOverrides::default()
+        };
+        let err = s.with_overrides(&o).unwrap_err();
+        assert!(matches!(err, SceneError::Override { ref field, .. } if field == "size"));
+    }
+
+    #[test]
+    fn every_shipped_scene_loads_and_names_a_shipped_pair() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let scenes = Scene::available(&root.join("scenes")).unwrap();
+        assert!(scenes.len() >= 8, "{scenes:?}");
+        for (name, path) in scenes {
+            let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+            assert_eq!(scene.name, name);
+            for prefix in ["vs", "fs"] {
+                let file = root
+                    .join("glsl")
+                    .join(format!("{prefix}{}.txt", scene.shader));
+                assert!(file.is_file(), "{name}: {} is missing", file.display());
+            }
+        }
+    }
+
+    #[test]
+    fn find_is_case_insensitive_and_suggests_on_a_miss() {
+        let dir = tempfile::tempdir().unwrap();
+        for name in ["phong_b", "toon"] {
+            std::fs::write(
+                dir.path().join(format!("{name}.toml")),
+                "shader = \"x\"\nmodel = \"cube\"\n",
+            )
+            .unwrap();
+        }
+        assert_eq!(Scene::find("Phong_B", dir.path()).unwrap().name, "phong_b");
+        match Scene::find("phong_c", dir.path()).unwrap_err() {
+            SceneError::NotFound {
+                available,
+                suggestion,
+                ..
+            } => {
+                assert_eq!(available, vec!["phong_b", "toon"]);
+                assert_eq!(suggestion.as_deref(), Some("phong_b"));
+            }
+            other => panic!("{other}"),
+        }
+        let missing = dir.path().join("nope");
+        assert!(matches!(
+            Scene::find("toon", &missing),
+            Err(SceneError::ReadDir { .. })
+        ));
+    }
+}
