@@ -11,6 +11,8 @@
 //! (with the available names and the closest one).
 
 use crate::camera::{Light, OrbitCamera};
+use crate::model::{Mesh, ModelError, ModelOptions};
+use crate::texture::{NormalMap, TextureError};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::fmt;
@@ -52,6 +54,10 @@ pub enum SceneError {
     },
     #[error("override `{field}`: {message}")]
     Override { field: String, message: String },
+    #[error("scene {scene}: {source}")]
+    Model { scene: String, source: ModelError },
+    #[error("scene {scene}: {source}")]
+    NormalMap { scene: String, source: TextureError },
 }
 
 fn not_found_hint(available: &[String], suggestion: &Option<String>) -> String {
@@ -329,6 +335,40 @@ impl Scene {
                 message,
             })?;
         Ok(self)
+    }
+
+    /// How the model loader is asked for this scene's model.
+    pub fn model_options(&self) -> ModelOptions {
+        let defaults = ModelOptions::default();
+        ModelOptions {
+            grid: self.grid.unwrap_or(defaults.grid),
+            ..defaults
+        }
+    }
+
+    /// The scene's model, loaded.
+    pub fn load_mesh(&self) -> Result<Mesh, SceneError> {
+        crate::model::load(&self.model.load_arg(), &self.model_options()).map_err(|source| {
+            SceneError::Model {
+                scene: self.name.clone(),
+                source,
+            }
+        })
+    }
+
+    /// The scene's normal map, loaded, or `None` when it names none.
+    pub fn load_normal_map(&self) -> Result<Option<NormalMap>, SceneError> {
+        self.normal_map
+            .as_ref()
+            .map(|map| {
+                crate::texture::load_normal_map(&map.load_arg()).map_err(|source| {
+                    SceneError::NormalMap {
+                        scene: self.name.clone(),
+                        source,
+                    }
+                })
+            })
+            .transpose()
     }
 
     /// The range checks shared by files and overrides: (field, message) on failure.
@@ -640,6 +680,29 @@ mod tests {
                 assert!(file.is_file(), "{name}: {} is missing", file.display());
             }
         }
+    }
+
+    #[test]
+    fn the_shipped_scenes_assets_load() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        for (name, path) in Scene::available(&root.join("scenes")).unwrap() {
+            let scene = Scene::load(&path).unwrap();
+            let mesh = scene.load_mesh().unwrap_or_else(|e| panic!("{name}: {e}"));
+            assert!(mesh.triangle_count() > 0, "{name}");
+            scene
+                .load_normal_map()
+                .unwrap_or_else(|e| panic!("{name}: {e}"));
+        }
+    }
+
+    #[test]
+    fn a_missing_model_file_names_the_scene_and_the_file() {
+        let s = parse("shader = \"a\"\nmodel = \"models/none.obj\"\n").unwrap();
+        let text = s.load_mesh().unwrap_err().to_string();
+        assert!(
+            text.contains("scene test") && text.contains("none.obj"),
+            "{text}"
+        );
     }
 
     #[test]
