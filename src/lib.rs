@@ -21,6 +21,7 @@ pub mod gpu;
 pub mod interface;
 pub mod model;
 pub mod render;
+pub mod scene;
 pub mod texture;
 
 /// A mistake in how shadelab was called (bad flag value, unknown name): exit code 2.
