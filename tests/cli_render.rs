@@ -182,3 +182,51 @@ fn an_endless_shader_ends_with_an_error_in_a_few_seconds() {
         "the process took {took:?} to end"
     );
 }
+
+#[test]
+fn without_a_model_the_shader_names_a_scene_and_flags_override_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let glsl = root.join("glsl");
+    let scenes = root.join("scenes");
+    let out = shadelab(
+        dir.path(),
+        &[
+            "render",
+            "uv",
+            "-o",
+            "uv.png",
+            "--size",
+            "40x30",
+            "--validation",
+            "--json",
+            "--shader-dir",
+            glsl.to_str().unwrap(),
+            "--scene-dir",
+            scenes.to_str().unwrap(),
+        ],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["model"], "uv-torus");
+    assert_eq!(
+        (v["width"].as_u64(), v["height"].as_u64()),
+        (Some(40), Some(30))
+    );
+    assert!(
+        v["bound"].to_string().contains("normal map 'bumpy'"),
+        "{}",
+        v["bound"]
+    );
+
+    let out = shadelab(
+        dir.path(),
+        &["render", "phongb", "--scene-dir", scenes.to_str().unwrap()],
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("did you mean `phong_b`"),
+        "{}",
+        stderr(&out)
+    );
+}

@@ -1,6 +1,8 @@
 //! `shadelab render SHADER MODEL` and the default command `shadelab SHADER MODEL`:
 //! the flags, their translation into [`RenderSettings`], the output-file policy,
-//! and the report (path, timings, `--verbose` bindings, `--json`).
+//! and the report (path, timings, `--verbose` bindings, `--json`). Without MODEL,
+//! SHADER names a scene in `--scene-dir` (docs/scenes.md), and the flags given
+//! override it.
 //!
 //! Output policy: `-o FILE` writes FILE (replacing it: the user named it). Without
 //! `-o` the picture goes to `SHADER-MODEL.png` in the current folder, and when
@@ -16,10 +18,12 @@ use shadelab::compiler::driver::source_texts;
 use shadelab::compiler::{compile_pair, diagnostic, CompileOptions, CompilerKind};
 use shadelab::gpu::GpuError;
 use shadelab::interface::NORMAL_MAP;
-use shadelab::model::{self, ModelOptions};
+use shadelab::model::{self, Mesh, ModelOptions};
 use shadelab::render::{
     write_exr, write_png, RenderError, RenderSettings, RenderTimings, Renderer, RendererOptions,
 };
+use shadelab::scene::{Scene, SceneError, SceneOverrides};
+use shadelab::texture::NormalMap;
 use shadelab::{exit, texture, UsageError};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -32,15 +36,15 @@ pub struct RenderArgs {
     /// folder, any case) or the path of either file of a pair.
     pub shader: String,
     /// A model file (OBJ) or a built-in: bunny.obj, teapot.obj, sphere, torus,
-    /// cube, plane, uv-torus.
-    pub model: String,
+    /// cube, plane, uv-torus. Without it, SHADER names a scene.
+    pub model: Option<String>,
     /// The PNG to write (replaced if it exists). Default: SHADER-MODEL.png in the
     /// current folder, never replacing a file (-1, -2, ... are appended).
     #[arg(short, long, value_name = "PNG")]
     pub output: Option<PathBuf>,
-    /// Image size.
-    #[arg(long, value_name = "WxH", default_value = "512x512", value_parser = parse_size)]
-    pub size: (u32, u32),
+    /// Image size [default: 512x512, or the scene's].
+    #[arg(long, value_name = "WxH", value_parser = parse_size)]
+    pub size: Option<(u32, u32)>,
     /// Also write the unclamped RGBA32F picture as OpenEXR.
     #[arg(long = "float", value_name = "EXR")]
     pub float: Option<PathBuf>,
@@ -59,15 +63,18 @@ pub struct RenderArgs {
     /// Background colour, components in [0, 1].
     #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
     pub background: Option<[f64; 3]>,
-    /// Samples per pixel: 1 or 4.
-    #[arg(long, default_value_t = 1, value_parser = parse_msaa)]
-    pub msaa: u32,
+    /// Samples per pixel: 1 or 4 [default: 1, or the scene's].
+    #[arg(long, value_parser = parse_msaa)]
+    pub msaa: Option<u32>,
     /// Draw this compiler's SPIR-V (default: naga's, glslang's when naga fails).
     #[arg(long, value_enum)]
     pub compiler: Option<CompilerArg>,
     /// Where problem names are looked up.
     #[arg(long, value_name = "DIR", default_value = "glsl")]
     pub shader_dir: PathBuf,
+    /// Where scenes are looked up when no MODEL is given.
+    #[arg(long, value_name = "DIR", default_value = "scenes")]
+    pub scene_dir: PathBuf,
     /// Use Vulkan device N (see `shadelab devices`).
     #[arg(long, value_name = "N")]
     pub device: Option<usize>,
@@ -176,8 +183,8 @@ impl RenderArgs {
             )));
         }
         Ok(RenderSettings {
-            size: self.size,
-            msaa: self.msaa,
+            size: self.size.unwrap_or(defaults.size),
+            msaa: self.msaa.unwrap_or(defaults.msaa),
             background: self
                 .background
                 .map(|b| b.map(|c| c as f32))
@@ -192,6 +199,74 @@ impl RenderArgs {
             validation: self.validation,
             device_index: self.device,
             verbose: self.verbose,
+        })
+    }
+}
+
+/// What one picture is made of, from the flags or from a scene under them.
+struct Job {
+    shader: String,
+    mesh: Mesh,
+    normal_map: Option<NormalMap>,
+    settings: RenderSettings,
+}
+
+impl RenderArgs {
+    fn job(&self) -> anyhow::Result<Job> {
+        let settings = self.settings()?;
+        let Some(model) = &self.model else {
+            return self.scene_job(settings);
+        };
+        let mut model_options = ModelOptions::default();
+        if let Some(grid) = self.grid {
+            model_options.grid = grid;
+        }
+        Ok(Job {
+            shader: self.shader.clone(),
+            mesh: model::load(model, &model_options)?,
+            normal_map: match &self.normal_map {
+                Some(name) => Some(texture::load_normal_map(name)?),
+                None => None,
+            },
+            settings,
+        })
+    }
+
+    /// The scene named SHADER with the given flags laid over it.
+    fn scene_job(&self, flags: RenderSettings) -> anyhow::Result<Job> {
+        let overrides = SceneOverrides {
+            model: None,
+            normal_map: self.normal_map.clone(),
+            grid: self.grid,
+            light: self.light,
+            camera: self.camera.map(|[a, e, d]| (a, e, d)),
+            size: self.size,
+            msaa: self.msaa,
+            background: self.background.map(|b| b.map(|c| c as f32)),
+            params: flags.params.clone(),
+        };
+        let scene = Scene::find(&self.shader, &self.scene_dir)
+            .and_then(|s| s.with_overrides(&overrides))
+            .map_err(|e| match e {
+                e @ SceneError::NotFound { .. } => anyhow::Error::from(UsageError(format!(
+                    "{e} (give a MODEL to render a shader pair without a scene)"
+                ))),
+                e @ SceneError::Override { .. } => UsageError(e.to_string()).into(),
+                e => e.into(),
+            })?;
+        Ok(Job {
+            shader: scene.shader.clone(),
+            mesh: scene.load_mesh()?,
+            normal_map: scene.load_normal_map()?,
+            settings: RenderSettings {
+                size: scene.size,
+                msaa: scene.msaa,
+                background: scene.background,
+                camera: scene.camera,
+                light: scene.light,
+                params: scene.params.clone(),
+                ..flags
+            },
         })
     }
 }
@@ -247,9 +322,14 @@ fn classify(err: RenderError) -> anyhow::Error {
 
 pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     let started = Instant::now();
-    let settings = args.settings()?;
+    let Job {
+        shader,
+        mesh,
+        normal_map,
+        settings,
+    } = args.job()?;
 
-    let sources = find_pair(&args.shader_dir, &args.shader).map_err(|e| match e {
+    let sources = find_pair(&args.shader_dir, &shader).map_err(|e| match e {
         e @ DiscoverError::UnknownName { .. } => anyhow::Error::from(UsageError(e.to_string())),
         e => anyhow::Error::from(e),
     })?;
@@ -278,15 +358,6 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     let compile_ms = compiled.timings.total.as_secs_f64() * 1e3;
     let pair = compiled.pair;
 
-    let mut model_options = ModelOptions::default();
-    if let Some(grid) = args.grid {
-        model_options.grid = grid;
-    }
-    let mesh = model::load(&args.model, &model_options)?;
-    let normal_map = match &args.normal_map {
-        Some(name) => Some(texture::load_normal_map(name)?),
-        None => None,
-    };
     let samples_normal_map = pair.interface.textures.iter().any(|t| t.name == NORMAL_MAP);
     if normal_map.is_some() && !samples_normal_map && args.verbose {
         eprintln!(
