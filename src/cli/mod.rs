@@ -42,7 +42,7 @@ enum Command {
     /// Compile shader pairs to SPIR-V plus an interface description.
     Build(build::BuildArgs),
     /// Render a shader pair on a model to a PNG (and EXR) on Vulkan.
-    Render(render::RenderArgs),
+    Render(Box<render::RenderArgs>),
 }
 
 pub fn main() -> ExitCode {
@@ -61,7 +61,7 @@ pub fn main() -> ExitCode {
         (Some(c), _) => c,
         // The seam for the interactive viewer: until it exists (and whenever no
         // display is available) the default command renders to a file.
-        (None, Some(args)) => Command::Render(args),
+        (None, Some(args)) => Command::Render(Box::new(args)),
         (None, None) => {
             let _ = <Cli as clap::CommandFactory>::command().print_help();
             return ExitCode::from(exit::USAGE);
@@ -76,7 +76,7 @@ pub fn main() -> ExitCode {
         Command::Devices(args) => devices::run(args),
         Command::Check(args) => check::run(args),
         Command::Build(args) => build::run(args),
-        Command::Render(args) => render::run(args),
+        Command::Render(args) => render::run(*args),
     };
     match result {
         Ok(code) => code,
