@@ -434,3 +434,17 @@ fn both_depth_mappings_draw_the_same_picture() {
     assert!(differing <= 2, "{differing} pixels differ");
     assert!(covered(&a, [0.0; 3]).len() > 1000);
 }
+
+#[test]
+fn counter_clockwise_faces_seen_from_outside_are_front_facing() {
+    let mut r = renderer(None);
+    let out = r
+        .render(&facing_pair(), &cube(), None, &angled(48))
+        .unwrap();
+    assert_clean(&r);
+    let drawn = covered(&out, [0.0; 3]);
+    assert!(drawn.len() > 200);
+    for (x, y) in drawn {
+        assert_eq!(out.pixel(x, y), [0.0, 1.0, 0.0, 1.0], "({x}, {y})");
+    }
+}

@@ -147,6 +147,16 @@ pub fn endless_pair() -> CompiledPair {
     }
 }
 
+/// flat.vert + facing.frag: green front faces, red back faces.
+pub fn facing_pair() -> CompiledPair {
+    CompiledPair {
+        name: "facing".into(),
+        vertex_spv: spirv("flat.vert"),
+        fragment_spv: spirv("facing.frag"),
+        interface: flat_interface(),
+    }
+}
+
 /// normalmap.vert + normalmap.frag: shows texNormalMap at the texture coordinate.
 pub fn normal_map_pair() -> CompiledPair {
     CompiledPair {
