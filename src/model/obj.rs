@@ -73,7 +73,6 @@ pub(super) fn load_text(
         // degenerate ones.
         ignore_points: true,
         ignore_lines: true,
-        ..Default::default()
     };
     let (models, materials) = tobj::load_obj_buf(
         &mut text.as_bytes(),
