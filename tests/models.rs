@@ -351,3 +351,36 @@ fn computed_normals_of_a_sphere_written_without_normals_point_outward() {
         assert!(n.dot(p.normalize()) > 0.99, "{n} at {p}");
     }
 }
+
+#[test]
+fn normals_or_texcoords_on_some_faces_only_are_a_warning() {
+    let loaded =
+        model::load_with_warnings(&file("partial_normals.obj"), &ModelOptions::default()).unwrap();
+    assert!(
+        matches!(&loaded.warnings[..], [ModelWarning::PartialNormals { .. }]),
+        "{:?}",
+        loaded.warnings
+    );
+    // All normals computed: the file's (1, 0, 0) is not used, the quad faces +z.
+    assert!(loaded
+        .mesh
+        .vertices
+        .iter()
+        .all(|v| v.normal == [0.0, 0.0, 1.0]));
+    let loaded =
+        model::load_with_warnings(&file("partial_texcoords.obj"), &ModelOptions::default())
+            .unwrap();
+    assert!(
+        matches!(
+            &loaded.warnings[..],
+            [ModelWarning::PartialTexcoords { .. }]
+        ),
+        "{:?}",
+        loaded.warnings
+    );
+    assert!(loaded
+        .mesh
+        .vertices
+        .iter()
+        .all(|v| v.texcoord == [0.0, 0.0]));
+}

@@ -150,8 +150,8 @@ pub enum ModelError {
         what: &'static str,
         text: String,
     },
-    #[error("{path}:{line}: {kind} index {index} is out of range: the file has {count} {kind}s{defined}",
-        path = path.display(),
+    #[error("{path}:{line}: {kind} index {index} is out of range: the file has {count} {plural}{defined}",
+        path = path.display(), plural = kind.plural(),
         defined = if *relative { " defined before this line" } else { "" })]
     IndexOutOfRange {
         path: PathBuf,
@@ -184,6 +184,16 @@ pub enum IndexKind {
     Position,
     Texcoord,
     Normal,
+}
+
+impl IndexKind {
+    fn plural(self) -> &'static str {
+        match self {
+            IndexKind::Position => "vertices",
+            IndexKind::Texcoord => "texture coordinates",
+            IndexKind::Normal => "normals",
+        }
+    }
 }
 
 impl fmt::Display for IndexKind {
