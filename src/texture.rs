@@ -318,6 +318,75 @@ mod tests {
     }
 
     #[test]
+    fn rgb_and_rgba_pngs_load_and_others_are_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let rgb = dir.path().join("rgb.png");
+        image::RgbImage::from_fn(3, 2, |x, y| image::Rgb([x as u8 * 100, y as u8 * 200, 255]))
+            .save(&rgb)
+            .unwrap();
+        let map = load_normal_map(rgb.to_str().unwrap()).unwrap();
+        assert_eq!((map.name.as_str(), map.width, map.height), ("rgb", 3, 2));
+        assert_eq!(map.texel(2, 1), [200, 200, 255, 255]);
+
+        let rgba16 = dir.path().join("deep.png");
+        image::ImageBuffer::<image::Rgba<u16>, _>::from_pixel(
+            2,
+            2,
+            image::Rgba([65535, 0, 32896, 65535]),
+        )
+        .save(&rgba16)
+        .unwrap();
+        let map = load_normal_map(rgba16.to_str().unwrap()).unwrap();
+        assert_eq!(map.texel(1, 1), [255, 0, 128, 255]);
+
+        let grey = dir.path().join("grey.png");
+        image::GrayImage::from_pixel(2, 2, image::Luma([128]))
+            .save(&grey)
+            .unwrap();
+        let err = load_normal_map(grey.to_str().unwrap()).unwrap_err();
+        assert!(matches!(err, TextureError::NotRgb { .. }), "{err}");
+        assert!(err.to_string().contains("grey.png"));
+
+        let exr = dir.path().join("map.exr");
+        image::Rgb32FImage::from_pixel(2, 2, image::Rgb([0.5, 0.5, 1.0]))
+            .save(&exr)
+            .unwrap();
+        let err = load_normal_map(exr.to_str().unwrap()).unwrap_err();
+        assert!(
+            matches!(
+                err,
+                TextureError::NotPng {
+                    format: Some("exr"),
+                    ..
+                }
+            ),
+            "{err}"
+        );
+
+        let text = dir.path().join("notes.png");
+        std::fs::write(&text, "not a picture").unwrap();
+        let err = load_normal_map(text.to_str().unwrap())
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("notes.png: not a PNG file"), "{err}");
+
+        let wide = dir.path().join("wide.png");
+        image::RgbImage::new(MAX_SIZE + 1, 1).save(&wide).unwrap();
+        let err = load_normal_map(wide.to_str().unwrap()).unwrap_err();
+        assert!(
+            matches!(err, TextureError::BadSize { width, .. } if width == MAX_SIZE + 1),
+            "{err}"
+        );
+
+        // The signature is right but the data is cut short.
+        let cut = dir.path().join("cut.png");
+        let bytes = std::fs::read(&rgb).unwrap();
+        std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
+        let err = load_normal_map(cut.to_str().unwrap()).unwrap_err();
+        assert!(matches!(err, TextureError::Decode { .. }), "{err}");
+    }
+
+    #[test]
     fn a_missing_file_names_the_builtins() {
         let err = load_normal_map("no/such/map.png").unwrap_err();
         let text = err.to_string();

@@ -384,3 +384,24 @@ fn normals_or_texcoords_on_some_faces_only_are_a_warning() {
         .iter()
         .all(|v| v.texcoord == [0.0, 0.0]));
 }
+
+#[test]
+fn a_material_with_a_short_kd_is_a_warning_naming_its_line() {
+    // tobj itself panics on this file; the loader reads the library first.
+    let loaded =
+        model::load_with_warnings(&file("short_kd.obj"), &ModelOptions::default()).unwrap();
+    let text: Vec<String> = loaded.warnings.iter().map(|w| w.to_string()).collect();
+    assert!(
+        matches!(&loaded.warnings[..], [ModelWarning::Materials { .. }]),
+        "{text:?}"
+    );
+    assert!(
+        text[0].contains("short_kd.mtl:2: `Kd` needs three finite numbers"),
+        "{text:?}"
+    );
+    assert!(loaded
+        .mesh
+        .vertices
+        .iter()
+        .all(|v| v.color == model::DEFAULT_COLOR));
+}

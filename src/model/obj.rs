@@ -11,6 +11,7 @@ use super::{
     smooth_normals, IndexKind, LoadedModel, Mesh, ModelError, ModelOptions, ModelWarning, Vertex,
     DEFAULT_COLOR,
 };
+use std::cell::RefCell;
 use std::path::{Path, PathBuf};
 
 /// Reads and loads an OBJ file from disk.
@@ -74,28 +75,33 @@ pub(super) fn load_text(
         ignore_points: true,
         ignore_lines: true,
     };
+    // tobj's material errors say neither file nor line; the loader keeps its own.
+    let material_problem = RefCell::new(None);
     let (models, materials) = tobj::load_obj_buf(
         &mut text.as_bytes(),
         &load_options,
-        |mtl: &Path| match material_dir {
-            Some(dir) => tobj::load_mtl(dir.join(mtl)),
-            None => Err(tobj::LoadError::OpenFileFailed),
+        |mtl: &Path| match load_mtl(material_dir, mtl) {
+            Ok(result) => result,
+            Err(message) => {
+                material_problem.borrow_mut().get_or_insert(message);
+                Err(tobj::LoadError::MaterialParseError)
+            }
         },
     )
     .map_err(|source| ModelError::Obj {
         path: path.to_path_buf(),
         source,
     })?;
-    let materials = match materials {
-        Ok(m) => m,
-        Err(e) => {
-            warnings.push(ModelWarning::Materials {
-                path: path.to_path_buf(),
-                message: format!("{}: {e}", scan.mtllib.as_deref().unwrap_or("mtllib")),
-            });
-            Vec::new()
-        }
-    };
+    let mut materials = materials.unwrap_or_default();
+    if let Some(message) = material_problem.into_inner() {
+        warnings.push(ModelWarning::Materials {
+            path: path.to_path_buf(),
+            message,
+        });
+        // One library failed: none is used, so a model's colours do not depend on
+        // which of its libraries happened to load.
+        materials.clear();
+    }
 
     let mut vertices = Vec::new();
     let mut indices = Vec::new();
@@ -179,12 +185,42 @@ pub(super) fn load_text(
     })
 }
 
+/// Reads a material library named by `mtllib`, relative to `dir`. The colour lines
+/// are checked first: tobj panics on a `Kd` with fewer than three numbers.
+fn load_mtl(dir: Option<&Path>, name: &Path) -> Result<tobj::MTLLoadResult, String> {
+    let Some(dir) = dir else {
+        return Err(format!(
+            "{}: no material files beside this model",
+            name.display()
+        ));
+    };
+    let file = dir.join(name);
+    let text = std::fs::read_to_string(&file)
+        .map_err(|e| format!("{}: cannot read: {e}", file.display()))?;
+    for (n, line) in text.lines().enumerate() {
+        let mut words = line.split_whitespace();
+        if let Some(key @ ("Ka" | "Kd" | "Ks" | "Ke")) = words.next() {
+            let numbers: Vec<Option<f32>> = words
+                .take(3)
+                .map(|w| w.parse::<f32>().ok().filter(|x| x.is_finite()))
+                .collect();
+            if numbers.len() < 3 || numbers.iter().any(Option::is_none) {
+                return Err(format!(
+                    "{}:{}: `{key}` needs three finite numbers",
+                    file.display(),
+                    n + 1
+                ));
+            }
+        }
+    }
+    Ok(tobj::load_mtl_buf(&mut text.as_bytes()))
+}
+
 /// What the line-by-line check found.
 struct Scan {
     triangles: usize,
     zero_normals: usize,
     first_zero_normal: Option<usize>,
-    mtllib: Option<String>,
 }
 
 impl Scan {
@@ -197,7 +233,6 @@ impl Scan {
         let mut colored: Option<(bool, usize)> = None;
         let mut zero_normals = 0;
         let mut first_zero_normal = None;
-        let mut mtllib = None;
         // Pass 1: every number, and how many of each kind there are. Positive face
         // indices may point forward (tobj resolves them after reading the whole
         // file), so faces are checked in a second pass against the final counts.
@@ -291,9 +326,6 @@ impl Scan {
                 Some("usemtl") if words.next().is_none() => {
                     return Err(c.malformed("`usemtl` needs a material name".to_string()));
                 }
-                Some("mtllib") => {
-                    mtllib = Some(line.trim_start()["mtllib".len()..].trim().to_string());
-                }
                 _ => {}
             }
         }
@@ -337,7 +369,6 @@ impl Scan {
             triangles,
             zero_normals,
             first_zero_normal,
-            mtllib,
         })
     }
 }
