@@ -405,3 +405,42 @@ fn a_material_with_a_short_kd_is_a_warning_naming_its_line() {
         .iter()
         .all(|v| v.color == model::DEFAULT_COLOR));
 }
+
+#[test]
+fn every_bad_file_message_as_printed() {
+    // Relative paths, as a user would type them (tests run in the package root), so
+    // the snapshot is the same on every machine. A worse message fails here.
+    let mut text = String::new();
+    for name in [
+        "bad_vertex.obj",
+        "short_vertex.obj",
+        "bad_face.obj",
+        "zero_index.obj",
+        "two_vertex_face.obj",
+        "out_of_range.obj",
+        "out_of_range_relative.obj",
+        "out_of_range_normal.obj",
+        "nan.obj",
+        "infinite.obj",
+        "no_faces.obj",
+        "mixed_colors.obj",
+        "no_such_file.obj",
+    ] {
+        let path = format!("tests/models/{name}");
+        let err = model::load(&path, &ModelOptions::default()).unwrap_err();
+        text.push_str(&format!("{err}\n"));
+    }
+    for name in [
+        "zero_normal.obj",
+        "missing_mtl.obj",
+        "short_kd.obj",
+        "partial_normals.obj",
+    ] {
+        let path = format!("tests/models/{name}");
+        let loaded = model::load_with_warnings(&path, &ModelOptions::default()).unwrap();
+        for w in loaded.warnings {
+            text.push_str(&format!("warning: {w}\n"));
+        }
+    }
+    insta::assert_snapshot!(text);
+}

@@ -124,9 +124,7 @@ impl Default for ModelOptions {
 /// file has one.
 #[derive(Debug, thiserror::Error)]
 pub enum ModelError {
-    #[error("{path}: no such file, and `{name}` is not a built-in model (built-ins: {list}){hint}",
-        path = path.display(), list = BUILTIN_MODELS.join(", "),
-        hint = suggestion.as_ref().map(|s| format!("; did you mean `{s}`?")).unwrap_or_default())]
+    #[error("{}", not_found_message(name, path, suggestion.as_deref()))]
     NotFound {
         name: String,
         path: PathBuf,
@@ -151,7 +149,7 @@ pub enum ModelError {
         text: String,
     },
     #[error("{path}:{line}: {kind} index {index} is out of range: the file has {count} {plural}{defined}",
-        path = path.display(), plural = kind.plural(),
+        path = path.display(), plural = if *count == 1 { kind.to_string() } else { kind.plural().to_string() },
         defined = if *relative { " defined before this line" } else { "" })]
     IndexOutOfRange {
         path: PathBuf,
@@ -176,6 +174,22 @@ pub enum ModelError {
         path: PathBuf,
         source: tobj::LoadError,
     },
+}
+
+/// A name with a folder in it was meant as a file; a bare word may have been meant
+/// as a built-in, so the built-ins are listed.
+fn not_found_message(name: &str, path: &std::path::Path, suggestion: Option<&str>) -> String {
+    let mut text = format!("{}: no such file", path.display());
+    if !name.contains(['/', '\\']) {
+        text.push_str(&format!(
+            ", and `{name}` is not a built-in model (built-ins: {})",
+            BUILTIN_MODELS.join(", ")
+        ));
+    }
+    if let Some(s) = suggestion {
+        text.push_str(&format!("; did you mean `{s}`?"));
+    }
+    text
 }
 
 /// Which of an OBJ face's three index kinds is meant.
