@@ -203,14 +203,16 @@ fn from_height(name: &str, size: u32, strength: f64, h: impl Fn(f64, f64) -> f64
             )
         })
         .collect();
-    let at = |x: usize, y: usize| heights[(y % n) * n + (x % n)];
+    let at = |x: usize, y: usize| heights[y * n + x];
+    // The neighbours on either side, wrapping around, so the map tiles.
+    let before = |i: usize| if i == 0 { n - 1 } else { i - 1 };
+    let after = |i: usize| if i + 1 == n { 0 } else { i + 1 };
     let step = 1.0 / n as f64;
     let mut rgba8 = Vec::with_capacity(n * n * 4);
     for y in 0..n {
         for x in 0..n {
-            // Central differences that wrap, so the map tiles.
-            let dhdu = (at(x + 1, y) - at(x + n - 1, y)) / (2.0 * step);
-            let dhdv = (at(x, y + 1) - at(x, y + n - 1)) / (2.0 * step);
+            let dhdu = (at(after(x), y) - at(before(x), y)) / (2.0 * step);
+            let dhdv = (at(x, after(y)) - at(x, before(y))) / (2.0 * step);
             let normal = glam::DVec3::new(-strength * dhdu, -strength * dhdv, 1.0).normalize();
             for c in normal.to_array() {
                 rgba8.push(((c * 0.5 + 0.5) * 255.0).round() as u8);
