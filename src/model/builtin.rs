@@ -493,6 +493,16 @@ mod tests {
     }
 
     #[test]
+    fn the_embedded_assets_name_their_source_and_licence() {
+        for (text, package) in [(BUNNY_OBJ, "bunny@1.0.1"), (TEAPOT_OBJ, "teapot@1.0.0")] {
+            let header: String = text.lines().take_while(|l| l.starts_with('#')).collect();
+            assert!(header.contains(package), "{header}");
+            assert!(header.contains("Public Domain"), "{header}");
+            assert!(header.contains("tools/convert-models"), "{header}");
+        }
+    }
+
+    #[test]
     fn near_misses_of_builtin_names_are_suggested() {
         assert_eq!(closest("bunny.ob").as_deref(), Some("bunny.obj"));
         assert_eq!(closest("Sphere").as_deref(), Some("sphere"));
