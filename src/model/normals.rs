@@ -8,6 +8,34 @@
 
 use glam::DVec3;
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
+
+/// Hashes position bit patterns. SipHash's defence against chosen keys buys nothing
+/// for a model file and was most of the time on million-vertex models.
+#[derive(Default)]
+struct PositionHasher(u64);
+
+impl Hasher for PositionHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        for chunk in bytes.chunks(8) {
+            let mut word = [0u8; 8];
+            word[..chunk.len()].copy_from_slice(chunk);
+            self.0 = (self.0.rotate_left(23) ^ u64::from_le_bytes(word))
+                .wrapping_mul(0x9E37_79B9_7F4A_7C15);
+        }
+    }
+
+    /// murmur3's finaliser: coordinates such as 1.0 or 0.5 have all-zero low bits,
+    /// and the table picks buckets by the low bits of the hash.
+    fn finish(&self) -> u64 {
+        let mut x = self.0;
+        x ^= x >> 33;
+        x = x.wrapping_mul(0xFF51_AFD7_ED55_8CCD);
+        x ^= x >> 33;
+        x = x.wrapping_mul(0xC4CE_B9FE_1A85_EC53);
+        x ^ (x >> 33)
+    }
+}
 
 /// Area-weighted smooth normals, and the number of vertices whose triangles all have
 /// zero area; those get the direction from the bounding-box centre (or +Y when they
@@ -15,7 +43,8 @@ use std::collections::HashMap;
 pub fn smooth_normals(positions: &[[f32; 3]], indices: &[u32]) -> (Vec<[f32; 3]>, usize) {
     // One accumulator per distinct position: bit patterns, so -0.0 and 0.0 differ,
     // which only ever splits a position in two, never merges distinct ones.
-    let mut slot_of: HashMap<[u32; 3], usize> = HashMap::with_capacity(positions.len());
+    let mut slot_of: HashMap<[u32; 3], usize, BuildHasherDefault<PositionHasher>> =
+        HashMap::with_capacity_and_hasher(positions.len(), Default::default());
     let slots: Vec<usize> = positions
         .iter()
         .map(|p| {

@@ -241,32 +241,32 @@ impl Scan {
             let mut words = line.split_whitespace();
             match words.next() {
                 Some("v") => {
-                    let fields: Vec<&str> = words.collect();
-                    if fields.len() < 3 {
+                    let fields = Fields::of(words);
+                    if fields.count < 3 {
                         return Err(c.malformed(format!(
                             "a vertex needs three coordinates (`v x y z`), found {}",
-                            fields.len()
+                            fields.count
                         )));
                     }
                     let xyz = [
-                        c.number(fields[0], "vertex coordinate")?,
-                        c.number(fields[1], "vertex coordinate")?,
-                        c.number(fields[2], "vertex coordinate")?,
+                        c.number(fields.first[0], "vertex coordinate")?,
+                        c.number(fields.first[1], "vertex coordinate")?,
+                        c.number(fields.first[2], "vertex coordinate")?,
                     ];
-                    let has_color = match fields.len() {
+                    let has_color = match fields.count {
                         3 => false,
                         4 => {
-                            let w = c.number(fields[3], "vertex w")?;
+                            let w = c.number(fields.first[3], "vertex w")?;
                             if w == 0.0 || xyz.iter().any(|x| !(x / w).is_finite()) {
                                 return Err(c.malformed(format!(
                                     "vertex w `{}` makes the position infinite",
-                                    fields[3]
+                                    fields.first[3]
                                 )));
                             }
                             false
                         }
                         6 => {
-                            for f in &fields[3..] {
+                            for f in &fields.first[3..6] {
                                 c.number(f, "vertex colour")?;
                             }
                             true
@@ -294,26 +294,26 @@ impl Scan {
                     counts[0] += 1;
                 }
                 Some("vt") => {
-                    let fields: Vec<&str> = words.collect();
-                    if fields.len() < 2 {
+                    let fields = Fields::of(words);
+                    if fields.count < 2 {
                         return Err(c.malformed(
                             "a texture coordinate needs two numbers (`vt u v`)".to_string(),
                         ));
                     }
-                    for f in &fields[..fields.len().min(3)] {
+                    for f in &fields.first[..fields.count.min(3)] {
                         c.number(f, "texture coordinate")?;
                     }
                     counts[1] += 1;
                 }
                 Some("vn") => {
-                    let fields: Vec<&str> = words.collect();
-                    if fields.len() < 3 {
+                    let fields = Fields::of(words);
+                    if fields.count < 3 {
                         return Err(
                             c.malformed("a normal needs three numbers (`vn x y z`)".to_string())
                         );
                     }
                     let mut length2 = 0.0f64;
-                    for f in &fields[..3] {
+                    for f in &fields.first[..3] {
                         let x = c.number(f, "normal component")? as f64;
                         length2 += x * x;
                     }
@@ -340,15 +340,10 @@ impl Scan {
                 Some("vt") => seen[1] += 1,
                 Some("vn") => seen[2] += 1,
                 Some(kw @ ("f" | "l")) => {
-                    let corners: Vec<&str> = words.collect();
                     let is_face = kw == "f";
-                    if is_face && corners.len() < 3 {
-                        return Err(c.malformed(format!(
-                            "a face needs at least three vertices, found {}",
-                            corners.len()
-                        )));
-                    }
-                    for corner in &corners {
+                    let mut corners = 0usize;
+                    for corner in words {
+                        corners += 1;
                         let refs = c.corner(corner)?;
                         if is_face {
                             for (k, r) in refs.iter().enumerate() {
@@ -358,8 +353,13 @@ impl Scan {
                             }
                         }
                     }
+                    if is_face && corners < 3 {
+                        return Err(c.malformed(format!(
+                            "a face needs at least three vertices, found {corners}"
+                        )));
+                    }
                     if is_face {
-                        triangles = triangles.saturating_add(corners.len() - 2);
+                        triangles = triangles.saturating_add(corners - 2);
                     }
                 }
                 _ => {}
@@ -370,6 +370,29 @@ impl Scan {
             zero_normals,
             first_zero_normal,
         })
+    }
+}
+
+/// The first words of a line and how many there are, without allocating: the check
+/// runs over every line of files with millions of them.
+struct Fields<'a> {
+    first: [&'a str; 7],
+    count: usize,
+}
+
+impl<'a> Fields<'a> {
+    fn of(words: std::str::SplitWhitespace<'a>) -> Fields<'a> {
+        let mut fields = Fields {
+            first: [""; 7],
+            count: 0,
+        };
+        for w in words {
+            if let Some(slot) = fields.first.get_mut(fields.count) {
+                *slot = w;
+            }
+            fields.count += 1;
+        }
+        fields
     }
 }
 
@@ -408,14 +431,16 @@ impl Checker {
 
     /// The indices of one face corner, `v`, `v/vt`, `v//vn` or `v/vt/vn`.
     fn corner(&self, text: &str) -> Result<[Option<i64>; 3], ModelError> {
-        let parts: Vec<&str> = text.split('/').collect();
-        if parts.len() > 3 || parts[0].is_empty() {
-            return Err(self.malformed(format!(
+        let shape_error = || {
+            self.malformed(format!(
                 "face corner `{text}` is not `v`, `v/vt`, `v//vn` or `v/vt/vn`"
-            )));
-        }
+            ))
+        };
         let mut refs = [None; 3];
-        for (k, part) in parts.iter().enumerate() {
+        for (k, part) in text.split('/').enumerate() {
+            if k >= 3 || (k == 0 && part.is_empty()) {
+                return Err(shape_error());
+            }
             if part.is_empty() {
                 continue;
             }
