@@ -434,6 +434,7 @@ fn every_bad_file_message_as_printed() {
         "zero_normal.obj",
         "missing_mtl.obj",
         "short_kd.obj",
+        "bad_ns.obj",
         "partial_normals.obj",
     ] {
         let path = format!("tests/models/{name}");

@@ -77,21 +77,22 @@ pub(super) fn load_text(
     };
     // tobj's material errors say neither file nor line; the loader keeps its own.
     let material_problem = RefCell::new(None);
-    let (models, materials) = tobj::load_obj_buf(
-        &mut text.as_bytes(),
-        &load_options,
-        |mtl: &Path| match load_mtl(material_dir, mtl) {
-            Ok(result) => result,
-            Err(message) => {
+    let (models, materials) =
+        tobj::load_obj_buf(&mut text.as_bytes(), &load_options, |mtl: &Path| {
+            let library = read_mtl(material_dir, mtl).and_then(|(file, text)| {
+                // tobj drops a library's error when another library loads: kept here.
+                tobj::load_mtl_buf(&mut text.as_bytes())
+                    .map_err(|e| format!("{}: {e}", file.display()))
+            });
+            library.map_err(|message| {
                 material_problem.borrow_mut().get_or_insert(message);
-                Err(tobj::LoadError::MaterialParseError)
-            }
-        },
-    )
-    .map_err(|source| ModelError::Obj {
-        path: path.to_path_buf(),
-        source,
-    })?;
+                tobj::LoadError::MaterialParseError
+            })
+        })
+        .map_err(|source| ModelError::Obj {
+            path: path.to_path_buf(),
+            source,
+        })?;
     let mut materials = materials.unwrap_or_default();
     if let Some(message) = material_problem.into_inner() {
         warnings.push(ModelWarning::Materials {
@@ -185,9 +186,10 @@ pub(super) fn load_text(
     })
 }
 
-/// Reads a material library named by `mtllib`, relative to `dir`. The colour lines
-/// are checked first: tobj panics on a `Kd` with fewer than three numbers.
-fn load_mtl(dir: Option<&Path>, name: &Path) -> Result<tobj::MTLLoadResult, String> {
+/// Reads the text of a material library named by `mtllib`, relative to `dir`, and
+/// checks its colour lines: tobj panics on a `Kd` with fewer than three numbers.
+/// Errors name the library file (and the line, where the check found it).
+fn read_mtl(dir: Option<&Path>, name: &Path) -> Result<(PathBuf, String), String> {
     let Some(dir) = dir else {
         return Err(format!(
             "{}: no material files beside this model",
@@ -213,7 +215,7 @@ fn load_mtl(dir: Option<&Path>, name: &Path) -> Result<tobj::MTLLoadResult, Stri
             }
         }
     }
-    Ok(tobj::load_mtl_buf(&mut text.as_bytes()))
+    Ok((file, text))
 }
 
 /// What the line-by-line check found.
