@@ -435,6 +435,7 @@ fn every_bad_file_message_as_printed() {
         "missing_mtl.obj",
         "short_kd.obj",
         "bad_ns.obj",
+        "unknown_material.obj",
         "partial_normals.obj",
     ] {
         let path = format!("tests/models/{name}");

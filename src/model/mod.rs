@@ -236,6 +236,13 @@ pub enum ModelWarning {
     PartialTexcoords { path: PathBuf },
     /// The material library could not be used; the default colour stands in.
     Materials { path: PathBuf, message: String },
+    /// A `usemtl` names a material no library defines; its faces get the default
+    /// colour.
+    UnknownMaterial {
+        path: PathBuf,
+        line: usize,
+        name: String,
+    },
     /// Computed normals: vertices touched only by zero-area triangles, given the
     /// direction from the model's centre instead.
     DegenerateVertices { path: PathBuf, count: usize },
@@ -266,6 +273,11 @@ impl fmt::Display for ModelWarning {
             ModelWarning::Materials { path, message } => write!(
                 f,
                 "{}: materials not used ({message}); vertices get the default colour",
+                path.display()
+            ),
+            ModelWarning::UnknownMaterial { path, line, name } => write!(
+                f,
+                "{}:{line}: no material library defines `{name}`; its faces get the default colour",
                 path.display()
             ),
             ModelWarning::DegenerateVertices { path, count } => write!(

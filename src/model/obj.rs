@@ -102,6 +102,16 @@ pub(super) fn load_text(
         // One library failed: none is used, so a model's colours do not depend on
         // which of its libraries happened to load.
         materials.clear();
+    } else {
+        for (name, line) in &scan.materials_used {
+            if !materials.iter().any(|m| &m.name == name) {
+                warnings.push(ModelWarning::UnknownMaterial {
+                    path: path.to_path_buf(),
+                    line: *line,
+                    name: name.clone(),
+                });
+            }
+        }
     }
 
     let mut vertices = Vec::new();
@@ -123,14 +133,20 @@ pub(super) fn load_text(
         let has_colors = m.vertex_color.len() == m.positions.len();
         let has_texcoords = m.texcoords.len() / 2 == count;
         if !m.normals.is_empty() && !has_normals {
-            warnings.push(ModelWarning::PartialNormals {
+            let warning = ModelWarning::PartialNormals {
                 path: path.to_path_buf(),
-            });
+            };
+            if !warnings.contains(&warning) {
+                warnings.push(warning);
+            }
         }
         if !m.texcoords.is_empty() && !has_texcoords {
-            warnings.push(ModelWarning::PartialTexcoords {
+            let warning = ModelWarning::PartialTexcoords {
                 path: path.to_path_buf(),
-            });
+            };
+            if !warnings.contains(&warning) {
+                warnings.push(warning);
+            }
         }
         for i in 0..count {
             let triple = |v: &[f32]| [v[3 * i], v[3 * i + 1], v[3 * i + 2]];
@@ -223,6 +239,8 @@ struct Scan {
     triangles: usize,
     zero_normals: usize,
     first_zero_normal: Option<usize>,
+    /// Each `usemtl` name, with the line it first appears on.
+    materials_used: Vec<(String, usize)>,
 }
 
 impl Scan {
@@ -235,6 +253,7 @@ impl Scan {
         let mut colored: Option<(bool, usize)> = None;
         let mut zero_normals = 0;
         let mut first_zero_normal = None;
+        let mut materials_used: Vec<(String, usize)> = Vec::new();
         // Pass 1: every number, and how many of each kind there are. Positive face
         // indices may point forward (tobj resolves them after reading the whole
         // file), so faces are checked in a second pass against the final counts.
@@ -325,8 +344,22 @@ impl Scan {
                     }
                     counts[2] += 1;
                 }
-                Some("usemtl") if words.next().is_none() => {
-                    return Err(c.malformed("`usemtl` needs a material name".to_string()));
+                Some("usemtl") => {
+                    // The name as tobj reads it: the rest of the line, spaces kept.
+                    let name = line
+                        .trim()
+                        .split_once(char::is_whitespace)
+                        .map(|(_, n)| n.trim());
+                    match name {
+                        None | Some("") => {
+                            return Err(c.malformed("`usemtl` needs a material name".to_string()))
+                        }
+                        Some(name) => {
+                            if !materials_used.iter().any(|(n, _)| n == name) {
+                                materials_used.push((name.to_string(), c.line));
+                            }
+                        }
+                    }
                 }
                 _ => {}
             }
@@ -371,6 +404,7 @@ impl Scan {
             triangles,
             zero_normals,
             first_zero_normal,
+            materials_used,
         })
     }
 }
