@@ -446,3 +446,113 @@ fn every_bad_file_message_as_printed() {
     }
     insta::assert_snapshot!(text);
 }
+
+/// A small deterministic generator, so a failure names a reproducible case.
+struct XorShift(u64);
+
+impl XorShift {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        self.0
+    }
+
+    fn pick<'a>(&mut self, items: &[&'a str]) -> &'a str {
+        items[(self.next() % items.len() as u64) as usize]
+    }
+}
+
+#[test]
+fn random_obj_and_mtl_text_never_panics() {
+    // Lines built from the pieces that trip parsers: keywords, numbers good and bad,
+    // face corners of every shape, material statements with missing values.
+    let keywords = [
+        "v", "v", "v", "vt", "vn", "f", "f", "f", "l", "p", "o", "g", "s", "usemtl", "mtllib", "#",
+        "",
+    ];
+    let fields = [
+        "0", "1", "-1", "0.5", "2", "3", "-2", "-4", "1e39", "nan", "inf", "x", "", "1/1", "1//1",
+        "1/1/1", "2/2/2", "1/", "/1", "1/2/3/4", "0", "-0", "99", "m.mtl", "red",
+    ];
+    let mtl_lines = [
+        "newmtl red",
+        "newmtl",
+        "Kd 1 0 0",
+        "Kd 0.5",
+        "Kd a b c",
+        "Ns",
+        "Ns 10",
+        "d 0.5",
+        "illum",
+        "map_Kd",
+        "Ka 1 1",
+        "Ke nan 0 0",
+    ];
+    let dir = tempfile::tempdir().unwrap();
+    let mut rng = XorShift(0x5eed_1234_abcd_ef01);
+    let mut loaded = 0;
+    let good = [
+        "v 0 0 0",
+        "v 1 0 0",
+        "v 0 1 0",
+        "v 0 0 1",
+        "v 1 1 1 0.5 0.5 0.5",
+        "vt 0 0",
+        "vn 0 0 1",
+        "f 1 2 3",
+        "f 1 2 3 4",
+        "f -1 -2 -3",
+        "f 1/1 2/1 3/1",
+        "f 1//1 2//1 3//1",
+        "usemtl red",
+        "mtllib m.mtl",
+    ];
+    for case in 0..400 {
+        let mut obj = String::new();
+        for _ in 0..(3 + rng.next() % 12) {
+            // Mostly well-formed lines, so that some files load and the damage is
+            // one line among good ones, as in a real broken file.
+            if rng.next() % 8 != 0 {
+                obj.push_str(rng.pick(&good));
+            } else {
+                obj.push_str(rng.pick(&keywords));
+                for _ in 0..(rng.next() % 7) {
+                    obj.push(' ');
+                    obj.push_str(rng.pick(&fields));
+                }
+            }
+            obj.push('\n');
+        }
+        let mut mtl = String::new();
+        for _ in 0..(rng.next() % 6) {
+            mtl.push_str(rng.pick(&mtl_lines));
+            mtl.push('\n');
+        }
+        std::fs::write(dir.path().join("m.mtl"), &mtl).unwrap();
+        let path = dir.path().join(format!("case{case}.obj"));
+        std::fs::write(&path, &obj).unwrap();
+        let result = std::panic::catch_unwind(|| {
+            model::load_with_warnings(path.to_str().unwrap(), &ModelOptions::default())
+        });
+        match result {
+            Ok(Ok(m)) => {
+                loaded += 1;
+                assert!(!m.mesh.indices.is_empty());
+                for i in &m.mesh.indices {
+                    assert!((*i as usize) < m.mesh.vertices.len(), "case {case}:\n{obj}");
+                }
+                for v in &m.mesh.vertices {
+                    assert!(
+                        v.position.iter().all(|x| x.is_finite()),
+                        "case {case}:\n{obj}"
+                    );
+                }
+            }
+            Ok(Err(e)) => assert!(e.to_string().contains(&format!("case{case}.obj"))),
+            Err(_) => panic!("case {case} panicked:\n{obj}\nm.mtl:\n{mtl}"),
+        }
+    }
+    // The generator makes some loadable files too, so success paths are exercised.
+    assert!(loaded >= 10, "{loaded} of 400 loaded");
+}
