@@ -513,7 +513,7 @@ fn random_obj_and_mtl_text_never_panics() {
         for _ in 0..(3 + rng.next() % 12) {
             // Mostly well-formed lines, so that some files load and the damage is
             // one line among good ones, as in a real broken file.
-            if rng.next() % 8 != 0 {
+            if !rng.next().is_multiple_of(8) {
                 obj.push_str(rng.pick(&good));
             } else {
                 obj.push_str(rng.pick(&keywords));
