@@ -493,6 +493,23 @@ mod tests {
     }
 
     #[test]
+    fn the_bunny_is_closed_and_the_teapot_consistently_oriented() {
+        assert_closed_and_oriented(&builtin("bunny"));
+        // The teapot has openings (around the lid, spout and handle ends), but no
+        // edge is used twice in one direction: no face is flipped.
+        let teapot = builtin("teapot");
+        let mut directed = std::collections::HashSet::new();
+        for t in teapot.indices.chunks_exact(3) {
+            for k in 0..3 {
+                assert!(
+                    directed.insert((t[k], t[(k + 1) % 3])),
+                    "flipped face near {t:?}"
+                );
+            }
+        }
+    }
+
+    #[test]
     fn the_embedded_assets_name_their_source_and_licence() {
         for (text, package) in [(BUNNY_OBJ, "bunny@1.0.1"), (TEAPOT_OBJ, "teapot@1.0.0")] {
             let header: String = text.lines().take_while(|l| l.starts_with('#')).collect();
