@@ -495,8 +495,9 @@ mod tests {
     #[test]
     fn the_bunny_is_closed_and_the_teapot_consistently_oriented() {
         assert_closed_and_oriented(&builtin("bunny"));
-        // The teapot has openings (around the lid, spout and handle ends), but no
-        // edge is used twice in one direction: no face is flipped.
+        // The teapot has open edges (the rim under the lid, the spout's tip, where
+        // handle and spout meet the body), but no edge is used twice in one
+        // direction: no face is flipped.
         let teapot = builtin("teapot");
         let mut directed = std::collections::HashSet::new();
         for t in teapot.indices.chunks_exact(3) {
