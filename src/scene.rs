@@ -12,6 +12,7 @@
 
 use crate::camera::{Light, OrbitCamera};
 use crate::model::{Mesh, ModelError, ModelOptions};
+use crate::render::RenderSettings;
 use crate::texture::{NormalMap, TextureError};
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -277,6 +278,17 @@ impl Scene {
         })
     }
 
+    /// A scene given as a command-line argument: a file when `arg` is one (or ends
+    /// in `.toml`), otherwise a scene name in `dir`.
+    pub fn open(arg: &str, dir: &Path) -> Result<Scene, SceneError> {
+        let path = Path::new(arg);
+        if path.is_file() || arg.ends_with(".toml") {
+            Scene::load(path)
+        } else {
+            Scene::find(arg, dir)
+        }
+    }
+
     /// The scenes in `dir`: (name, path) for every `*.toml`, sorted by name.
     pub fn available(dir: &Path) -> Result<Vec<(String, PathBuf)>, SceneError> {
         let read_dir = |source| SceneError::ReadDir {
@@ -335,6 +347,20 @@ impl Scene {
                 message,
             })?;
         Ok(self)
+    }
+
+    /// The runner's settings for this scene's picture (validation, device and
+    /// verbosity are the caller's and keep their defaults).
+    pub fn render_settings(&self) -> RenderSettings {
+        RenderSettings {
+            size: self.size,
+            msaa: self.msaa,
+            background: self.background,
+            camera: self.camera,
+            light: self.light,
+            params: self.params.clone(),
+            ..RenderSettings::default()
+        }
     }
 
     /// How the model loader is asked for this scene's model.
@@ -482,6 +508,12 @@ mod tests {
         assert_eq!(s.light, Light::default());
         assert_eq!(s.size, DEFAULT_SIZE);
         assert_eq!(s.msaa, 1);
+        // What the runner draws without a scene.
+        let runner = RenderSettings::default();
+        assert_eq!(
+            (s.size, s.msaa, s.background),
+            (runner.size, runner.msaa, runner.background)
+        );
         assert!(s.params.is_empty());
     }
 
@@ -693,6 +725,32 @@ mod tests {
                 .load_normal_map()
                 .unwrap_or_else(|e| panic!("{name}: {e}"));
         }
+    }
+
+    #[test]
+    fn render_settings_carry_the_scene() {
+        let s = parse(
+            "shader = \"a\"\nmodel = \"cube\"\nsize = [64, 48]\nmsaa = 4\nlight = [1.0, 2.0, 3.0]\n[params]\nm = 0.5\n",
+        )
+        .unwrap();
+        let r = s.render_settings();
+        assert_eq!((r.size, r.msaa), ((64, 48), 4));
+        assert_eq!(r.light.position, [1.0, 2.0, 3.0]);
+        assert_eq!(r.camera, s.camera);
+        assert_eq!(r.params["m"], vec![0.5]);
+    }
+
+    #[test]
+    fn open_takes_a_file_or_a_name() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let by_name = Scene::open("UV", &root.join("scenes")).unwrap();
+        let file = root.join("scenes/uv.toml");
+        let by_file = Scene::open(file.to_str().unwrap(), Path::new("/nowhere")).unwrap();
+        assert_eq!(by_name, by_file);
+        assert!(matches!(
+            Scene::open("missing.toml", Path::new(".")),
+            Err(SceneError::Read { .. })
+        ));
     }
 
     #[test]

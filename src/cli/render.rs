@@ -2,6 +2,10 @@
 //! the flags, their translation into [`RenderSettings`], the output-file policy,
 //! and the report (path, timings, `--verbose` bindings, `--json`).
 //!
+//! Scenes (`docs/scenes.md`): with no MODEL the scene named after SHADER in
+//! `--scenes` is drawn (`shadelab render uv`); `--scene NAME|FILE` picks one
+//! explicitly. Flags given with a scene override it.
+//!
 //! Output policy: `-o FILE` writes FILE (replacing it: the user named it). Without
 //! `-o` the picture goes to `SHADER-MODEL.png` in the current folder, and when
 //! that file exists to `SHADER-MODEL-1.png`, `-2`, ...: a file is never replaced
@@ -20,6 +24,7 @@ use shadelab::model::{self, ModelOptions};
 use shadelab::render::{
     write_exr, write_png, RenderError, RenderSettings, RenderTimings, Renderer, RendererOptions,
 };
+use shadelab::scene::{Scene, SceneError, SceneOverrides};
 use shadelab::{exit, texture, UsageError};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -32,15 +37,21 @@ pub struct RenderArgs {
     /// folder, any case) or the path of either file of a pair.
     pub shader: String,
     /// A model file (OBJ) or a built-in: bunny.obj, teapot.obj, sphere, torus,
-    /// cube, plane, uv-torus.
-    pub model: String,
+    /// cube, plane, uv-torus. Without it, the scene named after SHADER is drawn.
+    pub model: Option<String>,
+    /// Draw this scene (a name in --scenes or a .toml file); the flags override it.
+    #[arg(long, value_name = "NAME|FILE")]
+    pub scene: Option<String>,
+    /// Where scene names are looked up.
+    #[arg(long, value_name = "DIR", default_value = "scenes")]
+    pub scenes: PathBuf,
     /// The PNG to write (replaced if it exists). Default: SHADER-MODEL.png in the
     /// current folder, never replacing a file (-1, -2, ... are appended).
     #[arg(short, long, value_name = "PNG")]
     pub output: Option<PathBuf>,
-    /// Image size.
-    #[arg(long, value_name = "WxH", default_value = "512x512", value_parser = parse_size)]
-    pub size: (u32, u32),
+    /// Image size [default: the scene's, else 512x512].
+    #[arg(long, value_name = "WxH", value_parser = parse_size)]
+    pub size: Option<(u32, u32)>,
     /// Also write the unclamped RGBA32F picture as OpenEXR.
     #[arg(long = "float", value_name = "EXR")]
     pub float: Option<PathBuf>,
@@ -59,9 +70,9 @@ pub struct RenderArgs {
     /// Background colour, components in [0, 1].
     #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
     pub background: Option<[f64; 3]>,
-    /// Samples per pixel: 1 or 4.
-    #[arg(long, default_value_t = 1, value_parser = parse_msaa)]
-    pub msaa: u32,
+    /// Samples per pixel: 1 or 4 [default: the scene's, else 1].
+    #[arg(long, value_parser = parse_msaa)]
+    pub msaa: Option<u32>,
     /// Draw this compiler's SPIR-V (default: naga's, glslang's when naga fails).
     #[arg(long, value_enum)]
     pub compiler: Option<CompilerArg>,
@@ -176,8 +187,8 @@ impl RenderArgs {
             )));
         }
         Ok(RenderSettings {
-            size: self.size,
-            msaa: self.msaa,
+            size: self.size.unwrap_or(defaults.size),
+            msaa: self.msaa.unwrap_or(defaults.msaa),
             background: self
                 .background
                 .map(|b| b.map(|c| c as f32))
@@ -193,6 +204,49 @@ impl RenderArgs {
             device_index: self.device,
             verbose: self.verbose,
         })
+    }
+}
+
+/// The scene the flags ask for: `--scene`, or with no MODEL the scene named after
+/// SHADER; `None` when a MODEL is given without `--scene`.
+fn scene_for(args: &RenderArgs) -> Result<Option<Scene>, UsageError> {
+    let usage = |e: SceneError| UsageError(e.to_string());
+    match (&args.scene, &args.model) {
+        (Some(scene), _) => Scene::open(scene, &args.scenes).map(Some).map_err(usage),
+        (None, Some(_)) => Ok(None),
+        (None, None) => {
+            // The problem name of a path (`glsl/vsUV.txt` -> `UV`) names its scene too.
+            let name = Path::new(&args.shader)
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            let name = name
+                .strip_prefix("vs")
+                .or_else(|| name.strip_prefix("fs"))
+                .filter(|_| args.shader.contains(['/', '.']))
+                .unwrap_or(&name);
+            Scene::find(name, &args.scenes).map(Some).map_err(|e| {
+                UsageError(format!(
+                    "no MODEL given, and no default scene for `{}`: {e}",
+                    args.shader
+                ))
+            })
+        }
+    }
+}
+
+/// The flags that were given, as overrides of a scene.
+fn overrides(args: &RenderArgs, settings: &RenderSettings) -> SceneOverrides {
+    SceneOverrides {
+        model: args.model.clone(),
+        normal_map: args.normal_map.clone(),
+        grid: args.grid,
+        light: args.light,
+        camera: args.camera.map(|[az, el, dist]| (az, el, dist)),
+        size: args.size,
+        msaa: args.msaa,
+        background: args.background.map(|b| b.map(|c| c as f32)),
+        params: settings.params.clone(),
     }
 }
 
@@ -278,14 +332,32 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     let compile_ms = compiled.timings.total.as_secs_f64() * 1e3;
     let pair = compiled.pair;
 
-    let mut model_options = ModelOptions::default();
-    if let Some(grid) = args.grid {
-        model_options.grid = grid;
-    }
-    let mesh = model::load(&args.model, &model_options)?;
-    let normal_map = match &args.normal_map {
-        Some(name) => Some(texture::load_normal_map(name)?),
-        None => None,
+    let (settings, mesh, normal_map) = match scene_for(&args)? {
+        Some(scene) => {
+            let scene = scene
+                .with_overrides(&overrides(&args, &settings))
+                .map_err(|e| UsageError(e.to_string()))?;
+            let scene_settings = RenderSettings {
+                validation: settings.validation,
+                device_index: settings.device_index,
+                verbose: settings.verbose,
+                ..scene.render_settings()
+            };
+            (scene_settings, scene.load_mesh()?, scene.load_normal_map()?)
+        }
+        None => {
+            let mut model_options = ModelOptions::default();
+            if let Some(grid) = args.grid {
+                model_options.grid = grid;
+            }
+            let model_arg = args.model.as_deref().unwrap_or_default();
+            let mesh = model::load(model_arg, &model_options)?;
+            let normal_map = match &args.normal_map {
+                Some(name) => Some(texture::load_normal_map(name)?),
+                None => None,
+            };
+            (settings, mesh, normal_map)
+        }
     };
     let samples_normal_map = pair.interface.textures.iter().any(|t| t.name == NORMAL_MAP);
     if normal_map.is_some() && !samples_normal_map && args.verbose {
