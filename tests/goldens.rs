@@ -8,7 +8,8 @@
 mod lab;
 
 use serde::Deserialize;
-use shadelab::compare::{check_golden, Tolerance};
+use shadelab::compare::{check_golden, compare_images, Image, Tolerance};
+use shadelab::compiler::CompilerKind;
 use shadelab::scene::Scene;
 use std::collections::BTreeMap;
 
@@ -57,4 +58,23 @@ fn every_scene_matches_its_golden_image() {
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn naga_and_glslang_spirv_draw_every_scene_alike() {
+    let mut lab = lab::Lab::new();
+    let tol = Tolerance {
+        per_channel: 1.0 / 255.0,
+        max_fraction_over: 0.0,
+    };
+    for (name, path) in Scene::available(&lab::scenes_dir()).unwrap() {
+        let scene = lab::overridden(&Scene::load(&path).unwrap(), |o| o.size = Some((128, 128)));
+        let image = |out: shadelab::render::RenderOutput| {
+            Image::from_rgba32f(out.width, out.height, out.rgba).unwrap()
+        };
+        let naga = image(lab.render_with(&scene, Some(CompilerKind::Naga)));
+        let glslang = image(lab.render_with(&scene, Some(CompilerKind::Glslang)));
+        let c = compare_images(&naga, &glslang, &tol).unwrap();
+        assert!(c.within, "{name}: {}", c.summary());
+    }
 }

@@ -4,7 +4,7 @@
 //! part of it.
 #![allow(dead_code)]
 
-use shadelab::compiler::{compile_pair, discover::find_pair, CompileOptions};
+use shadelab::compiler::{compile_pair, discover::find_pair, CompileOptions, CompilerKind};
 use shadelab::render::{RenderOutput, Renderer, RendererOptions};
 use shadelab::scene::{Scene, SceneOverrides};
 use std::collections::BTreeMap;
@@ -59,11 +59,18 @@ impl Lab {
 
     /// Renders `scene`; panics on any error or validation message.
     pub fn render(&mut self, scene: &Scene) -> RenderOutput {
+        self.render_with(scene, None)
+    }
+
+    /// Renders `scene` with the SPIR-V of the `force`d compiler (default: naga's).
+    pub fn render_with(&mut self, scene: &Scene, force: Option<CompilerKind>) -> RenderOutput {
         let sources = find_pair(&root().join("glsl"), &scene.shader)
             .unwrap_or_else(|e| panic!("{}: {e}", scene.name));
-        // naga alone: glslang's opinion on these files is the compiler tests' job.
+        // glslang only when its SPIR-V is drawn: its opinion on these files is the
+        // compiler tests' job.
         let options = CompileOptions {
-            glslang: false,
+            glslang: force == Some(CompilerKind::Glslang),
+            force,
             cache: None,
             ..CompileOptions::default()
         };
