@@ -485,3 +485,31 @@ fn every_scene_renders_without_nan_or_infinity() {
         assert_eq!((out.nan_pixels, out.inf_pixels), (0, 0), "{name}");
     }
 }
+
+/// Renders that put many pixels where the formulas divide by small cosines or take
+/// acos and atan at their limits; `Lab::render` fails on any NaN or infinity.
+#[test]
+fn grazing_and_polar_cases_stay_finite() {
+    let mut lab = Lab::new();
+    // Cook-Torrance with the light grazing the sphere's outline as seen from the
+    // camera (V.N and N.L both near 0 there), very smooth and very rough.
+    let ct = scene("cooktorrance");
+    for terms in [0.0, 1.0, 2.0] {
+        for m in [0.01, 1.0] {
+            let s = measured(&ct, |o| {
+                o.model = Some("sphere".into());
+                o.camera = Some((0.0, 0.0, 3.0));
+                o.light = Some([0.0, 0.0, -6.0]);
+                o.params = params(&[("ct_terms", &[terms]), ("m", &[m])]);
+            });
+            lab.render(&s);
+        }
+    }
+    // Aniso looking straight at the pole of its brushing direction, where
+    // atan(y, x) has no direction and acos(z) sits at 1.
+    let s = measured(&scene("aniso"), |o| {
+        o.camera = Some((0.0, 0.0, 3.0));
+        o.light = Some([0.0, 0.0, 5.0]);
+    });
+    lab.render(&s);
+}

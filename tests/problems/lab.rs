@@ -57,7 +57,8 @@ impl Lab {
         }
     }
 
-    /// Renders `scene`; panics on any error or validation message.
+    /// Renders `scene`; panics on any error, validation message or non-finite
+    /// pixel (no reference shader makes one, whatever the parameters here).
     pub fn render(&mut self, scene: &Scene) -> RenderOutput {
         self.render_with(scene, None)
     }
@@ -93,6 +94,13 @@ impl Lab {
             "{}: validation messages:\n{}",
             scene.name,
             messages.join("\n")
+        );
+        assert_eq!(
+            (out.nan_pixels, out.inf_pixels),
+            (0, 0),
+            "{}: non-finite pixels, the first at {:?}",
+            scene.name,
+            out.first_bad_pixel
         );
         out
     }
