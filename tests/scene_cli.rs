@@ -16,7 +16,7 @@ fn shadelab(dir: &Path, args: &[&str]) -> Output {
         .args(args)
         .arg("--shader-dir")
         .arg(root().join("glsl"))
-        .arg("--scenes")
+        .arg("--scene-dir")
         .arg(root().join("scenes"))
         .arg("--validation")
         .env("XDG_CACHE_HOME", dir.join("cache"))
@@ -105,7 +105,7 @@ fn flags_override_the_scene() {
 }
 
 #[test]
-fn a_missing_or_broken_scene_is_a_usage_error() {
+fn a_missing_scene_is_a_usage_error_and_a_broken_one_bad_input() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     // The Simple pair has no scene of its own.
@@ -121,8 +121,9 @@ fn a_missing_or_broken_scene_is_a_usage_error() {
         "shader = \"Phong_b\"\nmodel = \"cube\"\nshinyness = 3\n",
     )
     .unwrap();
+    // A broken file is bad input (exit 1), not a usage mistake.
     let o = shadelab(d, &["phong_b", "--scene", "bad.toml", "-o", "x.png"]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     let e = stderr(&o);
     assert!(
         e.contains("bad.toml") && e.contains("line 3") && e.contains("shinyness"),

@@ -1,10 +1,9 @@
 //! `shadelab render SHADER MODEL` and the default command `shadelab SHADER MODEL`:
 //! the flags, their translation into [`RenderSettings`], the output-file policy,
-//! and the report (path, timings, `--verbose` bindings, `--json`).
-//!
-//! Scenes (`docs/scenes.md`): with no MODEL the scene named after SHADER in
-//! `--scenes` is drawn (`shadelab render uv`); `--scene NAME|FILE` picks one
-//! explicitly. Flags given with a scene override it.
+//! and the report (path, timings, `--verbose` bindings, `--json`). Without MODEL,
+//! SHADER names a scene in `--scene-dir` (docs/scenes.md), and the flags given
+//! override it. `--scene NAME|FILE` lays the flags (MODEL included) over that
+//! scene and draws SHADER's pair in it.
 //!
 //! Output policy: `-o FILE` writes FILE (replacing it: the user named it). Without
 //! `-o` the picture goes to `SHADER-MODEL.png` in the current folder, and when
@@ -20,11 +19,12 @@ use shadelab::compiler::driver::source_texts;
 use shadelab::compiler::{compile_pair, diagnostic, CompileOptions, CompilerKind};
 use shadelab::gpu::GpuError;
 use shadelab::interface::NORMAL_MAP;
-use shadelab::model::{self, ModelOptions};
+use shadelab::model::{self, Mesh, ModelOptions};
 use shadelab::render::{
     write_exr, write_png, RenderError, RenderSettings, RenderTimings, Renderer, RendererOptions,
 };
 use shadelab::scene::{Scene, SceneError, SceneOverrides};
+use shadelab::texture::NormalMap;
 use shadelab::{exit, texture, UsageError};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -37,19 +37,13 @@ pub struct RenderArgs {
     /// folder, any case) or the path of either file of a pair.
     pub shader: String,
     /// A model file (OBJ) or a built-in: bunny.obj, teapot.obj, sphere, torus,
-    /// cube, plane, uv-torus. Without it, the scene named after SHADER is drawn.
+    /// cube, plane, uv-torus. Without it, SHADER names a scene.
     pub model: Option<String>,
-    /// Draw this scene (a name in --scenes or a .toml file); the flags override it.
-    #[arg(long, value_name = "NAME|FILE")]
-    pub scene: Option<String>,
-    /// Where scene names are looked up.
-    #[arg(long, value_name = "DIR", default_value = "scenes")]
-    pub scenes: PathBuf,
     /// The PNG to write (replaced if it exists). Default: SHADER-MODEL.png in the
     /// current folder, never replacing a file (-1, -2, ... are appended).
     #[arg(short, long, value_name = "PNG")]
     pub output: Option<PathBuf>,
-    /// Image size [default: the scene's, else 512x512].
+    /// Image size [default: 512x512, or the scene's].
     #[arg(long, value_name = "WxH", value_parser = parse_size)]
     pub size: Option<(u32, u32)>,
     /// Also write the unclamped RGBA32F picture as OpenEXR.
@@ -70,7 +64,7 @@ pub struct RenderArgs {
     /// Background colour, components in [0, 1].
     #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
     pub background: Option<[f64; 3]>,
-    /// Samples per pixel: 1 or 4 [default: the scene's, else 1].
+    /// Samples per pixel: 1 or 4 [default: 1, or the scene's].
     #[arg(long, value_parser = parse_msaa)]
     pub msaa: Option<u32>,
     /// Draw this compiler's SPIR-V (default: naga's, glslang's when naga fails).
@@ -79,6 +73,13 @@ pub struct RenderArgs {
     /// Where problem names are looked up.
     #[arg(long, value_name = "DIR", default_value = "glsl")]
     pub shader_dir: PathBuf,
+    /// Where scenes are looked up when no MODEL is given.
+    #[arg(long, value_name = "DIR", default_value = "scenes")]
+    pub scene_dir: PathBuf,
+    /// Draw SHADER in this scene (a name in --scene-dir or a .toml file), with
+    /// MODEL and the other flags laid over it.
+    #[arg(long, value_name = "NAME|FILE")]
+    pub scene: Option<String>,
     /// Use Vulkan device N (see `shadelab devices`).
     #[arg(long, value_name = "N")]
     pub device: Option<usize>,
@@ -207,46 +208,82 @@ impl RenderArgs {
     }
 }
 
-/// The scene the flags ask for: `--scene`, or with no MODEL the scene named after
-/// SHADER; `None` when a MODEL is given without `--scene`.
-fn scene_for(args: &RenderArgs) -> Result<Option<Scene>, UsageError> {
-    let usage = |e: SceneError| UsageError(e.to_string());
-    match (&args.scene, &args.model) {
-        (Some(scene), _) => Scene::open(scene, &args.scenes).map(Some).map_err(usage),
-        (None, Some(_)) => Ok(None),
-        (None, None) => {
-            // The problem name of a path (`glsl/vsUV.txt` -> `UV`) names its scene too.
-            let name = Path::new(&args.shader)
-                .file_stem()
-                .map(|s| s.to_string_lossy().into_owned())
-                .unwrap_or_default();
-            let name = name
-                .strip_prefix("vs")
-                .or_else(|| name.strip_prefix("fs"))
-                .filter(|_| args.shader.contains(['/', '.']))
-                .unwrap_or(&name);
-            Scene::find(name, &args.scenes).map(Some).map_err(|e| {
-                UsageError(format!(
-                    "no MODEL given, and no default scene for `{}`: {e}",
-                    args.shader
-                ))
-            })
-        }
-    }
+/// What one picture is made of, from the flags or from a scene under them.
+struct Job {
+    shader: String,
+    mesh: Mesh,
+    normal_map: Option<NormalMap>,
+    settings: RenderSettings,
 }
 
-/// The flags that were given, as overrides of a scene.
-fn overrides(args: &RenderArgs, settings: &RenderSettings) -> SceneOverrides {
-    SceneOverrides {
-        model: args.model.clone(),
-        normal_map: args.normal_map.clone(),
-        grid: args.grid,
-        light: args.light,
-        camera: args.camera.map(|[az, el, dist]| (az, el, dist)),
-        size: args.size,
-        msaa: args.msaa,
-        background: args.background.map(|b| b.map(|c| c as f32)),
-        params: settings.params.clone(),
+impl RenderArgs {
+    fn job(&self) -> anyhow::Result<Job> {
+        let settings = self.settings()?;
+        if let Some(scene) = &self.scene {
+            return self.scene_job(settings, Some(scene));
+        }
+        let Some(model) = &self.model else {
+            return self.scene_job(settings, None);
+        };
+        let mut model_options = ModelOptions::default();
+        if let Some(grid) = self.grid {
+            model_options.grid = grid;
+        }
+        Ok(Job {
+            shader: self.shader.clone(),
+            mesh: model::load(model, &model_options)?,
+            normal_map: match &self.normal_map {
+                Some(name) => Some(texture::load_normal_map(name)?),
+                None => None,
+            },
+            settings,
+        })
+    }
+
+    /// The scene named SHADER, or the `--scene` one, with the given flags laid
+    /// over it.
+    fn scene_job(&self, flags: RenderSettings, explicit: Option<&str>) -> anyhow::Result<Job> {
+        let overrides = SceneOverrides {
+            model: self.model.clone(),
+            normal_map: self.normal_map.clone(),
+            grid: self.grid,
+            light: self.light,
+            camera: self.camera.map(|[a, e, d]| (a, e, d)),
+            size: self.size,
+            msaa: self.msaa,
+            background: self.background.map(|b| b.map(|c| c as f32)),
+            params: flags.params.clone(),
+        };
+        let found = match explicit {
+            Some(arg) => Scene::open(arg, &self.scene_dir),
+            None => Scene::find(&self.shader, &self.scene_dir),
+        };
+        let scene = found
+            .and_then(|s| s.with_overrides(&overrides))
+            .map_err(|e| match e {
+                e @ SceneError::NotFound { .. } => anyhow::Error::from(UsageError(format!(
+                    "{e} (give a MODEL to render a shader pair without a scene)"
+                ))),
+                e @ SceneError::Override { .. } => UsageError(e.to_string()).into(),
+                e => e.into(),
+            })?;
+        Ok(Job {
+            shader: match explicit {
+                Some(_) => self.shader.clone(),
+                None => scene.shader.clone(),
+            },
+            mesh: scene.load_mesh()?,
+            normal_map: scene.load_normal_map()?,
+            settings: RenderSettings {
+                size: scene.size,
+                msaa: scene.msaa,
+                background: scene.background,
+                camera: scene.camera,
+                light: scene.light,
+                params: scene.params.clone(),
+                ..flags
+            },
+        })
     }
 }
 
@@ -301,9 +338,14 @@ fn classify(err: RenderError) -> anyhow::Error {
 
 pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     let started = Instant::now();
-    let settings = args.settings()?;
+    let Job {
+        shader,
+        mesh,
+        normal_map,
+        settings,
+    } = args.job()?;
 
-    let sources = find_pair(&args.shader_dir, &args.shader).map_err(|e| match e {
+    let sources = find_pair(&args.shader_dir, &shader).map_err(|e| match e {
         e @ DiscoverError::UnknownName { .. } => anyhow::Error::from(UsageError(e.to_string())),
         e => anyhow::Error::from(e),
     })?;
@@ -332,33 +374,6 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     let compile_ms = compiled.timings.total.as_secs_f64() * 1e3;
     let pair = compiled.pair;
 
-    let (settings, mesh, normal_map) = match scene_for(&args)? {
-        Some(scene) => {
-            let scene = scene
-                .with_overrides(&overrides(&args, &settings))
-                .map_err(|e| UsageError(e.to_string()))?;
-            let scene_settings = RenderSettings {
-                validation: settings.validation,
-                device_index: settings.device_index,
-                verbose: settings.verbose,
-                ..scene.render_settings()
-            };
-            (scene_settings, scene.load_mesh()?, scene.load_normal_map()?)
-        }
-        None => {
-            let mut model_options = ModelOptions::default();
-            if let Some(grid) = args.grid {
-                model_options.grid = grid;
-            }
-            let model_arg = args.model.as_deref().unwrap_or_default();
-            let mesh = model::load(model_arg, &model_options)?;
-            let normal_map = match &args.normal_map {
-                Some(name) => Some(texture::load_normal_map(name)?),
-                None => None,
-            };
-            (settings, mesh, normal_map)
-        }
-    };
     let samples_normal_map = pair.interface.textures.iter().any(|t| t.name == NORMAL_MAP);
     if normal_map.is_some() && !samples_normal_map && args.verbose {
         eprintln!(
