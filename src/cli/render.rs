@@ -2,7 +2,8 @@
 //! the flags, their translation into [`RenderSettings`], the output-file policy,
 //! and the report (path, timings, `--verbose` bindings, `--json`). Without MODEL,
 //! SHADER names a scene in `--scene-dir` (docs/scenes.md), and the flags given
-//! override it.
+//! override it. `--scene NAME|FILE` lays the flags (MODEL included) over that
+//! scene and draws SHADER's pair in it.
 //!
 //! Output policy: `-o FILE` writes FILE (replacing it: the user named it). Without
 //! `-o` the picture goes to `SHADER-MODEL.png` in the current folder, and when
@@ -75,6 +76,10 @@ pub struct RenderArgs {
     /// Where scenes are looked up when no MODEL is given.
     #[arg(long, value_name = "DIR", default_value = "scenes")]
     pub scene_dir: PathBuf,
+    /// Draw SHADER in this scene (a name in --scene-dir or a .toml file), with
+    /// MODEL and the other flags laid over it.
+    #[arg(long, value_name = "NAME|FILE")]
+    pub scene: Option<String>,
     /// Use Vulkan device N (see `shadelab devices`).
     #[arg(long, value_name = "N")]
     pub device: Option<usize>,
@@ -214,8 +219,11 @@ struct Job {
 impl RenderArgs {
     fn job(&self) -> anyhow::Result<Job> {
         let settings = self.settings()?;
+        if let Some(scene) = &self.scene {
+            return self.scene_job(settings, Some(scene));
+        }
         let Some(model) = &self.model else {
-            return self.scene_job(settings);
+            return self.scene_job(settings, None);
         };
         let mut model_options = ModelOptions::default();
         if let Some(grid) = self.grid {
@@ -232,10 +240,11 @@ impl RenderArgs {
         })
     }
 
-    /// The scene named SHADER with the given flags laid over it.
-    fn scene_job(&self, flags: RenderSettings) -> anyhow::Result<Job> {
+    /// The scene named SHADER, or the `--scene` one, with the given flags laid
+    /// over it.
+    fn scene_job(&self, flags: RenderSettings, explicit: Option<&str>) -> anyhow::Result<Job> {
         let overrides = SceneOverrides {
-            model: None,
+            model: self.model.clone(),
             normal_map: self.normal_map.clone(),
             grid: self.grid,
             light: self.light,
@@ -245,7 +254,11 @@ impl RenderArgs {
             background: self.background.map(|b| b.map(|c| c as f32)),
             params: flags.params.clone(),
         };
-        let scene = Scene::find(&self.shader, &self.scene_dir)
+        let found = match explicit {
+            Some(arg) => Scene::open(arg, &self.scene_dir),
+            None => Scene::find(&self.shader, &self.scene_dir),
+        };
+        let scene = found
             .and_then(|s| s.with_overrides(&overrides))
             .map_err(|e| match e {
                 e @ SceneError::NotFound { .. } => anyhow::Error::from(UsageError(format!(
@@ -255,7 +268,10 @@ impl RenderArgs {
                 e => e.into(),
             })?;
         Ok(Job {
-            shader: scene.shader.clone(),
+            shader: match explicit {
+                Some(_) => self.shader.clone(),
+                None => scene.shader.clone(),
+            },
             mesh: scene.load_mesh()?,
             normal_map: scene.load_normal_map()?,
             settings: RenderSettings {
