@@ -212,12 +212,18 @@ fn version_150_core_is_accepted() {
 
 #[test]
 fn vulkan_450_source_passes_through_unchanged() {
-    let vs = "#version 450\nlayout(location = 0) in vec3 position;\nvoid main() { gl_Position = vec4(position, 1.0); }\n";
+    let vs =
+        "#version 450\nlayout(location = 0) in vec3 position;\nlayout(location = 3) out vec3 v;\n\
+              void main() { v = position; gl_Position = vec4(position, 1.0); }\n";
     let fs =
-        "#version 450\nlayout(location = 0) out vec4 color;\nvoid main() { color = vec4(1.0); }\n";
+        "#version 450\nlayout(location = 3) in vec3 v;\nlayout(location = 0) out vec4 color;\n\
+              void main() { color = vec4(v, 1.0); }\n";
     let p = ok_pair(vs, fs);
     assert_eq!(p.vertex.text, vs);
     assert_eq!(p.fragment.text, fs);
+    // The declared interface is what the layouts say.
+    assert_eq!(p.declared.varyings[0].location, 3);
+    assert_eq!(p.declared.vertex_inputs[0].location, 0);
     both_compile(&p);
 }
 
@@ -312,6 +318,31 @@ fn user_uniform_defaults_are_parsed_and_missing_ones_warned() {
         "{w:?}"
     );
     both_compile(&p);
+}
+
+#[test]
+fn uniform_blocks_arrays_and_structs_are_refused() {
+    let e = errors(
+        VS,
+        &fs_with("uniform Light { vec3 p; } light;\nvoid main() { color = vec4(light.p, 1.0); }\n"),
+    );
+    assert!(
+        e[0].message.contains("uniform block `Light`"),
+        "{}",
+        e[0].message
+    );
+    assert_eq!(e[0].line, Some(4));
+    let e = errors(
+        VS,
+        &fs_with("uniform vec3 lights[4];\nvoid main() { color = vec4(lights[0], 1.0); }\n"),
+    );
+    assert!(
+        e[0].message.contains("`lights` is an array"),
+        "{}",
+        e[0].message
+    );
+    let e = errors(VS, &fs_with("struct L { vec3 p; };\nuniform L light;\nvoid main() { color = vec4(light.p, 1.0); }\n"));
+    assert!(e[0].message.contains("has type `L`"), "{}", e[0].message);
 }
 
 #[test]
@@ -685,6 +716,26 @@ fn vec3_output_and_bad_outputs() {
     assert!(e[0].message.contains("2 outputs"));
     let e = errors(VS, &FS.replace("out vec4 color;", "out float color;"));
     assert!(e[0].message.contains("`vec3` or `vec4`"));
+    let e = errors(VS, "#version 150\nin vec3 n;\nvoid main() {}\n");
+    assert!(
+        e[0].message.contains("no colour output"),
+        "{}",
+        e[0].message
+    );
+    // The same rules for a fragment file checked alone.
+    let alone = adapt_stage(
+        &source(
+            Stage::Fragment,
+            &FS.replace("out vec4 color;", "out vec2 color;"),
+        ),
+        &AdaptOptions::default(),
+    )
+    .unwrap_err();
+    assert!(
+        alone[0].message.contains("`vec3` or `vec4`"),
+        "{}",
+        alone[0].message
+    );
 }
 
 // ---- naga's gaps ----
@@ -1147,4 +1198,49 @@ fn unterminated_comment_is_reported_where_it_opens() {
     let e = errors(VS, &format!("{FS}/* open"));
     assert!(e[0].message.contains("unterminated block comment"));
     assert_eq!(e[0].line, Some(FS.lines().count() + 1));
+}
+
+#[test]
+fn deep_nesting_and_huge_declaration_lists_stay_bounded() {
+    // A long `&&` chain of user calls, a deep unary chain, deep braces.
+    let calls = vec!["probe(n.x)"; 5000].join(" && ");
+    let fs = fs_with(&format!(
+        "bool probe(float x) {{ return x > 0.0; }}\nuniform float k = {}1.0;\n\
+         void main() {{ bool b = n.y > 0.0 && {calls}; {}{} color = vec4(float(b)); }}\n",
+        "-".repeat(100_000),
+        "{".repeat(20_000),
+        "}".repeat(20_000),
+    ));
+    survive(VS.as_bytes(), fs.as_bytes());
+    // Calls nested 5 000 deep with a component as the `out` argument, and a
+    // 5 000-long chain: bounded scans, no recursion without limit.
+    let nested = format!("{}s.x{}", "g(".repeat(5_000), ")".repeat(5_000));
+    let chain = vec!["probe(n.x)"; 5_000].join(" || ");
+    let fs = fs_with(&format!(
+        "bool probe(float x) {{ return x > 0.0; }}\nfloat g(inout float x) {{ return x; }}\n\
+         void main() {{ vec3 s = n; float r = {nested}; bool b = {chain}; color = vec4(r, float(b), 0.0, 1.0); }}\n"
+    ));
+    survive(VS.as_bytes(), fs.as_bytes());
+    // Many uniforms, samplers and varyings: each is looked up, not searched for.
+    let mut vs = String::from("#version 150\nin vec3 position;\n");
+    let mut fs = String::from("#version 150\nout vec4 color;\n");
+    for i in 0..5_000 {
+        vs.push_str(&format!(
+            "uniform bool b{i}; uniform sampler2D s{i}; out vec3 v{i};\n"
+        ));
+        fs.push_str(&format!(
+            "uniform bool b{i}; uniform sampler2D s{i}; in vec3 v{i};\n"
+        ));
+    }
+    vs.push_str("void main() { gl_Position = vec4(position, 1.0); }\n");
+    fs.push_str("void main() { color = vec4(v0, float(b0)) * texture(s0, v0.xy); }\n");
+    let p = ok_pair(&vs, &fs);
+    assert_eq!(p.declared.uniforms.len(), 5_000);
+    assert_eq!(p.declared.textures.len(), 5_000);
+    assert_eq!(p.declared.varyings.len(), 5_000);
+    assert_eq!(
+        p.warnings.len(),
+        5_000,
+        "one no-initialiser warning per uniform"
+    );
 }
