@@ -113,7 +113,7 @@ fn a_missing_scene_is_a_usage_error_and_a_broken_one_bad_input() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     let e = stderr(&o);
     assert!(
-        e.contains("no default scene for `simple`") && e.contains("phong_b"),
+        e.contains("no scene named `simple`") && e.contains("phong_b"),
         "{e}"
     );
     std::fs::write(
