@@ -10,7 +10,8 @@
 //!
 //! Around it: `interface` (the framework contract), `camera` and `frame` (the
 //! matrices and framework uniform values), `model` (OBJ and built-in meshes),
-//! `texture` (normal maps), `scene` (what one picture needs).
+//! `texture` (normal maps), `scene` (what one picture needs), and `reference` (the
+//! f64 simulation every GPU render can be measured against).
 #![warn(unsafe_op_in_unsafe_fn)]
 
 pub mod camera;
@@ -18,6 +19,7 @@ pub mod compiler;
 pub mod frame;
 pub mod interface;
 pub mod model;
+pub mod reference;
 pub mod texture;
 
 /// A mistake in how shadelab was called (bad flag value, unknown name): exit code 2.

@@ -1,0 +1,433 @@
+//! The f64 reference renderer: an independent, exact answer to compare GPU renders
+//! with.
+//!
+//! In: a [`ReferenceScene`] (problem, mesh, normal map, camera, light, size, user
+//! parameters). Out: a [`Rendering`]: the unclamped f64 image with its coverage and
+//! the count of every shading effect evaluated. Refuses: absurd image sizes, meshes
+//! with no triangles or out-of-range indices, normal maps whose bytes do not match
+//! their size, a normal-map scene without a map, non-finite parameters.
+//!
+//! Independent of naga, glslang and Vulkan: the camera, Model matrix and framework
+//! values come from `camera` and `frame` (the same code the runner uploads, rounded
+//! there to f32), the rest is here:
+//! - `raster`: clipping, Vulkan's coverage rules, perspective-correct
+//!   interpolation, depth test;
+//! - `effects`: the shading pieces, as the assignment writes them;
+//! - `program`: per problem, which effects it uses, and the two stages;
+//! - `output`: the float image, PNG and EXR.
+
+pub mod effects;
+pub mod output;
+pub mod program;
+pub mod raster;
+
+use crate::camera::{Light, OrbitCamera};
+use crate::frame::FrameInputs;
+use crate::model::Mesh;
+use crate::texture::NormalMap;
+use glam::DVec3;
+use rayon::prelude::*;
+use std::fmt;
+use std::path::PathBuf;
+
+pub use output::FloatImage;
+pub use program::{Effect, EffectCounts, EffectSet, Program};
+
+/// The largest width or height accepted.
+pub const MAX_SIZE: u32 = 16384;
+/// The most pixels accepted (an f64 image of this size is 1.6 GB with its
+/// fragments, the most a test machine should be asked for).
+pub const MAX_PIXELS: u64 = 1 << 26;
+
+/// Errors of the reference renderer.
+#[derive(Debug, thiserror::Error)]
+pub enum ReferenceError {
+    #[error(
+        "image size {width}x{height} is not allowed: each side must be 1..={MAX_SIZE} \
+         and the image at most {MAX_PIXELS} pixels"
+    )]
+    Size { width: u32, height: u32 },
+    #[error("mesh `{mesh}` has no triangles")]
+    NoTriangles { mesh: String },
+    #[error("mesh `{mesh}`: {count} indices are not a whole number of triangles")]
+    PartialTriangle { mesh: String, count: usize },
+    #[error(
+        "mesh `{mesh}`: triangle {triangle} refers to vertex {index}, but the mesh has \
+         {vertices} vertices"
+    )]
+    IndexOutOfRange {
+        mesh: String,
+        triangle: usize,
+        index: u32,
+        vertices: usize,
+    },
+    #[error(
+        "problem {problem} samples the normal map (use_normal_map = 1) but the scene has \
+         none; give one or set use_normal_map = 0"
+    )]
+    MissingNormalMap { problem: Problem },
+    #[error("normal map `{name}`: {len} bytes, but {width}x{height} RGBA8 needs {expected}")]
+    NormalMapSize {
+        name: String,
+        width: u32,
+        height: u32,
+        len: usize,
+        expected: usize,
+    },
+    #[error("unknown problem `{0}`; the problems are {list}", list = Problem::names())]
+    UnknownProblem(String),
+    #[error("parameter `{name}`: {reason}")]
+    Parameter { name: String, reason: String },
+    #[error("cannot write {path}: {source}", path = path.display())]
+    Write {
+        path: PathBuf,
+        source: image::ImageError,
+    },
+}
+
+/// The problems of the assignment, one reference shader pair each.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Problem {
+    Simple,
+    Halflife,
+    PhongA,
+    PhongB,
+    BlinnPhong,
+    Toon,
+    Uv,
+    Aniso,
+    CookTorrance,
+}
+
+impl Problem {
+    pub const ALL: [Problem; 9] = [
+        Problem::Simple,
+        Problem::Halflife,
+        Problem::PhongA,
+        Problem::PhongB,
+        Problem::BlinnPhong,
+        Problem::Toon,
+        Problem::Uv,
+        Problem::Aniso,
+        Problem::CookTorrance,
+    ];
+
+    /// The shader pair's name (`vsPhong_b.txt` is `Phong_b`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Problem::Simple => "Simple",
+            Problem::Halflife => "Halflife",
+            Problem::PhongA => "Phong_a",
+            Problem::PhongB => "Phong_b",
+            Problem::BlinnPhong => "BlinnPhong",
+            Problem::Toon => "Toon",
+            Problem::Uv => "UV",
+            Problem::Aniso => "Aniso",
+            Problem::CookTorrance => "CookTorrance",
+        }
+    }
+
+    /// Parses a pair name, ignoring case.
+    pub fn from_name(name: &str) -> Result<Problem, ReferenceError> {
+        Problem::ALL
+            .into_iter()
+            .find(|p| p.name().eq_ignore_ascii_case(name))
+            .ok_or_else(|| ReferenceError::UnknownProblem(name.to_string()))
+    }
+
+    fn names() -> String {
+        Problem::ALL.map(Problem::name).join(", ")
+    }
+}
+
+impl fmt::Display for Problem {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Which Cook-Torrance terms the specular uses (`uniform int ct_terms`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CtTerms {
+    /// 0: D F G / (pi V.N N.L).
+    Full,
+    /// 1: D / (4 V.N N.L).
+    DOnly,
+    /// 2: F / (pi V.N N.L).
+    FOnly,
+}
+
+/// The user parameters of the reference shaders, with their GLSL initialisers as
+/// defaults (docs/lighting-math.md).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Params {
+    pub ka: f64,
+    pub kd: f64,
+    pub ks: f64,
+    pub shininess: f64,
+    pub toon_color: DVec3,
+    pub silhouette: f64,
+    pub base_color: DVec3,
+    pub use_normal_map: bool,
+    pub m: f64,
+    pub rho0: DVec3,
+    pub ct_terms: CtTerms,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Params {
+            ka: 0.1,
+            kd: 0.8,
+            ks: 0.5,
+            shininess: 32.0,
+            toon_color: DVec3::new(1.0, 0.55, 0.1),
+            silhouette: 0.25,
+            base_color: DVec3::splat(0.8),
+            use_normal_map: true,
+            m: 0.25,
+            rho0: DVec3::splat(0.8),
+            ct_terms: CtTerms::Full,
+        }
+    }
+}
+
+impl Params {
+    /// Sets the user parameter `name` (its GLSL name) from its components.
+    pub fn set(&mut self, name: &str, value: &[f64]) -> Result<(), ReferenceError> {
+        let err = |reason: String| ReferenceError::Parameter {
+            name: name.to_string(),
+            reason,
+        };
+        if let Some(bad) = value.iter().find(|x| !x.is_finite()) {
+            return Err(err(format!("{bad} is not a finite number")));
+        }
+        let scalar = || match value {
+            [x] => Ok(*x),
+            _ => Err(err(format!("expects 1 component, got {}", value.len()))),
+        };
+        let vec3 = || match value {
+            [x, y, z] => Ok(DVec3::new(*x, *y, *z)),
+            [x] => Ok(DVec3::splat(*x)),
+            _ => Err(err(format!("expects 3 components, got {}", value.len()))),
+        };
+        match name {
+            "ka" => self.ka = scalar()?,
+            "kd" => self.kd = scalar()?,
+            "ks" => self.ks = scalar()?,
+            "shininess" => self.shininess = scalar()?,
+            "silhouette" => self.silhouette = scalar()?,
+            "m" => self.m = scalar()?,
+            "toon_color" => self.toon_color = vec3()?,
+            "base_color" => self.base_color = vec3()?,
+            "rho0" => self.rho0 = vec3()?,
+            "use_normal_map" => self.use_normal_map = scalar()? != 0.0,
+            "ct_terms" => {
+                self.ct_terms = match scalar()? {
+                    0.0 => CtTerms::Full,
+                    1.0 => CtTerms::DOnly,
+                    2.0 => CtTerms::FOnly,
+                    other => return Err(err(format!("{other} is not 0, 1 or 2"))),
+                }
+            }
+            _ => {
+                return Err(err(
+                    "is not a parameter of the reference shaders (ka, kd, ks, shininess, \
+                     toon_color, silhouette, base_color, use_normal_map, m, rho0, ct_terms)"
+                        .to_string(),
+                ))
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Everything one reference picture needs.
+#[derive(Debug, Clone)]
+pub struct ReferenceScene {
+    pub problem: Problem,
+    pub mesh: Mesh,
+    pub normal_map: Option<NormalMap>,
+    pub camera: OrbitCamera,
+    pub light: Light,
+    /// Width, height in pixels.
+    pub size: (u32, u32),
+    pub params: Params,
+}
+
+impl ReferenceScene {
+    /// The framework values of this scene's frame (time 0).
+    pub fn frame(&self) -> FrameInputs {
+        FrameInputs {
+            model: self.mesh.model_matrix,
+            camera: self.camera,
+            light: self.light,
+            viewport: self.size,
+            time: 0.0,
+        }
+    }
+
+    /// The effects this scene names.
+    pub fn effects(&self) -> EffectSet {
+        EffectSet::for_problem(self.problem, &self.params)
+    }
+
+    fn validate(&self) -> Result<(), ReferenceError> {
+        let (width, height) = self.size;
+        if width == 0
+            || height == 0
+            || width > MAX_SIZE
+            || height > MAX_SIZE
+            || width as u64 * height as u64 > MAX_PIXELS
+        {
+            return Err(ReferenceError::Size { width, height });
+        }
+        let mesh = &self.mesh;
+        if mesh.indices.len() % 3 != 0 {
+            return Err(ReferenceError::PartialTriangle {
+                mesh: mesh.name.clone(),
+                count: mesh.indices.len(),
+            });
+        }
+        if mesh.indices.is_empty() {
+            return Err(ReferenceError::NoTriangles {
+                mesh: mesh.name.clone(),
+            });
+        }
+        if let Some((at, &index)) = mesh
+            .indices
+            .iter()
+            .enumerate()
+            .find(|(_, &i)| i as usize >= mesh.vertices.len())
+        {
+            return Err(ReferenceError::IndexOutOfRange {
+                mesh: mesh.name.clone(),
+                triangle: at / 3,
+                index,
+                vertices: mesh.vertices.len(),
+            });
+        }
+        if self.effects().contains(Effect::NormalMap) {
+            let map = self
+                .normal_map
+                .as_ref()
+                .ok_or(ReferenceError::MissingNormalMap {
+                    problem: self.problem,
+                })?;
+            let expected = map.width as usize * map.height as usize * 4;
+            if map.rgba8.len() != expected || expected == 0 {
+                return Err(ReferenceError::NormalMapSize {
+                    name: map.name.clone(),
+                    width: map.width,
+                    height: map.height,
+                    len: map.rgba8.len(),
+                    expected,
+                });
+            }
+        }
+        let p = &self.params;
+        let scalars = [
+            ("ka", p.ka),
+            ("kd", p.kd),
+            ("ks", p.ks),
+            ("shininess", p.shininess),
+            ("silhouette", p.silhouette),
+            ("m", p.m),
+        ];
+        let vectors = [
+            ("toon_color", p.toon_color),
+            ("base_color", p.base_color),
+            ("rho0", p.rho0),
+        ];
+        for (name, value) in scalars {
+            if !value.is_finite() {
+                return Err(ReferenceError::Parameter {
+                    name: name.to_string(),
+                    reason: format!("{value} is not a finite number"),
+                });
+            }
+        }
+        for (name, value) in vectors {
+            if !value.is_finite() {
+                return Err(ReferenceError::Parameter {
+                    name: name.to_string(),
+                    reason: format!("{value} is not finite"),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A finished reference picture.
+#[derive(Debug, Clone)]
+pub struct Rendering {
+    pub image: FloatImage,
+    /// The effects the scene names.
+    pub named: EffectSet,
+    /// How often each effect was evaluated (vertex and fragment stages).
+    pub evaluated: EffectCounts,
+}
+
+/// The background where no triangle covers a pixel (the runner's clear colour).
+pub const BACKGROUND: DVec3 = DVec3::ZERO;
+
+/// Renders the scene in f64.
+pub fn render(scene: &ReferenceScene) -> Result<Rendering, ReferenceError> {
+    scene.validate()?;
+    let (width, height) = scene.size;
+    let frame = scene.frame();
+    let program = Program::new(
+        scene.problem,
+        scene.params,
+        &frame,
+        scene.normal_map.as_ref(),
+    );
+
+    let stage: Vec<(raster::ClipVertex<program::Varyings>, EffectCounts)> = scene
+        .mesh
+        .vertices
+        .par_iter()
+        .map(|v| {
+            let mut counts = EffectCounts::default();
+            (program.vertex(v, &mut counts), counts)
+        })
+        .collect();
+    let vertex_counts = stage
+        .iter()
+        .fold(EffectCounts::default(), |acc, (_, c)| acc.merge(*c));
+    let vertices: Vec<_> = stage.into_iter().map(|(v, _)| v).collect();
+    let fragments = raster::rasterize(width, height, &vertices, &scene.mesh.indices);
+
+    let (shaded, fragment_counts): (Vec<(DVec3, bool)>, EffectCounts) = {
+        let rows: Vec<(Vec<(DVec3, bool)>, EffectCounts)> = fragments
+            .par_chunks(width as usize)
+            .map(|row| {
+                let mut counts = EffectCounts::default();
+                let px = row
+                    .iter()
+                    .map(|f| match f {
+                        Some(f) => (program.fragment(&f.varyings, &mut counts), true),
+                        None => (BACKGROUND, false),
+                    })
+                    .collect();
+                (px, counts)
+            })
+            .collect();
+        let counts = rows
+            .iter()
+            .fold(EffectCounts::default(), |acc, (_, c)| acc.merge(*c));
+        (rows.into_iter().flat_map(|(px, _)| px).collect(), counts)
+    };
+    let (rgb, covered) = shaded.into_iter().unzip();
+    Ok(Rendering {
+        image: FloatImage {
+            width,
+            height,
+            rgb,
+            covered,
+        },
+        named: program.effects(),
+        evaluated: vertex_counts.merge(fragment_counts),
+    })
+}
