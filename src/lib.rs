@@ -15,11 +15,13 @@
 #![warn(unsafe_op_in_unsafe_fn)]
 
 pub mod camera;
+pub mod compare;
 pub mod compiler;
 pub mod frame;
 pub mod interface;
 pub mod model;
 pub mod reference;
+pub mod scene;
 pub mod texture;
 
 /// A mistake in how shadelab was called (bad flag value, unknown name): exit code 2.
