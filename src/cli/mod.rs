@@ -1,6 +1,8 @@
 //! Command-line flags (clap) and their translation into the library's checked
 //! configuration types. The library never sees clap.
 
+mod reference;
+
 use clap::{Parser, Subcommand};
 use shadelab::{exit, UsageError};
 use std::process::ExitCode;
@@ -20,6 +22,8 @@ struct Cli {
 enum Command {
     /// Print the framework interface: vertex inputs, uniforms, samplers, outputs.
     List,
+    /// Simulate a scene in f64 on the CPU: the exact answer to compare renders with.
+    Reference(reference::ReferenceArgs),
 }
 
 pub fn main() -> ExitCode {
@@ -39,6 +43,7 @@ pub fn main() -> ExitCode {
             print!("{}", shadelab::interface::describe());
             Ok(ExitCode::from(exit::OK))
         }
+        Command::Reference(args) => reference::run(&args),
     };
     match result {
         Ok(code) => code,

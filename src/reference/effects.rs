@@ -7,10 +7,12 @@
 //! arccos/cos exactly as the assignment writes them; `beckmann_d_dot` and
 //! `schlick_f_dot` are the dot-product forms the shaders use, kept for comparison.
 //!
-//! Guards, each one a case where the plain formula is undefined in f64 while the
-//! quantity itself is not: arguments of `acos` are clamped to [-1, 1] (a dot product
-//! of unit vectors can exceed 1 by an ulp), and `normalize` of a zero vector stays
-//! NaN as in GLSL so that a broken input shows instead of being hidden.
+//! Guards, the same as the reference shaders' (glsl/), so that the comparison sees
+//! the same function: arguments of `acos` are clamped to [-1, 1] (a dot product of
+//! unit vectors can exceed 1 by an ulp; fsAniso clamps too), and Beckmann's
+//! cos^2(alpha) is floored at [`COS2_FLOOR`] as in fsCookTorrance (below it the
+//! exponential is 0 anyway). `normalize` of a zero vector stays NaN as in GLSL, so
+//! that a broken input shows instead of being hidden.
 
 use crate::texture::NormalMap;
 use glam::{DVec2, DVec3};
@@ -182,18 +184,21 @@ pub fn heidrich_seidel(l: DVec3, v: DVec3, t: DVec3) -> (f64, f64) {
     (diff, spec)
 }
 
+/// The floor on cos^2(alpha) in Beckmann D (fsCookTorrance's `max(NH * NH, 1e-8)`).
+pub const COS2_FLOOR: f64 = 1e-8;
+
 /// Beckmann D with alpha = arccos(N.H), as the assignment writes it.
 pub fn beckmann_d(nh: f64, m: f64) -> f64 {
     let alpha = nh.clamp(-1.0, 1.0).acos();
     let c = alpha.cos();
-    let c2 = c * c;
+    let c2 = (c * c).max(COS2_FLOOR);
     let gamma = (1.0 - c2) / (c2 * m * m);
     (-gamma).exp() / (PI * m * m * c2 * c2)
 }
 
 /// Beckmann D from the dot product alone (the shaders' form).
 pub fn beckmann_d_dot(nh: f64, m: f64) -> f64 {
-    let nh2 = nh * nh;
+    let nh2 = (nh * nh).max(COS2_FLOOR);
     (-(1.0 - nh2) / (nh2 * m * m)).exp() / (PI * m * m * nh2 * nh2)
 }
 

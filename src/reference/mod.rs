@@ -3,7 +3,8 @@
 //!
 //! In: a [`ReferenceScene`] (problem, mesh, normal map, camera, light, size, user
 //! parameters). Out: a [`Rendering`]: the unclamped f64 image with its coverage and
-//! the count of every shading effect evaluated. Refuses: absurd image sizes, meshes
+//! the count of every shading effect evaluated. [`ReferenceScene::from_scene`] makes
+//! one from a scene file's [`Scene`]. Refuses: absurd image sizes, meshes
 //! with no triangles or out-of-range indices, normal maps whose bytes do not match
 //! their size, a normal-map scene without a map, non-finite parameters.
 //!
@@ -23,7 +24,8 @@ pub mod raster;
 
 use crate::camera::{Light, OrbitCamera};
 use crate::frame::FrameInputs;
-use crate::model::Mesh;
+use crate::model::{Mesh, ModelOptions};
+use crate::scene::Scene;
 use crate::texture::NormalMap;
 use glam::DVec3;
 use rayon::prelude::*;
@@ -78,6 +80,24 @@ pub enum ReferenceError {
     UnknownProblem(String),
     #[error("parameter `{name}`: {reason}")]
     Parameter { name: String, reason: String },
+    #[error(transparent)]
+    Scene(#[from] crate::scene::SceneError),
+    #[error(transparent)]
+    Model(#[from] crate::model::ModelError),
+    #[error(transparent)]
+    Texture(#[from] crate::texture::TextureError),
+    #[error(
+        "scene `{scene}`: shader `{shader}` is not one of the problems ({list}); the \
+         reference renderer simulates the problems' models only",
+        list = Problem::names()
+    )]
+    NotAProblem { scene: String, shader: String },
+    #[error("scene `{scene}`: parameter `{name}`: {reason}")]
+    SceneParameter {
+        scene: String,
+        name: String,
+        reason: String,
+    },
     #[error("cannot write {path}: {source}", path = path.display())]
     Write {
         path: PathBuf,
@@ -252,10 +272,56 @@ pub struct ReferenceScene {
     pub light: Light,
     /// Width, height in pixels.
     pub size: (u32, u32),
+    /// The clear colour where no triangle covers a pixel.
+    pub background: DVec3,
     pub params: Params,
 }
 
 impl ReferenceScene {
+    /// The reference scene of a checked [`Scene`]: its problem from the shader
+    /// name (a problem name, or a path whose file is `vsNAME.txt` / `fsNAME.txt`),
+    /// its model and normal map loaded as the runner loads them, and its
+    /// parameters laid over the shaders' defaults.
+    pub fn from_scene(scene: &Scene) -> Result<ReferenceScene, ReferenceError> {
+        let problem =
+            problem_of_shader(&scene.shader).ok_or_else(|| ReferenceError::NotAProblem {
+                scene: scene.name.clone(),
+                shader: scene.shader.clone(),
+            })?;
+        let options = ModelOptions {
+            grid: scene.grid.unwrap_or(crate::model::DEFAULT_GRID),
+            ..ModelOptions::default()
+        };
+        let mesh = crate::model::load(&scene.model.load_arg(), &options)?;
+        let normal_map = match &scene.normal_map {
+            Some(map) => Some(crate::texture::load_normal_map(&map.load_arg())?),
+            None => None,
+        };
+        let mut params = Params::default();
+        for (name, value) in &scene.params {
+            params
+                .set(name, value)
+                .map_err(|e| ReferenceError::SceneParameter {
+                    scene: scene.name.clone(),
+                    name: name.clone(),
+                    reason: match e {
+                        ReferenceError::Parameter { reason, .. } => reason,
+                        other => other.to_string(),
+                    },
+                })?;
+        }
+        Ok(ReferenceScene {
+            problem,
+            mesh,
+            normal_map,
+            camera: scene.camera,
+            light: scene.light,
+            size: scene.size,
+            background: DVec3::from_array(scene.background.map(f64::from)),
+            params,
+        })
+    }
+
     /// The framework values of this scene's frame (time 0).
     pub fn frame(&self) -> FrameInputs {
         FrameInputs {
@@ -359,6 +425,18 @@ impl ReferenceScene {
     }
 }
 
+/// The problem a scene's `shader` value names: `Phong_b`, or a path such as
+/// `glsl/vsPhong_b.txt`.
+fn problem_of_shader(shader: &str) -> Option<Problem> {
+    let stem = std::path::Path::new(shader).file_stem()?.to_str()?;
+    Problem::from_name(stem).ok().or_else(|| {
+        let pair = stem
+            .strip_prefix("vs")
+            .or_else(|| stem.strip_prefix("fs"))?;
+        Problem::from_name(pair).ok()
+    })
+}
+
 /// A finished reference picture.
 #[derive(Debug, Clone)]
 pub struct Rendering {
@@ -368,9 +446,6 @@ pub struct Rendering {
     /// How often each effect was evaluated (vertex and fragment stages).
     pub evaluated: EffectCounts,
 }
-
-/// The background where no triangle covers a pixel (the runner's clear colour).
-pub const BACKGROUND: DVec3 = DVec3::ZERO;
 
 /// Renders the scene in f64.
 pub fn render(scene: &ReferenceScene) -> Result<Rendering, ReferenceError> {
@@ -408,7 +483,7 @@ pub fn render(scene: &ReferenceScene) -> Result<Rendering, ReferenceError> {
                     .iter()
                     .map(|f| match f {
                         Some(f) => (program.fragment(&f.varyings, &mut counts), true),
-                        None => (BACKGROUND, false),
+                        None => (scene.background, false),
                     })
                     .collect();
                 (px, counts)

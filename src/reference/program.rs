@@ -12,7 +12,8 @@
 //! Choices where the GLSL leaves room, matched to the reference shaders:
 //! - Per-pixel problems pass the camera-space position P and normal N from the
 //!   vertex stage; the fragment stage renormalises N and forms L = normalize(Lc - P)
-//!   and V = normalize(-P) from the interpolated P.
+//!   and V = normalize(-P) from the interpolated P (the shaders interpolate Lc - P
+//!   itself: the same, as it is affine in P).
 //! - The uv-torus vertex stage evaluates the analytic torus at the vertex's
 //!   `in_parameter` (p, T, B, N), normalises T, B, N in object space, takes them to
 //!   camera space with NormalMatrix and normalises again; the fragment stage
@@ -237,6 +238,9 @@ struct FrameConsts {
     light: DVec3,
 }
 
+/// The floor on V.N * N.L in Cook-Torrance's denominators (fsCookTorrance).
+pub const VN_NL_FLOOR: f64 = 1e-12;
+
 /// A problem's two stages with its parameters and frame.
 pub struct Program<'a> {
     problem: Problem,
@@ -436,6 +440,9 @@ impl<'a> Program<'a> {
         let h = effects::normalize(l + v);
         let nh = n.dot(h);
         let p = &self.params;
+        // fsCookTorrance's floor on the denominators' product: at the silhouette
+        // both cosines can round to 0 together.
+        let vn_nl = (vn * nl).max(VN_NL_FLOOR);
         let i = match p.ct_terms {
             CtTerms::Full => {
                 counts.add(Effect::BeckmannD);
@@ -445,15 +452,15 @@ impl<'a> Program<'a> {
                 effects::beckmann_d(nh, p.m)
                     * effects::schlick_f(p.rho0, vn)
                     * effects::geometry_g(nh, vn, nl, vh)
-                    / (PI * vn * nl)
+                    / (PI * vn_nl)
             }
             CtTerms::DOnly => {
                 counts.add(Effect::BeckmannD);
-                DVec3::splat(effects::beckmann_d(nh, p.m) / (4.0 * vn * nl))
+                DVec3::splat(effects::beckmann_d(nh, p.m) / (4.0 * vn_nl))
             }
             CtTerms::FOnly => {
                 counts.add(Effect::SchlickF);
-                effects::schlick_f(p.rho0, vn) / (PI * vn * nl)
+                effects::schlick_f(p.rho0, vn) / (PI * vn_nl)
             }
         };
         i * nl
