@@ -349,7 +349,7 @@ impl ReferenceScene {
             return Err(ReferenceError::Size { width, height });
         }
         let mesh = &self.mesh;
-        if mesh.indices.len() % 3 != 0 {
+        if !mesh.indices.len().is_multiple_of(3) {
             return Err(ReferenceError::PartialTriangle {
                 mesh: mesh.name.clone(),
                 count: mesh.indices.len(),

@@ -331,8 +331,12 @@ impl<'a> Program<'a> {
 
     /// The fragment stage: the colour of one fragment, unclamped.
     pub fn fragment(&self, f: &Varyings, counts: &mut EffectCounts) -> DVec3 {
+        if self.uses(Effect::Unlit) {
+            counts.add(Effect::Unlit);
+            return f.color;
+        }
         if !self.uses(Effect::PerPixel) {
-            // Gouraud and unlit: the interpolated colour is the answer.
+            // Gouraud: the colour lit per vertex, interpolated, is the answer.
             return f.color;
         }
         counts.add(Effect::PerPixel);
@@ -380,9 +384,6 @@ impl<'a> Program<'a> {
             }
             used
         };
-        if count(Effect::Unlit) {
-            factor += 1.0;
-        }
         if count(Effect::Ambient) {
             factor += p.ka;
         }

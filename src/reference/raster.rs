@@ -259,7 +259,9 @@ impl<V: Varying> ScreenTriangle<V> {
                 let l = e.map(|ei| ei as f64 / area);
                 let depth = l[0] * self.depth[0] + l[1] * self.depth[1] + l[2] * self.depth[2];
                 let slot = &mut pixels[(y - row0) * width + x];
-                if !(depth < slot.map_or(1.0, |f| f.depth)) {
+                // LESS; a NaN depth (from a NaN position) fails like on the GPU.
+                let current = slot.map_or(1.0, |f| f.depth);
+                if depth.partial_cmp(&current) != Some(std::cmp::Ordering::Less) {
                     continue;
                 }
                 let q = [0, 1, 2].map(|i| l[i] * self.inv_w[i]);
