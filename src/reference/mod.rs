@@ -15,8 +15,10 @@
 //!   interpolation, depth test;
 //! - `effects`: the shading pieces, as the assignment writes them;
 //! - `program`: per problem, which effects it uses, and the two stages;
-//! - `output`: the float image, PNG and EXR.
+//! - `output`: the float image, PNG and EXR;
+//! - `accuracy`: a render's per-pixel error against the reference, with masks.
 
+pub mod accuracy;
 pub mod effects;
 pub mod output;
 pub mod program;
@@ -33,7 +35,7 @@ use std::fmt;
 use std::path::PathBuf;
 
 pub use output::FloatImage;
-pub use program::{Effect, EffectCounts, EffectSet, Program};
+pub use program::{Effect, EffectCounts, EffectSet, Program, Shaded};
 
 /// The largest width or height accepted.
 pub const MAX_SIZE: u32 = 16384;
@@ -97,6 +99,14 @@ pub enum ReferenceError {
         scene: String,
         name: String,
         reason: String,
+    },
+    #[error(
+        "the render is {}x{} but the reference is {}x{}",
+        render.0, render.1, reference.0, reference.1
+    )]
+    SizeMismatch {
+        reference: (u32, u32),
+        render: (u32, u32),
     },
     #[error("cannot write {path}: {source}", path = path.display())]
     Write {
@@ -441,6 +451,11 @@ fn problem_of_shader(shader: &str) -> Option<Problem> {
 #[derive(Debug, Clone)]
 pub struct Rendering {
     pub image: FloatImage,
+    /// Per pixel, the triangle (index into the mesh's triangles) drawn there.
+    pub triangles: Vec<Option<u32>>,
+    /// Per pixel, how near the model's nearest discontinuity the fragment is
+    /// ([`program::Shaded::margin`]; infinite for the background).
+    pub margins: Vec<f64>,
     /// The effects the scene names.
     pub named: EffectSet,
     /// How often each effect was evaluated (vertex and fragment stages).
@@ -474,34 +489,36 @@ pub fn render(scene: &ReferenceScene) -> Result<Rendering, ReferenceError> {
     let vertices: Vec<_> = stage.into_iter().map(|(v, _)| v).collect();
     let fragments = raster::rasterize(width, height, &vertices, &scene.mesh.indices);
 
-    let (shaded, fragment_counts): (Vec<(DVec3, bool)>, EffectCounts) = {
-        let rows: Vec<(Vec<(DVec3, bool)>, EffectCounts)> = fragments
-            .par_chunks(width as usize)
-            .map(|row| {
-                let mut counts = EffectCounts::default();
-                let px = row
-                    .iter()
-                    .map(|f| match f {
-                        Some(f) => (program.fragment(&f.varyings, &mut counts), true),
-                        None => (scene.background, false),
-                    })
-                    .collect();
-                (px, counts)
-            })
-            .collect();
-        let counts = rows
-            .iter()
-            .fold(EffectCounts::default(), |acc, (_, c)| acc.merge(*c));
-        (rows.into_iter().flat_map(|(px, _)| px).collect(), counts)
-    };
-    let (rgb, covered) = shaded.into_iter().unzip();
+    let rows: Vec<(Vec<Option<Shaded>>, EffectCounts)> = fragments
+        .par_chunks(width as usize)
+        .map(|row| {
+            let mut counts = EffectCounts::default();
+            let px = row
+                .iter()
+                .map(|f| f.map(|f| program.fragment_with_margin(&f.varyings, &mut counts)))
+                .collect();
+            (px, counts)
+        })
+        .collect();
+    let fragment_counts = rows
+        .iter()
+        .fold(EffectCounts::default(), |acc, (_, c)| acc.merge(*c));
+    let shaded: Vec<Option<Shaded>> = rows.into_iter().flat_map(|(px, _)| px).collect();
     Ok(Rendering {
         image: FloatImage {
             width,
             height,
-            rgb,
-            covered,
+            rgb: shaded
+                .iter()
+                .map(|s| s.map_or(scene.background, |s| s.rgb))
+                .collect(),
+            covered: shaded.iter().map(Option::is_some).collect(),
         },
+        triangles: fragments.iter().map(|f| f.map(|f| f.triangle)).collect(),
+        margins: shaded
+            .iter()
+            .map(|s| s.map_or(f64::INFINITY, |s| s.margin))
+            .collect(),
         named: program.effects(),
         evaluated: vertex_counts.merge(fragment_counts),
     })

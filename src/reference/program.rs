@@ -238,6 +238,15 @@ struct FrameConsts {
     light: DVec3,
 }
 
+/// A fragment's colour and its distance from the nearest discontinuity of the
+/// model (toon levels, silhouette, specular gates), in the units of the variable
+/// compared (a cosine or the specular intensity); infinite when there is none.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Shaded {
+    pub rgb: DVec3,
+    pub margin: f64,
+}
+
 /// The floor on V.N * N.L in Cook-Torrance's denominators (fsCookTorrance).
 pub const VN_NL_FLOOR: f64 = 1e-12;
 
@@ -321,7 +330,8 @@ impl<'a> Program<'a> {
             counts.add(Effect::PerVertex);
             let l = effects::normalize(self.frame.light - out.position);
             let v = effects::normalize(-out.position);
-            out.color = self.shade(out.normal, l, v, out.color, None, counts);
+            let mut margin = f64::INFINITY;
+            out.color = self.shade(out.normal, l, v, out.color, None, counts, &mut margin);
         }
         ClipVertex {
             clip: self.frame.model_view_projection * DVec4::from((object_position, 1.0)),
@@ -331,13 +341,23 @@ impl<'a> Program<'a> {
 
     /// The fragment stage: the colour of one fragment, unclamped.
     pub fn fragment(&self, f: &Varyings, counts: &mut EffectCounts) -> DVec3 {
+        self.fragment_with_margin(f, counts).rgb
+    }
+
+    /// The fragment stage, with how near the fragment is to a discontinuity.
+    pub fn fragment_with_margin(&self, f: &Varyings, counts: &mut EffectCounts) -> Shaded {
+        let unlit = Shaded {
+            rgb: f.color,
+            margin: f64::INFINITY,
+        };
         if self.uses(Effect::Unlit) {
             counts.add(Effect::Unlit);
-            return f.color;
+            return unlit;
         }
         if !self.uses(Effect::PerPixel) {
-            // Gouraud: the colour lit per vertex, interpolated, is the answer.
-            return f.color;
+            // Gouraud: the colour lit per vertex, interpolated, is the answer; its
+            // decisions were taken at the vertices and interpolate continuously.
+            return unlit;
         }
         counts.add(Effect::PerPixel);
         let mut n = effects::normalize(f.normal);
@@ -360,11 +380,15 @@ impl<'a> Program<'a> {
         } else {
             None
         };
-        self.shade(n, l, v, f.color, fibre, counts)
+        let mut margin = f64::INFINITY;
+        let rgb = self.shade(n, l, v, f.color, fibre, counts, &mut margin);
+        Shaded { rgb, margin }
     }
 
     /// The lighting sum C * (ambient + diffuse) + specular of the named effects,
-    /// then the silhouette.
+    /// then the silhouette. `margin` is lowered to the distance of every
+    /// discontinuous decision's variable from its threshold.
+    #[allow(clippy::too_many_arguments)]
     fn shade(
         &self,
         n: DVec3,
@@ -373,8 +397,39 @@ impl<'a> Program<'a> {
         c: DVec3,
         fibre: Option<DVec3>,
         counts: &mut EffectCounts,
+        margin: &mut f64,
     ) -> DVec3 {
         let p = &self.params;
+        let nl = n.dot(l);
+        let mut near = |x: f64, threshold: f64| *margin = margin.min((x - threshold).abs());
+        // The specular gates (N.L > 0) cut a lobe that would be visible there.
+        let visible = 1e-4;
+        if self.uses(Effect::PhongSpecular) || self.uses(Effect::ToonSpecular) {
+            let ungated = effects::reflect(-l, n).dot(v).max(0.0).powf(p.shininess);
+            if p.ks * ungated > visible || (self.uses(Effect::ToonSpecular) && ungated > 0.5) {
+                near(nl, 0.0);
+            }
+        }
+        if self.uses(Effect::BlinnPhongSpecular) {
+            let ungated = n.dot(effects::normalize(l + v)).max(0.0).powf(p.shininess);
+            if p.ks * ungated > visible {
+                near(nl, 0.0);
+            }
+        }
+        if self.uses(Effect::ToonDiffuse) {
+            near(nl.max(0.0), 0.33);
+            near(nl.max(0.0), 0.66);
+        }
+        if self.uses(Effect::ToonSpecular) {
+            near(effects::phong_specular(n, l, v, p.shininess), 0.5);
+        }
+        if self.uses(Effect::Silhouette) {
+            near(v.dot(n), p.silhouette);
+        }
+        if self.uses(Effect::BeckmannD) || self.uses(Effect::SchlickF) {
+            near(nl, 0.0);
+            near(v.dot(n), 0.0);
+        }
         let mut factor = 0.0;
         let mut spec = DVec3::ZERO;
         let mut count = |e: Effect| {
