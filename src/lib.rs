@@ -18,9 +18,11 @@ pub mod camera;
 pub mod compare;
 pub mod compiler;
 pub mod frame;
+pub mod gpu;
 pub mod interface;
 pub mod model;
 pub mod reference;
+pub mod render;
 pub mod scene;
 pub mod texture;
 
