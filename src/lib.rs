@@ -11,9 +11,11 @@
 //! Around it: `interface` (the framework contract), `camera` and `frame` (the
 //! matrices and framework uniform values), `model` (OBJ and built-in meshes),
 //! `texture` (normal maps), `scene` (what one picture needs), and `reference` (the
-//! f64 simulation every GPU render can be measured against).
+//! f64 simulation every GPU render can be measured against) with `accuracy` (a
+//! render measured against it).
 #![warn(unsafe_op_in_unsafe_fn)]
 
+pub mod accuracy;
 pub mod camera;
 pub mod compare;
 pub mod compiler;

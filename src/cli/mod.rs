@@ -1,6 +1,7 @@
 //! Command-line flags (clap) and their translation into the library's checked
 //! configuration types. The library never sees clap.
 
+mod accuracy;
 mod build;
 mod check;
 mod compare;
@@ -46,6 +47,8 @@ enum Command {
     Render(render::RenderArgs),
     /// Simulate a scene in f64 on the CPU: the exact answer to compare renders with.
     Reference(reference::ReferenceArgs),
+    /// Render a scene on the GPU and measure it against the f64 reference.
+    Accuracy(accuracy::AccuracyArgs),
 }
 
 pub fn main() -> ExitCode {
@@ -81,6 +84,7 @@ pub fn main() -> ExitCode {
         Command::Build(args) => build::run(args),
         Command::Render(args) => render::run(args),
         Command::Reference(args) => reference::run(&args),
+        Command::Accuracy(args) => accuracy::run(&args),
     };
     match result {
         Ok(code) => code,

@@ -1,0 +1,98 @@
+//! Accuracy of a GPU render against the f64 reference, for one scene.
+//!
+//! In: a [`Scene`], the folder its shader pair is found in (or another pair to
+//! measure against the scene's problem) and a [`Renderer`]. Out: a
+//! [`SceneAccuracy`]: the render, the reference and their comparison
+//! (`reference::accuracy`). The render uses one sample per pixel into the float
+//! target whatever the scene's MSAA, because the reference has one sample.
+//! Refuses: pairs that do not compile (with their diagnostics), scenes whose shader
+//! is not one of the problems, render errors.
+
+use crate::compiler::diagnostic;
+use crate::compiler::discover::{find_pair, DiscoverError};
+use crate::compiler::driver::source_texts;
+use crate::compiler::{compile_pair, CompileOptions};
+use crate::reference::accuracy::{self, Accuracy};
+use crate::reference::{self, ReferenceError, ReferenceScene, Rendering};
+use crate::render::{RenderError, RenderOutput, RenderSettings, Renderer};
+use crate::scene::Scene;
+use std::path::Path;
+
+#[derive(Debug, thiserror::Error)]
+pub enum AccuracyError {
+    #[error(transparent)]
+    Reference(#[from] ReferenceError),
+    #[error(transparent)]
+    Discover(#[from] DiscoverError),
+    #[error("{text}{name} did not compile")]
+    Compile { name: String, text: String },
+    #[error(transparent)]
+    Render(#[from] RenderError),
+}
+
+/// One scene measured.
+pub struct SceneAccuracy {
+    pub reference: ReferenceScene,
+    pub simulated: Rendering,
+    pub rendered: RenderOutput,
+    pub accuracy: Accuracy,
+    /// The pair drawn (`Phong_b`).
+    pub pair: String,
+}
+
+/// Renders `scene` with the pair `shader` (default: the scene's own) from
+/// `shader_dir`, simulates it, and compares.
+pub fn measure_scene(
+    renderer: &mut Renderer,
+    scene: &Scene,
+    shader_dir: &Path,
+    shader: Option<&str>,
+    validation: bool,
+) -> Result<SceneAccuracy, AccuracyError> {
+    let refscene = ReferenceScene::from_scene(scene)?;
+    let sources = find_pair(shader_dir, shader.unwrap_or(&scene.shader))?;
+    let options = CompileOptions {
+        cache: crate::gpu::pipeline_cache::default_dir().map(|d| d.join("compile")),
+        ..CompileOptions::default()
+    };
+    let compiled = compile_pair(&sources, &options).map_err(|failure| {
+        let texts = source_texts([&sources.vertex, &sources.fragment]);
+        AccuracyError::Compile {
+            name: sources.name.clone(),
+            text: diagnostic::render_human(&failure.diagnostics, &texts),
+        }
+    })?;
+    let settings = RenderSettings {
+        size: refscene.size,
+        msaa: 1,
+        background: scene.background,
+        camera: scene.camera,
+        light: scene.light,
+        params: scene.params.clone(),
+        time: 0.0,
+        validation,
+        device_index: None,
+        verbose: false,
+    };
+    let rendered = renderer.render(
+        &compiled.pair,
+        &refscene.mesh,
+        refscene.normal_map.as_ref(),
+        &settings,
+    )?;
+    let simulated = reference::render(&refscene)?;
+    let accuracy = accuracy::measure(
+        &simulated,
+        &refscene.mesh.indices,
+        rendered.width,
+        rendered.height,
+        &rendered.rgba,
+    )?;
+    Ok(SceneAccuracy {
+        reference: refscene,
+        simulated,
+        rendered,
+        accuracy,
+        pair: compiled.pair.name.clone(),
+    })
+}

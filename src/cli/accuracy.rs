@@ -1,0 +1,184 @@
+//! `shadelab accuracy SCENE`: a GPU render of a scene against its f64 reference.
+//!
+//! In: a scene name or file, optionally another shader pair to measure against the
+//! scene's problem, output flags. Out: the figures (human or `--json`), a heat-map
+//! PNG, exit 0 when the targets are met (at least 99.5 % of compared pixels
+//! within 1/255, none beyond 4/255, no NaN), 1 when not. Refuses: unknown scenes,
+//! shader pairs or sizes (exit 2), pairs that do not compile (exit 1), no Vulkan
+//! (exit 3).
+
+use super::reference::{load_scene, parse_size};
+use anyhow::Context;
+use clap::Args;
+use serde::Serialize;
+use shadelab::accuracy::{measure_scene, AccuracyError};
+use shadelab::compiler::discover::DiscoverError;
+use shadelab::reference::accuracy::{AccuracyReport, TARGET_WITHIN_1};
+use shadelab::reference::Effect;
+use shadelab::render::{Renderer, RendererOptions};
+use shadelab::{exit, UsageError};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+#[derive(Args, Debug)]
+pub struct AccuracyArgs {
+    /// A scene name (`phong_b`, looked up in --scenes) or a scene file.
+    pub scene: String,
+    /// Measure this pair (a name in --shader-dir or a path) instead of the scene's.
+    #[arg(long, value_name = "NAME|FILE")]
+    pub shader: Option<String>,
+    /// Where the error heat map goes; default `NAME-accuracy.png`.
+    #[arg(short, long, value_name = "PNG")]
+    pub output: Option<PathBuf>,
+    /// Image size, overriding the scene's.
+    #[arg(long, value_name = "WxH", value_parser = parse_size)]
+    pub size: Option<(u32, u32)>,
+    /// Print the figures as JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// Also list the effects simulated and the resources the GPU bound.
+    #[arg(long)]
+    pub verbose: bool,
+    /// Turn the Vulkan validation layers on.
+    #[arg(long)]
+    pub validation: bool,
+    #[arg(long, value_name = "DIR", default_value = "scenes")]
+    pub scenes: PathBuf,
+    #[arg(long, value_name = "DIR", default_value = "glsl")]
+    pub shader_dir: PathBuf,
+}
+
+#[derive(Serialize)]
+struct Json<'a> {
+    scene: &'a str,
+    shader: &'a str,
+    model: &'a str,
+    device: &'a str,
+    width: u32,
+    height: u32,
+    heat_map: &'a Path,
+    #[serde(flatten)]
+    report: &'a AccuracyReport,
+    gpu_nan_pixels: usize,
+    gpu_inf_pixels: usize,
+    effects: Vec<&'static str>,
+    bound: &'a [String],
+}
+
+pub fn run(args: &AccuracyArgs) -> anyhow::Result<ExitCode> {
+    let mut scene = load_scene(&args.scene, &args.scenes)?;
+    if let Some(size) = args.size {
+        scene.size = size;
+    }
+    let mut renderer = Renderer::new(RendererOptions {
+        validation: args.validation,
+        ..RendererOptions::default()
+    })?;
+    let measured = match measure_scene(
+        &mut renderer,
+        &scene,
+        &args.shader_dir,
+        args.shader.as_deref(),
+        args.validation,
+    ) {
+        Ok(m) => m,
+        Err(AccuracyError::Compile { text, name }) => {
+            eprint!("{text}");
+            eprintln!("error: {name} did not compile");
+            return Ok(ExitCode::from(exit::FAILURE));
+        }
+        Err(AccuracyError::Discover(e @ DiscoverError::UnknownName { .. })) => {
+            return Err(UsageError(e.to_string()).into())
+        }
+        Err(e) => return Err(e).with_context(|| format!("scene `{}`", scene.name)),
+    };
+    let heat = args
+        .output
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("{}-accuracy.png", scene.name)));
+    measured.accuracy.write_heat_map(&heat)?;
+    let report = &measured.accuracy.report;
+    let out = &measured.rendered;
+    let effects: Vec<&'static str> = measured.simulated.named.iter().map(Effect::name).collect();
+    if args.json {
+        let json = Json {
+            scene: &scene.name,
+            shader: &measured.pair,
+            model: &measured.reference.mesh.name,
+            device: renderer.device_name(),
+            width: out.width,
+            height: out.height,
+            heat_map: &heat,
+            report,
+            gpu_nan_pixels: out.nan_pixels,
+            gpu_inf_pixels: out.inf_pixels,
+            effects,
+            bound: &out.bound,
+        };
+        println!("{}", serde_json::to_string_pretty(&json)?);
+    } else {
+        println!(
+            "{} ({} on {}, {}x{}, {}):",
+            scene.name,
+            measured.pair,
+            measured.reference.mesh.name,
+            out.width,
+            out.height,
+            renderer.device_name()
+        );
+        println!(
+            "  compared {} pixels: {:.3} % within 1/255, {:.3} % within 4/255",
+            report.compared_pixels,
+            report.within_1_255 * 100.0,
+            report.within_4_255 * 100.0
+        );
+        println!(
+            "  max error {:.3e} ({:.2}/255){}, mean {:.3e}, PSNR {}",
+            report.max_abs_error,
+            report.max_abs_error * 255.0,
+            report
+                .worst_pixel
+                .map(|(x, y)| format!(" at ({x}, {y})"))
+                .unwrap_or_default(),
+            report.mean_abs_error,
+            report
+                .psnr_db
+                .map(|p| format!("{p:.1} dB"))
+                .unwrap_or_else(|| "infinite".into())
+        );
+        println!(
+            "  masked {} pixels: {} at edges, {} at discontinuities; {} NaN/Inf compared",
+            report.masked_pixels,
+            report.masked_edge_pixels,
+            report.masked_discontinuity_pixels,
+            report.non_finite_pixels
+        );
+        println!(
+            "  targets ({:.1} % within 1/255, none beyond 4/255): {}; heat map {}",
+            TARGET_WITHIN_1 * 100.0,
+            if report.meets_targets {
+                "met"
+            } else {
+                "NOT met"
+            },
+            heat.display()
+        );
+        if args.verbose {
+            println!("  simulated effects: {}", effects.join(", "));
+            for line in &out.bound {
+                println!("  bound: {line}");
+            }
+        }
+    }
+    let messages = renderer.validation_messages();
+    for m in &messages {
+        eprintln!("validation: {m}");
+    }
+    Ok(ExitCode::from(
+        if report.meets_targets && messages.is_empty() {
+            exit::OK
+        } else {
+            exit::FAILURE
+        },
+    ))
+}
