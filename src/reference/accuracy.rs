@@ -20,10 +20,11 @@ use super::{ReferenceError, Rendering};
 use serde::Serialize;
 
 /// Distance from a threshold (in the compared variable, a cosine or an
-/// intensity) below which a fragment is masked. f32 camera-space vectors differ
-/// from the f64 ones by about 1e-6; 1e-4 leaves a wide margin and still masks only
-/// a thin band.
-pub const DISCONTINUITY_BAND: f64 = 1e-4;
+/// intensity) below which a fragment is masked. On lavapipe the bunny's V.N, made
+/// from f32 vertices, interpolated and normalised in f32, was seen to differ from
+/// the f64 value by 1.6e-4 (a silhouette pixel flipped there); 1e-3 covers that
+/// with room and still masks a band about one pixel wide.
+pub const DISCONTINUITY_BAND: f64 = 1e-3;
 
 /// The targets for the reference shaders: this fraction within 1/255, none
 /// beyond 4/255.
