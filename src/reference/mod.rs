@@ -83,8 +83,6 @@ pub enum ReferenceError {
     #[error("parameter `{name}`: {reason}")]
     Parameter { name: String, reason: String },
     #[error(transparent)]
-    Scene(#[from] crate::scene::SceneError),
-    #[error(transparent)]
     Model(#[from] crate::model::ModelError),
     #[error(transparent)]
     Texture(#[from] crate::texture::TextureError),
