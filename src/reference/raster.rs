@@ -282,8 +282,7 @@ impl<V: Varying> ScreenTriangle<V> {
     }
 }
 
-/// Twice the signed area of (a, b, p): positive when p is left of a -> b in a
-/// y-up frame, i.e. on the inside of a counter-clockwise-on-screen triangle.
+/// Twice the signed area of (a, b, p), exact in snapped units.
 fn edge(a: (i64, i64), b: (i64, i64), p: (i64, i64)) -> i64 {
     (b.0 - a.0) * (p.1 - a.1) - (b.1 - a.1) * (p.0 - a.0)
 }
