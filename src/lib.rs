@@ -10,9 +10,12 @@
 //!
 //! Around it: `interface` (the framework contract), `camera` and `frame` (the
 //! matrices and framework uniform values), `model` (OBJ and built-in meshes),
-//! `texture` (normal maps), `scene` (what one picture needs).
+//! `texture` (normal maps), `scene` (what one picture needs), and `reference` (the
+//! f64 simulation every GPU render can be measured against) with `accuracy` (a
+//! render measured against it).
 #![warn(unsafe_op_in_unsafe_fn)]
 
+pub mod accuracy;
 pub mod camera;
 pub mod compare;
 pub mod compiler;
@@ -20,6 +23,7 @@ pub mod frame;
 pub mod gpu;
 pub mod interface;
 pub mod model;
+pub mod reference;
 pub mod render;
 pub mod scene;
 pub mod texture;

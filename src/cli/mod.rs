@@ -1,10 +1,12 @@
 //! Command-line flags (clap) and their translation into the library's checked
 //! configuration types. The library never sees clap.
 
+mod accuracy;
 mod build;
 mod check;
 mod compare;
 mod devices;
+mod reference;
 mod render;
 
 use clap::{Parser, Subcommand};
@@ -43,6 +45,10 @@ enum Command {
     Build(build::BuildArgs),
     /// Render a shader pair on a model to a PNG (and EXR) on Vulkan.
     Render(Box<render::RenderArgs>),
+    /// Simulate a scene in f64 on the CPU: the exact answer to compare renders with.
+    Reference(reference::ReferenceArgs),
+    /// Render a scene on the GPU and measure it against the f64 reference.
+    Accuracy(accuracy::AccuracyArgs),
 }
 
 pub fn main() -> ExitCode {
@@ -77,6 +83,8 @@ pub fn main() -> ExitCode {
         Command::Check(args) => check::run(args),
         Command::Build(args) => build::run(args),
         Command::Render(args) => render::run(*args),
+        Command::Reference(args) => reference::run(&args),
+        Command::Accuracy(args) => accuracy::run(&args),
     };
     match result {
         Ok(code) => code,
