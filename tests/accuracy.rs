@@ -58,29 +58,22 @@ fn default_scenes_meet_the_targets_on_lavapipe() {
     for (name, path) in Scene::available(&root().join("scenes")).unwrap() {
         let scene = Scene::load(&path).unwrap();
         let report = measure(&mut r, &scene);
+        within(&report, &name);
         if name == "uv" {
-            // The documented exception (docs/reference.md): lavapipe returns the
-            // filtered normal-map texel rounded to 8 bits, and the specular lobe
-            // of the bumps magnifies that to a few 1/255. Bounds measured on
-            // lavapipe (LLVM 15): 97.98 % within 1/255, 99.89 % within 4/255,
-            // max 7.24/255.
-            assert!(report.within_1_255 > 0.97, "{report:?}");
-            assert!(report.within_4_255 > 0.998, "{report:?}");
-            assert!(report.max_abs_error < 10.0 / 255.0, "{report:?}");
+            // The normal map's two limits agree with the reference as well: the
+            // flat map and no normal mapping at all.
             let mut flat = scene.clone();
             flat.normal_map = Some(AssetRef::Builtin("flat".into()));
             within(&measure(&mut r, &flat), "uv with the flat map");
             let mut smooth = scene.clone();
             smooth.params.insert("use_normal_map".into(), vec![0.0]);
             within(&measure(&mut r, &smooth), "uv without normal map");
-        } else {
-            within(&report, &name);
         }
     }
 }
 
 #[test]
-fn gpu_normal_map_samples_are_the_bilinear_value_rounded_to_8_bits() {
+fn gpu_normal_map_samples_are_the_exact_bilinear_value() {
     // A pair that writes the sampled texel: the sampler alone, against
     // effects::sample_bilinear_repeat at the same interpolated coordinate.
     let mut scene = Scene::load(&root().join("scenes/uv.toml")).unwrap();
@@ -115,26 +108,26 @@ fn gpu_normal_map_samples_are_the_bilinear_value_rounded_to_8_bits() {
         .collect();
     let frags = raster::rasterize(256, 256, &verts, &s.mesh.indices);
     let map = s.normal_map.as_ref().unwrap();
-    let (mut compared, mut on_grid, mut worst) = (0, 0, 0.0f64);
+    let mut errs = Vec::new();
     for (i, f) in frags.iter().enumerate() {
         let Some(f) = f else { continue };
         let exact = effects::sample_bilinear_repeat(map, effects::torus_texcoord(f.varyings.uv));
         let gpu = &out.rgba[i * 4..i * 4 + 3];
-        compared += 1;
-        for c in 0..3 {
-            worst = worst.max((gpu[c] as f64 - exact[c]).abs() * 255.0);
-            let level = gpu[c] as f64 * 255.0;
-            on_grid += ((level - level.round()).abs() < 1e-3) as usize;
-        }
+        errs.extend((0..3).map(|c| (gpu[c] as f64 - exact[c]).abs() * 255.0));
     }
-    assert!(compared > 10_000);
-    assert_eq!(
-        on_grid,
-        3 * compared,
-        "every GPU sample is a multiple of 1/255"
+    errs.sort_by(|a, b| a.total_cmp(b));
+    assert!(errs.len() > 3 * 10_000);
+    // The texels travel as 16-bit UNORM (gpu/texture.rs), so the filter itself is
+    // exact; what remains is the sampler's sub-texel precision (8 bits of
+    // filter weight on lavapipe), which moves a sample by up to 1/256 of a texel
+    // step: a few 1/255 on the steepest steps of the map, far less elsewhere.
+    let (p99, worst) = (errs[errs.len() * 99 / 100], errs[errs.len() - 1]);
+    assert!(
+        p99 < 0.25,
+        "99th percentile {p99}/255 from the exact bilinear value"
     );
     assert!(
-        worst < 1.5,
+        worst < 3.0,
         "GPU sample {worst}/255 from the exact bilinear value"
     );
 }

@@ -1,9 +1,16 @@
 //! Sampled textures: the scene's normal map and placeholders for other samplers.
 //!
 //! In: an RGBA8 image (row 0 at the top, v = 0) and a command buffer being
-//! recorded. Out: a [`SampledTexture`]: an R8G8B8A8_UNORM image (UNORM, not sRGB:
-//! a normal map is data, not colour) in SHADER_READ_ONLY layout once the commands
-//! run, and a linear, repeating sampler. The staging buffer lives in the texture
+//! recorded. Out: a [`SampledTexture`]: an R16G16B16A16_UNORM image (UNORM, not
+//! sRGB: a normal map is data, not colour) in SHADER_READ_ONLY layout once the
+//! commands run, and a linear, repeating sampler.
+//!
+//! Why 16 bits for 8-bit data: every 8-bit value k/255 is exactly (257 k)/65535, so
+//! the texels are unchanged, but drivers that filter 8-bit formats in 8-bit fixed
+//! point (lavapipe does) round the *filtered* value to 1/255. A normal map's
+//! filtered normal feeds a specular power, which magnifies that rounding into
+//! visible error; at 16 bits the filter is exact to about 1/65535. Linear filtering
+//! of R16G16B16A16_UNORM is a required Vulkan format feature. The staging buffer lives in the texture
 //! until it is dropped, after the frame's fence.
 
 use ash::vk;
@@ -43,11 +50,12 @@ impl SampledTexture {
                 ),
             });
         }
+        let rgba16: Vec<u16> = rgba8.iter().map(|&c| c as u16 * 257).collect();
         let staging = Buffer::with_data(
             device,
             format!("{name} staging"),
             vk::BufferUsageFlags::TRANSFER_SRC,
-            rgba8,
+            bytemuck::cast_slice(&rgba16),
         )?;
         let image = Image::new(
             device,
@@ -55,7 +63,7 @@ impl SampledTexture {
                 name: name.to_string(),
                 width,
                 height,
-                format: vk::Format::R8G8B8A8_UNORM,
+                format: vk::Format::R16G16B16A16_UNORM,
                 usage: vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST,
                 samples: vk::SampleCountFlags::TYPE_1,
                 aspect: vk::ImageAspectFlags::COLOR,
@@ -102,7 +110,7 @@ impl SampledTexture {
                 depth: 1,
             })];
         // SAFETY: `cmd` is recording outside rendering; the staging buffer holds
-        // exactly width * height * 4 bytes and the image is in TRANSFER_DST.
+        // exactly width * height * 8 bytes (four u16 channels) and the image is in TRANSFER_DST.
         unsafe {
             device.raw.cmd_copy_buffer_to_image(
                 cmd,
