@@ -19,6 +19,7 @@ pub mod frame;
 pub mod interface;
 pub mod model;
 pub mod texture;
+pub mod viewer;
 
 /// A mistake in how shadelab was called (bad flag value, unknown name): exit code 2.
 #[derive(Debug, thiserror::Error)]

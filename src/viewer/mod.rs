@@ -1,0 +1,663 @@
+//! The interactive viewer (`shadelab view`): a window that draws a shader pair on
+//! a model through the runner, reloads the pair when its files change, and lets
+//! the user cycle pairs, models and normal maps and tweak user parameters.
+//!
+//! In: a [`ViewerConfig`] (checked by the CLI). Out: frames in a window,
+//! screenshots, diagnostics in the terminal. Refuses: nothing at run time that the
+//! user can fix by editing: a pair that stops compiling keeps the last good
+//! pipeline drawing and shows the failure in the title.
+//!
+//! This file is the app state: what is picked, the camera and light, the user
+//! parameters, the title. It is pure logic; the window (`window`), the swapchain
+//! (`swapchain`), live reload (`reload`), input (`controls`) and scripted input
+//! (`script`) sit around it.
+
+pub mod controls;
+pub mod reload;
+pub mod script;
+
+use crate::camera::{Light, OrbitCamera};
+use crate::compiler::{CompilerKind, PairInterface, UniformSource};
+use crate::interface::{GlslType, ScalarKind};
+use controls::Action;
+use glam::DVec3;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+/// The closest the camera may come (the model fills the unit sphere) and the
+/// farthest it may go.
+pub const DISTANCE_RANGE: (f64, f64) = (1.2, 100.0);
+/// Elevation limit in degrees, for the camera and the light, so the orbit never
+/// flips over the pole.
+pub const MAX_ELEVATION_DEG: f64 = 89.0;
+
+/// A list the user cycles through with a key, wrapping at both ends.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Choice<T> {
+    items: Vec<T>,
+    index: usize,
+}
+
+impl<T: PartialEq> Choice<T> {
+    /// A choice of `items` with `current` picked; `current` is added first when
+    /// the list lacks it (a file given on the command line outside the folder).
+    pub fn new(mut items: Vec<T>, current: T) -> Self {
+        let index = match items.iter().position(|i| *i == current) {
+            Some(i) => i,
+            None => {
+                items.insert(0, current);
+                0
+            }
+        };
+        Choice { items, index }
+    }
+
+    pub fn current(&self) -> &T {
+        &self.items[self.index]
+    }
+
+    pub fn len(&self) -> usize {
+        self.items.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.items.is_empty()
+    }
+
+    /// Moves `steps` along the list (negative goes back); returns whether the
+    /// pick changed.
+    pub fn cycle(&mut self, steps: i32) -> bool {
+        let n = self.items.len() as i64;
+        let next = (self.index as i64 + steps as i64).rem_euclid(n) as usize;
+        let changed = next != self.index;
+        self.index = next;
+        changed
+    }
+}
+
+/// A user parameter of the current pair and its value.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Parameter {
+    pub name: String,
+    pub ty: GlslType,
+    /// Scalar components, column-major, as the runner fills them.
+    pub value: Vec<f64>,
+}
+
+impl Parameter {
+    /// One `]` (+1) or `[` (-1) step: floats move by a tenth of their size (0.1
+    /// from zero), so a specular exponent of 64 and a roughness of 0.3 both move
+    /// in useful steps; integers move by one; bools toggle.
+    pub fn step(&mut self, dir: i32) {
+        let dir = dir.signum() as f64;
+        let kind = self.ty.scalar_kind();
+        for v in &mut self.value {
+            *v = match kind {
+                ScalarKind::Float => {
+                    let size = v.abs();
+                    let delta = if size < 1e-6 { 0.1 } else { size * 0.1 };
+                    *v + dir * delta
+                }
+                ScalarKind::Int => *v + dir,
+                ScalarKind::UInt => (*v + dir).max(0.0),
+                ScalarKind::Bool => {
+                    if *v != 0.0 {
+                        0.0
+                    } else {
+                        1.0
+                    }
+                }
+            };
+        }
+    }
+
+    /// `name = value` for the title; vectors as `(a, b, c)`.
+    pub fn display(&self) -> String {
+        let fmt = |v: f64| match self.ty.scalar_kind() {
+            ScalarKind::Float => format!("{}", (v * 1000.0).round() / 1000.0),
+            ScalarKind::Bool => (v != 0.0).to_string(),
+            _ => format!("{v}"),
+        };
+        let parts: Vec<String> = self.value.iter().map(|v| fmt(*v)).collect();
+        if parts.len() == 1 {
+            format!("{} = {}", self.name, parts[0])
+        } else {
+            format!("{} = ({})", self.name, parts.join(", "))
+        }
+    }
+}
+
+/// What the window must do after the state took an action.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Effect {
+    /// Only the camera, light or a parameter value changed: draw the next frame.
+    Redraw,
+    /// Recompile the current pair (and watch its files when the pair changed).
+    LoadPair,
+    LoadModel,
+    LoadNormalMap,
+    Screenshot,
+    PrintKeymap,
+    Quit,
+}
+
+/// How the last compile of the current pair went.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PairStatus {
+    /// Not compiled yet.
+    Pending,
+    /// Drawing this compiler's SPIR-V.
+    Good(CompilerKind),
+    /// The last reload failed (first line of the diagnostics); still drawing the
+    /// last good pipeline when there is one.
+    Failed {
+        message: String,
+        drawing: Option<CompilerKind>,
+    },
+}
+
+/// The app state: everything the title shows and the frames depend on, apart
+/// from the GPU objects.
+#[derive(Debug, Clone)]
+pub struct ViewerState {
+    pub pairs: Choice<String>,
+    pub models: Choice<String>,
+    pub normal_maps: Choice<String>,
+    pub camera: OrbitCamera,
+    pub light: Light,
+    home: (OrbitCamera, Light),
+    parameters: Vec<Parameter>,
+    picked: Option<usize>,
+    /// Values the user set (`--set` or `[`/`]`) by name, kept across reloads and
+    /// pair switches, so nothing typed is lost.
+    overrides: BTreeMap<String, Vec<f64>>,
+    pub status: PairStatus,
+    pub frame_time: Option<Duration>,
+}
+
+impl ViewerState {
+    pub fn new(
+        pairs: Choice<String>,
+        models: Choice<String>,
+        normal_maps: Choice<String>,
+        camera: OrbitCamera,
+        light: Light,
+        overrides: BTreeMap<String, Vec<f64>>,
+    ) -> Self {
+        ViewerState {
+            pairs,
+            models,
+            normal_maps,
+            camera,
+            light,
+            home: (camera, light),
+            parameters: Vec::new(),
+            picked: None,
+            overrides,
+            status: PairStatus::Pending,
+            frame_time: None,
+        }
+    }
+
+    /// Applies a user action and says what the window must do about it.
+    pub fn apply(&mut self, action: Action) -> Effect {
+        match action {
+            Action::Reload => Effect::LoadPair,
+            Action::CyclePair(d) => changed(self.pairs.cycle(d), Effect::LoadPair),
+            Action::CycleModel(d) => changed(self.models.cycle(d), Effect::LoadModel),
+            Action::CycleNormalMap(d) => changed(self.normal_maps.cycle(d), Effect::LoadNormalMap),
+            Action::CycleParameter(d) => {
+                let n = self.parameters.len() as i64;
+                if n > 0 {
+                    let start = self.picked.map_or(if d > 0 { -1 } else { 0 }, |p| p as i64);
+                    self.picked = Some((start + d as i64).rem_euclid(n) as usize);
+                }
+                Effect::Redraw
+            }
+            Action::StepParameter(d) => {
+                if let Some(p) = self.picked.and_then(|i| self.parameters.get_mut(i)) {
+                    p.step(d);
+                    self.overrides.insert(p.name.clone(), p.value.clone());
+                }
+                Effect::Redraw
+            }
+            Action::ResetView => {
+                (self.camera, self.light) = self.home;
+                Effect::Redraw
+            }
+            Action::Screenshot => Effect::Screenshot,
+            Action::PrintKeymap => Effect::PrintKeymap,
+            Action::Orbit {
+                azimuth_deg,
+                elevation_deg,
+            } => {
+                self.camera.azimuth_deg = (self.camera.azimuth_deg + azimuth_deg) % 360.0;
+                self.camera.elevation_deg = (self.camera.elevation_deg + elevation_deg)
+                    .clamp(-MAX_ELEVATION_DEG, MAX_ELEVATION_DEG);
+                Effect::Redraw
+            }
+            Action::MoveLight {
+                azimuth_deg,
+                elevation_deg,
+            } => {
+                self.light = orbit_light(self.light, azimuth_deg, elevation_deg);
+                Effect::Redraw
+            }
+            Action::Zoom(factor) => {
+                self.camera.distance =
+                    (self.camera.distance * factor).clamp(DISTANCE_RANGE.0, DISTANCE_RANGE.1);
+                Effect::Redraw
+            }
+            Action::Quit => Effect::Quit,
+        }
+    }
+
+    /// After a good compile: the pair's user parameters, with the values the
+    /// user set kept where the name still exists, else the shader's defaults.
+    /// The picked parameter stays picked when the new pair has it too.
+    pub fn set_interface(&mut self, interface: &PairInterface) {
+        let picked_name = self.picked_parameter().map(|p| p.name.clone());
+        self.parameters = interface
+            .uniform_block
+            .iter()
+            .flat_map(|b| &b.members)
+            .filter(|m| m.source == UniformSource::User && m.ty.columns() == 1)
+            .map(|m| {
+                let n = m.ty.components();
+                let value = match self.overrides.get(&m.name) {
+                    Some(v) if v.len() == n => v.clone(),
+                    _ => m.default.clone().unwrap_or_else(|| vec![0.0; n]),
+                };
+                Parameter {
+                    name: m.name.clone(),
+                    ty: m.ty,
+                    value,
+                }
+            })
+            .collect();
+        self.picked =
+            picked_name.and_then(|name| self.parameters.iter().position(|p| p.name == name));
+        self.status = PairStatus::Good(interface.compiler);
+    }
+
+    /// After a failed compile: the failure, and whether a last good pipeline
+    /// still draws.
+    pub fn set_failure(&mut self, message: String) {
+        let drawing = match &self.status {
+            PairStatus::Good(k) => Some(*k),
+            PairStatus::Failed { drawing, .. } => *drawing,
+            PairStatus::Pending => None,
+        };
+        self.status = PairStatus::Failed { message, drawing };
+    }
+
+    /// A new pair is being loaded: its parameters are not known until it compiles.
+    pub fn forget_pipeline(&mut self) {
+        self.status = PairStatus::Pending;
+    }
+
+    pub fn parameters(&self) -> &[Parameter] {
+        &self.parameters
+    }
+
+    pub fn picked_parameter(&self) -> Option<&Parameter> {
+        self.picked.and_then(|i| self.parameters.get(i))
+    }
+
+    /// The user values to draw with: every parameter's current value, and the
+    /// overrides for names this pair may not have (the runner ignores those).
+    pub fn user_values(&self) -> BTreeMap<String, Vec<f64>> {
+        self.parameters
+            .iter()
+            .map(|p| (p.name.clone(), p.value.clone()))
+            .collect()
+    }
+
+    /// The window title: pair, compiler, model, normal map, picked parameter,
+    /// frame time, and a failed reload.
+    pub fn title(&self) -> String {
+        let compiler = |k: &CompilerKind| match k {
+            CompilerKind::Naga => "naga",
+            CompilerKind::Glslang => "glslang",
+        };
+        let mut parts = vec![match &self.status {
+            PairStatus::Pending => format!("{} (compiling)", self.pairs.current()),
+            PairStatus::Good(k) => format!("{} [{}]", self.pairs.current(), compiler(k)),
+            PairStatus::Failed {
+                drawing: Some(k), ..
+            } => format!("{} [{}, last good]", self.pairs.current(), compiler(k)),
+            PairStatus::Failed { drawing: None, .. } => {
+                format!("{} [nothing to draw]", self.pairs.current())
+            }
+        }];
+        parts.push(self.models.current().clone());
+        parts.push(format!("normal map {}", self.normal_maps.current()));
+        if let Some(p) = self.picked_parameter() {
+            parts.push(p.display());
+        }
+        if let Some(t) = self.frame_time {
+            parts.push(format!("{:.1} ms", t.as_secs_f64() * 1e3));
+        }
+        let mut title = format!("shadelab: {}", parts.join(" | "));
+        if let PairStatus::Failed { message, .. } = &self.status {
+            title.push_str(&format!(" | RELOAD FAILED: {message}"));
+        }
+        title
+    }
+}
+
+fn changed(did: bool, effect: Effect) -> Effect {
+    if did {
+        effect
+    } else {
+        Effect::Redraw
+    }
+}
+
+/// Turns the light around the world's Y axis and up or down, keeping its
+/// distance from the model's centre (the origin).
+fn orbit_light(light: Light, azimuth_deg: f64, elevation_deg: f64) -> Light {
+    let p = light.position();
+    let r = p.length();
+    if r == 0.0 {
+        return light;
+    }
+    let azimuth = p.x.atan2(p.z) + azimuth_deg.to_radians();
+    let max = MAX_ELEVATION_DEG.to_radians();
+    let elevation =
+        ((p.y / r).clamp(-1.0, 1.0).asin() + elevation_deg.to_radians()).clamp(-max, max);
+    let q = DVec3::new(
+        elevation.cos() * azimuth.sin(),
+        elevation.sin(),
+        elevation.cos() * azimuth.cos(),
+    ) * r;
+    Light {
+        position: q.to_array(),
+    }
+}
+
+/// The shader pairs in `dir`: names `X` for which both `vsX.txt` and `fsX.txt`
+/// exist, sorted case-insensitively. An unreadable folder has no pairs.
+pub fn pairs_in(dir: &Path) -> Vec<String> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Vec::new();
+    };
+    let mut names: Vec<String> = entries
+        .filter_map(|e| e.ok()?.file_name().into_string().ok())
+        .filter_map(|n| Some(n.strip_prefix("vs")?.strip_suffix(".txt")?.to_owned()))
+        .filter(|n| !n.is_empty() && dir.join(format!("fs{n}.txt")).is_file())
+        .collect();
+    names.sort_by_key(|n| n.to_lowercase());
+    names
+}
+
+/// The files in `dir` whose extension is `ext` (case-insensitive), sorted.
+pub fn files_with_extension(dir: &Path, ext: &str) -> Vec<PathBuf> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Vec::new();
+    };
+    let mut files: Vec<PathBuf> = entries
+        .filter_map(|e| Some(e.ok()?.path()))
+        .filter(|p| {
+            p.is_file()
+                && p.extension()
+                    .is_some_and(|e| e.to_string_lossy().eq_ignore_ascii_case(ext))
+        })
+        .collect();
+    files.sort();
+    files
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::compiler::{FragmentOutput, UniformBlock, UniformMember};
+
+    fn state() -> ViewerState {
+        ViewerState::new(
+            Choice::new(vec!["Phong_a".into(), "Phong_b".into()], "Phong_b".into()),
+            Choice::new(vec!["bunny.obj".into(), "cube".into()], "bunny.obj".into()),
+            Choice::new(vec!["flat".into()], "flat".into()),
+            OrbitCamera::default(),
+            Light::default(),
+            BTreeMap::new(),
+        )
+    }
+
+    fn interface(members: &[(&str, GlslType, UniformSource, Option<Vec<f64>>)]) -> PairInterface {
+        PairInterface {
+            vertex_inputs: vec![],
+            varyings: vec![],
+            uniform_block: Some(UniformBlock {
+                set: 0,
+                binding: 0,
+                size: 256,
+                members: members
+                    .iter()
+                    .map(|(name, ty, source, default)| UniformMember {
+                        name: name.to_string(),
+                        ty: *ty,
+                        offset: 0,
+                        source: *source,
+                        default: default.clone(),
+                    })
+                    .collect(),
+            }),
+            textures: vec![],
+            fragment_output: FragmentOutput {
+                name: "fragColor".into(),
+                ty: GlslType::Vec4,
+            },
+            compiler: CompilerKind::Naga,
+            fallback_reason: None,
+        }
+    }
+
+    #[test]
+    fn choice_wraps_both_ways_and_adds_a_missing_current() {
+        let mut c = Choice::new(vec![1, 2, 3], 3);
+        assert!(c.cycle(1));
+        assert_eq!(*c.current(), 1);
+        c.cycle(-2);
+        assert_eq!(*c.current(), 2);
+        let mut single = Choice::new(vec![], 7);
+        assert_eq!((single.len(), *single.current()), (1, 7));
+        assert!(!single.cycle(1), "one item: cycling changes nothing");
+    }
+
+    #[test]
+    fn cycling_keys_ask_for_the_right_loads() {
+        let mut s = state();
+        assert_eq!(s.apply(Action::CyclePair(1)), Effect::LoadPair);
+        assert_eq!(s.pairs.current(), "Phong_a");
+        assert_eq!(s.apply(Action::CycleModel(-1)), Effect::LoadModel);
+        assert_eq!(s.models.current(), "cube");
+        assert_eq!(
+            s.apply(Action::CycleNormalMap(1)),
+            Effect::Redraw,
+            "a single normal map has nothing to load"
+        );
+        assert_eq!(s.apply(Action::Reload), Effect::LoadPair);
+    }
+
+    #[test]
+    fn orbit_clamps_elevation_zoom_clamps_distance_and_reset_restores() {
+        let mut s = state();
+        s.apply(Action::Orbit {
+            azimuth_deg: 30.0,
+            elevation_deg: 500.0,
+        });
+        assert_eq!(s.camera.elevation_deg, MAX_ELEVATION_DEG);
+        assert_eq!(s.camera.azimuth_deg, 30.0);
+        for _ in 0..100 {
+            s.apply(Action::Zoom(0.5));
+        }
+        assert_eq!(s.camera.distance, DISTANCE_RANGE.0);
+        s.apply(Action::MoveLight {
+            azimuth_deg: 45.0,
+            elevation_deg: 0.0,
+        });
+        assert_ne!(s.light, Light::default());
+        s.apply(Action::ResetView);
+        assert_eq!(
+            (s.camera, s.light),
+            (OrbitCamera::default(), Light::default())
+        );
+    }
+
+    #[test]
+    fn the_light_turns_around_the_model_at_its_distance() {
+        let l = Light {
+            position: [0.0, 0.0, 5.0],
+        };
+        let turned = orbit_light(l, 90.0, 0.0).position();
+        assert!(
+            (turned - DVec3::new(5.0, 0.0, 0.0)).length() < 1e-9,
+            "{turned}"
+        );
+        let up = orbit_light(l, 0.0, 1000.0).position();
+        assert!((up.length() - 5.0).abs() < 1e-9);
+        assert!((up.y / 5.0 - MAX_ELEVATION_DEG.to_radians().sin()).abs() < 1e-9);
+    }
+
+    #[test]
+    fn parameters_step_pick_and_survive_a_reload() {
+        let mut s = state();
+        let iface = interface(&[
+            (
+                "ModelViewProjection",
+                GlslType::Mat4,
+                UniformSource::Framework,
+                None,
+            ),
+            (
+                "shininess",
+                GlslType::Float,
+                UniformSource::User,
+                Some(vec![64.0]),
+            ),
+            ("steps", GlslType::Int, UniformSource::User, Some(vec![3.0])),
+            ("tint", GlslType::Vec3, UniformSource::User, None),
+        ]);
+        s.set_interface(&iface);
+        let names: Vec<_> = s.parameters().iter().map(|p| p.name.as_str()).collect();
+        assert_eq!(names, ["shininess", "steps", "tint"]);
+        assert_eq!(
+            s.parameters()[2].value,
+            vec![0.0; 3],
+            "no initialiser: zero"
+        );
+
+        s.apply(Action::StepParameter(1));
+        assert_eq!(s.parameters()[0].value, vec![64.0], "nothing picked yet");
+        s.apply(Action::CycleParameter(1));
+        assert_eq!(s.picked_parameter().unwrap().name, "shininess");
+        s.apply(Action::StepParameter(1));
+        assert!((s.picked_parameter().unwrap().value[0] - 70.4).abs() < 1e-9);
+        assert!(s.title().contains("shininess = 70.4"), "{}", s.title());
+        s.apply(Action::CycleParameter(1));
+        s.apply(Action::StepParameter(-1));
+        assert_eq!(s.picked_parameter().unwrap().value, vec![2.0]);
+
+        s.set_interface(&iface);
+        assert_eq!(s.picked_parameter().unwrap().name, "steps");
+        assert!((s.user_values()["shininess"][0] - 70.4).abs() < 1e-9);
+        assert_eq!(s.user_values()["steps"], vec![2.0]);
+        assert!(!s.user_values().contains_key("ModelViewProjection"));
+    }
+
+    #[test]
+    fn command_line_values_override_defaults_when_the_size_fits() {
+        let mut s = state();
+        s.overrides.insert("shininess".into(), vec![8.0]);
+        s.overrides.insert("tint".into(), vec![1.0]);
+        s.set_interface(&interface(&[
+            (
+                "shininess",
+                GlslType::Float,
+                UniformSource::User,
+                Some(vec![64.0]),
+            ),
+            (
+                "tint",
+                GlslType::Vec3,
+                UniformSource::User,
+                Some(vec![0.5; 3]),
+            ),
+        ]));
+        assert_eq!(s.user_values()["shininess"], vec![8.0]);
+        assert_eq!(s.user_values()["tint"], vec![0.5; 3]);
+    }
+
+    #[test]
+    fn parameter_steps_suit_their_type() {
+        let mut p = Parameter {
+            name: "m".into(),
+            ty: GlslType::Float,
+            value: vec![0.0],
+        };
+        p.step(1);
+        assert!((p.value[0] - 0.1).abs() < 1e-12);
+        p.value = vec![-2.0];
+        p.step(1);
+        assert!(
+            (p.value[0] + 1.8).abs() < 1e-12,
+            "raising a negative goes up"
+        );
+        let mut u = Parameter {
+            name: "n".into(),
+            ty: GlslType::UInt,
+            value: vec![0.0],
+        };
+        u.step(-1);
+        assert_eq!(u.value, vec![0.0]);
+        let mut b = Parameter {
+            name: "on".into(),
+            ty: GlslType::Bool,
+            value: vec![1.0],
+        };
+        b.step(1);
+        assert_eq!(b.display(), "on = false");
+    }
+
+    #[test]
+    fn title_shows_pair_compiler_model_map_time_and_failure() {
+        let mut s = state();
+        assert!(s.title().contains("Phong_b (compiling)"));
+        s.set_interface(&interface(&[]));
+        s.frame_time = Some(Duration::from_micros(16_700));
+        let t = s.title();
+        for part in ["Phong_b [naga]", "bunny.obj", "normal map flat", "16.7 ms"] {
+            assert!(t.contains(part), "{part} in {t}");
+        }
+        s.set_failure("fsPhong_b.txt:12:5: expected `;`".into());
+        let t = s.title();
+        assert!(
+            t.contains("[naga, last good]") && t.contains("RELOAD FAILED: fsPhong_b.txt:12:5"),
+            "{t}"
+        );
+        s.forget_pipeline();
+        s.set_failure("broken".into());
+        assert!(s.title().contains("[nothing to draw]"));
+    }
+
+    #[test]
+    fn pairs_are_found_only_when_both_files_exist() {
+        let dir = tempfile::tempdir().unwrap();
+        for f in [
+            "vsB.txt",
+            "fsB.txt",
+            "vsa.txt",
+            "fsa.txt",
+            "vsLonely.txt",
+            "notes.txt",
+        ] {
+            std::fs::write(dir.path().join(f), "").unwrap();
+        }
+        assert_eq!(pairs_in(dir.path()), ["a", "B"]);
+        assert!(pairs_in(Path::new("/nonexistent")).is_empty());
+        std::fs::write(dir.path().join("m.OBJ"), "").unwrap();
+        assert_eq!(files_with_extension(dir.path(), "obj").len(), 1);
+    }
+}
