@@ -15,6 +15,7 @@
 pub mod controls;
 pub mod reload;
 pub mod script;
+pub mod swapchain;
 
 use crate::camera::{Light, OrbitCamera};
 use crate::compiler::{CompilerKind, PairInterface, UniformSource};
