@@ -1,6 +1,8 @@
 //! Command-line flags (clap) and their translation into the library's checked
 //! configuration types. The library never sees clap.
 
+mod view;
+
 use clap::{Parser, Subcommand};
 use shadelab::{exit, UsageError};
 use std::process::ExitCode;
@@ -20,6 +22,8 @@ struct Cli {
 enum Command {
     /// Print the framework interface: vertex inputs, uniforms, samplers, outputs.
     List,
+    /// Open the interactive viewer: live reload, camera, light, parameters.
+    View(view::ViewArgs),
 }
 
 pub fn main() -> ExitCode {
@@ -39,6 +43,7 @@ pub fn main() -> ExitCode {
             print!("{}", shadelab::interface::describe());
             Ok(ExitCode::from(exit::OK))
         }
+        Command::View(args) => view::run(&args),
     };
     match result {
         Ok(code) => code,

@@ -13,9 +13,11 @@
 //! (`script`) sit around it.
 
 pub mod controls;
+mod present;
 pub mod reload;
 pub mod script;
 pub mod swapchain;
+pub mod window;
 
 use crate::camera::{Light, OrbitCamera};
 use crate::compiler::{CompilerKind, PairInterface, UniformSource};
@@ -25,6 +27,137 @@ use glam::DVec3;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
+
+/// Everything the viewer needs, checked (the CLI builds it from flags).
+#[derive(Debug, Clone)]
+pub struct ViewerConfig {
+    /// Where the pairs are cycled from (`--shader-dir`, default `glsl/`).
+    pub shader_dir: PathBuf,
+    /// The pair to open, a name of a pair in `shader_dir`.
+    pub pair: String,
+    /// Model names the user can cycle with M; `model` is picked first.
+    pub models: Vec<String>,
+    pub model: String,
+    pub normal_maps: Vec<String>,
+    pub normal_map: String,
+    /// `--set NAME=VALUE` values, by name.
+    pub overrides: BTreeMap<String, Vec<f64>>,
+    pub camera: OrbitCamera,
+    pub light: Light,
+    pub background: [f32; 3],
+    /// Initial inner size of the window in pixels.
+    pub size: (u32, u32),
+    /// Draw this many frames, then close (`--frames`).
+    pub frames: Option<u64>,
+    /// Write the last frame drawn here when the viewer ends after `--frames`.
+    pub screenshot: Option<PathBuf>,
+    /// Where S / F12 screenshots go; numbered by frame.
+    pub screenshot_dir: PathBuf,
+    pub script: Vec<script::Command>,
+    /// Validation layers on; any message fails the run.
+    pub validation: bool,
+    pub vsync: bool,
+    pub device: Option<usize>,
+    /// Print `reload latency: X ms` when a reloaded pipeline is first drawn.
+    pub report_latency: bool,
+}
+
+impl ViewerConfig {
+    fn initial_state(&self) -> ViewerState {
+        let pairs = pairs_in(&self.shader_dir);
+        ViewerState::new(
+            Choice::new(pairs, self.pair.clone()),
+            Choice::new(self.models.clone(), self.model.clone()),
+            Choice::new(self.normal_maps.clone(), self.normal_map.clone()),
+            self.camera,
+            self.light,
+            self.overrides.clone(),
+        )
+    }
+
+    /// The vertex and fragment file of pair `name` in the shader folder.
+    fn pair_files(&self, name: &str) -> [PathBuf; 2] {
+        [
+            self.shader_dir.join(format!("vs{name}.txt")),
+            self.shader_dir.join(format!("fs{name}.txt")),
+        ]
+    }
+
+    /// Where the S / F12 screenshot taken after `frame` frames goes.
+    fn screenshot_path(&self, frame: u64) -> PathBuf {
+        self.screenshot_dir.join(format!(
+            "{}-{}-{frame:06}.png",
+            self.pair,
+            self.model.replace(['/', '.'], "_")
+        ))
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum ViewerError {
+    #[error("cannot open a window: {0}")]
+    NoDisplay(String),
+    #[error(transparent)]
+    Swapchain(#[from] swapchain::SwapchainError),
+    #[error(transparent)]
+    Watch(#[from] reload::ReloadError),
+    #[error("Vulkan: {0}")]
+    Vulkan(String),
+    #[error("no frame has been drawn yet, so there is nothing to write")]
+    NothingDrawn,
+    #[error("script: {0}")]
+    Script(String),
+    #[error("the validation layer reported {} message(s):\n{}", .0.len(), .0.join("\n"))]
+    Validation(Vec<String>),
+}
+
+/// What a viewer run did, for the CLI and the benchmark.
+#[derive(Debug, Clone, Default)]
+pub struct ViewerOutcome {
+    pub frames: u64,
+    /// Save-to-first-frame latency of each reload that compiled.
+    pub reload_latencies: Vec<Duration>,
+}
+
+/// Whether a window can probably be opened: `WAYLAND_DISPLAY` or `DISPLAY` names
+/// a display whose socket exists (a remote `host:0` display is trusted). The
+/// default command opens the viewer when this holds, else renders a PNG.
+pub fn display_available() -> bool {
+    let set = |name: &str| std::env::var_os(name).filter(|v| !v.is_empty());
+    if let Some(wayland) = set("WAYLAND_DISPLAY") {
+        let path = Path::new(&wayland);
+        let socket = if path.is_absolute() {
+            path.to_path_buf()
+        } else {
+            match set("XDG_RUNTIME_DIR") {
+                Some(dir) => Path::new(&dir).join(path),
+                None => path.to_path_buf(),
+            }
+        };
+        if socket.exists() {
+            return true;
+        }
+    }
+    match set("DISPLAY").and_then(|d| d.into_string().ok()) {
+        Some(display) => x11_display_reachable(&display),
+        None => false,
+    }
+}
+
+/// `:N` and `unix:N` are local sockets that must exist; anything with a host
+/// name is a network display, tried by the window itself.
+fn x11_display_reachable(display: &str) -> bool {
+    let (host, rest) = display.rsplit_once(':').unwrap_or((display, ""));
+    let number = rest.split('.').next().unwrap_or("");
+    if number.is_empty() || !number.bytes().all(|b| b.is_ascii_digit()) {
+        return false;
+    }
+    if host.is_empty() || host == "unix" {
+        Path::new(&format!("/tmp/.X11-unix/X{number}")).exists()
+    } else {
+        true
+    }
+}
 
 /// The closest the camera may come (the model fills the unit sphere) and the
 /// farthest it may go.
@@ -391,6 +524,95 @@ pub fn pairs_in(dir: &Path) -> Vec<String> {
         .collect();
     names.sort_by_key(|n| n.to_lowercase());
     names
+}
+
+/// The built-in models, in the order M cycles them.
+pub const BUILTIN_MODELS: [&str; 7] = [
+    "bunny.obj",
+    "teapot.obj",
+    "sphere",
+    "torus",
+    "cube",
+    "plane",
+    "uv-torus",
+];
+/// The built-in normal maps, in the order N cycles them.
+pub const BUILTIN_NORMAL_MAPS: [&str; 3] = ["flat", "bumpy", "brick"];
+
+/// The models M cycles: the built-ins, then the OBJ files in `dir`.
+pub fn models_in(dir: &Path) -> Vec<String> {
+    let mut all: Vec<String> = BUILTIN_MODELS.iter().map(|s| s.to_string()).collect();
+    let found: Vec<String> = file_names(dir, "obj")
+        .filter(|n| !all.contains(n))
+        .collect();
+    all.extend(found);
+    all
+}
+
+/// The normal maps N cycles: the built-ins, then the PNG files in `dir`.
+pub fn normal_maps_in(dir: &Path) -> Vec<String> {
+    let mut all: Vec<String> = BUILTIN_NORMAL_MAPS.iter().map(|s| s.to_string()).collect();
+    all.extend(file_names(dir, "png"));
+    all
+}
+
+fn file_names(dir: &Path, ext: &str) -> impl Iterator<Item = String> {
+    files_with_extension(dir, ext)
+        .into_iter()
+        .filter_map(|p| p.file_name()?.to_str().map(str::to_owned))
+}
+
+/// The shader folder and pair name for `SHADER` as typed: a problem name
+/// (case-insensitive) of a pair in `shader_dir`, or a path to either file of a
+/// pair. An unknown name lists the pairs there and suggests the closest.
+pub fn resolve_pair(shader_dir: &Path, shader: &str) -> Result<(PathBuf, String), String> {
+    let path = Path::new(shader);
+    let file = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
+    if let Some(name) = ["vs", "fs"]
+        .iter()
+        .find_map(|p| file.strip_prefix(p)?.strip_suffix(".txt"))
+    {
+        let dir = match path.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        let (vs, fs) = (
+            dir.join(format!("vs{name}.txt")),
+            dir.join(format!("fs{name}.txt")),
+        );
+        return match (vs.is_file(), fs.is_file()) {
+            (true, true) => Ok((dir, name.to_owned())),
+            _ => Err(format!(
+                "{shader}: a pair needs both {} and {}",
+                vs.display(),
+                fs.display()
+            )),
+        };
+    }
+    let pairs = pairs_in(shader_dir);
+    if let Some(found) = pairs.iter().find(|p| p.eq_ignore_ascii_case(shader)) {
+        return Ok((shader_dir.to_path_buf(), found.clone()));
+    }
+    if pairs.is_empty() {
+        return Err(format!(
+            "{shader}: no shader pairs (vsNAME.txt + fsNAME.txt) in {}",
+            shader_dir.display()
+        ));
+    }
+    let closest = pairs
+        .iter()
+        .max_by(|a, b| {
+            let score =
+                |p: &String| strsim::jaro_winkler(&p.to_lowercase(), &shader.to_lowercase());
+            score(a).total_cmp(&score(b))
+        })
+        .cloned()
+        .unwrap_or_default();
+    Err(format!(
+        "{shader}: no such shader pair in {}; did you mean `{closest}`? available: {}",
+        shader_dir.display(),
+        pairs.join(", ")
+    ))
 }
 
 /// The files in `dir` whose extension is `ext` (case-insensitive), sorted.

@@ -1,0 +1,192 @@
+//! `shadelab view`: flags for the interactive viewer and their translation into a
+//! checked [`ViewerConfig`].
+
+use anyhow::Context;
+use clap::Args;
+use shadelab::viewer::{self, script, ViewerConfig};
+use shadelab::{exit, UsageError};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Args, Debug)]
+pub struct ViewArgs {
+    /// Problem name (`phong_b`) or either file of a pair.
+    pub shader: String,
+    /// Model file or built-in name (bunny.obj, teapot.obj, sphere, torus, cube, plane, uv-torus).
+    pub model: String,
+    /// Normal map: a built-in name or a PNG file.
+    #[arg(long, default_value = "flat")]
+    pub normal_map: String,
+    /// User parameter NAME=VALUE[,VALUE...] (repeatable).
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    pub set: Vec<String>,
+    /// Initial window size WxH.
+    #[arg(long, default_value = "800x600")]
+    pub size: String,
+    /// Draw N frames, then close.
+    #[arg(long)]
+    pub frames: Option<u64>,
+    /// Write the last frame drawn to FILE (PNG) when --frames ends the viewer.
+    #[arg(long, value_name = "FILE")]
+    pub screenshot: Option<PathBuf>,
+    /// Drive the viewer from a script of key, mouse and file commands (docs/viewer.md).
+    #[arg(long, value_name = "FILE")]
+    pub script: Option<PathBuf>,
+    /// Folder the shader pairs are found and cycled in.
+    #[arg(long, default_value = "glsl")]
+    pub shader_dir: PathBuf,
+    /// Turn the Vulkan validation layers on; any message makes the run fail.
+    #[arg(long)]
+    pub validation: bool,
+    /// Present without waiting for vertical sync.
+    #[arg(long)]
+    pub no_vsync: bool,
+    /// Vulkan device index (see `shadelab devices`).
+    #[arg(long)]
+    pub device: Option<usize>,
+    /// Print the save-to-frame latency of each reload.
+    #[arg(long)]
+    pub report_latency: bool,
+}
+
+/// Parses `WxH` with both sides in 1..=16384.
+pub fn parse_size(text: &str) -> Result<(u32, u32), UsageError> {
+    let bad = || {
+        UsageError(format!(
+            "--size {text}: expected WxH, e.g. 800x600, each side 1..=16384"
+        ))
+    };
+    let (w, h) = text.split_once(['x', 'X']).ok_or_else(bad)?;
+    let (w, h): (u32, u32) = (w.parse().map_err(|_| bad())?, h.parse().map_err(|_| bad())?);
+    if !(1..=16384).contains(&w) || !(1..=16384).contains(&h) {
+        return Err(bad());
+    }
+    Ok((w, h))
+}
+
+/// Parses `NAME=V[,V...]` into a name and its scalar components.
+pub fn parse_set(text: &str) -> Result<(String, Vec<f64>), UsageError> {
+    let bad = || {
+        UsageError(format!(
+            "--set {text}: expected NAME=VALUE[,VALUE...], e.g. shininess=32"
+        ))
+    };
+    let (name, values) = text.split_once('=').ok_or_else(bad)?;
+    let name = name.trim();
+    if name.is_empty() {
+        return Err(bad());
+    }
+    let values = values
+        .split(',')
+        .map(|v| match v.trim() {
+            "true" => Ok(1.0),
+            "false" => Ok(0.0),
+            v => v
+                .parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or_else(bad),
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok((name.to_owned(), values))
+}
+
+impl ViewArgs {
+    pub fn config(&self) -> anyhow::Result<ViewerConfig> {
+        let size = parse_size(&self.size)?;
+        let mut overrides = std::collections::BTreeMap::new();
+        for s in &self.set {
+            let (name, values) = parse_set(s)?;
+            overrides.insert(name, values);
+        }
+        let script = match &self.script {
+            Some(path) => script::load(path).map_err(|e| UsageError(e.to_string()))?,
+            None => Vec::new(),
+        };
+        if self.frames == Some(0) {
+            return Err(
+                UsageError("--frames 0: nothing would be drawn; give at least 1".into()).into(),
+            );
+        }
+        if self.screenshot.is_some() && self.frames.is_none() {
+            return Err(UsageError(
+                "--screenshot FILE needs --frames N (it writes the last frame drawn)".into(),
+            )
+            .into());
+        }
+        let pair = viewer::resolve_pair(&self.shader_dir, &self.shader)
+            .map_err(|e| UsageError(e.to_string()))?;
+        let cwd = std::env::current_dir().context("reading the current folder")?;
+        Ok(ViewerConfig {
+            shader_dir: pair.0,
+            pair: pair.1,
+            models: viewer::models_in(&cwd),
+            model: self.model.clone(),
+            normal_maps: viewer::normal_maps_in(&cwd),
+            normal_map: self.normal_map.clone(),
+            overrides,
+            camera: Default::default(),
+            light: Default::default(),
+            background: [0.0, 0.0, 0.0],
+            size,
+            frames: self.frames,
+            screenshot: self.screenshot.clone(),
+            screenshot_dir: cwd,
+            script,
+            validation: self.validation,
+            vsync: !self.no_vsync,
+            device: self.device,
+            report_latency: self.report_latency,
+        })
+    }
+}
+
+pub fn run(args: &ViewArgs) -> anyhow::Result<ExitCode> {
+    let config = args.config()?;
+    let outcome = viewer::window::run(config)?;
+    if args.report_latency && !outcome.reload_latencies.is_empty() {
+        let ms: Vec<f64> = outcome
+            .reload_latencies
+            .iter()
+            .map(|d| d.as_secs_f64() * 1e3)
+            .collect();
+        println!(
+            "reloads: {}, latency median {:.1} ms",
+            ms.len(),
+            median(&ms)
+        );
+    }
+    Ok(ExitCode::from(exit::OK))
+}
+
+fn median(values: &[f64]) -> f64 {
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes_parse_and_absurd_ones_are_refused() {
+        assert_eq!(parse_size("1280x720").unwrap(), (1280, 720));
+        for bad in ["0x0", "100000x100000", "12", "axb", "-1x5"] {
+            assert!(parse_size(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn set_values_parse() {
+        assert_eq!(
+            parse_set("shininess=32").unwrap(),
+            ("shininess".into(), vec![32.0])
+        );
+        assert_eq!(parse_set("tint=1,0.5,0").unwrap().1, vec![1.0, 0.5, 0.0]);
+        assert_eq!(parse_set("on=true").unwrap().1, vec![1.0]);
+        for bad in ["x", "=1", "x=", "x=nan", "x=1,,2"] {
+            assert!(parse_set(bad).is_err(), "{bad}");
+        }
+    }
+}

@@ -1,0 +1,469 @@
+//! The window: a winit 0.30 application that owns the GPU objects, turns window
+//! events and script commands into [`Action`]s for the [`ViewerState`], and draws
+//! one frame per redraw.
+//!
+//! In: a [`ViewerConfig`]. Out: frames presented to the window, screenshots, the
+//! reload diagnostics in the terminal, and a [`ViewerOutcome`] when the window
+//! closes. Refuses: a display that cannot open a window ([`ViewerError::NoDisplay`],
+//! so the default command can fall back to a PNG), a failing script step.
+
+use std::collections::VecDeque;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use winit::application::ApplicationHandler;
+use winit::dpi::PhysicalSize;
+use winit::event::{ElementState, KeyEvent, MouseButton, MouseScrollDelta, WindowEvent};
+use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop, EventLoopProxy};
+use winit::keyboard::{Key as WinitKey, NamedKey};
+use winit::window::{Window, WindowId};
+
+use super::controls::{self, Action, Key};
+use super::reload::{Debounce, PairWatcher, DEBOUNCE};
+use super::script::Command;
+use super::{Effect, ViewerConfig, ViewerError, ViewerOutcome, ViewerState};
+
+/// Woken from the file-watch thread.
+#[derive(Debug, Clone, Copy)]
+enum Wake {
+    FileChanged,
+}
+
+/// Runs the viewer until the window closes, `--frames` are drawn or the script
+/// quits.
+pub fn run(config: ViewerConfig) -> Result<ViewerOutcome, ViewerError> {
+    let event_loop = EventLoop::<Wake>::with_user_event()
+        .build()
+        .map_err(|e| ViewerError::NoDisplay(e.to_string()))?;
+    event_loop.set_control_flow(ControlFlow::Poll);
+    let proxy = event_loop.create_proxy();
+    let mut app = App::new(config, proxy);
+    event_loop
+        .run_app(&mut app)
+        .map_err(|e| ViewerError::NoDisplay(e.to_string()))?;
+    app.finish()
+}
+
+/// A script step in progress.
+#[derive(Debug, Clone, Copy)]
+enum Waiting {
+    Frames(u32),
+    Reload {
+        seen: u64,
+        until: Instant,
+        timeout: Duration,
+    },
+}
+
+struct App {
+    config: ViewerConfig,
+    state: ViewerState,
+    proxy: EventLoopProxy<Wake>,
+    // Field order is drop order: GPU objects that draw into the window go before
+    // the window itself.
+    gpu: Option<super::present::WindowGpu>,
+    window: Option<Arc<Window>>,
+    watcher: Option<PairWatcher>,
+    debounce: Debounce,
+    script: VecDeque<Command>,
+    waiting: Option<Waiting>,
+    frames_drawn: u64,
+    reloads_done: u64,
+    /// When a scripted `copy` saved a file: the reload latency starts there.
+    saved_at: Option<Instant>,
+    /// The latency of the reload whose pipeline has not been drawn yet.
+    reload_started: Option<Instant>,
+    last_frame: Option<Instant>,
+    cursor: Option<(f64, f64)>,
+    dragging: bool,
+    shift: bool,
+    failure: Option<ViewerError>,
+    outcome: ViewerOutcome,
+}
+
+impl App {
+    fn new(config: ViewerConfig, proxy: EventLoopProxy<Wake>) -> Self {
+        let state = config.initial_state();
+        let script = config.script.iter().cloned().collect();
+        App {
+            config,
+            state,
+            proxy,
+            gpu: None,
+            window: None,
+            watcher: None,
+            debounce: Debounce::new(DEBOUNCE),
+            script,
+            waiting: None,
+            frames_drawn: 0,
+            reloads_done: 0,
+            saved_at: None,
+            reload_started: None,
+            last_frame: None,
+            cursor: None,
+            dragging: false,
+            shift: false,
+            failure: None,
+            outcome: ViewerOutcome::default(),
+        }
+    }
+
+    fn finish(mut self) -> Result<ViewerOutcome, ViewerError> {
+        let messages = self.gpu.take().map(|g| g.close()).unwrap_or_default();
+        if let Some(e) = self.failure.take() {
+            return Err(e);
+        }
+        if !messages.is_empty() {
+            return Err(ViewerError::Validation(messages));
+        }
+        self.outcome.frames = self.frames_drawn;
+        Ok(self.outcome)
+    }
+
+    fn fail(&mut self, event_loop: &ActiveEventLoop, error: ViewerError) {
+        if self.failure.is_none() {
+            self.failure = Some(error);
+        }
+        event_loop.exit();
+    }
+
+    fn open(&mut self, event_loop: &ActiveEventLoop) -> Result<(), ViewerError> {
+        let (w, h) = self.config.size;
+        let attrs = Window::default_attributes()
+            .with_title(self.state.title())
+            .with_inner_size(PhysicalSize::new(w, h));
+        let window = Arc::new(
+            event_loop
+                .create_window(attrs)
+                .map_err(|e| ViewerError::NoDisplay(e.to_string()))?,
+        );
+        let gpu = super::present::WindowGpu::new(&self.config, window.clone())?;
+        self.window = Some(window);
+        self.gpu = Some(gpu);
+        self.load_pair()?;
+        Ok(())
+    }
+
+    /// (Re)compiles the current pair and watches its files.
+    fn load_pair(&mut self) -> Result<(), ViewerError> {
+        let files = self.config.pair_files(self.state.pairs.current());
+        let proxy = self.proxy.clone();
+        let paths: Vec<&std::path::Path> = files.iter().map(|p| p.as_path()).collect();
+        self.watcher = Some(PairWatcher::new(&paths, move || {
+            let _ = proxy.send_event(Wake::FileChanged);
+        })?);
+        self.reload(None);
+        Ok(())
+    }
+
+    /// Compiles the pair; `since` is when the change that caused it happened.
+    fn reload(&mut self, since: Option<Instant>) {
+        let started = self.saved_at.take().or(since).unwrap_or_else(Instant::now);
+        let Some(gpu) = self.gpu.as_mut() else { return };
+        match gpu.load_pair(&self.config, &mut self.state) {
+            Ok(()) => self.reload_started = Some(started),
+            Err(report) => {
+                eprintln!("{report}");
+                self.reload_started = None;
+            }
+        }
+        self.reloads_done += 1;
+        self.update_title();
+    }
+
+    fn update_title(&self) {
+        if let Some(w) = &self.window {
+            w.set_title(&self.state.title());
+        }
+    }
+
+    fn act(&mut self, event_loop: &ActiveEventLoop, action: Action) {
+        let effect = self.state.apply(action);
+        let result = match effect {
+            Effect::Redraw => Ok(()),
+            Effect::LoadPair => {
+                if matches!(action, Action::CyclePair(_)) {
+                    self.state.forget_pipeline();
+                    self.load_pair()
+                } else {
+                    self.reload(None);
+                    Ok(())
+                }
+            }
+            Effect::LoadModel | Effect::LoadNormalMap => match self.gpu.as_mut() {
+                Some(gpu) => gpu.load_scene(&self.config, &self.state).map_err(|report| {
+                    // A model or map that does not load is reported, not fatal:
+                    // the previous one keeps drawing.
+                    eprintln!("{report}");
+                }),
+                None => Ok(()),
+            }
+            .or(Ok(())),
+            Effect::Screenshot => {
+                let path = self.config.screenshot_path(self.frames_drawn);
+                self.screenshot(&path)
+            }
+            Effect::PrintKeymap => {
+                print!("{}", controls::keymap());
+                Ok(())
+            }
+            Effect::Quit => {
+                event_loop.exit();
+                Ok(())
+            }
+        };
+        if let Err(e) = result {
+            self.fail(event_loop, e);
+        }
+        self.update_title();
+    }
+
+    fn screenshot(&mut self, path: &std::path::Path) -> Result<(), ViewerError> {
+        let gpu = self.gpu.as_mut().ok_or(ViewerError::NothingDrawn)?;
+        gpu.screenshot(path)?;
+        println!("screenshot: {}", path.display());
+        Ok(())
+    }
+
+    /// Runs script commands until one has to wait for frames or a reload.
+    fn step_script(&mut self, event_loop: &ActiveEventLoop) {
+        loop {
+            match self.waiting {
+                Some(Waiting::Frames(0)) => self.waiting = None,
+                Some(Waiting::Frames(_)) => return,
+                Some(Waiting::Reload {
+                    seen,
+                    until,
+                    timeout,
+                }) => {
+                    if self.reloads_done > seen && self.reload_started.is_none() {
+                        self.waiting = None;
+                    } else if Instant::now() > until {
+                        return self.fail(
+                            event_loop,
+                            ViewerError::Script(format!(
+                                "wait-reload: no reload finished and drawn within {timeout:?}"
+                            )),
+                        );
+                    } else {
+                        return;
+                    }
+                }
+                None => {}
+            }
+            let Some(command) = self.script.pop_front() else {
+                return;
+            };
+            match command {
+                Command::Frames(n) => self.waiting = Some(Waiting::Frames(n)),
+                Command::Key { key, shift } => {
+                    if let Some(a) = controls::action_for_key(key, shift) {
+                        self.act(event_loop, a);
+                    }
+                }
+                Command::Drag { dx, dy, shift } => {
+                    self.act(event_loop, controls::action_for_drag(dx, dy, shift))
+                }
+                Command::Wheel(steps) => self.act(event_loop, controls::action_for_wheel(steps)),
+                Command::Resize { width, height } => {
+                    if let Some(w) = &self.window {
+                        let _ = w.request_inner_size(PhysicalSize::new(width, height));
+                    }
+                }
+                Command::Write(path) => {
+                    if let Err(e) = self.screenshot(&path) {
+                        return self.fail(event_loop, e);
+                    }
+                }
+                Command::Copy { from, to } => {
+                    let at = Instant::now();
+                    if let Err(e) = std::fs::copy(&from, &to) {
+                        return self.fail(
+                            event_loop,
+                            ViewerError::Script(format!(
+                                "copy {} {}: {e}",
+                                from.display(),
+                                to.display()
+                            )),
+                        );
+                    }
+                    self.saved_at = Some(at);
+                }
+                Command::WaitReload(timeout) => {
+                    self.waiting = Some(Waiting::Reload {
+                        seen: self.reloads_done,
+                        until: Instant::now() + timeout,
+                        timeout,
+                    })
+                }
+                Command::Title => println!("title: {}", self.state.title()),
+                Command::Quit => {
+                    event_loop.exit();
+                    return;
+                }
+            }
+            if self.failure.is_some() {
+                return;
+            }
+        }
+    }
+
+    fn draw(&mut self, event_loop: &ActiveEventLoop) {
+        let (Some(gpu), Some(window)) = (self.gpu.as_mut(), self.window.as_ref()) else {
+            return;
+        };
+        let size = window.inner_size();
+        match gpu.draw_frame(&self.state, (size.width, size.height)) {
+            Ok(false) => return,
+            Ok(true) => {}
+            Err(e) => return self.fail(event_loop, e),
+        }
+        let now = Instant::now();
+        if let Some(prev) = self.last_frame.replace(now) {
+            self.state.frame_time = Some(now - prev);
+        }
+        if let Some(started) = self.reload_started.take() {
+            let latency = now - started;
+            self.outcome.reload_latencies.push(latency);
+            if self.config.report_latency {
+                println!("reload latency: {:.1} ms", latency.as_secs_f64() * 1e3);
+            }
+        }
+        self.frames_drawn += 1;
+        if let Some(Waiting::Frames(n)) = &mut self.waiting {
+            *n = n.saturating_sub(1);
+        }
+        // The title shows the frame time; updating it a few times a second is
+        // enough and keeps the window manager traffic low.
+        if self.frames_drawn % 15 == 1 {
+            self.update_title();
+        }
+        if self.config.frames == Some(self.frames_drawn) {
+            if let Some(path) = self.config.screenshot.clone() {
+                if let Err(e) = self.screenshot(&path) {
+                    return self.fail(event_loop, e);
+                }
+            }
+            event_loop.exit();
+        }
+    }
+}
+
+/// The viewer's key for a winit key, if it has one.
+fn key_of(event: &KeyEvent) -> Option<Key> {
+    match &event.logical_key {
+        WinitKey::Named(named) => match named {
+            NamedKey::Space => Some(Key::Space),
+            NamedKey::Tab => Some(Key::Tab),
+            NamedKey::F12 => Some(Key::F12),
+            NamedKey::ArrowLeft => Some(Key::Left),
+            NamedKey::ArrowRight => Some(Key::Right),
+            NamedKey::ArrowUp => Some(Key::Up),
+            NamedKey::ArrowDown => Some(Key::Down),
+            NamedKey::Escape => Some(Key::Escape),
+            _ => None,
+        },
+        // Shift turns `[` into `{` on many layouts; both mean the same key here.
+        WinitKey::Character(c) => match c.as_str() {
+            "{" => Some(Key::LeftBracket),
+            "}" => Some(Key::RightBracket),
+            other => Key::from_name(other),
+        },
+        _ => None,
+    }
+}
+
+/// Keys whose auto-repeat is wanted: holding them keeps moving.
+fn repeats(key: Key) -> bool {
+    matches!(
+        key,
+        Key::LeftBracket | Key::RightBracket | Key::Left | Key::Right | Key::Up | Key::Down
+    )
+}
+
+impl ApplicationHandler<Wake> for App {
+    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
+        if self.window.is_some() {
+            return;
+        }
+        if let Err(e) = self.open(event_loop) {
+            self.fail(event_loop, e);
+        }
+    }
+
+    fn user_event(&mut self, _event_loop: &ActiveEventLoop, event: Wake) {
+        match event {
+            Wake::FileChanged => {
+                if let Some(w) = &self.watcher {
+                    w.drain_into(&mut self.debounce);
+                }
+            }
+        }
+    }
+
+    fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        match event {
+            WindowEvent::CloseRequested => event_loop.exit(),
+            WindowEvent::RedrawRequested => self.draw(event_loop),
+            WindowEvent::ModifiersChanged(m) => self.shift = m.state().shift_key(),
+            WindowEvent::KeyboardInput { event, .. } => {
+                if event.state != ElementState::Pressed {
+                    return;
+                }
+                let Some(key) = key_of(&event) else { return };
+                if event.repeat && !repeats(key) {
+                    return;
+                }
+                if let Some(a) = controls::action_for_key(key, self.shift) {
+                    self.act(event_loop, a);
+                }
+            }
+            WindowEvent::MouseInput {
+                state,
+                button: MouseButton::Left,
+                ..
+            } => self.dragging = state == ElementState::Pressed,
+            WindowEvent::CursorMoved { position, .. } => {
+                let now = (position.x, position.y);
+                if let (true, Some(prev)) = (self.dragging, self.cursor) {
+                    let a = controls::action_for_drag(now.0 - prev.0, now.1 - prev.1, self.shift);
+                    self.act(event_loop, a);
+                }
+                self.cursor = Some(now);
+            }
+            WindowEvent::MouseWheel { delta, .. } => {
+                let steps = match delta {
+                    MouseScrollDelta::LineDelta(_, y) => y as f64,
+                    // Touchpads report pixels; about 50 of them make one step.
+                    MouseScrollDelta::PixelDelta(p) => p.y / 50.0,
+                };
+                self.act(event_loop, controls::action_for_wheel(steps));
+            }
+            _ => {}
+        }
+    }
+
+    fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
+        if let Some(w) = &self.watcher {
+            w.drain_into(&mut self.debounce);
+        }
+        if let Some(first) = self.debounce.take_due(Instant::now()) {
+            self.reload(Some(first));
+        }
+        self.step_script(event_loop);
+        if let Some(w) = &self.window {
+            let size = w.inner_size();
+            if size.width == 0 || size.height == 0 {
+                // Minimised: nothing to draw; wake for the debounce or poll slowly.
+                let wake = self
+                    .debounce
+                    .deadline()
+                    .unwrap_or_else(|| Instant::now() + Duration::from_millis(100));
+                event_loop.set_control_flow(ControlFlow::WaitUntil(wake));
+            } else {
+                event_loop.set_control_flow(ControlFlow::Poll);
+                w.request_redraw();
+            }
+        }
+    }
+}
