@@ -144,6 +144,7 @@ impl ViewArgs {
 pub fn run(args: &ViewArgs) -> anyhow::Result<ExitCode> {
     let config = args.config()?;
     let outcome = viewer::window::run(config)?;
+    println!("{} frames drawn", outcome.frames);
     if args.report_latency && !outcome.reload_latencies.is_empty() {
         let ms: Vec<f64> = outcome
             .reload_latencies
