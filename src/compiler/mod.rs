@@ -14,7 +14,14 @@
 //! - `diagnostic`: errors and warnings on the student's file, line and column
 //! - `cache`: results by content hash
 
+pub mod cache;
 pub mod diagnostic;
+pub mod discover;
+pub mod external;
+pub mod glslang;
+pub mod naga_path;
+pub mod reflect;
+pub mod spirv_val;
 
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
