@@ -117,6 +117,8 @@ pub struct ViewerOutcome {
     pub frames: u64,
     /// Save-to-first-frame latency of each reload that compiled.
     pub reload_latencies: Vec<Duration>,
+    /// Time between consecutive frames (with `report_latency` only).
+    pub frame_times: Vec<Duration>,
 }
 
 /// Whether a window can probably be opened: `WAYLAND_DISPLAY` or `DISPLAY` names
@@ -526,22 +528,10 @@ pub fn pairs_in(dir: &Path) -> Vec<String> {
     names
 }
 
-/// The built-in models, in the order M cycles them.
-pub const BUILTIN_MODELS: [&str; 7] = [
-    "bunny.obj",
-    "teapot.obj",
-    "sphere",
-    "torus",
-    "cube",
-    "plane",
-    "uv-torus",
-];
-/// The built-in normal maps, in the order N cycles them.
-pub const BUILTIN_NORMAL_MAPS: [&str; 3] = ["flat", "bumpy", "brick"];
-
 /// The models M cycles: the built-ins, then the OBJ files in `dir`.
 pub fn models_in(dir: &Path) -> Vec<String> {
-    let mut all: Vec<String> = BUILTIN_MODELS.iter().map(|s| s.to_string()).collect();
+    let mut all: Vec<String> = crate::model::BUILTIN_MODELS
+        .iter().map(|s| s.to_string()).collect();
     let found: Vec<String> = file_names(dir, "obj")
         .filter(|n| !all.contains(n))
         .collect();
@@ -551,7 +541,8 @@ pub fn models_in(dir: &Path) -> Vec<String> {
 
 /// The normal maps N cycles: the built-ins, then the PNG files in `dir`.
 pub fn normal_maps_in(dir: &Path) -> Vec<String> {
-    let mut all: Vec<String> = BUILTIN_NORMAL_MAPS.iter().map(|s| s.to_string()).collect();
+    let mut all: Vec<String> = crate::texture::BUILTIN_NORMAL_MAPS
+        .iter().map(|s| s.to_string()).collect();
     all.extend(file_names(dir, "png"));
     all
 }
@@ -564,55 +555,15 @@ fn file_names(dir: &Path, ext: &str) -> impl Iterator<Item = String> {
 
 /// The shader folder and pair name for `SHADER` as typed: a problem name
 /// (case-insensitive) of a pair in `shader_dir`, or a path to either file of a
-/// pair. An unknown name lists the pairs there and suggests the closest.
+/// pair (`compiler::discover::find_pair`, which lists the pairs and suggests the
+/// closest for an unknown name).
 pub fn resolve_pair(shader_dir: &Path, shader: &str) -> Result<(PathBuf, String), String> {
-    let path = Path::new(shader);
-    let file = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
-    if let Some(name) = ["vs", "fs"]
-        .iter()
-        .find_map(|p| file.strip_prefix(p)?.strip_suffix(".txt"))
-    {
-        let dir = match path.parent() {
-            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-            _ => PathBuf::from("."),
-        };
-        let (vs, fs) = (
-            dir.join(format!("vs{name}.txt")),
-            dir.join(format!("fs{name}.txt")),
-        );
-        return match (vs.is_file(), fs.is_file()) {
-            (true, true) => Ok((dir, name.to_owned())),
-            _ => Err(format!(
-                "{shader}: a pair needs both {} and {}",
-                vs.display(),
-                fs.display()
-            )),
-        };
-    }
-    let pairs = pairs_in(shader_dir);
-    if let Some(found) = pairs.iter().find(|p| p.eq_ignore_ascii_case(shader)) {
-        return Ok((shader_dir.to_path_buf(), found.clone()));
-    }
-    if pairs.is_empty() {
-        return Err(format!(
-            "{shader}: no shader pairs (vsNAME.txt + fsNAME.txt) in {}",
-            shader_dir.display()
-        ));
-    }
-    let closest = pairs
-        .iter()
-        .max_by(|a, b| {
-            let score =
-                |p: &String| strsim::jaro_winkler(&p.to_lowercase(), &shader.to_lowercase());
-            score(a).total_cmp(&score(b))
-        })
-        .cloned()
-        .unwrap_or_default();
-    Err(format!(
-        "{shader}: no such shader pair in {}; did you mean `{closest}`? available: {}",
-        shader_dir.display(),
-        pairs.join(", ")
-    ))
+    let pair = crate::compiler::discover::find_pair(shader_dir, shader).map_err(|e| e.to_string())?;
+    let dir = match pair.vertex.path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    Ok((dir, pair.name))
 }
 
 /// The files in `dir` whose extension is `ext` (case-insensitive), sorted.
@@ -863,6 +814,15 @@ mod tests {
         s.forget_pipeline();
         s.set_failure("broken".into());
         assert!(s.title().contains("[nothing to draw]"));
+    }
+
+    #[test]
+    fn x11_display_names_are_checked_for_a_local_socket() {
+        assert!(!x11_display_reachable(""));
+        assert!(!x11_display_reachable(":"));
+        assert!(!x11_display_reachable(":x"));
+        assert!(!x11_display_reachable(":98765"), "no such socket");
+        assert!(x11_display_reachable("remote.example:0.0"), "network displays are tried");
     }
 
     #[test]

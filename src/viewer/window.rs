@@ -321,6 +321,9 @@ impl App {
         let now = Instant::now();
         if let Some(prev) = self.last_frame.replace(now) {
             self.state.frame_time = Some(now - prev);
+            if self.config.report_latency {
+                self.outcome.frame_times.push(now - prev);
+            }
         }
         if let Some(started) = self.reload_started.take() {
             let latency = now - started;
