@@ -20,6 +20,15 @@ pub struct ViewArgs {
     /// User parameter NAME=VALUE[,VALUE...] (repeatable).
     #[arg(long = "set", value_name = "NAME=VALUE")]
     pub set: Vec<String>,
+    /// Light position X,Y,Z in world space.
+    #[arg(long, value_name = "X,Y,Z")]
+    pub light: Option<String>,
+    /// Camera AZIMUTH,ELEVATION,DISTANCE (degrees, degrees, world units).
+    #[arg(long, value_name = "AZ,EL,DIST")]
+    pub camera: Option<String>,
+    /// Background colour R,G,B in [0, 1].
+    #[arg(long, value_name = "R,G,B")]
+    pub background: Option<String>,
     /// Initial window size WxH.
     #[arg(long, default_value = "800x600")]
     pub size: String,
@@ -62,6 +71,26 @@ pub fn parse_size(text: &str) -> Result<(u32, u32), UsageError> {
         return Err(bad());
     }
     Ok((w, h))
+}
+
+/// Parses three comma-separated finite numbers for `flag`.
+pub fn parse_triple(flag: &str, text: &str) -> Result<[f64; 3], UsageError> {
+    let bad = || {
+        UsageError(format!(
+            "{flag} {text}: expected three numbers separated by commas"
+        ))
+    };
+    let v: Vec<f64> = text
+        .split(',')
+        .map(|p| {
+            p.trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or_else(bad)
+        })
+        .collect::<Result<_, _>>()?;
+    <[f64; 3]>::try_from(v).map_err(|_| bad())
 }
 
 /// Parses `NAME=V[,V...]` into a name and its scalar components.
@@ -116,6 +145,30 @@ impl ViewArgs {
         }
         let pair = viewer::resolve_pair(&self.shader_dir, &self.shader)
             .map_err(|e| UsageError(e.to_string()))?;
+        let mut camera = shadelab::camera::OrbitCamera::default();
+        if let Some(text) = &self.camera {
+            let [azimuth, elevation, distance] = parse_triple("--camera", text)?;
+            let (lo, hi) = viewer::DISTANCE_RANGE;
+            if !(lo..=hi).contains(&distance) || elevation.abs() > viewer::MAX_ELEVATION_DEG {
+                return Err(UsageError(format!(
+                    "--camera {text}: the distance must be in {lo}..={hi} and the elevation \
+                     within ±{} degrees",
+                    viewer::MAX_ELEVATION_DEG
+                ))
+                .into());
+            }
+            camera.azimuth_deg = azimuth;
+            camera.elevation_deg = elevation;
+            camera.distance = distance;
+        }
+        let mut light = shadelab::camera::Light::default();
+        if let Some(text) = &self.light {
+            light.position = parse_triple("--light", text)?;
+        }
+        let background = match &self.background {
+            Some(text) => parse_triple("--background", text)?.map(|c| c as f32),
+            None => [0.0, 0.0, 0.0],
+        };
         let cwd = std::env::current_dir().context("reading the current folder")?;
         Ok(ViewerConfig {
             shader_dir: pair.0,
@@ -125,9 +178,9 @@ impl ViewArgs {
             normal_maps: viewer::normal_maps_in(&cwd),
             normal_map: self.normal_map.clone(),
             overrides,
-            camera: Default::default(),
-            light: Default::default(),
-            background: [0.0, 0.0, 0.0],
+            camera,
+            light,
+            background,
             size,
             frames: self.frames,
             screenshot: self.screenshot.clone(),
@@ -175,6 +228,17 @@ mod tests {
         assert_eq!(parse_size("1280x720").unwrap(), (1280, 720));
         for bad in ["0x0", "100000x100000", "12", "axb", "-1x5"] {
             assert!(parse_size(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn triples_parse_and_need_three_finite_numbers() {
+        assert_eq!(
+            parse_triple("--light", "1, 2,-3.5").unwrap(),
+            [1.0, 2.0, -3.5]
+        );
+        for bad in ["1,2", "1,2,3,4", "1,x,3", "1,inf,3"] {
+            assert!(parse_triple("--light", bad).is_err(), "{bad}");
         }
     }
 

@@ -531,7 +531,9 @@ pub fn pairs_in(dir: &Path) -> Vec<String> {
 /// The models M cycles: the built-ins, then the OBJ files in `dir`.
 pub fn models_in(dir: &Path) -> Vec<String> {
     let mut all: Vec<String> = crate::model::BUILTIN_MODELS
-        .iter().map(|s| s.to_string()).collect();
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
     let found: Vec<String> = file_names(dir, "obj")
         .filter(|n| !all.contains(n))
         .collect();
@@ -542,7 +544,9 @@ pub fn models_in(dir: &Path) -> Vec<String> {
 /// The normal maps N cycles: the built-ins, then the PNG files in `dir`.
 pub fn normal_maps_in(dir: &Path) -> Vec<String> {
     let mut all: Vec<String> = crate::texture::BUILTIN_NORMAL_MAPS
-        .iter().map(|s| s.to_string()).collect();
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
     all.extend(file_names(dir, "png"));
     all
 }
@@ -558,7 +562,8 @@ fn file_names(dir: &Path, ext: &str) -> impl Iterator<Item = String> {
 /// pair (`compiler::discover::find_pair`, which lists the pairs and suggests the
 /// closest for an unknown name).
 pub fn resolve_pair(shader_dir: &Path, shader: &str) -> Result<(PathBuf, String), String> {
-    let pair = crate::compiler::discover::find_pair(shader_dir, shader).map_err(|e| e.to_string())?;
+    let pair =
+        crate::compiler::discover::find_pair(shader_dir, shader).map_err(|e| e.to_string())?;
     let dir = match pair.vertex.path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => PathBuf::from("."),
@@ -822,7 +827,10 @@ mod tests {
         assert!(!x11_display_reachable(":"));
         assert!(!x11_display_reachable(":x"));
         assert!(!x11_display_reachable(":98765"), "no such socket");
-        assert!(x11_display_reachable("remote.example:0.0"), "network displays are tried");
+        assert!(
+            x11_display_reachable("remote.example:0.0"),
+            "network displays are tried"
+        );
     }
 
     #[test]
