@@ -14,6 +14,7 @@
 use ash::vk;
 use serde::Serialize;
 use std::collections::{BTreeMap, HashMap};
+use std::ffi::CStr;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -96,6 +97,10 @@ pub struct RendererOptions {
     /// The most memory the target, depth buffer and readback of one picture may
     /// take: a guard against sizes that would exhaust a CPU driver's host memory.
     pub max_target_bytes: u64,
+    /// Instance extensions besides shadelab's own (the viewer's surface ones).
+    pub instance_extensions: Vec<&'static CStr>,
+    /// Device extensions besides shadelab's own (the viewer's swapchain).
+    pub device_extensions: Vec<&'static CStr>,
 }
 
 impl Default for RendererOptions {
@@ -106,6 +111,8 @@ impl Default for RendererOptions {
             cache_dir: pipeline_cache::default_dir(),
             fence_timeout: Duration::from_secs(5),
             max_target_bytes: 4 << 30,
+            instance_extensions: Vec::new(),
+            device_extensions: Vec::new(),
         }
     }
 }
@@ -199,8 +206,9 @@ pub struct Renderer {
 impl Renderer {
     pub fn new(options: RendererOptions) -> Result<Self, GpuError> {
         let start = Instant::now();
-        let instance = Instance::new(options.validation)?;
-        let device = Device::new(instance, options.device_index)?;
+        let instance = Instance::with_extensions(options.validation, &options.instance_extensions)?;
+        let device =
+            Device::with_extensions(instance, options.device_index, &options.device_extensions)?;
         let cache = PipelineCache::new(&device, options.cache_dir.as_deref())?;
         Ok(Renderer {
             pipelines: HashMap::new(),
@@ -209,6 +217,12 @@ impl Renderer {
             options,
             startup: start.elapsed(),
         })
+    }
+
+    /// The device, for code that records its own commands beside the renderer's
+    /// (the viewer's copy into the window).
+    pub fn device(&self) -> &Arc<Device> {
+        &self.device
     }
 
     /// The device picked and why (for `--verbose`).

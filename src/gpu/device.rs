@@ -10,7 +10,7 @@
 use ash::vk;
 use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, Allocator, AllocatorCreateDesc};
 use serde::Serialize;
-use std::ffi::CString;
+use std::ffi::{CStr, CString};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 
@@ -231,6 +231,16 @@ pub struct Device {
 
 impl Device {
     pub fn new(instance: Arc<Instance>, index: Option<usize>) -> Result<Arc<Self>, GpuError> {
+        Self::with_extensions(instance, index, &[])
+    }
+
+    /// A device with `extra` extensions enabled besides the ones shadelab needs
+    /// (the viewer's VK_KHR_swapchain); a device that lacks one is refused.
+    pub fn with_extensions(
+        instance: Arc<Instance>,
+        index: Option<usize>,
+        extra: &[&CStr],
+    ) -> Result<Arc<Self>, GpuError> {
         let devices = list(&instance)?;
         let summaries: Vec<DeviceSummary> = devices.iter().map(|(_, s)| s.clone()).collect();
         let choice = choose(&summaries, index)?;
@@ -272,7 +282,18 @@ impl Device {
         let queue_info = [vk::DeviceQueueCreateInfo::default()
             .queue_family_index(queue_family)
             .queue_priorities(&priorities)];
-        let mut ext_names = Vec::new();
+        if let Some(missing) = extra.iter().find(|want| {
+            !extensions
+                .iter()
+                .any(|e| e.extension_name_as_c_str() == Ok(**want))
+        }) {
+            return Err(GpuError::MissingFeature {
+                device: summary.name.clone(),
+                what: missing.to_string_lossy().into_owned(),
+            });
+        }
+        let mut ext_names: Vec<*const std::ffi::c_char> =
+            extra.iter().map(|e| e.as_ptr()).collect();
         let mut f13 = vk::PhysicalDeviceVulkan13Features::default()
             .dynamic_rendering(true)
             .synchronization2(true);

@@ -6,6 +6,7 @@
 //! packages) and validation without the layer installed.
 
 use ash::vk;
+use std::ffi::{c_char, CStr};
 use std::sync::Arc;
 
 use super::validation::{self, MessageLog, Messenger};
@@ -29,6 +30,12 @@ pub struct Instance {
 
 impl Instance {
     pub fn new(validation: bool) -> Result<Arc<Self>, GpuError> {
+        Self::with_extensions(validation, &[])
+    }
+
+    /// An instance with `extra` extensions enabled besides the ones shadelab
+    /// needs (the viewer's window-surface extensions).
+    pub fn with_extensions(validation: bool, extra: &[&CStr]) -> Result<Arc<Self>, GpuError> {
         // SAFETY: loading the system's libvulkan runs its initialisers; the loader
         // is the library Vulkan applications are meant to load this way.
         let entry = unsafe { ash::Entry::load() }.map_err(|e| GpuError::NoVulkan {
@@ -51,7 +58,7 @@ impl Instance {
 
         let log = Arc::new(MessageLog::default());
         let mut layers = Vec::new();
-        let mut extensions = Vec::new();
+        let mut extensions: Vec<*const c_char> = extra.iter().map(|e| e.as_ptr()).collect();
         if validation {
             // SAFETY: the entry is loaded; the call has no preconditions.
             let available = vk_check(
