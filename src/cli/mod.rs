@@ -1,6 +1,7 @@
 //! Command-line flags (clap) and their translation into the library's checked
 //! configuration types. The library never sees clap.
 
+mod compare;
 mod view;
 
 use clap::{Parser, Subcommand};
@@ -22,6 +23,8 @@ struct Cli {
 enum Command {
     /// Print the framework interface: vertex inputs, uniforms, samplers, outputs.
     List,
+    /// Compare two images: exit 0 within tolerance, 1 outside, 2 unreadable or mismatched.
+    Compare(compare::CompareArgs),
     /// Open the interactive viewer: live reload, camera, light, parameters.
     View(view::ViewArgs),
 }
@@ -43,6 +46,7 @@ pub fn main() -> ExitCode {
             print!("{}", shadelab::interface::describe());
             Ok(ExitCode::from(exit::OK))
         }
+        Command::Compare(args) => compare::run(args),
         Command::View(args) => view::run(&args),
     };
     match result {
