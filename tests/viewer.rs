@@ -186,3 +186,275 @@ fn without_a_display_the_viewer_says_so_and_fails() {
     assert!(stderr.contains("cannot open a window"), "{stderr}");
     assert!(!stderr.contains("panicked"), "{stderr}");
 }
+
+/// An RGB8 image read back from a PNG the viewer wrote.
+struct Png {
+    width: u32,
+    height: u32,
+    rgb: Vec<u8>,
+}
+
+fn png(path: &Path) -> Png {
+    let img = image::open(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .to_rgb8();
+    Png {
+        width: img.width(),
+        height: img.height(),
+        rgb: img.into_raw(),
+    }
+}
+
+impl Png {
+    /// Pixels that are not the (black) background.
+    fn coverage(&self) -> f64 {
+        let lit = self
+            .rgb
+            .chunks_exact(3)
+            .filter(|p| p.iter().any(|&c| c > 8))
+            .count();
+        lit as f64 / (self.width * self.height) as f64
+    }
+
+    /// Mean of each channel over the lit pixels.
+    fn mean_lit(&self) -> [f64; 3] {
+        let lit: Vec<&[u8]> = self
+            .rgb
+            .chunks_exact(3)
+            .filter(|p| p.iter().any(|&c| c > 8))
+            .collect();
+        let n = lit.len().max(1) as f64;
+        [0, 1, 2].map(|c| lit.iter().map(|p| p[c] as f64).sum::<f64>() / n)
+    }
+
+    fn max_difference(&self, other: &Png) -> u8 {
+        assert_eq!((self.width, self.height), (other.width, other.height));
+        self.rgb
+            .iter()
+            .zip(&other.rgb)
+            .map(|(a, b)| a.abs_diff(*b))
+            .max()
+            .unwrap_or(0)
+    }
+}
+
+/// The fragment shader with its output multiplied by `tint` (or, with `broken`,
+/// a missing semicolon on line 27).
+fn phong_b_variant(dir: &Path, tint: &str, broken: bool) -> String {
+    let fs = std::fs::read_to_string(dir.join("glsl/fsPhong_b.txt")).unwrap();
+    let last = "frag_color = vec4(vertex_color * (ka + kd * NL) + ks * spec, 1.0);";
+    assert!(fs.contains(last), "fsPhong_b.txt changed; update the test");
+    let new = if broken {
+        "frag_color = vec4(vertex_color * (ka + kd * NL) + ks * spec, 1.0)".to_string()
+    } else {
+        format!("frag_color = vec4(vertex_color * (ka + kd * NL) + ks * spec, 1.0) * {tint};")
+    };
+    fs.replace(last, &new)
+}
+
+#[test]
+fn the_screenshot_matches_render_for_the_same_scene() {
+    let Some(x) = Xvfb::start() else { return };
+    let dir = workdir();
+    view_ok(
+        &x,
+        dir.path(),
+        "",
+        &[
+            "--size",
+            "256x192",
+            "--frames",
+            "3",
+            "--screenshot",
+            "view.png",
+        ],
+    );
+    let shot = png(&dir.path().join("view.png"));
+    assert_eq!((shot.width, shot.height), (256, 192));
+
+    // The same scene through the library, as `shadelab render` draws it.
+    use shadelab::render::{RenderSettings, Renderer, RendererOptions};
+    let sources =
+        shadelab::compiler::discover::find_pair(&dir.path().join("glsl"), "phong_b").unwrap();
+    let compiled = shadelab::compiler::compile_pair(&sources, &Default::default())
+        .unwrap_or_else(|f| panic!("{:?}", f.diagnostics));
+    let mesh = shadelab::model::load("bunny.obj", &Default::default()).unwrap();
+    let map = shadelab::texture::load_normal_map("flat").unwrap();
+    let mut renderer = Renderer::new(RendererOptions {
+        validation: true,
+        cache_dir: None,
+        ..RendererOptions::default()
+    })
+    .unwrap();
+    let settings = RenderSettings {
+        size: (256, 192),
+        ..RenderSettings::default()
+    };
+    let out = renderer
+        .render(&compiled.pair, &mesh, Some(&map), &settings)
+        .unwrap();
+    assert!(
+        renderer.validation_messages().is_empty(),
+        "{:?}",
+        renderer.validation_messages()
+    );
+    let rendered = Png {
+        width: out.width,
+        height: out.height,
+        rgb: out.rgb8(),
+    };
+    // Same renderer, same scene: equal but for rounding (the viewer's `time`
+    // uniform differs, and phong_b does not read it).
+    assert!(
+        shot.max_difference(&rendered) <= 1,
+        "max difference {}",
+        shot.max_difference(&rendered)
+    );
+    assert!(
+        (0.05..0.8).contains(&shot.coverage()),
+        "coverage {}",
+        shot.coverage()
+    );
+}
+
+#[test]
+fn saving_the_shader_changes_the_frames_and_a_broken_save_keeps_the_last_good_image() {
+    let Some(x) = Xvfb::start() else { return };
+    let dir = workdir();
+    let d = dir.path();
+    std::fs::write(
+        d.join("red.txt"),
+        phong_b_variant(d, "vec4(1.0, 0.2, 0.2, 1.0)", false),
+    )
+    .unwrap();
+    std::fs::write(d.join("broken.txt"), phong_b_variant(d, "", true)).unwrap();
+    std::fs::write(
+        d.join("green.txt"),
+        phong_b_variant(d, "vec4(0.2, 1.0, 0.2, 1.0)", false),
+    )
+    .unwrap();
+    let script = "frame 3\nwrite before.png\n\
+                  copy red.txt glsl/fsPhong_b.txt\nwait-reload\nframe 2\nwrite red.png\n\
+                  copy broken.txt glsl/fsPhong_b.txt\nwait-reload\nframe 3\ntitle\nwrite broken.png\n\
+                  copy green.txt glsl/fsPhong_b.txt\nwait-reload\nframe 2\ntitle\nwrite green.png\n\
+                  quit\n";
+    let script_path = d.join("script.txt");
+    std::fs::write(&script_path, script).unwrap();
+    let out = shadelab(
+        d,
+        Some(&x.display),
+        &[
+            "view",
+            "phong_b",
+            "bunny.obj",
+            "--validation",
+            "--script",
+            "script.txt",
+            "--size",
+            "200x200",
+        ],
+    );
+    let (stdout, stderr) = text(&out);
+    assert!(
+        out.status.success(),
+        "exit {:?}\n{stdout}\n{stderr}",
+        out.status.code()
+    );
+
+    let [before, red, broken, green] =
+        ["before", "red", "broken", "green"].map(|n| png(&d.join(format!("{n}.png"))));
+    let [r, g, _] = red.mean_lit();
+    assert!(r > 2.0 * g, "the red edit shows: mean {:?}", red.mean_lit());
+    assert!(
+        before.max_difference(&red) > 50,
+        "the edit changed the frames"
+    );
+    assert_eq!(
+        broken.max_difference(&red),
+        0,
+        "the broken save keeps the last good image"
+    );
+    let [r, g, _] = green.mean_lit();
+    assert!(
+        g > 2.0 * r,
+        "the fixed save recovers: mean {:?}",
+        green.mean_lit()
+    );
+
+    let titles: Vec<&str> = stdout
+        .lines()
+        .filter(|l| l.starts_with("title: "))
+        .collect();
+    assert_eq!(titles.len(), 2, "{stdout}");
+    assert!(
+        titles[0].contains("RELOAD FAILED: fsPhong_b.txt:"),
+        "{}",
+        titles[0]
+    );
+    assert!(titles[0].contains("last good"), "{}", titles[0]);
+    assert!(!titles[1].contains("FAILED"), "{}", titles[1]);
+    assert!(
+        stderr.contains("fsPhong_b.txt"),
+        "diagnostics on the terminal:\n{stderr}"
+    );
+}
+
+#[test]
+fn resizing_the_window_keeps_drawing_at_the_new_size() {
+    let Some(x) = Xvfb::start() else { return };
+    let dir = workdir();
+    view_ok(
+        &x,
+        dir.path(),
+        "frame 3\nwrite big.png\nresize 320 200\nframe 10\nwrite small.png\nresize 64 300\nframe 10\nwrite tall.png\n",
+        &["--size", "400x300", "--frames", "30"],
+    );
+    for (name, size) in [
+        ("big", (400, 300)),
+        ("small", (320, 200)),
+        ("tall", (64, 300)),
+    ] {
+        let p = png(&dir.path().join(format!("{name}.png")));
+        assert_eq!((p.width, p.height), size, "{name}");
+        assert!(
+            p.coverage() > 0.02,
+            "{name}: the model is drawn ({})",
+            p.coverage()
+        );
+    }
+}
+
+#[test]
+fn keys_and_drags_change_what_is_drawn() {
+    let Some(x) = Xvfb::start() else { return };
+    let dir = workdir();
+    let stdout = view_ok(
+        &x,
+        dir.path(),
+        "frame 2\nwrite a.png\nshift-drag 200 0\nframe 2\nwrite light.png\n\
+         key r\nframe 2\nwrite reset.png\n\
+         key p\nkey ]\nkey ]\ntitle\nframe 2\nwrite brighter.png\n\
+         key m\nframe 2\ntitle\n",
+        &["--size", "160x160", "--frames", "40"],
+    );
+    let d = dir.path();
+    let [a, light, reset, brighter] =
+        ["a", "light", "reset", "brighter"].map(|n| png(&d.join(format!("{n}.png"))));
+    assert!(
+        a.max_difference(&light) > 30,
+        "moving the light changes the shading"
+    );
+    assert_eq!(a.max_difference(&reset), 0, "R resets the light");
+    let sum = |p: &Png| p.mean_lit().iter().sum::<f64>();
+    assert!(sum(&brighter) > sum(&reset), "raising ka brightens");
+    let titles: Vec<&str> = stdout
+        .lines()
+        .filter(|l| l.starts_with("title: "))
+        .collect();
+    assert!(titles[0].contains("ka = 0.121"), "{}", titles[0]);
+    assert!(
+        titles[1].contains("teapot.obj"),
+        "M goes to the next model: {}",
+        titles[1]
+    );
+}

@@ -190,6 +190,7 @@ impl ViewArgs {
             vsync: !self.no_vsync,
             device: self.device,
             report_latency: self.report_latency,
+            compile: Default::default(),
         })
     }
 }

@@ -60,10 +60,12 @@ pub struct ViewerConfig {
     pub device: Option<usize>,
     /// Print `reload latency: X ms` when a reloaded pipeline is first drawn.
     pub report_latency: bool,
+    /// How pairs are compiled (which compilers, the cache).
+    pub compile: crate::compiler::CompileOptions,
 }
 
 impl ViewerConfig {
-    fn initial_state(&self) -> ViewerState {
+    pub(crate) fn initial_state(&self) -> ViewerState {
         let pairs = pairs_in(&self.shader_dir);
         ViewerState::new(
             Choice::new(pairs, self.pair.clone()),
@@ -103,6 +105,13 @@ pub enum ViewerError {
     Watch(#[from] reload::ReloadError),
     #[error("Vulkan: {0}")]
     Vulkan(String),
+    /// The runner refused or failed (no device, a size over the limits, a lost
+    /// device after an endless loop).
+    #[error("{0}")]
+    Gpu(String),
+    /// The model or normal map given on the command line does not load.
+    #[error("{0}")]
+    Scene(String),
     #[error("no frame has been drawn yet, so there is nothing to write")]
     NothingDrawn,
     #[error("script: {0}")]

@@ -1,43 +1,66 @@
-//! The GPU side of the window: the device, the surface and swapchain, and the
-//! frame loop that copies the finished picture into a swapchain image.
+//! The GPU side of the window: the runner's [`Renderer`] draws each frame exactly
+//! as `shadelab render` would, and the frame loop copies the picture into a
+//! swapchain image and presents it.
 //!
-//! In: the viewer's config and state, the window. Out: presented frames,
-//! screenshots, the validation messages at close. Refuses: a device that cannot
-//! present to the window.
+//! In: the viewer's config and state, the window. Out: presented frames, the
+//! last frame for screenshots (written by the same `render::write_png`), the
+//! reload diagnostics, the validation messages at close. Refuses: a device that
+//! cannot present to the window.
+//!
+//! Each frame goes through `Renderer::render` (offscreen RGBA32F target, draw,
+//! readback) and the read-back pixels are copied into the swapchain image, so the
+//! window shows the very numbers `render` writes to a PNG (clamped, no sRGB
+//! encoding), and the screenshot is that frame's readback. On lavapipe every
+//! image lives in host memory, so the extra copy costs little next to the draw.
 
-use std::ffi::c_char;
+use std::ffi::CStr;
 use std::path::Path;
 use std::sync::Arc;
+use std::time::Instant;
 
 use ash::vk;
 use winit::window::Window;
 
 use super::swapchain::{self, Presented, Surface, Swapchain, DEVICE_EXTENSIONS};
 use super::{ViewerConfig, ViewerError, ViewerState};
+use crate::compiler::{self, diagnostic, CompiledPair};
+use crate::gpu::buffer::{Buffer, BufferDesc};
+use crate::gpu::device::Device;
+use crate::model::{self, Mesh, ModelOptions};
+use crate::render::{self, RenderOutput, RenderSettings, Renderer, RendererOptions};
+use crate::texture::{self, NormalMap};
 
-/// Per-frame synchronisation: one frame in flight (the CPU records while the
-/// previous image is on screen; lavapipe gains nothing from more).
+/// One frame in flight: the runner's draw already waits for its own fence, so
+/// more would only queue copies.
 struct FrameSync {
     pool: vk::CommandPool,
     cmd: vk::CommandBuffer,
     fence: vk::Fence,
     acquired: vk::Semaphore,
+    device: Arc<Device>,
 }
 
 pub struct WindowGpu {
-    // Field order is drop order: the swapchain before the surface, both before
-    // the device, the device before the instance, the window last.
+    // Field order is drop order: what draws into the window (swapchain, staging,
+    // sync) before the surface, all of them before the renderer (which owns the
+    // device and instance), the window last.
     swapchain: Option<Swapchain>,
     recreate: bool,
+    staging: Option<Buffer>,
     sync: FrameSync,
-    surface: Option<Surface>,
+    surface: Surface,
+    /// The last pair that compiled: it keeps drawing while the file is broken.
+    pair: Option<CompiledPair>,
+    mesh: Mesh,
+    normal_map: NormalMap,
+    /// The last frame drawn, for screenshots.
+    last: Option<RenderOutput>,
+    renderer: Renderer,
+    started: Instant,
+    background: [f32; 3],
     vsync: bool,
-    device: ash::Device,
-    queue: vk::Queue,
-    physical: vk::PhysicalDevice,
-    instance: ash::Instance,
-    entry: ash::Entry,
-    window: Arc<Window>,
+    // Held so the window outlives the surface made from it.
+    _window: Arc<Window>,
 }
 
 fn vk_err(call: &'static str) -> impl Fn(vk::Result) -> ViewerError {
@@ -46,109 +69,133 @@ fn vk_err(call: &'static str) -> impl Fn(vk::Result) -> ViewerError {
 
 impl WindowGpu {
     pub fn new(config: &ViewerConfig, window: Arc<Window>) -> Result<Self, ViewerError> {
-        let surface_exts = swapchain::instance_extensions(window.as_ref())?;
-        // SAFETY: loading the system's libvulkan runs its initialisers, as every
-        // Vulkan application does.
-        let entry = unsafe { ash::Entry::load() }
-            .map_err(|e| ViewerError::Vulkan(format!("no Vulkan loader: {e}")))?;
-        let app = vk::ApplicationInfo::default()
-            .application_name(c"shadelab view")
-            .api_version(vk::API_VERSION_1_3);
-        let layers: Vec<*const c_char> = if config.validation {
-            vec![c"VK_LAYER_KHRONOS_validation".as_ptr()]
-        } else {
-            vec![]
-        };
-        let info = vk::InstanceCreateInfo::default()
-            .application_info(&app)
-            .enabled_layer_names(&layers)
-            .enabled_extension_names(surface_exts);
-        // SAFETY: the pointers in `info` outlive the call.
-        let instance =
-            unsafe { entry.create_instance(&info, None) }.map_err(vk_err("vkCreateInstance"))?;
-        // SAFETY: the window outlives the surface (WindowGpu holds it and drops it
-        // last); the instance has the surface extensions.
-        let surface = unsafe { Surface::new(&entry, &instance, window.as_ref()) }?;
-        // SAFETY: the instance is alive.
-        let physicals = unsafe { instance.enumerate_physical_devices() }
-            .map_err(vk_err("vkEnumeratePhysicalDevices"))?;
-        let (physical, family) = physicals
+        let surface_exts = swapchain::instance_extensions(window.as_ref())?
             .iter()
-            .find_map(|&pd| {
-                // SAFETY: `pd` came from this instance.
-                let families = unsafe { instance.get_physical_device_queue_family_properties(pd) };
-                families
-                    .iter()
-                    .enumerate()
-                    .position(|(i, f)| {
-                        f.queue_flags.contains(vk::QueueFlags::GRAPHICS)
-                            && surface.supports(pd, i as u32)
-                    })
-                    .map(|i| (pd, i as u32))
-            })
-            .ok_or(ViewerError::Swapchain(swapchain::SwapchainError::NoPresent))?;
-        let priorities = [1.0f32];
-        let queues = [vk::DeviceQueueCreateInfo::default()
-            .queue_family_index(family)
-            .queue_priorities(&priorities)];
-        let exts: Vec<*const c_char> = DEVICE_EXTENSIONS.iter().map(|e| e.as_ptr()).collect();
-        let mut f13 = vk::PhysicalDeviceVulkan13Features::default().synchronization2(true);
-        let dinfo = vk::DeviceCreateInfo::default()
-            .queue_create_infos(&queues)
-            .enabled_extension_names(&exts)
-            .push_next(&mut f13);
-        // SAFETY: the extension and feature are core or checked by the loader;
-        // pointers outlive the call.
-        let device = unsafe { instance.create_device(physical, &dinfo, None) }
-            .map_err(vk_err("vkCreateDevice"))?;
-        // SAFETY: one queue was created in `family`.
-        let queue = unsafe { device.get_device_queue(family, 0) };
-        let sync = FrameSync::new(&device, family)?;
+            // SAFETY: ash-window returns pointers to its static, NUL-terminated
+            // extension-name constants.
+            .map(|p| unsafe { CStr::from_ptr(*p) })
+            .collect();
+        let renderer = Renderer::new(RendererOptions {
+            validation: config.validation,
+            device_index: config.device,
+            instance_extensions: surface_exts,
+            device_extensions: DEVICE_EXTENSIONS.to_vec(),
+            ..RendererOptions::default()
+        })
+        .map_err(|e| ViewerError::Gpu(e.to_string()))?;
+        let device = renderer.device().clone();
+        let instance = &device.instance;
+        // SAFETY: the window outlives the surface (this struct holds it and drops
+        // it last); the instance was made with the surface extensions.
+        let surface = unsafe { Surface::new(&instance.entry, &instance.raw, window.as_ref()) }?;
+        if !surface.supports(device.physical, device.queue_family) {
+            return Err(swapchain::SwapchainError::NoPresent.into());
+        }
+        let state = config.initial_state();
+        let mesh = load_model(state.models.current())?;
+        let normal_map = load_map(state.normal_maps.current())?;
+        let sync = FrameSync::new(&device)?;
         Ok(WindowGpu {
             swapchain: None,
             recreate: true,
+            staging: None,
             sync,
-            surface: Some(surface),
+            surface,
+            pair: None,
+            mesh,
+            normal_map,
+            last: None,
+            renderer,
+            started: Instant::now(),
+            background: config.background,
             vsync: config.vsync,
-            device,
-            queue,
-            physical,
-            instance,
-            entry,
-            window,
+            _window: window,
         })
     }
 
+    /// Compiles the current pair. On success the new pipeline draws from the next
+    /// frame on; on failure the diagnostics come back as text (for the terminal)
+    /// and the last good pair keeps drawing.
     pub fn load_pair(
         &mut self,
-        _config: &ViewerConfig,
-        _state: &mut ViewerState,
+        config: &ViewerConfig,
+        state: &mut ViewerState,
     ) -> Result<(), String> {
-        Ok(())
+        let name = state.pairs.current().clone();
+        let sources = compiler::discover::find_pair(&config.shader_dir, &name).map_err(|e| {
+            let message = e.to_string();
+            state.set_failure(message.clone());
+            message
+        })?;
+        match compiler::compile_pair(&sources, &config.compile) {
+            Ok(compiled) => {
+                state.set_interface(&compiled.pair.interface);
+                self.pair = Some(compiled.pair);
+                Ok(())
+            }
+            Err(failure) => {
+                let texts = compiler::driver::source_texts([&sources.vertex, &sources.fragment]);
+                let report = diagnostic::render_human(&failure.diagnostics, &texts);
+                let first = failure
+                    .diagnostics
+                    .iter()
+                    .find(|d| d.is_error())
+                    .map(short)
+                    .unwrap_or_else(|| "compile failed".into());
+                if !matches!(
+                    state.status,
+                    super::PairStatus::Good(_)
+                        | super::PairStatus::Failed {
+                            drawing: Some(_),
+                            ..
+                        }
+                ) {
+                    self.pair = None;
+                }
+                state.set_failure(first);
+                Err(report)
+            }
+        }
     }
 
-    pub fn load_scene(
-        &mut self,
-        _config: &ViewerConfig,
-        _state: &ViewerState,
-    ) -> Result<(), String> {
-        Ok(())
+    /// Loads the current model and normal map; a failure is reported and the
+    /// previous ones keep drawing.
+    pub fn load_scene(&mut self, state: &ViewerState) -> Result<(), String> {
+        let mesh = load_model(state.models.current()).map_err(|e| e.to_string());
+        let map = load_map(state.normal_maps.current()).map_err(|e| e.to_string());
+        let mut errors = Vec::new();
+        match mesh {
+            Ok(m) => self.mesh = m,
+            Err(e) => errors.push(e),
+        }
+        match map {
+            Ok(m) => self.normal_map = m,
+            Err(e) => errors.push(e),
+        }
+        if errors.is_empty() {
+            Ok(())
+        } else {
+            Err(errors.join("\n"))
+        }
     }
 
-    pub fn screenshot(&mut self, _path: &Path) -> Result<(), ViewerError> {
-        Err(ViewerError::NothingDrawn)
+    /// Writes the last frame drawn as PNG, through the runner's writer.
+    pub fn screenshot(&mut self, path: &Path) -> Result<(), ViewerError> {
+        let last = self.last.as_ref().ok_or(ViewerError::NothingDrawn)?;
+        render::write_png(path, last).map_err(|e| ViewerError::Gpu(e.to_string()))
     }
 
     /// Draws and presents one frame; `Ok(false)` when nothing could be drawn
     /// (a minimised window, a swapchain being rebuilt).
     pub fn draw_frame(
         &mut self,
-        _state: &ViewerState,
+        state: &ViewerState,
         size: (u32, u32),
     ) -> Result<bool, ViewerError> {
+        let device = self.renderer.device().clone();
         let fence = [self.sync.fence];
         // SAFETY: the fence belongs to this device; waiting has no precondition.
-        unsafe { self.device.wait_for_fences(&fence, true, u64::MAX) }
+        unsafe { device.raw.wait_for_fences(&fence, true, u64::MAX) }
             .map_err(vk_err("vkWaitForFences"))?;
         let stale = self
             .swapchain
@@ -157,10 +204,10 @@ impl WindowGpu {
         if self.recreate || stale {
             let old = self.swapchain.take();
             self.swapchain = Swapchain::new(
-                &self.instance,
-                &self.device,
-                self.physical,
-                self.surface.as_ref().expect("surface lives until drop"),
+                &device.instance.raw,
+                &device.raw,
+                device.physical,
+                &self.surface,
                 size,
                 self.vsync,
                 old.as_ref(),
@@ -171,27 +218,71 @@ impl WindowGpu {
         let Some(chain) = self.swapchain.as_ref() else {
             return Ok(false);
         };
+        let extent = chain.extent;
+        let format = chain.format;
+
+        let frame = match &self.pair {
+            Some(pair) => {
+                let settings = RenderSettings {
+                    size: (extent.width, extent.height),
+                    background: self.background,
+                    camera: state.camera,
+                    light: state.light,
+                    params: state.user_values(),
+                    time: self.started.elapsed().as_secs_f64(),
+                    ..RenderSettings::default()
+                };
+                Some(
+                    self.renderer
+                        .render(pair, &self.mesh, Some(&self.normal_map), &settings)
+                        .map_err(|e| ViewerError::Gpu(e.to_string()))?,
+                )
+            }
+            None => None,
+        };
+        let bytes = extent.width as u64 * extent.height as u64 * 4;
+        if self.staging.as_ref().is_none_or(|b| b.desc.size != bytes) {
+            self.staging = Some(
+                Buffer::new(
+                    &device,
+                    BufferDesc::cpu_to_gpu(
+                        "window staging",
+                        bytes,
+                        vk::BufferUsageFlags::TRANSFER_SRC,
+                    ),
+                )
+                .map_err(|e| ViewerError::Gpu(e.to_string()))?,
+            );
+        }
+        let staging = self.staging.as_mut().expect("made above");
+        fill_staging(
+            staging.mapped_mut(),
+            frame.as_ref(),
+            self.background,
+            format,
+        );
+
         let Some((index, suboptimal)) = chain.acquire(self.sync.acquired)? else {
             self.recreate = true;
             return Ok(false);
         };
         let image = chain.images[index as usize];
         let cmd = self.sync.cmd;
+        let raw = &device.raw;
         // SAFETY: the fence wait above means the command buffer is no longer in
         // use; the pool allows resetting single buffers.
         unsafe {
-            self.device
-                .reset_command_buffer(cmd, vk::CommandBufferResetFlags::empty())
+            raw.reset_command_buffer(cmd, vk::CommandBufferResetFlags::empty())
                 .map_err(vk_err("vkResetCommandBuffer"))?;
-            self.device
-                .begin_command_buffer(
-                    cmd,
-                    &vk::CommandBufferBeginInfo::default()
-                        .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
-                )
-                .map_err(vk_err("vkBeginCommandBuffer"))?;
+            raw.begin_command_buffer(
+                cmd,
+                &vk::CommandBufferBeginInfo::default()
+                    .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
+            )
+            .map_err(vk_err("vkBeginCommandBuffer"))?;
         }
-        self.barrier(
+        barrier(
+            raw,
             cmd,
             image,
             (
@@ -205,20 +296,30 @@ impl WindowGpu {
                 vk::AccessFlags2::TRANSFER_WRITE,
             ),
         );
-        let range = [colour_range()];
-        // SAFETY: `cmd` is recording, the image was just moved to TRANSFER_DST.
+        let region = [vk::BufferImageCopy::default()
+            .image_subresource(
+                vk::ImageSubresourceLayers::default()
+                    .aspect_mask(vk::ImageAspectFlags::COLOR)
+                    .layer_count(1),
+            )
+            .image_extent(vk::Extent3D {
+                width: extent.width,
+                height: extent.height,
+                depth: 1,
+            })];
+        // SAFETY: `cmd` is recording; the image was just moved to TRANSFER_DST and
+        // the buffer holds width * height texels of its format.
         unsafe {
-            self.device.cmd_clear_color_image(
+            raw.cmd_copy_buffer_to_image(
                 cmd,
+                staging.raw,
                 image,
                 vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                &vk::ClearColorValue {
-                    float32: [0.1, 0.1, 0.1, 1.0],
-                },
-                &range,
+                &region,
             )
         };
-        self.barrier(
+        barrier(
+            raw,
             cmd,
             image,
             (
@@ -233,7 +334,7 @@ impl WindowGpu {
             ),
         );
         // SAFETY: recording started above.
-        unsafe { self.device.end_command_buffer(cmd) }.map_err(vk_err("vkEndCommandBuffer"))?;
+        unsafe { raw.end_command_buffer(cmd) }.map_err(vk_err("vkEndCommandBuffer"))?;
 
         let wait = [vk::SemaphoreSubmitInfo::default()
             .semaphore(self.sync.acquired)
@@ -246,120 +347,165 @@ impl WindowGpu {
             .wait_semaphore_infos(&wait)
             .command_buffer_infos(&cmds)
             .signal_semaphore_infos(&signal)];
-        // SAFETY: the fence is signalled (waited above) and is reset only here, right
-        // before the submit that signals it again.
+        // SAFETY: the fence is signalled (waited above) and is reset only here,
+        // right before the submit that signals it again.
         unsafe {
-            self.device
-                .reset_fences(&fence)
-                .map_err(vk_err("vkResetFences"))?;
-            self.device
-                .queue_submit2(self.queue, &submit, self.sync.fence)
+            raw.reset_fences(&fence).map_err(vk_err("vkResetFences"))?;
+            raw.queue_submit2(device.queue, &submit, self.sync.fence)
                 .map_err(vk_err("vkQueueSubmit2"))?;
         }
-        if chain.present(self.queue, index)? == Presented::Recreate || suboptimal {
+        if chain.present(device.queue, index)? == Presented::Recreate || suboptimal {
             self.recreate = true;
+        }
+        if frame.is_some() {
+            self.last = frame;
         }
         Ok(true)
     }
 
-    fn barrier(
-        &self,
-        cmd: vk::CommandBuffer,
-        image: vk::Image,
-        from: (vk::ImageLayout, vk::PipelineStageFlags2, vk::AccessFlags2),
-        to: (vk::ImageLayout, vk::PipelineStageFlags2, vk::AccessFlags2),
-    ) {
-        let barrier = [vk::ImageMemoryBarrier2::default()
-            .image(image)
-            .subresource_range(colour_range())
-            .old_layout(from.0)
-            .src_stage_mask(from.1)
-            .src_access_mask(from.2)
-            .new_layout(to.0)
-            .dst_stage_mask(to.1)
-            .dst_access_mask(to.2)];
-        let dep = vk::DependencyInfo::default().image_memory_barriers(&barrier);
-        // SAFETY: `cmd` is recording on this device; the image is a live
-        // swapchain image.
-        unsafe { self.device.cmd_pipeline_barrier2(cmd, &dep) };
-    }
-
     /// Waits for the GPU, destroys everything, and returns the validation
     /// messages reported while the window was open.
-    pub fn close(self) -> Vec<String> {
+    pub fn close(mut self) -> Vec<String> {
+        let device = self.renderer.device().clone();
+        // SAFETY: waiting idle has no precondition.
+        let _ = unsafe { device.raw.device_wait_idle() };
+        self.swapchain = None;
+        self.staging = None;
+        let messages = self.renderer.validation_messages();
         drop(self);
-        Vec::new()
+        drop(device);
+        messages
     }
 }
 
-fn colour_range() -> vk::ImageSubresourceRange {
-    vk::ImageSubresourceRange::default()
-        .aspect_mask(vk::ImageAspectFlags::COLOR)
-        .level_count(1)
-        .layer_count(1)
+/// `file:line:col: message` for the title.
+fn short(d: &diagnostic::Diagnostic) -> String {
+    let file = d
+        .file
+        .file_name()
+        .map(|f| f.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    match (d.line, d.column) {
+        (Some(l), Some(c)) => format!("{file}:{l}:{c}: {}", d.message),
+        _ => format!("{file}: {}", d.message),
+    }
+}
+
+fn load_model(name: &str) -> Result<Mesh, ViewerError> {
+    model::load(name, &ModelOptions::default()).map_err(|e| ViewerError::Scene(e.to_string()))
+}
+
+fn load_map(name: &str) -> Result<NormalMap, ViewerError> {
+    texture::load_normal_map(name).map_err(|e| ViewerError::Scene(e.to_string()))
+}
+
+/// Writes the frame into the staging bytes in the swapchain's channel order,
+/// with the rule the PNG writer uses (clamp to [0, 1], no sRGB, NaN as 0); the
+/// background when nothing has compiled yet.
+fn fill_staging(
+    dst: &mut [u8],
+    frame: Option<&RenderOutput>,
+    background: [f32; 3],
+    format: vk::Format,
+) {
+    let bgra = format == vk::Format::B8G8R8A8_UNORM;
+    let order = |r: u8, g: u8, b: u8| if bgra { [b, g, r, 255] } else { [r, g, b, 255] };
+    match frame {
+        Some(f) => {
+            for (px, rgb) in dst.chunks_exact_mut(4).zip(f.rgb8().chunks_exact(3)) {
+                px.copy_from_slice(&order(rgb[0], rgb[1], rgb[2]));
+            }
+        }
+        None => {
+            let c = background.map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8);
+            for px in dst.chunks_exact_mut(4) {
+                px.copy_from_slice(&order(c[0], c[1], c[2]));
+            }
+        }
+    }
+}
+
+fn barrier(
+    device: &ash::Device,
+    cmd: vk::CommandBuffer,
+    image: vk::Image,
+    from: (vk::ImageLayout, vk::PipelineStageFlags2, vk::AccessFlags2),
+    to: (vk::ImageLayout, vk::PipelineStageFlags2, vk::AccessFlags2),
+) {
+    let barrier = [vk::ImageMemoryBarrier2::default()
+        .image(image)
+        .subresource_range(
+            vk::ImageSubresourceRange::default()
+                .aspect_mask(vk::ImageAspectFlags::COLOR)
+                .level_count(1)
+                .layer_count(1),
+        )
+        .old_layout(from.0)
+        .src_stage_mask(from.1)
+        .src_access_mask(from.2)
+        .new_layout(to.0)
+        .dst_stage_mask(to.1)
+        .dst_access_mask(to.2)];
+    let dep = vk::DependencyInfo::default().image_memory_barriers(&barrier);
+    // SAFETY: `cmd` is recording on this device; the image is a live swapchain
+    // image.
+    unsafe { device.cmd_pipeline_barrier2(cmd, &dep) };
 }
 
 impl FrameSync {
-    fn new(device: &ash::Device, family: u32) -> Result<Self, ViewerError> {
+    fn new(device: &Arc<Device>) -> Result<Self, ViewerError> {
+        let raw = &device.raw;
         // SAFETY: plain object creation on a live device; the fence starts
         // signalled so the first frame's wait returns at once.
         unsafe {
-            let pool = device
+            let pool = raw
                 .create_command_pool(
                     &vk::CommandPoolCreateInfo::default()
-                        .queue_family_index(family)
+                        .queue_family_index(device.queue_family)
                         .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER),
                     None,
                 )
                 .map_err(vk_err("vkCreateCommandPool"))?;
-            let cmd = device
+            let cmd = raw
                 .allocate_command_buffers(
                     &vk::CommandBufferAllocateInfo::default()
                         .command_pool(pool)
                         .command_buffer_count(1),
                 )
                 .map_err(vk_err("vkAllocateCommandBuffers"))?[0];
-            let fence = device
+            let fence = raw
                 .create_fence(
                     &vk::FenceCreateInfo::default().flags(vk::FenceCreateFlags::SIGNALED),
                     None,
                 )
                 .map_err(vk_err("vkCreateFence"))?;
-            let acquired = device
+            let acquired = raw
                 .create_semaphore(&vk::SemaphoreCreateInfo::default(), None)
                 .map_err(vk_err("vkCreateSemaphore"))?;
+            device.set_name(cmd, "window copy");
+            device.set_name(fence, "window frame fence");
+            device.set_name(acquired, "swapchain image acquired");
             Ok(FrameSync {
                 pool,
                 cmd,
                 fence,
                 acquired,
+                device: device.clone(),
             })
-        }
-    }
-
-    /// # Safety
-    /// The device must be idle.
-    unsafe fn destroy(&self, device: &ash::Device) {
-        // SAFETY: the caller guarantees nothing is in flight.
-        unsafe {
-            device.destroy_semaphore(self.acquired, None);
-            device.destroy_fence(self.fence, None);
-            device.destroy_command_pool(self.pool, None);
         }
     }
 }
 
-impl Drop for WindowGpu {
+impl Drop for FrameSync {
     fn drop(&mut self) {
-        // SAFETY: waiting idle first; then children before the device, the
-        // surface before the instance.
+        let raw = &self.device.raw;
+        // SAFETY: waiting idle first, so the command buffer, fence and semaphore
+        // are no longer in use.
         unsafe {
-            let _ = self.device.device_wait_idle();
-            self.swapchain = None;
-            self.sync.destroy(&self.device);
-            self.device.destroy_device(None);
-            self.surface = None;
-            self.instance.destroy_instance(None);
+            let _ = raw.device_wait_idle();
+            raw.destroy_semaphore(self.acquired, None);
+            raw.destroy_fence(self.fence, None);
+            raw.destroy_command_pool(self.pool, None);
         }
     }
 }

@@ -191,7 +191,7 @@ impl App {
                 }
             }
             Effect::LoadModel | Effect::LoadNormalMap => match self.gpu.as_mut() {
-                Some(gpu) => gpu.load_scene(&self.config, &self.state).map_err(|report| {
+                Some(gpu) => gpu.load_scene(&self.state).map_err(|report| {
                     // A model or map that does not load is reported, not fatal:
                     // the previous one keeps drawing.
                     eprintln!("{report}");
