@@ -365,16 +365,12 @@ impl WindowGpu {
 
     /// Waits for the GPU, destroys everything, and returns the validation
     /// messages reported while the window was open.
-    pub fn close(mut self) -> Vec<String> {
-        let device = self.renderer.device().clone();
-        // SAFETY: waiting idle has no precondition.
-        let _ = unsafe { device.raw.device_wait_idle() };
-        self.swapchain = None;
-        self.staging = None;
-        let messages = self.renderer.validation_messages();
+    pub fn close(self) -> Vec<String> {
+        // The instance outlives everything else here, so what the layer says
+        // while the device and surface are destroyed is collected too.
+        let instance = self.renderer.device().instance.clone();
         drop(self);
-        drop(device);
-        messages
+        instance.messages()
     }
 }
 
