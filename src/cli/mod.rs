@@ -26,7 +26,7 @@ enum Command {
     /// Compare two images: exit 0 within tolerance, 1 outside, 2 unreadable or mismatched.
     Compare(compare::CompareArgs),
     /// Open the interactive viewer: live reload, camera, light, parameters.
-    View(view::ViewArgs),
+    View(Box<view::ViewArgs>),
 }
 
 pub fn main() -> ExitCode {

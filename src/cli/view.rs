@@ -3,7 +3,9 @@
 
 use anyhow::Context;
 use clap::Args;
-use shadelab::viewer::{self, script, ViewerConfig};
+use shadelab::compiler::{CompileOptions, CompilerKind};
+use shadelab::gpu::GpuError;
+use shadelab::viewer::{self, script, ViewerConfig, ViewerError};
 use shadelab::{exit, UsageError};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -53,6 +55,9 @@ pub struct ViewArgs {
     /// Vulkan device index (see `shadelab devices`).
     #[arg(long)]
     pub device: Option<usize>,
+    /// Draw this compiler's SPIR-V (default: naga's, glslang's when naga fails).
+    #[arg(long, value_parser = ["naga", "glslang"])]
+    pub compiler: Option<String>,
     /// Print the save-to-frame latency of each reload.
     #[arg(long)]
     pub report_latency: bool,
@@ -190,14 +195,31 @@ impl ViewArgs {
             vsync: !self.no_vsync,
             device: self.device,
             report_latency: self.report_latency,
-            compile: Default::default(),
+            compile: CompileOptions {
+                // glslang's second opinion is what lets a pair naga cannot
+                // compile fall back to glslang's SPIR-V.
+                glslang: true,
+                force: match self.compiler.as_deref() {
+                    Some("glslang") => Some(CompilerKind::Glslang),
+                    Some(_) => Some(CompilerKind::Naga),
+                    None => None,
+                },
+                ..CompileOptions::default()
+            },
         })
     }
 }
 
 pub fn run(args: &ViewArgs) -> anyhow::Result<ExitCode> {
     let config = args.config()?;
-    let outcome = viewer::window::run(config)?;
+    let outcome = match viewer::window::run(config) {
+        Ok(o) => o,
+        Err(ViewerError::Gpu(e @ (GpuError::NoVulkan { .. } | GpuError::NoDevice { .. }))) => {
+            eprintln!("error: {e}");
+            return Ok(ExitCode::from(exit::NO_VULKAN));
+        }
+        Err(e) => return Err(e.into()),
+    };
     println!("{} frames drawn", outcome.frames);
     if args.report_latency && !outcome.reload_latencies.is_empty() {
         let ms: Vec<f64> = outcome

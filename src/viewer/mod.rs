@@ -65,7 +65,7 @@ pub struct ViewerConfig {
 }
 
 impl ViewerConfig {
-    pub(crate) fn initial_state(&self) -> ViewerState {
+    fn initial_state(&self) -> ViewerState {
         let pairs = pairs_in(&self.shader_dir);
         ViewerState::new(
             Choice::new(pairs, self.pair.clone()),
@@ -107,8 +107,10 @@ pub enum ViewerError {
     Vulkan(String),
     /// The runner refused or failed (no device, a size over the limits, a lost
     /// device after an endless loop).
-    #[error("{0}")]
-    Gpu(String),
+    #[error(transparent)]
+    Gpu(#[from] crate::gpu::GpuError),
+    #[error(transparent)]
+    Render(#[from] crate::render::RenderError),
     /// The model or normal map given on the command line does not load.
     #[error("{0}")]
     Scene(String),

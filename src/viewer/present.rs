@@ -68,7 +68,11 @@ fn vk_err(call: &'static str) -> impl Fn(vk::Result) -> ViewerError {
 }
 
 impl WindowGpu {
-    pub fn new(config: &ViewerConfig, window: Arc<Window>) -> Result<Self, ViewerError> {
+    pub fn new(
+        config: &ViewerConfig,
+        state: &ViewerState,
+        window: Arc<Window>,
+    ) -> Result<Self, ViewerError> {
         let surface_exts = swapchain::instance_extensions(window.as_ref())?
             .iter()
             // SAFETY: ash-window returns pointers to its static, NUL-terminated
@@ -81,8 +85,7 @@ impl WindowGpu {
             instance_extensions: surface_exts,
             device_extensions: DEVICE_EXTENSIONS.to_vec(),
             ..RendererOptions::default()
-        })
-        .map_err(|e| ViewerError::Gpu(e.to_string()))?;
+        })?;
         let device = renderer.device().clone();
         let instance = &device.instance;
         // SAFETY: the window outlives the surface (this struct holds it and drops
@@ -91,7 +94,6 @@ impl WindowGpu {
         if !surface.supports(device.physical, device.queue_family) {
             return Err(swapchain::SwapchainError::NoPresent.into());
         }
-        let state = config.initial_state();
         let mesh = load_model(state.models.current())?;
         let normal_map = load_map(state.normal_maps.current())?;
         let sync = FrameSync::new(&device)?;
@@ -129,7 +131,21 @@ impl WindowGpu {
         })?;
         match compiler::compile_pair(&sources, &config.compile) {
             Ok(compiled) => {
-                state.set_interface(&compiled.pair.interface);
+                let iface = &compiled.pair.interface;
+                let has = |name: &str| {
+                    iface
+                        .uniform_block
+                        .iter()
+                        .flat_map(|b| &b.members)
+                        .any(|m| m.name == name && m.source == crate::compiler::UniformSource::User)
+                };
+                for name in config.overrides.keys().filter(|n| !has(n)) {
+                    eprintln!(
+                        "warning: --set {name}: {} has no such user parameter",
+                        sources.name
+                    );
+                }
+                state.set_interface(iface);
                 self.pair = Some(compiled.pair);
                 Ok(())
             }
@@ -158,31 +174,22 @@ impl WindowGpu {
         }
     }
 
-    /// Loads the current model and normal map; a failure is reported and the
-    /// previous ones keep drawing.
-    pub fn load_scene(&mut self, state: &ViewerState) -> Result<(), String> {
-        let mesh = load_model(state.models.current()).map_err(|e| e.to_string());
-        let map = load_map(state.normal_maps.current()).map_err(|e| e.to_string());
-        let mut errors = Vec::new();
-        match mesh {
-            Ok(m) => self.mesh = m,
-            Err(e) => errors.push(e),
-        }
-        match map {
-            Ok(m) => self.normal_map = m,
-            Err(e) => errors.push(e),
-        }
-        if errors.is_empty() {
-            Ok(())
-        } else {
-            Err(errors.join("\n"))
-        }
+    /// Loads the picked model; on failure the previous one keeps drawing.
+    pub fn load_model(&mut self, state: &ViewerState) -> Result<(), ViewerError> {
+        self.mesh = load_model(state.models.current())?;
+        Ok(())
+    }
+
+    /// Loads the picked normal map; on failure the previous one keeps drawing.
+    pub fn load_normal_map(&mut self, state: &ViewerState) -> Result<(), ViewerError> {
+        self.normal_map = load_map(state.normal_maps.current())?;
+        Ok(())
     }
 
     /// Writes the last frame drawn as PNG, through the runner's writer.
     pub fn screenshot(&mut self, path: &Path) -> Result<(), ViewerError> {
         let last = self.last.as_ref().ok_or(ViewerError::NothingDrawn)?;
-        render::write_png(path, last).map_err(|e| ViewerError::Gpu(e.to_string()))
+        Ok(render::write_png(path, last)?)
     }
 
     /// Draws and presents one frame; `Ok(false)` when nothing could be drawn
@@ -234,25 +241,17 @@ impl WindowGpu {
                 };
                 Some(
                     self.renderer
-                        .render(pair, &self.mesh, Some(&self.normal_map), &settings)
-                        .map_err(|e| ViewerError::Gpu(e.to_string()))?,
+                        .render(pair, &self.mesh, Some(&self.normal_map), &settings)?,
                 )
             }
             None => None,
         };
         let bytes = extent.width as u64 * extent.height as u64 * 4;
         if self.staging.as_ref().is_none_or(|b| b.desc.size != bytes) {
-            self.staging = Some(
-                Buffer::new(
-                    &device,
-                    BufferDesc::cpu_to_gpu(
-                        "window staging",
-                        bytes,
-                        vk::BufferUsageFlags::TRANSFER_SRC,
-                    ),
-                )
-                .map_err(|e| ViewerError::Gpu(e.to_string()))?,
-            );
+            self.staging = Some(Buffer::new(
+                &device,
+                BufferDesc::cpu_to_gpu("window staging", bytes, vk::BufferUsageFlags::TRANSFER_SRC),
+            )?);
         }
         let staging = self.staging.as_mut().expect("made above");
         fill_staging(

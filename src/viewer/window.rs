@@ -137,7 +137,7 @@ impl App {
                 .create_window(attrs)
                 .map_err(|e| ViewerError::NoDisplay(e.to_string()))?,
         );
-        let gpu = super::present::WindowGpu::new(&self.config, window.clone())?;
+        let gpu = super::present::WindowGpu::new(&self.config, &self.state, window.clone())?;
         self.window = Some(window);
         self.gpu = Some(gpu);
         self.load_pair()?;
@@ -190,15 +190,26 @@ impl App {
                     Ok(())
                 }
             }
-            Effect::LoadModel | Effect::LoadNormalMap => match self.gpu.as_mut() {
-                Some(gpu) => gpu.load_scene(&self.state).map_err(|report| {
+            Effect::LoadModel | Effect::LoadNormalMap => {
+                if let Some(gpu) = self.gpu.as_mut() {
+                    let loaded = if effect == Effect::LoadModel {
+                        gpu.load_model(&self.state)
+                    } else {
+                        gpu.load_normal_map(&self.state)
+                    };
                     // A model or map that does not load is reported, not fatal:
-                    // the previous one keeps drawing.
-                    eprintln!("{report}");
-                }),
-                None => Ok(()),
+                    // the pick goes back to the one still drawing.
+                    if let Err(e) = loaded {
+                        eprintln!("error: {e}");
+                        match action {
+                            Action::CycleModel(d) => self.state.models.cycle(-d),
+                            Action::CycleNormalMap(d) => self.state.normal_maps.cycle(-d),
+                            _ => false,
+                        };
+                    }
+                }
+                Ok(())
             }
-            .or(Ok(())),
             Effect::Screenshot => {
                 let path = self.config.screenshot_path(self.frames_drawn);
                 self.screenshot(&path)
