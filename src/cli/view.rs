@@ -221,17 +221,26 @@ pub fn run(args: &ViewArgs) -> anyhow::Result<ExitCode> {
         Err(e) => return Err(e.into()),
     };
     println!("{} frames drawn", outcome.frames);
-    if args.report_latency && !outcome.reload_latencies.is_empty() {
-        let ms: Vec<f64> = outcome
-            .reload_latencies
-            .iter()
-            .map(|d| d.as_secs_f64() * 1e3)
-            .collect();
-        println!(
-            "reloads: {}, latency median {:.1} ms",
-            ms.len(),
-            median(&ms)
-        );
+    if args.report_latency {
+        let ms = |v: &[std::time::Duration]| -> Vec<f64> {
+            v.iter().map(|d| d.as_secs_f64() * 1e3).collect()
+        };
+        let (reloads, frames) = (ms(&outcome.reload_latencies), ms(&outcome.frame_times));
+        if !reloads.is_empty() {
+            println!(
+                "reloads: {}, save-to-frame latency median {:.1} ms, max {:.1} ms",
+                reloads.len(),
+                median(&reloads),
+                reloads.iter().cloned().fold(0.0, f64::max)
+            );
+        }
+        if !frames.is_empty() {
+            println!(
+                "frame time: median {:.2} ms over {} frames",
+                median(&frames),
+                frames.len()
+            );
+        }
     }
     Ok(ExitCode::from(exit::OK))
 }

@@ -71,8 +71,11 @@ struct App {
     reloads_done: u64,
     /// When a scripted `copy` saved a file: the reload latency starts there.
     saved_at: Option<Instant>,
-    /// The latency of the reload whose pipeline has not been drawn yet.
-    reload_started: Option<Instant>,
+    /// A reload compiled and its pipeline has not been drawn yet.
+    awaiting_frame: bool,
+    /// When the save behind that reload happened (none for the first load or
+    /// SPACE): the save-to-frame latency is measured from here.
+    latency_from: Option<Instant>,
     last_frame: Option<Instant>,
     cursor: Option<(f64, f64)>,
     dragging: bool,
@@ -98,7 +101,8 @@ impl App {
             frames_drawn: 0,
             reloads_done: 0,
             saved_at: None,
-            reload_started: None,
+            awaiting_frame: false,
+            latency_from: None,
             last_frame: None,
             cursor: None,
             dragging: false,
@@ -156,15 +160,22 @@ impl App {
         Ok(())
     }
 
-    /// Compiles the pair; `since` is when the change that caused it happened.
+    /// Compiles the pair; `since` is when the file change that caused it
+    /// happened (`None` for the first load and SPACE).
     fn reload(&mut self, since: Option<Instant>) {
-        let started = self.saved_at.take().or(since).unwrap_or_else(Instant::now);
+        // A scripted save knows its own instant, a little before the watcher's.
+        let saved = self.saved_at.take();
+        let from = since.map(|s| saved.map_or(s, |t| t.min(s)));
         let Some(gpu) = self.gpu.as_mut() else { return };
         match gpu.load_pair(&self.config, &mut self.state) {
-            Ok(()) => self.reload_started = Some(started),
+            Ok(()) => {
+                self.awaiting_frame = true;
+                self.latency_from = from;
+            }
             Err(report) => {
                 eprintln!("{report}");
-                self.reload_started = None;
+                self.awaiting_frame = false;
+                self.latency_from = None;
             }
         }
         self.reloads_done += 1;
@@ -247,7 +258,7 @@ impl App {
                     until,
                     timeout,
                 }) => {
-                    if self.reloads_done > seen && self.reload_started.is_none() {
+                    if self.reloads_done > seen && !self.awaiting_frame {
                         self.waiting = None;
                     } else if Instant::now() > until {
                         return self.fail(
@@ -336,11 +347,13 @@ impl App {
                 self.outcome.frame_times.push(now - prev);
             }
         }
-        if let Some(started) = self.reload_started.take() {
-            let latency = now - started;
-            self.outcome.reload_latencies.push(latency);
-            if self.config.report_latency {
-                println!("reload latency: {:.1} ms", latency.as_secs_f64() * 1e3);
+        if std::mem::take(&mut self.awaiting_frame) {
+            if let Some(from) = self.latency_from.take() {
+                let latency = now - from;
+                self.outcome.reload_latencies.push(latency);
+                if self.config.report_latency {
+                    println!("reload latency: {:.1} ms", latency.as_secs_f64() * 1e3);
+                }
             }
         }
         self.frames_drawn += 1;
