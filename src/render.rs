@@ -97,6 +97,9 @@ pub struct RendererOptions {
     /// The most memory the target, depth buffer and readback of one picture may
     /// take: a guard against sizes that would exhaust a CPU driver's host memory.
     pub max_target_bytes: u64,
+    /// Use VK_EXT_depth_clip_control where offered; `false` forces the projection
+    /// fix-up (`DepthMapping::ProjectionFixup`), as on devices without it.
+    pub depth_clip_control: bool,
     /// Instance extensions besides shadelab's own (the viewer's surface ones).
     pub instance_extensions: Vec<&'static CStr>,
     /// Device extensions besides shadelab's own (the viewer's swapchain).
@@ -111,6 +114,7 @@ impl Default for RendererOptions {
             cache_dir: pipeline_cache::default_dir(),
             fence_timeout: Duration::from_secs(5),
             max_target_bytes: 4 << 30,
+            depth_clip_control: true,
             instance_extensions: Vec::new(),
             device_extensions: Vec::new(),
         }
@@ -207,8 +211,12 @@ impl Renderer {
     pub fn new(options: RendererOptions) -> Result<Self, GpuError> {
         let start = Instant::now();
         let instance = Instance::with_extensions(options.validation, &options.instance_extensions)?;
-        let device =
-            Device::with_extensions(instance, options.device_index, &options.device_extensions)?;
+        let device = Device::with_extensions(
+            instance,
+            options.device_index,
+            options.depth_clip_control,
+            &options.device_extensions,
+        )?;
         let cache = PipelineCache::new(&device, options.cache_dir.as_deref())?;
         Ok(Renderer {
             pipelines: HashMap::new(),

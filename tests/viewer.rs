@@ -78,6 +78,8 @@ fn workdir() -> tempfile::TempDir {
 fn shadelab(dir: &Path, display: Option<&str>, args: &[&str]) -> Output {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_shadelab"));
     cmd.current_dir(dir).args(args);
+    // Pipeline and compile caches stay inside the test's folder.
+    cmd.env("XDG_CACHE_HOME", dir.join("cache"));
     cmd.env_remove("WAYLAND_DISPLAY");
     match display {
         Some(d) => cmd.env("DISPLAY", d),
@@ -456,5 +458,49 @@ fn keys_and_drags_change_what_is_drawn() {
         titles[1].contains("teapot.obj"),
         "M goes to the next model: {}",
         titles[1]
+    );
+}
+
+#[test]
+fn the_default_command_opens_the_viewer_with_a_display_and_renders_a_file_when_asked() {
+    let Some(x) = Xvfb::start() else { return };
+    let dir = workdir();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_shadelab"))
+        .current_dir(dir.path())
+        .args(["phong_b", "bunny.obj", "--size", "64x64"])
+        .env("DISPLAY", &x.display)
+        .env_remove("WAYLAND_DISPLAY")
+        .env("XDG_CACHE_HOME", dir.path().join("cache"))
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // A viewer keeps running; a render would have exited within this time.
+    std::thread::sleep(std::time::Duration::from_secs(4));
+    let still_open = child.try_wait().unwrap().is_none();
+    let _ = child.kill();
+    let out = child.wait_with_output().unwrap();
+    assert!(
+        still_open,
+        "the window stayed open: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let pngs = std::fs::read_dir(dir.path())
+        .unwrap()
+        .flatten()
+        .filter(|e| e.path().extension().is_some_and(|x| x == "png"))
+        .count();
+    assert_eq!(pngs, 0, "no file is rendered");
+
+    let out = shadelab(
+        dir.path(),
+        Some(&x.display),
+        &["phong_b", "bunny.obj", "-o", "asked.png", "--size", "64x64"],
+    );
+    assert!(out.status.success(), "{}", text(&out).1);
+    assert_eq!(
+        png(&dir.path().join("asked.png")).width,
+        64,
+        "an output file means render"
     );
 }

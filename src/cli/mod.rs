@@ -1,7 +1,11 @@
 //! Command-line flags (clap) and their translation into the library's checked
 //! configuration types. The library never sees clap.
 
+mod build;
+mod check;
 mod compare;
+mod devices;
+mod render;
 mod view;
 
 use clap::{Parser, Subcommand};
@@ -12,11 +16,17 @@ use std::process::ExitCode;
 #[command(
     name = "shadelab",
     version,
-    about = "Compile, check and render GLSL 1.50 lighting shaders"
+    about = "Compile, check and render GLSL 1.50 lighting shaders",
+    args_conflicts_with_subcommands = true,
+    subcommand_negates_reqs = true
 )]
 struct Cli {
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
+    /// `shadelab SHADER MODEL [flags]`: the default command, `render` with the
+    /// output named SHADER-MODEL.png.
+    #[command(flatten)]
+    default: Option<render::RenderArgs>,
 }
 
 #[derive(Subcommand, Debug)]
@@ -25,6 +35,15 @@ enum Command {
     List,
     /// Compare two images: exit 0 within tolerance, 1 outside, 2 unreadable or mismatched.
     Compare(compare::CompareArgs),
+    /// List the Vulkan devices and which one would be picked.
+    Devices(devices::DevicesArgs),
+    /// Check shaders: GLSL 1.50 as the course's OpenGL viewer takes it, then
+    /// compiled for Vulkan with naga and glslang.
+    Check(check::CheckArgs),
+    /// Compile shader pairs to SPIR-V plus an interface description.
+    Build(build::BuildArgs),
+    /// Render a shader pair on a model to a PNG (and EXR) on Vulkan.
+    Render(render::RenderArgs),
     /// Open the interactive viewer: live reload, camera, light, parameters.
     View(Box<view::ViewArgs>),
 }
@@ -41,12 +60,33 @@ pub fn main() -> ExitCode {
             });
         }
     };
-    let result = match cli.command {
+    let command = match (cli.command, cli.default) {
+        (Some(c), _) => c,
+        // The default command opens the viewer when a display is available and
+        // no output file was asked for; else it renders to a file.
+        (None, Some(args)) => {
+            let wants_file = args.output.is_some() || args.float.is_some() || args.json;
+            if !wants_file && shadelab::viewer::display_available() {
+                Command::View(Box::new(view::ViewArgs::from_render(&args)))
+            } else {
+                Command::Render(args)
+            }
+        }
+        (None, None) => {
+            let _ = <Cli as clap::CommandFactory>::command().print_help();
+            return ExitCode::from(exit::USAGE);
+        }
+    };
+    let result = match command {
         Command::List => {
             print!("{}", shadelab::interface::describe());
             Ok(ExitCode::from(exit::OK))
         }
         Command::Compare(args) => compare::run(args),
+        Command::Devices(args) => devices::run(args),
+        Command::Check(args) => check::run(args),
+        Command::Build(args) => build::run(args),
+        Command::Render(args) => render::run(args),
         Command::View(args) => view::run(&args),
     };
     match result {
@@ -60,11 +100,19 @@ pub fn main() -> ExitCode {
 
 /// The exit code for an error that reached the top.
 fn exit_code_for(err: &anyhow::Error) -> u8 {
+    use shadelab::gpu::GpuError;
+    let no_vulkan =
+        |e: &GpuError| matches!(e, GpuError::NoVulkan { .. } | GpuError::NoDevice { .. });
     if err
         .chain()
         .any(|e| e.downcast_ref::<UsageError>().is_some())
     {
         exit::USAGE
+    } else if err.chain().any(|e| {
+        e.downcast_ref::<GpuError>().is_some_and(no_vulkan)
+            || matches!(e.downcast_ref(), Some(shadelab::render::RenderError::Gpu(g)) if no_vulkan(g))
+    }) {
+        exit::NO_VULKAN
     } else {
         exit::FAILURE
     }

@@ -34,6 +34,9 @@ pub struct ViewArgs {
     /// Initial window size WxH.
     #[arg(long, default_value = "800x600")]
     pub size: String,
+    /// Multisampling: 1 or 4 samples per pixel.
+    #[arg(long, default_value_t = 1)]
+    pub msaa: u32,
     /// Draw N frames, then close.
     #[arg(long)]
     pub frames: Option<u64>,
@@ -55,12 +58,50 @@ pub struct ViewArgs {
     /// Vulkan device index (see `shadelab devices`).
     #[arg(long)]
     pub device: Option<usize>,
-    /// Draw this compiler's SPIR-V (default: naga's, glslang's when naga fails).
+    /// Draw this compiler's SPIR-V (default: as `render` picks).
     #[arg(long, value_parser = ["naga", "glslang"])]
     pub compiler: Option<String>,
     /// Print the save-to-frame latency of each reload.
     #[arg(long)]
     pub report_latency: bool,
+}
+
+impl ViewArgs {
+    /// The viewer for the default command `shadelab SHADER MODEL [flags]` when a
+    /// display is available: the render flags that mean the same here carry over.
+    pub fn from_render(r: &super::render::RenderArgs) -> ViewArgs {
+        let list = |v: &[f64]| v.iter().map(f64::to_string).collect::<Vec<_>>().join(",");
+        ViewArgs {
+            shader: r.shader.clone(),
+            model: r.model.clone(),
+            normal_map: r.normal_map.clone().unwrap_or_else(|| "flat".into()),
+            set: r
+                .set
+                .iter()
+                .map(|(name, v)| format!("{name}={}", list(v)))
+                .collect(),
+            light: r.light.map(|v| list(&v)),
+            camera: r.camera.map(|v| list(&v)),
+            background: r.background.map(|v| list(&v)),
+            size: format!("{}x{}", r.size.0, r.size.1),
+            msaa: r.msaa,
+            frames: None,
+            screenshot: None,
+            script: None,
+            shader_dir: r.shader_dir.clone(),
+            validation: r.validation,
+            no_vsync: false,
+            device: r.device,
+            compiler: r.compiler.map(|c| {
+                match c {
+                    super::render::CompilerArg::Naga => "naga",
+                    super::render::CompilerArg::Glslang => "glslang",
+                }
+                .to_string()
+            }),
+            report_latency: false,
+        }
+    }
 }
 
 /// Parses `WxH` with both sides in 1..=16384.
@@ -137,6 +178,9 @@ impl ViewArgs {
             Some(path) => script::load(path).map_err(|e| UsageError(e.to_string()))?,
             None => Vec::new(),
         };
+        if self.msaa != 1 && self.msaa != 4 {
+            return Err(UsageError(format!("--msaa {}: 1 or 4", self.msaa)).into());
+        }
         if self.frames == Some(0) {
             return Err(
                 UsageError("--frames 0: nothing would be drawn; give at least 1".into()).into(),
@@ -174,6 +218,11 @@ impl ViewArgs {
             Some(text) => parse_triple("--background", text)?.map(|c| c as f32),
             None => [0.0, 0.0, 0.0],
         };
+        let force = match self.compiler.as_deref() {
+            Some("glslang") => Some(CompilerKind::Glslang),
+            Some(_) => Some(CompilerKind::Naga),
+            None => None,
+        };
         let cwd = std::env::current_dir().context("reading the current folder")?;
         Ok(ViewerConfig {
             shader_dir: pair.0,
@@ -195,15 +244,12 @@ impl ViewArgs {
             vsync: !self.no_vsync,
             device: self.device,
             report_latency: self.report_latency,
+            msaa: self.msaa,
+            // As `render` compiles, so the window draws the SPIR-V it would.
             compile: CompileOptions {
-                // glslang's second opinion is what lets a pair naga cannot
-                // compile fall back to glslang's SPIR-V.
-                glslang: true,
-                force: match self.compiler.as_deref() {
-                    Some("glslang") => Some(CompilerKind::Glslang),
-                    Some(_) => Some(CompilerKind::Naga),
-                    None => None,
-                },
+                glslang: force == Some(CompilerKind::Glslang),
+                force,
+                cache: shadelab::gpu::pipeline_cache::default_dir().map(|d| d.join("compile")),
                 ..CompileOptions::default()
             },
         })

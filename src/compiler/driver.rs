@@ -72,6 +72,25 @@ pub fn original_messages(messages: &[GlslangMessage], stages: &[&ShaderSource]) 
     let texts: Vec<String> = stages.iter().map(|s| original_text(s)).collect();
     let mut out = Vec::new();
     for m in messages {
+        // In `-l` mode glslang calls the vertex stage "unknown stage".
+        let message = m
+            .message
+            .replace("unknown stage stage", "vertex stage")
+            .replace("unknown stage", "vertex");
+        let named_stage = m.stage.or_else(|| {
+            let v = message.contains("vertex");
+            let f = message.contains("fragment");
+            match (v, f) {
+                (true, false) => Some(Stage::Vertex),
+                (false, true) => Some(Stage::Fragment),
+                _ => None,
+            }
+        });
+        let m = &GlslangMessage {
+            message,
+            stage: named_stage,
+            ..m.clone()
+        };
         let index = m
             .stage
             .and_then(|st| stages.iter().position(|s| s.stage == st))
@@ -297,11 +316,9 @@ pub fn merge_with_original(
                 .map(|d| (d.file.clone(), d.line))
                 .collect();
             out.extend(glslang);
-            out.extend(
-                adapter
-                    .into_iter()
-                    .filter(|d| !d.is_error() || !covered.contains(&(d.file.clone(), d.line))),
-            );
+            out.extend(adapter.into_iter().filter(|d| {
+                !d.is_error() || d.line.is_none() || !covered.contains(&(d.file.clone(), d.line))
+            }));
         }
         Some(Err(err)) if opts.require_glslang => {
             out.extend(adapter);

@@ -89,11 +89,8 @@ impl Readback {
     /// The pixels, once the submission has completed.
     pub fn pixels(&self) -> Vec<f32> {
         let n = self.width as usize * self.height as usize * 4;
-        let bytes = &self.buffer.mapped()[..n * 4];
-        bytes
-            .chunks_exact(4)
-            .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-            .collect()
+        // The mapping may not be 4-byte aligned for a slice cast; this copies.
+        bytemuck::pod_collect_to_vec(&self.buffer.mapped()[..n * 4])
     }
 }
 

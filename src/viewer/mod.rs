@@ -45,6 +45,8 @@ pub struct ViewerConfig {
     pub camera: OrbitCamera,
     pub light: Light,
     pub background: [f32; 3],
+    /// 1 or 4 samples per pixel.
+    pub msaa: u32,
     /// Initial inner size of the window in pixels.
     pub size: (u32, u32),
     /// Draw this many frames, then close (`--frames`).

@@ -58,6 +58,7 @@ pub struct WindowGpu {
     renderer: Renderer,
     started: Instant,
     background: [f32; 3],
+    msaa: u32,
     vsync: bool,
     // Held so the window outlives the surface made from it.
     _window: Arc<Window>,
@@ -110,6 +111,7 @@ impl WindowGpu {
             renderer,
             started: Instant::now(),
             background: config.background,
+            msaa: config.msaa,
             vsync: config.vsync,
             _window: window,
         })
@@ -233,6 +235,7 @@ impl WindowGpu {
                 let settings = RenderSettings {
                     size: (extent.width, extent.height),
                     background: self.background,
+                    msaa: self.msaa,
                     camera: state.camera,
                     light: state.light,
                     params: state.user_values(),
