@@ -45,6 +45,8 @@ pub struct WindowGpu {
     // sync) before the surface, all of them before the renderer (which owns the
     // device and instance), the window last.
     swapchain: Option<Swapchain>,
+    /// The window size the swapchain was built for: a new size rebuilds it.
+    built_for: (u32, u32),
     recreate: bool,
     staging: Option<Buffer>,
     sync: FrameSync,
@@ -100,6 +102,7 @@ impl WindowGpu {
         let sync = FrameSync::new(&device)?;
         Ok(WindowGpu {
             swapchain: None,
+            built_for: (0, 0),
             recreate: true,
             staging: None,
             sync,
@@ -206,11 +209,7 @@ impl WindowGpu {
         // SAFETY: the fence belongs to this device; waiting has no precondition.
         unsafe { device.raw.wait_for_fences(&fence, true, u64::MAX) }
             .map_err(vk_err("vkWaitForFences"))?;
-        let stale = self
-            .swapchain
-            .as_ref()
-            .is_none_or(|s| (s.extent.width, s.extent.height) != size);
-        if self.recreate || stale {
+        if self.recreate || self.built_for != size {
             let old = self.swapchain.take();
             self.swapchain = Swapchain::new(
                 &device.instance.raw,
@@ -222,6 +221,7 @@ impl WindowGpu {
                 old.as_ref(),
             )?;
             drop(old);
+            self.built_for = size;
             self.recreate = false;
         }
         let Some(chain) = self.swapchain.as_ref() else {
