@@ -16,7 +16,7 @@
 use std::ffi::CStr;
 use std::path::Path;
 use std::sync::Arc;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use ash::vk;
 use winit::window::Window;
@@ -120,14 +120,15 @@ impl WindowGpu {
         })
     }
 
-    /// Compiles the current pair. On success the new pipeline draws from the next
-    /// frame on; on failure the diagnostics come back as text (for the terminal)
-    /// and the last good pair keeps drawing.
+    /// Compiles the current pair. On success (returning the compile time) the
+    /// new pipeline draws from the next frame on and warnings are printed; on
+    /// failure the diagnostics come back as text (for the terminal) and the last
+    /// good pair keeps drawing.
     pub fn load_pair(
         &mut self,
         config: &ViewerConfig,
         state: &mut ViewerState,
-    ) -> Result<(), String> {
+    ) -> Result<Duration, String> {
         let name = state.pairs.current().clone();
         let sources = compiler::discover::find_pair(&config.shader_dir, &name).map_err(|e| {
             let message = e.to_string();
@@ -150,9 +151,14 @@ impl WindowGpu {
                         sources.name
                     );
                 }
+                if !compiled.warnings.is_empty() {
+                    let texts =
+                        compiler::driver::source_texts([&sources.vertex, &sources.fragment]);
+                    eprint!("{}", diagnostic::render_human(&compiled.warnings, &texts));
+                }
                 state.set_interface(iface);
                 self.pair = Some(compiled.pair);
-                Ok(())
+                Ok(compiled.timings.total)
             }
             Err(failure) => {
                 let texts = compiler::driver::source_texts([&sources.vertex, &sources.fragment]);
@@ -189,6 +195,12 @@ impl WindowGpu {
     pub fn load_normal_map(&mut self, state: &ViewerState) -> Result<(), ViewerError> {
         self.normal_map = load_map(state.normal_maps.current())?;
         Ok(())
+    }
+
+    /// How long the last frame waited for its pipeline (milliseconds): the
+    /// driver's compile after a reload, near zero otherwise.
+    pub fn last_pipeline_ms(&self) -> Option<f64> {
+        self.last.as_ref().map(|o| o.timings.pipeline_ms)
     }
 
     /// Writes the last frame drawn as PNG, through the runner's writer.

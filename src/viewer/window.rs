@@ -76,6 +76,8 @@ struct App {
     /// When the save behind that reload happened (none for the first load or
     /// SPACE): the save-to-frame latency is measured from here.
     latency_from: Option<Instant>,
+    /// How long the last good reload took to compile, for the latency report.
+    last_compile: Duration,
     last_frame: Option<Instant>,
     cursor: Option<(f64, f64)>,
     dragging: bool,
@@ -103,6 +105,7 @@ impl App {
             saved_at: None,
             awaiting_frame: false,
             latency_from: None,
+            last_compile: Duration::ZERO,
             last_frame: None,
             cursor: None,
             dragging: false,
@@ -168,9 +171,10 @@ impl App {
         let from = since.map(|s| saved.map_or(s, |t| t.min(s)));
         let Some(gpu) = self.gpu.as_mut() else { return };
         match gpu.load_pair(&self.config, &mut self.state) {
-            Ok(()) => {
+            Ok(compile) => {
                 self.awaiting_frame = true;
                 self.latency_from = from;
+                self.last_compile = compile;
             }
             Err(report) => {
                 eprintln!("{report}");
@@ -352,7 +356,16 @@ impl App {
                 let latency = now - from;
                 self.outcome.reload_latencies.push(latency);
                 if self.config.report_latency {
-                    println!("reload latency: {:.1} ms", latency.as_secs_f64() * 1e3);
+                    let pipeline = self
+                        .gpu
+                        .as_ref()
+                        .and_then(|g| g.last_pipeline_ms())
+                        .unwrap_or(0.0);
+                    println!(
+                        "reload latency: {:.1} ms (compile {:.1} ms, pipeline {pipeline:.1} ms)",
+                        latency.as_secs_f64() * 1e3,
+                        self.last_compile.as_secs_f64() * 1e3
+                    );
                 }
             }
         }
