@@ -519,3 +519,47 @@ impl Drop for FrameSync {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::render::RenderTimings;
+
+    fn frame(rgba: Vec<f32>) -> RenderOutput {
+        RenderOutput {
+            width: (rgba.len() / 4) as u32,
+            height: 1,
+            rgba,
+            timings: RenderTimings::default(),
+            bound: vec![],
+            nan_pixels: 0,
+            inf_pixels: 0,
+            first_bad_pixel: None,
+        }
+    }
+
+    #[test]
+    fn the_window_gets_the_bytes_the_png_gets_in_the_swapchain_order() {
+        let f = frame(vec![0.5, -1.0, 7.0, 0.3, f32::NAN, 0.2, 1.0, 1.0]);
+        let png = f.rgb8();
+        let mut bgra = vec![0u8; 8];
+        fill_staging(&mut bgra, Some(&f), [0.0; 3], vk::Format::B8G8R8A8_UNORM);
+        assert_eq!(
+            bgra,
+            [png[2], png[1], png[0], 255, png[5], png[4], png[3], 255]
+        );
+        let mut rgba = vec![0u8; 8];
+        fill_staging(&mut rgba, Some(&f), [0.0; 3], vk::Format::R8G8B8A8_UNORM);
+        assert_eq!(
+            rgba,
+            [png[0], png[1], png[2], 255, png[3], png[4], png[5], 255]
+        );
+    }
+
+    #[test]
+    fn before_anything_compiled_the_window_shows_the_background() {
+        let mut px = vec![0u8; 8];
+        fill_staging(&mut px, None, [1.0, 0.5, 0.0], vk::Format::R8G8B8A8_UNORM);
+        assert_eq!(px, [255, 128, 0, 255, 255, 128, 0, 255]);
+    }
+}
