@@ -134,10 +134,15 @@ pub struct ViewerOutcome {
     pub frame_times: Vec<Duration>,
 }
 
-/// Whether a window can probably be opened: `WAYLAND_DISPLAY` or `DISPLAY` names
-/// a display whose socket exists (a remote `host:0` display is trusted). The
-/// default command opens the viewer when this holds, else renders a PNG.
+/// Whether a window can probably be opened: on Linux and the BSDs when
+/// `WAYLAND_DISPLAY` or `DISPLAY` names a display whose socket exists (a remote
+/// `host:0` display is trusted); on Windows and macOS always (the desktop is the
+/// display). The default command opens the viewer when this holds, else renders
+/// a PNG.
 pub fn display_available() -> bool {
+    if cfg!(any(target_os = "windows", target_os = "macos")) {
+        return true;
+    }
     let set = |name: &str| std::env::var_os(name).filter(|v| !v.is_empty());
     if let Some(wayland) = set("WAYLAND_DISPLAY") {
         let path = Path::new(&wayland);
