@@ -169,14 +169,9 @@ impl WindowGpu {
                     .find(|d| d.is_error())
                     .map(short)
                     .unwrap_or_else(|| "compile failed".into());
-                if !matches!(
-                    state.status,
-                    super::PairStatus::Good(_)
-                        | super::PairStatus::Failed {
-                            drawing: Some(_),
-                            ..
-                        }
-                ) {
+                // A pair just switched to has no good pipeline of its own: draw
+                // nothing rather than the previous pair under the new name.
+                if state.status == super::PairStatus::Pending {
                     self.pair = None;
                 }
                 state.set_failure(first);
