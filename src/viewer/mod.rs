@@ -327,7 +327,10 @@ pub struct ViewerState {
     /// pair switches, so nothing typed is lost.
     overrides: BTreeMap<String, Vec<f64>>,
     pub status: PairStatus,
+    /// The time to draw and present the last frame.
     pub frame_time: Option<Duration>,
+    /// The pair reads `time`, so its picture changes every frame.
+    animated: bool,
 }
 
 impl ViewerState {
@@ -351,6 +354,7 @@ impl ViewerState {
             overrides,
             status: PairStatus::Pending,
             frame_time: None,
+            animated: false,
         }
     }
 
@@ -432,7 +436,18 @@ impl ViewerState {
             .collect();
         self.picked =
             picked_name.and_then(|name| self.parameters.iter().position(|p| p.name == name));
+        self.animated = interface
+            .uniform_block
+            .iter()
+            .flat_map(|b| &b.members)
+            .any(|m| m.name == "time");
         self.status = PairStatus::Good(interface.compiler);
+    }
+
+    /// Whether the picture changes by itself (the pair reads `time`), so frames
+    /// must keep coming even when nothing else changes.
+    pub fn animated(&self) -> bool {
+        self.animated
     }
 
     /// After a failed compile: the failure, and whether a last good pipeline
@@ -740,6 +755,7 @@ mod tests {
         s.set_interface(&iface);
         let names: Vec<_> = s.parameters().iter().map(|p| p.name.as_str()).collect();
         assert_eq!(names, ["shininess", "steps", "tint"]);
+        assert!(!s.animated(), "no `time` uniform");
         assert_eq!(
             s.parameters()[2].value,
             vec![0.0; 3],
@@ -822,7 +838,13 @@ mod tests {
     fn title_shows_pair_compiler_model_map_time_and_failure() {
         let mut s = state();
         assert!(s.title().contains("Phong_b (compiling)"));
-        s.set_interface(&interface(&[]));
+        s.set_interface(&interface(&[(
+            "time",
+            GlslType::Float,
+            UniformSource::Framework,
+            None,
+        )]));
+        assert!(s.animated());
         s.frame_time = Some(Duration::from_micros(16_700));
         let t = s.title();
         for part in ["Phong_b [naga]", "bunny.obj", "normal map flat", "16.7 ms"] {

@@ -78,7 +78,10 @@ struct App {
     latency_from: Option<Instant>,
     /// How long the last good reload took to compile, for the latency report.
     last_compile: Duration,
-    last_frame: Option<Instant>,
+    /// Something changed since the last frame; frames are drawn on demand
+    /// (a still scene costs no CPU) unless the shader animates or a script or
+    /// `--frames` wants them.
+    dirty: bool,
     cursor: Option<(f64, f64)>,
     dragging: bool,
     shift: bool,
@@ -106,7 +109,7 @@ impl App {
             awaiting_frame: false,
             latency_from: None,
             last_compile: Duration::ZERO,
-            last_frame: None,
+            dirty: true,
             cursor: None,
             dragging: false,
             shift: false,
@@ -183,6 +186,7 @@ impl App {
             }
         }
         self.reloads_done += 1;
+        self.dirty = true;
         self.update_title();
     }
 
@@ -193,6 +197,7 @@ impl App {
     }
 
     fn act(&mut self, event_loop: &ActiveEventLoop, action: Action) {
+        self.dirty = true;
         let effect = self.state.apply(action);
         let result = match effect {
             Effect::Redraw => Ok(()),
@@ -339,18 +344,20 @@ impl App {
             return;
         };
         let size = window.inner_size();
+        let start = Instant::now();
         match gpu.draw_frame(&self.state, (size.width, size.height)) {
             Ok(false) => return,
             Ok(true) => {}
             Err(e) => return self.fail(event_loop, e),
         }
         let now = Instant::now();
-        if let Some(prev) = self.last_frame.replace(now) {
-            self.state.frame_time = Some(now - prev);
-            if self.config.report_latency {
-                self.outcome.frame_times.push(now - prev);
-            }
+        // The frame time is the time to draw and present, not the interval
+        // between frames, which on-demand drawing makes meaningless.
+        self.state.frame_time = Some(now - start);
+        if self.config.report_latency {
+            self.outcome.frame_times.push(now - start);
         }
+        let changed = std::mem::take(&mut self.dirty);
         if std::mem::take(&mut self.awaiting_frame) {
             if let Some(from) = self.latency_from.take() {
                 let latency = now - from;
@@ -373,9 +380,9 @@ impl App {
         if let Some(Waiting::Frames(n)) = &mut self.waiting {
             *n = n.saturating_sub(1);
         }
-        // The title shows the frame time; updating it a few times a second is
-        // enough and keeps the window manager traffic low.
-        if self.frames_drawn % 15 == 1 {
+        // The title shows the frame time; while frames run continuously a few
+        // updates a second are enough and keep the window manager traffic low.
+        if changed || self.frames_drawn % 15 == 1 {
             self.update_title();
         }
         if self.config.frames == Some(self.frames_drawn) {
@@ -445,6 +452,7 @@ impl ApplicationHandler<Wake> for App {
         match event {
             WindowEvent::CloseRequested => event_loop.exit(),
             WindowEvent::RedrawRequested => self.draw(event_loop),
+            WindowEvent::Resized(_) | WindowEvent::ScaleFactorChanged { .. } => self.dirty = true,
             WindowEvent::ModifiersChanged(m) => self.shift = m.state().shift_key(),
             WindowEvent::KeyboardInput { event, .. } => {
                 if event.state != ElementState::Pressed {
@@ -500,9 +508,20 @@ impl ApplicationHandler<Wake> for App {
                     .deadline()
                     .unwrap_or_else(|| Instant::now() + Duration::from_millis(100));
                 event_loop.set_control_flow(ControlFlow::WaitUntil(wake));
-            } else {
+            } else if self.dirty
+                || self.config.frames.is_some()
+                || self.waiting.is_some()
+                || self.state.animated()
+            {
                 event_loop.set_control_flow(ControlFlow::Poll);
                 w.request_redraw();
+            } else {
+                // A still scene: sleep until an input or file event, or the end
+                // of a pending debounce.
+                event_loop.set_control_flow(match self.debounce.deadline() {
+                    Some(d) => ControlFlow::WaitUntil(d),
+                    None => ControlFlow::Wait,
+                });
             }
         }
     }
