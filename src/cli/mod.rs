@@ -43,7 +43,7 @@ enum Command {
     /// Compile shader pairs to SPIR-V plus an interface description.
     Build(build::BuildArgs),
     /// Render a shader pair on a model to a PNG (and EXR) on Vulkan.
-    Render(render::RenderArgs),
+    Render(Box<render::RenderArgs>),
     /// Open the interactive viewer: live reload, camera, light, parameters.
     View(Box<view::ViewArgs>),
 }
@@ -69,7 +69,7 @@ pub fn main() -> ExitCode {
             if !wants_file && shadelab::viewer::display_available() {
                 Command::View(Box::new(view::ViewArgs::from_render(&args)))
             } else {
-                Command::Render(args)
+                Command::Render(Box::new(args))
             }
         }
         (None, None) => {
@@ -86,7 +86,7 @@ pub fn main() -> ExitCode {
         Command::Devices(args) => devices::run(args),
         Command::Check(args) => check::run(args),
         Command::Build(args) => build::run(args),
-        Command::Render(args) => render::run(args),
+        Command::Render(args) => render::run(*args),
         Command::View(args) => view::run(&args),
     };
     match result {
