@@ -43,6 +43,7 @@ pub fn close(s: &StageScan, plan: &StagePlan) -> GapEdits {
     global_initialisers(s, plan, &mut g);
     short_circuits(s, &mut g);
     out_arguments(s, &taken, &mut g);
+    parameter_qualifiers(s, &mut g);
     g
 }
 
@@ -147,7 +148,10 @@ fn global_initialisers(s: &StageScan, plan: &StagePlan, g: &mut GapEdits) {
                 continue;
             }
             let init = t.range(a, b);
-            g.edits.push(Edit::replace(t.span(eq).start..init.end, ""));
+            // From the end of the declarator's name (or array size) to the end of
+            // the initialiser, so no blank is left before the `;`.
+            g.edits
+                .push(Edit::replace(t.span(eq - 1).end..init.end, ""));
             let name = plan.keyword_renames.get(&decl.name).unwrap_or(&decl.name);
             g.edits.push(Edit {
                 range: at..at,
@@ -158,6 +162,26 @@ fn global_initialisers(s: &StageScan, plan: &StagePlan, g: &mut GapEdits) {
                 ],
                 local: false,
             });
+        }
+    }
+}
+
+/// `const in float x` / `highp float x` parameters -> `in float x` /
+/// `float x`: naga rejects both qualifiers on parameters.
+fn parameter_qualifiers(s: &StageScan, g: &mut GapEdits) {
+    for f in functions(s) {
+        for p in &f.params {
+            for &k in &p.droppable {
+                let span = s.toks.span(k);
+                // Take the blank after the qualifier too, so the columns of the
+                // rest stay readable.
+                let end = if s.text[span.end..].starts_with(' ') {
+                    span.end + 1
+                } else {
+                    span.end
+                };
+                g.edits.push(Edit::replace(span.start..end, ""));
+            }
         }
     }
 }
@@ -320,7 +344,9 @@ fn out_arguments(s: &StageScan, taken: &[&str], g: &mut GapEdits) {
             };
             for (p, &(a, b)) in args.iter().enumerate() {
                 let param = &first.params[p];
-                if param.dir == ParamDir::In || (a == b && t.is_ident(a)) || b < a {
+                // An array parameter would need an array temporary: left as is.
+                let array_param = param.name_tok.is_some_and(|n| t.s(n + 1) == "[");
+                if param.dir == ParamDir::In || (a == b && t.is_ident(a)) || b < a || array_param {
                     continue;
                 }
                 // Overloads that disagree on this parameter: leave it to glslang.
@@ -426,6 +452,17 @@ fn statement_of(t: &Tokens, open: usize, close: usize, at: usize) -> Option<(usi
             _ => {}
         }
     };
-    let stop = t.find_at_depth0(at, close, |w| w == ";");
-    (stop < close && t.s(stop) == ";").then_some((start, stop, braces))
+    // Forward to the `;` that ends the statement; the call may sit inside
+    // brackets that close before it.
+    let mut depth = 0isize;
+    for stop in at..close {
+        match t.s(stop) {
+            "(" | "[" => depth += 1,
+            ")" | "]" => depth -= 1,
+            ";" if depth <= 0 => return Some((start, stop, braces)),
+            "{" | "}" => return None,
+            _ => {}
+        }
+    }
+    None
 }
