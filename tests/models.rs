@@ -351,3 +351,208 @@ fn computed_normals_of_a_sphere_written_without_normals_point_outward() {
         assert!(n.dot(p.normalize()) > 0.99, "{n} at {p}");
     }
 }
+
+#[test]
+fn normals_or_texcoords_on_some_faces_only_are_a_warning() {
+    let loaded =
+        model::load_with_warnings(&file("partial_normals.obj"), &ModelOptions::default()).unwrap();
+    assert!(
+        matches!(&loaded.warnings[..], [ModelWarning::PartialNormals { .. }]),
+        "{:?}",
+        loaded.warnings
+    );
+    // All normals computed: the file's (1, 0, 0) is not used, the quad faces +z.
+    assert!(loaded
+        .mesh
+        .vertices
+        .iter()
+        .all(|v| v.normal == [0.0, 0.0, 1.0]));
+    let loaded =
+        model::load_with_warnings(&file("partial_texcoords.obj"), &ModelOptions::default())
+            .unwrap();
+    assert!(
+        matches!(
+            &loaded.warnings[..],
+            [ModelWarning::PartialTexcoords { .. }]
+        ),
+        "{:?}",
+        loaded.warnings
+    );
+    assert!(loaded
+        .mesh
+        .vertices
+        .iter()
+        .all(|v| v.texcoord == [0.0, 0.0]));
+}
+
+#[test]
+fn a_material_with_a_short_kd_is_a_warning_naming_its_line() {
+    // tobj itself panics on this file; the loader reads the library first.
+    let loaded =
+        model::load_with_warnings(&file("short_kd.obj"), &ModelOptions::default()).unwrap();
+    let text: Vec<String> = loaded.warnings.iter().map(|w| w.to_string()).collect();
+    assert!(
+        matches!(&loaded.warnings[..], [ModelWarning::Materials { .. }]),
+        "{text:?}"
+    );
+    assert!(
+        text[0].contains("short_kd.mtl:2: `Kd` needs three finite numbers"),
+        "{text:?}"
+    );
+    assert!(loaded
+        .mesh
+        .vertices
+        .iter()
+        .all(|v| v.color == model::DEFAULT_COLOR));
+}
+
+#[test]
+fn every_bad_file_message_as_printed() {
+    // Relative paths, as a user would type them (tests run in the package root), so
+    // the snapshot is the same on every machine. A worse message fails here.
+    let mut text = String::new();
+    for name in [
+        "bad_vertex.obj",
+        "short_vertex.obj",
+        "bad_face.obj",
+        "zero_index.obj",
+        "two_vertex_face.obj",
+        "out_of_range.obj",
+        "out_of_range_relative.obj",
+        "out_of_range_normal.obj",
+        "nan.obj",
+        "infinite.obj",
+        "no_faces.obj",
+        "mixed_colors.obj",
+        "no_such_file.obj",
+    ] {
+        let path = format!("tests/models/{name}");
+        let err = model::load(&path, &ModelOptions::default()).unwrap_err();
+        text.push_str(&format!("{err}\n"));
+    }
+    for name in [
+        "zero_normal.obj",
+        "missing_mtl.obj",
+        "short_kd.obj",
+        "bad_ns.obj",
+        "unknown_material.obj",
+        "partial_normals.obj",
+    ] {
+        let path = format!("tests/models/{name}");
+        let loaded = model::load_with_warnings(&path, &ModelOptions::default()).unwrap();
+        for w in loaded.warnings {
+            text.push_str(&format!("warning: {w}\n"));
+        }
+    }
+    insta::assert_snapshot!(text);
+}
+
+/// A small deterministic generator, so a failure names a reproducible case.
+struct XorShift(u64);
+
+impl XorShift {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        self.0
+    }
+
+    fn pick<'a>(&mut self, items: &[&'a str]) -> &'a str {
+        items[(self.next() % items.len() as u64) as usize]
+    }
+}
+
+#[test]
+fn random_obj_and_mtl_text_never_panics() {
+    // Lines built from the pieces that trip parsers: keywords, numbers good and bad,
+    // face corners of every shape, material statements with missing values.
+    let keywords = [
+        "v", "v", "v", "vt", "vn", "f", "f", "f", "l", "p", "o", "g", "s", "usemtl", "mtllib", "#",
+        "",
+    ];
+    let fields = [
+        "0", "1", "-1", "0.5", "2", "3", "-2", "-4", "1e39", "nan", "inf", "x", "", "1/1", "1//1",
+        "1/1/1", "2/2/2", "1/", "/1", "1/2/3/4", "0", "-0", "99", "m.mtl", "red",
+    ];
+    let mtl_lines = [
+        "newmtl red",
+        "newmtl",
+        "Kd 1 0 0",
+        "Kd 0.5",
+        "Kd a b c",
+        "Ns",
+        "Ns 10",
+        "d 0.5",
+        "illum",
+        "map_Kd",
+        "Ka 1 1",
+        "Ke nan 0 0",
+    ];
+    let dir = tempfile::tempdir().unwrap();
+    let mut rng = XorShift(0x5eed_1234_abcd_ef01);
+    let mut loaded = 0;
+    let good = [
+        "v 0 0 0",
+        "v 1 0 0",
+        "v 0 1 0",
+        "v 0 0 1",
+        "v 1 1 1 0.5 0.5 0.5",
+        "vt 0 0",
+        "vn 0 0 1",
+        "f 1 2 3",
+        "f 1 2 3 4",
+        "f -1 -2 -3",
+        "f 1/1 2/1 3/1",
+        "f 1//1 2//1 3//1",
+        "usemtl red",
+        "mtllib m.mtl",
+    ];
+    for case in 0..400 {
+        let mut obj = String::new();
+        for _ in 0..(3 + rng.next() % 12) {
+            // Mostly well-formed lines, so that some files load and the damage is
+            // one line among good ones, as in a real broken file.
+            if !rng.next().is_multiple_of(8) {
+                obj.push_str(rng.pick(&good));
+            } else {
+                obj.push_str(rng.pick(&keywords));
+                for _ in 0..(rng.next() % 7) {
+                    obj.push(' ');
+                    obj.push_str(rng.pick(&fields));
+                }
+            }
+            obj.push('\n');
+        }
+        let mut mtl = String::new();
+        for _ in 0..(rng.next() % 6) {
+            mtl.push_str(rng.pick(&mtl_lines));
+            mtl.push('\n');
+        }
+        std::fs::write(dir.path().join("m.mtl"), &mtl).unwrap();
+        let path = dir.path().join(format!("case{case}.obj"));
+        std::fs::write(&path, &obj).unwrap();
+        let result = std::panic::catch_unwind(|| {
+            model::load_with_warnings(path.to_str().unwrap(), &ModelOptions::default())
+        });
+        match result {
+            Ok(Ok(m)) => {
+                loaded += 1;
+                assert!(!m.mesh.indices.is_empty());
+                for i in &m.mesh.indices {
+                    assert!((*i as usize) < m.mesh.vertices.len(), "case {case}:\n{obj}");
+                }
+                for v in &m.mesh.vertices {
+                    assert!(
+                        v.position.iter().all(|x| x.is_finite()),
+                        "case {case}:\n{obj}"
+                    );
+                }
+            }
+            Ok(Err(e)) => assert!(e.to_string().contains(&format!("case{case}.obj"))),
+            Err(_) => panic!("case {case} panicked:\n{obj}\nm.mtl:\n{mtl}"),
+        }
+    }
+    // The generator makes some loadable files too, so success paths are exercised.
+    assert!(loaded >= 10, "{loaded} of 400 loaded");
+}

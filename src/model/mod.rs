@@ -124,9 +124,7 @@ impl Default for ModelOptions {
 /// file has one.
 #[derive(Debug, thiserror::Error)]
 pub enum ModelError {
-    #[error("{path}: no such file, and `{name}` is not a built-in model (built-ins: {list}){hint}",
-        path = path.display(), list = BUILTIN_MODELS.join(", "),
-        hint = suggestion.as_ref().map(|s| format!("; did you mean `{s}`?")).unwrap_or_default())]
+    #[error("{}", not_found_message(name, path, suggestion.as_deref()))]
     NotFound {
         name: String,
         path: PathBuf,
@@ -150,8 +148,8 @@ pub enum ModelError {
         what: &'static str,
         text: String,
     },
-    #[error("{path}:{line}: {kind} index {index} is out of range: the file has {count} {kind}s{defined}",
-        path = path.display(),
+    #[error("{path}:{line}: {kind} index {index} is out of range: the file has {count} {plural}{defined}",
+        path = path.display(), plural = if *count == 1 { kind.to_string() } else { kind.plural().to_string() },
         defined = if *relative { " defined before this line" } else { "" })]
     IndexOutOfRange {
         path: PathBuf,
@@ -178,12 +176,38 @@ pub enum ModelError {
     },
 }
 
+/// A name with a folder in it was meant as a file; a bare word may have been meant
+/// as a built-in, so the built-ins are listed.
+fn not_found_message(name: &str, path: &std::path::Path, suggestion: Option<&str>) -> String {
+    let mut text = format!("{}: no such file", path.display());
+    if !name.contains(['/', '\\']) {
+        text.push_str(&format!(
+            ", and `{name}` is not a built-in model (built-ins: {})",
+            BUILTIN_MODELS.join(", ")
+        ));
+    }
+    if let Some(s) = suggestion {
+        text.push_str(&format!("; did you mean `{s}`?"));
+    }
+    text
+}
+
 /// Which of an OBJ face's three index kinds is meant.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum IndexKind {
     Position,
     Texcoord,
     Normal,
+}
+
+impl IndexKind {
+    fn plural(self) -> &'static str {
+        match self {
+            IndexKind::Position => "vertices",
+            IndexKind::Texcoord => "texture coordinates",
+            IndexKind::Normal => "normals",
+        }
+    }
 }
 
 impl fmt::Display for IndexKind {
@@ -212,6 +236,13 @@ pub enum ModelWarning {
     PartialTexcoords { path: PathBuf },
     /// The material library could not be used; the default colour stands in.
     Materials { path: PathBuf, message: String },
+    /// A `usemtl` names a material no library defines; its faces get the default
+    /// colour.
+    UnknownMaterial {
+        path: PathBuf,
+        line: usize,
+        name: String,
+    },
     /// Computed normals: vertices touched only by zero-area triangles, given the
     /// direction from the model's centre instead.
     DegenerateVertices { path: PathBuf, count: usize },
@@ -242,6 +273,11 @@ impl fmt::Display for ModelWarning {
             ModelWarning::Materials { path, message } => write!(
                 f,
                 "{}: materials not used ({message}); vertices get the default colour",
+                path.display()
+            ),
+            ModelWarning::UnknownMaterial { path, line, name } => write!(
+                f,
+                "{}:{line}: no material library defines `{name}`; its faces get the default colour",
                 path.display()
             ),
             ModelWarning::DegenerateVertices { path, count } => write!(
