@@ -46,7 +46,11 @@ fn full_compile(c: &mut Criterion) {
     let variants = [
         ("cold_with_glslang", true, None),
         ("cold_without_glslang", false, None),
-        ("cached_with_glslang", true, Some(cache_dir.path().to_path_buf())),
+        (
+            "cached_with_glslang",
+            true,
+            Some(cache_dir.path().to_path_buf()),
+        ),
     ];
     for (label, glslang, cache) in variants {
         let opts = CompileOptions {

@@ -66,10 +66,11 @@ pub fn main() -> ExitCode {
         // no output file was asked for; else it renders to a file.
         (None, Some(args)) => {
             let wants_file = args.output.is_some() || args.float.is_some() || args.json;
-            if !wants_file && shadelab::viewer::display_available() {
-                Command::View(Box::new(view::ViewArgs::from_render(&args)))
-            } else {
-                Command::Render(Box::new(args))
+            match view::ViewArgs::from_render(&args) {
+                Some(view) if !wants_file && shadelab::viewer::display_available() => {
+                    Command::View(Box::new(view))
+                }
+                _ => Command::Render(Box::new(args)),
             }
         }
         (None, None) => {

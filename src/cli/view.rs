@@ -69,11 +69,12 @@ pub struct ViewArgs {
 impl ViewArgs {
     /// The viewer for the default command `shadelab SHADER MODEL [flags]` when a
     /// display is available: the render flags that mean the same here carry over.
-    pub fn from_render(r: &super::render::RenderArgs) -> ViewArgs {
+    /// `None` without a MODEL (a scene), which `render` draws.
+    pub fn from_render(r: &super::render::RenderArgs) -> Option<ViewArgs> {
         let list = |v: &[f64]| v.iter().map(f64::to_string).collect::<Vec<_>>().join(",");
-        ViewArgs {
+        Some(ViewArgs {
             shader: r.shader.clone(),
-            model: r.model.clone(),
+            model: r.model.clone()?,
             normal_map: r.normal_map.clone().unwrap_or_else(|| "flat".into()),
             set: r
                 .set
@@ -83,8 +84,10 @@ impl ViewArgs {
             light: r.light.map(|v| list(&v)),
             camera: r.camera.map(|v| list(&v)),
             background: r.background.map(|v| list(&v)),
-            size: format!("{}x{}", r.size.0, r.size.1),
-            msaa: r.msaa,
+            size: r
+                .size
+                .map_or_else(|| "512x512".to_string(), |(w, h)| format!("{w}x{h}")),
+            msaa: r.msaa.unwrap_or(1),
             frames: None,
             screenshot: None,
             script: None,
@@ -100,7 +103,7 @@ impl ViewArgs {
                 .to_string()
             }),
             report_latency: false,
-        }
+        })
     }
 }
 
