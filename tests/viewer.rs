@@ -436,7 +436,7 @@ fn keys_and_drags_change_what_is_drawn() {
         "frame 2\nwrite a.png\nshift-drag 200 0\nframe 2\nwrite light.png\n\
          key r\nframe 2\nwrite reset.png\n\
          key p\nkey ]\nkey ]\ntitle\nframe 2\nwrite brighter.png\n\
-         key m\nframe 2\ntitle\nkey tab\nframe 2\ntitle\nkey shift+tab\nkey shift+tab\nframe 2\ntitle\n",
+         key s\nkey f12\nkey m\nframe 2\ntitle\nkey tab\nframe 2\ntitle\nkey shift+tab\nkey shift+tab\nframe 2\ntitle\n",
         &["--size", "160x160", "--frames", "40"],
     );
     let d = dir.path();

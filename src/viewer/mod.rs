@@ -86,15 +86,20 @@ impl ViewerConfig {
             self.shader_dir.join(format!("fs{name}.txt")),
         ]
     }
+}
 
-    /// Where the S / F12 screenshot taken after `frame` frames goes.
-    fn screenshot_path(&self, frame: u64) -> PathBuf {
-        self.screenshot_dir.join(format!(
-            "{}-{}-{frame:06}.png",
-            self.pair,
-            self.model.replace(['/', '.'], "_")
-        ))
-    }
+/// Where an S / F12 screenshot of `pair` on `model` goes in `dir`:
+/// `PAIR-MODEL.png`, or `PAIR-MODEL-1.png`, `-2`, ... when taken, so no file is
+/// ever replaced (the policy of the default command's PNG).
+pub fn screenshot_path(dir: &Path, pair: &str, model: &str) -> PathBuf {
+    let model = Path::new(model)
+        .file_stem()
+        .map_or_else(|| model.to_string(), |s| s.to_string_lossy().into_owned());
+    let stem = format!("{pair}-{model}");
+    std::iter::once(dir.join(format!("{stem}.png")))
+        .chain((1..).map(|n| dir.join(format!("{stem}-{n}.png"))))
+        .find(|p| !p.exists())
+        .expect("some numbered name is free")
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -871,6 +876,16 @@ mod tests {
             x11_display_reachable("remote.example:0.0"),
             "network displays are tried"
         );
+    }
+
+    #[test]
+    fn screenshots_never_replace_a_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let first = screenshot_path(dir.path(), "Phong_b", "models/bunny.obj");
+        assert_eq!(first, dir.path().join("Phong_b-bunny.png"));
+        std::fs::write(&first, "").unwrap();
+        let second = screenshot_path(dir.path(), "Phong_b", "bunny.obj");
+        assert_eq!(second, dir.path().join("Phong_b-bunny-1.png"));
     }
 
     #[test]

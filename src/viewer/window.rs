@@ -231,7 +231,11 @@ impl App {
                 Ok(())
             }
             Effect::Screenshot => {
-                let path = self.config.screenshot_path(self.frames_drawn);
+                let path = super::screenshot_path(
+                    &self.config.screenshot_dir,
+                    self.state.pairs.current(),
+                    self.state.models.current(),
+                );
                 self.screenshot(&path)
             }
             Effect::PrintKeymap => {
