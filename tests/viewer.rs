@@ -127,8 +127,17 @@ fn view_ok(x: &Xvfb, dir: &Path, script: &str, extra: &[&str]) -> String {
 fn the_window_opens_draws_n_frames_and_closes_cleanly() {
     let Some(x) = Xvfb::start() else { return };
     let dir = workdir();
-    let stdout = view_ok(&x, dir.path(), "frame 2\ntitle\n", &["--frames", "12"]);
+    let stdout = view_ok(
+        &x,
+        dir.path(),
+        "frame 2\ntitle\nkey h\n",
+        &["--frames", "12"],
+    );
     assert!(stdout.contains("12 frames drawn"), "{stdout}");
+    assert!(
+        stdout.contains("shadelab view keys:") && stdout.contains("SPACE"),
+        "H prints the key map: {stdout}"
+    );
     assert!(stdout.contains("title: shadelab: Phong_b"), "{stdout}");
 }
 
