@@ -284,20 +284,32 @@ pub fn run(args: &ViewArgs) -> anyhow::Result<ExitCode> {
             );
         }
         if !frames.is_empty() {
+            let part = |i: usize| -> Vec<f64> {
+                outcome
+                    .render_ms
+                    .iter()
+                    .map(|t| [t.0, t.1, t.2][i])
+                    .collect()
+            };
             println!(
-                "frame time: median {:.2} ms over {} frames",
+                "frame time: median {:.2} ms over {} frames (render {:.2} ms of it: \
+                 submit-to-fence {:.2} ms, readback {:.2} ms)",
                 median(&frames),
-                frames.len()
+                frames.len(),
+                median(&part(0)),
+                median(&part(1)),
+                median(&part(2))
             );
         }
     }
     Ok(ExitCode::from(exit::OK))
 }
 
+/// The median; NaN for no values.
 fn median(values: &[f64]) -> f64 {
     let mut v = values.to_vec();
     v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
+    v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
 }
 
 #[cfg(test)]

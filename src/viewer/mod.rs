@@ -137,6 +137,9 @@ pub struct ViewerOutcome {
     pub reload_latencies: Vec<Duration>,
     /// Time between consecutive frames (with `report_latency` only).
     pub frame_times: Vec<Duration>,
+    /// The runner's part of each of those frames: (whole render, submit-to-fence
+    /// wait, readback) in milliseconds.
+    pub render_ms: Vec<(f64, f64, f64)>,
 }
 
 /// Whether a window can probably be opened: on Linux and the BSDs when

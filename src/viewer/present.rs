@@ -198,6 +198,11 @@ impl WindowGpu {
         self.last.as_ref().map(|o| o.timings.pipeline_ms)
     }
 
+    /// The runner's timings of the last frame drawn.
+    pub fn last_timings(&self) -> Option<&crate::render::RenderTimings> {
+        self.last.as_ref().map(|o| &o.timings)
+    }
+
     /// Writes the last frame drawn as PNG, through the runner's writer.
     pub fn screenshot(&mut self, path: &Path) -> Result<(), ViewerError> {
         let last = self.last.as_ref().ok_or(ViewerError::NothingDrawn)?;

@@ -360,6 +360,11 @@ impl App {
         self.state.frame_time = Some(now - start);
         if self.config.report_latency {
             self.outcome.frame_times.push(now - start);
+            if let Some(t) = self.gpu.as_ref().and_then(|g| g.last_timings()) {
+                self.outcome
+                    .render_ms
+                    .push((t.total_ms, t.submit_wait_ms, t.readback_ms));
+            }
         }
         let changed = std::mem::take(&mut self.dirty);
         if std::mem::take(&mut self.awaiting_frame) {
@@ -512,6 +517,10 @@ impl ApplicationHandler<Wake> for App {
                     .deadline()
                     .unwrap_or_else(|| Instant::now() + Duration::from_millis(100));
                 event_loop.set_control_flow(ControlFlow::WaitUntil(wake));
+            } else if let Some(deadline) = self.debounce.deadline() {
+                // A save is being debounced: a frame now would only delay the
+                // reload past the deadline, so wait for it and draw after.
+                event_loop.set_control_flow(ControlFlow::WaitUntil(deadline));
             } else if self.dirty
                 || self.config.frames.is_some()
                 || self.waiting.is_some()
@@ -520,12 +529,8 @@ impl ApplicationHandler<Wake> for App {
                 event_loop.set_control_flow(ControlFlow::Poll);
                 w.request_redraw();
             } else {
-                // A still scene: sleep until an input or file event, or the end
-                // of a pending debounce.
-                event_loop.set_control_flow(match self.debounce.deadline() {
-                    Some(d) => ControlFlow::WaitUntil(d),
-                    None => ControlFlow::Wait,
-                });
+                // A still scene: sleep until an input or file event.
+                event_loop.set_control_flow(ControlFlow::Wait);
             }
         }
     }
