@@ -156,6 +156,8 @@ pub enum AdaptProblem {
     WrongVersion { found: String },
     #[error("uniform `{name}` is an array; the framework interface takes single values only")]
     UniformArray { name: String },
+    #[error("uniform block `{name}`: the framework takes loose uniforms (`uniform vec3 name;`), which it gathers into one block itself")]
+    UniformBlock { name: String },
     #[error(
         "uniform `{name}` has type `{ty}`; uniforms are scalars, vectors, matrices or samplers"
     )]
@@ -402,7 +404,9 @@ pub fn adapt_pair(
     let mut vin_locs = HashMap::new();
     let mut next = 0;
     for d in &vs.inputs {
-        let loc = if opts.free_interface {
+        let loc = if let Some(l) = d.location {
+            l
+        } else if opts.free_interface {
             let l = next;
             next += d.slots;
             l
@@ -496,31 +500,6 @@ pub fn adapt_pair(
         }
     }
     let (frag_outputs, fragment_output) = fragment_outputs(&fs);
-    if !opts.free_interface && fs.version == Version::Glsl150 {
-        if fs.outputs.len() > 1 {
-            errors.push(diagnostic(
-                &fin,
-                &AdaptProblem::FragmentOutputCount {
-                    count: fs.outputs.len(),
-                },
-                Some(fs.outputs[1].span.clone()),
-            ));
-        }
-        if let Some(o) = fs.outputs.first() {
-            if !matches!(o.ty.as_str(), "vec3" | "vec4") || o.array.is_some() || o.is_block {
-                errors.push(diagnostic(
-                    &fin,
-                    &AdaptProblem::FragmentOutputType {
-                        name: o.name.clone(),
-                        found: shape(o),
-                    },
-                    Some(o.span.clone()),
-                ));
-            }
-        } else if !rewrite::uses_frag_color(&fs) {
-            errors.push(diagnostic(&fin, &AdaptProblem::NoFragmentOutput, None));
-        }
-    }
     if !errors.is_empty() {
         return Err(errors);
     }
@@ -592,7 +571,9 @@ pub fn adapt_stage(
             .map(|d| {
                 (
                     d.name.clone(),
-                    interface::vertex_input(&d.name).map_or(0, |v| v.location),
+                    d.location
+                        .or(interface::vertex_input(&d.name).map(|v| v.location))
+                        .unwrap_or(0),
                 )
             })
             .collect()
@@ -669,6 +650,10 @@ fn varying_locations(list: &[IoDecl], declaration_order: bool) -> HashMap<String
     let mut out = HashMap::new();
     for d in order {
         if out.contains_key(&d.name) {
+            continue;
+        }
+        if let Some(l) = d.location {
+            out.insert(d.name.clone(), l);
             continue;
         }
         out.insert(d.name.clone(), next);
@@ -760,6 +745,33 @@ fn framework_checks(scan: &StageScan, stage: Stage) -> Vec<Located> {
                 },
                 Some(s.span.clone()),
             ));
+        }
+    }
+    if stage == Stage::Fragment {
+        if let Some(extra) = scan.outputs.get(1) {
+            errors.push((
+                AdaptProblem::FragmentOutputCount {
+                    count: scan.outputs.len(),
+                },
+                Some(extra.span.clone()),
+            ));
+        }
+        match scan.outputs.first() {
+            Some(o)
+                if !matches!(o.ty.as_str(), "vec3" | "vec4") || o.array.is_some() || o.is_block =>
+            {
+                errors.push((
+                    AdaptProblem::FragmentOutputType {
+                        name: o.name.clone(),
+                        found: shape(o),
+                    },
+                    Some(o.span.clone()),
+                ));
+            }
+            None if !rewrite::uses_frag_color(scan) => {
+                errors.push((AdaptProblem::NoFragmentOutput, None));
+            }
+            _ => {}
         }
     }
     if stage == Stage::Vertex {
