@@ -9,7 +9,7 @@
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 
 use super::bindings::{sampler_kind, SamplerKind, StageScan, Version};
-use super::declarations::{Item, Storage};
+use super::declarations::{GlobalDecl, Item, Storage};
 use super::gaps;
 use super::source_map::{apply, Edit};
 use super::{AdaptProblem, AdaptedStage, Located, StagePlan};
@@ -132,7 +132,7 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
             warnings.push((
                 AdaptProblem::Deprecated {
                     old: old.into(),
-                    new: new.into(),
+                    new: new.to_string(),
                 },
                 Some(span),
             ));
@@ -173,6 +173,9 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
         }
     }
 
+    // Edits that must come before others at the same place (a fragment stage
+    // assembles its matrix varyings before moved initialisers read them).
+    let mut early = Vec::new();
     // Inputs and outputs: explicit locations, one declaration per declarator.
     for item in &s.items {
         let Item::Decl(d) = item else { continue };
@@ -185,7 +188,7 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
         if let Some(st) = d.storage_tok {
             let word = t.s(st);
             if word == "attribute" || word == "varying" {
-                deprecated(word, storage, t.span(st), &mut warnings);
+                deprecated(word, &format!("`{storage}`"), t.span(st), &mut warnings);
                 edits.push(Edit::replace(t.span(st), storage));
             }
         }
@@ -212,6 +215,24 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
             })
             .collect();
         let qualifiers = qualifiers.join(" ");
+        let varying = (plan.stage == Stage::Vertex) != is_input;
+        if let (true, [decl]) = (varying, d.declarators.as_slice()) {
+            if let Some(columns) = matrix_columns(&d.ty).filter(|_| decl.array.is_none()) {
+                let name = plan.keyword_renames.get(&decl.name).unwrap_or(&decl.name);
+                split_matrix_varying(
+                    s,
+                    plan,
+                    d,
+                    name,
+                    columns,
+                    location(&decl.name),
+                    &qualifiers,
+                    &mut edits,
+                    &mut early,
+                );
+                continue;
+            }
+        }
         for (k, decl) in d.declarators.iter().enumerate() {
             let layout = format!("layout(location = {}) ", location(&decl.name));
             if k == 0 {
@@ -339,7 +360,8 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
                 continue;
             }
             let name = plan.keyword_renames.get(word).map_or(word, String::as_str);
-            let whole_arg = matches!(t.s(i - 1), "(" | ",") && matches!(t.s(i + 1), ")" | ",");
+            let whole_arg = matches!(i.checked_sub(1).map_or("", |k| t.s(k)), "(" | ",")
+                && matches!(t.s(i + 1), ")" | ",");
             let to_user_function = calls.last().and_then(|(callee, arg)| {
                 let callee = callee.as_ref()?;
                 let overloads = s.functions.get(callee)?;
@@ -378,7 +400,7 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
             if word == "gl_FragColor" {
                 deprecated(
                     "gl_FragColor",
-                    "an `out vec4` declaration",
+                    "a declared `out vec4`",
                     t.span(i),
                     &mut warnings,
                 );
@@ -402,7 +424,7 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
                 }
                 if args == 2 {
                     if legacy.is_some() {
-                        deprecated(word, "texture", t.span(i), &mut warnings);
+                        deprecated(word, "`texture`", t.span(i), &mut warnings);
                     }
                     edits.push(Edit::replace(t.span(i), "textureLod"));
                     edits.push(Edit::insert(t.span(close).start, ", 0.0"));
@@ -416,7 +438,7 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
                 .find(|(old, _)| *old == word)
             {
                 if !s.functions.contains_key(word) {
-                    deprecated(word, new, t.span(i), &mut warnings);
+                    deprecated(word, &format!("`{new}`"), t.span(i), &mut warnings);
                     edits.push(Edit::replace(t.span(i), *new));
                     continue;
                 }
@@ -428,7 +450,8 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
             }
         }
     }
-    let (text, source_map) = apply(s.text, edits);
+    early.extend(edits);
+    let (text, source_map) = apply(s.text, early);
     renames.sort();
     renames.dedup();
     (
@@ -440,6 +463,75 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
         },
         warnings,
     )
+}
+
+/// The column count of a square matrix type.
+pub fn matrix_columns(ty: &str) -> Option<usize> {
+    match ty {
+        "mat2" => Some(2),
+        "mat3" => Some(3),
+        "mat4" => Some(4),
+        _ => None,
+    }
+}
+
+/// A matrix varying travels as its columns: naga cannot pass matrices between
+/// stages. `out mat3 m;` becomes a private `mat3 m;` plus one `vec3` output per
+/// column at consecutive locations (the locations the matrix would take), copied
+/// from `m` wherever `main` ends; a fragment stage assembles `m` from the columns
+/// at the start of `main`.
+#[allow(clippy::too_many_arguments)]
+fn split_matrix_varying(
+    s: &StageScan,
+    plan: &StagePlan,
+    d: &GlobalDecl,
+    name: &str,
+    columns: usize,
+    location: u32,
+    qualifiers: &str,
+    edits: &mut Vec<Edit>,
+    early: &mut Vec<Edit>,
+) {
+    let t = &s.toks;
+    let cols: Vec<String> = (0..columns)
+        .map(|k| fresh_name(&format!("{name}_c{k}"), &s.idents))
+        .collect();
+    let mut text = format!("{} {name};", d.ty);
+    for (k, col) in cols.iter().enumerate() {
+        text.push_str(&format!(
+            " layout(location = {}) {qualifiers} vec{columns} {col};",
+            location + k as u32
+        ));
+    }
+    edits.push(Edit::replace(t.range(d.first, d.last), text));
+    let Some((open, close)) = s.functions.get("main").and_then(|m| {
+        m.iter().find_map(|&fi| match s.items.get(fi) {
+            Some(Item::Function(f)) => f.body,
+            _ => None,
+        })
+    }) else {
+        return;
+    };
+    if plan.stage == Stage::Fragment {
+        early.push(Edit::insert(
+            t.span(open).end,
+            format!(" {name} = {}({});", d.ty, cols.join(", ")),
+        ));
+        return;
+    }
+    let copies: String = cols
+        .iter()
+        .enumerate()
+        .map(|(k, col)| format!(" {col} = {name}[{k}];"))
+        .collect();
+    for i in open + 1..close {
+        if t.s(i) == "return" {
+            let end = t.find_at_depth0(i, close, |w| w == ";");
+            edits.push(Edit::insert(t.span(i).start, format!("{{{copies} ")));
+            edits.push(Edit::insert(t.span(end).end, " }"));
+        }
+    }
+    edits.push(Edit::insert(t.span(close).start, format!("{copies} ")));
 }
 
 /// Whether token `i` is the name in a local declaration (`vec3 name = ...`), so

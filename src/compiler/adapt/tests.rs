@@ -580,7 +580,17 @@ fn varyings_get_locations_by_name_in_both_stages() {
         .iter()
         .map(|v| (v.name.as_str(), v.location))
         .collect();
-    assert_eq!(locs, [("a_first", 0), ("frame", 1), ("id", 4), ("uv", 5)]);
+    assert_eq!(
+        locs,
+        [
+            ("a_first", 0),
+            ("frame[0]", 1),
+            ("frame[1]", 2),
+            ("frame[2]", 3),
+            ("id", 4),
+            ("uv", 5)
+        ]
+    );
     assert!(
         p.vertex
             .text
@@ -595,18 +605,22 @@ fn varyings_get_locations_by_name_in_both_stages() {
         "{}",
         p.fragment.text
     );
+    // naga cannot pass matrices between stages (not IO-shareable), so the
+    // matrix travels as its three columns, at the locations it takes.
+    assert!(p.fragment.text.contains("mat3 frame; layout(location = 1) in vec3 frame_c0; layout(location = 2) in vec3 frame_c1; layout(location = 3) in vec3 frame_c2;"), "{}", p.fragment.text);
     assert!(p
         .fragment
         .text
-        .contains("layout(location = 1) in mat3 frame;"));
-    assert_eq!(p.declared.varyings[2].interpolation, "flat");
-    // naga cannot pass matrices between stages (not IO-shareable); glslang can,
-    // and the driver falls back to it.
-    for s in [&p.vertex, &p.fragment] {
-        if let Some(Err(e)) = glslang_accepts(s) {
-            panic!("{e}");
-        }
-    }
+        .contains("void main() { frame = mat3(frame_c0, frame_c1, frame_c2);"));
+    assert!(
+        p.vertex
+            .text
+            .contains(" frame_c0 = frame[0]; frame_c1 = frame[1]; frame_c2 = frame[2]; }"),
+        "{}",
+        p.vertex.text
+    );
+    assert_eq!(p.declared.varyings[4].interpolation, "flat");
+    both_compile(&p);
 }
 
 #[test]
@@ -848,6 +862,17 @@ fn members_elements_and_components_passed_as_out_arguments_go_through_temporarie
     assert!(t.contains("if (r > 0.0) { float shadelab_tmp4 = arr[0]; twice(shadelab_tmp4); arr[0] = shadelab_tmp4; }"), "{t}");
     // naga's SPIR-V writer panics on the original form; here it writes SPIR-V.
     both_compile(&p);
+    let raw = AdaptedStage {
+        stage: Stage::Fragment,
+        text: "#version 450\nlayout(location = 0) out vec4 color;\nstruct S { float v; };\n\
+               void twice(inout float x) { x *= 2.0; }\n\
+               void main() { S s; s.v = 1.0; twice(s.v); color = vec4(s.v); }\n"
+            .into(),
+        source_map: SourceMap::default(),
+        renames: Vec::new(),
+    };
+    let e = naga_accepts(&raw).unwrap_err();
+    assert!(e.contains("panicked"), "{e}");
 }
 
 #[test]
@@ -1068,6 +1093,15 @@ fn never_panics_on_hostile_input() {
     survive(b"", b"");
     survive(b"#version 150", b"#version 150 core");
     survive(&[0xff, 0xfe, 0x00, 0x80], FS.as_bytes());
+    // Names the other stage declares, as the very first token here.
+    survive(
+        b"#version 150\nuniform sampler2D tex; uniform bool b;\n",
+        b"#version 150\ntex b",
+    );
+    survive(
+        b"#version 150\ntex b",
+        b"#version 150\nuniform sampler2D tex; uniform bool b;\n",
+    );
     survive(
         format!("{v150}uniform float a = 1.0; /* never closed").as_bytes(),
         FS.as_bytes(),
@@ -1134,7 +1168,8 @@ fn never_panics_on_hostile_input() {
         "\u{e9}",
     ];
     let mut rng = XorShift(0x9e37_79b9_7f4a_7c15);
-    for round in 0..400 {
+    let mut previous = String::from(v150);
+    for round in 0..600 {
         let len = (rng.next() % 200) as usize;
         let mut text = String::from(v150);
         let mut bytes = Vec::new();
@@ -1143,12 +1178,16 @@ fn never_panics_on_hostile_input() {
             text.push(' ');
             bytes.push(rng.next() as u8);
         }
-        if round % 2 == 0 {
-            survive(text.as_bytes(), FS.as_bytes());
-            survive(VS.as_bytes(), text.as_bytes());
-        } else {
-            survive(&bytes, text.as_bytes());
+        match round % 3 {
+            0 => {
+                survive(text.as_bytes(), FS.as_bytes());
+                survive(VS.as_bytes(), text.as_bytes());
+            }
+            1 => survive(&bytes, text.as_bytes()),
+            // Two soups: names declared in one stage and used in the other.
+            _ => survive(previous.as_bytes(), text.as_bytes()),
         }
+        previous = text;
     }
 }
 
@@ -1243,4 +1282,210 @@ fn deep_nesting_and_huge_declaration_lists_stay_bounded() {
         5_000,
         "one no-initialiser warning per uniform"
     );
+}
+
+// ---- the whole adapted text ----
+
+/// A pair that uses most rules at once; its adapted text is committed, so any
+/// change to what the compilers see shows up in review.
+#[test]
+fn adapted_text_of_a_pair_that_uses_most_rules() {
+    let vs = "#version 150\n\
+// Per-vertex lighting inputs.\n\
+uniform mat4 ModelViewProjection;\n\
+uniform mat3 NormalMatrix;\n\
+uniform sampler2D height;\n\
+attribute vec3 position;\n\
+in vec3 normal, color;\n\
+varying vec3 vColor;\n\
+flat out int side;\n\
+out vec3 n;\n\
+void main() {\n\
+    vColor = color;\n\
+    side = normal.z > 0.0 ? 1 : 0;\n\
+    n = NormalMatrix * normal;\n\
+    float h = texture2D(height, position.xy).r;\n\
+    gl_Position = ModelViewProjection * vec4(position + h * normal, 1.0);\n\
+}\n";
+    let fs = "#version 150\n\
+uniform vec3 light_direction;\n\
+uniform float shininess = 32.0;\n\
+uniform bool toon = false;\n\
+uniform sampler2D texNormalMap;\n\
+varying vec3 vColor;\n\
+flat in int side;\n\
+in vec3 n;\n\
+vec3 L = normalize(light_direction);\n\
+float sample = 0.0;\n\
+bool lit(vec3 m) { sample += 1.0; return dot(m, L) > 0.0; }\n\
+float band(float x) { if (x < 0.5) return 0; return 1; }\n\
+void bump(inout float v) { v = v * 0.5 + 0.5; }\n\
+void main() {\n\
+    vec3 m = normalize(n + texture2D(texNormalMap, n.xy).xyz * 2.0 - 1.0);\n\
+    float whole;\n\
+    float d = modf(max(dot(m, L), 0.0) * 4.0, whole) + whole;\n\
+    vec3 c = vColor;\n\
+    bump(c.y);\n\
+    if (toon && lit(m)) d = band(d);\n\
+    gl_FragColor = vec4(c * pow(d, shininess / 32.0) * float(side), 1.0);\n\
+}\n";
+    let p = ok_pair(vs, fs);
+    both_compile(&p);
+    let mut shown = format!(
+        "---- vertex ----\n{}\n---- fragment ----\n{}\n---- warnings ----\n",
+        p.vertex.text, p.fragment.text
+    );
+    for w in &p.warnings {
+        shown.push_str(&format!(
+            "{}:{}:{}: {}\n",
+            w.file.display(),
+            w.line.unwrap_or(0),
+            w.column.unwrap_or(0),
+            w.message
+        ));
+    }
+    insta::assert_snapshot!(shown);
+}
+
+/// Every call of the function named `callee` in `main`, with whether it sits
+/// inside a branch (`if`), as naga's IR has it.
+fn calls_in_branches(text: &str, callee: &str) -> Vec<bool> {
+    use naga::Statement;
+    fn walk(
+        module: &naga::Module,
+        block: &naga::Block,
+        callee: &str,
+        in_branch: bool,
+        out: &mut Vec<bool>,
+    ) {
+        for st in block.iter() {
+            match st {
+                Statement::Call { function, .. }
+                    if module.functions[*function].name.as_deref() == Some(callee) =>
+                {
+                    out.push(in_branch);
+                }
+                Statement::If { accept, reject, .. } => {
+                    walk(module, accept, callee, true, out);
+                    walk(module, reject, callee, true, out);
+                }
+                Statement::Block(b) => walk(module, b, callee, in_branch, out),
+                _ => {}
+            }
+        }
+    }
+    let module = naga::front::glsl::Frontend::default()
+        .parse(
+            &naga::front::glsl::Options::from(naga::ShaderStage::Fragment),
+            text,
+        )
+        .expect("naga parses it");
+    let mut out = Vec::new();
+    // naga's entry point wraps the shader's `main`, which is a module function.
+    for (_, f) in module.functions.iter() {
+        if f.name.as_deref() == Some("main") {
+            walk(&module, &f.body, callee, false, &mut out);
+        }
+    }
+    out
+}
+
+#[test]
+fn short_circuit_rewrite_puts_the_call_behind_a_branch_in_naga() {
+    let body = "bool probe(float x) { return x > 0.0; }\n\
+                void main() { bool a = n.x > 0.5 && probe(n.y); color = vec4(float(a)); }\n";
+    // As written (in 450 form), naga calls `probe` unconditionally: the gap.
+    let raw = format!(
+        "#version 450\nlayout(location = 0) in vec3 n;\nlayout(location = 0) out vec4 color;\n{body}"
+    );
+    assert_eq!(calls_in_branches(&raw, "probe"), [false]);
+    // Adapted, the call only runs when the left side is true.
+    let p = gap_pair(body);
+    assert_eq!(calls_in_branches(&p.fragment.text, "probe"), [true]);
+}
+
+/// (whether the global `name` kept an initialiser, whether naga's `main` stores
+/// to it at its top level).
+fn global_setup(text: &str, name: &str) -> (bool, bool) {
+    let module = naga::front::glsl::Frontend::default()
+        .parse(
+            &naga::front::glsl::Options::from(naga::ShaderStage::Fragment),
+            text,
+        )
+        .expect("naga parses it");
+    let (handle, global) = module
+        .global_variables
+        .iter()
+        .find(|(_, g)| g.name.as_deref() == Some(name))
+        .expect("the global exists");
+    let main = module
+        .functions
+        .iter()
+        .find(|(_, f)| f.name.as_deref() == Some("main"))
+        .map(|(_, f)| f)
+        .expect("main exists");
+    let stored = main.body.iter().any(|st| match st {
+        naga::Statement::Store { pointer, .. } => {
+            matches!(main.expressions[*pointer], naga::Expression::GlobalVariable(h) if h == handle)
+        }
+        _ => false,
+    });
+    (global.init.is_some(), stored)
+}
+
+#[test]
+fn moved_global_initialiser_is_stored_by_main_in_naga() {
+    let decls = "layout(location = 0) in vec3 n;\nlayout(location = 0) out vec4 color;\n";
+    let body = "vec3 L = normalize(n);\nvoid main() { color = vec4(L, 1.0); }\n";
+    // As written, naga keeps neither an initialiser nor a store: `L` reads 0.
+    let raw = format!("#version 450\n{decls}{body}");
+    assert_eq!(global_setup(&raw, "L"), (false, false));
+    let p = gap_pair(body);
+    assert_eq!(global_setup(&p.fragment.text, "L"), (false, true));
+}
+
+#[test]
+fn each_closed_gap_is_one_naga_has_unadapted() {
+    // The same forms in hand-written 450 (explicit layouts), without the
+    // adapter's rewrites: naga refuses each one (or panics writing SPIR-V).
+    let head =
+        "#version 450\nlayout(location = 0) in vec3 n;\nlayout(location = 0) out vec4 color;\n";
+    let cases = [
+        "void main() { float w; color = vec4(modf(n.x, w)); }",
+        "void main() { mat2 m = matrixCompMult(mat2(1.0), mat2(2.0)); color = vec4(m[0], 0.0, 1.0); }",
+        "float f(float x) { return 0; }\nvoid main() { color = vec4(f(n.x)); }",
+        "void main() { float sample = n.x; color = vec4(sample); }",
+        "float f(const in float x) { return x; }\nvoid main() { color = vec4(f(n.x)); }",
+    ];
+    for body in cases {
+        let raw = AdaptedStage {
+            stage: Stage::Fragment,
+            text: format!("{head}{body}\n"),
+            source_map: SourceMap::default(),
+            renames: Vec::new(),
+        };
+        assert!(naga_accepts(&raw).is_err(), "naga accepted: {body}");
+        // The 1.50 form through the adapter compiles.
+        let p = gap_pair(&format!("{body}\n"));
+        naga_accepts(&p.fragment).unwrap();
+    }
+}
+
+#[test]
+fn a_matrix_varying_is_copied_out_on_every_exit_of_main() {
+    let vs = "#version 150\nin vec3 position;\nflat out mat2 m;\n\
+              void main() { m = mat2(position.x); gl_Position = vec4(position, 1.0); if (position.z > 1.0) return; m[1] = vec2(0.0); }\n";
+    let fs = "#version 150\nflat in mat2 m;\nout vec4 color;\nvoid main() { color = vec4(m[0], m[1]); }\n";
+    let p = ok_pair(vs, fs);
+    let t = &p.vertex.text;
+    assert!(t.contains("mat2 m; layout(location = 0) flat out vec2 m_c0; layout(location = 1) flat out vec2 m_c1;"), "{t}");
+    assert!(
+        t.contains("if (position.z > 1.0) { m_c0 = m[0]; m_c1 = m[1]; return; }"),
+        "{t}"
+    );
+    assert!(
+        t.contains("m[1] = vec2(0.0);  m_c0 = m[0]; m_c1 = m[1]; }"),
+        "{t}"
+    );
+    both_compile(&p);
 }
