@@ -27,6 +27,7 @@ pub mod reference;
 pub mod render;
 pub mod scene;
 pub mod texture;
+pub mod viewer;
 
 /// A mistake in how shadelab was called (bad flag value, unknown name): exit code 2.
 #[derive(Debug, thiserror::Error)]

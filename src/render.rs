@@ -14,6 +14,7 @@
 use ash::vk;
 use serde::Serialize;
 use std::collections::{BTreeMap, HashMap};
+use std::ffi::CStr;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -99,6 +100,10 @@ pub struct RendererOptions {
     /// Use VK_EXT_depth_clip_control where offered; `false` forces the projection
     /// fix-up (`DepthMapping::ProjectionFixup`), as on devices without it.
     pub depth_clip_control: bool,
+    /// Instance extensions besides shadelab's own (the viewer's surface ones).
+    pub instance_extensions: Vec<&'static CStr>,
+    /// Device extensions besides shadelab's own (the viewer's swapchain).
+    pub device_extensions: Vec<&'static CStr>,
 }
 
 impl Default for RendererOptions {
@@ -110,6 +115,8 @@ impl Default for RendererOptions {
             fence_timeout: Duration::from_secs(5),
             max_target_bytes: 4 << 30,
             depth_clip_control: true,
+            instance_extensions: Vec::new(),
+            device_extensions: Vec::new(),
         }
     }
 }
@@ -203,8 +210,13 @@ pub struct Renderer {
 impl Renderer {
     pub fn new(options: RendererOptions) -> Result<Self, GpuError> {
         let start = Instant::now();
-        let instance = Instance::new(options.validation)?;
-        let device = Device::new(instance, options.device_index, options.depth_clip_control)?;
+        let instance = Instance::with_extensions(options.validation, &options.instance_extensions)?;
+        let device = Device::with_extensions(
+            instance,
+            options.device_index,
+            options.depth_clip_control,
+            &options.device_extensions,
+        )?;
         let cache = PipelineCache::new(&device, options.cache_dir.as_deref())?;
         Ok(Renderer {
             pipelines: HashMap::new(),
@@ -213,6 +225,12 @@ impl Renderer {
             options,
             startup: start.elapsed(),
         })
+    }
+
+    /// The device, for code that records its own commands beside the renderer's
+    /// (the viewer's copy into the window).
+    pub fn device(&self) -> &Arc<Device> {
+        &self.device
     }
 
     /// The device picked and why (for `--verbose`).

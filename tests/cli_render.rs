@@ -15,6 +15,9 @@ fn shadelab(dir: &Path, args: &[&str]) -> Output {
         .current_dir(dir)
         .args(args)
         .env("XDG_CACHE_HOME", dir.join("cache"))
+        // With a display the default command opens the viewer instead.
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
         .output()
         .unwrap()
 }

@@ -8,6 +8,7 @@ mod compare;
 mod devices;
 mod reference;
 mod render;
+mod view;
 
 use clap::{Parser, Subcommand};
 use shadelab::{exit, UsageError};
@@ -49,6 +50,8 @@ enum Command {
     Reference(reference::ReferenceArgs),
     /// Render a scene on the GPU and measure it against the f64 reference.
     Accuracy(accuracy::AccuracyArgs),
+    /// Open the interactive viewer: live reload, camera, light, parameters.
+    View(Box<view::ViewArgs>),
 }
 
 pub fn main() -> ExitCode {
@@ -65,9 +68,17 @@ pub fn main() -> ExitCode {
     };
     let command = match (cli.command, cli.default) {
         (Some(c), _) => c,
-        // The seam for the interactive viewer: until it exists (and whenever no
-        // display is available) the default command renders to a file.
-        (None, Some(args)) => Command::Render(Box::new(args)),
+        // The default command opens the viewer when a display is available and
+        // no output file was asked for; else it renders to a file.
+        (None, Some(args)) => {
+            let wants_file = args.output.is_some() || args.float.is_some() || args.json;
+            match view::ViewArgs::from_render(&args) {
+                Some(view) if !wants_file && shadelab::viewer::display_available() => {
+                    Command::View(Box::new(view))
+                }
+                _ => Command::Render(Box::new(args)),
+            }
+        }
         (None, None) => {
             let _ = <Cli as clap::CommandFactory>::command().print_help();
             return ExitCode::from(exit::USAGE);
@@ -85,6 +96,7 @@ pub fn main() -> ExitCode {
         Command::Render(args) => render::run(*args),
         Command::Reference(args) => reference::run(&args),
         Command::Accuracy(args) => accuracy::run(&args),
+        Command::View(args) => view::run(&args),
     };
     match result {
         Ok(code) => code,

@@ -1,0 +1,515 @@
+//! The viewer under a real X server (Xvfb) on lavapipe with validation on: each
+//! test starts its own Xvfb and runs the `shadelab view` binary with a script.
+//! Without Xvfb the tests say so and skip.
+
+use std::io::{BufRead, BufReader};
+use std::path::Path;
+use std::process::{Child, Command, Output, Stdio};
+
+/// A private X server, stopped when dropped.
+struct Xvfb {
+    child: Child,
+    display: String,
+}
+
+impl Xvfb {
+    /// Starts Xvfb on a free display, or `None` (with the reason printed) when
+    /// it is not installed.
+    fn start() -> Option<Xvfb> {
+        let found = Command::new("sh")
+            .args(["-c", "command -v Xvfb"])
+            .output()
+            .map(|o| o.status.success())
+            .unwrap_or(false);
+        if !found {
+            eprintln!("SKIPPED: Xvfb is not installed (tools/setup installs the xvfb package)");
+            return None;
+        }
+        // -displayfd: the server picks a free display and writes its number.
+        let mut child = Command::new("Xvfb")
+            .args([
+                "-displayfd",
+                "1",
+                "-screen",
+                "0",
+                "1280x1024x24",
+                "-nolisten",
+                "tcp",
+            ])
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("Xvfb is installed but does not start");
+        let mut line = String::new();
+        BufReader::new(child.stdout.take().unwrap())
+            .read_line(&mut line)
+            .expect("Xvfb prints its display number");
+        let number = line.trim();
+        assert!(!number.is_empty(), "Xvfb did not report a display");
+        Some(Xvfb {
+            child,
+            display: format!(":{number}"),
+        })
+    }
+}
+
+impl Drop for Xvfb {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+/// A working folder with a copy of the repository's shaders.
+fn workdir() -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    let glsl = Path::new(env!("CARGO_MANIFEST_DIR")).join("glsl");
+    std::fs::create_dir(dir.path().join("glsl")).unwrap();
+    for entry in std::fs::read_dir(&glsl).into_iter().flatten().flatten() {
+        std::fs::copy(
+            entry.path(),
+            dir.path().join("glsl").join(entry.file_name()),
+        )
+        .unwrap();
+    }
+    dir
+}
+
+fn shadelab(dir: &Path, display: Option<&str>, args: &[&str]) -> Output {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_shadelab"));
+    cmd.current_dir(dir).args(args);
+    // Pipeline and compile caches stay inside the test's folder.
+    cmd.env("XDG_CACHE_HOME", dir.join("cache"));
+    cmd.env_remove("WAYLAND_DISPLAY");
+    match display {
+        Some(d) => cmd.env("DISPLAY", d),
+        None => cmd.env_remove("DISPLAY"),
+    };
+    cmd.output().expect("shadelab runs")
+}
+
+fn text(out: &Output) -> (String, String) {
+    (
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// Runs `shadelab view` with validation and a script; asserts a clean exit.
+fn view_ok(x: &Xvfb, dir: &Path, script: &str, extra: &[&str]) -> String {
+    let script_path = dir.join("script.txt");
+    std::fs::write(&script_path, script).unwrap();
+    let mut args = vec![
+        "view",
+        "phong_b",
+        "bunny.obj",
+        "--validation",
+        "--script",
+        "script.txt",
+    ];
+    args.extend_from_slice(extra);
+    let out = shadelab(dir, Some(&x.display), &args);
+    let (stdout, stderr) = text(&out);
+    assert!(
+        out.status.success(),
+        "exit {:?}\nstdout:\n{stdout}\nstderr:\n{stderr}",
+        out.status.code()
+    );
+    assert!(
+        !stdout.to_lowercase().contains("validation")
+            && !stderr.to_lowercase().contains("validation"),
+        "validation messages:\n{stdout}\n{stderr}"
+    );
+    stdout
+}
+
+#[test]
+fn the_window_opens_draws_n_frames_and_closes_cleanly() {
+    let Some(x) = Xvfb::start() else { return };
+    let dir = workdir();
+    let stdout = view_ok(
+        &x,
+        dir.path(),
+        "frame 2\ntitle\nkey h\n",
+        &["--frames", "12"],
+    );
+    assert!(stdout.contains("12 frames drawn"), "{stdout}");
+    assert!(
+        stdout.contains("shadelab view keys:") && stdout.contains("SPACE"),
+        "H prints the key map: {stdout}"
+    );
+    assert!(stdout.contains("title: shadelab: Phong_b"), "{stdout}");
+}
+
+#[test]
+fn quitting_from_the_script_closes_cleanly_before_the_frame_limit() {
+    let Some(x) = Xvfb::start() else { return };
+    let dir = workdir();
+    let stdout = view_ok(
+        &x,
+        dir.path(),
+        "frame 3\nkey escape\n",
+        &["--frames", "1000"],
+    );
+    let drawn: u64 = stdout
+        .lines()
+        .find_map(|l| l.strip_suffix(" frames drawn")?.parse().ok())
+        .expect("frame count printed");
+    assert!((3..1000).contains(&drawn), "{drawn}");
+}
+
+#[test]
+fn a_broken_script_is_a_usage_error_with_file_and_line() {
+    let dir = workdir();
+    std::fs::write(dir.path().join("bad.txt"), "frame 1\nkey enter\n").unwrap();
+    let out = shadelab(
+        dir.path(),
+        None,
+        &["view", "phong_b", "bunny.obj", "--script", "bad.txt"],
+    );
+    let (_, stderr) = text(&out);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("bad.txt:2: unknown key `enter`"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn an_unknown_pair_suggests_the_closest() {
+    let dir = workdir();
+    let out = shadelab(dir.path(), None, &["view", "phong_bb", "bunny.obj"]);
+    let (_, stderr) = text(&out);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("Phong_b"), "{stderr}");
+}
+
+#[test]
+fn without_a_display_the_viewer_says_so_and_fails() {
+    let dir = workdir();
+    let out = shadelab(
+        dir.path(),
+        None,
+        &["view", "phong_b", "bunny.obj", "--frames", "1"],
+    );
+    let (_, stderr) = text(&out);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("cannot open a window"), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}
+
+/// An RGB8 image read back from a PNG the viewer wrote.
+struct Png {
+    width: u32,
+    height: u32,
+    rgb: Vec<u8>,
+}
+
+fn png(path: &Path) -> Png {
+    let img = image::open(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .to_rgb8();
+    Png {
+        width: img.width(),
+        height: img.height(),
+        rgb: img.into_raw(),
+    }
+}
+
+impl Png {
+    /// Pixels that are not the (black) background.
+    fn coverage(&self) -> f64 {
+        let lit = self
+            .rgb
+            .chunks_exact(3)
+            .filter(|p| p.iter().any(|&c| c > 8))
+            .count();
+        lit as f64 / (self.width * self.height) as f64
+    }
+
+    /// Mean of each channel over the lit pixels.
+    fn mean_lit(&self) -> [f64; 3] {
+        let lit: Vec<&[u8]> = self
+            .rgb
+            .chunks_exact(3)
+            .filter(|p| p.iter().any(|&c| c > 8))
+            .collect();
+        let n = lit.len().max(1) as f64;
+        [0, 1, 2].map(|c| lit.iter().map(|p| p[c] as f64).sum::<f64>() / n)
+    }
+
+    fn max_difference(&self, other: &Png) -> u8 {
+        assert_eq!((self.width, self.height), (other.width, other.height));
+        self.rgb
+            .iter()
+            .zip(&other.rgb)
+            .map(|(a, b)| a.abs_diff(*b))
+            .max()
+            .unwrap_or(0)
+    }
+}
+
+/// The fragment shader with its output multiplied by `tint` (or, with `broken`,
+/// a missing semicolon on line 27).
+fn phong_b_variant(dir: &Path, tint: &str, broken: bool) -> String {
+    let fs = std::fs::read_to_string(dir.join("glsl/fsPhong_b.txt")).unwrap();
+    let last = "frag_color = vec4(vertex_color * (ka + kd * NL) + ks * spec, 1.0);";
+    assert!(fs.contains(last), "fsPhong_b.txt changed; update the test");
+    let new = if broken {
+        "frag_color = vec4(vertex_color * (ka + kd * NL) + ks * spec, 1.0)".to_string()
+    } else {
+        format!("frag_color = vec4(vertex_color * (ka + kd * NL) + ks * spec, 1.0) * {tint};")
+    };
+    fs.replace(last, &new)
+}
+
+#[test]
+fn the_screenshot_matches_render_for_the_same_scene() {
+    let Some(x) = Xvfb::start() else { return };
+    let dir = workdir();
+    view_ok(
+        &x,
+        dir.path(),
+        "",
+        &[
+            "--size",
+            "256x192",
+            "--frames",
+            "3",
+            "--screenshot",
+            "view.png",
+        ],
+    );
+    let shot = png(&dir.path().join("view.png"));
+    assert_eq!((shot.width, shot.height), (256, 192));
+
+    // The same scene through the library, as `shadelab render` draws it.
+    use shadelab::render::{RenderSettings, Renderer, RendererOptions};
+    let sources =
+        shadelab::compiler::discover::find_pair(&dir.path().join("glsl"), "phong_b").unwrap();
+    let compiled = shadelab::compiler::compile_pair(&sources, &Default::default())
+        .unwrap_or_else(|f| panic!("{:?}", f.diagnostics));
+    let mesh = shadelab::model::load("bunny.obj", &Default::default()).unwrap();
+    let map = shadelab::texture::load_normal_map("flat").unwrap();
+    let mut renderer = Renderer::new(RendererOptions {
+        validation: true,
+        cache_dir: None,
+        ..RendererOptions::default()
+    })
+    .unwrap();
+    let settings = RenderSettings {
+        size: (256, 192),
+        ..RenderSettings::default()
+    };
+    let out = renderer
+        .render(&compiled.pair, &mesh, Some(&map), &settings)
+        .unwrap();
+    assert!(
+        renderer.validation_messages().is_empty(),
+        "{:?}",
+        renderer.validation_messages()
+    );
+    let rendered = Png {
+        width: out.width,
+        height: out.height,
+        rgb: out.rgb8(),
+    };
+    // Same renderer, same scene: equal but for rounding (the viewer's `time`
+    // uniform differs, and phong_b does not read it).
+    assert!(
+        shot.max_difference(&rendered) <= 1,
+        "max difference {}",
+        shot.max_difference(&rendered)
+    );
+    assert!(
+        (0.05..0.8).contains(&shot.coverage()),
+        "coverage {}",
+        shot.coverage()
+    );
+}
+
+#[test]
+fn saving_the_shader_changes_the_frames_and_a_broken_save_keeps_the_last_good_image() {
+    let Some(x) = Xvfb::start() else { return };
+    let dir = workdir();
+    let d = dir.path();
+    std::fs::write(
+        d.join("red.txt"),
+        phong_b_variant(d, "vec4(1.0, 0.2, 0.2, 1.0)", false),
+    )
+    .unwrap();
+    std::fs::write(d.join("broken.txt"), phong_b_variant(d, "", true)).unwrap();
+    std::fs::write(
+        d.join("green.txt"),
+        phong_b_variant(d, "vec4(0.2, 1.0, 0.2, 1.0)", false),
+    )
+    .unwrap();
+    let script = "frame 3\nwrite before.png\n\
+                  copy red.txt glsl/fsPhong_b.txt\nwait-reload\nframe 2\nwrite red.png\n\
+                  copy broken.txt glsl/fsPhong_b.txt\nwait-reload\nframe 3\ntitle\nwrite broken.png\n\
+                  copy green.txt glsl/fsPhong_b.txt\nwait-reload\nframe 2\ntitle\nwrite green.png\n\
+                  quit\n";
+    let script_path = d.join("script.txt");
+    std::fs::write(&script_path, script).unwrap();
+    let out = shadelab(
+        d,
+        Some(&x.display),
+        &[
+            "view",
+            "phong_b",
+            "bunny.obj",
+            "--validation",
+            "--script",
+            "script.txt",
+            "--size",
+            "200x200",
+        ],
+    );
+    let (stdout, stderr) = text(&out);
+    assert!(
+        out.status.success(),
+        "exit {:?}\n{stdout}\n{stderr}",
+        out.status.code()
+    );
+
+    let [before, red, broken, green] =
+        ["before", "red", "broken", "green"].map(|n| png(&d.join(format!("{n}.png"))));
+    let [r, g, _] = red.mean_lit();
+    assert!(r > 2.0 * g, "the red edit shows: mean {:?}", red.mean_lit());
+    assert!(
+        before.max_difference(&red) > 50,
+        "the edit changed the frames"
+    );
+    assert_eq!(
+        broken.max_difference(&red),
+        0,
+        "the broken save keeps the last good image"
+    );
+    let [r, g, _] = green.mean_lit();
+    assert!(
+        g > 2.0 * r,
+        "the fixed save recovers: mean {:?}",
+        green.mean_lit()
+    );
+
+    let titles: Vec<&str> = stdout
+        .lines()
+        .filter(|l| l.starts_with("title: "))
+        .collect();
+    assert_eq!(titles.len(), 2, "{stdout}");
+    assert!(
+        titles[0].contains("RELOAD FAILED: fsPhong_b.txt:"),
+        "{}",
+        titles[0]
+    );
+    assert!(titles[0].contains("last good"), "{}", titles[0]);
+    assert!(!titles[1].contains("FAILED"), "{}", titles[1]);
+    assert!(
+        stderr.contains("fsPhong_b.txt"),
+        "diagnostics on the terminal:\n{stderr}"
+    );
+}
+
+#[test]
+fn resizing_the_window_keeps_drawing_at_the_new_size() {
+    let Some(x) = Xvfb::start() else { return };
+    let dir = workdir();
+    view_ok(
+        &x,
+        dir.path(),
+        "frame 3\nwrite big.png\nresize 320 200\nframe 10\nwrite small.png\nresize 64 300\nframe 10\nwrite tall.png\n",
+        &["--size", "400x300", "--frames", "30"],
+    );
+    for (name, size) in [
+        ("big", (400, 300)),
+        ("small", (320, 200)),
+        ("tall", (64, 300)),
+    ] {
+        let p = png(&dir.path().join(format!("{name}.png")));
+        assert_eq!((p.width, p.height), size, "{name}");
+        assert!(
+            p.coverage() > 0.02,
+            "{name}: the model is drawn ({})",
+            p.coverage()
+        );
+    }
+}
+
+#[test]
+fn keys_and_drags_change_what_is_drawn() {
+    let Some(x) = Xvfb::start() else { return };
+    let dir = workdir();
+    let stdout = view_ok(
+        &x,
+        dir.path(),
+        "frame 2\nwrite a.png\nshift-drag 200 0\nframe 2\nwrite light.png\n\
+         key r\nframe 2\nwrite reset.png\n\
+         key p\nkey ]\nkey ]\ntitle\nframe 2\nwrite brighter.png\n\
+         key s\nkey f12\nkey m\nframe 2\ntitle\nkey tab\nframe 2\ntitle\nkey shift+tab\nkey shift+tab\nframe 2\ntitle\n",
+        &["--size", "160x160", "--frames", "40"],
+    );
+    let d = dir.path();
+    let [a, light, reset, brighter] =
+        ["a", "light", "reset", "brighter"].map(|n| png(&d.join(format!("{n}.png"))));
+    assert!(
+        a.max_difference(&light) > 30,
+        "moving the light changes the shading"
+    );
+    assert_eq!(a.max_difference(&reset), 0, "R resets the light");
+    let sum = |p: &Png| p.mean_lit().iter().sum::<f64>();
+    assert!(sum(&brighter) > sum(&reset), "raising ka brightens");
+    let titles: Vec<&str> = stdout
+        .lines()
+        .filter(|l| l.starts_with("title: "))
+        .collect();
+    assert!(titles[0].contains("ka = 0.121"), "{}", titles[0]);
+    assert!(
+        titles[1].contains("teapot.obj"),
+        "M goes to the next model: {}",
+        titles[1]
+    );
+}
+
+#[test]
+fn the_default_command_opens_the_viewer_with_a_display_and_renders_a_file_when_asked() {
+    let Some(x) = Xvfb::start() else { return };
+    let dir = workdir();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_shadelab"))
+        .current_dir(dir.path())
+        .args(["phong_b", "bunny.obj", "--size", "64x64"])
+        .env("DISPLAY", &x.display)
+        .env_remove("WAYLAND_DISPLAY")
+        .env("XDG_CACHE_HOME", dir.path().join("cache"))
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // A viewer keeps running; a render would have exited within this time.
+    std::thread::sleep(std::time::Duration::from_secs(4));
+    let still_open = child.try_wait().unwrap().is_none();
+    let _ = child.kill();
+    let out = child.wait_with_output().unwrap();
+    assert!(
+        still_open,
+        "the window stayed open: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let pngs = std::fs::read_dir(dir.path())
+        .unwrap()
+        .flatten()
+        .filter(|e| e.path().extension().is_some_and(|x| x == "png"))
+        .count();
+    assert_eq!(pngs, 0, "no file is rendered");
+
+    let out = shadelab(
+        dir.path(),
+        Some(&x.display),
+        &["phong_b", "bunny.obj", "-o", "asked.png", "--size", "64x64"],
+    );
+    assert!(out.status.success(), "{}", text(&out).1);
+    assert_eq!(
+        png(&dir.path().join("asked.png")).width,
+        64,
+        "an output file means render"
+    );
+}
