@@ -233,3 +233,58 @@ fn without_a_model_the_shader_names_a_scene_and_flags_override_it() {
         stderr(&out)
     );
 }
+
+#[test]
+fn render_all_draws_every_scene_in_one_process_and_replaces_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let (glsl, scenes) = (root.join("glsl"), root.join("scenes"));
+    let args = [
+        "render",
+        "--all",
+        "--out-dir",
+        "pictures",
+        "--size",
+        "48x48",
+        "--shader-dir",
+        glsl.to_str().unwrap(),
+        "--scene-dir",
+        scenes.to_str().unwrap(),
+        "--validation",
+    ];
+    let first = shadelab(dir.path(), &args);
+    assert_no_panic(&first);
+    assert!(first.status.success(), "{}", stderr(&first));
+    let names: Vec<String> = std::fs::read_dir(&scenes)
+        .unwrap()
+        .filter_map(|e| {
+            let p = e.unwrap().path();
+            (p.extension()? == "toml").then(|| p.file_stem()?.to_str().map(String::from))?
+        })
+        .collect();
+    assert!(names.len() >= 8, "{names:?}");
+    for name in &names {
+        let png = dir.path().join("pictures").join(format!("{name}.png"));
+        let img = image::open(&png).unwrap_or_else(|e| panic!("{}: {e}", png.display()));
+        assert_eq!((img.width(), img.height()), (48, 48));
+    }
+    let stdout = String::from_utf8_lossy(&first.stdout);
+    assert!(
+        stdout.contains(&format!("{} pictures in", names.len())),
+        "{stdout}"
+    );
+
+    // A second run keeps the first run's pictures and numbers its own.
+    let before = std::fs::read(dir.path().join("pictures/uv.png")).unwrap();
+    let second = shadelab(dir.path(), &args);
+    assert!(second.status.success(), "{}", stderr(&second));
+    assert_eq!(
+        std::fs::read(dir.path().join("pictures/uv.png")).unwrap(),
+        before
+    );
+    assert!(dir.path().join("pictures/uv-1.png").exists());
+
+    // --all takes no SHADER.
+    let both = shadelab(dir.path(), &["render", "--all", "phong_b"]);
+    assert_eq!(both.status.code(), Some(2), "{}", stderr(&both));
+}

@@ -16,7 +16,7 @@ use serde::Serialize;
 use shadelab::camera::{Light, OrbitCamera};
 use shadelab::compiler::discover::{find_pair, DiscoverError};
 use shadelab::compiler::driver::source_texts;
-use shadelab::compiler::{compile_pair, diagnostic, CompileOptions, CompilerKind};
+use shadelab::compiler::{compile_pair, diagnostic, CompileOptions, Compiled, CompilerKind};
 use shadelab::gpu::GpuError;
 use shadelab::interface::NORMAL_MAP;
 use shadelab::model::{self, Mesh, ModelOptions};
@@ -35,7 +35,8 @@ use std::time::{Duration, Instant};
 pub struct RenderArgs {
     /// A problem name (`phong_b` -> vsPhong_b.txt + fsPhong_b.txt in the shader
     /// folder, any case) or the path of either file of a pair.
-    pub shader: String,
+    #[arg(required_unless_present = "all")]
+    pub shader: Option<String>,
     /// A model file (OBJ) or a built-in: bunny.obj, teapot.obj, sphere, torus,
     /// cube, plane, uv-torus. Without it, SHADER names a scene.
     pub model: Option<String>,
@@ -95,6 +96,13 @@ pub struct RenderArgs {
     /// Grid resolution of the uv-torus.
     #[arg(long, value_name = "N")]
     pub grid: Option<u32>,
+    /// Render every scene in --scene-dir in one process (one Vulkan device, one
+    /// pipeline cache) into --out-dir, and print what each picture cost.
+    #[arg(long, conflicts_with_all = ["shader", "model", "output", "float", "scene", "json"])]
+    pub all: bool,
+    /// Where `--all` writes its pictures (never replacing a file).
+    #[arg(long, value_name = "DIR", default_value = "renders")]
+    pub out_dir: PathBuf,
     /// Seconds a draw may take before it is abandoned.
     #[arg(long, value_name = "SECONDS", default_value_t = 5.0)]
     pub timeout: f64,
@@ -217,6 +225,11 @@ struct Job {
 }
 
 impl RenderArgs {
+    /// SHADER; empty only with `--all`, which clap ensures takes none.
+    pub fn shader(&self) -> &str {
+        self.shader.as_deref().unwrap_or_default()
+    }
+
     fn job(&self) -> anyhow::Result<Job> {
         let settings = self.settings()?;
         if let Some(scene) = &self.scene {
@@ -230,7 +243,7 @@ impl RenderArgs {
             model_options.grid = grid;
         }
         Ok(Job {
-            shader: self.shader.clone(),
+            shader: self.shader().to_string(),
             mesh: model::load(model, &model_options)?,
             normal_map: match &self.normal_map {
                 Some(name) => Some(texture::load_normal_map(name)?),
@@ -243,6 +256,31 @@ impl RenderArgs {
     /// The scene named SHADER, or the `--scene` one, with the given flags laid
     /// over it.
     fn scene_job(&self, flags: RenderSettings, explicit: Option<&str>) -> anyhow::Result<Job> {
+        let found = match explicit {
+            Some(arg) => Scene::open(arg, &self.scene_dir),
+            None => Scene::find(self.shader(), &self.scene_dir),
+        };
+        let scene = found.map_err(|e| match e {
+            e @ SceneError::NotFound { .. } => anyhow::Error::from(UsageError(format!(
+                "{e} (give a MODEL to render a shader pair without a scene)"
+            ))),
+            e => e.into(),
+        })?;
+        let shader = match explicit {
+            Some(_) => Some(self.shader().to_string()),
+            None => None,
+        };
+        self.job_in_scene(scene, shader, flags)
+    }
+
+    /// `scene` with the flags laid over it, drawn with `shader` or the scene's own
+    /// pair.
+    fn job_in_scene(
+        &self,
+        scene: Scene,
+        shader: Option<String>,
+        flags: RenderSettings,
+    ) -> anyhow::Result<Job> {
         let overrides = SceneOverrides {
             model: self.model.clone(),
             normal_map: self.normal_map.clone(),
@@ -254,24 +292,12 @@ impl RenderArgs {
             background: self.background.map(|b| b.map(|c| c as f32)),
             params: flags.params.clone(),
         };
-        let found = match explicit {
-            Some(arg) => Scene::open(arg, &self.scene_dir),
-            None => Scene::find(&self.shader, &self.scene_dir),
-        };
-        let scene = found
-            .and_then(|s| s.with_overrides(&overrides))
-            .map_err(|e| match e {
-                e @ SceneError::NotFound { .. } => anyhow::Error::from(UsageError(format!(
-                    "{e} (give a MODEL to render a shader pair without a scene)"
-                ))),
-                e @ SceneError::Override { .. } => UsageError(e.to_string()).into(),
-                e => e.into(),
-            })?;
+        let scene = scene.with_overrides(&overrides).map_err(|e| match e {
+            e @ SceneError::Override { .. } => anyhow::Error::from(UsageError(e.to_string())),
+            e => e.into(),
+        })?;
         Ok(Job {
-            shader: match explicit {
-                Some(_) => self.shader.clone(),
-                None => scene.shader.clone(),
-            },
+            shader: shader.unwrap_or_else(|| scene.shader.clone()),
             mesh: scene.load_mesh()?,
             normal_map: scene.load_normal_map()?,
             settings: RenderSettings {
@@ -284,6 +310,47 @@ impl RenderArgs {
                 ..flags
             },
         })
+    }
+
+    /// Compiles SHADER's pair; `None` after printing the diagnostics when it does
+    /// not compile.
+    fn compile(&self, shader: &str) -> anyhow::Result<Option<Compiled>> {
+        let sources = find_pair(&self.shader_dir, shader).map_err(|e| match e {
+            e @ DiscoverError::UnknownName { .. } => anyhow::Error::from(UsageError(e.to_string())),
+            e => anyhow::Error::from(e),
+        })?;
+        let force = self.compiler.map(|c| match c {
+            CompilerArg::Naga => CompilerKind::Naga,
+            CompilerArg::Glslang => CompilerKind::Glslang,
+        });
+        let options = CompileOptions {
+            glslang: force == Some(CompilerKind::Glslang),
+            force,
+            cache: shadelab::gpu::pipeline_cache::default_dir().map(|d| d.join("compile")),
+            ..CompileOptions::default()
+        };
+        let texts = source_texts([&sources.vertex, &sources.fragment]);
+        match compile_pair(&sources, &options) {
+            Ok(compiled) => {
+                if !compiled.warnings.is_empty() && !self.json {
+                    eprint!("{}", diagnostic::render_human(&compiled.warnings, &texts));
+                }
+                Ok(Some(compiled))
+            }
+            Err(failure) => {
+                eprint!("{}", diagnostic::render_human(&failure.diagnostics, &texts));
+                eprintln!("error: {} did not compile", sources.name);
+                Ok(None)
+            }
+        }
+    }
+
+    fn renderer(&self, settings: &RenderSettings) -> anyhow::Result<Renderer> {
+        Renderer::new(RendererOptions {
+            fence_timeout: Duration::from_secs_f64(self.timeout),
+            ..settings.renderer_options()
+        })
+        .map_err(|e| classify(e.into()))
     }
 }
 
@@ -337,6 +404,9 @@ fn classify(err: RenderError) -> anyhow::Error {
 }
 
 pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
+    if args.all {
+        return run_all(&args);
+    }
     let started = Instant::now();
     let Job {
         shader,
@@ -345,32 +415,9 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         settings,
     } = args.job()?;
 
-    let sources = find_pair(&args.shader_dir, &shader).map_err(|e| match e {
-        e @ DiscoverError::UnknownName { .. } => anyhow::Error::from(UsageError(e.to_string())),
-        e => anyhow::Error::from(e),
-    })?;
-    let force = args.compiler.map(|c| match c {
-        CompilerArg::Naga => CompilerKind::Naga,
-        CompilerArg::Glslang => CompilerKind::Glslang,
-    });
-    let options = CompileOptions {
-        glslang: force == Some(CompilerKind::Glslang),
-        force,
-        cache: shadelab::gpu::pipeline_cache::default_dir().map(|d| d.join("compile")),
-        ..CompileOptions::default()
+    let Some(compiled) = args.compile(&shader)? else {
+        return Ok(ExitCode::from(exit::FAILURE));
     };
-    let texts = source_texts([&sources.vertex, &sources.fragment]);
-    let compiled = match compile_pair(&sources, &options) {
-        Ok(c) => c,
-        Err(failure) => {
-            eprint!("{}", diagnostic::render_human(&failure.diagnostics, &texts));
-            eprintln!("error: {} did not compile", sources.name);
-            return Ok(ExitCode::from(exit::FAILURE));
-        }
-    };
-    if !compiled.warnings.is_empty() && !args.json {
-        eprint!("{}", diagnostic::render_human(&compiled.warnings, &texts));
-    }
     let compile_ms = compiled.timings.total.as_secs_f64() * 1e3;
     let pair = compiled.pair;
 
@@ -387,11 +434,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         None => unused_output_path(Path::new("."), &format!("{}-{}", pair.name, mesh.name)),
     };
 
-    let mut renderer = Renderer::new(RendererOptions {
-        fence_timeout: Duration::from_secs_f64(args.timeout),
-        ..settings.renderer_options()
-    })
-    .map_err(|e| classify(e.into()))?;
+    let mut renderer = args.renderer(&settings)?;
     if args.verbose {
         eprintln!("device: {}", renderer.device_choice());
     }
@@ -468,6 +511,71 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         .context(format!("rendering {} on {}", pair.name, mesh.name));
     }
     Ok(ExitCode::from(exit::OK))
+}
+
+/// `render --all`: every scene in one process, reusing the instance, the device,
+/// the pipeline cache and the compiler's cache; one line per picture.
+fn run_all(args: &RenderArgs) -> anyhow::Result<ExitCode> {
+    let flags = args.settings()?;
+    let scenes = Scene::available(&args.scene_dir)?;
+    if scenes.is_empty() {
+        return Err(UsageError(format!("no scenes in {}", args.scene_dir.display())).into());
+    }
+    std::fs::create_dir_all(&args.out_dir)
+        .with_context(|| format!("creating {}", args.out_dir.display()))?;
+    let mut renderer = args.renderer(&flags)?;
+    let started = Instant::now();
+    let mut failed = 0;
+    for (name, path) in &scenes {
+        let picture = Instant::now();
+        let job = args.job_in_scene(Scene::load(path)?, None, flags.clone())?;
+        let Some(compiled) = args.compile(&job.shader)? else {
+            failed += 1;
+            continue;
+        };
+        let out = renderer
+            .render(
+                &compiled.pair,
+                &job.mesh,
+                job.normal_map.as_ref(),
+                &job.settings,
+            )
+            .map_err(classify)
+            .with_context(|| format!("scene {name}"))?;
+        let output = unused_output_path(&args.out_dir, name);
+        write_png(&output, &out)?;
+        println!(
+            "{}  {:.1} ms (compile {:.1} ms{}, pipeline {:.1} ms, readback {:.1} ms)",
+            output.display(),
+            picture.elapsed().as_secs_f64() * 1e3,
+            compiled.timings.total.as_secs_f64() * 1e3,
+            if compiled.from_cache { ", cached" } else { "" },
+            out.timings.pipeline_ms,
+            out.timings.readback_ms,
+        );
+    }
+    let drawn = scenes.len() - failed;
+    println!(
+        "{drawn} pictures in {:.1} ms after a {:.1} ms Vulkan start: {:.1} ms per picture",
+        started.elapsed().as_secs_f64() * 1e3,
+        renderer.startup().as_secs_f64() * 1e3,
+        started.elapsed().as_secs_f64() * 1e3 / drawn.max(1) as f64,
+    );
+    let messages = renderer.validation_messages();
+    for m in &messages {
+        eprintln!("validation {m}");
+    }
+    if !messages.is_empty() {
+        anyhow::bail!(
+            "the validation layer reported {} message(s)",
+            messages.len()
+        );
+    }
+    Ok(ExitCode::from(if failed > 0 {
+        exit::FAILURE
+    } else {
+        exit::OK
+    }))
 }
 
 #[cfg(test)]

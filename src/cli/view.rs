@@ -73,7 +73,7 @@ impl ViewArgs {
     pub fn from_render(r: &super::render::RenderArgs) -> Option<ViewArgs> {
         let list = |v: &[f64]| v.iter().map(f64::to_string).collect::<Vec<_>>().join(",");
         Some(ViewArgs {
-            shader: r.shader.clone(),
+            shader: r.shader.clone()?,
             model: r.model.clone()?,
             normal_map: r.normal_map.clone().unwrap_or_else(|| "flat".into()),
             set: r
