@@ -17,8 +17,10 @@ use std::sync::mpsc::{channel, Receiver};
 use std::time::{Duration, Instant};
 
 /// How long the files must be quiet before a reload starts: long enough to
-/// cover an editor's truncate-write-rename, short enough to feel immediate.
-pub const DEBOUNCE: Duration = Duration::from_millis(50);
+/// cover an editor's truncate-write-rename (a few milliseconds: the events of one
+/// save arrive together), short enough to leave most of the 100 ms budget from
+/// save to new frame to the compile and the frame itself.
+pub const DEBOUNCE: Duration = Duration::from_millis(20);
 
 #[derive(Debug, thiserror::Error)]
 pub enum ReloadError {
