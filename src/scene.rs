@@ -11,6 +11,9 @@
 //! (with the available names and the closest one).
 
 use crate::camera::{Light, OrbitCamera};
+use crate::model::{Mesh, ModelError, ModelOptions};
+use crate::render::RenderSettings;
+use crate::texture::{NormalMap, TextureError};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::fmt;
@@ -52,6 +55,10 @@ pub enum SceneError {
     },
     #[error("override `{field}`: {message}")]
     Override { field: String, message: String },
+    #[error("scene {scene}: {source}")]
+    Model { scene: String, source: ModelError },
+    #[error("scene {scene}: {source}")]
+    NormalMap { scene: String, source: TextureError },
 }
 
 fn not_found_hint(available: &[String], suggestion: &Option<String>) -> String {
@@ -271,6 +278,17 @@ impl Scene {
         })
     }
 
+    /// A scene given as a command-line argument: a file when `arg` is one (or ends
+    /// in `.toml`), otherwise a scene name in `dir`.
+    pub fn open(arg: &str, dir: &Path) -> Result<Scene, SceneError> {
+        let path = Path::new(arg);
+        if path.is_file() || arg.ends_with(".toml") {
+            Scene::load(path)
+        } else {
+            Scene::find(arg, dir)
+        }
+    }
+
     /// The scenes in `dir`: (name, path) for every `*.toml`, sorted by name.
     pub fn available(dir: &Path) -> Result<Vec<(String, PathBuf)>, SceneError> {
         let read_dir = |source| SceneError::ReadDir {
@@ -329,6 +347,54 @@ impl Scene {
                 message,
             })?;
         Ok(self)
+    }
+
+    /// The runner's settings for this scene's picture (validation, device and
+    /// verbosity are the caller's and keep their defaults).
+    pub fn render_settings(&self) -> RenderSettings {
+        RenderSettings {
+            size: self.size,
+            msaa: self.msaa,
+            background: self.background,
+            camera: self.camera,
+            light: self.light,
+            params: self.params.clone(),
+            ..RenderSettings::default()
+        }
+    }
+
+    /// How the model loader is asked for this scene's model.
+    pub fn model_options(&self) -> ModelOptions {
+        let defaults = ModelOptions::default();
+        ModelOptions {
+            grid: self.grid.unwrap_or(defaults.grid),
+            ..defaults
+        }
+    }
+
+    /// The scene's model, loaded.
+    pub fn load_mesh(&self) -> Result<Mesh, SceneError> {
+        crate::model::load(&self.model.load_arg(), &self.model_options()).map_err(|source| {
+            SceneError::Model {
+                scene: self.name.clone(),
+                source,
+            }
+        })
+    }
+
+    /// The scene's normal map, loaded, or `None` when it names none.
+    pub fn load_normal_map(&self) -> Result<Option<NormalMap>, SceneError> {
+        self.normal_map
+            .as_ref()
+            .map(|map| {
+                crate::texture::load_normal_map(&map.load_arg()).map_err(|source| {
+                    SceneError::NormalMap {
+                        scene: self.name.clone(),
+                        source,
+                    }
+                })
+            })
+            .transpose()
     }
 
     /// The range checks shared by files and overrides: (field, message) on failure.
@@ -442,6 +508,12 @@ mod tests {
         assert_eq!(s.light, Light::default());
         assert_eq!(s.size, DEFAULT_SIZE);
         assert_eq!(s.msaa, 1);
+        // What the runner draws without a scene.
+        let runner = RenderSettings::default();
+        assert_eq!(
+            (s.size, s.msaa, s.background),
+            (runner.size, runner.msaa, runner.background)
+        );
         assert!(s.params.is_empty());
     }
 
@@ -640,6 +712,55 @@ mod tests {
                 assert!(file.is_file(), "{name}: {} is missing", file.display());
             }
         }
+    }
+
+    #[test]
+    fn the_shipped_scenes_assets_load() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        for (name, path) in Scene::available(&root.join("scenes")).unwrap() {
+            let scene = Scene::load(&path).unwrap();
+            let mesh = scene.load_mesh().unwrap_or_else(|e| panic!("{name}: {e}"));
+            assert!(mesh.triangle_count() > 0, "{name}");
+            scene
+                .load_normal_map()
+                .unwrap_or_else(|e| panic!("{name}: {e}"));
+        }
+    }
+
+    #[test]
+    fn render_settings_carry_the_scene() {
+        let s = parse(
+            "shader = \"a\"\nmodel = \"cube\"\nsize = [64, 48]\nmsaa = 4\nlight = [1.0, 2.0, 3.0]\n[params]\nm = 0.5\n",
+        )
+        .unwrap();
+        let r = s.render_settings();
+        assert_eq!((r.size, r.msaa), ((64, 48), 4));
+        assert_eq!(r.light.position, [1.0, 2.0, 3.0]);
+        assert_eq!(r.camera, s.camera);
+        assert_eq!(r.params["m"], vec![0.5]);
+    }
+
+    #[test]
+    fn open_takes_a_file_or_a_name() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let by_name = Scene::open("UV", &root.join("scenes")).unwrap();
+        let file = root.join("scenes/uv.toml");
+        let by_file = Scene::open(file.to_str().unwrap(), Path::new("/nowhere")).unwrap();
+        assert_eq!(by_name, by_file);
+        assert!(matches!(
+            Scene::open("missing.toml", Path::new(".")),
+            Err(SceneError::Read { .. })
+        ));
+    }
+
+    #[test]
+    fn a_missing_model_file_names_the_scene_and_the_file() {
+        let s = parse("shader = \"a\"\nmodel = \"models/none.obj\"\n").unwrap();
+        let text = s.load_mesh().unwrap_err().to_string();
+        assert!(
+            text.contains("scene test") && text.contains("none.obj"),
+            "{text}"
+        );
     }
 
     #[test]

@@ -44,7 +44,7 @@ enum Command {
     /// Compile shader pairs to SPIR-V plus an interface description.
     Build(build::BuildArgs),
     /// Render a shader pair on a model to a PNG (and EXR) on Vulkan.
-    Render(render::RenderArgs),
+    Render(Box<render::RenderArgs>),
     /// Simulate a scene in f64 on the CPU: the exact answer to compare renders with.
     Reference(reference::ReferenceArgs),
     /// Render a scene on the GPU and measure it against the f64 reference.
@@ -67,7 +67,7 @@ pub fn main() -> ExitCode {
         (Some(c), _) => c,
         // The seam for the interactive viewer: until it exists (and whenever no
         // display is available) the default command renders to a file.
-        (None, Some(args)) => Command::Render(args),
+        (None, Some(args)) => Command::Render(Box::new(args)),
         (None, None) => {
             let _ = <Cli as clap::CommandFactory>::command().print_help();
             return ExitCode::from(exit::USAGE);
@@ -82,7 +82,7 @@ pub fn main() -> ExitCode {
         Command::Devices(args) => devices::run(args),
         Command::Check(args) => check::run(args),
         Command::Build(args) => build::run(args),
-        Command::Render(args) => render::run(args),
+        Command::Render(args) => render::run(*args),
         Command::Reference(args) => reference::run(&args),
         Command::Accuracy(args) => accuracy::run(&args),
     };

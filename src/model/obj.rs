@@ -11,6 +11,7 @@ use super::{
     smooth_normals, IndexKind, LoadedModel, Mesh, ModelError, ModelOptions, ModelWarning, Vertex,
     DEFAULT_COLOR,
 };
+use std::cell::RefCell;
 use std::path::{Path, PathBuf};
 
 /// Reads and loads an OBJ file from disk.
@@ -73,30 +74,45 @@ pub(super) fn load_text(
         // degenerate ones.
         ignore_points: true,
         ignore_lines: true,
-        ..Default::default()
     };
-    let (models, materials) = tobj::load_obj_buf(
-        &mut text.as_bytes(),
-        &load_options,
-        |mtl: &Path| match material_dir {
-            Some(dir) => tobj::load_mtl(dir.join(mtl)),
-            None => Err(tobj::LoadError::OpenFileFailed),
-        },
-    )
-    .map_err(|source| ModelError::Obj {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    let materials = match materials {
-        Ok(m) => m,
-        Err(e) => {
-            warnings.push(ModelWarning::Materials {
-                path: path.to_path_buf(),
-                message: format!("{}: {e}", scan.mtllib.as_deref().unwrap_or("mtllib")),
+    // tobj's material errors say neither file nor line; the loader keeps its own.
+    let material_problem = RefCell::new(None);
+    let (models, materials) =
+        tobj::load_obj_buf(&mut text.as_bytes(), &load_options, |mtl: &Path| {
+            let library = read_mtl(material_dir, mtl).and_then(|(file, text)| {
+                // tobj drops a library's error when another library loads: kept here.
+                tobj::load_mtl_buf(&mut text.as_bytes())
+                    .map_err(|e| format!("{}: {e}", file.display()))
             });
-            Vec::new()
+            library.map_err(|message| {
+                material_problem.borrow_mut().get_or_insert(message);
+                tobj::LoadError::MaterialParseError
+            })
+        })
+        .map_err(|source| ModelError::Obj {
+            path: path.to_path_buf(),
+            source,
+        })?;
+    let mut materials = materials.unwrap_or_default();
+    if let Some(message) = material_problem.into_inner() {
+        warnings.push(ModelWarning::Materials {
+            path: path.to_path_buf(),
+            message,
+        });
+        // One library failed: none is used, so a model's colours do not depend on
+        // which of its libraries happened to load.
+        materials.clear();
+    } else {
+        for (name, line) in &scan.materials_used {
+            if !materials.iter().any(|m| &m.name == name) {
+                warnings.push(ModelWarning::UnknownMaterial {
+                    path: path.to_path_buf(),
+                    line: *line,
+                    name: name.clone(),
+                });
+            }
         }
-    };
+    }
 
     let mut vertices = Vec::new();
     let mut indices = Vec::new();
@@ -117,14 +133,20 @@ pub(super) fn load_text(
         let has_colors = m.vertex_color.len() == m.positions.len();
         let has_texcoords = m.texcoords.len() / 2 == count;
         if !m.normals.is_empty() && !has_normals {
-            warnings.push(ModelWarning::PartialNormals {
+            let warning = ModelWarning::PartialNormals {
                 path: path.to_path_buf(),
-            });
+            };
+            if !warnings.contains(&warning) {
+                warnings.push(warning);
+            }
         }
         if !m.texcoords.is_empty() && !has_texcoords {
-            warnings.push(ModelWarning::PartialTexcoords {
+            let warning = ModelWarning::PartialTexcoords {
                 path: path.to_path_buf(),
-            });
+            };
+            if !warnings.contains(&warning) {
+                warnings.push(warning);
+            }
         }
         for i in 0..count {
             let triple = |v: &[f32]| [v[3 * i], v[3 * i + 1], v[3 * i + 2]];
@@ -180,12 +202,45 @@ pub(super) fn load_text(
     })
 }
 
+/// Reads the text of a material library named by `mtllib`, relative to `dir`, and
+/// checks its colour lines: tobj panics on a `Kd` with fewer than three numbers.
+/// Errors name the library file (and the line, where the check found it).
+fn read_mtl(dir: Option<&Path>, name: &Path) -> Result<(PathBuf, String), String> {
+    let Some(dir) = dir else {
+        return Err(format!(
+            "{}: no material files beside this model",
+            name.display()
+        ));
+    };
+    let file = dir.join(name);
+    let text = std::fs::read_to_string(&file)
+        .map_err(|e| format!("{}: cannot read: {e}", file.display()))?;
+    for (n, line) in text.lines().enumerate() {
+        let mut words = line.split_whitespace();
+        if let Some(key @ ("Ka" | "Kd" | "Ks" | "Ke")) = words.next() {
+            let numbers: Vec<Option<f32>> = words
+                .take(3)
+                .map(|w| w.parse::<f32>().ok().filter(|x| x.is_finite()))
+                .collect();
+            if numbers.len() < 3 || numbers.iter().any(Option::is_none) {
+                return Err(format!(
+                    "{}:{}: `{key}` needs three finite numbers",
+                    file.display(),
+                    n + 1
+                ));
+            }
+        }
+    }
+    Ok((file, text))
+}
+
 /// What the line-by-line check found.
 struct Scan {
     triangles: usize,
     zero_normals: usize,
     first_zero_normal: Option<usize>,
-    mtllib: Option<String>,
+    /// Each `usemtl` name, with the line it first appears on.
+    materials_used: Vec<(String, usize)>,
 }
 
 impl Scan {
@@ -198,7 +253,7 @@ impl Scan {
         let mut colored: Option<(bool, usize)> = None;
         let mut zero_normals = 0;
         let mut first_zero_normal = None;
-        let mut mtllib = None;
+        let mut materials_used: Vec<(String, usize)> = Vec::new();
         // Pass 1: every number, and how many of each kind there are. Positive face
         // indices may point forward (tobj resolves them after reading the whole
         // file), so faces are checked in a second pass against the final counts.
@@ -207,32 +262,32 @@ impl Scan {
             let mut words = line.split_whitespace();
             match words.next() {
                 Some("v") => {
-                    let fields: Vec<&str> = words.collect();
-                    if fields.len() < 3 {
+                    let fields = Fields::of(words);
+                    if fields.count < 3 {
                         return Err(c.malformed(format!(
                             "a vertex needs three coordinates (`v x y z`), found {}",
-                            fields.len()
+                            fields.count
                         )));
                     }
                     let xyz = [
-                        c.number(fields[0], "vertex coordinate")?,
-                        c.number(fields[1], "vertex coordinate")?,
-                        c.number(fields[2], "vertex coordinate")?,
+                        c.number(fields.first[0], "vertex coordinate")?,
+                        c.number(fields.first[1], "vertex coordinate")?,
+                        c.number(fields.first[2], "vertex coordinate")?,
                     ];
-                    let has_color = match fields.len() {
+                    let has_color = match fields.count {
                         3 => false,
                         4 => {
-                            let w = c.number(fields[3], "vertex w")?;
+                            let w = c.number(fields.first[3], "vertex w")?;
                             if w == 0.0 || xyz.iter().any(|x| !(x / w).is_finite()) {
                                 return Err(c.malformed(format!(
                                     "vertex w `{}` makes the position infinite",
-                                    fields[3]
+                                    fields.first[3]
                                 )));
                             }
                             false
                         }
                         6 => {
-                            for f in &fields[3..] {
+                            for f in &fields.first[3..6] {
                                 c.number(f, "vertex colour")?;
                             }
                             true
@@ -260,26 +315,26 @@ impl Scan {
                     counts[0] += 1;
                 }
                 Some("vt") => {
-                    let fields: Vec<&str> = words.collect();
-                    if fields.len() < 2 {
+                    let fields = Fields::of(words);
+                    if fields.count < 2 {
                         return Err(c.malformed(
                             "a texture coordinate needs two numbers (`vt u v`)".to_string(),
                         ));
                     }
-                    for f in &fields[..fields.len().min(3)] {
+                    for f in &fields.first[..fields.count.min(3)] {
                         c.number(f, "texture coordinate")?;
                     }
                     counts[1] += 1;
                 }
                 Some("vn") => {
-                    let fields: Vec<&str> = words.collect();
-                    if fields.len() < 3 {
+                    let fields = Fields::of(words);
+                    if fields.count < 3 {
                         return Err(
                             c.malformed("a normal needs three numbers (`vn x y z`)".to_string())
                         );
                     }
                     let mut length2 = 0.0f64;
-                    for f in &fields[..3] {
+                    for f in &fields.first[..3] {
                         let x = c.number(f, "normal component")? as f64;
                         length2 += x * x;
                     }
@@ -289,11 +344,22 @@ impl Scan {
                     }
                     counts[2] += 1;
                 }
-                Some("usemtl") if words.next().is_none() => {
-                    return Err(c.malformed("`usemtl` needs a material name".to_string()));
-                }
-                Some("mtllib") => {
-                    mtllib = Some(line.trim_start()["mtllib".len()..].trim().to_string());
+                Some("usemtl") => {
+                    // The name as tobj reads it: the rest of the line, spaces kept.
+                    let name = line
+                        .trim()
+                        .split_once(char::is_whitespace)
+                        .map(|(_, n)| n.trim());
+                    match name {
+                        None | Some("") => {
+                            return Err(c.malformed("`usemtl` needs a material name".to_string()))
+                        }
+                        Some(name) => {
+                            if !materials_used.iter().any(|(n, _)| n == name) {
+                                materials_used.push((name.to_string(), c.line));
+                            }
+                        }
+                    }
                 }
                 _ => {}
             }
@@ -309,15 +375,10 @@ impl Scan {
                 Some("vt") => seen[1] += 1,
                 Some("vn") => seen[2] += 1,
                 Some(kw @ ("f" | "l")) => {
-                    let corners: Vec<&str> = words.collect();
                     let is_face = kw == "f";
-                    if is_face && corners.len() < 3 {
-                        return Err(c.malformed(format!(
-                            "a face needs at least three vertices, found {}",
-                            corners.len()
-                        )));
-                    }
-                    for corner in &corners {
+                    let mut corners = 0usize;
+                    for corner in words {
+                        corners += 1;
                         let refs = c.corner(corner)?;
                         if is_face {
                             for (k, r) in refs.iter().enumerate() {
@@ -327,8 +388,13 @@ impl Scan {
                             }
                         }
                     }
+                    if is_face && corners < 3 {
+                        return Err(c.malformed(format!(
+                            "a face needs at least three vertices, found {corners}"
+                        )));
+                    }
                     if is_face {
-                        triangles = triangles.saturating_add(corners.len() - 2);
+                        triangles = triangles.saturating_add(corners - 2);
                     }
                 }
                 _ => {}
@@ -338,8 +404,31 @@ impl Scan {
             triangles,
             zero_normals,
             first_zero_normal,
-            mtllib,
+            materials_used,
         })
+    }
+}
+
+/// The first words of a line and how many there are, without allocating: the check
+/// runs over every line of files with millions of them.
+struct Fields<'a> {
+    first: [&'a str; 7],
+    count: usize,
+}
+
+impl<'a> Fields<'a> {
+    fn of(words: std::str::SplitWhitespace<'a>) -> Fields<'a> {
+        let mut fields = Fields {
+            first: [""; 7],
+            count: 0,
+        };
+        for w in words {
+            if let Some(slot) = fields.first.get_mut(fields.count) {
+                *slot = w;
+            }
+            fields.count += 1;
+        }
+        fields
     }
 }
 
@@ -378,14 +467,16 @@ impl Checker {
 
     /// The indices of one face corner, `v`, `v/vt`, `v//vn` or `v/vt/vn`.
     fn corner(&self, text: &str) -> Result<[Option<i64>; 3], ModelError> {
-        let parts: Vec<&str> = text.split('/').collect();
-        if parts.len() > 3 || parts[0].is_empty() {
-            return Err(self.malformed(format!(
+        let shape_error = || {
+            self.malformed(format!(
                 "face corner `{text}` is not `v`, `v/vt`, `v//vn` or `v/vt/vn`"
-            )));
-        }
+            ))
+        };
         let mut refs = [None; 3];
-        for (k, part) in parts.iter().enumerate() {
+        for (k, part) in text.split('/').enumerate() {
+            if k >= 3 || (k == 0 && part.is_empty()) {
+                return Err(shape_error());
+            }
             if part.is_empty() {
                 continue;
             }

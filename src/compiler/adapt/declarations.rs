@@ -13,13 +13,34 @@ use super::lex::{Token, TokenKind};
 pub struct Tokens<'a> {
     pub text: &'a str,
     pub toks: Vec<Token>,
+    /// For each bracket token, the index of its partner (`NO_PARTNER` when it
+    /// is unbalanced), found once so every lookup is constant time.
+    partner: Vec<usize>,
 }
+
+const NO_PARTNER: usize = usize::MAX;
 
 impl<'a> Tokens<'a> {
     pub fn new(text: &'a str, all: &[Token]) -> Tokens<'a> {
+        let toks: Vec<Token> = all.iter().filter(|t| !t.is_trivia()).cloned().collect();
+        let mut partner = vec![NO_PARTNER; toks.len()];
+        let mut open = Vec::new();
+        for (i, t) in toks.iter().enumerate() {
+            match &text[t.span.clone()] {
+                "(" | "[" | "{" => open.push(i),
+                ")" | "]" | "}" => {
+                    if let Some(o) = open.pop() {
+                        partner[o] = i;
+                        partner[i] = o;
+                    }
+                }
+                _ => {}
+            }
+        }
         Tokens {
             text,
-            toks: all.iter().filter(|t| !t.is_trivia()).cloned().collect(),
+            toks,
+            partner,
         }
     }
 
@@ -47,22 +68,28 @@ impl<'a> Tokens<'a> {
 
     /// The index of the bracket closing the one at `open`, or the last token.
     pub fn matching(&self, open: usize) -> usize {
-        let mut depth = 0usize;
-        let mut i = open;
-        while i < self.toks.len() {
-            match self.s(i) {
-                "(" | "[" | "{" => depth += 1,
-                ")" | "]" | "}" => {
-                    depth = depth.saturating_sub(1);
-                    if depth == 0 {
-                        return i;
-                    }
-                }
-                _ => {}
-            }
-            i += 1;
+        match self.partner.get(open) {
+            Some(&p) if p != NO_PARTNER && p > open => p,
+            _ => self.toks.len().saturating_sub(1),
         }
-        self.toks.len().saturating_sub(1)
+    }
+
+    /// Like [`Tokens::matching`], but `None` when the bracket does not close
+    /// within `limit` tokens.
+    pub fn matching_within(&self, open: usize, limit: usize) -> Option<usize> {
+        match self.partner.get(open) {
+            Some(&p) if p != NO_PARTNER && p > open && p - open <= limit => Some(p),
+            _ => None,
+        }
+    }
+
+    /// The index of the bracket opening the one at `close`, if it is at or
+    /// after `floor`.
+    pub fn opening(&self, close: usize, floor: usize) -> Option<usize> {
+        match self.partner.get(close) {
+            Some(&p) if p != NO_PARTNER && p < close && p >= floor => Some(p),
+            _ => None,
+        }
     }
 
     /// The first index at or after `from` (and before `end`) where `stop` holds at
@@ -107,14 +134,11 @@ pub enum Storage {
 pub struct ArraySpec {
     /// The size when it is a plain integer literal.
     pub len: Option<u32>,
-    pub span: Range<usize>,
 }
 
 #[derive(Debug, Clone)]
 pub struct Declarator {
     pub name: String,
-    /// Token index of the name.
-    pub name_tok: usize,
     pub name_span: Range<usize>,
     pub array: Option<ArraySpec>,
     /// The initialiser expression (after `=`), as token indices (inclusive).
@@ -152,6 +176,8 @@ pub struct GlobalDecl {
     pub ty_tok: usize,
     pub ty: String,
     pub layout: bool,
+    /// `layout(location = N)` as written.
+    pub location: Option<u32>,
     /// `flat`, `smooth`, `noperspective`, as written.
     pub interpolation: Option<String>,
     pub declarators: Vec<Declarator>,
@@ -172,9 +198,10 @@ pub struct Param {
     pub ty_tok: usize,
     pub name: Option<String>,
     pub name_tok: Option<usize>,
-    /// Token indices of the whole parameter (inclusive).
-    pub first: usize,
-    pub last: usize,
+    /// `const` and precision qualifiers: legal, but naga refuses them on
+    /// parameters, and they change nothing a compiler that accepted the
+    /// original would do.
+    pub droppable: Vec<usize>,
 }
 
 #[derive(Debug, Clone)]
@@ -192,15 +219,8 @@ pub enum Item {
     Decl(GlobalDecl),
     Function(Function),
     /// `struct S { ... };` (any declarators after it are not interface).
-    Struct {
-        name: String,
-        first: usize,
-        last: usize,
-    },
-    Other {
-        first: usize,
-        last: usize,
-    },
+    Struct,
+    Other,
 }
 
 const PRECISIONS: [&str; 3] = ["highp", "mediump", "lowp"];
@@ -246,17 +266,24 @@ pub fn parse(t: &Tokens) -> Vec<Item> {
 }
 
 fn parse_item(t: &Tokens, first: usize, last: usize) -> Item {
-    let other = Item::Other { first, last };
+    let other = Item::Other;
     let mut i = first;
     let mut storage = Storage::None;
     let mut storage_tok = None;
     let mut layout = false;
+    let mut location = None;
     let mut interpolation = None;
     loop {
         match t.s(i) {
             "layout" if t.s(i + 1) == "(" => {
                 layout = true;
-                i = t.matching(i + 1) + 1;
+                let close = t.matching(i + 1);
+                for k in i + 2..close {
+                    if t.s(k) == "location" && t.s(k + 1) == "=" {
+                        location = t.s(k + 2).parse().ok();
+                    }
+                }
+                i = close + 1;
                 continue;
             }
             "precision" => return other,
@@ -277,12 +304,7 @@ fn parse_item(t: &Tokens, first: usize, last: usize) -> Item {
         }
     }
     if t.s(i) == "struct" {
-        let name = if t.is_ident(i + 1) {
-            t.s(i + 1).to_string()
-        } else {
-            String::new()
-        };
-        return Item::Struct { name, first, last };
+        return Item::Struct;
     }
     if !t.is_ident(i) {
         return other;
@@ -303,6 +325,7 @@ fn parse_item(t: &Tokens, first: usize, last: usize) -> Item {
             ty_tok: i,
             ty: t.s(i).to_string(),
             layout,
+            location,
             interpolation,
             declarators,
             block: Some(InterfaceBlock {
@@ -342,6 +365,7 @@ fn parse_item(t: &Tokens, first: usize, last: usize) -> Item {
         ty_tok,
         ty,
         layout,
+        location,
         interpolation,
         declarators: parse_declarators(t, i, last),
         block: None,
@@ -358,13 +382,7 @@ fn parse_array(t: &Tokens, i: usize) -> (Option<ArraySpec>, usize) {
     } else {
         None
     };
-    (
-        Some(ArraySpec {
-            len,
-            span: t.range(i, close),
-        }),
-        close + 1,
-    )
+    (Some(ArraySpec { len }), close + 1)
 }
 
 /// `a [N] = init, b, c = init ;` from token `i` to the `;` at `last`.
@@ -389,7 +407,6 @@ fn parse_declarators(t: &Tokens, mut i: usize, last: usize) -> Vec<Declarator> {
         }
         out.push(Declarator {
             name: t.s(name_tok).to_string(),
-            name_tok,
             name_span: t.span(name_tok),
             array,
             init,
@@ -436,17 +453,22 @@ fn parse_params(t: &Tokens, open_after: usize, close: usize) -> Vec<Param> {
     let mut i = open_after;
     while i < close {
         let end = t.find_at_depth0(i, close, |s| s == ",");
-        let first = i;
         let mut dir = ParamDir::In;
+        let mut droppable = Vec::new();
         let mut k = i;
         while k < end {
             match t.s(k) {
-                "in" | "const" => {}
+                "in" => {}
                 "out" => dir = ParamDir::Out,
                 "inout" => dir = ParamDir::InOut,
-                s if PRECISIONS.contains(&s) => {}
+                s if s == "const" || PRECISIONS.contains(&s) => droppable.push(k),
                 _ => break,
             }
+            k += 1;
+        }
+        // A precision qualifier may also follow the direction (`in highp float x`).
+        if PRECISIONS.contains(&t.s(k)) {
+            droppable.push(k);
             k += 1;
         }
         if k < end && !(t.s(k) == "void" && end == k + 1) {
@@ -457,8 +479,7 @@ fn parse_params(t: &Tokens, open_after: usize, close: usize) -> Vec<Param> {
                 ty_tok: k,
                 name: name_tok.map(|n| t.s(n).to_string()),
                 name_tok,
-                first,
-                last: end - 1,
+                droppable,
             });
         }
         i = end + 1;
@@ -496,7 +517,7 @@ mod tests {
             "struct L { vec3 p; }; out V { vec3 n; flat int k; } v; \
              float f(in float x, out vec3 y); void main() { if (a) { b; } }",
         );
-        assert!(matches!(&it[0], Item::Struct { name, .. } if name == "L"));
+        assert!(matches!(&it[0], Item::Struct));
         let Item::Decl(d) = &it[1] else { panic!() };
         let b = d.block.as_ref().unwrap();
         assert_eq!(b.members.len(), 2);
@@ -513,6 +534,6 @@ mod tests {
     #[test]
     fn garbage_becomes_other_items() {
         let it = items("}}} ( [ uniform ; 3 + ;");
-        assert!(it.iter().all(|i| matches!(i, Item::Other { .. })));
+        assert!(it.iter().all(|i| matches!(i, Item::Other)));
     }
 }

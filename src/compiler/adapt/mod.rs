@@ -156,6 +156,8 @@ pub enum AdaptProblem {
     WrongVersion { found: String },
     #[error("uniform `{name}` is an array; the framework interface takes single values only")]
     UniformArray { name: String },
+    #[error("uniform block `{name}`: the framework takes loose uniforms (`uniform vec3 name;`), which it gathers into one block itself")]
+    UniformBlock { name: String },
     #[error(
         "uniform `{name}` has type `{ty}`; uniforms are scalars, vectors, matrices or samplers"
     )]
@@ -259,12 +261,36 @@ impl AdaptProblem {
 struct Input<'a> {
     src: &'a ShaderSource,
     text: &'a str,
+    /// Byte offsets of line starts, computed on the first diagnostic.
+    line_starts: std::cell::OnceCell<Vec<usize>>,
+}
+
+impl<'a> Input<'a> {
+    fn new(src: &'a ShaderSource, text: &'a str) -> Input<'a> {
+        Input {
+            src,
+            text,
+            line_starts: std::cell::OnceCell::new(),
+        }
+    }
+
+    /// 1-based line and byte column of `offset`.
+    fn line_column(&self, offset: usize) -> (usize, usize) {
+        let starts = self.line_starts.get_or_init(|| {
+            std::iter::once(0)
+                .chain(self.text.match_indices('\n').map(|(i, _)| i + 1))
+                .collect()
+        });
+        let offset = offset.min(self.text.len());
+        let line = starts.partition_point(|&s| s <= offset).max(1);
+        (line, offset - starts[line - 1] + 1)
+    }
 }
 
 fn diagnostic(input: &Input, problem: &AdaptProblem, span: Option<Range<usize>>) -> Diagnostic {
     let (line, column) = match &span {
         Some(s) => {
-            let (l, c) = line_column(input.text, s.start);
+            let (l, c) = input.line_column(s.start);
             (Some(l), Some(c))
         }
         None => (None, None),
@@ -282,20 +308,6 @@ fn diagnostic(input: &Input, problem: &AdaptProblem, span: Option<Range<usize>>)
     }
 }
 
-/// 1-based line and byte column of `offset` in `text`.
-fn line_column(text: &str, offset: usize) -> (usize, usize) {
-    let offset = offset.min(text.len());
-    let before = &text.as_bytes()[..offset];
-    let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
-    let col = offset
-        - before
-            .iter()
-            .rposition(|&b| b == b'\n')
-            .map_or(0, |p| p + 1)
-        + 1;
-    (line, col)
-}
-
 fn label(file: &Path, span: Range<usize>, message: impl Into<String>) -> Label {
     Label {
         file: file.to_path_buf(),
@@ -304,15 +316,15 @@ fn label(file: &Path, span: Range<usize>, message: impl Into<String>) -> Label {
     }
 }
 
-fn decode(src: &ShaderSource) -> Result<&str, Diagnostic> {
+fn decode(src: &ShaderSource) -> Result<&str, Vec<Diagnostic>> {
     std::str::from_utf8(&src.bytes).map_err(|e| {
         let offset = e.valid_up_to();
         let text = std::str::from_utf8(&src.bytes[..offset]).unwrap_or("");
-        diagnostic(
-            &Input { src, text },
+        vec![diagnostic(
+            &Input::new(src, text),
             &AdaptProblem::NotUtf8 { offset },
             Some(offset..offset + 1),
-        )
+        )]
     })
 }
 
@@ -326,13 +338,11 @@ fn located(input: &Input, errors: Vec<Located>) -> Vec<Diagnostic> {
 /// What the pair-level assignment decided for one stage's rewrite.
 pub(crate) struct StagePlan {
     pub stage: Stage,
-    pub free: bool,
     /// Locations of this stage's inputs and outputs, by declared name.
     pub input_locations: HashMap<String, u32>,
     pub output_locations: HashMap<String, u32>,
-    /// The text of the uniform block and texture declarations, the same in both
-    /// stages.
-    pub shared_header: String,
+    /// The uniform block and texture declarations (same layout in both stages).
+    pub header: String,
     /// Loose uniform name -> (member name, declared type).
     pub members: HashMap<String, (String, GlslType)>,
     /// Sampler name -> its kind.
@@ -352,16 +362,10 @@ pub fn adapt_pair(
     let texts = [decode(vertex), decode(fragment)];
     let (vtext, ftext) = match texts {
         [Ok(v), Ok(f)] => (v, f),
-        [a, b] => return Err(a.err().into_iter().chain(b.err()).collect()),
+        [a, b] => return Err(a.err().into_iter().chain(b.err()).flatten().collect()),
     };
-    let vin = Input {
-        src: vertex,
-        text: vtext,
-    };
-    let fin = Input {
-        src: fragment,
-        text: ftext,
-    };
+    let vin = Input::new(vertex, vtext);
+    let fin = Input::new(fragment, ftext);
     let (vs, fs) = match (
         bindings::scan(vtext, Stage::Vertex),
         bindings::scan(ftext, Stage::Fragment),
@@ -386,7 +390,7 @@ pub fn adapt_pair(
             errors.extend(located(input, framework_checks(scan, stage)));
         }
     }
-    let (uniforms, textures, header, members, samplers) =
+    let (uniforms, textures, members, samplers) =
         match gather_uniforms(&stages, opts, &mut warnings) {
             Ok(u) => u,
             Err(e) => {
@@ -400,7 +404,9 @@ pub fn adapt_pair(
     let mut vin_locs = HashMap::new();
     let mut next = 0;
     for d in &vs.inputs {
-        let loc = if opts.free_interface {
+        let loc = if let Some(l) = d.location {
+            l
+        } else if opts.free_interface {
             let l = next;
             next += d.slots;
             l
@@ -422,13 +428,15 @@ pub fn adapt_pair(
     let vouts = &vs.outputs;
     let out_locs = varying_locations(vouts, opts.free_interface);
     let mut varyings = Vec::new();
-    for d in vouts {
+    let mut vout_index: HashMap<&str, usize> = HashMap::new();
+    for (k, d) in vouts.iter().enumerate() {
+        vout_index.entry(d.name.as_str()).or_insert(k);
         let base = out_locs[&d.name];
         push_varyings(&mut varyings, d, base);
     }
     varyings.sort_by_key(|v| v.location);
     for f in &fs.inputs {
-        let Some(v) = vouts.iter().find(|v| v.name == f.name) else {
+        let Some(v) = vout_index.get(f.name.as_str()).map(|&k| &vouts[k]) else {
             let mut d = diagnostic(
                 &fin,
                 &AdaptProblem::MissingVarying {
@@ -492,46 +500,27 @@ pub fn adapt_pair(
         }
     }
     let (frag_outputs, fragment_output) = fragment_outputs(&fs);
-    if !opts.free_interface && fs.version == Version::Glsl150 {
-        if fs.outputs.len() > 1 {
-            errors.push(diagnostic(
-                &fin,
-                &AdaptProblem::FragmentOutputCount {
-                    count: fs.outputs.len(),
-                },
-                Some(fs.outputs[1].span.clone()),
-            ));
-        }
-        if let Some(o) = fs.outputs.first() {
-            if !matches!(o.ty.as_str(), "vec3" | "vec4") || o.array.is_some() || o.is_block {
-                errors.push(diagnostic(
-                    &fin,
-                    &AdaptProblem::FragmentOutputType {
-                        name: o.name.clone(),
-                        found: shape(o),
-                    },
-                    Some(o.span.clone()),
-                ));
-            }
-        } else if !rewrite::uses_frag_color(&fs) {
-            errors.push(diagnostic(&fin, &AdaptProblem::NoFragmentOutput, None));
-        }
-    }
     if !errors.is_empty() {
         return Err(errors);
     }
-    let plan = |stage: Stage, input_locations, output_locations| StagePlan {
+    let plan = |stage: Stage, scan: &StageScan, input_locations, output_locations| StagePlan {
         stage,
-        free: opts.free_interface,
         input_locations,
         output_locations,
-        shared_header: header.clone(),
+        header: stage_header(
+            &uniforms,
+            &textures,
+            &samplers,
+            &keyword_renames,
+            scan,
+            stage,
+        ),
         members: members.clone(),
         samplers: samplers.clone(),
         keyword_renames: keyword_renames.clone(),
     };
-    let vplan = plan(Stage::Vertex, vin_locs, out_locs.clone());
-    let fplan = plan(Stage::Fragment, out_locs, frag_outputs);
+    let vplan = plan(Stage::Vertex, &vs, vin_locs, out_locs.clone());
+    let fplan = plan(Stage::Fragment, &fs, out_locs, frag_outputs);
     let (vstage, vwarn) = rewrite::adapt(&vs, &vplan);
     let (fstage, fwarn) = rewrite::adapt(&fs, &fplan);
     warnings.extend(located(&vin, vwarn));
@@ -557,8 +546,8 @@ pub fn adapt_stage(
     src: &ShaderSource,
     opts: &AdaptOptions,
 ) -> Result<(AdaptedStage, StageInterface, Vec<Diagnostic>), Vec<Diagnostic>> {
-    let text = decode(src).map_err(|d| vec![d])?;
-    let input = Input { src, text };
+    let text = decode(src)?;
+    let input = Input::new(src, text);
     let scan = bindings::scan(text, src.stage).map_err(|e| located(&input, e))?;
     let mut errors = Vec::new();
     if !opts.free_interface && scan.version == Version::Glsl150 {
@@ -567,7 +556,7 @@ pub fn adapt_stage(
     let mut warnings = Vec::new();
     let stages = [(&input, &scan, src.stage)];
     let gathered = gather_uniforms(&stages, opts, &mut warnings);
-    let (uniforms, textures, header, members, samplers) = match gathered {
+    let (uniforms, textures, members, samplers) = match gathered {
         Ok(g) if errors.is_empty() => g,
         Ok(_) => return Err(errors),
         Err(e) => {
@@ -582,7 +571,9 @@ pub fn adapt_stage(
             .map(|d| {
                 (
                     d.name.clone(),
-                    interface::vertex_input(&d.name).map_or(0, |v| v.location),
+                    d.location
+                        .or(interface::vertex_input(&d.name).map(|v| v.location))
+                        .unwrap_or(0),
                 )
             })
             .collect()
@@ -603,6 +594,15 @@ pub fn adapt_stage(
         out.sort_by_key(|v: &VaryingBinding| v.location);
         out
     };
+    let keyword_renames = rewrite::keyword_renames(&[&scan]);
+    let header = stage_header(
+        &uniforms,
+        &textures,
+        &samplers,
+        &keyword_renames,
+        &scan,
+        src.stage,
+    );
     let iface = StageInterface {
         inputs: bindings_of(&scan.inputs, &input_locations),
         outputs: bindings_of(&scan.outputs, &output_locations),
@@ -612,13 +612,12 @@ pub fn adapt_stage(
     };
     let plan = StagePlan {
         stage: src.stage,
-        free: opts.free_interface,
         input_locations,
         output_locations,
-        shared_header: header,
+        header,
         members,
         samplers,
-        keyword_renames: rewrite::keyword_renames(&[&scan]),
+        keyword_renames,
     };
     let (stage, warn) = rewrite::adapt(&scan, &plan);
     warnings.extend(located(&input, warn));
@@ -651,6 +650,10 @@ fn varying_locations(list: &[IoDecl], declaration_order: bool) -> HashMap<String
     let mut out = HashMap::new();
     for d in order {
         if out.contains_key(&d.name) {
+            continue;
+        }
+        if let Some(l) = d.location {
+            out.insert(d.name.clone(), l);
             continue;
         }
         out.insert(d.name.clone(), next);
@@ -744,6 +747,33 @@ fn framework_checks(scan: &StageScan, stage: Stage) -> Vec<Located> {
             ));
         }
     }
+    if stage == Stage::Fragment {
+        if let Some(extra) = scan.outputs.get(1) {
+            errors.push((
+                AdaptProblem::FragmentOutputCount {
+                    count: scan.outputs.len(),
+                },
+                Some(extra.span.clone()),
+            ));
+        }
+        match scan.outputs.first() {
+            Some(o)
+                if !matches!(o.ty.as_str(), "vec3" | "vec4") || o.array.is_some() || o.is_block =>
+            {
+                errors.push((
+                    AdaptProblem::FragmentOutputType {
+                        name: o.name.clone(),
+                        found: shape(o),
+                    },
+                    Some(o.span.clone()),
+                ));
+            }
+            None if !rewrite::uses_frag_color(scan) => {
+                errors.push((AdaptProblem::NoFragmentOutput, None));
+            }
+            _ => {}
+        }
+    }
     if stage == Stage::Vertex {
         for d in &scan.inputs {
             match interface::vertex_input(&d.name) {
@@ -771,13 +801,12 @@ fn framework_checks(scan: &StageScan, stage: Stage) -> Vec<Located> {
 type Gathered = (
     Vec<DeclaredUniform>,
     Vec<TextureBinding>,
-    String,
     HashMap<String, (String, GlslType)>,
     HashMap<String, SamplerKind>,
 );
 
 /// The union of both stages' uniforms and samplers, in declaration order (vertex
-/// first), with the shared header text that declares them.
+/// first).
 fn gather_uniforms(
     stages: &[(&Input, &StageScan, Stage)],
     opts: &AdaptOptions,
@@ -787,8 +816,10 @@ fn gather_uniforms(
     let mut uniforms: Vec<DeclaredUniform> = Vec::new();
     let mut first_place: HashMap<String, (usize, Range<usize>, String)> = HashMap::new();
     let mut textures: Vec<TextureBinding> = Vec::new();
+    let mut uniform_index: HashMap<String, usize> = HashMap::new();
+    let mut texture_index: HashMap<String, usize> = HashMap::new();
     let mut samplers: HashMap<String, SamplerKind> = HashMap::new();
-    let all_idents: Vec<&str> = stages
+    let all_idents: std::collections::BTreeSet<&str> = stages
         .iter()
         .flat_map(|(_, s, _)| s.idents.iter().copied())
         .collect();
@@ -819,7 +850,9 @@ fn gather_uniforms(
                     errors.push(d);
                     continue;
                 }
-                let existing = uniforms.iter_mut().find(|m| m.name == u.name);
+                let existing = uniform_index
+                    .get(&u.name)
+                    .and_then(|&k| uniforms.get_mut(k));
                 if let Some(m) = existing {
                     if !m.stages.contains(stage) {
                         m.stages.push(*stage);
@@ -847,6 +880,7 @@ fn gather_uniforms(
             } else {
                 adapted
             };
+            uniform_index.insert(u.name.clone(), uniforms.len());
             uniforms.push(DeclaredUniform {
                 name: u.name.clone(),
                 block_name,
@@ -883,7 +917,10 @@ fn gather_uniforms(
                         format!("declared `{oty}` here"),
                     ));
                     errors.push(d);
-                } else if let Some(t) = textures.iter_mut().find(|t| t.name == s.name) {
+                } else if let Some(t) = texture_index
+                    .get(&s.name)
+                    .and_then(|&k| textures.get_mut(k))
+                {
                     if !t.stages.contains(stage) {
                         t.stages.push(*stage);
                     }
@@ -896,6 +933,7 @@ fn gather_uniforms(
             );
             samplers.insert(s.name.clone(), s.kind);
             let k = textures.len() as u32;
+            texture_index.insert(s.name.clone(), textures.len());
             textures.push(TextureBinding {
                 name: s.name.clone(),
                 set: interface::UNIFORM_SET,
@@ -922,6 +960,32 @@ fn gather_uniforms(
             }
         }
     }
+    let members = uniforms
+        .iter()
+        .map(|u| (u.name.clone(), (u.block_name.clone(), u.ty)))
+        .collect();
+    Ok((uniforms, textures, members, samplers))
+}
+
+/// The uniform block and texture declarations of one stage: the same members,
+/// types and bindings in both stages. A member only the other stage declares
+/// gets a private name where this stage uses that name for something else
+/// (offsets, not names, are what the stages share).
+fn stage_header(
+    uniforms: &[DeclaredUniform],
+    textures: &[TextureBinding],
+    samplers: &HashMap<String, SamplerKind>,
+    renames: &BTreeMap<String, String>,
+    scan: &StageScan,
+    stage: Stage,
+) -> String {
+    let private = |name: &str, declared_here: bool| {
+        if declared_here || !scan.idents.contains(name) {
+            name.to_string()
+        } else {
+            rewrite::fresh_name(&format!("shadelab_unused_{name}"), &scan.idents)
+        }
+    };
     let mut header = String::new();
     if !uniforms.is_empty() {
         header.push_str(&format!(
@@ -929,25 +993,25 @@ fn gather_uniforms(
             interface::UNIFORM_SET,
             interface::UNIFORM_BINDING
         ));
-        for u in &uniforms {
-            header.push_str(&format!(" {} {};", u.ty.block_carrier(), u.block_name));
+        for u in uniforms {
+            let name = private(&u.block_name, u.stages.contains(&stage));
+            header.push_str(&format!(" {} {name};", u.ty.block_carrier()));
         }
         header.push_str(" };");
     }
-    for t in &textures {
-        let kind = samplers[&t.name];
+    for t in textures {
+        let Some(kind) = samplers.get(&t.name) else {
+            continue;
+        };
         let name = renames
             .get(&t.name)
             .cloned()
             .unwrap_or_else(|| t.name.clone());
+        let name = private(&name, t.stages.contains(&stage));
         header.push_str(&format!(
             " layout(set = {}, binding = {}) uniform {} {name}; layout(set = {}, binding = {}) uniform {} {name}_sampler;",
             t.set, t.texture_binding, kind.texture, t.set, t.sampler_binding, kind.sampler
         ));
     }
-    let members = uniforms
-        .iter()
-        .map(|u| (u.name.clone(), (u.block_name.clone(), u.ty)))
-        .collect();
-    Ok((uniforms, textures, header, members, samplers))
+    header
 }
