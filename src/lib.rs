@@ -12,7 +12,7 @@
 //! matrices and framework uniform values), `model` (OBJ and built-in meshes),
 //! `texture` (normal maps), `scene` (what one picture needs), and `reference` (the
 //! f64 simulation every GPU render can be measured against) with `accuracy` (a
-//! render measured against it).
+//! render measured against it) and `tradeoffs` (what accuracy costs in GPU time).
 #![warn(unsafe_op_in_unsafe_fn)]
 
 pub mod accuracy;
@@ -27,6 +27,7 @@ pub mod reference;
 pub mod render;
 pub mod scene;
 pub mod texture;
+pub mod tradeoffs;
 
 /// A mistake in how shadelab was called (bad flag value, unknown name): exit code 2.
 #[derive(Debug, thiserror::Error)]

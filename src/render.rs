@@ -259,6 +259,33 @@ impl Renderer {
         normal_map: Option<&NormalMap>,
         settings: &RenderSettings,
     ) -> Result<RenderOutput, RenderError> {
+        self.render_repeated(pair, mesh, normal_map, settings, 1)
+            .map(|(out, _)| out)
+    }
+
+    /// Renders once, then submits the same recorded commands `draws - 1` more
+    /// times: the picture and the GPU time of the draw in each submission, in ms
+    /// (empty without timestamp support). Only the draw is between the
+    /// timestamps; uploads and readback are recorded around it and repeat with it.
+    pub fn time_draws(
+        &mut self,
+        pair: &CompiledPair,
+        mesh: &Mesh,
+        normal_map: Option<&NormalMap>,
+        settings: &RenderSettings,
+        draws: usize,
+    ) -> Result<(RenderOutput, Vec<f64>), RenderError> {
+        self.render_repeated(pair, mesh, normal_map, settings, draws.max(1))
+    }
+
+    fn render_repeated(
+        &mut self,
+        pair: &CompiledPair,
+        mesh: &Mesh,
+        normal_map: Option<&NormalMap>,
+        settings: &RenderSettings,
+        draws: usize,
+    ) -> Result<(RenderOutput, Vec<f64>), RenderError> {
         if self.device.is_lost() {
             return Err(GpuError::DeviceLost.into());
         }
@@ -360,7 +387,12 @@ impl Renderer {
             None => None,
         };
 
-        let commands = Commands::begin(&device, &format!("draw {} on {}", pair.name, mesh.name))?;
+        let name = format!("draw {} on {}", pair.name, mesh.name);
+        let commands = if draws > 1 {
+            Commands::begin_reusable(&device, &name)?
+        } else {
+            Commands::begin(&device, &name)?
+        };
         let cmd = commands.cmd;
         let mut textures = Vec::with_capacity(interface.textures.len());
         for t in &interface.textures {
@@ -438,12 +470,17 @@ impl Renderer {
         commands.submit_and_wait(self.options.fence_timeout)?;
         let submit_wait_ms = ms(t.elapsed());
         let gpu_draw_ms = queries.as_ref().and_then(|q| q.elapsed_ms());
+        let mut draw_times: Vec<f64> = gpu_draw_ms.into_iter().collect();
+        for _ in 1..draws {
+            commands.resubmit_and_wait(self.options.fence_timeout)?;
+            draw_times.extend(queries.as_ref().and_then(|q| q.elapsed_ms()));
+        }
 
         let t = Instant::now();
         let rgba = readback.pixels();
         let bad = count_non_finite(&rgba, width);
         let readback_ms = ms(t.elapsed());
-        Ok(RenderOutput {
+        let out = RenderOutput {
             width,
             height,
             rgba,
@@ -460,7 +497,8 @@ impl Renderer {
             nan_pixels: bad.nan_pixels,
             inf_pixels: bad.inf_pixels,
             first_bad_pixel: bad.first_bad_pixel,
-        })
+        };
+        Ok((out, draw_times))
     }
 
     fn check_budget(&self, width: u32, height: u32, msaa: u32) -> Result<(), GpuError> {

@@ -8,6 +8,7 @@ mod compare;
 mod devices;
 mod reference;
 mod render;
+mod tradeoffs;
 
 use clap::{Parser, Subcommand};
 use shadelab::{exit, UsageError};
@@ -49,6 +50,8 @@ enum Command {
     Reference(reference::ReferenceArgs),
     /// Render a scene on the GPU and measure it against the f64 reference.
     Accuracy(accuracy::AccuracyArgs),
+    /// Measure shading choices for GPU time and error against the f64 reference.
+    Tradeoffs(tradeoffs::TradeoffsArgs),
 }
 
 pub fn main() -> ExitCode {
@@ -85,6 +88,7 @@ pub fn main() -> ExitCode {
         Command::Render(args) => render::run(*args),
         Command::Reference(args) => reference::run(&args),
         Command::Accuracy(args) => accuracy::run(&args),
+        Command::Tradeoffs(args) => tradeoffs::run(&args),
     };
     match result {
         Ok(code) => code,

@@ -4,6 +4,8 @@
 //! to wait forever: when the fence does not signal in time (a shader in an endless
 //! loop), the device is marked lost and [`GpuError::Timeout`] is returned; the
 //! caller must then leak what the submission used (see `gpu` ownership notes).
+//! A buffer begun with [`Commands::begin_reusable`] may be submitted again after
+//! its first submission finished, to time the same recorded work many times.
 
 use ash::vk;
 use std::sync::Arc;
@@ -16,12 +18,23 @@ pub struct Commands {
     pub cmd: vk::CommandBuffer,
     pool: vk::CommandPool,
     fence: vk::Fence,
+    reusable: bool,
     device: Arc<Device>,
 }
 
 impl Commands {
     /// A pool with one primary command buffer, already in the recording state.
     pub fn begin(device: &Arc<Device>, name: &str) -> Result<Self, GpuError> {
+        Self::begin_with(device, name, false)
+    }
+
+    /// As [`Commands::begin`], for a buffer that [`Commands::resubmit_and_wait`]
+    /// may submit again.
+    pub fn begin_reusable(device: &Arc<Device>, name: &str) -> Result<Self, GpuError> {
+        Self::begin_with(device, name, true)
+    }
+
+    fn begin_with(device: &Arc<Device>, name: &str, reusable: bool) -> Result<Self, GpuError> {
         let pool_info = vk::CommandPoolCreateInfo::default()
             .queue_family_index(device.queue_family)
             .flags(vk::CommandPoolCreateFlags::TRANSIENT);
@@ -35,6 +48,7 @@ impl Commands {
             cmd: vk::CommandBuffer::null(),
             pool,
             fence: vk::Fence::null(),
+            reusable,
             device: device.clone(),
         };
         let alloc = vk::CommandBufferAllocateInfo::default()
@@ -59,8 +73,13 @@ impl Commands {
         )?;
         device.set_name(commands.cmd, name);
         device.set_name(commands.fence, &format!("{name} fence"));
-        let begin = vk::CommandBufferBeginInfo::default()
-            .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
+        // A one-time buffer lets the driver drop the recording once it has run.
+        let flags = if reusable {
+            vk::CommandBufferUsageFlags::empty()
+        } else {
+            vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT
+        };
+        let begin = vk::CommandBufferBeginInfo::default().flags(flags);
         // SAFETY: the buffer was just allocated and is in the initial state.
         vk_check(
             unsafe { device.raw.begin_command_buffer(commands.cmd, &begin) },
@@ -79,6 +98,26 @@ impl Commands {
             "vkEndCommandBuffer",
             "the frame's commands",
         )?;
+        self.submit_recorded(limit)
+    }
+
+    /// Submits the buffer again, as recorded, and waits at most `limit`. Only for
+    /// a buffer from [`Commands::begin_reusable`] whose [`Commands::submit_and_wait`]
+    /// returned `Ok`.
+    pub fn resubmit_and_wait(&self, limit: Duration) -> Result<(), GpuError> {
+        assert!(self.reusable, "resubmitting a one-time command buffer");
+        // SAFETY: the fence was signalled by the finished earlier submission and is
+        // not in use by any pending one.
+        vk_check(
+            unsafe { self.device.raw.reset_fences(&[self.fence]) },
+            "vkResetFences",
+            "the frame's commands",
+        )?;
+        self.submit_recorded(limit)
+    }
+
+    fn submit_recorded(&self, limit: Duration) -> Result<(), GpuError> {
+        let device = &self.device;
         let cmds = [self.cmd];
         let submit = [vk::SubmitInfo::default().command_buffers(&cmds)];
         // SAFETY: the buffer is executable, the fence unsignalled, and the queue is

@@ -1,0 +1,82 @@
+//! `shadelab tradeoffs`: GPU time and error against the f64 reference for each
+//! shading choice (per-vertex or per-pixel Phong, normalising or not, arccos or
+//! dot-product Cook-Torrance, MSAA, uv-torus grid, render size).
+//!
+//! In: an output folder, draws per choice, an image size, the input folders.
+//! Out: `DIR/tradeoffs.md` (the table) and `DIR/tradeoffs.png` (error against
+//! time), and the table on stdout. Refuses: zero draws or unreadable sizes
+//! (exit 2), pairs that do not compile (exit 1), no Vulkan (exit 3).
+
+use super::reference::parse_size;
+use clap::Args;
+use shadelab::render::{Renderer, RendererOptions};
+use shadelab::tradeoffs::{self, TradeoffsConfig, TradeoffsError};
+use shadelab::{exit, UsageError};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Args, Debug)]
+pub struct TradeoffsArgs {
+    /// Where tradeoffs.md and tradeoffs.png go.
+    #[arg(long, value_name = "DIR", default_value = ".")]
+    pub out: PathBuf,
+    /// Submissions of each recorded draw; the median GPU time is reported.
+    #[arg(long, value_name = "N", default_value_t = 50)]
+    pub draws: usize,
+    /// Image size of every choice but the resolution sweep (128..1024).
+    #[arg(long, value_name = "WxH", value_parser = parse_size, default_value = "512x512")]
+    pub size: (u32, u32),
+    /// Turn the Vulkan validation layers on (slower; messages are reported).
+    #[arg(long)]
+    pub validation: bool,
+    #[arg(long, value_name = "DIR", default_value = "scenes")]
+    pub scenes: PathBuf,
+    #[arg(long, value_name = "DIR", default_value = "glsl")]
+    pub shader_dir: PathBuf,
+    /// Where the variant fragment shaders are.
+    #[arg(long, value_name = "DIR", default_value = "assets/variants")]
+    pub variants: PathBuf,
+}
+
+pub fn run(args: &TradeoffsArgs) -> anyhow::Result<ExitCode> {
+    if args.draws == 0 {
+        return Err(UsageError(TradeoffsError::NoDraws.to_string()).into());
+    }
+    let config = TradeoffsConfig {
+        size: args.size,
+        draws: args.draws,
+        scenes: args.scenes.clone(),
+        shader_dir: args.shader_dir.clone(),
+        variants: args.variants.clone(),
+        validation: args.validation,
+        ..TradeoffsConfig::new(std::path::Path::new("."))
+    };
+    let mut renderer = Renderer::new(RendererOptions {
+        validation: args.validation,
+        ..RendererOptions::default()
+    })?;
+    let measured = match tradeoffs::measure(&mut renderer, &config) {
+        Ok(m) => m,
+        Err(TradeoffsError::Compile { text, name }) => {
+            eprint!("{text}");
+            eprintln!("error: {name} did not compile");
+            return Ok(ExitCode::from(exit::FAILURE));
+        }
+        Err(e @ (TradeoffsError::Scene(_) | TradeoffsError::Discover(_))) => {
+            return Err(UsageError(e.to_string()).into())
+        }
+        Err(e) => return Err(e.into()),
+    };
+    let (md, png) = measured.write(&args.out)?;
+    print!("{}", measured.to_markdown());
+    println!("\nwrote {} and {}", md.display(), png.display());
+    let messages = renderer.validation_messages();
+    if !messages.is_empty() {
+        eprintln!("{} validation messages:", messages.len());
+        for m in &messages {
+            eprintln!("  {m}");
+        }
+        return Ok(ExitCode::from(exit::FAILURE));
+    }
+    Ok(ExitCode::SUCCESS)
+}
