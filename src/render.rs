@@ -132,6 +132,19 @@ pub struct RenderTimings {
     pub total_ms: f64,
 }
 
+/// The times of repeated submissions of one recorded draw
+/// ([`Renderer::time_draws`]), in milliseconds, one entry per submission.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct DrawTimes {
+    /// Between the timestamps around the draw; empty without timestamp support.
+    /// On lavapipe the second timestamp is taken once the draw is binned, before
+    /// its rasteriser threads have shaded every fragment.
+    pub gpu_ms: Vec<f64>,
+    /// Submission until the fence signalled: the whole recorded frame (clear,
+    /// draw, MSAA resolve, copy to the readback buffer) plus the submission.
+    pub submit_ms: Vec<f64>,
+}
+
 /// One rendered picture.
 #[derive(Debug, Clone)]
 pub struct RenderOutput {
@@ -264,9 +277,9 @@ impl Renderer {
     }
 
     /// Renders once, then submits the same recorded commands `draws - 1` more
-    /// times: the picture and the GPU time of the draw in each submission, in ms
-    /// (empty without timestamp support). Only the draw is between the
-    /// timestamps; uploads and readback are recorded around it and repeat with it.
+    /// times: the picture and the times of every submission. Only the draw is
+    /// between the timestamps; uploads and readback are recorded around it and
+    /// repeat with it, so they are in the submission times.
     pub fn time_draws(
         &mut self,
         pair: &CompiledPair,
@@ -274,7 +287,7 @@ impl Renderer {
         normal_map: Option<&NormalMap>,
         settings: &RenderSettings,
         draws: usize,
-    ) -> Result<(RenderOutput, Vec<f64>), RenderError> {
+    ) -> Result<(RenderOutput, DrawTimes), RenderError> {
         self.render_repeated(pair, mesh, normal_map, settings, draws.max(1))
     }
 
@@ -285,7 +298,7 @@ impl Renderer {
         normal_map: Option<&NormalMap>,
         settings: &RenderSettings,
         draws: usize,
-    ) -> Result<(RenderOutput, Vec<f64>), RenderError> {
+    ) -> Result<(RenderOutput, DrawTimes), RenderError> {
         if self.device.is_lost() {
             return Err(GpuError::DeviceLost.into());
         }
@@ -470,10 +483,17 @@ impl Renderer {
         commands.submit_and_wait(self.options.fence_timeout)?;
         let submit_wait_ms = ms(t.elapsed());
         let gpu_draw_ms = queries.as_ref().and_then(|q| q.elapsed_ms());
-        let mut draw_times: Vec<f64> = gpu_draw_ms.into_iter().collect();
+        let mut times = DrawTimes {
+            gpu_ms: gpu_draw_ms.into_iter().collect(),
+            submit_ms: vec![submit_wait_ms],
+        };
         for _ in 1..draws {
+            let t = Instant::now();
             commands.resubmit_and_wait(self.options.fence_timeout)?;
-            draw_times.extend(queries.as_ref().and_then(|q| q.elapsed_ms()));
+            times.submit_ms.push(ms(t.elapsed()));
+            times
+                .gpu_ms
+                .extend(queries.as_ref().and_then(|q| q.elapsed_ms()));
         }
 
         let t = Instant::now();
@@ -498,7 +518,7 @@ impl Renderer {
             inf_pixels: bad.inf_pixels,
             first_bad_pixel: bad.first_bad_pixel,
         };
-        Ok((out, draw_times))
+        Ok((out, times))
     }
 
     fn check_budget(&self, width: u32, height: u32, msaa: u32) -> Result<(), GpuError> {

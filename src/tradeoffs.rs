@@ -158,27 +158,20 @@ impl Group {
     }
 }
 
-/// How a time was taken.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Timing {
-    /// GPU timestamps around the draw: median, min and max over `draws`.
-    Gpu {
-        median_ms: f64,
-        min_ms: f64,
-        max_ms: f64,
-        draws: usize,
-    },
-    /// The device has no timestamps.
-    Unavailable,
-    /// Wall clock on the CPU, one run.
-    Cpu { ms: f64 },
+/// Times of repeated runs, in ms.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Spread {
+    pub median_ms: f64,
+    pub min_ms: f64,
+    pub max_ms: f64,
+    pub runs: usize,
 }
 
-impl Timing {
-    fn of_draws(mut times: Vec<f64>) -> Timing {
+impl Spread {
+    /// `None` for no times.
+    pub fn of(mut times: Vec<f64>) -> Option<Spread> {
         if times.is_empty() {
-            return Timing::Unavailable;
+            return None;
         }
         times.sort_by(f64::total_cmp);
         let n = times.len();
@@ -187,20 +180,37 @@ impl Timing {
         } else {
             (times[n / 2 - 1] + times[n / 2]) / 2.0
         };
-        Timing::Gpu {
+        Some(Spread {
             median_ms: median,
             min_ms: times[0],
             max_ms: times[n - 1],
-            draws: n,
-        }
+            runs: n,
+        })
     }
+}
 
-    /// The time plotted and tabled, in ms.
-    pub fn ms(&self) -> Option<f64> {
+/// The times of one choice.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Timing {
+    Gpu {
+        /// Between the timestamps around the draw; `None` without timestamps.
+        timestamps: Option<Spread>,
+        /// Submission until the fence: the whole frame.
+        frame: Spread,
+    },
+    /// Wall clock of the f64 reference on the CPU.
+    Cpu(Spread),
+}
+
+impl Timing {
+    /// The time plotted: the whole frame on the GPU, or the CPU time. The
+    /// timestamps are not used because on lavapipe they close before the
+    /// fragments are shaded (see docs/tradeoffs.md).
+    pub fn plotted_ms(&self) -> f64 {
         match self {
-            Timing::Gpu { median_ms, .. } => Some(*median_ms),
-            Timing::Cpu { ms } => Some(*ms),
-            Timing::Unavailable => None,
+            Timing::Gpu { frame, .. } => frame.median_ms,
+            Timing::Cpu(s) => s.median_ms,
         }
     }
 }
@@ -389,7 +399,7 @@ pub fn torus_grid(
     let exact = Exact::new(&scene)?;
     let p = pair(config, "UV", None)?;
     let setup = format!(
-        "{}, vs the reference on a {g}x{g} grid",
+        "{}, inside pixels vs the reference on a {g}x{g} grid",
         scene_setup(&scene),
         g = config.reference_grid
     );
@@ -405,7 +415,7 @@ pub fn torus_grid(
                 choice: format!("uv-torus {grid}x{grid}"),
                 setup: setup.clone(),
                 timing,
-                error: Some(exact.error(&out)?),
+                error: Some(exact.interior_error(&out)),
             })
         })
         .collect()
@@ -441,7 +451,12 @@ pub fn resolution(
                 scene_setup(&scene),
                 rayon::current_num_threads()
             ),
-            timing: Timing::Cpu { ms: reference_ms },
+            timing: Timing::Cpu(Spread {
+                median_ms: reference_ms,
+                min_ms: reference_ms,
+                max_ms: reference_ms,
+                runs: 1,
+            }),
             error: None,
         });
     }
@@ -518,7 +533,11 @@ fn timed(
     let normal_map = scene.load_normal_map()?;
     let (out, times) =
         renderer.time_draws(pair, mesh, normal_map.as_ref(), &settings, config.draws)?;
-    Ok((Timing::of_draws(times), out))
+    let timing = Timing::Gpu {
+        timestamps: Spread::of(times.gpu_ms),
+        frame: Spread::of(times.submit_ms).expect("at least one submission"),
+    };
+    Ok((timing, out))
 }
 
 /// A scene's reference picture, to compare renders with.
@@ -544,6 +563,49 @@ impl Exact {
         )?;
         Ok(ErrorFigures::of_report(&a.report))
     }
+}
+
+impl Exact {
+    /// The error on every pixel whose 3 x 3 neighbourhood the reference covers,
+    /// away from its discontinuities. Unlike `accuracy::measure` this does not
+    /// mask the seams between triangles that share no vertex: on a reference
+    /// finer than the pixels every pixel would be such a seam. A coarser mesh's
+    /// silhouette inside the reference's is error.
+    fn interior_error(&self, out: &RenderOutput) -> ErrorFigures {
+        let img = &self.rendering.image;
+        let (w, h) = (img.width as usize, img.height as usize);
+        let inside = |x: usize, y: usize| {
+            (y.saturating_sub(1)..(y + 2).min(h))
+                .all(|yy| (x.saturating_sub(1)..(x + 2).min(w)).all(|xx| img.covered[yy * w + xx]))
+        };
+        let mut errors = Vec::new();
+        for y in 0..h {
+            for x in 0..w {
+                let i = y * w + x;
+                if !inside(x, y) || self.rendering.margins[i] < accuracy::DISCONTINUITY_BAND {
+                    continue;
+                }
+                let px = out.pixel(x as u32, y as u32);
+                errors.push(channel_error(&px, img.rgb[i]));
+            }
+        }
+        ErrorFigures::of_errors(&errors)
+    }
+}
+
+/// The largest channel difference; infinite where the render is not finite.
+fn channel_error(px: &[f32; 4], reference: DVec3) -> f64 {
+    let r = reference.to_array();
+    (0..3)
+        .map(|c| {
+            let d = (px[c] as f64 - r[c]).abs();
+            if d.is_finite() {
+                d
+            } else {
+                f64::INFINITY
+            }
+        })
+        .fold(0.0, f64::max)
 }
 
 /// The reference drawn at `factor` times the size and box-filtered down.
@@ -594,17 +656,7 @@ impl Supersampled {
             .filter(|(_, c)| **c > 0.0 && **c < 1.0)
             .map(|(i, _)| {
                 let px = out.pixel(i as u32 % self.width, i as u32 / self.width);
-                let r = self.rgb[i].to_array();
-                (0..3)
-                    .map(|c| {
-                        let d = (px[c] as f64 - r[c]).abs();
-                        if d.is_finite() {
-                            d
-                        } else {
-                            f64::INFINITY
-                        }
-                    })
-                    .fold(0.0, f64::max)
+                channel_error(&px, self.rgb[i])
             })
             .collect();
         ErrorFigures::of_errors(&errors)
@@ -629,12 +681,12 @@ impl Tradeoffs {
         let times: Vec<f64> = self
             .measurements
             .iter()
-            .filter_map(|m| m.timing.ms())
+            .map(|m| m.timing.plotted_ms())
+            .filter(|t| *t > 0.0)
             .collect();
         let errors: Vec<f64> = self
             .measurements
             .iter()
-            .filter(|m| m.timing.ms().is_some())
             .map(|m| m.error.map_or(ERROR_FLOOR, |e| e.mean.max(ERROR_FLOOR)))
             .filter(|e| e.is_finite())
             .collect();
@@ -659,22 +711,22 @@ impl Tradeoffs {
         let _ = writeln!(s, "Device: {}\n", self.device);
         let _ = writeln!(
             s,
-            "| group | choice | time (ms) | timed by | error mean | error max | within 1/255 | compared pixels | setup |"
+            "| group | choice | GPU timestamps, median (ms) | frame or CPU time, median (ms) | error mean | error max | within 1/255 | compared pixels | setup |"
         );
-        let _ = writeln!(s, "|---|---|---:|---|---:|---:|---:|---:|---|");
+        let _ = writeln!(s, "|---|---|---:|---:|---:|---:|---:|---:|---|");
+        let spread = |x: &Spread| {
+            format!(
+                "{:.3} ({:.3}..{:.3}, {} runs)",
+                x.median_ms, x.min_ms, x.max_ms, x.runs
+            )
+        };
         for m in &self.measurements {
-            let (time, by) = match &m.timing {
-                Timing::Gpu {
-                    median_ms,
-                    min_ms,
-                    max_ms,
-                    draws,
-                } => (
-                    format!("{median_ms:.3}"),
-                    format!("GPU timestamps, median of {draws} ({min_ms:.3}..{max_ms:.3})"),
+            let (stamps, frame) = match &m.timing {
+                Timing::Gpu { timestamps, frame } => (
+                    timestamps.as_ref().map_or("n/a".into(), spread),
+                    format!("frame {}", spread(frame)),
                 ),
-                Timing::Cpu { ms } => (format!("{ms:.1}"), "CPU wall clock, 1 run".to_string()),
-                Timing::Unavailable => ("n/a".into(), "no timestamps on this device".into()),
+                Timing::Cpu(x) => ("-".into(), format!("CPU {:.1}", x.median_ms)),
             };
             let (mean, max, within, n) = match m.error {
                 Some(e) => (
@@ -687,7 +739,7 @@ impl Tradeoffs {
             };
             let _ = writeln!(
                 s,
-                "| {} | {} | {time} | {by} | {mean} | {max} | {within} | {n} | {} |",
+                "| {} | {} | {stamps} | {frame} | {mean} | {max} | {within} | {n} | {} |",
                 m.group.describe(),
                 m.choice,
                 m.setup
@@ -696,7 +748,7 @@ impl Tradeoffs {
         let axes = self.plot_axes();
         let _ = writeln!(
             s,
-            "\nPlot: x is the time on a log scale from 10^{} to 10^{} ms, y the mean error on a \
+            "\nPlot: x is the frame (or CPU) time on a log scale from 10^{} to 10^{} ms, y the mean error on a \
              log scale from 10^{} to 10^{}; tick marks at each decade. Errors below {ERROR_FLOOR:e} \
              (the reference itself) sit on the bottom edge. Colours:",
             axes.time_decades.0, axes.time_decades.1, axes.error_decades.0, axes.error_decades.1
@@ -750,7 +802,7 @@ impl Tradeoffs {
             img.put_pixel(MARGIN, y, black);
         }
         for m in &self.measurements {
-            let Some(t) = m.timing.ms() else { continue };
+            let t = m.timing.plotted_ms();
             let e = m.error.map_or(ERROR_FLOOR, |e| e.mean.max(ERROR_FLOOR));
             if !(t > 0.0 && e.is_finite()) {
                 continue;
@@ -799,16 +851,16 @@ mod tests {
     #[test]
     fn the_median_of_an_even_count_is_the_mean_of_the_middle_two() {
         assert_eq!(
-            Timing::of_draws(vec![4.0, 1.0, 3.0, 2.0]),
-            Timing::Gpu {
+            Spread::of(vec![4.0, 1.0, 3.0, 2.0]),
+            Some(Spread {
                 median_ms: 2.5,
                 min_ms: 1.0,
                 max_ms: 4.0,
-                draws: 4
-            }
+                runs: 4
+            })
         );
-        assert_eq!(Timing::of_draws(vec![]), Timing::Unavailable);
-        assert_eq!(Timing::of_draws(vec![5.0, 1.0, 9.0]).ms(), Some(5.0));
+        assert_eq!(Spread::of(vec![]), None);
+        assert_eq!(Spread::of(vec![5.0, 1.0, 9.0]).unwrap().median_ms, 5.0);
     }
 
     #[test]
@@ -826,9 +878,12 @@ mod tests {
             choice: format!("{group:?}"),
             setup: String::new(),
             timing: if group == Group::Reference {
-                Timing::Cpu { ms: t }
+                Timing::Cpu(Spread::of(vec![t]).unwrap())
             } else {
-                Timing::of_draws(vec![t])
+                Timing::Gpu {
+                    timestamps: Spread::of(vec![t / 10.0]),
+                    frame: Spread::of(vec![t]).unwrap(),
+                }
             },
             error: e.map(|mean| ErrorFigures {
                 compared_pixels: 10,
@@ -872,7 +927,7 @@ mod tests {
         let md = sample().to_markdown();
         assert!(md.starts_with("Device: test device"));
         assert_eq!(md.lines().filter(|l| l.starts_with("| ")).count(), 1 + 3);
-        assert!(md.contains("0 (exact)") && md.contains("CPU wall clock"));
+        assert!(md.contains("0 (exact)") && md.contains("CPU 800.0"));
         assert!(md.contains("- grey: f64 reference (CPU)"));
     }
 }
