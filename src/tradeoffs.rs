@@ -3,11 +3,12 @@
 //!
 //! In: a [`Renderer`] and a [`TradeoffsConfig`] (image size, draws per choice,
 //! the folders of scenes, shaders and variant shaders). Out: [`Tradeoffs`], one
-//! [`Measurement`] per choice: the median GPU time of many submissions of the
-//! same recorded draw (timestamp queries, `Renderer::time_draws`) or, for the
-//! reference itself, its CPU wall-clock time, and the error against the exact
-//! model (`reference::accuracy`), written as a markdown table and an error
-//! against time plot. Refuses: scenes or pairs that cannot be found or do not
+//! [`Measurement`] per choice: over many submissions of the same recorded draw
+//! (`Renderer::time_draws`), the median of the GPU timestamps around the draw
+//! and of the whole frame's submission-to-fence time, or, for the reference
+//! itself, its CPU wall-clock time; and the error against the exact model
+//! (`reference::accuracy`). Written as a markdown table and an error against
+//! time plot. Refuses: scenes or pairs that cannot be found or do not
 //! compile, sizes the runner or the reference refuse, zero draws.
 //!
 //! The choices and what each is compared with:
@@ -39,6 +40,10 @@ use std::time::Instant;
 /// The supersampling factor per side of the reference that MSAA is measured
 /// against: 4 x 4 samples per pixel, finer than the 4 samples of MSAA 4x.
 pub const SUPERSAMPLE: u32 = 4;
+
+/// Runs of the f64 reference per size, for its median time: the first run also
+/// starts rayon's threads.
+const REFERENCE_RUNS: usize = 3;
 
 #[derive(Debug, thiserror::Error)]
 pub enum TradeoffsError {
@@ -432,9 +437,18 @@ pub fn resolution(
     let mut out = Vec::new();
     for &side in &config.resolutions {
         scene.size = (side, side);
-        let started = Instant::now();
-        let exact = Exact::new(&scene)?;
-        let reference_ms = started.elapsed().as_secs_f64() * 1e3;
+        let refscene = ReferenceScene::from_scene(&scene)?;
+        let mut reference_ms = Vec::with_capacity(REFERENCE_RUNS);
+        let mut rendering = None;
+        for _ in 0..REFERENCE_RUNS {
+            let started = Instant::now();
+            rendering = Some(reference::render(&refscene)?);
+            reference_ms.push(started.elapsed().as_secs_f64() * 1e3);
+        }
+        let exact = Exact {
+            scene: refscene,
+            rendering: rendering.expect("REFERENCE_RUNS > 0"),
+        };
         let (timing, rendered) = timed(renderer, config, &scene, &p, &exact.scene.mesh, 1)?;
         out.push(Measurement {
             group: Group::Resolution,
@@ -447,16 +461,11 @@ pub fn resolution(
             group: Group::Reference,
             choice: format!("f64 reference at {side}x{side}"),
             setup: format!(
-                "{}, {} threads, loading the model included",
+                "{}, rayon over rows on {} threads",
                 scene_setup(&scene),
                 rayon::current_num_threads()
             ),
-            timing: Timing::Cpu(Spread {
-                median_ms: reference_ms,
-                min_ms: reference_ms,
-                max_ms: reference_ms,
-                runs: 1,
-            }),
+            timing: Timing::Cpu(Spread::of(reference_ms).expect("REFERENCE_RUNS > 0")),
             error: None,
         });
     }
@@ -726,7 +735,7 @@ impl Tradeoffs {
                     timestamps.as_ref().map_or("n/a".into(), spread),
                     format!("frame {}", spread(frame)),
                 ),
-                Timing::Cpu(x) => ("-".into(), format!("CPU {:.1}", x.median_ms)),
+                Timing::Cpu(x) => ("-".into(), format!("CPU {}", spread(x))),
             };
             let (mean, max, within, n) = match m.error {
                 Some(e) => (
@@ -927,7 +936,7 @@ mod tests {
         let md = sample().to_markdown();
         assert!(md.starts_with("Device: test device"));
         assert_eq!(md.lines().filter(|l| l.starts_with("| ")).count(), 1 + 3);
-        assert!(md.contains("0 (exact)") && md.contains("CPU 800.0"));
+        assert!(md.contains("0 (exact)") && md.contains("CPU 800.000"));
         assert!(md.contains("- grey: f64 reference (CPU)"));
     }
 }
