@@ -137,8 +137,8 @@ pub struct RenderTimings {
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct DrawTimes {
     /// Between the timestamps around the draw; empty without timestamp support.
-    /// On lavapipe the second timestamp is taken once the draw is binned, before
-    /// its rasteriser threads have shaded every fragment.
+    /// On lavapipe they do not grow with the image size, only with the vertex
+    /// work: they close before the fragments are shaded (docs/tradeoffs.md).
     pub gpu_ms: Vec<f64>,
     /// Submission until the fence signalled: the whole recorded frame (clear,
     /// draw, MSAA resolve, copy to the readback buffer) plus the submission.
