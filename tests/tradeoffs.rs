@@ -163,3 +163,34 @@ fn a_missing_variant_shader_is_named() {
         "{err}"
     );
 }
+
+#[test]
+fn resubmitting_a_recorded_draw_gives_the_same_picture() {
+    let mut renderer = Renderer::new(RendererOptions {
+        validation: true,
+        cache_dir: None,
+        ..RendererOptions::default()
+    })
+    .expect("lavapipe");
+    let scene = shadelab::scene::Scene::find("phong_b", &root().join("scenes")).unwrap();
+    let sources = shadelab::compiler::discover::find_pair(&root().join("glsl"), "Phong_b").unwrap();
+    let pair = shadelab::compiler::compile_pair(&sources, &Default::default())
+        .unwrap_or_else(|_| panic!("Phong_b compiles"))
+        .pair;
+    let mesh = scene.load_mesh().unwrap();
+    let settings = shadelab::render::RenderSettings {
+        size: (64, 48),
+        validation: true,
+        ..scene.render_settings()
+    };
+    let once = renderer.render(&pair, &mesh, None, &settings).unwrap();
+    let (again, times) = renderer
+        .time_draws(&pair, &mesh, None, &settings, 4)
+        .unwrap();
+    assert_eq!(once.rgba, again.rgba);
+    assert!(once.rgba.iter().any(|v| *v > 0.1), "the bunny is drawn");
+    assert_eq!(times.submit_ms.len(), 4);
+    assert!(times.gpu_ms.is_empty() || times.gpu_ms.len() == 4);
+    let messages = renderer.validation_messages();
+    assert!(messages.is_empty(), "{messages:?}");
+}
