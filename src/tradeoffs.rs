@@ -64,6 +64,13 @@ pub enum TradeoffsError {
     Render(#[from] RenderError),
     #[error("--draws must be at least 1")]
     NoDraws,
+    #[error(
+        "--size {width}x{height}: each side must be 1..={max} and the image at most {pixels} \
+         pixels, because the MSAA reference is drawn at {SUPERSAMPLE} times the width and height",
+        max = reference::MAX_SIZE / SUPERSAMPLE,
+        pixels = reference::MAX_PIXELS / (SUPERSAMPLE as u64 * SUPERSAMPLE as u64)
+    )]
+    Size { width: u32, height: u32 },
     #[error("writing {path}: {reason}", path = path.display())]
     Write { path: PathBuf, reason: String },
 }
@@ -89,6 +96,27 @@ pub struct TradeoffsConfig {
 }
 
 impl TradeoffsConfig {
+    /// Refuses zero draws and sizes whose supersampled reference would be refused.
+    pub fn check(&self) -> Result<(), TradeoffsError> {
+        if self.draws == 0 {
+            return Err(TradeoffsError::NoDraws);
+        }
+        let (width, height) = self.size;
+        let (w, h) = (
+            width as u64 * SUPERSAMPLE as u64,
+            height as u64 * SUPERSAMPLE as u64,
+        );
+        if width == 0
+            || height == 0
+            || w > reference::MAX_SIZE as u64
+            || h > reference::MAX_SIZE as u64
+            || w * h > reference::MAX_PIXELS
+        {
+            return Err(TradeoffsError::Size { width, height });
+        }
+        Ok(())
+    }
+
     /// The defaults, with the inputs under `root` (`scenes/`, `glsl/`,
     /// `assets/variants/`).
     pub fn new(root: &Path) -> Self {
@@ -283,6 +311,7 @@ pub fn measure(
     renderer: &mut Renderer,
     config: &TradeoffsConfig,
 ) -> Result<Tradeoffs, TradeoffsError> {
+    config.check()?;
     let mut measurements = phong(renderer, config)?;
     measurements.extend(cook_torrance(renderer, config)?);
     measurements.extend(msaa(renderer, config)?);
@@ -531,9 +560,7 @@ fn timed(
     mesh: &Mesh,
     msaa: u32,
 ) -> Result<(Timing, RenderOutput), TradeoffsError> {
-    if config.draws == 0 {
-        return Err(TradeoffsError::NoDraws);
-    }
+    config.check()?;
     let settings = crate::render::RenderSettings {
         msaa,
         validation: config.validation,
@@ -870,6 +897,28 @@ mod tests {
         );
         assert_eq!(Spread::of(vec![]), None);
         assert_eq!(Spread::of(vec![5.0, 1.0, 9.0]).unwrap().median_ms, 5.0);
+    }
+
+    #[test]
+    fn sizes_whose_supersampled_reference_is_too_big_are_refused() {
+        let config = |size, draws| TradeoffsConfig {
+            size,
+            draws,
+            ..TradeoffsConfig::new(Path::new("."))
+        };
+        assert!(config((512, 512), 1).check().is_ok());
+        assert!(config((4096, 4096), 1).check().is_err());
+        assert!(config((0, 16), 1).check().is_err());
+        assert!(config((2048, 2048), 1).check().is_ok());
+        assert!(matches!(
+            config((16, 16), 0).check(),
+            Err(TradeoffsError::NoDraws)
+        ));
+        let msg = config((5000, 10), 1).check().unwrap_err().to_string();
+        assert!(
+            msg.contains("--size 5000x10") && msg.contains("4096"),
+            "{msg}"
+        );
     }
 
     #[test]

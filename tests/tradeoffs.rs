@@ -126,6 +126,7 @@ fn zero_draws_and_bad_sizes_are_usage_errors() {
     for args in [
         &["tradeoffs", "--draws", "0"][..],
         &["tradeoffs", "--size", "12"][..],
+        &["tradeoffs", "--size", "5000x5000"][..],
     ] {
         let out = Command::new(env!("CARGO_BIN_EXE_shadelab"))
             .args(args)
@@ -136,7 +137,7 @@ fn zero_draws_and_bad_sizes_are_usage_errors() {
         assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
         assert!(!stderr.contains("panicked"), "{stderr}");
         assert!(
-            stderr.contains("draws") || stderr.contains("WxH"),
+            stderr.contains("--draws") || stderr.contains("WxH") || stderr.contains("5000x5000"),
             "{stderr}"
         );
     }

@@ -39,9 +39,6 @@ pub struct TradeoffsArgs {
 }
 
 pub fn run(args: &TradeoffsArgs) -> anyhow::Result<ExitCode> {
-    if args.draws == 0 {
-        return Err(UsageError(TradeoffsError::NoDraws.to_string()).into());
-    }
     let config = TradeoffsConfig {
         size: args.size,
         draws: args.draws,
@@ -51,6 +48,9 @@ pub fn run(args: &TradeoffsArgs) -> anyhow::Result<ExitCode> {
         validation: args.validation,
         ..TradeoffsConfig::new(std::path::Path::new("."))
     };
+    config
+        .check()
+        .map_err(|e| anyhow::Error::new(UsageError(e.to_string())))?;
     let mut renderer = Renderer::new(RendererOptions {
         validation: args.validation,
         ..RendererOptions::default()
