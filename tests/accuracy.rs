@@ -85,10 +85,10 @@ fn gpu_normal_map_samples_are_the_bilinear_value_rounded_to_8_bits() {
     // effects::sample_bilinear_repeat at the same interpolated coordinate.
     let mut scene = Scene::load(&root().join("scenes/uv.toml")).unwrap();
     scene.size = (256, 256);
-    // The bound below was measured with the torus this near. Farther away each
-    // pixel spans more texels, so the f32 rasteriser's texture coordinate, a
-    // little off the f64 one, lands on a texel value further away (2.2/255 at
-    // the scene's 3.8): the coordinate's error, not the sampler's rounding.
+    // The bound below was measured with the torus this near; at the scene's 3.8
+    // the worst sample is 2.2/255 off. Farther away each pixel spans more
+    // texels, so the same small difference between the f32 and f64 texture
+    // coordinates should move the filtered value further.
     scene.camera.distance = 3.2;
     let s = ReferenceScene::from_scene(&scene).unwrap();
     let probe = root().join("tests/accuracy/vsSampleProbe.txt");
