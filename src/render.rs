@@ -139,6 +139,19 @@ pub struct RenderTimings {
     pub total_ms: f64,
 }
 
+/// The times of repeated submissions of one recorded draw
+/// ([`Renderer::time_draws`]), in milliseconds, one entry per submission.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct DrawTimes {
+    /// Between the timestamps around the draw; empty without timestamp support.
+    /// On lavapipe they do not grow with the image size, only with the vertex
+    /// work: they close before the fragments are shaded (docs/tradeoffs.md).
+    pub gpu_ms: Vec<f64>,
+    /// Submission until the fence signalled: the whole recorded frame (clear,
+    /// draw, MSAA resolve, copy to the readback buffer) plus the submission.
+    pub submit_ms: Vec<f64>,
+}
+
 /// One rendered picture.
 #[derive(Debug, Clone)]
 pub struct RenderOutput {
@@ -277,6 +290,33 @@ impl Renderer {
         normal_map: Option<&NormalMap>,
         settings: &RenderSettings,
     ) -> Result<RenderOutput, RenderError> {
+        self.render_repeated(pair, mesh, normal_map, settings, 1)
+            .map(|(out, _)| out)
+    }
+
+    /// Renders once, then submits the same recorded commands `draws - 1` more
+    /// times: the picture and the times of every submission. Only the draw is
+    /// between the timestamps; uploads and readback are recorded around it and
+    /// repeat with it, so they are in the submission times.
+    pub fn time_draws(
+        &mut self,
+        pair: &CompiledPair,
+        mesh: &Mesh,
+        normal_map: Option<&NormalMap>,
+        settings: &RenderSettings,
+        draws: usize,
+    ) -> Result<(RenderOutput, DrawTimes), RenderError> {
+        self.render_repeated(pair, mesh, normal_map, settings, draws.max(1))
+    }
+
+    fn render_repeated(
+        &mut self,
+        pair: &CompiledPair,
+        mesh: &Mesh,
+        normal_map: Option<&NormalMap>,
+        settings: &RenderSettings,
+        draws: usize,
+    ) -> Result<(RenderOutput, DrawTimes), RenderError> {
         if self.device.is_lost() {
             return Err(GpuError::DeviceLost.into());
         }
@@ -378,7 +418,12 @@ impl Renderer {
             None => None,
         };
 
-        let commands = Commands::begin(&device, &format!("draw {} on {}", pair.name, mesh.name))?;
+        let name = format!("draw {} on {}", pair.name, mesh.name);
+        let commands = if draws > 1 {
+            Commands::begin_reusable(&device, &name)?
+        } else {
+            Commands::begin(&device, &name)?
+        };
         let cmd = commands.cmd;
         let mut textures = Vec::with_capacity(interface.textures.len());
         for t in &interface.textures {
@@ -456,12 +501,24 @@ impl Renderer {
         commands.submit_and_wait(self.options.fence_timeout)?;
         let submit_wait_ms = ms(t.elapsed());
         let gpu_draw_ms = queries.as_ref().and_then(|q| q.elapsed_ms());
+        let mut times = DrawTimes {
+            gpu_ms: gpu_draw_ms.into_iter().collect(),
+            submit_ms: vec![submit_wait_ms],
+        };
+        for _ in 1..draws {
+            let t = Instant::now();
+            commands.resubmit_and_wait(self.options.fence_timeout)?;
+            times.submit_ms.push(ms(t.elapsed()));
+            times
+                .gpu_ms
+                .extend(queries.as_ref().and_then(|q| q.elapsed_ms()));
+        }
 
         let t = Instant::now();
         let rgba = readback.pixels();
         let bad = count_non_finite(&rgba, width);
         let readback_ms = ms(t.elapsed());
-        Ok(RenderOutput {
+        let out = RenderOutput {
             width,
             height,
             rgba,
@@ -478,7 +535,8 @@ impl Renderer {
             nan_pixels: bad.nan_pixels,
             inf_pixels: bad.inf_pixels,
             first_bad_pixel: bad.first_bad_pixel,
-        })
+        };
+        Ok((out, times))
     }
 
     fn check_budget(&self, width: u32, height: u32, msaa: u32) -> Result<(), GpuError> {

@@ -8,6 +8,7 @@ mod compare;
 mod devices;
 mod reference;
 mod render;
+mod tradeoffs;
 mod view;
 
 use clap::{Parser, Subcommand};
@@ -52,6 +53,8 @@ enum Command {
     Accuracy(accuracy::AccuracyArgs),
     /// Open the interactive viewer: live reload, camera, light, parameters.
     View(Box<view::ViewArgs>),
+    /// Measure shading choices for GPU time and error against the f64 reference.
+    Tradeoffs(tradeoffs::TradeoffsArgs),
 }
 
 pub fn main() -> ExitCode {
@@ -97,6 +100,7 @@ pub fn main() -> ExitCode {
         Command::Reference(args) => reference::run(&args),
         Command::Accuracy(args) => accuracy::run(&args),
         Command::View(args) => view::run(&args),
+        Command::Tradeoffs(args) => tradeoffs::run(&args),
     };
     match result {
         Ok(code) => code,
