@@ -639,6 +639,17 @@ fn texture_for(name: &str, normal_map: Option<&NormalMap>) -> (NormalMap, String
 /// Writes the picture as an 8-bit RGB PNG: values clamped to [0, 1], no sRGB
 /// encoding (the shader's numbers, as the course's OpenGL viewer showed them),
 /// alpha dropped.
+/// Where a picture nobody named goes: `STEM.png` in `dir`, or `STEM-1.png`,
+/// `STEM-2.png`, ... when that is taken, so no file the user has is ever replaced.
+/// The default command, `render --all`, the viewer's screenshots, `reference` and
+/// `accuracy` all name their default outputs this way.
+pub fn unused_output_path(dir: &Path, stem: &str) -> PathBuf {
+    std::iter::once(dir.join(format!("{stem}.png")))
+        .chain((1..).map(|n| dir.join(format!("{stem}-{n}.png"))))
+        .find(|p| !p.exists())
+        .expect("the numbered names never run out")
+}
+
 pub fn write_png(path: &Path, out: &RenderOutput) -> Result<(), RenderError> {
     image::RgbImage::from_raw(out.width, out.height, out.rgb8())
         .expect("rgb8 has width * height * 3 bytes")
@@ -663,6 +674,21 @@ pub fn write_exr(path: &Path, out: &RenderOutput) -> Result<(), RenderError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn unnamed_outputs_never_replace_a_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let first = unused_output_path(dir.path(), "Phong_b-bunny");
+        assert_eq!(first, dir.path().join("Phong_b-bunny.png"));
+        std::fs::write(&first, b"mine").unwrap();
+        let second = unused_output_path(dir.path(), "Phong_b-bunny");
+        assert_eq!(second, dir.path().join("Phong_b-bunny-1.png"));
+        std::fs::write(&second, b"mine too").unwrap();
+        assert_eq!(
+            unused_output_path(dir.path(), "Phong_b-bunny"),
+            dir.path().join("Phong_b-bunny-2.png")
+        );
+    }
     use crate::model::Vertex;
     use glam::DMat4;
 

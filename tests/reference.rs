@@ -505,3 +505,27 @@ fn reference_command_refuses_unknown_scenes_and_bad_sizes() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("0x64"));
 }
+
+#[test]
+fn reference_without_output_keeps_an_existing_picture() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenes = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    std::fs::write(dir.path().join("phong_b-reference.png"), b"mine").unwrap();
+    let out = shadelab()
+        .current_dir(dir.path())
+        .args(["reference", "phong_b", "--size", "32x32", "--scene-dir"])
+        .arg(&scenes)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(
+        std::fs::read(dir.path().join("phong_b-reference.png")).unwrap(),
+        b"mine"
+    );
+    let img = image::open(dir.path().join("phong_b-reference-1.png")).unwrap();
+    assert_eq!((img.width(), img.height()), (32, 32));
+}

@@ -27,7 +27,8 @@ pub struct AccuracyArgs {
     /// Measure this pair (a name in --shader-dir or a path) instead of the scene's.
     #[arg(long, value_name = "NAME|FILE")]
     pub shader: Option<String>,
-    /// Where the error heat map goes; default `NAME-accuracy.png`.
+    /// Where the error heat map goes (replaced if it exists); default
+    /// `NAME-accuracy.png`, or `NAME-accuracy-1.png`, ... when that is taken.
     #[arg(short, long, value_name = "PNG")]
     pub output: Option<PathBuf>,
     /// Image size, overriding the scene's.
@@ -42,7 +43,13 @@ pub struct AccuracyArgs {
     /// Turn the Vulkan validation layers on.
     #[arg(long)]
     pub validation: bool,
-    #[arg(long, value_name = "DIR", default_value = "scenes")]
+    /// Where scene names are looked up.
+    #[arg(
+        long = "scene-dir",
+        visible_alias = "scenes",
+        value_name = "DIR",
+        default_value = "scenes"
+    )]
     pub scenes: PathBuf,
     #[arg(long, value_name = "DIR", default_value = "glsl")]
     pub shader_dir: PathBuf,
@@ -92,10 +99,9 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<ExitCode> {
         }
         Err(e) => return Err(e).with_context(|| format!("scene `{}`", scene.name)),
     };
-    let heat = args
-        .output
-        .clone()
-        .unwrap_or_else(|| PathBuf::from(format!("{}-accuracy.png", scene.name)));
+    let heat = args.output.clone().unwrap_or_else(|| {
+        shadelab::render::unused_output_path(Path::new("."), &format!("{}-accuracy", scene.name))
+    });
     measured.accuracy.write_heat_map(&heat)?;
     let report = &measured.accuracy.report;
     let out = &measured.rendered;

@@ -20,7 +20,8 @@ use std::time::Instant;
 pub struct ReferenceArgs {
     /// A scene name (`phong_b`, looked up in --scenes) or a scene file (`x.toml`).
     pub scene: String,
-    /// The PNG to write (clamped to [0, 1]); default `NAME-reference.png`.
+    /// The PNG to write (clamped to [0, 1]; replaced if it exists); default
+    /// `NAME-reference.png`, or `NAME-reference-1.png`, ... when that is taken.
     #[arg(short, long, value_name = "PNG")]
     pub output: Option<PathBuf>,
     /// Also write the unclamped image as OpenEXR (f32 RGBA, alpha = coverage).
@@ -33,7 +34,12 @@ pub struct ReferenceArgs {
     #[arg(long)]
     pub verbose: bool,
     /// Where scene names are looked up.
-    #[arg(long, value_name = "DIR", default_value = "scenes")]
+    #[arg(
+        long = "scene-dir",
+        visible_alias = "scenes",
+        value_name = "DIR",
+        default_value = "scenes"
+    )]
     pub scenes: PathBuf,
 }
 
@@ -82,10 +88,9 @@ pub fn run(args: &ReferenceArgs) -> anyhow::Result<ExitCode> {
     })?;
     let elapsed = start.elapsed();
 
-    let png = args
-        .output
-        .clone()
-        .unwrap_or_else(|| PathBuf::from(format!("{}-reference.png", scene.name)));
+    let png = args.output.clone().unwrap_or_else(|| {
+        shadelab::render::unused_output_path(Path::new("."), &format!("{}-reference", scene.name))
+    });
     rendering.image.write_png(&png)?;
     if let Some(exr) = &args.float {
         rendering.image.write_exr(exr)?;

@@ -21,7 +21,8 @@ use shadelab::gpu::GpuError;
 use shadelab::interface::NORMAL_MAP;
 use shadelab::model::{self, Mesh, ModelOptions};
 use shadelab::render::{
-    write_exr, write_png, RenderError, RenderSettings, RenderTimings, Renderer, RendererOptions,
+    unused_output_path, write_exr, write_png, RenderError, RenderSettings, RenderTimings, Renderer,
+    RendererOptions,
 };
 use shadelab::scene::{Scene, SceneError, SceneOverrides};
 use shadelab::texture::NormalMap;
@@ -354,18 +355,6 @@ impl RenderArgs {
     }
 }
 
-/// `STEM.png` in `dir`, or `STEM-1.png`, `STEM-2.png`, ... when taken.
-pub fn unused_output_path(dir: &Path, stem: &str) -> PathBuf {
-    let first = dir.join(format!("{stem}.png"));
-    if !first.exists() {
-        return first;
-    }
-    (1..)
-        .map(|n| dir.join(format!("{stem}-{n}.png")))
-        .find(|p| !p.exists())
-        .expect("some numbered name is free")
-}
-
 #[derive(Serialize)]
 struct Report<'a> {
     shader: &'a str,
@@ -603,20 +592,5 @@ mod tests {
         assert!(parse_set("shininess").is_err());
         assert_eq!(parse_msaa("4"), Ok(4));
         assert!(parse_msaa("2").is_err());
-    }
-
-    #[test]
-    fn the_default_output_never_replaces_a_file() {
-        let dir = tempfile::tempdir().unwrap();
-        let first = unused_output_path(dir.path(), "Phong_b-bunny");
-        assert_eq!(first, dir.path().join("Phong_b-bunny.png"));
-        std::fs::write(&first, b"mine").unwrap();
-        let second = unused_output_path(dir.path(), "Phong_b-bunny");
-        assert_eq!(second, dir.path().join("Phong_b-bunny-1.png"));
-        std::fs::write(&second, b"mine too").unwrap();
-        assert_eq!(
-            unused_output_path(dir.path(), "Phong_b-bunny"),
-            dir.path().join("Phong_b-bunny-2.png")
-        );
     }
 }

@@ -29,7 +29,13 @@ pub struct TradeoffsArgs {
     /// Turn the Vulkan validation layers on (slower; messages are reported).
     #[arg(long)]
     pub validation: bool,
-    #[arg(long, value_name = "DIR", default_value = "scenes")]
+    /// Where scene names are looked up.
+    #[arg(
+        long = "scene-dir",
+        visible_alias = "scenes",
+        value_name = "DIR",
+        default_value = "scenes"
+    )]
     pub scenes: PathBuf,
     #[arg(long, value_name = "DIR", default_value = "glsl")]
     pub shader_dir: PathBuf,

@@ -95,11 +95,7 @@ pub fn screenshot_path(dir: &Path, pair: &str, model: &str) -> PathBuf {
     let model = Path::new(model)
         .file_stem()
         .map_or_else(|| model.to_string(), |s| s.to_string_lossy().into_owned());
-    let stem = format!("{pair}-{model}");
-    std::iter::once(dir.join(format!("{stem}.png")))
-        .chain((1..).map(|n| dir.join(format!("{stem}-{n}.png"))))
-        .find(|p| !p.exists())
-        .expect("some numbered name is free")
+    crate::render::unused_output_path(dir, &format!("{pair}-{model}"))
 }
 
 #[derive(Debug, thiserror::Error)]
