@@ -636,9 +636,6 @@ fn texture_for(name: &str, normal_map: Option<&NormalMap>) -> (NormalMap, String
     )
 }
 
-/// Writes the picture as an 8-bit RGB PNG: values clamped to [0, 1], no sRGB
-/// encoding (the shader's numbers, as the course's OpenGL viewer showed them),
-/// alpha dropped.
 /// Where a picture nobody named goes: `STEM.png` in `dir`, or `STEM-1.png`,
 /// `STEM-2.png`, ... when that is taken, so no file the user has is ever replaced.
 /// The default command, `render --all`, the viewer's screenshots, `reference` and
@@ -650,6 +647,9 @@ pub fn unused_output_path(dir: &Path, stem: &str) -> PathBuf {
         .expect("the numbered names never run out")
 }
 
+/// Writes the picture as an 8-bit RGB PNG: values clamped to [0, 1], no sRGB
+/// encoding (the shader's numbers, as the course's OpenGL viewer showed them),
+/// alpha dropped.
 pub fn write_png(path: &Path, out: &RenderOutput) -> Result<(), RenderError> {
     image::RgbImage::from_raw(out.width, out.height, out.rgb8())
         .expect("rgb8 has width * height * 3 bytes")
