@@ -267,10 +267,7 @@ impl RenderArgs {
             ))),
             e => e.into(),
         })?;
-        let shader = match explicit {
-            Some(_) => Some(self.shader().to_string()),
-            None => None,
-        };
+        let shader = explicit.map(|_| self.shader().to_string());
         self.job_in_scene(scene, shader, flags)
     }
 

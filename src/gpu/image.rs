@@ -136,26 +136,54 @@ impl Image {
     }
 
     /// Records a layout transition of the whole image.
-    pub fn transition(
-        &self,
-        cmd: vk::CommandBuffer,
-        from: (vk::ImageLayout, vk::PipelineStageFlags2, vk::AccessFlags2),
-        to: (vk::ImageLayout, vk::PipelineStageFlags2, vk::AccessFlags2),
-    ) {
-        let barrier = [vk::ImageMemoryBarrier2::default()
-            .image(self.raw)
-            .subresource_range(self.subresource_range())
-            .old_layout(from.0)
-            .src_stage_mask(from.1)
-            .src_access_mask(from.2)
-            .new_layout(to.0)
-            .dst_stage_mask(to.1)
-            .dst_access_mask(to.2)];
-        let dep = vk::DependencyInfo::default().image_memory_barriers(&barrier);
-        // SAFETY: `cmd` is recording on this image's device; the barrier names a
-        // live image and a whole-image range.
-        unsafe { self.device.raw.cmd_pipeline_barrier2(cmd, &dep) };
+    pub fn transition(&self, cmd: vk::CommandBuffer, from: LayoutState, to: LayoutState) {
+        // SAFETY: `cmd` is recording on this image's device, and the image is live
+        // for as long as the command buffer runs (the renderer waits for the fence
+        // before dropping what a command buffer used).
+        unsafe {
+            record_transition(
+                &self.device.raw,
+                cmd,
+                self.raw,
+                self.subresource_range(),
+                from,
+                to,
+            )
+        }
     }
+}
+
+/// A layout together with the stages and accesses that use the image in it: one
+/// side of a barrier.
+pub type LayoutState = (vk::ImageLayout, vk::PipelineStageFlags2, vk::AccessFlags2);
+
+/// Records one layout transition of `range` of `image` into `cmd`. Shared by
+/// [`Image::transition`] and images shadelab does not own (swapchain images).
+///
+/// # Safety
+/// `cmd` must be recording on `device`, and `image` must stay alive until the
+/// command buffer has finished executing.
+pub unsafe fn record_transition(
+    device: &ash::Device,
+    cmd: vk::CommandBuffer,
+    image: vk::Image,
+    range: vk::ImageSubresourceRange,
+    from: LayoutState,
+    to: LayoutState,
+) {
+    let barrier = [vk::ImageMemoryBarrier2::default()
+        .image(image)
+        .subresource_range(range)
+        .old_layout(from.0)
+        .src_stage_mask(from.1)
+        .src_access_mask(from.2)
+        .new_layout(to.0)
+        .dst_stage_mask(to.1)
+        .dst_access_mask(to.2)];
+    let dep = vk::DependencyInfo::default().image_memory_barriers(&barrier);
+    // SAFETY: the caller guarantees `cmd` is recording on `device` and `image`
+    // outlives its execution; the barrier is well formed by construction.
+    unsafe { device.cmd_pipeline_barrier2(cmd, &dep) };
 }
 
 impl Drop for Image {

@@ -26,6 +26,7 @@ use super::{ViewerConfig, ViewerError, ViewerState};
 use crate::compiler::{self, diagnostic, CompiledPair};
 use crate::gpu::buffer::{Buffer, BufferDesc};
 use crate::gpu::device::Device;
+use crate::gpu::image::{record_transition, LayoutState};
 use crate::model::{self, Mesh, ModelOptions};
 use crate::render::{self, RenderOutput, RenderSettings, Renderer, RendererOptions};
 use crate::texture::{self, NormalMap};
@@ -435,31 +436,21 @@ fn fill_staging(
     }
 }
 
+/// A whole-colour-image transition of a swapchain image.
 fn barrier(
     device: &ash::Device,
     cmd: vk::CommandBuffer,
     image: vk::Image,
-    from: (vk::ImageLayout, vk::PipelineStageFlags2, vk::AccessFlags2),
-    to: (vk::ImageLayout, vk::PipelineStageFlags2, vk::AccessFlags2),
+    from: LayoutState,
+    to: LayoutState,
 ) {
-    let barrier = [vk::ImageMemoryBarrier2::default()
-        .image(image)
-        .subresource_range(
-            vk::ImageSubresourceRange::default()
-                .aspect_mask(vk::ImageAspectFlags::COLOR)
-                .level_count(1)
-                .layer_count(1),
-        )
-        .old_layout(from.0)
-        .src_stage_mask(from.1)
-        .src_access_mask(from.2)
-        .new_layout(to.0)
-        .dst_stage_mask(to.1)
-        .dst_access_mask(to.2)];
-    let dep = vk::DependencyInfo::default().image_memory_barriers(&barrier);
+    let colour = vk::ImageSubresourceRange::default()
+        .aspect_mask(vk::ImageAspectFlags::COLOR)
+        .level_count(1)
+        .layer_count(1);
     // SAFETY: `cmd` is recording on this device; the image is a live swapchain
-    // image.
-    unsafe { device.cmd_pipeline_barrier2(cmd, &dep) };
+    // image, kept until the frame's fence has signalled.
+    unsafe { record_transition(device, cmd, image, colour, from, to) };
 }
 
 impl FrameSync {
