@@ -153,6 +153,46 @@ impl Image {
     }
 }
 
+/// Records a copy of tightly packed texels from `buffer` into mip 0, layer 0 of
+/// the colour image `image`, which is in TRANSFER_DST_OPTIMAL when it runs. Shared
+/// by texture uploads and the viewer's copy into swapchain images.
+///
+/// # Safety
+/// `cmd` must be recording on `device` outside a render pass; `buffer` must hold
+/// at least `width * height` texels of the image's format; both must stay alive
+/// until the command buffer has finished executing.
+pub unsafe fn record_copy_from_buffer(
+    device: &ash::Device,
+    cmd: vk::CommandBuffer,
+    buffer: vk::Buffer,
+    image: vk::Image,
+    width: u32,
+    height: u32,
+) {
+    let region = [vk::BufferImageCopy::default()
+        .image_subresource(
+            vk::ImageSubresourceLayers::default()
+                .aspect_mask(vk::ImageAspectFlags::COLOR)
+                .layer_count(1),
+        )
+        .image_extent(vk::Extent3D {
+            width,
+            height,
+            depth: 1,
+        })];
+    // SAFETY: the caller guarantees the recording state, the buffer's size and
+    // the lifetimes; the region covers the whole of mip 0, layer 0.
+    unsafe {
+        device.cmd_copy_buffer_to_image(
+            cmd,
+            buffer,
+            image,
+            vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+            &region,
+        )
+    };
+}
+
 /// A layout together with the stages and accesses that use the image in it: one
 /// side of a barrier.
 pub type LayoutState = (vk::ImageLayout, vk::PipelineStageFlags2, vk::AccessFlags2);

@@ -18,7 +18,7 @@ use std::sync::Arc;
 
 use super::buffer::Buffer;
 use super::device::Device;
-use super::image::{Image, ImageDesc};
+use super::image::{record_copy_from_buffer, Image, ImageDesc};
 use super::{vk_check, GpuError};
 
 pub struct SampledTexture {
@@ -98,28 +98,10 @@ impl SampledTexture {
                 vk::AccessFlags2::TRANSFER_WRITE,
             ),
         );
-        let region = [vk::BufferImageCopy::default()
-            .image_subresource(
-                vk::ImageSubresourceLayers::default()
-                    .aspect_mask(vk::ImageAspectFlags::COLOR)
-                    .layer_count(1),
-            )
-            .image_extent(vk::Extent3D {
-                width,
-                height,
-                depth: 1,
-            })];
         // SAFETY: `cmd` is recording outside rendering; the staging buffer holds
-        // exactly width * height * 8 bytes (four u16 channels) and the image is in TRANSFER_DST.
-        unsafe {
-            device.raw.cmd_copy_buffer_to_image(
-                cmd,
-                staging.raw,
-                image.raw,
-                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                &region,
-            )
-        };
+        // exactly width * height * 8 bytes (four u16 channels), the image is in
+        // TRANSFER_DST by then, and both live in the returned texture.
+        unsafe { record_copy_from_buffer(&device.raw, cmd, staging.raw, image.raw, width, height) };
         image.transition(
             cmd,
             (

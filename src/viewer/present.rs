@@ -26,7 +26,7 @@ use super::{ViewerConfig, ViewerError, ViewerState};
 use crate::compiler::{self, diagnostic, CompiledPair};
 use crate::gpu::buffer::{Buffer, BufferDesc};
 use crate::gpu::device::Device;
-use crate::gpu::image::{record_transition, LayoutState};
+use crate::gpu::image::{record_copy_from_buffer, record_transition, LayoutState};
 use crate::model::{self, Mesh, ModelOptions};
 use crate::render::{self, RenderOutput, RenderSettings, Renderer, RendererOptions};
 use crate::texture::{self, NormalMap};
@@ -311,27 +311,10 @@ impl WindowGpu {
                 vk::AccessFlags2::TRANSFER_WRITE,
             ),
         );
-        let region = [vk::BufferImageCopy::default()
-            .image_subresource(
-                vk::ImageSubresourceLayers::default()
-                    .aspect_mask(vk::ImageAspectFlags::COLOR)
-                    .layer_count(1),
-            )
-            .image_extent(vk::Extent3D {
-                width: extent.width,
-                height: extent.height,
-                depth: 1,
-            })];
         // SAFETY: `cmd` is recording; the image was just moved to TRANSFER_DST and
         // the buffer holds width * height texels of its format.
         unsafe {
-            raw.cmd_copy_buffer_to_image(
-                cmd,
-                staging.raw,
-                image,
-                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                &region,
-            )
+            record_copy_from_buffer(raw, cmd, staging.raw, image, extent.width, extent.height)
         };
         barrier(
             raw,
