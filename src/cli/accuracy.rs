@@ -43,16 +43,8 @@ pub struct AccuracyArgs {
     /// Turn the Vulkan validation layers on.
     #[arg(long)]
     pub validation: bool,
-    /// Where scene names are looked up.
-    #[arg(
-        long = "scene-dir",
-        visible_alias = "scenes",
-        value_name = "DIR",
-        default_value = "scenes"
-    )]
-    pub scenes: PathBuf,
-    #[arg(long, value_name = "DIR", default_value = "glsl")]
-    pub shader_dir: PathBuf,
+    #[command(flatten)]
+    pub folders: super::SceneFolders,
 }
 
 #[derive(Serialize)]
@@ -73,7 +65,7 @@ struct Json<'a> {
 }
 
 pub fn run(args: &AccuracyArgs) -> anyhow::Result<ExitCode> {
-    let mut scene = load_scene(&args.scene, &args.scenes)?;
+    let mut scene = load_scene(&args.scene, &args.folders.scenes)?;
     if let Some(size) = args.size {
         scene.size = size;
     }
@@ -84,7 +76,7 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<ExitCode> {
     let measured = match measure_scene(
         &mut renderer,
         &scene,
-        &args.shader_dir,
+        &args.folders.shader_dir,
         args.shader.as_deref(),
         args.validation,
     ) {

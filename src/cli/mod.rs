@@ -57,6 +57,22 @@ enum Command {
     Tradeoffs(tradeoffs::TradeoffsArgs),
 }
 
+/// Where the commands that work on scenes look up scene and problem names.
+#[derive(clap::Args, Debug, Clone)]
+pub struct SceneFolders {
+    /// Where scene names are looked up.
+    #[arg(
+        long = "scene-dir",
+        visible_alias = "scenes",
+        value_name = "DIR",
+        default_value = "scenes"
+    )]
+    pub scenes: std::path::PathBuf,
+    /// Where problem names (a scene's shader pair) are looked up.
+    #[arg(long, value_name = "DIR", default_value = "glsl")]
+    pub shader_dir: std::path::PathBuf,
+}
+
 pub fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,

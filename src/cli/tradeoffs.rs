@@ -29,16 +29,8 @@ pub struct TradeoffsArgs {
     /// Turn the Vulkan validation layers on (slower; messages are reported).
     #[arg(long)]
     pub validation: bool,
-    /// Where scene names are looked up.
-    #[arg(
-        long = "scene-dir",
-        visible_alias = "scenes",
-        value_name = "DIR",
-        default_value = "scenes"
-    )]
-    pub scenes: PathBuf,
-    #[arg(long, value_name = "DIR", default_value = "glsl")]
-    pub shader_dir: PathBuf,
+    #[command(flatten)]
+    pub folders: super::SceneFolders,
     /// Where the variant fragment shaders are.
     #[arg(long, value_name = "DIR", default_value = "assets/variants")]
     pub variants: PathBuf,
@@ -48,8 +40,8 @@ pub fn run(args: &TradeoffsArgs) -> anyhow::Result<ExitCode> {
     let config = TradeoffsConfig {
         size: args.size,
         draws: args.draws,
-        scenes: args.scenes.clone(),
-        shader_dir: args.shader_dir.clone(),
+        scenes: args.folders.scenes.clone(),
+        shader_dir: args.folders.shader_dir.clone(),
         variants: args.variants.clone(),
         validation: args.validation,
         ..TradeoffsConfig::new(std::path::Path::new("."))
