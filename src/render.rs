@@ -515,7 +515,7 @@ impl Renderer {
         }
 
         let t = Instant::now();
-        let rgba = readback.pixels();
+        let rgba = readback.into_pixels();
         let bad = count_non_finite(&rgba, width);
         let readback_ms = ms(t.elapsed());
         let out = RenderOutput {

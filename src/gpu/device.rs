@@ -5,7 +5,9 @@
 //! other wrapper holds. The choice prefers discrete > integrated > virtual > CPU
 //! among devices that can run shadelab (Vulkan 1.3 with dynamic rendering and
 //! synchronization2, a graphics queue); an index overrides it. Refuses: no usable
-//! device, an index out of range or naming an unusable device.
+//! device, an index out of range or naming an unusable device. Optional
+//! extensions are enabled where offered: VK_EXT_depth_clip_control (OpenGL's
+//! depth range) and VK_EXT_external_memory_host (readback without a copy).
 
 use ash::vk;
 use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, Allocator, AllocatorCreateDesc};
@@ -210,6 +212,13 @@ pub struct DeviceLimits {
     pub timestamp_valid_bits: u32,
 }
 
+/// Importing host memory as device memory (VK_EXT_external_memory_host).
+pub struct HostImport {
+    pub functions: ash::ext::external_memory_host::Device,
+    /// Imported pointers and sizes are multiples of this.
+    pub alignment: u64,
+}
+
 pub struct Device {
     // Field order is drop order after `Drop::drop`: the allocator is emptied there,
     // then the instance Arc is released last.
@@ -225,6 +234,9 @@ pub struct Device {
     /// VK_EXT_depth_clip_control is enabled: pipelines take OpenGL's [-w, w] depth
     /// directly (negativeOneToOne) instead of a fixed-up projection.
     pub depth_clip_control: bool,
+    /// VK_EXT_external_memory_host, where offered: the readback copies straight
+    /// into the pixels' own memory instead of a buffer they are copied out of.
+    pub host_import: Option<HostImport>,
     lost: AtomicBool,
     pub instance: Arc<Instance>,
 }
@@ -286,6 +298,9 @@ impl Device {
             };
         }
         let depth_clip_control = depth_clip_control && clip_features.depth_clip_control == vk::TRUE;
+        let host_import = extensions
+            .iter()
+            .any(|e| e.extension_name_as_c_str() == Ok(ash::ext::external_memory_host::NAME));
 
         let priorities = [1.0f32];
         let queue_info = [vk::DeviceQueueCreateInfo::default()
@@ -314,6 +329,9 @@ impl Device {
         if depth_clip_control {
             ext_names.push(ash::ext::depth_clip_control::NAME.as_ptr());
             info = info.push_next(&mut clip_enable);
+        }
+        if host_import {
+            ext_names.push(ash::ext::external_memory_host::NAME.as_ptr());
         }
         let info = info.enabled_extension_names(&ext_names);
         // SAFETY: the features and extensions asked for were checked above
@@ -346,6 +364,20 @@ impl Device {
                 });
             }
         };
+        let host_import = host_import.then(|| {
+            let mut host_props = vk::PhysicalDeviceExternalMemoryHostPropertiesEXT::default();
+            let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut host_props);
+            // SAFETY: the extension is offered, so its properties struct may be chained.
+            unsafe {
+                instance
+                    .raw
+                    .get_physical_device_properties2(physical, &mut props2)
+            };
+            HostImport {
+                functions: ash::ext::external_memory_host::Device::new(&instance.raw, &raw),
+                alignment: host_props.min_imported_host_pointer_alignment.max(1),
+            }
+        });
         let debug_utils = instance
             .validation()
             .then(|| ash::ext::debug_utils::Device::new(&instance.raw, &raw));
@@ -367,6 +399,7 @@ impl Device {
             choice,
             limits,
             depth_clip_control,
+            host_import,
             lost: AtomicBool::new(false),
             instance,
         });
