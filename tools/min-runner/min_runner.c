@@ -5,12 +5,12 @@
  * It draws one precompiled SPIR-V pair (the Phong_b.vert.spv / Phong_b.frag.spv
  * that `shadelab build glsl/vsPhong_b.txt --out DIR` writes) on an OBJ model into
  * an RGBA32F colour target with a D32 depth buffer, copies the target into a
- * host-visible buffer, and writes it as an 8-bit RGB PNG through libpng (zlib
- * level 6, adaptive filters), with the values clamped to [0, 1] and no sRGB
+ * host-visible buffer, and writes it as an 8-bit RGB PNG through libpng (stored
+ * deflate blocks, see write_png), with the values clamped to [0, 1] and no sRGB
  * encoding: the same formats, draw, readback and file I/O as
  * `shadelab render phong_b bunny.obj -o x.png`, without the GLSL compile,
  * reflection, checks and reporting. No validation layers, as shadelab render
- * runs by default. No VkPipelineCache: lavapipe's holds only its 32-byte header;
+ * runs by default (MIN_RUNNER_VALIDATION=1 turns them on, see on_message). No VkPipelineCache: lavapipe's holds only its 32-byte header;
  * Mesa's own disk cache (XDG_CACHE_HOME/mesa_shader_cache) serves both programs.
  *
  * What it hard-codes, taken from Phong_b.interface.json and shadelab's defaults:
@@ -366,12 +366,33 @@ static void write_png(const char *path, const float *rgba, uint32_t w, uint32_t 
     png_init_io(png, f);
     png_set_IHDR(png, info, w, h, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
                  PNG_FILTER_TYPE_DEFAULT);
+    /* Stored (uncompressed) deflate blocks and no filtering: libpng's fast settings
+     * (level 1, adaptive filters) take about 16 ms here against about 2 ms for
+     * shadelab's encoder (fdeflate), which would flatter shadelab; stored blocks
+     * take about as long as shadelab's write. */
+    png_set_compression_level(png, 0);
+    png_set_filter(png, 0, PNG_FILTER_NONE);
     png_write_info(png, info);
     for (uint32_t y = 0; y < h; y++) png_write_row(png, rgb + (size_t)y * w * 3);
     png_write_end(png, NULL);
     png_destroy_write_struct(&png, &info);
     fclose(f);
     free(rgb);
+}
+
+/* With MIN_RUNNER_VALIDATION=1: every warning and error of the validation layer
+ * is printed and makes the exit status 1 (tools/bench-render checks this once). */
+static int validation_messages;
+
+static VKAPI_ATTR VkBool32 VKAPI_CALL on_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
+                                                 VkDebugUtilsMessageTypeFlagsEXT type,
+                                                 const VkDebugUtilsMessengerCallbackDataEXT *data, void *user) {
+    (void)type, (void)user;
+    if (severity >= VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT) {
+        fprintf(stderr, "min_runner: validation: %s\n", data->pMessage);
+        validation_messages++;
+    }
+    return VK_FALSE;
 }
 
 int main(int argc, char **argv) {
@@ -386,10 +407,33 @@ int main(int argc, char **argv) {
     VkApplicationInfo app = {VK_STRUCTURE_TYPE_APPLICATION_INFO};
     app.pApplicationName = "min_runner";
     app.apiVersion = VK_API_VERSION_1_3;
+    const char *validation = getenv("MIN_RUNNER_VALIDATION");
+    int validate = validation && !strcmp(validation, "1");
+    const char *layer = "VK_LAYER_KHRONOS_validation", *debug_ext = VK_EXT_DEBUG_UTILS_EXTENSION_NAME;
+    VkDebugUtilsMessengerCreateInfoEXT messenger_info = {VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
+    messenger_info.messageSeverity =
+        VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
+    messenger_info.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT |
+                                 VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+                                 VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
+    messenger_info.pfnUserCallback = on_message;
     VkInstanceCreateInfo iinfo = {VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
     iinfo.pApplicationInfo = &app;
+    if (validate) {
+        iinfo.pNext = &messenger_info;
+        iinfo.enabledLayerCount = 1;
+        iinfo.ppEnabledLayerNames = &layer;
+        iinfo.enabledExtensionCount = 1;
+        iinfo.ppEnabledExtensionNames = &debug_ext;
+    }
     VkInstance instance;
     VK(vkCreateInstance(&iinfo, NULL, &instance));
+    VkDebugUtilsMessengerEXT messenger = VK_NULL_HANDLE;
+    if (validate) {
+        PFN_vkCreateDebugUtilsMessengerEXT create =
+            (PFN_vkCreateDebugUtilsMessengerEXT)vkGetInstanceProcAddr(instance, "vkCreateDebugUtilsMessengerEXT");
+        VK(create(instance, &messenger_info, NULL, &messenger));
+    }
 
     uint32_t count = 0;
     VK(vkEnumeratePhysicalDevices(instance, &count, NULL));
@@ -653,9 +697,14 @@ int main(int argc, char **argv) {
     destroy_image(&depth);
     destroy_image(&color);
     vkDestroyDevice(dev, NULL);
+    if (validate) {
+        PFN_vkDestroyDebugUtilsMessengerEXT destroy =
+            (PFN_vkDestroyDebugUtilsMessengerEXT)vkGetInstanceProcAddr(instance, "vkDestroyDebugUtilsMessengerEXT");
+        destroy(instance, messenger, NULL);
+    }
     vkDestroyInstance(instance, NULL);
     free(mesh.vertices);
     free(mesh.indices);
     printf("%s\n", argv[4]);
-    return 0;
+    return validation_messages ? 1 : 0;
 }
