@@ -427,14 +427,17 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     let out = renderer
         .render(&pair, &mesh, normal_map.as_ref(), &settings)
         .map_err(classify)?;
+    let messages = renderer.validation_messages();
+    let startup_ms = renderer.startup().as_secs_f64() * 1e3;
+    let device = renderer.device_name().to_string();
+    // The picture is on the host now: the device's memory (target, depth buffer,
+    // the allocator's blocks) is released before the files are encoded, so the
+    // encoders' buffers do not add to it at the process's peak.
+    drop(renderer);
     write_png(&output, &out)?;
     if let Some(exr) = &args.float {
         write_exr(exr, &out)?;
     }
-    let messages = renderer.validation_messages();
-    let startup_ms = renderer.startup().as_secs_f64() * 1e3;
-    let device = renderer.device_name().to_string();
-    drop(renderer);
     let process_ms = started.elapsed().as_secs_f64() * 1e3;
 
     if args.json {
