@@ -22,7 +22,7 @@ use std::time::{Duration, Instant};
 use crate::camera::{Light, OrbitCamera};
 use crate::compiler::CompiledPair;
 use crate::frame::FrameInputs;
-use crate::gpu::buffer::Buffer;
+use crate::gpu::buffer::{Buffer, BufferDesc};
 use crate::gpu::commands::Commands;
 use crate::gpu::descriptors::DescriptorSet;
 use crate::gpu::device::Device;
@@ -317,107 +317,20 @@ impl Renderer {
         settings: &RenderSettings,
         draws: usize,
     ) -> Result<(RenderOutput, DrawTimes), RenderError> {
-        if self.device.is_lost() {
-            return Err(GpuError::DeviceLost.into());
-        }
         let start = Instant::now();
         let (width, height) = settings.size;
+        let (key, pipeline_ms, pipeline_reused) = self.prepare(pair, mesh, settings)?;
         let device = self.device.clone();
-        check_size(&device, width, height)?;
-        let samples = sample_count(&device, settings.msaa)?;
-        self.check_budget(width, height, settings.msaa)?;
-        check_mesh(mesh)?;
-        let interface = &pair.interface;
-        check_parameters(interface.uniform_block.as_ref(), &settings.params)?;
-
         let mut bound = vec![format!(
             "device: {} ({})",
             device.summary.name,
             device.summary.kind.describe()
         )];
-        let frame = FrameInputs {
-            model: mesh.model_matrix,
-            camera: settings.camera,
-            light: settings.light,
-            viewport: (width, height),
-            time: settings.time,
-        };
-        let filled = interface
-            .uniform_block
-            .as_ref()
-            .map(|b| fill_block(b, &frame, &settings.params, self.depth_mapping()))
-            .transpose()?;
-
-        let t = Instant::now();
-        let key = (pipeline_key(pair), settings.msaa);
-        let pipeline_reused = self.pipelines.contains_key(&key);
-        if !pipeline_reused {
-            let p = Pipeline::new(&device, &self.cache, &PipelineDesc { pair, samples })?;
-            self.pipelines.insert(key, p);
-        }
-        let pipeline = &self.pipelines[&key];
-        let pipeline_ms = ms(t.elapsed());
 
         let t = Instant::now();
         let target = OffscreenTarget::new(&device, width, height, settings.msaa)?;
         let readback = Readback::new(&device, width, height)?;
-        bound.push(format!(
-            "target: {width}x{height} RGBA32F + D32, {}x MSAA, depth {}",
-            settings.msaa,
-            match self.depth_mapping() {
-                DepthMapping::NegativeOneToOne =>
-                    "[-w, w] via VK_EXT_depth_clip_control negativeOneToOne",
-                DepthMapping::ProjectionFixup => "remapped to [0, w] in the uploaded projection",
-            }
-        ));
-        let vertices = if interface.vertex_inputs.is_empty() {
-            None
-        } else {
-            Some(Buffer::with_data(
-                &device,
-                format!("{} vertices", mesh.name),
-                vk::BufferUsageFlags::VERTEX_BUFFER,
-                bytemuck::cast_slice(&mesh.vertices),
-            )?)
-        };
-        bound.push(format!(
-            "vertex attributes: {}",
-            if interface.vertex_inputs.is_empty() {
-                "none (no vertex buffer bound)".to_string()
-            } else {
-                interface
-                    .vertex_inputs
-                    .iter()
-                    .map(|v| format!("{} (location {})", v.name, v.location))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            }
-        ));
-        let indices = Buffer::with_data(
-            &device,
-            format!("{} indices", mesh.name),
-            vk::BufferUsageFlags::INDEX_BUFFER,
-            bytemuck::cast_slice(&mesh.indices),
-        )?;
-        bound.push(format!(
-            "mesh: {} ({} vertices, {} triangles)",
-            mesh.name,
-            mesh.vertices.len(),
-            mesh.triangle_count()
-        ));
-        let uniforms = match &filled {
-            Some(f) => {
-                bound.extend(f.bound.iter().cloned());
-                Some(Buffer::with_data(
-                    &device,
-                    "uniform block",
-                    vk::BufferUsageFlags::UNIFORM_BUFFER,
-                    &f.bytes,
-                )?)
-            }
-            None => None,
-        };
-
+        bound.push(self.describe_target(width, height, settings.msaa));
         let name = format!("draw {} on {}", pair.name, mesh.name);
         let commands = if draws > 1 {
             Commands::begin_reusable(&device, &name)?
@@ -425,73 +338,23 @@ impl Renderer {
             Commands::begin(&device, &name)?
         };
         let cmd = commands.cmd;
-        let mut textures = Vec::with_capacity(interface.textures.len());
-        for t in &interface.textures {
-            let (tex, what) = texture_for(&t.name, normal_map);
-            bound.push(format!(
-                "texture {} (bindings {}+{}): {what}, {}x{}",
-                t.name, t.texture_binding, t.sampler_binding, tex.width, tex.height
-            ));
-            textures.push(SampledTexture::upload(
-                &device, cmd, &t.name, tex.width, tex.height, &tex.rgba8,
-            )?);
-        }
-        let set = DescriptorSet::new(&device, pipeline, interface, uniforms.as_ref(), &textures)?;
+        let pipeline = &self.pipelines[&key];
+        let mut resources = DrawResources::new(&device, cmd, pipeline, pair, mesh, normal_map)?;
+        bound.append(&mut resources.bound);
+        bound.extend(resources.write_uniforms(pair, mesh, settings, self.depth_mapping())?);
         let queries = TimestampQueries::new(&device)?;
-
         if let Some(q) = &queries {
             q.reset(cmd);
         }
-        target.begin(&device, cmd, settings.background);
-        let viewport = [vk::Viewport {
-            x: 0.0,
-            // Negative height: OpenGL's +Y-up clip space lands upright.
-            y: height as f32,
-            width: width as f32,
-            height: -(height as f32),
-            min_depth: 0.0,
-            max_depth: 1.0,
-        }];
-        let scissor = [vk::Rect2D {
-            offset: vk::Offset2D { x: 0, y: 0 },
-            extent: vk::Extent2D { width, height },
-        }];
-        // SAFETY: `cmd` is recording inside dynamic rendering on a target whose
-        // formats and samples match the pipeline; every bound buffer and set is
-        // alive until the fence below, and the index count matches the buffer.
-        unsafe {
-            let raw = &device.raw;
-            raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
-            raw.cmd_set_viewport(cmd, 0, &viewport);
-            raw.cmd_set_scissor(cmd, 0, &scissor);
-            if let Some(v) = &vertices {
-                raw.cmd_bind_vertex_buffers(cmd, 0, &[v.raw], &[0]);
-            }
-            raw.cmd_bind_index_buffer(cmd, indices.raw, 0, vk::IndexType::UINT32);
-            if let Some(s) = &set {
-                raw.cmd_bind_descriptor_sets(
-                    cmd,
-                    vk::PipelineBindPoint::GRAPHICS,
-                    pipeline.layout,
-                    0,
-                    &[s.raw],
-                    &[],
-                );
-            }
-        }
-        if let Some(q) = &queries {
-            q.write(cmd, true);
-        }
-        // SAFETY: as above.
-        unsafe {
-            device
-                .raw
-                .cmd_draw_indexed(cmd, mesh.indices.len() as u32, 1, 0, 0, 0)
-        };
-        if let Some(q) = &queries {
-            q.write(cmd, false);
-        }
-        target.end(&device, cmd);
+        record_draw(
+            &device,
+            cmd,
+            pipeline,
+            &target,
+            &resources,
+            settings.background,
+            queries.as_ref(),
+        );
         readback.record(&device, cmd, target.output());
         let setup_ms = ms(t.elapsed());
 
@@ -515,28 +378,130 @@ impl Renderer {
         }
 
         let t = Instant::now();
-        let rgba = readback.pixels();
-        let bad = count_non_finite(&rgba, width);
-        let readback_ms = ms(t.elapsed());
-        let out = RenderOutput {
-            width,
-            height,
-            rgba,
-            timings: RenderTimings {
-                pipeline_ms,
-                pipeline_reused,
-                setup_ms,
-                submit_wait_ms,
-                gpu_draw_ms,
-                readback_ms,
-                total_ms: ms(start.elapsed()),
-            },
-            bound,
-            nan_pixels: bad.nan_pixels,
-            inf_pixels: bad.inf_pixels,
-            first_bad_pixel: bad.first_bad_pixel,
+        let mut out = read_pixels(&readback, width, height, bound);
+        out.timings = RenderTimings {
+            pipeline_ms,
+            pipeline_reused,
+            setup_ms,
+            submit_wait_ms,
+            gpu_draw_ms,
+            readback_ms: ms(t.elapsed()),
+            total_ms: ms(start.elapsed()),
         };
         Ok((out, times))
+    }
+
+    /// The checks every draw makes, then the pipeline (made once per pair and
+    /// sample count): its key, the time it took and whether it was reused.
+    fn prepare(
+        &mut self,
+        pair: &CompiledPair,
+        mesh: &Mesh,
+        settings: &RenderSettings,
+    ) -> Result<((blake3::Hash, u32), f64, bool), RenderError> {
+        if self.device.is_lost() {
+            return Err(GpuError::DeviceLost.into());
+        }
+        let (width, height) = settings.size;
+        check_size(&self.device, width, height)?;
+        let samples = sample_count(&self.device, settings.msaa)?;
+        self.check_budget(width, height, settings.msaa)?;
+        check_mesh(mesh)?;
+        check_parameters(pair.interface.uniform_block.as_ref(), &settings.params)?;
+        let t = Instant::now();
+        let key = (pipeline_key(pair), settings.msaa);
+        let reused = self.pipelines.contains_key(&key);
+        if !reused {
+            let p = Pipeline::new(&self.device, &self.cache, &PipelineDesc { pair, samples })?;
+            self.pipelines.insert(key, p);
+        }
+        Ok((key, ms(t.elapsed()), reused))
+    }
+
+    fn describe_target(&self, width: u32, height: u32, msaa: u32) -> String {
+        format!(
+            "target: {width}x{height} RGBA32F + D32, {msaa}x MSAA, depth {}",
+            match self.depth_mapping() {
+                DepthMapping::NegativeOneToOne =>
+                    "[-w, w] via VK_EXT_depth_clip_control negativeOneToOne",
+                DepthMapping::ProjectionFixup => "remapped to [0, w] in the uploaded projection",
+            }
+        )
+    }
+
+    /// Records one frame of `pair` on `mesh` into `cmd`, which the caller submits
+    /// and waits for before the next call: the same checks, pipeline, binding and
+    /// commands as [`Renderer::render`], drawn into `live`'s target, which
+    /// (with its buffers, textures and descriptor set) is kept from frame to
+    /// frame and remade only when the size, the sample count or the pair changes
+    /// or [`LiveTarget::forget_scene`] was called. Afterwards the picture is in
+    /// [`LiveFrame::image`], in TRANSFER_SRC_OPTIMAL, for the caller to copy out.
+    pub fn record_live(
+        &mut self,
+        live: &mut Option<LiveTarget>,
+        cmd: vk::CommandBuffer,
+        pair: &CompiledPair,
+        mesh: &Mesh,
+        normal_map: Option<&NormalMap>,
+        settings: &RenderSettings,
+    ) -> Result<LiveFrame, RenderError> {
+        let (key, pipeline_ms, pipeline_reused) = self.prepare(pair, mesh, settings)?;
+        let t = Instant::now();
+        let device = self.device.clone();
+        let (width, height) = settings.size;
+        if live
+            .as_ref()
+            .is_none_or(|l| l.size != settings.size || l.msaa != settings.msaa)
+        {
+            *live = None;
+            *live = Some(LiveTarget {
+                target: OffscreenTarget::new(&device, width, height, settings.msaa)?,
+                size: settings.size,
+                msaa: settings.msaa,
+                scene: None,
+            });
+        }
+        let live = live.as_mut().expect("made above");
+        let pipeline = &self.pipelines[&key];
+        if live.scene.as_ref().is_none_or(|(k, _)| *k != key) {
+            live.scene = None;
+            let resources = DrawResources::new(&device, cmd, pipeline, pair, mesh, normal_map)?;
+            live.scene = Some((key, resources));
+        }
+        let (_, resources) = live.scene.as_mut().expect("made above");
+        resources.write_uniforms(pair, mesh, settings, self.depth_mapping())?;
+        record_draw(
+            &device,
+            cmd,
+            pipeline,
+            &live.target,
+            resources,
+            settings.background,
+            None,
+        );
+        Ok(LiveFrame {
+            image: live.target.output().raw,
+            extent: vk::Extent2D { width, height },
+            pipeline_ms,
+            pipeline_reused,
+            record_ms: ms(t.elapsed()),
+        })
+    }
+
+    /// Reads back the picture the last submitted [`Renderer::record_live`] frame
+    /// left in `live` (once that submission has finished), as a render would.
+    pub fn read_live(&self, live: &LiveTarget) -> Result<RenderOutput, RenderError> {
+        let (width, height) = live.size;
+        let readback = Readback::new(&self.device, width, height)?;
+        let commands = Commands::begin(&self.device, "read the window's picture")?;
+        readback.record(&self.device, commands.cmd, live.target.output());
+        commands.submit_and_wait(self.options.fence_timeout)?;
+        Ok(read_pixels(&readback, width, height, Vec::new()))
+    }
+
+    /// How long a draw may take before it is abandoned and the device marked lost.
+    pub fn fence_timeout(&self) -> Duration {
+        self.options.fence_timeout
     }
 
     fn check_budget(&self, width: u32, height: u32, msaa: u32) -> Result<(), GpuError> {
@@ -557,6 +522,242 @@ impl Renderer {
             });
         }
         Ok(())
+    }
+}
+
+/// The target, kept between frames, that [`Renderer::record_live`] draws into,
+/// with what the current pair and mesh need bound.
+pub struct LiveTarget {
+    // Field order is drop order: the resources bound to the pipeline first.
+    scene: Option<((blake3::Hash, u32), DrawResources)>,
+    target: OffscreenTarget,
+    size: (u32, u32),
+    msaa: u32,
+}
+
+impl LiveTarget {
+    /// Drops the vertex buffers, textures and descriptor set, so the next frame
+    /// uploads the mesh and normal map again (after the caller loads new ones).
+    /// Only once the last frame recorded has finished.
+    pub fn forget_scene(&mut self) {
+        self.scene = None;
+    }
+}
+
+/// What [`Renderer::record_live`] recorded.
+#[derive(Debug, Clone, Copy)]
+pub struct LiveFrame {
+    /// The single-sampled RGBA32F picture, in TRANSFER_SRC_OPTIMAL.
+    pub image: vk::Image,
+    pub extent: vk::Extent2D,
+    pub pipeline_ms: f64,
+    pub pipeline_reused: bool,
+    /// Uploads, uniforms and recording.
+    pub record_ms: f64,
+}
+
+/// The buffers, textures and descriptor set one pair on one mesh draws with.
+struct DrawResources {
+    vertices: Option<Buffer>,
+    indices: Buffer,
+    index_count: u32,
+    /// Host-visible, rewritten before each submission.
+    uniforms: Option<Buffer>,
+    // Kept alive for the descriptor set that points at them.
+    _textures: Vec<SampledTexture>,
+    set: Option<DescriptorSet>,
+    /// What was bound, one line each.
+    bound: Vec<String>,
+}
+
+impl DrawResources {
+    /// Uploads the attributes the pair reads and the textures it samples (the
+    /// texture copies are recorded into `cmd`) and writes the descriptor set.
+    fn new(
+        device: &Arc<Device>,
+        cmd: vk::CommandBuffer,
+        pipeline: &Pipeline,
+        pair: &CompiledPair,
+        mesh: &Mesh,
+        normal_map: Option<&NormalMap>,
+    ) -> Result<Self, RenderError> {
+        let interface = &pair.interface;
+        let mut bound = Vec::new();
+        let vertices = if interface.vertex_inputs.is_empty() {
+            None
+        } else {
+            Some(Buffer::with_data(
+                device,
+                format!("{} vertices", mesh.name),
+                vk::BufferUsageFlags::VERTEX_BUFFER,
+                bytemuck::cast_slice(&mesh.vertices),
+            )?)
+        };
+        bound.push(format!(
+            "vertex attributes: {}",
+            if interface.vertex_inputs.is_empty() {
+                "none (no vertex buffer bound)".to_string()
+            } else {
+                interface
+                    .vertex_inputs
+                    .iter()
+                    .map(|v| format!("{} (location {})", v.name, v.location))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            }
+        ));
+        let indices = Buffer::with_data(
+            device,
+            format!("{} indices", mesh.name),
+            vk::BufferUsageFlags::INDEX_BUFFER,
+            bytemuck::cast_slice(&mesh.indices),
+        )?;
+        bound.push(format!(
+            "mesh: {} ({} vertices, {} triangles)",
+            mesh.name,
+            mesh.vertices.len(),
+            mesh.triangle_count()
+        ));
+        let uniforms = interface
+            .uniform_block
+            .as_ref()
+            .map(|b| {
+                Buffer::new(
+                    device,
+                    BufferDesc::cpu_to_gpu(
+                        "uniform block",
+                        b.size as u64,
+                        vk::BufferUsageFlags::UNIFORM_BUFFER,
+                    ),
+                )
+            })
+            .transpose()?;
+        let mut textures = Vec::with_capacity(interface.textures.len());
+        for t in &interface.textures {
+            let (tex, what) = texture_for(&t.name, normal_map);
+            bound.push(format!(
+                "texture {} (bindings {}+{}): {what}, {}x{}",
+                t.name, t.texture_binding, t.sampler_binding, tex.width, tex.height
+            ));
+            textures.push(SampledTexture::upload(
+                device, cmd, &t.name, tex.width, tex.height, &tex.rgba8,
+            )?);
+        }
+        let set = DescriptorSet::new(device, pipeline, interface, uniforms.as_ref(), &textures)?;
+        Ok(DrawResources {
+            vertices,
+            indices,
+            index_count: mesh.indices.len() as u32,
+            uniforms,
+            _textures: textures,
+            set,
+            bound,
+        })
+    }
+
+    /// Fills the uniform block for this frame; what was bound, one line per
+    /// member. The GPU must be done with the previous contents.
+    fn write_uniforms(
+        &mut self,
+        pair: &CompiledPair,
+        mesh: &Mesh,
+        settings: &RenderSettings,
+        mapping: DepthMapping,
+    ) -> Result<Vec<String>, RenderError> {
+        let (Some(block), Some(buffer)) = (&pair.interface.uniform_block, &mut self.uniforms)
+        else {
+            return Ok(Vec::new());
+        };
+        let frame = FrameInputs {
+            model: mesh.model_matrix,
+            camera: settings.camera,
+            light: settings.light,
+            viewport: settings.size,
+            time: settings.time,
+        };
+        let filled = fill_block(block, &frame, &settings.params, mapping)?;
+        buffer.mapped_mut()[..filled.bytes.len()].copy_from_slice(&filled.bytes);
+        Ok(filled.bound)
+    }
+}
+
+/// Records the clear, the draw (between the timestamps, when given) and the
+/// move of the picture to TRANSFER_SRC_OPTIMAL.
+fn record_draw(
+    device: &Device,
+    cmd: vk::CommandBuffer,
+    pipeline: &Pipeline,
+    target: &OffscreenTarget,
+    res: &DrawResources,
+    background: [f32; 3],
+    queries: Option<&TimestampQueries>,
+) {
+    let extent = target.output().extent();
+    target.begin(device, cmd, background);
+    let viewport = [vk::Viewport {
+        x: 0.0,
+        // Negative height: OpenGL's +Y-up clip space lands upright.
+        y: extent.height as f32,
+        width: extent.width as f32,
+        height: -(extent.height as f32),
+        min_depth: 0.0,
+        max_depth: 1.0,
+    }];
+    let scissor = [vk::Rect2D {
+        offset: vk::Offset2D { x: 0, y: 0 },
+        extent,
+    }];
+    // SAFETY: `cmd` is recording inside dynamic rendering on a target whose
+    // formats and samples match the pipeline; every bound buffer and set is
+    // alive until the caller's fence, and the index count matches the buffer.
+    unsafe {
+        let raw = &device.raw;
+        raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
+        raw.cmd_set_viewport(cmd, 0, &viewport);
+        raw.cmd_set_scissor(cmd, 0, &scissor);
+        if let Some(v) = &res.vertices {
+            raw.cmd_bind_vertex_buffers(cmd, 0, &[v.raw], &[0]);
+        }
+        raw.cmd_bind_index_buffer(cmd, res.indices.raw, 0, vk::IndexType::UINT32);
+        if let Some(s) = &res.set {
+            raw.cmd_bind_descriptor_sets(
+                cmd,
+                vk::PipelineBindPoint::GRAPHICS,
+                pipeline.layout,
+                0,
+                &[s.raw],
+                &[],
+            );
+        }
+    }
+    if let Some(q) = queries {
+        q.write(cmd, true);
+    }
+    // SAFETY: as above.
+    unsafe {
+        device
+            .raw
+            .cmd_draw_indexed(cmd, res.index_count, 1, 0, 0, 0)
+    };
+    if let Some(q) = queries {
+        q.write(cmd, false);
+    }
+    target.end(device, cmd);
+}
+
+/// The pixels of a finished readback, with their NaN and infinity counts.
+fn read_pixels(readback: &Readback, width: u32, height: u32, bound: Vec<String>) -> RenderOutput {
+    let rgba = readback.pixels();
+    let bad = count_non_finite(&rgba, width);
+    RenderOutput {
+        width,
+        height,
+        rgba,
+        timings: RenderTimings::default(),
+        bound,
+        nan_pixels: bad.nan_pixels,
+        inf_pixels: bad.inf_pixels,
+        first_bad_pixel: bad.first_bad_pixel,
     }
 }
 

@@ -5,7 +5,7 @@ use anyhow::Context;
 use clap::Args;
 use shadelab::compiler::{CompileOptions, CompilerKind};
 use shadelab::gpu::GpuError;
-use shadelab::viewer::{self, script, ViewerConfig, ViewerError};
+use shadelab::viewer::{self, script, FrameTimes, ViewerConfig, ViewerError};
 use shadelab::{exit, UsageError};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -284,21 +284,17 @@ pub fn run(args: &ViewArgs) -> anyhow::Result<ExitCode> {
             );
         }
         if !frames.is_empty() {
-            let part = |i: usize| -> Vec<f64> {
-                outcome
-                    .render_ms
-                    .iter()
-                    .map(|t| [t.0, t.1, t.2][i])
-                    .collect()
+            let part = |f: fn(&FrameTimes) -> f64| -> Vec<f64> {
+                outcome.frame_parts.iter().map(f).collect()
             };
             println!(
-                "frame time: median {:.2} ms over {} frames (render {:.2} ms of it: \
-                 submit-to-fence {:.2} ms, readback {:.2} ms)",
+                "frame time: median {:.2} ms over {} frames (recording {:.2} ms, \
+                 submit to present {:.2} ms, submit to done {:.2} ms)",
                 median(&frames),
                 frames.len(),
-                median(&part(0)),
-                median(&part(1)),
-                median(&part(2))
+                median(&part(|t| t.record_ms)),
+                median(&part(|t| t.present_ms)),
+                median(&part(|t| t.done_ms))
             );
         }
     }

@@ -127,27 +127,38 @@ impl Commands {
             "vkQueueSubmit",
             "the frame's commands",
         )?;
-        let nanos = u64::try_from(limit.as_nanos()).unwrap_or(u64::MAX);
-        // SAFETY: the fence was submitted above.
-        match unsafe { device.raw.wait_for_fences(&[self.fence], true, nanos) } {
-            Ok(()) => Ok(()),
-            Err(vk::Result::TIMEOUT) => {
-                device.mark_lost();
-                Err(GpuError::Timeout(limit))
-            }
-            Err(vk::Result::ERROR_DEVICE_LOST) => {
-                device.mark_lost();
-                Err(GpuError::DeviceLost)
-            }
-            // Whatever else went wrong, the submission may still be running.
-            Err(result) => {
-                device.mark_lost();
-                Err(GpuError::Vk {
-                    call: "vkWaitForFences",
-                    what: "the frame's commands".into(),
-                    result,
-                })
-            }
+        wait_fence(device, self.fence, limit, "the frame's commands")
+    }
+}
+
+/// Waits at most `limit` for `fence`. On a timeout or any other failure the
+/// device is marked lost: the submission may still be running, so nothing it
+/// uses may be destroyed.
+pub fn wait_fence(
+    device: &Device,
+    fence: vk::Fence,
+    limit: Duration,
+    what: &str,
+) -> Result<(), GpuError> {
+    let nanos = u64::try_from(limit.as_nanos()).unwrap_or(u64::MAX);
+    // SAFETY: the fence belongs to this device; waiting has no other precondition.
+    match unsafe { device.raw.wait_for_fences(&[fence], true, nanos) } {
+        Ok(()) => Ok(()),
+        Err(vk::Result::TIMEOUT) => {
+            device.mark_lost();
+            Err(GpuError::Timeout(limit))
+        }
+        Err(vk::Result::ERROR_DEVICE_LOST) => {
+            device.mark_lost();
+            Err(GpuError::DeviceLost)
+        }
+        Err(result) => {
+            device.mark_lost();
+            Err(GpuError::Vk {
+                call: "vkWaitForFences",
+                what: what.into(),
+                result,
+            })
         }
     }
 }

@@ -242,3 +242,46 @@ impl Drop for Image {
         }
     }
 }
+
+/// Records a same-size blit of `src` into `dst` (the viewer: the RGBA32F picture
+/// into an 8-bit UNORM swapchain image; the format conversion clamps to [0, 1]
+/// without sRGB encoding, the rule the PNG writer follows).
+///
+/// # Safety
+/// `cmd` is recording outside rendering; `src` is in TRANSFER_SRC_OPTIMAL and
+/// `dst` in TRANSFER_DST_OPTIMAL, both at least `extent` large, and the device
+/// supports blits between their formats (every Vulkan device does for RGBA32F
+/// to the swapchain's UNORM formats).
+pub unsafe fn record_blit(
+    device: &ash::Device,
+    cmd: vk::CommandBuffer,
+    src: vk::Image,
+    dst: vk::Image,
+    extent: vk::Extent2D,
+) {
+    let layers = vk::ImageSubresourceLayers::default()
+        .aspect_mask(vk::ImageAspectFlags::COLOR)
+        .layer_count(1);
+    let corner = vk::Offset3D {
+        x: extent.width as i32,
+        y: extent.height as i32,
+        z: 1,
+    };
+    let region = [vk::ImageBlit::default()
+        .src_subresource(layers)
+        .src_offsets([vk::Offset3D::default(), corner])
+        .dst_subresource(layers)
+        .dst_offsets([vk::Offset3D::default(), corner])];
+    // SAFETY: the caller guarantees the layouts, sizes and format support.
+    unsafe {
+        device.cmd_blit_image(
+            cmd,
+            src,
+            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+            dst,
+            vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+            &region,
+            vk::Filter::NEAREST,
+        )
+    };
+}

@@ -14,6 +14,7 @@
 
 pub mod controls;
 mod present;
+pub use present::FrameTimes;
 pub mod reload;
 pub mod script;
 pub mod swapchain;
@@ -133,9 +134,8 @@ pub struct ViewerOutcome {
     pub reload_latencies: Vec<Duration>,
     /// Time between consecutive frames (with `report_latency` only).
     pub frame_times: Vec<Duration>,
-    /// The runner's part of each of those frames: (whole render, submit-to-fence
-    /// wait, readback) in milliseconds.
-    pub render_ms: Vec<(f64, f64, f64)>,
+    /// The parts of each of those frames.
+    pub frame_parts: Vec<FrameTimes>,
 }
 
 /// Whether a window can probably be opened: on Linux and the BSDs when

@@ -7,11 +7,13 @@
 //! reload diagnostics, the validation messages at close. Refuses: a device that
 //! cannot present to the window.
 //!
-//! Each frame goes through `Renderer::render` (offscreen RGBA32F target, draw,
-//! readback) and the read-back pixels are copied into the swapchain image, so the
-//! window shows the very numbers `render` writes to a PNG (clamped, no sRGB
-//! encoding), and the screenshot is that frame's readback. On lavapipe every
-//! image lives in host memory, so the extra copy costs little next to the draw.
+//! Each frame goes through the runner's [`Renderer::record_live`]: the same
+//! pipeline, binding and RGBA32F target as `shadelab render`, kept from frame to
+//! frame, and the picture is blitted into the swapchain image on the GPU in the
+//! same submission. The blit converts to the swapchain's 8-bit UNORM the way the
+//! PNG writer does (clamped to [0, 1], no sRGB encoding), so the window shows the
+//! very numbers `render` writes; a screenshot reads the float target back and goes
+//! through `render::write_png`.
 
 use std::ffi::CStr;
 use std::path::Path;
@@ -24,15 +26,16 @@ use winit::window::Window;
 use super::swapchain::{self, Presented, Surface, Swapchain, DEVICE_EXTENSIONS};
 use super::{ViewerConfig, ViewerError, ViewerState};
 use crate::compiler::{self, diagnostic, CompiledPair};
-use crate::gpu::buffer::{Buffer, BufferDesc};
+use crate::gpu::commands::wait_fence;
 use crate::gpu::device::Device;
-use crate::gpu::image::{record_copy_from_buffer, record_transition, LayoutState};
+use crate::gpu::image::{record_blit, record_transition, LayoutState};
 use crate::model::{self, Mesh, ModelOptions};
-use crate::render::{self, RenderOutput, RenderSettings, Renderer, RendererOptions};
+use crate::render::{self, LiveTarget, RenderSettings, Renderer, RendererOptions};
 use crate::texture::{self, NormalMap};
 
-/// One frame in flight: the runner's draw already waits for its own fence, so
-/// more would only queue copies.
+/// One frame in flight, waited for before `draw_frame` returns: on a CPU driver
+/// the draw and the next frame's recording compete for the same cores anyway,
+/// and a finished frame is what the latency measure and screenshots need.
 struct FrameSync {
     pool: vk::CommandPool,
     cmd: vk::CommandBuffer,
@@ -42,22 +45,24 @@ struct FrameSync {
 }
 
 pub struct WindowGpu {
-    // Field order is drop order: what draws into the window (swapchain, staging,
-    // sync) before the surface, all of them before the renderer (which owns the
-    // device and instance), the window last.
+    // Field order is drop order: what draws into the window (swapchain, sync,
+    // the live target) before the surface, all of them before the renderer (which
+    // owns the device and instance), the window last.
     swapchain: Option<Swapchain>,
     /// The window size the swapchain was built for: a new size rebuilds it.
     built_for: (u32, u32),
     recreate: bool,
-    staging: Option<Buffer>,
     sync: FrameSync,
+    /// The runner's target and bound resources, kept between frames.
+    live: Option<LiveTarget>,
     surface: Surface,
     /// The last pair that compiled: it keeps drawing while the file is broken.
     pair: Option<CompiledPair>,
     mesh: Mesh,
     normal_map: NormalMap,
-    /// The last frame drawn, for screenshots.
-    last: Option<RenderOutput>,
+    /// Whether the last frame drawn showed a pair (else only the background).
+    last_drew_pair: bool,
+    last_times: Option<FrameTimes>,
     renderer: Renderer,
     started: Instant,
     background: [f32; 3],
@@ -105,13 +110,14 @@ impl WindowGpu {
             swapchain: None,
             built_for: (0, 0),
             recreate: true,
-            staging: None,
             sync,
+            live: None,
             surface,
             pair: None,
             mesh,
             normal_map,
-            last: None,
+            last_drew_pair: false,
+            last_times: None,
             renderer,
             started: Instant::now(),
             background: config.background,
@@ -184,44 +190,55 @@ impl WindowGpu {
     /// Loads the picked model; on failure the previous one keeps drawing.
     pub fn load_model(&mut self, state: &ViewerState) -> Result<(), ViewerError> {
         self.mesh = load_model(state.models.current())?;
+        self.forget_scene();
         Ok(())
     }
 
     /// Loads the picked normal map; on failure the previous one keeps drawing.
     pub fn load_normal_map(&mut self, state: &ViewerState) -> Result<(), ViewerError> {
         self.normal_map = load_map(state.normal_maps.current())?;
+        self.forget_scene();
         Ok(())
+    }
+
+    /// The next frame uploads the mesh and normal map again; the last frame has
+    /// finished (`draw_frame` waits for it), so its buffers may go.
+    fn forget_scene(&mut self) {
+        if let Some(live) = &mut self.live {
+            live.forget_scene();
+        }
     }
 
     /// How long the last frame waited for its pipeline (milliseconds): the
     /// driver's compile after a reload, near zero otherwise.
     pub fn last_pipeline_ms(&self) -> Option<f64> {
-        self.last.as_ref().map(|o| o.timings.pipeline_ms)
+        self.last_times.map(|t| t.pipeline_ms)
     }
 
-    /// The runner's timings of the last frame drawn.
-    pub fn last_timings(&self) -> Option<&crate::render::RenderTimings> {
-        self.last.as_ref().map(|o| &o.timings)
+    /// The parts of the last frame drawn.
+    pub fn last_times(&self) -> Option<FrameTimes> {
+        self.last_times
     }
 
-    /// Writes the last frame drawn as PNG, through the runner's writer.
+    /// Writes the last frame drawn as PNG: the float target read back and
+    /// written by the runner's writer, as `render` does.
     pub fn screenshot(&mut self, path: &Path) -> Result<(), ViewerError> {
-        let last = self.last.as_ref().ok_or(ViewerError::NothingDrawn)?;
-        Ok(render::write_png(path, last)?)
+        let live = match &self.live {
+            Some(live) if self.last_drew_pair => live,
+            _ => return Err(ViewerError::NothingDrawn),
+        };
+        let picture = self.renderer.read_live(live)?;
+        Ok(render::write_png(path, &picture)?)
     }
 
-    /// Draws and presents one frame; `Ok(false)` when nothing could be drawn
-    /// (a minimised window, a swapchain being rebuilt).
+    /// Draws and presents one frame and waits for it; `Ok(false)` when nothing
+    /// could be drawn (a minimised window, a swapchain being rebuilt).
     pub fn draw_frame(
         &mut self,
         state: &ViewerState,
         size: (u32, u32),
     ) -> Result<bool, ViewerError> {
         let device = self.renderer.device().clone();
-        let fence = [self.sync.fence];
-        // SAFETY: the fence belongs to this device; waiting has no precondition.
-        unsafe { device.raw.wait_for_fences(&fence, true, u64::MAX) }
-            .map_err(vk_err("vkWaitForFences"))?;
         if self.recreate || self.built_for != size {
             let old = self.swapchain.take();
             self.swapchain = Swapchain::new(
@@ -241,9 +258,27 @@ impl WindowGpu {
             return Ok(false);
         };
         let extent = chain.extent;
-        let format = chain.format;
-
-        let frame = match &self.pair {
+        let Some((index, suboptimal)) = chain.acquire(self.sync.acquired)? else {
+            self.recreate = true;
+            return Ok(false);
+        };
+        let image = chain.images[index as usize];
+        let cmd = self.sync.cmd;
+        let raw = &device.raw;
+        let start = Instant::now();
+        // SAFETY: the previous frame's fence was waited for before it returned, so
+        // the command buffer is no longer in use; the pool allows resetting it.
+        unsafe {
+            raw.reset_command_buffer(cmd, vk::CommandBufferResetFlags::empty())
+                .map_err(vk_err("vkResetCommandBuffer"))?;
+            raw.begin_command_buffer(
+                cmd,
+                &vk::CommandBufferBeginInfo::default()
+                    .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
+            )
+            .map_err(vk_err("vkBeginCommandBuffer"))?;
+        }
+        let drawn = match &self.pair {
             Some(pair) => {
                 let settings = RenderSettings {
                     size: (extent.width, extent.height),
@@ -255,76 +290,43 @@ impl WindowGpu {
                     time: self.started.elapsed().as_secs_f64(),
                     ..RenderSettings::default()
                 };
-                Some(
-                    self.renderer
-                        .render(pair, &self.mesh, Some(&self.normal_map), &settings)?,
-                )
+                Some(self.renderer.record_live(
+                    &mut self.live,
+                    cmd,
+                    pair,
+                    &self.mesh,
+                    Some(&self.normal_map),
+                    &settings,
+                )?)
             }
             None => None,
         };
-        let bytes = extent.width as u64 * extent.height as u64 * 4;
-        if self.staging.as_ref().is_none_or(|b| b.desc.size != bytes) {
-            self.staging = Some(Buffer::new(
-                &device,
-                BufferDesc::cpu_to_gpu("window staging", bytes, vk::BufferUsageFlags::TRANSFER_SRC),
-            )?);
-        }
-        let staging = self.staging.as_mut().expect("made above");
-        fill_staging(
-            staging.mapped_mut(),
-            frame.as_ref(),
-            self.background,
-            format,
-        );
-
-        let Some((index, suboptimal)) = chain.acquire(self.sync.acquired)? else {
-            self.recreate = true;
-            return Ok(false);
-        };
-        let image = chain.images[index as usize];
-        let cmd = self.sync.cmd;
-        let raw = &device.raw;
-        // SAFETY: the fence wait above means the command buffer is no longer in
-        // use; the pool allows resetting single buffers.
-        unsafe {
-            raw.reset_command_buffer(cmd, vk::CommandBufferResetFlags::empty())
-                .map_err(vk_err("vkResetCommandBuffer"))?;
-            raw.begin_command_buffer(
-                cmd,
-                &vk::CommandBufferBeginInfo::default()
-                    .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
-            )
-            .map_err(vk_err("vkBeginCommandBuffer"))?;
-        }
-        barrier(
-            raw,
-            cmd,
-            image,
+        let to_dst = (
             (
                 vk::ImageLayout::UNDEFINED,
-                vk::PipelineStageFlags2::COPY,
+                vk::PipelineStageFlags2::ALL_TRANSFER,
                 vk::AccessFlags2::NONE,
             ),
             (
                 vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                vk::PipelineStageFlags2::COPY,
+                vk::PipelineStageFlags2::ALL_TRANSFER,
                 vk::AccessFlags2::TRANSFER_WRITE,
             ),
         );
-        // SAFETY: `cmd` is recording; the image was just moved to TRANSFER_DST and
-        // the buffer holds width * height texels of its format.
-        unsafe {
-            record_copy_from_buffer(raw, cmd, staging.raw, image, extent.width, extent.height)
-        };
+        barrier(raw, cmd, image, to_dst.0, to_dst.1);
+        match &drawn {
+            // SAFETY: `cmd` is recording outside rendering; the picture was moved
+            // to TRANSFER_SRC by the draw recorded above and the swapchain image
+            // to TRANSFER_DST just now; both have the swapchain's extent.
+            Some(frame) => unsafe { record_blit(raw, cmd, frame.image, image, extent) },
+            // SAFETY: as above, for the swapchain image alone.
+            None => unsafe { record_clear(raw, cmd, image, self.background) },
+        }
         barrier(
             raw,
             cmd,
             image,
-            (
-                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                vk::PipelineStageFlags2::COPY,
-                vk::AccessFlags2::TRANSFER_WRITE,
-            ),
+            to_dst.1,
             (
                 vk::ImageLayout::PRESENT_SRC_KHR,
                 vk::PipelineStageFlags2::NONE,
@@ -333,10 +335,11 @@ impl WindowGpu {
         );
         // SAFETY: recording started above.
         unsafe { raw.end_command_buffer(cmd) }.map_err(vk_err("vkEndCommandBuffer"))?;
+        let record_ms = ms(start.elapsed());
 
         let wait = [vk::SemaphoreSubmitInfo::default()
             .semaphore(self.sync.acquired)
-            .stage_mask(vk::PipelineStageFlags2::COPY)];
+            .stage_mask(vk::PipelineStageFlags2::ALL_TRANSFER)];
         let signal = [vk::SemaphoreSubmitInfo::default()
             .semaphore(chain.rendered(index))
             .stage_mask(vk::PipelineStageFlags2::ALL_COMMANDS)];
@@ -345,19 +348,36 @@ impl WindowGpu {
             .wait_semaphore_infos(&wait)
             .command_buffer_infos(&cmds)
             .signal_semaphore_infos(&signal)];
-        // SAFETY: the fence is signalled (waited above) and is reset only here,
-        // right before the submit that signals it again.
+        let fence = [self.sync.fence];
+        let submitted = Instant::now();
+        // SAFETY: the fence is signalled (waited for at the end of the previous
+        // frame) and is reset only here, right before the submit that signals it.
         unsafe {
             raw.reset_fences(&fence).map_err(vk_err("vkResetFences"))?;
             raw.queue_submit2(device.queue, &submit, self.sync.fence)
                 .map_err(vk_err("vkQueueSubmit2"))?;
         }
-        if chain.present(device.queue, index)? == Presented::Recreate || suboptimal {
+        let presented = chain.present(device.queue, index)?;
+        let present_ms = ms(submitted.elapsed());
+        // A draw that never ends (an endless loop in the shader) fails here, as
+        // in `render`, instead of hanging the window.
+        wait_fence(
+            &device,
+            self.sync.fence,
+            self.renderer.fence_timeout(),
+            "the window's frame",
+        )
+        .map_err(render::RenderError::from)?;
+        if presented == Presented::Recreate || suboptimal {
             self.recreate = true;
         }
-        if frame.is_some() {
-            self.last = frame;
-        }
+        self.last_drew_pair = drawn.is_some();
+        self.last_times = Some(FrameTimes {
+            pipeline_ms: drawn.map_or(0.0, |f| f.pipeline_ms),
+            record_ms,
+            present_ms,
+            done_ms: ms(submitted.elapsed()),
+        });
         Ok(true)
     }
 
@@ -369,6 +389,16 @@ impl WindowGpu {
         let instance = self.renderer.device().instance.clone();
         drop(self);
         instance.messages()
+    }
+}
+
+impl Drop for WindowGpu {
+    fn drop(&mut self) {
+        if self.renderer.device().is_lost() {
+            // A frame that never finished may still be drawing into the
+            // swapchain; its images and semaphores must outlive this process.
+            std::mem::forget(self.swapchain.take());
+        }
     }
 }
 
@@ -393,30 +423,51 @@ fn load_map(name: &str) -> Result<NormalMap, ViewerError> {
     texture::load_normal_map(name).map_err(|e| ViewerError::Scene(e.to_string()))
 }
 
-/// Writes the frame into the staging bytes in the swapchain's channel order,
-/// with the rule the PNG writer uses (clamp to [0, 1], no sRGB, NaN as 0); the
-/// background when nothing has compiled yet.
-fn fill_staging(
-    dst: &mut [u8],
-    frame: Option<&RenderOutput>,
+/// The parts of one frame, in milliseconds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrameTimes {
+    /// Getting the pipeline: the driver's compile after a reload, else ~0.
+    pub pipeline_ms: f64,
+    /// Uniforms, uploads after a change, and recording the draw and the blit.
+    pub record_ms: f64,
+    /// From the submission to the return of vkQueuePresentKHR.
+    pub present_ms: f64,
+    /// From the submission to the frame's fence: the draw, the blit and the
+    /// present.
+    pub done_ms: f64,
+}
+
+fn ms(d: Duration) -> f64 {
+    d.as_secs_f64() * 1e3
+}
+
+/// Records a clear of a swapchain image to the background (nothing compiled yet).
+///
+/// # Safety
+/// `cmd` is recording outside rendering and `image` is in TRANSFER_DST_OPTIMAL.
+unsafe fn record_clear(
+    device: &ash::Device,
+    cmd: vk::CommandBuffer,
+    image: vk::Image,
     background: [f32; 3],
-    format: vk::Format,
 ) {
-    let bgra = format == vk::Format::B8G8R8A8_UNORM;
-    let order = |r: u8, g: u8, b: u8| if bgra { [b, g, r, 255] } else { [r, g, b, 255] };
-    match frame {
-        Some(f) => {
-            for (px, rgb) in dst.chunks_exact_mut(4).zip(f.rgb8().chunks_exact(3)) {
-                px.copy_from_slice(&order(rgb[0], rgb[1], rgb[2]));
-            }
-        }
-        None => {
-            let c = background.map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8);
-            for px in dst.chunks_exact_mut(4) {
-                px.copy_from_slice(&order(c[0], c[1], c[2]));
-            }
-        }
-    }
+    let colour = vk::ClearColorValue {
+        float32: [background[0], background[1], background[2], 1.0],
+    };
+    let range = [vk::ImageSubresourceRange::default()
+        .aspect_mask(vk::ImageAspectFlags::COLOR)
+        .level_count(1)
+        .layer_count(1)];
+    // SAFETY: the caller guarantees the layout.
+    unsafe {
+        device.cmd_clear_color_image(
+            cmd,
+            image,
+            vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+            &colour,
+            &range,
+        )
+    };
 }
 
 /// A whole-colour-image transition of a swapchain image.
@@ -482,6 +533,10 @@ impl FrameSync {
 
 impl Drop for FrameSync {
     fn drop(&mut self) {
+        if self.device.is_lost() {
+            // A frame that never finished may still be using them.
+            return;
+        }
         let raw = &self.device.raw;
         // SAFETY: waiting idle first, so the command buffer, fence and semaphore
         // are no longer in use.
@@ -491,49 +546,5 @@ impl Drop for FrameSync {
             raw.destroy_fence(self.fence, None);
             raw.destroy_command_pool(self.pool, None);
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::render::RenderTimings;
-
-    fn frame(rgba: Vec<f32>) -> RenderOutput {
-        RenderOutput {
-            width: (rgba.len() / 4) as u32,
-            height: 1,
-            rgba,
-            timings: RenderTimings::default(),
-            bound: vec![],
-            nan_pixels: 0,
-            inf_pixels: 0,
-            first_bad_pixel: None,
-        }
-    }
-
-    #[test]
-    fn the_window_gets_the_bytes_the_png_gets_in_the_swapchain_order() {
-        let f = frame(vec![0.5, -1.0, 7.0, 0.3, f32::NAN, 0.2, 1.0, 1.0]);
-        let png = f.rgb8();
-        let mut bgra = vec![0u8; 8];
-        fill_staging(&mut bgra, Some(&f), [0.0; 3], vk::Format::B8G8R8A8_UNORM);
-        assert_eq!(
-            bgra,
-            [png[2], png[1], png[0], 255, png[5], png[4], png[3], 255]
-        );
-        let mut rgba = vec![0u8; 8];
-        fill_staging(&mut rgba, Some(&f), [0.0; 3], vk::Format::R8G8B8A8_UNORM);
-        assert_eq!(
-            rgba,
-            [png[0], png[1], png[2], 255, png[3], png[4], png[5], 255]
-        );
-    }
-
-    #[test]
-    fn before_anything_compiled_the_window_shows_the_background() {
-        let mut px = vec![0u8; 8];
-        fill_staging(&mut px, None, [1.0, 0.5, 0.0], vk::Format::R8G8B8A8_UNORM);
-        assert_eq!(px, [255, 128, 0, 255, 255, 128, 0, 255]);
     }
 }

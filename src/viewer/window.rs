@@ -360,10 +360,8 @@ impl App {
         self.state.frame_time = Some(now - start);
         if self.config.report_latency {
             self.outcome.frame_times.push(now - start);
-            if let Some(t) = self.gpu.as_ref().and_then(|g| g.last_timings()) {
-                self.outcome
-                    .render_ms
-                    .push((t.total_ms, t.submit_wait_ms, t.readback_ms));
+            if let Some(t) = self.gpu.as_ref().and_then(|g| g.last_times()) {
+                self.outcome.frame_parts.push(t);
             }
         }
         let changed = std::mem::take(&mut self.dirty);
