@@ -78,6 +78,8 @@ struct App {
     latency_from: Option<Instant>,
     /// How long the last good reload took to compile, for the latency report.
     last_compile: Duration,
+    /// When the reload being drawn started, after the debounce.
+    reload_started: Option<Instant>,
     /// Something changed since the last frame; frames are drawn on demand
     /// (a still scene costs no CPU) unless the shader animates or a script or
     /// `--frames` wants them.
@@ -109,6 +111,7 @@ impl App {
             awaiting_frame: false,
             latency_from: None,
             last_compile: Duration::ZERO,
+            reload_started: None,
             dirty: true,
             cursor: None,
             dragging: false,
@@ -172,6 +175,7 @@ impl App {
         // A scripted save knows its own instant, a little before the watcher's.
         let saved = self.saved_at.take();
         let from = since.map(|s| saved.map_or(s, |t| t.min(s)));
+        self.reload_started = Some(Instant::now());
         let Some(gpu) = self.gpu.as_mut() else { return };
         match gpu.load_pair(&self.config, &mut self.state) {
             Ok(compile) => {
@@ -375,9 +379,14 @@ impl App {
                         .as_ref()
                         .and_then(|g| g.last_pipeline_ms())
                         .unwrap_or(0.0);
+                    let waited = self
+                        .reload_started
+                        .map_or(Duration::ZERO, |r| r.saturating_duration_since(from));
                     println!(
-                        "reload latency: {:.1} ms (compile {:.1} ms, pipeline {pipeline:.1} ms)",
+                        "reload latency: {:.1} ms (to the reload {:.1} ms, compile {:.1} ms, \
+                         pipeline {pipeline:.1} ms)",
                         latency.as_secs_f64() * 1e3,
+                        waited.as_secs_f64() * 1e3,
                         self.last_compile.as_secs_f64() * 1e3
                     );
                 }
@@ -521,11 +530,15 @@ impl ApplicationHandler<Wake> for App {
                 event_loop.set_control_flow(ControlFlow::WaitUntil(deadline));
             } else if self.dirty
                 || self.config.frames.is_some()
-                || self.waiting.is_some()
+                || matches!(self.waiting, Some(Waiting::Frames(_)))
                 || self.state.animated()
             {
                 event_loop.set_control_flow(ControlFlow::Poll);
                 w.request_redraw();
+            } else if let Some(Waiting::Reload { until, .. }) = self.waiting {
+                // A script waiting for a save to be picked up draws nothing
+                // meanwhile, like a still scene in front of a student's editor.
+                event_loop.set_control_flow(ControlFlow::WaitUntil(until));
             } else {
                 // A still scene: sleep until an input or file event.
                 event_loop.set_control_flow(ControlFlow::Wait);
