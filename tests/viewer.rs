@@ -513,3 +513,48 @@ fn the_default_command_opens_the_viewer_with_a_display_and_renders_a_file_when_a
         "an output file means render"
     );
 }
+
+#[test]
+fn a_shader_that_never_finishes_ends_the_viewer_with_an_error_not_a_hang() {
+    let Some(x) = Xvfb::start() else { return };
+    let dir = workdir();
+    let d = dir.path();
+    let endless = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/shaders/fsEndless.txt");
+    std::fs::copy(&endless, d.join("endless.txt")).unwrap();
+    let original = std::fs::read(d.join("glsl/vsPhong_b.txt")).unwrap();
+    std::fs::write(
+        d.join("script.txt"),
+        "frame 2\ncopy endless.txt glsl/fsPhong_b.txt\nwait-reload 60000\nframe 2\nquit\n",
+    )
+    .unwrap();
+    let start = std::time::Instant::now();
+    let out = shadelab(
+        d,
+        Some(&x.display),
+        &[
+            "view",
+            "phong_b",
+            "bunny.obj",
+            "--script",
+            "script.txt",
+            "--size",
+            "512x512",
+            "--timeout",
+            "1",
+        ],
+    );
+    let took = start.elapsed();
+    let (stdout, stderr) = text(&out);
+    assert_eq!(out.status.code(), Some(1), "{stdout}\n{stderr}");
+    assert!(stderr.contains("did not finish within 1s"), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(
+        took < std::time::Duration::from_secs(30),
+        "the viewer took {took:?} to end"
+    );
+    // The student's files are as they were: nothing is rewritten on the way out.
+    assert_eq!(
+        std::fs::read(d.join("glsl/vsPhong_b.txt")).unwrap(),
+        original
+    );
+}

@@ -64,6 +64,10 @@ pub struct ViewArgs {
     /// Print the save-to-frame latency of each reload.
     #[arg(long)]
     pub report_latency: bool,
+    /// Seconds a frame may take before the viewer gives up on the device (a
+    /// shader in an endless loop) and ends with an error.
+    #[arg(long, value_name = "SECONDS", default_value_t = 5.0)]
+    pub timeout: f64,
 }
 
 impl ViewArgs {
@@ -103,6 +107,7 @@ impl ViewArgs {
                 .to_string()
             }),
             report_latency: false,
+            timeout: r.timeout,
         })
     }
 }
@@ -226,6 +231,13 @@ impl ViewArgs {
             Some(_) => Some(CompilerKind::Naga),
             None => None,
         };
+        if !(self.timeout > 0.0 && self.timeout <= 3600.0) {
+            return Err(UsageError(format!(
+                "--timeout {}: between 0 and 3600 seconds",
+                self.timeout
+            ))
+            .into());
+        }
         let cwd = std::env::current_dir().context("reading the current folder")?;
         Ok(ViewerConfig {
             shader_dir: pair.0,
@@ -247,6 +259,7 @@ impl ViewArgs {
             vsync: !self.no_vsync,
             device: self.device,
             report_latency: self.report_latency,
+            fence_timeout: std::time::Duration::from_secs_f64(self.timeout),
             msaa: self.msaa,
             // As `render` compiles, so the window draws the SPIR-V it would.
             compile: CompileOptions {
@@ -289,12 +302,12 @@ pub fn run(args: &ViewArgs) -> anyhow::Result<ExitCode> {
             };
             println!(
                 "frame time: median {:.2} ms over {} frames (recording {:.2} ms, \
-                 submit to present {:.2} ms, submit to done {:.2} ms)",
+                 draw and blit {:.2} ms, present {:.2} ms)",
                 median(&frames),
                 frames.len(),
                 median(&part(|t| t.record_ms)),
-                median(&part(|t| t.present_ms)),
-                median(&part(|t| t.done_ms))
+                median(&part(|t| t.drawn_ms)),
+                median(&part(|t| t.present_ms))
             );
         }
     }

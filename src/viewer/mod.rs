@@ -63,6 +63,8 @@ pub struct ViewerConfig {
     pub device: Option<usize>,
     /// Print `reload latency: X ms` when a reloaded pipeline is first drawn.
     pub report_latency: bool,
+    /// How long a frame may take before the device is given up (`--timeout`).
+    pub fence_timeout: Duration,
     /// How pairs are compiled (which compilers, the cache).
     pub compile: crate::compiler::CompileOptions,
 }

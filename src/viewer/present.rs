@@ -33,7 +33,7 @@ use crate::model::{self, Mesh, ModelOptions};
 use crate::render::{self, LiveTarget, RenderSettings, Renderer, RendererOptions};
 use crate::texture::{self, NormalMap};
 
-/// One frame in flight, waited for before `draw_frame` returns: on a CPU driver
+/// One frame in flight, waited for before it is presented: on a CPU driver
 /// the draw and the next frame's recording compete for the same cores anyway,
 /// and a finished frame is what the latency measure and screenshots need.
 struct FrameSync {
@@ -93,6 +93,7 @@ impl WindowGpu {
             device_index: config.device,
             instance_extensions: surface_exts,
             device_extensions: DEVICE_EXTENSIONS.to_vec(),
+            fence_timeout: config.fence_timeout,
             ..RendererOptions::default()
         })?;
         let device = renderer.device().clone();
@@ -357,10 +358,9 @@ impl WindowGpu {
             raw.queue_submit2(device.queue, &submit, self.sync.fence)
                 .map_err(vk_err("vkQueueSubmit2"))?;
         }
-        let presented = chain.present(device.queue, index)?;
-        let present_ms = ms(submitted.elapsed());
-        // A draw that never ends (an endless loop in the shader) fails here, as
-        // in `render`, instead of hanging the window.
+        // The fence first: a draw that never ends (an endless loop in the
+        // shader) fails here after the time limit, as in `render`, instead of
+        // hanging the window; vkQueuePresentKHR itself would wait without one.
         wait_fence(
             &device,
             self.sync.fence,
@@ -368,6 +368,8 @@ impl WindowGpu {
             "the window's frame",
         )
         .map_err(render::RenderError::from)?;
+        let drawn_ms = ms(submitted.elapsed());
+        let presented = chain.present(device.queue, index)?;
         if presented == Presented::Recreate || suboptimal {
             self.recreate = true;
         }
@@ -375,8 +377,8 @@ impl WindowGpu {
         self.last_times = Some(FrameTimes {
             pipeline_ms: drawn.map_or(0.0, |f| f.pipeline_ms),
             record_ms,
-            present_ms,
-            done_ms: ms(submitted.elapsed()),
+            drawn_ms,
+            present_ms: ms(submitted.elapsed()) - drawn_ms,
         });
         Ok(true)
     }
@@ -430,11 +432,10 @@ pub struct FrameTimes {
     pub pipeline_ms: f64,
     /// Uniforms, uploads after a change, and recording the draw and the blit.
     pub record_ms: f64,
-    /// From the submission to the return of vkQueuePresentKHR.
+    /// From the submission to the frame's fence: the draw and the blit.
+    pub drawn_ms: f64,
+    /// vkQueuePresentKHR: handing the image to the window system.
     pub present_ms: f64,
-    /// From the submission to the frame's fence: the draw, the blit and the
-    /// present.
-    pub done_ms: f64,
 }
 
 fn ms(d: Duration) -> f64 {
