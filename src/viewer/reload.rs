@@ -10,6 +10,7 @@
 //! a new file and renaming it over the old one, which a watch on the old file's
 //! inode would not see.
 
+use notify::event::{AccessKind, AccessMode, ModifyKind, RenameMode};
 use notify::{EventKind, RecursiveMode, Watcher};
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};
@@ -22,6 +23,19 @@ use std::time::{Duration, Instant};
 /// save to new frame to the compile and the frame itself.
 pub const DEBOUNCE: Duration = Duration::from_millis(20);
 
+/// The quiet time after an event that says the file is whole: closed after
+/// writing (inotify's IN_CLOSE_WRITE) or renamed into place. Only the events of
+/// the same save that arrive together are waited for.
+pub const SETTLE_AFTER_CLOSE: Duration = Duration::from_millis(2);
+
+/// One file event that concerns the pair.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Change {
+    pub at: Instant,
+    /// The file is whole: closed after a write, or renamed over the old one.
+    pub complete: bool,
+}
+
 #[derive(Debug, thiserror::Error)]
 pub enum ReloadError {
     #[error("cannot watch {path} for changes: {source}")]
@@ -31,12 +45,13 @@ pub enum ReloadError {
     },
 }
 
-/// Coalesces change events: due `delay` after the last one.
+/// Coalesces change events: due `delay` after the last one, or only
+/// [`SETTLE_AFTER_CLOSE`] after it when the last one said the file is whole.
 #[derive(Debug, Clone)]
 pub struct Debounce {
     delay: Duration,
     first: Option<Instant>,
-    last: Option<Instant>,
+    last: Option<Change>,
 }
 
 impl Debounce {
@@ -48,15 +63,23 @@ impl Debounce {
         }
     }
 
-    /// A change happened at `at`.
-    pub fn touch(&mut self, at: Instant) {
-        self.first.get_or_insert(at);
-        self.last = Some(self.last.map_or(at, |l| l.max(at)));
+    /// A change happened.
+    pub fn touch(&mut self, change: Change) {
+        self.first = Some(self.first.map_or(change.at, |f| f.min(change.at)));
+        if self.last.is_none_or(|l| change.at >= l.at) {
+            self.last = Some(change);
+        }
     }
 
     /// When the pending burst will be over; `None` when nothing is pending.
     pub fn deadline(&self) -> Option<Instant> {
-        self.last.map(|l| l + self.delay)
+        self.last.map(|l| {
+            l.at + if l.complete {
+                SETTLE_AFTER_CLOSE.min(self.delay)
+            } else {
+                self.delay
+            }
+        })
     }
 
     /// When the burst is over at `now`: clears it and returns the instant of its
@@ -76,7 +99,7 @@ impl Debounce {
 pub struct PairWatcher {
     // Held for its Drop: dropping it stops the watch thread.
     _watcher: notify::RecommendedWatcher,
-    changes: Receiver<Instant>,
+    changes: Receiver<Change>,
 }
 
 impl PairWatcher {
@@ -94,16 +117,24 @@ impl PairWatcher {
         let wanted = targets.clone();
         let mut watcher = notify::recommended_watcher(move |res: notify::Result<notify::Event>| {
             let Ok(event) = res else { return };
-            if matches!(event.kind, EventKind::Access(_)) {
-                return;
-            }
+            let complete = match event.kind {
+                EventKind::Access(AccessKind::Close(AccessMode::Write)) => true,
+                EventKind::Modify(ModifyKind::Name(RenameMode::To | RenameMode::Both)) => true,
+                // Opening and reading change nothing.
+                EventKind::Access(_) => return,
+                _ => false,
+            };
             let hit = event.paths.iter().any(|p| {
                 wanted.iter().any(|(dir, name)| {
                     p.file_name() == Some(name.as_os_str())
                         && p.parent().map(canonical).as_deref() == Some(dir.as_path())
                 })
             });
-            if hit && tx.send(Instant::now()).is_ok() {
+            let change = Change {
+                at: Instant::now(),
+                complete,
+            };
+            if hit && tx.send(change).is_ok() {
                 wake();
             }
         })
@@ -129,8 +160,8 @@ impl PairWatcher {
 
     /// Moves the changes seen so far into `debounce`.
     pub fn drain_into(&self, debounce: &mut Debounce) {
-        for at in self.changes.try_iter() {
-            debounce.touch(at);
+        for change in self.changes.try_iter() {
+            debounce.touch(change);
         }
     }
 }
@@ -154,14 +185,18 @@ mod tests {
     use std::sync::atomic::{AtomicUsize, Ordering};
     use std::sync::Arc;
 
+    fn change(at: Instant, complete: bool) -> Change {
+        Change { at, complete }
+    }
+
     #[test]
     fn debounce_waits_for_the_burst_to_end() {
         let t0 = Instant::now();
         let ms = Duration::from_millis;
         let mut d = Debounce::new(ms(50));
         assert_eq!(d.take_due(t0), None);
-        d.touch(t0);
-        d.touch(t0 + ms(30));
+        d.touch(change(t0, false));
+        d.touch(change(t0 + ms(30), false));
         assert_eq!(d.deadline(), Some(t0 + ms(80)));
         assert_eq!(d.take_due(t0 + ms(60)), None, "quiet for only 30 ms");
         assert_eq!(
@@ -171,6 +206,23 @@ mod tests {
         );
         assert_eq!(d.deadline(), None);
         assert_eq!(d.take_due(t0 + ms(200)), None, "fires once per burst");
+    }
+
+    #[test]
+    fn a_closed_or_renamed_file_needs_only_a_short_settle() {
+        let t0 = Instant::now();
+        let ms = Duration::from_millis;
+        let mut d = Debounce::new(ms(50));
+        d.touch(change(t0, false));
+        d.touch(change(t0 + ms(1), true));
+        assert_eq!(d.deadline(), Some(t0 + ms(1) + SETTLE_AFTER_CLOSE));
+        // A write after the close (another save) waits the whole delay again.
+        d.touch(change(t0 + ms(2), false));
+        assert_eq!(d.deadline(), Some(t0 + ms(52)));
+        // An event delivered late does not move the deadline back.
+        d.touch(change(t0 + ms(1), true));
+        assert_eq!(d.deadline(), Some(t0 + ms(52)));
+        assert_eq!(d.take_due(t0 + ms(52)), Some(t0));
     }
 
     #[test]
@@ -187,11 +239,12 @@ mod tests {
         })
         .unwrap();
         let settle = || std::thread::sleep(Duration::from_millis(150));
-        let pending = |watcher: &PairWatcher| {
-            let mut d = Debounce::new(Duration::ZERO);
+        let drained = |watcher: &PairWatcher| {
+            let mut d = Debounce::new(Duration::from_secs(60));
             watcher.drain_into(&mut d);
-            d.deadline().is_some()
+            d
         };
+        let pending = |watcher: &PairWatcher| drained(watcher).deadline().is_some();
 
         std::fs::write(dir.path().join("other.txt"), "x").unwrap();
         settle();
@@ -200,18 +253,31 @@ mod tests {
             "a file outside the pair reloads nothing"
         );
 
+        let before = Instant::now();
         std::fs::write(&fs, "f2").unwrap();
         settle();
-        assert!(pending(&watcher), "a write to the fragment file");
+        let d = drained(&watcher);
+        let due = d.deadline().expect("a write to the fragment file");
+        assert!(
+            due < before + Duration::from_secs(1),
+            "the write ends with the file closed, so only a short settle is due"
+        );
         assert!(wakes.load(Ordering::SeqCst) > 0);
 
         let tmp = dir.path().join("vsA.txt.swp");
         std::fs::write(&tmp, "v2").unwrap();
         settle();
         assert!(!pending(&watcher), "the editor's temporary file");
+        let before = Instant::now();
         std::fs::rename(&tmp, &vs).unwrap();
         settle();
-        assert!(pending(&watcher), "a rename over the vertex file");
+        let due = drained(&watcher)
+            .deadline()
+            .expect("a rename over the vertex file");
+        assert!(
+            due < before + Duration::from_secs(1),
+            "a file renamed into place is whole"
+        );
     }
 
     #[test]
