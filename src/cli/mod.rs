@@ -6,6 +6,7 @@ mod build;
 mod check;
 mod compare;
 mod devices;
+mod glslang_worker;
 mod reference;
 mod render;
 mod tradeoffs;
@@ -55,6 +56,9 @@ enum Command {
     View(Box<view::ViewArgs>),
     /// Measure shading choices for GPU time and error against the f64 reference.
     Tradeoffs(tradeoffs::TradeoffsArgs),
+    /// Serve glslang jobs on stdin/stdout for this shadelab's compiles.
+    #[command(name = "glslang-worker", hide = true)]
+    GlslangWorker,
 }
 
 /// Where the commands that work on scenes look up scene and problem names.
@@ -74,6 +78,9 @@ pub struct SceneFolders {
 }
 
 pub fn main() -> ExitCode {
+    // This executable can be its own glslang worker: compiles started below
+    // send glslang's jobs to `shadelab glslang-worker` processes.
+    shadelab::compiler::glslang_worker::serve_from_this_executable();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
@@ -117,6 +124,7 @@ pub fn main() -> ExitCode {
         Command::Accuracy(args) => accuracy::run(&args),
         Command::View(args) => view::run(&args),
         Command::Tradeoffs(args) => tradeoffs::run(&args),
+        Command::GlslangWorker => glslang_worker::run(),
     };
     match result {
         Ok(code) => code,

@@ -24,6 +24,8 @@ pub enum ToolError {
     Crashed { program: String, how: String },
     #[error("`{program}` ran longer than {limit:?} and was stopped")]
     TimedOut { program: String, limit: Duration },
+    #[error("`{program}` wrote a malformed reply and was stopped: {problem}")]
+    Malformed { program: String, problem: String },
 }
 
 /// What a tool said.
@@ -149,8 +151,9 @@ fn drain<R: Read + Send + 'static>(mut pipe: R) -> std::thread::JoinHandle<Strin
     })
 }
 
+/// How a process that ended without an exit code ended.
 #[cfg(unix)]
-fn describe_signal(status: &std::process::ExitStatus) -> String {
+pub fn describe_signal(status: &std::process::ExitStatus) -> String {
     use std::os::unix::process::ExitStatusExt;
     match status.signal() {
         Some(11) => "segmentation fault".to_string(),
@@ -161,7 +164,7 @@ fn describe_signal(status: &std::process::ExitStatus) -> String {
 }
 
 #[cfg(not(unix))]
-fn describe_signal(_status: &std::process::ExitStatus) -> String {
+pub fn describe_signal(_status: &std::process::ExitStatus) -> String {
     "no exit code".to_string()
 }
 

@@ -1,23 +1,30 @@
-//! The second opinion: glslangValidator on the student's original text and on the
+//! The second opinion: glslang on the student's original text and on the
 //! adapted text.
 //!
 //! In: (1) the original GLSL 1.50 stages, checked as desktop GLSL the way the
-//! course's OpenGL viewer would, linked with `-l` when both are there; (2) the
-//! adapted Vulkan GLSL 450 stages, compiled with `-V` to SPIR-V. Out: glslang's
-//! messages parsed into [`GlslangMessage`]s (stage, 1-based line, text; lines are
-//! in whatever text glslang was given, the driver maps adapted lines back), and the
-//! SPIR-V words per stage. Refuses nothing itself: a missing binary, a crash (it
-//! has segfaulted on legal input) or a hang is a [`ToolError`], which the driver
-//! reports as "no second opinion".
+//! course's OpenGL viewer would, linked (`glslangValidator -l`) when both are
+//! there; (2) the adapted Vulkan GLSL 450 stages, compiled (`-V`) to SPIR-V.
+//! Out: glslang's messages parsed into [`GlslangMessage`]s (stage, 1-based line,
+//! text; lines are in whatever text glslang was given, the driver maps adapted
+//! lines back), and the SPIR-V words per stage. Refuses nothing itself: a
+//! missing binary, a crash (it has segfaulted on legal input) or a hang is a
+//! [`ToolError`], which the driver reports as "no second opinion".
 //!
-//! Files are written to a scratch folder under fixed names (`vertex.vert`,
-//! `fragment.frag`) so glslang infers each stage from the ending and its messages
-//! can be traced back to a stage by file name.
+//! Where glslang runs ([`Backend`]): in a persistent glslang worker process
+//! (`glslang_worker`: glslang linked in, its built-in tables built once per
+//! worker) when there is one; else one glslangValidator process per job, with
+//! the files written to a scratch folder under fixed names (`vertex.vert`,
+//! `fragment.frag`) so glslang infers each stage from the ending. The worker
+//! prints exactly what glslangValidator prints for the same command line, under
+//! the same file names, so both go through the same parser and give the same
+//! verdicts. `SHADELAB_GLSLANG` (a glslangValidator to run; tests use it to
+//! simulate a missing or crashing one) always selects the process per job.
 
 use std::time::Duration;
 
 use super::diagnostic::Severity;
 use super::external::{run_tool, ScratchDir, ToolError};
+use super::glslang_worker::{self, JobKind, WorkerPool};
 use super::Stage;
 
 /// The program run; `SHADELAB_GLSLANG` overrides it (tests use it to simulate a
@@ -57,7 +64,29 @@ pub struct AdaptedOutput {
     pub messages: Vec<GlslangMessage>,
 }
 
-fn file_name(stage: Stage) -> &'static str {
+/// Where glslang runs.
+#[derive(Clone, Copy)]
+pub enum Backend<'a> {
+    /// One glslangValidator process per job ([`program`]).
+    Validator,
+    /// A job for a worker of this pool.
+    Worker(&'a WorkerPool),
+}
+
+impl Backend<'_> {
+    /// The worker pool when there is a worker program and `SHADELAB_GLSLANG`
+    /// is not set; else glslangValidator.
+    pub fn current() -> Backend<'static> {
+        if std::env::var_os("SHADELAB_GLSLANG").is_some() {
+            return Backend::Validator;
+        }
+        glslang_worker::shared().map_or(Backend::Validator, Backend::Worker)
+    }
+}
+
+/// The name glslang sees for a stage's file: the ending tells it the stage,
+/// and messages name it.
+pub fn file_name(stage: Stage) -> &'static str {
     match stage {
         Stage::Vertex => "vertex.vert",
         Stage::Fragment => "fragment.frag",
@@ -71,8 +100,34 @@ fn scratch_io(err: std::io::Error) -> ToolError {
     }
 }
 
-/// Checks the original stages as desktop GLSL, linking them when both are given.
+/// Checks the original stages as desktop GLSL, linking them when both are
+/// given, wherever glslang runs now ([`Backend::current`]).
 pub fn check_original(stages: &[(Stage, &[u8])]) -> Result<OriginalVerdict, ToolError> {
+    check_original_with(Backend::current(), stages)
+}
+
+/// [`check_original`] on the given backend.
+pub fn check_original_with(
+    backend: Backend,
+    stages: &[(Stage, &[u8])],
+) -> Result<OriginalVerdict, ToolError> {
+    let (code, text) = match backend {
+        Backend::Worker(pool) => {
+            let out = pool.run(&glslang_worker::job(JobKind::Desktop, stages))?;
+            (out.code, out.log)
+        }
+        Backend::Validator => {
+            let out = validator_check(stages)?;
+            (out.code, out.text())
+        }
+    };
+    let messages = parse_messages(&text);
+    let accepted = code == 0 && !messages.iter().any(|m| m.severity == Severity::Error);
+    Ok(OriginalVerdict { accepted, messages })
+}
+
+/// `glslangValidator [-l] vertex.vert fragment.frag` in a scratch folder.
+fn validator_check(stages: &[(Stage, &[u8])]) -> Result<super::external::ToolOutput, ToolError> {
     let dir = ScratchDir::new("glslang").map_err(scratch_io)?;
     let mut args: Vec<&str> = Vec::new();
     if stages.len() > 1 {
@@ -82,14 +137,40 @@ pub fn check_original(stages: &[(Stage, &[u8])]) -> Result<OriginalVerdict, Tool
         std::fs::write(dir.path().join(file_name(*stage)), bytes).map_err(scratch_io)?;
         args.push(file_name(*stage));
     }
-    let out = run_tool(&program(), &args, Some(dir.path()), None, TIME_LIMIT)?;
-    let messages = parse_messages(&out.text());
-    let accepted = out.success() && !messages.iter().any(|m| m.severity == Severity::Error);
-    Ok(OriginalVerdict { accepted, messages })
+    run_tool(&program(), &args, Some(dir.path()), None, TIME_LIMIT)
 }
 
-/// Compiles the adapted stages to SPIR-V (`-V`, Vulkan 1.0) in one process.
+/// Compiles the adapted stages to SPIR-V (`-V`, Vulkan 1.0), both in one job,
+/// wherever glslang runs now ([`Backend::current`]).
 pub fn compile_adapted(stages: &[(Stage, &str)]) -> Result<AdaptedOutput, ToolError> {
+    compile_adapted_with(Backend::current(), stages)
+}
+
+/// [`compile_adapted`] on the given backend.
+pub fn compile_adapted_with(
+    backend: Backend,
+    stages: &[(Stage, &str)],
+) -> Result<AdaptedOutput, ToolError> {
+    let pool = match backend {
+        Backend::Worker(pool) => pool,
+        Backend::Validator => return validator_compile(stages),
+    };
+    let bytes: Vec<(Stage, &[u8])> = stages.iter().map(|(s, t)| (*s, t.as_bytes())).collect();
+    let out = pool.run(&glslang_worker::job(JobKind::Vulkan, &bytes))?;
+    let has = |s: Stage| stages.iter().any(|(st, _)| *st == s);
+    Ok(AdaptedOutput {
+        vertex: has(Stage::Vertex)
+            .then(|| out.spirv_of(Stage::Vertex))
+            .flatten(),
+        fragment: has(Stage::Fragment)
+            .then(|| out.spirv_of(Stage::Fragment))
+            .flatten(),
+        messages: parse_messages(&out.log),
+    })
+}
+
+/// `glslangValidator -V vertex.vert fragment.frag` in a scratch folder.
+fn validator_compile(stages: &[(Stage, &str)]) -> Result<AdaptedOutput, ToolError> {
     let dir = ScratchDir::new("glslang-v").map_err(scratch_io)?;
     let mut args = vec!["-V"];
     for (stage, text) in stages {

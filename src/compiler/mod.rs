@@ -9,7 +9,8 @@
 //! The stages of the pipeline, one module each:
 //! - `adapt`: GLSL 1.50 -> Vulkan GLSL 450 text + source map + declared interface
 //! - `naga_path`: adapted text -> naga module -> validated -> SPIR-V (panics guarded)
-//! - `glslang`: the second opinion (glslangValidator), on the original and adapted text
+//! - `glslang`: the second opinion (glslang), on the original and adapted text
+//! - `glslang_worker`: glslang in persistent, crash-isolated worker processes
 //! - `reflect`: SPIR-V -> [`PairInterface`], for both compilers' output
 //! - `spirv_val`: spirv-val on every SPIR-V produced
 //! - `driver`: the verdicts (which SPIR-V is kept, what the student is told)
@@ -28,6 +29,7 @@ pub mod discover;
 pub mod driver;
 pub mod external;
 pub mod glslang;
+pub mod glslang_worker;
 pub mod naga_path;
 pub mod reflect;
 pub mod spirv_val;

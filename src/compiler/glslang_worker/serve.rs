@@ -1,0 +1,185 @@
+//! The worker side: `shadelab glslang-worker` answers jobs with glslang linked
+//! in (`src/compiler/glslang_lib.cpp`) until its stdin closes.
+//!
+//! In: request frames on stdin. Out: one reply frame per request on stdout,
+//! with what glslangValidator would have printed for the same command line,
+//! its exit code and the SPIR-V words. Refuses a malformed request (it exits
+//! with an error: the other side wrote garbage). Without the `glslang_lib` cfg
+//! (glslang-dev was missing at build time) it refuses to start.
+//!
+//! This is the only code that calls glslang in process, and it runs only in
+//! the worker, never in the process that reports to the user: a glslang crash
+//! takes down one worker and one job.
+
+use std::io::{Read, Write};
+
+use super::protocol::{self, Job, ProtocolError, Reply};
+
+#[derive(Debug, thiserror::Error)]
+pub enum ServeError {
+    #[error("this shadelab was built without glslang-dev, so it cannot serve glslang jobs")]
+    Unavailable,
+    #[error("glslang's process set-up failed")]
+    Init,
+    #[error("malformed request: {0}")]
+    Request(#[from] ProtocolError),
+    #[error("cannot write the reply: {0}")]
+    Write(std::io::Error),
+}
+
+/// Whether this build has glslang linked in and can serve jobs.
+pub const AVAILABLE: bool = cfg!(glslang_lib);
+
+/// Serves jobs from `input` to `output` until `input` ends.
+pub fn serve(mut input: impl Read, mut output: impl Write) -> Result<(), ServeError> {
+    if !AVAILABLE {
+        return Err(ServeError::Unavailable);
+    }
+    if !ffi::init() {
+        return Err(ServeError::Init);
+    }
+    while let Some(body) = protocol::read_frame(&mut input, protocol::REQUEST_MAGIC)? {
+        let job = protocol::decode_job(&body)?;
+        let reply = run(&job);
+        let frame = protocol::encode_reply(&reply)?;
+        protocol::write_frame(&mut output, &frame).map_err(ServeError::Write)?;
+    }
+    Ok(())
+}
+
+fn run(job: &Job) -> Reply {
+    match ffi::run(job) {
+        Some(out) => Reply::Ran(out),
+        None => Reply::Failed("glslang threw an exception or ran out of memory".into()),
+    }
+}
+
+#[cfg(glslang_lib)]
+mod ffi {
+    use std::ffi::{c_char, c_int};
+
+    use super::super::protocol::{Job, JobKind, JobOutput};
+    use crate::compiler::glslang::file_name;
+    use crate::compiler::Stage;
+
+    /// glslang_lib.cpp's result; only ever behind a pointer.
+    #[repr(C)]
+    struct Output {
+        _opaque: [u8; 0],
+    }
+
+    extern "C" {
+        fn shadelab_glslang_init() -> c_int;
+        fn shadelab_glslang_run(
+            vulkan: c_int,
+            count: c_int,
+            stages: *const c_int,
+            names: *const *const c_char,
+            texts: *const *const c_char,
+        ) -> *mut Output;
+        fn shadelab_glslang_exit_code(out: *const Output) -> c_int;
+        fn shadelab_glslang_log(out: *const Output, len: *mut usize) -> *const c_char;
+        fn shadelab_glslang_spirv(
+            out: *const Output,
+            stage: c_int,
+            words: *mut usize,
+        ) -> *const u32;
+        fn shadelab_glslang_free(out: *mut Output);
+    }
+
+    pub fn init() -> bool {
+        // SAFETY: takes no arguments; glslang's process set-up, called once
+        // before any job on this (the only) thread that uses glslang.
+        unsafe { shadelab_glslang_init() != 0 }
+    }
+
+    fn stage_index(stage: Stage) -> c_int {
+        match stage {
+            Stage::Vertex => 0,
+            Stage::Fragment => 1,
+        }
+    }
+
+    pub fn run(job: &Job) -> Option<JobOutput> {
+        // glslangValidator reads each file into a NUL-terminated buffer, so a
+        // NUL byte inside a file ends its text there; the same happens here.
+        let texts: Vec<Vec<u8>> = job
+            .stages
+            .iter()
+            .map(|(_, bytes)| {
+                let mut t = bytes.clone();
+                t.push(0);
+                t
+            })
+            .collect();
+        let names: Vec<Vec<u8>> = job
+            .stages
+            .iter()
+            .map(|(stage, _)| {
+                let mut n = file_name(*stage).as_bytes().to_vec();
+                n.push(0);
+                n
+            })
+            .collect();
+        let stages: Vec<c_int> = job.stages.iter().map(|(s, _)| stage_index(*s)).collect();
+        let text_ptrs: Vec<*const c_char> = texts.iter().map(|t| t.as_ptr().cast()).collect();
+        let name_ptrs: Vec<*const c_char> = names.iter().map(|n| n.as_ptr().cast()).collect();
+        let vulkan = c_int::from(job.kind == JobKind::Vulkan);
+        let count = c_int::try_from(stages.len()).ok()?;
+        // SAFETY: the three arrays hold `count` entries each and every string
+        // is NUL-terminated; all of them outlive the call, which copies what
+        // it keeps into its result.
+        let out = unsafe {
+            shadelab_glslang_run(
+                vulkan,
+                count,
+                stages.as_ptr(),
+                name_ptrs.as_ptr(),
+                text_ptrs.as_ptr(),
+            )
+        };
+        if out.is_null() {
+            return None;
+        }
+        // SAFETY: `out` is the non-null result just returned and not yet freed.
+        let code = unsafe { shadelab_glslang_exit_code(out) };
+        let mut len = 0usize;
+        // SAFETY: as above; the log pointer is valid for `len` bytes until
+        // `out` is freed, and it is copied before that.
+        let log = unsafe {
+            let ptr = shadelab_glslang_log(out, &mut len);
+            String::from_utf8_lossy(std::slice::from_raw_parts(ptr.cast::<u8>(), len)).into_owned()
+        };
+        let mut spirv = Vec::new();
+        for (stage, _) in &job.stages {
+            let mut words = 0usize;
+            // SAFETY: as above; the words are valid for `words` entries until
+            // `out` is freed, and are copied before that. An empty module
+            // returns a count of 0 and its pointer is not read.
+            let module = unsafe {
+                let ptr = shadelab_glslang_spirv(out, stage_index(*stage), &mut words);
+                (words > 0).then(|| std::slice::from_raw_parts(ptr, words).to_vec())
+            };
+            if let Some(module) = module {
+                spirv.push((*stage, module));
+            }
+        }
+        // SAFETY: `out` came from shadelab_glslang_run and is freed once; nothing
+        // borrowed from it is used after this.
+        unsafe { shadelab_glslang_free(out) };
+        Some(JobOutput { code, log, spirv })
+    }
+}
+
+#[cfg(not(glslang_lib))]
+mod ffi {
+    use super::super::protocol::{Job, JobOutput};
+
+    pub fn init() -> bool {
+        false
+    }
+
+    pub fn run(_job: &Job) -> Option<JobOutput> {
+        None
+    }
+}
