@@ -285,3 +285,86 @@ fn a_lone_file_is_checked_alone_and_free_interface_takes_any_names() {
     assert_eq!(code, 1, "{stdout}");
     assert!(stdout.contains("build needs both stages"), "{stdout}");
 }
+
+/// A glslang worker program that dies of a segfault in the middle of the first
+/// job it gets (the first one started), and is the real worker after that.
+#[cfg(unix)]
+fn worker_that_crashes_once(dir: &Path) -> std::path::PathBuf {
+    use std::os::unix::fs::PermissionsExt;
+    let path = dir.join("worker");
+    std::fs::write(
+        &path,
+        format!(
+            "#!/bin/sh\nif mkdir '{}' 2>/dev/null; then head -c 5 >/dev/null; kill -SEGV $$; fi\nexec '{}' \"$@\"\n",
+            dir.join("crashed").display(),
+            env!("CARGO_BIN_EXE_shadelab")
+        ),
+    )
+    .unwrap();
+    std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o755)).unwrap();
+    path
+}
+
+/// `check --format json` of Simple then Undeclared, one pair at a time, with
+/// the glslang worker crashing in the middle of Simple's first job.
+#[cfg(unix)]
+fn check_with_a_worker_crash(extra: &[&str]) -> (i32, serde_json::Value) {
+    let dir = tempfile::tempdir().unwrap();
+    let worker = worker_that_crashes_once(dir.path());
+    let mut args = vec!["check", "--no-cache", "--format", "json"];
+    args.extend_from_slice(extra);
+    args.extend(["glsl/vsSimple.txt", "tests/broken/vsUndeclared.txt"]);
+    let (code, stdout, stderr) = run(shadelab(&args)
+        .env("SHADELAB_GLSLANG_WORKER", &worker)
+        .env("RAYON_NUM_THREADS", "1"));
+    assert_no_panic(&stderr);
+    (code, serde_json::from_str(&stdout).expect("valid JSON"))
+}
+
+#[cfg(unix)]
+#[test]
+fn a_glslang_worker_crash_is_no_second_opinion_and_the_next_pair_is_still_checked() {
+    if !glslang_present() {
+        return;
+    }
+    let (code, v) = check_with_a_worker_crash(&[]);
+    assert_eq!(code, 1, "Undeclared fails: {v}");
+    let simple = &v["units"][0];
+    assert_eq!(simple["name"], "Simple");
+    assert_eq!(simple["ok"], true, "{simple}");
+    let warning = simple["diagnostics"][0]["message"].as_str().unwrap();
+    assert!(warning.starts_with("no second opinion"), "{warning}");
+    assert!(warning.contains("segmentation fault"), "{warning}");
+    // The next pair gets glslang's verdict from a fresh worker: the undeclared
+    // name is glslang's error, on the student's line.
+    let undeclared = &v["units"][1];
+    assert_eq!(undeclared["ok"], false);
+    let d = &undeclared["diagnostics"][0];
+    assert_eq!(d["origin"], "glslang", "{undeclared}");
+    assert!(
+        d["message"].as_str().unwrap().contains("'shininess'"),
+        "{d}"
+    );
+    assert_eq!(undeclared["diagnostics"].as_array().unwrap().len(), 1);
+}
+
+#[cfg(unix)]
+#[test]
+fn a_glslang_worker_crash_with_require_glslang_is_an_error() {
+    if !glslang_present() {
+        return;
+    }
+    let (code, v) = check_with_a_worker_crash(&["--require-glslang"]);
+    assert_eq!(code, 1);
+    let simple = &v["units"][0];
+    assert_eq!(simple["ok"], false, "{simple}");
+    let d = &simple["diagnostics"][0];
+    assert_eq!(d["severity"], "error");
+    assert!(
+        d["message"]
+            .as_str()
+            .unwrap()
+            .starts_with("no second opinion"),
+        "{d}"
+    );
+}
