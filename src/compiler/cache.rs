@@ -3,7 +3,8 @@
 //!
 //! In: the bytes and shown paths of the files compiled, the options that change
 //! the result, and the identity of the tools (shadelab's and naga's versions,
-//! glslangValidator's and spirv-val's resolved binaries, this executable's build). Out: a blake3 key and,
+//! glslangValidator's and spirv-val's resolved binaries, the glslang worker
+//! program, this executable's build). Out: a blake3 key and,
 //! for a key seen before, the stored result. Entries live as one JSON file each
 //! under `.shadelab-cache/` in the working folder, or `$SHADELAB_CACHE_DIR`.
 //! Refuses nothing: an unreadable, corrupt or unwritable entry is a cache miss,
@@ -72,6 +73,16 @@ impl KeyBuilder {
             let id = tool_identity(&tool).unwrap_or_else(|| format!("{tool}:missing"));
             k.field("tool", id.as_bytes());
         }
+        // glslang in a worker is whatever program the worker is (usually this
+        // executable again, but `SHADELAB_GLSLANG_WORKER` can name another).
+        let worker = match super::glslang::Backend::current() {
+            super::glslang::Backend::Worker(pool) => {
+                let program = pool.program().to_string_lossy();
+                tool_identity(&program).unwrap_or_else(|| format!("{program}:missing"))
+            }
+            super::glslang::Backend::Validator => "none".to_string(),
+        };
+        k.field("glslang-worker", worker.as_bytes());
         k
     }
 

@@ -152,7 +152,7 @@ impl WorkerPool {
             state.live -= before - state.idle.len();
 
             let k = kind.index();
-            let pick = |f: &dyn Fn(&Worker) -> bool| state.idle.iter().position(|w| f(w));
+            let pick = |f: &dyn Fn(&Worker) -> bool| state.idle.iter().position(f);
             let ready = pick(&|w| w.served[k]).or_else(|| pick(&|w| w.served == [false; 2]));
             if let Some(i) = ready {
                 return Ok(state.idle.swap_remove(i));
