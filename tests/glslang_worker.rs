@@ -12,7 +12,7 @@ use shadelab::compiler::discover::{discover, CheckUnit};
 use shadelab::compiler::external::ToolError;
 use shadelab::compiler::glslang::{self, Backend};
 use shadelab::compiler::glslang_worker::{job, serve, JobKind, WorkerPool};
-use shadelab::compiler::{PairSources, Stage};
+use shadelab::compiler::{naga_path, spirv_val, PairSources, Stage};
 
 const SHADELAB: &str = env!("CARGO_BIN_EXE_shadelab");
 const LIMIT: Duration = Duration::from_secs(20);
@@ -136,6 +136,47 @@ fn a_vulkan_compile_error_reads_the_same_from_both() {
     assert_eq!(err.line, Some(4));
     assert_eq!(err.token.as_deref(), Some("missing"));
     assert!(ours.fragment.is_none());
+}
+
+#[test]
+fn the_worker_validates_spirv_as_spirv_val_does() {
+    if !serve::AVAILABLE || spirv_val::validate_with(Backend::Validator, &[]).is_err() {
+        eprintln!("note: no worker or no spirv-val; validation comparison skipped");
+        return;
+    }
+    let pool = WorkerPool::new(SHADELAB, 2, LIMIT);
+    let mut modules: Vec<Vec<u32>> = Vec::new();
+    for pair in pairs("glsl") {
+        let adapted = adapt_pair(&pair.vertex, &pair.fragment, &AdaptOptions::default()).unwrap();
+        for (stage, text) in [
+            (Stage::Vertex, &adapted.vertex.text),
+            (Stage::Fragment, &adapted.fragment.text),
+        ] {
+            if let Ok(words) = naga_path::compile_stage(text, stage) {
+                modules.push(words);
+            }
+            let glslang =
+                glslang::compile_adapted_with(Backend::Worker(&pool), &[(stage, text)]).unwrap();
+            modules.extend(glslang.vertex.into_iter().chain(glslang.fragment));
+        }
+    }
+    let valid = modules.len();
+    assert!(valid >= 36, "{valid} modules from naga and glslang");
+    // Broken copies, each invalid in a different way: not SPIR-V at all, a
+    // version Vulkan 1.0 does not take, a module cut short.
+    let base = modules[0].clone();
+    let mut magic = base.clone();
+    magic[0] = 0xdead_beef;
+    let mut version = base.clone();
+    version[1] = 0x0001_0600;
+    let cut = base[..base.len() - 2].to_vec();
+    modules.extend([magic, version, cut, Vec::new()]);
+    for (i, words) in modules.iter().enumerate() {
+        let ours = spirv_val::validate_with(Backend::Worker(&pool), words).unwrap();
+        let theirs = spirv_val::validate_with(Backend::Validator, words).unwrap();
+        assert_eq!(ours, theirs, "module {i}");
+        assert_eq!(ours.is_ok(), i < valid, "module {i}: {ours:?}");
+    }
 }
 
 #[test]

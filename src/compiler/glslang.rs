@@ -67,7 +67,8 @@ pub struct AdaptedOutput {
 /// Where glslang runs.
 #[derive(Clone, Copy)]
 pub enum Backend<'a> {
-    /// One glslangValidator process per job ([`program`]).
+    /// One process per job: glslangValidator ([`program`]), or spirv-val for
+    /// a validation (`spirv_val::program`).
     Validator,
     /// A job for a worker of this pool.
     Worker(&'a WorkerPool),

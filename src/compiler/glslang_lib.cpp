@@ -13,6 +13,10 @@
 //     Vulkan 1.0 client, SPIR-V 1.0 target, input semantics 100,
 //     EShMsgSpvRules | EShMsgVulkanRules, linked, IO mapped, then GlslangToSpv
 //     with the validator's default options (no optimisation, no debug info).
+// A third job validates SPIR-V as `spirv-val --target-env vulkan1.0 -` does,
+// through SPIRV-Tools (linked in for glslang's SPIR-V back end anyway), and
+// prints what spirv-val prints (its CLI message consumer's format).
+//
 // The process-wide set-up (InitializeProcess) happens once, so glslang's
 // built-in symbol tables, the expensive part of every glslangValidator run, are
 // built once per worker and reused by every later job.
@@ -20,6 +24,7 @@
 #include <glslang/Public/ResourceLimits.h>
 #include <glslang/Public/ShaderLang.h>
 #include <glslang/SPIRV/GlslangToSpv.h>
+#include <spirv-tools/libspirv.hpp>
 
 #include <cstdint>
 #include <cstring>
@@ -176,6 +181,45 @@ shadelab_glslang_output* shadelab_glslang_run(int vulkan, int count, const int* 
             compile_alone(*out, stages[0], names[0], texts[0]);
         else
             compile_and_link(*out, vulkan != 0, count, stages, names, texts);
+        return reinterpret_cast<shadelab_glslang_output*>(out);
+    } catch (...) {
+        return nullptr;
+    }
+}
+
+// Validates `count` words for Vulkan 1.0 with spirv-val's default options.
+// The log is what spirv-val prints: warnings and notes on stdout, errors on
+// stderr, here stdout's text first, as a terminal capture joins them.
+shadelab_glslang_output* shadelab_spirv_validate(const uint32_t* words, size_t count) {
+    try {
+        Output* out = new Output;
+        std::string to_stdout;
+        std::string to_stderr;
+        {
+            spvtools::SpirvTools tools(SPV_ENV_VULKAN_1_0);
+            tools.SetMessageConsumer([&](spv_message_level_t level, const char*,
+                                         const spv_position_t& position, const char* message) {
+                std::string line = ": line " + std::to_string(position.index) + ": " + message + "\n";
+                switch (level) {
+                case SPV_MSG_FATAL:
+                case SPV_MSG_INTERNAL_ERROR:
+                case SPV_MSG_ERROR:
+                    to_stderr += "error" + line;
+                    break;
+                case SPV_MSG_WARNING:
+                    to_stdout += "warning" + line;
+                    break;
+                case SPV_MSG_INFO:
+                    to_stdout += "info" + line;
+                    break;
+                default:
+                    break;
+                }
+            });
+            spvtools::ValidatorOptions options;
+            out->exit_code = tools.Validate(words, count, options) ? 0 : 1;
+        }
+        out->log = to_stdout + to_stderr;
         return reinterpret_cast<shadelab_glslang_output*>(out);
     } catch (...) {
         return nullptr;

@@ -1,9 +1,10 @@
 //! glslang in persistent worker processes: a small pool on the driver side,
 //! `shadelab glslang-worker` on the other.
 //!
-//! In: a job (the original stages to check as desktop GLSL, or the adapted
-//! stages to compile for Vulkan). Out: what glslangValidator would have printed
-//! for the same command line, its exit code and the SPIR-V words. Refuses
+//! In: a job (the original stages to check as desktop GLSL, the adapted stages
+//! to compile for Vulkan, or a SPIR-V module to validate). Out: what
+//! glslangValidator (spirv-val) would have printed for the same command line,
+//! its exit code and the SPIR-V words. Refuses
 //! nothing itself: a worker that cannot be started, dies, writes a malformed
 //! reply or runs past the time limit is killed, reaped and dropped, and that
 //! one job is a [`ToolError`] (the driver's "no second opinion"); the next job
@@ -66,7 +67,7 @@ struct Worker {
     requests: Option<Sender<Vec<u8>>>,
     replies: Receiver<Result<Vec<u8>, ProtocolError>>,
     /// Which kinds of job it has done: those built-in tables are ready.
-    served: [bool; 2],
+    served: [bool; JobKind::COUNT],
 }
 
 /// How a job on a worker went wrong.
@@ -151,9 +152,11 @@ impl WorkerPool {
             state.idle.retain_mut(Worker::is_running);
             state.live -= before - state.idle.len();
 
+            // A validation builds no tables: any idle worker is ready for it.
             let k = kind.index();
             let pick = |f: &dyn Fn(&Worker) -> bool| state.idle.iter().position(f);
-            let ready = pick(&|w| w.served[k]).or_else(|| pick(&|w| w.served == [false; 2]));
+            let ready = pick(&|w| kind == JobKind::Validate || w.served[k])
+                .or_else(|| pick(&|w| w.served == [false; JobKind::COUNT]));
             if let Some(i) = ready {
                 return Ok(state.idle.swap_remove(i));
             }
@@ -238,7 +241,7 @@ impl WorkerPool {
             child,
             requests: Some(request_tx),
             replies: reply_rx,
-            served: [false; 2],
+            served: [false; JobKind::COUNT],
         })
     }
 

@@ -9,8 +9,9 @@
 //!
 //! A frame is a 4-byte magic (`SLGQ` request, `SLGR` reply), a little-endian
 //! u32 body length and the body. Request body: kind (u8: 0 desktop check, 1
-//! Vulkan compile), stage count (u8), then per stage its kind (u8: 0 vertex, 1
-//! fragment), byte length (u32) and bytes. Reply body: status (u8); 0 = ran:
+//! Vulkan compile, 2 SPIR-V validation), stage count (u8), then per stage its
+//! kind (u8: 0 vertex, 1 fragment), byte length (u32) and bytes (a validation
+//! carries one SPIR-V module; its stage tag is not used). Reply body: status (u8); 0 = ran:
 //! exit code (i32), log length (u32), log, SPIR-V count (u8), then per module
 //! its stage (u8), word count (u32) and words; 1 = glslang failed: message
 //! length (u32) and message. Binary rather than JSON because shader files need
@@ -52,13 +53,18 @@ pub enum JobKind {
     Desktop,
     /// `glslangValidator -V VS [FS]`: the adapted text to SPIR-V for Vulkan 1.0.
     Vulkan,
+    /// `spirv-val --target-env vulkan1.0 -` on one module (little-endian words).
+    Validate,
 }
 
 impl JobKind {
+    pub const COUNT: usize = 3;
+
     pub fn index(self) -> usize {
         match self {
             JobKind::Desktop => 0,
             JobKind::Vulkan => 1,
+            JobKind::Validate => 2,
         }
     }
 }
@@ -70,12 +76,12 @@ pub struct Job {
     pub stages: Vec<(Stage, Vec<u8>)>,
 }
 
-/// What glslang made of a job.
+/// What glslang (or SPIRV-Tools, for a validation) made of a job.
 #[derive(Debug, Clone, PartialEq)]
 pub struct JobOutput {
-    /// glslangValidator's exit code for the same command line.
+    /// glslangValidator's (spirv-val's) exit code for the same command line.
     pub code: i32,
-    /// What glslangValidator would have printed.
+    /// What glslangValidator (spirv-val) would have printed.
     pub log: String,
     /// SPIR-V per stage (Vulkan jobs that compiled and linked).
     pub spirv: Vec<(Stage, Vec<u32>)>,
@@ -248,6 +254,7 @@ pub fn decode_job(body: &[u8]) -> Result<Job, ProtocolError> {
     let kind = match c.u8("the job kind")? {
         0 => JobKind::Desktop,
         1 => JobKind::Vulkan,
+        2 => JobKind::Validate,
         other => {
             return Err(ProtocolError::OutOfRange {
                 what: "the job kind",
@@ -256,7 +263,8 @@ pub fn decode_job(body: &[u8]) -> Result<Job, ProtocolError> {
         }
     };
     let count = c.u8("the stage count")?;
-    if !(1..=2).contains(&count) {
+    let most = if kind == JobKind::Validate { 1 } else { 2 };
+    if !(1..=most).contains(&count) {
         return Err(ProtocolError::OutOfRange {
             what: "the stage count",
             value: count.into(),
@@ -381,5 +389,7 @@ mod tests {
             Err(ProtocolError::Trailing(1))
         ));
         assert!(decode_job(&[0, 3]).is_err());
+        // A validation takes one module.
+        assert!(decode_job(&[2, 2, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0]).is_err());
     }
 }

@@ -2,8 +2,8 @@
 //! in (`src/compiler/glslang_lib.cpp`) until its stdin closes.
 //!
 //! In: request frames on stdin. Out: one reply frame per request on stdout,
-//! with what glslangValidator would have printed for the same command line,
-//! its exit code and the SPIR-V words. Refuses a malformed request (it exits
+//! with what glslangValidator (or spirv-val, for a validation) would have
+//! printed for the same command line, its exit code and the SPIR-V words. Refuses a malformed request (it exits
 //! with an error: the other side wrote garbage). Without the `glslang_lib` cfg
 //! (glslang-dev was missing at build time) it refuses to start.
 //!
@@ -50,7 +50,9 @@ pub fn serve(mut input: impl Read, mut output: impl Write) -> Result<(), ServeEr
 fn run(job: &Job) -> Reply {
     match ffi::run(job) {
         Some(out) => Reply::Ran(out),
-        None => Reply::Failed("glslang threw an exception or ran out of memory".into()),
+        None => Reply::Failed(
+            "glslang or SPIRV-Tools threw an exception, ran out of memory or got a module that is not whole words".into(),
+        ),
     }
 }
 
@@ -77,6 +79,7 @@ mod ffi {
             names: *const *const c_char,
             texts: *const *const c_char,
         ) -> *mut Output;
+        fn shadelab_spirv_validate(words: *const u32, count: usize) -> *mut Output;
         fn shadelab_glslang_exit_code(out: *const Output) -> c_int;
         fn shadelab_glslang_log(out: *const Output, len: *mut usize) -> *const c_char;
         fn shadelab_glslang_spirv(
@@ -101,6 +104,32 @@ mod ffi {
     }
 
     pub fn run(job: &Job) -> Option<JobOutput> {
+        let out = match job.kind {
+            JobKind::Validate => validate(job)?,
+            JobKind::Desktop | JobKind::Vulkan => compile(job)?,
+        };
+        // SAFETY: `out` is the non-null result of the job just run, not yet freed.
+        Some(unsafe { collect(out, job) })
+    }
+
+    fn validate(job: &Job) -> Option<*mut Output> {
+        let [(_, bytes)] = job.stages.as_slice() else {
+            return None;
+        };
+        if !bytes.len().is_multiple_of(4) {
+            return None;
+        }
+        let words: Vec<u32> = bytes
+            .chunks_exact(4)
+            .map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]]))
+            .collect();
+        // SAFETY: `words` holds `words.len()` words and outlives the call,
+        // which reads them and keeps nothing.
+        let out = unsafe { shadelab_spirv_validate(words.as_ptr(), words.len()) };
+        (!out.is_null()).then_some(out)
+    }
+
+    fn compile(job: &Job) -> Option<*mut Output> {
         // glslangValidator reads each file into a NUL-terminated buffer, so a
         // NUL byte inside a file ends its text there; the same happens here.
         let texts: Vec<Vec<u8>> = job
@@ -138,10 +167,16 @@ mod ffi {
                 text_ptrs.as_ptr(),
             )
         };
-        if out.is_null() {
-            return None;
-        }
-        // SAFETY: `out` is the non-null result just returned and not yet freed.
+        (!out.is_null()).then_some(out)
+    }
+
+    /// Copies what a result holds, then frees it.
+    ///
+    /// # Safety
+    /// `out` is a non-null result of `shadelab_glslang_run` or
+    /// `shadelab_spirv_validate` that has not been freed.
+    unsafe fn collect(out: *mut Output, job: &Job) -> JobOutput {
+        // SAFETY: `out` is a live result (this function's contract).
         let code = unsafe { shadelab_glslang_exit_code(out) };
         let mut len = 0usize;
         // SAFETY: as above; the log pointer is valid for `len` bytes until
@@ -151,7 +186,8 @@ mod ffi {
             String::from_utf8_lossy(std::slice::from_raw_parts(ptr.cast::<u8>(), len)).into_owned()
         };
         let mut spirv = Vec::new();
-        for (stage, _) in &job.stages {
+        let compiled = job.kind != JobKind::Validate;
+        for (stage, _) in job.stages.iter().filter(|_| compiled) {
             let mut words = 0usize;
             // SAFETY: as above; the words are valid for `words` entries until
             // `out` is freed, and are copied before that. An empty module
@@ -164,10 +200,10 @@ mod ffi {
                 spirv.push((*stage, module));
             }
         }
-        // SAFETY: `out` came from shadelab_glslang_run and is freed once; nothing
-        // borrowed from it is used after this.
+        // SAFETY: `out` is a live result, freed once here; nothing borrowed
+        // from it is used after this.
         unsafe { shadelab_glslang_free(out) };
-        Some(JobOutput { code, log, spirv })
+        JobOutput { code, log, spirv }
     }
 }
 
