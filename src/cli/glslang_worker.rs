@@ -7,6 +7,6 @@ use std::process::ExitCode;
 use shadelab::exit;
 
 pub fn run() -> anyhow::Result<ExitCode> {
-    shadelab::compiler::glslang_worker::serve_stdio()?;
+    shadelab::compiler::glslang_worker::serve::serve_stdio()?;
     Ok(ExitCode::from(exit::OK))
 }

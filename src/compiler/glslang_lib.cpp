@@ -26,7 +26,10 @@
 #include <glslang/SPIRV/GlslangToSpv.h>
 #include <spirv-tools/libspirv.hpp>
 
+#include <unistd.h>
+
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <list>
 #include <new>
@@ -159,6 +162,23 @@ void compile_and_link(Output& out, bool vulkan, int count, const int* stages,
 extern "C" {
 
 struct shadelab_glslang_output;
+
+// Takes the process's stdout out of glslang's reach: returns a new descriptor
+// for the original stdout (the worker writes its replies there) and points
+// descriptor 1 at stderr, so nothing glslang or SPIRV-Tools print (their
+// libraries do have a few printf and std::cout calls) can be mistaken for a
+// reply. Returns -1 on failure.
+int shadelab_glslang_private_stdout(void) {
+    fflush(stdout);
+    int replies = dup(1);
+    if (replies < 0)
+        return -1;
+    if (dup2(2, 1) < 0) {
+        close(replies);
+        return -1;
+    }
+    return replies;
+}
 
 // Once per process, before the first job. Returns 0 on failure.
 int shadelab_glslang_init(void) {

@@ -382,11 +382,6 @@ pub fn shared() -> Option<&'static WorkerPool> {
     .as_ref()
 }
 
-/// Runs the worker side on this process's stdin and stdout.
-pub fn serve_stdio() -> Result<(), serve::ServeError> {
-    serve::serve(std::io::stdin().lock(), std::io::stdout().lock())
-}
-
 /// A job over the given stages, copied into the request.
 pub fn job(kind: JobKind, stages: &[(Stage, &[u8])]) -> Job {
     Job {

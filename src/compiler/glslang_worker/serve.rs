@@ -21,6 +21,8 @@ pub enum ServeError {
     Unavailable,
     #[error("glslang's process set-up failed")]
     Init,
+    #[error("cannot set aside stdout for the replies")]
+    Stdout,
     #[error("malformed request: {0}")]
     Request(#[from] ProtocolError),
     #[error("cannot write the reply: {0}")]
@@ -31,7 +33,7 @@ pub enum ServeError {
 pub const AVAILABLE: bool = cfg!(glslang_lib);
 
 /// Serves jobs from `input` to `output` until `input` ends.
-pub fn serve(mut input: impl Read, mut output: impl Write) -> Result<(), ServeError> {
+fn serve(mut input: impl Read, mut output: impl Write) -> Result<(), ServeError> {
     if !AVAILABLE {
         return Err(ServeError::Unavailable);
     }
@@ -45,6 +47,17 @@ pub fn serve(mut input: impl Read, mut output: impl Write) -> Result<(), ServeEr
         protocol::write_frame(&mut output, &frame).map_err(ServeError::Write)?;
     }
     Ok(())
+}
+
+/// Serves on this process's stdin and stdout. Descriptor 1 is pointed at
+/// stderr first and the replies go to a private copy of the original stdout,
+/// so only replies reach the pipe the pool reads.
+pub fn serve_stdio() -> Result<(), ServeError> {
+    if !AVAILABLE {
+        return Err(ServeError::Unavailable);
+    }
+    let replies = ffi::private_stdout().ok_or(ServeError::Stdout)?;
+    serve(std::io::stdin().lock(), replies)
 }
 
 fn run(job: &Job) -> Reply {
@@ -71,6 +84,7 @@ mod ffi {
     }
 
     extern "C" {
+        fn shadelab_glslang_private_stdout() -> c_int;
         fn shadelab_glslang_init() -> c_int;
         fn shadelab_glslang_run(
             vulkan: c_int,
@@ -88,6 +102,15 @@ mod ffi {
             words: *mut usize,
         ) -> *const u32;
         fn shadelab_glslang_free(out: *mut Output);
+    }
+
+    pub fn private_stdout() -> Option<std::fs::File> {
+        use std::os::fd::FromRawFd;
+        // SAFETY: takes no arguments; duplicates this process's descriptors
+        // 1 and 2, before any output is written.
+        let fd = unsafe { shadelab_glslang_private_stdout() };
+        // SAFETY: a non-negative result is a new descriptor nothing else owns.
+        (fd >= 0).then(|| unsafe { std::fs::File::from_raw_fd(fd) })
     }
 
     pub fn init() -> bool {
@@ -210,6 +233,10 @@ mod ffi {
 #[cfg(not(glslang_lib))]
 mod ffi {
     use super::super::protocol::{Job, JobOutput};
+
+    pub fn private_stdout() -> Option<std::fs::File> {
+        None
+    }
 
     pub fn init() -> bool {
         false
