@@ -4,11 +4,10 @@
 //! In: a job (the original stages to check as desktop GLSL, the adapted stages
 //! to compile for Vulkan, or a SPIR-V module to validate). Out: what
 //! glslangValidator (spirv-val) would have printed for the same command line,
-//! its exit code and the SPIR-V words. Refuses
-//! nothing itself: a worker that cannot be started, dies, writes a malformed
-//! reply or runs past the time limit is killed, reaped and dropped, and that
-//! one job is a [`ToolError`] (the driver's "no second opinion"); the next job
-//! gets a fresh worker.
+//! its exit code and the SPIR-V words. Refuses nothing itself: a worker that
+//! cannot be started, dies, writes a malformed reply or runs past the time
+//! limit is killed, reaped and dropped, and that one job is a [`ToolError`]
+//! (the driver's "no second opinion"); the next job gets a fresh worker.
 //!
 //! Why: a glslangValidator run spends nearly all of its time building glslang's
 //! built-in symbol tables (about 55 ms for desktop GLSL 1.50, 130 ms for Vulkan
