@@ -10,7 +10,7 @@
 //! (the driver's "no second opinion"); the next job gets a fresh worker.
 //!
 //! Why: a glslangValidator run spends nearly all of its time building glslang's
-//! built-in symbol tables (about 55 ms for desktop GLSL 1.50, 130 ms for Vulkan
+//! built-in symbol tables (about 50 ms for desktop GLSL 1.50, 130 ms for Vulkan
 //! GLSL 450 on a 2-core machine); the compile itself takes a millisecond or
 //! two. glslang keeps those tables for the life of a process, so a worker that
 //! lives across jobs builds them once. Why a process and not a thread: glslang
