@@ -286,6 +286,15 @@ fn a_lone_file_is_checked_alone_and_free_interface_takes_any_names() {
     assert!(stdout.contains("build needs both stages"), "{stdout}");
 }
 
+/// Whether this shadelab was built with glslang-dev, so it can be a worker.
+fn worker_built() -> bool {
+    let built = shadelab::compiler::glslang_worker::serve::AVAILABLE;
+    if !built {
+        eprintln!("note: built without glslang-dev; worker tests skipped");
+    }
+    built
+}
+
 /// A glslang worker program that dies of a segfault in the middle of the first
 /// job it gets (the first one started), and is the real worker after that.
 #[cfg(unix)]
@@ -324,7 +333,7 @@ fn check_with_a_worker_crash(extra: &[&str]) -> (i32, serde_json::Value) {
 #[cfg(unix)]
 #[test]
 fn a_glslang_worker_crash_is_no_second_opinion_and_the_next_pair_is_still_checked() {
-    if !glslang_present() {
+    if !glslang_present() || !worker_built() {
         return;
     }
     let (code, v) = check_with_a_worker_crash(&[]);
@@ -351,7 +360,7 @@ fn a_glslang_worker_crash_is_no_second_opinion_and_the_next_pair_is_still_checke
 #[cfg(unix)]
 #[test]
 fn a_glslang_worker_crash_with_require_glslang_is_an_error() {
-    if !glslang_present() {
+    if !glslang_present() || !worker_built() {
         return;
     }
     let (code, v) = check_with_a_worker_crash(&["--require-glslang"]);
