@@ -304,6 +304,24 @@ fn a_worker_that_hangs_is_stopped_at_the_time_limit_and_reaped() {
 }
 
 #[test]
+fn a_worker_that_exits_says_why_in_the_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let worker = script(
+        dir.path(),
+        "worker",
+        "echo 'error: this shadelab cannot serve glslang jobs' >&2\nexit 3",
+    );
+    let pool = WorkerPool::new(&worker, 1, LIMIT);
+    let err = pool
+        .run(&job(JobKind::Desktop, &[(Stage::Fragment, FRAGMENT)]))
+        .unwrap_err();
+    let text = err.to_string();
+    assert!(text.contains("exited with status 3"), "{text}");
+    assert!(text.contains("cannot serve glslang jobs"), "{text}");
+    assert_eq!(pool.live(), 0);
+}
+
+#[test]
 fn a_missing_worker_program_is_reported_as_missing() {
     let pool = WorkerPool::new("/nonexistent/shadelab", 1, LIMIT);
     let err = pool

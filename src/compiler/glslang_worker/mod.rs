@@ -65,6 +65,9 @@ struct Worker {
     child: Child,
     requests: Option<Sender<Vec<u8>>>,
     replies: Receiver<Result<Vec<u8>, ProtocolError>>,
+    /// The end of what it wrote on stderr, sent once stderr closes: a worker
+    /// that exits may say why there.
+    stderr_tail: Receiver<String>,
     /// Which kinds of job it has done: those built-in tables are ready.
     served: [bool; JobKind::COUNT],
 }
@@ -191,7 +194,7 @@ impl WorkerPool {
             .arg(SUBCOMMAND)
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
-            .stderr(Stdio::null())
+            .stderr(Stdio::piped())
             .spawn()
             .map_err(|source| {
                 if source.kind() == std::io::ErrorKind::NotFound {
@@ -206,7 +209,9 @@ impl WorkerPool {
                 }
             })?;
         self.started.fetch_add(1, Ordering::Relaxed);
-        let (Some(mut stdin), Some(mut stdout)) = (child.stdin.take(), child.stdout.take()) else {
+        let (Some(mut stdin), Some(mut stdout), Some(stderr)) =
+            (child.stdin.take(), child.stdout.take(), child.stderr.take())
+        else {
             let _ = child.kill();
             let _ = child.wait();
             return Err(ToolError::Spawn {
@@ -240,6 +245,7 @@ impl WorkerPool {
             child,
             requests: Some(request_tx),
             replies: reply_rx,
+            stderr_tail: drain_tail(stderr),
             served: [false; JobKind::COUNT],
         })
     }
@@ -273,7 +279,7 @@ impl WorkerPool {
                 // Its output ended: it is exiting or has exited. A short grace
                 // period gives the exit status (a signal names the crash).
                 let status = worker.wait_briefly();
-                let how = match status {
+                let mut how = match status {
                     Some(status) if status.code().is_none() => describe_signal(&status),
                     Some(status) => format!(
                         "exited with status {} in the middle of a job",
@@ -284,10 +290,41 @@ impl WorkerPool {
                         "closed its output in the middle of a job".to_string()
                     }
                 };
+                let said = worker
+                    .stderr_tail
+                    .recv_timeout(Duration::from_millis(500))
+                    .unwrap_or_default();
+                if let Some(last) = said.lines().rev().map(str::trim).find(|l| !l.is_empty()) {
+                    how = format!("{how}: {last}");
+                }
                 ToolError::Crashed { program, how }
             }
         }
     }
+}
+
+/// Reads a worker's stderr to its end (so the worker never blocks on a full
+/// pipe; glslang's own prints go there) and sends the last 4 KiB of it.
+fn drain_tail(mut stderr: impl std::io::Read + Send + 'static) -> Receiver<String> {
+    const KEEP: usize = 4096;
+    let (tx, rx) = mpsc::channel();
+    std::thread::spawn(move || {
+        let mut tail: Vec<u8> = Vec::new();
+        let mut buf = [0u8; 4096];
+        loop {
+            match stderr.read(&mut buf) {
+                Ok(0) | Err(_) => break,
+                Ok(n) => {
+                    tail.extend_from_slice(&buf[..n]);
+                    if tail.len() > KEEP {
+                        tail.drain(..tail.len() - KEEP);
+                    }
+                }
+            }
+        }
+        let _ = tx.send(String::from_utf8_lossy(&tail).into_owned());
+    });
+    rx
 }
 
 impl Worker {
