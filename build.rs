@@ -43,7 +43,6 @@ fn main() {
         .std("c++17")
         .include(&include)
         .file(SOURCE)
-        .warnings(false)
         // libstdc++ is named after glslang's libraries below: with
         // --as-needed a shared library named before them would be dropped.
         .cpp_link_stdlib(None)
