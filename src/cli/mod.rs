@@ -129,10 +129,28 @@ pub fn main() -> ExitCode {
     match result {
         Ok(code) => code,
         Err(err) => {
-            eprintln!("error: {err:#}");
+            eprintln!("error: {}", describe(&err));
             ExitCode::from(exit_code_for(&err))
         }
     }
+}
+
+/// The error and its causes, `a: b: c`, each said once: many messages already end
+/// with their source's text (`malformed request: {0}`), and anyhow's chain
+/// would repeat it.
+fn describe(err: &anyhow::Error) -> String {
+    let mut out = String::new();
+    for cause in err.chain() {
+        let text = cause.to_string();
+        if out.ends_with(&text) {
+            continue;
+        }
+        if !out.is_empty() {
+            out.push_str(": ");
+        }
+        out.push_str(&text);
+    }
+    out
 }
 
 /// The exit code for an error that reached the top.
@@ -152,5 +170,28 @@ fn exit_code_for(err: &anyhow::Error) -> u8 {
         exit::NO_VULKAN
     } else {
         exit::FAILURE
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Debug, thiserror::Error)]
+    enum Outer {
+        #[error("malformed request: {0}")]
+        Request(#[from] std::io::Error),
+    }
+
+    #[test]
+    fn each_cause_is_said_once() {
+        let io = std::io::Error::other("the frame ends early");
+        let err = anyhow::Error::from(Outer::from(io)).context("serving glslang");
+        assert_eq!(
+            describe(&err),
+            "serving glslang: malformed request: the frame ends early"
+        );
+        let plain = anyhow::anyhow!("inner").context("outer");
+        assert_eq!(describe(&plain), "outer: inner");
     }
 }
