@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{criterion_main, Criterion};
 use shadelab::compiler::adapt::{adapt_pair, AdaptOptions};
 use shadelab::compiler::discover::{discover, CheckUnit};
 use shadelab::compiler::{compile_pair, naga_path, CompileOptions, PairSources, Stage};
@@ -72,5 +72,22 @@ fn full_compile(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, naga_path_per_pair, full_compile);
+/// glslang's jobs go to workers started from the shadelab binary, as in the
+/// command-line tool (a bench binary cannot serve as one), unless the
+/// environment already names a worker or forces glslangValidator processes
+/// (`SHADELAB_GLSLANG`).
+fn use_the_binary_as_worker() {
+    if std::env::var_os("SHADELAB_GLSLANG_WORKER").is_none() {
+        // Set before criterion starts any thread.
+        std::env::set_var("SHADELAB_GLSLANG_WORKER", env!("CARGO_BIN_EXE_shadelab"));
+    }
+}
+
+fn benches() {
+    use_the_binary_as_worker();
+    let mut c = Criterion::default().configure_from_args();
+    naga_path_per_pair(&mut c);
+    full_compile(&mut c);
+}
+
 criterion_main!(benches);
