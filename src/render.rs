@@ -319,7 +319,7 @@ impl Renderer {
     ) -> Result<(RenderOutput, DrawTimes), RenderError> {
         let start = Instant::now();
         let (width, height) = settings.size;
-        let (key, pipeline_ms, pipeline_reused) = self.prepare(pair, mesh, settings)?;
+        let (key, pipeline_ms, pipeline_reused) = self.prepare(pair, settings)?;
         let device = self.device.clone();
         let mut bound = vec![format!(
             "device: {} ({})",
@@ -396,7 +396,6 @@ impl Renderer {
     fn prepare(
         &mut self,
         pair: &CompiledPair,
-        mesh: &Mesh,
         settings: &RenderSettings,
     ) -> Result<((blake3::Hash, u32), f64, bool), RenderError> {
         if self.device.is_lost() {
@@ -406,7 +405,6 @@ impl Renderer {
         check_size(&self.device, width, height)?;
         let samples = sample_count(&self.device, settings.msaa)?;
         self.check_budget(width, height, settings.msaa)?;
-        check_mesh(mesh)?;
         check_parameters(pair.interface.uniform_block.as_ref(), &settings.params)?;
         let t = Instant::now();
         let key = (pipeline_key(pair), settings.msaa);
@@ -445,7 +443,7 @@ impl Renderer {
         normal_map: Option<&NormalMap>,
         settings: &RenderSettings,
     ) -> Result<LiveFrame, RenderError> {
-        let (key, pipeline_ms, pipeline_reused) = self.prepare(pair, mesh, settings)?;
+        let (key, pipeline_ms, pipeline_reused) = self.prepare(pair, settings)?;
         let t = Instant::now();
         let device = self.device.clone();
         let (width, height) = settings.size;
@@ -581,6 +579,9 @@ impl DrawResources {
         mesh: &Mesh,
         normal_map: Option<&NormalMap>,
     ) -> Result<Self, RenderError> {
+        // Checked where it is uploaded: the viewer's frames reuse the upload, so
+        // a large mesh is not scanned again every frame.
+        check_mesh(mesh)?;
         let interface = &pair.interface;
         let mut bound = Vec::new();
         let vertices = if interface.vertex_inputs.is_empty() {
