@@ -8,10 +8,8 @@
 //! Refuses: pairs that do not compile (with their diagnostics), scenes whose shader
 //! is not one of the problems, render errors.
 
-use crate::compiler::diagnostic;
 use crate::compiler::discover::{find_pair, DiscoverError};
-use crate::compiler::driver::source_texts;
-use crate::compiler::{compile_pair, CompileOptions};
+use crate::compiler::{compile_pair, CompileFailure, CompileOptions};
 use crate::reference::accuracy::{self, Accuracy};
 use crate::reference::{self, ReferenceError, ReferenceScene, Rendering};
 use crate::render::{RenderError, RenderOutput, RenderSettings, Renderer};
@@ -24,8 +22,8 @@ pub enum AccuracyError {
     Reference(#[from] ReferenceError),
     #[error(transparent)]
     Discover(#[from] DiscoverError),
-    #[error("{text}{name} did not compile")]
-    Compile { name: String, text: String },
+    #[error(transparent)]
+    Compile(#[from] CompileFailure),
     #[error(transparent)]
     Render(#[from] RenderError),
 }
@@ -41,27 +39,17 @@ pub struct SceneAccuracy {
 }
 
 /// Renders `scene` with the pair `shader` (default: the scene's own) from
-/// `shader_dir`, simulates it, and compares.
+/// `shader_dir`, compiled as `compile` says, simulates it, and compares.
 pub fn measure_scene(
     renderer: &mut Renderer,
     scene: &Scene,
     shader_dir: &Path,
     shader: Option<&str>,
-    validation: bool,
+    compile: &CompileOptions,
 ) -> Result<SceneAccuracy, AccuracyError> {
     let refscene = ReferenceScene::from_scene(scene)?;
     let sources = find_pair(shader_dir, shader.unwrap_or(&scene.shader))?;
-    let options = CompileOptions {
-        cache: crate::gpu::pipeline_cache::default_dir().map(|d| d.join("compile")),
-        ..CompileOptions::default()
-    };
-    let compiled = compile_pair(&sources, &options).map_err(|failure| {
-        let texts = source_texts([&sources.vertex, &sources.fragment]);
-        AccuracyError::Compile {
-            name: sources.name.clone(),
-            text: diagnostic::render_human(&failure.diagnostics, &texts),
-        }
-    })?;
+    let compiled = compile_pair(&sources, compile)?;
     let settings = RenderSettings {
         size: refscene.size,
         msaa: 1,
@@ -70,9 +58,6 @@ pub fn measure_scene(
         light: scene.light,
         params: scene.params.clone(),
         time: 0.0,
-        validation,
-        device_index: None,
-        verbose: false,
     };
     let rendered = renderer.render(
         &compiled.pair,

@@ -45,8 +45,8 @@ pub struct Image {
 pub enum CompareError {
     #[error("{path}: cannot read the image: {message}", path = path.display())]
     Read { path: PathBuf, message: String },
-    #[error("{path}: cannot write the image: {message}", path = path.display())]
-    Write { path: PathBuf, message: String },
+    #[error(transparent)]
+    Output(#[from] crate::output::OutputError),
     #[error("{a_name} is {}x{}, {b_name} is {}x{}: images of different sizes cannot be compared", a.0, a.1, b.0, b.1)]
     SizeMismatch {
         a_name: String,
@@ -129,17 +129,13 @@ impl Image {
 
     /// Writes an 8-bit RGBA PNG.
     pub fn save_png(&self, path: &Path) -> Result<(), CompareError> {
-        image::save_buffer(
-            path,
-            &self.to_rgba8(),
-            self.width,
-            self.height,
-            image::ExtendedColorType::Rgba8,
-        )
-        .map_err(|e| CompareError::Write {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        })
+        let rgba = self.to_rgba8();
+        let picture = crate::output::Picture::Rgba8 {
+            width: self.width,
+            height: self.height,
+            data: &rgba,
+        };
+        Ok(crate::output::save(path, &picture)?)
     }
 }
 

@@ -19,16 +19,22 @@ pub mod accuracy;
 pub mod camera;
 pub mod compare;
 pub mod compiler;
+pub mod error;
 pub mod frame;
 pub mod gpu;
 pub mod interface;
+pub mod limits;
 pub mod model;
+pub mod output;
+pub mod picture;
 pub mod reference;
 pub mod render;
 pub mod scene;
 pub mod texture;
 pub mod tradeoffs;
 pub mod viewer;
+
+pub use error::{Classify, ErrorClass};
 
 /// A mistake in how shadelab was called (bad flag value, unknown name): exit code 2.
 #[derive(Debug, thiserror::Error)]
@@ -43,6 +49,8 @@ pub mod exit {
     pub const FAILURE: u8 = 1;
     /// Usage errors (flags, names), unreadable or mismatched images in `compare`.
     pub const USAGE: u8 = 2;
-    /// No Vulkan loader or no device.
+    /// No Vulkan loader or no device, a device lost, no display for a window.
     pub const NO_VULKAN: u8 = 3;
+    /// An internal error: a bug in shadelab.
+    pub const INTERNAL: u8 = 4;
 }

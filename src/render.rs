@@ -13,13 +13,13 @@
 
 use ash::vk;
 use serde::Serialize;
-use std::collections::{BTreeMap, HashMap};
+use std::collections::HashMap;
 use std::ffi::CStr;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use crate::camera::{Light, OrbitCamera};
+pub use crate::picture::RenderSettings;
 use crate::compiler::CompiledPair;
 use crate::frame::FrameInputs;
 use crate::gpu::buffer::{Buffer, BufferDesc};
@@ -39,51 +39,6 @@ use crate::gpu::GpuError;
 use crate::interface::NORMAL_MAP;
 use crate::model::Mesh;
 use crate::texture::NormalMap;
-
-/// What one picture looks like.
-#[derive(Debug, Clone)]
-pub struct RenderSettings {
-    pub size: (u32, u32),
-    /// 1 or 4.
-    pub msaa: u32,
-    pub background: [f32; 3],
-    pub camera: OrbitCamera,
-    pub light: Light,
-    /// User parameter overrides (`--set NAME=VALUE`), by name.
-    pub params: BTreeMap<String, Vec<f64>>,
-    pub time: f64,
-    pub validation: bool,
-    pub device_index: Option<usize>,
-    pub verbose: bool,
-}
-
-impl Default for RenderSettings {
-    fn default() -> Self {
-        RenderSettings {
-            size: (512, 512),
-            msaa: 1,
-            background: [0.0, 0.0, 0.0],
-            camera: OrbitCamera::default(),
-            light: Light::default(),
-            params: BTreeMap::new(),
-            time: 0.0,
-            validation: false,
-            device_index: None,
-            verbose: false,
-        }
-    }
-}
-
-impl RenderSettings {
-    /// The options of a renderer made for these settings.
-    pub fn renderer_options(&self) -> RendererOptions {
-        RendererOptions {
-            validation: self.validation,
-            device_index: self.device_index,
-            ..RendererOptions::default()
-        }
-    }
-}
 
 /// How a [`Renderer`] is set up; fixed for its lifetime.
 #[derive(Debug, Clone)]
@@ -202,11 +157,8 @@ pub enum RenderError {
     Gpu(#[from] GpuError),
     #[error("model '{name}': {reason}")]
     BadMesh { name: String, reason: String },
-    #[error("writing {path}: {source}")]
-    Write {
-        path: PathBuf,
-        source: image::ImageError,
-    },
+    #[error(transparent)]
+    Output(#[from] crate::output::OutputError),
 }
 
 /// The instance, device and pipelines, reused across renders.
@@ -838,59 +790,43 @@ fn texture_for(name: &str, normal_map: Option<&NormalMap>) -> (NormalMap, String
     )
 }
 
-/// Where a picture nobody named goes: `STEM.png` in `dir`, or `STEM-1.png`,
-/// `STEM-2.png`, ... when that is taken, so no file the user has is ever replaced.
-/// The default command, `render --all`, the viewer's screenshots, `reference` and
-/// `accuracy` all name their default outputs this way.
-pub fn unused_output_path(dir: &Path, stem: &str) -> PathBuf {
-    std::iter::once(dir.join(format!("{stem}.png")))
-        .chain((1..).map(|n| dir.join(format!("{stem}-{n}.png"))))
-        .find(|p| !p.exists())
-        .expect("the numbered names never run out")
-}
+impl RenderOutput {
+    /// The picture as the PNG holds it (see [`RenderOutput::rgb8`]).
+    pub fn write_png(&self, path: &Path) -> Result<(), RenderError> {
+        let rgb = self.rgb8();
+        Ok(crate::output::save(path, &self.png(&rgb))?)
+    }
 
-/// Writes the picture as an 8-bit RGB PNG: values clamped to [0, 1], no sRGB
-/// encoding (the shader's numbers, as the course's OpenGL viewer showed them),
-/// alpha dropped.
-pub fn write_png(path: &Path, out: &RenderOutput) -> Result<(), RenderError> {
-    image::RgbImage::from_raw(out.width, out.height, out.rgb8())
-        .expect("rgb8 has width * height * 3 bytes")
-        .save_with_format(path, image::ImageFormat::Png)
-        .map_err(|source| RenderError::Write {
-            path: path.to_path_buf(),
-            source,
-        })
-}
+    /// The picture as a new PNG `dir/STEM.png` (or `STEM-1.png`, ...) that
+    /// replaces no file; returns its name.
+    pub fn write_new_png(&self, dir: &Path, stem: &str) -> Result<PathBuf, RenderError> {
+        let rgb = self.rgb8();
+        Ok(crate::output::save_new(dir, stem, &self.png(&rgb))?)
+    }
 
-/// Writes the picture as RGBA32F OpenEXR, unclamped.
-pub fn write_exr(path: &Path, out: &RenderOutput) -> Result<(), RenderError> {
-    image::Rgba32FImage::from_raw(out.width, out.height, out.rgba.clone())
-        .expect("rgba has width * height * 4 floats")
-        .save_with_format(path, image::ImageFormat::OpenExr)
-        .map_err(|source| RenderError::Write {
-            path: path.to_path_buf(),
-            source,
-        })
+    /// The picture as RGBA32F OpenEXR, unclamped.
+    pub fn write_exr(&self, path: &Path) -> Result<(), RenderError> {
+        let picture = crate::output::Picture::Rgba32F {
+            width: self.width,
+            height: self.height,
+            data: &self.rgba,
+        };
+        Ok(crate::output::save(path, &picture)?)
+    }
+
+    fn png<'a>(&self, rgb: &'a [u8]) -> crate::output::Picture<'a> {
+        crate::output::Picture::Rgb8 {
+            width: self.width,
+            height: self.height,
+            data: rgb,
+        }
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    #[test]
-    fn unnamed_outputs_never_replace_a_file() {
-        let dir = tempfile::tempdir().unwrap();
-        let first = unused_output_path(dir.path(), "Phong_b-bunny");
-        assert_eq!(first, dir.path().join("Phong_b-bunny.png"));
-        std::fs::write(&first, b"mine").unwrap();
-        let second = unused_output_path(dir.path(), "Phong_b-bunny");
-        assert_eq!(second, dir.path().join("Phong_b-bunny-1.png"));
-        std::fs::write(&second, b"mine too").unwrap();
-        assert_eq!(
-            unused_output_path(dir.path(), "Phong_b-bunny"),
-            dir.path().join("Phong_b-bunny-2.png")
-        );
-    }
     use crate::model::Vertex;
     use glam::DMat4;
 

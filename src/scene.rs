@@ -12,7 +12,7 @@
 
 use crate::camera::{Light, OrbitCamera};
 use crate::model::{Mesh, ModelError, ModelOptions};
-use crate::render::RenderSettings;
+use crate::picture::RenderSettings;
 use crate::texture::{NormalMap, TextureError};
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -21,7 +21,7 @@ use std::path::{Path, PathBuf};
 
 /// The largest image side a scene may ask for; the runner may refuse less when the
 /// device's limit is lower.
-pub const MAX_SIZE: u32 = 16384;
+pub const MAX_SIZE: u32 = crate::limits::MAX_IMAGE_SIDE;
 
 /// The image size when a scene does not say.
 pub const DEFAULT_SIZE: (u32, u32) = (512, 512);
@@ -400,7 +400,7 @@ impl Scene {
     /// The range checks shared by files and overrides: (field, message) on failure.
     fn check(&self) -> Result<(), (&'static str, String)> {
         let (w, h) = self.size;
-        if w == 0 || h == 0 || w > MAX_SIZE || h > MAX_SIZE {
+        if !crate::limits::image_side_ok(w) || !crate::limits::image_side_ok(h) {
             return Err((
                 "size",
                 format!("{w}x{h} is outside 1x1 ..= {MAX_SIZE}x{MAX_SIZE}"),

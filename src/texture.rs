@@ -31,7 +31,7 @@ pub const BUILTIN_SIZE: u32 = 256;
 
 /// The largest accepted side: the smallest `maxImageDimension2D` Vulkan drivers
 /// commonly report (lavapipe and desktop GPUs allow 16384).
-pub const MAX_SIZE: u32 = 16384;
+pub const MAX_SIZE: u32 = crate::limits::MAX_IMAGE_SIDE;
 
 /// Why a normal map could not be had.
 #[derive(Debug, thiserror::Error)]

@@ -22,9 +22,7 @@
 //!   a much finer grid (the analytic torus to well under a pixel);
 //! - `phong_b` at several render sizes, and the f64 reference's own time there.
 
-use crate::compiler::diagnostic;
 use crate::compiler::discover::{find_pair, DiscoverError};
-use crate::compiler::driver::source_texts;
 use crate::compiler::{compile_pair, CompileOptions, CompiledPair, ShaderSource, Stage};
 use crate::model::Mesh;
 use crate::reference::accuracy::{self, AccuracyReport};
@@ -56,16 +54,16 @@ pub enum TradeoffsError {
         path: PathBuf,
         source: std::io::Error,
     },
-    #[error("{text}{name} did not compile")]
-    Compile { name: String, text: String },
+    #[error(transparent)]
+    Compile(#[from] crate::compiler::CompileFailure),
     #[error(transparent)]
     Reference(#[from] ReferenceError),
     #[error(transparent)]
     Render(#[from] RenderError),
-    #[error("--draws must be at least 1")]
+    #[error("the number of draws must be at least 1")]
     NoDraws,
     #[error(
-        "--size {width}x{height}: each side must be 1..={max} and the image at most {pixels} \
+        "size {width}x{height}: each side must be 1..={max} and the image at most {pixels} \
          pixels, because the MSAA reference is drawn at {SUPERSAMPLE} times the width and height",
         max = reference::MAX_SIZE / SUPERSAMPLE,
         pixels = reference::MAX_PIXELS / (SUPERSAMPLE as u64 * SUPERSAMPLE as u64)
@@ -73,6 +71,8 @@ pub enum TradeoffsError {
     Size { width: u32, height: u32 },
     #[error("writing {path}: {reason}", path = path.display())]
     Write { path: PathBuf, reason: String },
+    #[error(transparent)]
+    Output(#[from] crate::output::OutputError),
 }
 
 /// What to measure and where the inputs are.
@@ -92,7 +92,8 @@ pub struct TradeoffsConfig {
     pub shader_dir: PathBuf,
     /// Where `fsPhong_b_unnormalized.txt` and `fsCookTorrance_acos.txt` are.
     pub variants: PathBuf,
-    pub validation: bool,
+    /// How every pair and variant is compiled (as `check` compiles).
+    pub compile: CompileOptions,
 }
 
 impl TradeoffsConfig {
@@ -129,7 +130,7 @@ impl TradeoffsConfig {
             scenes: root.join("scenes"),
             shader_dir: root.join("glsl"),
             variants: root.join("assets").join("variants"),
-            validation: false,
+            compile: CompileOptions::standard(),
         }
     }
 }
@@ -536,19 +537,7 @@ fn pair(
             stage: Stage::Fragment,
         };
     }
-    let options = CompileOptions {
-        cache: crate::gpu::pipeline_cache::default_dir().map(|d| d.join("compile")),
-        ..CompileOptions::default()
-    };
-    compile_pair(&sources, &options)
-        .map(|c| c.pair)
-        .map_err(|failure| TradeoffsError::Compile {
-            name: sources.name.clone(),
-            text: diagnostic::render_human(
-                &failure.diagnostics,
-                &source_texts([&sources.vertex, &sources.fragment]),
-            ),
-        })
+    Ok(compile_pair(&sources, &config.compile)?.pair)
 }
 
 /// Draws `pair` on `mesh` with the scene's settings, `config.draws` times.
@@ -563,7 +552,6 @@ fn timed(
     config.check()?;
     let settings = crate::render::RenderSettings {
         msaa,
-        validation: config.validation,
         ..scene.render_settings()
     };
     let normal_map = scene.load_normal_map()?;
@@ -866,16 +854,14 @@ impl Tradeoffs {
         })?;
         let md = dir.join("tradeoffs.md");
         let png = dir.join("tradeoffs.png");
-        std::fs::write(&md, self.to_markdown()).map_err(|e| TradeoffsError::Write {
-            path: md.clone(),
-            reason: e.to_string(),
-        })?;
-        self.plot()
-            .save_with_format(&png, image::ImageFormat::Png)
-            .map_err(|e| TradeoffsError::Write {
-                path: png.clone(),
-                reason: e.to_string(),
-            })?;
+        crate::output::save_bytes(&md, self.to_markdown().as_bytes())?;
+        let plot = self.plot();
+        let picture = crate::output::Picture::Rgb8 {
+            width: plot.width(),
+            height: plot.height(),
+            data: plot.as_raw(),
+        };
+        crate::output::save(&png, &picture)?;
         Ok((md, png))
     }
 }
@@ -916,7 +902,7 @@ mod tests {
         ));
         let msg = config((5000, 10), 1).check().unwrap_err().to_string();
         assert!(
-            msg.contains("--size 5000x10") && msg.contains("4096"),
+            msg.contains("size 5000x10") && msg.contains("4096"),
             "{msg}"
         );
     }

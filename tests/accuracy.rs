@@ -28,7 +28,7 @@ fn renderer() -> Renderer {
 }
 
 fn measure(r: &mut Renderer, scene: &Scene) -> AccuracyReport {
-    let m = measure_scene(r, scene, &root().join("glsl"), None, true)
+    let m = measure_scene(r, scene, &root().join("glsl"), None, &CompileOptions::standard())
         .unwrap_or_else(|e| panic!("{}: {e}", scene.name));
     let messages = r.validation_messages();
     assert!(messages.is_empty(), "{}: {messages:?}", scene.name);
@@ -89,7 +89,6 @@ fn gpu_normal_map_samples_are_the_exact_bilinear_value() {
         size: s.size,
         camera: s.camera,
         light: s.light,
-        validation: true,
         ..RenderSettings::default()
     };
     let out = r

@@ -239,7 +239,7 @@ fn build_can_keep_glslangs_spirv_on_request() {
     assert!(iface["fallback_reason"]
         .as_str()
         .unwrap()
-        .contains("--compiler glslang"));
+        .contains("glslang's SPIR-V was asked for"));
 }
 
 #[test]

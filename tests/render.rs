@@ -6,7 +6,7 @@ mod common;
 use common::*;
 use shadelab::camera::{Light, OrbitCamera};
 use shadelab::gpu::GpuError;
-use shadelab::render::{write_exr, write_png, RenderError, RenderSettings};
+use shadelab::render::{RenderError, RenderSettings};
 use shadelab::texture::NormalMap;
 
 fn angled(size: u32) -> RenderSettings {
@@ -180,8 +180,8 @@ fn float_readback_matches_the_png() {
     assert_clean(&r);
     let png = dir.path().join("x.png");
     let exr = dir.path().join("x.exr");
-    write_png(&png, &out).unwrap();
-    write_exr(&exr, &out).unwrap();
+    out.write_png(&png).unwrap();
+    out.write_exr(&exr).unwrap();
     let png = image::open(&png).unwrap().to_rgb8();
     let exr = image::open(&exr).unwrap().to_rgba32f();
     assert_eq!(
@@ -269,7 +269,7 @@ fn bad_sizes_are_clear_errors_and_the_renderer_stays_usable() {
     let err = r
         .render(&flat_pair(), &cube(), None, &settings)
         .unwrap_err();
-    assert!(err.to_string().contains("--msaa 3"), "{err}");
+    assert!(err.to_string().contains("3 samples per pixel"), "{err}");
     let out = r
         .render(&flat_pair(), &cube(), None, &front_view(8))
         .unwrap();
@@ -288,7 +288,7 @@ fn unknown_set_name_lists_the_user_parameters() {
         .render(&lit_pair(), &cube(), None, &settings)
         .unwrap_err()
         .to_string();
-    assert!(err.contains("--set ambiant"), "{err}");
+    assert!(err.contains("no user parameter `ambiant`"), "{err}");
     assert!(err.contains("did you mean 'ambient'"), "{err}");
     assert!(err.contains("tint (vec3, default 1,1,1)"), "{err}");
     assert_clean(&r);

@@ -41,7 +41,6 @@ const BG: [f32; 3] = [0.0, 0.0, 0.0];
 fn settings(size: u32) -> RenderSettings {
     RenderSettings {
         size: (size, size),
-        validation: true,
         background: BG,
         ..RenderSettings::default()
     }
@@ -205,7 +204,6 @@ fn scene_render(r: &mut Renderer, pair: &CompiledPair, scene: Option<&Scene>) ->
                 camera: sc.camera,
                 light: sc.light,
                 params: sc.params.clone(),
-                validation: true,
                 ..RenderSettings::default()
             },
         ),

@@ -20,7 +20,6 @@ fn config() -> TradeoffsConfig {
         grids: vec![8, 32, 128],
         reference_grid: 512,
         resolutions: vec![64, 128],
-        validation: true,
         ..TradeoffsConfig::new(&root())
     }
 }
@@ -181,7 +180,6 @@ fn resubmitting_a_recorded_draw_gives_the_same_picture() {
     let mesh = scene.load_mesh().unwrap();
     let settings = shadelab::render::RenderSettings {
         size: (64, 48),
-        validation: true,
         ..scene.render_settings()
     };
     let once = renderer.render(&pair, &mesh, None, &settings).unwrap();

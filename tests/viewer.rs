@@ -193,8 +193,11 @@ fn without_a_display_the_viewer_says_so_and_fails() {
         &["view", "phong_b", "bunny.obj", "--frames", "1"],
     );
     let (_, stderr) = text(&out);
-    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    // No display is the machine's limit, as no Vulkan is: exit 3.
+    assert_eq!(out.status.code(), Some(3), "{stderr}");
     assert!(stderr.contains("cannot open a window"), "{stderr}");
+    assert!(stderr.contains("DISPLAY"), "{stderr}");
+    assert!(!stderr.contains(".rs:"), "a path into a dependency: {stderr}");
     assert!(!stderr.contains("panicked"), "{stderr}");
 }
 

@@ -7,15 +7,16 @@
 //! shader pairs or sizes (exit 2), pairs that do not compile (exit 1), no Vulkan
 //! (exit 3).
 
-use super::reference::{load_scene, parse_size};
+use super::args::{parse_size, CompileFlags, DeviceFlags};
+use super::reference::load_scene;
 use anyhow::Context;
 use clap::Args;
 use serde::Serialize;
 use shadelab::accuracy::{measure_scene, AccuracyError};
-use shadelab::compiler::discover::DiscoverError;
+use shadelab::output::{check_outputs, Format};
 use shadelab::reference::accuracy::{AccuracyReport, TARGET_WITHIN_1};
 use shadelab::reference::Effect;
-use shadelab::render::{Renderer, RendererOptions};
+use shadelab::render::Renderer;
 use shadelab::{exit, UsageError};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -40,11 +41,12 @@ pub struct AccuracyArgs {
     /// Also list the effects simulated and the resources the GPU bound.
     #[arg(long)]
     pub verbose: bool,
-    /// Turn the Vulkan validation layers on.
-    #[arg(long)]
-    pub validation: bool,
     #[command(flatten)]
     pub folders: super::SceneFolders,
+    #[command(flatten)]
+    pub compile: CompileFlags,
+    #[command(flatten)]
+    pub device: DeviceFlags,
 }
 
 #[derive(Serialize)]
@@ -65,36 +67,36 @@ struct Json<'a> {
 }
 
 pub fn run(args: &AccuracyArgs) -> anyhow::Result<ExitCode> {
+    if let Some(heat) = &args.output {
+        check_outputs(&[(heat.as_path(), Format::Png)], &[Path::new(&args.scene)])
+            .map_err(|e| UsageError(e.to_string()))?;
+    }
     let mut scene = load_scene(&args.scene, &args.folders.scenes)?;
     if let Some(size) = args.size {
         scene.size = size;
     }
-    let mut renderer = Renderer::new(RendererOptions {
-        validation: args.validation,
-        ..RendererOptions::default()
-    })?;
+    let mut renderer = Renderer::new(args.device.renderer_options())?;
     let measured = match measure_scene(
         &mut renderer,
         &scene,
         &args.folders.shader_dir,
         args.shader.as_deref(),
-        args.validation,
+        &args.compile.options(false),
     ) {
         Ok(m) => m,
-        Err(AccuracyError::Compile { text, name }) => {
-            eprint!("{text}");
-            eprintln!("error: {name} did not compile");
-            return Ok(ExitCode::from(exit::FAILURE));
-        }
-        Err(AccuracyError::Discover(e @ DiscoverError::UnknownName { .. })) => {
-            return Err(UsageError(e.to_string()).into())
-        }
+        Err(AccuracyError::Compile(failure)) => return Err(failure.into()),
+        Err(AccuracyError::Discover(e)) => return Err(super::discovery_error(e)),
         Err(e) => return Err(e).with_context(|| format!("scene `{}`", scene.name)),
     };
-    let heat = args.output.clone().unwrap_or_else(|| {
-        shadelab::render::unused_output_path(Path::new("."), &format!("{}-accuracy", scene.name))
-    });
-    measured.accuracy.write_heat_map(&heat)?;
+    let heat = match &args.output {
+        Some(path) => {
+            measured.accuracy.write_heat_map(path)?;
+            path.clone()
+        }
+        None => measured
+            .accuracy
+            .write_new_heat_map(Path::new("."), &format!("{}-accuracy", scene.name))?,
+    };
     let report = &measured.accuracy.report;
     let out = &measured.rendered;
     let effects: Vec<&'static str> = measured.simulated.named.iter().map(Effect::name).collect();

@@ -7,12 +7,14 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::Context;
-use clap::{Args, ValueEnum};
+use clap::Args;
 use rayon::prelude::*;
 use shadelab::compiler::diagnostic::{render_human, Diagnostic, Origin, SourceTexts};
 use shadelab::compiler::discover::{discover, partner_path, CheckUnit};
-use shadelab::compiler::{cache, compile_pair, CompileOptions, CompiledPair, CompilerKind};
+use shadelab::compiler::{compile_pair, CompiledPair, CompilerKind};
 use shadelab::{exit, UsageError};
+
+use super::args::CompileFlags;
 
 use super::check::{discovery_error, paths_or_default};
 
@@ -23,40 +25,11 @@ pub struct BuildArgs {
     /// Where the SPIR-V and interface files go.
     #[arg(long, default_value = "spirv")]
     pub out: PathBuf,
-    /// Keep this compiler's SPIR-V (default: naga's, glslang's where naga fails).
-    #[arg(long, value_enum)]
-    pub compiler: Option<CompilerArg>,
-    /// Skip glslang's second opinion.
-    #[arg(long)]
-    pub no_glslang: bool,
-    /// Fail when glslang is missing or crashes instead of warning.
-    #[arg(long, conflicts_with = "no_glslang")]
-    pub require_glslang: bool,
     /// Generic GLSL 1.50, not bound to the framework interface.
     #[arg(long)]
     pub free_interface: bool,
-    /// Compile everything again instead of using `.shadelab-cache/`.
-    #[arg(long)]
-    pub no_cache: bool,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum CompilerArg {
-    Naga,
-    Glslang,
-}
-
-pub fn options(args: &BuildArgs) -> CompileOptions {
-    CompileOptions {
-        glslang: !args.no_glslang,
-        require_glslang: args.require_glslang,
-        force: args.compiler.map(|c| match c {
-            CompilerArg::Naga => CompilerKind::Naga,
-            CompilerArg::Glslang => CompilerKind::Glslang,
-        }),
-        free_interface: args.free_interface,
-        cache: (!args.no_cache).then(cache::default_dir),
-    }
+    #[command(flatten)]
+    pub compile: CompileFlags,
 }
 
 /// The three files of a built pair.
@@ -78,10 +51,7 @@ fn write_outputs(out: &Path, pair: &CompiledPair) -> anyhow::Result<[PathBuf; 3]
         json.into_bytes(),
     ];
     for (path, data) in paths.iter().zip(contents) {
-        if path.is_dir() {
-            anyhow::bail!("{} is a directory; not replacing it", path.display());
-        }
-        std::fs::write(path, data).with_context(|| format!("cannot write {}", path.display()))?;
+        shadelab::output::save_bytes(path, &data)?;
     }
     Ok(paths)
 }
@@ -90,7 +60,7 @@ fn write_outputs(out: &Path, pair: &CompiledPair) -> anyhow::Result<[PathBuf; 3]
 type PairOutcome = Result<(CompiledPair, Vec<Diagnostic>), Vec<Diagnostic>>;
 
 pub fn run(args: BuildArgs) -> anyhow::Result<ExitCode> {
-    let opts = options(&args);
+    let opts = args.compile.options(args.free_interface);
     if args.out.exists() && !args.out.is_dir() {
         return Err(UsageError(format!(
             "--out {}: exists and is not a directory",

@@ -9,11 +9,11 @@ use clap::{Args, ValueEnum};
 use rayon::prelude::*;
 use serde::Serialize;
 use shadelab::compiler::diagnostic::{render_human, Diagnostic, Severity, SourceTexts};
-use shadelab::compiler::discover::{discover, CheckUnit, DiscoverError};
-use shadelab::compiler::{
-    cache, compile_pair, compile_single, CompileOptions, CompilerKind, ShaderSource,
-};
-use shadelab::{exit, UsageError};
+use shadelab::compiler::discover::{discover, CheckUnit};
+use shadelab::compiler::{compile_pair, compile_single, CompileOptions, CompilerKind, ShaderSource};
+use shadelab::exit;
+
+use super::args::CompileFlags;
 
 #[derive(Args, Debug)]
 pub struct CheckArgs {
@@ -22,18 +22,14 @@ pub struct CheckArgs {
     /// `human`: messages with snippets of the shader; `json`: for tools.
     #[arg(long, value_enum, default_value_t = Format::Human)]
     pub format: Format,
-    /// Skip glslang's second opinion (faster; naga alone decides).
-    #[arg(long)]
-    pub no_glslang: bool,
-    /// Fail when glslang is missing or crashes instead of warning.
-    #[arg(long, conflicts_with = "no_glslang")]
-    pub require_glslang: bool,
+    /// The same as `--format json`, as on the other commands.
+    #[arg(long, conflicts_with = "format")]
+    pub json: bool,
     /// Generic GLSL 1.50, not bound to the framework interface.
     #[arg(long)]
     pub free_interface: bool,
-    /// Compile everything again instead of using `.shadelab-cache/`.
-    #[arg(long)]
-    pub no_cache: bool,
+    #[command(flatten)]
+    pub compile: CompileFlags,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -42,16 +38,6 @@ pub enum Format {
     Json,
 }
 
-/// The checked configuration the flags stand for.
-pub fn options(args: &CheckArgs) -> CompileOptions {
-    CompileOptions {
-        glslang: !args.no_glslang,
-        require_glslang: args.require_glslang,
-        force: None,
-        free_interface: args.free_interface,
-        cache: (!args.no_cache).then(cache::default_dir),
-    }
-}
 
 /// Paths given, or the default shader folder.
 pub fn paths_or_default(paths: &[PathBuf]) -> Vec<PathBuf> {
@@ -62,14 +48,7 @@ pub fn paths_or_default(paths: &[PathBuf]) -> Vec<PathBuf> {
     }
 }
 
-/// A discovery problem: a wrong path is a usage mistake (exit 2), an unreadable
-/// file a failure (exit 1).
-pub fn discovery_error(err: DiscoverError) -> anyhow::Error {
-    match err {
-        DiscoverError::Unreadable { .. } => anyhow::Error::new(err),
-        other => anyhow::Error::new(UsageError(other.to_string())),
-    }
-}
+pub use super::discovery_error;
 
 /// One checked unit's outcome.
 #[derive(Debug, Serialize)]
@@ -147,7 +126,7 @@ pub fn check_unit(unit: &CheckUnit, opts: &CompileOptions) -> UnitReport {
 }
 
 pub fn run(args: CheckArgs) -> anyhow::Result<ExitCode> {
-    let opts = options(&args);
+    let opts = args.compile.options(args.free_interface);
     let units = discover(&paths_or_default(&args.paths)).map_err(discovery_error)?;
     // Units are independent; most of their time is spent waiting on glslang.
     let reports: Vec<UnitReport> = units.par_iter().map(|u| check_unit(u, &opts)).collect();
@@ -163,7 +142,8 @@ pub fn run(args: CheckArgs) -> anyhow::Result<ExitCode> {
     let failed = reports.iter().any(|r| !r.ok);
 
     let mut out = std::io::stdout().lock();
-    match args.format {
+    let format = if args.json { Format::Json } else { args.format };
+    match format {
         Format::Json => {
             let report = Report {
                 units: &reports,

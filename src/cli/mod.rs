@@ -2,6 +2,7 @@
 //! configuration types. The library never sees clap.
 
 mod accuracy;
+mod args;
 mod build;
 mod check;
 mod compare;
@@ -13,7 +14,7 @@ mod tradeoffs;
 mod view;
 
 use clap::{Parser, Subcommand};
-use shadelab::{exit, UsageError};
+use shadelab::{exit, Classify, ErrorClass, UsageError};
 use std::process::ExitCode;
 
 #[derive(Parser, Debug)]
@@ -30,7 +31,7 @@ struct Cli {
     /// `shadelab SHADER MODEL [flags]`: the default command, `render` with the
     /// output named SHADER-MODEL.png.
     #[command(flatten)]
-    default: Option<render::RenderArgs>,
+    default: render::RenderArgs,
 }
 
 #[derive(Subcommand, Debug)]
@@ -77,6 +78,22 @@ pub struct SceneFolders {
     pub shader_dir: std::path::PathBuf,
 }
 
+/// A pair that did not compile, as every command prints it: the diagnostics on
+/// the student's lines, then one line naming the pair.
+pub fn print_compile_failure(failure: &shadelab::compiler::CompileFailure) {
+    eprint!("{}", failure.printed());
+}
+
+/// A problem name or path that names no pair is the caller's mistake (exit 2);
+/// an unreadable file is not.
+pub fn discovery_error(err: shadelab::compiler::discover::DiscoverError) -> anyhow::Error {
+    use shadelab::compiler::discover::DiscoverError;
+    match err {
+        DiscoverError::Unreadable { .. } => anyhow::Error::new(err),
+        other => anyhow::Error::new(UsageError(other.to_string())),
+    }
+}
+
 pub fn main() -> ExitCode {
     // This executable can be its own glslang worker: compiles started below
     // send glslang's jobs to `shadelab glslang-worker` processes.
@@ -94,9 +111,13 @@ pub fn main() -> ExitCode {
     };
     let command = match (cli.command, cli.default) {
         (Some(c), _) => c,
+        (None, args) if args.shader.is_none() && !args.all => {
+            let _ = <Cli as clap::CommandFactory>::command().print_help();
+            return ExitCode::from(exit::USAGE);
+        }
         // The default command opens the viewer when a display is available and
         // no output file was asked for; else it renders to a file.
-        (None, Some(args)) => {
+        (None, args) => {
             let wants_file = args.output.is_some() || args.float.is_some() || args.json;
             match view::ViewArgs::from_render(&args) {
                 Some(view) if !wants_file && shadelab::viewer::display_available() => {
@@ -104,10 +125,6 @@ pub fn main() -> ExitCode {
                 }
                 _ => Command::Render(Box::new(args)),
             }
-        }
-        (None, None) => {
-            let _ = <Cli as clap::CommandFactory>::command().print_help();
-            return ExitCode::from(exit::USAGE);
         }
     };
     let result = match command {
@@ -129,8 +146,18 @@ pub fn main() -> ExitCode {
     match result {
         Ok(code) => code,
         Err(err) => {
-            eprintln!("error: {}", describe(&err));
-            ExitCode::from(exit_code_for(&err))
+            let err = with_flag(err);
+            let class = class_of(&err);
+            match err.downcast_ref::<shadelab::compiler::CompileFailure>() {
+                Some(failure) => print_compile_failure(failure),
+                None if class == ErrorClass::Internal => eprintln!(
+                    "error: internal error, a bug in shadelab (please report it with the \
+                     command and files that caused it): {}",
+                    describe(&err)
+                ),
+                None => eprintln!("error: {}", describe(&err)),
+            }
+            ExitCode::from(exit_code(class))
         }
     }
 }
@@ -153,24 +180,81 @@ fn describe(err: &anyhow::Error) -> String {
     out
 }
 
-/// The exit code for an error that reached the top.
-fn exit_code_for(err: &anyhow::Error) -> u8 {
+/// The flag a library error's value came from, put in front of its message:
+/// the library names values (`device 9`), the CLI names flags (`--device 9`).
+fn with_flag(err: anyhow::Error) -> anyhow::Error {
     use shadelab::gpu::GpuError;
-    let no_vulkan =
-        |e: &GpuError| matches!(e, GpuError::NoVulkan { .. } | GpuError::NoDevice { .. });
-    if err
-        .chain()
-        .any(|e| e.downcast_ref::<UsageError>().is_some())
-    {
-        exit::USAGE
-    } else if err.chain().any(|e| {
-        e.downcast_ref::<GpuError>().is_some_and(no_vulkan)
-            || matches!(e.downcast_ref(), Some(shadelab::render::RenderError::Gpu(g)) if no_vulkan(g))
-    }) {
-        exit::NO_VULKAN
-    } else {
-        exit::FAILURE
+    use shadelab::render::RenderError;
+    use shadelab::viewer::ViewerError;
+    let flag_of = |g: &GpuError| match g {
+        GpuError::DeviceIndex { index, .. } => Some(format!("--device {index}")),
+        GpuError::UnknownParameter { name, .. } | GpuError::ParameterArity { name, .. } => {
+            Some(format!("--set {name}"))
+        }
+        GpuError::BadMsaa(n, _) => Some(format!("--msaa {n}")),
+        _ => None,
+    };
+    let of_render = |r: &RenderError| match r {
+        RenderError::Gpu(g) => flag_of(g),
+        _ => None,
+    };
+    let flag = err.chain().find_map(|c| {
+        if let Some(g) = c.downcast_ref::<GpuError>() {
+            return flag_of(g);
+        }
+        if let Some(r) = c.downcast_ref::<RenderError>() {
+            return of_render(r);
+        }
+        match c.downcast_ref::<ViewerError>()? {
+            ViewerError::Gpu(g) => flag_of(g),
+            ViewerError::Render(r) => of_render(r),
+            _ => None,
+        }
+    });
+    match flag {
+        Some(flag) => err.context(flag),
+        None => err,
     }
+}
+
+/// The one table from an error's class to the process's exit code (the
+/// README's list).
+pub fn exit_code(class: ErrorClass) -> u8 {
+    match class {
+        ErrorClass::Usage => exit::USAGE,
+        ErrorClass::Input | ErrorClass::Shader => exit::FAILURE,
+        ErrorClass::Device => exit::NO_VULKAN,
+        ErrorClass::Internal => exit::INTERNAL,
+    }
+}
+
+/// The class of an error that reached the top: that of the outermost error in
+/// its chain that knows its class. Errors of the standard library and of
+/// dependencies with no class of their own (a file that cannot be read, with
+/// the CLI's context around it) are input errors.
+pub fn class_of(err: &anyhow::Error) -> ErrorClass {
+    use shadelab::compiler::glslang_worker::{protocol::ProtocolError, serve::ServeError};
+    use shadelab::compiler::{
+        cache::CacheError, discover::DiscoverError, reflect::ReflectError, CompileFailure,
+    };
+    use shadelab::{
+        accuracy::AccuracyError, compare::CompareError, gpu::GpuError, model::ModelError,
+        output::OutputError, reference::ReferenceError, render::RenderError, scene::SceneError,
+        texture::TextureError, tradeoffs::TradeoffsError, viewer::ViewerError,
+    };
+    macro_rules! classified {
+        ($cause:expr, $($t:ty),*) => {
+            $( if let Some(e) = $cause.downcast_ref::<$t>() { return e.class(); } )*
+        };
+    }
+    for cause in err.chain() {
+        classified!(
+            cause, UsageError, CompileFailure, DiscoverError, CacheError, GpuError, RenderError,
+            OutputError, ModelError, TextureError, SceneError, ReferenceError, CompareError,
+            AccuracyError, TradeoffsError, ViewerError, ProtocolError, ServeError, ReflectError
+        );
+    }
+    ErrorClass::Input
 }
 
 #[cfg(test)]

@@ -8,7 +8,10 @@
 //! shader is not one of the problems, broken models (exit 1).
 
 use anyhow::Context;
+
+use super::args::parse_size;
 use clap::Args;
+use shadelab::output::{check_outputs, Format};
 use shadelab::reference::{self, Effect, ReferenceScene};
 use shadelab::scene::{Scene, SceneError};
 use shadelab::{exit, UsageError};
@@ -43,19 +46,6 @@ pub struct ReferenceArgs {
     pub scenes: PathBuf,
 }
 
-/// Parses `WxH`, e.g. `512x512`.
-pub fn parse_size(text: &str) -> Result<(u32, u32), String> {
-    let (w, h) = text
-        .split_once(['x', 'X'])
-        .ok_or_else(|| format!("`{text}` is not WxH (e.g. 512x512)"))?;
-    let side = |s: &str| {
-        s.trim()
-            .parse::<u32>()
-            .map_err(|_| format!("`{text}`: `{s}` is not a whole number of pixels"))
-    };
-    Ok((side(w)?, side(h)?))
-}
-
 /// Reads the scene a SCENE argument means: a file when it is one (or ends in
 /// `.toml`), otherwise a name in `dir`.
 pub fn load_scene(arg: &str, dir: &Path) -> anyhow::Result<Scene> {
@@ -75,6 +65,13 @@ pub fn load_scene(arg: &str, dir: &Path) -> anyhow::Result<Scene> {
 }
 
 pub fn run(args: &ReferenceArgs) -> anyhow::Result<ExitCode> {
+    let outputs: Vec<(&Path, Format)> = args
+        .output
+        .iter()
+        .map(|p| (p.as_path(), Format::Png))
+        .chain(args.float.iter().map(|p| (p.as_path(), Format::Exr)))
+        .collect();
+    check_outputs(&outputs, &[Path::new(&args.scene)]).map_err(|e| UsageError(e.to_string()))?;
     let mut scene = load_scene(&args.scene, &args.scenes)?;
     if let Some(size) = args.size {
         scene.size = size;
@@ -88,10 +85,15 @@ pub fn run(args: &ReferenceArgs) -> anyhow::Result<ExitCode> {
     })?;
     let elapsed = start.elapsed();
 
-    let png = args.output.clone().unwrap_or_else(|| {
-        shadelab::render::unused_output_path(Path::new("."), &format!("{}-reference", scene.name))
-    });
-    rendering.image.write_png(&png)?;
+    let png = match &args.output {
+        Some(path) => {
+            rendering.image.write_png(path)?;
+            path.clone()
+        }
+        None => rendering
+            .image
+            .write_new_png(Path::new("."), &format!("{}-reference", scene.name))?,
+    };
     if let Some(exr) = &args.float {
         rendering.image.write_exr(exr)?;
     }

@@ -5,38 +5,42 @@
 //! override it. `--scene NAME|FILE` lays the flags (MODEL included) over that
 //! scene and draws SHADER's pair in it.
 //!
-//! Output policy: `-o FILE` writes FILE (replacing it: the user named it). Without
-//! `-o` the picture goes to `SHADER-MODEL.png` in the current folder, and when
-//! that file exists to `SHADER-MODEL-1.png`, `-2`, ...: a file is never replaced
-//! without being named.
+//! Output policy (`shadelab::output`): `-o FILE` and `--float FILE` replace FILE
+//! whole (the user named it); an interrupted run leaves the old file as it was.
+//! Without `-o` the picture goes to `SHADER-MODEL.png` in the current folder, or
+//! `SHADER-MODEL-1.png`, `-2`, ... when that is taken: a file is never replaced
+//! without being named, even by runs at the same time. An output that is an
+//! input, `-o` and `--float` on one path, or a name whose extension is not the
+//! format's is a usage error.
 
 use anyhow::Context;
 use clap::Args;
 use serde::Serialize;
 use shadelab::camera::{Light, OrbitCamera};
-use shadelab::compiler::discover::{find_pair, DiscoverError};
-use shadelab::compiler::driver::source_texts;
-use shadelab::compiler::{compile_pair, diagnostic, CompileOptions, Compiled, CompilerKind};
-use shadelab::gpu::GpuError;
+use shadelab::compiler::discover::find_pair;
+use shadelab::compiler::{compile_pair, CompileFailure, Compiled, CompilerKind, PairSources};
 use shadelab::interface::NORMAL_MAP;
 use shadelab::model::{self, Mesh, ModelOptions};
 use shadelab::render::{
-    unused_output_path, write_exr, write_png, RenderError, RenderSettings, RenderTimings, Renderer,
-    RendererOptions,
+    RenderSettings, RenderTimings, Renderer,
 };
+use shadelab::output::{check_outputs, Format};
 use shadelab::scene::{Scene, SceneError, SceneOverrides};
 use shadelab::texture::NormalMap;
 use shadelab::{exit, texture, UsageError};
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::time::{Duration, Instant};
+use std::time::Instant;
+
+use super::args::{
+    parameters, parse_msaa, parse_set, parse_size, parse_vec3, CompileFlags, DeviceFlags,
+};
+use super::SceneFolders;
 
 #[derive(Args, Debug, Clone)]
 pub struct RenderArgs {
     /// A problem name (`phong_b` -> vsPhong_b.txt + fsPhong_b.txt in the shader
     /// folder, any case) or the path of either file of a pair.
-    #[arg(required_unless_present = "all")]
     pub shader: Option<String>,
     /// A model file (OBJ) or a built-in: bunny.obj, teapot.obj, sphere, torus,
     /// cube, plane, uv-torus. Without it, SHADER names a scene.
@@ -69,25 +73,16 @@ pub struct RenderArgs {
     /// Samples per pixel: 1 or 4 [default: 1, or the scene's].
     #[arg(long, value_parser = parse_msaa)]
     pub msaa: Option<u32>,
-    /// Draw this compiler's SPIR-V (default: naga's, glslang's when naga fails).
-    #[arg(long, value_enum)]
-    pub compiler: Option<CompilerArg>,
-    /// Where problem names are looked up.
-    #[arg(long, value_name = "DIR", default_value = "glsl")]
-    pub shader_dir: PathBuf,
-    /// Where scenes are looked up when no MODEL is given.
-    #[arg(long, value_name = "DIR", default_value = "scenes")]
-    pub scene_dir: PathBuf,
+    #[command(flatten)]
+    pub compile: CompileFlags,
+    #[command(flatten)]
+    pub folders: SceneFolders,
     /// Draw SHADER in this scene (a name in --scene-dir or a .toml file), with
     /// MODEL and the other flags laid over it.
     #[arg(long, value_name = "NAME|FILE")]
     pub scene: Option<String>,
-    /// Use Vulkan device N (see `shadelab devices`).
-    #[arg(long, value_name = "N")]
-    pub device: Option<usize>,
-    /// Turn on the Vulkan validation layers and fail on any message.
-    #[arg(long)]
-    pub validation: bool,
+    #[command(flatten)]
+    pub device: DeviceFlags,
     /// Print the device choice and everything that was bound.
     #[arg(long)]
     pub verbose: bool,
@@ -98,75 +93,12 @@ pub struct RenderArgs {
     #[arg(long, value_name = "N")]
     pub grid: Option<u32>,
     /// Render every scene in --scene-dir in one process (one Vulkan device, one
-    /// pipeline cache) into --out-dir, and print what each picture cost.
+    /// pipeline cache) into --out, and print what each picture cost.
     #[arg(long, conflicts_with_all = ["shader", "model", "output", "float", "scene", "json"])]
     pub all: bool,
     /// Where `--all` writes its pictures (never replacing a file).
-    #[arg(long, value_name = "DIR", default_value = "renders")]
-    pub out_dir: PathBuf,
-    /// Seconds a draw may take before it is abandoned.
-    #[arg(long, value_name = "SECONDS", default_value_t = 5.0)]
-    pub timeout: f64,
-}
-
-#[derive(clap::ValueEnum, Debug, Clone, Copy)]
-pub enum CompilerArg {
-    Naga,
-    Glslang,
-}
-
-fn parse_size(text: &str) -> Result<(u32, u32), String> {
-    let (w, h) = text
-        .split_once(['x', 'X'])
-        .ok_or_else(|| format!("`{text}` is not WIDTHxHEIGHT (e.g. 512x512)"))?;
-    let side = |s: &str| {
-        s.trim()
-            .parse::<u32>()
-            .map_err(|_| format!("`{s}` in `{text}` is not a whole number of pixels"))
-    };
-    Ok((side(w)?, side(h)?))
-}
-
-fn parse_numbers(text: &str) -> Result<Vec<f64>, String> {
-    text.split(',')
-        .map(|s| {
-            let s = s.trim();
-            match s {
-                "true" => Ok(1.0),
-                "false" => Ok(0.0),
-                _ => s
-                    .parse::<f64>()
-                    .ok()
-                    .filter(|v| v.is_finite())
-                    .ok_or_else(|| format!("`{s}` is not a finite number")),
-            }
-        })
-        .collect()
-}
-
-fn parse_vec3(text: &str) -> Result<[f64; 3], String> {
-    let v = parse_numbers(text)?;
-    <[f64; 3]>::try_from(v.as_slice())
-        .map_err(|_| format!("`{text}` needs three comma-separated numbers"))
-}
-
-fn parse_set(text: &str) -> Result<(String, Vec<f64>), String> {
-    let (name, value) = text
-        .split_once('=')
-        .ok_or_else(|| format!("`{text}` is not NAME=VALUE"))?;
-    let name = name.trim();
-    if name.is_empty() {
-        return Err(format!("`{text}` has no name before `=`"));
-    }
-    Ok((name.to_string(), parse_numbers(value)?))
-}
-
-fn parse_msaa(text: &str) -> Result<u32, String> {
-    match text.trim() {
-        "1" => Ok(1),
-        "4" => Ok(4),
-        _ => Err(format!("`{text}`: 1 or 4")),
-    }
+    #[arg(long, visible_alias = "out-dir", value_name = "DIR", default_value = "renders")]
+    pub out: PathBuf,
 }
 
 impl RenderArgs {
@@ -184,18 +116,7 @@ impl RenderArgs {
             camera.elevation_deg = el;
             camera.distance = dist;
         }
-        let mut params = BTreeMap::new();
-        for (name, value) in &self.set {
-            if params.insert(name.clone(), value.clone()).is_some() {
-                return Err(UsageError(format!("--set {name} is given twice")));
-            }
-        }
-        if !(self.timeout > 0.0 && self.timeout <= 3600.0) {
-            return Err(UsageError(format!(
-                "--timeout {}: between 0 and 3600 seconds",
-                self.timeout
-            )));
-        }
+        let params = parameters(&self.set)?;
         Ok(RenderSettings {
             size: self.size.unwrap_or(defaults.size),
             msaa: self.msaa.unwrap_or(defaults.msaa),
@@ -210,9 +131,6 @@ impl RenderArgs {
                 .unwrap_or_default(),
             params,
             time: 0.0,
-            validation: self.validation,
-            device_index: self.device,
-            verbose: self.verbose,
         })
     }
 }
@@ -258,8 +176,8 @@ impl RenderArgs {
     /// over it.
     fn scene_job(&self, flags: RenderSettings, explicit: Option<&str>) -> anyhow::Result<Job> {
         let found = match explicit {
-            Some(arg) => Scene::open(arg, &self.scene_dir),
-            None => Scene::find(self.shader(), &self.scene_dir),
+            Some(arg) => Scene::open(arg, &self.folders.scenes),
+            None => Scene::find(self.shader(), &self.folders.scenes),
         };
         let scene = found.map_err(|e| match e {
             e @ SceneError::NotFound { .. } => anyhow::Error::from(UsageError(format!(
@@ -310,45 +228,59 @@ impl RenderArgs {
         })
     }
 
-    /// Compiles SHADER's pair; `None` after printing the diagnostics when it does
-    /// not compile.
-    fn compile(&self, shader: &str) -> anyhow::Result<Option<Compiled>> {
-        let sources = find_pair(&self.shader_dir, shader).map_err(|e| match e {
-            e @ DiscoverError::UnknownName { .. } => anyhow::Error::from(UsageError(e.to_string())),
-            e => anyhow::Error::from(e),
-        })?;
-        let force = self.compiler.map(|c| match c {
-            CompilerArg::Naga => CompilerKind::Naga,
-            CompilerArg::Glslang => CompilerKind::Glslang,
-        });
-        let options = CompileOptions {
-            glslang: force == Some(CompilerKind::Glslang),
-            force,
-            cache: shadelab::gpu::pipeline_cache::default_dir().map(|d| d.join("compile")),
-            ..CompileOptions::default()
-        };
-        let texts = source_texts([&sources.vertex, &sources.fragment]);
-        match compile_pair(&sources, &options) {
-            Ok(compiled) => {
-                if !compiled.warnings.is_empty() && !self.json {
-                    eprint!("{}", diagnostic::render_human(&compiled.warnings, &texts));
-                }
-                Ok(Some(compiled))
-            }
-            Err(failure) => {
-                eprint!("{}", diagnostic::render_human(&failure.diagnostics, &texts));
-                eprintln!("error: {} did not compile", sources.name);
-                Ok(None)
-            }
-        }
+    /// SHADER's pair: a problem name in the shader folder or a file's path.
+    fn sources(&self, shader: &str) -> anyhow::Result<PairSources> {
+        find_pair(&self.folders.shader_dir, shader).map_err(super::discovery_error)
     }
 
-    fn renderer(&self, settings: &RenderSettings) -> anyhow::Result<Renderer> {
-        Renderer::new(RendererOptions {
-            fence_timeout: Duration::from_secs_f64(self.timeout),
-            ..settings.renderer_options()
-        })
-        .map_err(|e| classify(e.into()))
+    /// Compiles a pair as every command does, printing its warnings; its
+    /// diagnostics travel in the error when it does not compile.
+    fn compile(&self, sources: &PairSources) -> Result<Compiled, CompileFailure> {
+        let compiled = compile_pair(sources, &self.compile.options(false))?;
+        if !self.json {
+            eprint!("{}", compiled.warnings_report());
+        }
+        Ok(compiled)
+    }
+
+    /// `-o` and `--float` against each other, their formats and the inputs:
+    /// refused before anything is drawn.
+    fn check_outputs(&self, sources: &PairSources) -> Result<(), UsageError> {
+        let outputs: Vec<(&Path, Format)> = self
+            .output
+            .iter()
+            .map(|p| (p.as_path(), Format::Png))
+            .chain(self.float.iter().map(|p| (p.as_path(), Format::Exr)))
+            .collect();
+        let mut inputs = vec![sources.vertex.path.as_path(), sources.fragment.path.as_path()];
+        inputs.extend(self.model.iter().map(Path::new));
+        inputs.extend(self.normal_map.iter().map(Path::new));
+        inputs.extend(self.scene.iter().map(Path::new));
+        check_outputs(&outputs, &inputs).map_err(|e| UsageError(e.to_string()))
+    }
+
+    fn renderer(&self) -> anyhow::Result<Renderer> {
+        Ok(Renderer::new(self.device.renderer_options())?)
+    }
+
+    /// Compiles the pair and starts Vulkan at the same time: on a cold cache
+    /// glslang's check and naga take about as long as the instance and device.
+    fn compile_and_start(
+        &self,
+        sources: &PairSources,
+    ) -> anyhow::Result<(Compiled, Renderer)> {
+        let (compiled, renderer) = std::thread::scope(|s| {
+            let compiling = s.spawn(|| self.compile(sources));
+            let renderer = self.renderer();
+            let compiled = compiling
+                .join()
+                .map_err(|_| anyhow::anyhow!("the compile thread panicked"));
+            (compiled, renderer)
+        });
+        // The student's mistake first: a pair that does not compile is reported
+        // as such even on a machine without Vulkan.
+        let compiled = compiled??;
+        Ok((compiled, renderer?))
     }
 }
 
@@ -375,23 +307,15 @@ struct Report<'a> {
     validation_messages: Vec<String>,
 }
 
-/// Errors of the renderer that are the caller's mistake, as usage errors (exit 2).
-fn classify(err: RenderError) -> anyhow::Error {
-    match err {
-        RenderError::Gpu(
-            e @ (GpuError::UnknownParameter { .. }
-            | GpuError::ParameterArity { .. }
-            | GpuError::BadSize { .. }
-            | GpuError::BadMsaa(..)
-            | GpuError::DeviceIndex { .. }),
-        ) => UsageError(e.to_string()).into(),
-        other => other.into(),
-    }
-}
-
 pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     if args.all {
         return run_all(&args);
+    }
+    if args.shader.is_none() {
+        return Err(UsageError(
+            "render needs SHADER (a problem name, a shader file or a scene), or --all".into(),
+        )
+        .into());
     }
     let started = Instant::now();
     let Job {
@@ -401,9 +325,9 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         settings,
     } = args.job()?;
 
-    let Some(compiled) = args.compile(&shader)? else {
-        return Ok(ExitCode::from(exit::FAILURE));
-    };
+    let sources = args.sources(&shader)?;
+    args.check_outputs(&sources)?;
+    let (compiled, mut renderer) = args.compile_and_start(&sources)?;
     let compile_ms = compiled.timings.total.as_secs_f64() * 1e3;
     let pair = compiled.pair;
 
@@ -415,18 +339,11 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         );
     }
 
-    let output = match &args.output {
-        Some(p) => p.clone(),
-        None => unused_output_path(Path::new("."), &format!("{}-{}", pair.name, mesh.name)),
-    };
-
-    let mut renderer = args.renderer(&settings)?;
     if args.verbose {
         eprintln!("device: {}", renderer.device_choice());
     }
     let out = renderer
-        .render(&pair, &mesh, normal_map.as_ref(), &settings)
-        .map_err(classify)?;
+        .render(&pair, &mesh, normal_map.as_ref(), &settings)?;
     let messages = renderer.validation_messages();
     let startup_ms = renderer.startup().as_secs_f64() * 1e3;
     let device = renderer.device_name().to_string();
@@ -434,9 +351,15 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     // the allocator's blocks) is released before the files are encoded, so the
     // encoders' buffers do not add to it at the process's peak.
     drop(renderer);
-    write_png(&output, &out)?;
+    let output = match &args.output {
+        Some(path) => {
+            out.write_png(path)?;
+            path.clone()
+        }
+        None => out.write_new_png(Path::new("."), &format!("{}-{}", pair.name, mesh.name))?,
+    };
     if let Some(exr) = &args.float {
-        write_exr(exr, &out)?;
+        out.write_exr(exr)?;
     }
     let process_ms = started.elapsed().as_secs_f64() * 1e3;
 
@@ -506,21 +429,25 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
 /// the pipeline cache and the compiler's cache; one line per picture.
 fn run_all(args: &RenderArgs) -> anyhow::Result<ExitCode> {
     let flags = args.settings()?;
-    let scenes = Scene::available(&args.scene_dir)?;
+    let scenes = Scene::available(&args.folders.scenes)?;
     if scenes.is_empty() {
-        return Err(UsageError(format!("no scenes in {}", args.scene_dir.display())).into());
+        return Err(UsageError(format!("no scenes in {}", args.folders.scenes.display())).into());
     }
-    std::fs::create_dir_all(&args.out_dir)
-        .with_context(|| format!("creating {}", args.out_dir.display()))?;
-    let mut renderer = args.renderer(&flags)?;
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))?;
+    let mut renderer = args.renderer()?;
     let started = Instant::now();
     let mut failed = 0;
     for (name, path) in &scenes {
         let picture = Instant::now();
         let job = args.job_in_scene(Scene::load(path)?, None, flags.clone())?;
-        let Some(compiled) = args.compile(&job.shader)? else {
-            failed += 1;
-            continue;
+        let compiled = match args.compile(&args.sources(&job.shader)?) {
+            Ok(c) => c,
+            Err(failure) => {
+                super::print_compile_failure(&failure);
+                failed += 1;
+                continue;
+            }
         };
         let out = renderer
             .render(
@@ -529,10 +456,8 @@ fn run_all(args: &RenderArgs) -> anyhow::Result<ExitCode> {
                 job.normal_map.as_ref(),
                 &job.settings,
             )
-            .map_err(classify)
             .with_context(|| format!("scene {name}"))?;
-        let output = unused_output_path(&args.out_dir, name);
-        write_png(&output, &out)?;
+        let output = out.write_new_png(&args.out, name)?;
         println!(
             "{}  {:.1} ms (compile {:.1} ms{}, pipeline {:.1} ms, readback {:.1} ms)",
             output.display(),
@@ -565,32 +490,4 @@ fn run_all(args: &RenderArgs) -> anyhow::Result<ExitCode> {
     } else {
         exit::OK
     }))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn sizes_vectors_and_parameters_parse() {
-        assert_eq!(parse_size("640x480"), Ok((640, 480)));
-        assert_eq!(parse_size("0x0"), Ok((0, 0)));
-        assert!(parse_size("640").is_err());
-        assert!(parse_size("-1x5").is_err());
-        assert_eq!(parse_vec3("1, 2.5,-3"), Ok([1.0, 2.5, -3.0]));
-        assert!(parse_vec3("1,2").is_err());
-        assert!(parse_vec3("1,2,nan").is_err());
-        assert_eq!(
-            parse_set("tint=1,0,0.5"),
-            Ok(("tint".to_string(), vec![1.0, 0.0, 0.5]))
-        );
-        assert_eq!(
-            parse_set("use_map=true"),
-            Ok(("use_map".to_string(), vec![1.0]))
-        );
-        assert!(parse_set("=3").is_err());
-        assert!(parse_set("shininess").is_err());
-        assert_eq!(parse_msaa("4"), Ok(4));
-        assert!(parse_msaa("2").is_err());
-    }
 }

@@ -7,9 +7,9 @@
 //! time), and the table on stdout. Refuses: zero draws or unreadable sizes
 //! (exit 2), pairs that do not compile (exit 1), no Vulkan (exit 3).
 
-use super::reference::parse_size;
+use super::args::{parse_size, CompileFlags, DeviceFlags};
 use clap::Args;
-use shadelab::render::{Renderer, RendererOptions};
+use shadelab::render::Renderer;
 use shadelab::tradeoffs::{self, TradeoffsConfig, TradeoffsError};
 use shadelab::{exit, UsageError};
 use std::path::PathBuf;
@@ -26,11 +26,12 @@ pub struct TradeoffsArgs {
     /// Image size of every choice but the resolution sweep (128..1024).
     #[arg(long, value_name = "WxH", value_parser = parse_size, default_value = "512x512")]
     pub size: (u32, u32),
-    /// Turn the Vulkan validation layers on (slower; messages are reported).
-    #[arg(long)]
-    pub validation: bool,
     #[command(flatten)]
     pub folders: super::SceneFolders,
+    #[command(flatten)]
+    pub compile: CompileFlags,
+    #[command(flatten)]
+    pub device: DeviceFlags,
     /// Where the variant fragment shaders are.
     #[arg(long, value_name = "DIR", default_value = "assets/variants")]
     pub variants: PathBuf,
@@ -43,23 +44,20 @@ pub fn run(args: &TradeoffsArgs) -> anyhow::Result<ExitCode> {
         scenes: args.folders.scenes.clone(),
         shader_dir: args.folders.shader_dir.clone(),
         variants: args.variants.clone(),
-        validation: args.validation,
+        compile: args.compile.options(false),
         ..TradeoffsConfig::new(std::path::Path::new("."))
     };
-    config
-        .check()
-        .map_err(|e| anyhow::Error::new(UsageError(e.to_string())))?;
-    let mut renderer = Renderer::new(RendererOptions {
-        validation: args.validation,
-        ..RendererOptions::default()
+    config.check().map_err(|e| {
+        let flag = match e {
+            TradeoffsError::NoDraws => format!("--draws {}", args.draws),
+            _ => format!("--size {}x{}", args.size.0, args.size.1),
+        };
+        anyhow::Error::new(UsageError(format!("{flag}: {e}")))
     })?;
+    let mut renderer = Renderer::new(args.device.renderer_options())?;
     let measured = match tradeoffs::measure(&mut renderer, &config) {
         Ok(m) => m,
-        Err(TradeoffsError::Compile { text, name }) => {
-            eprint!("{text}");
-            eprintln!("error: {name} did not compile");
-            return Ok(ExitCode::from(exit::FAILURE));
-        }
+        Err(TradeoffsError::Compile(failure)) => return Err(failure.into()),
         Err(e @ (TradeoffsError::Scene(_) | TradeoffsError::Discover(_))) => {
             return Err(UsageError(e.to_string()).into())
         }

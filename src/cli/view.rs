@@ -3,12 +3,14 @@
 
 use anyhow::Context;
 use clap::Args;
-use shadelab::compiler::{CompileOptions, CompilerKind};
-use shadelab::gpu::GpuError;
-use shadelab::viewer::{self, script, FrameTimes, ViewerConfig, ViewerError};
+use shadelab::viewer::{self, script, FrameTimes, ViewerConfig};
 use shadelab::{exit, UsageError};
 use std::path::PathBuf;
 use std::process::ExitCode;
+
+use super::args::{
+    parameters, parse_msaa, parse_set, parse_size, parse_vec3, CompileFlags, DeviceFlags,
+};
 
 #[derive(Args, Debug)]
 pub struct ViewArgs {
@@ -20,22 +22,22 @@ pub struct ViewArgs {
     #[arg(long, default_value = "flat")]
     pub normal_map: String,
     /// User parameter NAME=VALUE[,VALUE...] (repeatable).
-    #[arg(long = "set", value_name = "NAME=VALUE")]
-    pub set: Vec<String>,
+    #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_set)]
+    pub set: Vec<(String, Vec<f64>)>,
     /// Light position X,Y,Z in world space.
-    #[arg(long, value_name = "X,Y,Z")]
-    pub light: Option<String>,
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3)]
+    pub light: Option<[f64; 3]>,
     /// Camera AZIMUTH,ELEVATION,DISTANCE (degrees, degrees, world units).
-    #[arg(long, value_name = "AZ,EL,DIST")]
-    pub camera: Option<String>,
+    #[arg(long, value_name = "AZ,EL,DIST", value_parser = parse_vec3)]
+    pub camera: Option<[f64; 3]>,
     /// Background colour R,G,B in [0, 1].
-    #[arg(long, value_name = "R,G,B")]
-    pub background: Option<String>,
+    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
+    pub background: Option<[f64; 3]>,
     /// Initial window size WxH.
-    #[arg(long, default_value = "800x600")]
-    pub size: String,
+    #[arg(long, value_name = "WxH", default_value = "800x600", value_parser = parse_size)]
+    pub size: (u32, u32),
     /// Multisampling: 1 or 4 samples per pixel.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value = "1", value_parser = parse_msaa)]
     pub msaa: u32,
     /// Draw N frames, then close.
     #[arg(long)]
@@ -49,146 +51,52 @@ pub struct ViewArgs {
     /// Folder the shader pairs are found and cycled in.
     #[arg(long, default_value = "glsl")]
     pub shader_dir: PathBuf,
-    /// Turn the Vulkan validation layers on; any message makes the run fail.
-    #[arg(long)]
-    pub validation: bool,
     /// Present without waiting for vertical sync.
     #[arg(long)]
     pub no_vsync: bool,
-    /// Vulkan device index (see `shadelab devices`).
-    #[arg(long)]
-    pub device: Option<usize>,
-    /// Draw this compiler's SPIR-V (default: as `render` picks).
-    #[arg(long, value_parser = ["naga", "glslang"])]
-    pub compiler: Option<String>,
+    #[command(flatten)]
+    pub device: DeviceFlags,
+    #[command(flatten)]
+    pub compile: CompileFlags,
     /// Print the save-to-frame latency of each reload.
     #[arg(long)]
     pub report_latency: bool,
-    /// Seconds a frame may take before the viewer gives up on the device (a
-    /// shader in an endless loop) and ends with an error.
-    #[arg(long, value_name = "SECONDS", default_value_t = 5.0)]
-    pub timeout: f64,
 }
 
 impl ViewArgs {
     /// The viewer for the default command `shadelab SHADER MODEL [flags]` when a
-    /// display is available: the render flags that mean the same here carry over.
-    /// `None` without a MODEL (a scene), which `render` draws.
+    /// display is available: the render flags that mean the same here carry over,
+    /// as the values they were parsed into. `None` without a MODEL (a scene),
+    /// which `render` draws.
     pub fn from_render(r: &super::render::RenderArgs) -> Option<ViewArgs> {
-        let list = |v: &[f64]| v.iter().map(f64::to_string).collect::<Vec<_>>().join(",");
         Some(ViewArgs {
             shader: r.shader.clone()?,
             model: r.model.clone()?,
             normal_map: r.normal_map.clone().unwrap_or_else(|| "flat".into()),
-            set: r
-                .set
-                .iter()
-                .map(|(name, v)| format!("{name}={}", list(v)))
-                .collect(),
-            light: r.light.map(|v| list(&v)),
-            camera: r.camera.map(|v| list(&v)),
-            background: r.background.map(|v| list(&v)),
-            size: r
-                .size
-                .map_or_else(|| "512x512".to_string(), |(w, h)| format!("{w}x{h}")),
+            set: r.set.clone(),
+            light: r.light,
+            camera: r.camera,
+            background: r.background,
+            size: r.size.unwrap_or(shadelab::scene::DEFAULT_SIZE),
             msaa: r.msaa.unwrap_or(1),
             frames: None,
             screenshot: None,
             script: None,
-            shader_dir: r.shader_dir.clone(),
-            validation: r.validation,
+            shader_dir: r.folders.shader_dir.clone(),
             no_vsync: false,
-            device: r.device,
-            compiler: r.compiler.map(|c| {
-                match c {
-                    super::render::CompilerArg::Naga => "naga",
-                    super::render::CompilerArg::Glslang => "glslang",
-                }
-                .to_string()
-            }),
+            device: r.device.clone(),
+            compile: r.compile.clone(),
             report_latency: false,
-            timeout: r.timeout,
         })
     }
-}
 
-/// Parses `WxH` with both sides in 1..=16384.
-pub fn parse_size(text: &str) -> Result<(u32, u32), UsageError> {
-    let bad = || {
-        UsageError(format!(
-            "--size {text}: expected WxH, e.g. 800x600, each side 1..=16384"
-        ))
-    };
-    let (w, h) = text.split_once(['x', 'X']).ok_or_else(bad)?;
-    let (w, h): (u32, u32) = (w.parse().map_err(|_| bad())?, h.parse().map_err(|_| bad())?);
-    if !(1..=16384).contains(&w) || !(1..=16384).contains(&h) {
-        return Err(bad());
-    }
-    Ok((w, h))
-}
-
-/// Parses three comma-separated finite numbers for `flag`.
-pub fn parse_triple(flag: &str, text: &str) -> Result<[f64; 3], UsageError> {
-    let bad = || {
-        UsageError(format!(
-            "{flag} {text}: expected three numbers separated by commas"
-        ))
-    };
-    let v: Vec<f64> = text
-        .split(',')
-        .map(|p| {
-            p.trim()
-                .parse::<f64>()
-                .ok()
-                .filter(|x| x.is_finite())
-                .ok_or_else(bad)
-        })
-        .collect::<Result<_, _>>()?;
-    <[f64; 3]>::try_from(v).map_err(|_| bad())
-}
-
-/// Parses `NAME=V[,V...]` into a name and its scalar components.
-pub fn parse_set(text: &str) -> Result<(String, Vec<f64>), UsageError> {
-    let bad = || {
-        UsageError(format!(
-            "--set {text}: expected NAME=VALUE[,VALUE...], e.g. shininess=32"
-        ))
-    };
-    let (name, values) = text.split_once('=').ok_or_else(bad)?;
-    let name = name.trim();
-    if name.is_empty() {
-        return Err(bad());
-    }
-    let values = values
-        .split(',')
-        .map(|v| match v.trim() {
-            "true" => Ok(1.0),
-            "false" => Ok(0.0),
-            v => v
-                .parse::<f64>()
-                .ok()
-                .filter(|x| x.is_finite())
-                .ok_or_else(bad),
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    Ok((name.to_owned(), values))
-}
-
-impl ViewArgs {
     pub fn config(&self) -> anyhow::Result<ViewerConfig> {
-        let size = parse_size(&self.size)?;
-        let mut overrides = std::collections::BTreeMap::new();
-        for s in &self.set {
-            let (name, values) = parse_set(s)?;
-            overrides.insert(name, values);
-        }
+        let size = self.size;
+        let overrides = parameters(&self.set)?;
         let script = match &self.script {
             Some(path) => script::load(path).map_err(|e| UsageError(e.to_string()))?,
             None => Vec::new(),
         };
-        if self.msaa != 1 && self.msaa != 4 {
-            return Err(UsageError(format!("--msaa {}: 1 or 4", self.msaa)).into());
-        }
         if self.frames == Some(0) {
             return Err(
                 UsageError("--frames 0: nothing would be drawn; give at least 1".into()).into(),
@@ -203,13 +111,12 @@ impl ViewArgs {
         let pair = viewer::resolve_pair(&self.shader_dir, &self.shader)
             .map_err(|e| UsageError(e.to_string()))?;
         let mut camera = shadelab::camera::OrbitCamera::default();
-        if let Some(text) = &self.camera {
-            let [azimuth, elevation, distance] = parse_triple("--camera", text)?;
+        if let Some([azimuth, elevation, distance]) = self.camera {
             let (lo, hi) = viewer::DISTANCE_RANGE;
             if !(lo..=hi).contains(&distance) || elevation.abs() > viewer::MAX_ELEVATION_DEG {
                 return Err(UsageError(format!(
-                    "--camera {text}: the distance must be in {lo}..={hi} and the elevation \
-                     within ±{} degrees",
+                    "--camera {azimuth},{elevation},{distance}: the distance must be in \
+                     {lo}..={hi} and the elevation within ±{} degrees",
                     viewer::MAX_ELEVATION_DEG
                 ))
                 .into());
@@ -219,25 +126,10 @@ impl ViewArgs {
             camera.distance = distance;
         }
         let mut light = shadelab::camera::Light::default();
-        if let Some(text) = &self.light {
-            light.position = parse_triple("--light", text)?;
+        if let Some(position) = self.light {
+            light.position = position;
         }
-        let background = match &self.background {
-            Some(text) => parse_triple("--background", text)?.map(|c| c as f32),
-            None => [0.0, 0.0, 0.0],
-        };
-        let force = match self.compiler.as_deref() {
-            Some("glslang") => Some(CompilerKind::Glslang),
-            Some(_) => Some(CompilerKind::Naga),
-            None => None,
-        };
-        if !(self.timeout > 0.0 && self.timeout <= 3600.0) {
-            return Err(UsageError(format!(
-                "--timeout {}: between 0 and 3600 seconds",
-                self.timeout
-            ))
-            .into());
-        }
+        let background = self.background.unwrap_or_default().map(|c| c as f32);
         let cwd = std::env::current_dir().context("reading the current folder")?;
         Ok(ViewerConfig {
             shader_dir: pair.0,
@@ -255,33 +147,21 @@ impl ViewArgs {
             screenshot: self.screenshot.clone(),
             screenshot_dir: cwd,
             script,
-            validation: self.validation,
+            validation: self.device.validation,
             vsync: !self.no_vsync,
-            device: self.device,
+            device: self.device.device,
             report_latency: self.report_latency,
-            fence_timeout: std::time::Duration::from_secs_f64(self.timeout),
+            fence_timeout: self.device.timeout,
             msaa: self.msaa,
-            // As `render` compiles, so the window draws the SPIR-V it would.
-            compile: CompileOptions {
-                glslang: force == Some(CompilerKind::Glslang),
-                force,
-                cache: shadelab::gpu::pipeline_cache::default_dir().map(|d| d.join("compile")),
-                ..CompileOptions::default()
-            },
+            // As every command compiles, so the window draws what `check` passes.
+            compile: self.compile.options(false),
         })
     }
 }
 
 pub fn run(args: &ViewArgs) -> anyhow::Result<ExitCode> {
     let config = args.config()?;
-    let outcome = match viewer::window::run(config) {
-        Ok(o) => o,
-        Err(ViewerError::Gpu(e @ (GpuError::NoVulkan { .. } | GpuError::NoDevice { .. }))) => {
-            eprintln!("error: {e}");
-            return Ok(ExitCode::from(exit::NO_VULKAN));
-        }
-        Err(e) => return Err(e.into()),
-    };
+    let outcome = viewer::window::run(config)?;
     println!("{} frames drawn", outcome.frames);
     if args.report_latency {
         let ms = |v: &[std::time::Duration]| -> Vec<f64> {
@@ -319,41 +199,4 @@ fn median(values: &[f64]) -> f64 {
     let mut v = values.to_vec();
     v.sort_by(f64::total_cmp);
     v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn sizes_parse_and_absurd_ones_are_refused() {
-        assert_eq!(parse_size("1280x720").unwrap(), (1280, 720));
-        for bad in ["0x0", "100000x100000", "12", "axb", "-1x5"] {
-            assert!(parse_size(bad).is_err(), "{bad}");
-        }
-    }
-
-    #[test]
-    fn triples_parse_and_need_three_finite_numbers() {
-        assert_eq!(
-            parse_triple("--light", "1, 2,-3.5").unwrap(),
-            [1.0, 2.0, -3.5]
-        );
-        for bad in ["1,2", "1,2,3,4", "1,x,3", "1,inf,3"] {
-            assert!(parse_triple("--light", bad).is_err(), "{bad}");
-        }
-    }
-
-    #[test]
-    fn set_values_parse() {
-        assert_eq!(
-            parse_set("shininess=32").unwrap(),
-            ("shininess".into(), vec![32.0])
-        );
-        assert_eq!(parse_set("tint=1,0.5,0").unwrap().1, vec![1.0, 0.5, 0.0]);
-        assert_eq!(parse_set("on=true").unwrap().1, vec![1.0]);
-        for bad in ["x", "=1", "x=", "x=nan", "x=1,,2"] {
-            assert!(parse_set(bad).is_err(), "{bad}");
-        }
-    }
 }

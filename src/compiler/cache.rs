@@ -6,9 +6,12 @@
 //! glslangValidator's and spirv-val's resolved binaries, the glslang worker
 //! program, this executable's build). Out: a blake3 key and,
 //! for a key seen before, the stored result. Entries live as one JSON file each
-//! under `.shadelab-cache/` in the working folder, or `$SHADELAB_CACHE_DIR`.
+//! in one folder per user, never in the folder being checked:
+//! `$SHADELAB_CACHE_DIR`, else `$XDG_CACHE_HOME/shadelab/compile`, else
+//! `~/.cache/shadelab/compile` (the commands' `--cache-dir` overrides it).
 //! Refuses nothing: an unreadable, corrupt or unwritable entry is a cache miss,
-//! never an error, because the cache only ever saves time.
+//! never an error, because the cache only ever saves time; [`Cache::probe`]
+//! tells a caller up front that a folder cannot be used, so it can say so once.
 
 use serde::de::DeserializeOwned;
 use serde::Serialize;
@@ -23,14 +26,22 @@ pub enum CacheError {
         path: PathBuf,
         source: std::io::Error,
     },
+    #[error("cannot write in the cache folder {}: {source}", path.display())]
+    Unwritable {
+        path: PathBuf,
+        source: std::io::Error,
+    },
 }
 
-/// The folder used when none is given: `$SHADELAB_CACHE_DIR`, else
-/// `.shadelab-cache` in the working folder.
-pub fn default_dir() -> PathBuf {
-    std::env::var_os("SHADELAB_CACHE_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(".shadelab-cache"))
+/// The folder used when none is given: `$SHADELAB_CACHE_DIR`, else `compile`
+/// in the user's cache folder (`$XDG_CACHE_HOME/shadelab`, else
+/// `~/.cache/shadelab`, where the pipeline cache lives too); `None` when none
+/// of these is set.
+pub fn default_dir() -> Option<PathBuf> {
+    if let Some(dir) = std::env::var_os("SHADELAB_CACHE_DIR").filter(|d| !d.is_empty()) {
+        return Some(PathBuf::from(dir));
+    }
+    crate::gpu::pipeline_cache::default_dir().map(|d| d.join("compile"))
 }
 
 /// A blake3 content key.
@@ -127,6 +138,18 @@ impl Cache {
         })
     }
 
+    /// Opens the folder and checks that an entry can be written there: a
+    /// read-only or uncreatable folder is an error here, where the caller can
+    /// warn once, and only a miss later.
+    pub fn probe(dir: &Path) -> Result<Cache, CacheError> {
+        let cache = Cache::open(dir)?;
+        tempfile::NamedTempFile::new_in(dir).map_err(|source| CacheError::Unwritable {
+            path: dir.to_path_buf(),
+            source,
+        })?;
+        Ok(cache)
+    }
+
     fn entry(&self, key: &CacheKey) -> PathBuf {
         self.dir.join(format!("{}.json", key.as_str()))
     }
@@ -183,5 +206,17 @@ mod tests {
         std::fs::write(cache.entry(&key), b"{not json").unwrap();
         assert_eq!(cache.get::<Vec<u32>>(&key), None);
         assert!(dir.path().join("c/CACHEDIR.TAG").is_file());
+    }
+
+    #[test]
+    fn a_folder_that_cannot_be_made_is_refused_by_the_probe() {
+        let dir = tempfile::tempdir().unwrap();
+        let file = dir.path().join("a-file");
+        std::fs::write(&file, b"x").unwrap();
+        assert!(matches!(
+            Cache::probe(&file.join("cache")),
+            Err(CacheError::Create { .. })
+        ));
+        assert!(Cache::probe(&dir.path().join("ok")).is_ok());
     }
 }

@@ -344,7 +344,7 @@ fn no_second_opinion(err: &ToolError, file: &std::path::Path, required: bool) ->
         format!("{NO_SECOND_OPINION}{err}"),
     )
     .with_note(if required {
-        "--require-glslang is set; install glslang-tools (tools/setup) or drop the flag"
+        "glslang's opinion is required; install glslang-tools (tools/setup) or stop requiring it"
     } else {
         "the shader was checked by naga alone; install glslang-tools (tools/setup) for the glslang check"
     })
@@ -462,12 +462,12 @@ pub fn decide(
         (Some(CompilerKind::Glslang), _, Some(g)) => (
             CompilerKind::Glslang,
             g,
-            Some("glslang was chosen with --compiler glslang".to_string()),
+            Some("glslang's SPIR-V was asked for".to_string()),
         ),
         (Some(CompilerKind::Glslang), _, None) => {
             let mut e = glslang_errors();
             if e.is_empty() {
-                e.push(Diagnostic::error(Origin::Glslang, first_file, "glslang's SPIR-V was asked for (--compiler glslang), but glslang produced none"));
+                e.push(Diagnostic::error(Origin::Glslang, first_file, "glslang's SPIR-V was asked for, but glslang produced none"));
             }
             errors.extend(e);
             return Err(errors);

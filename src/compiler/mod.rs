@@ -189,6 +189,23 @@ pub struct CompileOptions {
     pub cache: Option<PathBuf>,
 }
 
+impl CompileOptions {
+    /// How every command compiles unless its flags say otherwise: glslang's
+    /// second opinion on, the framework interface, naga's SPIR-V where naga
+    /// can, the user's compile cache. `check`, `render`, `view`, `accuracy`,
+    /// `tradeoffs` and the library's callers all start from this one value, so
+    /// one pair gets one verdict and one set of messages everywhere.
+    pub fn standard() -> CompileOptions {
+        CompileOptions {
+            glslang: true,
+            require_glslang: false,
+            force: None,
+            free_interface: false,
+            cache: cache::default_dir(),
+        }
+    }
+}
+
 /// Where the time of one compile went.
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct CompileTimings {
@@ -208,12 +225,48 @@ pub struct Compiled {
     pub warnings: Vec<Diagnostic>,
     pub from_cache: bool,
     pub timings: CompileTimings,
+    /// The files' text, to show the warnings in.
+    pub texts: diagnostic::SourceTexts,
 }
 
-/// A pair that did not compile: its errors, then its warnings.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+impl Compiled {
+    /// The warnings as every command prints them (empty when there are none).
+    pub fn warnings_report(&self) -> String {
+        diagnostic::render_human(&self.warnings, &self.texts)
+    }
+}
+
+/// A pair (or a lone file) that did not compile: its errors, then its warnings,
+/// with the files' text to show them in.
+#[derive(Debug, Clone, thiserror::Error)]
+#[error("{name} did not compile")]
 pub struct CompileFailure {
+    /// The pair's name (`Phong_b`), or the lone file's path.
+    pub name: String,
     pub diagnostics: Vec<Diagnostic>,
+    pub texts: diagnostic::SourceTexts,
+}
+
+impl CompileFailure {
+    fn new(name: &str, sources: &[&ShaderSource], diagnostics: Vec<Diagnostic>) -> Self {
+        CompileFailure {
+            name: name.to_string(),
+            diagnostics,
+            texts: driver::source_texts(sources.iter().copied()),
+        }
+    }
+
+    /// The diagnostics as every command prints them: codespan snippets of the
+    /// student's files, errors first.
+    pub fn report(&self) -> String {
+        diagnostic::render_human(&self.diagnostics, &self.texts)
+    }
+
+    /// What every command prints for it on stderr: the diagnostics, then one
+    /// line naming what did not compile.
+    pub fn printed(&self) -> String {
+        format!("{}error: {self}\n", self.report())
+    }
 }
 
 /// A single file compiled alone (a `check` of a file without its partner).
@@ -354,6 +407,7 @@ pub fn compile_pair(src: &PairSources, opts: &CompileOptions) -> Result<Compiled
                 return Ok(Compiled {
                     pair: *pair,
                     warnings,
+                    texts: driver::source_texts(sources),
                     from_cache: true,
                     timings: CompileTimings {
                         total: started.elapsed(),
@@ -361,7 +415,9 @@ pub fn compile_pair(src: &PairSources, opts: &CompileOptions) -> Result<Compiled
                     },
                 })
             }
-            Some(CachedPair::Failed(diagnostics)) => return Err(CompileFailure { diagnostics }),
+            Some(CachedPair::Failed(diagnostics)) => {
+                return Err(CompileFailure::new(&src.name, &sources, diagnostics))
+            }
             None => {}
         }
     }
@@ -469,6 +525,7 @@ pub fn compile_pair(src: &PairSources, opts: &CompileOptions) -> Result<Compiled
             Ok(Compiled {
                 pair,
                 warnings,
+                texts: driver::source_texts(sources),
                 from_cache: false,
                 timings,
             })
@@ -479,7 +536,7 @@ pub fn compile_pair(src: &PairSources, opts: &CompileOptions) -> Result<Compiled
                     cache.put(key, &CachedPair::Failed(diagnostics.clone()));
                 }
             }
-            Err(CompileFailure { diagnostics })
+            Err(CompileFailure::new(&src.name, &sources, diagnostics))
         }
     }
 }
@@ -499,7 +556,9 @@ pub fn compile_single(
                 stage.from_cache = true;
                 return Ok(stage);
             }
-            Some(CachedStage::Failed(diagnostics)) => return Err(CompileFailure { diagnostics }),
+            Some(CachedStage::Failed(diagnostics)) => {
+                return Err(CompileFailure::new(&name, &sources, diagnostics))
+            }
             None => {}
         }
     }
@@ -585,7 +644,7 @@ pub fn compile_single(
             _ => {}
         }
     }
-    result.map_err(|diagnostics| CompileFailure { diagnostics })
+    result.map_err(|diagnostics| CompileFailure::new(&name, &sources, diagnostics))
 }
 
 /// Compiler messages about the adapted text use its spellings (`sample_`);

@@ -91,13 +91,13 @@ pub fn choose(devices: &[DeviceSummary], index: Option<usize>) -> Result<Choice,
         })?;
         if let Some(why) = &d.unusable {
             return Err(GpuError::NoDevice {
-                reason: format!("--device {index} ('{}') cannot be used: {why}", d.name),
+                reason: format!("device {index} ('{}') cannot be used: {why}", d.name),
             });
         }
         return Ok(Choice {
             index,
             reason: format!(
-                "device {index} '{}' ({}), chosen with --device",
+                "device {index} '{}' ({}), chosen by index",
                 d.name,
                 d.kind.describe()
             ),
@@ -127,7 +127,7 @@ pub fn choose(devices: &[DeviceSummary], index: Option<usize>) -> Result<Choice,
             best.name,
             best.kind.describe(),
             devices.iter().filter(|d| d.unusable.is_none()).count(),
-            if others > 0 { "; override with --device N" } else { "" }
+            if others > 0 { "; another can be chosen by index" } else { "" }
         ),
     })
 }
@@ -521,7 +521,7 @@ mod tests {
         ];
         let c = choose(&all, Some(1)).unwrap();
         assert_eq!(c.index, 1);
-        assert!(c.reason.contains("--device"));
+        assert!(c.reason.contains("chosen by index"));
     }
 
     #[test]

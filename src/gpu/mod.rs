@@ -54,7 +54,7 @@ pub enum GpuError {
          mesa-vulkan-drivers for lavapipe (`sudo tools/setup`) or a GPU driver"
     )]
     NoDevice { reason: String },
-    #[error("--device {index}: there are only {count} Vulkan devices (0..{count}); see `shadelab devices`")]
+    #[error("there is no Vulkan device {index}: there are {count} (0..{count}); see `shadelab devices`")]
     DeviceIndex { index: usize, count: usize },
     #[error(
         "validation was asked for but the layer VK_LAYER_KHRONOS_validation is not \
@@ -81,15 +81,15 @@ pub enum GpuError {
         height: u32,
         reason: String,
     },
-    #[error("--msaa {0}: the device offers {1}")]
+    #[error("{0} samples per pixel: the device offers {1}")]
     BadMsaa(u32, String),
     #[error("the draw did not finish within {0:?} (an endless loop in the shader?); the GPU was abandoned")]
     Timeout(Duration),
     #[error("the GPU device was lost after an earlier timeout; start a new renderer")]
     DeviceLost,
-    #[error("--set {name}: the shader has no such user parameter; {available}")]
+    #[error("the shader has no user parameter `{name}`; {available}")]
     UnknownParameter { name: String, available: String },
-    #[error("--set {name}: expected {expected} value(s) for a {ty}, got {got}")]
+    #[error("user parameter `{name}`: expected {expected} value(s) for a {ty}, got {got}")]
     ParameterArity {
         name: String,
         ty: String,

@@ -332,7 +332,7 @@ mod tests {
         let err = fill_block(&block(), &frame(), &params, DepthMapping::NegativeOneToOne)
             .unwrap_err()
             .to_string();
-        assert!(err.contains("--set shinines"), "{err}");
+        assert!(err.contains("no user parameter `shinines`"), "{err}");
         assert!(err.contains("did you mean 'shininess'"), "{err}");
         assert!(err.contains("tint (vec3, default 0)"), "{err}");
         assert!(err.contains("shininess (float, default 32)"), "{err}");

@@ -245,15 +245,28 @@ impl Accuracy {
             .collect()
     }
 
+    /// The heat map at a named path (replaced whole).
     pub fn write_heat_map(&self, path: &std::path::Path) -> Result<(), ReferenceError> {
-        let img: image::RgbImage =
-            image::ImageBuffer::from_raw(self.width, self.height, self.heat_map_rgb8())
-                .expect("width * height * 3 bytes");
-        img.save_with_format(path, image::ImageFormat::Png)
-            .map_err(|source| ReferenceError::Write {
-                path: path.to_path_buf(),
-                source,
-            })
+        let rgb = self.heat_map_rgb8();
+        Ok(crate::output::save(path, &self.heat_map(&rgb))?)
+    }
+
+    /// The heat map as a new PNG `dir/STEM.png` (or `STEM-1.png`, ...).
+    pub fn write_new_heat_map(
+        &self,
+        dir: &std::path::Path,
+        stem: &str,
+    ) -> Result<std::path::PathBuf, ReferenceError> {
+        let rgb = self.heat_map_rgb8();
+        Ok(crate::output::save_new(dir, stem, &self.heat_map(&rgb))?)
+    }
+
+    fn heat_map<'a>(&self, rgb: &'a [u8]) -> crate::output::Picture<'a> {
+        crate::output::Picture::Rgb8 {
+            width: self.width,
+            height: self.height,
+            data: rgb,
+        }
     }
 }
 

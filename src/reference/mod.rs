@@ -32,16 +32,15 @@ use crate::texture::NormalMap;
 use glam::DVec3;
 use rayon::prelude::*;
 use std::fmt;
-use std::path::PathBuf;
 
 pub use output::FloatImage;
 pub use program::{Effect, EffectCounts, EffectSet, Program, Shaded};
 
 /// The largest width or height accepted.
-pub const MAX_SIZE: u32 = 16384;
+pub const MAX_SIZE: u32 = crate::limits::MAX_IMAGE_SIDE;
 /// The most pixels accepted (an f64 image of this size is 1.6 GB with its
 /// fragments, the most a test machine should be asked for).
-pub const MAX_PIXELS: u64 = 1 << 26;
+pub const MAX_PIXELS: u64 = crate::limits::MAX_REFERENCE_PIXELS;
 
 /// Errors of the reference renderer.
 #[derive(Debug, thiserror::Error)]
@@ -106,11 +105,8 @@ pub enum ReferenceError {
         reference: (u32, u32),
         render: (u32, u32),
     },
-    #[error("cannot write {path}: {source}", path = path.display())]
-    Write {
-        path: PathBuf,
-        source: image::ImageError,
-    },
+    #[error(transparent)]
+    Output(#[from] crate::output::OutputError),
 }
 
 /// The problems of the assignment, one reference shader pair each.

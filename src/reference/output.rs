@@ -7,9 +7,9 @@
 //! be written, with the path in the message.
 
 use super::ReferenceError;
+use crate::output;
 use glam::DVec3;
-use image::{ImageBuffer, ImageFormat, Rgb, Rgba};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// An unclamped f64 image, row 0 at the top.
 #[derive(Debug, Clone, PartialEq)]
@@ -51,17 +51,27 @@ impl FloatImage {
             .collect()
     }
 
+    /// The clamped picture as PNG at a named path (replaced whole).
     pub fn write_png(&self, path: &Path) -> Result<(), ReferenceError> {
-        let img: ImageBuffer<Rgb<u8>, Vec<u8>> =
-            ImageBuffer::from_raw(self.width, self.height, self.to_rgb8())
-                .expect("buffer has width * height * 3 bytes");
-        img.save_with_format(path, ImageFormat::Png)
-            .map_err(|source| ReferenceError::Write {
-                path: path.to_path_buf(),
-                source,
-            })
+        let rgb = self.to_rgb8();
+        Ok(output::save(path, &self.png(&rgb))?)
     }
 
+    /// The clamped picture as a new PNG `dir/STEM.png` (or `STEM-1.png`, ...).
+    pub fn write_new_png(&self, dir: &Path, stem: &str) -> Result<PathBuf, ReferenceError> {
+        let rgb = self.to_rgb8();
+        Ok(output::save_new(dir, stem, &self.png(&rgb))?)
+    }
+
+    fn png<'a>(&self, rgb: &'a [u8]) -> output::Picture<'a> {
+        output::Picture::Rgb8 {
+            width: self.width,
+            height: self.height,
+            data: rgb,
+        }
+    }
+
+    /// The unclamped picture as f32 RGBA OpenEXR, alpha = coverage.
     pub fn write_exr(&self, path: &Path) -> Result<(), ReferenceError> {
         let data: Vec<f32> = self
             .rgb
@@ -69,14 +79,12 @@ impl FloatImage {
             .zip(&self.covered)
             .flat_map(|(c, &cov)| [c.x as f32, c.y as f32, c.z as f32, cov as u8 as f32])
             .collect();
-        let img: ImageBuffer<Rgba<f32>, Vec<f32>> =
-            ImageBuffer::from_raw(self.width, self.height, data)
-                .expect("buffer has width * height * 4 floats");
-        img.save_with_format(path, ImageFormat::OpenExr)
-            .map_err(|source| ReferenceError::Write {
-                path: path.to_path_buf(),
-                source,
-            })
+        let picture = output::Picture::Rgba32F {
+            width: self.width,
+            height: self.height,
+            data: &data,
+        };
+        Ok(output::save(path, &picture)?)
     }
 }
 

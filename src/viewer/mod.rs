@@ -91,14 +91,15 @@ impl ViewerConfig {
     }
 }
 
-/// Where an S / F12 screenshot of `pair` on `model` goes in `dir`:
-/// `PAIR-MODEL.png`, or `PAIR-MODEL-1.png`, `-2`, ... when taken, so no file is
-/// ever replaced (the policy of the default command's PNG).
-pub fn screenshot_path(dir: &Path, pair: &str, model: &str) -> PathBuf {
+/// The name an S / F12 screenshot of `pair` on `model` is saved under:
+/// `PAIR-MODEL`, written as `PAIR-MODEL.png`, or `-1`, `-2`, ... when taken, so
+/// no file is ever replaced (the policy of the default command's PNG,
+/// `crate::output::write_new`).
+pub fn screenshot_stem(pair: &str, model: &str) -> String {
     let model = Path::new(model)
         .file_stem()
         .map_or_else(|| model.to_string(), |s| s.to_string_lossy().into_owned());
-    crate::render::unused_output_path(dir, &format!("{pair}-{model}"))
+    format!("{pair}-{model}")
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -514,11 +515,14 @@ impl ViewerState {
         if let Some(t) = self.frame_time {
             parts.push(format!("{:.1} ms", t.as_secs_f64() * 1e3));
         }
-        let mut title = format!("shadelab: {}", parts.join(" | "));
-        if let PairStatus::Failed { message, .. } = &self.status {
-            title.push_str(&format!(" | RELOAD FAILED: {message}"));
+        // A failure comes first: window managers cut long titles at the end,
+        // and the file:line:column is what the student needs to see.
+        match &self.status {
+            PairStatus::Failed { message, .. } => {
+                format!("RELOAD FAILED: {message} | shadelab: {}", parts.join(" | "))
+            }
+            _ => format!("shadelab: {}", parts.join(" | ")),
         }
-        title
     }
 }
 
@@ -880,13 +884,9 @@ mod tests {
     }
 
     #[test]
-    fn screenshots_never_replace_a_file() {
-        let dir = tempfile::tempdir().unwrap();
-        let first = screenshot_path(dir.path(), "Phong_b", "models/bunny.obj");
-        assert_eq!(first, dir.path().join("Phong_b-bunny.png"));
-        std::fs::write(&first, "").unwrap();
-        let second = screenshot_path(dir.path(), "Phong_b", "bunny.obj");
-        assert_eq!(second, dir.path().join("Phong_b-bunny-1.png"));
+    fn screenshots_are_named_after_the_pair_and_the_model_file() {
+        assert_eq!(screenshot_stem("Phong_b", "models/bunny.obj"), "Phong_b-bunny");
+        assert_eq!(screenshot_stem("UV", "uv-torus"), "UV-uv-torus");
     }
 
     #[test]

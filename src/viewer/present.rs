@@ -16,7 +16,7 @@
 //! through `render::write_png`.
 
 use std::ffi::CStr;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -141,7 +141,7 @@ impl WindowGpu {
         let sources = compiler::discover::find_pair(&config.shader_dir, &name).map_err(|e| {
             let message = e.to_string();
             state.set_failure(message.clone());
-            message
+            format!("error: {message}\n")
         })?;
         match compiler::compile_pair(&sources, &config.compile) {
             Ok(compiled) => {
@@ -155,22 +155,17 @@ impl WindowGpu {
                 };
                 for name in config.overrides.keys().filter(|n| !has(n)) {
                     eprintln!(
-                        "warning: --set {name}: {} has no such user parameter",
+                        "warning: {} has no user parameter `{name}`; its value is not used",
                         sources.name
                     );
                 }
-                if !compiled.warnings.is_empty() {
-                    let texts =
-                        compiler::driver::source_texts([&sources.vertex, &sources.fragment]);
-                    eprint!("{}", diagnostic::render_human(&compiled.warnings, &texts));
-                }
+                eprint!("{}", compiled.warnings_report());
                 state.set_interface(iface);
                 self.pair = Some(compiled.pair);
                 Ok(compiled.timings.total)
             }
             Err(failure) => {
-                let texts = compiler::driver::source_texts([&sources.vertex, &sources.fragment]);
-                let report = diagnostic::render_human(&failure.diagnostics, &texts);
+                let report = failure.printed();
                 let first = failure
                     .diagnostics
                     .iter()
@@ -224,12 +219,21 @@ impl WindowGpu {
     /// Writes the last frame drawn as PNG: the float target read back and
     /// written by the runner's writer, as `render` does.
     pub fn screenshot(&mut self, path: &Path) -> Result<(), ViewerError> {
+        Ok(self.last_frame()?.write_png(path)?)
+    }
+
+    /// Writes the last frame drawn as a new PNG `dir/STEM.png` (or `STEM-1.png`,
+    /// ...) that replaces no file; returns its name.
+    pub fn screenshot_new(&mut self, dir: &Path, stem: &str) -> Result<PathBuf, ViewerError> {
+        Ok(self.last_frame()?.write_new_png(dir, stem)?)
+    }
+
+    fn last_frame(&mut self) -> Result<render::RenderOutput, ViewerError> {
         let live = match &self.live {
             Some(live) if self.last_drew_pair => live,
             _ => return Err(ViewerError::NothingDrawn),
         };
-        let picture = self.renderer.read_live(live)?;
-        Ok(render::write_png(path, &picture)?)
+        Ok(self.renderer.read_live(live)?)
     }
 
     /// Draws and presents one frame and waits for it; `Ok(false)` when nothing

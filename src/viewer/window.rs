@@ -29,18 +29,33 @@ enum Wake {
     FileChanged,
 }
 
+/// winit's message without the place in winit's own source it was raised
+/// (`os error at .../winit-0.30/src/...rs:765: neither WAYLAND_DISPLAY ...`):
+/// the student needs the reason, not a path into a dependency.
+fn no_display(e: &dyn std::fmt::Display) -> ViewerError {
+    let text = e.to_string();
+    let reason = match text.split_once(".rs:") {
+        Some((_, rest)) => rest
+            .split_once(": ")
+            .map_or(rest, |(_, reason)| reason)
+            .to_string(),
+        None => text,
+    };
+    ViewerError::NoDisplay(reason)
+}
+
 /// Runs the viewer until the window closes, `--frames` are drawn or the script
 /// quits.
 pub fn run(config: ViewerConfig) -> Result<ViewerOutcome, ViewerError> {
     let event_loop = EventLoop::<Wake>::with_user_event()
         .build()
-        .map_err(|e| ViewerError::NoDisplay(e.to_string()))?;
+        .map_err(|e| no_display(&e))?;
     event_loop.set_control_flow(ControlFlow::Poll);
     let proxy = event_loop.create_proxy();
     let mut app = App::new(config, proxy);
     event_loop
         .run_app(&mut app)
-        .map_err(|e| ViewerError::NoDisplay(e.to_string()))?;
+        .map_err(|e| no_display(&e))?;
     app.finish()
 }
 
@@ -148,7 +163,7 @@ impl App {
         let window = Arc::new(
             event_loop
                 .create_window(attrs)
-                .map_err(|e| ViewerError::NoDisplay(e.to_string()))?,
+                .map_err(|e| no_display(&e))?,
         );
         let gpu = super::present::WindowGpu::new(&self.config, &self.state, window.clone())?;
         self.window = Some(window);
@@ -184,7 +199,7 @@ impl App {
                 self.last_compile = compile;
             }
             Err(report) => {
-                eprintln!("{report}");
+                eprint!("{report}");
                 self.awaiting_frame = false;
                 self.latency_from = None;
             }
@@ -235,12 +250,17 @@ impl App {
                 Ok(())
             }
             Effect::Screenshot => {
-                let path = super::screenshot_path(
-                    &self.config.screenshot_dir,
-                    self.state.pairs.current(),
-                    self.state.models.current(),
-                );
-                self.screenshot(&path)
+                // A screenshot that cannot be written (a read-only folder, a
+                // full disk) is a message; the viewer goes on.
+                let stem =
+                    super::screenshot_stem(self.state.pairs.current(), self.state.models.current());
+                match self.gpu.as_mut().ok_or(ViewerError::NothingDrawn).and_then(|gpu| {
+                    gpu.screenshot_new(&self.config.screenshot_dir, &stem)
+                }) {
+                    Ok(path) => println!("screenshot: {}", path.display()),
+                    Err(e) => eprintln!("error: screenshot not saved: {e}"),
+                }
+                Ok(())
             }
             Effect::PrintKeymap => {
                 print!("{}", controls::keymap());

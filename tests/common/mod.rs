@@ -267,7 +267,6 @@ pub fn renderer(cache_dir: Option<&Path>) -> Renderer {
 pub fn front_view(size: u32) -> RenderSettings {
     RenderSettings {
         size: (size, size),
-        validation: true,
         camera: OrbitCamera {
             azimuth_deg: 0.0,
             elevation_deg: 0.0,
