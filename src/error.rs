@@ -21,6 +21,10 @@ pub enum ErrorClass {
     Internal,
 }
 
+// Usage and input errors both name a file or a value: "usage" when the command
+// line is wrong (a name that matches nothing, a file that does not exist, a
+// value out of range), "input" when a file exists but cannot be used.
+
 /// An error that knows its class.
 pub trait Classify {
     fn class(&self) -> ErrorClass;
@@ -115,7 +119,9 @@ impl Classify for crate::model::ModelError {
     fn class(&self) -> ErrorClass {
         use crate::model::ModelError as E;
         match self {
-            E::GridOutOfRange { .. } => ErrorClass::Usage,
+            // A name that is neither a built-in nor an existing file is a
+            // mistake in the command line, as an unknown shader name is.
+            E::GridOutOfRange { .. } | E::NotFound { .. } => ErrorClass::Usage,
             _ => ErrorClass::Input,
         }
     }
@@ -123,7 +129,10 @@ impl Classify for crate::model::ModelError {
 
 impl Classify for crate::texture::TextureError {
     fn class(&self) -> ErrorClass {
-        ErrorClass::Input
+        match self {
+            crate::texture::TextureError::NotFound { .. } => ErrorClass::Usage,
+            _ => ErrorClass::Input,
+        }
     }
 }
 

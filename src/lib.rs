@@ -30,6 +30,7 @@ pub mod picture;
 pub mod reference;
 pub mod render;
 pub mod scene;
+pub mod suggest;
 pub mod texture;
 pub mod tradeoffs;
 pub mod viewer;

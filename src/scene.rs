@@ -264,12 +264,8 @@ impl Scene {
             return Scene::load(path);
         }
         let names: Vec<String> = available.into_iter().map(|(n, _)| n).collect();
-        let suggestion = names
-            .iter()
-            .map(|n| (strsim::jaro_winkler(&wanted, &n.to_lowercase()), n))
-            .filter(|(score, _)| *score > 0.8)
-            .max_by(|a, b| a.0.total_cmp(&b.0))
-            .map(|(_, n)| n.clone());
+        let suggestion =
+            crate::suggest::closest(&wanted, names.iter().map(String::as_str)).map(str::to_string);
         Err(SceneError::NotFound {
             name: name.to_string(),
             dir: dir.to_path_buf(),
@@ -374,12 +370,17 @@ impl Scene {
 
     /// The scene's model, loaded.
     pub fn load_mesh(&self) -> Result<Mesh, SceneError> {
-        crate::model::load(&self.model.load_arg(), &self.model_options()).map_err(|source| {
-            SceneError::Model {
+        self.load_model().map(|loaded| loaded.mesh)
+    }
+
+    /// The scene's model, loaded, with what was odd about it.
+    pub fn load_model(&self) -> Result<crate::model::LoadedModel, SceneError> {
+        crate::model::load_with_warnings(&self.model.load_arg(), &self.model_options()).map_err(
+            |source| SceneError::Model {
                 scene: self.name.clone(),
                 source,
-            }
-        })
+            },
+        )
     }
 
     /// The scene's normal map, loaded, or `None` when it names none.

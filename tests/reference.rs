@@ -27,6 +27,7 @@ fn scene(problem: Problem, model: &str, size: u32) -> ReferenceScene {
         size: (size, size),
         background: DVec3::ZERO,
         params: Params::default(),
+        model_warnings: Vec::new(),
     }
 }
 

@@ -97,6 +97,7 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<ExitCode> {
             .accuracy
             .write_new_heat_map(Path::new("."), &format!("{}-accuracy", scene.name))?,
     };
+    super::print_model_warnings(&measured.reference.model_warnings);
     let report = &measured.accuracy.report;
     let out = &measured.rendered;
     let effects: Vec<&'static str> = measured.simulated.named.iter().map(Effect::name).collect();

@@ -84,6 +84,13 @@ pub fn print_compile_failure(failure: &shadelab::compiler::CompileFailure) {
     eprint!("{}", failure.printed());
 }
 
+/// What was odd about a model, as every command that loads one prints it.
+pub fn print_model_warnings(warnings: &[shadelab::model::ModelWarning]) {
+    for w in warnings {
+        eprintln!("warning: {w}");
+    }
+}
+
 /// A problem name or path that names no pair is the caller's mistake (exit 2);
 /// an unreadable file is not.
 pub fn discovery_error(err: shadelab::compiler::discover::DiscoverError) -> anyhow::Error {

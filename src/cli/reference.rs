@@ -78,6 +78,7 @@ pub fn run(args: &ReferenceArgs) -> anyhow::Result<ExitCode> {
     }
     let refscene =
         ReferenceScene::from_scene(&scene).with_context(|| format!("scene `{}`", scene.name))?;
+    super::print_model_warnings(&refscene.model_warnings);
     let start = Instant::now();
     let rendering = reference::render(&refscene).map_err(|e| match e {
         reference::ReferenceError::Size { .. } => anyhow::Error::new(UsageError(e.to_string())),

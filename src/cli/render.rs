@@ -161,9 +161,11 @@ impl RenderArgs {
         if let Some(grid) = self.grid {
             model_options.grid = grid;
         }
+        let loaded = model::load_with_warnings(model, &model_options)?;
+        super::print_model_warnings(&loaded.warnings);
         Ok(Job {
             shader: self.shader().to_string(),
-            mesh: model::load(model, &model_options)?,
+            mesh: loaded.mesh,
             normal_map: match &self.normal_map {
                 Some(name) => Some(texture::load_normal_map(name)?),
                 None => None,
@@ -212,9 +214,11 @@ impl RenderArgs {
             e @ SceneError::Override { .. } => anyhow::Error::from(UsageError(e.to_string())),
             e => e.into(),
         })?;
+        let loaded = scene.load_model()?;
+        super::print_model_warnings(&loaded.warnings);
         Ok(Job {
             shader: shader.unwrap_or_else(|| scene.shader.clone()),
-            mesh: scene.load_mesh()?,
+            mesh: loaded.mesh,
             normal_map: scene.load_normal_map()?,
             settings: RenderSettings {
                 size: scene.size,

@@ -1,8 +1,9 @@
 //! Finding shader pairs: command-line paths -> the pairs and single files to check.
 //!
-//! In: files, directories, or a problem name. A file's stage comes from its name:
-//! a `vs`/`fs` prefix (`vsPhong_b.txt`, the course's convention) or a
-//! `.vert`/`.frag` ending. A file is checked together with its partner when the
+//! In: files, directories, or a problem name. A file's stage comes from its name,
+//! which is exactly `vsNAME.txt` / `fsNAME.txt` (the course's convention) or
+//! `NAME.vert` / `NAME.frag`; nothing else is a shader (an editor's backup
+//! `fsX.txt~` or `fsX.txt.orig` is not). Every command finds pairs here. A file is checked together with its partner when the
 //! partner exists (`vsX.txt` <-> `fsX.txt`, `x.vert` <-> `x.frag`); a directory
 //! stands for every shader in it. Out: [`CheckUnit`]s with the files' bytes, paths
 //! kept as given so messages stay relative. Refuses a missing path, an unreadable
@@ -80,9 +81,12 @@ fn stage_and_naming(path: &Path) -> Option<(Stage, String, Naming)> {
     } else {
         return None;
     };
+    // Exactly `vsNAME.txt`: an editor's backup (`fsX.txt~`), a copy
+    // (`fsX.txt.orig`, `fsX.old.txt`) or a swap file is not a shader.
     let rest = &file[2..];
-    let name = rest.split('.').next().unwrap_or_default();
-    (!name.is_empty()).then(|| (stage, name.to_string(), Naming::Prefix))
+    let (name, ext) = rest.rsplit_once('.')?;
+    let plain = !name.is_empty() && !name.contains('.') && ext.eq_ignore_ascii_case("txt");
+    plain.then(|| (stage, name.to_string(), Naming::Prefix))
 }
 
 /// The partner file's path (which may not exist).
@@ -139,6 +143,39 @@ fn shader_files(dir: &Path) -> Result<Vec<(PathBuf, Stage, String, Naming)>, Dis
         .collect();
     files.sort_by(|a, b| a.0.cmp(&b.0));
     Ok(files)
+}
+
+/// The two files of a pair in a folder.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct PairFiles {
+    pub name: String,
+    pub vertex: PathBuf,
+    pub fragment: PathBuf,
+}
+
+/// The complete pairs directly inside `dir` (both files exist), sorted by
+/// name without case: what `render NAME` can draw and the viewer cycles.
+pub fn pairs_in(dir: &Path) -> Result<Vec<PairFiles>, DiscoverError> {
+    let mut pairs: BTreeMap<String, (Option<PathBuf>, Option<PathBuf>)> = BTreeMap::new();
+    for (path, stage, name, _) in shader_files(dir)? {
+        let slot = pairs.entry(name).or_default();
+        match stage {
+            Stage::Vertex => slot.0 = Some(path),
+            Stage::Fragment => slot.1 = Some(path),
+        }
+    }
+    let mut complete: Vec<PairFiles> = pairs
+        .into_iter()
+        .filter_map(|(name, (v, f))| {
+            Some(PairFiles {
+                name,
+                vertex: v?,
+                fragment: f?,
+            })
+        })
+        .collect();
+    complete.sort_by_key(|p| p.name.to_lowercase());
+    Ok(complete)
 }
 
 /// Resolves command-line paths to what `check` compiles. A pair named twice
@@ -215,31 +252,14 @@ pub fn find_pair(shader_dir: &Path, name_or_path: &str) -> Result<PairSources, D
     if !shader_dir.is_dir() {
         return Err(DiscoverError::NotFound(shader_dir.to_path_buf()));
     }
-    let files = shader_files(shader_dir)?;
-    // A name is available when both of its files exist.
-    let mut pairs: BTreeMap<String, (Option<PathBuf>, Option<PathBuf>)> = BTreeMap::new();
-    for (path, stage, name, _) in files {
-        let slot = pairs.entry(name).or_default();
-        match stage {
-            Stage::Vertex => slot.0 = Some(path),
-            Stage::Fragment => slot.1 = Some(path),
-        }
-    }
-    let complete: Vec<(String, PathBuf, PathBuf)> = pairs
-        .into_iter()
-        .filter_map(|(n, (v, f))| Some((n, v?, f?)))
-        .collect();
+    let complete = pairs_in(shader_dir)?;
     let wanted = name_or_path.to_lowercase();
-    if let Some((name, v, f)) = complete.iter().find(|(n, ..)| n.to_lowercase() == wanted) {
-        return read_pair(name.clone(), v, f);
+    if let Some(p) = complete.iter().find(|p| p.name.to_lowercase() == wanted) {
+        return read_pair(p.name.clone(), &p.vertex, &p.fragment);
     }
-    let available: Vec<String> = complete.iter().map(|(n, ..)| n.clone()).collect();
-    let suggestion = available
-        .iter()
-        .map(|n| (strsim::jaro_winkler(&n.to_lowercase(), &wanted), n))
-        .filter(|(score, _)| *score > 0.7)
-        .max_by(|a, b| a.0.total_cmp(&b.0))
-        .map(|(_, n)| n.clone());
+    let available: Vec<String> = complete.iter().map(|p| p.name.clone()).collect();
+    let suggestion =
+        crate::suggest::closest(&wanted, available.iter().map(String::as_str)).map(str::to_string);
     Err(DiscoverError::UnknownName {
         name: name_or_path.to_string(),
         dir: shader_dir.to_path_buf(),

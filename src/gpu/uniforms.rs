@@ -122,14 +122,14 @@ pub fn check_parameters(
 }
 
 fn closest_user_parameter<'a>(block: &'a UniformBlock, name: &str) -> Option<&'a str> {
-    block
-        .members
-        .iter()
-        .filter(|m| m.source == UniformSource::User)
-        .map(|m| (strsim::jaro_winkler(&m.name, name), m.name.as_str()))
-        .filter(|(score, _)| *score > 0.8)
-        .max_by(|a, b| a.0.total_cmp(&b.0))
-        .map(|(_, n)| n)
+    crate::suggest::closest(
+        name,
+        block
+            .members
+            .iter()
+            .filter(|m| m.source == UniformSource::User)
+            .map(|m| m.name.as_str()),
+    )
 }
 
 fn check_arity(member: &UniformMember, value: &[f64]) -> Result<(), GpuError> {

@@ -53,14 +53,8 @@ pub(super) fn load(name: &str, opts: &ModelOptions) -> Result<Option<LoadedModel
 
 /// The built-in name closest to a mistyped one, if any is close.
 pub(super) fn closest(name: &str) -> Option<String> {
-    let lower = name.to_ascii_lowercase();
-    BUILTIN_MODELS
-        .iter()
-        .chain(["bunny", "teapot"].iter())
-        .map(|b| (strsim::levenshtein(&lower, b), *b))
-        .filter(|(d, b)| *d <= 2 && *d < b.len())
-        .min()
-        .map(|(_, b)| b.to_string())
+    crate::suggest::closest(name, BUILTIN_MODELS.iter().copied().chain(["bunny", "teapot"]))
+        .map(str::to_string)
 }
 
 /// A point and its unit normal.

@@ -54,6 +54,18 @@ pub struct Mesh {
 }
 
 impl Mesh {
+    /// Triangles whose corners are collinear or coincide.
+    pub fn zero_area_triangles(&self) -> usize {
+        let at = |i: u32| glam::Vec3::from(self.vertices[i as usize].position);
+        self.indices
+            .chunks_exact(3)
+            .filter(|t| {
+                let (a, b, c) = (at(t[0]), at(t[1]), at(t[2]));
+                (b - a).cross(c - a).length_squared() == 0.0
+            })
+            .count()
+    }
+
     pub fn triangle_count(&self) -> usize {
         self.indices.len() / 3
     }
@@ -246,6 +258,8 @@ pub enum ModelWarning {
     /// Computed normals: vertices touched only by zero-area triangles, given the
     /// direction from the model's centre instead.
     DegenerateVertices { path: PathBuf, count: usize },
+    /// Every triangle has zero area: the model draws nothing.
+    AllTrianglesDegenerate { path: PathBuf, count: usize },
 }
 
 impl fmt::Display for ModelWarning {
@@ -285,6 +299,11 @@ impl fmt::Display for ModelWarning {
                 "{}: {count} vertex(es) touch only zero-area triangles; their normals point away from the centre",
                 path.display()
             ),
+            ModelWarning::AllTrianglesDegenerate { path, count } => write!(
+                f,
+                "{}: all {count} triangle(s) have zero area, so nothing will be drawn",
+                path.display()
+            ),
         }
     }
 }
@@ -318,7 +337,15 @@ pub fn load_with_warnings(
             suggestion: builtin::closest(name_or_path),
         });
     }
-    obj::load_file(&path, opts)
+    let mut loaded = obj::load_file(&path, opts)?;
+    let triangles = loaded.mesh.triangle_count();
+    if triangles > 0 && loaded.mesh.zero_area_triangles() == triangles {
+        loaded.warnings.push(ModelWarning::AllTrianglesDegenerate {
+            path,
+            count: triangles,
+        });
+    }
+    Ok(loaded)
 }
 
 impl Mesh {

@@ -312,6 +312,7 @@ mod tests {
             size: (48, 32),
             background: DVec3::ZERO,
             params: Params::default(),
+            model_warnings: Vec::new(),
         }
     }
 

@@ -279,6 +279,8 @@ pub struct ReferenceScene {
     /// The clear colour where no triangle covers a pixel.
     pub background: DVec3,
     pub params: Params,
+    /// What was odd about the model file, for the caller to show.
+    pub model_warnings: Vec<crate::model::ModelWarning>,
 }
 
 impl ReferenceScene {
@@ -296,7 +298,10 @@ impl ReferenceScene {
             grid: scene.grid.unwrap_or(crate::model::DEFAULT_GRID),
             ..ModelOptions::default()
         };
-        let mesh = crate::model::load(&scene.model.load_arg(), &options)?;
+        let crate::model::LoadedModel {
+            mesh,
+            warnings: model_warnings,
+        } = crate::model::load_with_warnings(&scene.model.load_arg(), &options)?;
         let normal_map = match &scene.normal_map {
             Some(map) => Some(crate::texture::load_normal_map(&map.load_arg())?),
             None => None,
@@ -323,6 +328,7 @@ impl ReferenceScene {
             size: scene.size,
             background: DVec3::from_array(scene.background.map(f64::from)),
             params,
+            model_warnings,
         })
     }
 

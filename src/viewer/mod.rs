@@ -82,12 +82,20 @@ impl ViewerConfig {
         )
     }
 
-    /// The vertex and fragment file of pair `name` in the shader folder.
+    /// The vertex and fragment file of pair `name` in the shader folder, as
+    /// `compiler::discover` names them (the course's `vsNAME.txt` when the pair
+    /// is gone, so its return is still noticed).
     fn pair_files(&self, name: &str) -> [PathBuf; 2] {
-        [
-            self.shader_dir.join(format!("vs{name}.txt")),
-            self.shader_dir.join(format!("fs{name}.txt")),
-        ]
+        crate::compiler::discover::pairs_in(&self.shader_dir)
+            .ok()
+            .and_then(|pairs| pairs.into_iter().find(|p| p.name == name))
+            .map(|p| [p.vertex, p.fragment])
+            .unwrap_or_else(|| {
+                [
+                    self.shader_dir.join(format!("vs{name}.txt")),
+                    self.shader_dir.join(format!("fs{name}.txt")),
+                ]
+            })
     }
 }
 
@@ -556,19 +564,12 @@ fn orbit_light(light: Light, azimuth_deg: f64, elevation_deg: f64) -> Light {
     }
 }
 
-/// The shader pairs in `dir`: names `X` for which both `vsX.txt` and `fsX.txt`
-/// exist, sorted case-insensitively. An unreadable folder has no pairs.
+/// The pairs TAB cycles: every complete pair in `dir`, as
+/// `compiler::discover` finds them for every command.
 pub fn pairs_in(dir: &Path) -> Vec<String> {
-    let Ok(entries) = std::fs::read_dir(dir) else {
-        return Vec::new();
-    };
-    let mut names: Vec<String> = entries
-        .filter_map(|e| e.ok()?.file_name().into_string().ok())
-        .filter_map(|n| Some(n.strip_prefix("vs")?.strip_suffix(".txt")?.to_owned()))
-        .filter(|n| !n.is_empty() && dir.join(format!("fs{n}.txt")).is_file())
-        .collect();
-    names.sort_by_key(|n| n.to_lowercase());
-    names
+    crate::compiler::discover::pairs_in(dir)
+        .map(|pairs| pairs.into_iter().map(|p| p.name).collect())
+        .unwrap_or_default()
 }
 
 /// The models M cycles: the built-ins, then the OBJ files in `dir`.
@@ -899,6 +900,9 @@ mod tests {
             "fsa.txt",
             "vsLonely.txt",
             "notes.txt",
+            "fsB.txt~",
+            "vsC.txt.orig",
+            "fsC.txt",
         ] {
             std::fs::write(dir.path().join(f), "").unwrap();
         }

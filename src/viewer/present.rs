@@ -422,7 +422,12 @@ fn short(d: &diagnostic::Diagnostic) -> String {
 }
 
 fn load_model(name: &str) -> Result<Mesh, ViewerError> {
-    model::load(name, &ModelOptions::default()).map_err(|e| ViewerError::Scene(e.to_string()))
+    let loaded = model::load_with_warnings(name, &ModelOptions::default())
+        .map_err(|e| ViewerError::Scene(e.to_string()))?;
+    for w in &loaded.warnings {
+        eprintln!("warning: {w}");
+    }
+    Ok(loaded.mesh)
 }
 
 fn load_map(name: &str) -> Result<NormalMap, ViewerError> {
