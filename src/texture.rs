@@ -93,14 +93,20 @@ pub fn load_normal_map(name_or_path: &str) -> Result<NormalMap, TextureError> {
     if let Some(map) = builtin_normal_map(name_or_path) {
         return Ok(map);
     }
-    let path = Path::new(name_or_path);
-    if !path.exists() {
-        return Err(TextureError::NotFound {
-            name: name_or_path.to_string(),
-            path: path.to_path_buf(),
-        });
+    check_name(name_or_path)?;
+    load_png(Path::new(name_or_path))
+}
+
+/// The error [`load_normal_map`] gives for a name that is neither a built-in
+/// nor an existing file, found without loading anything.
+pub fn check_name(name_or_path: &str) -> Result<(), TextureError> {
+    if BUILTIN_NORMAL_MAPS.contains(&name_or_path) || Path::new(name_or_path).exists() {
+        return Ok(());
     }
-    load_png(path)
+    Err(TextureError::NotFound {
+        name: name_or_path.to_string(),
+        path: PathBuf::from(name_or_path),
+    })
 }
 
 /// Reads an RGB or RGBA PNG (8 or 16 bits per channel, 16 bits are rounded to 8).

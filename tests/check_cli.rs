@@ -2,6 +2,8 @@
 //! diagnostics for a corpus of broken shaders (insta snapshots, so a worse
 //! message is a failing test), exit codes, a missing or crashing glslang.
 
+mod skip;
+
 use std::path::Path;
 use std::process::{Command, Output};
 
@@ -30,10 +32,7 @@ fn glslang_present() -> bool {
         .arg("--version")
         .output()
         .is_ok();
-    if !ok {
-        eprintln!("note: glslangValidator not found; snapshot tests skipped");
-    }
-    ok
+    ok || skip::missing("glslangValidator", "tools/setup installs glslang-tools")
 }
 
 fn assert_no_panic(stderr: &str) {
@@ -288,11 +287,11 @@ fn a_lone_file_is_checked_alone_and_free_interface_takes_any_names() {
 
 /// Whether this shadelab was built with glslang-dev, so it can be a worker.
 fn worker_built() -> bool {
-    let built = shadelab::compiler::glslang_worker::serve::AVAILABLE;
-    if !built {
-        eprintln!("note: built without glslang-dev; worker tests skipped");
-    }
-    built
+    shadelab::compiler::glslang_worker::serve::AVAILABLE
+        || skip::missing(
+            "glslang as a library (this shadelab was built without it)",
+            "tools/setup installs glslang-dev",
+        )
 }
 
 /// A glslang worker program that dies of a segfault in the middle of the first

@@ -2,6 +2,8 @@
 //! both compilers and passes spirv-val, naga's and glslang's reflection agree,
 //! and the naga writer panic falls back to glslang.
 
+mod skip;
+
 use std::path::Path;
 
 use shadelab::compiler::discover::{discover, CheckUnit};
@@ -15,10 +17,7 @@ fn glslang_present() -> bool {
         .arg("--version")
         .output()
         .is_ok();
-    if !ok {
-        eprintln!("note: glslangValidator not found; glslang checks skipped");
-    }
-    ok
+    ok || skip::missing("glslangValidator", "tools/setup installs glslang-tools")
 }
 
 fn repo_pairs() -> Vec<PairSources> {

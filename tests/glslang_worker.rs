@@ -4,6 +4,8 @@
 //! crashes, writes garbage or hangs costs one job, is reaped, and the next job
 //! gets a fresh one.
 
+mod skip;
+
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
@@ -19,19 +21,26 @@ const LIMIT: Duration = Duration::from_secs(20);
 
 /// Whether both sides of the comparison are here: glslangValidator, and a
 /// shadelab built with glslang linked in.
+fn worker_built() -> bool {
+    serve::AVAILABLE
+        || skip::missing(
+            "glslang as a library (this shadelab was built without it)",
+            "tools/setup installs glslang-dev",
+        )
+}
+
 fn both_present() -> bool {
     if !serve::AVAILABLE {
-        eprintln!("note: built without glslang-dev; worker tests skipped");
-        return false;
+        return skip::missing(
+            "glslang as a library (this shadelab was built without it)",
+            "tools/setup installs glslang-dev",
+        );
     }
     let validator = std::process::Command::new(glslang::program())
         .arg("--version")
         .output()
         .is_ok();
-    if !validator {
-        eprintln!("note: glslangValidator not found; comparison skipped");
-    }
-    validator
+    validator || skip::missing("glslangValidator", "tools/setup installs glslang-tools")
 }
 
 fn pairs(dir: &str) -> Vec<PairSources> {
@@ -140,8 +149,11 @@ fn a_vulkan_compile_error_reads_the_same_from_both() {
 
 #[test]
 fn the_worker_validates_spirv_as_spirv_val_does() {
-    if !serve::AVAILABLE || spirv_val::validate_with(Backend::Validator, &[]).is_err() {
-        eprintln!("note: no worker or no spirv-val; validation comparison skipped");
+    if !worker_built() {
+        return;
+    }
+    if spirv_val::validate_with(Backend::Validator, &[]).is_err() {
+        skip::missing("spirv-val", "tools/setup installs spirv-tools");
         return;
     }
     let pool = WorkerPool::new(SHADELAB, 2, LIMIT);
@@ -181,7 +193,7 @@ fn the_worker_validates_spirv_as_spirv_val_does() {
 
 #[test]
 fn one_worker_serves_every_job_in_turn() {
-    if !serve::AVAILABLE {
+    if !worker_built() {
         return;
     }
     let pool = WorkerPool::new(SHADELAB, 2, LIMIT);
@@ -231,7 +243,7 @@ const FRAGMENT: &[u8] = b"#version 150\nout vec4 o;\nvoid main() { o = vec4(1.0)
 
 #[test]
 fn a_worker_that_crashes_mid_job_fails_that_job_and_the_next_gets_a_fresh_one() {
-    if !serve::AVAILABLE {
+    if !worker_built() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
@@ -356,7 +368,7 @@ fn wait_for_exit(pid: &str) {
 
 #[test]
 fn a_worker_that_exits_when_idle_is_replaced_not_handed_a_job() {
-    if !serve::AVAILABLE {
+    if !worker_built() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();

@@ -2,6 +2,8 @@
 //! test starts its own Xvfb and runs the `shadelab view` binary with a script.
 //! Without Xvfb the tests say so and skip.
 
+mod skip;
+
 use std::io::{BufRead, BufReader};
 use std::path::Path;
 use std::process::{Child, Command, Output, Stdio};
@@ -22,7 +24,7 @@ impl Xvfb {
             .map(|o| o.status.success())
             .unwrap_or(false);
         if !found {
-            eprintln!("SKIPPED: Xvfb is not installed (tools/setup installs the xvfb package)");
+            skip::missing("Xvfb", "tools/setup installs the xvfb package");
             return None;
         }
         // -displayfd: the server picks a free display and writes its number.

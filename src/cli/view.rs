@@ -110,6 +110,9 @@ impl ViewArgs {
         }
         let pair = viewer::resolve_pair(&self.shader_dir, &self.shader)
             .map_err(|e| UsageError(e.to_string()))?;
+        // Before a window opens: a model or normal map that is not there.
+        shadelab::model::check_name(&self.model)?;
+        shadelab::texture::check_name(&self.normal_map)?;
         let mut camera = shadelab::camera::OrbitCamera::default();
         if let Some([azimuth, elevation, distance]) = self.camera {
             let (lo, hi) = viewer::DISTANCE_RANGE;

@@ -17,7 +17,7 @@ mod obj;
 pub use normals::smooth_normals;
 
 use std::fmt;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use bytemuck::{Pod, Zeroable};
 use glam::{DMat4, DVec3};
@@ -321,6 +321,21 @@ pub fn load(name_or_path: &str, opts: &ModelOptions) -> Result<Mesh, ModelError>
     load_with_warnings(name_or_path, opts).map(|loaded| loaded.mesh)
 }
 
+/// The error [`load`] gives for a name that is neither a built-in nor an
+/// existing file, found without loading anything (the viewer checks its model
+/// before it opens a window).
+pub fn check_name(name_or_path: &str) -> Result<(), ModelError> {
+    let builtin = BUILTIN_MODELS.contains(&name_or_path) || ["bunny", "teapot"].contains(&name_or_path);
+    if builtin || Path::new(name_or_path).exists() {
+        return Ok(());
+    }
+    Err(ModelError::NotFound {
+        name: name_or_path.to_string(),
+        path: PathBuf::from(name_or_path),
+        suggestion: builtin::closest(name_or_path),
+    })
+}
+
 /// Like [`load`], also returning the warnings.
 pub fn load_with_warnings(
     name_or_path: &str,
@@ -329,14 +344,8 @@ pub fn load_with_warnings(
     if let Some(loaded) = builtin::load(name_or_path, opts)? {
         return Ok(loaded);
     }
+    check_name(name_or_path)?;
     let path = PathBuf::from(name_or_path);
-    if !path.exists() {
-        return Err(ModelError::NotFound {
-            name: name_or_path.to_string(),
-            path,
-            suggestion: builtin::closest(name_or_path),
-        });
-    }
     let mut loaded = obj::load_file(&path, opts)?;
     let triangles = loaded.mesh.triangle_count();
     if triangles > 0 && loaded.mesh.zero_area_triangles() == triangles {
