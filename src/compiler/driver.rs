@@ -5,7 +5,7 @@
 //! original, and glslang's verdict on the original (started in parallel by the
 //! caller). Out: per stage the kept SPIR-V and its reflection, which compiler it
 //! came from and why, and the diagnostics on the student's files. The rules
-//! (issue 2, section 4):
+//! are:
 //! - glslang rejects the GLSL 1.50 original: an error, on the student's lines.
 //! - naga and glslang both accept the adapted text: naga's SPIR-V is kept.
 //! - naga rejects or panics, glslang accepts: a warning naming the naga

@@ -252,21 +252,44 @@ pub struct Parameter {
     pub ty: GlslType,
     /// Scalar components, column-major, as the runner fills them.
     pub value: Vec<f64>,
+    /// How far one `[` or `]` moves a float component: fixed for the
+    /// parameter, so the two keys undo each other and values pass through 0.
+    pub increment: f64,
 }
 
 impl Parameter {
-    /// One `]` (+1) or `[` (-1) step: floats move by a tenth of their size (0.1
-    /// from zero), so a specular exponent of 64 and a roughness of 0.3 both move
-    /// in useful steps; integers move by one; bools toggle.
+    /// A parameter starting at `value`, stepped by about a tenth of its largest
+    /// component, rounded to 1, 2 or 5 times a power of ten (0.1 from zero):
+    /// a specular exponent of 64 moves by 5, a roughness of 0.3 by 0.02.
+    pub fn new(name: &str, ty: GlslType, value: Vec<f64>) -> Parameter {
+        let size = value.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        Parameter {
+            name: name.to_string(),
+            ty,
+            increment: nice_increment(size / 10.0),
+            value,
+        }
+    }
+
+    /// One `]` (+1) or `[` (-1) step: floats move by the fixed increment,
+    /// integers move by one, bools toggle.
     pub fn step(&mut self, dir: i32) {
         let dir = dir.signum() as f64;
         let kind = self.ty.scalar_kind();
+        let inc = self.increment;
         for v in &mut self.value {
             *v = match kind {
                 ScalarKind::Float => {
-                    let size = v.abs();
-                    let delta = if size < 1e-6 { 0.1 } else { size * 0.1 };
-                    *v + dir * delta
+                    // A value on the grid of multiples stays exactly on it, so
+                    // no drift accumulates and zero is reached exactly (`+ 0.0`
+                    // turns -0 into 0); one off the grid moves by `inc`.
+                    let next = *v + dir * inc;
+                    let k = (next / inc).round();
+                    if (next / inc - k).abs() < 1e-6 {
+                        k * inc + 0.0
+                    } else {
+                        next
+                    }
                 }
                 ScalarKind::Int => *v + dir,
                 ScalarKind::UInt => (*v + dir).max(0.0),
@@ -295,6 +318,23 @@ impl Parameter {
             format!("{} = ({})", self.name, parts.join(", "))
         }
     }
+}
+
+/// 1, 2 or 5 times a power of ten, the nearest at or below `x`; 0.1 for 0.
+fn nice_increment(x: f64) -> f64 {
+    if !(x.is_finite() && x > 1e-9) {
+        return 0.1;
+    }
+    let decade = 10f64.powf(x.log10().floor());
+    let m = x / decade;
+    let nice = if m >= 5.0 {
+        5.0
+    } else if m >= 2.0 {
+        2.0
+    } else {
+        1.0
+    };
+    nice * decade
 }
 
 /// What the window must do after the state took an action.
@@ -442,11 +482,7 @@ impl ViewerState {
                     Some(v) if v.len() == n => v.clone(),
                     _ => m.default.clone().unwrap_or_else(|| vec![0.0; n]),
                 };
-                Parameter {
-                    name: m.name.clone(),
-                    ty: m.ty,
-                    value,
-                }
+                Parameter::new(&m.name, m.ty, value)
             })
             .collect();
         self.picked =
@@ -816,33 +852,48 @@ mod tests {
 
     #[test]
     fn parameter_steps_suit_their_type() {
-        let mut p = Parameter {
-            name: "m".into(),
-            ty: GlslType::Float,
-            value: vec![0.0],
-        };
+        let mut p = Parameter::new("m", GlslType::Float, vec![0.0]);
         p.step(1);
         assert!((p.value[0] - 0.1).abs() < 1e-12);
-        p.value = vec![-2.0];
-        p.step(1);
+        let mut neg = Parameter::new("k", GlslType::Float, vec![-2.0]);
+        neg.step(1);
         assert!(
-            (p.value[0] + 1.8).abs() < 1e-12,
-            "raising a negative goes up"
+            (neg.value[0] + 1.8).abs() < 1e-12,
+            "raising a negative goes up: {:?}",
+            neg.value
         );
-        let mut u = Parameter {
-            name: "n".into(),
-            ty: GlslType::UInt,
-            value: vec![0.0],
-        };
+        let mut u = Parameter::new("n", GlslType::UInt, vec![0.0]);
         u.step(-1);
         assert_eq!(u.value, vec![0.0]);
-        let mut b = Parameter {
-            name: "on".into(),
-            ty: GlslType::Bool,
-            value: vec![1.0],
-        };
+        let mut b = Parameter::new("on", GlslType::Bool, vec![1.0]);
         b.step(1);
         assert_eq!(b.display(), "on = false");
+    }
+
+    #[test]
+    fn the_step_keys_undo_each_other_and_pass_through_zero() {
+        let mut p = Parameter::new("rho", GlslType::Float, vec![0.8]);
+        assert!((p.increment - 0.05).abs() < 1e-12, "{}", p.increment);
+        let start = p.value.clone();
+        p.step(1);
+        p.step(-1);
+        assert_eq!(p.value, start, "] then [ is where it started");
+        let mut off = Parameter::new("x", GlslType::Float, vec![0.37]);
+        off.step(1);
+        off.step(-1);
+        assert!((off.value[0] - 0.37).abs() < 1e-12, "{:?}", off.value);
+        let mut q = Parameter::new("a", GlslType::Float, vec![0.1]);
+        q.step(-1);
+        assert_eq!(q.value, vec![0.09]);
+        for _ in 0..9 {
+            q.step(-1);
+        }
+        assert_eq!(q.value, vec![0.0]);
+        assert_eq!(q.display(), "a = 0", "never -0");
+        q.step(-1);
+        assert!(q.value[0] < 0.0, "through zero: {:?}", q.value);
+        let shiny = Parameter::new("shininess", GlslType::Float, vec![64.0]);
+        assert_eq!(shiny.increment, 5.0);
     }
 
     #[test]

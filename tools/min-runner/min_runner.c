@@ -1,6 +1,6 @@
 /*
- * min_runner: the minimal C Vulkan runner that issue 3's benchmark targets are
- * measured against (tools/bench-render builds and runs it beside shadelab).
+ * min_runner: the minimal C Vulkan runner that the runner's benchmark targets
+ * are measured against (tools/bench-render builds and runs it beside shadelab).
  *
  * It draws one precompiled SPIR-V pair (the Phong_b.vert.spv / Phong_b.frag.spv
  * that `shadelab build glsl/vsPhong_b.txt --out DIR` writes) on an OBJ model into
