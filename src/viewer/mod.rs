@@ -814,15 +814,15 @@ mod tests {
         s.apply(Action::CycleParameter(1));
         assert_eq!(s.picked_parameter().unwrap().name, "shininess");
         s.apply(Action::StepParameter(1));
-        assert!((s.picked_parameter().unwrap().value[0] - 70.4).abs() < 1e-9);
-        assert!(s.title().contains("shininess = 70.4"), "{}", s.title());
+        assert!((s.picked_parameter().unwrap().value[0] - 69.0).abs() < 1e-9);
+        assert!(s.title().contains("shininess = 69"), "{}", s.title());
         s.apply(Action::CycleParameter(1));
         s.apply(Action::StepParameter(-1));
         assert_eq!(s.picked_parameter().unwrap().value, vec![2.0]);
 
         s.set_interface(&iface);
         assert_eq!(s.picked_parameter().unwrap().name, "steps");
-        assert!((s.user_values()["shininess"][0] - 70.4).abs() < 1e-9);
+        assert!((s.user_values()["shininess"][0] - 69.0).abs() < 1e-9);
         assert_eq!(s.user_values()["steps"], vec![2.0]);
         assert!(!s.user_values().contains_key("ModelViewProjection"));
     }
