@@ -350,25 +350,103 @@ fn no_second_opinion(err: &ToolError, file: &std::path::Path, required: bool) ->
     })
 }
 
+/// Errors and warnings found on the way to a verdict.
+#[derive(Default)]
+struct Findings {
+    errors: Vec<Diagnostic>,
+    warnings: Vec<Diagnostic>,
+}
+
+impl Findings {
+    fn push(&mut self, d: Diagnostic) {
+        if d.is_error() {
+            self.errors.push(d);
+        } else {
+            self.warnings.push(d);
+        }
+    }
+
+    /// The errors, then the warnings, for a verdict that failed.
+    fn failed(mut self) -> Vec<Diagnostic> {
+        self.errors.extend(self.warnings);
+        self.errors
+    }
+}
+
+/// SPIR-V of every stage from one compiler.
+type Words = Vec<Vec<u32>>;
+
 /// Runs naga and (when asked) glslang on the adapted stages, checks every output
 /// with spirv-val, reflects the kept SPIR-V and decides. `original` waits for
 /// glslang's verdict on the original text (`None` when glslang was not asked);
 /// it is called only once naga and glslang have compiled the adapted text, so
-/// that all three run at the same time.
+/// that all three run at the same time. One function per rule below.
 pub fn decide(
     jobs: &[StageJob],
     original: impl FnOnce() -> Option<Result<OriginalVerdict, ToolError>>,
     opts: &CompileOptions,
     timings: &mut CompileTimings,
 ) -> Result<Verdict, Vec<Diagnostic>> {
-    let first_file = &jobs[0].original.path;
-    let mut warnings: Vec<Diagnostic> = Vec::new();
-    let mut errors: Vec<Diagnostic> = Vec::new();
+    let mut found = Findings::default();
+    let (naga_out, glslang_out) = compile_adapted(jobs, opts, timings);
     let originals: Vec<&ShaderSource> = jobs.iter().map(|j| j.original).collect();
+    let glslang_missing = judge_original(original(), &originals, opts, &mut found)?;
+    let glslang_words = glslang_spirv(jobs, &glslang_out, glslang_missing, opts, &mut found);
+    let naga_words: Option<Words> = naga_out.iter().map(|r| r.as_ref().ok().cloned()).collect();
+
+    let (compiler, kept, fallback_reason) = match choose(
+        jobs,
+        opts,
+        &naga_out,
+        naga_words,
+        glslang_words.clone(),
+        &glslang_out,
+        &mut found,
+    ) {
+        Some(choice) => choice,
+        // As before any SPIR-V was kept: the errors alone.
+        None => return Err(found.errors),
+    };
+    let t = Instant::now();
+    let other = match compiler {
+        CompilerKind::Naga => glslang_words.as_ref(),
+        CompilerKind::Glslang => None,
+    };
+    validate(jobs, compiler, &kept, other, &mut found);
+    timings.spirv_val = t.elapsed();
+    let t = Instant::now();
+    let stages = reflect_kept(jobs, &kept, &mut found);
+    if compiler == CompilerKind::Naga {
+        if let Some(g) = &glslang_words {
+            compare_reflections(jobs, &stages, g, &mut found);
+        }
+    }
+    timings.reflect = t.elapsed();
+
+    if found.errors.is_empty() {
+        Ok(Verdict {
+            compiler,
+            fallback_reason,
+            stages,
+            warnings: found.warnings,
+        })
+    } else {
+        Err(found.failed())
+    }
+}
+
+/// naga on this thread and glslang on the adapted text in its own process, at
+/// the same time.
+fn compile_adapted(
+    jobs: &[StageJob],
+    opts: &CompileOptions,
+    timings: &mut CompileTimings,
+) -> (
+    Vec<Result<Vec<u32>, NagaError>>,
+    Option<Result<AdaptedOutput, ToolError>>,
+) {
     let want_glslang =
         opts.glslang || opts.require_glslang || opts.force == Some(CompilerKind::Glslang);
-
-    // glslang on the adapted text runs in its own process while naga runs here.
     let (naga_out, glslang_out) = std::thread::scope(|s| {
         let glslang_thread = want_glslang.then(|| {
             s.spawn(|| {
@@ -397,33 +475,46 @@ pub fn decide(
         });
         (naga_out, glslang_out)
     });
-    let glslang_out: Option<Result<AdaptedOutput, ToolError>> = glslang_out.map(|(out, took)| {
+    let glslang_out = glslang_out.map(|(out, took)| {
         timings.glslang_adapted = took;
         out
     });
+    (naga_out, glslang_out)
+}
 
-    // The original check. Its warnings on an accepted original are deprecations
-    // the adapter reports too, in its own words; only its errors count.
-    let mut glslang_missing = false;
-    match original() {
+/// Rule: glslang rejects the GLSL 1.50 original: an error, on the student's
+/// lines (its warnings on an accepted original are deprecations the adapter
+/// reports too, in its own words). glslang missing, crashing or hanging: "no
+/// second opinion". Returns whether glslang was missing.
+fn judge_original(
+    verdict: Option<Result<OriginalVerdict, ToolError>>,
+    originals: &[&ShaderSource],
+    opts: &CompileOptions,
+    found: &mut Findings,
+) -> Result<bool, Vec<Diagnostic>> {
+    match verdict {
         Some(Ok(verdict)) if !verdict.accepted => {
-            return Err(original_messages(&verdict.messages, &originals));
+            Err(original_messages(&verdict.messages, originals))
         }
-        Some(Ok(_)) => {}
         Some(Err(err)) => {
-            glslang_missing = true;
-            let d = no_second_opinion(&err, first_file, opts.require_glslang);
-            if d.is_error() {
-                errors.push(d);
-            } else {
-                warnings.push(d);
-            }
+            found.push(no_second_opinion(&err, &originals[0].path, opts.require_glslang));
+            Ok(true)
         }
-        None => {}
+        Some(Ok(_)) | None => Ok(false),
     }
+}
 
-    // glslang's SPIR-V per stage, if it produced all of them.
-    let glslang_words: Option<Vec<Vec<u32>>> = match &glslang_out {
+/// glslang's SPIR-V per stage, if it produced all of them; a glslang that
+/// failed to run here (and was not already reported missing) is "no second
+/// opinion".
+fn glslang_spirv(
+    jobs: &[StageJob],
+    out: &Option<Result<AdaptedOutput, ToolError>>,
+    already_missing: bool,
+    opts: &CompileOptions,
+    found: &mut Findings,
+) -> Option<Words> {
+    match out {
         Some(Ok(out)) => jobs
             .iter()
             .map(|j| match j.original.stage {
@@ -432,50 +523,64 @@ pub fn decide(
             })
             .collect(),
         Some(Err(err)) => {
-            if !glslang_missing {
-                let d = no_second_opinion(err, first_file, opts.require_glslang);
-                if d.is_error() {
-                    errors.push(d);
-                } else {
-                    warnings.push(d);
-                }
+            if !already_missing {
+                let file = &jobs[0].original.path;
+                found.push(no_second_opinion(err, file, opts.require_glslang));
             }
             None
         }
         None => None,
-    };
-    let glslang_errors = || match &glslang_out {
+    }
+}
+
+/// Rule: which compiler's SPIR-V is kept. Forced: that one or fail. Else
+/// naga's when naga compiled every stage; glslang's, with a warning naming
+/// naga's limitation, when naga failed and glslang did not; both failing is an
+/// error with both compilers' messages. `None` when nothing is kept (the
+/// errors are in `found`).
+fn choose(
+    jobs: &[StageJob],
+    opts: &CompileOptions,
+    naga_out: &[Result<Vec<u32>, NagaError>],
+    naga_words: Option<Words>,
+    glslang_words: Option<Words>,
+    glslang_out: &Option<Result<AdaptedOutput, ToolError>>,
+    found: &mut Findings,
+) -> Option<(CompilerKind, Words, Option<String>)> {
+    let first_file = &jobs[0].original.path;
+    let glslang_errors = || match glslang_out {
         Some(Ok(out)) => adapted_messages(&out.messages, jobs),
         _ => Vec::new(),
     };
-    let naga_words: Option<Vec<Vec<u32>>> =
-        naga_out.iter().map(|r| r.as_ref().ok().cloned()).collect();
-    let naga_failures = || -> Vec<Diagnostic> {
+    let naga_failures = |severity| -> Vec<Diagnostic> {
         jobs.iter()
-            .zip(&naga_out)
+            .zip(naga_out)
             .filter_map(|(j, r)| r.as_ref().err().map(|e| (j, e)))
-            .flat_map(|(j, e)| naga_diagnostic(e, j, Severity::Error))
+            .flat_map(|(j, e)| naga_diagnostic(e, j, severity))
             .collect()
     };
-
-    let (compiler, kept, fallback_reason) = match (opts.force, naga_words, glslang_words.clone()) {
-        (Some(CompilerKind::Glslang), _, Some(g)) => (
+    match (opts.force, naga_words, glslang_words) {
+        (Some(CompilerKind::Glslang), _, Some(g)) => Some((
             CompilerKind::Glslang,
             g,
             Some("glslang's SPIR-V was asked for".to_string()),
-        ),
+        )),
         (Some(CompilerKind::Glslang), _, None) => {
             let mut e = glslang_errors();
             if e.is_empty() {
-                e.push(Diagnostic::error(Origin::Glslang, first_file, "glslang's SPIR-V was asked for, but glslang produced none"));
+                e.push(Diagnostic::error(
+                    Origin::Glslang,
+                    first_file,
+                    "glslang's SPIR-V was asked for, but glslang produced none",
+                ));
             }
-            errors.extend(e);
-            return Err(errors);
+            found.errors.extend(e);
+            None
         }
-        (_, Some(n), _) => (CompilerKind::Naga, n, None),
+        (_, Some(n), _) => Some((CompilerKind::Naga, n, None)),
         (Some(CompilerKind::Naga), None, _) => {
-            errors.extend(naga_failures());
-            return Err(errors);
+            found.errors.extend(naga_failures(Severity::Error));
+            None
         }
         (None, None, Some(g)) => {
             let reason = naga_out
@@ -483,38 +588,38 @@ pub fn decide(
                 .find_map(|r| r.as_ref().err())
                 .map(|err| format!("naga cannot compile this shader: {err}"))
                 .unwrap_or_else(|| "naga cannot compile this shader".to_string());
-            for mut d in jobs
-                .iter()
-                .zip(&naga_out)
-                .filter_map(|(j, r)| r.as_ref().err().map(|e| (j, e)))
-                .flat_map(|(j, e)| naga_diagnostic(e, j, Severity::Warning))
-            {
+            for mut d in naga_failures(Severity::Warning) {
                 d.message = format!(
                     "naga limitation, glslang's SPIR-V is used instead: {}",
                     d.message
                 );
-                warnings.push(d);
+                found.warnings.push(d);
             }
-            (CompilerKind::Glslang, g, Some(reason))
+            Some((CompilerKind::Glslang, g, Some(reason)))
         }
         (None, None, None) => {
-            errors.extend(naga_failures());
-            errors.extend(glslang_errors());
-            return Err(errors);
+            found.errors.extend(naga_failures(Severity::Error));
+            found.errors.extend(glslang_errors());
+            None
         }
-    };
+    }
+}
 
-    // spirv-val on every output, in parallel; the kept one must pass.
-    let t = Instant::now();
+/// Rule: spirv-val checks every SPIR-V produced, in parallel; the kept one
+/// must pass, the other compiler's failing is a warning. spirv-val missing is
+/// one warning.
+fn validate(
+    jobs: &[StageJob],
+    compiler: CompilerKind,
+    kept: &Words,
+    other: Option<&Words>,
+    found: &mut Findings,
+) {
     let mut to_validate: Vec<(usize, bool, &[u32])> = kept
         .iter()
         .enumerate()
         .map(|(i, w)| (i, true, w.as_slice()))
         .collect();
-    let other: Option<&Vec<Vec<u32>>> = match compiler {
-        CompilerKind::Naga => glslang_words.as_ref(),
-        CompilerKind::Glslang => None,
-    };
     if let Some(other) = other {
         to_validate.extend(
             other
@@ -539,7 +644,6 @@ pub fn decide(
             .map(|(i, k, h)| (i, k, h.join().ok()))
             .collect()
     });
-    timings.spirv_val = t.elapsed();
     let mut val_missing = false;
     for (i, is_kept, result) in results {
         let job = &jobs[i];
@@ -551,44 +655,43 @@ pub fn decide(
         match result {
             Some(Ok(Ok(()))) => {}
             Some(Ok(Err(message))) => {
-                let d = Diagnostic::new(
-                    if is_kept {
-                        Severity::Error
-                    } else {
-                        Severity::Warning
-                    },
-                    Origin::SpirvVal,
-                    &job.original.path,
-                    format!("{}'s SPIR-V for this stage is invalid", compiler_name(who)),
-                )
-                .with_note(message);
-                if is_kept {
-                    errors.push(d);
+                let severity = if is_kept {
+                    Severity::Error
                 } else {
-                    warnings.push(d);
-                }
+                    Severity::Warning
+                };
+                found.push(
+                    Diagnostic::new(
+                        severity,
+                        Origin::SpirvVal,
+                        &job.original.path,
+                        format!("{}'s SPIR-V for this stage is invalid", compiler_name(who)),
+                    )
+                    .with_note(message),
+                );
             }
             Some(Err(err)) if !val_missing => {
                 val_missing = true;
-                warnings.push(Diagnostic::warning(
+                found.warnings.push(Diagnostic::warning(
                     Origin::SpirvVal,
                     &job.original.path,
                     format!("{NOT_VALIDATED}{err}"),
                 ));
             }
-            Some(Err(_)) => {}
-            None => {}
+            Some(Err(_)) | None => {}
         }
     }
+}
 
-    // Reflection of the kept SPIR-V, compared with the other compiler's.
-    let t = Instant::now();
+/// Rule: the kept SPIR-V is reflected, and must have the interface the adapter
+/// declared.
+fn reflect_kept(jobs: &[StageJob], kept: &Words, found: &mut Findings) -> Vec<KeptStage> {
     let mut stages = Vec::new();
-    for (job, words) in jobs.iter().zip(&kept) {
+    for (job, words) in jobs.iter().zip(kept) {
         match reflect::reflect(words, job.original.stage) {
             Ok(reflection) => {
                 for problem in reflect::check_declared(&job.declared, &reflection) {
-                    errors.push(Diagnostic::error(
+                    found.errors.push(Diagnostic::error(
                         Origin::Link,
                         &job.original.path,
                         format!("the compiled interface differs from the declared one: {problem}"),
@@ -600,38 +703,29 @@ pub fn decide(
                     reflection,
                 });
             }
-            Err(e) => errors.push(Diagnostic::error(
+            Err(e) => found.errors.push(Diagnostic::error(
                 Origin::Link,
                 &job.original.path,
                 e.to_string(),
             )),
         }
     }
-    if let (CompilerKind::Naga, Some(g)) = (compiler, &glslang_words) {
-        for ((job, kept_stage), words) in jobs.iter().zip(&stages).zip(g) {
-            if let Ok(theirs) = reflect::reflect(words, job.original.stage) {
-                for problem in reflect::compare(&kept_stage.reflection, &theirs) {
-                    warnings.push(Diagnostic::warning(
-                        Origin::Link,
-                        &job.original.path,
-                        format!("naga's and glslang's SPIR-V disagree ({problem}); naga's is used"),
-                    ));
-                }
+    stages
+}
+
+/// Rule: when naga's SPIR-V is kept, glslang's reflection is compared with it
+/// and a disagreement is a warning.
+fn compare_reflections(jobs: &[StageJob], stages: &[KeptStage], glslang: &Words, found: &mut Findings) {
+    for ((job, kept_stage), words) in jobs.iter().zip(stages).zip(glslang) {
+        if let Ok(theirs) = reflect::reflect(words, job.original.stage) {
+            for problem in reflect::compare(&kept_stage.reflection, &theirs) {
+                found.warnings.push(Diagnostic::warning(
+                    Origin::Link,
+                    &job.original.path,
+                    format!("naga's and glslang's SPIR-V disagree ({problem}); naga's is used"),
+                ));
             }
         }
-    }
-    timings.reflect = t.elapsed();
-
-    if errors.is_empty() {
-        Ok(Verdict {
-            compiler,
-            fallback_reason,
-            stages,
-            warnings,
-        })
-    } else {
-        errors.extend(warnings);
-        Err(errors)
     }
 }
 
