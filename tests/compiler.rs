@@ -285,3 +285,47 @@ fn a_cached_compile_returns_the_same_pair_without_compiling() {
     changed.fragment.bytes.extend_from_slice(b"// edited\n");
     assert!(!compile_pair(&changed, &o).unwrap().from_cache);
 }
+
+#[test]
+fn a_pair_drawn_early_is_the_pair_the_finished_compile_keeps() {
+    if !glslang_present() {
+        return;
+    }
+    let broken = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/broken");
+    let mut pairs = repo_pairs();
+    pairs.extend(discover(&[broken]).unwrap().into_iter().filter_map(|u| match u {
+        CheckUnit::Pair(p) => Some(p),
+        CheckUnit::Single { .. } => None,
+    }));
+    let options = CompileOptions {
+        require_glslang: false,
+        ..opts(None)
+    };
+    let mut drawn_early = 0;
+    for pair in &pairs {
+        let whole = shadelab::compiler::compile_pair(pair, &options);
+        let early = shadelab::compiler::compile_pair_early(pair, &options);
+        match (whole, early) {
+            (Ok(whole), Ok(early)) => {
+                let early_pair = early.pair.clone();
+                let finished = early.finish().expect("a drawable pair finishes");
+                assert_eq!(early_pair.vertex_spv, whole.pair.vertex_spv, "{}", pair.name);
+                assert_eq!(early_pair.fragment_spv, whole.pair.fragment_spv, "{}", pair.name);
+                assert_eq!(early_pair.interface, whole.pair.interface, "{}", pair.name);
+                assert_eq!(finished.pair.interface, whole.pair.interface, "{}", pair.name);
+                assert_eq!(finished.warnings, whole.warnings, "{}", pair.name);
+                drawn_early += 1;
+            }
+            (Err(whole), Err(early)) => {
+                assert_eq!(early.diagnostics, whole.diagnostics, "{}", pair.name);
+            }
+            (w, e) => panic!(
+                "{}: compile_pair {} but compile_pair_early {}",
+                pair.name,
+                if w.is_ok() { "succeeded" } else { "failed" },
+                if e.is_ok() { "succeeded" } else { "failed" }
+            ),
+        }
+    }
+    assert!(drawn_early >= 9, "every pair in glsl/ compiles: {drawn_early}");
+}

@@ -18,7 +18,10 @@ use clap::Args;
 use serde::Serialize;
 use shadelab::camera::{Light, OrbitCamera};
 use shadelab::compiler::discover::find_pair;
-use shadelab::compiler::{compile_pair, CompileFailure, Compiled, CompilerKind, PairSources};
+use shadelab::compiler::{
+    compile_pair, compile_pair_early, CompileFailure, Compiled, CompilerKind, EarlyCompile,
+    PairSources,
+};
 use shadelab::interface::NORMAL_MAP;
 use shadelab::model::{self, Mesh, ModelOptions};
 use shadelab::render::{
@@ -30,7 +33,7 @@ use shadelab::texture::NormalMap;
 use shadelab::{exit, texture, UsageError};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use super::args::{
     parameters, parse_msaa, parse_set, parse_size, parse_vec3, CompileFlags, DeviceFlags,
@@ -267,14 +270,20 @@ impl RenderArgs {
         Ok(Renderer::new(self.device.renderer_options())?)
     }
 
-    /// Compiles the pair and starts Vulkan at the same time: on a cold cache
-    /// glslang's check and naga take about as long as the instance and device.
+    /// Compiles the pair and starts Vulkan at the same time, and returns as
+    /// soon as the pair can be drawn (`compiler::compile_pair_early`): on a
+    /// cold cache glslang's compile of the adapted text finishes while the
+    /// picture is drawn. Also returns how long the compile kept the draw
+    /// waiting.
     fn compile_and_start(
         &self,
         sources: &PairSources,
-    ) -> anyhow::Result<(Compiled, Renderer)> {
+    ) -> anyhow::Result<(EarlyCompile, Duration, Renderer)> {
         let (compiled, renderer) = std::thread::scope(|s| {
-            let compiling = s.spawn(|| self.compile(sources));
+            let compiling = s.spawn(|| {
+                let t = Instant::now();
+                compile_pair_early(sources, &self.compile.options(false)).map(|e| (e, t.elapsed()))
+            });
             let renderer = self.renderer();
             let compiled = compiling
                 .join()
@@ -283,8 +292,8 @@ impl RenderArgs {
         });
         // The student's mistake first: a pair that does not compile is reported
         // as such even on a machine without Vulkan.
-        let compiled = compiled??;
-        Ok((compiled, renderer?))
+        let (early, waited) = compiled??;
+        Ok((early, waited, renderer?))
     }
 }
 
@@ -331,9 +340,10 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
 
     let sources = args.sources(&shader)?;
     args.check_outputs(&sources)?;
-    let (compiled, mut renderer) = args.compile_and_start(&sources)?;
-    let compile_ms = compiled.timings.total.as_secs_f64() * 1e3;
-    let pair = compiled.pair;
+    let (early, waited, mut renderer) = args.compile_and_start(&sources)?;
+    let compile_ms = waited.as_secs_f64() * 1e3;
+    let from_cache = early.from_cache();
+    let pair = &early.pair;
 
     let samples_normal_map = pair.interface.textures.iter().any(|t| t.name == NORMAL_MAP);
     if normal_map.is_some() && !samples_normal_map && args.verbose {
@@ -346,8 +356,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     if args.verbose {
         eprintln!("device: {}", renderer.device_choice());
     }
-    let out = renderer
-        .render(&pair, &mesh, normal_map.as_ref(), &settings)?;
+    let out = renderer.render(pair, &mesh, normal_map.as_ref(), &settings)?;
     let messages = renderer.validation_messages();
     let startup_ms = renderer.startup().as_secs_f64() * 1e3;
     let device = renderer.device_name().to_string();
@@ -365,6 +374,13 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     if let Some(exr) = &args.float {
         out.write_exr(exr)?;
     }
+    // The rest of the verdict: its warnings, and the cache entry. What is
+    // drawn is what it keeps, so only warnings can come of it.
+    let compiled = early.finish()?;
+    if !args.json {
+        eprint!("{}", compiled.warnings_report());
+    }
+    let pair = &compiled.pair;
     let process_ms = started.elapsed().as_secs_f64() * 1e3;
 
     if args.json {
@@ -379,7 +395,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
             device: &device,
             compiler: pair.interface.compiler,
             compile_ms,
-            compile_cached: compiled.from_cache,
+            compile_cached: from_cache,
             startup_ms,
             timings: &out.timings,
             process_ms,
@@ -401,7 +417,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         println!(
             "compile {compile_ms:.1} ms{}, vulkan start {startup_ms:.1} ms, pipeline {:.1} ms, \
              draw {} (GPU), readback {:.1} ms, total {process_ms:.1} ms",
-            if compiled.from_cache { " (cached)" } else { "" },
+            if from_cache { " (cached)" } else { "" },
             t.pipeline_ms,
             t.gpu_draw_ms
                 .map(|d| format!("{d:.2} ms"))

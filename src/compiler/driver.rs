@@ -20,8 +20,8 @@ use std::time::Instant;
 
 use super::diagnostic::{line_span, Diagnostic, Label, Origin, Severity, SourceTexts};
 use super::external::ToolError;
-use super::glslang::{self, AdaptedOutput, GlslangMessage, OriginalVerdict};
-use super::naga_path::{self, NagaError};
+use super::glslang::{AdaptedOutput, GlslangMessage, OriginalVerdict};
+use super::naga_path::NagaError;
 use super::reflect::{self, DeclaredStage, StageReflection};
 use super::{CompileOptions, CompileTimings, CompilerKind, ShaderSource, Stage};
 
@@ -376,31 +376,41 @@ impl Findings {
 /// SPIR-V of every stage from one compiler.
 type Words = Vec<Vec<u32>>;
 
-/// Runs naga and (when asked) glslang on the adapted stages, checks every output
-/// with spirv-val, reflects the kept SPIR-V and decides. `original` waits for
-/// glslang's verdict on the original text (`None` when glslang was not asked);
-/// it is called only once naga and glslang have compiled the adapted text, so
-/// that all three run at the same time. One function per rule below.
+/// What the compilers made of the stages. The caller (`pipeline`) runs them at
+/// the same time: glslang on the original and on the adapted text in worker
+/// processes, naga on its own thread.
+pub struct Outputs {
+    /// naga's SPIR-V or error, per stage.
+    pub naga: Vec<Result<Vec<u32>, NagaError>>,
+    /// glslang on the adapted text; `None` when glslang was not asked.
+    pub glslang: Option<Result<AdaptedOutput, ToolError>>,
+    /// glslang's verdict on the original text; `None` when it was not asked.
+    pub original: Option<Result<OriginalVerdict, ToolError>>,
+}
+
+/// Checks every output with spirv-val, reflects the kept SPIR-V and decides,
+/// one function per rule below.
 pub fn decide(
     jobs: &[StageJob],
-    original: impl FnOnce() -> Option<Result<OriginalVerdict, ToolError>>,
+    outputs: &Outputs,
     opts: &CompileOptions,
     timings: &mut CompileTimings,
 ) -> Result<Verdict, Vec<Diagnostic>> {
     let mut found = Findings::default();
-    let (naga_out, glslang_out) = compile_adapted(jobs, opts, timings);
     let originals: Vec<&ShaderSource> = jobs.iter().map(|j| j.original).collect();
-    let glslang_missing = judge_original(original(), &originals, opts, &mut found)?;
-    let glslang_words = glslang_spirv(jobs, &glslang_out, glslang_missing, opts, &mut found);
+    let glslang_missing = judge_original(outputs.original.as_ref(), &originals, opts, &mut found)?;
+    let glslang_out = &outputs.glslang;
+    let glslang_words = glslang_spirv(jobs, glslang_out, glslang_missing, opts, &mut found);
+    let naga_out = &outputs.naga;
     let naga_words: Option<Words> = naga_out.iter().map(|r| r.as_ref().ok().cloned()).collect();
 
     let (compiler, kept, fallback_reason) = match choose(
         jobs,
         opts,
-        &naga_out,
+        naga_out,
         naga_words,
         glslang_words.clone(),
-        &glslang_out,
+        glslang_out,
         &mut found,
     ) {
         Some(choice) => choice,
@@ -435,51 +445,38 @@ pub fn decide(
     }
 }
 
-/// naga on this thread and glslang on the adapted text in its own process, at
-/// the same time.
-fn compile_adapted(
+/// The verdict [`decide`] will reach, known before glslang's compile of the
+/// adapted text is in: naga's SPIR-V, when glslang accepted the original, naga
+/// compiled every stage and its SPIR-V validates and reflects as declared, and
+/// neither glslang's SPIR-V nor its presence is required. glslang's output can
+/// then only add warnings (a disagreement, its own SPIR-V invalid, glslang
+/// missing), so a picture can be drawn while it runs. The warnings are empty
+/// here; [`decide`] gives them.
+pub fn provisional(
     jobs: &[StageJob],
+    naga: &[Result<Vec<u32>, NagaError>],
+    original: Option<&Result<OriginalVerdict, ToolError>>,
     opts: &CompileOptions,
-    timings: &mut CompileTimings,
-) -> (
-    Vec<Result<Vec<u32>, NagaError>>,
-    Option<Result<AdaptedOutput, ToolError>>,
-) {
-    let want_glslang =
-        opts.glslang || opts.require_glslang || opts.force == Some(CompilerKind::Glslang);
-    let (naga_out, glslang_out) = std::thread::scope(|s| {
-        let glslang_thread = want_glslang.then(|| {
-            s.spawn(|| {
-                let t = Instant::now();
-                let stages: Vec<(Stage, &str)> =
-                    jobs.iter().map(|j| (j.original.stage, j.adapted)).collect();
-                (glslang::compile_adapted(&stages), t.elapsed())
-            })
-        });
-        let t = Instant::now();
-        let naga_out: Vec<Result<Vec<u32>, NagaError>> = jobs
-            .iter()
-            .map(|j| naga_path::compile_stage(j.adapted, j.original.stage))
-            .collect();
-        timings.naga = t.elapsed();
-        let glslang_out = glslang_thread.map(|h| {
-            h.join().unwrap_or_else(|_| {
-                (
-                    Err(ToolError::Crashed {
-                        program: glslang::program(),
-                        how: "its runner thread panicked".into(),
-                    }),
-                    Default::default(),
-                )
-            })
-        });
-        (naga_out, glslang_out)
-    });
-    let glslang_out = glslang_out.map(|(out, took)| {
-        timings.glslang_adapted = took;
-        out
-    });
-    (naga_out, glslang_out)
+) -> Option<Verdict> {
+    if opts.force == Some(CompilerKind::Glslang) || opts.require_glslang {
+        return None;
+    }
+    if matches!(original, Some(Ok(v)) if !v.accepted) {
+        return None;
+    }
+    let kept: Words = naga
+        .iter()
+        .map(|r| r.as_ref().ok().cloned())
+        .collect::<Option<_>>()?;
+    let mut found = Findings::default();
+    validate(jobs, CompilerKind::Naga, &kept, None, &mut found);
+    let stages = reflect_kept(jobs, &kept, &mut found);
+    found.errors.is_empty().then_some(Verdict {
+        compiler: CompilerKind::Naga,
+        fallback_reason: None,
+        stages,
+        warnings: Vec::new(),
+    })
 }
 
 /// Rule: glslang rejects the GLSL 1.50 original: an error, on the student's
@@ -487,7 +484,7 @@ fn compile_adapted(
 /// reports too, in its own words). glslang missing, crashing or hanging: "no
 /// second opinion". Returns whether glslang was missing.
 fn judge_original(
-    verdict: Option<Result<OriginalVerdict, ToolError>>,
+    verdict: Option<&Result<OriginalVerdict, ToolError>>,
     originals: &[&ShaderSource],
     opts: &CompileOptions,
     found: &mut Findings,
@@ -497,7 +494,7 @@ fn judge_original(
             Err(original_messages(&verdict.messages, originals))
         }
         Some(Err(err)) => {
-            found.push(no_second_opinion(&err, &originals[0].path, opts.require_glslang));
+            found.push(no_second_opinion(err, &originals[0].path, opts.require_glslang));
             Ok(true)
         }
         Some(Ok(_)) | None => Ok(false),
@@ -748,6 +745,7 @@ pub fn source_texts<'a>(sources: impl IntoIterator<Item = &'a ShaderSource>) -> 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::compiler::{glslang, naga_path};
     use std::path::PathBuf;
 
     /// The adapted text in these tests is written line for line like the
@@ -824,12 +822,17 @@ void main() { S s; one(s.v); o = vec4(c * s.v, 1.0); }
                 declared: DeclaredStage::default(),
             },
         ];
-        Some(decide(
-            &jobs,
-            || Some(original),
-            opts,
-            &mut CompileTimings::default(),
-        ))
+        let stages = [(Stage::Vertex, VS_450), (Stage::Fragment, fs_450)];
+        let want = opts.glslang || opts.force == Some(CompilerKind::Glslang);
+        let outputs = Outputs {
+            naga: stages
+                .iter()
+                .map(|(stage, text)| naga_path::compile_stage(text, *stage))
+                .collect(),
+            glslang: want.then(|| glslang::compile_adapted(&stages)),
+            original: Some(original),
+        };
+        Some(decide(&jobs, &outputs, opts, &mut CompileTimings::default()))
     }
 
     fn with_glslang() -> CompileOptions {

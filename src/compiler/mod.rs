@@ -47,7 +47,7 @@ pub use pair_interface::{
     CompiledPair, FragmentOutput, InputBinding, PairInterface, TextureBinding, UniformBlock,
     UniformMember, UniformSource, VaryingBinding,
 };
-pub use pipeline::{compile_pair, compile_single};
+pub use pipeline::{compile_pair, compile_pair_early, compile_single, EarlyCompile};
 
 /// The two programmable stages the framework uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]

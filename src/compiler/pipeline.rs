@@ -1,24 +1,29 @@
-//! The compile path every command takes: a pair ([`compile_pair`]) or a lone
-//! file ([`compile_single`]) -> cache lookup -> glslang's check of the original
-//! (on its own thread) beside the adapter -> naga and glslang on the adapted
-//! text -> the verdict (`driver`) -> the student's spellings put back -> cache.
+//! The compile path every command takes: a pair ([`compile_pair`],
+//! [`compile_pair_early`]) or a lone file ([`compile_single`]) -> cache lookup
+//! -> glslang's check of the original and glslang's compile of the adapted text
+//! in worker processes, the adapter and naga here, all at the same time -> the
+//! verdict (`driver::decide`) -> the student's spellings put back -> cache.
 //!
 //! In: the sources and [`CompileOptions`]. Out: the kept SPIR-V with the
-//! warnings, or the diagnostics of the failure. Both entry points share
-//! [`compile_stages`] and [`cached`]; they differ only in how the adapter is
-//! asked (a pair shares its varyings, a lone file declares its own) and what
-//! they build from the verdict.
+//! warnings, or the diagnostics of the failure, the same for every command.
+//! [`compile_pair_early`] gives a drawable pair as soon as the verdict is known
+//! (`driver::provisional`), before glslang's compile of the adapted text is
+//! in; its [`EarlyCompile::finish`] gives exactly what [`compile_pair`] gives.
 
 use serde::de::DeserializeOwned;
-use serde::{Deserialize, Serialize};
-use std::time::Duration;
+use serde::Serialize;
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
 
 use super::diagnostic::{self, Diagnostic};
-use super::glslang::{self, OriginalVerdict};
+use super::glslang::{self, AdaptedOutput, OriginalVerdict};
+use super::naga_path::{self, NagaError};
 use super::{
     adapt, cache, driver, external, pair_interface, reflect, CompileFailure, CompileOptions,
-    CompileTimings, Compiled, CompiledPair, CompiledStage, PairSources, ShaderSource, Stage,
+    CompileTimings, Compiled, CompiledPair, CompiledStage, CompilerKind, PairSources,
+    ShaderSource, Stage,
 };
+use external::ToolError;
 
 impl driver::PositionMap for adapt::SourceMap {
     fn to_original(&self, adapted_offset: usize) -> usize {
@@ -31,17 +36,47 @@ impl driver::PositionMap for adapt::SourceMap {
 
 /// What the cache keeps: a compile that succeeded (with its warnings) or failed
 /// for reasons in the files themselves.
-#[derive(Serialize, Deserialize)]
+#[derive(Serialize, serde::Deserialize)]
 enum Cached<T> {
     Compiled(T),
     Failed(Vec<Diagnostic>),
 }
 
-/// A result that depends on the machine rather than the files (glslang or
-/// spirv-val missing, crashed or timed out) is not cached: the next run may
-/// have the tool.
-fn cacheable(diagnostics: &[Diagnostic]) -> bool {
-    !diagnostics.iter().any(driver::is_environmental)
+/// The cache entry of one compile (none when the cache is off or unusable).
+struct CacheSlot(Option<(cache::Cache, cache::CacheKey)>);
+
+impl CacheSlot {
+    fn new(sources: &[&ShaderSource], name: &str, opts: &CompileOptions) -> CacheSlot {
+        CacheSlot(
+            opts.cache
+                .as_deref()
+                .and_then(|d| cache::Cache::open(d).ok())
+                .map(|c| (c, cache_key(sources, name, opts))),
+        )
+    }
+
+    fn get<T: DeserializeOwned>(&self) -> Option<Result<T, Vec<Diagnostic>>> {
+        let (cache, key) = self.0.as_ref()?;
+        match cache.get::<Cached<T>>(key)? {
+            Cached::Compiled(value) => Some(Ok(value)),
+            Cached::Failed(diagnostics) => Some(Err(diagnostics)),
+        }
+    }
+
+    /// Stores a result unless it depends on the machine rather than the files
+    /// (glslang or spirv-val missing, crashed or timed out): the next run may
+    /// have the tool.
+    fn put<T: Serialize>(&self, result: &Result<T, Vec<Diagnostic>>, warnings: &[Diagnostic]) {
+        let Some((cache, key)) = &self.0 else {
+            return;
+        };
+        let cacheable = |d: &[Diagnostic]| !d.iter().any(driver::is_environmental);
+        match result {
+            Ok(value) if cacheable(warnings) => cache.put(key, &Cached::Compiled(value)),
+            Err(d) if cacheable(d) => cache.put(key, &Cached::<T>::Failed(d.clone())),
+            _ => {}
+        }
+    }
 }
 
 fn cache_key(sources: &[&ShaderSource], name: &str, opts: &CompileOptions) -> cache::CacheKey {
@@ -63,100 +98,93 @@ fn cache_key(sources: &[&ShaderSource], name: &str, opts: &CompileOptions) -> ca
     k.finish()
 }
 
-/// `compute`'s result, or the stored one for the same files and options; the
-/// flag says which. `warnings` picks a success's diagnostics, so that results
-/// that depend on the machine are not stored.
-fn cached<T: Serialize + DeserializeOwned>(
-    sources: &[&ShaderSource],
-    name: &str,
-    opts: &CompileOptions,
-    warnings: impl Fn(&T) -> &[Diagnostic],
-    compute: impl FnOnce() -> Result<T, Vec<Diagnostic>>,
-) -> (Result<T, Vec<Diagnostic>>, bool) {
-    let cache = opts
-        .cache
-        .as_deref()
-        .and_then(|d| cache::Cache::open(d).ok());
-    let key = cache.as_ref().map(|_| cache_key(sources, name, opts));
-    if let (Some(cache), Some(key)) = (&cache, &key) {
-        match cache.get::<Cached<T>>(key) {
-            Some(Cached::Compiled(value)) => return (Ok(value), true),
-            Some(Cached::Failed(diagnostics)) => return (Err(diagnostics), true),
-            None => {}
-        }
+type Timed<T> = (Result<T, ToolError>, Duration);
+
+/// A glslang job on its own thread with its own copy of the text, so that it
+/// can finish after the caller has drawn with naga's SPIR-V.
+struct Running<T>(Option<JoinHandle<Timed<T>>>);
+
+impl<T: Send + 'static> Running<T> {
+    fn start(wanted: bool, job: impl FnOnce() -> Result<T, ToolError> + Send + 'static) -> Self {
+        Running(wanted.then(|| {
+            std::thread::spawn(move || {
+                let t = Instant::now();
+                (job(), t.elapsed())
+            })
+        }))
     }
-    let result = compute();
-    if let (Some(cache), Some(key)) = (&cache, &key) {
-        match &result {
-            Ok(value) if cacheable(warnings(value)) => {
-                cache.put(key, &Cached::Compiled(value));
-            }
-            Err(d) if cacheable(d) => cache.put(key, &Cached::<T>::Failed(d.clone())),
-            _ => {}
-        }
+
+    fn join(self, took: &mut Duration) -> Option<Result<T, ToolError>> {
+        self.0.map(|h| {
+            let (result, elapsed) = h.join().unwrap_or_else(|_| {
+                let how = "its runner thread panicked".into();
+                let program = glslang::program();
+                (Err(ToolError::Crashed { program, how }), Duration::ZERO)
+            });
+            *took = elapsed;
+            result
+        })
     }
-    (result, false)
 }
 
-/// The adapter's output in the shape the shared path needs: the adapted
-/// stages in source order, what each declares, its warnings, and `extra`, what
-/// the caller builds its result from.
-struct Adapted<X> {
+/// glslang's check of the original files.
+fn start_original_check(sources: &[&ShaderSource], opts: &CompileOptions) -> Running<OriginalVerdict> {
+    let stages: Vec<(Stage, Vec<u8>)> = sources.iter().map(|s| (s.stage, s.bytes.clone())).collect();
+    Running::start(opts.glslang || opts.require_glslang, move || {
+        let borrowed: Vec<(Stage, &[u8])> = stages.iter().map(|(s, b)| (*s, b.as_slice())).collect();
+        glslang::check_original(&borrowed)
+    })
+}
+
+/// glslang's compile of the adapted text.
+fn start_adapted_compile(
+    stages: &[adapt::AdaptedStage],
+    opts: &CompileOptions,
+) -> Running<AdaptedOutput> {
+    let wanted = opts.glslang || opts.require_glslang || opts.force == Some(CompilerKind::Glslang);
+    let texts: Vec<(Stage, String)> = stages.iter().map(|s| (s.stage, s.text.clone())).collect();
+    Running::start(wanted, move || {
+        let borrowed: Vec<(Stage, &str)> = texts.iter().map(|(s, t)| (*s, t.as_str())).collect();
+        glslang::compile_adapted(&borrowed)
+    })
+}
+
+/// The adapter's output in the shape the shared path needs: the adapted stages
+/// in source order, what each declares, and its warnings.
+struct Adapted {
     stages: Vec<adapt::AdaptedStage>,
     declared: Vec<reflect::DeclaredStage>,
     warnings: Vec<Diagnostic>,
-    extra: X,
 }
 
-/// The kept verdict with every warning (the adapter's first), the student's
-/// spellings back in place.
-struct Judged<X> {
-    verdict: driver::Verdict,
-    warnings: Vec<Diagnostic>,
-    extra: X,
+/// A compile whose adapter and naga are done and whose glslang jobs may still
+/// run; everything it needs is its own.
+struct InFlight {
+    sources: Vec<ShaderSource>,
+    adapted: Adapted,
+    naga: Vec<Result<Vec<u32>, NagaError>>,
+    original: Option<Result<OriginalVerdict, ToolError>>,
+    second: Running<AdaptedOutput>,
+    timings: CompileTimings,
 }
 
-type OriginalCheck = (Result<OriginalVerdict, external::ToolError>, Duration);
-
-/// The path both entry points share: glslang's check of the original starts on
-/// its own thread, the adapter runs here, then the driver decides with naga
-/// and glslang on the adapted text (`driver::decide`).
-fn compile_stages<X>(
-    sources: &[&ShaderSource],
-    opts: &CompileOptions,
-    timings: &mut CompileTimings,
-    adapt: impl FnOnce() -> Result<Adapted<X>, Vec<Diagnostic>>,
-) -> Result<Judged<X>, Vec<Diagnostic>> {
-    std::thread::scope(|scope| {
-        let original = (opts.glslang || opts.require_glslang).then(|| {
-            scope.spawn(|| {
-                let t = std::time::Instant::now();
-                let stages: Vec<(Stage, &[u8])> = sources
-                    .iter()
-                    .map(|s| (s.stage, s.bytes.as_slice()))
-                    .collect();
-                (glslang::check_original(&stages), t.elapsed())
-            })
-        });
-        let join = |handle: Option<std::thread::ScopedJoinHandle<'_, OriginalCheck>>,
-                    took: &mut Duration| {
-            handle.map(|h| {
-                let (result, elapsed) = h.join().unwrap_or_else(|_| {
-                    let how = "its runner thread panicked".into();
-                    let program = glslang::program();
-                    (Err(external::ToolError::Crashed { program, how }), Duration::ZERO)
-                });
-                *took = elapsed;
-                result
-            })
-        };
-        let t = std::time::Instant::now();
+impl InFlight {
+    /// Starts glslang's jobs, adapts and runs naga; the adapter's refusal
+    /// (merged with glslang's verdict on the original) is an error at once.
+    fn start(
+        sources: &[&ShaderSource],
+        opts: &CompileOptions,
+        adapt: impl FnOnce() -> Result<Adapted, Vec<Diagnostic>>,
+    ) -> Result<InFlight, Vec<Diagnostic>> {
+        let mut timings = CompileTimings::default();
+        let original = start_original_check(sources, opts);
+        let t = Instant::now();
         let adapted = adapt();
         timings.adapt = t.elapsed();
         let adapted = match adapted {
             Ok(a) => a,
             Err(adapter_errors) => {
-                let original = join(original, &mut timings.glslang_original);
+                let original = original.join(&mut timings.glslang_original);
                 return Err(driver::merge_with_original(
                     adapter_errors,
                     original,
@@ -165,106 +193,272 @@ fn compile_stages<X>(
                 ));
             }
         };
-        let jobs: Vec<driver::StageJob> = sources
+        let second = start_adapted_compile(&adapted.stages, opts);
+        let t = Instant::now();
+        let naga = adapted
+            .stages
             .iter()
-            .copied()
-            .zip(&adapted.stages)
-            .zip(&adapted.declared)
+            .map(|s| naga_path::compile_stage(&s.text, s.stage))
+            .collect();
+        timings.naga = t.elapsed();
+        let original = original.join(&mut timings.glslang_original);
+        Ok(InFlight {
+            sources: sources.iter().map(|s| (*s).clone()).collect(),
+            adapted,
+            naga,
+            original,
+            second,
+            timings,
+        })
+    }
+
+    fn jobs(&self) -> Vec<driver::StageJob<'_>> {
+        self.sources
+            .iter()
+            .zip(&self.adapted.stages)
+            .zip(&self.adapted.declared)
             .map(|((original, stage), declared)| driver::StageJob {
                 original,
                 adapted: &stage.text,
                 map: &stage.source_map,
                 declared: declared.clone(),
             })
-            .collect();
-        let mut original_took = Duration::ZERO;
-        let verdict = driver::decide(
-            &jobs,
-            || join(original, &mut original_took),
-            opts,
-            timings,
-        );
-        timings.glslang_original = original_took;
-        let named: Vec<(&std::path::Path, &adapt::AdaptedStage)> = sources
+            .collect()
+    }
+
+    /// The verdict when it is known without glslang's compile of the adapted
+    /// text: naga's SPIR-V to draw ([`driver::provisional`]).
+    fn provisional(&self, opts: &CompileOptions) -> Option<driver::Verdict> {
+        driver::provisional(&self.jobs(), &self.naga, self.original.as_ref(), opts)
+    }
+
+    /// Waits for glslang and decides; the adapter's warnings first, the
+    /// student's spellings put back.
+    fn finish(mut self, opts: &CompileOptions) -> (Result<Judged, Vec<Diagnostic>>, CompileTimings) {
+        // glslang's rejection of the original decides alone: no need to wait.
+        let rejected = matches!(&self.original, Some(Ok(v)) if !v.accepted);
+        let glslang = if rejected {
+            None
+        } else {
+            std::mem::replace(&mut self.second, Running(None)).join(&mut self.timings.glslang_adapted)
+        };
+        let outputs = driver::Outputs {
+            naga: std::mem::take(&mut self.naga),
+            glslang,
+            original: self.original.take(),
+        };
+        let mut timings = self.timings.clone();
+        let verdict = driver::decide(&self.jobs(), &outputs, opts, &mut timings);
+        let named: Vec<(&std::path::Path, &adapt::AdaptedStage)> = self
+            .sources
             .iter()
             .map(|s| s.path.as_path())
-            .zip(&adapted.stages)
+            .zip(&self.adapted.stages)
             .collect();
-        let verdict = verdict.map_err(|mut d| {
-            rename_back(&mut d, &named);
-            d
-        })?;
-        let mut warnings = adapted.warnings;
-        warnings.extend(verdict.warnings.iter().cloned());
-        rename_back(&mut warnings, &named);
-        Ok(Judged {
-            verdict,
+        let result = match verdict {
+            Err(mut d) => {
+                rename_back(&mut d, &named);
+                Err(d)
+            }
+            Ok(verdict) => {
+                let mut warnings = self.adapted.warnings.clone();
+                warnings.extend(verdict.warnings.iter().cloned());
+                rename_back(&mut warnings, &named);
+                Ok(Judged { verdict, warnings })
+            }
+        };
+        (result, timings)
+    }
+}
+
+/// The kept verdict with every warning, the adapter's first.
+struct Judged {
+    verdict: driver::Verdict,
+    warnings: Vec<Diagnostic>,
+}
+
+/// A pair's compile, drawable before it is complete. [`EarlyCompile::pair`] is
+/// the SPIR-V and interface the finished compile keeps; [`EarlyCompile::finish`]
+/// waits for the rest and gives exactly what [`compile_pair`] gives (and stores
+/// it in the cache).
+pub struct EarlyCompile {
+    pub pair: CompiledPair,
+    rest: Rest,
+}
+
+enum Rest {
+    Done(Box<Compiled>),
+    Pending {
+        flight: Box<InFlight>,
+        src: PairSources,
+        opts: CompileOptions,
+        declared: Box<adapt::DeclaredInterface>,
+        slot: CacheSlot,
+        started: Instant,
+    },
+}
+
+impl EarlyCompile {
+    /// Whether the pair came from the compile cache.
+    pub fn from_cache(&self) -> bool {
+        matches!(&self.rest, Rest::Done(c) if c.from_cache)
+    }
+
+    pub fn finish(self) -> Result<Compiled, CompileFailure> {
+        match self.rest {
+            Rest::Done(compiled) => Ok(*compiled),
+            Rest::Pending {
+                flight,
+                src,
+                opts,
+                declared,
+                slot,
+                started,
+            } => finish_pair(&src, &opts, *flight, &declared, &slot, started),
+        }
+    }
+}
+
+/// Compiles a vertex/fragment pair: glslang checks the original, the adapter
+/// rewrites it to Vulkan GLSL 450, naga and glslang compile that, spirv-val
+/// checks both, reflection builds the [`super::PairInterface`]. See `driver`
+/// for the verdicts and `docs/compiler.md` for the whole story.
+pub fn compile_pair(src: &PairSources, opts: &CompileOptions) -> Result<Compiled, CompileFailure> {
+    start_pair(src, opts, false)?.finish()
+}
+
+/// As [`compile_pair`], but returns as soon as the pair can be drawn: when
+/// glslang accepted the original and naga's SPIR-V is valid, glslang's compile
+/// of the adapted text (the slowest step on a cold cache) can only add
+/// warnings, and it finishes while the caller draws.
+pub fn compile_pair_early(
+    src: &PairSources,
+    opts: &CompileOptions,
+) -> Result<EarlyCompile, CompileFailure> {
+    start_pair(src, opts, true)
+}
+
+fn start_pair(
+    src: &PairSources,
+    opts: &CompileOptions,
+    early: bool,
+) -> Result<EarlyCompile, CompileFailure> {
+    let started = Instant::now();
+    let sources = [&src.vertex, &src.fragment];
+    let failure = |d| CompileFailure::new(&src.name, &sources, d);
+    let slot = CacheSlot::new(&sources, &src.name, opts);
+    if let Some(hit) = slot.get::<(CompiledPair, Vec<Diagnostic>)>() {
+        let (pair, warnings) = hit.map_err(failure)?;
+        let compiled = Compiled {
+            pair: pair.clone(),
             warnings,
-            extra: adapted.extra,
-        })
+            texts: driver::source_texts(sources),
+            from_cache: true,
+            timings: CompileTimings {
+                total: started.elapsed(),
+                ..CompileTimings::default()
+            },
+        };
+        return Ok(EarlyCompile {
+            pair,
+            rest: Rest::Done(Box::new(compiled)),
+        });
+    }
+    let mut declared = None;
+    let flight = InFlight::start(&sources, opts, || {
+        let options = adapt::AdaptOptions {
+            free_interface: opts.free_interface,
+        };
+        let a = adapt::adapt_pair(&src.vertex, &src.fragment, &options)?;
+        let adapted = Adapted {
+            declared: vec![
+                pair_interface::declared_stage(&a.declared, Stage::Vertex),
+                pair_interface::declared_stage(&a.declared, Stage::Fragment),
+            ],
+            stages: vec![a.vertex, a.fragment],
+            warnings: a.warnings,
+        };
+        declared = Some(a.declared);
+        Ok(adapted)
+    });
+    let flight = match flight {
+        Ok(f) => f,
+        Err(d) => {
+            slot.put::<(CompiledPair, Vec<Diagnostic>)>(&Err(d.clone()), &[]);
+            return Err(failure(d));
+        }
+    };
+    let declared = declared.expect("the adapter ran and succeeded");
+    if early {
+        if let Some(verdict) = flight.provisional(opts) {
+            if let Some(pair) = build_pair(src, &declared, verdict) {
+                return Ok(EarlyCompile {
+                    pair,
+                    rest: Rest::Pending {
+                        flight: Box::new(flight),
+                        src: src.clone(),
+                        opts: opts.clone(),
+                        declared: Box::new(declared),
+                        slot,
+                        started,
+                    },
+                });
+            }
+        }
+    }
+    let compiled = finish_pair(src, opts, flight, &declared, &slot, started)?;
+    Ok(EarlyCompile {
+        pair: compiled.pair.clone(),
+        rest: Rest::Done(Box::new(compiled)),
     })
 }
 
-/// Compiles a vertex/fragment pair: glslang checks the original (in parallel),
-/// the adapter rewrites it to Vulkan GLSL 450, naga and glslang compile that,
-/// spirv-val checks both, reflection builds the [`super::PairInterface`]. See
-/// `driver` for the verdicts and `docs/compiler.md` for the whole story.
-pub fn compile_pair(src: &PairSources, opts: &CompileOptions) -> Result<Compiled, CompileFailure> {
-    let started = std::time::Instant::now();
+fn build_pair(
+    src: &PairSources,
+    declared: &adapt::DeclaredInterface,
+    verdict: driver::Verdict,
+) -> Option<CompiledPair> {
+    let interface = pair_interface::pair_interface(declared, &verdict);
+    let mut stages = verdict.stages.into_iter();
+    let (v, f) = (stages.next()?, stages.next()?);
+    Some(CompiledPair {
+        name: src.name.clone(),
+        vertex_spv: v.spv,
+        fragment_spv: f.spv,
+        interface,
+    })
+}
+
+fn finish_pair(
+    src: &PairSources,
+    opts: &CompileOptions,
+    flight: InFlight,
+    declared: &adapt::DeclaredInterface,
+    slot: &CacheSlot,
+    started: Instant,
+) -> Result<Compiled, CompileFailure> {
     let sources = [&src.vertex, &src.fragment];
-    let mut timings = CompileTimings::default();
-    let (result, from_cache) = cached(
-        &sources,
-        &src.name,
-        opts,
-        |(_, warnings): &(CompiledPair, Vec<Diagnostic>)| warnings,
-        || {
-            let judged = compile_stages(&sources, opts, &mut timings, || {
-                let options = adapt::AdaptOptions {
-                    free_interface: opts.free_interface,
-                };
-                let a = adapt::adapt_pair(&src.vertex, &src.fragment, &options)?;
-                Ok(Adapted {
-                    declared: vec![
-                        pair_interface::declared_stage(&a.declared, Stage::Vertex),
-                        pair_interface::declared_stage(&a.declared, Stage::Fragment),
-                    ],
-                    stages: vec![a.vertex, a.fragment],
-                    warnings: a.warnings,
-                    extra: a.declared,
-                })
-            })?;
-            let interface = pair_interface::pair_interface(&judged.extra, &judged.verdict);
-            let mut stages = judged.verdict.stages.into_iter();
-            let (Some(v), Some(f)) = (stages.next(), stages.next()) else {
-                return Err(vec![Diagnostic::error(
-                    diagnostic::Origin::Link,
-                    &src.vertex.path,
-                    "a stage produced no SPIR-V",
-                )]);
-            };
-            let pair = CompiledPair {
-                name: src.name.clone(),
-                vertex_spv: v.spv,
-                fragment_spv: f.spv,
-                interface,
-            };
-            Ok((pair, judged.warnings))
-        },
-    );
+    let (judged, mut timings) = flight.finish(opts);
+    let result = judged.and_then(|j| match build_pair(src, declared, j.verdict) {
+        Some(pair) => Ok((pair, j.warnings)),
+        None => Err(vec![Diagnostic::error(
+            diagnostic::Origin::Link,
+            &src.vertex.path,
+            "a stage produced no SPIR-V",
+        )]),
+    });
+    let warnings: &[Diagnostic] = match &result {
+        Ok((_, w)) => w,
+        Err(_) => &[],
+    };
+    slot.put(&result, warnings);
     timings.total = started.elapsed();
-    if from_cache {
-        timings = CompileTimings {
-            total: timings.total,
-            ..CompileTimings::default()
-        };
-    }
     match result {
         Ok((pair, warnings)) => Ok(Compiled {
             pair,
             warnings,
             texts: driver::source_texts(sources),
-            from_cache,
+            from_cache: false,
             timings,
         }),
         Err(diagnostics) => Err(CompileFailure::new(&src.name, &sources, diagnostics)),
@@ -278,46 +472,48 @@ pub fn compile_single(
 ) -> Result<CompiledStage, CompileFailure> {
     let sources = [src];
     let name = src.path.to_string_lossy().into_owned();
-    let mut timings = CompileTimings::default();
-    let (result, from_cache) = cached(
-        &sources,
-        &name,
-        opts,
-        |stage: &CompiledStage| &stage.warnings,
-        || {
-            let judged = compile_stages(&sources, opts, &mut timings, || {
-                let options = adapt::AdaptOptions {
-                    free_interface: opts.free_interface,
-                };
-                let (stage, iface, warnings) = adapt::adapt_stage(src, &options)?;
-                Ok(Adapted {
-                    stages: vec![stage],
-                    declared: vec![pair_interface::declared_lone_stage(&iface)],
-                    warnings,
-                    extra: (),
-                })
-            })?;
-            let spv = judged
-                .verdict
-                .stages
-                .into_iter()
-                .next()
-                .map(|s| s.spv)
-                .unwrap_or_default();
-            Ok(CompiledStage {
-                stage: src.stage,
-                spv,
-                compiler: judged.verdict.compiler,
-                fallback_reason: judged.verdict.fallback_reason,
-                warnings: judged.warnings,
-                from_cache: false,
+    let failure = |d| CompileFailure::new(&name, &sources, d);
+    let slot = CacheSlot::new(&sources, &name, opts);
+    if let Some(hit) = slot.get::<CompiledStage>() {
+        return hit
+            .map(|stage| CompiledStage {
+                from_cache: true,
+                ..stage
             })
-        },
-    );
-    match result {
-        Ok(stage) => Ok(CompiledStage { from_cache, ..stage }),
-        Err(diagnostics) => Err(CompileFailure::new(&name, &sources, diagnostics)),
+            .map_err(failure);
     }
+    let result = InFlight::start(&sources, opts, || {
+        let options = adapt::AdaptOptions {
+            free_interface: opts.free_interface,
+        };
+        let (stage, iface, warnings) = adapt::adapt_stage(src, &options)?;
+        Ok(Adapted {
+            stages: vec![stage],
+            declared: vec![pair_interface::declared_lone_stage(&iface)],
+            warnings,
+        })
+    })
+    .and_then(|flight| flight.finish(opts).0)
+    .map(|judged| CompiledStage {
+        stage: src.stage,
+        spv: judged
+            .verdict
+            .stages
+            .into_iter()
+            .next()
+            .map(|s| s.spv)
+            .unwrap_or_default(),
+        compiler: judged.verdict.compiler,
+        fallback_reason: judged.verdict.fallback_reason,
+        warnings: judged.warnings,
+        from_cache: false,
+    });
+    let warnings: &[Diagnostic] = match &result {
+        Ok(stage) => &stage.warnings,
+        Err(_) => &[],
+    };
+    slot.put(&result, warnings);
+    result.map_err(failure)
 }
 
 /// Compiler messages about the adapted text use its spellings (`sample_`);
