@@ -134,12 +134,13 @@ impl ViewArgs {
         }
         let background = self.background.unwrap_or_default().map(|c| c as f32);
         let cwd = std::env::current_dir().context("reading the current folder")?;
+        let pairs = viewer::pairs_in(&pair.0);
         Ok(ViewerConfig {
             shader_dir: pair.0,
             pair: pair.1,
             models: viewer::models_in(&cwd),
             model: self.model.clone(),
-            normal_maps: viewer::normal_maps_in(&cwd),
+            normal_maps: viewer::normal_maps_in(&cwd, &pairs),
             normal_map: self.normal_map.clone(),
             overrides,
             camera,

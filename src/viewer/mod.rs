@@ -621,13 +621,22 @@ pub fn models_in(dir: &Path) -> Vec<String> {
     all
 }
 
-/// The normal maps N cycles: the built-ins, then the PNG files in `dir`.
-pub fn normal_maps_in(dir: &Path) -> Vec<String> {
+/// The normal maps N cycles: the built-ins, then the PNG files in `dir`, but
+/// not the pictures shadelab writes there itself (`PAIR-MODEL.png`,
+/// `PAIR-MODEL-1.png`, `SCENE-reference.png`, ...: a name that starts with a
+/// pair of `pairs` and a dash).
+pub fn normal_maps_in(dir: &Path, pairs: &[String]) -> Vec<String> {
+    let ours = |name: &str| {
+        let lower = name.to_lowercase();
+        pairs
+            .iter()
+            .any(|p| lower.starts_with(&format!("{}-", p.to_lowercase())))
+    };
     let mut all: Vec<String> = crate::texture::BUILTIN_NORMAL_MAPS
         .iter()
         .map(|s| s.to_string())
         .collect();
-    all.extend(file_names(dir, "png"));
+    all.extend(file_names(dir, "png").filter(|n| !ours(n)));
     all
 }
 
@@ -961,5 +970,15 @@ mod tests {
         assert!(pairs_in(Path::new("/nonexistent")).is_empty());
         std::fs::write(dir.path().join("m.OBJ"), "").unwrap();
         assert_eq!(files_with_extension(dir.path(), "obj").len(), 1);
+    }
+
+    #[test]
+    fn the_viewers_own_screenshots_are_not_offered_as_normal_maps() {
+        let dir = tempfile::tempdir().unwrap();
+        for f in ["bumps.png", "Phong_b-bunny.png", "phong_b-cube-2.png", "Toon-x.png"] {
+            std::fs::write(dir.path().join(f), "").unwrap();
+        }
+        let maps = normal_maps_in(dir.path(), &["Phong_b".to_string(), "Toon".to_string()]);
+        assert_eq!(maps, ["flat", "bumpy", "bricks", "bumps.png"]);
     }
 }
