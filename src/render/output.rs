@@ -1,0 +1,118 @@
+//! A rendered picture in host memory: unclamped float RGBA with its NaN and
+//! infinity counts, and the PNG / EXR files written from it (through
+//! `crate::output`, so they are written whole and never raced).
+
+use super::*;
+
+/// One rendered picture.
+#[derive(Debug, Clone)]
+pub struct RenderOutput {
+    pub width: u32,
+    pub height: u32,
+    /// Row-major RGBA, row 0 at the top, unclamped, as the shader wrote it.
+    pub rgba: Vec<f32>,
+    pub timings: RenderTimings,
+    /// What was bound, one line each, for `--verbose` and `--json`.
+    pub bound: Vec<String>,
+    pub nan_pixels: usize,
+    pub inf_pixels: usize,
+    pub first_bad_pixel: Option<(u32, u32)>,
+}
+
+impl RenderOutput {
+    /// The RGBA value at (x, y), y = 0 at the top.
+    pub fn pixel(&self, x: u32, y: u32) -> [f32; 4] {
+        let i = (y as usize * self.width as usize + x as usize) * 4;
+        [
+            self.rgba[i],
+            self.rgba[i + 1],
+            self.rgba[i + 2],
+            self.rgba[i + 3],
+        ]
+    }
+
+    /// The 8-bit RGB the PNG holds: clamped to [0, 1], no sRGB encoding, NaN as 0.
+    pub fn rgb8(&self) -> Vec<u8> {
+        self.rgba
+            .chunks_exact(4)
+            .flat_map(|p| [to_u8(p[0]), to_u8(p[1]), to_u8(p[2])])
+            .collect()
+    }
+}
+
+fn to_u8(x: f32) -> u8 {
+    if x.is_nan() {
+        0
+    } else {
+        (x.clamp(0.0, 1.0) * 255.0).round() as u8
+    }
+}
+
+/// The pixels of a finished readback, with their NaN and infinity counts.
+pub(super) fn read_pixels(readback: Readback, width: u32, height: u32, bound: Vec<String>) -> RenderOutput {
+    let rgba = readback.into_pixels();
+    let bad = count_non_finite(&rgba, width);
+    RenderOutput {
+        width,
+        height,
+        rgba,
+        timings: RenderTimings::default(),
+        bound,
+        nan_pixels: bad.nan_pixels,
+        inf_pixels: bad.inf_pixels,
+        first_bad_pixel: bad.first_bad_pixel,
+    }
+}
+
+impl RenderOutput {
+    /// The picture as the PNG holds it (see [`RenderOutput::rgb8`]).
+    pub fn write_png(&self, path: &Path) -> Result<(), RenderError> {
+        let rgb = self.rgb8();
+        Ok(crate::output::save(path, &self.png(&rgb))?)
+    }
+
+    /// The picture as a new PNG `dir/STEM.png` (or `STEM-1.png`, ...) that
+    /// replaces no file; returns its name.
+    pub fn write_new_png(&self, dir: &Path, stem: &str) -> Result<PathBuf, RenderError> {
+        let rgb = self.rgb8();
+        Ok(crate::output::save_new(dir, stem, &self.png(&rgb))?)
+    }
+
+    /// The picture as RGBA32F OpenEXR, unclamped.
+    pub fn write_exr(&self, path: &Path) -> Result<(), RenderError> {
+        let picture = crate::output::Picture::Rgba32F {
+            width: self.width,
+            height: self.height,
+            data: &self.rgba,
+        };
+        Ok(crate::output::save(path, &picture)?)
+    }
+
+    fn png<'a>(&self, rgb: &'a [u8]) -> crate::output::Picture<'a> {
+        crate::output::Picture::Rgb8 {
+            width: self.width,
+            height: self.height,
+            data: rgb,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn png_values_are_clamped_without_srgb() {
+        let out = RenderOutput {
+            width: 2,
+            height: 1,
+            rgba: vec![0.5, -1.0, 7.0, 1.0, f32::NAN, 0.2, 1.0, 0.0],
+            timings: RenderTimings::default(),
+            bound: vec![],
+            nan_pixels: 1,
+            inf_pixels: 0,
+            first_bad_pixel: Some((1, 0)),
+        };
+        assert_eq!(out.rgb8(), vec![128, 0, 255, 0, 51, 255]);
+    }
+}
