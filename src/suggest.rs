@@ -18,8 +18,11 @@ where
             let lower = c.to_lowercase();
             let similarity = strsim::jaro_winkler(&wanted, &lower);
             let edits = strsim::levenshtein(&wanted, &lower);
-            (similarity >= 0.8 || (edits <= 2 && edits < lower.len()))
-                .then_some((edits, std::cmp::Reverse(ordered(similarity)), c))
+            (similarity >= 0.8 || (edits <= 2 && edits < lower.len())).then_some((
+                edits,
+                std::cmp::Reverse(ordered(similarity)),
+                c,
+            ))
         })
         .min()
         .map(|(_, _, c)| c)

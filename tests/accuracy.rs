@@ -28,8 +28,14 @@ fn renderer() -> Renderer {
 }
 
 fn measure(r: &mut Renderer, scene: &Scene) -> AccuracyReport {
-    let m = measure_scene(r, scene, &root().join("glsl"), None, &CompileOptions::standard())
-        .unwrap_or_else(|e| panic!("{}: {e}", scene.name));
+    let m = measure_scene(
+        r,
+        scene,
+        &root().join("glsl"),
+        None,
+        &CompileOptions::standard(),
+    )
+    .unwrap_or_else(|e| panic!("{}: {e}", scene.name));
     let messages = r.validation_messages();
     assert!(messages.is_empty(), "{}: {messages:?}", scene.name);
     assert_eq!(

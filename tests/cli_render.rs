@@ -111,8 +111,16 @@ fn bad_input_gives_a_clear_message_and_a_non_zero_exit() {
     let sd = sd.to_str().unwrap();
     let not_png = shaders().join("not-a-png.txt");
     let cases: Vec<(Vec<&str>, i32, &str)> = vec![
-        (vec!["--size", "0x0"], 2, "--size <WxH>': `0x0`: each side must be 1..=16384"),
-        (vec!["--size", "100000x100000"], 2, "each side must be 1..=16384"),
+        (
+            vec!["--size", "0x0"],
+            2,
+            "--size <WxH>': `0x0`: each side must be 1..=16384",
+        ),
+        (
+            vec!["--size", "100000x100000"],
+            2,
+            "each side must be 1..=16384",
+        ),
         (vec!["--size", "huge"], 2, "WIDTHxHEIGHT"),
         (
             vec!["--set", "shininess=8"],

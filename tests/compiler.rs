@@ -293,10 +293,15 @@ fn a_pair_drawn_early_is_the_pair_the_finished_compile_keeps() {
     }
     let broken = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/broken");
     let mut pairs = repo_pairs();
-    pairs.extend(discover(&[broken]).unwrap().into_iter().filter_map(|u| match u {
-        CheckUnit::Pair(p) => Some(p),
-        CheckUnit::Single { .. } => None,
-    }));
+    pairs.extend(
+        discover(&[broken])
+            .unwrap()
+            .into_iter()
+            .filter_map(|u| match u {
+                CheckUnit::Pair(p) => Some(p),
+                CheckUnit::Single { .. } => None,
+            }),
+    );
     let options = CompileOptions {
         require_glslang: false,
         ..opts(None)
@@ -309,10 +314,22 @@ fn a_pair_drawn_early_is_the_pair_the_finished_compile_keeps() {
             (Ok(whole), Ok(early)) => {
                 let early_pair = early.pair.clone();
                 let finished = early.finish().expect("a drawable pair finishes");
-                assert_eq!(early_pair.vertex_spv, whole.pair.vertex_spv, "{}", pair.name);
-                assert_eq!(early_pair.fragment_spv, whole.pair.fragment_spv, "{}", pair.name);
+                assert_eq!(
+                    early_pair.vertex_spv, whole.pair.vertex_spv,
+                    "{}",
+                    pair.name
+                );
+                assert_eq!(
+                    early_pair.fragment_spv, whole.pair.fragment_spv,
+                    "{}",
+                    pair.name
+                );
                 assert_eq!(early_pair.interface, whole.pair.interface, "{}", pair.name);
-                assert_eq!(finished.pair.interface, whole.pair.interface, "{}", pair.name);
+                assert_eq!(
+                    finished.pair.interface, whole.pair.interface,
+                    "{}",
+                    pair.name
+                );
                 assert_eq!(finished.warnings, whole.warnings, "{}", pair.name);
                 drawn_early += 1;
             }
@@ -327,5 +344,8 @@ fn a_pair_drawn_early_is_the_pair_the_finished_compile_keeps() {
             ),
         }
     }
-    assert!(drawn_early >= 9, "every pair in glsl/ compiles: {drawn_early}");
+    assert!(
+        drawn_early >= 9,
+        "every pair in glsl/ compiles: {drawn_early}"
+    );
 }

@@ -13,7 +13,10 @@ fn run(args: &[&str]) -> (Option<i32>, String) {
         .args(args)
         .env_remove("DISPLAY")
         .env_remove("WAYLAND_DISPLAY")
-        .env("XDG_CACHE_HOME", std::env::temp_dir().join("shadelab-exit-codes-cache"))
+        .env(
+            "XDG_CACHE_HOME",
+            std::env::temp_dir().join("shadelab-exit-codes-cache"),
+        )
         .output()
         .expect("shadelab runs");
     (
@@ -50,7 +53,11 @@ fn an_absurd_size_is_a_usage_error_everywhere() {
         (&["accuracy", "phong_b", "--size", "0x0"], 2, needle),
         (&["view", "phong_b", "cube", "--size", "0x0"], 2, needle),
         (&["tradeoffs", "--size", "0x0"], 2, needle),
-        (&["render", "phong_b", "cube", "--size", "99999x2"], 2, needle),
+        (
+            &["render", "phong_b", "cube", "--size", "99999x2"],
+            2,
+            needle,
+        ),
         (&["view", "phong_b", "cube", "--size", "99999x2"], 2, needle),
         (&["accuracy", "phong_b", "--size", "99999x2"], 2, needle),
     ]);
@@ -59,25 +66,61 @@ fn an_absurd_size_is_a_usage_error_everywhere() {
 #[test]
 fn a_device_that_does_not_exist_is_a_usage_error_everywhere() {
     expect(&[
-        (&["render", "phong_b", "cube", "--device", "9", "-o", "/tmp/x.png"], 2, "--device 9"),
-        (&["accuracy", "phong_b", "--device", "9", "-o", "/tmp/x.png"], 2, "--device 9"),
-        (&["tradeoffs", "--device", "9", "--out", "/tmp"], 2, "--device 9"),
+        (
+            &[
+                "render",
+                "phong_b",
+                "cube",
+                "--device",
+                "9",
+                "-o",
+                "/tmp/x.png",
+            ],
+            2,
+            "--device 9",
+        ),
+        (
+            &["accuracy", "phong_b", "--device", "9", "-o", "/tmp/x.png"],
+            2,
+            "--device 9",
+        ),
+        (
+            &["tradeoffs", "--device", "9", "--out", "/tmp"],
+            2,
+            "--device 9",
+        ),
     ]);
 }
 
 #[test]
 fn a_missing_file_is_a_usage_error_everywhere() {
     expect(&[
-        (&["render", "phong_b", "nothere.obj", "-o", "/tmp/x.png"], 2, "nothere.obj"),
+        (
+            &["render", "phong_b", "nothere.obj", "-o", "/tmp/x.png"],
+            2,
+            "nothere.obj",
+        ),
         (&["view", "phong_b", "nothere.obj"], 2, "nothere.obj"),
         (&["check", "nothere/vsX.txt"], 2, "nothere/vsX.txt"),
         (&["build", "nothere/vsX.txt"], 2, "nothere/vsX.txt"),
         (&["render", "nothere/vsX.txt", "cube"], 2, "nothere"),
         (&["reference", "nothere.toml"], 2, "nothere.toml"),
         (&["accuracy", "nothere.toml"], 2, "nothere.toml"),
-        (&["compare", "nothere.png", "nothere2.png"], 2, "nothere.png"),
         (
-            &["render", "phong_b", "cube", "--normal-map", "nothere.png", "-o", "/tmp/x.png"],
+            &["compare", "nothere.png", "nothere2.png"],
+            2,
+            "nothere.png",
+        ),
+        (
+            &[
+                "render",
+                "phong_b",
+                "cube",
+                "--normal-map",
+                "nothere.png",
+                "-o",
+                "/tmp/x.png",
+            ],
             2,
             "nothere.png",
         ),
@@ -87,35 +130,95 @@ fn a_missing_file_is_a_usage_error_everywhere() {
 #[test]
 fn an_unknown_scene_or_pair_is_a_usage_error_everywhere() {
     expect(&[
-        (&["render", "nosuchscene"], 2, "no scene named `nosuchscene`"),
-        (&["reference", "nosuchscene"], 2, "no scene named `nosuchscene`"),
-        (&["accuracy", "nosuchscene"], 2, "no scene named `nosuchscene`"),
+        (
+            &["render", "nosuchscene"],
+            2,
+            "no scene named `nosuchscene`",
+        ),
+        (
+            &["reference", "nosuchscene"],
+            2,
+            "no scene named `nosuchscene`",
+        ),
+        (
+            &["accuracy", "nosuchscene"],
+            2,
+            "no scene named `nosuchscene`",
+        ),
         (&["render", "phong_c", "cube"], 2, "did you mean `Phong_a`"),
         (&["view", "phong_c", "cube"], 2, "did you mean `Phong_a`"),
-        (&["accuracy", "phong_b", "--shader", "phong_c"], 2, "did you mean `Phong_a`"),
+        (
+            &["accuracy", "phong_b", "--shader", "phong_c"],
+            2,
+            "did you mean `Phong_a`",
+        ),
     ]);
 }
 
 #[test]
 fn a_malformed_or_unknown_parameter_is_a_usage_error_everywhere() {
     expect(&[
-        (&["render", "phong_b", "cube", "--set", "shininess"], 2, "is not NAME=VALUE"),
-        (&["phong_b", "cube", "--set", "shininess"], 2, "is not NAME=VALUE"),
-        (&["view", "phong_b", "cube", "--set", "shininess"], 2, "is not NAME=VALUE"),
-        (&["render", "phong_b", "cube", "--set", "x=nan"], 2, "not a finite number"),
-        (&["view", "phong_b", "cube", "--set", "x=nan"], 2, "not a finite number"),
         (
-            &["render", "phong_b", "cube", "--set", "shinines=3", "-o", "/tmp/x.png"],
+            &["render", "phong_b", "cube", "--set", "shininess"],
+            2,
+            "is not NAME=VALUE",
+        ),
+        (
+            &["phong_b", "cube", "--set", "shininess"],
+            2,
+            "is not NAME=VALUE",
+        ),
+        (
+            &["view", "phong_b", "cube", "--set", "shininess"],
+            2,
+            "is not NAME=VALUE",
+        ),
+        (
+            &["render", "phong_b", "cube", "--set", "x=nan"],
+            2,
+            "not a finite number",
+        ),
+        (
+            &["view", "phong_b", "cube", "--set", "x=nan"],
+            2,
+            "not a finite number",
+        ),
+        (
+            &[
+                "render",
+                "phong_b",
+                "cube",
+                "--set",
+                "shinines=3",
+                "-o",
+                "/tmp/x.png",
+            ],
             2,
             "--set shinines",
         ),
         (
-            &["render", "phong_b", "cube", "--set", "shininess=1,2", "-o", "/tmp/x.png"],
+            &[
+                "render",
+                "phong_b",
+                "cube",
+                "--set",
+                "shininess=1,2",
+                "-o",
+                "/tmp/x.png",
+            ],
             2,
             "--set shininess",
         ),
-        (&["render", "phong_b", "cube", "--timeout", "0"], 2, "--timeout"),
-        (&["view", "phong_b", "cube", "--timeout", "0"], 2, "--timeout"),
+        (
+            &["render", "phong_b", "cube", "--timeout", "0"],
+            2,
+            "--timeout",
+        ),
+        (
+            &["view", "phong_b", "cube", "--timeout", "0"],
+            2,
+            "--timeout",
+        ),
     ]);
 }
 
@@ -133,17 +236,47 @@ fn outputs_that_would_lose_a_file_are_usage_errors() {
     let jpg = dir.path().join("x.jpg");
     let jpg = jpg.to_str().unwrap();
     expect(&[
-        (&["compare", a, b, "--diff", a], 2, "is an input of this command"),
-        (&["render", "phong_b", "cube", "-o", y, "--float", y], 2, "OpenEXR"),
-        (&["render", "phong_b", "cube", "-o", jpg], 2, "does not end in .png"),
-        (&["reference", "phong_b", "-o", jpg], 2, "does not end in .png"),
-        (&["accuracy", "phong_b", "-o", jpg], 2, "does not end in .png"),
         (
-            &["render", "glsl/vsPhong_b.txt", "cube", "-o", "glsl/vsPhong_b.txt"],
+            &["compare", a, b, "--diff", a],
+            2,
+            "is an input of this command",
+        ),
+        (
+            &["render", "phong_b", "cube", "-o", y, "--float", y],
+            2,
+            "OpenEXR",
+        ),
+        (
+            &["render", "phong_b", "cube", "-o", jpg],
+            2,
+            "does not end in .png",
+        ),
+        (
+            &["reference", "phong_b", "-o", jpg],
+            2,
+            "does not end in .png",
+        ),
+        (
+            &["accuracy", "phong_b", "-o", jpg],
+            2,
+            "does not end in .png",
+        ),
+        (
+            &[
+                "render",
+                "glsl/vsPhong_b.txt",
+                "cube",
+                "-o",
+                "glsl/vsPhong_b.txt",
+            ],
             2,
             "does not end in .png",
         ),
     ]);
-    assert_eq!(std::fs::read(a).unwrap(), before, "the expected image is untouched");
+    assert_eq!(
+        std::fs::read(a).unwrap(),
+        before,
+        "the expected image is untouched"
+    );
     assert!(!dir.path().join("x.jpg").exists() && !dir.path().join("y.png").exists());
 }

@@ -23,8 +23,14 @@ fn base(shader: &str, model: &str, size: u32) -> Scene {
 }
 
 fn run(r: &mut Renderer, s: &Scene) -> SceneAccuracy {
-    let m = measure_scene(r, s, &root().join("glsl"), None, &shadelab::compiler::CompileOptions::standard())
-        .unwrap_or_else(|e| panic!("{}: {e}", s.name));
+    let m = measure_scene(
+        r,
+        s,
+        &root().join("glsl"),
+        None,
+        &shadelab::compiler::CompileOptions::standard(),
+    )
+    .unwrap_or_else(|e| panic!("{}: {e}", s.name));
     assert!(r.validation_messages().is_empty(), "{}", s.name);
     m
 }

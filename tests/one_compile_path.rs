@@ -63,7 +63,9 @@ fn folder_with(name: &str) -> tempfile::TempDir {
 
 /// What `check` says about the pair: its diagnostics, before the verdict line.
 fn check_says(dir: &Path) -> String {
-    let out = shadelab(dir, &["check", "glsl/vsSimple.txt"]).output().unwrap();
+    let out = shadelab(dir, &["check", "glsl/vsSimple.txt"])
+        .output()
+        .unwrap();
     let (stdout, stderr) = text(&out);
     assert_eq!(out.status.code(), Some(1), "{stdout}{stderr}");
     let (diagnostics, _) = stdout
@@ -96,14 +98,21 @@ fn check_and_render_say_the_same_about_every_broken_pair() {
         ] {
             let out = shadelab(dir.path(), args).output().unwrap();
             let (stdout, stderr) = text(&out);
-            assert_eq!(out.status.code(), Some(1), "{name} {args:?}: {stdout}{stderr}");
+            assert_eq!(
+                out.status.code(),
+                Some(1),
+                "{name} {args:?}: {stdout}{stderr}"
+            );
             assert_eq!(
                 stderr,
                 format!("{checked}error: Simple did not compile\n"),
                 "{name}: {args:?} and check differ"
             );
         }
-        assert!(!dir.path().join("x.png").exists(), "{name}: nothing is drawn");
+        assert!(
+            !dir.path().join("x.png").exists(),
+            "{name}: nothing is drawn"
+        );
     }
 }
 
@@ -119,7 +128,10 @@ fn a_missing_semicolon_reads_as_glslang_says_it_on_the_students_line() {
     let (_, stderr) = text(&out);
     assert!(stderr.contains("glsl/vsSimple.txt:8:"), "{stderr}");
     assert!(stderr.contains("syntax error"), "{stderr}");
-    assert!(!stderr.contains("TypeName"), "naga's internal text: {stderr}");
+    assert!(
+        !stderr.contains("TypeName"),
+        "naga's internal text: {stderr}"
+    );
 }
 
 /// A private X server for the viewer, stopped when dropped.
@@ -139,7 +151,15 @@ impl Xvfb {
             return None;
         }
         let mut child = Command::new("Xvfb")
-            .args(["-displayfd", "1", "-screen", "0", "1024x768x24", "-nolisten", "tcp"])
+            .args([
+                "-displayfd",
+                "1",
+                "-screen",
+                "0",
+                "1024x768x24",
+                "-nolisten",
+                "tcp",
+            ])
             .stdout(Stdio::piped())
             .stderr(Stdio::null())
             .spawn()
@@ -204,7 +224,15 @@ fn a_viewer_reload_says_what_check_says() {
     std::fs::write(dir.path().join("script.txt"), script).unwrap();
     let out = shadelab(
         dir.path(),
-        &["view", "simple", "cube", "--script", "script.txt", "--size", "64x64"],
+        &[
+            "view",
+            "simple",
+            "cube",
+            "--script",
+            "script.txt",
+            "--size",
+            "64x64",
+        ],
     )
     .env("DISPLAY", &x.display)
     .output()

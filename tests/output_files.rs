@@ -30,7 +30,11 @@ fn student_folder() -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
     std::fs::create_dir(dir.path().join("glsl")).unwrap();
     for entry in std::fs::read_dir(root().join("glsl")).unwrap().flatten() {
-        std::fs::copy(entry.path(), dir.path().join("glsl").join(entry.file_name())).unwrap();
+        std::fs::copy(
+            entry.path(),
+            dir.path().join("glsl").join(entry.file_name()),
+        )
+        .unwrap();
     }
     dir
 }
@@ -88,10 +92,18 @@ fn concurrent_default_commands_in_one_folder_each_keep_their_picture() {
     printed.sort();
     assert_eq!(
         printed,
-        ["./Simple-cube-1.png", "./Simple-cube-2.png", "./Simple-cube-3.png", "./Simple-cube.png"]
+        [
+            "./Simple-cube-1.png",
+            "./Simple-cube-2.png",
+            "./Simple-cube-3.png",
+            "./Simple-cube.png"
+        ]
     );
     for name in &printed {
-        assert!(image::open(dir.path().join(name)).is_ok(), "{name} is a whole PNG");
+        assert!(
+            image::open(dir.path().join(name)).is_ok(),
+            "{name} is a whole PNG"
+        );
     }
 }
 
@@ -109,7 +121,15 @@ fn an_interrupted_render_leaves_the_old_file_whole() {
     for delay_ms in [150, 400, 800, 1500] {
         let mut child = shadelab(
             dir.path(),
-            &["render", "simple", "cube", "--size", "4096x4096", "-o", "keep.png"],
+            &[
+                "render",
+                "simple",
+                "cube",
+                "--size",
+                "4096x4096",
+                "-o",
+                "keep.png",
+            ],
         )
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::null())
@@ -132,7 +152,11 @@ fn an_interrupted_render_leaves_the_old_file_whole() {
 fn check_leaves_the_folder_it_checks_as_it_was() {
     let dir = student_folder();
     let before = snapshot(dir.path());
-    for args in [&["check"][..], &["check", "glsl"][..], &["check", "--json"][..]] {
+    for args in [
+        &["check"][..],
+        &["check", "glsl"][..],
+        &["check", "--json"][..],
+    ] {
         let out = shadelab(dir.path(), args).output().unwrap();
         assert!(out.status.success(), "{args:?}: {}", stderr(&out));
     }
@@ -168,13 +192,21 @@ fn an_editors_backup_is_not_a_shader() {
     let out = shadelab(dir.path(), &["check"]).output().unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert_eq!(out.status.code(), Some(1), "{stdout}");
-    assert_eq!(stdout.matches("Phong_b: ").count(), 1, "listed once: {stdout}");
+    assert_eq!(
+        stdout.matches("Phong_b: ").count(),
+        1,
+        "listed once: {stdout}"
+    );
     assert!(stdout.contains("Phong_b: FAILED"), "{stdout}");
     let out = shadelab(dir.path(), &["render", "phong_b", "cube", "-o", "x.png"])
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
-    assert!(stderr(&out).contains("glsl/fsPhong_b.txt:"), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("glsl/fsPhong_b.txt:"),
+        "{}",
+        stderr(&out)
+    );
 }
 
 #[test]

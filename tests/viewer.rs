@@ -199,7 +199,10 @@ fn without_a_display_the_viewer_says_so_and_fails() {
     assert_eq!(out.status.code(), Some(3), "{stderr}");
     assert!(stderr.contains("cannot open a window"), "{stderr}");
     assert!(stderr.contains("DISPLAY"), "{stderr}");
-    assert!(!stderr.contains(".rs:"), "a path into a dependency: {stderr}");
+    assert!(
+        !stderr.contains(".rs:"),
+        "a path into a dependency: {stderr}"
+    );
     assert!(!stderr.contains("panicked"), "{stderr}");
 }
 

@@ -10,7 +10,9 @@ use rayon::prelude::*;
 use serde::Serialize;
 use shadelab::compiler::diagnostic::{render_human, Diagnostic, Severity, SourceTexts};
 use shadelab::compiler::discover::{discover, CheckUnit};
-use shadelab::compiler::{compile_pair, compile_single, CompileOptions, CompilerKind, ShaderSource};
+use shadelab::compiler::{
+    compile_pair, compile_single, CompileOptions, CompilerKind, ShaderSource,
+};
 use shadelab::exit;
 
 use super::args::CompileFlags;
@@ -37,7 +39,6 @@ pub enum Format {
     Human,
     Json,
 }
-
 
 /// Paths given, or the default shader folder.
 pub fn paths_or_default(paths: &[PathBuf]) -> Vec<PathBuf> {

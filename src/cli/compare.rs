@@ -80,8 +80,11 @@ pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
     // Unreadable or mismatched images are exit 2, like a usage mistake: there is
     // no verdict to give.
     if let Some(diff) = &args.diff {
-        check_outputs(&[(diff.as_path(), Format::Png)], &[&args.expected, &args.actual])
-            .map_err(|e| UsageError(format!("--diff: {e}")))?;
+        check_outputs(
+            &[(diff.as_path(), Format::Png)],
+            &[&args.expected, &args.actual],
+        )
+        .map_err(|e| UsageError(format!("--diff: {e}")))?;
     }
     let load = |path: &PathBuf| Image::load(path).map_err(|e| UsageError(e.to_string()));
     let expected = load(&args.expected)?;

@@ -256,9 +256,25 @@ pub fn class_of(err: &anyhow::Error) -> ErrorClass {
     }
     for cause in err.chain() {
         classified!(
-            cause, UsageError, CompileFailure, DiscoverError, CacheError, GpuError, RenderError,
-            OutputError, ModelError, TextureError, SceneError, ReferenceError, CompareError,
-            AccuracyError, TradeoffsError, ViewerError, ProtocolError, ServeError, ReflectError
+            cause,
+            UsageError,
+            CompileFailure,
+            DiscoverError,
+            CacheError,
+            GpuError,
+            RenderError,
+            OutputError,
+            ModelError,
+            TextureError,
+            SceneError,
+            ReferenceError,
+            CompareError,
+            AccuracyError,
+            TradeoffsError,
+            ViewerError,
+            ProtocolError,
+            ServeError,
+            ReflectError
         );
     }
     ErrorClass::Input

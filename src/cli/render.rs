@@ -24,10 +24,8 @@ use shadelab::compiler::{
 };
 use shadelab::interface::NORMAL_MAP;
 use shadelab::model::{self, Mesh, ModelOptions};
-use shadelab::render::{
-    RenderSettings, RenderTimings, Renderer,
-};
 use shadelab::output::{check_outputs, Format};
+use shadelab::render::{RenderSettings, RenderTimings, Renderer};
 use shadelab::scene::{Scene, SceneError, SceneOverrides};
 use shadelab::texture::NormalMap;
 use shadelab::{exit, texture, UsageError};
@@ -100,7 +98,12 @@ pub struct RenderArgs {
     #[arg(long, conflicts_with_all = ["shader", "model", "output", "float", "scene", "json"])]
     pub all: bool,
     /// Where `--all` writes its pictures (never replacing a file).
-    #[arg(long, visible_alias = "out-dir", value_name = "DIR", default_value = "renders")]
+    #[arg(
+        long,
+        visible_alias = "out-dir",
+        value_name = "DIR",
+        default_value = "renders"
+    )]
     pub out: PathBuf,
 }
 
@@ -259,7 +262,10 @@ impl RenderArgs {
             .map(|p| (p.as_path(), Format::Png))
             .chain(self.float.iter().map(|p| (p.as_path(), Format::Exr)))
             .collect();
-        let mut inputs = vec![sources.vertex.path.as_path(), sources.fragment.path.as_path()];
+        let mut inputs = vec![
+            sources.vertex.path.as_path(),
+            sources.fragment.path.as_path(),
+        ];
         inputs.extend(self.model.iter().map(Path::new));
         inputs.extend(self.normal_map.iter().map(Path::new));
         inputs.extend(self.scene.iter().map(Path::new));

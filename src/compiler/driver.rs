@@ -494,7 +494,11 @@ fn judge_original(
             Err(original_messages(&verdict.messages, originals))
         }
         Some(Err(err)) => {
-            found.push(no_second_opinion(err, &originals[0].path, opts.require_glslang));
+            found.push(no_second_opinion(
+                err,
+                &originals[0].path,
+                opts.require_glslang,
+            ));
             Ok(true)
         }
         Some(Ok(_)) | None => Ok(false),
@@ -712,7 +716,12 @@ fn reflect_kept(jobs: &[StageJob], kept: &Words, found: &mut Findings) -> Vec<Ke
 
 /// Rule: when naga's SPIR-V is kept, glslang's reflection is compared with it
 /// and a disagreement is a warning.
-fn compare_reflections(jobs: &[StageJob], stages: &[KeptStage], glslang: &Words, found: &mut Findings) {
+fn compare_reflections(
+    jobs: &[StageJob],
+    stages: &[KeptStage],
+    glslang: &Words,
+    found: &mut Findings,
+) {
     for ((job, kept_stage), words) in jobs.iter().zip(stages).zip(glslang) {
         if let Ok(theirs) = reflect::reflect(words, job.original.stage) {
             for problem in reflect::compare(&kept_stage.reflection, &theirs) {
@@ -832,7 +841,12 @@ void main() { S s; one(s.v); o = vec4(c * s.v, 1.0); }
             glslang: want.then(|| glslang::compile_adapted(&stages)),
             original: Some(original),
         };
-        Some(decide(&jobs, &outputs, opts, &mut CompileTimings::default()))
+        Some(decide(
+            &jobs,
+            &outputs,
+            opts,
+            &mut CompileTimings::default(),
+        ))
     }
 
     fn with_glslang() -> CompileOptions {

@@ -208,7 +208,9 @@ pub(super) fn pair_interface(
 /// What a lone file's adapter run declared, in reflection's terms.
 pub(super) fn declared_lone_stage(iface: &adapt::StageInterface) -> reflect::DeclaredStage {
     let bindings = |v: &[VaryingBinding]| -> Vec<(String, u32, GlslType)> {
-        v.iter().map(|v| (v.name.clone(), v.location, v.ty)).collect()
+        v.iter()
+            .map(|v| (v.name.clone(), v.location, v.ty))
+            .collect()
     };
     reflect::DeclaredStage {
         inputs: bindings(&iface.inputs),

@@ -20,8 +20,8 @@ use super::glslang::{self, AdaptedOutput, OriginalVerdict};
 use super::naga_path::{self, NagaError};
 use super::{
     adapt, cache, driver, external, pair_interface, reflect, CompileFailure, CompileOptions,
-    CompileTimings, Compiled, CompiledPair, CompiledStage, CompilerKind, PairSources,
-    ShaderSource, Stage,
+    CompileTimings, Compiled, CompiledPair, CompiledStage, CompilerKind, PairSources, ShaderSource,
+    Stage,
 };
 use external::ToolError;
 
@@ -128,10 +128,15 @@ impl<T: Send + 'static> Running<T> {
 }
 
 /// glslang's check of the original files.
-fn start_original_check(sources: &[&ShaderSource], opts: &CompileOptions) -> Running<OriginalVerdict> {
-    let stages: Vec<(Stage, Vec<u8>)> = sources.iter().map(|s| (s.stage, s.bytes.clone())).collect();
+fn start_original_check(
+    sources: &[&ShaderSource],
+    opts: &CompileOptions,
+) -> Running<OriginalVerdict> {
+    let stages: Vec<(Stage, Vec<u8>)> =
+        sources.iter().map(|s| (s.stage, s.bytes.clone())).collect();
     Running::start(opts.glslang || opts.require_glslang, move || {
-        let borrowed: Vec<(Stage, &[u8])> = stages.iter().map(|(s, b)| (*s, b.as_slice())).collect();
+        let borrowed: Vec<(Stage, &[u8])> =
+            stages.iter().map(|(s, b)| (*s, b.as_slice())).collect();
         glslang::check_original(&borrowed)
     })
 }
@@ -234,13 +239,17 @@ impl InFlight {
 
     /// Waits for glslang and decides; the adapter's warnings first, the
     /// student's spellings put back.
-    fn finish(mut self, opts: &CompileOptions) -> (Result<Judged, Vec<Diagnostic>>, CompileTimings) {
+    fn finish(
+        mut self,
+        opts: &CompileOptions,
+    ) -> (Result<Judged, Vec<Diagnostic>>, CompileTimings) {
         // glslang's rejection of the original decides alone: no need to wait.
         let rejected = matches!(&self.original, Some(Ok(v)) if !v.accepted);
         let glslang = if rejected {
             None
         } else {
-            std::mem::replace(&mut self.second, Running(None)).join(&mut self.timings.glslang_adapted)
+            std::mem::replace(&mut self.second, Running(None))
+                .join(&mut self.timings.glslang_adapted)
         };
         let outputs = driver::Outputs {
             naga: std::mem::take(&mut self.naga),

@@ -54,7 +54,9 @@ pub enum GpuError {
          mesa-vulkan-drivers for lavapipe (`sudo tools/setup`) or a GPU driver"
     )]
     NoDevice { reason: String },
-    #[error("there is no Vulkan device {index}: there are {count} (0..{count}); see `shadelab devices`")]
+    #[error(
+        "there is no Vulkan device {index}: there are {count} (0..{count}); see `shadelab devices`"
+    )]
     DeviceIndex { index: usize, count: usize },
     #[error(
         "validation was asked for but the layer VK_LAYER_KHRONOS_validation is not \

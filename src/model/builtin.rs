@@ -53,8 +53,11 @@ pub(super) fn load(name: &str, opts: &ModelOptions) -> Result<Option<LoadedModel
 
 /// The built-in name closest to a mistyped one, if any is close.
 pub(super) fn closest(name: &str) -> Option<String> {
-    crate::suggest::closest(name, BUILTIN_MODELS.iter().copied().chain(["bunny", "teapot"]))
-        .map(str::to_string)
+    crate::suggest::closest(
+        name,
+        BUILTIN_MODELS.iter().copied().chain(["bunny", "teapot"]),
+    )
+    .map(str::to_string)
 }
 
 /// A point and its unit normal.

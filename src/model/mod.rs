@@ -325,7 +325,8 @@ pub fn load(name_or_path: &str, opts: &ModelOptions) -> Result<Mesh, ModelError>
 /// existing file, found without loading anything (the viewer checks its model
 /// before it opens a window).
 pub fn check_name(name_or_path: &str) -> Result<(), ModelError> {
-    let builtin = BUILTIN_MODELS.contains(&name_or_path) || ["bunny", "teapot"].contains(&name_or_path);
+    let builtin =
+        BUILTIN_MODELS.contains(&name_or_path) || ["bunny", "teapot"].contains(&name_or_path);
     if builtin || Path::new(name_or_path).exists() {
         return Ok(());
     }

@@ -23,7 +23,6 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-pub use crate::picture::RenderSettings;
 use crate::compiler::CompiledPair;
 use crate::frame::FrameInputs;
 use crate::gpu::buffer::{Buffer, BufferDesc};
@@ -42,6 +41,7 @@ use crate::gpu::uniforms::{check_parameters, fill_block, DepthMapping};
 use crate::gpu::GpuError;
 use crate::interface::NORMAL_MAP;
 use crate::model::Mesh;
+pub use crate::picture::RenderSettings;
 use crate::texture::NormalMap;
 
 mod live;
@@ -49,8 +49,8 @@ mod output;
 mod resources;
 
 pub use live::{LiveFrame, LiveTarget};
-pub use output::RenderOutput;
 use output::read_pixels;
+pub use output::RenderOutput;
 use resources::{record_draw, DrawResources};
 
 /// How a [`Renderer`] is set up; fixed for its lifetime.

@@ -49,7 +49,12 @@ fn to_u8(x: f32) -> u8 {
 }
 
 /// The pixels of a finished readback, with their NaN and infinity counts.
-pub(super) fn read_pixels(readback: Readback, width: u32, height: u32, bound: Vec<String>) -> RenderOutput {
+pub(super) fn read_pixels(
+    readback: Readback,
+    width: u32,
+    height: u32,
+    bound: Vec<String>,
+) -> RenderOutput {
     let rgba = readback.into_pixels();
     let bad = count_non_finite(&rgba, width);
     RenderOutput {

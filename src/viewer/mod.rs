@@ -946,7 +946,10 @@ mod tests {
 
     #[test]
     fn screenshots_are_named_after_the_pair_and_the_model_file() {
-        assert_eq!(screenshot_stem("Phong_b", "models/bunny.obj"), "Phong_b-bunny");
+        assert_eq!(
+            screenshot_stem("Phong_b", "models/bunny.obj"),
+            "Phong_b-bunny"
+        );
         assert_eq!(screenshot_stem("UV", "uv-torus"), "UV-uv-torus");
     }
 
@@ -975,7 +978,12 @@ mod tests {
     #[test]
     fn the_viewers_own_screenshots_are_not_offered_as_normal_maps() {
         let dir = tempfile::tempdir().unwrap();
-        for f in ["bumps.png", "Phong_b-bunny.png", "phong_b-cube-2.png", "Toon-x.png"] {
+        for f in [
+            "bumps.png",
+            "Phong_b-bunny.png",
+            "phong_b-cube-2.png",
+            "Toon-x.png",
+        ] {
             std::fs::write(dir.path().join(f), "").unwrap();
         }
         let maps = normal_maps_in(dir.path(), &["Phong_b".to_string(), "Toon".to_string()]);

@@ -53,9 +53,7 @@ pub fn run(config: ViewerConfig) -> Result<ViewerOutcome, ViewerError> {
     event_loop.set_control_flow(ControlFlow::Poll);
     let proxy = event_loop.create_proxy();
     let mut app = App::new(config, proxy);
-    event_loop
-        .run_app(&mut app)
-        .map_err(|e| no_display(&e))?;
+    event_loop.run_app(&mut app).map_err(|e| no_display(&e))?;
     app.finish()
 }
 
@@ -254,9 +252,12 @@ impl App {
                 // full disk) is a message; the viewer goes on.
                 let stem =
                     super::screenshot_stem(self.state.pairs.current(), self.state.models.current());
-                match self.gpu.as_mut().ok_or(ViewerError::NothingDrawn).and_then(|gpu| {
-                    gpu.screenshot_new(&self.config.screenshot_dir, &stem)
-                }) {
+                match self
+                    .gpu
+                    .as_mut()
+                    .ok_or(ViewerError::NothingDrawn)
+                    .and_then(|gpu| gpu.screenshot_new(&self.config.screenshot_dir, &stem))
+                {
                     Ok(path) => println!("screenshot: {}", path.display()),
                     Err(e) => eprintln!("error: screenshot not saved: {e}"),
                 }
