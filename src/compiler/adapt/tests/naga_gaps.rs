@@ -1,0 +1,182 @@
+//! The adapter's rules for naga's gaps.
+
+use super::*;
+
+#[test]
+fn modf_becomes_a_helper_that_assigns_the_whole_part() {
+    let p = gap_pair(
+        "void main() { float whole; float f = modf(n.x * 3.0, whole); vec3 w3; vec3 f3 = modf(n, w3); \
+         color = vec4(f, whole, f3.x + w3.y, 1.0); }\n",
+    );
+    let t = &p.fragment.text;
+    assert!(
+        t.contains(
+            "float shadelab_modf(float x, out float i) { i = trunc(x); return x - trunc(x); }"
+        ),
+        "{t}"
+    );
+    assert!(t.contains("shadelab_modf(n.x * 3.0, whole)") && t.contains("shadelab_modf(n, w3)"));
+    assert!(p
+        .fragment
+        .renames
+        .contains(&("shadelab_modf".into(), "modf".into())));
+    both_compile(&p);
+}
+
+#[test]
+fn matrix_comp_mult_becomes_a_helper() {
+    let p = gap_pair("void main() { mat3 m = matrixCompMult(mat3(2.0), mat3(n, n, n)); color = vec4(m[0], 1.0); }\n");
+    let t = &p.fragment.text;
+    assert!(t.contains("mat3 shadelab_matrixCompMult(mat3 a, mat3 b) { return mat3(a[0] * b[0], a[1] * b[1], a[2] * b[2]); }"), "{t}");
+    assert!(t.contains("mat3 m = shadelab_matrixCompMult(mat3(2.0), mat3(n, n, n));"));
+    both_compile(&p);
+}
+
+#[test]
+fn non_constant_global_initialisers_move_to_the_start_of_main() {
+    let fs = "#version 150\nuniform vec3 light_direction;\nin vec3 n;\nout vec4 color;\n\
+              vec3 L = normalize(light_direction);\nconst float k = 0.5;\nfloat a = 2.0, b = L.x * k;\n\
+              void main() {\n  color = vec4(L * a * b, 1.0);\n}\n";
+    let p = ok_pair(VS, fs);
+    let t = &p.fragment.text;
+    assert!(
+        t.contains("vec3 L;\nconst float k = 0.5;\nfloat a = 2.0, b;\n"),
+        "{t}"
+    );
+    assert!(
+        t.contains("void main() { L = normalize(light_direction); b = L.x * k;\n"),
+        "{t}"
+    );
+    // The moved text maps back to where the student wrote it.
+    let moved = t.find("normalize").unwrap();
+    assert_eq!(
+        p.fragment.source_map.to_original(moved),
+        fs.find("normalize").unwrap()
+    );
+    both_compile(&p);
+}
+
+#[test]
+fn and_and_or_with_a_user_function_on_the_right_short_circuit() {
+    let p = gap_pair(
+        "float hits = 0.0;\nbool probe(float x) { hits += 1.0; return x > 0.0; }\n\
+         void main() { bool a = n.x > 0.5 && probe(n.y); bool b = n.y < 0.0 || !a && probe(n.z);\n\
+         bool c = n.x > 0.0 && n.y > 0.0; color = vec4(float(a), float(b), float(c), hits); }\n",
+    );
+    let t = &p.fragment.text;
+    assert!(
+        t.contains("bool a = ((n.x > 0.5) ? (probe(n.y)) : false);"),
+        "{t}"
+    );
+    assert!(
+        t.contains("bool b = ((n.y < 0.0) ? true : (((!a) ? (probe(n.z)) : false)));"),
+        "{t}"
+    );
+    // Built-ins and plain comparisons keep their operators.
+    assert!(t.contains("bool c = n.x > 0.0 && n.y > 0.0;"), "{t}");
+    both_compile(&p);
+}
+
+#[test]
+fn members_elements_and_components_passed_as_out_arguments_go_through_temporaries() {
+    let p = gap_pair(
+        "struct S { float v; vec3 w; };\nvoid twice(inout float x) { x *= 2.0; }\n\
+         void set(out vec3 y) { y = vec3(1.0); }\nfloat get(out float z) { z = 3.0; return 1.0; }\n\
+         float ret(inout float q) { return get(q); }\n\
+         void main() { S s; s.v = 1.0; float arr[2]; arr[0] = 0.0; vec3 c = n;\n\
+         twice(s.v); set(s.w); twice(c.x); float r = get(arr[1]);\n\
+         if (r > 0.0) twice(arr[0]);\n\
+         color = vec4(s.v + arr[0] + arr[1] + r, s.w.x, c.x, ret(c.y)); }\n",
+    );
+    let t = &p.fragment.text;
+    assert!(
+        t.contains("{ float shadelab_tmp0 = s.v; twice(shadelab_tmp0); s.v = shadelab_tmp0; }"),
+        "{t}"
+    );
+    assert!(
+        t.contains("{ vec3 shadelab_tmp1 = s.w; set(shadelab_tmp1); s.w = shadelab_tmp1; }"),
+        "{t}"
+    );
+    assert!(
+        t.contains(
+            "float shadelab_tmp3 = arr[1]; float r = get(shadelab_tmp3); arr[1] = shadelab_tmp3;"
+        ),
+        "{t}"
+    );
+    assert!(t.contains("if (r > 0.0) { float shadelab_tmp4 = arr[0]; twice(shadelab_tmp4); arr[0] = shadelab_tmp4; }"), "{t}");
+    // naga's SPIR-V writer panics on the original form; here it writes SPIR-V.
+    both_compile(&p);
+    let raw = AdaptedStage {
+        stage: Stage::Fragment,
+        text: "#version 450\nlayout(location = 0) out vec4 color;\nstruct S { float v; };\n\
+               void twice(inout float x) { x *= 2.0; }\n\
+               void main() { S s; s.v = 1.0; twice(s.v); color = vec4(s.v); }\n"
+            .into(),
+        source_map: SourceMap::default(),
+        renames: Vec::new(),
+    };
+    let e = naga_accepts(&raw).unwrap_err();
+    assert!(e.contains("panicked"), "{e}");
+}
+
+#[test]
+fn const_and_precision_qualified_parameters_are_simplified() {
+    let p = gap_pair(
+        "float f(const in float x, highp float y, in mediump float z) { return x + y + z; }\n\
+         void main() { color = vec4(f(n.x, n.y, n.z)); }\n",
+    );
+    assert!(
+        p.fragment
+            .text
+            .contains("float f(in float x, float y, in float z)"),
+        "{}",
+        p.fragment.text
+    );
+    both_compile(&p);
+}
+
+#[test]
+fn return_int_literal_in_a_float_function_becomes_a_float() {
+    let p = gap_pair(
+        "float f(float x) { if (x < 0.0) return 0; return -1; }\nint g() { return 2; }\n\
+         void main() { color = vec4(f(n.x), float(g()), 0.0, 1.0); }\n",
+    );
+    let t = &p.fragment.text;
+    assert!(
+        t.contains("return 0.0;") && t.contains("return -1.0;") && t.contains("return 2;"),
+        "{t}"
+    );
+    both_compile(&p);
+}
+
+#[test]
+fn identifiers_that_are_keywords_under_450_are_renamed_and_mapped_back() {
+    let fs = fs_with(
+        "uniform float sample = 1.0;\nfloat filter(float buffer) { return buffer * 2.0; }\n\
+         void main() { float texture = filter(sample); vec3 input = n * texture; color = vec4(input, 1.0); }\n",
+    );
+    let p = ok_pair(VS, &fs);
+    let t = &p.fragment.text;
+    assert!(t.contains("float sample_;"), "{t}");
+    assert!(
+        t.contains("float filter_(float buffer_) { return buffer_ * 2.0; }"),
+        "{t}"
+    );
+    assert!(
+        t.contains("float texture_ = filter_(sample_); vec3 input_ = n * texture_;"),
+        "{t}"
+    );
+    let u = p
+        .declared
+        .uniforms
+        .iter()
+        .find(|u| u.name == "sample")
+        .unwrap();
+    assert_eq!(u.block_name, "sample_");
+    assert_eq!(
+        p.fragment
+            .original_names("no overload of `filter_` for `sample_`"),
+        "no overload of `filter` for `sample`"
+    );
+    both_compile(&p);
+}
