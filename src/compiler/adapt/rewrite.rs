@@ -105,7 +105,7 @@ pub fn uses_frag_color(s: &StageScan) -> bool {
     s.idents.contains("gl_FragColor")
 }
 
-/// Writes the adapted text of one stage.
+/// Writes the adapted text of one stage: one pass per kind of edit, in order.
 pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
     if s.version == Version::Vulkan450 {
         let (text, source_map) = apply(s.text, Vec::new());
@@ -117,19 +117,59 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
         };
         return (stage, Vec::new());
     }
-    let t = &s.toks;
-    let mut edits = Vec::new();
-    let mut warnings: Vec<Located> = Vec::new();
-    let mut renames: Vec<(String, String)> = plan
-        .keyword_renames
-        .iter()
-        .map(|(o, a)| (a.clone(), o.clone()))
-        .collect();
-    let mut warned: Vec<String> = Vec::new();
-    let mut deprecated = |old: &str, new: &str, span, warnings: &mut Vec<Located>| {
-        if !warned.iter().any(|w| w == old) {
-            warned.push(old.to_string());
-            warnings.push((
+    let mut r = Rewrite::new(s, plan);
+    r.edits.push(Edit::replace(s.version_span.clone(), "450"));
+    let frag_color = plan.stage == Stage::Fragment && s.outputs.is_empty() && uses_frag_color(s);
+    let frag_color_name = frag_color.then(|| fresh_name("shadelab_FragColor", &s.idents));
+    r.header(frag_color_name.as_deref());
+    r.remove_uniform_declarations();
+    r.explicit_locations();
+    let local_samplers = r.split_sampler_parameters();
+    r.rewrite_uses(&local_samplers, frag_color_name.as_deref());
+    r.finish()
+}
+
+/// The functions whose bodies see sampler parameters: (first token, last
+/// token, parameter name -> kind).
+type LocalSamplers = Vec<(usize, usize, HashMap<String, SamplerKind>)>;
+
+/// One stage being rewritten: the edits so far and what the student is told.
+struct Rewrite<'s, 'a> {
+    s: &'s StageScan<'a>,
+    plan: &'s StagePlan,
+    edits: Vec<Edit>,
+    /// Edits that must come before others at the same place (a fragment stage
+    /// assembles its matrix varyings before moved initialisers read them).
+    early: Vec<Edit>,
+    warnings: Vec<Located>,
+    /// The deprecated forms already warned about: each is said once.
+    warned: Vec<String>,
+    /// (adapted, original) spellings, for messages about the adapted text.
+    renames: Vec<(String, String)>,
+}
+
+impl<'s, 'a> Rewrite<'s, 'a> {
+    fn new(s: &'s StageScan<'a>, plan: &'s StagePlan) -> Self {
+        Rewrite {
+            s,
+            plan,
+            edits: Vec::new(),
+            early: Vec::new(),
+            warnings: Vec::new(),
+            warned: Vec::new(),
+            renames: plan
+                .keyword_renames
+                .iter()
+                .map(|(o, a)| (a.clone(), o.clone()))
+                .collect(),
+        }
+    }
+
+    /// A deprecated form, warned about the first time it is seen.
+    fn deprecated(&mut self, old: &str, new: &str, span: std::ops::Range<usize>) {
+        if !self.warned.iter().any(|w| w == old) {
+            self.warned.push(old.to_string());
+            self.warnings.push((
                 AdaptProblem::Deprecated {
                     old: old.into(),
                     new: new.to_string(),
@@ -137,25 +177,28 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
                 Some(span),
             ));
         }
-    };
-    edits.push(Edit::replace(s.version_span.clone(), "450"));
-
-    let frag_color = plan.stage == Stage::Fragment && s.outputs.is_empty() && uses_frag_color(s);
-    let frag_color_name = frag_color.then(|| fresh_name("shadelab_FragColor", &s.idents));
-    let gap = gaps::close(s, plan);
-    edits.extend(gap.edits);
-    renames.extend(gap.renames);
-
-    let mut header = plan.header.clone();
-    if let Some(name) = &frag_color_name {
-        header.push_str(&format!(" layout(location = 0) out vec4 {name};"));
-        renames.push((name.clone(), "gl_FragColor".into()));
     }
-    header.push_str(&gap.helpers);
-    let header = header.trim_start().to_string();
-    if !header.is_empty() {
+
+    /// The pair's uniform block and texture bindings, the gl_FragColor output
+    /// and the helpers for naga's gaps, before the first token (on its line, so
+    /// that line numbers stay the student's).
+    fn header(&mut self, frag_color_name: Option<&str>) {
+        let (s, t) = (self.s, &self.s.toks);
+        let gap = gaps::close(s, self.plan);
+        self.edits.extend(gap.edits);
+        self.renames.extend(gap.renames);
+        let mut header = self.plan.header.clone();
+        if let Some(name) = frag_color_name {
+            header.push_str(&format!(" layout(location = 0) out vec4 {name};"));
+            self.renames.push((name.to_string(), "gl_FragColor".into()));
+        }
+        header.push_str(&gap.helpers);
+        let header = header.trim_start().to_string();
+        if header.is_empty() {
+            return;
+        }
         match t.toks.first() {
-            Some(first) => edits.push(Edit {
+            Some(first) => self.edits.push(Edit {
                 range: first.span.start..first.span.start,
                 pieces: vec![super::source_map::Piece::Text {
                     text: format!("{header} "),
@@ -163,306 +206,386 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
                 }],
                 local: false,
             }),
-            None => edits.push(Edit::insert(s.text.len(), format!("\n{header}\n"))),
+            None => self
+                .edits
+                .push(Edit::insert(s.text.len(), format!("\n{header}\n"))),
         }
     }
 
-    for &idx in &s.uniform_items {
-        if let Some(Item::Decl(d)) = s.items.get(idx) {
-            edits.push(Edit::replace(t.range(d.first, d.last), ""));
-        }
-    }
-
-    // Edits that must come before others at the same place (a fragment stage
-    // assembles its matrix varyings before moved initialisers read them).
-    let mut early = Vec::new();
-    // Inputs and outputs: explicit locations, one declaration per declarator.
-    for item in &s.items {
-        let Item::Decl(d) = item else { continue };
-        let is_input = match (d.storage, plan.stage) {
-            (Storage::In | Storage::Attribute, _) | (Storage::Varying, Stage::Fragment) => true,
-            (Storage::Out, _) | (Storage::Varying, Stage::Vertex) => false,
-            _ => continue,
-        };
-        let storage = if is_input { "in" } else { "out" };
-        if let Some(st) = d.storage_tok {
-            let word = t.s(st);
-            if word == "attribute" || word == "varying" {
-                deprecated(word, &format!("`{storage}`"), t.span(st), &mut warnings);
-                edits.push(Edit::replace(t.span(st), storage));
+    /// Loose uniforms move into the block: their declarations go.
+    fn remove_uniform_declarations(&mut self) {
+        let t = &self.s.toks;
+        for &idx in &self.s.uniform_items {
+            if let Some(Item::Decl(d)) = self.s.items.get(idx) {
+                self.edits.push(Edit::replace(t.range(d.first, d.last), ""));
             }
         }
-        if d.layout {
-            continue;
+    }
+
+    /// Inputs and outputs: `attribute` / `varying` as `in` / `out`, explicit
+    /// locations, one declaration per declarator, matrix varyings as columns.
+    fn explicit_locations(&mut self) {
+        let (s, plan, t) = (self.s, self.plan, &self.s.toks);
+        for item in &s.items {
+            let Item::Decl(d) = item else { continue };
+            let is_input = match (d.storage, plan.stage) {
+                (Storage::In | Storage::Attribute, _) | (Storage::Varying, Stage::Fragment) => true,
+                (Storage::Out, _) | (Storage::Varying, Stage::Vertex) => false,
+                _ => continue,
+            };
+            let storage = if is_input { "in" } else { "out" };
+            if let Some(st) = d.storage_tok {
+                let word = t.s(st);
+                if word == "attribute" || word == "varying" {
+                    self.deprecated(word, &format!("`{storage}`"), t.span(st));
+                    self.edits.push(Edit::replace(t.span(st), storage));
+                }
+            }
+            if d.layout {
+                continue;
+            }
+            let locs = if is_input {
+                &plan.input_locations
+            } else {
+                &plan.output_locations
+            };
+            let location = |name: &str| locs.get(name).copied().unwrap_or(0);
+            if let Some(b) = &d.block {
+                self.edits.push(Edit::insert(
+                    t.span(d.first).start,
+                    format!("layout(location = {}) ", location(&b.name)),
+                ));
+                continue;
+            }
+            let qualifiers: Vec<&str> = (d.first..d.ty_tok)
+                .map(|i| match t.s(i) {
+                    "attribute" | "varying" | "in" | "out" => storage,
+                    w => w,
+                })
+                .collect();
+            let qualifiers = qualifiers.join(" ");
+            let varying = (plan.stage == Stage::Vertex) != is_input;
+            if let (true, [decl]) = (varying, d.declarators.as_slice()) {
+                if let Some(columns) = matrix_columns(&d.ty).filter(|_| decl.array.is_none()) {
+                    let name = plan.keyword_renames.get(&decl.name).unwrap_or(&decl.name);
+                    split_matrix_varying(
+                        s,
+                        plan,
+                        d,
+                        name,
+                        columns,
+                        location(&decl.name),
+                        &qualifiers,
+                        &mut self.edits,
+                        &mut self.early,
+                    );
+                    continue;
+                }
+            }
+            for (k, decl) in d.declarators.iter().enumerate() {
+                let layout = format!("layout(location = {}) ", location(&decl.name));
+                if k == 0 {
+                    self.edits.push(Edit::insert(t.span(d.first).start, layout));
+                } else {
+                    let comma = d.declarators[k - 1].end_tok;
+                    let spaced = s.text[t.span(comma).end..].starts_with(char::is_whitespace);
+                    let sep = if spaced { "" } else { " " };
+                    self.edits.push(Edit::replace(
+                        t.span(comma),
+                        format!("; {layout}{qualifiers} {}{sep}", d.ty),
+                    ));
+                }
+            }
         }
-        let locs = if is_input {
-            &plan.input_locations
-        } else {
-            &plan.output_locations
-        };
-        let location = |name: &str| locs.get(name).copied().unwrap_or(0);
-        if let Some(b) = &d.block {
-            edits.push(Edit::insert(
-                t.span(d.first).start,
-                format!("layout(location = {}) ", location(&b.name)),
-            ));
-            continue;
+    }
+
+    /// Function parameters of sampler type become a texture + sampler pair;
+    /// returns which functions' bodies see which.
+    fn split_sampler_parameters(&mut self) -> LocalSamplers {
+        let (s, t) = (self.s, &self.s.toks);
+        let mut local_samplers = Vec::new();
+        for item in &s.items {
+            let Item::Function(f) = item else { continue };
+            let mut params = HashMap::new();
+            for p in &f.params {
+                let Some(kind) = sampler_kind(&p.ty) else {
+                    continue;
+                };
+                match (p.name.as_ref(), p.name_tok) {
+                    (Some(n), Some(nt)) => {
+                        let adapted = self.plan.keyword_renames.get(n).unwrap_or(n);
+                        self.edits.push(Edit::replace(
+                            t.range(p.ty_tok, nt),
+                            format!(
+                                "{} {adapted}, {} {adapted}_sampler",
+                                kind.texture, kind.sampler
+                            ),
+                        ));
+                        params.insert(n.clone(), kind);
+                    }
+                    _ => self.edits.push(Edit::replace(
+                        t.span(p.ty_tok),
+                        format!("{}, {}", kind.texture, kind.sampler),
+                    )),
+                }
+            }
+            if let Some((open, close)) = f.body {
+                local_samplers.push((f.name_tok, close.max(open), params));
+            }
         }
-        let qualifiers: Vec<&str> = (d.first..d.ty_tok)
-            .map(|i| match t.s(i) {
-                "attribute" | "varying" | "in" | "out" => storage,
-                w => w,
+        local_samplers
+    }
+
+    /// Identifier uses, with a stack of open brackets to know which call an
+    /// argument belongs to and a stack of scopes to know which names a local
+    /// takes over from a bool uniform; each use is handed to the first rule
+    /// that takes it.
+    fn rewrite_uses(&mut self, local_samplers: &LocalSamplers, frag_color_name: Option<&str>) {
+        let (s, t) = (self.s, &self.s.toks);
+        let mut removed = vec![false; t.toks.len()];
+        for &idx in &s.uniform_items {
+            if let Some(Item::Decl(d)) = s.items.get(idx) {
+                removed[d.first.min(d.last)..=d.last.min(t.toks.len().saturating_sub(1))]
+                    .iter_mut()
+                    .for_each(|r| *r = true);
+            }
+        }
+        let mut calls: Vec<(Option<String>, usize)> = Vec::new();
+        let mut scopes: Vec<Vec<&str>> = Vec::new();
+        let body_params: HashMap<usize, Vec<&str>> = s
+            .items
+            .iter()
+            .filter_map(|item| match item {
+                Item::Function(f) => f.body.map(|(open, _)| {
+                    (
+                        open,
+                        f.params.iter().filter_map(|p| p.name.as_deref()).collect(),
+                    )
+                }),
+                _ => None,
             })
             .collect();
-        let qualifiers = qualifiers.join(" ");
-        let varying = (plan.stage == Stage::Vertex) != is_input;
-        if let (true, [decl]) = (varying, d.declarators.as_slice()) {
-            if let Some(columns) = matrix_columns(&d.ty).filter(|_| decl.array.is_none()) {
-                let name = plan.keyword_renames.get(&decl.name).unwrap_or(&decl.name);
-                split_matrix_varying(
-                    s,
-                    plan,
-                    d,
-                    name,
-                    columns,
-                    location(&decl.name),
-                    &qualifiers,
-                    &mut edits,
-                    &mut early,
-                );
+        let mut current = 0usize;
+        for (i, &is_removed) in removed.iter().enumerate() {
+            let word = t.s(i);
+            match word {
+                "(" | "[" | "{" => {
+                    let callee =
+                        (word == "(" && i > 0 && t.is_ident(i - 1)).then(|| t.s(i - 1).to_string());
+                    calls.push((callee, 0));
+                    if word == "{" {
+                        scopes.push(body_params.get(&i).cloned().unwrap_or_default());
+                    }
+                    continue;
+                }
+                ")" | "]" | "}" => {
+                    calls.pop();
+                    if word == "}" {
+                        scopes.pop();
+                    }
+                    continue;
+                }
+                "," => {
+                    if let Some(top) = calls.last_mut() {
+                        top.1 += 1;
+                    }
+                    continue;
+                }
+                _ => {}
+            }
+            if !t.is_ident(i) || is_removed {
                 continue;
             }
-        }
-        for (k, decl) in d.declarators.iter().enumerate() {
-            let layout = format!("layout(location = {}) ", location(&decl.name));
-            if k == 0 {
-                edits.push(Edit::insert(t.span(d.first).start, layout));
-            } else {
-                let comma = d.declarators[k - 1].end_tok;
-                let spaced = s.text[t.span(comma).end..].starts_with(char::is_whitespace);
-                let sep = if spaced { "" } else { " " };
-                edits.push(Edit::replace(
-                    t.span(comma),
-                    format!("; {layout}{qualifiers} {}{sep}", d.ty),
-                ));
+            while current < local_samplers.len() && local_samplers[current].1 < i {
+                current += 1;
+            }
+            let locals = local_samplers
+                .get(current)
+                .filter(|(a, b, _)| *a <= i && i <= *b)
+                .map(|l| &l.2);
+            let taken = self.sampler_use(i, locals, calls.last())
+                || self.bool_member_use(i, &mut scopes)
+                || self.frag_color_use(i, frag_color_name)
+                || self.vertex_texture_use(i)
+                || self.legacy_function_use(i);
+            if !taken {
+                self.keyword_use(i);
             }
         }
     }
 
-    // Function parameters of sampler type become a texture + sampler pair.
-    let mut local_samplers: Vec<(usize, usize, HashMap<String, SamplerKind>)> = Vec::new();
-    for item in &s.items {
-        let Item::Function(f) = item else { continue };
-        let mut params = HashMap::new();
-        for p in &f.params {
-            let Some(kind) = sampler_kind(&p.ty) else {
-                continue;
-            };
-            match (p.name.as_ref(), p.name_tok) {
-                (Some(n), Some(nt)) => {
-                    let adapted = plan.keyword_renames.get(n).unwrap_or(n);
-                    edits.push(Edit::replace(
-                        t.range(p.ty_tok, nt),
-                        format!(
-                            "{} {adapted}, {} {adapted}_sampler",
-                            kind.texture, kind.sampler
-                        ),
-                    ));
-                    params.insert(n.clone(), kind);
-                }
-                _ => edits.push(Edit::replace(
-                    t.span(p.ty_tok),
-                    format!("{}, {}", kind.texture, kind.sampler),
-                )),
-            }
-        }
-        if let Some((open, close)) = f.body {
-            local_samplers.push((f.name_tok, close.max(open), params));
-        }
+    fn after_dot(&self, i: usize) -> bool {
+        i > 0 && self.s.toks.s(i - 1) == "."
     }
 
-    // Identifier uses, with a stack of open brackets to know which call an
-    // argument belongs to.
-    let mut removed = vec![false; t.toks.len()];
-    for &idx in &s.uniform_items {
-        if let Some(Item::Decl(d)) = s.items.get(idx) {
-            removed[d.first.min(d.last)..=d.last.min(t.toks.len().saturating_sub(1))]
-                .iter_mut()
-                .for_each(|r| *r = true);
-        }
+    fn called(&self, i: usize) -> bool {
+        self.s.toks.s(i + 1) == "("
     }
-    let mut calls: Vec<(Option<String>, usize)> = Vec::new();
-    // Names a parameter or local declaration takes over from a bool uniform,
-    // per open brace: those uses are the local's, not the uniform's.
-    let mut scopes: Vec<Vec<&str>> = Vec::new();
-    let body_params: HashMap<usize, Vec<&str>> = s
-        .items
-        .iter()
-        .filter_map(|item| match item {
-            Item::Function(f) => f.body.map(|(open, _)| {
-                (
-                    open,
-                    f.params.iter().filter_map(|p| p.name.as_deref()).collect(),
-                )
-            }),
-            _ => None,
-        })
-        .collect();
-    let mut current = 0usize;
-    for (i, &is_removed) in removed.iter().enumerate() {
-        let word = t.s(i);
-        match word {
-            "(" | "[" | "{" => {
-                let callee =
-                    (word == "(" && i > 0 && t.is_ident(i - 1)).then(|| t.s(i - 1).to_string());
-                calls.push((callee, 0));
-                if word == "{" {
-                    scopes.push(body_params.get(&i).cloned().unwrap_or_default());
-                }
-                continue;
-            }
-            ")" | "]" | "}" => {
-                calls.pop();
-                if word == "}" {
-                    scopes.pop();
-                }
-                continue;
-            }
-            "," => {
-                if let Some(top) = calls.last_mut() {
-                    top.1 += 1;
-                }
-                continue;
-            }
-            _ => {}
-        }
-        if !t.is_ident(i) {
-            continue;
-        }
-        let after_dot = i > 0 && t.s(i - 1) == ".";
-        while current < local_samplers.len() && local_samplers[current].1 < i {
-            current += 1;
-        }
-        let locals = local_samplers
-            .get(current)
-            .filter(|(a, b, _)| *a <= i && i <= *b)
-            .map(|l| &l.2);
-        let called = t.s(i + 1) == "(";
-        if is_removed {
-            continue;
-        }
+
+    /// A sampler (uniform or parameter) used by name: the combined sampler
+    /// the 450 functions take, or both halves where a user function takes it.
+    fn sampler_use(
+        &mut self,
+        i: usize,
+        locals: Option<&HashMap<String, SamplerKind>>,
+        call: Option<&(Option<String>, usize)>,
+    ) -> bool {
+        let (s, t, word) = (self.s, &self.s.toks, self.s.toks.s(i));
         let sampler = locals
             .and_then(|l| l.get(word))
-            .or_else(|| plan.samplers.get(word))
+            .or_else(|| self.plan.samplers.get(word))
             .copied();
-        if let (Some(kind), false, false) = (sampler, after_dot, called) {
-            if is_declaration_name(s, i) {
-                continue;
-            }
-            let name = plan.keyword_renames.get(word).map_or(word, String::as_str);
-            let whole_arg = matches!(i.checked_sub(1).map_or("", |k| t.s(k)), "(" | ",")
-                && matches!(t.s(i + 1), ")" | ",");
-            let to_user_function = calls.last().and_then(|(callee, arg)| {
-                let callee = callee.as_ref()?;
-                let overloads = s.functions.get(callee)?;
-                overloads.iter().find_map(|&fi| match s.items.get(fi) {
-                    Some(Item::Function(f)) => f
-                        .params
-                        .get(*arg)
-                        .filter(|p| sampler_kind(&p.ty).is_some())
-                        .map(|_| ()),
-                    _ => None,
-                })
-            });
-            let text = if whole_arg && to_user_function.is_some() {
-                format!("{name}, {name}_sampler")
-            } else {
-                format!("{}({name}, {name}_sampler)", kind.combined)
-            };
-            edits.push(Edit::replace(t.span(i), text));
-            continue;
+        let Some(kind) = sampler.filter(|_| !self.after_dot(i) && !self.called(i)) else {
+            return false;
+        };
+        if is_declaration_name(s, i) {
+            return true;
         }
-        if let (Some((member, ty)), false) = (plan.members.get(word), after_dot) {
-            let declared = is_declaration_name(s, i);
-            if declared {
-                if let Some(scope) = scopes.last_mut() {
-                    scope.push(word);
-                }
-            }
-            let shadowed = declared || scopes.iter().any(|sc| sc.contains(&word));
-            if ty.block_carrier() != *ty && !shadowed {
-                edits.push(Edit::replace(t.span(i), format!("{}({member})", ty.name())));
-                renames.push((member.clone(), word.to_string()));
-                continue;
-            }
-        }
-        if let Some(name) = &frag_color_name {
-            if word == "gl_FragColor" {
-                deprecated(
-                    "gl_FragColor",
-                    "a declared `out vec4`",
-                    t.span(i),
-                    &mut warnings,
-                );
-                edits.push(Edit::replace(t.span(i), name.clone()));
-                continue;
+        let name = self
+            .plan
+            .keyword_renames
+            .get(word)
+            .map_or(word, String::as_str);
+        let whole_arg = matches!(i.checked_sub(1).map_or("", |k| t.s(k)), "(" | ",")
+            && matches!(t.s(i + 1), ")" | ",");
+        let to_user_function = call.and_then(|(callee, arg)| {
+            let callee = callee.as_ref()?;
+            let overloads = s.functions.get(callee)?;
+            overloads.iter().find_map(|&fi| match s.items.get(fi) {
+                Some(Item::Function(f)) => f
+                    .params
+                    .get(*arg)
+                    .filter(|p| sampler_kind(&p.ty).is_some())
+                    .map(|_| ()),
+                _ => None,
+            })
+        });
+        let text = if whole_arg && to_user_function.is_some() {
+            format!("{name}, {name}_sampler")
+        } else {
+            format!("{}({name}, {name}_sampler)", kind.combined)
+        };
+        self.edits.push(Edit::replace(t.span(i), text));
+        true
+    }
+
+    /// A bool (or bvec) uniform travels as uint in the block: a use reads it
+    /// back as its type, unless a local of the same name shadows it.
+    fn bool_member_use<'w>(&mut self, i: usize, scopes: &mut [Vec<&'w str>]) -> bool
+    where
+        's: 'w,
+    {
+        let s: &'w StageScan = self.s;
+        let word: &'w str = s.toks.s(i);
+        let Some((member, ty)) = self.plan.members.get(word).filter(|_| !self.after_dot(i)) else {
+            return false;
+        };
+        let declared = is_declaration_name(s, i);
+        if declared {
+            if let Some(scope) = scopes.last_mut() {
+                scope.push(word);
             }
         }
-        if called && plan.stage == Stage::Vertex && !s.functions.contains_key(word) {
-            // `texture(s, uv)` in a vertex shader samples level 0 (there are no
-            // derivatives); naga refuses the implicit form there, so say it.
-            let legacy = LEGACY_TEXTURE_FUNCTIONS
-                .iter()
-                .find(|(old, new)| *old == word && *new == "texture");
-            if word == "texture" || legacy.is_some() {
-                let close = t.matching(i + 1);
-                let mut args = 0;
-                let mut k = i + 2;
-                while k < close {
-                    k = t.find_at_depth0(k, close, |w| w == ",") + 1;
-                    args += 1;
-                }
-                if args == 2 {
-                    if legacy.is_some() {
-                        deprecated(word, "`texture`", t.span(i), &mut warnings);
-                    }
-                    edits.push(Edit::replace(t.span(i), "textureLod"));
-                    edits.push(Edit::insert(t.span(close).start, ", 0.0"));
-                    continue;
-                }
-            }
+        let shadowed = declared || scopes.iter().any(|sc| sc.contains(&word));
+        if ty.block_carrier() != *ty && !shadowed {
+            self.edits.push(Edit::replace(
+                s.toks.span(i),
+                format!("{}({member})", ty.name()),
+            ));
+            self.renames.push((member.clone(), word.to_string()));
+            return true;
         }
-        if called {
-            if let Some((_, new)) = LEGACY_TEXTURE_FUNCTIONS
-                .iter()
-                .find(|(old, _)| *old == word)
-            {
-                if !s.functions.contains_key(word) {
-                    deprecated(word, &format!("`{new}`"), t.span(i), &mut warnings);
-                    edits.push(Edit::replace(t.span(i), *new));
-                    continue;
-                }
+        false
+    }
+
+    /// `gl_FragColor` as the declared output that stands in for it.
+    fn frag_color_use(&mut self, i: usize, frag_color_name: Option<&str>) -> bool {
+        let t = &self.s.toks;
+        match frag_color_name {
+            Some(name) if t.s(i) == "gl_FragColor" => {
+                self.deprecated("gl_FragColor", "a declared `out vec4`", t.span(i));
+                self.edits.push(Edit::replace(t.span(i), name));
+                true
             }
+            _ => false,
         }
-        if let Some(new) = plan.keyword_renames.get(word) {
-            if !(TYPES_450.contains(&word) && called) {
-                edits.push(Edit::replace(t.span(i), new.clone()));
+    }
+
+    /// `texture(s, uv)` in a vertex shader samples level 0 (there are no
+    /// derivatives); naga refuses the implicit form there, so say it.
+    fn vertex_texture_use(&mut self, i: usize) -> bool {
+        let (s, t, word) = (self.s, &self.s.toks, self.s.toks.s(i));
+        if !self.called(i) || self.plan.stage != Stage::Vertex || s.functions.contains_key(word) {
+            return false;
+        }
+        let legacy = LEGACY_TEXTURE_FUNCTIONS
+            .iter()
+            .find(|(old, new)| *old == word && *new == "texture");
+        if word != "texture" && legacy.is_none() {
+            return false;
+        }
+        let close = t.matching(i + 1);
+        let mut args = 0;
+        let mut k = i + 2;
+        while k < close {
+            k = t.find_at_depth0(k, close, |w| w == ",") + 1;
+            args += 1;
+        }
+        if args != 2 {
+            return false;
+        }
+        if legacy.is_some() {
+            self.deprecated(word, "`texture`", t.span(i));
+        }
+        self.edits.push(Edit::replace(t.span(i), "textureLod"));
+        self.edits.push(Edit::insert(t.span(close).start, ", 0.0"));
+        true
+    }
+
+    /// `texture2D(...)` and the other legacy texture functions by their 1.50
+    /// names, unless the student defined a function of that name.
+    fn legacy_function_use(&mut self, i: usize) -> bool {
+        let (s, t, word) = (self.s, &self.s.toks, self.s.toks.s(i));
+        if !self.called(i) || s.functions.contains_key(word) {
+            return false;
+        }
+        let Some((_, new)) = LEGACY_TEXTURE_FUNCTIONS
+            .iter()
+            .find(|(old, _)| *old == word)
+        else {
+            return false;
+        };
+        self.deprecated(word, &format!("`{new}`"), t.span(i));
+        self.edits.push(Edit::replace(t.span(i), *new));
+        true
+    }
+
+    /// An identifier Vulkan GLSL 450 reserves, renamed (a 450 type name only
+    /// where it is not called).
+    fn keyword_use(&mut self, i: usize) {
+        let (t, word) = (&self.s.toks, self.s.toks.s(i));
+        if let Some(new) = self.plan.keyword_renames.get(word) {
+            if !(TYPES_450.contains(&word) && self.called(i)) {
+                self.edits.push(Edit::replace(t.span(i), new.clone()));
             }
         }
     }
-    early.extend(edits);
-    let (text, source_map) = apply(s.text, early);
-    renames.sort();
-    renames.dedup();
-    (
-        AdaptedStage {
-            stage: plan.stage,
-            text,
-            source_map,
-            renames,
-        },
-        warnings,
-    )
+
+    fn finish(mut self) -> (AdaptedStage, Vec<Located>) {
+        self.early.extend(self.edits);
+        let (text, source_map) = apply(self.s.text, self.early);
+        self.renames.sort();
+        self.renames.dedup();
+        (
+            AdaptedStage {
+                stage: self.plan.stage,
+                text,
+                source_map,
+                renames: self.renames,
+            },
+            self.warnings,
+        )
+    }
 }
 
 /// The column count of a square matrix type.
