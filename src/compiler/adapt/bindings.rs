@@ -9,7 +9,7 @@
 use std::collections::{BTreeSet, HashMap};
 use std::ops::Range;
 
-use super::declarations::{parse, Item, Storage, Tokens};
+use super::declarations::{parse, GlobalDecl, Item, Storage, Tokens};
 use super::lex::{tokenize, Token, TokenKind};
 use super::AdaptProblem;
 use crate::compiler::Stage;
@@ -179,105 +179,10 @@ pub fn scan(text: &str, stage: Stage) -> Result<StageScan<'_>, Vec<Located>> {
                     }
                     Storage::Uniform if version == Version::Glsl150 => {
                         s.uniform_items.push(idx);
-                        for decl in &d.declarators {
-                            let span = decl.name_span.clone();
-                            if let Some(kind) = sampler_kind(&d.ty) {
-                                s.samplers.push(SamplerDecl {
-                                    name: decl.name.clone(),
-                                    kind,
-                                    span,
-                                });
-                                continue;
-                            }
-                            if decl.array.is_some() {
-                                errors.push((
-                                    AdaptProblem::UniformArray {
-                                        name: decl.name.clone(),
-                                    },
-                                    Some(span),
-                                ));
-                                continue;
-                            }
-                            let Some(ty) = GlslType::from_name(&d.ty) else {
-                                errors.push((
-                                    AdaptProblem::UniformType {
-                                        name: decl.name.clone(),
-                                        ty: d.ty.clone(),
-                                    },
-                                    Some(s.toks.span(d.ty_tok)),
-                                ));
-                                continue;
-                            };
-                            let default = match decl.init {
-                                None => None,
-                                Some((a, b)) => match evaluate(&s.toks, a, b, ty) {
-                                    Some(v) => Some(v),
-                                    None => {
-                                        errors.push((
-                                            AdaptProblem::UniformInitialiser {
-                                                name: decl.name.clone(),
-                                                ty,
-                                            },
-                                            Some(s.toks.range(a, b)),
-                                        ));
-                                        continue;
-                                    }
-                                },
-                            };
-                            s.uniforms.push(UniformDecl {
-                                name: decl.name.clone(),
-                                ty,
-                                default,
-                                span,
-                            });
-                        }
+                        loose_uniforms(&mut s, d, &mut errors);
                     }
                     Storage::In | Storage::Out | Storage::Attribute | Storage::Varying => {
-                        let list: Vec<IoDecl> = if let Some(b) = &d.block {
-                            let members: Vec<_> = b
-                                .members
-                                .iter()
-                                .map(|m| {
-                                    let n = m.array.as_ref().map_or(1, |a| a.len.unwrap_or(1));
-                                    (
-                                        m.name.clone(),
-                                        m.ty.clone(),
-                                        m.name_span.clone(),
-                                        slots_of(&m.ty) * n,
-                                    )
-                                })
-                                .collect();
-                            vec![IoDecl {
-                                name: b.name.clone(),
-                                ty: b.name.clone(),
-                                array: None,
-                                slots: members.iter().map(|m| m.3).sum::<u32>().max(1),
-                                location: d.location,
-                                interpolation,
-                                span: b.name_span.clone(),
-                                members,
-                                is_block: true,
-                            }]
-                        } else {
-                            d.declarators
-                                .iter()
-                                .map(|decl| {
-                                    let array = decl.array.as_ref().map(|a| a.len.unwrap_or(1));
-                                    IoDecl {
-                                        name: decl.name.clone(),
-                                        ty: d.ty.clone(),
-                                        array,
-                                        slots: slots_of(&d.ty) * array.unwrap_or(1),
-                                        // Only the first declarator gets the layout.
-                                        location: d.location.filter(|_| d.declarators.len() == 1),
-                                        interpolation: interpolation.clone(),
-                                        span: decl.name_span.clone(),
-                                        members: Vec::new(),
-                                        is_block: false,
-                                    }
-                                })
-                                .collect()
-                        };
+                        let list = io_decls(d, interpolation);
                         // `varying` is an output of the vertex stage and an input of
                         // the fragment stage; the caller sorts that out by stage.
                         match (d.storage, stage) {
@@ -298,6 +203,114 @@ pub fn scan(text: &str, stage: Stage) -> Result<StageScan<'_>, Vec<Located>> {
         Ok(s)
     } else {
         Err(errors)
+    }
+}
+
+/// The loose uniforms of one declaration: samplers, and the members of the
+/// block with their type and initialiser's value; arrays, other types and
+/// initialisers that are not constant are errors.
+fn loose_uniforms(s: &mut StageScan, d: &GlobalDecl, errors: &mut Vec<Located>) {
+    for decl in &d.declarators {
+        let span = decl.name_span.clone();
+        if let Some(kind) = sampler_kind(&d.ty) {
+            s.samplers.push(SamplerDecl {
+                name: decl.name.clone(),
+                kind,
+                span,
+            });
+            continue;
+        }
+        if decl.array.is_some() {
+            errors.push((
+                AdaptProblem::UniformArray {
+                    name: decl.name.clone(),
+                },
+                Some(span),
+            ));
+            continue;
+        }
+        let Some(ty) = GlslType::from_name(&d.ty) else {
+            errors.push((
+                AdaptProblem::UniformType {
+                    name: decl.name.clone(),
+                    ty: d.ty.clone(),
+                },
+                Some(s.toks.span(d.ty_tok)),
+            ));
+            continue;
+        };
+        let default = match decl.init {
+            None => None,
+            Some((a, b)) => match evaluate(&s.toks, a, b, ty) {
+                Some(v) => Some(v),
+                None => {
+                    errors.push((
+                        AdaptProblem::UniformInitialiser {
+                            name: decl.name.clone(),
+                            ty,
+                        },
+                        Some(s.toks.range(a, b)),
+                    ));
+                    continue;
+                }
+            },
+        };
+        s.uniforms.push(UniformDecl {
+            name: decl.name.clone(),
+            ty,
+            default,
+            span,
+        });
+    }
+}
+
+/// The inputs or outputs one declaration makes: one per declarator, or one for
+/// an interface block with its members.
+fn io_decls(d: &GlobalDecl, interpolation: String) -> Vec<IoDecl> {
+    if let Some(b) = &d.block {
+        let members: Vec<_> = b
+            .members
+            .iter()
+            .map(|m| {
+                let n = m.array.as_ref().map_or(1, |a| a.len.unwrap_or(1));
+                (
+                    m.name.clone(),
+                    m.ty.clone(),
+                    m.name_span.clone(),
+                    slots_of(&m.ty) * n,
+                )
+            })
+            .collect();
+        vec![IoDecl {
+            name: b.name.clone(),
+            ty: b.name.clone(),
+            array: None,
+            slots: members.iter().map(|m| m.3).sum::<u32>().max(1),
+            location: d.location,
+            interpolation,
+            span: b.name_span.clone(),
+            members,
+            is_block: true,
+        }]
+    } else {
+        d.declarators
+            .iter()
+            .map(|decl| {
+                let array = decl.array.as_ref().map(|a| a.len.unwrap_or(1));
+                IoDecl {
+                    name: decl.name.clone(),
+                    ty: d.ty.clone(),
+                    array,
+                    slots: slots_of(&d.ty) * array.unwrap_or(1),
+                    // Only the first declarator gets the layout.
+                    location: d.location.filter(|_| d.declarators.len() == 1),
+                    interpolation: interpolation.clone(),
+                    span: decl.name_span.clone(),
+                    members: Vec::new(),
+                    is_block: false,
+                }
+            })
+            .collect()
     }
 }
 
