@@ -46,6 +46,29 @@ pub(super) fn load_text(
     opts: &ModelOptions,
 ) -> Result<LoadedModel, ModelError> {
     let scan = Scan::run(path, text)?;
+    let mut warnings = check_scan(path, &scan, opts)?;
+    let (models, materials) = parse(path, text, material_dir, &scan, &mut warnings)?;
+    let (mut vertices, indices, needs_normal) =
+        single_indexed(path, &models, &materials, &mut warnings);
+    compute_missing_normals(path, &mut vertices, &indices, &needs_normal, &mut warnings);
+    if indices.is_empty() {
+        return Err(ModelError::NoFaces {
+            path: path.to_path_buf(),
+        });
+    }
+    Ok(LoadedModel {
+        mesh: Mesh::fitted(name, vertices, indices),
+        warnings,
+    })
+}
+
+/// What the line-by-line check found that refuses the file (no faces, too
+/// many) or is worth a warning (normals of zero length).
+fn check_scan(
+    path: &Path,
+    scan: &Scan,
+    opts: &ModelOptions,
+) -> Result<Vec<ModelWarning>, ModelError> {
     if scan.triangles == 0 {
         return Err(ModelError::NoFaces {
             path: path.to_path_buf(),
@@ -66,7 +89,19 @@ pub(super) fn load_text(
             first_line,
         });
     }
+    Ok(warnings)
+}
 
+/// tobj on the text, triangulated and single-indexed, with its material
+/// libraries: one that fails means no materials at all (and a warning), and a
+/// `usemtl` no library defines is a warning.
+fn parse(
+    path: &Path,
+    text: &str,
+    material_dir: Option<&Path>,
+    scan: &Scan,
+    warnings: &mut Vec<ModelWarning>,
+) -> Result<(Vec<tobj::Model>, Vec<tobj::Material>), ModelError> {
     let load_options = tobj::LoadOptions {
         triangulate: true,
         single_index: true,
@@ -113,14 +148,30 @@ pub(super) fn load_text(
             }
         }
     }
+    Ok((models, materials))
+}
 
+/// tobj's models as one vertex and index list, with colours (the vertex's, else
+/// the material's Kd, else the default) and texture coordinates; also which
+/// vertices had no normal in the file.
+fn single_indexed(
+    path: &Path,
+    models: &[tobj::Model],
+    materials: &[tobj::Material],
+    warnings: &mut Vec<ModelWarning>,
+) -> (Vec<Vertex>, Vec<u32>, Vec<bool>) {
     let mut vertices = Vec::new();
     let mut indices = Vec::new();
     // Vertices of models (tobj splits objects, groups and materials) without normals
     // in the file; their normals are computed over the whole mesh at once, so a
     // model split by `usemtl` is lit as one surface.
     let mut needs_normal = Vec::new();
-    for model in &models {
+    let mut warn_once = |warning: ModelWarning| {
+        if !warnings.contains(&warning) {
+            warnings.push(warning);
+        }
+    };
+    for model in models {
         let m = &model.mesh;
         let count = m.positions.len() / 3;
         let base = vertices.len() as u32;
@@ -133,20 +184,14 @@ pub(super) fn load_text(
         let has_colors = m.vertex_color.len() == m.positions.len();
         let has_texcoords = m.texcoords.len() / 2 == count;
         if !m.normals.is_empty() && !has_normals {
-            let warning = ModelWarning::PartialNormals {
+            warn_once(ModelWarning::PartialNormals {
                 path: path.to_path_buf(),
-            };
-            if !warnings.contains(&warning) {
-                warnings.push(warning);
-            }
+            });
         }
         if !m.texcoords.is_empty() && !has_texcoords {
-            let warning = ModelWarning::PartialTexcoords {
+            warn_once(ModelWarning::PartialTexcoords {
                 path: path.to_path_buf(),
-            };
-            if !warnings.contains(&warning) {
-                warnings.push(warning);
-            }
+            });
         }
         for i in 0..count {
             let triple = |v: &[f32]| [v[3 * i], v[3 * i + 1], v[3 * i + 2]];
@@ -176,30 +221,34 @@ pub(super) fn load_text(
         }
         indices.extend(m.indices.iter().map(|&i| base + i));
     }
-    if needs_normal.iter().any(|&n| n) {
-        let positions: Vec<[f32; 3]> = vertices.iter().map(|v| v.position).collect();
-        let (normals, degenerate) = smooth_normals(&positions, &indices);
-        for ((v, n), needs) in vertices.iter_mut().zip(normals).zip(&needs_normal) {
-            if *needs {
-                v.normal = n;
-            }
-        }
-        if degenerate > 0 {
-            warnings.push(ModelWarning::DegenerateVertices {
-                path: path.to_path_buf(),
-                count: degenerate,
-            });
+    (vertices, indices, needs_normal)
+}
+
+/// Smooth normals for the vertices the file gave none, over the whole mesh;
+/// vertices only zero-area triangles touch are a warning.
+fn compute_missing_normals(
+    path: &Path,
+    vertices: &mut [Vertex],
+    indices: &[u32],
+    needs_normal: &[bool],
+    warnings: &mut Vec<ModelWarning>,
+) {
+    if !needs_normal.iter().any(|&n| n) {
+        return;
+    }
+    let positions: Vec<[f32; 3]> = vertices.iter().map(|v| v.position).collect();
+    let (normals, degenerate) = smooth_normals(&positions, indices);
+    for ((v, n), needs) in vertices.iter_mut().zip(normals).zip(needs_normal) {
+        if *needs {
+            v.normal = n;
         }
     }
-    if indices.is_empty() {
-        return Err(ModelError::NoFaces {
+    if degenerate > 0 {
+        warnings.push(ModelWarning::DegenerateVertices {
             path: path.to_path_buf(),
+            count: degenerate,
         });
     }
-    Ok(LoadedModel {
-        mesh: Mesh::fitted(name, vertices, indices),
-        warnings,
-    })
 }
 
 /// Reads the text of a material library named by `mtllib`, relative to `dir`, and
@@ -244,169 +293,194 @@ struct Scan {
 }
 
 impl Scan {
+    /// Pass 1 checks every number and counts each kind of element; positive
+    /// face indices may point forward (tobj resolves them after reading the
+    /// whole file), so pass 2 checks the faces against the final counts.
     fn run(path: &Path, text: &str) -> Result<Scan, ModelError> {
         let mut c = Checker {
             path: path.to_path_buf(),
             line: 0,
         };
-        let mut counts = [0usize; 3];
-        let mut colored: Option<(bool, usize)> = None;
-        let mut zero_normals = 0;
-        let mut first_zero_normal = None;
-        let mut materials_used: Vec<(String, usize)> = Vec::new();
-        // Pass 1: every number, and how many of each kind there are. Positive face
-        // indices may point forward (tobj resolves them after reading the whole
-        // file), so faces are checked in a second pass against the final counts.
+        let mut pass = Numbers::default();
         for (n, line) in text.lines().enumerate() {
             c.line = n + 1;
             let mut words = line.split_whitespace();
             match words.next() {
-                Some("v") => {
-                    let fields = Fields::of(words);
-                    if fields.count < 3 {
-                        return Err(c.malformed(format!(
-                            "a vertex needs three coordinates (`v x y z`), found {}",
-                            fields.count
-                        )));
-                    }
-                    let xyz = [
-                        c.number(fields.first[0], "vertex coordinate")?,
-                        c.number(fields.first[1], "vertex coordinate")?,
-                        c.number(fields.first[2], "vertex coordinate")?,
-                    ];
-                    let has_color = match fields.count {
-                        3 => false,
-                        4 => {
-                            let w = c.number(fields.first[3], "vertex w")?;
-                            if w == 0.0 || xyz.iter().any(|x| !(x / w).is_finite()) {
-                                return Err(c.malformed(format!(
-                                    "vertex w `{}` makes the position infinite",
-                                    fields.first[3]
-                                )));
-                            }
-                            false
-                        }
-                        6 => {
-                            for f in &fields.first[3..6] {
-                                c.number(f, "vertex colour")?;
-                            }
-                            true
-                        }
-                        k => {
-                            return Err(c.malformed(format!(
-                                "a vertex has 3 coordinates, then optionally w or r g b; this one has {k} numbers"
-                            )))
-                        }
-                    };
-                    match colored {
-                        None => colored = Some((has_color, c.line)),
-                        Some((first, first_line)) if first != has_color => {
-                            let (with, without) = if first {
-                                (first_line, c.line)
-                            } else {
-                                (c.line, first_line)
-                            };
-                            return Err(c.malformed(format!(
-                                "vertex colours on some vertices only: line {with} has r g b, line {without} has none"
-                            )));
-                        }
-                        Some(_) => {}
-                    }
-                    counts[0] += 1;
-                }
-                Some("vt") => {
-                    let fields = Fields::of(words);
-                    if fields.count < 2 {
-                        return Err(c.malformed(
-                            "a texture coordinate needs two numbers (`vt u v`)".to_string(),
-                        ));
-                    }
-                    for f in &fields.first[..fields.count.min(3)] {
-                        c.number(f, "texture coordinate")?;
-                    }
-                    counts[1] += 1;
-                }
-                Some("vn") => {
-                    let fields = Fields::of(words);
-                    if fields.count < 3 {
-                        return Err(
-                            c.malformed("a normal needs three numbers (`vn x y z`)".to_string())
-                        );
-                    }
-                    let mut length2 = 0.0f64;
-                    for f in &fields.first[..3] {
-                        let x = c.number(f, "normal component")? as f64;
-                        length2 += x * x;
-                    }
-                    if length2 == 0.0 {
-                        zero_normals += 1;
-                        first_zero_normal.get_or_insert(c.line);
-                    }
-                    counts[2] += 1;
-                }
-                Some("usemtl") => {
-                    // The name as tobj reads it: the rest of the line, spaces kept.
-                    let name = line
-                        .trim()
-                        .split_once(char::is_whitespace)
-                        .map(|(_, n)| n.trim());
-                    match name {
-                        None | Some("") => {
-                            return Err(c.malformed("`usemtl` needs a material name".to_string()))
-                        }
-                        Some(name) => {
-                            if !materials_used.iter().any(|(n, _)| n == name) {
-                                materials_used.push((name.to_string(), c.line));
-                            }
-                        }
-                    }
-                }
+                Some("v") => pass.vertex(&c, Fields::of(words))?,
+                Some("vt") => pass.texcoord(&c, Fields::of(words))?,
+                Some("vn") => pass.normal(&c, Fields::of(words))?,
+                Some("usemtl") => pass.usemtl(&c, line)?,
                 _ => {}
             }
         }
-
-        let mut triangles = 0usize;
-        let mut seen = [0usize; 3];
-        for (n, line) in text.lines().enumerate() {
-            c.line = n + 1;
-            let mut words = line.split_whitespace();
-            match words.next() {
-                Some("v") => seen[0] += 1,
-                Some("vt") => seen[1] += 1,
-                Some("vn") => seen[2] += 1,
-                Some(kw @ ("f" | "l")) => {
-                    let is_face = kw == "f";
-                    let mut corners = 0usize;
-                    for corner in words {
-                        corners += 1;
-                        let refs = c.corner(corner)?;
-                        if is_face {
-                            for (k, r) in refs.iter().enumerate() {
-                                if let Some(index) = *r {
-                                    c.resolve(index, k, counts[k], seen[k])?;
-                                }
-                            }
-                        }
-                    }
-                    if is_face && corners < 3 {
-                        return Err(c.malformed(format!(
-                            "a face needs at least three vertices, found {corners}"
-                        )));
-                    }
-                    if is_face {
-                        triangles = triangles.saturating_add(corners - 2);
-                    }
-                }
-                _ => {}
-            }
-        }
+        let triangles = faces(&mut c, text, pass.counts)?;
         Ok(Scan {
             triangles,
-            zero_normals,
-            first_zero_normal,
-            materials_used,
+            zero_normals: pass.zero_normals,
+            first_zero_normal: pass.first_zero_normal,
+            materials_used: pass.materials_used,
         })
     }
+}
+
+/// What pass 1 has seen so far.
+#[derive(Default)]
+struct Numbers {
+    /// Positions, texture coordinates, normals.
+    counts: [usize; 3],
+    /// Whether the first vertex had a colour, and its line: all or none must.
+    colored: Option<(bool, usize)>,
+    zero_normals: usize,
+    first_zero_normal: Option<usize>,
+    materials_used: Vec<(String, usize)>,
+}
+
+impl Numbers {
+    /// `v x y z [w | r g b]`: finite numbers, a w that keeps the position
+    /// finite, colours on every vertex or none.
+    fn vertex(&mut self, c: &Checker, fields: Fields) -> Result<(), ModelError> {
+        if fields.count < 3 {
+            return Err(c.malformed(format!(
+                "a vertex needs three coordinates (`v x y z`), found {}",
+                fields.count
+            )));
+        }
+        let xyz = [
+            c.number(fields.first[0], "vertex coordinate")?,
+            c.number(fields.first[1], "vertex coordinate")?,
+            c.number(fields.first[2], "vertex coordinate")?,
+        ];
+        let has_color = match fields.count {
+            3 => false,
+            4 => {
+                let w = c.number(fields.first[3], "vertex w")?;
+                if w == 0.0 || xyz.iter().any(|x| !(x / w).is_finite()) {
+                    return Err(c.malformed(format!(
+                        "vertex w `{}` makes the position infinite",
+                        fields.first[3]
+                    )));
+                }
+                false
+            }
+            6 => {
+                for f in &fields.first[3..6] {
+                    c.number(f, "vertex colour")?;
+                }
+                true
+            }
+            k => return Err(c.malformed(format!(
+                "a vertex has 3 coordinates, then optionally w or r g b; this one has {k} numbers"
+            ))),
+        };
+        match self.colored {
+            None => self.colored = Some((has_color, c.line)),
+            Some((first, first_line)) if first != has_color => {
+                let (with, without) = if first {
+                    (first_line, c.line)
+                } else {
+                    (c.line, first_line)
+                };
+                return Err(c.malformed(format!(
+                    "vertex colours on some vertices only: line {with} has r g b, line {without} has none"
+                )));
+            }
+            Some(_) => {}
+        }
+        self.counts[0] += 1;
+        Ok(())
+    }
+
+    /// `vt u v [w]`.
+    fn texcoord(&mut self, c: &Checker, fields: Fields) -> Result<(), ModelError> {
+        if fields.count < 2 {
+            return Err(
+                c.malformed("a texture coordinate needs two numbers (`vt u v`)".to_string())
+            );
+        }
+        for f in &fields.first[..fields.count.min(3)] {
+            c.number(f, "texture coordinate")?;
+        }
+        self.counts[1] += 1;
+        Ok(())
+    }
+
+    /// `vn x y z`; one of zero length is counted for a warning.
+    fn normal(&mut self, c: &Checker, fields: Fields) -> Result<(), ModelError> {
+        if fields.count < 3 {
+            return Err(c.malformed("a normal needs three numbers (`vn x y z`)".to_string()));
+        }
+        let mut length2 = 0.0f64;
+        for f in &fields.first[..3] {
+            let x = c.number(f, "normal component")? as f64;
+            length2 += x * x;
+        }
+        if length2 == 0.0 {
+            self.zero_normals += 1;
+            self.first_zero_normal.get_or_insert(c.line);
+        }
+        self.counts[2] += 1;
+        Ok(())
+    }
+
+    /// `usemtl NAME`, the name as tobj reads it: the rest of the line, spaces
+    /// kept.
+    fn usemtl(&mut self, c: &Checker, line: &str) -> Result<(), ModelError> {
+        let name = line
+            .trim()
+            .split_once(char::is_whitespace)
+            .map(|(_, n)| n.trim());
+        match name {
+            None | Some("") => Err(c.malformed("`usemtl` needs a material name".to_string())),
+            Some(name) => {
+                if !self.materials_used.iter().any(|(n, _)| n == name) {
+                    self.materials_used.push((name.to_string(), c.line));
+                }
+                Ok(())
+            }
+        }
+    }
+}
+
+/// Pass 2: every face and line corner resolves against the final counts (a
+/// negative index against the elements seen so far); faces have three corners
+/// or more. Returns the triangle count.
+fn faces(c: &mut Checker, text: &str, counts: [usize; 3]) -> Result<usize, ModelError> {
+    let mut triangles = 0usize;
+    let mut seen = [0usize; 3];
+    for (n, line) in text.lines().enumerate() {
+        c.line = n + 1;
+        let mut words = line.split_whitespace();
+        match words.next() {
+            Some("v") => seen[0] += 1,
+            Some("vt") => seen[1] += 1,
+            Some("vn") => seen[2] += 1,
+            Some(kw @ ("f" | "l")) => {
+                let is_face = kw == "f";
+                let mut corners = 0usize;
+                for corner in words {
+                    corners += 1;
+                    let refs = c.corner(corner)?;
+                    if is_face {
+                        for (k, r) in refs.iter().enumerate() {
+                            if let Some(index) = *r {
+                                c.resolve(index, k, counts[k], seen[k])?;
+                            }
+                        }
+                    }
+                }
+                if is_face && corners < 3 {
+                    return Err(c.malformed(format!(
+                        "a face needs at least three vertices, found {corners}"
+                    )));
+                }
+                if is_face {
+                    triangles = triangles.saturating_add(corners - 2);
+                }
+            }
+            _ => {}
+        }
+    }
+    Ok(triangles)
 }
 
 /// The first words of a line and how many there are, without allocating: the check
