@@ -470,7 +470,7 @@ fn keys_and_drags_change_what_is_drawn() {
         .lines()
         .filter(|l| l.starts_with("title: "))
         .collect();
-    assert!(titles[0].contains("ka = 0.121"), "{}", titles[0]);
+    assert!(titles[0].contains("ka = 0.12 "), "two steps of 0.01: {}", titles[0]);
     assert!(
         titles[1].contains("teapot.obj"),
         "M goes to the next model: {}",
