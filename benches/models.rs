@@ -4,7 +4,7 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use shadelab::compare::{compare_images, difference_image, Image, Tolerance};
 use shadelab::model::{self, ModelOptions};
-use shadelab::texture;
+use shadelab::normal_map;
 use std::hint::black_box;
 
 fn models(c: &mut Criterion) {
@@ -21,9 +21,9 @@ fn models(c: &mut Criterion) {
 }
 
 fn normal_maps(c: &mut Criterion) {
-    for name in texture::BUILTIN_NORMAL_MAPS {
+    for name in normal_map::BUILTIN_NORMAL_MAPS {
         c.bench_function(&format!("texture::load_normal_map {name}"), |b| {
-            b.iter(|| texture::load_normal_map(black_box(name)).unwrap())
+            b.iter(|| normal_map::load_normal_map(black_box(name)).unwrap())
         });
     }
 }

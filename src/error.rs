@@ -127,10 +127,10 @@ impl Classify for crate::model::ModelError {
     }
 }
 
-impl Classify for crate::texture::TextureError {
+impl Classify for crate::normal_map::TextureError {
     fn class(&self) -> ErrorClass {
         match self {
-            crate::texture::TextureError::NotFound { .. } => ErrorClass::Usage,
+            crate::normal_map::TextureError::NotFound { .. } => ErrorClass::Usage,
             _ => ErrorClass::Input,
         }
     }
@@ -174,9 +174,9 @@ impl Classify for crate::compare::CompareError {
     }
 }
 
-impl Classify for crate::accuracy::AccuracyError {
+impl Classify for crate::scene_accuracy::AccuracyError {
     fn class(&self) -> ErrorClass {
-        use crate::accuracy::AccuracyError as E;
+        use crate::scene_accuracy::AccuracyError as E;
         match self {
             E::Reference(e) => e.class(),
             E::Discover(e) => e.class(),

@@ -8,30 +8,33 @@
 //!   --gpu (pipeline, bindings, draw, readback)--> image --compare--> verdict
 //! ```
 //!
-//! Around it: `interface` (the framework contract), `camera` and `frame` (the
-//! matrices and framework uniform values), `model` (OBJ and built-in meshes),
-//! `texture` (normal maps), `scene` (what one picture needs), and `reference` (the
-//! f64 simulation every GPU render can be measured against) with `accuracy` (a
-//! render measured against it) and `tradeoffs` (what accuracy costs in GPU time).
+//! Around it: `interface` (the framework contract), `camera` and
+//! `framework_values` (the matrices and framework uniform values), `model` (OBJ
+//! and built-in meshes), `normal_map`, `picture` and `scene` (what one picture
+//! needs), `reference` (the f64 simulation every GPU render can be measured
+//! against) with `scene_accuracy` (a render measured against it) and `tradeoffs`
+//! (what accuracy costs in GPU time); `output` (every file written), `error`
+//! (the class of every error), `limits` and `suggest` (one rule each for every
+//! command).
 #![warn(unsafe_op_in_unsafe_fn)]
 
-pub mod accuracy;
 pub mod camera;
 pub mod compare;
 pub mod compiler;
 pub mod error;
-pub mod frame;
+pub mod framework_values;
 pub mod gpu;
 pub mod interface;
 pub mod limits;
 pub mod model;
+pub mod normal_map;
 pub mod output;
 pub mod picture;
 pub mod reference;
 pub mod render;
 pub mod scene;
+pub mod scene_accuracy;
 pub mod suggest;
-pub mod texture;
 pub mod tradeoffs;
 pub mod viewer;
 

@@ -12,8 +12,8 @@
 
 use crate::camera::{Light, OrbitCamera};
 use crate::model::{Mesh, ModelError, ModelOptions};
+use crate::normal_map::{NormalMap, TextureError};
 use crate::picture::RenderSettings;
-use crate::texture::{NormalMap, TextureError};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::fmt;
@@ -388,7 +388,7 @@ impl Scene {
         self.normal_map
             .as_ref()
             .map(|map| {
-                crate::texture::load_normal_map(&map.load_arg()).map_err(|source| {
+                crate::normal_map::load_normal_map(&map.load_arg()).map_err(|source| {
                     SceneError::NormalMap {
                         scene: self.name.clone(),
                         source,

@@ -2,7 +2,6 @@
 //! against the f64 reference: the targets for every default scene, the one
 //! documented exception and its cause, and the `shadelab accuracy` command.
 
-use shadelab::accuracy::measure_scene;
 use shadelab::compiler::discover::find_pair;
 use shadelab::compiler::{compile_pair, CompileOptions};
 use shadelab::reference::accuracy::AccuracyReport;
@@ -11,6 +10,7 @@ use shadelab::reference::raster;
 use shadelab::reference::{EffectCounts, Program, ReferenceScene};
 use shadelab::render::{RenderSettings, Renderer, RendererOptions};
 use shadelab::scene::{AssetRef, Scene};
+use shadelab::scene_accuracy::measure_scene;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 

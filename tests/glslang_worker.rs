@@ -11,9 +11,9 @@ use std::time::Duration;
 
 use shadelab::compiler::adapt::{adapt_pair, AdaptOptions};
 use shadelab::compiler::discover::{discover, CheckUnit};
-use shadelab::compiler::external::ToolError;
 use shadelab::compiler::glslang::{self, Backend};
 use shadelab::compiler::glslang_worker::{job, serve, JobKind, WorkerPool};
+use shadelab::compiler::subprocess::ToolError;
 use shadelab::compiler::{naga_path, spirv_val, PairSources, Stage};
 
 const SHADELAB: &str = env!("CARGO_BIN_EXE_shadelab");

@@ -3,9 +3,9 @@
 //! range, and the error against the reference within the targets, or a documented
 //! exception (docs/reference.md).
 
-use shadelab::accuracy::{measure_scene, SceneAccuracy};
 use shadelab::render::{Renderer, RendererOptions};
 use shadelab::scene::{AssetRef, Scene};
+use shadelab::scene_accuracy::{measure_scene, SceneAccuracy};
 use std::path::PathBuf;
 
 fn root() -> PathBuf {

@@ -10,7 +10,7 @@ mod measure;
 use glam::{DMat4, DVec3};
 use lab::{overridden, params, scene, Lab};
 use measure::{boundary, hit_sphere, hit_torus, pixel_ray, region, Picture};
-use shadelab::frame::FrameInputs;
+use shadelab::framework_values::FrameInputs;
 use shadelab::render::RenderOutput;
 use shadelab::scene::Scene;
 

@@ -94,7 +94,7 @@ fn torus_without_normal_map_samples_none() {
     assert!(!plain.named.contains(Effect::NormalMap));
 
     s.params.use_normal_map = true;
-    s.normal_map = Some(shadelab::texture::load_normal_map("bumpy").unwrap());
+    s.normal_map = Some(shadelab::normal_map::load_normal_map("bumpy").unwrap());
     let bumpy = render(&s);
     assert_eq!(bumpy.evaluated.get(Effect::NormalMap), covered(&bumpy));
     // Same geometry, different normals: same coverage, different shading.
@@ -108,7 +108,7 @@ fn torus_without_normal_map_samples_none() {
     );
 
     // A flat map (every texel (128, 128, 255)) gives nearly the smooth torus.
-    s.normal_map = Some(shadelab::texture::load_normal_map("flat").unwrap());
+    s.normal_map = Some(shadelab::normal_map::load_normal_map("flat").unwrap());
     let flat = render(&s);
     let worst = (0..flat.image.rgb.len())
         .map(|i| (flat.image.rgb[i] - plain.image.rgb[i]).abs().max_element())
@@ -132,7 +132,7 @@ fn every_problem_evaluates_exactly_the_effects_it_names() {
     for (problem, model) in cases {
         let mut s = scene(problem, model, 48);
         if problem == Problem::Uv {
-            s.normal_map = Some(shadelab::texture::load_normal_map("bumpy").unwrap());
+            s.normal_map = Some(shadelab::normal_map::load_normal_map("bumpy").unwrap());
         }
         let r = render(&s);
         assert_eq!(r.evaluated.evaluated(), r.named, "{problem}");
@@ -331,7 +331,7 @@ fn uv_torus_seams_stay_finite() {
             },
         )
         .unwrap();
-        s.normal_map = Some(shadelab::texture::load_normal_map("bricks").unwrap());
+        s.normal_map = Some(shadelab::normal_map::load_normal_map("bricks").unwrap());
         // From +X the seam u = 0 = 2 pi faces the camera; from +Z (elevation 90)
         // the seam v = 0 = 2 pi runs around the outer rim.
         for (az, el) in [(90.0, 0.0), (0.0, 89.0), (0.0, 35.0)] {

@@ -6,8 +6,8 @@ mod common;
 use common::*;
 use shadelab::camera::{Light, OrbitCamera};
 use shadelab::gpu::GpuError;
+use shadelab::normal_map::NormalMap;
 use shadelab::render::{RenderError, RenderSettings};
-use shadelab::texture::NormalMap;
 
 fn angled(size: u32) -> RenderSettings {
     RenderSettings {

@@ -10,9 +10,9 @@ use shadelab::compiler::discover::find_pair;
 use shadelab::compiler::{compile_pair, CompileOptions, CompiledPair, CompilerKind};
 use shadelab::interface::NORMAL_MAP;
 use shadelab::model::{self, Mesh, ModelOptions};
+use shadelab::normal_map;
 use shadelab::render::{RenderOutput, RenderSettings, Renderer};
 use shadelab::scene::Scene;
-use shadelab::texture;
 use std::path::{Path, PathBuf};
 
 fn root() -> &'static Path {
@@ -211,7 +211,7 @@ fn scene_render(r: &mut Renderer, pair: &CompiledPair, scene: Option<&Scene>) ->
             let uses_map = pair.interface.textures.iter().any(|t| t.name == NORMAL_MAP);
             (
                 mesh("bunny.obj"),
-                uses_map.then(|| texture::load_normal_map("bumpy").unwrap()),
+                uses_map.then(|| normal_map::load_normal_map("bumpy").unwrap()),
                 settings(96),
             )
         }

@@ -298,7 +298,7 @@ fn the_screenshot_matches_render_for_the_same_scene() {
     let compiled = shadelab::compiler::compile_pair(&sources, &Default::default())
         .unwrap_or_else(|f| panic!("{:?}", f.diagnostics));
     let mesh = shadelab::model::load("bunny.obj", &Default::default()).unwrap();
-    let map = shadelab::texture::load_normal_map("flat").unwrap();
+    let map = shadelab::normal_map::load_normal_map("flat").unwrap();
     let mut renderer = Renderer::new(RendererOptions {
         validation: true,
         cache_dir: None,
@@ -470,7 +470,11 @@ fn keys_and_drags_change_what_is_drawn() {
         .lines()
         .filter(|l| l.starts_with("title: "))
         .collect();
-    assert!(titles[0].contains("ka = 0.12 "), "two steps of 0.01: {}", titles[0]);
+    assert!(
+        titles[0].contains("ka = 0.12 "),
+        "two steps of 0.01: {}",
+        titles[0]
+    );
     assert!(
         titles[1].contains("teapot.obj"),
         "M goes to the next model: {}",

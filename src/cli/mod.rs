@@ -245,9 +245,9 @@ pub fn class_of(err: &anyhow::Error) -> ErrorClass {
         cache::CacheError, discover::DiscoverError, reflect::ReflectError, CompileFailure,
     };
     use shadelab::{
-        accuracy::AccuracyError, compare::CompareError, gpu::GpuError, model::ModelError,
+        compare::CompareError, gpu::GpuError, model::ModelError, normal_map::TextureError,
         output::OutputError, reference::ReferenceError, render::RenderError, scene::SceneError,
-        texture::TextureError, tradeoffs::TradeoffsError, viewer::ViewerError,
+        scene_accuracy::AccuracyError, tradeoffs::TradeoffsError, viewer::ViewerError,
     };
     macro_rules! classified {
         ($cause:expr, $($t:ty),*) => {

@@ -24,11 +24,11 @@ use shadelab::compiler::{
 };
 use shadelab::interface::NORMAL_MAP;
 use shadelab::model::{self, Mesh, ModelOptions};
+use shadelab::normal_map::NormalMap;
 use shadelab::output::{check_outputs, Format};
 use shadelab::render::{RenderSettings, RenderTimings, Renderer};
 use shadelab::scene::{Scene, SceneError, SceneOverrides};
-use shadelab::texture::NormalMap;
-use shadelab::{exit, texture, UsageError};
+use shadelab::{exit, normal_map, UsageError};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
@@ -173,7 +173,7 @@ impl RenderArgs {
             shader: self.shader().to_string(),
             mesh: loaded.mesh,
             normal_map: match &self.normal_map {
-                Some(name) => Some(texture::load_normal_map(name)?),
+                Some(name) => Some(normal_map::load_normal_map(name)?),
                 None => None,
             },
             settings,

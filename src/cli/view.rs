@@ -112,7 +112,7 @@ impl ViewArgs {
             .map_err(|e| UsageError(e.to_string()))?;
         // Before a window opens: a model or normal map that is not there.
         shadelab::model::check_name(&self.model)?;
-        shadelab::texture::check_name(&self.normal_map)?;
+        shadelab::normal_map::check_name(&self.normal_map)?;
         let mut camera = shadelab::camera::OrbitCamera::default();
         if let Some([azimuth, elevation, distance]) = self.camera {
             let (lo, hi) = viewer::DISTANCE_RANGE;

@@ -17,7 +17,7 @@ use serde::de::DeserializeOwned;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
-use super::external::tool_identity;
+use super::subprocess::tool_identity;
 
 #[derive(Debug, thiserror::Error)]
 pub enum CacheError {

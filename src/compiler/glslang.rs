@@ -23,8 +23,8 @@
 use std::time::Duration;
 
 use super::diagnostic::Severity;
-use super::external::{run_tool, ScratchDir, ToolError};
 use super::glslang_worker::{self, JobKind, WorkerPool};
+use super::subprocess::{run_tool, ScratchDir, ToolError};
 use super::Stage;
 
 /// The program run; `SHADELAB_GLSLANG` overrides it (tests use it to simulate a
@@ -128,7 +128,7 @@ pub fn check_original_with(
 }
 
 /// `glslangValidator [-l] vertex.vert fragment.frag` in a scratch folder.
-fn validator_check(stages: &[(Stage, &[u8])]) -> Result<super::external::ToolOutput, ToolError> {
+fn validator_check(stages: &[(Stage, &[u8])]) -> Result<super::subprocess::ToolOutput, ToolError> {
     let dir = ScratchDir::new("glslang").map_err(scratch_io)?;
     let mut args: Vec<&str> = Vec::new();
     if stages.len() > 1 {

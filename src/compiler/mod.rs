@@ -13,11 +13,11 @@
 //! - `glslang_worker`: glslang in persistent, crash-isolated worker processes
 //! - `reflect`: SPIR-V -> [`PairInterface`], for both compilers' output
 //! - `spirv_val`: spirv-val on every SPIR-V produced
-//! - `driver`: the verdicts (which SPIR-V is kept, what the student is told)
+//! - `verdict`: the verdicts (which SPIR-V is kept, what the student is told)
 //! - `diagnostic`: errors and warnings on the student's file, line and column
 //! - `cache`: results by content hash
 //! - `discover`: command-line paths and problem names -> pairs
-//! - `external`: glslangValidator and spirv-val under a time limit
+//! - `subprocess`: glslangValidator and spirv-val under a time limit
 //! - `pair_interface`: the [`PairInterface`] the runner binds by
 //! - `pipeline`: the one path through them: [`compile_pair`] for a pair,
 //!   [`compile_single`] for a lone file; every command compiles through it
@@ -28,8 +28,6 @@ pub mod adapt;
 pub mod cache;
 pub mod diagnostic;
 pub mod discover;
-pub mod driver;
-pub mod external;
 pub mod glslang;
 pub mod glslang_worker;
 pub mod naga_path;
@@ -37,6 +35,8 @@ pub mod pair_interface;
 mod pipeline;
 pub mod reflect;
 pub mod spirv_val;
+pub mod subprocess;
+pub mod verdict;
 
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -161,7 +161,7 @@ impl CompileFailure {
         CompileFailure {
             name: name.to_string(),
             diagnostics,
-            texts: driver::source_texts(sources.iter().copied()),
+            texts: verdict::source_texts(sources.iter().copied()),
         }
     }
 

@@ -6,7 +6,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{adapt, driver, reflect, CompilerKind, Stage};
+use super::{adapt, reflect, verdict, CompilerKind, Stage};
 use crate::interface::GlslType;
 
 /// A vertex input the vertex shader declares, at its fixed location.
@@ -31,7 +31,7 @@ pub struct VaryingBinding {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum UniformSource {
-    /// Filled by the runner from the scene (`crate::frame`).
+    /// Filled by the runner from the scene (`crate::framework_values`).
     Framework,
     /// A user parameter: its default from the initialiser, overridable by name.
     User,
@@ -153,7 +153,7 @@ pub(super) fn declared_stage(
 /// SPIR-V has them.
 pub(super) fn pair_interface(
     declared: &adapt::DeclaredInterface,
-    verdict: &driver::Verdict,
+    verdict: &verdict::Verdict,
 ) -> PairInterface {
     let block = verdict.stages.iter().find_map(|s| {
         s.reflection.blocks.iter().find(|b| {

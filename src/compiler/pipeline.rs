@@ -2,12 +2,12 @@
 //! [`compile_pair_early`]) or a lone file ([`compile_single`]) -> cache lookup
 //! -> glslang's check of the original and glslang's compile of the adapted text
 //! in worker processes, the adapter and naga here, all at the same time -> the
-//! verdict (`driver::decide`) -> the student's spellings put back -> cache.
+//! verdict (`verdict::decide`) -> the student's spellings put back -> cache.
 //!
 //! In: the sources and [`CompileOptions`]. Out: the kept SPIR-V with the
 //! warnings, or the diagnostics of the failure, the same for every command.
 //! [`compile_pair_early`] gives a drawable pair as soon as the verdict is known
-//! (`driver::provisional`), before glslang's compile of the adapted text is
+//! (`verdict::provisional`), before glslang's compile of the adapted text is
 //! in; its [`EarlyCompile::finish`] gives exactly what [`compile_pair`] gives.
 
 use serde::de::DeserializeOwned;
@@ -19,13 +19,13 @@ use super::diagnostic::{self, Diagnostic};
 use super::glslang::{self, AdaptedOutput, OriginalVerdict};
 use super::naga_path::{self, NagaError};
 use super::{
-    adapt, cache, driver, external, pair_interface, reflect, CompileFailure, CompileOptions,
+    adapt, cache, pair_interface, reflect, subprocess, verdict, CompileFailure, CompileOptions,
     CompileTimings, Compiled, CompiledPair, CompiledStage, CompilerKind, PairSources, ShaderSource,
     Stage,
 };
-use external::ToolError;
+use subprocess::ToolError;
 
-impl driver::PositionMap for adapt::SourceMap {
+impl verdict::PositionMap for adapt::SourceMap {
     fn to_original(&self, adapted_offset: usize) -> usize {
         adapt::SourceMap::to_original(self, adapted_offset)
     }
@@ -70,7 +70,7 @@ impl CacheSlot {
         let Some((cache, key)) = &self.0 else {
             return;
         };
-        let cacheable = |d: &[Diagnostic]| !d.iter().any(driver::is_environmental);
+        let cacheable = |d: &[Diagnostic]| !d.iter().any(verdict::is_environmental);
         match result {
             Ok(value) if cacheable(warnings) => cache.put(key, &Cached::Compiled(value)),
             Err(d) if cacheable(d) => cache.put(key, &Cached::<T>::Failed(d.clone())),
@@ -190,7 +190,7 @@ impl InFlight {
             Ok(a) => a,
             Err(adapter_errors) => {
                 let original = original.join(&mut timings.glslang_original);
-                return Err(driver::merge_with_original(
+                return Err(verdict::merge_with_original(
                     adapter_errors,
                     original,
                     sources,
@@ -217,12 +217,12 @@ impl InFlight {
         })
     }
 
-    fn jobs(&self) -> Vec<driver::StageJob<'_>> {
+    fn jobs(&self) -> Vec<verdict::StageJob<'_>> {
         self.sources
             .iter()
             .zip(&self.adapted.stages)
             .zip(&self.adapted.declared)
-            .map(|((original, stage), declared)| driver::StageJob {
+            .map(|((original, stage), declared)| verdict::StageJob {
                 original,
                 adapted: &stage.text,
                 map: &stage.source_map,
@@ -232,9 +232,9 @@ impl InFlight {
     }
 
     /// The verdict when it is known without glslang's compile of the adapted
-    /// text: naga's SPIR-V to draw ([`driver::provisional`]).
-    fn provisional(&self, opts: &CompileOptions) -> Option<driver::Verdict> {
-        driver::provisional(&self.jobs(), &self.naga, self.original.as_ref(), opts)
+    /// text: naga's SPIR-V to draw ([`verdict::provisional`]).
+    fn provisional(&self, opts: &CompileOptions) -> Option<verdict::Verdict> {
+        verdict::provisional(&self.jobs(), &self.naga, self.original.as_ref(), opts)
     }
 
     /// Waits for glslang and decides; the adapter's warnings first, the
@@ -251,13 +251,13 @@ impl InFlight {
             std::mem::replace(&mut self.second, Running(None))
                 .join(&mut self.timings.glslang_adapted)
         };
-        let outputs = driver::Outputs {
+        let outputs = verdict::Outputs {
             naga: std::mem::take(&mut self.naga),
             glslang,
             original: self.original.take(),
         };
         let mut timings = self.timings.clone();
-        let verdict = driver::decide(&self.jobs(), &outputs, opts, &mut timings);
+        let verdict = verdict::decide(&self.jobs(), &outputs, opts, &mut timings);
         let named: Vec<(&std::path::Path, &adapt::AdaptedStage)> = self
             .sources
             .iter()
@@ -282,7 +282,7 @@ impl InFlight {
 
 /// The kept verdict with every warning, the adapter's first.
 struct Judged {
-    verdict: driver::Verdict,
+    verdict: verdict::Verdict,
     warnings: Vec<Diagnostic>,
 }
 
@@ -330,7 +330,7 @@ impl EarlyCompile {
 
 /// Compiles a vertex/fragment pair: glslang checks the original, the adapter
 /// rewrites it to Vulkan GLSL 450, naga and glslang compile that, spirv-val
-/// checks both, reflection builds the [`super::PairInterface`]. See `driver`
+/// checks both, reflection builds the [`super::PairInterface`]. See `verdict`
 /// for the verdicts and `docs/compiler.md` for the whole story.
 pub fn compile_pair(src: &PairSources, opts: &CompileOptions) -> Result<Compiled, CompileFailure> {
     start_pair(src, opts, false)?.finish()
@@ -361,7 +361,7 @@ fn start_pair(
         let compiled = Compiled {
             pair: pair.clone(),
             warnings,
-            texts: driver::source_texts(sources),
+            texts: verdict::source_texts(sources),
             from_cache: true,
             timings: CompileTimings {
                 total: started.elapsed(),
@@ -425,7 +425,7 @@ fn start_pair(
 fn build_pair(
     src: &PairSources,
     declared: &adapt::DeclaredInterface,
-    verdict: driver::Verdict,
+    verdict: verdict::Verdict,
 ) -> Option<CompiledPair> {
     let interface = pair_interface::pair_interface(declared, &verdict);
     let mut stages = verdict.stages.into_iter();
@@ -466,7 +466,7 @@ fn finish_pair(
         Ok((pair, warnings)) => Ok(Compiled {
             pair,
             warnings,
-            texts: driver::source_texts(sources),
+            texts: verdict::source_texts(sources),
             from_cache: false,
             timings,
         }),

@@ -11,9 +11,9 @@
 
 use std::time::Duration;
 
-use super::external::{run_tool, ToolError};
 use super::glslang::Backend;
 use super::glslang_worker::{self, JobKind};
+use super::subprocess::{run_tool, ToolError};
 
 /// The program run; `SHADELAB_SPIRV_VAL` overrides it.
 pub fn program() -> String {

@@ -13,7 +13,7 @@ use glam::DMat4;
 use std::collections::BTreeMap;
 
 use crate::compiler::{UniformBlock, UniformMember, UniformSource};
-use crate::frame::FrameInputs;
+use crate::framework_values::FrameInputs;
 use crate::interface::{framework_uniform, ScalarKind};
 
 use super::GpuError;

@@ -368,9 +368,11 @@ impl Numbers {
                 }
                 true
             }
-            k => return Err(c.malformed(format!(
+            k => {
+                return Err(c.malformed(format!(
                 "a vertex has 3 coordinates, then optionally w or r g b; this one has {k} numbers"
-            ))),
+            )))
+            }
         };
         match self.colored {
             None => self.colored = Some((has_color, c.line)),

@@ -14,7 +14,7 @@
 //! exponential is 0 anyway). `normalize` of a zero vector stays NaN as in GLSL, so
 //! that a broken input shows instead of being hidden.
 
-use crate::texture::NormalMap;
+use crate::normal_map::NormalMap;
 use glam::{DVec2, DVec3};
 use std::f64::consts::PI;
 

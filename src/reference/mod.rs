@@ -9,7 +9,7 @@
 //! their size, a normal-map scene without a map, non-finite parameters.
 //!
 //! Independent of naga, glslang and Vulkan: the camera, Model matrix and framework
-//! values come from `camera` and `frame` (the same code the runner uploads, rounded
+//! values come from `camera` and `framework_values` (the same code the runner uploads, rounded
 //! there to f32), the rest is here:
 //! - `raster`: clipping, Vulkan's coverage rules, perspective-correct
 //!   interpolation, depth test;
@@ -25,10 +25,10 @@ pub mod program;
 pub mod raster;
 
 use crate::camera::{Light, OrbitCamera};
-use crate::frame::FrameInputs;
+use crate::framework_values::FrameInputs;
 use crate::model::{Mesh, ModelOptions};
+use crate::normal_map::NormalMap;
 use crate::scene::Scene;
-use crate::texture::NormalMap;
 use glam::DVec3;
 use rayon::prelude::*;
 use std::fmt;
@@ -84,7 +84,7 @@ pub enum ReferenceError {
     #[error(transparent)]
     Model(#[from] crate::model::ModelError),
     #[error(transparent)]
-    Texture(#[from] crate::texture::TextureError),
+    Texture(#[from] crate::normal_map::TextureError),
     #[error(
         "scene `{scene}`: shader `{shader}` is not one of the problems ({list}); the \
          reference renderer simulates the problems' models only",
@@ -303,7 +303,7 @@ impl ReferenceScene {
             warnings: model_warnings,
         } = crate::model::load_with_warnings(&scene.model.load_arg(), &options)?;
         let normal_map = match &scene.normal_map {
-            Some(map) => Some(crate::texture::load_normal_map(&map.load_arg())?),
+            Some(map) => Some(crate::normal_map::load_normal_map(&map.load_arg())?),
             None => None,
         };
         let mut params = Params::default();

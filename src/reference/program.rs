@@ -25,9 +25,9 @@
 use super::effects::{self, TorusFrame};
 use super::raster::{ClipVertex, Varying};
 use super::{CtTerms, Params, Problem};
-use crate::frame::FrameInputs;
+use crate::framework_values::FrameInputs;
 use crate::model::Vertex;
-use crate::texture::NormalMap;
+use crate::normal_map::NormalMap;
 use glam::{DMat3, DMat4, DVec2, DVec3, DVec4};
 use std::f64::consts::PI;
 use std::fmt;

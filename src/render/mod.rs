@@ -24,7 +24,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use crate::compiler::CompiledPair;
-use crate::frame::FrameInputs;
+use crate::framework_values::FrameInputs;
 use crate::gpu::buffer::{Buffer, BufferDesc};
 use crate::gpu::commands::Commands;
 use crate::gpu::descriptors::DescriptorSet;
@@ -41,8 +41,8 @@ use crate::gpu::uniforms::{check_parameters, fill_block, DepthMapping};
 use crate::gpu::GpuError;
 use crate::interface::NORMAL_MAP;
 use crate::model::Mesh;
+use crate::normal_map::NormalMap;
 pub use crate::picture::RenderSettings;
-use crate::texture::NormalMap;
 
 mod live;
 mod output;

@@ -632,7 +632,7 @@ pub fn normal_maps_in(dir: &Path, pairs: &[String]) -> Vec<String> {
             .iter()
             .any(|p| lower.starts_with(&format!("{}-", p.to_lowercase())))
     };
-    let mut all: Vec<String> = crate::texture::BUILTIN_NORMAL_MAPS
+    let mut all: Vec<String> = crate::normal_map::BUILTIN_NORMAL_MAPS
         .iter()
         .map(|s| s.to_string())
         .collect();

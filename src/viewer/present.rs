@@ -30,8 +30,8 @@ use crate::gpu::commands::wait_fence;
 use crate::gpu::device::Device;
 use crate::gpu::image::{record_blit, record_transition, LayoutState};
 use crate::model::{self, Mesh, ModelOptions};
+use crate::normal_map::{self, NormalMap};
 use crate::render::{self, LiveTarget, RenderSettings, Renderer, RendererOptions};
-use crate::texture::{self, NormalMap};
 
 /// One frame in flight, waited for before it is presented: on a CPU driver
 /// the draw and the next frame's recording compete for the same cores anyway,
@@ -431,7 +431,7 @@ fn load_model(name: &str) -> Result<Mesh, ViewerError> {
 }
 
 fn load_map(name: &str) -> Result<NormalMap, ViewerError> {
-    texture::load_normal_map(name).map_err(|e| ViewerError::Scene(e.to_string()))
+    normal_map::load_normal_map(name).map_err(|e| ViewerError::Scene(e.to_string()))
 }
 
 /// The parts of one frame, in milliseconds.

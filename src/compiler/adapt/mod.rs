@@ -14,14 +14,14 @@
 //! The steps, one file each: `lex` (tokens with spans), `declarations` (global
 //! items), `bindings` (what a stage declares), `assign` (one interface for both
 //! stages), `rewrite` (the interface edits),
-//! `gaps` (naga's missing features, closed in the text), `source_map` (edits ->
+//! `naga_gaps` (naga's missing features, closed in the text), `source_map` (edits ->
 //! text + map).
 
 mod assign;
 mod bindings;
 mod declarations;
-mod gaps;
 mod lex;
+mod naga_gaps;
 mod rewrite;
 mod source_map;
 #[cfg(test)]

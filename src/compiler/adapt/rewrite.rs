@@ -10,7 +10,7 @@ use std::collections::{BTreeMap, BTreeSet, HashMap};
 
 use super::bindings::{sampler_kind, SamplerKind, StageScan, Version};
 use super::declarations::{GlobalDecl, Item, Storage};
-use super::gaps;
+use super::naga_gaps;
 use super::source_map::{apply, Edit};
 use super::{AdaptProblem, AdaptedStage, Located, StagePlan};
 use crate::compiler::Stage;
@@ -184,7 +184,7 @@ impl<'s, 'a> Rewrite<'s, 'a> {
     /// that line numbers stay the student's).
     fn header(&mut self, frag_color_name: Option<&str>) {
         let (s, t) = (self.s, &self.s.toks);
-        let gap = gaps::close(s, self.plan);
+        let gap = naga_gaps::close(s, self.plan);
         self.edits.extend(gap.edits);
         self.renames.extend(gap.renames);
         let mut header = self.plan.header.clone();

@@ -34,7 +34,7 @@ use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
 use std::sync::{Condvar, Mutex, OnceLock, PoisonError};
 use std::time::{Duration, Instant};
 
-use super::external::{describe_signal, ToolError};
+use super::subprocess::{describe_signal, ToolError};
 use super::Stage;
 pub use protocol::{Job, JobKind, JobOutput};
 use protocol::{ProtocolError, Reply};

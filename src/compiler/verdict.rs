@@ -19,10 +19,10 @@
 use std::time::Instant;
 
 use super::diagnostic::{line_span, Diagnostic, Label, Origin, Severity, SourceTexts};
-use super::external::ToolError;
 use super::glslang::{AdaptedOutput, GlslangMessage, OriginalVerdict};
 use super::naga_path::NagaError;
 use super::reflect::{self, DeclaredStage, StageReflection};
+use super::subprocess::ToolError;
 use super::{CompileOptions, CompileTimings, CompilerKind, ShaderSource, Stage};
 
 /// Adapted positions -> the student's positions. The adapter's source map
