@@ -86,6 +86,18 @@ fn absolute(p: &Path) -> PathBuf {
         .join(name)
 }
 
+/// A command's picture outputs: an 8-bit PNG and an optional float EXR, as
+/// [`check_outputs`] takes them.
+pub fn picture_outputs<'a>(
+    png: Option<&'a Path>,
+    exr: Option<&'a Path>,
+) -> Vec<(&'a Path, Format)> {
+    png.map(|p| (p, Format::Png))
+        .into_iter()
+        .chain(exr.map(|p| (p, Format::Exr)))
+        .collect()
+}
+
 /// Checks a command's outputs before it does any work: each has its format's
 /// extension, none is an input, none is named twice, none is a folder.
 pub fn check_outputs(outputs: &[(&Path, Format)], inputs: &[&Path]) -> Result<(), OutputError> {

@@ -6,10 +6,11 @@
 //! command names the same files.
 
 mod skip;
+mod xvfb;
 
-use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Output};
+use xvfb::Xvfb;
 
 const CORPUS: &[&str] = &[
     "BadSampler",
@@ -132,54 +133,6 @@ fn a_missing_semicolon_reads_as_glslang_says_it_on_the_students_line() {
         !stderr.contains("TypeName"),
         "naga's internal text: {stderr}"
     );
-}
-
-/// A private X server for the viewer, stopped when dropped.
-struct Xvfb {
-    child: std::process::Child,
-    display: String,
-}
-
-impl Xvfb {
-    fn start() -> Option<Xvfb> {
-        let found = Command::new("sh")
-            .args(["-c", "command -v Xvfb"])
-            .output()
-            .is_ok_and(|o| o.status.success());
-        if !found {
-            skip::missing("Xvfb", "tools/setup installs the xvfb package");
-            return None;
-        }
-        let mut child = Command::new("Xvfb")
-            .args([
-                "-displayfd",
-                "1",
-                "-screen",
-                "0",
-                "1024x768x24",
-                "-nolisten",
-                "tcp",
-            ])
-            .stdout(Stdio::piped())
-            .stderr(Stdio::null())
-            .spawn()
-            .expect("Xvfb starts");
-        let mut line = String::new();
-        BufReader::new(child.stdout.take().unwrap())
-            .read_line(&mut line)
-            .unwrap();
-        Some(Xvfb {
-            child,
-            display: format!(":{}", line.trim()),
-        })
-    }
-}
-
-impl Drop for Xvfb {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
 }
 
 #[test]

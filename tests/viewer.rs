@@ -3,64 +3,11 @@
 //! Without Xvfb the tests say so and skip.
 
 mod skip;
+mod xvfb;
 
-use std::io::{BufRead, BufReader};
 use std::path::Path;
-use std::process::{Child, Command, Output, Stdio};
-
-/// A private X server, stopped when dropped.
-struct Xvfb {
-    child: Child,
-    display: String,
-}
-
-impl Xvfb {
-    /// Starts Xvfb on a free display, or `None` (with the reason printed) when
-    /// it is not installed.
-    fn start() -> Option<Xvfb> {
-        let found = Command::new("sh")
-            .args(["-c", "command -v Xvfb"])
-            .output()
-            .map(|o| o.status.success())
-            .unwrap_or(false);
-        if !found {
-            skip::missing("Xvfb", "tools/setup installs the xvfb package");
-            return None;
-        }
-        // -displayfd: the server picks a free display and writes its number.
-        let mut child = Command::new("Xvfb")
-            .args([
-                "-displayfd",
-                "1",
-                "-screen",
-                "0",
-                "1280x1024x24",
-                "-nolisten",
-                "tcp",
-            ])
-            .stdout(Stdio::piped())
-            .stderr(Stdio::null())
-            .spawn()
-            .expect("Xvfb is installed but does not start");
-        let mut line = String::new();
-        BufReader::new(child.stdout.take().unwrap())
-            .read_line(&mut line)
-            .expect("Xvfb prints its display number");
-        let number = line.trim();
-        assert!(!number.is_empty(), "Xvfb did not report a display");
-        Some(Xvfb {
-            child,
-            display: format!(":{number}"),
-        })
-    }
-}
-
-impl Drop for Xvfb {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
-}
+use std::process::{Command, Output, Stdio};
+use xvfb::Xvfb;
 
 /// A working folder with a copy of the repository's shaders.
 fn workdir() -> tempfile::TempDir {

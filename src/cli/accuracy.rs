@@ -66,66 +66,13 @@ struct Json<'a> {
     bound: &'a [String],
 }
 
-pub fn run(args: &AccuracyArgs) -> anyhow::Result<ExitCode> {
-    if let Some(heat) = &args.output {
-        check_outputs(&[(heat.as_path(), Format::Png)], &[Path::new(&args.scene)])
-            .map_err(|e| UsageError(e.to_string()))?;
-    }
-    let mut scene = load_scene(&args.scene, &args.folders.scenes)?;
-    if let Some(size) = args.size {
-        scene.size = size;
-    }
-    let mut renderer = Renderer::new(args.device.renderer_options())?;
-    let measured = match measure_scene(
-        &mut renderer,
-        &scene,
-        &args.folders.shader_dir,
-        args.shader.as_deref(),
-        &args.compile.options(false),
-    ) {
-        Ok(m) => m,
-        Err(AccuracyError::Compile(failure)) => return Err(failure.into()),
-        Err(AccuracyError::Discover(e)) => return Err(super::discovery_error(e)),
-        Err(e) => return Err(e).with_context(|| format!("scene `{}`", scene.name)),
-    };
-    let heat = match &args.output {
-        Some(path) => {
-            measured.accuracy.write_heat_map(path)?;
-            path.clone()
-        }
-        None => measured
-            .accuracy
-            .write_new_heat_map(Path::new("."), &format!("{}-accuracy", scene.name))?,
-    };
-    super::print_model_warnings(&measured.reference.model_warnings);
-    let report = &measured.accuracy.report;
-    let out = &measured.rendered;
-    let effects: Vec<&'static str> = measured.simulated.named.iter().map(Effect::name).collect();
-    if args.json {
-        let json = Json {
-            scene: &scene.name,
-            shader: &measured.pair,
-            model: &measured.reference.mesh.name,
-            device: renderer.device_name(),
-            width: out.width,
-            height: out.height,
-            heat_map: &heat,
-            report,
-            gpu_nan_pixels: out.nan_pixels,
-            gpu_inf_pixels: out.inf_pixels,
-            effects,
-            bound: &out.bound,
-        };
-        println!("{}", serde_json::to_string_pretty(&json)?);
-    } else {
+impl Json<'_> {
+    /// The figures for a person.
+    fn print(&self, verbose: bool) {
+        let report = self.report;
         println!(
             "{} ({} on {}, {}x{}, {}):",
-            scene.name,
-            measured.pair,
-            measured.reference.mesh.name,
-            out.width,
-            out.height,
-            renderer.device_name()
+            self.scene, self.shader, self.model, self.width, self.height, self.device
         );
         println!(
             "  compared {} pixels: {:.3} % within 1/255, {:.3} % within 4/255",
@@ -162,14 +109,70 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<ExitCode> {
             } else {
                 "NOT met"
             },
-            heat.display()
+            self.heat_map.display()
         );
-        if args.verbose {
-            println!("  simulated effects: {}", effects.join(", "));
-            for line in &out.bound {
+        if verbose {
+            println!("  simulated effects: {}", self.effects.join(", "));
+            for line in self.bound {
                 println!("  bound: {line}");
             }
         }
+    }
+}
+
+pub fn run(args: &AccuracyArgs) -> anyhow::Result<ExitCode> {
+    if let Some(heat) = &args.output {
+        check_outputs(&[(heat.as_path(), Format::Png)], &[Path::new(&args.scene)])
+            .map_err(|e| UsageError(e.to_string()))?;
+    }
+    let mut scene = load_scene(&args.scene, &args.folders.scenes)?;
+    if let Some(size) = args.size {
+        scene.size = size;
+    }
+    let mut renderer = Renderer::new(args.device.renderer_options())?;
+    let measured = match measure_scene(
+        &mut renderer,
+        &scene,
+        &args.folders.shader_dir,
+        args.shader.as_deref(),
+        &args.compile.options(false),
+    ) {
+        Ok(m) => m,
+        Err(AccuracyError::Compile(failure)) => return Err(failure.into()),
+        Err(AccuracyError::Discover(e)) => return Err(super::discovery_error(e)),
+        Err(e) => return Err(e).with_context(|| format!("scene `{}`", scene.name)),
+    };
+    let heat = match &args.output {
+        Some(path) => {
+            measured.accuracy.write_heat_map(path)?;
+            path.clone()
+        }
+        None => measured
+            .accuracy
+            .write_new_heat_map(Path::new("."), &format!("{}-accuracy", scene.name))?,
+    };
+    super::print_model_warnings(&measured.reference.model_warnings);
+    let report = &measured.accuracy.report;
+    let out = &measured.rendered;
+    let effects: Vec<&'static str> = measured.simulated.named.iter().map(Effect::name).collect();
+    let json = Json {
+        scene: &scene.name,
+        shader: &measured.pair,
+        model: &measured.reference.mesh.name,
+        device: renderer.device_name(),
+        width: out.width,
+        height: out.height,
+        heat_map: &heat,
+        report,
+        gpu_nan_pixels: out.nan_pixels,
+        gpu_inf_pixels: out.inf_pixels,
+        effects,
+        bound: &out.bound,
+    };
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&json)?);
+    } else {
+        json.print(args.verbose);
     }
     let messages = renderer.validation_messages();
     for m in &messages {

@@ -11,7 +11,7 @@ use anyhow::Context;
 
 use super::args::parse_size;
 use clap::Args;
-use shadelab::output::{check_outputs, Format};
+use shadelab::output::{check_outputs, picture_outputs};
 use shadelab::reference::{self, Effect, ReferenceScene};
 use shadelab::scene::{Scene, SceneError};
 use shadelab::{exit, UsageError};
@@ -65,12 +65,7 @@ pub fn load_scene(arg: &str, dir: &Path) -> anyhow::Result<Scene> {
 }
 
 pub fn run(args: &ReferenceArgs) -> anyhow::Result<ExitCode> {
-    let outputs: Vec<(&Path, Format)> = args
-        .output
-        .iter()
-        .map(|p| (p.as_path(), Format::Png))
-        .chain(args.float.iter().map(|p| (p.as_path(), Format::Exr)))
-        .collect();
+    let outputs = picture_outputs(args.output.as_deref(), args.float.as_deref());
     check_outputs(&outputs, &[Path::new(&args.scene)]).map_err(|e| UsageError(e.to_string()))?;
     let mut scene = load_scene(&args.scene, &args.scenes)?;
     if let Some(size) = args.size {

@@ -25,7 +25,7 @@ use shadelab::compiler::{
 use shadelab::interface::NORMAL_MAP;
 use shadelab::model::{self, Mesh, ModelOptions};
 use shadelab::normal_map::NormalMap;
-use shadelab::output::{check_outputs, Format};
+use shadelab::output::{check_outputs, picture_outputs};
 use shadelab::render::{RenderSettings, RenderTimings, Renderer};
 use shadelab::scene::{Scene, SceneError, SceneOverrides};
 use shadelab::{exit, normal_map, UsageError};
@@ -256,12 +256,7 @@ impl RenderArgs {
     /// `-o` and `--float` against each other, their formats and the inputs:
     /// refused before anything is drawn.
     fn check_outputs(&self, sources: &PairSources) -> Result<(), UsageError> {
-        let outputs: Vec<(&Path, Format)> = self
-            .output
-            .iter()
-            .map(|p| (p.as_path(), Format::Png))
-            .chain(self.float.iter().map(|p| (p.as_path(), Format::Exr)))
-            .collect();
+        let outputs = picture_outputs(self.output.as_deref(), self.float.as_deref());
         let mut inputs = vec![
             sources.vertex.path.as_path(),
             sources.fragment.path.as_path(),
@@ -324,6 +319,44 @@ struct Report<'a> {
     first_bad_pixel: Option<(u32, u32)>,
     bound: &'a [String],
     validation_messages: Vec<String>,
+}
+
+impl Report<'_> {
+    /// The picture's path and where the time went, for a person.
+    fn print(&self, verbose: bool) {
+        if verbose {
+            for line in self.bound {
+                eprintln!("bound: {line}");
+            }
+        }
+        println!("{}", self.output.display());
+        let t = self.timings;
+        println!(
+            "compile {:.1} ms{}, vulkan start {:.1} ms, pipeline {:.1} ms, draw {} (GPU), \
+             readback {:.1} ms, total {:.1} ms",
+            self.compile_ms,
+            if self.compile_cached { " (cached)" } else { "" },
+            self.startup_ms,
+            t.pipeline_ms,
+            t.gpu_draw_ms
+                .map(|d| format!("{d:.2} ms"))
+                .unwrap_or_else(|| "n/a".into()),
+            t.readback_ms,
+            self.process_ms,
+        );
+    }
+
+    /// NaN and infinite pixels are the shader's, and the PNG cannot show them.
+    fn warn_non_finite(&self) {
+        if self.nan_pixels + self.inf_pixels > 0 {
+            let (x, y) = self.first_bad_pixel.unwrap_or_default();
+            eprintln!(
+                "warning: {} pixel(s) are NaN and {} infinite (first at x {x}, y {y}); the PNG \
+                 shows them as 0 or 1",
+                self.nan_pixels, self.inf_pixels
+            );
+        }
+    }
 }
 
 pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
@@ -389,55 +422,33 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     let pair = &compiled.pair;
     let process_ms = started.elapsed().as_secs_f64() * 1e3;
 
+    let report = Report {
+        shader: &pair.name,
+        model: &mesh.name,
+        output: &output,
+        float: args.float.as_deref(),
+        width: out.width,
+        height: out.height,
+        msaa: settings.msaa,
+        device: &device,
+        compiler: pair.interface.compiler,
+        compile_ms,
+        compile_cached: from_cache,
+        startup_ms,
+        timings: &out.timings,
+        process_ms,
+        nan_pixels: out.nan_pixels,
+        inf_pixels: out.inf_pixels,
+        first_bad_pixel: out.first_bad_pixel,
+        bound: &out.bound,
+        validation_messages: messages.clone(),
+    };
     if args.json {
-        let report = Report {
-            shader: &pair.name,
-            model: &mesh.name,
-            output: &output,
-            float: args.float.as_deref(),
-            width: out.width,
-            height: out.height,
-            msaa: settings.msaa,
-            device: &device,
-            compiler: pair.interface.compiler,
-            compile_ms,
-            compile_cached: from_cache,
-            startup_ms,
-            timings: &out.timings,
-            process_ms,
-            nan_pixels: out.nan_pixels,
-            inf_pixels: out.inf_pixels,
-            first_bad_pixel: out.first_bad_pixel,
-            bound: &out.bound,
-            validation_messages: messages.clone(),
-        };
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
-        if args.verbose {
-            for line in &out.bound {
-                eprintln!("bound: {line}");
-            }
-        }
-        println!("{}", output.display());
-        let t = &out.timings;
-        println!(
-            "compile {compile_ms:.1} ms{}, vulkan start {startup_ms:.1} ms, pipeline {:.1} ms, \
-             draw {} (GPU), readback {:.1} ms, total {process_ms:.1} ms",
-            if from_cache { " (cached)" } else { "" },
-            t.pipeline_ms,
-            t.gpu_draw_ms
-                .map(|d| format!("{d:.2} ms"))
-                .unwrap_or_else(|| "n/a".into()),
-            t.readback_ms,
-        );
+        report.print(args.verbose);
     }
-    if out.nan_pixels + out.inf_pixels > 0 {
-        let (x, y) = out.first_bad_pixel.unwrap_or_default();
-        eprintln!(
-            "warning: {} pixel(s) are NaN and {} infinite (first at x {x}, y {y}); the PNG shows them as 0 or 1",
-            out.nan_pixels, out.inf_pixels
-        );
-    }
+    report.warn_non_finite();
     if !messages.is_empty() {
         for m in &messages {
             eprintln!("validation {m}");
