@@ -517,3 +517,82 @@ fn a_shader_that_never_finishes_ends_the_viewer_with_an_error_not_a_hang() {
         original
     );
 }
+
+#[test]
+fn a_window_destroyed_under_the_viewer_ends_it_cleanly() {
+    let Some(x) = Xvfb::start() else { return };
+    let found = Command::new("sh")
+        .args(["-c", "command -v xdotool"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !found {
+        skip::missing("xdotool", "tools/setup installs the xdotool package");
+        return;
+    }
+    let dir = workdir();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_shadelab"))
+        .current_dir(dir.path())
+        .args(["view", "phong_b", "cube", "--size", "160x160"])
+        .env("DISPLAY", &x.display)
+        .env_remove("WAYLAND_DISPLAY")
+        .env("XDG_CACHE_HOME", dir.path().join("cache"))
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Wait for the window, then destroy it as a crashing window manager would.
+    let search = Command::new("xdotool")
+        .args(["search", "--sync", "--name", "shadelab"])
+        .env("DISPLAY", &x.display)
+        .output()
+        .unwrap();
+    let id = String::from_utf8_lossy(&search.stdout)
+        .lines()
+        .next()
+        .unwrap_or_default()
+        .to_string();
+    assert!(!id.is_empty(), "the viewer's window appears");
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    let closed = Command::new("xdotool")
+        .args(["windowclose", &id])
+        .env("DISPLAY", &x.display)
+        .status()
+        .unwrap();
+    assert!(closed.success());
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(20);
+    while child.try_wait().unwrap().is_none() {
+        assert!(
+            std::time::Instant::now() < deadline,
+            "the viewer went on without its window"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(stderr.contains("the window was closed"), "{stderr}");
+}
+
+#[test]
+fn a_screenshot_that_cannot_be_written_is_a_message_and_the_viewer_goes_on() {
+    let Some(x) = Xvfb::start() else { return };
+    let dir = workdir();
+    std::fs::write(dir.path().join("script.txt"), "frame 2\nkey s\nframe 3\n").unwrap();
+    // Nobody can create files in /proc, root included.
+    let out = Command::new(env!("CARGO_BIN_EXE_shadelab"))
+        .current_dir("/proc")
+        .args(["view", "phong_b", "cube", "--size", "96x96", "--frames", "6", "--script"])
+        .arg(dir.path().join("script.txt"))
+        .arg("--shader-dir")
+        .arg(dir.path().join("glsl"))
+        .env("DISPLAY", &x.display)
+        .env_remove("WAYLAND_DISPLAY")
+        .env("XDG_CACHE_HOME", dir.path().join("cache"))
+        .output()
+        .unwrap();
+    let (stdout, stderr) = text(&out);
+    assert!(out.status.success(), "{stdout}{stderr}");
+    assert!(stderr.contains("screenshot not saved"), "{stderr}");
+    assert!(stdout.contains("6 frames drawn"), "the viewer went on: {stdout}");
+}

@@ -44,6 +44,31 @@ fn no_display(e: &dyn std::fmt::Display) -> ViewerError {
     ViewerError::NoDisplay(reason)
 }
 
+thread_local! {
+    /// Set while [`window_size`] asks winit, so that the panic hook stays
+    /// quiet about the panic it catches.
+    static ASKING_SIZE: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// The window's inner size, or `None` when the window is gone: destroyed
+/// under the viewer (`xdotool windowclose`, a crashed window manager), winit's
+/// X11 back end panics asking for its geometry instead of reporting it.
+fn window_size(w: &Window) -> Option<PhysicalSize<u32>> {
+    static QUIET_HOOK: std::sync::Once = std::sync::Once::new();
+    QUIET_HOOK.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !ASKING_SIZE.with(|a| a.get()) {
+                previous(info);
+            }
+        }));
+    });
+    ASKING_SIZE.with(|a| a.set(true));
+    let size = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| w.inner_size()));
+    ASKING_SIZE.with(|a| a.set(false));
+    size.ok()
+}
+
 /// Runs the viewer until the window closes, `--frames` are drawn or the script
 /// quits.
 pub fn run(config: ViewerConfig) -> Result<ViewerOutcome, ViewerError> {
@@ -278,6 +303,14 @@ impl App {
         self.update_title();
     }
 
+    /// The window was destroyed under the viewer: as closing it, a clean end.
+    fn window_lost(&mut self, event_loop: &ActiveEventLoop) {
+        eprintln!("the window was closed; the viewer ends");
+        self.gpu = None;
+        self.window = None;
+        event_loop.exit();
+    }
+
     fn screenshot(&mut self, path: &std::path::Path) -> Result<(), ViewerError> {
         let gpu = self.gpu.as_mut().ok_or(ViewerError::NothingDrawn)?;
         gpu.screenshot(path)?;
@@ -372,7 +405,9 @@ impl App {
         let (Some(gpu), Some(window)) = (self.gpu.as_mut(), self.window.as_ref()) else {
             return;
         };
-        let size = window.inner_size();
+        let Some(size) = window_size(window) else {
+            return self.window_lost(event_loop);
+        };
         let start = Instant::now();
         match gpu.draw_frame(&self.state, (size.width, size.height)) {
             Ok(false) => return,
@@ -537,7 +572,9 @@ impl ApplicationHandler<Wake> for App {
         }
         self.step_script(event_loop);
         if let Some(w) = &self.window {
-            let size = w.inner_size();
+            let Some(size) = window_size(w) else {
+                return self.window_lost(event_loop);
+            };
             if size.width == 0 || size.height == 0 {
                 // Minimised: nothing to draw; wake for the debounce or poll slowly.
                 let wake = self
