@@ -125,7 +125,16 @@ fn the_blit_into_a_window_image_gives_the_png_bytes() {
         // SAFETY: recording outside rendering; the picture is in TRANSFER_SRC
         // (left there by record_live), the window image was just moved to
         // TRANSFER_DST, and both are w x h.
-        unsafe { record_blit(&device.raw, cmd, frame.image, window.raw, frame.extent) };
+        unsafe {
+            record_blit(
+                &device.raw,
+                cmd,
+                frame.image,
+                frame.extent,
+                window.raw,
+                frame.extent,
+            )
+        };
         window.transition(cmd, dst, src);
         let region = [vk::BufferImageCopy::default()
             .image_subresource(

@@ -582,7 +582,9 @@ fn a_screenshot_that_cannot_be_written_is_a_message_and_the_viewer_goes_on() {
     // Nobody can create files in /proc, root included.
     let out = Command::new(env!("CARGO_BIN_EXE_shadelab"))
         .current_dir("/proc")
-        .args(["view", "phong_b", "cube", "--size", "96x96", "--frames", "6", "--script"])
+        .args([
+            "view", "phong_b", "cube", "--size", "96x96", "--frames", "6", "--script",
+        ])
         .arg(dir.path().join("script.txt"))
         .arg("--shader-dir")
         .arg(dir.path().join("glsl"))
@@ -594,5 +596,8 @@ fn a_screenshot_that_cannot_be_written_is_a_message_and_the_viewer_goes_on() {
     let (stdout, stderr) = text(&out);
     assert!(out.status.success(), "{stdout}{stderr}");
     assert!(stderr.contains("screenshot not saved"), "{stderr}");
-    assert!(stdout.contains("6 frames drawn"), "the viewer went on: {stdout}");
+    assert!(
+        stdout.contains("6 frames drawn"),
+        "the viewer went on: {stdout}"
+    );
 }

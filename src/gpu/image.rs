@@ -243,35 +243,39 @@ impl Drop for Image {
     }
 }
 
-/// Records a same-size blit of `src` into `dst` (the viewer: the RGBA32F picture
-/// into an 8-bit UNORM swapchain image; the format conversion clamps to [0, 1]
-/// without sRGB encoding, the rule the PNG writer follows).
+/// Records a blit of `src` (`src_extent`) over the whole of `dst`
+/// (`dst_extent`), scaled with the nearest sample where the sizes differ (the
+/// viewer: the RGBA32F picture into an 8-bit UNORM swapchain image; the format
+/// conversion clamps to [0, 1] without sRGB encoding, the rule the PNG writer
+/// follows).
 ///
 /// # Safety
 /// `cmd` is recording outside rendering; `src` is in TRANSFER_SRC_OPTIMAL and
-/// `dst` in TRANSFER_DST_OPTIMAL, both at least `extent` large, and the device
-/// supports blits between their formats (every Vulkan device does for RGBA32F
-/// to the swapchain's UNORM formats).
+/// `dst` in TRANSFER_DST_OPTIMAL, at least `src_extent` and `dst_extent`
+/// large, and the device supports blits between their formats (every Vulkan
+/// device does for RGBA32F to the swapchain's UNORM formats, with nearest
+/// filtering).
 pub unsafe fn record_blit(
     device: &ash::Device,
     cmd: vk::CommandBuffer,
     src: vk::Image,
+    src_extent: vk::Extent2D,
     dst: vk::Image,
-    extent: vk::Extent2D,
+    dst_extent: vk::Extent2D,
 ) {
     let layers = vk::ImageSubresourceLayers::default()
         .aspect_mask(vk::ImageAspectFlags::COLOR)
         .layer_count(1);
-    let corner = vk::Offset3D {
-        x: extent.width as i32,
-        y: extent.height as i32,
+    let corner = |e: vk::Extent2D| vk::Offset3D {
+        x: e.width as i32,
+        y: e.height as i32,
         z: 1,
     };
     let region = [vk::ImageBlit::default()
         .src_subresource(layers)
-        .src_offsets([vk::Offset3D::default(), corner])
+        .src_offsets([vk::Offset3D::default(), corner(src_extent)])
         .dst_subresource(layers)
-        .dst_offsets([vk::Offset3D::default(), corner])];
+        .dst_offsets([vk::Offset3D::default(), corner(dst_extent)])];
     // SAFETY: the caller guarantees the layouts, sizes and format support.
     unsafe {
         device.cmd_blit_image(

@@ -353,12 +353,21 @@ impl Renderer {
         self.options.fence_timeout
     }
 
+    /// The largest size at `want`'s aspect, no larger than `want`, that this
+    /// device and the memory limit allow a target of: what the viewer draws a
+    /// window at.
+    pub fn fit_size(&self, want: (u32, u32), msaa: u32) -> (u32, u32) {
+        let side = self.device.limits.max_image_dimension_2d;
+        fit_size(
+            want,
+            side,
+            self.options.max_target_bytes / bytes_per_pixel(msaa),
+        )
+    }
+
     fn check_budget(&self, width: u32, height: u32, msaa: u32) -> Result<(), GpuError> {
         let pixels = width as u64 * height as u64;
-        // Colour (16 B) and depth (4 B) per sample, a resolve image with MSAA,
-        // and the 16 B readback.
-        let per_pixel = 20 * msaa as u64 + if msaa > 1 { 16 } else { 0 } + 16;
-        let bytes = pixels * per_pixel;
+        let bytes = pixels * bytes_per_pixel(msaa);
         if bytes > self.options.max_target_bytes {
             return Err(GpuError::BadSize {
                 width,
@@ -372,6 +381,28 @@ impl Renderer {
         }
         Ok(())
     }
+}
+
+/// The largest size at `want`'s aspect, no larger than `want`, with each side
+/// at most `max_side` and at most `max_pixels` pixels in all.
+fn fit_size(want: (u32, u32), max_side: u32, max_pixels: u64) -> (u32, u32) {
+    let (w, h) = (want.0.max(1) as f64, want.1.max(1) as f64);
+    let side = max_side as f64;
+    let scale = (side / w)
+        .min(side / h)
+        .min((max_pixels as f64 / (w * h)).sqrt())
+        .min(1.0);
+    if scale >= 1.0 {
+        return want;
+    }
+    let fit = |x: f64| ((x * scale).floor() as u32).clamp(1, max_side);
+    (fit(w), fit(h))
+}
+
+/// Colour (16 B) and depth (4 B) per sample, a resolve image with MSAA, and the
+/// 16 B readback: the memory one pixel of a picture takes.
+fn bytes_per_pixel(msaa: u32) -> u64 {
+    20 * msaa as u64 + if msaa > 1 { 16 } else { 0 } + 16
 }
 
 /// Pipelines are reused for the same SPIR-V and interface.
@@ -390,4 +421,22 @@ fn pipeline_key(pair: &CompiledPair) -> blake3::Hash {
 
 fn ms(d: Duration) -> f64 {
     d.as_secs_f64() * 1e3
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_size_past_the_limits_shrinks_at_its_aspect_and_one_within_stays() {
+        assert_eq!(fit_size((800, 600), 16384, 1 << 26), (800, 600));
+        let (w, h) = fit_size((32000, 16000), 16384, 1 << 40);
+        assert_eq!((w, h), (16384, 8192));
+        let (w, h) = fit_size((16000, 16000), 16384, 1 << 26);
+        assert!(
+            w as u64 * h as u64 <= 1 << 26 && w == h && w > 8000,
+            "{w}x{h}"
+        );
+        assert_eq!(fit_size((5, 100000), 16384, 1 << 40), (1, 16384));
+    }
 }

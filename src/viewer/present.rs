@@ -62,6 +62,8 @@ pub struct WindowGpu {
     normal_map: NormalMap,
     /// Whether the last frame drawn showed a pair (else only the background).
     last_drew_pair: bool,
+    /// The window size the picture was last said to be drawn smaller for.
+    clamped_for: Option<(u32, u32)>,
     last_times: Option<FrameTimes>,
     renderer: Renderer,
     started: Instant,
@@ -118,6 +120,7 @@ impl WindowGpu {
             mesh,
             normal_map,
             last_drew_pair: false,
+            clamped_for: None,
             last_times: None,
             renderer,
             started: Instant::now(),
@@ -236,6 +239,29 @@ impl WindowGpu {
         Ok(self.renderer.read_live(live)?)
     }
 
+    /// The size the picture is drawn at for a window of `window`: the window's,
+    /// unless the device or the memory limit allow less (a window stretched
+    /// past 16384 pixels, or one whose float target would not fit); then the
+    /// largest that fits at the window's aspect, scaled up by the blit, and
+    /// said once on the terminal.
+    fn picture_size(
+        renderer: &Renderer,
+        clamped_for: &mut Option<(u32, u32)>,
+        window: (u32, u32),
+        msaa: u32,
+    ) -> (u32, u32) {
+        let fitted = renderer.fit_size(window, msaa);
+        if fitted != window && *clamped_for != Some(window) {
+            eprintln!(
+                "note: the window is {}x{}; the picture is drawn at {}x{}, the largest this \
+                 device and the memory limit allow, and scaled up",
+                window.0, window.1, fitted.0, fitted.1
+            );
+            *clamped_for = Some(window);
+        }
+        fitted
+    }
+
     /// Draws and presents one frame and waits for it; `Ok(false)` when nothing
     /// could be drawn (a minimised window, a swapchain being rebuilt).
     pub fn draw_frame(
@@ -285,8 +311,11 @@ impl WindowGpu {
         }
         let drawn = match &self.pair {
             Some(pair) => {
+                let window = (extent.width, extent.height);
+                let picture =
+                    Self::picture_size(&self.renderer, &mut self.clamped_for, window, self.msaa);
                 let settings = RenderSettings {
-                    size: (extent.width, extent.height),
+                    size: picture,
                     background: self.background,
                     msaa: self.msaa,
                     camera: state.camera,
@@ -321,9 +350,11 @@ impl WindowGpu {
         barrier(raw, cmd, image, to_dst.0, to_dst.1);
         match &drawn {
             // SAFETY: `cmd` is recording outside rendering; the picture was moved
-            // to TRANSFER_SRC by the draw recorded above and the swapchain image
-            // to TRANSFER_DST just now; both have the swapchain's extent.
-            Some(frame) => unsafe { record_blit(raw, cmd, frame.image, image, extent) },
+            // to TRANSFER_SRC by the draw recorded above (at its own extent) and
+            // the swapchain image to TRANSFER_DST just now (at the swapchain's).
+            Some(frame) => unsafe {
+                record_blit(raw, cmd, frame.image, frame.extent, image, extent)
+            },
             // SAFETY: as above, for the swapchain image alone.
             None => unsafe { record_clear(raw, cmd, image, self.background) },
         }
