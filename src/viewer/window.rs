@@ -69,6 +69,9 @@ fn window_size(w: &Window) -> Option<PhysicalSize<u32>> {
     size.ok()
 }
 
+/// A frame slower than this is said on the terminal.
+const SLOW_FRAME: Duration = Duration::from_secs(1);
+
 /// Runs the viewer until the window closes, `--frames` are drawn or the script
 /// quits.
 pub fn run(config: ViewerConfig) -> Result<ViewerOutcome, ViewerError> {
@@ -116,6 +119,8 @@ struct App {
     latency_from: Option<Instant>,
     /// How long the last good reload took to compile, for the latency report.
     last_compile: Duration,
+    /// Whether a slow frame was said already.
+    said_slow: bool,
     /// When the reload being drawn started, after the debounce.
     reload_started: Option<Instant>,
     /// Something changed since the last frame; frames are drawn on demand
@@ -149,6 +154,7 @@ impl App {
             awaiting_frame: false,
             latency_from: None,
             last_compile: Duration::ZERO,
+            said_slow: false,
             reload_started: None,
             dirty: true,
             cursor: None,
@@ -415,6 +421,17 @@ impl App {
             Err(e) => return self.fail(event_loop, e),
         }
         let now = Instant::now();
+        // A frame that takes seconds (a shader that loops far too long, short
+        // of the limit) is said once, not left to look like a frozen window.
+        if now - start > SLOW_FRAME && !self.said_slow {
+            self.said_slow = true;
+            eprintln!(
+                "note: a frame took {:.1} s (a shader that loops for very long?); a frame past \
+                 {:.0} s (--timeout) ends the viewer",
+                (now - start).as_secs_f64(),
+                self.config.fence_timeout.as_secs_f64()
+            );
+        }
         // The frame time is the time to draw and present, not the interval
         // between frames, which on-demand drawing makes meaningless.
         self.state.frame_time = Some(now - start);
