@@ -252,7 +252,16 @@ pub enum Picture<'a> {
     },
 }
 
-impl Picture<'_> {
+impl<'a> Picture<'a> {
+    /// 8-bit RGB rows, as PNG.
+    pub fn rgb8(width: u32, height: u32, data: &'a [u8]) -> Picture<'a> {
+        Picture::Rgb8 {
+            width,
+            height,
+            data,
+        }
+    }
+
     /// The format this picture is written in: floats as OpenEXR, bytes as PNG.
     pub fn format(&self) -> Format {
         match self {
@@ -289,6 +298,36 @@ impl Picture<'_> {
         image::write_buffer_with_format(w, bytes, width, height, color, format)
             .map_err(|e| e.to_string())?;
         w.flush().map_err(|e| e.to_string())
+    }
+}
+
+/// Where a picture goes: a path the user named (replaced whole), or a name
+/// shadelab picks from a stem in a folder (never replacing a file).
+#[derive(Debug, Clone, Copy)]
+pub enum Destination<'a> {
+    Named(&'a Path),
+    Picked { dir: &'a Path, stem: &'a str },
+}
+
+impl<'a> Destination<'a> {
+    /// `named` when the user gave a path, else a name picked from `stem` in
+    /// the current folder: the rule of every command's picture.
+    pub fn named_or_picked(named: Option<&'a Path>, stem: &'a str) -> Destination<'a> {
+        match named {
+            Some(path) => Destination::Named(path),
+            None => Destination::Picked {
+                dir: Path::new("."),
+                stem,
+            },
+        }
+    }
+}
+
+/// Writes a picture where `to` says; returns the path written.
+pub fn save_to(to: Destination, picture: &Picture) -> Result<PathBuf, OutputError> {
+    match to {
+        Destination::Named(path) => save(path, picture).map(|()| path.to_path_buf()),
+        Destination::Picked { dir, stem } => save_new(dir, stem, picture),
     }
 }
 

@@ -180,7 +180,8 @@ fn float_readback_matches_the_png() {
     assert_clean(&r);
     let png = dir.path().join("x.png");
     let exr = dir.path().join("x.exr");
-    out.write_png(&png).unwrap();
+    out.write_png(shadelab::output::Destination::Named(&png))
+        .unwrap();
     out.write_exr(&exr).unwrap();
     let png = image::open(&png).unwrap().to_rgb8();
     let exr = image::open(&exr).unwrap().to_rgba32f();

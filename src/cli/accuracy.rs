@@ -12,7 +12,7 @@ use super::reference::load_scene;
 use anyhow::Context;
 use clap::Args;
 use serde::Serialize;
-use shadelab::output::{check_outputs, Format};
+use shadelab::output::{check_outputs, Destination, Format};
 use shadelab::reference::accuracy::{AccuracyReport, TARGET_WITHIN_1};
 use shadelab::reference::Effect;
 use shadelab::render::Renderer;
@@ -142,15 +142,10 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<ExitCode> {
         Err(AccuracyError::Discover(e)) => return Err(super::discovery_error(e)),
         Err(e) => return Err(e).with_context(|| format!("scene `{}`", scene.name)),
     };
-    let heat = match &args.output {
-        Some(path) => {
-            measured.accuracy.write_heat_map(path)?;
-            path.clone()
-        }
-        None => measured
-            .accuracy
-            .write_new_heat_map(Path::new("."), &format!("{}-accuracy", scene.name))?,
-    };
+    let stem = format!("{}-accuracy", scene.name);
+    let heat = measured
+        .accuracy
+        .write_heat_map(Destination::named_or_picked(args.output.as_deref(), &stem))?;
     super::print_model_warnings(&measured.reference.model_warnings);
     let report = &measured.accuracy.report;
     let out = &measured.rendered;

@@ -82,46 +82,43 @@ fn sources_of(unit: &CheckUnit) -> Vec<&ShaderSource> {
 /// Compiles one unit into its report.
 pub fn check_unit(unit: &CheckUnit, opts: &CompileOptions) -> UnitReport {
     let files = sources_of(unit).iter().map(|s| s.path.clone()).collect();
-    match unit {
-        CheckUnit::Pair(pair) => match compile_pair(pair, opts) {
-            Ok(c) => UnitReport {
-                name: pair.name.clone(),
-                files,
-                ok: true,
-                compiler: Some(c.pair.interface.compiler),
-                fallback_reason: c.pair.interface.fallback_reason.clone(),
-                from_cache: c.from_cache,
-                diagnostics: c.warnings,
-            },
-            Err(f) => UnitReport {
-                name: pair.name.clone(),
-                files,
-                ok: false,
-                compiler: None,
-                fallback_reason: None,
-                from_cache: false,
-                diagnostics: f.diagnostics,
-            },
+    let (name, outcome) = match unit {
+        CheckUnit::Pair(pair) => (
+            &pair.name,
+            compile_pair(pair, opts).map(|c| {
+                let iface = c.pair.interface;
+                (
+                    iface.compiler,
+                    iface.fallback_reason,
+                    c.from_cache,
+                    c.warnings,
+                )
+            }),
+        ),
+        CheckUnit::Single { name, source } => (
+            name,
+            compile_single(source, opts)
+                .map(|c| (c.compiler, c.fallback_reason, c.from_cache, c.warnings)),
+        ),
+    };
+    match outcome {
+        Ok((compiler, fallback_reason, from_cache, diagnostics)) => UnitReport {
+            name: name.clone(),
+            files,
+            ok: true,
+            compiler: Some(compiler),
+            fallback_reason,
+            from_cache,
+            diagnostics,
         },
-        CheckUnit::Single { name, source } => match compile_single(source, opts) {
-            Ok(c) => UnitReport {
-                name: name.clone(),
-                files,
-                ok: true,
-                compiler: Some(c.compiler),
-                fallback_reason: c.fallback_reason,
-                from_cache: c.from_cache,
-                diagnostics: c.warnings,
-            },
-            Err(f) => UnitReport {
-                name: name.clone(),
-                files,
-                ok: false,
-                compiler: None,
-                fallback_reason: None,
-                from_cache: false,
-                diagnostics: f.diagnostics,
-            },
+        Err(failure) => UnitReport {
+            name: name.clone(),
+            files,
+            ok: false,
+            compiler: None,
+            fallback_reason: None,
+            from_cache: false,
+            diagnostics: failure.diagnostics,
         },
     }
 }

@@ -11,7 +11,7 @@ use anyhow::Context;
 
 use super::args::parse_size;
 use clap::Args;
-use shadelab::output::{check_outputs, picture_outputs};
+use shadelab::output::{check_outputs, picture_outputs, Destination};
 use shadelab::reference::{self, Effect, ReferenceScene};
 use shadelab::scene::{Scene, SceneError};
 use shadelab::{exit, UsageError};
@@ -81,15 +81,10 @@ pub fn run(args: &ReferenceArgs) -> anyhow::Result<ExitCode> {
     })?;
     let elapsed = start.elapsed();
 
-    let png = match &args.output {
-        Some(path) => {
-            rendering.image.write_png(path)?;
-            path.clone()
-        }
-        None => rendering
-            .image
-            .write_new_png(Path::new("."), &format!("{}-reference", scene.name))?,
-    };
+    let stem = format!("{}-reference", scene.name);
+    let png = rendering
+        .image
+        .write_png(Destination::named_or_picked(args.output.as_deref(), &stem))?;
     if let Some(exr) = &args.float {
         rendering.image.write_exr(exr)?;
     }

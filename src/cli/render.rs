@@ -25,7 +25,7 @@ use shadelab::compiler::{
 use shadelab::interface::NORMAL_MAP;
 use shadelab::model::{self, Mesh, ModelOptions};
 use shadelab::normal_map::NormalMap;
-use shadelab::output::{check_outputs, picture_outputs};
+use shadelab::output::{check_outputs, picture_outputs, Destination};
 use shadelab::render::{RenderSettings, RenderTimings, Renderer};
 use shadelab::scene::{Scene, SceneError, SceneOverrides};
 use shadelab::{exit, normal_map, UsageError};
@@ -403,13 +403,8 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     // the allocator's blocks) is released before the files are encoded, so the
     // encoders' buffers do not add to it at the process's peak.
     drop(renderer);
-    let output = match &args.output {
-        Some(path) => {
-            out.write_png(path)?;
-            path.clone()
-        }
-        None => out.write_new_png(Path::new("."), &format!("{}-{}", pair.name, mesh.name))?,
-    };
+    let stem = format!("{}-{}", pair.name, mesh.name);
+    let output = out.write_png(Destination::named_or_picked(args.output.as_deref(), &stem))?;
     if let Some(exr) = &args.float {
         out.write_exr(exr)?;
     }
@@ -494,7 +489,10 @@ fn run_all(args: &RenderArgs) -> anyhow::Result<ExitCode> {
                 &job.settings,
             )
             .with_context(|| format!("scene {name}"))?;
-        let output = out.write_new_png(&args.out, name)?;
+        let output = out.write_png(Destination::Picked {
+            dir: &args.out,
+            stem: name,
+        })?;
         println!(
             "{}  {:.1} ms (compile {:.1} ms{}, pipeline {:.1} ms, readback {:.1} ms)",
             output.display(),

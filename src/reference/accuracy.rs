@@ -245,28 +245,14 @@ impl Accuracy {
             .collect()
     }
 
-    /// The heat map at a named path (replaced whole).
-    pub fn write_heat_map(&self, path: &std::path::Path) -> Result<(), ReferenceError> {
-        let rgb = self.heat_map_rgb8();
-        Ok(crate::output::save(path, &self.heat_map(&rgb))?)
-    }
-
-    /// The heat map as a new PNG `dir/STEM.png` (or `STEM-1.png`, ...).
-    pub fn write_new_heat_map(
+    /// The heat map as PNG where `to` says; returns the path written.
+    pub fn write_heat_map(
         &self,
-        dir: &std::path::Path,
-        stem: &str,
+        to: crate::output::Destination,
     ) -> Result<std::path::PathBuf, ReferenceError> {
         let rgb = self.heat_map_rgb8();
-        Ok(crate::output::save_new(dir, stem, &self.heat_map(&rgb))?)
-    }
-
-    fn heat_map<'a>(&self, rgb: &'a [u8]) -> crate::output::Picture<'a> {
-        crate::output::Picture::Rgb8 {
-            width: self.width,
-            height: self.height,
-            data: rgb,
-        }
+        let picture = crate::output::Picture::rgb8(self.width, self.height, &rgb);
+        Ok(crate::output::save_to(to, &picture)?)
     }
 }
 

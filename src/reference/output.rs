@@ -51,24 +51,11 @@ impl FloatImage {
             .collect()
     }
 
-    /// The clamped picture as PNG at a named path (replaced whole).
-    pub fn write_png(&self, path: &Path) -> Result<(), ReferenceError> {
+    /// The clamped picture as PNG where `to` says; returns the path written.
+    pub fn write_png(&self, to: output::Destination) -> Result<PathBuf, ReferenceError> {
         let rgb = self.to_rgb8();
-        Ok(output::save(path, &self.png(&rgb))?)
-    }
-
-    /// The clamped picture as a new PNG `dir/STEM.png` (or `STEM-1.png`, ...).
-    pub fn write_new_png(&self, dir: &Path, stem: &str) -> Result<PathBuf, ReferenceError> {
-        let rgb = self.to_rgb8();
-        Ok(output::save_new(dir, stem, &self.png(&rgb))?)
-    }
-
-    fn png<'a>(&self, rgb: &'a [u8]) -> output::Picture<'a> {
-        output::Picture::Rgb8 {
-            width: self.width,
-            height: self.height,
-            data: rgb,
-        }
+        let picture = output::Picture::rgb8(self.width, self.height, &rgb);
+        Ok(output::save_to(to, &picture)?)
     }
 
     /// The unclamped picture as f32 RGBA OpenEXR, alpha = coverage.
@@ -108,7 +95,7 @@ mod tests {
         assert_eq!(img.to_rgb8(), vec![0, 128, 255, 64, 255, 0]);
         let png = dir.path().join("a.png");
         let exr = dir.path().join("a.exr");
-        img.write_png(&png).unwrap();
+        img.write_png(output::Destination::Named(&png)).unwrap();
         img.write_exr(&exr).unwrap();
         let back = image::open(&png).unwrap().to_rgb8();
         assert_eq!(back.as_raw(), &img.to_rgb8());
@@ -121,7 +108,9 @@ mod tests {
     #[test]
     fn unwritable_path_names_the_path() {
         let err = image()
-            .write_png(Path::new("/nonexistent-dir/x.png"))
+            .write_png(output::Destination::Named(Path::new(
+                "/nonexistent-dir/x.png",
+            )))
             .unwrap_err();
         assert!(err.to_string().contains("/nonexistent-dir/x.png"), "{err}");
     }

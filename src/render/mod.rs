@@ -211,7 +211,7 @@ impl Renderer {
         normal_map: Option<&NormalMap>,
         settings: &RenderSettings,
     ) -> Result<RenderOutput, RenderError> {
-        self.render_repeated(pair, mesh, normal_map, settings, 1)
+        self.time_draws(pair, mesh, normal_map, settings, 1)
             .map(|(out, _)| out)
     }
 
@@ -227,17 +227,7 @@ impl Renderer {
         settings: &RenderSettings,
         draws: usize,
     ) -> Result<(RenderOutput, DrawTimes), RenderError> {
-        self.render_repeated(pair, mesh, normal_map, settings, draws.max(1))
-    }
-
-    fn render_repeated(
-        &mut self,
-        pair: &CompiledPair,
-        mesh: &Mesh,
-        normal_map: Option<&NormalMap>,
-        settings: &RenderSettings,
-        draws: usize,
-    ) -> Result<(RenderOutput, DrawTimes), RenderError> {
+        let draws = draws.max(1);
         let start = Instant::now();
         let (width, height) = settings.size;
         let (key, pipeline_ms, pipeline_reused) = self.prepare(pair, settings)?;

@@ -3,6 +3,7 @@
 //! `crate::output`, so they are written whole and never raced).
 
 use super::*;
+use crate::output::{Destination, Picture};
 
 /// One rendered picture.
 #[derive(Debug, Clone)]
@@ -70,35 +71,22 @@ pub(super) fn read_pixels(
 }
 
 impl RenderOutput {
-    /// The picture as the PNG holds it (see [`RenderOutput::rgb8`]).
-    pub fn write_png(&self, path: &Path) -> Result<(), RenderError> {
+    /// The picture as the PNG holds it (see [`RenderOutput::rgb8`]), where
+    /// `to` says; returns the path written.
+    pub fn write_png(&self, to: Destination) -> Result<PathBuf, RenderError> {
         let rgb = self.rgb8();
-        Ok(crate::output::save(path, &self.png(&rgb))?)
-    }
-
-    /// The picture as a new PNG `dir/STEM.png` (or `STEM-1.png`, ...) that
-    /// replaces no file; returns its name.
-    pub fn write_new_png(&self, dir: &Path, stem: &str) -> Result<PathBuf, RenderError> {
-        let rgb = self.rgb8();
-        Ok(crate::output::save_new(dir, stem, &self.png(&rgb))?)
+        let picture = Picture::rgb8(self.width, self.height, &rgb);
+        Ok(crate::output::save_to(to, &picture)?)
     }
 
     /// The picture as RGBA32F OpenEXR, unclamped.
     pub fn write_exr(&self, path: &Path) -> Result<(), RenderError> {
-        let picture = crate::output::Picture::Rgba32F {
+        let picture = Picture::Rgba32F {
             width: self.width,
             height: self.height,
             data: &self.rgba,
         };
         Ok(crate::output::save(path, &picture)?)
-    }
-
-    fn png<'a>(&self, rgb: &'a [u8]) -> crate::output::Picture<'a> {
-        crate::output::Picture::Rgb8 {
-            width: self.width,
-            height: self.height,
-            data: rgb,
-        }
     }
 }
 

@@ -15,6 +15,7 @@
 //! very numbers `render` writes; a screenshot reads the float target back and goes
 //! through `render::write_png`.
 
+use crate::output::Destination;
 use std::ffi::CStr;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -222,13 +223,16 @@ impl WindowGpu {
     /// Writes the last frame drawn as PNG: the float target read back and
     /// written by the runner's writer, as `render` does.
     pub fn screenshot(&mut self, path: &Path) -> Result<(), ViewerError> {
-        Ok(self.last_frame()?.write_png(path)?)
+        self.last_frame()?.write_png(Destination::Named(path))?;
+        Ok(())
     }
 
     /// Writes the last frame drawn as a new PNG `dir/STEM.png` (or `STEM-1.png`,
     /// ...) that replaces no file; returns its name.
     pub fn screenshot_new(&mut self, dir: &Path, stem: &str) -> Result<PathBuf, ViewerError> {
-        Ok(self.last_frame()?.write_new_png(dir, stem)?)
+        Ok(self
+            .last_frame()?
+            .write_png(Destination::Picked { dir, stem })?)
     }
 
     fn last_frame(&mut self) -> Result<render::RenderOutput, ViewerError> {

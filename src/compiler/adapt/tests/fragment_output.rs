@@ -14,9 +14,7 @@ fn gl_frag_color_becomes_a_declared_output_with_a_warning() {
         .fragment
         .text
         .contains("shadelab_FragColor = vec4(n, 1.0);"));
-    assert!(warnings_of(&p)
-        .iter()
-        .any(|w| w.contains("`gl_FragColor` is deprecated")));
+    assert!(warned(&p, "`gl_FragColor` is deprecated"));
     assert_eq!(
         p.fragment.original_names("`shadelab_FragColor` is bad"),
         "`gl_FragColor` is bad"

@@ -16,19 +16,9 @@ fn free_interface_takes_any_names_in_declaration_order() {
         &opts,
     )
     .unwrap();
-    let locs: Vec<(&str, u32)> = p
-        .declared
-        .vertex_inputs
-        .iter()
-        .map(|b| (b.name.as_str(), b.location))
-        .collect();
+    let locs = locations(&p.declared.vertex_inputs);
     assert_eq!(locs, [("pos", 0), ("nrm", 1)]);
-    let vlocs: Vec<(&str, u32)> = p
-        .declared
-        .varyings
-        .iter()
-        .map(|b| (b.name.as_str(), b.location))
-        .collect();
+    let vlocs = locations(&p.declared.varyings);
     assert_eq!(vlocs, [("b", 0), ("a", 1)]);
     assert!(p.fragment.text.contains("layout(location = 1) in vec3 a;"));
     assert!(p

@@ -200,6 +200,46 @@ mod samplers;
 mod source_map;
 mod uniforms;
 mod varyings;
+/// (name, location) of each binding, in order.
+fn locations<'a>(bindings: &'a [impl Bound]) -> Vec<(&'a str, u32)> {
+    bindings.iter().map(|b| (b.name(), b.location())).collect()
+}
+
+/// A binding with a name and a location: vertex inputs and varyings.
+trait Bound {
+    fn name(&self) -> &str;
+    fn location(&self) -> u32;
+}
+
+impl Bound for InputBinding {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn location(&self) -> u32 {
+        self.location
+    }
+}
+
+impl Bound for VaryingBinding {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn location(&self) -> u32 {
+        self.location
+    }
+}
+
+/// Whether the adapter warned with a message containing `text`.
+fn warned(p: &AdaptedPair, text: &str) -> bool {
+    warnings_of(p).iter().any(|w| w.contains(text))
+}
+
+/// Asserts that the adapted `text` holds `piece`, showing the text if not.
+#[track_caller]
+fn contains(text: &str, piece: &str) {
+    assert!(text.contains(piece), "{piece:?} not in:\n{text}");
+}
+
 mod version;
 mod vertex_inputs;
 
@@ -397,14 +437,14 @@ fn a_matrix_varying_is_copied_out_on_every_exit_of_main() {
     let fs = "#version 150\nflat in mat2 m;\nout vec4 color;\nvoid main() { color = vec4(m[0], m[1]); }\n";
     let p = ok_pair(vs, fs);
     let t = &p.vertex.text;
-    assert!(t.contains("mat2 m; layout(location = 0) flat out vec2 m_c0; layout(location = 1) flat out vec2 m_c1;"), "{t}");
-    assert!(
-        t.contains("if (position.z > 1.0) { m_c0 = m[0]; m_c1 = m[1]; return; }"),
-        "{t}"
+    contains(
+        t,
+        "mat2 m; layout(location = 0) flat out vec2 m_c0; layout(location = 1) flat out vec2 m_c1;",
     );
-    assert!(
-        t.contains("m[1] = vec2(0.0);  m_c0 = m[0]; m_c1 = m[1]; }"),
-        "{t}"
+    contains(
+        t,
+        "if (position.z > 1.0) { m_c0 = m[0]; m_c1 = m[1]; return; }",
     );
+    contains(t, "m[1] = vec2(0.0);  m_c0 = m[0]; m_c1 = m[1]; }");
     both_compile(&p);
 }

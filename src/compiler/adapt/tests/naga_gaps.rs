@@ -27,7 +27,7 @@ fn modf_becomes_a_helper_that_assigns_the_whole_part() {
 fn matrix_comp_mult_becomes_a_helper() {
     let p = gap_pair("void main() { mat3 m = matrixCompMult(mat3(2.0), mat3(n, n, n)); color = vec4(m[0], 1.0); }\n");
     let t = &p.fragment.text;
-    assert!(t.contains("mat3 shadelab_matrixCompMult(mat3 a, mat3 b) { return mat3(a[0] * b[0], a[1] * b[1], a[2] * b[2]); }"), "{t}");
+    contains(t, "mat3 shadelab_matrixCompMult(mat3 a, mat3 b) { return mat3(a[0] * b[0], a[1] * b[1], a[2] * b[2]); }");
     assert!(t.contains("mat3 m = shadelab_matrixCompMult(mat3(2.0), mat3(n, n, n));"));
     both_compile(&p);
 }
@@ -39,13 +39,10 @@ fn non_constant_global_initialisers_move_to_the_start_of_main() {
               void main() {\n  color = vec4(L * a * b, 1.0);\n}\n";
     let p = ok_pair(VS, fs);
     let t = &p.fragment.text;
-    assert!(
-        t.contains("vec3 L;\nconst float k = 0.5;\nfloat a = 2.0, b;\n"),
-        "{t}"
-    );
-    assert!(
-        t.contains("void main() { L = normalize(light_direction); b = L.x * k;\n"),
-        "{t}"
+    contains(t, "vec3 L;\nconst float k = 0.5;\nfloat a = 2.0, b;\n");
+    contains(
+        t,
+        "void main() { L = normalize(light_direction); b = L.x * k;\n",
     );
     // The moved text maps back to where the student wrote it.
     let moved = t.find("normalize").unwrap();
@@ -64,16 +61,13 @@ fn and_and_or_with_a_user_function_on_the_right_short_circuit() {
          bool c = n.x > 0.0 && n.y > 0.0; color = vec4(float(a), float(b), float(c), hits); }\n",
     );
     let t = &p.fragment.text;
-    assert!(
-        t.contains("bool a = ((n.x > 0.5) ? (probe(n.y)) : false);"),
-        "{t}"
-    );
-    assert!(
-        t.contains("bool b = ((n.y < 0.0) ? true : (((!a) ? (probe(n.z)) : false)));"),
-        "{t}"
+    contains(t, "bool a = ((n.x > 0.5) ? (probe(n.y)) : false);");
+    contains(
+        t,
+        "bool b = ((n.y < 0.0) ? true : (((!a) ? (probe(n.z)) : false)));",
     );
     // Built-ins and plain comparisons keep their operators.
-    assert!(t.contains("bool c = n.x > 0.0 && n.y > 0.0;"), "{t}");
+    contains(t, "bool c = n.x > 0.0 && n.y > 0.0;");
     both_compile(&p);
 }
 
@@ -89,13 +83,13 @@ fn members_elements_and_components_passed_as_out_arguments_go_through_temporarie
          color = vec4(s.v + arr[0] + arr[1] + r, s.w.x, c.x, ret(c.y)); }\n",
     );
     let t = &p.fragment.text;
-    assert!(
-        t.contains("{ float shadelab_tmp0 = s.v; twice(shadelab_tmp0); s.v = shadelab_tmp0; }"),
-        "{t}"
+    contains(
+        t,
+        "{ float shadelab_tmp0 = s.v; twice(shadelab_tmp0); s.v = shadelab_tmp0; }",
     );
-    assert!(
-        t.contains("{ vec3 shadelab_tmp1 = s.w; set(shadelab_tmp1); s.w = shadelab_tmp1; }"),
-        "{t}"
+    contains(
+        t,
+        "{ vec3 shadelab_tmp1 = s.w; set(shadelab_tmp1); s.w = shadelab_tmp1; }",
     );
     assert!(
         t.contains(
@@ -103,7 +97,7 @@ fn members_elements_and_components_passed_as_out_arguments_go_through_temporarie
         ),
         "{t}"
     );
-    assert!(t.contains("if (r > 0.0) { float shadelab_tmp4 = arr[0]; twice(shadelab_tmp4); arr[0] = shadelab_tmp4; }"), "{t}");
+    contains(t, "if (r > 0.0) { float shadelab_tmp4 = arr[0]; twice(shadelab_tmp4); arr[0] = shadelab_tmp4; }");
     // naga's SPIR-V writer panics on the original form; here it writes SPIR-V.
     both_compile(&p);
     let raw = AdaptedStage {
@@ -116,7 +110,7 @@ fn members_elements_and_components_passed_as_out_arguments_go_through_temporarie
         renames: Vec::new(),
     };
     let e = naga_accepts(&raw).unwrap_err();
-    assert!(e.contains("panicked"), "{e}");
+    contains(&e, "panicked");
 }
 
 #[test]
@@ -157,14 +151,11 @@ fn identifiers_that_are_keywords_under_450_are_renamed_and_mapped_back() {
     );
     let p = ok_pair(VS, &fs);
     let t = &p.fragment.text;
-    assert!(t.contains("float sample_;"), "{t}");
-    assert!(
-        t.contains("float filter_(float buffer_) { return buffer_ * 2.0; }"),
-        "{t}"
-    );
-    assert!(
-        t.contains("float texture_ = filter_(sample_); vec3 input_ = n * texture_;"),
-        "{t}"
+    contains(t, "float sample_;");
+    contains(t, "float filter_(float buffer_) { return buffer_ * 2.0; }");
+    contains(
+        t,
+        "float texture_ = filter_(sample_); vec3 input_ = n * texture_;",
     );
     let u = p
         .declared

@@ -10,24 +10,12 @@ fn samplers_become_texture_and_sampler_pairs_with_every_use_rewritten() {
               ivec2 size = textureSize(albedo, 0);\n  color = vec4(a + b + vec3(size, 0), 1.0);\n}\n";
     let p = ok_pair(VS, fs);
     let t = &p.fragment.text;
-    assert!(t.contains("layout(set = 0, binding = 1) uniform texture2D texNormalMap; layout(set = 0, binding = 2) uniform sampler texNormalMap_sampler;"), "{t}");
-    assert!(
-        t.contains("layout(set = 0, binding = 3) uniform texture2D albedo;"),
-        "{t}"
-    );
-    assert!(
-        t.contains("texture(sampler2D(albedo, albedo_sampler), n.xy)"),
-        "{t}"
-    );
-    assert!(
-        t.contains("fetch(texNormalMap, texNormalMap_sampler, n.xy)"),
-        "{t}"
-    );
-    assert!(t.contains("vec3 fetch(texture2D s, sampler s_sampler, vec2 uv) { return texture(sampler2D(s, s_sampler), uv).rgb; }"), "{t}");
-    assert!(
-        t.contains("textureSize(sampler2D(albedo, albedo_sampler), 0)"),
-        "{t}"
-    );
+    contains(t, "layout(set = 0, binding = 1) uniform texture2D texNormalMap; layout(set = 0, binding = 2) uniform sampler texNormalMap_sampler;");
+    contains(t, "layout(set = 0, binding = 3) uniform texture2D albedo;");
+    contains(t, "texture(sampler2D(albedo, albedo_sampler), n.xy)");
+    contains(t, "fetch(texNormalMap, texNormalMap_sampler, n.xy)");
+    contains(t, "vec3 fetch(texture2D s, sampler s_sampler, vec2 uv) { return texture(sampler2D(s, s_sampler), uv).rgb; }");
+    contains(t, "textureSize(sampler2D(albedo, albedo_sampler), 0)");
     assert_eq!(p.declared.textures.len(), 2);
     assert_eq!(
         (
@@ -36,9 +24,7 @@ fn samplers_become_texture_and_sampler_pairs_with_every_use_rewritten() {
         ),
         (3, 4)
     );
-    assert!(warnings_of(&p)
-        .iter()
-        .any(|w| w.contains("`texture2D` is deprecated")));
+    assert!(warned(&p, "`texture2D` is deprecated"));
     both_compile(&p);
 }
 

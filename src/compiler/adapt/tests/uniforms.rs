@@ -162,10 +162,7 @@ fn bool_uniforms_travel_as_uint() {
     );
     let p = ok_pair(VS, &fs);
     let t = &p.fragment.text;
-    assert!(
-        t.contains("float pick(bool flag) { return flag ? 1.0 : 0.0; }"),
-        "{t}"
-    );
-    assert!(t.contains("float a = pick(bool(flag_u)); { bool flag = false; a += float(flag); } color = vec4(a, float(bool(flag_u))"), "{t}");
+    contains(t, "float pick(bool flag) { return flag ? 1.0 : 0.0; }");
+    contains(t, "float a = pick(bool(flag_u)); { bool flag = false; a += float(flag); } color = vec4(a, float(bool(flag_u))");
     both_compile(&p);
 }

@@ -8,21 +8,14 @@ fn vertex_inputs_get_the_fixed_locations() {
               void main() { n = color + vec3(texcoord, 0.0); gl_Position = vec4(position, 1.0); }\n";
     let p = ok_pair(vs, FS);
     let t = &p.vertex.text;
-    assert!(t.contains("layout(location = 4) in vec2 texcoord;"), "{t}");
-    assert!(
-        t.contains("layout(location = 0) in vec3 position; layout(location = 2) in vec3 color;"),
-        "{t}"
+    contains(t, "layout(location = 4) in vec2 texcoord;");
+    contains(
+        t,
+        "layout(location = 0) in vec3 position; layout(location = 2) in vec3 color;",
     );
-    let locs: Vec<(&str, u32)> = p
-        .declared
-        .vertex_inputs
-        .iter()
-        .map(|b| (b.name.as_str(), b.location))
-        .collect();
+    let locs = locations(&p.declared.vertex_inputs);
     assert_eq!(locs, [("position", 0), ("color", 2), ("texcoord", 4)]);
-    assert!(warnings_of(&p)
-        .iter()
-        .any(|w| w.contains("`attribute` is deprecated")));
+    assert!(warned(&p, "`attribute` is deprecated"));
     both_compile(&p);
 }
 
