@@ -3,7 +3,7 @@
 //! swapchain image and presents it.
 //!
 //! In: the viewer's config and state, the window. Out: presented frames, the
-//! last frame for screenshots (written by the same `render::write_png`), the
+//! last frame for screenshots (written by the same `RenderOutput::write_png`), the
 //! reload diagnostics, the validation messages at close. Refuses: a device that
 //! cannot present to the window.
 //!
@@ -13,7 +13,7 @@
 //! same submission. The blit converts to the swapchain's 8-bit UNORM the way the
 //! PNG writer does (clamped to [0, 1], no sRGB encoding), so the window shows the
 //! very numbers `render` writes; a screenshot reads the float target back and goes
-//! through `render::write_png`.
+//! through `RenderOutput::write_png`.
 
 use crate::output::Destination;
 use std::ffi::CStr;
