@@ -110,6 +110,25 @@ pub fn screenshot_stem(pair: &str, model: &str) -> String {
     format!("{pair}-{model}")
 }
 
+/// Why the current pair could not be loaded; the last good one keeps drawing.
+#[derive(Debug, thiserror::Error)]
+pub enum PairLoadError {
+    #[error(transparent)]
+    Discover(#[from] crate::compiler::discover::DiscoverError),
+    #[error(transparent)]
+    Compile(#[from] crate::compiler::CompileFailure),
+}
+
+impl PairLoadError {
+    /// What the terminal shows, as every command prints it.
+    pub fn printed(&self) -> String {
+        match self {
+            PairLoadError::Discover(e) => format!("error: {e}\n"),
+            PairLoadError::Compile(failure) => failure.printed(),
+        }
+    }
+}
+
 #[derive(Debug, thiserror::Error)]
 pub enum ViewerError {
     #[error("cannot open a window: {0}")]

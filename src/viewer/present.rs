@@ -15,6 +15,7 @@
 //! very numbers `render` writes; a screenshot reads the float target back and goes
 //! through `RenderOutput::write_png`.
 
+use super::PairLoadError;
 use crate::output::Destination;
 use std::ffi::CStr;
 use std::path::{Path, PathBuf};
@@ -140,12 +141,11 @@ impl WindowGpu {
         &mut self,
         config: &ViewerConfig,
         state: &mut ViewerState,
-    ) -> Result<Duration, String> {
+    ) -> Result<Duration, PairLoadError> {
         let name = state.pairs.current().clone();
         let sources = compiler::discover::find_pair(&config.shader_dir, &name).map_err(|e| {
-            let message = e.to_string();
-            state.set_failure(message.clone());
-            format!("error: {message}\n")
+            state.set_failure(e.to_string());
+            PairLoadError::Discover(e)
         })?;
         match compiler::compile_pair(&sources, &config.compile) {
             Ok(compiled) => {
@@ -169,7 +169,6 @@ impl WindowGpu {
                 Ok(compiled.timings.total)
             }
             Err(failure) => {
-                let report = failure.printed();
                 let first = failure
                     .diagnostics
                     .iter()
@@ -182,7 +181,7 @@ impl WindowGpu {
                     self.pair = None;
                 }
                 state.set_failure(first);
-                Err(report)
+                Err(PairLoadError::Compile(failure))
             }
         }
     }

@@ -227,8 +227,8 @@ impl App {
                 self.latency_from = from;
                 self.last_compile = compile;
             }
-            Err(report) => {
-                eprint!("{report}");
+            Err(e) => {
+                eprint!("{}", e.printed());
                 self.awaiting_frame = false;
                 self.latency_from = None;
             }
