@@ -9,7 +9,7 @@
 use std::collections::{BTreeMap, HashMap};
 use std::ops::Range;
 
-use super::bindings::{IoDecl, Located, SamplerKind, StageScan};
+use super::bindings::{IoDecl, Located, SamplerDecl, SamplerKind, StageScan, UniformDecl};
 use super::{diagnostic, label, rewrite, AdaptOptions, AdaptProblem, DeclaredUniform, Input};
 use crate::compiler::diagnostic::Diagnostic;
 use crate::compiler::{FragmentOutput, Stage, TextureBinding, UniformSource, VaryingBinding};
@@ -216,141 +216,199 @@ pub fn gather_uniforms(
     opts: &AdaptOptions,
     warnings: &mut Vec<Diagnostic>,
 ) -> Result<Gathered, Vec<Diagnostic>> {
-    let mut errors = Vec::new();
-    let mut uniforms: Vec<DeclaredUniform> = Vec::new();
-    let mut first_place: HashMap<String, (usize, Range<usize>, String)> = HashMap::new();
-    let mut textures: Vec<TextureBinding> = Vec::new();
-    let mut uniform_index: HashMap<String, usize> = HashMap::new();
-    let mut texture_index: HashMap<String, usize> = HashMap::new();
-    let mut samplers: HashMap<String, SamplerKind> = HashMap::new();
     let all_idents: std::collections::BTreeSet<&str> = stages
         .iter()
         .flat_map(|(_, s, _)| s.idents.iter().copied())
         .collect();
     let renames = rewrite::keyword_renames(&stages.iter().map(|(_, s, _)| *s).collect::<Vec<_>>());
+    let mut g = Gathering::default();
     for (si, (input, scan, stage)) in stages.iter().enumerate() {
         for u in &scan.uniforms {
-            if let Some((osi, ospan, oty)) = first_place.get(&u.name) {
-                if oty != u.ty.name() {
-                    let (vertex, fragment) = if *osi == 0 {
-                        (oty.clone(), u.ty.to_string())
-                    } else {
-                        (u.ty.to_string(), oty.clone())
-                    };
-                    let mut d = diagnostic(
-                        input,
-                        &AdaptProblem::UniformTypeConflict {
-                            name: u.name.clone(),
-                            vertex,
-                            fragment,
-                        },
-                        Some(u.span.clone()),
-                    );
-                    d.labels.push(label(
-                        &stages[*osi].0.src.path,
-                        ospan.clone(),
-                        format!("declared `{oty}` here"),
-                    ));
-                    errors.push(d);
-                    continue;
-                }
-                let existing = uniform_index
-                    .get(&u.name)
-                    .and_then(|&k| uniforms.get_mut(k));
-                if let Some(m) = existing {
-                    if !m.stages.contains(stage) {
-                        m.stages.push(*stage);
-                    }
-                    m.spans.push((*stage, u.span.clone()));
-                    if m.default.is_none() {
-                        m.default = u.default.clone();
-                    }
-                }
-                continue;
-            }
-            first_place.insert(u.name.clone(), (si, u.span.clone(), u.ty.to_string()));
-            let source = if !opts.free_interface && interface::framework_uniform(&u.name).is_some()
-            {
-                UniformSource::Framework
-            } else {
-                UniformSource::User
-            };
-            let adapted = renames
-                .get(&u.name)
-                .cloned()
-                .unwrap_or_else(|| u.name.clone());
-            let block_name = if u.ty.block_carrier() != u.ty {
-                rewrite::fresh_name(&format!("{adapted}_u"), &all_idents)
-            } else {
-                adapted
-            };
-            uniform_index.insert(u.name.clone(), uniforms.len());
-            uniforms.push(DeclaredUniform {
-                name: u.name.clone(),
-                block_name,
-                ty: u.ty,
-                source,
-                default: u.default.clone(),
-                stages: vec![*stage],
-                spans: vec![(*stage, u.span.clone())],
-            });
+            g.uniform(stages, si, input, *stage, u, opts, &renames, &all_idents);
         }
         for s in &scan.samplers {
-            if let Some((osi, ospan, oty)) = first_place.get(&s.name) {
-                if oty != s.kind.combined {
-                    let mut d = diagnostic(
-                        input,
-                        &AdaptProblem::UniformTypeConflict {
-                            name: s.name.clone(),
-                            vertex: if *osi == 0 {
-                                oty.clone()
-                            } else {
-                                s.kind.combined.into()
-                            },
-                            fragment: if *osi == 0 {
-                                s.kind.combined.into()
-                            } else {
-                                oty.clone()
-                            },
-                        },
-                        Some(s.span.clone()),
-                    );
-                    d.labels.push(label(
-                        &stages[*osi].0.src.path,
-                        ospan.clone(),
-                        format!("declared `{oty}` here"),
-                    ));
-                    errors.push(d);
-                } else if let Some(t) = texture_index
-                    .get(&s.name)
-                    .and_then(|&k| textures.get_mut(k))
-                {
-                    if !t.stages.contains(stage) {
-                        t.stages.push(*stage);
-                    }
-                }
-                continue;
-            }
-            first_place.insert(
-                s.name.clone(),
-                (si, s.span.clone(), s.kind.combined.to_string()),
-            );
-            samplers.insert(s.name.clone(), s.kind);
-            let k = textures.len() as u32;
-            texture_index.insert(s.name.clone(), textures.len());
-            textures.push(TextureBinding {
-                name: s.name.clone(),
-                set: interface::UNIFORM_SET,
-                texture_binding: interface::UNIFORM_BINDING + 1 + 2 * k,
-                sampler_binding: interface::UNIFORM_BINDING + 2 + 2 * k,
-                stages: vec![*stage],
-            });
+            g.sampler(stages, si, input, *stage, s);
         }
     }
-    if !errors.is_empty() {
-        return Err(errors);
+    if !g.errors.is_empty() {
+        return Err(g.errors);
     }
-    for u in &uniforms {
+    warn_uninitialised(stages, &g.uniforms, warnings);
+    let members = g
+        .uniforms
+        .iter()
+        .map(|u| (u.name.clone(), (u.block_name.clone(), u.ty)))
+        .collect();
+    Ok((g.uniforms, g.textures, members, g.samplers))
+}
+
+/// The uniforms and samplers of both stages, gathered so far.
+#[derive(Default)]
+struct Gathering {
+    errors: Vec<Diagnostic>,
+    uniforms: Vec<DeclaredUniform>,
+    /// Where each name was first declared: (stage index, span, type name).
+    first_place: HashMap<String, (usize, Range<usize>, String)>,
+    textures: Vec<TextureBinding>,
+    uniform_index: HashMap<String, usize>,
+    texture_index: HashMap<String, usize>,
+    samplers: HashMap<String, SamplerKind>,
+}
+
+impl Gathering {
+    /// A uniform: a new block member, the same member seen from the other
+    /// stage, or a type conflict with its first declaration.
+    #[allow(clippy::too_many_arguments)]
+    fn uniform(
+        &mut self,
+        stages: &[(&Input, &StageScan, Stage)],
+        si: usize,
+        input: &Input,
+        stage: Stage,
+        u: &UniformDecl,
+        opts: &AdaptOptions,
+        renames: &BTreeMap<String, String>,
+        all_idents: &std::collections::BTreeSet<&str>,
+    ) {
+        if self.first_place.contains_key(&u.name) {
+            let ty = u.ty.to_string();
+            if self.conflicts(stages, input, &u.name, &ty, &u.span) {
+                return;
+            }
+            let existing = self
+                .uniform_index
+                .get(&u.name)
+                .and_then(|&k| self.uniforms.get_mut(k));
+            if let Some(m) = existing {
+                if !m.stages.contains(&stage) {
+                    m.stages.push(stage);
+                }
+                m.spans.push((stage, u.span.clone()));
+                if m.default.is_none() {
+                    m.default = u.default.clone();
+                }
+            }
+            return;
+        }
+        self.first_place
+            .insert(u.name.clone(), (si, u.span.clone(), u.ty.to_string()));
+        let source = if !opts.free_interface && interface::framework_uniform(&u.name).is_some() {
+            UniformSource::Framework
+        } else {
+            UniformSource::User
+        };
+        let adapted = renames
+            .get(&u.name)
+            .cloned()
+            .unwrap_or_else(|| u.name.clone());
+        let block_name = if u.ty.block_carrier() != u.ty {
+            rewrite::fresh_name(&format!("{adapted}_u"), all_idents)
+        } else {
+            adapted
+        };
+        self.uniform_index
+            .insert(u.name.clone(), self.uniforms.len());
+        self.uniforms.push(DeclaredUniform {
+            name: u.name.clone(),
+            block_name,
+            ty: u.ty,
+            source,
+            default: u.default.clone(),
+            stages: vec![stage],
+            spans: vec![(stage, u.span.clone())],
+        });
+    }
+
+    /// A sampler: a new texture binding, the same texture seen from the other
+    /// stage, or a type conflict with its first declaration.
+    fn sampler(
+        &mut self,
+        stages: &[(&Input, &StageScan, Stage)],
+        si: usize,
+        input: &Input,
+        stage: Stage,
+        s: &SamplerDecl,
+    ) {
+        if self.first_place.contains_key(&s.name) {
+            if self.conflicts(stages, input, &s.name, s.kind.combined, &s.span) {
+                return;
+            }
+            if let Some(t) = self
+                .texture_index
+                .get(&s.name)
+                .and_then(|&k| self.textures.get_mut(k))
+            {
+                if !t.stages.contains(&stage) {
+                    t.stages.push(stage);
+                }
+            }
+            return;
+        }
+        self.first_place.insert(
+            s.name.clone(),
+            (si, s.span.clone(), s.kind.combined.to_string()),
+        );
+        self.samplers.insert(s.name.clone(), s.kind);
+        let k = self.textures.len() as u32;
+        self.texture_index
+            .insert(s.name.clone(), self.textures.len());
+        self.textures.push(TextureBinding {
+            name: s.name.clone(),
+            set: interface::UNIFORM_SET,
+            texture_binding: interface::UNIFORM_BINDING + 1 + 2 * k,
+            sampler_binding: interface::UNIFORM_BINDING + 2 + 2 * k,
+            stages: vec![stage],
+        });
+    }
+
+    /// Whether `name`, declared again as `ty` at `span`, has another type than
+    /// its first declaration; if so, an error naming both places.
+    fn conflicts(
+        &mut self,
+        stages: &[(&Input, &StageScan, Stage)],
+        input: &Input,
+        name: &str,
+        ty: &str,
+        span: &Range<usize>,
+    ) -> bool {
+        let Some((osi, ospan, oty)) = self.first_place.get(name) else {
+            return false;
+        };
+        if oty == ty {
+            return false;
+        }
+        let (vertex, fragment) = if *osi == 0 {
+            (oty.clone(), ty.to_string())
+        } else {
+            (ty.to_string(), oty.clone())
+        };
+        let mut d = diagnostic(
+            input,
+            &AdaptProblem::UniformTypeConflict {
+                name: name.to_string(),
+                vertex,
+                fragment,
+            },
+            Some(span.clone()),
+        );
+        d.labels.push(label(
+            &stages[*osi].0.src.path,
+            ospan.clone(),
+            format!("declared `{oty}` here"),
+        ));
+        self.errors.push(d);
+        true
+    }
+}
+
+/// A user parameter without an initialiser defaults to zero: a warning where
+/// it is first declared.
+fn warn_uninitialised(
+    stages: &[(&Input, &StageScan, Stage)],
+    uniforms: &[DeclaredUniform],
+    warnings: &mut Vec<Diagnostic>,
+) {
+    for u in uniforms {
         if u.source == UniformSource::User && u.default.is_none() {
             let (stage, span) = u.spans[0].clone();
             if let Some((input, _, _)) = stages.iter().find(|(_, _, s)| *s == stage) {
@@ -364,11 +422,6 @@ pub fn gather_uniforms(
             }
         }
     }
-    let members = uniforms
-        .iter()
-        .map(|u| (u.name.clone(), (u.block_name.clone(), u.ty)))
-        .collect();
-    Ok((uniforms, textures, members, samplers))
 }
 
 /// The uniform block and texture declarations of one stage: the same members,
