@@ -265,14 +265,9 @@ impl WindowGpu {
         fitted
     }
 
-    /// Draws and presents one frame and waits for it; `Ok(false)` when nothing
-    /// could be drawn (a minimised window, a swapchain being rebuilt).
-    pub fn draw_frame(
-        &mut self,
-        state: &ViewerState,
-        size: (u32, u32),
-    ) -> Result<bool, ViewerError> {
-        let device = self.renderer.device().clone();
+    /// Rebuilds the swapchain when the window's size changed or the last
+    /// present asked for it.
+    fn fit_swapchain(&mut self, device: &Device, size: (u32, u32)) -> Result<(), ViewerError> {
         if self.recreate || self.built_for != size {
             let old = self.swapchain.take();
             self.swapchain = Swapchain::new(
@@ -288,6 +283,18 @@ impl WindowGpu {
             self.built_for = size;
             self.recreate = false;
         }
+        Ok(())
+    }
+
+    /// Draws and presents one frame and waits for it; `Ok(false)` when nothing
+    /// could be drawn (a minimised window, a swapchain being rebuilt).
+    pub fn draw_frame(
+        &mut self,
+        state: &ViewerState,
+        size: (u32, u32),
+    ) -> Result<bool, ViewerError> {
+        let device = self.renderer.device().clone();
+        self.fit_swapchain(&device, size)?;
         let Some(chain) = self.swapchain.as_ref() else {
             return Ok(false);
         };
@@ -376,36 +383,13 @@ impl WindowGpu {
         unsafe { raw.end_command_buffer(cmd) }.map_err(vk_err("vkEndCommandBuffer"))?;
         let record_ms = ms(start.elapsed());
 
-        let wait = [vk::SemaphoreSubmitInfo::default()
-            .semaphore(self.sync.acquired)
-            .stage_mask(vk::PipelineStageFlags2::ALL_TRANSFER)];
-        let signal = [vk::SemaphoreSubmitInfo::default()
-            .semaphore(chain.rendered(index))
-            .stage_mask(vk::PipelineStageFlags2::ALL_COMMANDS)];
-        let cmds = [vk::CommandBufferSubmitInfo::default().command_buffer(cmd)];
-        let submit = [vk::SubmitInfo2::default()
-            .wait_semaphore_infos(&wait)
-            .command_buffer_infos(&cmds)
-            .signal_semaphore_infos(&signal)];
-        let fence = [self.sync.fence];
         let submitted = Instant::now();
-        // SAFETY: the fence is signalled (waited for at the end of the previous
-        // frame) and is reset only here, right before the submit that signals it.
-        unsafe {
-            raw.reset_fences(&fence).map_err(vk_err("vkResetFences"))?;
-            raw.queue_submit2(device.queue, &submit, self.sync.fence)
-                .map_err(vk_err("vkQueueSubmit2"))?;
-        }
-        // The fence first: a draw that never ends (an endless loop in the
-        // shader) fails here after the time limit, as in `render`, instead of
-        // hanging the window; vkQueuePresentKHR itself would wait without one.
-        wait_fence(
+        submit_and_wait(
             &device,
-            self.sync.fence,
+            &self.sync,
+            chain.rendered(index),
             self.renderer.fence_timeout(),
-            "the window's frame",
-        )
-        .map_err(render::RenderError::from)?;
+        )?;
         let drawn_ms = ms(submitted.elapsed());
         let presented = chain.present(device.queue, index)?;
         if presented == Presented::Recreate || suboptimal {
@@ -466,6 +450,46 @@ fn load_model(name: &str) -> Result<Mesh, ViewerError> {
 
 fn load_map(name: &str) -> Result<NormalMap, ViewerError> {
     normal_map::load_normal_map(name).map_err(|e| ViewerError::Scene(e.to_string()))
+}
+
+/// Submits the frame's commands (after the image was acquired, signalling
+/// `rendered` for the present) and waits for its fence. The fence first: a draw
+/// that never ends (an endless loop in the shader) fails here after the time
+/// limit, as in `render`, instead of hanging the window; vkQueuePresentKHR
+/// itself would wait without one.
+fn submit_and_wait(
+    device: &Device,
+    sync: &FrameSync,
+    rendered: vk::Semaphore,
+    limit: Duration,
+) -> Result<(), ViewerError> {
+    let wait = [vk::SemaphoreSubmitInfo::default()
+        .semaphore(sync.acquired)
+        .stage_mask(vk::PipelineStageFlags2::ALL_TRANSFER)];
+    let signal = [vk::SemaphoreSubmitInfo::default()
+        .semaphore(rendered)
+        .stage_mask(vk::PipelineStageFlags2::ALL_COMMANDS)];
+    let cmds = [vk::CommandBufferSubmitInfo::default().command_buffer(sync.cmd)];
+    let submit = [vk::SubmitInfo2::default()
+        .wait_semaphore_infos(&wait)
+        .command_buffer_infos(&cmds)
+        .signal_semaphore_infos(&signal)];
+    let fence = [sync.fence];
+    // SAFETY: the fence is signalled (waited for at the end of the previous
+    // frame) and is reset only here, right before the submit that signals it.
+    unsafe {
+        device
+            .raw
+            .reset_fences(&fence)
+            .map_err(vk_err("vkResetFences"))?;
+        device
+            .raw
+            .queue_submit2(device.queue, &submit, sync.fence)
+            .map_err(vk_err("vkQueueSubmit2"))?;
+    }
+    wait_fence(device, sync.fence, limit, "the window's frame")
+        .map_err(render::RenderError::from)?;
+    Ok(())
 }
 
 /// The parts of one frame, in milliseconds.
