@@ -1,0 +1,255 @@
+//! The compilers' messages placed on the student's files: glslang's on the
+//! original text (a link message on the declarations it names), naga's and
+//! glslang's on the adapted text mapped back through the adapter's source map.
+
+use super::{PositionMap, StageJob};
+use crate::compiler::diagnostic::{line_span, Diagnostic, Label, Origin, Severity};
+use crate::compiler::glslang::GlslangMessage;
+use crate::compiler::naga_path::NagaError;
+use crate::compiler::{ShaderSource, Stage};
+
+/// The original text of a source, for placing diagnostics.
+pub fn original_text(src: &ShaderSource) -> String {
+    String::from_utf8_lossy(&src.bytes).into_owned()
+}
+
+/// glslang's messages on the original files -> diagnostics there. A message
+/// without a file (a link error) goes on the first file, with the place of the
+/// name it mentions in each file when that can be found.
+pub fn original_messages(messages: &[GlslangMessage], stages: &[&ShaderSource]) -> Vec<Diagnostic> {
+    let texts: Vec<String> = stages.iter().map(|s| original_text(s)).collect();
+    let mut out = Vec::new();
+    for m in messages {
+        // In `-l` mode glslang calls the vertex stage "unknown stage".
+        let message = m
+            .message
+            .replace("unknown stage stage", "vertex stage")
+            .replace("unknown stage", "vertex");
+        let named_stage = m.stage.or_else(|| {
+            let v = message.contains("vertex");
+            let f = message.contains("fragment");
+            match (v, f) {
+                (true, false) => Some(Stage::Vertex),
+                (false, true) => Some(Stage::Fragment),
+                _ => None,
+            }
+        });
+        let m = &GlslangMessage {
+            message,
+            stage: named_stage,
+            ..m.clone()
+        };
+        let index = m
+            .stage
+            .and_then(|st| stages.iter().position(|s| s.stage == st))
+            .unwrap_or(0);
+        let Some(src) = stages.get(index) else {
+            continue;
+        };
+        let text = &texts[index];
+        let mut d = Diagnostic::new(m.severity, Origin::Glslang, &src.path, &m.message);
+        match m.line {
+            Some(line) => {
+                if let Some(span) = token_span(text, line, m.token.as_deref()) {
+                    d = d.at(span, text);
+                }
+            }
+            None => {
+                // `Types must match: ... " float k" ... " int k"`: point at `k`.
+                if let Some(name) = linked_name(&m.message) {
+                    let places: Vec<(usize, std::ops::Range<usize>)> = texts
+                        .iter()
+                        .enumerate()
+                        .filter_map(|(i, t)| declaration_span(t, &name).map(|s| (i, s)))
+                        .collect();
+                    let primary = places
+                        .iter()
+                        .find(|(i, _)| stages[*i].stage == Stage::Fragment)
+                        .or(places.first());
+                    if let Some((i, span)) = primary.cloned() {
+                        d = Diagnostic::new(m.severity, Origin::Link, &stages[i].path, &m.message)
+                            .at(span, &texts[i]);
+                        for (j, s) in places.iter().filter(|(j, _)| *j != i) {
+                            d = d.with_label(Label {
+                                file: stages[*j].path.clone(),
+                                span: s.clone(),
+                                message: format!("`{name}` is declared here too"),
+                            });
+                        }
+                    }
+                }
+            }
+        }
+        out.push(d);
+    }
+    out
+}
+
+/// The span of `token` on 1-based `line` of `text`, else the line's text
+/// without its indentation.
+fn token_span(text: &str, line: usize, token: Option<&str>) -> Option<std::ops::Range<usize>> {
+    let span = line_span(text, line).or_else(|| {
+        // glslang reports errors at the end of input on the line after the last.
+        let last = text.lines().count().max(1);
+        line_span(text, last)
+    })?;
+    let line_text = &text[span.clone()];
+    if let Some(tok) = token.filter(|t| !t.is_empty()) {
+        if let Some(i) = find_word(line_text, tok) {
+            return Some(span.start + i..span.start + i + tok.len());
+        }
+    }
+    let indent = line_text.len() - line_text.trim_start().len();
+    Some(span.start + indent..span.end)
+}
+
+/// The first occurrence of `word` in `text` not inside a longer identifier.
+fn find_word(text: &str, word: &str) -> Option<usize> {
+    let is_ident = |c: char| c.is_ascii_alphanumeric() || c == '_';
+    let mut from = 0;
+    while let Some(i) = text[from..].find(word).map(|i| i + from) {
+        let before = text[..i].chars().next_back();
+        let after = text[i + word.len()..].chars().next();
+        let word_is_ident = word.chars().all(is_ident);
+        if !word_is_ident || (!before.is_some_and(is_ident) && !after.is_some_and(is_ident)) {
+            return Some(i);
+        }
+        from = i + word.len().max(1);
+    }
+    None
+}
+
+/// The name a glslang link message is about: the last word of its first
+/// quoted declaration (`" float k"` -> `k`).
+fn linked_name(message: &str) -> Option<String> {
+    let start = message.find('"')? + 1;
+    let end = message[start..].find('"')? + start;
+    let decl = message[start..end].trim();
+    let name = decl.rsplit(' ').next()?;
+    let name = name.split('[').next()?;
+    (!name.is_empty()).then(|| name.to_string())
+}
+
+/// Where `name` is declared at file scope (a line that starts with a storage
+/// qualifier and names it).
+fn declaration_span(text: &str, name: &str) -> Option<std::ops::Range<usize>> {
+    let mut start = 0;
+    for line in text.split_inclusive('\n') {
+        let t = line.trim_start();
+        let qualified = [
+            "uniform",
+            "in ",
+            "out ",
+            "varying",
+            "attribute",
+            "flat",
+            "smooth",
+            "noperspective",
+            "centroid",
+        ]
+        .iter()
+        .any(|q| t.starts_with(q));
+        if qualified {
+            if let Some(i) = find_word(line, name) {
+                return Some(start + i..start + i + name.len());
+            }
+        }
+        start += line.len();
+    }
+    None
+}
+
+/// Adapted byte range -> original byte range.
+fn map_span(map: &dyn PositionMap, span: std::ops::Range<usize>) -> std::ops::Range<usize> {
+    let start = map.to_original(span.start);
+    let end = if span.end > span.start {
+        map.to_original(span.end - 1) + 1
+    } else {
+        start
+    };
+    start..end.max(start)
+}
+
+/// naga's error on a stage -> a diagnostic on the student's file.
+pub(super) fn naga_diagnostic(
+    err: &NagaError,
+    job: &StageJob,
+    severity: Severity,
+) -> Vec<Diagnostic> {
+    let text = original_text(job.original);
+    let file = &job.original.path;
+    let place = |d: Diagnostic, span: &Option<std::ops::Range<usize>>| match span {
+        Some(s) => d.at(map_span(job.map, s.clone()), &text),
+        None => d,
+    };
+    match err {
+        NagaError::Parse(messages) => messages
+            .iter()
+            .map(|m| {
+                place(
+                    Diagnostic::new(severity, Origin::Naga, file, &m.message),
+                    &m.span,
+                )
+            })
+            .collect(),
+        NagaError::Invalid(m) => {
+            let mut d = place(
+                Diagnostic::new(
+                    severity,
+                    Origin::Naga,
+                    file,
+                    format!("naga's validator: {}", m.message),
+                ),
+                &m.span,
+            );
+            d.notes.extend(m.notes.iter().cloned());
+            vec![d]
+        }
+        NagaError::Write(_) | NagaError::Panicked(_) => {
+            vec![Diagnostic::new(
+                severity,
+                Origin::Naga,
+                file,
+                err.to_string(),
+            )]
+        }
+    }
+}
+
+/// glslang's messages on the adapted text -> diagnostics on the student's files.
+pub(super) fn adapted_messages(messages: &[GlslangMessage], jobs: &[StageJob]) -> Vec<Diagnostic> {
+    messages
+        .iter()
+        .filter(|m| m.severity == Severity::Error)
+        .filter_map(|m| {
+            let job = jobs
+                .iter()
+                .find(|j| Some(j.original.stage) == m.stage)
+                .or(jobs.first())?;
+            let text = original_text(job.original);
+            let mut d = Diagnostic::error(Origin::Glslang, &job.original.path, &m.message);
+            if let Some(line) = m.line {
+                let line = job.map.line_to_original(line);
+                if let Some(span) = token_span(&text, line, m.token.as_deref()) {
+                    d = d.at(span, &text);
+                }
+            }
+            Some(d)
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn words_are_found_whole() {
+        assert_eq!(find_word("kk k", "k"), Some(3));
+        assert_eq!(find_word("a_k k_", "k"), None);
+        assert_eq!(
+            linked_name("Types must match: stage: \" float k\" x"),
+            Some("k".into())
+        );
+    }
+}
