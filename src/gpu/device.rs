@@ -241,6 +241,78 @@ pub struct Device {
     pub instance: Arc<Instance>,
 }
 
+/// Whether `extensions` offers `name`.
+fn has_extension(extensions: &[vk::ExtensionProperties], name: &CStr) -> bool {
+    extensions
+        .iter()
+        .any(|e| e.extension_name_as_c_str() == Ok(name))
+}
+
+/// VK_EXT_depth_clip_control offered and its feature supported.
+fn offers_depth_clip_control(
+    instance: &Instance,
+    physical: vk::PhysicalDevice,
+    extensions: &[vk::ExtensionProperties],
+) -> bool {
+    if !has_extension(extensions, ash::ext::depth_clip_control::NAME) {
+        return false;
+    }
+    let mut clip_features = vk::PhysicalDeviceDepthClipControlFeaturesEXT::default();
+    let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut clip_features);
+    // SAFETY: the extension is offered, so its feature struct may be queried.
+    unsafe {
+        instance
+            .raw
+            .get_physical_device_features2(physical, &mut f2)
+    };
+    clip_features.depth_clip_control == vk::TRUE
+}
+
+/// gpu-allocator on the new device; on failure the device, which nothing was
+/// made from yet, is destroyed.
+fn new_allocator(
+    instance: &Instance,
+    raw: &ash::Device,
+    physical: vk::PhysicalDevice,
+) -> Result<Allocator, GpuError> {
+    Allocator::new(&AllocatorCreateDesc {
+        instance: instance.raw.clone(),
+        device: raw.clone(),
+        physical_device: physical,
+        debug_settings: Default::default(),
+        buffer_device_address: false,
+        allocation_sizes: Default::default(),
+    })
+    .map_err(|source| {
+        // SAFETY: nothing was created from the device yet.
+        unsafe { raw.destroy_device(None) };
+        GpuError::Alloc {
+            what: "the allocator".into(),
+            size: 0,
+            source,
+        }
+    })
+}
+
+impl HostImport {
+    /// VK_EXT_external_memory_host's functions and the alignment it needs.
+    fn new(instance: &Instance, physical: vk::PhysicalDevice, raw: &ash::Device) -> HostImport {
+        let mut host_props = vk::PhysicalDeviceExternalMemoryHostPropertiesEXT::default();
+        let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut host_props);
+        // SAFETY: the extension is offered (the caller checked), so its
+        // properties struct may be chained.
+        unsafe {
+            instance
+                .raw
+                .get_physical_device_properties2(physical, &mut props2)
+        };
+        HostImport {
+            functions: ash::ext::external_memory_host::Device::new(&instance.raw, raw),
+            alignment: host_props.min_imported_host_pointer_alignment.max(1),
+        }
+    }
+}
+
 impl Device {
     /// `depth_clip_control: false` leaves VK_EXT_depth_clip_control off even where
     /// the device offers it (the projection fix-up is used instead).
@@ -283,34 +355,15 @@ impl Device {
                     .get_physical_device_queue_family_properties(physical),
             )
         };
-        let depth_clip_control = wanted_clip_control
-            && extensions
-                .iter()
-                .any(|e| e.extension_name_as_c_str() == Ok(ash::ext::depth_clip_control::NAME));
-        let mut clip_features = vk::PhysicalDeviceDepthClipControlFeaturesEXT::default();
-        if depth_clip_control {
-            let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut clip_features);
-            // SAFETY: the extension is offered, so its feature struct may be queried.
-            unsafe {
-                instance
-                    .raw
-                    .get_physical_device_features2(physical, &mut f2)
-            };
-        }
-        let depth_clip_control = depth_clip_control && clip_features.depth_clip_control == vk::TRUE;
-        let host_import = extensions
-            .iter()
-            .any(|e| e.extension_name_as_c_str() == Ok(ash::ext::external_memory_host::NAME));
+        let depth_clip_control =
+            wanted_clip_control && offers_depth_clip_control(&instance, physical, &extensions);
+        let host_import = has_extension(&extensions, ash::ext::external_memory_host::NAME);
 
         let priorities = [1.0f32];
         let queue_info = [vk::DeviceQueueCreateInfo::default()
             .queue_family_index(queue_family)
             .queue_priorities(&priorities)];
-        if let Some(missing) = extra.iter().find(|want| {
-            !extensions
-                .iter()
-                .any(|e| e.extension_name_as_c_str() == Ok(**want))
-        }) {
+        if let Some(missing) = extra.iter().find(|want| !has_extension(&extensions, want)) {
             return Err(GpuError::MissingFeature {
                 device: summary.name.clone(),
                 what: missing.to_string_lossy().into_owned(),
@@ -344,40 +397,8 @@ impl Device {
         // SAFETY: one queue was created in `queue_family`.
         let queue = unsafe { raw.get_device_queue(queue_family, 0) };
 
-        let allocator = Allocator::new(&AllocatorCreateDesc {
-            instance: instance.raw.clone(),
-            device: raw.clone(),
-            physical_device: physical,
-            debug_settings: Default::default(),
-            buffer_device_address: false,
-            allocation_sizes: Default::default(),
-        });
-        let allocator = match allocator {
-            Ok(a) => a,
-            Err(source) => {
-                // SAFETY: nothing was created from the device yet.
-                unsafe { raw.destroy_device(None) };
-                return Err(GpuError::Alloc {
-                    what: "the allocator".into(),
-                    size: 0,
-                    source,
-                });
-            }
-        };
-        let host_import = host_import.then(|| {
-            let mut host_props = vk::PhysicalDeviceExternalMemoryHostPropertiesEXT::default();
-            let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut host_props);
-            // SAFETY: the extension is offered, so its properties struct may be chained.
-            unsafe {
-                instance
-                    .raw
-                    .get_physical_device_properties2(physical, &mut props2)
-            };
-            HostImport {
-                functions: ash::ext::external_memory_host::Device::new(&instance.raw, &raw),
-                alignment: host_props.min_imported_host_pointer_alignment.max(1),
-            }
-        });
+        let allocator = new_allocator(&instance, &raw, physical)?;
+        let host_import = host_import.then(|| HostImport::new(&instance, physical, &raw));
         let debug_utils = instance
             .validation()
             .then(|| ash::ext::debug_utils::Device::new(&instance.raw, &raw));
