@@ -194,16 +194,7 @@ impl Pipeline {
         let interface = &pair.interface;
         let attributes = vertex_attributes(interface)?;
         let bindings = set_layout_bindings(interface)?;
-        let mut pool_sizes: Vec<vk::DescriptorPoolSize> = Vec::new();
-        for b in &bindings {
-            match pool_sizes.iter_mut().find(|p| p.ty == b.descriptor_type) {
-                Some(p) => p.descriptor_count += 1,
-                None => pool_sizes.push(vk::DescriptorPoolSize {
-                    ty: b.descriptor_type,
-                    descriptor_count: 1,
-                }),
-            }
-        }
+        let pool_sizes = pool_sizes(&bindings);
 
         let vs = ShaderModule::new(device, &pair.vertex_spv, "vertex", &pair.name)?;
         let fs = ShaderModule::new(device, &pair.fragment_spv, "fragment", &pair.name)?;
@@ -276,15 +267,9 @@ impl Pipeline {
             .depth_test_enable(true)
             .depth_write_enable(true)
             .depth_compare_op(vk::CompareOp::LESS);
-        // A vec3 output leaves alpha alone, so it keeps the clear's 1.
-        let write_mask = if interface.fragment_output.ty == GlslType::Vec3 {
-            vk::ColorComponentFlags::R | vk::ColorComponentFlags::G | vk::ColorComponentFlags::B
-        } else {
-            vk::ColorComponentFlags::RGBA
-        };
         let blend_attachments = [vk::PipelineColorBlendAttachmentState::default()
             .blend_enable(false)
-            .color_write_mask(write_mask)];
+            .color_write_mask(color_write_mask(interface))];
         let blend =
             vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
         let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
@@ -316,6 +301,30 @@ impl Pipeline {
         )?;
         device.set_name(pipeline.raw, &format!("{} pipeline", pair.name));
         Ok(pipeline)
+    }
+}
+
+/// How many descriptors of each type one set of these bindings takes.
+fn pool_sizes(bindings: &[vk::DescriptorSetLayoutBinding]) -> Vec<vk::DescriptorPoolSize> {
+    let mut sizes: Vec<vk::DescriptorPoolSize> = Vec::new();
+    for b in bindings {
+        match sizes.iter_mut().find(|p| p.ty == b.descriptor_type) {
+            Some(p) => p.descriptor_count += 1,
+            None => sizes.push(vk::DescriptorPoolSize {
+                ty: b.descriptor_type,
+                descriptor_count: 1,
+            }),
+        }
+    }
+    sizes
+}
+
+/// A vec3 output leaves alpha alone, so it keeps the clear's 1.
+fn color_write_mask(interface: &crate::compiler::PairInterface) -> vk::ColorComponentFlags {
+    if interface.fragment_output.ty == GlslType::Vec3 {
+        vk::ColorComponentFlags::R | vk::ColorComponentFlags::G | vk::ColorComponentFlags::B
+    } else {
+        vk::ColorComponentFlags::RGBA
     }
 }
 
