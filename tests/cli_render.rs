@@ -67,7 +67,7 @@ fn render_writes_the_png_the_exr_and_a_json_record() {
     assert_eq!(v["nan_pixels"].as_u64(), Some(0));
     assert_eq!(v["validation_messages"].as_array().map(Vec::len), Some(0));
     let bound = v["bound"].to_string();
-    assert!(bound.contains("tint = 1,0.5,0.25 (--set)"), "{bound}");
+    assert!(bound.contains("tint = 1,0.5,0.25 (given)"), "{bound}");
     assert!(!bound.contains("texture"), "{bound}");
     assert!(v["timings"]["gpu_draw_ms"].as_f64().is_some());
     let png = image::open(dir.path().join("a.png")).unwrap();

@@ -314,7 +314,7 @@ fn set_overrides_a_default_and_bound_lists_only_what_is_used() {
         );
     }
     let bound = out.bound.join("\n");
-    assert!(bound.contains("tint = 1,0,0 (--set)"), "{bound}");
+    assert!(bound.contains("tint = 1,0,0 (given)"), "{bound}");
     assert!(bound.contains("ambient = 0.1 (default)"), "{bound}");
     assert!(
         bound.contains("vertex attributes: position (location 0), normal (location 1)\n"),

@@ -168,7 +168,7 @@ pub fn fill_block(
                 "framework",
             ),
             UniformSource::User => match (params.get(&member.name), &member.default) {
-                (Some(v), _) => (v.clone(), "--set"),
+                (Some(v), _) => (v.clone(), "given"),
                 (None, Some(d)) => (d.clone(), "default"),
                 (None, None) => (vec![0.0; member.ty.components()], "no default: zero"),
             },
@@ -322,7 +322,7 @@ mod tests {
         assert!(filled
             .bound
             .iter()
-            .any(|b| b.contains("tint") && b.contains("--set")));
+            .any(|b| b.contains("tint") && b.contains("(given)")));
     }
 
     #[test]
