@@ -139,7 +139,7 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<ExitCode> {
     ) {
         Ok(m) => m,
         Err(AccuracyError::Compile(failure)) => return Err(failure.into()),
-        Err(AccuracyError::Discover(e)) => return Err(super::discovery_error(e)),
+        Err(AccuracyError::Discover(e)) => return Err(e.into()),
         Err(e) => return Err(e).with_context(|| format!("scene `{}`", scene.name)),
     };
     let stem = format!("{}-accuracy", scene.name);

@@ -16,7 +16,7 @@ use shadelab::{exit, UsageError};
 
 use super::args::CompileFlags;
 
-use super::check::{discovery_error, paths_or_default};
+use super::check::paths_or_default;
 
 #[derive(Args, Debug)]
 pub struct BuildArgs {
@@ -68,7 +68,7 @@ pub fn run(args: BuildArgs) -> anyhow::Result<ExitCode> {
         ))
         .into());
     }
-    let units = discover(&paths_or_default(&args.paths)).map_err(discovery_error)?;
+    let units = discover(&paths_or_default(&args.paths))?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
 

@@ -49,8 +49,6 @@ pub fn paths_or_default(paths: &[PathBuf]) -> Vec<PathBuf> {
     }
 }
 
-pub use super::discovery_error;
-
 /// One checked unit's outcome.
 #[derive(Debug, Serialize)]
 pub struct UnitReport {
@@ -125,7 +123,9 @@ pub fn check_unit(unit: &CheckUnit, opts: &CompileOptions) -> UnitReport {
 
 pub fn run(args: CheckArgs) -> anyhow::Result<ExitCode> {
     let opts = args.compile.options(args.free_interface);
-    let units = discover(&paths_or_default(&args.paths)).map_err(discovery_error)?;
+    // A path that names nothing is a usage error, an unreadable file an input
+    // error: `DiscoverError`'s class decides.
+    let units = discover(&paths_or_default(&args.paths))?;
     // Units are independent; most of their time is spent waiting on glslang.
     let reports: Vec<UnitReport> = units.par_iter().map(|u| check_unit(u, &opts)).collect();
 

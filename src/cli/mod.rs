@@ -91,16 +91,6 @@ pub fn print_model_warnings(warnings: &[shadelab::model::ModelWarning]) {
     }
 }
 
-/// A problem name or path that names no pair is the caller's mistake (exit 2);
-/// an unreadable file is not.
-pub fn discovery_error(err: shadelab::compiler::discover::DiscoverError) -> anyhow::Error {
-    use shadelab::compiler::discover::DiscoverError;
-    match err {
-        DiscoverError::Unreadable { .. } => anyhow::Error::new(err),
-        other => anyhow::Error::new(UsageError(other.to_string())),
-    }
-}
-
 pub fn main() -> ExitCode {
     // This executable can be its own glslang worker: compiles started below
     // send glslang's jobs to `shadelab glslang-worker` processes.

@@ -240,7 +240,7 @@ impl RenderArgs {
 
     /// SHADER's pair: a problem name in the shader folder or a file's path.
     fn sources(&self, shader: &str) -> anyhow::Result<PairSources> {
-        find_pair(&self.folders.shader_dir, shader).map_err(super::discovery_error)
+        Ok(find_pair(&self.folders.shader_dir, shader)?)
     }
 
     /// Compiles a pair as every command does, printing its warnings; its

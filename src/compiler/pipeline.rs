@@ -248,15 +248,14 @@ impl InFlight {
         let glslang = if rejected {
             None
         } else {
-            std::mem::replace(&mut self.second, Running(None))
-                .join(&mut self.timings.glslang_adapted)
+            Running(self.second.0.take()).join(&mut self.timings.glslang_adapted)
         };
         let outputs = verdict::Outputs {
             naga: std::mem::take(&mut self.naga),
             glslang,
             original: self.original.take(),
         };
-        let mut timings = self.timings.clone();
+        let mut timings = std::mem::take(&mut self.timings);
         let verdict = verdict::decide(&self.jobs(), &outputs, opts, &mut timings);
         let named: Vec<(&std::path::Path, &adapt::AdaptedStage)> = self
             .sources
