@@ -282,7 +282,8 @@ fn a_lone_file_is_checked_alone_and_free_interface_takes_any_names() {
         vs.to_str().unwrap(),
     ]));
     assert_eq!(code, 1, "{stdout}");
-    assert!(stdout.contains("build needs both stages"), "{stdout}");
+    assert!(stdout.contains("its partner"), "{stdout}");
+    assert!(stdout.contains("fsLone.txt does not exist"), "{stdout}");
 }
 
 /// Whether this shadelab was built with glslang-dev, so it can be a worker.

@@ -9,8 +9,8 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::Args;
 use rayon::prelude::*;
-use shadelab::compiler::diagnostic::{render_human, Diagnostic, Origin, SourceTexts};
-use shadelab::compiler::discover::{discover, partner_path, CheckUnit};
+use shadelab::compiler::diagnostic::{render_human, Diagnostic, SourceTexts};
+use shadelab::compiler::discover::{discover, missing_partner, partner_path, CheckUnit};
 use shadelab::compiler::{compile_pair, CompiledPair, CompilerKind};
 use shadelab::{exit, UsageError};
 
@@ -81,19 +81,9 @@ pub fn run(args: BuildArgs) -> anyhow::Result<ExitCode> {
                     .map(|c| (c.pair, c.warnings))
                     .map_err(|f| f.diagnostics),
             ),
-            CheckUnit::Single { name, source } => {
+            CheckUnit::Single { name, source, .. } => {
                 let partner = partner_path(&source.path).unwrap_or_default();
-                (
-                    name.clone(),
-                    Err(vec![Diagnostic::error(
-                        Origin::Io,
-                        &source.path,
-                        format!(
-                            "build needs both stages; the partner {} does not exist",
-                            partner.display()
-                        ),
-                    )]),
-                )
+                (name.clone(), Err(vec![missing_partner(&source.path, &partner)]))
             }
         })
         .collect();

@@ -9,9 +9,9 @@ use clap::{Args, ValueEnum};
 use rayon::prelude::*;
 use serde::Serialize;
 use shadelab::compiler::diagnostic::{render_human, Diagnostic, Severity, SourceTexts};
-use shadelab::compiler::discover::{discover, CheckUnit};
+use shadelab::compiler::discover::{discover_with, missing_partner, CheckUnit, Pairing};
 use shadelab::compiler::{
-    compile_pair, compile_single, CompileOptions, CompilerKind, ShaderSource,
+    compile_pair, compile_single, CompileFailure, CompileOptions, CompilerKind, ShaderSource,
 };
 use shadelab::exit;
 
@@ -93,11 +93,31 @@ pub fn check_unit(unit: &CheckUnit, opts: &CompileOptions) -> UnitReport {
                 )
             }),
         ),
-        CheckUnit::Single { name, source } => (
+        CheckUnit::Single {
             name,
-            compile_single(source, opts)
-                .map(|c| (c.compiler, c.fallback_reason, c.from_cache, c.warnings)),
-        ),
+            source,
+            missing_partner: partner,
+        } => {
+            let mut outcome = compile_single(source, opts)
+                .map(|c| (c.compiler, c.fallback_reason, c.from_cache, c.warnings));
+            // A framework file alone compiles, but nothing can draw it: an
+            // error beside whatever the file itself has.
+            if let Some(partner) = partner {
+                let error = missing_partner(&source.path, partner);
+                outcome = match outcome {
+                    Ok((.., warnings)) => Err(CompileFailure::new(
+                        name,
+                        &[source],
+                        std::iter::once(error).chain(warnings).collect(),
+                    )),
+                    Err(mut failure) => {
+                        failure.diagnostics.insert(0, error);
+                        Err(failure)
+                    }
+                };
+            }
+            (name, outcome)
+        }
     };
     match outcome {
         Ok((compiler, fallback_reason, from_cache, diagnostics)) => UnitReport {
@@ -125,7 +145,13 @@ pub fn run(args: CheckArgs) -> anyhow::Result<ExitCode> {
     let opts = args.compile.options(args.free_interface);
     // A path that names nothing is a usage error, an unreadable file an input
     // error: `DiscoverError`'s class decides.
-    let units = discover(&paths_or_default(&args.paths))?;
+    // Generic GLSL files stand alone unless both of a pair are named.
+    let pairing = if args.free_interface {
+        Pairing::Standalone
+    } else {
+        Pairing::Partners
+    };
+    let units = discover_with(&paths_or_default(&args.paths), pairing)?;
     // Units are independent; most of their time is spent waiting on glslang.
     let reports: Vec<UnitReport> = units.par_iter().map(|u| check_unit(u, &opts)).collect();
 

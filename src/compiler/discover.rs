@@ -2,17 +2,23 @@
 //!
 //! In: files, directories, or a problem name. A file's stage comes from its name,
 //! which is exactly `vsNAME.txt` / `fsNAME.txt` (the course's convention) or
-//! `NAME.vert` / `NAME.frag`; nothing else is a shader (an editor's backup
-//! `fsX.txt~` or `fsX.txt.orig` is not). Every command finds pairs here. A file is checked together with its partner when the
-//! partner exists (`vsX.txt` <-> `fsX.txt`, `x.vert` <-> `x.frag`); a directory
-//! stands for every shader in it. Out: [`CheckUnit`]s with the files' bytes, paths
-//! kept as given so messages stay relative. Refuses a missing path, an unreadable
-//! file, a file whose stage cannot be told from its name, and an unknown problem
-//! name (listing the names there are and suggesting the closest).
+//! `NAME.vert` / `NAME.frag`, without regard to case (`VsX.TXT`, as Windows
+//! hand-ins come); nothing else is a shader (an editor's backup `fsX.txt~` or
+//! `fsX.txt.orig` is not). Every command finds pairs here. A file is checked
+//! together with its partner when the partner exists (`vsX.txt` <-> `fsX.txt`,
+//! `x.vert` <-> `x.frag`, names compared without case), and a framework file
+//! whose partner is missing says so ([`CheckUnit::Single::missing_partner`]);
+//! with [`Pairing::Standalone`] (generic GLSL, `--free-interface`) a file stands
+//! alone unless both are named. A directory stands for every shader in it. Out:
+//! [`CheckUnit`]s with the files' bytes, paths kept as given so messages stay
+//! relative. Refuses a missing path, an unreadable file, a file whose stage
+//! cannot be told from its name, and an unknown problem name (listing the names
+//! there are and suggesting the closest).
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use super::diagnostic::{Diagnostic, Origin};
 use super::{PairSources, ShaderSource, Stage};
 
 #[derive(Debug, thiserror::Error)]
@@ -45,11 +51,40 @@ pub enum DiscoverError {
     NoPartner { path: PathBuf, partner: PathBuf },
 }
 
-/// What `check` compiles: a pair, or a file whose partner does not exist.
+/// What `check` compiles: a pair, or a file checked alone.
 #[derive(Debug, Clone)]
 pub enum CheckUnit {
     Pair(PairSources),
-    Single { name: String, source: ShaderSource },
+    Single {
+        name: String,
+        source: ShaderSource,
+        /// The partner a framework file needs and does not have (`vsX.txt`
+        /// without `fsX.txt`); `None` for a file meant to stand alone.
+        missing_partner: Option<PathBuf>,
+    },
+}
+
+/// The error for a file whose partner does not exist, as every command says it.
+pub fn missing_partner(file: &Path, partner: &Path) -> Diagnostic {
+    Diagnostic::error(
+        Origin::Io,
+        file,
+        format!(
+            "its partner {} does not exist; a shader pair needs both files to be drawn",
+            partner.display()
+        ),
+    )
+}
+
+/// Whether files are paired with their partners.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Pairing {
+    /// The course's pairs: a file goes with its partner, and a missing partner
+    /// is reported.
+    Partners,
+    /// Generic GLSL files (piglit's compiler tests): each file stands alone
+    /// unless both files of a pair are named on the command line.
+    Standalone,
 }
 
 /// How a file is named, which decides its partner's name.
@@ -66,17 +101,24 @@ pub fn stage_of(path: &Path) -> Option<(Stage, String)> {
     stage_and_naming(path).map(|(s, n, _)| (s, n))
 }
 
+/// `file` without `suffix`, compared without case.
+fn strip_suffix_nocase<'a>(file: &'a str, suffix: &str) -> Option<&'a str> {
+    let cut = file.len().checked_sub(suffix.len())?;
+    (file.is_char_boundary(cut) && file[cut..].eq_ignore_ascii_case(suffix)).then(|| &file[..cut])
+}
+
 fn stage_and_naming(path: &Path) -> Option<(Stage, String, Naming)> {
     let file = path.file_name()?.to_str()?;
-    if let Some(stem) = file.strip_suffix(".vert") {
+    if let Some(stem) = strip_suffix_nocase(file, ".vert") {
         return (!stem.is_empty()).then(|| (Stage::Vertex, stem.to_string(), Naming::Ending));
     }
-    if let Some(stem) = file.strip_suffix(".frag") {
+    if let Some(stem) = strip_suffix_nocase(file, ".frag") {
         return (!stem.is_empty()).then(|| (Stage::Fragment, stem.to_string(), Naming::Ending));
     }
-    let stage = if file.starts_with("vs") {
+    let prefix = file.get(..2)?;
+    let stage = if prefix.eq_ignore_ascii_case("vs") {
         Stage::Vertex
-    } else if file.starts_with("fs") {
+    } else if prefix.eq_ignore_ascii_case("fs") {
         Stage::Fragment
     } else {
         return None;
@@ -89,17 +131,44 @@ fn stage_and_naming(path: &Path) -> Option<(Stage, String, Naming)> {
     plain.then(|| (stage, name.to_string(), Naming::Prefix))
 }
 
-/// The partner file's path (which may not exist).
+/// The partner file's path as the course names it (which may not exist).
 pub fn partner_path(path: &Path) -> Option<PathBuf> {
-    let (stage, _, naming) = stage_and_naming(path)?;
+    let (stage, name, naming) = stage_and_naming(path)?;
     let file = path.file_name()?.to_str()?;
     let partner = match (naming, stage) {
-        (Naming::Ending, Stage::Vertex) => format!("{}.frag", file.strip_suffix(".vert")?),
-        (Naming::Ending, Stage::Fragment) => format!("{}.vert", file.strip_suffix(".frag")?),
+        (Naming::Ending, Stage::Vertex) => format!("{name}.frag"),
+        (Naming::Ending, Stage::Fragment) => format!("{name}.vert"),
         (Naming::Prefix, Stage::Vertex) => format!("fs{}", &file[2..]),
         (Naming::Prefix, Stage::Fragment) => format!("vs{}", &file[2..]),
     };
     Some(path.with_file_name(partner))
+}
+
+/// The partner file that exists beside `path`: the course's spelling, or a
+/// file of the other stage whose name differs only in case (`VsX.txt` with
+/// `fsx.TXT`).
+pub fn existing_partner(path: &Path) -> Option<PathBuf> {
+    let exact = partner_path(path)?;
+    if exact.is_file() {
+        return Some(exact);
+    }
+    let (stage, name, naming) = stage_and_naming(path)?;
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let mut found: Vec<PathBuf> = std::fs::read_dir(dir)
+        .ok()?
+        .filter_map(Result::ok)
+        .map(|e| path.with_file_name(e.file_name()))
+        .filter(|p| {
+            stage_and_naming(p).is_some_and(|(s, n, k)| {
+                s != stage && k == naming && n.eq_ignore_ascii_case(&name)
+            }) && p.is_file()
+        })
+        .collect();
+    found.sort();
+    found.into_iter().next()
 }
 
 /// Reads one shader file.
@@ -114,11 +183,7 @@ pub fn read_source(path: &Path, stage: Stage) -> Result<ShaderSource, DiscoverEr
             }
         }
     })?;
-    Ok(ShaderSource {
-        path: path.to_path_buf(),
-        bytes,
-        stage,
-    })
+    Ok(ShaderSource::new(path, bytes, stage))
 }
 
 fn read_pair(name: String, vertex: &Path, fragment: &Path) -> Result<PairSources, DiscoverError> {
@@ -156,17 +221,27 @@ pub struct PairFiles {
 /// The complete pairs directly inside `dir` (both files exist), sorted by
 /// name without case: what `render NAME` can draw and the viewer cycles.
 pub fn pairs_in(dir: &Path) -> Result<Vec<PairFiles>, DiscoverError> {
-    let mut pairs: BTreeMap<String, (Option<PathBuf>, Option<PathBuf>)> = BTreeMap::new();
-    for (path, stage, name, _) in shader_files(dir)? {
-        let slot = pairs.entry(name).or_default();
+    // Keyed by the naming and the name without case (`vsX.txt` pairs with
+    // `FSx.TXT`, not with `x.frag`); the vertex file's spelling names the pair.
+    type Slot = (String, Option<PathBuf>, Option<PathBuf>);
+    let mut pairs: BTreeMap<(Naming, String), Slot> = BTreeMap::new();
+    for (path, stage, name, naming) in shader_files(dir)? {
+        let slot = pairs
+            .entry((naming, name.to_lowercase()))
+            .or_insert_with(|| (name.clone(), None, None));
         match stage {
-            Stage::Vertex => slot.0 = Some(path),
-            Stage::Fragment => slot.1 = Some(path),
+            Stage::Vertex => {
+                slot.0 = name;
+                slot.1.get_or_insert(path);
+            }
+            Stage::Fragment => {
+                slot.2.get_or_insert(path);
+            }
         }
     }
     let mut complete: Vec<PairFiles> = pairs
-        .into_iter()
-        .filter_map(|(name, (v, f))| {
+        .into_values()
+        .filter_map(|(name, v, f)| {
             Some(PairFiles {
                 name,
                 vertex: v?,
@@ -178,10 +253,17 @@ pub fn pairs_in(dir: &Path) -> Result<Vec<PairFiles>, DiscoverError> {
     Ok(complete)
 }
 
+/// Resolves command-line paths to the course's pairs ([`Pairing::Partners`]).
+pub fn discover(paths: &[PathBuf]) -> Result<Vec<CheckUnit>, DiscoverError> {
+    discover_with(paths, Pairing::Partners)
+}
+
 /// Resolves command-line paths to what `check` compiles. A pair named twice
 /// (both files given, or a file and its directory) is checked once.
-pub fn discover(paths: &[PathBuf]) -> Result<Vec<CheckUnit>, DiscoverError> {
+pub fn discover_with(paths: &[PathBuf], pairing: Pairing) -> Result<Vec<CheckUnit>, DiscoverError> {
     let mut files: Vec<PathBuf> = Vec::new();
+    // The files named one by one (not found in a named folder).
+    let mut named: Vec<PathBuf> = Vec::new();
     for path in paths {
         if path.is_dir() {
             let found = shader_files(path)?;
@@ -194,6 +276,7 @@ pub fn discover(paths: &[PathBuf]) -> Result<Vec<CheckUnit>, DiscoverError> {
                 return Err(DiscoverError::UnknownStage(path.clone()));
             }
             files.push(path.clone());
+            named.push(path.clone());
         } else {
             return Err(DiscoverError::NotFound(path.clone()));
         }
@@ -205,8 +288,12 @@ pub fn discover(paths: &[PathBuf]) -> Result<Vec<CheckUnit>, DiscoverError> {
     for file in files {
         let (stage, name) =
             stage_of(&file).ok_or_else(|| DiscoverError::UnknownStage(file.clone()))?;
-        let partner = partner_path(&file).filter(|p| p.is_file());
-        let (vertex, fragment) = match (stage, partner) {
+        let partner = match pairing {
+            Pairing::Partners => existing_partner(&file),
+            Pairing::Standalone if named.contains(&file) => named_partner(&file, &named),
+            Pairing::Standalone => None,
+        };
+        let (vertex, fragment) = match (stage, partner.clone()) {
             (Stage::Vertex, Some(p)) => (file.clone(), Some(p)),
             (Stage::Fragment, Some(p)) => (p, Some(file.clone())),
             (_, None) => (file.clone(), None),
@@ -220,12 +307,30 @@ pub fn discover(paths: &[PathBuf]) -> Result<Vec<CheckUnit>, DiscoverError> {
             None => CheckUnit::Single {
                 name,
                 source: read_source(&file, stage)?,
+                missing_partner: match pairing {
+                    Pairing::Partners => partner_path(&file),
+                    Pairing::Standalone => None,
+                },
             },
         };
         order.push(key.clone());
         units.insert(key, unit);
     }
     Ok(order.into_iter().filter_map(|k| units.remove(&k)).collect())
+}
+
+/// `file`'s partner among the files named on the command line.
+fn named_partner(file: &Path, named: &[PathBuf]) -> Option<PathBuf> {
+    let (stage, name, naming) = stage_and_naming(file)?;
+    named
+        .iter()
+        .find(|p| {
+            p.parent() == file.parent()
+                && stage_and_naming(p).is_some_and(|(s, n, k)| {
+                    s != stage && k == naming && n.eq_ignore_ascii_case(&name)
+                })
+        })
+        .cloned()
 }
 
 /// The pair the runner draws: `name_or_path` is a problem name, matched
@@ -236,14 +341,13 @@ pub fn find_pair(shader_dir: &Path, name_or_path: &str) -> Result<PairSources, D
     if as_path.is_file() {
         let (stage, name) =
             stage_of(as_path).ok_or_else(|| DiscoverError::UnknownStage(as_path.to_path_buf()))?;
-        let partner = partner_path(as_path)
-            .ok_or_else(|| DiscoverError::UnknownStage(as_path.to_path_buf()))?;
-        if !partner.is_file() {
+        let Some(partner) = existing_partner(as_path) else {
             return Err(DiscoverError::NoPartner {
                 path: as_path.to_path_buf(),
-                partner,
+                partner: partner_path(as_path)
+                    .ok_or_else(|| DiscoverError::UnknownStage(as_path.to_path_buf()))?,
             });
-        }
+        };
         return match stage {
             Stage::Vertex => read_pair(name, as_path, &partner),
             Stage::Fragment => read_pair(name, &partner, as_path),
@@ -315,7 +419,7 @@ mod tests {
             .iter()
             .map(|u| match u {
                 CheckUnit::Pair(p) => format!("pair {}", p.name),
-                CheckUnit::Single { name, source } => {
+                CheckUnit::Single { name, source, .. } => {
                     format!("single {name} {:?}", source.stage)
                 }
             })

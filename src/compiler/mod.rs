@@ -75,6 +75,24 @@ pub struct ShaderSource {
     pub stage: Stage,
 }
 
+/// The UTF-8 byte-order mark some Windows editors put at the start of a file.
+const UTF8_BOM: &[u8] = b"\xEF\xBB\xBF";
+
+impl ShaderSource {
+    /// A file's contents as a shader; a leading UTF-8 byte-order mark is
+    /// dropped (no compiler reads it, and the student cannot see it).
+    pub fn new(path: impl Into<PathBuf>, mut bytes: Vec<u8>, stage: Stage) -> ShaderSource {
+        if bytes.starts_with(UTF8_BOM) {
+            bytes.drain(..UTF8_BOM.len());
+        }
+        ShaderSource {
+            path: path.into(),
+            bytes,
+            stage,
+        }
+    }
+}
+
 /// A vertex/fragment pair, e.g. `vsPhong_b.txt` + `fsPhong_b.txt` named `Phong_b`.
 #[derive(Debug, Clone)]
 pub struct PairSources {
@@ -157,7 +175,7 @@ pub struct CompileFailure {
 }
 
 impl CompileFailure {
-    fn new(name: &str, sources: &[&ShaderSource], diagnostics: Vec<Diagnostic>) -> Self {
+    pub fn new(name: &str, sources: &[&ShaderSource], diagnostics: Vec<Diagnostic>) -> Self {
         CompileFailure {
             name: name.to_string(),
             diagnostics,

@@ -89,17 +89,27 @@ fn compile_unguarded(text: &str, stage: Stage) -> Result<Vec<u32>, NagaError> {
         .map_err(|e| NagaError::Write(e.to_string()))
 }
 
+/// The validator's whole chain of causes in one message (`Entry point main at
+/// Vertex is invalid` alone says nothing), at the innermost span it gives.
 fn validation_message(err: &naga::WithSpan<naga::valid::ValidationError>) -> SpannedMessage {
-    let mut notes = Vec::new();
+    let mut chain = vec![err.as_inner().to_string()];
     let mut source: Option<&dyn std::error::Error> = std::error::Error::source(err.as_inner());
     while let Some(next) = source {
-        notes.push(next.to_string());
+        let text = next.to_string();
+        if chain.last() != Some(&text) {
+            chain.push(text);
+        }
         source = next.source();
     }
+    let labels: Vec<String> = err
+        .spans()
+        .filter(|(_, label)| !label.is_empty())
+        .map(|(_, label)| label.clone())
+        .collect();
     SpannedMessage {
-        message: err.as_inner().to_string(),
-        span: err.spans().next().and_then(|(span, _)| span.to_range()),
-        notes,
+        message: chain.join(": "),
+        span: err.spans().filter_map(|(span, _)| span.to_range()).last(),
+        notes: labels,
     }
 }
 

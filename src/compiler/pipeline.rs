@@ -132,8 +132,15 @@ fn start_original_check(
     sources: &[&ShaderSource],
     opts: &CompileOptions,
 ) -> Running<OriginalVerdict> {
-    let stages: Vec<(Stage, Vec<u8>)> =
-        sources.iter().map(|s| (s.stage, s.bytes.clone())).collect();
+    // glslang 12 does not count `__VERSION__` as defined: the question is
+    // answered in the text it reads, columns kept.
+    let stages: Vec<(Stage, Vec<u8>)> = sources
+        .iter()
+        .map(|s| {
+            let bytes = adapt::close_version_gap(&s.bytes).unwrap_or_else(|| s.bytes.clone());
+            (s.stage, bytes)
+        })
+        .collect();
     Running::start(opts.glslang || opts.require_glslang, move || {
         let borrowed: Vec<(Stage, &[u8])> =
             stages.iter().map(|(s, b)| (*s, b.as_slice())).collect();

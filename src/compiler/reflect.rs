@@ -439,7 +439,9 @@ pub fn check_declared(declared: &DeclaredStage, reflected: &StageReflection) -> 
                  out: &mut Vec<String>| {
         for (name, location, ty) in decl {
             if let Some(r) = refl.iter().find(|r| r.location == *location) {
-                if r.ty != Some(*ty) {
+                // A type outside GlslType (an array, a struct, a matrix input) is
+                // not compared: the adapter declared it as written.
+                if r.ty.is_some_and(|t| t != *ty) {
                     out.push(format!(
                         "{what} `{name}` was declared {} at location {location} but the SPIR-V has {} there",
                         ty.name(),

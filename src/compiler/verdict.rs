@@ -84,7 +84,14 @@ pub fn merge_with_original(
     opts: &CompileOptions,
 ) -> Vec<Diagnostic> {
     let mut out = Vec::new();
+    // Text that is not GLSL's character set (not UTF-8, a non-ASCII letter)
+    // makes glslang speak of `'�': unexpected token`: the adapter's message
+    // says what is wrong.
+    let text_problem = adapter
+        .iter()
+        .any(|d| d.is_error() && d.origin == Origin::Io);
     match original {
+        _ if text_problem => out.extend(adapter),
         Some(Ok(verdict)) if !verdict.accepted => {
             let glslang = original_messages(&verdict.messages, sources);
             let covered: Vec<(std::path::PathBuf, Option<usize>)> = glslang
@@ -194,22 +201,24 @@ pub fn decide(
         // As before any SPIR-V was kept: the errors alone.
         None => return Err(found.errors),
     };
-    let t = Instant::now();
     let other = match compiler {
         CompilerKind::Naga => glslang_words.as_ref(),
         CompilerKind::Glslang => None,
     };
-    validate(jobs, compiler, &kept, other, &mut found);
-    timings.spirv_val = t.elapsed();
-    let t = Instant::now();
-    let stages = reflect_kept(jobs, &kept, &mut found);
-    if compiler == CompilerKind::Naga {
-        if let Some(g) = &glslang_words {
-            compare_reflections(jobs, &stages, g, &mut found);
+    let mut checked = Findings::default();
+    let stages = check_kept(jobs, compiler, &kept, other, &mut checked, timings);
+    let fallback = match (&glslang_words, compiler, opts.force) {
+        (Some(g), CompilerKind::Naga, None) if !checked.errors.is_empty() => {
+            glslang_instead(jobs, g, checked, timings)
         }
-    }
-    timings.reflect = t.elapsed();
-
+        _ => Err(checked),
+    };
+    let (compiler, fallback_reason, stages, checked) = match fallback {
+        Ok((reason, stages, checked)) => (CompilerKind::Glslang, Some(reason), stages, checked),
+        Err(checked) => (compiler, fallback_reason, stages, checked),
+    };
+    found.errors.extend(checked.errors);
+    found.warnings.extend(checked.warnings);
     if found.errors.is_empty() {
         Ok(Verdict {
             compiler,
@@ -220,6 +229,56 @@ pub fn decide(
     } else {
         Err(found.failed())
     }
+}
+
+/// spirv-val on the kept SPIR-V (and the other compiler's), its reflection
+/// against what the adapter declared, and naga's reflection against glslang's.
+fn check_kept(
+    jobs: &[StageJob],
+    compiler: CompilerKind,
+    kept: &Words,
+    other: Option<&Words>,
+    found: &mut Findings,
+    timings: &mut CompileTimings,
+) -> Vec<KeptStage> {
+    let t = Instant::now();
+    validate(jobs, compiler, kept, other, found);
+    timings.spirv_val += t.elapsed();
+    let t = Instant::now();
+    let stages = reflect_kept(jobs, kept, found);
+    if let (CompilerKind::Naga, Some(g)) = (compiler, other) {
+        compare_reflections(jobs, &stages, g, found);
+    }
+    timings.reflect += t.elapsed();
+    stages
+}
+
+/// Rule: naga compiled the stages but its SPIR-V fails a check (spirv-val,
+/// the declared interface) that glslang's passes: glslang's SPIR-V is kept,
+/// and naga's failures become warnings naming the limitation. `Err` gives
+/// naga's findings back when glslang's SPIR-V fails too.
+fn glslang_instead(
+    jobs: &[StageJob],
+    glslang: &Words,
+    naga: Findings,
+    timings: &mut CompileTimings,
+) -> Result<(String, Vec<KeptStage>, Findings), Findings> {
+    let mut retry = Findings::default();
+    let stages = check_kept(jobs, CompilerKind::Glslang, glslang, None, &mut retry, timings);
+    if !retry.errors.is_empty() {
+        return Err(naga);
+    }
+    let reason = format!(
+        "naga's SPIR-V fails a check that glslang's passes: {}",
+        naga.errors[0].message
+    );
+    for mut d in naga.errors {
+        d.severity = Severity::Warning;
+        d.message = format!("naga limitation, glslang's SPIR-V is used instead: {}", d.message);
+        retry.warnings.push(d);
+    }
+    retry.warnings.extend(naga.warnings);
+    Ok((reason, stages, retry))
 }
 
 /// The verdict [`decide`] will reach, known before glslang's compile of the

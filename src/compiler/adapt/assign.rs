@@ -109,6 +109,30 @@ pub fn fragment_outputs(fs: &StageScan) -> (HashMap<String, u32>, FragmentOutput
 }
 
 /// Names and types against the framework tables.
+/// A uniform the framework does not know that cannot be a user parameter (a
+/// matrix without a value: a misspelt framework matrix draws nothing), or
+/// one that is a letter or two from a framework name (a warning).
+fn not_a_user_parameter(u: &UniformDecl) -> Option<AdaptProblem> {
+    let names = interface::FRAMEWORK_UNIFORMS.iter().map(|f| f.name);
+    let closest = crate::suggest::closest(&u.name, names).map(str::to_string);
+    if u.ty.columns() > 1 && u.default.is_none() {
+        return Some(AdaptProblem::UnknownMatrixUniform {
+            name: u.name.clone(),
+            ty: u.ty,
+            suggestion: closest,
+        });
+    }
+    let near = |f: &str| strsim::levenshtein(&u.name.to_lowercase(), &f.to_lowercase()) <= 2;
+    closest
+        .filter(|f| near(f))
+        .map(|framework| AdaptProblem::NearFrameworkName {
+            name: u.name.clone(),
+            framework,
+        })
+}
+
+/// The framework's rules for one stage: errors, and warnings about names
+/// that are probably a framework name misspelt.
 pub fn framework_checks(scan: &StageScan, stage: Stage) -> Vec<Located> {
     let mut errors = Vec::new();
     for u in &scan.uniforms {
@@ -130,6 +154,8 @@ pub fn framework_checks(scan: &StageScan, stage: Stage) -> Vec<Located> {
                 },
                 Some(u.span.clone()),
             ));
+        } else if let Some(problem) = not_a_user_parameter(u) {
+            errors.push((problem, Some(u.span.clone())));
         }
     }
     for s in &scan.samplers {
@@ -145,6 +171,13 @@ pub fn framework_checks(scan: &StageScan, stage: Stage) -> Vec<Located> {
         } else if s.name == interface::NORMAL_MAP && s.kind.combined != "sampler2D" {
             errors.push((
                 AdaptProblem::NormalMapType {
+                    name: s.name.clone(),
+                },
+                Some(s.span.clone()),
+            ));
+        } else if s.name != interface::NORMAL_MAP {
+            errors.push((
+                AdaptProblem::UnknownSampler {
                     name: s.name.clone(),
                 },
                 Some(s.span.clone()),
@@ -192,6 +225,14 @@ pub fn framework_checks(scan: &StageScan, stage: Stage) -> Vec<Located> {
                         name: d.name.clone(),
                         expected: v.ty,
                         found: shape(d),
+                    },
+                    Some(d.span.clone()),
+                )),
+                Some(v) if d.location.is_some_and(|l| l != v.location) => errors.push((
+                    AdaptProblem::VertexInputLocation {
+                        name: d.name.clone(),
+                        found: d.location.unwrap_or_default(),
+                        expected: v.location,
                     },
                     Some(d.span.clone()),
                 )),
@@ -409,7 +450,9 @@ fn warn_uninitialised(
     warnings: &mut Vec<Diagnostic>,
 ) {
     for u in uniforms {
-        if u.source == UniformSource::User && u.default.is_none() {
+        // The compatibility matrices are the runner's to set.
+        let builtin = super::legacy::builtin(&u.name).is_some();
+        if u.source == UniformSource::User && u.default.is_none() && !builtin {
             let (stage, span) = u.spans[0].clone();
             if let Some((input, _, _)) = stages.iter().find(|(_, _, s)| *s == stage) {
                 warnings.push(diagnostic(

@@ -10,6 +10,7 @@ use std::collections::{BTreeSet, HashMap};
 use std::ops::Range;
 
 use super::declarations::{parse, GlobalDecl, Item, Storage, Tokens};
+use super::legacy;
 use super::lex::{tokenize, Token, TokenKind};
 use super::AdaptProblem;
 use crate::compiler::Stage;
@@ -108,16 +109,28 @@ pub struct StageScan<'a> {
     pub toks: Tokens<'a>,
     pub items: Vec<Item>,
     pub version: Version,
-    /// The version number (and profile) inside the `#version` line.
+    /// The version number (and profile) inside the `#version` line; empty at
+    /// offset 0 when a generic file has none.
     pub version_span: Range<usize>,
+    /// Whether the file has a `#version` line.
+    pub has_version: bool,
     pub uniforms: Vec<UniformDecl>,
     pub samplers: Vec<SamplerDecl>,
     pub inputs: Vec<IoDecl>,
     pub outputs: Vec<IoDecl>,
     /// Item indices of the loose-uniform declarations (removed from the text).
     pub uniform_items: Vec<usize>,
+    /// Item indices of the student's own uniform blocks (generic files): kept,
+    /// with a std140 layout and a binding of their own.
+    pub uniform_blocks: Vec<usize>,
     /// Functions by name: item indices.
     pub functions: HashMap<String, Vec<usize>>,
+    /// The compatibility built-ins a generic stage uses (`gl_Vertex`, ...),
+    /// declared in `inputs` and `uniforms` like the student's own.
+    pub legacy: Vec<&'static legacy::Builtin>,
+    /// Where `__VERSION__` is read or asked about, and what the adapted text
+    /// says there (the declared version, not 450).
+    pub version_macros: Vec<(Range<usize>, String)>,
     pub idents: BTreeSet<&'a str>,
 }
 
@@ -125,7 +138,11 @@ pub struct StageScan<'a> {
 pub type Located = (AdaptProblem, Option<Range<usize>>);
 
 /// Reads a stage. Errors are returned all at once where they are independent.
-pub fn scan(text: &str, stage: Stage) -> Result<StageScan<'_>, Vec<Located>> {
+///
+/// `generic` (the free interface): GLSL 1.10 to 1.50 are read, a file without
+/// `#version` is 1.10, and uniform blocks are the student's own; otherwise only
+/// 1.50 (and 450) are the course's.
+pub fn scan(text: &str, stage: Stage, generic: bool) -> Result<StageScan<'_>, Vec<Located>> {
     let all = tokenize(text);
     let mut errors = Vec::new();
     if let Some(t) = all
@@ -137,13 +154,28 @@ pub fn scan(text: &str, stage: Stage) -> Result<StageScan<'_>, Vec<Located>> {
             Some(t.span.start..t.span.start + 2),
         ));
     }
-    let (version, version_span) = match read_version(text, &all) {
+    let (version, version_span, declared_version) = match read_version(text, &all, generic) {
         Ok(v) => v,
         Err(e) => {
             errors.push(e);
             return Err(errors);
         }
     };
+    if let Some(t) = all
+        .iter()
+        .find(|t| t.kind == TokenKind::Unknown && !text[t.span.clone()].is_ascii())
+    {
+        let ch = text[t.span.clone()].chars().next().unwrap_or('?');
+        let start = t.span.start;
+        errors.push((
+            AdaptProblem::NonAscii { ch },
+            Some(start..start + ch.len_utf8()),
+        ));
+    }
+    if let Some(too_deep) = nesting_limit(text, &all) {
+        errors.push(too_deep);
+        return Err(errors);
+    }
     let toks = Tokens::new(text, &all);
     let items = parse(&toks);
     let idents = toks
@@ -157,14 +189,18 @@ pub fn scan(text: &str, stage: Stage) -> Result<StageScan<'_>, Vec<Located>> {
         toks,
         items: Vec::new(),
         version,
+        has_version: !version_span.is_empty(),
         version_span,
         uniforms: Vec::new(),
         samplers: Vec::new(),
         inputs: Vec::new(),
         outputs: Vec::new(),
         uniform_items: Vec::new(),
+        uniform_blocks: Vec::new(),
         functions: HashMap::new(),
         idents,
+        legacy: Vec::new(),
+        version_macros: legacy::version_macro_edits(text, &all, declared_version),
     };
     for (idx, item) in items.iter().enumerate() {
         match item {
@@ -172,6 +208,9 @@ pub fn scan(text: &str, stage: Stage) -> Result<StageScan<'_>, Vec<Located>> {
             Item::Decl(d) => {
                 let interpolation = d.interpolation.clone().unwrap_or_else(|| "smooth".into());
                 match d.storage {
+                    Storage::Uniform if version == Version::Glsl150 && d.block.is_some() && generic => {
+                        s.uniform_blocks.push(idx);
+                    }
                     Storage::Uniform if version == Version::Glsl150 && d.block.is_some() => {
                         let name = d.block.as_ref().map(|b| b.name.clone()).unwrap_or_default();
                         let span = d.block.as_ref().map(|b| b.name_span.clone());
@@ -181,7 +220,9 @@ pub fn scan(text: &str, stage: Stage) -> Result<StageScan<'_>, Vec<Located>> {
                         s.uniform_items.push(idx);
                         loose_uniforms(&mut s, d, &mut errors);
                     }
-                    Storage::In | Storage::Out | Storage::Attribute | Storage::Varying => {
+                    Storage::In | Storage::Out | Storage::Attribute | Storage::Varying
+                        if !redeclares_builtin(d) =>
+                    {
                         let list = io_decls(d, interpolation);
                         // `varying` is an output of the vertex stage and an input of
                         // the fragment stage; the caller sorts that out by stage.
@@ -199,6 +240,12 @@ pub fn scan(text: &str, stage: Stage) -> Result<StageScan<'_>, Vec<Located>> {
         }
     }
     s.items = items;
+    if version == Version::Glsl150 {
+        errors.extend(super::spec_rules::check(&s));
+    }
+    if generic && version == Version::Glsl150 {
+        s.legacy = legacy::declare(&mut s, stage);
+    }
     if errors.is_empty() {
         Ok(s)
     } else {
@@ -264,6 +311,15 @@ fn loose_uniforms(s: &mut StageScan, d: &GlobalDecl, errors: &mut Vec<Located>) 
     }
 }
 
+/// A redeclaration of a built-in (`in vec4 gl_FragCoord;`, `out gl_PerVertex
+/// {...};`): not an input or output of the student's.
+pub fn redeclares_builtin(d: &GlobalDecl) -> bool {
+    match &d.block {
+        Some(b) => b.name.starts_with("gl_"),
+        None => !d.declarators.is_empty() && d.declarators.iter().all(|x| x.name.starts_with("gl_")),
+    }
+}
+
 /// The inputs or outputs one declaration makes: one per declarator, or one for
 /// an interface block with its members.
 fn io_decls(d: &GlobalDecl, interpolation: String) -> Vec<IoDecl> {
@@ -297,11 +353,20 @@ fn io_decls(d: &GlobalDecl, interpolation: String) -> Vec<IoDecl> {
             .iter()
             .map(|decl| {
                 let array = decl.array.as_ref().map(|a| a.len.unwrap_or(1));
+                let one = if d.struct_members.is_empty() {
+                    slots_of(&d.ty)
+                } else {
+                    d.struct_members
+                        .iter()
+                        .map(|m| slots_of(&m.ty) * m.array.as_ref().map_or(1, |a| a.len.unwrap_or(1)))
+                        .sum::<u32>()
+                        .max(1)
+                };
                 IoDecl {
                     name: decl.name.clone(),
                     ty: d.ty.clone(),
                     array,
-                    slots: slots_of(&d.ty) * array.unwrap_or(1),
+                    slots: one * array.unwrap_or(1),
                     // Only the first declarator gets the layout.
                     location: d.location.filter(|_| d.declarators.len() == 1),
                     interpolation: interpolation.clone(),
@@ -326,31 +391,94 @@ pub fn slots_of(ty: &str) -> u32 {
     }
 }
 
-fn read_version(text: &str, all: &[Token]) -> Result<(Version, Range<usize>), Located> {
-    let Some(first) = all
+/// The most brackets open at once, and the most operators in one statement,
+/// that a stage may have. Compilers parse and lower expressions recursively, so
+/// an expression deeper than this could exhaust the stack and abort the whole
+/// process; hand-written shaders stay far below (the course's deepest
+/// statement has about 40 operators).
+pub const MAX_NESTING: usize = 128;
+pub const MAX_OPERATORS: usize = 1000;
+
+/// The first place a stage goes past [`MAX_NESTING`] or [`MAX_OPERATORS`].
+fn nesting_limit(text: &str, all: &[Token]) -> Option<Located> {
+    let mut depth = 0usize;
+    let mut operators = 0usize;
+    for t in all.iter().filter(|t| !t.is_trivia()) {
+        let piece = &text[t.span.clone()];
+        match piece {
+            "(" | "[" | "{" => {
+                depth += 1;
+                if depth > MAX_NESTING {
+                    let problem = AdaptProblem::TooDeep {
+                        what: format!("more than {MAX_NESTING} brackets open at once"),
+                    };
+                    return Some((problem, Some(t.span.clone())));
+                }
+            }
+            ")" | "]" | "}" => depth = depth.saturating_sub(1),
+            ";" => operators = 0,
+            _ if t.kind == TokenKind::Punct && piece != "," && piece != "." => {
+                operators += 1;
+                if operators > MAX_OPERATORS {
+                    let problem = AdaptProblem::TooDeep {
+                        what: format!("more than {MAX_OPERATORS} operators in one statement"),
+                    };
+                    return Some((problem, Some(t.span.clone())));
+                }
+            }
+            _ => {}
+        }
+    }
+    None
+}
+
+/// The GLSL versions a generic file may declare.
+const GENERIC_VERSIONS: [&str; 5] = ["110", "120", "130", "140", "150"];
+
+/// The version a stage asks for, the span of its number, and the number.
+fn read_version(
+    text: &str,
+    all: &[Token],
+    generic: bool,
+) -> Result<(Version, Range<usize>, u32), Located> {
+    let first = all
         .iter()
-        .find(|t| !t.is_trivia() || t.kind == TokenKind::Preprocessor)
-    else {
-        return Err((AdaptProblem::MissingVersion, None));
+        .find(|t| !t.is_trivia() || t.kind == TokenKind::Preprocessor);
+    let body = first.map(|f| text[f.span.clone()].trim_start_matches('#').trim_start());
+    let rest = match (first, body.and_then(|b| b.strip_prefix("version"))) {
+        (Some(f), Some(rest)) => (f, rest),
+        // GLSL 1.10 needs no `#version`; the course's shaders do.
+        _ if generic => return Ok((Version::Glsl150, 0..0, 110)),
+        (Some(f), None) => {
+            return Err((
+                AdaptProblem::MissingVersion,
+                Some(f.span.start..f.span.start + 1),
+            ))
+        }
+        (None, _) => return Err((AdaptProblem::MissingVersion, None)),
     };
+    let (first, rest) = rest;
     let line = &text[first.span.clone()];
-    let body = line.trim_start_matches('#').trim_start();
-    let Some(rest) = body.strip_prefix("version") else {
-        return Err((
-            AdaptProblem::MissingVersion,
-            Some(first.span.start..first.span.start + 1),
-        ));
-    };
     let words: Vec<&str> = rest.split_whitespace().collect();
     let rest_start = first.span.start + (line.len() - rest.len());
     let lead = rest.len() - rest.trim_start().len();
     let span = rest_start + lead..rest_start + rest.trim_end().len();
     match words.as_slice() {
-        ["150"] | ["150", "core"] => Ok((Version::Glsl150, span)),
-        ["450"] | ["450", "core"] => Ok((Version::Vulkan450, span)),
+        ["150"] | ["150", "core"] => Ok((Version::Glsl150, span, 150)),
+        ["450"] | ["450", "core"] => Ok((Version::Vulkan450, span, 450)),
+        ["150", "compatibility"] if generic => Ok((Version::Glsl150, span, 150)),
+        [n] if generic && GENERIC_VERSIONS.contains(n) => {
+            Ok((Version::Glsl150, span, n.parse().unwrap_or(110)))
+        }
         _ => Err((
-            AdaptProblem::WrongVersion {
-                found: rest.trim().to_string(),
+            if generic {
+                AdaptProblem::UnsupportedVersion {
+                    found: rest.trim().to_string(),
+                }
+            } else {
+                AdaptProblem::WrongVersion {
+                    found: rest.trim().to_string(),
+                }
             },
             Some(span),
         )),
@@ -622,8 +750,8 @@ mod tests {
     #[test]
     fn reads_the_version() {
         let v = |s: &str| {
-            read_version(s, &tokenize(s))
-                .map(|(v, _)| v)
+            read_version(s, &tokenize(s), false)
+                .map(|(v, _, _)| v)
                 .map_err(|e| e.0.to_string())
         };
         assert_eq!(v("#version 150\n"), Ok(Version::Glsl150));

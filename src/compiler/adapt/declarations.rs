@@ -182,6 +182,8 @@ pub struct GlobalDecl {
     pub interpolation: Option<String>,
     pub declarators: Vec<Declarator>,
     pub block: Option<InterfaceBlock>,
+    /// The members of a struct type declared in place (`in struct S {...} s;`).
+    pub struct_members: Vec<BlockMember>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -304,6 +306,28 @@ fn parse_item(t: &Tokens, first: usize, last: usize) -> Item {
         }
     }
     if t.s(i) == "struct" {
+        // `flat in struct S { ... } s;`: a varying of a struct type declared
+        // in place, which needs its location like any other.
+        let io = matches!(storage, Storage::In | Storage::Out | Storage::Varying);
+        if io && t.is_ident(i + 1) && t.s(i + 2) == "{" {
+            let close = t.matching(i + 2);
+            if t.is_ident(close + 1) && close < last {
+                return Item::Decl(GlobalDecl {
+                    first,
+                    last,
+                    storage,
+                    storage_tok,
+                    ty_tok: i + 1,
+                    ty: t.s(i + 1).to_string(),
+                    layout,
+                    location,
+                    interpolation,
+                    declarators: parse_declarators(t, close + 1, last),
+                    block: None,
+                    struct_members: parse_members(t, i + 3, close),
+                });
+            }
+        }
         return Item::Struct;
     }
     if !t.is_ident(i) {
@@ -333,6 +357,7 @@ fn parse_item(t: &Tokens, first: usize, last: usize) -> Item {
                 name_span: t.span(i),
                 members,
             }),
+            struct_members: Vec::new(),
         });
     }
     let ty_tok = i;
@@ -369,6 +394,7 @@ fn parse_item(t: &Tokens, first: usize, last: usize) -> Item {
         interpolation,
         declarators: parse_declarators(t, i, last),
         block: None,
+        struct_members: Vec::new(),
     })
 }
 

@@ -20,10 +20,12 @@
 mod assign;
 mod bindings;
 mod declarations;
+mod legacy;
 mod lex;
 mod naga_gaps;
 mod rewrite;
 mod source_map;
+mod spec_rules;
 #[cfg(test)]
 mod tests;
 
@@ -31,6 +33,7 @@ use std::collections::{BTreeMap, HashMap};
 use std::ops::Range;
 use std::path::Path;
 
+pub use legacy::close_version_gap;
 pub use source_map::SourceMap;
 
 use super::diagnostic::{Diagnostic, Label, Origin, Severity};
@@ -154,12 +157,24 @@ pub struct AdaptedPair {
 pub enum AdaptProblem {
     #[error("the file is not UTF-8 text (invalid byte at offset {offset})")]
     NotUtf8 { offset: usize },
+    #[error("`{ch}` is not a character GLSL allows outside comments: names are ASCII letters, digits and `_`")]
+    NonAscii { ch: char },
+    #[error("the expression is too deep to compile safely: {what}; split it into several statements")]
+    TooDeep { what: String },
+    #[error("uniform block array `{name}` has no size; a uniform block array must declare one (GLSL 1.50, section 4.3.7)")]
+    UnsizedBlockArray { name: String },
+    #[error("uniform block array `{name}` is indexed by `{index}`, which is not a constant expression (GLSL 1.50, section 4.3.7)")]
+    BlockArrayIndex { name: String, index: String },
+    #[error("layout qualifiers can only be declared at global scope (GLSL 1.50, section 4.3.8)")]
+    LayoutOutsideGlobalScope,
     #[error("unterminated block comment: `/*` without `*/`")]
     UnterminatedComment,
     #[error("missing `#version 150`: the first line of a course shader must be `#version 150`")]
     MissingVersion,
     #[error("`#version {found}`: GLSL 1.50 is expected (`#version 150` or `#version 150 core`)")]
     WrongVersion { found: String },
+    #[error("`#version {found}`: generic GLSL is read from 1.10 to 1.50 (`#version 110` to `#version 150`)")]
+    UnsupportedVersion { found: String },
     #[error("uniform `{name}` is an array; the framework interface takes single values only")]
     UniformArray { name: String },
     #[error("uniform block `{name}`: the framework takes loose uniforms (`uniform vec3 name;`), which it gathers into one block itself")]
@@ -192,6 +207,12 @@ pub enum AdaptProblem {
         expected: GlslType,
         found: String,
     },
+    #[error("vertex input `{name}` is at location {expected} in the framework, not {found}; write `layout(location = {expected})` or leave the layout out")]
+    VertexInputLocation {
+        name: String,
+        found: u32,
+        expected: u32,
+    },
     #[error("fragment input `{name}` is never written by the vertex shader (it declares no `out` named `{name}`)")]
     MissingVarying { name: String },
     #[error("varying `{name}` is `{vertex}` in the vertex shader but `{fragment}` in the fragment shader")]
@@ -212,6 +233,17 @@ pub enum AdaptProblem {
     FragmentOutputType { name: String, found: String },
     #[error("the fragment shader has no colour output: declare `out vec4 NAME;` (or `out vec3`)")]
     NoFragmentOutput,
+    #[error("uniform `{ty} {name}` is not a framework matrix{}; user parameters are scalars and vectors, and an unknown matrix would be 0 and draw nothing",
+        suggestion.as_ref().map(|s| format!(" (did you mean `{s}`?)")).unwrap_or_default())]
+    UnknownMatrixUniform {
+        name: String,
+        ty: GlslType,
+        suggestion: Option<String>,
+    },
+    #[error("user parameter `{name}` is one or two letters from the framework uniform `{framework}`; as written it is a user parameter, not `{framework}`")]
+    NearFrameworkName { name: String, framework: String },
+    #[error("sampler `{name}` is not the framework's `texNormalMap`; it is drawn as a 1x1 white texture")]
+    UnknownSampler { name: String },
     #[error("`{old}` is deprecated; use {new}")]
     Deprecated { old: String, new: String },
     #[error("user uniform `{name}` has no initialiser; it defaults to 0")]
@@ -221,16 +253,17 @@ pub enum AdaptProblem {
 impl AdaptProblem {
     fn severity(&self) -> Severity {
         match self {
-            AdaptProblem::Deprecated { .. } | AdaptProblem::NoInitialiser { .. } => {
-                Severity::Warning
-            }
+            AdaptProblem::Deprecated { .. }
+            | AdaptProblem::NoInitialiser { .. }
+            | AdaptProblem::NearFrameworkName { .. }
+            | AdaptProblem::UnknownSampler { .. } => Severity::Warning,
             _ => Severity::Error,
         }
     }
 
     fn origin(&self) -> Origin {
         match self {
-            AdaptProblem::NotUtf8 { .. } => Origin::Io,
+            AdaptProblem::NotUtf8 { .. } | AdaptProblem::NonAscii { .. } => Origin::Io,
             AdaptProblem::UniformTypeConflict { .. }
             | AdaptProblem::MissingVarying { .. }
             | AdaptProblem::VaryingTypeMismatch { .. }
@@ -341,6 +374,11 @@ fn located(input: &Input, errors: Vec<Located>) -> Vec<Diagnostic> {
         .collect()
 }
 
+/// (errors, warnings).
+fn split_severity(found: Vec<Diagnostic>) -> (Vec<Diagnostic>, Vec<Diagnostic>) {
+    found.into_iter().partition(Diagnostic::is_error)
+}
+
 /// What the pair-level assignment decided for one stage's rewrite.
 pub(crate) struct StagePlan {
     pub stage: Stage,
@@ -355,6 +393,29 @@ pub(crate) struct StagePlan {
     pub samplers: HashMap<String, SamplerKind>,
     /// Keyword renames shared by both stages: original -> adapted.
     pub keyword_renames: BTreeMap<String, String>,
+    /// The binding (in set 1) of each of the student's own uniform blocks
+    /// (generic files), by block name: the same in both stages.
+    pub block_bindings: BTreeMap<String, u32>,
+}
+
+/// Bindings for the student's own uniform blocks of these stages, by name.
+fn block_bindings(scans: &[&StageScan]) -> BTreeMap<String, u32> {
+    let mut names: Vec<&str> = scans
+        .iter()
+        .flat_map(|s| {
+            s.uniform_blocks.iter().filter_map(|&i| match s.items.get(i) {
+                Some(declarations::Item::Decl(d)) => d.block.as_ref().map(|b| b.name.as_str()),
+                _ => None,
+            })
+        })
+        .collect();
+    names.sort_unstable();
+    names.dedup();
+    names
+        .into_iter()
+        .zip(0u32..)
+        .map(|(n, k)| (n.to_string(), k))
+        .collect()
 }
 
 /// Adapts a vertex/fragment pair into one interface.
@@ -373,8 +434,8 @@ pub fn adapt_pair(
     let vin = Input::new(vertex, vtext);
     let fin = Input::new(fragment, ftext);
     let (vs, fs) = match (
-        bindings::scan(vtext, Stage::Vertex),
-        bindings::scan(ftext, Stage::Fragment),
+        bindings::scan(vtext, Stage::Vertex, opts.free_interface),
+        bindings::scan(ftext, Stage::Fragment, opts.free_interface),
     ) {
         (Ok(v), Ok(f)) => (v, f),
         (v, f) => {
@@ -393,7 +454,14 @@ pub fn adapt_pair(
     let stages = [(&vin, &vs, Stage::Vertex), (&fin, &fs, Stage::Fragment)];
     for (input, scan, stage) in stages {
         if !opts.free_interface && scan.version == Version::Glsl150 {
-            errors.extend(located(input, framework_checks(scan, stage)));
+            let (e, w) = split_severity(located(input, framework_checks(scan, stage)));
+            errors.extend(e);
+            // A name both stages declare is warned about once.
+            for w in w {
+                if !warnings.iter().any(|x: &Diagnostic| x.message == w.message) {
+                    warnings.push(w);
+                }
+            }
         }
     }
     let (uniforms, textures, members, samplers) =
@@ -524,6 +592,7 @@ pub fn adapt_pair(
         members: members.clone(),
         samplers: samplers.clone(),
         keyword_renames: keyword_renames.clone(),
+        block_bindings: block_bindings(&[&vs, &fs]),
     };
     let vplan = plan(Stage::Vertex, &vs, vin_locs, out_locs.clone());
     let fplan = plan(Stage::Fragment, &fs, out_locs, frag_outputs);
@@ -554,12 +623,14 @@ pub fn adapt_stage(
 ) -> Result<(AdaptedStage, StageInterface, Vec<Diagnostic>), Vec<Diagnostic>> {
     let text = decode(src)?;
     let input = Input::new(src, text);
-    let scan = bindings::scan(text, src.stage).map_err(|e| located(&input, e))?;
+    let scan = bindings::scan(text, src.stage, opts.free_interface).map_err(|e| located(&input, e))?;
     let mut errors = Vec::new();
-    if !opts.free_interface && scan.version == Version::Glsl150 {
-        errors.extend(located(&input, framework_checks(&scan, src.stage)));
-    }
     let mut warnings = Vec::new();
+    if !opts.free_interface && scan.version == Version::Glsl150 {
+        let (e, w) = split_severity(located(&input, framework_checks(&scan, src.stage)));
+        errors.extend(e);
+        warnings.extend(w);
+    }
     let stages = [(&input, &scan, src.stage)];
     let gathered = gather_uniforms(&stages, opts, &mut warnings);
     let (uniforms, textures, members, samplers) = match gathered {
@@ -627,6 +698,7 @@ pub fn adapt_stage(
         members,
         samplers,
         keyword_renames,
+        block_bindings: block_bindings(&[&scan]),
     };
     let (stage, warn) = rewrite::adapt(&scan, &plan);
     warnings.extend(located(&input, warn));

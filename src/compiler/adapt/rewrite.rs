@@ -6,10 +6,13 @@
 //! the [`AdaptedStage`] (text + source map + renames) and deprecation warnings.
 //! Refuses nothing: every check happened before; this only writes.
 
+mod generic;
+
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 
 use super::bindings::{sampler_kind, SamplerKind, StageScan, Version};
 use super::declarations::{GlobalDecl, Item, Storage};
+use super::legacy;
 use super::naga_gaps;
 use super::source_map::{apply, Edit};
 use super::{AdaptProblem, AdaptedStage, Located, StagePlan};
@@ -89,6 +92,10 @@ pub fn keyword_renames(scans: &[&StageScan]) -> BTreeMap<String, String> {
         if s.version != Version::Glsl150 {
             continue;
         }
+        for b in &s.legacy {
+            out.entry(b.name.to_string())
+                .or_insert_with(|| fresh_name(&legacy::adapted_name(b.name), &taken));
+        }
         for (i, t) in s.toks.toks.iter().enumerate() {
             let word = &s.text[t.span.clone()];
             let reserved = KEYWORDS_450.contains(&word)
@@ -118,11 +125,21 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
         return (stage, Vec::new());
     }
     let mut r = Rewrite::new(s, plan);
-    r.edits.push(Edit::replace(s.version_span.clone(), "450"));
+    if s.has_version {
+        r.edits.push(Edit::replace(s.version_span.clone(), "450"));
+    } else {
+        // A generic file without `#version` (GLSL 1.10): before everything.
+        r.early.push(Edit::insert(0, "#version 450\n"));
+    }
+    for (span, text) in &s.version_macros {
+        r.edits.push(Edit::replace(span.clone(), text.clone()));
+    }
     let frag_color = plan.stage == Stage::Fragment && s.outputs.is_empty() && uses_frag_color(s);
     let frag_color_name = frag_color.then(|| fresh_name("shadelab_FragColor", &s.idents));
     r.header(frag_color_name.as_deref());
     r.remove_uniform_declarations();
+    r.own_uniform_blocks();
+    r.frag_coord_conventions();
     r.explicit_locations();
     let local_samplers = r.split_sampler_parameters();
     r.rewrite_uses(&local_samplers, frag_color_name.as_deref());
@@ -146,6 +163,8 @@ struct Rewrite<'s, 'a> {
     warned: Vec<String>,
     /// (adapted, original) spellings, for messages about the adapted text.
     renames: Vec<(String, String)>,
+    /// GL's fragment-coordinate conventions, where the stage redeclares them.
+    frag_coord: generic::FragCoordConventions,
 }
 
 impl<'s, 'a> Rewrite<'s, 'a> {
@@ -157,6 +176,7 @@ impl<'s, 'a> Rewrite<'s, 'a> {
             early: Vec::new(),
             warnings: Vec::new(),
             warned: Vec::new(),
+            frag_coord: Default::default(),
             renames: plan
                 .keyword_renames
                 .iter()
@@ -191,6 +211,18 @@ impl<'s, 'a> Rewrite<'s, 'a> {
         if let Some(name) = frag_color_name {
             header.push_str(&format!(" layout(location = 0) out vec4 {name};"));
             self.renames.push((name.to_string(), "gl_FragColor".into()));
+        }
+        for b in &s.legacy {
+            if b.kind != legacy::Kind::VertexInput || self.plan.stage != Stage::Vertex {
+                continue;
+            }
+            let name = self.plan.keyword_renames.get(b.name).cloned();
+            let name = name.unwrap_or_else(|| legacy::adapted_name(b.name));
+            let location = self.plan.input_locations.get(b.name).copied().unwrap_or(0);
+            header.push_str(&format!(
+                " layout(location = {location}) in {} {name};",
+                b.ty.name()
+            ));
         }
         header.push_str(&gap.helpers);
         let header = header.trim_start().to_string();
@@ -228,6 +260,9 @@ impl<'s, 'a> Rewrite<'s, 'a> {
         let (s, plan, t) = (self.s, self.plan, &self.s.toks);
         for item in &s.items {
             let Item::Decl(d) = item else { continue };
+            if super::bindings::redeclares_builtin(d) {
+                continue;
+            }
             let is_input = match (d.storage, plan.stage) {
                 (Storage::In | Storage::Attribute, _) | (Storage::Varying, Stage::Fragment) => true,
                 (Storage::Out, _) | (Storage::Varying, Stage::Vertex) => false,
@@ -406,6 +441,8 @@ impl<'s, 'a> Rewrite<'s, 'a> {
             let taken = self.sampler_use(i, locals, calls.last())
                 || self.bool_member_use(i, &mut scopes)
                 || self.frag_color_use(i, frag_color_name)
+                || self.frag_coord_use(i)
+                || self.legacy_builtin_use(i)
                 || self.vertex_texture_use(i)
                 || self.legacy_function_use(i);
             if !taken {
@@ -509,6 +546,46 @@ impl<'s, 'a> Rewrite<'s, 'a> {
             }
             _ => false,
         }
+    }
+
+    /// A compatibility built-in: renamed (by `keyword_use`, after a
+    /// deprecation warning), and `ftransform()` written out.
+    fn legacy_builtin_use(&mut self, i: usize) -> bool {
+        let (s, t, word) = (self.s, &self.s.toks, self.s.toks.s(i));
+        if s.legacy.is_empty() || self.after_dot(i) {
+            return false;
+        }
+        let name = |n: &str| {
+            self.plan
+                .keyword_renames
+                .get(n)
+                .cloned()
+                .unwrap_or_else(|| legacy::adapted_name(n))
+        };
+        if word == legacy::FTRANSFORM && self.called(i) && t.s(i + 2) == ")" {
+            if s.functions.contains_key(word) {
+                return false;
+            }
+            let text = format!(
+                "({} * {})",
+                name("gl_ModelViewProjectionMatrix"),
+                name("gl_Vertex")
+            );
+            self.deprecated(word, "`ModelViewProjection * position` with declared names", t.span(i));
+            self.edits
+                .push(Edit::replace(t.span(i).start..t.span(i + 2).end, text));
+            return true;
+        }
+        if s.legacy.iter().any(|b| b.name == word) {
+            let new = match legacy::builtin(word).map(|b| b.kind) {
+                Some(legacy::Kind::VertexInput) => "a declared `in`",
+                _ => "a declared `uniform`",
+            };
+            self.deprecated(word, new, t.span(i));
+            self.keyword_use(i);
+            return true;
+        }
+        false
     }
 
     /// `texture(s, uv)` in a vertex shader samples level 0 (there are no

@@ -1,0 +1,219 @@
+//! The compatibility-profile built-ins of generic GLSL (piglit's tests, older
+//! tutorials): `gl_Vertex` and the other fixed-function vertex inputs, the
+//! fixed-function matrices, `ftransform()`, and what `__VERSION__` reads.
+//!
+//! In: a generic stage's [`StageScan`]. Out: the built-ins it uses, each turned
+//! into an ordinary input or user uniform under a name of the adapter's
+//! (`gl_Vertex` -> `in vec4 shadelab_Vertex`, `gl_ModelViewProjectionMatrix` ->
+//! a member of the uniform block), which the interface lists under the GL name,
+//! so a runner binds `gl_Vertex` and sets `gl_ModelViewProjectionMatrix` by the
+//! names the test uses. Refuses nothing; the framework mode never calls it (the
+//! course's interface has its own names).
+
+use std::ops::Range;
+
+use super::bindings::{IoDecl, StageScan, UniformDecl};
+use super::lex::{Token, TokenKind};
+use crate::compiler::Stage;
+use crate::interface::GlslType;
+
+/// Whether a built-in is a vertex input or a uniform.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    VertexInput,
+    Uniform,
+}
+
+/// One compatibility built-in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Builtin {
+    pub name: &'static str,
+    pub ty: GlslType,
+    pub kind: Kind,
+}
+
+const fn b(name: &'static str, ty: GlslType, kind: Kind) -> Builtin {
+    Builtin { name, ty, kind }
+}
+
+/// The built-ins the adapter provides. `gl_Color` is a vertex input only in
+/// the vertex stage (in the fragment stage it is the interpolated colour,
+/// which is not provided).
+pub const BUILTINS: [Builtin; 12] = [
+    b("gl_Vertex", GlslType::Vec4, Kind::VertexInput),
+    b("gl_Normal", GlslType::Vec3, Kind::VertexInput),
+    b("gl_Color", GlslType::Vec4, Kind::VertexInput),
+    b("gl_MultiTexCoord0", GlslType::Vec4, Kind::VertexInput),
+    b("gl_MultiTexCoord1", GlslType::Vec4, Kind::VertexInput),
+    b("gl_MultiTexCoord2", GlslType::Vec4, Kind::VertexInput),
+    b("gl_MultiTexCoord3", GlslType::Vec4, Kind::VertexInput),
+    b("gl_ModelViewProjectionMatrix", GlslType::Mat4, Kind::Uniform),
+    b("gl_ModelViewMatrix", GlslType::Mat4, Kind::Uniform),
+    b("gl_ProjectionMatrix", GlslType::Mat4, Kind::Uniform),
+    b("gl_NormalMatrix", GlslType::Mat3, Kind::Uniform),
+    b("gl_TextureMatrix0", GlslType::Mat4, Kind::Uniform),
+];
+
+/// `ftransform()`: the fixed-function transform of `gl_Vertex`.
+pub const FTRANSFORM: &str = "ftransform";
+
+pub fn builtin(name: &str) -> Option<&'static Builtin> {
+    BUILTINS.iter().find(|b| b.name == name)
+}
+
+/// The name the adapted text uses for a built-in (`gl_` names are reserved).
+pub fn adapted_name(name: &str) -> String {
+    format!("shadelab_{}", name.trim_start_matches("gl_"))
+}
+
+/// The built-ins `scan` uses, in table order, with the span of the first use;
+/// `ftransform()` uses `gl_Vertex` and `gl_ModelViewProjectionMatrix`.
+fn used(scan: &StageScan, stage: Stage) -> Vec<(&'static Builtin, Range<usize>)> {
+    let t = &scan.toks;
+    let mut out: Vec<(&'static Builtin, Range<usize>)> = Vec::new();
+    let mut add = |b: &'static Builtin, span: Range<usize>| {
+        if !out.iter().any(|(o, _)| o.name == b.name) {
+            out.push((b, span));
+        }
+    };
+    let user_ftransform = scan.functions.contains_key(FTRANSFORM);
+    for (i, tok) in t.toks.iter().enumerate() {
+        if tok.kind != TokenKind::Ident || (i > 0 && t.s(i - 1) == ".") {
+            continue;
+        }
+        let word = t.s(i);
+        if word == FTRANSFORM && !user_ftransform && stage == Stage::Vertex {
+            for name in ["gl_Vertex", "gl_ModelViewProjectionMatrix"] {
+                add(builtin(name).expect("in the table"), tok.span.clone());
+            }
+        } else if let Some(b) = builtin(word) {
+            if b.kind == Kind::Uniform || stage == Stage::Vertex {
+                add(b, tok.span.clone());
+            }
+        }
+    }
+    out.sort_by_key(|(b, _)| BUILTINS.iter().position(|x| x.name == b.name));
+    out
+}
+
+/// Adds the built-ins a generic stage uses to its inputs and uniforms, as if
+/// declared where first used; returns them for the rewrite's header.
+pub fn declare(scan: &mut StageScan, stage: Stage) -> Vec<&'static Builtin> {
+    let used = used(scan, stage);
+    for (b, span) in &used {
+        match b.kind {
+            Kind::VertexInput => scan.inputs.push(IoDecl {
+                name: b.name.to_string(),
+                ty: b.ty.name().to_string(),
+                array: None,
+                slots: 1,
+                location: None,
+                interpolation: "smooth".into(),
+                span: span.clone(),
+                members: Vec::new(),
+                is_block: false,
+            }),
+            Kind::Uniform => scan.uniforms.push(UniformDecl {
+                name: b.name.to_string(),
+                ty: b.ty,
+                default: None,
+                span: span.clone(),
+            }),
+        }
+    }
+    used.into_iter().map(|(b, _)| b).collect()
+}
+
+/// What `__VERSION__` reads, as edits on the stage's text: each read gives the
+/// declared number (not the adapted text's 450), and each question whether it
+/// is defined (`#ifdef __VERSION__`, `defined(__VERSION__)`) gives "yes":
+/// glslang 12 answers "no" there, though it is always defined.
+pub fn version_macro_edits(text: &str, all: &[Token], declared: u32) -> Vec<(Range<usize>, String)> {
+    let mut out = Vec::new();
+    for t in all {
+        let piece = &text[t.span.clone()];
+        match t.kind {
+            TokenKind::Ident if piece == MACRO => out.push((t.span.clone(), declared.to_string())),
+            TokenKind::Preprocessor => {
+                for (range, replacement) in directive_edits(piece, declared) {
+                    let start = t.span.start;
+                    out.push((start + range.start..start + range.end, replacement));
+                }
+            }
+            _ => {}
+        }
+    }
+    out
+}
+
+const MACRO: &str = "__VERSION__";
+
+/// The edits inside one preprocessor line, relative to its start.
+fn directive_edits(line: &str, declared: u32) -> Vec<(Range<usize>, String)> {
+    let word = |c: Option<char>| c.is_some_and(|c| c.is_ascii_alphanumeric() || c == '_');
+    let body = line.trim_start_matches('#').trim_start();
+    let body_at = line.len() - body.len();
+    for (directive, answer) in [("ifdef", "if 1"), ("ifndef", "if 0")] {
+        if let Some(rest) = body.strip_prefix(directive) {
+            if rest.trim() == MACRO {
+                return vec![(body_at..line.len(), answer.to_string())];
+            }
+        }
+    }
+    if body.starts_with("undef") || body.starts_with("define") {
+        return Vec::new();
+    }
+    let mut out = Vec::new();
+    for (k, _) in line.match_indices(MACRO) {
+        let end = k + MACRO.len();
+        if word(line[..k].chars().next_back()) || word(line[end..].chars().next()) {
+            continue;
+        }
+        // `defined __VERSION__` or `defined ( __VERSION__ )`: the whole question.
+        let before = line[..k].trim_end();
+        let (open, before) = match before.strip_suffix('(') {
+            Some(b) => (true, b.trim_end()),
+            None => (false, before),
+        };
+        if let Some(lead) = before.strip_suffix("defined") {
+            let close = if open {
+                line[end..].find(')').map(|c| end + c + 1)
+            } else {
+                Some(end)
+            };
+            if let Some(close) = close {
+                out.push((lead.len()..close, "1".to_string()));
+            }
+            continue;
+        }
+        out.push((k..end, declared.to_string()));
+    }
+    out
+}
+
+/// `bytes` with glslang's `__VERSION__` gap closed (see
+/// [`version_macro_edits`]), padded with spaces so that every other byte keeps
+/// its line and column: what glslang's check of the original reads.
+pub fn close_version_gap(bytes: &[u8]) -> Option<Vec<u8>> {
+    let text = std::str::from_utf8(bytes).ok()?;
+    if !text.contains(MACRO) {
+        return None;
+    }
+    let all = super::lex::tokenize(text);
+    let mut out = bytes.to_vec();
+    let mut changed = false;
+    for t in all.iter().filter(|t| t.kind == TokenKind::Preprocessor) {
+        let line = &text[t.span.clone()];
+        for (range, replacement) in directive_edits(line, 0) {
+            let len = range.end - range.start;
+            // Only the questions, not the reads: glslang reads the value right.
+            if replacement.len() > len || replacement.parse::<u32>() == Ok(0) {
+                continue;
+            }
+            let padded = format!("{replacement:len$}");
+            out[t.span.start + range.start..t.span.start + range.end].copy_from_slice(padded.as_bytes());
+            changed = true;
+        }
+    }
+    changed.then_some(out)
+}
