@@ -434,9 +434,10 @@ fn choose(
             }
             Some((CompilerKind::Glslang, g, Some(reason)))
         }
+        // glslang's message first: it is what GL's own compilers say.
         (None, None, None) => {
-            found.errors.extend(naga_failures(Severity::Error));
             found.errors.extend(glslang_errors());
+            found.errors.extend(naga_failures(Severity::Error));
             None
         }
     }

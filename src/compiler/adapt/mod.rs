@@ -19,10 +19,12 @@
 
 mod assign;
 mod bindings;
+mod constants;
 mod declarations;
 mod legacy;
 mod lex;
 mod naga_gaps;
+mod problem;
 mod rewrite;
 mod source_map;
 mod spec_rules;
@@ -34,9 +36,10 @@ use std::ops::Range;
 use std::path::Path;
 
 pub use legacy::close_version_gap;
+pub use problem::AdaptProblem;
 pub use source_map::SourceMap;
 
-use super::diagnostic::{Diagnostic, Label, Origin, Severity};
+use super::diagnostic::{Diagnostic, Label};
 use super::{
     FragmentOutput, InputBinding, ShaderSource, Stage, TextureBinding, UniformSource,
     VaryingBinding,
@@ -150,150 +153,6 @@ pub struct AdaptedPair {
     pub declared: DeclaredInterface,
     /// Deprecations, uniforms without initialiser, ...
     pub warnings: Vec<Diagnostic>,
-}
-
-/// Everything the adapter refuses or warns about.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum AdaptProblem {
-    #[error("the file is not UTF-8 text (invalid byte at offset {offset})")]
-    NotUtf8 { offset: usize },
-    #[error("`{ch}` is not a character GLSL allows outside comments: names are ASCII letters, digits and `_`")]
-    NonAscii { ch: char },
-    #[error("the expression is too deep to compile safely: {what}; split it into several statements")]
-    TooDeep { what: String },
-    #[error("uniform block array `{name}` has no size; a uniform block array must declare one (GLSL 1.50, section 4.3.7)")]
-    UnsizedBlockArray { name: String },
-    #[error("uniform block array `{name}` is indexed by `{index}`, which is not a constant expression (GLSL 1.50, section 4.3.7)")]
-    BlockArrayIndex { name: String, index: String },
-    #[error("layout qualifiers can only be declared at global scope (GLSL 1.50, section 4.3.8)")]
-    LayoutOutsideGlobalScope,
-    #[error("unterminated block comment: `/*` without `*/`")]
-    UnterminatedComment,
-    #[error("missing `#version 150`: the first line of a course shader must be `#version 150`")]
-    MissingVersion,
-    #[error("`#version {found}`: GLSL 1.50 is expected (`#version 150` or `#version 150 core`)")]
-    WrongVersion { found: String },
-    #[error("`#version {found}`: generic GLSL is read from 1.10 to 1.50 (`#version 110` to `#version 150`)")]
-    UnsupportedVersion { found: String },
-    #[error("uniform `{name}` is an array; the framework interface takes single values only")]
-    UniformArray { name: String },
-    #[error("uniform block `{name}`: the framework takes loose uniforms (`uniform vec3 name;`), which it gathers into one block itself")]
-    UniformBlock { name: String },
-    #[error(
-        "uniform `{name}` has type `{ty}`; uniforms are scalars, vectors, matrices or samplers"
-    )]
-    UniformType { name: String, ty: String },
-    #[error("the initialiser of uniform `{name}` is not a constant `{ty}` the adapter can evaluate (use literals, constructors such as `vec3(1.0, 0.5, 0.0)`, and + - * /)")]
-    UniformInitialiser { name: String, ty: GlslType },
-    #[error("framework uniform `{name}` must have type `{expected}`, not `{found}`")]
-    FrameworkUniformType {
-        name: String,
-        expected: GlslType,
-        found: String,
-    },
-    #[error("`{name}` is the scene's normal map and must be declared `uniform sampler2D {name};`")]
-    NormalMapType { name: String },
-    #[error("uniform `{name}` is declared `{vertex}` in the vertex shader and `{fragment}` in the fragment shader")]
-    UniformTypeConflict {
-        name: String,
-        vertex: String,
-        fragment: String,
-    },
-    #[error("unknown vertex input `{name}`")]
-    UnknownVertexInput { name: String },
-    #[error("vertex input `{name}` must have type `{expected}`, not `{found}`")]
-    VertexInputType {
-        name: String,
-        expected: GlslType,
-        found: String,
-    },
-    #[error("vertex input `{name}` is at location {expected} in the framework, not {found}; write `layout(location = {expected})` or leave the layout out")]
-    VertexInputLocation {
-        name: String,
-        found: u32,
-        expected: u32,
-    },
-    #[error("fragment input `{name}` is never written by the vertex shader (it declares no `out` named `{name}`)")]
-    MissingVarying { name: String },
-    #[error("varying `{name}` is `{vertex}` in the vertex shader but `{fragment}` in the fragment shader")]
-    VaryingTypeMismatch {
-        name: String,
-        vertex: String,
-        fragment: String,
-    },
-    #[error("varying `{name}` is `{vertex}` in the vertex shader but `{fragment}` in the fragment shader")]
-    InterpolationMismatch {
-        name: String,
-        vertex: String,
-        fragment: String,
-    },
-    #[error("the fragment shader declares {count} outputs; the framework takes one `out vec3` or `out vec4`")]
-    FragmentOutputCount { count: usize },
-    #[error("fragment output `{name}` has type `{found}`; it must be `vec3` or `vec4`")]
-    FragmentOutputType { name: String, found: String },
-    #[error("the fragment shader has no colour output: declare `out vec4 NAME;` (or `out vec3`)")]
-    NoFragmentOutput,
-    #[error("uniform `{ty} {name}` is not a framework matrix{}; user parameters are scalars and vectors, and an unknown matrix would be 0 and draw nothing",
-        suggestion.as_ref().map(|s| format!(" (did you mean `{s}`?)")).unwrap_or_default())]
-    UnknownMatrixUniform {
-        name: String,
-        ty: GlslType,
-        suggestion: Option<String>,
-    },
-    #[error("user parameter `{name}` is one or two letters from the framework uniform `{framework}`; as written it is a user parameter, not `{framework}`")]
-    NearFrameworkName { name: String, framework: String },
-    #[error("sampler `{name}` is not the framework's `texNormalMap`; it is drawn as a 1x1 white texture")]
-    UnknownSampler { name: String },
-    #[error("`{old}` is deprecated; use {new}")]
-    Deprecated { old: String, new: String },
-    #[error("user uniform `{name}` has no initialiser; it defaults to 0")]
-    NoInitialiser { name: String },
-}
-
-impl AdaptProblem {
-    fn severity(&self) -> Severity {
-        match self {
-            AdaptProblem::Deprecated { .. }
-            | AdaptProblem::NoInitialiser { .. }
-            | AdaptProblem::NearFrameworkName { .. }
-            | AdaptProblem::UnknownSampler { .. } => Severity::Warning,
-            _ => Severity::Error,
-        }
-    }
-
-    fn origin(&self) -> Origin {
-        match self {
-            AdaptProblem::NotUtf8 { .. } | AdaptProblem::NonAscii { .. } => Origin::Io,
-            AdaptProblem::UniformTypeConflict { .. }
-            | AdaptProblem::MissingVarying { .. }
-            | AdaptProblem::VaryingTypeMismatch { .. }
-            | AdaptProblem::InterpolationMismatch { .. } => Origin::Link,
-            _ => Origin::Adapter,
-        }
-    }
-
-    /// What to do about it, where the message alone does not say.
-    fn notes(&self) -> Vec<String> {
-        match self {
-            AdaptProblem::UnknownVertexInput { .. } | AdaptProblem::VertexInputType { .. } => {
-                let list = interface::VERTEX_INPUTS
-                    .iter()
-                    .map(|v| format!("in {} {}", v.ty, v.name))
-                    .collect::<Vec<_>>()
-                    .join(", ");
-                vec![format!("the vertex inputs are: {list}")]
-            }
-            AdaptProblem::FrameworkUniformType { .. } => {
-                let list = interface::FRAMEWORK_UNIFORMS
-                    .iter()
-                    .map(|u| format!("{} {}", u.ty, u.name))
-                    .collect::<Vec<_>>()
-                    .join(", ");
-                vec![format!("the framework uniforms are: {list}")]
-            }
-            _ => Vec::new(),
-        }
-    }
 }
 
 /// One source file, decoded, with what diagnostics need.
@@ -509,70 +368,7 @@ pub fn adapt_pair(
         push_varyings(&mut varyings, d, base, vs.version == Version::Glsl150);
     }
     varyings.sort_by_key(|v| v.location);
-    for f in &fs.inputs {
-        let Some(v) = vout_index.get(f.name.as_str()).map(|&k| &vouts[k]) else {
-            let mut d = diagnostic(
-                &fin,
-                &AdaptProblem::MissingVarying {
-                    name: f.name.clone(),
-                },
-                Some(f.span.clone()),
-            );
-            let at = vs
-                .functions
-                .get("main")
-                .and_then(|m| match vs.items.get(m[0]) {
-                    Some(declarations::Item::Function(func)) => Some(vs.toks.span(func.name_tok)),
-                    _ => None,
-                })
-                .unwrap_or(0..0);
-            d.labels.push(label(
-                &vertex.path,
-                at,
-                format!(
-                    "the vertex shader would have to declare `out {} {};`",
-                    f.ty, f.name
-                ),
-            ));
-            errors.push(d);
-            continue;
-        };
-        let vshape = shape(v);
-        let fshape = shape(f);
-        if vshape != fshape {
-            let mut d = diagnostic(
-                &fin,
-                &AdaptProblem::VaryingTypeMismatch {
-                    name: f.name.clone(),
-                    vertex: vshape,
-                    fragment: fshape,
-                },
-                Some(f.span.clone()),
-            );
-            d.labels.push(label(
-                &vertex.path,
-                v.span.clone(),
-                "declared here in the vertex shader",
-            ));
-            errors.push(d);
-        } else if v.interpolation != f.interpolation {
-            let mut d = diagnostic(
-                &fin,
-                &AdaptProblem::InterpolationMismatch {
-                    name: f.name.clone(),
-                    vertex: v.interpolation.clone(),
-                    fragment: f.interpolation.clone(),
-                },
-                Some(f.span.clone()),
-            );
-            d.labels.push(label(
-                &vertex.path,
-                v.span.clone(),
-                "declared here in the vertex shader",
-            ));
-            errors.push(d);
-        }
-    }
+    errors.extend(link_varyings((&vin, &vs), (&fin, &fs), &vout_index));
     let (frag_outputs, fragment_output) = fragment_outputs(&fs);
     if !errors.is_empty() {
         return Err(errors);
@@ -612,6 +408,82 @@ pub fn adapt_pair(
         },
         warnings,
     })
+}
+
+/// The link between the stages: every fragment input is a vertex output of
+/// the same shape and interpolation. `vout_index`: the vertex outputs by name.
+fn link_varyings(
+    (vin, vs): (&Input, &StageScan),
+    (fin, fs): (&Input, &StageScan),
+    vout_index: &HashMap<&str, usize>,
+) -> Vec<Diagnostic> {
+    let mut errors = Vec::new();
+    let vouts = &vs.outputs;
+    for f in &fs.inputs {
+        let Some(v) = vout_index.get(f.name.as_str()).map(|&k| &vouts[k]) else {
+            let mut d = diagnostic(
+                &fin,
+                &AdaptProblem::MissingVarying {
+                    name: f.name.clone(),
+                },
+                Some(f.span.clone()),
+            );
+            let at = vs
+                .functions
+                .get("main")
+                .and_then(|m| match vs.items.get(m[0]) {
+                    Some(declarations::Item::Function(func)) => Some(vs.toks.span(func.name_tok)),
+                    _ => None,
+                })
+                .unwrap_or(0..0);
+            d.labels.push(label(
+                &vin.src.path,
+                at,
+                format!(
+                    "the vertex shader would have to declare `out {} {};`",
+                    f.ty, f.name
+                ),
+            ));
+            errors.push(d);
+            continue;
+        };
+        let vshape = shape(v);
+        let fshape = shape(f);
+        if vshape != fshape {
+            let mut d = diagnostic(
+                &fin,
+                &AdaptProblem::VaryingTypeMismatch {
+                    name: f.name.clone(),
+                    vertex: vshape,
+                    fragment: fshape,
+                },
+                Some(f.span.clone()),
+            );
+            d.labels.push(label(
+                &vin.src.path,
+                v.span.clone(),
+                "declared here in the vertex shader",
+            ));
+            errors.push(d);
+        } else if v.interpolation != f.interpolation {
+            let mut d = diagnostic(
+                &fin,
+                &AdaptProblem::InterpolationMismatch {
+                    name: f.name.clone(),
+                    vertex: v.interpolation.clone(),
+                    fragment: f.interpolation.clone(),
+                },
+                Some(f.span.clone()),
+            );
+            d.labels.push(label(
+                &vin.src.path,
+                v.span.clone(),
+                "declared here in the vertex shader",
+            ));
+            errors.push(d);
+        }
+    }
+    errors
 }
 
 /// One stage alone (`check` of a single file, `--free-interface` files).

@@ -7,11 +7,13 @@
 //! Refuses nothing: every check happened before; this only writes.
 
 mod generic;
+mod legacy_uses;
+mod matrix_varyings;
 
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 
 use super::bindings::{sampler_kind, SamplerKind, StageScan, Version};
-use super::declarations::{GlobalDecl, Item, Storage};
+use super::declarations::{Item, Storage};
 use super::legacy;
 use super::naga_gaps;
 use super::source_map::{apply, Edit};
@@ -303,7 +305,7 @@ impl<'s, 'a> Rewrite<'s, 'a> {
             if let (true, [decl]) = (varying, d.declarators.as_slice()) {
                 if let Some(columns) = matrix_columns(&d.ty).filter(|_| decl.array.is_none()) {
                     let name = plan.keyword_renames.get(&decl.name).unwrap_or(&decl.name);
-                    split_matrix_varying(
+                    matrix_varyings::split_matrix_varying(
                         s,
                         plan,
                         d,
@@ -548,95 +550,6 @@ impl<'s, 'a> Rewrite<'s, 'a> {
         }
     }
 
-    /// A compatibility built-in: renamed (by `keyword_use`, after a
-    /// deprecation warning), and `ftransform()` written out.
-    fn legacy_builtin_use(&mut self, i: usize) -> bool {
-        let (s, t, word) = (self.s, &self.s.toks, self.s.toks.s(i));
-        if s.legacy.is_empty() || self.after_dot(i) {
-            return false;
-        }
-        let name = |n: &str| {
-            self.plan
-                .keyword_renames
-                .get(n)
-                .cloned()
-                .unwrap_or_else(|| legacy::adapted_name(n))
-        };
-        if word == legacy::FTRANSFORM && self.called(i) && t.s(i + 2) == ")" {
-            if s.functions.contains_key(word) {
-                return false;
-            }
-            let text = format!(
-                "({} * {})",
-                name("gl_ModelViewProjectionMatrix"),
-                name("gl_Vertex")
-            );
-            self.deprecated(word, "`ModelViewProjection * position` with declared names", t.span(i));
-            self.edits
-                .push(Edit::replace(t.span(i).start..t.span(i + 2).end, text));
-            return true;
-        }
-        if s.legacy.iter().any(|b| b.name == word) {
-            let new = match legacy::builtin(word).map(|b| b.kind) {
-                Some(legacy::Kind::VertexInput) => "a declared `in`",
-                _ => "a declared `uniform`",
-            };
-            self.deprecated(word, new, t.span(i));
-            self.keyword_use(i);
-            return true;
-        }
-        false
-    }
-
-    /// `texture(s, uv)` in a vertex shader samples level 0 (there are no
-    /// derivatives); naga refuses the implicit form there, so say it.
-    fn vertex_texture_use(&mut self, i: usize) -> bool {
-        let (s, t, word) = (self.s, &self.s.toks, self.s.toks.s(i));
-        if !self.called(i) || self.plan.stage != Stage::Vertex || s.functions.contains_key(word) {
-            return false;
-        }
-        let legacy = LEGACY_TEXTURE_FUNCTIONS
-            .iter()
-            .find(|(old, new)| *old == word && *new == "texture");
-        if word != "texture" && legacy.is_none() {
-            return false;
-        }
-        let close = t.matching(i + 1);
-        let mut args = 0;
-        let mut k = i + 2;
-        while k < close {
-            k = t.find_at_depth0(k, close, |w| w == ",") + 1;
-            args += 1;
-        }
-        if args != 2 {
-            return false;
-        }
-        if legacy.is_some() {
-            self.deprecated(word, "`texture`", t.span(i));
-        }
-        self.edits.push(Edit::replace(t.span(i), "textureLod"));
-        self.edits.push(Edit::insert(t.span(close).start, ", 0.0"));
-        true
-    }
-
-    /// `texture2D(...)` and the other legacy texture functions by their 1.50
-    /// names, unless the student defined a function of that name.
-    fn legacy_function_use(&mut self, i: usize) -> bool {
-        let (s, t, word) = (self.s, &self.s.toks, self.s.toks.s(i));
-        if !self.called(i) || s.functions.contains_key(word) {
-            return false;
-        }
-        let Some((_, new)) = LEGACY_TEXTURE_FUNCTIONS
-            .iter()
-            .find(|(old, _)| *old == word)
-        else {
-            return false;
-        };
-        self.deprecated(word, &format!("`{new}`"), t.span(i));
-        self.edits.push(Edit::replace(t.span(i), *new));
-        true
-    }
-
     /// An identifier Vulkan GLSL 450 reserves, renamed (a 450 type name only
     /// where it is not called).
     fn keyword_use(&mut self, i: usize) {
@@ -673,65 +586,6 @@ pub fn matrix_columns(ty: &str) -> Option<usize> {
         "mat4" => Some(4),
         _ => None,
     }
-}
-
-/// A matrix varying travels as its columns: naga cannot pass matrices between
-/// stages. `out mat3 m;` becomes a private `mat3 m;` plus one `vec3` output per
-/// column at consecutive locations (the locations the matrix would take), copied
-/// from `m` wherever `main` ends; a fragment stage assembles `m` from the columns
-/// at the start of `main`.
-#[allow(clippy::too_many_arguments)]
-fn split_matrix_varying(
-    s: &StageScan,
-    plan: &StagePlan,
-    d: &GlobalDecl,
-    name: &str,
-    columns: usize,
-    location: u32,
-    qualifiers: &str,
-    edits: &mut Vec<Edit>,
-    early: &mut Vec<Edit>,
-) {
-    let t = &s.toks;
-    let cols: Vec<String> = (0..columns)
-        .map(|k| fresh_name(&format!("{name}_c{k}"), &s.idents))
-        .collect();
-    let mut text = format!("{} {name};", d.ty);
-    for (k, col) in cols.iter().enumerate() {
-        text.push_str(&format!(
-            " layout(location = {}) {qualifiers} vec{columns} {col};",
-            location + k as u32
-        ));
-    }
-    edits.push(Edit::replace(t.range(d.first, d.last), text));
-    let Some((open, close)) = s.functions.get("main").and_then(|m| {
-        m.iter().find_map(|&fi| match s.items.get(fi) {
-            Some(Item::Function(f)) => f.body,
-            _ => None,
-        })
-    }) else {
-        return;
-    };
-    if plan.stage == Stage::Fragment {
-        early.push(Edit::insert(
-            t.span(open).end,
-            format!(" {name} = {}({});", d.ty, cols.join(", ")),
-        ));
-        return;
-    }
-    let copies: String = cols
-        .iter()
-        .enumerate()
-        .map(|(k, col)| format!(" {col} = {name}[{k}];"))
-        .collect();
-    for i in open + 1..close {
-        if t.s(i) == "return" {
-            let end = t.find_at_depth0(i, close, |w| w == ";");
-            edits.push(Edit::insert(t.span(i).start, format!("{{{copies} ")));
-            edits.push(Edit::insert(t.span(end).end, " }"));
-        }
-    }
-    edits.push(Edit::insert(t.span(close).start, format!("{copies} ")));
 }
 
 /// Whether token `i` is the name in a local declaration (`vec3 name = ...`), so

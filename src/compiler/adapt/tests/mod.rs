@@ -2,7 +2,7 @@
 //! naga (parse + validate + SPIR-V out) and glslangValidator -V.
 
 use super::*;
-use crate::compiler::diagnostic::Severity;
+use crate::compiler::diagnostic::{Origin, Severity};
 use std::path::PathBuf;
 
 fn source(stage: Stage, text: &str) -> ShaderSource {

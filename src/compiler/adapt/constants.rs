@@ -1,0 +1,275 @@
+//! Constant initialisers of loose uniforms (`uniform vec3 k = vec3(0.5) * 2.0;`),
+//! evaluated to the value the runner uploads as the parameter's default.
+//!
+//! In: the tokens of one initialiser and the uniform's type. Out: its scalar
+//! components in column-major order. Refuses (returns `None`): anything but
+//! literals, constructors, unary and binary `+ - * /`, and a value whose
+//! shape does not fit the type.
+
+use super::declarations::Tokens;
+use crate::interface::GlslType;
+
+/// A constant value: components and whether they are integers.
+#[derive(Debug, Clone)]
+struct Value {
+    comps: Vec<f64>,
+    int: bool,
+}
+
+/// Evaluates a constant initialiser (literals, constructors, unary and binary
+/// `+ - * /` componentwise) to the components of `ty`, or `None`.
+pub fn evaluate(t: &Tokens, a: usize, b: usize, ty: GlslType) -> Option<Vec<f64>> {
+    let mut p = ConstParser {
+        t,
+        i: a,
+        end: b + 1,
+    };
+    let v = p.expr(0)?;
+    if p.i != p.end {
+        return None;
+    }
+    if v.comps.len() != ty.components() {
+        return None;
+    }
+    Some(v.comps)
+}
+
+struct ConstParser<'t, 'a> {
+    t: &'t Tokens<'a>,
+    i: usize,
+    end: usize,
+}
+
+impl ConstParser<'_, '_> {
+    fn peek(&self) -> &str {
+        if self.i < self.end {
+            self.t.s(self.i)
+        } else {
+            ""
+        }
+    }
+
+    fn expr(&mut self, depth: usize) -> Option<Value> {
+        // Deeply nested input is refused rather than overflowing the stack.
+        if depth > 64 {
+            return None;
+        }
+        let mut v = self.term(depth)?;
+        while matches!(self.peek(), "+" | "-") {
+            let op = self.peek().to_string();
+            self.i += 1;
+            let r = self.term(depth)?;
+            v = combine(v, r, |a, b| if op == "+" { a + b } else { a - b }, false)?;
+        }
+        Some(v)
+    }
+
+    fn term(&mut self, depth: usize) -> Option<Value> {
+        let mut v = self.unary(depth)?;
+        while matches!(self.peek(), "*" | "/") {
+            let op = self.peek().to_string();
+            self.i += 1;
+            let r = self.unary(depth)?;
+            if op == "/" {
+                v = combine(v, r, |a, b| a / b, true)?;
+            } else {
+                v = combine(v, r, |a, b| a * b, false)?;
+            }
+        }
+        Some(v)
+    }
+
+    fn unary(&mut self, depth: usize) -> Option<Value> {
+        if depth > 64 {
+            return None;
+        }
+        match self.peek() {
+            "-" => {
+                self.i += 1;
+                let mut v = self.unary(depth + 1)?;
+                v.comps.iter_mut().for_each(|c| *c = -*c);
+                Some(v)
+            }
+            "+" => {
+                self.i += 1;
+                self.unary(depth + 1)
+            }
+            _ => self.primary(depth),
+        }
+    }
+
+    fn primary(&mut self, depth: usize) -> Option<Value> {
+        let tok = self.peek().to_string();
+        self.i += 1;
+        if tok == "(" {
+            let v = self.expr(depth + 1)?;
+            (self.peek() == ")").then_some(())?;
+            self.i += 1;
+            return Some(v);
+        }
+        if tok == "true" || tok == "false" {
+            return Some(Value {
+                comps: vec![if tok == "true" { 1.0 } else { 0.0 }],
+                int: true,
+            });
+        }
+        if tok.starts_with(|c: char| c.is_ascii_digit() || c == '.') {
+            return parse_number(&tok);
+        }
+        let ty = match tok.as_str() {
+            "float" => GlslType::Float,
+            "int" => GlslType::Int,
+            "uint" => GlslType::UInt,
+            "bool" => GlslType::Bool,
+            other => GlslType::from_name(other)?,
+        };
+        (self.peek() == "(").then_some(())?;
+        self.i += 1;
+        let mut args = Vec::new();
+        loop {
+            args.push(self.expr(depth + 1)?);
+            match self.peek() {
+                "," => self.i += 1,
+                ")" => {
+                    self.i += 1;
+                    break;
+                }
+                _ => return None,
+            }
+        }
+        construct(ty, &args)
+    }
+}
+
+fn parse_number(tok: &str) -> Option<Value> {
+    let lower = tok.to_ascii_lowercase();
+    if let Some(hex) = lower.strip_prefix("0x") {
+        let digits = hex.trim_end_matches('u');
+        return Some(Value {
+            comps: vec![u64::from_str_radix(digits, 16).ok()? as f64],
+            int: true,
+        });
+    }
+    let is_float = lower.contains(['.', 'e']) || lower.ends_with('f');
+    let digits = lower.trim_end_matches(['u', 'f', 'l']);
+    let v: f64 = digits.parse().ok()?;
+    Some(Value {
+        comps: vec![v],
+        int: !is_float,
+    })
+}
+
+fn combine(a: Value, b: Value, f: impl Fn(f64, f64) -> f64, divide: bool) -> Option<Value> {
+    let int = a.int && b.int;
+    let n = match (a.comps.len(), b.comps.len()) {
+        (x, y) if x == y => x,
+        (1, y) => y,
+        (x, 1) => x,
+        _ => return None,
+    };
+    // Matrix products are not componentwise; only vectors and scalars here.
+    if n > 4 {
+        return None;
+    }
+    let get = |v: &Value, i: usize| {
+        if v.comps.len() == 1 {
+            v.comps[0]
+        } else {
+            v.comps[i]
+        }
+    };
+    let mut comps = Vec::with_capacity(n);
+    for i in 0..n {
+        let (x, y) = (get(&a, i), get(&b, i));
+        if divide && int && y == 0.0 {
+            return None;
+        }
+        let r = f(x, y);
+        comps.push(if divide && int { r.trunc() } else { r });
+    }
+    Some(Value { comps, int })
+}
+
+fn construct(ty: GlslType, args: &[Value]) -> Option<Value> {
+    let n = ty.components();
+    let flat: Vec<f64> = args.iter().flat_map(|a| a.comps.iter().copied()).collect();
+    let mut comps = if args.len() == 1 && args[0].comps.len() == 1 {
+        let x = args[0].comps[0];
+        if ty.columns() > 1 {
+            // A scalar makes a diagonal matrix.
+            let c = ty.columns();
+            (0..n)
+                .map(|i| if i / c == i % c { x } else { 0.0 })
+                .collect()
+        } else {
+            vec![x; n]
+        }
+    } else if flat.len() >= n && (ty.columns() == 1 || flat.len() == n) {
+        flat[..n].to_vec()
+    } else {
+        return None;
+    };
+    let int = match ty.scalar_kind() {
+        crate::interface::ScalarKind::Float => false,
+        crate::interface::ScalarKind::Bool => {
+            comps
+                .iter_mut()
+                .for_each(|c| *c = if *c != 0.0 { 1.0 } else { 0.0 });
+            true
+        }
+        _ => {
+            comps.iter_mut().for_each(|c| *c = c.trunc());
+            true
+        }
+    };
+    Some(Value { comps, int })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::compiler::adapt::lex::tokenize;
+
+    fn eval(src: &str, ty: GlslType) -> Option<Vec<f64>> {
+        let all = tokenize(src);
+        let t = Tokens::new(src, &all);
+        evaluate(&t, 0, t.toks.len() - 1, ty)
+    }
+
+    #[test]
+    fn evaluates_constant_initialisers() {
+        assert_eq!(eval("32.0", GlslType::Float), Some(vec![32.0]));
+        assert_eq!(eval("-1", GlslType::Float), Some(vec![-1.0]));
+        assert_eq!(
+            eval("vec3(1, 0.5, -2.0)", GlslType::Vec3),
+            Some(vec![1.0, 0.5, -2.0])
+        );
+        assert_eq!(eval("vec3(0.25)", GlslType::Vec3), Some(vec![0.25; 3]));
+        assert_eq!(
+            eval("vec4(vec2(1.0, 2.0), 3.0, 4.0)", GlslType::Vec4),
+            Some(vec![1.0, 2.0, 3.0, 4.0])
+        );
+        assert_eq!(
+            eval("1.0 / 4.0 + 2.0 * 3.0", GlslType::Float),
+            Some(vec![6.25])
+        );
+        assert_eq!(eval("7 / 2", GlslType::Int), Some(vec![3.0]));
+        assert_eq!(eval("true", GlslType::Bool), Some(vec![1.0]));
+        assert_eq!(
+            eval("mat2(2.0)", GlslType::Mat2),
+            Some(vec![2.0, 0.0, 0.0, 2.0])
+        );
+        assert_eq!(eval("1.5e1f", GlslType::Float), Some(vec![15.0]));
+    }
+
+    #[test]
+    fn refuses_what_it_cannot_evaluate() {
+        assert_eq!(eval("sin(1.0)", GlslType::Float), None);
+        assert_eq!(eval("vec3(1.0, 2.0)", GlslType::Vec3), None);
+        assert_eq!(eval("other", GlslType::Float), None);
+        assert_eq!(eval("1.0 1.0", GlslType::Float), None);
+        assert_eq!(eval("vec3(1.0)", GlslType::Float), None);
+        assert_eq!(eval("1 / 0", GlslType::Int), None);
+    }
+
+}

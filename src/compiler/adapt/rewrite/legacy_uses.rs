@@ -1,0 +1,101 @@
+//! The uses of legacy forms, each rewritten to what Vulkan GLSL 450 takes: the
+//! compatibility built-ins of generic files and `ftransform()`, the legacy
+//! texture functions (`texture2D` ...), and implicit-LOD sampling in a vertex
+//! shader; each with a deprecation warning the first time it is seen.
+//!
+//! In: one identifier use of the stage being rewritten. Out: its edits, and
+//! whether the use was taken. Refuses nothing.
+
+use super::{legacy, Edit, Rewrite, Stage, LEGACY_TEXTURE_FUNCTIONS};
+
+impl Rewrite<'_, '_> {
+    /// A compatibility built-in: renamed (by `keyword_use`, after a
+    /// deprecation warning), and `ftransform()` written out.
+    pub(super) fn legacy_builtin_use(&mut self, i: usize) -> bool {
+        let (s, t, word) = (self.s, &self.s.toks, self.s.toks.s(i));
+        if s.legacy.is_empty() || self.after_dot(i) {
+            return false;
+        }
+        let name = |n: &str| {
+            self.plan
+                .keyword_renames
+                .get(n)
+                .cloned()
+                .unwrap_or_else(|| legacy::adapted_name(n))
+        };
+        if word == legacy::FTRANSFORM && self.called(i) && t.s(i + 2) == ")" {
+            if s.functions.contains_key(word) {
+                return false;
+            }
+            let text = format!(
+                "({} * {})",
+                name("gl_ModelViewProjectionMatrix"),
+                name("gl_Vertex")
+            );
+            self.deprecated(word, "`ModelViewProjection * position` with declared names", t.span(i));
+            self.edits
+                .push(Edit::replace(t.span(i).start..t.span(i + 2).end, text));
+            return true;
+        }
+        if s.legacy.iter().any(|b| b.name == word) {
+            let new = match legacy::builtin(word).map(|b| b.kind) {
+                Some(legacy::Kind::VertexInput) => "a declared `in`",
+                _ => "a declared `uniform`",
+            };
+            self.deprecated(word, new, t.span(i));
+            self.keyword_use(i);
+            return true;
+        }
+        false
+    }
+
+    /// `texture(s, uv)` in a vertex shader samples level 0 (there are no
+    /// derivatives); naga refuses the implicit form there, so say it.
+    pub(super) fn vertex_texture_use(&mut self, i: usize) -> bool {
+        let (s, t, word) = (self.s, &self.s.toks, self.s.toks.s(i));
+        if !self.called(i) || self.plan.stage != Stage::Vertex || s.functions.contains_key(word) {
+            return false;
+        }
+        let legacy = LEGACY_TEXTURE_FUNCTIONS
+            .iter()
+            .find(|(old, new)| *old == word && *new == "texture");
+        if word != "texture" && legacy.is_none() {
+            return false;
+        }
+        let close = t.matching(i + 1);
+        let mut args = 0;
+        let mut k = i + 2;
+        while k < close {
+            k = t.find_at_depth0(k, close, |w| w == ",") + 1;
+            args += 1;
+        }
+        if args != 2 {
+            return false;
+        }
+        if legacy.is_some() {
+            self.deprecated(word, "`texture`", t.span(i));
+        }
+        self.edits.push(Edit::replace(t.span(i), "textureLod"));
+        self.edits.push(Edit::insert(t.span(close).start, ", 0.0"));
+        true
+    }
+
+    /// `texture2D(...)` and the other legacy texture functions by their 1.50
+    /// names, unless the student defined a function of that name.
+    pub(super) fn legacy_function_use(&mut self, i: usize) -> bool {
+        let (s, t, word) = (self.s, &self.s.toks, self.s.toks.s(i));
+        if !self.called(i) || s.functions.contains_key(word) {
+            return false;
+        }
+        let Some((_, new)) = LEGACY_TEXTURE_FUNCTIONS
+            .iter()
+            .find(|(old, _)| *old == word)
+        else {
+            return false;
+        };
+        self.deprecated(word, &format!("`{new}`"), t.span(i));
+        self.edits.push(Edit::replace(t.span(i), *new));
+        true
+    }
+
+}
