@@ -13,8 +13,9 @@ fn default_scenes(c: &mut Criterion) {
         .sample_size(10)
         .warm_up_time(Duration::from_millis(500))
         .measurement_time(Duration::from_secs(3));
-    for (name, path) in Scene::available(&dir).expect("scenes folder") {
-        let mut scene = Scene::load(&path).expect("default scene");
+    for entry in Scene::available(&dir).expect("scenes folder") {
+        let name = entry.name.clone();
+        let mut scene = entry.load().expect("default scene");
         scene.size = (512, 512);
         let refscene = ReferenceScene::from_scene(&scene).expect("reference scene");
         group.bench_function(&name, |b| {

@@ -197,7 +197,17 @@ impl Classify for crate::tradeoffs::TradeoffsError {
             E::Render(e) => e.class(),
             E::Output(e) => e.class(),
             E::Variant { .. } | E::Write { .. } => ErrorClass::Input,
-            E::NoDraws | E::Size { .. } => ErrorClass::Usage,
+            E::NoDraws | E::Size { .. } | E::Grid(_) | E::Resolution(_) => ErrorClass::Usage,
+        }
+    }
+}
+
+impl Classify for crate::init::InitError {
+    fn class(&self) -> ErrorClass {
+        use crate::init::InitError as E;
+        match self {
+            E::NotAFolder(_) => ErrorClass::Usage,
+            E::Output(e) => e.class(),
         }
     }
 }

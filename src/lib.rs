@@ -13,22 +13,27 @@
 //! and built-in meshes), `normal_map`, `picture` and `scene` (what one picture
 //! needs), `reference` (the f64 simulation every GPU render can be measured
 //! against) with `scene_accuracy` (a render measured against it) and `tradeoffs`
-//! (what accuracy costs in GPU time); `output` (every file written), `error`
+//! (what accuracy costs in GPU time); `bundled` (the files built into the
+//! binary), `init` (a student's starting folder), `packages` (the Debian
+//! packages shadelab needs); `output` (every file written), `error`
 //! (the class of every error), `limits` and `suggest` (one rule each for every
 //! command).
 #![warn(unsafe_op_in_unsafe_fn)]
 
+pub mod bundled;
 pub mod camera;
 pub mod compare;
 pub mod compiler;
 pub mod error;
 pub mod framework_values;
 pub mod gpu;
+pub mod init;
 pub mod interface;
 pub mod limits;
 pub mod model;
 pub mod normal_map;
 pub mod output;
+pub mod packages;
 pub mod picture;
 pub mod reference;
 pub mod render;

@@ -346,9 +346,52 @@ pub fn save_bytes(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
     write_replacing(path, |w| w.write_all(bytes).map_err(|e| e.to_string()))
 }
 
+/// Writes `path` whole, only when nothing is there (`init`'s files): the
+/// finished temporary file is linked to the name exclusively, as
+/// [`write_new`] takes a picked name, so a file that exists, or appears
+/// meanwhile, is never replaced. Returns whether it was written.
+pub fn save_if_absent(path: &Path, bytes: &[u8]) -> Result<bool, OutputError> {
+    if path.symlink_metadata().is_ok() {
+        return Ok(false);
+    }
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "output".into());
+    let mut staged = stage(path.parent().unwrap_or(Path::new(".")), &name)?;
+    staged.write_all(bytes).map_err(|source| OutputError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    match finish(staged, path)?.persist_noclobber(path) {
+        Ok(_) => Ok(true),
+        Err(e) if e.error.kind() == std::io::ErrorKind::AlreadyExists => Ok(false),
+        Err(e) => Err(OutputError::Io {
+            path: path.to_path_buf(),
+            source: e.error,
+        }),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn save_if_absent_leaves_what_is_there() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("a.txt");
+        assert!(save_if_absent(&path, b"new").unwrap());
+        assert!(!save_if_absent(&path, b"other").unwrap());
+        assert_eq!(std::fs::read(&path).unwrap(), b"new");
+        std::fs::create_dir(dir.path().join("d")).unwrap();
+        assert!(!save_if_absent(&dir.path().join("d"), b"x").unwrap());
+        assert_eq!(
+            std::fs::read_dir(dir.path()).unwrap().count(),
+            2,
+            "no temporary file is left"
+        );
+    }
 
     fn pixel() -> Vec<u8> {
         vec![10, 20, 30]

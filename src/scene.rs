@@ -46,7 +46,7 @@ pub enum SceneError {
         dir: PathBuf,
         source: std::io::Error,
     },
-    #[error("no scene named `{name}` in {}{}", dir.display(), not_found_hint(available, suggestion))]
+    #[error("no scene named `{name}` in {} or built in{}", dir.display(), not_found_hint(available, suggestion))]
     NotFound {
         name: String,
         dir: PathBuf,
@@ -66,11 +66,7 @@ fn not_found_hint(available: &[String], suggestion: &Option<String>) -> String {
     if let Some(best) = suggestion {
         s.push_str(&format!("; did you mean `{best}`?"));
     }
-    if available.is_empty() {
-        s.push_str(" (the folder has no .toml scenes)");
-    } else {
-        s.push_str(&format!(" (available: {})", available.join(", ")));
-    }
+    s.push_str(&format!(" (available: {})", available.join(", ")));
     s
 }
 
@@ -80,6 +76,8 @@ fn not_found_hint(available: &[String], suggestion: &Option<String>) -> String {
 pub enum AssetRef {
     Builtin(String),
     File(PathBuf),
+    /// A file of a built-in scene (`crate::bundled::SCENE_FILES`).
+    BuiltInFile(&'static crate::bundled::File),
 }
 
 impl AssetRef {
@@ -97,12 +95,39 @@ impl AssetRef {
         }
     }
 
-    /// The argument for `model::load` / `texture::load_normal_map`, which take a
-    /// built-in name or a path.
-    pub fn load_arg(&self) -> String {
+    /// Reads a value as written in a built-in scene: a value with a path
+    /// separator is one of the built-in scenes' files, anything else a built-in
+    /// name.
+    fn resolve_built_in(value: &str) -> AssetRef {
+        if !value.contains('/') {
+            return AssetRef::Builtin(value.to_string());
+        }
+        match crate::bundled::find(crate::bundled::SCENE_FILES, &format!("scenes/{value}")) {
+            Some(file) => AssetRef::BuiltInFile(file),
+            None => AssetRef::File(Path::new(crate::bundled::PREFIX).join("scenes").join(value)),
+        }
+    }
+
+    /// The model this names, loaded (a built-in, a built-in scene's file or
+    /// an OBJ file), with what was odd about it.
+    pub fn load_model(&self, opts: &ModelOptions) -> Result<crate::model::LoadedModel, ModelError> {
         match self {
-            AssetRef::Builtin(name) => name.clone(),
-            AssetRef::File(path) => path.to_string_lossy().into_owned(),
+            AssetRef::Builtin(name) => crate::model::load_with_warnings(name, opts),
+            AssetRef::File(path) => crate::model::load_with_warnings(&path.to_string_lossy(), opts),
+            AssetRef::BuiltInFile(file) => {
+                crate::model::load_obj_text(&file.display_path(), file.text, opts)
+            }
+        }
+    }
+
+    /// The normal map this names, loaded (a built-in or a PNG file).
+    pub fn load_normal_map(&self) -> Result<NormalMap, TextureError> {
+        match self {
+            AssetRef::Builtin(name) => crate::normal_map::load_normal_map(name),
+            AssetRef::File(path) => crate::normal_map::load_normal_map(&path.to_string_lossy()),
+            AssetRef::BuiltInFile(file) => {
+                crate::normal_map::load_normal_map(&file.display_path().to_string_lossy())
+            }
         }
     }
 }
@@ -112,6 +137,7 @@ impl fmt::Display for AssetRef {
         match self {
             AssetRef::Builtin(name) => f.write_str(name),
             AssetRef::File(path) => write!(f, "{}", path.display()),
+            AssetRef::BuiltInFile(file) => write!(f, "{}", file.display_path().display()),
         }
     }
 }
@@ -121,8 +147,9 @@ impl fmt::Display for AssetRef {
 pub struct Scene {
     /// The file stem (`phong_b`), or `command-line` for a scene built from flags.
     pub name: String,
-    /// Where it was read from.
+    /// Where it was read from (`<built-in>/scenes/NAME.toml` for a built-in scene).
     pub path: Option<PathBuf>,
+    pub origin: SceneOrigin,
     /// A problem name (`Phong_b`) or a path to either file of a pair.
     pub shader: String,
     pub model: AssetRef,
@@ -140,6 +167,17 @@ pub struct Scene {
     /// User-parameter values by uniform name, scalar components in order (a bool or
     /// int is one component; a `vec3` three).
     pub params: BTreeMap<String, Vec<f64>>,
+}
+
+/// Where a scene came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SceneOrigin {
+    /// A scene file (or the command line).
+    File,
+    /// One of the scenes built into shadelab.
+    BuiltIn,
+    /// A scene file that replaces a different built-in scene of the same name.
+    ReplacesBuiltIn,
 }
 
 /// Values given on the command line; each `Some` replaces the scene's value and
@@ -198,6 +236,24 @@ impl Scene {
     /// Checks scene text as if read from `path` (which names it and anchors its
     /// relative file references).
     pub fn parse(text: &str, path: &Path) -> Result<Scene, SceneError> {
+        let base = path.parent().unwrap_or(Path::new("."));
+        Scene::parse_with(text, path, &|value| AssetRef::resolve(value, base))
+    }
+
+    /// Checks a built-in scene; its file references are the built-in scenes'
+    /// files.
+    pub fn parse_built_in(file: &crate::bundled::File) -> Result<Scene, SceneError> {
+        let mut scene =
+            Scene::parse_with(file.text, &file.display_path(), &AssetRef::resolve_built_in)?;
+        scene.origin = SceneOrigin::BuiltIn;
+        Ok(scene)
+    }
+
+    fn parse_with(
+        text: &str,
+        path: &Path,
+        resolve: &dyn Fn(&str) -> AssetRef,
+    ) -> Result<Scene, SceneError> {
         let file: SceneFile = toml::from_str(text).map_err(|e| SceneError::Parse {
             path: path.to_path_buf(),
             message: e.to_string().trim_end().to_string(),
@@ -207,7 +263,6 @@ impl Scene {
             field: field.to_string(),
             message,
         };
-        let base = path.parent().unwrap_or(Path::new("."));
         if file.shader.trim().is_empty() {
             return Err(invalid("shader", "must name a shader pair".into()));
         }
@@ -236,9 +291,10 @@ impl Scene {
                 .map(|s| s.to_string_lossy().into_owned())
                 .unwrap_or_default(),
             path: Some(path.to_path_buf()),
+            origin: SceneOrigin::File,
             shader: file.shader,
-            model: AssetRef::resolve(&file.model, base),
-            normal_map: file.normal_map.map(|n| AssetRef::resolve(&n, base)),
+            model: resolve(&file.model),
+            normal_map: file.normal_map.as_deref().map(resolve),
             grid: file.grid,
             light: file
                 .light
@@ -254,54 +310,6 @@ impl Scene {
             .check()
             .map_err(|(field, message)| invalid(field, message))?;
         Ok(scene)
-    }
-
-    /// Finds the scene called `name` (the file stem, case-insensitive) in `dir`.
-    pub fn find(name: &str, dir: &Path) -> Result<Scene, SceneError> {
-        let available = Scene::available(dir)?;
-        let wanted = name.to_lowercase();
-        if let Some((_, path)) = available.iter().find(|(n, _)| n.to_lowercase() == wanted) {
-            return Scene::load(path);
-        }
-        let names: Vec<String> = available.into_iter().map(|(n, _)| n).collect();
-        let suggestion =
-            crate::suggest::closest(&wanted, names.iter().map(String::as_str)).map(str::to_string);
-        Err(SceneError::NotFound {
-            name: name.to_string(),
-            dir: dir.to_path_buf(),
-            available: names,
-            suggestion,
-        })
-    }
-
-    /// A scene given as a command-line argument: a file when `arg` is one (or ends
-    /// in `.toml`), otherwise a scene name in `dir`.
-    pub fn open(arg: &str, dir: &Path) -> Result<Scene, SceneError> {
-        let path = Path::new(arg);
-        if path.is_file() || arg.ends_with(".toml") {
-            Scene::load(path)
-        } else {
-            Scene::find(arg, dir)
-        }
-    }
-
-    /// The scenes in `dir`: (name, path) for every `*.toml`, sorted by name.
-    pub fn available(dir: &Path) -> Result<Vec<(String, PathBuf)>, SceneError> {
-        let read_dir = |source| SceneError::ReadDir {
-            dir: dir.to_path_buf(),
-            source,
-        };
-        let mut found = Vec::new();
-        for entry in std::fs::read_dir(dir).map_err(read_dir)? {
-            let path = entry.map_err(read_dir)?.path();
-            if path.extension().is_some_and(|e| e == "toml") && path.is_file() {
-                if let Some(stem) = path.file_stem() {
-                    found.push((stem.to_string_lossy().into_owned(), path));
-                }
-            }
-        }
-        found.sort();
-        Ok(found)
     }
 
     /// Lays command-line values over the scene; paths in `overrides` are relative to
@@ -375,12 +383,25 @@ impl Scene {
 
     /// The scene's model, loaded, with what was odd about it.
     pub fn load_model(&self) -> Result<crate::model::LoadedModel, SceneError> {
-        crate::model::load_with_warnings(&self.model.load_arg(), &self.model_options()).map_err(
-            |source| SceneError::Model {
+        self.model
+            .load_model(&self.model_options())
+            .map_err(|source| SceneError::Model {
                 scene: self.name.clone(),
                 source,
-            },
-        )
+            })
+    }
+
+    /// What a command prints when a scene file replaces a built-in scene that
+    /// says something else, so that nobody takes one for the other.
+    pub fn origin_note(&self) -> Option<String> {
+        let path = self.path.as_ref()?;
+        (self.origin == SceneOrigin::ReplacesBuiltIn).then(|| {
+            format!(
+                "note: scene {} is {}, not the built-in scene of that name",
+                self.name,
+                path.display()
+            )
+        })
     }
 
     /// The scene's normal map, loaded, or `None` when it names none.
@@ -388,12 +409,11 @@ impl Scene {
         self.normal_map
             .as_ref()
             .map(|map| {
-                crate::normal_map::load_normal_map(&map.load_arg()).map_err(|source| {
-                    SceneError::NormalMap {
+                map.load_normal_map()
+                    .map_err(|source| SceneError::NormalMap {
                         scene: self.name.clone(),
                         source,
-                    }
-                })
+                    })
             })
             .transpose()
     }
@@ -489,6 +509,9 @@ fn param_components(value: &toml::Value) -> Result<Vec<f64>, String> {
     }
     Ok(components)
 }
+
+mod lookup;
+pub use lookup::{SceneEntry, SceneSource};
 
 #[cfg(test)]
 mod tests;

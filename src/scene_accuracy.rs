@@ -8,13 +8,13 @@
 //! Refuses: pairs that do not compile (with their diagnostics), scenes whose shader
 //! is not one of the problems, render errors.
 
-use crate::compiler::discover::{find_pair, DiscoverError};
+use crate::bundled::{find_pair, Folder};
+use crate::compiler::discover::DiscoverError;
 use crate::compiler::{compile_pair, CompileFailure, CompileOptions};
 use crate::reference::accuracy::{self, Accuracy};
 use crate::reference::{self, ReferenceError, ReferenceScene, Rendering};
 use crate::render::{RenderError, RenderOutput, RenderSettings, Renderer};
 use crate::scene::Scene;
-use std::path::Path;
 
 #[derive(Debug, thiserror::Error)]
 pub enum AccuracyError {
@@ -36,20 +36,25 @@ pub struct SceneAccuracy {
     pub accuracy: Accuracy,
     /// The pair drawn (`Phong_b`).
     pub pair: String,
+    /// Said when the pair drawn is the built-in reference solution.
+    pub pair_note: Option<String>,
 }
 
 /// Renders `scene` with the pair `shader` (default: the scene's own) from
-/// `shader_dir`, compiled as `compile` says, simulates it, and compares.
+/// `shader_dir` (`bundled::find_pair`), compiled as `compile` says, simulates
+/// it, and compares.
 pub fn measure_scene(
     renderer: &mut Renderer,
     scene: &Scene,
-    shader_dir: &Path,
+    shader_dir: impl Into<Folder>,
     shader: Option<&str>,
     compile: &CompileOptions,
 ) -> Result<SceneAccuracy, AccuracyError> {
+    let shader_dir = shader_dir.into();
     let refscene = ReferenceScene::from_scene(scene)?;
-    let sources = find_pair(shader_dir, shader.unwrap_or(&scene.shader))?;
-    let compiled = compile_pair(&sources, compile)?;
+    let found = find_pair(&shader_dir, shader.unwrap_or(&scene.shader))?;
+    let pair_note = found.note(&shader_dir);
+    let compiled = compile_pair(&found.sources, compile)?;
     let settings = RenderSettings {
         size: refscene.size,
         msaa: 1,
@@ -79,5 +84,6 @@ pub fn measure_scene(
         rendered,
         accuracy,
         pair: compiled.pair.name.clone(),
+        pair_note,
     })
 }

@@ -61,8 +61,9 @@ fn within(report: &AccuracyReport, name: &str) {
 #[test]
 fn default_scenes_meet_the_targets_on_lavapipe() {
     let mut r = renderer();
-    for (name, path) in Scene::available(&root().join("scenes")).unwrap() {
-        let scene = Scene::load(&path).unwrap();
+    for entry in Scene::available(&root().join("scenes")).unwrap() {
+        let name = entry.name.clone();
+        let scene = entry.load().unwrap();
         let report = measure(&mut r, &scene);
         within(&report, &name);
         if name == "uv" {

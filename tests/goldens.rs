@@ -31,14 +31,15 @@ fn every_scene_matches_its_golden_image() {
     let scenes = Scene::available(&lab::scenes_dir()).unwrap();
     for name in tolerances.scenes.keys() {
         assert!(
-            scenes.iter().any(|(n, _)| n == name),
+            scenes.iter().any(|e| &e.name == name),
             "tolerances.toml names `{name}`, which is no scene"
         );
     }
     let mut lab = lab::Lab::new();
     let mut failures = Vec::new();
-    for (name, path) in scenes {
-        let scene = Scene::load(&path).unwrap();
+    for entry in scenes {
+        let name = entry.name.clone();
+        let scene = entry.load().unwrap();
         let scene = lab::overridden(&scene, |o| o.size = Some(SIZE));
         let out = lab.render(&scene);
         let rgba8: Vec<u8> = out
@@ -67,8 +68,9 @@ fn naga_and_glslang_spirv_draw_every_scene_alike() {
         per_channel: 1.0 / 255.0,
         max_fraction_over: 0.0,
     };
-    for (name, path) in Scene::available(&lab::scenes_dir()).unwrap() {
-        let scene = lab::overridden(&Scene::load(&path).unwrap(), |o| o.size = Some((128, 128)));
+    for entry in Scene::available(&lab::scenes_dir()).unwrap() {
+        let name = &entry.name;
+        let scene = lab::overridden(&entry.load().unwrap(), |o| o.size = Some((128, 128)));
         let image = |out: shadelab::render::RenderOutput| {
             Image::from_rgba32f(out.width, out.height, out.rgba).unwrap()
         };

@@ -476,8 +476,9 @@ fn cook_torrance_fresnel_energy_falls_with_rho0_and_an_rgb_rho0_tints() {
 #[test]
 fn every_scene_renders_without_nan_or_infinity() {
     let mut lab = Lab::new();
-    for (name, path) in Scene::available(&lab::scenes_dir()).unwrap() {
-        let s = Scene::load(&path).unwrap();
+    for entry in Scene::available(&lab::scenes_dir()).unwrap() {
+        let name = &entry.name;
+        let s = entry.load().unwrap();
         let s = overridden(&s, |o| o.size = Some(SIZE));
         let out = lab.render(&s);
         let bad = out.rgba.iter().filter(|v| !v.is_finite()).count();

@@ -427,8 +427,9 @@ fn every_default_scene_simulates_without_nan() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
     let scenes = Scene::available(&dir).unwrap();
     assert!(scenes.len() >= 8);
-    for (name, path) in scenes {
-        let mut scene = Scene::load(&path).unwrap();
+    for entry in scenes {
+        let name = &entry.name;
+        let mut scene = entry.load().unwrap();
         scene.size = (64, 64);
         let s = ReferenceScene::from_scene(&scene).unwrap_or_else(|e| panic!("{name}: {e}"));
         let r = render(&s);

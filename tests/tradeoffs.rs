@@ -150,7 +150,7 @@ fn a_missing_variant_shader_is_named() {
     })
     .expect("lavapipe");
     let config = TradeoffsConfig {
-        variants: root().join("no-such-folder"),
+        variants: root().join("no-such-folder").into(),
         size: (32, 32),
         draws: 1,
         ..TradeoffsConfig::new(&root())

@@ -125,7 +125,7 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<ExitCode> {
         check_outputs(&[(heat.as_path(), Format::Png)], &[Path::new(&args.scene)])
             .map_err(|e| UsageError(e.to_string()))?;
     }
-    let mut scene = load_scene(&args.scene, &args.folders.scenes)?;
+    let mut scene = load_scene(&args.scene, args.folders.scenes())?;
     if let Some(size) = args.size {
         scene.size = size;
     }
@@ -133,7 +133,7 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<ExitCode> {
     let measured = match measure_scene(
         &mut renderer,
         &scene,
-        &args.folders.shader_dir,
+        args.folders.shaders(),
         args.shader.as_deref(),
         &args.compile.options(false),
     ) {
@@ -142,6 +142,9 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<ExitCode> {
         Err(AccuracyError::Discover(e)) => return Err(e.into()),
         Err(e) => return Err(e).with_context(|| format!("scene `{}`", scene.name)),
     };
+    if let Some(note) = &measured.pair_note {
+        eprintln!("{note}");
+    }
     let stem = format!("{}-accuracy", scene.name);
     let heat = measured
         .accuracy

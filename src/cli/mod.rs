@@ -8,13 +8,17 @@ mod check;
 mod compare;
 mod devices;
 mod glslang_worker;
+mod init;
 mod reference;
 mod render;
+mod setup;
 mod tradeoffs;
 mod view;
 
 use clap::{Parser, Subcommand};
+use shadelab::bundled::Folder;
 use shadelab::{exit, Classify, ErrorClass, UsageError};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Parser, Debug)]
@@ -57,25 +61,47 @@ enum Command {
     View(Box<view::ViewArgs>),
     /// Measure shading choices for GPU time and error against the f64 reference.
     Tradeoffs(tradeoffs::TradeoffsArgs),
+    /// Start a student's folder: the simple pair, a starting pair per problem,
+    /// pre-commit and CI configuration; never replaces a file.
+    Init(init::InitArgs),
+    /// The Debian packages shadelab needs, and which are installed.
+    Setup(setup::SetupArgs),
     /// Serve glslang jobs on stdin/stdout for this shadelab's compiles.
     #[command(name = "glslang-worker", hide = true)]
     GlslangWorker,
 }
 
 /// Where the commands that work on scenes look up scene and problem names.
+/// Left out, each is its default folder when that exists, and the files built
+/// into shadelab where it does not (`shadelab::bundled::Folder`).
 #[derive(clap::Args, Debug, Clone)]
 pub struct SceneFolders {
-    /// Where scene names are looked up.
-    #[arg(
-        long = "scene-dir",
-        visible_alias = "scenes",
-        value_name = "DIR",
-        default_value = "scenes"
-    )]
-    pub scenes: std::path::PathBuf,
-    /// Where problem names (a scene's shader pair) are looked up.
-    #[arg(long, value_name = "DIR", default_value = "glsl")]
-    pub shader_dir: std::path::PathBuf,
+    /// Where scene names are looked up; a scene file there replaces the
+    /// built-in scene of the same name [default: scenes].
+    #[arg(long = "scene-dir", visible_alias = "scenes", value_name = "DIR")]
+    pub scenes: Option<PathBuf>,
+    /// Where problem names (a scene's shader pair) are looked up [default:
+    /// glsl; where there is no glsl folder, the built-in reference solutions].
+    #[arg(long, value_name = "DIR")]
+    pub shader_dir: Option<PathBuf>,
+}
+
+impl SceneFolders {
+    pub fn scenes(&self) -> Folder {
+        folder(self.scenes.as_ref(), "scenes")
+    }
+
+    pub fn shaders(&self) -> Folder {
+        folder(self.shader_dir.as_ref(), "glsl")
+    }
+}
+
+/// The folder a flag names, or its default.
+pub fn folder(given: Option<&PathBuf>, default: &str) -> Folder {
+    match given {
+        Some(dir) => Folder::Named(dir.clone()),
+        None => Folder::Default(PathBuf::from(default)),
+    }
 }
 
 /// A pair that did not compile, as every command prints it: the diagnostics on
@@ -138,6 +164,8 @@ pub fn main() -> ExitCode {
         Command::Accuracy(args) => accuracy::run(&args),
         Command::View(args) => view::run(&args),
         Command::Tradeoffs(args) => tradeoffs::run(&args),
+        Command::Init(args) => init::run(&args),
+        Command::Setup(args) => setup::run(&args),
         Command::GlslangWorker => glslang_worker::run(),
     };
     match result {
@@ -235,9 +263,10 @@ pub fn class_of(err: &anyhow::Error) -> ErrorClass {
         cache::CacheError, discover::DiscoverError, reflect::ReflectError, CompileFailure,
     };
     use shadelab::{
-        compare::CompareError, gpu::GpuError, model::ModelError, normal_map::TextureError,
-        output::OutputError, reference::ReferenceError, render::RenderError, scene::SceneError,
-        scene_accuracy::AccuracyError, tradeoffs::TradeoffsError, viewer::ViewerError,
+        compare::CompareError, gpu::GpuError, init::InitError, model::ModelError,
+        normal_map::TextureError, output::OutputError, reference::ReferenceError,
+        render::RenderError, scene::SceneError, scene_accuracy::AccuracyError,
+        tradeoffs::TradeoffsError, viewer::ViewerError,
     };
     macro_rules! classified {
         ($cause:expr, $($t:ty),*) => {
@@ -261,6 +290,7 @@ pub fn class_of(err: &anyhow::Error) -> ErrorClass {
             CompareError,
             AccuracyError,
             TradeoffsError,
+            InitError,
             ViewerError,
             ProtocolError,
             ServeError,

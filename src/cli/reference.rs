@@ -11,6 +11,7 @@ use anyhow::Context;
 
 use super::args::parse_size;
 use clap::Args;
+use shadelab::bundled::Folder;
 use shadelab::output::{check_outputs, picture_outputs, Destination};
 use shadelab::reference::{self, Effect, ReferenceScene};
 use shadelab::scene::{Scene, SceneError};
@@ -36,38 +37,34 @@ pub struct ReferenceArgs {
     /// Print the effects the scene names and how often each was evaluated.
     #[arg(long)]
     pub verbose: bool,
-    /// Where scene names are looked up.
-    #[arg(
-        long = "scene-dir",
-        visible_alias = "scenes",
-        value_name = "DIR",
-        default_value = "scenes"
-    )]
-    pub scenes: PathBuf,
+    /// Where scene names are looked up; a scene file there replaces the
+    /// built-in scene of the same name [default: scenes].
+    #[arg(long = "scene-dir", visible_alias = "scenes", value_name = "DIR")]
+    pub scenes: Option<PathBuf>,
 }
 
-/// Reads the scene a SCENE argument means: a file when it is one (or ends in
-/// `.toml`), otherwise a name in `dir`.
-pub fn load_scene(arg: &str, dir: &Path) -> anyhow::Result<Scene> {
+/// Reads the scene a SCENE argument means (`Scene::open`: a file when it is one
+/// or ends in `.toml`, otherwise a name in `dir` or among the built-in scenes),
+/// and says so when a scene file replaces a different built-in scene.
+pub fn load_scene(arg: &str, dir: Folder) -> anyhow::Result<Scene> {
     let path = Path::new(arg);
-    let found = if path.is_file() || arg.ends_with(".toml") {
-        Scene::load(path)
-    } else {
-        Scene::find(arg, dir)
-    };
-    found.map_err(|e| match e {
+    let scene = Scene::open(arg, dir).map_err(|e| match e {
         SceneError::NotFound { .. } | SceneError::ReadDir { .. } => {
             anyhow::Error::new(UsageError(e.to_string()))
         }
         SceneError::Read { .. } if !path.exists() => anyhow::Error::new(UsageError(e.to_string())),
         other => anyhow::Error::new(other),
-    })
+    })?;
+    if let Some(note) = scene.origin_note() {
+        eprintln!("{note}");
+    }
+    Ok(scene)
 }
 
 pub fn run(args: &ReferenceArgs) -> anyhow::Result<ExitCode> {
     let outputs = picture_outputs(args.output.as_deref(), args.float.as_deref());
     check_outputs(&outputs, &[Path::new(&args.scene)]).map_err(|e| UsageError(e.to_string()))?;
-    let mut scene = load_scene(&args.scene, &args.scenes)?;
+    let mut scene = load_scene(&args.scene, super::folder(args.scenes.as_ref(), "scenes"))?;
     if let Some(size) = args.size {
         scene.size = size;
     }

@@ -16,8 +16,8 @@
 use anyhow::Context;
 use clap::Args;
 use serde::Serialize;
+use shadelab::bundled::find_pair;
 use shadelab::camera::{Light, OrbitCamera};
-use shadelab::compiler::discover::find_pair;
 use shadelab::compiler::{
     compile_pair, compile_pair_early, CompileFailure, Compiled, CompilerKind, EarlyCompile,
     PairSources,
@@ -184,8 +184,8 @@ impl RenderArgs {
     /// over it.
     fn scene_job(&self, flags: RenderSettings, explicit: Option<&str>) -> anyhow::Result<Job> {
         let found = match explicit {
-            Some(arg) => Scene::open(arg, &self.folders.scenes),
-            None => Scene::find(self.shader(), &self.folders.scenes),
+            Some(arg) => Scene::open(arg, self.folders.scenes()),
+            None => Scene::find(self.shader(), self.folders.scenes()),
         };
         let scene = found.map_err(|e| match e {
             e @ SceneError::NotFound { .. } => anyhow::Error::from(UsageError(format!(
@@ -193,6 +193,9 @@ impl RenderArgs {
             ))),
             e => e.into(),
         })?;
+        if let Some(note) = scene.origin_note() {
+            eprintln!("{note}");
+        }
         let shader = explicit.map(|_| self.shader().to_string());
         self.job_in_scene(scene, shader, flags)
     }
@@ -238,9 +241,15 @@ impl RenderArgs {
         })
     }
 
-    /// SHADER's pair: a problem name in the shader folder or a file's path.
+    /// SHADER's pair: a problem name in the shader folder (or built in, where
+    /// there is none) or a file's path; says so when it is built in.
     fn sources(&self, shader: &str) -> anyhow::Result<PairSources> {
-        Ok(find_pair(&self.folders.shader_dir, shader)?)
+        let folder = self.folders.shaders();
+        let found = find_pair(&folder, shader)?;
+        if let Some(note) = found.note(&folder) {
+            eprintln!("{note}");
+        }
+        Ok(found.sources)
     }
 
     /// Compiles a pair as every command does, printing its warnings; its
@@ -461,18 +470,20 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
 /// the pipeline cache and the compiler's cache; one line per picture.
 fn run_all(args: &RenderArgs) -> anyhow::Result<ExitCode> {
     let flags = args.settings()?;
-    let scenes = Scene::available(&args.folders.scenes)?;
-    if scenes.is_empty() {
-        return Err(UsageError(format!("no scenes in {}", args.folders.scenes.display())).into());
-    }
+    let scenes = Scene::available(args.folders.scenes())?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
     let mut renderer = args.renderer()?;
     let started = Instant::now();
     let mut failed = 0;
-    for (name, path) in &scenes {
+    for entry in &scenes {
+        let name = &entry.name;
         let picture = Instant::now();
-        let job = args.job_in_scene(Scene::load(path)?, None, flags.clone())?;
+        let scene = entry.load()?;
+        if let Some(note) = scene.origin_note() {
+            eprintln!("{note}");
+        }
+        let job = args.job_in_scene(scene, None, flags.clone())?;
         let compiled = match args.compile(&args.sources(&job.shader)?) {
             Ok(c) => c,
             Err(failure) => {

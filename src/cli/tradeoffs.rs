@@ -32,24 +32,51 @@ pub struct TradeoffsArgs {
     pub compile: CompileFlags,
     #[command(flatten)]
     pub device: DeviceFlags,
-    /// Where the variant fragment shaders are.
-    #[arg(long, value_name = "DIR", default_value = "assets/variants")]
-    pub variants: PathBuf,
+    /// Where the variant fragment shaders are [default: assets/variants;
+    /// where there is no such folder, the built-in ones].
+    #[arg(long, value_name = "DIR")]
+    pub variants: Option<PathBuf>,
+    /// uv-torus grids measured, quads per side [default: 8,16,32,64,128,256,512].
+    #[arg(long, value_name = "N,N,...", value_delimiter = ',')]
+    pub grids: Option<Vec<u32>>,
+    /// The grid of the reference the uv-torus grids are compared with
+    /// [default: 1024].
+    #[arg(long, value_name = "N")]
+    pub reference_grid: Option<u32>,
+    /// Square image sides of the resolution sweep [default: 128,256,512,1024].
+    #[arg(long, value_name = "N,N,...", value_delimiter = ',')]
+    pub resolutions: Option<Vec<u32>>,
 }
 
 pub fn run(args: &TradeoffsArgs) -> anyhow::Result<ExitCode> {
+    let defaults = TradeoffsConfig::new(std::path::Path::new("."));
     let config = TradeoffsConfig {
         size: args.size,
         draws: args.draws,
-        scenes: args.folders.scenes.clone(),
-        shader_dir: args.folders.shader_dir.clone(),
-        variants: args.variants.clone(),
+        grids: args.grids.clone().unwrap_or(defaults.grids),
+        reference_grid: args.reference_grid.unwrap_or(defaults.reference_grid),
+        resolutions: args.resolutions.clone().unwrap_or(defaults.resolutions),
+        scenes: args.folders.scenes(),
+        shader_dir: args.folders.shaders(),
+        variants: super::folder(args.variants.as_ref(), "assets/variants"),
         compile: args.compile.options(false),
-        ..TradeoffsConfig::new(std::path::Path::new("."))
     };
+    for (folder, what) in [
+        (&config.shader_dir, "reference solutions"),
+        (&config.variants, "variant shaders"),
+    ] {
+        if folder.uses_built_in() {
+            eprintln!(
+                "note: using the built-in {what} (there is no {} folder here)",
+                folder.path().display()
+            );
+        }
+    }
     config.check().map_err(|e| {
         let flag = match e {
             TradeoffsError::NoDraws => format!("--draws {}", args.draws),
+            TradeoffsError::Grid(_) => "--grids / --reference-grid".to_string(),
+            TradeoffsError::Resolution(_) => "--resolutions".to_string(),
             _ => format!("--size {}x{}", args.size.0, args.size.1),
         };
         anyhow::Error::new(UsageError(format!("{flag}: {e}")))

@@ -82,7 +82,11 @@ impl ViewArgs {
             frames: None,
             screenshot: None,
             script: None,
-            shader_dir: r.folders.shader_dir.clone(),
+            shader_dir: r
+                .folders
+                .shader_dir
+                .clone()
+                .unwrap_or_else(|| "glsl".into()),
             no_vsync: false,
             device: r.device.clone(),
             compile: r.compile.clone(),

@@ -358,6 +358,20 @@ pub fn load_with_warnings(
     Ok(loaded)
 }
 
+/// Loads OBJ text that is not a file of the user's (a built-in scene's model);
+/// `path` names it in messages and gives the mesh its name.
+pub fn load_obj_text(
+    path: &Path,
+    text: &str,
+    opts: &ModelOptions,
+) -> Result<LoadedModel, ModelError> {
+    let name = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "model".to_string());
+    obj::load_text(path, &name, text, None, opts)
+}
+
 impl Mesh {
     /// Builds a mesh whose Model matrix fits it to the unit sphere.
     pub(crate) fn fitted(name: &str, vertices: Vec<Vertex>, indices: Vec<u32>) -> Mesh {

@@ -301,9 +301,9 @@ impl ReferenceScene {
         let crate::model::LoadedModel {
             mesh,
             warnings: model_warnings,
-        } = crate::model::load_with_warnings(&scene.model.load_arg(), &options)?;
+        } = scene.model.load_model(&options)?;
         let normal_map = match &scene.normal_map {
-            Some(map) => Some(crate::normal_map::load_normal_map(&map.load_arg())?),
+            Some(map) => Some(map.load_normal_map()?),
             None => None,
         };
         let mut params = Params::default();

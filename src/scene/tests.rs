@@ -95,7 +95,8 @@ fn files_are_resolved_relative_to_the_scene() {
 fn a_builtin_name_stays_a_name_when_no_file_shadows_it() {
     let s = parse("shader = \"a\"\nmodel = \"bunny.obj\"\n").unwrap();
     assert_eq!(s.model, AssetRef::Builtin("bunny.obj".into()));
-    assert_eq!(s.model.load_arg(), "bunny.obj");
+    let mesh = s.model.load_model(&ModelOptions::default()).unwrap().mesh;
+    assert_eq!(mesh.name, "bunny");
 }
 
 #[test]
@@ -208,9 +209,15 @@ fn every_shipped_scene_loads_and_names_a_shipped_pair() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let scenes = Scene::available(&root.join("scenes")).unwrap();
     assert!(scenes.len() >= 8, "{scenes:?}");
-    for (name, path) in scenes {
-        let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    for entry in scenes {
+        let name = entry.name.clone();
+        let scene = entry.load().unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(scene.name, name);
+        assert_eq!(
+            scene.origin,
+            SceneOrigin::File,
+            "{name}: the files are the built-in scenes"
+        );
         for prefix in ["vs", "fs"] {
             let file = root
                 .join("glsl")
@@ -223,14 +230,75 @@ fn every_shipped_scene_loads_and_names_a_shipped_pair() {
 #[test]
 fn the_shipped_scenes_assets_load() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    for (name, path) in Scene::available(&root.join("scenes")).unwrap() {
-        let scene = Scene::load(&path).unwrap();
+    for entry in Scene::available(&root.join("scenes")).unwrap() {
+        let name = &entry.name;
+        let scene = entry.load().unwrap();
         let mesh = scene.load_mesh().unwrap_or_else(|e| panic!("{name}: {e}"));
         assert!(mesh.triangle_count() > 0, "{name}");
         scene
             .load_normal_map()
             .unwrap_or_else(|e| panic!("{name}: {e}"));
     }
+}
+
+#[test]
+fn the_built_in_scenes_load_as_their_files_do() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let nowhere = crate::bundled::Folder::Default(root.join("no-such-folder"));
+    let built_in = Scene::available(nowhere.clone()).unwrap();
+    assert_eq!(built_in.len(), crate::bundled::SCENES.len());
+    for entry in built_in {
+        let scene = entry
+            .load()
+            .unwrap_or_else(|e| panic!("{}: {e}", entry.name));
+        assert_eq!(scene.origin, SceneOrigin::BuiltIn);
+        let file = Scene::load(&root.join("scenes").join(format!("{}.toml", entry.name))).unwrap();
+        let built_mesh = scene.load_mesh().unwrap();
+        let file_mesh = file.load_mesh().unwrap();
+        assert_eq!(
+            built_mesh.vertices.len(),
+            file_mesh.vertices.len(),
+            "{}",
+            entry.name
+        );
+        assert_eq!(built_mesh.indices, file_mesh.indices, "{}", entry.name);
+        assert_eq!(
+            (scene.shader, scene.size, scene.params),
+            (file.shader, file.size, file.params)
+        );
+    }
+    assert!(matches!(
+        Scene::find("phong_a", nowhere).unwrap().model,
+        AssetRef::BuiltInFile(_)
+    ));
+}
+
+#[test]
+fn a_scene_file_replaces_the_built_in_scene_of_its_name() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("Phong_B.toml"),
+        "shader = \"Toon\"\nmodel = \"cube\"\n",
+    )
+    .unwrap();
+    let scene = Scene::find("phong_b", dir.path()).unwrap();
+    assert_eq!(scene.shader, "Toon");
+    assert_eq!(scene.origin, SceneOrigin::ReplacesBuiltIn);
+    let note = scene.origin_note().unwrap();
+    assert!(
+        note.contains("Phong_B.toml") && note.contains("not the built-in"),
+        "{note}"
+    );
+    let names: Vec<String> = Scene::available(dir.path())
+        .unwrap()
+        .into_iter()
+        .map(|e| e.name)
+        .collect();
+    assert_eq!(names.len(), crate::bundled::SCENES.len(), "{names:?}");
+    assert_eq!(
+        Scene::find("toon", dir.path()).unwrap().origin,
+        SceneOrigin::BuiltIn
+    );
 }
 
 #[test]
@@ -280,13 +348,15 @@ fn find_is_case_insensitive_and_suggests_on_a_miss() {
         .unwrap();
     }
     assert_eq!(Scene::find("Phong_B", dir.path()).unwrap().name, "phong_b");
-    match Scene::find("phong_c", dir.path()).unwrap_err() {
+    match Scene::find("phong_bb", dir.path()).unwrap_err() {
         SceneError::NotFound {
             available,
             suggestion,
             ..
         } => {
-            assert_eq!(available, vec!["phong_b", "toon"]);
+            // The folder's scenes and the built-in ones, each name once.
+            assert_eq!(available.len(), crate::bundled::SCENES.len());
+            assert!(available.contains(&"phong_b".to_string()));
             assert_eq!(suggestion.as_deref(), Some("phong_b"));
         }
         other => panic!("{other}"),

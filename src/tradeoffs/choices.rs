@@ -3,7 +3,7 @@
 
 use super::error::{supersampled, Exact};
 use super::*;
-use crate::compiler::discover::find_pair;
+use crate::bundled::{find_pair, read_in, VARIANTS};
 use crate::compiler::{compile_pair, CompiledPair, ShaderSource, Stage};
 use crate::model::Mesh;
 use crate::reference::ReferenceScene;
@@ -207,12 +207,13 @@ fn pair(
     name: &str,
     fragment: Option<&str>,
 ) -> Result<CompiledPair, TradeoffsError> {
-    let mut sources = find_pair(&config.shader_dir, name)?;
+    let mut sources = find_pair(&config.shader_dir, name)?.sources;
     if let Some(file) = fragment {
-        let path = config.variants.join(file);
-        let bytes = std::fs::read(&path).map_err(|source| TradeoffsError::Variant {
-            path: path.clone(),
-            source,
+        let (path, bytes) = read_in(&config.variants, VARIANTS, file).map_err(|source| {
+            TradeoffsError::Variant {
+                path: config.variants.path().join(file),
+                source,
+            }
         })?;
         sources.name = file
             .trim_start_matches("fs")

@@ -32,8 +32,9 @@ mod report;
 
 pub use choices::{cook_torrance, msaa, phong, resolution, torus_grid};
 pub use error::ErrorFigures;
-pub use report::PlotAxes;
+pub use report::{PlotAxes, PLOT_SIZE};
 
+use crate::bundled::Folder;
 use crate::compiler::discover::DiscoverError;
 use crate::compiler::CompileOptions;
 use crate::reference::{self, ReferenceError};
@@ -76,6 +77,18 @@ pub enum TradeoffsError {
         pixels = reference::MAX_PIXELS / (SUPERSAMPLE as u64 * SUPERSAMPLE as u64)
     )]
     Size { width: u32, height: u32 },
+    #[error(
+        "grid {0}: a uv-torus grid must be 1..={max} quads per side",
+        max = crate::model::builtin::MAX_GRID
+    )]
+    Grid(u32),
+    #[error(
+        "resolution {0}: a side of the resolution sweep must be 1..={max}, and its \
+         square at most {pixels} pixels",
+        max = reference::MAX_SIZE,
+        pixels = reference::MAX_PIXELS
+    )]
+    Resolution(u32),
     #[error("writing {path}: {reason}", path = path.display())]
     Write { path: PathBuf, reason: String },
     #[error(transparent)]
@@ -95,16 +108,17 @@ pub struct TradeoffsConfig {
     pub reference_grid: u32,
     /// Square render sizes of the resolution sweep.
     pub resolutions: Vec<u32>,
-    pub scenes: PathBuf,
-    pub shader_dir: PathBuf,
+    pub scenes: Folder,
+    pub shader_dir: Folder,
     /// Where `fsPhong_b_unnormalized.txt` and `fsCookTorrance_acos.txt` are.
-    pub variants: PathBuf,
+    pub variants: Folder,
     /// How every pair and variant is compiled (as `check` compiles).
     pub compile: CompileOptions,
 }
 
 impl TradeoffsConfig {
-    /// Refuses zero draws and sizes whose supersampled reference would be refused.
+    /// Refuses zero draws, sizes whose supersampled reference would be refused,
+    /// grids the uv-torus does not take and sweep sides the reference refuses.
     pub fn check(&self) -> Result<(), TradeoffsError> {
         if self.draws == 0 {
             return Err(TradeoffsError::NoDraws);
@@ -122,6 +136,21 @@ impl TradeoffsConfig {
         {
             return Err(TradeoffsError::Size { width, height });
         }
+        let grid_ok = |g: u32| (1..=crate::model::builtin::MAX_GRID).contains(&g);
+        if let Some(&g) = self
+            .grids
+            .iter()
+            .chain([&self.reference_grid])
+            .find(|g| !grid_ok(**g))
+        {
+            return Err(TradeoffsError::Grid(g));
+        }
+        let side_ok = |s: u32| {
+            crate::limits::image_side_ok(s) && s as u64 * s as u64 <= reference::MAX_PIXELS
+        };
+        if let Some(&side) = self.resolutions.iter().find(|s| !side_ok(**s)) {
+            return Err(TradeoffsError::Resolution(side));
+        }
         Ok(())
     }
 
@@ -134,9 +163,9 @@ impl TradeoffsConfig {
             grids: vec![8, 16, 32, 64, 128, 256, 512],
             reference_grid: 1024,
             resolutions: vec![128, 256, 512, 1024],
-            scenes: root.join("scenes"),
-            shader_dir: root.join("glsl"),
-            variants: root.join("assets").join("variants"),
+            scenes: Folder::Named(root.join("scenes")),
+            shader_dir: Folder::Named(root.join("glsl")),
+            variants: Folder::Named(root.join("assets").join("variants")),
             compile: CompileOptions::standard(),
         }
     }

@@ -16,6 +16,46 @@ pub struct PlotAxes {
 /// Plotted errors below this are drawn on the bottom edge (the reference's 0).
 const ERROR_FLOOR: f64 = 1e-6;
 
+/// The plot's width and height in pixels.
+pub const PLOT_SIZE: (u32, u32) = (960, 600);
+
+/// The family name the plot's text is drawn in.
+const FONT: &str = "DejaVu Sans";
+
+/// Gives plotters DejaVu Sans (the `dejavu` crate embeds it), once.
+fn register_font() -> Result<(), String> {
+    static REGISTERED: std::sync::OnceLock<Result<(), String>> = std::sync::OnceLock::new();
+    REGISTERED
+        .get_or_init(|| {
+            plotters::style::register_font(
+                FONT,
+                plotters::style::FontStyle::Normal,
+                dejavu::sans::regular(),
+            )
+            .map_err(|_| "the built-in DejaVu Sans font does not load".to_string())
+        })
+        .clone()
+}
+
+/// A tick label of the time axis: ms as plain numbers from 0.01 to 10000,
+/// else a power of ten.
+fn time_label(ms: f64) -> String {
+    if (0.01..=10_000.0).contains(&ms) {
+        let text = format!("{ms:.2}");
+        text.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        error_label(ms)
+    }
+}
+
+/// A tick label of the error axis: a power of ten (`1e-5`), 1 as `1`.
+fn error_label(e: f64) -> String {
+    match format!("{e:.0e}").as_str() {
+        "1e0" => "1".to_string(),
+        text => text.to_string(),
+    }
+}
+
 impl Tradeoffs {
     /// The decades the plot spans, from the measurements.
     pub fn plot_axes(&self) -> PlotAxes {
@@ -90,8 +130,8 @@ impl Tradeoffs {
         let _ = writeln!(
             s,
             "\nPlot: x is the frame (or CPU) time on a log scale from 10^{} to 10^{} ms, y the mean error on a \
-             log scale from 10^{} to 10^{}; tick marks at each decade. Errors below {ERROR_FLOOR:e} \
-             (the reference itself) sit on the bottom edge. Colours:",
+             log scale from 10^{} to 10^{}; the points of a group are joined in order of time. Errors \
+             below {ERROR_FLOOR:e} (the reference itself) sit on the bottom edge. Colours:",
             axes.time_decades.0, axes.time_decades.1, axes.error_decades.0, axes.error_decades.1
         );
         for g in Group::ALL {
@@ -102,65 +142,90 @@ impl Tradeoffs {
         s
     }
 
-    /// Error against time as a scatter plot, without text (the legend is in the
-    /// markdown): log-log axes with a tick per decade, one filled square per
-    /// choice, coloured by group.
-    pub fn plot(&self) -> image::RgbImage {
-        const W: u32 = 800;
-        const H: u32 = 500;
-        const MARGIN: u32 = 40;
-        let mut img = image::RgbImage::from_pixel(W, H, image::Rgb([255, 255, 255]));
-        let axes = self.plot_axes();
-        let (x0, x1) = (MARGIN as f64, (W - MARGIN) as f64);
-        let (y0, y1) = ((H - MARGIN) as f64, MARGIN as f64);
-        let map = |v: f64, (lo, hi): (i32, i32), a: f64, b: f64| {
-            a + (v.log10() - lo as f64) / (hi - lo) as f64 * (b - a)
-        };
-        let black = image::Rgb([0, 0, 0]);
-        let grey = image::Rgb([225, 225, 225]);
-        for d in axes.time_decades.0..=axes.time_decades.1 {
-            let x = map(10f64.powi(d), axes.time_decades, x0, x1).round() as u32;
-            for y in MARGIN..=H - MARGIN {
-                img.put_pixel(x, y, grey);
-            }
-            for y in H - MARGIN..H - MARGIN + 6 {
-                img.put_pixel(x, y, black);
-            }
-        }
-        for d in axes.error_decades.0..=axes.error_decades.1 {
-            let y = map(10f64.powi(d), axes.error_decades, y0, y1).round() as u32;
-            for x in MARGIN..=W - MARGIN {
-                img.put_pixel(x, y, grey);
-            }
-            for x in MARGIN - 6..MARGIN {
-                img.put_pixel(x, y, black);
-            }
-        }
-        for x in MARGIN..=W - MARGIN {
-            img.put_pixel(x, H - MARGIN, black);
-        }
-        for y in MARGIN..=H - MARGIN {
-            img.put_pixel(MARGIN, y, black);
-        }
-        for m in &self.measurements {
-            let t = m.timing.plotted_ms();
-            let e = m.error.map_or(ERROR_FLOOR, |e| e.mean.max(ERROR_FLOOR));
-            if !(t > 0.0 && e.is_finite()) {
-                continue;
-            }
-            let x = map(t, axes.time_decades, x0, x1).round() as i64;
-            let y = map(e, axes.error_decades, y0, y1).round() as i64;
-            let colour = image::Rgb(m.group.colour());
-            for dy in -4..=4 {
-                for dx in -4..=4 {
-                    let (px, py) = (x + dx, y + dy);
-                    if px >= 0 && py >= 0 && (px as u32) < W && (py as u32) < H {
-                        img.put_pixel(px as u32, py as u32, colour);
-                    }
+    /// Error against time as a picture (docs/tradeoffs.md's figure), drawn with
+    /// plotters: log-log axes with a labelled tick per decade (ms, error in
+    /// full-scale units), a title, the points of each group in its colour,
+    /// joined in order of cost, and a legend naming the groups. The text is
+    /// DejaVu Sans, built into the binary, so no font has to be installed.
+    pub fn plot(&self) -> Result<image::RgbImage, String> {
+        use plotters::prelude::*;
+        let mut buf = vec![255u8; (PLOT_SIZE.0 * PLOT_SIZE.1 * 3) as usize];
+        register_font()?;
+        {
+            let root = BitMapBackend::with_buffer(&mut buf, PLOT_SIZE).into_drawing_area();
+            let axes = self.plot_axes();
+            // A little beyond the decades, so that their ticks are labelled
+            // and a point on one is drawn whole.
+            let range =
+                |(lo, hi): (i32, i32)| (10f64.powi(lo) * 0.9..10f64.powi(hi) * 1.1).log_scale();
+            let mut chart = ChartBuilder::on(&root)
+                .caption(
+                    "Mean error against time, per shading choice",
+                    (FONT, 22).into_font(),
+                )
+                .margin(16)
+                .x_label_area_size(56)
+                .y_label_area_size(76)
+                .build_cartesian_2d(range(axes.time_decades), range(axes.error_decades))
+                .map_err(|e| e.to_string())?;
+            chart
+                .configure_mesh()
+                .x_desc("frame time (GPU) or CPU time (f64 reference), ms")
+                .y_desc("mean error (1.0 = full scale)")
+                .x_label_formatter(&|v| time_label(*v))
+                .y_label_formatter(&|v| error_label(*v))
+                .label_style((FONT, 14).into_font())
+                .axis_desc_style((FONT, 16).into_font())
+                .light_line_style(RGBColor(240, 240, 240))
+                .draw()
+                .map_err(|e| e.to_string())?;
+            for group in Group::ALL {
+                let points = self.points(group);
+                if points.is_empty() {
+                    continue;
                 }
+                let [r, g, b] = group.colour();
+                let colour = RGBColor(r, g, b);
+                chart
+                    .draw_series(LineSeries::new(points.clone(), colour.stroke_width(2)))
+                    .map_err(|e| e.to_string())?
+                    .label(group.describe())
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(3))
+                    });
+                chart
+                    .draw_series(points.iter().map(|p| Circle::new(*p, 5, colour.filled())))
+                    .map_err(|e| e.to_string())?;
             }
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperRight)
+                .label_font((FONT, 14).into_font())
+                .background_style(WHITE.mix(0.9))
+                .border_style(BLACK)
+                .draw()
+                .map_err(|e| e.to_string())?;
+            root.present().map_err(|e| e.to_string())?;
         }
-        img
+        image::RgbImage::from_raw(PLOT_SIZE.0, PLOT_SIZE.1, buf)
+            .ok_or_else(|| "the plot's buffer has the wrong size".to_string())
+    }
+
+    /// A group's (time, error) points in order of time, the reference's error
+    /// on the floor.
+    fn points(&self, group: Group) -> Vec<(f64, f64)> {
+        let mut points: Vec<(f64, f64)> = self
+            .measurements
+            .iter()
+            .filter(|m| m.group == group)
+            .map(|m| {
+                let e = m.error.map_or(ERROR_FLOOR, |e| e.mean.max(ERROR_FLOOR));
+                (m.timing.plotted_ms(), e)
+            })
+            .filter(|(t, e)| *t > 0.0 && e.is_finite())
+            .collect();
+        points.sort_by(|a, b| a.0.total_cmp(&b.0));
+        points
     }
 
     /// Writes `dir/tradeoffs.md` and `dir/tradeoffs.png`; returns their paths.
@@ -172,7 +237,10 @@ impl Tradeoffs {
         let md = dir.join("tradeoffs.md");
         let png = dir.join("tradeoffs.png");
         crate::output::save_bytes(&md, self.to_markdown().as_bytes())?;
-        let plot = self.plot();
+        let plot = self.plot().map_err(|reason| TradeoffsError::Write {
+            path: png.clone(),
+            reason,
+        })?;
         let picture = crate::output::Picture::Rgb8 {
             width: plot.width(),
             height: plot.height(),
@@ -227,7 +295,7 @@ mod tests {
     #[test]
     fn the_plot_draws_each_point_in_its_group_colour() {
         let t = sample();
-        let img = t.plot();
+        let img = t.plot().unwrap();
         for g in [Group::Phong, Group::Msaa, Group::Reference] {
             let c = image::Rgb(g.colour());
             assert!(img.pixels().any(|p| *p == c), "{g:?}");
@@ -235,6 +303,62 @@ mod tests {
         assert!(!img
             .pixels()
             .any(|p| *p == image::Rgb(Group::TorusGrid.colour())));
+    }
+
+    /// Pixels in a box that are dark: text, ticks and lines, not the white
+    /// background.
+    fn dark_pixels(
+        img: &image::RgbImage,
+        x: std::ops::Range<u32>,
+        y: std::ops::Range<u32>,
+    ) -> usize {
+        y.flat_map(|py| x.clone().map(move |px| (px, py)))
+            .filter(|&(px, py)| img.get_pixel(px, py).0.iter().all(|c| *c < 100))
+            .count()
+    }
+
+    #[test]
+    fn the_plot_has_a_title_tick_labels_axis_names_and_a_legend() {
+        let img = sample().plot().unwrap();
+        if let Ok(path) = std::env::var("SHADELAB_PLOT_SAMPLE") {
+            img.save(path).unwrap();
+        }
+        assert_eq!(img.dimensions(), PLOT_SIZE);
+        let (w, h) = PLOT_SIZE;
+        // The title, centred at the top (above the plot's margin and caption).
+        assert!(dark_pixels(&img, w / 4..3 * w / 4, 0..40) > 200, "no title");
+        // Below the plot, the x axis's tick labels, then its name; left of it
+        // the y axis's tick labels, and its name at the far left.
+        assert!(
+            dark_pixels(&img, 100..w - 20, h - 72..h - 50) > 100,
+            "no x tick labels"
+        );
+        assert!(
+            dark_pixels(&img, w / 3..2 * w / 3, h - 48..h - 8) > 150,
+            "no x axis name"
+        );
+        assert!(
+            dark_pixels(&img, 40..92, 60..h - 90) > 150,
+            "no y tick labels"
+        );
+        assert!(
+            dark_pixels(&img, 0..36, h / 4..3 * h / 4) > 100,
+            "no y axis name"
+        );
+        // The legend at the top right: a border and three names.
+        assert!(
+            dark_pixels(&img, w - 330..w - 20, 40..140) > 300,
+            "no legend"
+        );
+    }
+
+    #[test]
+    fn decades_are_labelled_in_plain_numbers_or_powers_of_ten() {
+        assert_eq!(time_label(0.1), "0.1");
+        assert_eq!(time_label(100.0), "100");
+        assert_eq!(time_label(1e5), "1e5");
+        assert_eq!(error_label(1e-5), "1e-5");
+        assert_eq!(error_label(1.0), "1");
     }
 
     #[test]

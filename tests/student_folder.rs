@@ -1,0 +1,330 @@
+//! `shadelab init` and what a students' repository runs: the starting folder
+//! written into an empty folder and into one with files (nothing replaced), the
+//! starting pairs checked and drawn, and the steps of the CI workflow template
+//! run in a fresh folder that holds only what `init` wrote.
+//!
+//! The binary is the one cargo built (`CARGO_BIN_EXE_shadelab`), run from
+//! folders outside shadelab's tree: what `cargo install --path .` puts on a
+//! PATH is the same program, and it sees only the folder it runs in.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use yaml_rust2::YamlLoader;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn shadelab(dir: &Path, cache: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_shadelab"))
+        .current_dir(dir)
+        .args(args)
+        .env("XDG_CACHE_HOME", cache)
+        .env_remove("SHADELAB_CACHE_DIR")
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .expect("shadelab runs")
+}
+
+fn text(out: &Output) -> String {
+    format!(
+        "exit {:?}\nstdout:\n{}\nstderr:\n{}",
+        out.status.code(),
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    )
+}
+
+/// Every file under `dir` with its bytes.
+fn snapshot(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
+    let mut out = BTreeMap::new();
+    let mut todo = vec![dir.to_path_buf()];
+    while let Some(d) = todo.pop() {
+        for e in std::fs::read_dir(&d).unwrap().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                todo.push(p);
+            } else {
+                let rel = p.strip_prefix(dir).unwrap().to_path_buf();
+                out.insert(rel, std::fs::read(&p).unwrap());
+            }
+        }
+    }
+    out
+}
+
+/// A temporary folder, a fresh cache folder, and `init` run into `student/` in
+/// the first.
+fn initialised() -> (tempfile::TempDir, tempfile::TempDir, PathBuf) {
+    let work = tempfile::tempdir().unwrap();
+    let cache = tempfile::tempdir().unwrap();
+    let out = shadelab(work.path(), cache.path(), &["init", "student"]);
+    assert!(out.status.success(), "{}", text(&out));
+    let dir = work.path().join("student");
+    (work, cache, dir)
+}
+
+#[test]
+fn init_writes_the_starting_folder_into_an_empty_one() {
+    let (_work, cache, dir) = initialised();
+    let files = snapshot(&dir);
+    let names: Vec<String> = files
+        .keys()
+        .map(|p| p.to_string_lossy().into_owned())
+        .collect();
+    let expected: Vec<String> = shadelab::init::files()
+        .into_iter()
+        .map(|(p, _)| p)
+        .collect();
+    assert_eq!(names, expected);
+    for (inside, body) in shadelab::init::files() {
+        assert_eq!(files[Path::new(&inside)], body.as_bytes(), "{inside}");
+    }
+    // The given simple pair is the repository's; the others are starting
+    // pairs, not the solutions.
+    assert_eq!(
+        files[Path::new("glsl/vsSimple.txt")],
+        std::fs::read(root().join("glsl/vsSimple.txt")).unwrap()
+    );
+    for (path, body) in &files {
+        let name = path.to_string_lossy();
+        if !name.starts_with("glsl/") || name.contains("Simple") {
+            continue;
+        }
+        assert_ne!(
+            *body,
+            std::fs::read(root().join(path)).unwrap(),
+            "{name} is the solution"
+        );
+        let code: String = String::from_utf8_lossy(body)
+            .lines()
+            .map(|l| l.split("//").next().unwrap_or(""))
+            .collect();
+        for solution in ["dot(", "reflect(", "pow(", "exp(", "cross(", "texture("] {
+            assert!(!code.contains(solution), "{name} computes {solution}...)");
+        }
+    }
+
+    // Every pair checks clean, and every scene draws with the starting pairs
+    // (each declares the parameters its scene sets), with validation on.
+    let out = shadelab(&dir, cache.path(), &["check"]);
+    let report = text(&out);
+    assert!(out.status.success(), "{report}");
+    assert!(report.contains("0 errors, 0 warnings"), "{report}");
+    for problem in shadelab::bundled::pair_names() {
+        assert!(
+            report.contains(&format!("{problem}: ok")),
+            "{problem}: {report}"
+        );
+    }
+    let out = shadelab(
+        &dir,
+        cache.path(),
+        &[
+            "render",
+            "--all",
+            "--size",
+            "32x32",
+            "--validation",
+            "--out",
+            "renders",
+        ],
+    );
+    let report = text(&out);
+    assert!(out.status.success(), "{report}");
+    assert!(!report.contains("built-in reference"), "{report}");
+    assert_eq!(
+        std::fs::read_dir(dir.join("renders")).unwrap().count(),
+        8,
+        "{report}"
+    );
+}
+
+#[test]
+fn init_keeps_every_file_that_is_there() {
+    let work = tempfile::tempdir().unwrap();
+    let cache = tempfile::tempdir().unwrap();
+    let dir = work.path();
+    std::fs::create_dir_all(dir.join("glsl")).unwrap();
+    std::fs::write(dir.join("glsl/fsPhong_b.txt"), b"my own work\n").unwrap();
+    std::fs::write(dir.join(".gitignore"), b"target/\n").unwrap();
+    std::fs::write(dir.join("notes.md"), b"mine\n").unwrap();
+    let before = snapshot(dir);
+
+    let out = shadelab(dir, cache.path(), &["init", "."]);
+    let report = text(&out);
+    assert!(out.status.success(), "{report}");
+    assert!(report.contains("kept  ./glsl/fsPhong_b.txt"), "{report}");
+    assert!(report.contains("kept  ./.gitignore"), "{report}");
+    let after = snapshot(dir);
+    for (path, bytes) in &before {
+        assert_eq!(&after[path], bytes, "{} changed", path.display());
+    }
+    let total = shadelab::init::files().len();
+    assert_eq!(after.len(), before.len() + total - 2, "{report}");
+    assert!(
+        report.contains(&format!("{} files written, 2 kept", total - 2)),
+        "{report}"
+    );
+
+    // A second run writes nothing.
+    let out = shadelab(dir, cache.path(), &["init"]);
+    assert!(out.status.success(), "{}", text(&out));
+    assert!(
+        text(&out).contains(&format!("0 files written, {total} kept")),
+        "{}",
+        text(&out)
+    );
+    assert_eq!(snapshot(dir), after);
+
+    // A file where the folder should be is a usage error, and is left alone.
+    let out = shadelab(dir, cache.path(), &["init", "notes.md"]);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out));
+    assert!(
+        text(&out).contains("error: notes.md: is a file"),
+        "{}",
+        text(&out)
+    );
+    assert_eq!(snapshot(dir), after);
+}
+
+/// The CI template's steps, as (name, run) for the ones with a `run`, and the
+/// actions it uses.
+fn template_steps() -> (Vec<(String, String)>, Vec<String>) {
+    let file = root().join("assets/student/.github/workflows/shadelab.yml");
+    let docs = YamlLoader::load_from_str(&std::fs::read_to_string(file).unwrap()).unwrap();
+    let job = &docs[0]["jobs"]["shaders"];
+    assert_eq!(job["runs-on"].as_str(), Some("ubuntu-24.04"));
+    assert_eq!(job["container"].as_str(), Some("debian:bookworm"));
+    let mut runs = Vec::new();
+    let mut uses = Vec::new();
+    for step in job["steps"].as_vec().unwrap() {
+        if let Some(action) = step["uses"].as_str() {
+            uses.push(action.to_string());
+        }
+        if let Some(run) = step["run"].as_str() {
+            let name = step["name"].as_str().unwrap_or(run).to_string();
+            runs.push((name, run.to_string()));
+        }
+    }
+    (runs, uses)
+}
+
+#[test]
+fn the_ci_templates_steps_pass_in_a_folder_with_only_the_init_result() {
+    let (_work, cache, dir) = initialised();
+    let (runs, uses) = template_steps();
+    assert!(
+        uses.iter()
+            .any(|u| u.starts_with("mikepenz/action-junit-report")),
+        "{uses:?}"
+    );
+
+    // The package line is the one the binary prints.
+    let out = shadelab(&dir, cache.path(), &["setup", "--print-apt"]);
+    assert!(out.status.success(), "{}", text(&out));
+    let apt = String::from_utf8_lossy(&out.stdout).trim().to_string();
+    assert!(
+        runs.iter().any(|(_, run)| run.trim() == apt),
+        "no step runs `{apt}`: {runs:?}"
+    );
+
+    // Steps that cannot run here: apt-get (network, root), building shadelab
+    // from its repository (the binary under test stands in for it, on PATH),
+    // and `grade`, which this shadelab does not have yet.
+    let not_run = |run: &str| {
+        run.contains("apt-get") || run.contains("cargo install") || run.contains("shadelab grade")
+    };
+    let skipped: Vec<&str> = runs
+        .iter()
+        .filter(|(_, r)| not_run(r))
+        .map(|(n, _)| n.as_str())
+        .collect();
+    assert_eq!(
+        skipped,
+        [
+            "Tools to fetch and build shadelab",
+            "Debian packages shadelab needs",
+            "Install shadelab",
+            "Grade against the reference solutions"
+        ],
+        "a new step must run here or be named in this list"
+    );
+    let bin_dir = Path::new(env!("CARGO_BIN_EXE_shadelab")).parent().unwrap();
+    let path = format!(
+        "{}:{}",
+        bin_dir.display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
+    let mut ran = 0;
+    for (name, run) in runs.iter().filter(|(_, r)| !not_run(r)) {
+        let out = Command::new("bash")
+            .args(["-e", "-c", run])
+            .current_dir(&dir)
+            .env("PATH", &path)
+            .env("XDG_CACHE_HOME", cache.path())
+            .env("CI", "true")
+            .env_remove("DISPLAY")
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "step `{name}`: {}", text(&out));
+        ran += 1;
+    }
+    assert_eq!(ran, 1, "{runs:?}");
+}
+
+#[test]
+fn the_pre_commit_configuration_runs_the_hook_shadelab_offers() {
+    let load = |path: &str| {
+        YamlLoader::load_from_str(&std::fs::read_to_string(root().join(path)).unwrap()).unwrap()
+    };
+    let offered = &load(".pre-commit-hooks.yaml")[0][0];
+    let student = &load("assets/student/.pre-commit-config.yaml")[0]["repos"][0]["hooks"][0];
+    for key in ["id", "entry", "files"] {
+        assert_eq!(student[key], offered[key], "{key}");
+        assert!(!student[key].is_badvalue(), "{key}");
+    }
+    assert_eq!(student["language"].as_str(), Some("system"));
+}
+
+#[test]
+fn the_grading_docs_show_the_template_as_it_is() {
+    let docs = std::fs::read_to_string(root().join("docs/grading.md")).unwrap();
+    let template =
+        std::fs::read_to_string(root().join("assets/student/.github/workflows/shadelab.yml"))
+            .unwrap();
+    assert!(docs.contains("## CI in a students' repository"));
+    assert!(
+        docs.contains(&format!("```yaml\n{template}```")),
+        "docs/grading.md's copy of the template differs"
+    );
+}
+
+#[test]
+fn tools_setup_installs_every_package_of_the_list() {
+    // A dpkg-query that says every package is installed: tools/setup then
+    // counts the packages it read, and installs nothing.
+    let fake = tempfile::tempdir().unwrap();
+    let query = fake.path().join("dpkg-query");
+    std::fs::write(&query, "#!/bin/sh\nprintf 'install ok installed'\n").unwrap();
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::set_permissions(&query, std::fs::Permissions::from_mode(0o755)).unwrap();
+    let path = format!(
+        "{}:{}",
+        fake.path().display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
+    let out = Command::new("bash")
+        .arg(root().join("tools/setup"))
+        .env("PATH", path)
+        .output()
+        .unwrap();
+    let n = shadelab::packages::all().len();
+    assert!(
+        text(&out).contains(&format!("all {n} packages already installed")),
+        "{}",
+        text(&out)
+    );
+}
