@@ -142,6 +142,8 @@ impl Classify for crate::scene::SceneError {
         match self {
             E::NotFound { .. } | E::Override { .. } => ErrorClass::Usage,
             E::Read { path, .. } if !path.exists() => ErrorClass::Usage,
+            // A scenes folder named on the command line that is not there.
+            E::ReadDir { dir, .. } if !dir.exists() => ErrorClass::Usage,
             E::Model { source, .. } => source.class(),
             E::NormalMap { source, .. } => source.class(),
             _ => ErrorClass::Input,
@@ -196,6 +198,9 @@ impl Classify for crate::tradeoffs::TradeoffsError {
             E::Reference(e) => e.class(),
             E::Render(e) => e.class(),
             E::Output(e) => e.class(),
+            // A variant file that is not there: a folder named on the command
+            // line that lacks it, as a missing file is a usage error.
+            E::Variant { path, .. } if !path.exists() => ErrorClass::Usage,
             E::Variant { .. } | E::Write { .. } => ErrorClass::Input,
             E::NoDraws | E::Size { .. } | E::Grid(_) | E::Resolution(_) => ErrorClass::Usage,
         }

@@ -180,6 +180,22 @@ fn a_folder_the_user_names_must_exist() {
             &["accuracy", "uv", "--scenes", "mine"][..],
             "cannot list scenes in mine",
         ),
+        (
+            &["render", "uv", "--scene-dir", "mine"][..],
+            "cannot list scenes in mine",
+        ),
+        (
+            &[
+                "tradeoffs",
+                "--variants",
+                "mine",
+                "--draws",
+                "1",
+                "--size",
+                "16x16",
+            ][..],
+            "cannot read variant shader mine/fsPhong_b_unnormalized.txt",
+        ),
     ] {
         let (out, text) = empty.run(args);
         assert_eq!(out.status.code(), Some(2), "{text}");
