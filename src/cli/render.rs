@@ -93,7 +93,7 @@ pub struct RenderArgs {
     /// Grid resolution of the uv-torus.
     #[arg(long, value_name = "N")]
     pub grid: Option<u32>,
-    /// Render every scene in --scene-dir in one process (one Vulkan device, one
+    /// Render every scene (the built-in ones, and those of --scene-dir) in one process (one Vulkan device, one
     /// pipeline cache) into --out, and print what each picture cost.
     #[arg(long, conflicts_with_all = ["shader", "model", "output", "float", "scene", "json"])]
     pub all: bool,
