@@ -31,6 +31,13 @@ pub enum GlslType {
     Mat2,
     Mat3,
     Mat4,
+    /// `matCxR`: C columns of R rows (GLSL 1.20 on).
+    Mat2x3,
+    Mat2x4,
+    Mat3x2,
+    Mat3x4,
+    Mat4x2,
+    Mat4x3,
 }
 
 /// The scalar kind of a [`GlslType`]'s components.
@@ -44,7 +51,7 @@ pub enum ScalarKind {
 
 impl GlslType {
     /// Every type, for parsing and listing.
-    pub const ALL: [GlslType; 19] = [
+    pub const ALL: [GlslType; 25] = [
         GlslType::Float,
         GlslType::Vec2,
         GlslType::Vec3,
@@ -64,6 +71,12 @@ impl GlslType {
         GlslType::Mat2,
         GlslType::Mat3,
         GlslType::Mat4,
+        GlslType::Mat2x3,
+        GlslType::Mat2x4,
+        GlslType::Mat3x2,
+        GlslType::Mat3x4,
+        GlslType::Mat4x2,
+        GlslType::Mat4x3,
     ];
 
     /// The GLSL spelling (`vec3`, `mat4`, ...).
@@ -88,12 +101,32 @@ impl GlslType {
             GlslType::Mat2 => "mat2",
             GlslType::Mat3 => "mat3",
             GlslType::Mat4 => "mat4",
+            GlslType::Mat2x3 => "mat2x3",
+            GlslType::Mat2x4 => "mat2x4",
+            GlslType::Mat3x2 => "mat3x2",
+            GlslType::Mat3x4 => "mat3x4",
+            GlslType::Mat4x2 => "mat4x2",
+            GlslType::Mat4x3 => "mat4x3",
         }
     }
 
-    /// Parses a GLSL type keyword.
+    /// Parses a GLSL type keyword (`mat3x3` is `mat3`).
     pub fn from_name(name: &str) -> Option<GlslType> {
+        let name = match name {
+            "mat2x2" => "mat2",
+            "mat3x3" => "mat3",
+            "mat4x4" => "mat4",
+            other => other,
+        };
         GlslType::ALL.iter().copied().find(|t| t.name() == name)
+    }
+
+    /// The matrix of `columns` columns of `rows` rows, if GLSL has it.
+    pub fn matrix(columns: usize, rows: usize) -> Option<GlslType> {
+        GlslType::ALL
+            .iter()
+            .copied()
+            .find(|t| t.columns() == columns && t.columns() > 1 && t.rows() == rows)
     }
 
     /// The number of scalar components (16 for mat4).
@@ -106,6 +139,9 @@ impl GlslType {
             GlslType::Mat2 => 4,
             GlslType::Mat3 => 9,
             GlslType::Mat4 => 16,
+            GlslType::Mat2x3 | GlslType::Mat3x2 => 6,
+            GlslType::Mat2x4 | GlslType::Mat4x2 => 8,
+            GlslType::Mat3x4 | GlslType::Mat4x3 => 12,
         }
     }
 
@@ -126,31 +162,40 @@ impl GlslType {
     /// Matrices have columns; everything else is 1 "column".
     pub fn columns(self) -> usize {
         match self {
-            GlslType::Mat2 => 2,
-            GlslType::Mat3 => 3,
-            GlslType::Mat4 => 4,
+            GlslType::Mat2 | GlslType::Mat2x3 | GlslType::Mat2x4 => 2,
+            GlslType::Mat3 | GlslType::Mat3x2 | GlslType::Mat3x4 => 3,
+            GlslType::Mat4 | GlslType::Mat4x2 | GlslType::Mat4x3 => 4,
             _ => 1,
         }
     }
 
+    /// The components of one column (a vector's size; a matrix's rows).
+    pub fn rows(self) -> usize {
+        self.components() / self.columns()
+    }
+
     /// The type that carries this one in a uniform block: bool is not
-    /// host-shareable in SPIR-V, so bool uniforms travel as uint.
+    /// host-shareable in SPIR-V, so bool uniforms travel as uint; a two-row
+    /// matrix travels as four rows, which is its std140 layout (columns 16
+    /// bytes apart) and which naga, unlike `matCx2`, can read and write.
     pub fn block_carrier(self) -> GlslType {
         match self {
             GlslType::Bool => GlslType::UInt,
             GlslType::BVec2 => GlslType::UVec2,
             GlslType::BVec3 => GlslType::UVec3,
             GlslType::BVec4 => GlslType::UVec4,
+            GlslType::Mat2 => GlslType::Mat2x4,
+            GlslType::Mat3x2 => GlslType::Mat3x4,
+            GlslType::Mat4x2 => GlslType::Mat4,
             other => other,
         }
     }
 
-    /// std140 (size, alignment) in bytes of a member of this type.
+    /// std140 (size, alignment) in bytes of a member of this type: a matrix's
+    /// columns are 16 bytes apart.
     pub fn std140_size_align(self) -> (u32, u32) {
         match self.block_carrier() {
-            GlslType::Mat2 => (32, 16),
-            GlslType::Mat3 => (48, 16),
-            GlslType::Mat4 => (64, 16),
+            t if t.columns() > 1 => (16 * t.columns() as u32, 16),
             t => match t.components() {
                 1 => (4, 4),
                 2 => (8, 8),

@@ -273,11 +273,7 @@ fn glsl_type(inner: &naga::TypeInner) -> Option<GlslType> {
             columns,
             rows,
             scalar,
-        } if columns == rows && scalar.width == 4 => match columns {
-            N::Bi => Some(GlslType::Mat2),
-            N::Tri => Some(GlslType::Mat3),
-            N::Quad => Some(GlslType::Mat4),
-        },
+        } if scalar.width == 4 => GlslType::matrix(width(*columns).into(), width(*rows).into()),
         _ => None,
     }
 }

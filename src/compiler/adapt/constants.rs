@@ -196,10 +196,10 @@ fn construct(ty: GlslType, args: &[Value]) -> Option<Value> {
     let mut comps = if args.len() == 1 && args[0].comps.len() == 1 {
         let x = args[0].comps[0];
         if ty.columns() > 1 {
-            // A scalar makes a diagonal matrix.
-            let c = ty.columns();
+            // A scalar makes a diagonal matrix (column-major: column i / rows).
+            let r = ty.rows();
             (0..n)
-                .map(|i| if i / c == i % c { x } else { 0.0 })
+                .map(|i| if i / r == i % r { x } else { 0.0 })
                 .collect()
         } else {
             vec![x; n]

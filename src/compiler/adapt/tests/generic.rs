@@ -202,3 +202,27 @@ fn an_explicit_location_must_be_the_framework_one() {
     assert_eq!(e.len(), 1, "{e:?}");
     assert!(e[0].message.contains("`position` is at location 0 in the framework, not 1"), "{e:?}");
 }
+
+#[test]
+fn non_square_and_two_row_matrices_are_uniforms() {
+    let fs = "#version 150\nuniform mat2 m;\nuniform mat2x3 n;\nuniform mat3x2 k = mat3x2(2.0);\nout vec4 c;\nvoid main() { c = vec4(m[1], n[0].xy) + vec4(k[2], 0.0, 0.0); }\n";
+    let (s, iface, _) = adapt_stage(&source(Stage::Fragment, fs), &FREE).unwrap();
+    let ty = |name: &str| iface.uniforms.iter().find(|u| u.name == name).map(|u| (u.ty, u.block_name.clone()));
+    // std140 puts a two-row matrix's columns 16 bytes apart: it travels as
+    // four rows, which naga can write, and is read back as declared.
+    assert_eq!(ty("m"), Some((GlslType::Mat2, "m_u".to_string())));
+    assert_eq!(ty("n"), Some((GlslType::Mat2x3, "n".to_string())));
+    assert!(s.text.contains("mat2x4 m_u;"), "{}", s.text);
+    assert!(s.text.contains("mat3x4 k_u;"), "{}", s.text);
+    assert!(s.text.contains("vec4(mat2(m_u)[1]"), "{}", s.text);
+    let k = iface.uniforms.iter().find(|u| u.name == "k").unwrap();
+    assert_eq!(k.default, Some(vec![2.0, 0.0, 0.0, 2.0, 0.0, 0.0]), "column-major diagonal");
+    naga_accepts(&s).unwrap();
+    if let Some(Err(e)) = glslang_accepts(&s) {
+        panic!("{e}");
+    }
+    assert_eq!(GlslType::Mat2.std140_size_align(), (32, 16));
+    assert_eq!(GlslType::Mat4x3.std140_size_align(), (64, 16));
+    assert_eq!(GlslType::from_name("mat3x3"), Some(GlslType::Mat3));
+    assert_eq!(GlslType::matrix(3, 2), Some(GlslType::Mat3x2));
+}
