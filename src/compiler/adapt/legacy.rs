@@ -17,48 +17,97 @@ use super::lex::{Token, TokenKind};
 use crate::compiler::Stage;
 use crate::interface::GlslType;
 
-/// Whether a built-in is a vertex input or a uniform.
+/// What a built-in is in the stage that uses it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Kind {
+    /// A vertex attribute (vertex stage).
     VertexInput,
+    /// A varying the vertex stage writes (`gl_FrontColor`).
+    VertexOutput,
+    /// A varying the fragment stage reads (`gl_Color` there is the
+    /// interpolated `gl_FrontColor`).
+    FragmentInput,
+    /// A uniform, in either stage.
     Uniform,
 }
 
 /// One compatibility built-in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Builtin {
+    /// The name the interface lists it under; for a varying, the name both
+    /// stages share (`gl_FrontColor`).
     pub name: &'static str,
+    /// The identifier the stage's source uses (`gl_Color` for the fragment
+    /// stage's `gl_FrontColor`).
+    pub spelled: &'static str,
     pub ty: GlslType,
     pub kind: Kind,
 }
 
-const fn b(name: &'static str, ty: GlslType, kind: Kind) -> Builtin {
-    Builtin { name, ty, kind }
+impl Builtin {
+    /// The stage it belongs to; `None`: either.
+    fn stage(&self) -> Option<Stage> {
+        match self.kind {
+            Kind::VertexInput | Kind::VertexOutput => Some(Stage::Vertex),
+            Kind::FragmentInput => Some(Stage::Fragment),
+            Kind::Uniform => None,
+        }
+    }
 }
 
-/// The built-ins the adapter provides. `gl_Color` is a vertex input only in
-/// the vertex stage (in the fragment stage it is the interpolated colour,
-/// which is not provided).
-pub const BUILTINS: [Builtin; 12] = [
+const fn b(name: &'static str, ty: GlslType, kind: Kind) -> Builtin {
+    Builtin {
+        name,
+        spelled: name,
+        ty,
+        kind,
+    }
+}
+
+const fn read_as(spelled: &'static str, name: &'static str) -> Builtin {
+    Builtin {
+        name,
+        spelled,
+        ty: GlslType::Vec4,
+        kind: Kind::FragmentInput,
+    }
+}
+
+/// The built-ins the adapter provides.
+pub const BUILTINS: [Builtin; 18] = [
     b("gl_Vertex", GlslType::Vec4, Kind::VertexInput),
     b("gl_Normal", GlslType::Vec3, Kind::VertexInput),
     b("gl_Color", GlslType::Vec4, Kind::VertexInput),
+    b("gl_SecondaryColor", GlslType::Vec4, Kind::VertexInput),
     b("gl_MultiTexCoord0", GlslType::Vec4, Kind::VertexInput),
     b("gl_MultiTexCoord1", GlslType::Vec4, Kind::VertexInput),
     b("gl_MultiTexCoord2", GlslType::Vec4, Kind::VertexInput),
     b("gl_MultiTexCoord3", GlslType::Vec4, Kind::VertexInput),
+    b("gl_FrontColor", GlslType::Vec4, Kind::VertexOutput),
+    b("gl_FrontSecondaryColor", GlslType::Vec4, Kind::VertexOutput),
+    read_as("gl_Color", "gl_FrontColor"),
+    read_as("gl_SecondaryColor", "gl_FrontSecondaryColor"),
     b("gl_ModelViewProjectionMatrix", GlslType::Mat4, Kind::Uniform),
     b("gl_ModelViewMatrix", GlslType::Mat4, Kind::Uniform),
     b("gl_ProjectionMatrix", GlslType::Mat4, Kind::Uniform),
     b("gl_NormalMatrix", GlslType::Mat3, Kind::Uniform),
     b("gl_TextureMatrix0", GlslType::Mat4, Kind::Uniform),
+    b("gl_ModelViewMatrixInverse", GlslType::Mat4, Kind::Uniform),
 ];
 
 /// `ftransform()`: the fixed-function transform of `gl_Vertex`.
 pub const FTRANSFORM: &str = "ftransform";
 
+/// The built-in a stage means by `spelled`.
+pub fn builtin_in(spelled: &str, stage: Stage) -> Option<&'static Builtin> {
+    BUILTINS
+        .iter()
+        .find(|b| b.spelled == spelled && b.stage().is_none_or(|s| s == stage))
+}
+
+/// A built-in uniform by name (the runner sets them).
 pub fn builtin(name: &str) -> Option<&'static Builtin> {
-    BUILTINS.iter().find(|b| b.name == name)
+    BUILTINS.iter().find(|b| b.name == name && b.kind == Kind::Uniform)
 }
 
 /// The name the adapted text uses for a built-in (`gl_` names are reserved).
@@ -84,12 +133,10 @@ fn used(scan: &StageScan, stage: Stage) -> Vec<(&'static Builtin, Range<usize>)>
         let word = t.s(i);
         if word == FTRANSFORM && !user_ftransform && stage == Stage::Vertex {
             for name in ["gl_Vertex", "gl_ModelViewProjectionMatrix"] {
-                add(builtin(name).expect("in the table"), tok.span.clone());
+                add(builtin_in(name, stage).expect("in the table"), tok.span.clone());
             }
-        } else if let Some(b) = builtin(word) {
-            if b.kind == Kind::Uniform || stage == Stage::Vertex {
-                add(b, tok.span.clone());
-            }
+        } else if let Some(b) = builtin_in(word, stage) {
+            add(b, tok.span.clone());
         }
     }
     out.sort_by_key(|(b, _)| BUILTINS.iter().position(|x| x.name == b.name));
@@ -102,17 +149,23 @@ pub fn declare(scan: &mut StageScan, stage: Stage) -> Vec<&'static Builtin> {
     let used = used(scan, stage);
     for (b, span) in &used {
         match b.kind {
-            Kind::VertexInput => scan.inputs.push(IoDecl {
-                name: b.name.to_string(),
-                ty: b.ty.name().to_string(),
-                array: None,
-                slots: 1,
-                location: None,
-                interpolation: "smooth".into(),
-                span: span.clone(),
-                members: Vec::new(),
-                is_block: false,
-            }),
+            Kind::VertexInput | Kind::FragmentInput | Kind::VertexOutput => {
+                let decl = IoDecl {
+                    name: b.name.to_string(),
+                    ty: b.ty.name().to_string(),
+                    array: None,
+                    slots: 1,
+                    location: None,
+                    interpolation: "smooth".into(),
+                    span: span.clone(),
+                    members: Vec::new(),
+                    is_block: false,
+                };
+                match b.kind {
+                    Kind::VertexOutput => scan.outputs.push(decl),
+                    _ => scan.inputs.push(decl),
+                }
+            }
             Kind::Uniform => scan.uniforms.push(UniformDecl {
                 name: b.name.to_string(),
                 ty: b.ty,

@@ -94,8 +94,10 @@ pub fn keyword_renames(scans: &[&StageScan]) -> BTreeMap<String, String> {
         if s.version != Version::Glsl150 {
             continue;
         }
-        for b in &s.legacy {
-            out.entry(b.name.to_string())
+        // A fragment stage's `gl_Color` is a varying, the vertex stage's an
+        // attribute: `legacy_builtin_use` names the varying itself.
+        for b in s.legacy.iter().filter(|b| b.kind != legacy::Kind::FragmentInput) {
+            out.entry(b.spelled.to_string())
                 .or_insert_with(|| fresh_name(&legacy::adapted_name(b.name), &taken));
         }
         for (i, t) in s.toks.toks.iter().enumerate() {
@@ -215,14 +217,19 @@ impl<'s, 'a> Rewrite<'s, 'a> {
             self.renames.push((name.to_string(), "gl_FragColor".into()));
         }
         for b in &s.legacy {
-            if b.kind != legacy::Kind::VertexInput || self.plan.stage != Stage::Vertex {
-                continue;
-            }
-            let name = self.plan.keyword_renames.get(b.name).cloned();
+            let (storage, locations) = match b.kind {
+                legacy::Kind::Uniform => continue,
+                legacy::Kind::VertexOutput => ("out", &self.plan.output_locations),
+                _ => ("in", &self.plan.input_locations),
+            };
+            let name = match b.kind {
+                legacy::Kind::FragmentInput => None,
+                _ => self.plan.keyword_renames.get(b.spelled).cloned(),
+            };
             let name = name.unwrap_or_else(|| legacy::adapted_name(b.name));
-            let location = self.plan.input_locations.get(b.name).copied().unwrap_or(0);
+            let location = locations.get(b.name).copied().unwrap_or(0);
             header.push_str(&format!(
-                " layout(location = {location}) in {} {name};",
+                " layout(location = {location}) {storage} {} {name};",
                 b.ty.name()
             ));
         }

@@ -37,16 +37,22 @@ impl Rewrite<'_, '_> {
                 .push(Edit::replace(t.span(i).start..t.span(i + 2).end, text));
             return true;
         }
-        if s.legacy.iter().any(|b| b.name == word) {
-            let new = match legacy::builtin(word).map(|b| b.kind) {
-                Some(legacy::Kind::VertexInput) => "a declared `in`",
-                _ => "a declared `uniform`",
-            };
-            self.deprecated(word, new, t.span(i));
+        let Some(b) = s.legacy.iter().find(|b| b.spelled == word) else {
+            return false;
+        };
+        let new = match b.kind {
+            legacy::Kind::VertexInput | legacy::Kind::FragmentInput => "a declared `in`",
+            legacy::Kind::VertexOutput => "a declared `out`",
+            legacy::Kind::Uniform => "a declared `uniform`",
+        };
+        self.deprecated(word, new, t.span(i));
+        if b.kind == legacy::Kind::FragmentInput {
+            self.edits
+                .push(Edit::replace(t.span(i), legacy::adapted_name(b.name)));
+        } else {
             self.keyword_use(i);
-            return true;
         }
-        false
+        true
     }
 
     /// `texture(s, uv)` in a vertex shader samples level 0 (there are no

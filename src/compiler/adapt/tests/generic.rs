@@ -226,3 +226,19 @@ fn non_square_and_two_row_matrices_are_uniforms() {
     assert_eq!(GlslType::from_name("mat3x3"), Some(GlslType::Mat3));
     assert_eq!(GlslType::matrix(3, 2), Some(GlslType::Mat3x2));
 }
+
+#[test]
+fn front_color_links_the_stages_as_a_varying() {
+    let vs = "void main() { gl_Position = gl_Vertex; gl_FrontColor = gl_Color; }\n";
+    let fs = "void main() { gl_FragColor = gl_Color; }\n";
+    let p = free_pair(vs, fs).unwrap();
+    // The vertex stage reads the attribute gl_Color and writes the varying;
+    // the fragment stage's gl_Color is that varying.
+    assert_eq!(locations(&p.declared.vertex_inputs), [("gl_Vertex", 0), ("gl_Color", 1)]);
+    assert_eq!(locations(&p.declared.varyings), [("gl_FrontColor", 0)]);
+    assert!(p.vertex.text.contains("layout(location = 0) out vec4 shadelab_FrontColor;"), "{}", p.vertex.text);
+    assert!(p.vertex.text.contains("shadelab_FrontColor = shadelab_Color;"), "{}", p.vertex.text);
+    assert!(p.fragment.text.contains("layout(location = 0) in vec4 shadelab_FrontColor;"), "{}", p.fragment.text);
+    assert!(p.fragment.text.contains("= shadelab_FrontColor;"), "{}", p.fragment.text);
+    both_compile(&p);
+}
