@@ -24,6 +24,7 @@ pub mod compiler;
 pub mod error;
 pub mod framework_values;
 pub mod gpu;
+pub mod grade;
 pub mod interface;
 pub mod limits;
 pub mod model;

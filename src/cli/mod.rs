@@ -8,6 +8,7 @@ mod check;
 mod compare;
 mod devices;
 mod glslang_worker;
+mod grade;
 mod reference;
 mod render;
 mod tradeoffs;
@@ -57,6 +58,8 @@ enum Command {
     View(Box<view::ViewArgs>),
     /// Measure shading choices for GPU time and error against the f64 reference.
     Tradeoffs(tradeoffs::TradeoffsArgs),
+    /// Grade students' hand-ins by each problem's model: HTML, JUnit, JSON.
+    Grade(Box<grade::GradeArgs>),
     /// Serve glslang jobs on stdin/stdout for this shadelab's compiles.
     #[command(name = "glslang-worker", hide = true)]
     GlslangWorker,
@@ -138,6 +141,7 @@ pub fn main() -> ExitCode {
         Command::Accuracy(args) => accuracy::run(&args),
         Command::View(args) => view::run(&args),
         Command::Tradeoffs(args) => tradeoffs::run(&args),
+        Command::Grade(args) => grade::run(&args),
         Command::GlslangWorker => glslang_worker::run(),
     };
     match result {
@@ -239,6 +243,7 @@ pub fn class_of(err: &anyhow::Error) -> ErrorClass {
         output::OutputError, reference::ReferenceError, render::RenderError, scene::SceneError,
         scene_accuracy::AccuracyError, tradeoffs::TradeoffsError, viewer::ViewerError,
     };
+    use shadelab::grade::{report::html::HtmlError, submissions::SubmissionError, GradeError};
     macro_rules! classified {
         ($cause:expr, $($t:ty),*) => {
             $( if let Some(e) = $cause.downcast_ref::<$t>() { return e.class(); } )*
@@ -264,7 +269,10 @@ pub fn class_of(err: &anyhow::Error) -> ErrorClass {
             ViewerError,
             ProtocolError,
             ServeError,
-            ReflectError
+            ReflectError,
+            GradeError,
+            SubmissionError,
+            HtmlError
         );
     }
     ErrorClass::Input

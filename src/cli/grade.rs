@@ -1,0 +1,128 @@
+//! `shadelab grade SUBMISSION...`: grades a class of hand-ins by the problems'
+//! models (docs/grading.md).
+//!
+//! In: submission or class folders, `--problems`, `--rubric`, `--out`,
+//! `--junit`, `--json`, `--jobs`, and the compile and device flags every command
+//! shares. Out: the HTML report folder, the JUnit file, the JSON document on
+//! stdout; a progress bar on a terminal (plain lines otherwise, on stderr).
+//! Exit 0 when every graded problem passed, 1 when any did not, 2 for usage
+//! errors (an unknown problem, a folder that does not exist, an --out folder
+//! grade did not write), 3 without Vulkan.
+
+use super::args::{CompileFlags, DeviceFlags};
+use anyhow::Context;
+use clap::Args;
+use shadelab::grade::report::{html, junit_xml, write_html};
+use shadelab::grade::rubric::Rubric;
+use shadelab::grade::submissions::find_submissions;
+use shadelab::grade::{grade, GradeOptions, SubmissionReport};
+use shadelab::reference::Problem;
+use shadelab::{exit, UsageError};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Args, Debug)]
+pub struct GradeArgs {
+    /// Folders of one student's vsNAME.txt / fsNAME.txt files, or of a class
+    /// (one subfolder per student).
+    #[arg(required = true, value_name = "SUBMISSION")]
+    pub submissions: Vec<PathBuf>,
+    /// The problems to grade, comma-separated (default: all nine).
+    #[arg(long, value_name = "LIST", value_delimiter = ',', value_parser = parse_problem)]
+    pub problems: Vec<Problem>,
+    /// The HTML report folder; replaced only when an earlier grade wrote it.
+    #[arg(long, value_name = "DIR", default_value = "grade-report")]
+    pub out: PathBuf,
+    /// Write no HTML report.
+    #[arg(long)]
+    pub no_html: bool,
+    /// Also write JUnit XML here (replaced whole).
+    #[arg(long, value_name = "FILE")]
+    pub junit: Option<PathBuf>,
+    /// Print the report as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Threads for compiling and fitting [default: the CPUs].
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..=256))]
+    pub jobs: Option<u16>,
+    /// Tolerances, points and view size (TOML; docs/grading.md).
+    #[arg(long, value_name = "FILE")]
+    pub rubric: Option<PathBuf>,
+    #[command(flatten)]
+    pub compile: CompileFlags,
+    #[command(flatten)]
+    pub device: DeviceFlags,
+}
+
+fn parse_problem(text: &str) -> Result<Problem, String> {
+    Problem::from_name(text.trim()).map_err(|e| e.to_string())
+}
+
+/// Says each graded submission: a bar on a terminal, else one line each.
+fn progress(total: usize) -> Box<dyn FnMut(&SubmissionReport)> {
+    if std::io::stderr().is_terminal() {
+        let bar = indicatif::ProgressBar::new(total as u64);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} {msg} [{elapsed}, {eta} left]")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        Box::new(move |s: &SubmissionReport| {
+            bar.set_message(s.name.clone());
+            bar.inc(1);
+            if bar.position() == total as u64 {
+                bar.finish_and_clear();
+            }
+        })
+    } else {
+        Box::new(|s: &SubmissionReport| {
+            eprintln!("graded {}: {:.1} / {:.1} points", s.name, s.points, s.max_points)
+        })
+    }
+}
+
+pub fn run(args: &GradeArgs) -> anyhow::Result<ExitCode> {
+    let rubric = match &args.rubric {
+        Some(path) => Rubric::load(path).map_err(|e| UsageError(format!("--rubric {e}")))?,
+        None => Rubric::default(),
+    };
+    if !args.no_html {
+        html::check_destination(&args.out).map_err(|e| UsageError(format!("--out {e}")))?;
+    }
+    let subs = find_submissions(&args.submissions)?;
+    let problems = if args.problems.is_empty() { Problem::ALL.to_vec() } else { args.problems.clone() };
+    let jobs = args.jobs.map(usize::from).unwrap_or_else(|| {
+        std::thread::available_parallelism().map_or(2, |n| n.get())
+    });
+    let options = GradeOptions {
+        problems,
+        rubric,
+        compile: args.compile.options(false),
+        renderer: shadelab::render::RendererOptions {
+            cache_dir: None,
+            ..args.device.renderer_options()
+        },
+        jobs,
+    };
+    let mut tick = progress(subs.len());
+    let class = grade(&subs, &options, &mut *tick)?;
+    if !args.no_html {
+        write_html(&class, &args.out).with_context(|| format!("--out {}", args.out.display()))?;
+    }
+    if let Some(path) = &args.junit {
+        shadelab::output::save_bytes(path, junit_xml(&class).as_bytes())
+            .with_context(|| format!("--junit {}", path.display()))?;
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&class)?);
+    } else {
+        let s = &class.summary;
+        println!(
+            "{} submissions, {} problems: {} pass, {} fail, {} error, {} timeout, {} missing; {:.1} / {:.1} points in {:.1} s{}",
+            s.submissions, s.graded, s.pass, s.fail, s.error, s.timeout, s.missing, s.points,
+            s.max_points, s.seconds,
+            if args.no_html { String::new() } else { format!("; report {}", args.out.join("index.html").display()) }
+        );
+    }
+    Ok(ExitCode::from(if class.all_passed() { exit::OK } else { exit::FAILURE }))
+}

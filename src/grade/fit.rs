@@ -1,0 +1,429 @@
+//! Fitting a problem's model family to a student's picture.
+//!
+//! In: a view's [`Geometry`], the student's float RGBA pixels and a [`Family`]
+//! (which model, evaluated how). Out: a [`Fit`]: the family's linear weights per
+//! channel (ambient, diffuse, specular, ...) found by linear least squares, its
+//! one nonlinear constant (the specular exponent, Beckmann's m) found by a
+//! search in log space, and the fitted picture. The family leaves free what the
+//! assignment leaves to the student: every weight per colour channel (so light
+//! and object colours are absorbed), the exponent or m, and whether the specular
+//! term is gated by N.L > 0, multiplied by N.L, or neither. Refuses nothing: a
+//! family that cannot explain a picture fits it badly, which `judge` reports.
+
+use super::views::{Covered, Geometry, VertexGeometry};
+use crate::normal_map::NormalMap;
+use crate::reference::effects::{
+    self, beckmann_d_dot, geometry_g, heidrich_seidel, normalize, reflect,
+};
+use glam::DVec3;
+use std::f64::consts::PI;
+
+/// At most this many linear terms per family.
+const MAX_TERMS: usize = 4;
+
+/// Which model a family is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Model {
+    /// The vertex colour as it is.
+    Unlit,
+    /// 0.5 N.L + 0.5 times the colour, plus an ambient colour.
+    HalfLife,
+    Phong,
+    BlinnPhong,
+    /// Heidrich-Seidel with the spherical brushing direction.
+    Aniso,
+    /// Beckmann D, Schlick F (rho0 per channel, linear), the geometry term.
+    CookTorrance,
+}
+
+impl Model {
+    /// The names of the linear terms, in order.
+    pub fn terms(self) -> &'static [&'static str] {
+        match self {
+            Model::Unlit => &["colour"],
+            Model::HalfLife => &["half_life", "ambient"],
+            Model::Phong | Model::BlinnPhong | Model::Aniso => &["ambient", "diffuse", "specular"],
+            Model::CookTorrance => &["ambient", "diffuse", "specular_rho0", "specular_grazing"],
+        }
+    }
+
+    /// The nonlinear constant's name and search range (log-spaced), if any.
+    pub fn nonlinear(self) -> Option<(&'static str, f64, f64)> {
+        match self {
+            Model::Phong | Model::BlinnPhong | Model::Aniso => Some(("exponent", 0.5, 4096.0)),
+            Model::CookTorrance => Some(("m", 0.02, 1.5)),
+            _ => None,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Model::Unlit => "unlit colour",
+            Model::HalfLife => "Half-Life",
+            Model::Phong => "Phong",
+            Model::BlinnPhong => "Blinn-Phong",
+            Model::Aniso => "Heidrich-Seidel anisotropic",
+            Model::CookTorrance => "Cook-Torrance",
+        }
+    }
+}
+
+/// How the specular term meets the light's side of the surface.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Gate {
+    /// Zero where N.L <= 0 (the reference shaders).
+    Gated,
+    /// The lobe alone.
+    Ungated,
+    /// Times max(N.L, 0), as in the rendering equation.
+    TimesNl,
+}
+
+/// Where and how the model is evaluated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Family {
+    pub model: Model,
+    /// Evaluated at the vertices and interpolated (Gouraud).
+    pub per_vertex: bool,
+    /// The interpolated normal is renormalised in the fragment stage.
+    pub renormalised: bool,
+    /// The uv-torus normal comes from the normal map.
+    pub normal_map: bool,
+}
+
+impl Family {
+    pub fn per_pixel(model: Model) -> Family {
+        Family {
+            model,
+            per_vertex: false,
+            renormalised: true,
+            normal_map: false,
+        }
+    }
+}
+
+/// The unit vectors at one point: normal, light, view, colour, fibre.
+#[derive(Debug, Clone, Copy)]
+struct Shading {
+    n: DVec3,
+    l: DVec3,
+    v: DVec3,
+    c: DVec3,
+    fibre: DVec3,
+}
+
+type Terms = [DVec3; MAX_TERMS];
+
+fn lobe(model: Model, s: &Shading, theta: f64, gate: Gate) -> Terms {
+    let nl = s.n.dot(s.l);
+    let diffuse = s.c * nl.max(0.0);
+    let gated = |x: f64| match gate {
+        Gate::Gated if nl <= 0.0 => 0.0,
+        Gate::TimesNl => x * nl.max(0.0),
+        _ => x,
+    };
+    let z = DVec3::ZERO;
+    match model {
+        Model::Unlit => [s.c, z, z, z],
+        Model::HalfLife => [s.c * effects::half_life(s.n, s.l), DVec3::ONE, z, z],
+        Model::Phong => {
+            let spec = reflect(-s.l, s.n).dot(s.v).max(0.0).powf(theta);
+            [s.c, diffuse, DVec3::splat(gated(spec)), z]
+        }
+        Model::BlinnPhong => {
+            let spec = s.n.dot(normalize(s.l + s.v)).max(0.0).powf(theta);
+            [s.c, diffuse, DVec3::splat(gated(spec)), z]
+        }
+        Model::Aniso => {
+            let (diff, hs) = heidrich_seidel(s.l, s.v, s.fibre);
+            let shadow = nl.max(0.0);
+            [s.c, s.c * diff * shadow, DVec3::splat(hs.powf(theta) * shadow), z]
+        }
+        Model::CookTorrance => {
+            let vn = s.v.dot(s.n);
+            if nl <= 0.0 || vn <= 0.0 {
+                return [s.c, diffuse, z, z];
+            }
+            let h = normalize(s.l + s.v);
+            let nh = s.n.dot(h);
+            let g = geometry_g(nh, vn, nl, s.v.dot(h));
+            let base = beckmann_d_dot(nh, theta) * g / (PI * (vn * nl).max(1e-12)) * nl;
+            let x5 = (1.0 - vn).powi(5);
+            [s.c, diffuse, DVec3::splat(base * (1.0 - x5)), DVec3::splat(base * x5)]
+        }
+    }
+}
+
+/// Per compared pixel, what a family needs, prepared once per family and view.
+pub struct Prepared {
+    family: Family,
+    /// Per point: the shading at the pixel, or at the three corners.
+    points: Vec<Point>,
+    /// The student's pixel per point, and whether it takes part in the fit.
+    target: Vec<[f64; 3]>,
+    fitted: Vec<bool>,
+    pub pixels: Vec<usize>,
+}
+
+enum Point {
+    Pixel(Shading),
+    Corners([Shading; 3], DVec3),
+}
+
+fn shading_at(g: &VertexGeometry, light: DVec3, fam: Family, map: Option<&NormalMap>) -> Shading {
+    let mut n = if fam.renormalised { normalize(g.normal) } else { g.normal };
+    if fam.normal_map {
+        if let Some(map) = map {
+            let texel = effects::sample_bilinear_repeat(map, effects::torus_texcoord(g.uv));
+            n = effects::tangent_to_frame(
+                effects::decode_normal(texel),
+                normalize(g.tangent),
+                normalize(g.bitangent),
+                n,
+            );
+        }
+    }
+    let fibre = if fam.model == Model::Aniso {
+        effects::brushing_direction(g.object_position)
+    } else {
+        DVec3::ZERO
+    };
+    Shading {
+        n,
+        l: normalize(light - g.position),
+        v: normalize(-g.position),
+        c: g.color,
+        fibre,
+    }
+}
+
+impl Prepared {
+    /// `rgba` is the student's picture; `compare[pixel]` says which pixels count.
+    pub fn new(
+        geometry: &Geometry,
+        family: Family,
+        rgba: &[f32],
+        compare: &[bool],
+        normal_map: Option<&NormalMap>,
+        fibre_matrix: glam::DMat3,
+    ) -> Prepared {
+        let (mut points, mut target, mut fitted, mut pixels) = (vec![], vec![], vec![], vec![]);
+        for c in geometry.covered.iter().filter(|c| compare[c.pixel]) {
+            let p = &rgba[c.pixel * 4..c.pixel * 4 + 3];
+            let y = [p[0] as f64, p[1] as f64, p[2] as f64];
+            points.push(point(geometry, c, family, normal_map, fibre_matrix));
+            fitted.push(y.iter().all(|v| v.is_finite() && *v < 0.999 && *v > 0.0005));
+            target.push(y);
+            pixels.push(c.pixel);
+        }
+        Prepared {
+            family,
+            points,
+            target,
+            fitted,
+            pixels,
+        }
+    }
+
+    fn terms(&self, i: usize, theta: f64, gate: Gate) -> Terms {
+        match &self.points[i] {
+            Point::Pixel(s) => lobe(self.family.model, s, theta, gate),
+            Point::Corners(s, w) => {
+                let t = s.map(|s| lobe(self.family.model, &s, theta, gate));
+                std::array::from_fn(|k| t[0][k] * w.x + t[1][k] * w.y + t[2][k] * w.z)
+            }
+        }
+    }
+}
+
+fn point(g: &Geometry, c: &Covered, fam: Family, map: Option<&NormalMap>, fm: glam::DMat3) -> Point {
+    let fix = |mut s: Shading| {
+        if fam.model == Model::Aniso {
+            s.fibre = normalize(fm * s.fibre);
+        }
+        s
+    };
+    if fam.per_vertex {
+        let s = g.corners(c).map(|v| fix(shading_at(v, g.light, fam, map)));
+        Point::Corners(s, c.weights)
+    } else {
+        Point::Pixel(fix(shading_at(&g.at(c), g.light, fam, map)))
+    }
+}
+
+/// A family fitted to a picture.
+#[derive(Debug, Clone)]
+pub struct Fit {
+    pub family: Family,
+    pub gate: Gate,
+    /// The nonlinear constant, when the model has one.
+    pub theta: Option<f64>,
+    /// Per term, the RGB weight.
+    pub weights: Vec<DVec3>,
+    /// Per prepared point, the fitted colour (unclamped).
+    pub model: Vec<DVec3>,
+    /// Root-mean-square residual over the fitted pixels and channels.
+    pub rms: f64,
+}
+
+impl Fit {
+    /// The term's weight as one number (the mean of the channels).
+    pub fn weight(&self, term: &str) -> Option<f64> {
+        let k = self.family.model.terms().iter().position(|t| *t == term)?;
+        let w = self.weights[k];
+        Some((w.x + w.y + w.z) / 3.0)
+    }
+}
+
+/// Least squares per channel for a fixed nonlinear constant and gate.
+fn solve(p: &Prepared, theta: f64, gate: Gate, stride: usize) -> (Vec<DVec3>, f64) {
+    let k = p.family.model.terms().len();
+    let mut ata = [[[0.0; MAX_TERMS]; MAX_TERMS]; 3];
+    let mut aty = [[0.0; MAX_TERMS]; 3];
+    let mut rows = Vec::new();
+    for i in (0..p.points.len()).step_by(stride).filter(|i| p.fitted[*i]) {
+        let t = p.terms(i, theta, gate);
+        for ch in 0..3 {
+            for a in 0..k {
+                aty[ch][a] += t[a][ch] * p.target[i][ch];
+                for b in 0..k {
+                    ata[ch][a][b] += t[a][ch] * t[b][ch];
+                }
+            }
+        }
+        rows.push((i, t));
+    }
+    let weights: Vec<DVec3> = {
+        let per_channel: Vec<[f64; MAX_TERMS]> =
+            (0..3).map(|ch| gauss(ata[ch], aty[ch], k)).collect();
+        (0..k)
+            .map(|a| DVec3::new(per_channel[0][a], per_channel[1][a], per_channel[2][a]))
+            .collect()
+    };
+    let mut sum = 0.0;
+    for (i, t) in &rows {
+        let m = eval(&weights, t);
+        for ch in 0..3 {
+            sum += (m[ch] - p.target[*i][ch]).powi(2);
+        }
+    }
+    (weights, (sum / (3 * rows.len().max(1)) as f64).sqrt())
+}
+
+fn eval(weights: &[DVec3], t: &Terms) -> DVec3 {
+    weights.iter().zip(t).map(|(w, t)| *w * *t).sum()
+}
+
+/// Solves the k x k system by Gaussian elimination with partial pivoting; a
+/// term that no pixel exercises (a zero column) gets weight 0.
+fn gauss(mut a: [[f64; MAX_TERMS]; MAX_TERMS], mut b: [f64; MAX_TERMS], k: usize) -> [f64; MAX_TERMS] {
+    let scale = (0..k).map(|i| a[i][i]).fold(0.0, f64::max).max(1e-300);
+    for (i, row) in a.iter_mut().enumerate().take(k) {
+        row[i] += scale * 1e-12;
+    }
+    for col in 0..k {
+        let pivot = (col..k)
+            .max_by(|x, y| a[*x][col].abs().total_cmp(&a[*y][col].abs()))
+            .unwrap_or(col);
+        a.swap(col, pivot);
+        b.swap(col, pivot);
+        if a[col][col].abs() < scale * 1e-14 {
+            continue;
+        }
+        for r in col + 1..k {
+            let f = a[r][col] / a[col][col];
+            for c in col..k {
+                a[r][c] -= f * a[col][c];
+            }
+            b[r] -= f * b[col];
+        }
+    }
+    let mut x = [0.0; MAX_TERMS];
+    for r in (0..k).rev() {
+        if a[r][r].abs() < scale * 1e-14 {
+            continue;
+        }
+        let s: f64 = (r + 1..k).map(|c| a[r][c] * x[c]).sum();
+        x[r] = (b[r] - s) / a[r][r];
+    }
+    x
+}
+
+/// Fits the family: every gate on a coarse grid of the nonlinear constant, then a
+/// golden-section search around the best.
+pub fn fit(p: &Prepared) -> Fit {
+    let model = p.family.model;
+    let gates: &[Gate] = match model {
+        Model::Phong | Model::BlinnPhong => &[Gate::Gated, Gate::Ungated, Gate::TimesNl],
+        _ => &[Gate::Gated],
+    };
+    let stride = (p.points.len() / 6000).max(1);
+    let (gate, theta) = match model.nonlinear() {
+        None => (Gate::Gated, None),
+        Some((_, lo, hi)) => {
+            let (lo, hi) = (lo.ln(), hi.ln());
+            let steps = 24;
+            let at = |k: usize| lo + (hi - lo) * k as f64 / steps as f64;
+            let mut best = (f64::INFINITY, Gate::Gated, 0);
+            for &gate in gates {
+                for k in 0..=steps {
+                    let rms = solve(p, at(k).exp(), gate, stride).1;
+                    if rms < best.0 {
+                        best = (rms, gate, k);
+                    }
+                }
+            }
+            let (_, gate, k) = best;
+            let (mut a, mut b) = (at(k.saturating_sub(1)), at((k + 1).min(steps)));
+            let phi = 0.5 * (5f64.sqrt() - 1.0);
+            let f = |x: f64| solve(p, x.exp(), gate, stride).1;
+            let (mut c, mut d) = (b - phi * (b - a), a + phi * (b - a));
+            let (mut fc, mut fd) = (f(c), f(d));
+            for _ in 0..22 {
+                if fc < fd {
+                    b = d;
+                    d = c;
+                    fd = fc;
+                    c = b - phi * (b - a);
+                    fc = f(c);
+                } else {
+                    a = c;
+                    c = d;
+                    fc = fd;
+                    d = a + phi * (b - a);
+                    fd = f(d);
+                }
+            }
+            (gate, Some((0.5 * (a + b)).exp()))
+        }
+    };
+    let (weights, rms) = solve(p, theta.unwrap_or(1.0), gate, 1);
+    let model_px = (0..p.points.len())
+        .map(|i| eval(&weights, &p.terms(i, theta.unwrap_or(1.0), gate)))
+        .collect();
+    Fit {
+        family: p.family,
+        gate,
+        theta,
+        weights,
+        model: model_px,
+        rms,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gauss_solves_a_small_system_and_leaves_an_unused_term_at_zero() {
+        let mut a = [[0.0; MAX_TERMS]; MAX_TERMS];
+        a[0][0] = 2.0;
+        a[0][1] = 1.0;
+        a[1][0] = 1.0;
+        a[1][1] = 3.0;
+        let x = gauss(a, [5.0, 10.0, 0.0, 0.0], 3);
+        assert!((x[0] - 1.0).abs() < 1e-9 && (x[1] - 3.0).abs() < 1e-9, "{x:?}");
+        assert_eq!(x[2], 0.0);
+    }
+}

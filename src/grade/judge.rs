@@ -1,0 +1,362 @@
+//! Judging one view of one problem: the student's picture against the model
+//! family fitted to it.
+//!
+//! In: a [`View`]'s [`Geometry`], the student's float render, the problem and
+//! the rubric's tolerances. Out: a [`ViewVerdict`]: passed or not, the residual
+//! figures, the fitted constants, the findings (a sentence for the student and a
+//! machine kind), and the pictures (student, fitted model, residual heat map) as
+//! 8-bit RGB. Pixels next to a change of coverage or of an occluding contour are
+//! not compared (the GPU may snap a vertex 1/256 pixel the other way). Refuses
+//! nothing: whatever the picture, a verdict comes out.
+
+use super::fit::{fit, Family, Fit, Gate, Model, Prepared};
+use super::rubric::Tolerance;
+use super::views::{Geometry, View};
+use super::Finding;
+use crate::reference::Problem;
+use glam::DVec3;
+use serde_json::json;
+
+/// The verdict on one view.
+#[derive(Debug, Clone)]
+pub struct ViewVerdict {
+    pub view: &'static str,
+    pub passed: bool,
+    pub findings: Vec<Finding>,
+    /// Fraction of compared pixels within the rubric's tolerance.
+    pub within: f64,
+    pub max_error: f64,
+    pub compared: usize,
+    pub fit: Option<FitSummary>,
+    pub width: u32,
+    pub height: u32,
+    pub student_rgb8: Vec<u8>,
+    pub model_rgb8: Vec<u8>,
+    /// Per pixel, the largest channel error (0 where not compared).
+    pub errors: Vec<f64>,
+}
+
+/// The fitted constants, for the report.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct FitSummary {
+    pub model: &'static str,
+    pub per_vertex: bool,
+    pub specular_gate: &'static str,
+    /// Per term, the mean weight over the channels, and the RGB weights.
+    pub constants: Vec<(String, f64)>,
+    pub rgb: Vec<(String, [f64; 3])>,
+}
+
+/// The family a problem asks for.
+pub fn family_of(problem: Problem) -> Option<Family> {
+    let pp = Family::per_pixel;
+    Some(match problem {
+        Problem::Simple => pp(Model::Unlit),
+        Problem::Halflife => pp(Model::HalfLife),
+        Problem::PhongA => Family {
+            per_vertex: true,
+            ..pp(Model::Phong)
+        },
+        Problem::PhongB => pp(Model::Phong),
+        Problem::BlinnPhong => pp(Model::BlinnPhong),
+        Problem::Uv => Family {
+            normal_map: true,
+            ..pp(Model::Phong)
+        },
+        Problem::Aniso => pp(Model::Aniso),
+        Problem::CookTorrance => pp(Model::CookTorrance),
+        Problem::Toon => return None,
+    })
+}
+
+/// Other readings of a failed picture, each with the finding it makes.
+fn alternatives(family: Family) -> Vec<(Family, &'static str, &'static str)> {
+    let mut alt = Vec::new();
+    if family.per_vertex {
+        alt.push((Family { per_vertex: false, ..family }, "per_pixel",
+            "the lighting is evaluated per pixel, but this problem asks for it per vertex (Gouraud)"));
+    } else if family.model != Model::Unlit {
+        alt.push((Family { per_vertex: true, ..family }, "per_vertex",
+            "the lighting is evaluated per vertex and interpolated, but this problem asks for it per pixel"));
+        alt.push((Family { renormalised: false, ..family }, "not_normalized",
+            "the interpolated normal is not normalised again in the fragment shader (a coarse mesh shows it)"));
+    }
+    match family.model {
+        Model::Phong => alt.push((Family { model: Model::BlinnPhong, ..family }, "wrong_model",
+            "the highlight follows Blinn-Phong's half vector N.H, not Phong's reflection R.V")),
+        Model::BlinnPhong => alt.push((Family { model: Model::Phong, ..family }, "wrong_model",
+            "the highlight follows Phong's reflection R.V, not Blinn-Phong's half vector N.H")),
+        _ => {}
+    }
+    if family.normal_map {
+        alt.push((Family { normal_map: false, ..family }, "no_normal_map",
+            "the normal map is not applied: the picture is smooth Phong on the torus"));
+    }
+    alt
+}
+
+/// Pixels not to compare: next to a coverage change or an occluding contour.
+pub fn edge_band(g: &Geometry, corners: &[u32]) -> Vec<bool> {
+    let (w, h) = (g.width as i64, g.height as i64);
+    let tri = |x: i64, y: i64| g.triangles[(y * w + x) as usize];
+    let shares = |a: u32, b: u32| {
+        let (a, b) = (&corners[3 * a as usize..3 * a as usize + 3], &corners[3 * b as usize..3 * b as usize + 3]);
+        a.iter().any(|v| b.contains(v))
+    };
+    let mut band = vec![false; (w * h) as usize];
+    for y in 0..h {
+        for x in 0..w {
+            let here = tri(x, y);
+            let edge = [(-1, 0), (1, 0), (0, -1), (0, 1), (-1, -1), (1, 1), (-1, 1), (1, -1)]
+                .iter()
+                .any(|(dx, dy)| {
+                    let (nx, ny) = (x + dx, y + dy);
+                    if nx < 0 || ny < 0 || nx >= w || ny >= h {
+                        return here.is_some();
+                    }
+                    match (here, tri(nx, ny)) {
+                        (None, None) => false,
+                        (Some(a), Some(b)) => a != b && !shares(a, b),
+                        _ => true,
+                    }
+                });
+            band[(y * w + x) as usize] = edge;
+        }
+    }
+    band
+}
+
+fn clamp01(x: f64) -> f64 {
+    if x.is_nan() { 0.0 } else { x.clamp(0.0, 1.0) }
+}
+
+fn to_u8(x: f64) -> u8 {
+    (clamp01(x) * 255.0).round() as u8
+}
+
+/// The first non-finite pixel of the picture, if any.
+fn non_finite(rgba: &[f32], width: u32) -> Option<(u32, u32, usize)> {
+    let bad: Vec<usize> = rgba
+        .chunks_exact(4)
+        .enumerate()
+        .filter(|(_, p)| p[..3].iter().any(|v| !v.is_finite()))
+        .map(|(i, _)| i)
+        .collect();
+    bad.first()
+        .map(|&i| ((i as u32) % width, (i as u32) / width, bad.len()))
+}
+
+/// The residual figures of a fit over the compared pixels.
+struct Residual {
+    within: f64,
+    max: f64,
+    errors: Vec<f64>,
+}
+
+fn residual(f: &Fit, p: &Prepared, rgba: &[f32], n: usize, tol: &Tolerance) -> Residual {
+    let mut errors = vec![0.0; n];
+    let (mut within, mut max) = (0usize, 0.0f64);
+    for (k, &px) in p.pixels.iter().enumerate() {
+        let s = &rgba[px * 4..px * 4 + 3];
+        let m = f.model[k];
+        let e = (0..3)
+            .map(|c| (clamp01(s[c] as f64) - clamp01(m[c])).abs())
+            .fold(0.0, f64::max);
+        errors[px] = e;
+        max = max.max(e);
+        if e <= tol.within_255 / 255.0 {
+            within += 1;
+        }
+    }
+    Residual {
+        within: within as f64 / p.pixels.len().max(1) as f64,
+        max,
+        errors,
+    }
+}
+
+fn passes(r: &Residual, tol: &Tolerance) -> bool {
+    r.within >= tol.fraction && r.max <= tol.max_255 / 255.0
+}
+
+/// Fitted weights that no student would choose (negative, or an exponent at the
+/// end of the search range).
+fn implausible(f: &Fit) -> Option<String> {
+    let terms = f.family.model.terms();
+    for (name, w) in terms.iter().zip(&f.weights) {
+        if w.min_element() < -0.02 {
+            return Some(format!("the fitted {name} weight is negative ({:.3})", w.min_element()));
+        }
+    }
+    if let (Some(theta), Some((name, lo, hi))) = (f.theta, f.family.model.nonlinear()) {
+        let spec = f.weights.get(2).map_or(0.0, |w| w.max_element());
+        if spec > 0.02 && (theta < lo * 1.05 || theta > hi / 1.05) {
+            return Some(format!("the fitted {name} ({theta:.3}) is at the end of the plausible range"));
+        }
+    }
+    None
+}
+
+/// The constants of a fit, named.
+pub fn summary(f: &Fit) -> FitSummary {
+    let terms = f.family.model.terms();
+    let mut constants: Vec<(String, f64)> = terms
+        .iter()
+        .zip(&f.weights)
+        .map(|(t, w)| (t.to_string(), (w.x + w.y + w.z) / 3.0))
+        .collect();
+    if let (Some(theta), Some((name, ..))) = (f.theta, f.family.model.nonlinear()) {
+        constants.push((name.to_string(), theta));
+    }
+    FitSummary {
+        model: f.family.model.name(),
+        per_vertex: f.family.per_vertex,
+        specular_gate: match f.gate {
+            Gate::Gated => "zero where N.L <= 0",
+            Gate::Ungated => "not gated",
+            Gate::TimesNl => "times N.L",
+        },
+        constants,
+        rgb: terms.iter().zip(&f.weights).map(|(t, w)| (t.to_string(), w.to_array())).collect(),
+    }
+}
+
+fn describe(s: &FitSummary) -> String {
+    let parts: Vec<String> = s
+        .constants
+        .iter()
+        .map(|(n, v)| {
+            if n == "exponent" { format!("{n} about {v:.0}") } else { format!("{n} {v:.3}") }
+        })
+        .collect();
+    format!("{}{}: {}", s.model, if s.per_vertex { " per vertex" } else { "" }, parts.join(", "))
+}
+
+/// Judges the student's picture `rgba` of `view`.
+pub fn judge_view(view: &View, g: &Geometry, problem: Problem, rgba: &[f32], tol: &Tolerance) -> ViewVerdict {
+    let n = (g.width * g.height) as usize;
+    let student_rgb8: Vec<u8> = rgba.chunks_exact(4).flat_map(|p| [0, 1, 2].map(|c| to_u8(p[c] as f64))).collect();
+    let mut verdict = ViewVerdict {
+        view: view.name,
+        passed: false,
+        findings: Vec::new(),
+        within: 0.0,
+        max_error: f64::INFINITY,
+        compared: 0,
+        fit: None,
+        width: g.width,
+        height: g.height,
+        student_rgb8,
+        model_rgb8: vec![0; n * 3],
+        errors: vec![0.0; n],
+    };
+    if let Some((x, y, count)) = non_finite(rgba, g.width) {
+        verdict.findings.push(Finding::new(
+            "non_finite",
+            format!(
+                "view {}: {count} pixels are NaN or infinite, the first at ({x}, {y}); usual causes: \
+                 pow of a negative base, acos outside [-1, 1], normalize of a zero vector, \
+                 a division by a dot product that reaches 0",
+                view.name
+            ),
+            json!({"view": view.name, "pixel": [x, y], "count": count}),
+        ));
+        return verdict;
+    }
+    let band = edge_band(g, &view.mesh.indices);
+    let compare: Vec<bool> = (0..n).map(|i| !band[i] && g.triangles[i].is_some()).collect();
+    let stray = (0..n)
+        .filter(|&i| !band[i] && g.triangles[i].is_none())
+        .filter(|&i| rgba[i * 4..i * 4 + 3].iter().any(|v| *v > 0.5 / 255.0))
+        .count();
+    let covered = compare.iter().filter(|c| **c).count();
+    if stray * 50 > covered {
+        verdict.findings.push(Finding::new(
+            "geometry",
+            format!(
+                "view {}: {stray} pixels outside the model are drawn: the object is not where \
+                 ModelViewProjection puts it (a position left in the wrong space?)",
+                view.name
+            ),
+            json!({"view": view.name, "stray_pixels": stray}),
+        ));
+    }
+    let Some(family) = family_of(problem) else {
+        verdict.findings.push(Finding::new(
+            "not_fitted",
+            format!("view {}: no model family is fitted for {problem} yet; only the draw was checked", view.name),
+            json!({"view": view.name}),
+        ));
+        verdict.passed = verdict.findings.len() == 1;
+        return verdict;
+    };
+    let nm = view.frame().normal_matrix();
+    let map = view.normal_map.as_ref();
+    let prepared = Prepared::new(g, family, rgba, &compare, map, nm);
+    let fitted = fit(&prepared);
+    let r = residual(&fitted, &prepared, rgba, n, tol);
+    let s = summary(&fitted);
+    verdict.within = r.within;
+    verdict.max_error = r.max;
+    verdict.compared = prepared.pixels.len();
+    for (k, &px) in prepared.pixels.iter().enumerate() {
+        let m = fitted.model[k];
+        verdict.model_rgb8[px * 3..px * 3 + 3].copy_from_slice(&[to_u8(m.x), to_u8(m.y), to_u8(m.z)]);
+    }
+    verdict.errors = r.errors.clone();
+    let constants: serde_json::Map<String, serde_json::Value> =
+        s.constants.iter().map(|(k, v)| (k.clone(), json!(v))).collect();
+    let fields = json!({"view": view.name, "within": r.within, "max_error_255": r.max * 255.0,
+        "constants": constants});
+    let ok = passes(&r, tol) && verdict.findings.is_empty();
+    match (ok, implausible(&fitted)) {
+        (true, None) => {
+            verdict.findings.push(Finding::new("fit", format!("view {}: {}", view.name, describe(&s)), fields));
+            verdict.passed = true;
+        }
+        (true, Some(why)) => verdict.findings.push(Finding::new(
+            "implausible_constants",
+            format!("view {}: {why} ({})", view.name, describe(&s)),
+            fields,
+        )),
+        (false, _) => {
+            verdict.findings.push(Finding::new(
+                "residual",
+                format!(
+                    "view {}: the picture is not the {} model: {:.1} % of pixels within {}/255 of the \
+                     best fit (needs {:.0} %), the largest difference {:.0}/255 (best fit {})",
+                    view.name, family.model.name(), r.within * 100.0, tol.within_255,
+                    tol.fraction * 100.0, r.max * 255.0, describe(&s)
+                ),
+                fields,
+            ));
+            if let Some(d) = diagnose(g, family, rgba, &compare, map, nm, tol, n) {
+                verdict.findings.push(d);
+            }
+        }
+    }
+    verdict.fit = Some(s);
+    verdict
+}
+
+/// The first alternative reading that explains the picture, as a finding.
+#[allow(clippy::too_many_arguments)]
+fn diagnose(
+    g: &Geometry,
+    family: Family,
+    rgba: &[f32],
+    compare: &[bool],
+    map: Option<&crate::normal_map::NormalMap>,
+    nm: glam::DMat3,
+    tol: &Tolerance,
+    n: usize,
+) -> Option<Finding> {
+    let _ = DVec3::ZERO;
+    alternatives(family).into_iter().find_map(|(alt, kind, message)| {
+        let p = Prepared::new(g, alt, rgba, compare, map, nm);
+        let f = fit(&p);
+        let r = residual(&f, &p, rgba, n, tol);
+        (passes(&r, tol) && implausible(&f).is_none())
+            .then(|| Finding::new(kind, message.to_string(), json!({"fits": describe(&summary(&f))})))
+    })
+}

@@ -1,0 +1,378 @@
+//! Grading a class: each student's pairs judged by the problem's model, with the
+//! student's own constants (docs/grading.md, docs/lighting-math.md).
+//!
+//! In: submissions ([`submissions::find_submissions`]), the problems to grade and
+//! [`GradeOptions`]. Out: a [`ClassReport`], the JSON document of `shadelab grade
+//! --json` (its field names are a contract), with the pictures of every view kept
+//! beside it for the HTML report. Per problem: `missing` (a file is absent),
+//! `error` (it does not compile: the diagnostics as `check` prints them),
+//! `timeout` (a draw ran past the limit; the next draw gets a fresh device),
+//! `fail` (it draws, but not the problem's model) or `pass`. Refuses: nothing a
+//! student wrote; only a machine without Vulkan stops the class ([`GradeError`]).
+//!
+//! The stages, one module each: `submissions` (what was handed in), `views` (the
+//! pictures judged, with their f64 geometry), `fit` (the model family fitted),
+//! `judge` (residual, plausibility, findings), `rubric` (tolerances, points),
+//! `report` (JUnit, HTML).
+
+pub mod fit;
+pub mod judge;
+pub mod report;
+pub mod rubric;
+pub mod submissions;
+pub mod views;
+
+use crate::compiler::{compile_pair, CompileOptions, Compiled};
+use crate::gpu::GpuError;
+use crate::reference::Problem;
+use crate::render::{RenderError, Renderer, RendererOptions};
+use judge::{judge_view, ViewVerdict};
+use rayon::prelude::*;
+use rubric::Rubric;
+use serde::Serialize;
+use std::collections::HashMap;
+use std::panic::AssertUnwindSafe;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Instant;
+use submissions::{HandIn, ProblemKey, Submission};
+use views::{views_for, Geometry, View};
+
+/// The status of one problem of one submission.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Status {
+    Pass,
+    Fail,
+    Error,
+    Timeout,
+    Missing,
+}
+
+/// A sentence for the student and machine fields.
+#[derive(Debug, Clone, Serialize)]
+pub struct Finding {
+    pub kind: String,
+    pub message: String,
+    #[serde(flatten)]
+    pub fields: serde_json::Map<String, serde_json::Value>,
+}
+
+impl Finding {
+    pub fn new(kind: &str, message: String, fields: serde_json::Value) -> Finding {
+        Finding {
+            kind: kind.to_string(),
+            message,
+            fields: match fields {
+                serde_json::Value::Object(m) => m,
+                _ => serde_json::Map::new(),
+            },
+        }
+    }
+}
+
+/// One view of one problem in the JSON document.
+#[derive(Debug, Clone, Serialize)]
+pub struct ViewReport {
+    pub scene: &'static str,
+    /// The student's picture, relative to the report folder.
+    pub image: String,
+    /// The largest difference from the fitted model over compared pixels, in 1/255.
+    pub residual: f64,
+    /// Fraction of compared pixels within the rubric's tolerance.
+    pub within: f64,
+    pub compared_pixels: usize,
+    pub passed: bool,
+    pub model_image: String,
+    pub heat_map: String,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fit: Option<judge::FitSummary>,
+    #[serde(skip)]
+    pub verdict: Option<Arc<ViewVerdict>>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct ProblemReport {
+    pub problem: &'static str,
+    pub status: Status,
+    pub points: f64,
+    pub max_points: f64,
+    pub findings: Vec<Finding>,
+    pub views: Vec<ViewReport>,
+    /// The compiler's diagnostics on the student's lines (status `error`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub diagnostics: Option<String>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct SubmissionReport {
+    pub name: String,
+    pub path: PathBuf,
+    pub points: f64,
+    pub max_points: f64,
+    pub problems: Vec<ProblemReport>,
+}
+
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct Summary {
+    pub submissions: usize,
+    pub graded: usize,
+    pub pass: usize,
+    pub fail: usize,
+    pub error: usize,
+    pub timeout: usize,
+    pub missing: usize,
+    pub points: f64,
+    pub max_points: f64,
+    pub seconds: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct ClassReport {
+    pub submissions: Vec<SubmissionReport>,
+    pub summary: Summary,
+}
+
+impl ClassReport {
+    pub fn all_passed(&self) -> bool {
+        self.summary.pass == self.summary.graded
+    }
+}
+
+/// How a class is graded.
+#[derive(Debug, Clone)]
+pub struct GradeOptions {
+    pub problems: Vec<Problem>,
+    pub rubric: Rubric,
+    pub compile: CompileOptions,
+    pub renderer: RendererOptions,
+    /// Threads for compiling and fitting.
+    pub jobs: usize,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum GradeError {
+    #[error(transparent)]
+    Gpu(#[from] GpuError),
+    #[error("building the worker pool: {0}")]
+    Pool(String),
+}
+
+impl crate::Classify for GradeError {
+    fn class(&self) -> crate::ErrorClass {
+        match self {
+            GradeError::Gpu(e) => e.class(),
+            GradeError::Pool(_) => crate::ErrorClass::Internal,
+        }
+    }
+}
+
+/// The report folder's name for a submission's pictures (letters, digits, `-_.`).
+pub fn slug(name: &str) -> String {
+    let s: String = name
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() || "-_.".contains(c) { c } else { '_' })
+        .collect();
+    if s.is_empty() || s.starts_with('.') { format!("_{s}") } else { s }
+}
+
+enum Compiledness {
+    Missing(String),
+    Failed(String),
+    Ready(Box<Compiled>),
+}
+
+fn compile_one(hand_in: Option<&HandIn>, options: &CompileOptions) -> Compiledness {
+    match hand_in {
+        None => Compiledness::Missing("the files vsNAME.txt and fsNAME.txt are not in the folder".into()),
+        Some(HandIn::Partial(why)) => Compiledness::Missing(why.clone()),
+        Some(HandIn::Pair(pair)) => {
+            match std::panic::catch_unwind(AssertUnwindSafe(|| compile_pair(pair, options))) {
+                Ok(Ok(c)) => Compiledness::Ready(Box::new(c)),
+                Ok(Err(failure)) => Compiledness::Failed(failure.report()),
+                Err(_) => Compiledness::Failed("the compiler crashed on this pair (a bug in the compiler, not in the shader); it was not graded".into()),
+            }
+        }
+    }
+}
+
+/// The class grader: one device, the views' geometry computed once.
+struct Grader<'a> {
+    options: &'a GradeOptions,
+    renderer: Renderer,
+    geometry: HashMap<Problem, Arc<Vec<(View, Geometry)>>>,
+}
+
+impl Grader<'_> {
+    fn views(&mut self, p: Problem) -> Arc<Vec<(View, Geometry)>> {
+        let size = self.options.rubric.size;
+        self.geometry
+            .entry(p)
+            .or_insert_with(|| {
+                Arc::new(
+                    views_for(p, size)
+                        .into_iter()
+                        .map(|v| {
+                            let g = Geometry::of(&v, p);
+                            (v, g)
+                        })
+                        .collect(),
+                )
+            })
+            .clone()
+    }
+
+    /// Draws every view; `Err` is the status and finding that stopped it.
+    fn draw(&mut self, compiled: &Compiled, views: &[(View, Geometry)]) -> Result<Vec<Vec<f32>>, (Status, Finding)> {
+        let mut out = Vec::new();
+        for (view, _) in views {
+            match self.renderer.render(&compiled.pair, &view.mesh, view.normal_map.as_ref(), &view.settings()) {
+                Ok(r) => out.push(r.rgba),
+                Err(e) => return Err(self.draw_failure(e, view.name)),
+            }
+        }
+        Ok(out)
+    }
+
+    fn draw_failure(&mut self, e: RenderError, view: &str) -> (Status, Finding) {
+        let lost = matches!(e, RenderError::Gpu(GpuError::Timeout(_) | GpuError::DeviceLost));
+        if lost {
+            // The device is lost after an abandoned draw: the next one gets a fresh one.
+            if let Ok(r) = Renderer::new(self.options.renderer.clone()) {
+                self.renderer = r;
+            }
+            let secs = self.options.renderer.fence_timeout.as_secs_f64();
+            return (Status::Timeout, Finding::new("timeout",
+                format!("view {view}: the draw ran past {secs} s (an endless loop?)"),
+                serde_json::json!({"view": view, "seconds": secs})));
+        }
+        (Status::Error, Finding::new("draw", format!("view {view}: {e}"), serde_json::json!({"view": view})))
+    }
+}
+
+fn view_report(sub: &str, problem: Problem, v: ViewVerdict) -> ViewReport {
+    let base = format!("{}/{}-{}", slug(sub), problem.name(), v.view);
+    ViewReport {
+        scene: v.view,
+        image: format!("{base}.png"),
+        residual: if v.max_error.is_finite() { v.max_error * 255.0 } else { f64::INFINITY.min(1e9) },
+        within: v.within,
+        compared_pixels: v.compared,
+        passed: v.passed,
+        model_image: format!("{base}-model.png"),
+        heat_map: format!("{base}-residual.png"),
+        fit: v.fit.clone(),
+        verdict: Some(Arc::new(v)),
+    }
+}
+
+fn grade_problem(g: &mut Grader, sub: &Submission, p: Problem, c: Compiledness) -> ProblemReport {
+    let max_points = g.options.rubric.points(p);
+    let mut report = ProblemReport {
+        problem: p.name(),
+        status: Status::Pass,
+        points: 0.0,
+        max_points,
+        findings: Vec::new(),
+        views: Vec::new(),
+        diagnostics: None,
+    };
+    let compiled = match c {
+        Compiledness::Missing(why) => {
+            report.status = Status::Missing;
+            report.findings.push(Finding::new("missing", why, serde_json::json!({})));
+            return report;
+        }
+        Compiledness::Failed(text) => {
+            report.status = Status::Error;
+            report.findings.push(Finding::new("compile", "the pair does not compile; the diagnostics are on your lines".into(), serde_json::json!({})));
+            report.diagnostics = Some(text);
+            return report;
+        }
+        Compiledness::Ready(c) => c,
+    };
+    let views = g.views(p);
+    let pictures = match g.draw(&compiled, &views) {
+        Ok(p) => p,
+        Err((status, finding)) => {
+            report.status = status;
+            report.findings.push(finding);
+            return report;
+        }
+    };
+    let tol = g.options.rubric.tolerance;
+    let verdicts: Vec<ViewVerdict> = views
+        .par_iter()
+        .zip(pictures.par_iter())
+        .map(|((view, geo), rgba)| judge_view(view, geo, p, rgba, &tol))
+        .collect();
+    let passed = verdicts.iter().all(|v| v.passed);
+    for v in verdicts {
+        report.findings.extend(v.findings.iter().cloned());
+        report.views.push(view_report(&sub.name, p, v));
+    }
+    report.status = if passed { Status::Pass } else { Status::Fail };
+    report.points = if passed { max_points } else { 0.0 };
+    report
+}
+
+/// Grades every submission; `progress` is called after each one.
+pub fn grade(
+    subs: &[Submission],
+    options: &GradeOptions,
+    progress: &mut dyn FnMut(&SubmissionReport),
+) -> Result<ClassReport, GradeError> {
+    let start = Instant::now();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(options.jobs.max(1))
+        .build()
+        .map_err(|e| GradeError::Pool(e.to_string()))?;
+    let mut grader = Grader {
+        options,
+        renderer: Renderer::new(options.renderer.clone())?,
+        geometry: HashMap::new(),
+    };
+    let mut reports = Vec::new();
+    for sub in subs {
+        let compiled: Vec<Compiledness> = pool.install(|| {
+            options
+                .problems
+                .par_iter()
+                .map(|p| compile_one(sub.hand_ins.get(&ProblemKey::of(*p)), &options.compile))
+                .collect()
+        });
+        let problems: Vec<ProblemReport> = options
+            .problems
+            .iter()
+            .zip(compiled)
+            .map(|(p, c)| pool.install(|| grade_problem(&mut grader, sub, *p, c)))
+            .collect();
+        let report = SubmissionReport {
+            name: sub.name.clone(),
+            path: sub.path.clone(),
+            points: problems.iter().map(|p| p.points).sum(),
+            max_points: problems.iter().map(|p| p.max_points).sum(),
+            problems,
+        };
+        progress(&report);
+        reports.push(report);
+    }
+    let mut summary = Summary {
+        submissions: reports.len(),
+        seconds: start.elapsed().as_secs_f64(),
+        ..Summary::default()
+    };
+    for p in reports.iter().flat_map(|s| &s.problems) {
+        summary.graded += 1;
+        summary.points += p.points;
+        summary.max_points += p.max_points;
+        match p.status {
+            Status::Pass => summary.pass += 1,
+            Status::Fail => summary.fail += 1,
+            Status::Error => summary.error += 1,
+            Status::Timeout => summary.timeout += 1,
+            Status::Missing => summary.missing += 1,
+        }
+    }
+    Ok(ClassReport { submissions: reports, summary })
+}

@@ -1,0 +1,178 @@
+//! The HTML report: `DIR/index.html` (submissions by problems, coloured by
+//! status, with points) and `DIR/SUBMISSION.html` per submission (per problem and
+//! view the student's picture, the fitted model's and the residual heat map, the
+//! fitted constants, the findings, the compiler's diagnostics). Static: it opens
+//! from disk, needs no network and no scripts.
+//!
+//! The folder is built beside its destination and renamed into place, so a
+//! reader never sees half a report. An existing destination is replaced only
+//! when it holds [`MARKER`], the file every report folder gets; any other
+//! existing folder is refused, so nothing the user had is lost.
+
+use crate::grade::{slug, ClassReport, ProblemReport, Status, SubmissionReport, ViewReport};
+use crate::output::{save, save_bytes, OutputError, Picture};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// The file that marks a folder as a report `grade` wrote.
+pub const MARKER: &str = ".shadelab-grade-report";
+
+#[derive(Debug, thiserror::Error)]
+pub enum HtmlError {
+    #[error("{}: exists and is not a report shadelab grade wrote (no {MARKER} in it); choose another --out or remove it", .0.display())]
+    NotOurs(PathBuf),
+    #[error("{}: {source}", path.display())]
+    Io { path: PathBuf, source: std::io::Error },
+    #[error(transparent)]
+    Output(#[from] OutputError),
+}
+
+impl crate::Classify for HtmlError {
+    fn class(&self) -> crate::ErrorClass {
+        match self {
+            HtmlError::NotOurs(_) => crate::ErrorClass::Usage,
+            HtmlError::Io { .. } => crate::ErrorClass::Input,
+            HtmlError::Output(e) => e.class(),
+        }
+    }
+}
+
+/// Whether `dir` may be written as a report folder (absent, or ours).
+pub fn check_destination(dir: &Path) -> Result<(), HtmlError> {
+    if dir.exists() && !(dir.is_dir() && dir.join(MARKER).is_file()) {
+        return Err(HtmlError::NotOurs(dir.to_path_buf()));
+    }
+    Ok(())
+}
+
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> HtmlError + '_ {
+    move |source| HtmlError::Io { path: path.to_path_buf(), source }
+}
+
+/// Writes the report folder `dir`.
+pub fn write_html(class: &ClassReport, dir: &Path) -> Result<(), HtmlError> {
+    check_destination(dir)?;
+    let parent = match dir.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    std::fs::create_dir_all(&parent).map_err(io(&parent))?;
+    let tmp = tempfile::Builder::new().prefix(".grade-report-").tempdir_in(&parent).map_err(io(&parent))?;
+    let root = tmp.path();
+    save_bytes(&root.join(MARKER), b"written by shadelab grade; the folder is replaced by the next run\n")?;
+    save_bytes(&root.join("index.html"), index(class).as_bytes())?;
+    for sub in &class.submissions {
+        let pictures = root.join(slug(&sub.name));
+        std::fs::create_dir_all(&pictures).map_err(io(&pictures))?;
+        for view in sub.problems.iter().flat_map(|p| &p.views) {
+            write_pictures(root, view)?;
+        }
+        save_bytes(&root.join(format!("{}.html", slug(&sub.name))), page(sub).as_bytes())?;
+    }
+    if dir.exists() {
+        std::fs::remove_dir_all(dir).map_err(io(dir))?;
+    }
+    let kept = tmp.keep();
+    std::fs::rename(&kept, dir).map_err(io(dir))?;
+    Ok(())
+}
+
+fn write_pictures(root: &Path, view: &ViewReport) -> Result<(), HtmlError> {
+    let Some(v) = &view.verdict else { return Ok(()) };
+    let (w, h) = (v.width, v.height);
+    save(&root.join(&view.image), &Picture::rgb8(w, h, &v.student_rgb8))?;
+    save(&root.join(&view.model_image), &Picture::rgb8(w, h, &v.model_rgb8))?;
+    let heat: Vec<u8> = v.errors.iter().flat_map(|e| heat(*e)).collect();
+    save(&root.join(&view.heat_map), &Picture::rgb8(w, h, &heat))?;
+    Ok(())
+}
+
+/// Black at 0, blue to 2/255, yellow at 8/255, red beyond.
+fn heat(e: f64) -> [u8; 3] {
+    let e = e * 255.0;
+    if e <= 0.0 {
+        [0, 0, 0]
+    } else if e <= 2.0 {
+        [0, 0, (60.0 + 90.0 * e) as u8]
+    } else if e <= 8.0 {
+        let t = (e - 2.0) / 6.0;
+        [(255.0 * t) as u8, (255.0 * t) as u8, (240.0 * (1.0 - t)) as u8]
+    } else {
+        [255, 0, 0]
+    }
+}
+
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+}
+
+const STYLE: &str = "body{font-family:sans-serif;margin:1.5em}table{border-collapse:collapse}\
+td,th{border:1px solid #999;padding:4px 8px;text-align:center}\
+.pass{background:#b7e4b0}.fail{background:#f4b6b0}.error{background:#f7d28c}\
+.timeout{background:#d8b4f0}.missing{background:#ddd}img{image-rendering:pixelated;width:192px;margin:2px}\
+pre{background:#f4f4f4;padding:8px;overflow-x:auto}figure{display:inline-block;margin:4px}";
+
+fn status_word(s: Status) -> &'static str {
+    match s {
+        Status::Pass => "pass",
+        Status::Fail => "fail",
+        Status::Error => "error",
+        Status::Timeout => "timeout",
+        Status::Missing => "missing",
+    }
+}
+
+fn index(class: &ClassReport) -> String {
+    let mut h = format!("<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>shadelab grade</title><style>{STYLE}</style></head><body><h1>Grades</h1>");
+    let s = &class.summary;
+    let _ = write!(h, "<p>{} submissions, {} problems graded: {} pass, {} fail, {} error, {} timeout, {} missing; {:.1} of {:.1} points; {:.1} s.</p>",
+        s.submissions, s.graded, s.pass, s.fail, s.error, s.timeout, s.missing, s.points, s.max_points, s.seconds);
+    h.push_str("<table><tr><th>submission</th>");
+    let problems: Vec<&str> = class.submissions.first().map(|s| s.problems.iter().map(|p| p.problem).collect()).unwrap_or_default();
+    for p in &problems {
+        let _ = write!(h, "<th>{p}</th>");
+    }
+    h.push_str("<th>points</th></tr>");
+    for sub in &class.submissions {
+        let _ = write!(h, "<tr><td><a href=\"{}.html\">{}</a></td>", esc(&slug(&sub.name)), esc(&sub.name));
+        for p in &sub.problems {
+            let w = status_word(p.status);
+            let _ = write!(h, "<td class=\"{w}\">{w}</td>");
+        }
+        let _ = write!(h, "<td>{:.1} / {:.1}</td></tr>", sub.points, sub.max_points);
+    }
+    h.push_str("</table></body></html>\n");
+    h
+}
+
+fn problem_section(h: &mut String, p: &ProblemReport) {
+    let w = status_word(p.status);
+    let _ = write!(h, "<h2 id=\"{0}\">{0} <span class=\"{w}\">{w}</span> {1:.1} / {2:.1}</h2><ul>", p.problem, p.points, p.max_points);
+    for f in &p.findings {
+        let _ = write!(h, "<li><b>{}</b>: {}</li>", esc(&f.kind), esc(&f.message));
+    }
+    h.push_str("</ul>");
+    if let Some(d) = &p.diagnostics {
+        let _ = write!(h, "<pre>{}</pre>", esc(d));
+    }
+    for v in &p.views {
+        let _ = write!(h, "<h3>view {} — {:.1} % within tolerance, largest difference {:.1}/255</h3>", v.scene, v.within * 100.0, v.residual);
+        for (src, caption) in [(&v.image, "your picture"), (&v.model_image, "the fitted model"), (&v.heat_map, "difference")] {
+            let _ = write!(h, "<figure><img src=\"{}\" alt=\"{caption}\"><figcaption>{caption}</figcaption></figure>", esc(src));
+        }
+        if let Some(fit) = &v.fit {
+            let c: Vec<String> = fit.constants.iter().map(|(n, x)| format!("{n} = {x:.3}")).collect();
+            let _ = write!(h, "<p>{}{}: {}; specular {}</p>", fit.model, if fit.per_vertex { " per vertex" } else { "" }, esc(&c.join(", ")), fit.specular_gate);
+        }
+    }
+}
+
+fn page(sub: &SubmissionReport) -> String {
+    let mut h = format!("<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>{0}</title><style>{STYLE}</style></head><body><p><a href=\"index.html\">all submissions</a></p><h1>{0}: {1:.1} / {2:.1}</h1>",
+        esc(&sub.name), sub.points, sub.max_points);
+    for p in &sub.problems {
+        problem_section(&mut h, p);
+    }
+    h.push_str("</body></html>\n");
+    h
+}

@@ -1,0 +1,13 @@
+//! The reports of a graded class: JUnit XML for CI (`junit`) and a static HTML
+//! folder for people (`html`). The JSON document is the [`ClassReport`] itself,
+//! serialised (`super::ClassReport`).
+//!
+//! In: a [`super::ClassReport`] with its pictures. Out: files, written through
+//! `crate::output` (whole or not at all). Refuses: a report folder that exists
+//! and was not written by `grade` (it holds no marker file).
+
+pub mod html;
+pub mod junit;
+
+pub use html::{write_html, MARKER};
+pub use junit::junit_xml;

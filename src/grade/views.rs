@@ -1,0 +1,335 @@
+//! The views a problem is judged in, and the f64 geometry of each view's pixels.
+//!
+//! In: a [`Problem`] and the grading image size. Out: [`View`]s (mesh, camera,
+//! light, normal map, what the view is for) and, per view, a [`Geometry`]: for
+//! every pixel the reference rasteriser covers, the triangle and its
+//! perspective-correct barycentric weights, with the per-vertex camera-space
+//! quantities the lighting models use (position, normal, colour, tangent frame,
+//! torus parameter). Geometry does not depend on the student: it is computed once
+//! per view and shared by the class. Refuses nothing: the views are built in.
+//!
+//! The views: the problem's default scene, a coarse sphere where interpolation
+//! shows (Phong_a against Phong_b, a missing renormalisation), and the default
+//! model seen from a moved camera under a moved light, so a picture tuned to one
+//! view cannot pass.
+
+use crate::camera::{Light, OrbitCamera};
+use crate::framework_values::FrameInputs;
+use crate::model::{Mesh, ModelOptions, Vertex};
+use crate::normal_map::NormalMap;
+use crate::picture::RenderSettings;
+use crate::reference::effects::{normalize, torus_frame};
+use crate::reference::raster::{rasterize, ClipVertex, Varying};
+use crate::reference::Problem;
+use glam::{DVec2, DVec3, DVec4};
+use rayon::prelude::*;
+
+/// One picture a problem is judged on.
+#[derive(Debug, Clone)]
+pub struct View {
+    /// `default`, `coarse`, `moved`.
+    pub name: &'static str,
+    pub mesh: Mesh,
+    pub normal_map: Option<NormalMap>,
+    pub camera: OrbitCamera,
+    pub light: Light,
+    pub size: (u32, u32),
+}
+
+impl View {
+    /// What the runner draws for this view: the student's own parameter values.
+    pub fn settings(&self) -> RenderSettings {
+        RenderSettings {
+            size: self.size,
+            msaa: 1,
+            background: [0.0; 3],
+            camera: self.camera,
+            light: self.light,
+            ..RenderSettings::default()
+        }
+    }
+
+    pub fn frame(&self) -> FrameInputs {
+        FrameInputs {
+            model: self.mesh.model_matrix,
+            camera: self.camera,
+            light: self.light,
+            viewport: self.size,
+            time: 0.0,
+        }
+    }
+}
+
+fn camera(azimuth: f64, elevation: f64, distance: f64) -> OrbitCamera {
+    OrbitCamera {
+        azimuth_deg: azimuth,
+        elevation_deg: elevation,
+        distance,
+        ..OrbitCamera::default()
+    }
+}
+
+fn light(x: f64, y: f64, z: f64) -> Light {
+    Light {
+        position: [x, y, z],
+    }
+}
+
+/// The views of `problem`, each `size` pixels.
+pub fn views_for(problem: Problem, size: (u32, u32)) -> Vec<View> {
+    let load = |name: &str, grid: u32| {
+        let options = ModelOptions {
+            grid,
+            ..ModelOptions::default()
+        };
+        crate::model::load(name, &options).expect("the built-in models load")
+    };
+    let (model, cam, lit) = match problem {
+        Problem::Uv => (load("uv-torus", 96), camera(0.0, 35.0, 3.8), light(3.0, 4.0, 5.0)),
+        Problem::CookTorrance => (load("torus", 0), camera(0.0, 35.0, 3.0), light(4.0, 4.0, 4.0)),
+        Problem::Aniso => (load("sphere", 0), camera(90.0, 15.0, 3.0), light(4.0, 3.0, 3.0)),
+        Problem::PhongA => (coarse_sphere(), camera(20.0, 10.0, 3.0), light(4.0, 3.0, 4.0)),
+        _ => (load("bunny", 0), camera(0.0, 20.0, 3.0), light(4.0, 4.0, 4.0)),
+    };
+    let normal_map = (problem == Problem::Uv)
+        .then(|| crate::normal_map::builtin_normal_map("bumpy").expect("built-in map"));
+    let view = |name, mesh: Mesh, camera, light| View {
+        name,
+        mesh,
+        normal_map: normal_map.clone(),
+        camera,
+        light,
+        size,
+    };
+    let mut views = vec![view("default", model.clone(), cam, lit)];
+    if problem != Problem::Uv {
+        let (c, l) = if problem == Problem::PhongA {
+            (camera(-30.0, 25.0, 3.0), light(-3.0, 4.0, 3.0))
+        } else {
+            (camera(20.0, 10.0, 3.0), light(4.0, 3.0, 4.0))
+        };
+        let coarse = if problem == Problem::PhongA { load("bunny", 0) } else { coarse_sphere() };
+        views.push(view("coarse", coarse, c, l));
+    }
+    let moved_camera = camera(cam.azimuth_deg + 130.0, cam.elevation_deg + 10.0, cam.distance);
+    views.push(view("moved", model, moved_camera, light(-3.0, 4.0, 2.0)));
+    views
+}
+
+/// A unit sphere of 12 x 6 segments with smooth normals: big triangles, so
+/// interpolated colours and unnormalised interpolated normals show.
+pub fn coarse_sphere() -> Mesh {
+    let (cols, rows) = (12u32, 6u32);
+    let mut vertices = Vec::new();
+    for j in 0..=rows {
+        for i in 0..=cols {
+            let theta = std::f64::consts::PI * j as f64 / rows as f64;
+            let phi = std::f64::consts::TAU * i as f64 / cols as f64;
+            let p = DVec3::new(theta.sin() * phi.sin(), theta.cos(), theta.sin() * phi.cos());
+            vertices.push(Vertex {
+                position: p.as_vec3().to_array(),
+                normal: p.as_vec3().to_array(),
+                color: [0.8, 0.8, 0.8],
+                ..Vertex::default()
+            });
+        }
+    }
+    let at = |i: u32, j: u32| j * (cols + 1) + i;
+    let mut indices = Vec::new();
+    for j in 0..rows {
+        for i in 0..cols {
+            if j != 0 {
+                indices.extend([at(i, j), at(i + 1, j + 1), at(i + 1, j)]);
+            }
+            if j != rows - 1 {
+                indices.extend([at(i, j), at(i, j + 1), at(i + 1, j + 1)]);
+            }
+        }
+    }
+    Mesh {
+        name: "coarse-sphere".into(),
+        vertices,
+        indices,
+        model_matrix: glam::DMat4::IDENTITY,
+    }
+}
+
+/// What the vertex stage knows of one vertex, in camera space unless named.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct VertexGeometry {
+    pub position: DVec3,
+    /// Unit normal (the analytic torus normal on the uv-torus).
+    pub normal: DVec3,
+    pub color: DVec3,
+    pub tangent: DVec3,
+    pub bitangent: DVec3,
+    pub object_position: DVec3,
+    pub uv: DVec2,
+}
+
+impl VertexGeometry {
+    fn weighted(v: [&VertexGeometry; 3], w: DVec3) -> VertexGeometry {
+        let mix = |f: fn(&VertexGeometry) -> DVec3| f(v[0]) * w.x + f(v[1]) * w.y + f(v[2]) * w.z;
+        VertexGeometry {
+            position: mix(|g| g.position),
+            normal: mix(|g| g.normal),
+            color: mix(|g| g.color),
+            tangent: mix(|g| g.tangent),
+            bitangent: mix(|g| g.bitangent),
+            object_position: mix(|g| g.object_position),
+            uv: v[0].uv * w.x + v[1].uv * w.y + v[2].uv * w.z,
+        }
+    }
+}
+
+/// Barycentric weights as a varying: one-hot at the corners of an unshared triangle.
+#[derive(Debug, Clone, Copy)]
+struct Bary(DVec3);
+
+impl Varying for Bary {
+    fn weighted(a: &Self, b: &Self, c: &Self, w: [f64; 3]) -> Self {
+        Bary(a.0 * w[0] + b.0 * w[1] + c.0 * w[2])
+    }
+}
+
+/// A covered pixel: its index, the triangle and the weights of its corners.
+#[derive(Debug, Clone, Copy)]
+pub struct Covered {
+    pub pixel: usize,
+    pub corners: [u32; 3],
+    pub weights: DVec3,
+}
+
+/// The f64 geometry of one view.
+#[derive(Debug, Clone)]
+pub struct Geometry {
+    pub width: u32,
+    pub height: u32,
+    /// Camera-space light position.
+    pub light: DVec3,
+    pub vertices: Vec<VertexGeometry>,
+    /// Per pixel, the triangle drawn there (an index into the mesh's triangles).
+    pub triangles: Vec<Option<u32>>,
+    pub covered: Vec<Covered>,
+}
+
+impl Geometry {
+    /// The vertex stage of every vertex and the reference raster of the view.
+    pub fn of(view: &View, problem: Problem) -> Geometry {
+        let frame = view.frame();
+        let (mv, mvp, nm) = (
+            frame.model_view(),
+            frame.model_view_projection(),
+            frame.normal_matrix(),
+        );
+        let vertices: Vec<(DVec4, VertexGeometry)> = view
+            .mesh
+            .vertices
+            .par_iter()
+            .map(|v| {
+                let f3 = |a: [f32; 3]| DVec3::from_array(a.map(f64::from));
+                let uv = DVec2::new(v.in_parameter[0] as f64, v.in_parameter[1] as f64);
+                let mut g = VertexGeometry {
+                    color: f3(v.color),
+                    uv,
+                    ..VertexGeometry::default()
+                };
+                let object = if problem == Problem::Uv {
+                    let t = torus_frame(uv.x, uv.y);
+                    g.tangent = normalize(nm * normalize(t.tangent));
+                    g.bitangent = normalize(nm * normalize(t.bitangent));
+                    g.normal = normalize(nm * normalize(t.normal));
+                    t.position
+                } else {
+                    g.normal = normalize(nm * f3(v.normal));
+                    f3(v.position)
+                };
+                g.object_position = object;
+                g.position = mv.transform_point3(object);
+                (mvp * DVec4::from((object, 1.0)), g)
+            })
+            .collect();
+        let indices = &view.mesh.indices;
+        let corners = [DVec3::X, DVec3::Y, DVec3::Z];
+        let unshared: Vec<ClipVertex<Bary>> = indices
+            .iter()
+            .enumerate()
+            .map(|(k, &i)| ClipVertex {
+                clip: vertices[i as usize].0,
+                varyings: Bary(corners[k % 3]),
+            })
+            .collect();
+        let order: Vec<u32> = (0..unshared.len() as u32).collect();
+        let (w, h) = view.size;
+        let fragments = rasterize(w, h, &unshared, &order);
+        let covered = fragments
+            .iter()
+            .enumerate()
+            .filter_map(|(pixel, f)| {
+                let f = f.as_ref()?;
+                let t = f.triangle as usize;
+                Some(Covered {
+                    pixel,
+                    corners: [indices[3 * t], indices[3 * t + 1], indices[3 * t + 2]],
+                    weights: f.varyings.0,
+                })
+            })
+            .collect();
+        Geometry {
+            width: w,
+            height: h,
+            light: frame.view().transform_point3(frame.light.position()),
+            vertices: vertices.into_iter().map(|(_, g)| g).collect(),
+            triangles: fragments.iter().map(|f| f.map(|f| f.triangle)).collect(),
+            covered,
+        }
+    }
+
+    /// The interpolated vertex quantities at a covered pixel.
+    pub fn at(&self, c: &Covered) -> VertexGeometry {
+        let v = c.corners.map(|i| &self.vertices[i as usize]);
+        VertexGeometry::weighted(v, c.weights)
+    }
+
+    /// The three corners' vertex quantities.
+    pub fn corners(&self, c: &Covered) -> [&VertexGeometry; 3] {
+        c.corners.map(|i| &self.vertices[i as usize])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_problem_has_a_default_and_a_moved_view() {
+        for p in Problem::ALL {
+            let names: Vec<_> = views_for(p, (32, 32)).iter().map(|v| v.name).collect();
+            assert_eq!(names.first(), Some(&"default"), "{p}");
+            assert_eq!(names.last(), Some(&"moved"), "{p}");
+        }
+    }
+
+    #[test]
+    fn the_coarse_sphere_is_closed_with_unit_normals_and_covers_the_middle() {
+        let view = View {
+            name: "coarse",
+            mesh: coarse_sphere(),
+            normal_map: None,
+            camera: camera(0.0, 0.0, 3.0),
+            light: light(0.0, 0.0, 4.0),
+            size: (33, 33),
+        };
+        let g = Geometry::of(&view, Problem::PhongB);
+        assert!(g.triangles[16 * 33 + 16].is_some());
+        assert!(g.triangles[0].is_none());
+        for c in &g.covered {
+            let w = c.weights;
+            assert!((w.x + w.y + w.z - 1.0).abs() < 1e-9);
+            assert!(w.min_element() > -1e-9);
+        }
+        for v in &g.vertices {
+            assert!((v.normal.length() - 1.0).abs() < 1e-6);
+        }
+    }
+}

@@ -1,0 +1,201 @@
+//! `shadelab grade` on a synthetic class made here from the reference solutions
+//! in `glsl/`: hand-ins with the constants and uniform names changed pass with
+//! those constants fitted back; hand-ins with a TA's usual mistakes fail with
+//! the finding that names the mistake. Real Vulkan on lavapipe, validation on.
+
+use shadelab::compiler::CompileOptions;
+use shadelab::grade::rubric::Rubric;
+use shadelab::grade::submissions::find_submissions;
+use shadelab::grade::{grade, ClassReport, GradeOptions, ProblemReport, Status};
+use shadelab::reference::Problem;
+use shadelab::render::RendererOptions;
+use std::path::Path;
+use std::process::Command;
+use std::time::Duration;
+
+fn glsl(name: &str) -> String {
+    std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("glsl").join(name)).unwrap()
+}
+
+/// Replaces whole words (identifiers and numbers are whole words here).
+fn rename(text: &str, pairs: &[(&str, &str)]) -> String {
+    let mut out = text.to_string();
+    for (from, to) in pairs {
+        let mut result = String::new();
+        let mut rest = out.as_str();
+        while let Some(at) = rest.find(from) {
+            let before = rest[..at].chars().last();
+            let after = rest[at + from.len()..].chars().next();
+            let word = |c: Option<char>| c.is_some_and(|c| c.is_alphanumeric() || c == '_');
+            result.push_str(&rest[..at]);
+            result.push_str(if word(before) || word(after) { from } else { to });
+            rest = &rest[at + from.len()..];
+        }
+        result.push_str(rest);
+        out = result;
+    }
+    out
+}
+
+fn write(dir: &Path, name: &str, text: &str) {
+    std::fs::create_dir_all(dir).unwrap();
+    std::fs::write(dir.join(name), text).unwrap();
+}
+
+/// The student's constants: ka 0.15, kd 0.7, ks 0.35, exponent 20, renamed.
+const CONSTANTS: &[(&str, &str)] = &[
+    ("ka", "k_ambient"), ("kd", "k_diffuse"), ("ks", "k_specular"), ("shininess", "n_exp"),
+    ("0.1", "0.15"), ("0.8", "0.7"), ("0.5", "0.35"), ("32.0", "20.0"),
+];
+
+fn pair(dir: &Path, problem: &str, vs: &str, fs: &str) {
+    write(dir, &format!("vs{problem}.txt"), vs);
+    write(dir, &format!("fs{problem}.txt"), fs);
+}
+
+fn own(problem: &str) -> (String, String) {
+    (glsl(&format!("vs{problem}.txt")), rename(&glsl(&format!("fs{problem}.txt")), CONSTANTS))
+}
+
+fn make_class(root: &Path) {
+    let good = root.join("alice");
+    for p in ["Simple", "Halflife", "Phong_b", "BlinnPhong"] {
+        let (vs, fs) = own(p);
+        pair(&good, p, &vs, &fs);
+    }
+    let phong_a = rename(&glsl("vsPhong_a.txt"), CONSTANTS);
+    pair(&good, "Phong_a", &phong_a, &glsl("fsPhong_a.txt"));
+
+    // Windows files: CRLF, a BOM, and the names spelt in capitals.
+    let crlf = root.join("bob");
+    let (vs, fs) = own("Phong_b");
+    let dos = |t: &str| format!("\u{feff}{}", t.replace('\n', "\r\n"));
+    write(&crlf, "VSPHONG_B.TXT", &dos(&vs));
+    write(&crlf, "FsPhong_b.txt", &dos(&fs));
+
+    let m = root.join("carol");
+    // Phong_b handed in as the per-vertex pair.
+    pair(&m, "Phong_b", &phong_a, &glsl("fsPhong_a.txt"));
+    // Blinn-Phong handed in as Phong's reflection vector.
+    let (vs, fs) = own("Phong_b");
+    pair(&m, "BlinnPhong", &vs, &fs);
+    // Half-Life with the light left in world space.
+    let world = glsl("vsHalflife.txt").replace("(View * vec4(light_position, 1.0)).xyz", "light_position");
+    assert_ne!(world, glsl("vsHalflife.txt"), "the edit applies");
+    pair(&m, "Halflife", &world, &glsl("fsHalflife.txt"));
+    // A syntax error.
+    pair(&m, "Simple", &glsl("vsSimple.txt"), &glsl("fsSimple.txt").replace("frag_color = vec4(vertex_color, 1.0);", "frag_color = vec4(vertex_color 1.0);"));
+    // Only the vertex file of Phong_a.
+    write(&m, "vsPhong_a.txt", &phong_a);
+
+    let d = root.join("dave");
+    // The normal left unnormalised in the fragment stage.
+    let (vs, fs) = own("Phong_b");
+    let raw = fs.replace("vec3 N = normalize(normal_cam);", "vec3 N = normal_cam;");
+    assert_ne!(raw, fs);
+    pair(&d, "Phong_b", &vs, &raw);
+    // A NaN source.
+    let nan = fs.replace("float NL = max(dot(N, L), 0.0);", "float NL = sqrt(-1.0 - dot(N, L) * dot(N, L));");
+    assert_ne!(nan, fs);
+    pair(&d, "BlinnPhong", &vs, &nan);
+
+    // Last, so that the driver thread an abandoned draw keeps busy costs little.
+    let e = root.join("zed");
+    let endless = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/shaders");
+    pair(&e, "Simple", &std::fs::read_to_string(endless.join("vsEndless.txt")).unwrap(),
+        &std::fs::read_to_string(endless.join("fsEndless.txt")).unwrap());
+}
+
+fn options() -> GradeOptions {
+    GradeOptions {
+        problems: vec![Problem::Simple, Problem::Halflife, Problem::PhongA, Problem::PhongB, Problem::BlinnPhong],
+        rubric: Rubric { size: (96, 96), ..Rubric::default() },
+        compile: CompileOptions::standard(),
+        renderer: RendererOptions {
+            validation: true,
+            cache_dir: None,
+            fence_timeout: Duration::from_secs(2),
+            ..RendererOptions::default()
+        },
+        jobs: 2,
+    }
+}
+
+fn problem<'a>(class: &'a ClassReport, sub: &str, p: &str) -> &'a ProblemReport {
+    class.submissions.iter().find(|s| s.name == sub).unwrap()
+        .problems.iter().find(|q| q.problem == p).unwrap()
+}
+
+fn kinds(p: &ProblemReport) -> Vec<&str> {
+    p.findings.iter().map(|f| f.kind.as_str()).collect()
+}
+
+fn constant(p: &ProblemReport, view: &str, name: &str) -> f64 {
+    let v = p.views.iter().find(|v| v.scene == view).unwrap();
+    v.fit.as_ref().unwrap().constants.iter().find(|(n, _)| n == name).unwrap().1
+}
+
+#[test]
+fn a_synthetic_class_is_graded_by_the_models() {
+    let dir = tempfile::tempdir().unwrap();
+    make_class(dir.path());
+    let subs = find_submissions(&[dir.path().to_path_buf()]).unwrap();
+    assert_eq!(subs.iter().map(|s| s.name.as_str()).collect::<Vec<_>>(), ["alice", "bob", "carol", "dave", "zed"]);
+    let class = grade(&subs, &options(), &mut |_| {}).unwrap();
+    let say = |p: &ProblemReport| format!("{} {:?} {:#?}", p.problem, p.status, p.findings);
+
+    for p in ["Simple", "Halflife", "Phong_a", "Phong_b", "BlinnPhong"] {
+        let r = problem(&class, "alice", p);
+        assert_eq!(r.status, Status::Pass, "{}", say(r));
+        assert_eq!(r.views.len(), 3);
+        for v in &r.views {
+            assert!(v.within >= 0.99 && v.residual <= 8.0 && v.compared_pixels > 500, "{p} {}: {} {}", v.scene, v.within, v.residual);
+        }
+    }
+    for p in ["Phong_a", "Phong_b", "BlinnPhong"] {
+        let r = problem(&class, "alice", p);
+        for view in ["default", "moved"] {
+            let close = |name: &str, want: f64, tol: f64| {
+                let got = constant(r, view, name);
+                assert!((got - want).abs() <= tol, "{p} {view}: {name} {got}, want {want}");
+            };
+            close("ambient", 0.15, 0.01);
+            close("diffuse", 0.7, 0.02);
+            close("specular", 0.35, 0.03);
+            close("exponent", 20.0, 2.0);
+        }
+    }
+    assert!((constant(problem(&class, "alice", "Halflife"), "default", "half_life") - 1.0).abs() < 0.01);
+
+    let bob = problem(&class, "bob", "Phong_b");
+    assert_eq!(bob.status, Status::Pass, "{}", say(bob));
+    assert!((constant(bob, "default", "exponent") - 20.0).abs() <= 2.0);
+    assert_eq!(problem(&class, "bob", "Simple").status, Status::Missing);
+
+    let carol = |p| problem(&class, "carol", p);
+    assert_eq!(carol("Phong_b").status, Status::Fail, "{}", say(carol("Phong_b")));
+    assert!(kinds(carol("Phong_b")).contains(&"per_vertex"), "{}", say(carol("Phong_b")));
+    assert!(kinds(carol("BlinnPhong")).contains(&"wrong_model"), "{}", say(carol("BlinnPhong")));
+    assert_eq!(carol("Halflife").status, Status::Fail, "{}", say(carol("Halflife")));
+    assert!(kinds(carol("Halflife")).contains(&"residual"));
+    let simple = carol("Simple");
+    assert_eq!(simple.status, Status::Error, "{}", say(simple));
+    let diagnostics = simple.diagnostics.as_deref().unwrap();
+    assert!(diagnostics.contains("fsSimple.txt"), "{diagnostics}");
+    let partial = carol("Phong_a");
+    assert_eq!(partial.status, Status::Missing);
+    assert!(partial.findings[0].message.contains("fsPhong_a.txt"), "{}", say(partial));
+
+    let dave = |p| problem(&class, "dave", p);
+    assert_eq!(dave("Phong_b").status, Status::Fail, "{}", say(dave("Phong_b")));
+    assert!(kinds(dave("Phong_b")).contains(&"not_normalized"), "{}", say(dave("Phong_b")));
+    let nan = dave("BlinnPhong");
+    assert_eq!(nan.status, Status::Fail);
+    let f = nan.findings.iter().find(|f| f.kind == "non_finite").unwrap_or_else(|| panic!("{}", say(nan)));
+    assert!(f.message.contains("NaN") && f.fields.contains_key("pixel"), "{}", f.message);
+
+    let zed = problem(&class, "zed", "Simple");
+    assert_eq!(zed.status, Status::Timeout, "{}", say(zed));
+    assert!(!class.all_passed());
+    assert_eq!(class.summary.pass, 6 + 1);
+}
