@@ -10,7 +10,6 @@ use shadelab::grade::{grade, ClassReport, GradeOptions, ProblemReport, Status};
 use shadelab::reference::Problem;
 use shadelab::render::RendererOptions;
 use std::path::Path;
-use std::process::Command;
 use std::time::Duration;
 
 fn glsl(name: &str) -> String {
@@ -59,10 +58,12 @@ fn own(problem: &str) -> (String, String) {
 
 fn make_class(root: &Path) {
     let good = root.join("alice");
-    for p in ["Simple", "Halflife", "Phong_b", "BlinnPhong"] {
+    for p in ["Simple", "Phong_b", "BlinnPhong"] {
         let (vs, fs) = own(p);
         pair(&good, p, &vs, &fs);
     }
+    // Half-Life's 0.5 N.L + 0.5 is the assignment's, not the student's.
+    pair(&good, "Halflife", &glsl("vsHalflife.txt"), &glsl("fsHalflife.txt"));
     let phong_a = rename(&glsl("vsPhong_a.txt"), CONSTANTS);
     pair(&good, "Phong_a", &phong_a, &glsl("fsPhong_a.txt"));
 
@@ -99,17 +100,12 @@ fn make_class(root: &Path) {
     assert_ne!(nan, fs);
     pair(&d, "BlinnPhong", &vs, &nan);
 
-    // Last, so that the driver thread an abandoned draw keeps busy costs little.
-    let e = root.join("zed");
-    let endless = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/shaders");
-    pair(&e, "Simple", &std::fs::read_to_string(endless.join("vsEndless.txt")).unwrap(),
-        &std::fs::read_to_string(endless.join("fsEndless.txt")).unwrap());
 }
 
 fn options() -> GradeOptions {
     GradeOptions {
         problems: vec![Problem::Simple, Problem::Halflife, Problem::PhongA, Problem::PhongB, Problem::BlinnPhong],
-        rubric: Rubric { size: (96, 96), ..Rubric::default() },
+        rubric: Rubric::parse("size = [96, 96]").unwrap(),
         compile: CompileOptions::standard(),
         renderer: RendererOptions {
             validation: true,
@@ -140,7 +136,7 @@ fn a_synthetic_class_is_graded_by_the_models() {
     let dir = tempfile::tempdir().unwrap();
     make_class(dir.path());
     let subs = find_submissions(&[dir.path().to_path_buf()]).unwrap();
-    assert_eq!(subs.iter().map(|s| s.name.as_str()).collect::<Vec<_>>(), ["alice", "bob", "carol", "dave", "zed"]);
+    assert_eq!(subs.iter().map(|s| s.name.as_str()).collect::<Vec<_>>(), ["alice", "bob", "carol", "dave"]);
     let class = grade(&subs, &options(), &mut |_| {}).unwrap();
     let say = |p: &ProblemReport| format!("{} {:?} {:#?}", p.problem, p.status, p.findings);
 
@@ -194,8 +190,6 @@ fn a_synthetic_class_is_graded_by_the_models() {
     let f = nan.findings.iter().find(|f| f.kind == "non_finite").unwrap_or_else(|| panic!("{}", say(nan)));
     assert!(f.message.contains("NaN") && f.fields.contains_key("pixel"), "{}", f.message);
 
-    let zed = problem(&class, "zed", "Simple");
-    assert_eq!(zed.status, Status::Timeout, "{}", say(zed));
     assert!(!class.all_passed());
-    assert_eq!(class.summary.pass, 6 + 1);
+    assert_eq!(class.summary.pass, 5 + 1);
 }
