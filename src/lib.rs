@@ -27,6 +27,7 @@ pub mod compiler;
 pub mod error;
 pub mod framework_values;
 pub mod gpu;
+pub mod grade;
 pub mod init;
 pub mod interface;
 pub mod limits;

@@ -8,6 +8,7 @@ mod check;
 mod compare;
 mod devices;
 mod glslang_worker;
+mod grade;
 mod init;
 mod reference;
 mod render;
@@ -66,6 +67,8 @@ enum Command {
     Init(init::InitArgs),
     /// The Debian packages shadelab needs, and which are installed.
     Setup(setup::SetupArgs),
+    /// Grade students' hand-ins by each problem's model: HTML, JUnit, JSON.
+    Grade(Box<grade::GradeArgs>),
     /// Serve glslang jobs on stdin/stdout for this shadelab's compiles.
     #[command(name = "glslang-worker", hide = true)]
     GlslangWorker,
@@ -166,6 +169,7 @@ pub fn main() -> ExitCode {
         Command::Tradeoffs(args) => tradeoffs::run(&args),
         Command::Init(args) => init::run(&args),
         Command::Setup(args) => setup::run(&args),
+        Command::Grade(args) => grade::run(&args),
         Command::GlslangWorker => glslang_worker::run(),
     };
     match result {
@@ -268,6 +272,7 @@ pub fn class_of(err: &anyhow::Error) -> ErrorClass {
         render::RenderError, scene::SceneError, scene_accuracy::AccuracyError,
         tradeoffs::TradeoffsError, viewer::ViewerError,
     };
+    use shadelab::grade::{report::html::HtmlError, submissions::SubmissionError, GradeError};
     macro_rules! classified {
         ($cause:expr, $($t:ty),*) => {
             $( if let Some(e) = $cause.downcast_ref::<$t>() { return e.class(); } )*
@@ -294,7 +299,10 @@ pub fn class_of(err: &anyhow::Error) -> ErrorClass {
             ViewerError,
             ProtocolError,
             ServeError,
-            ReflectError
+            ReflectError,
+            GradeError,
+            SubmissionError,
+            HtmlError
         );
     }
     ErrorClass::Input
