@@ -231,12 +231,10 @@ fn the_ci_templates_steps_pass_in_a_folder_with_only_the_init_result() {
         "no step runs `{apt}`: {runs:?}"
     );
 
-    // Steps that cannot run here: apt-get (network, root), building shadelab
-    // from its repository (the binary under test stands in for it, on PATH),
-    // and `grade`, which this shadelab does not have yet.
-    let not_run = |run: &str| {
-        run.contains("apt-get") || run.contains("cargo install") || run.contains("shadelab grade")
-    };
+    // Steps that cannot run here: apt-get (network, root) and building
+    // shadelab from its repository (the binary under test stands in for it,
+    // on PATH).
+    let not_run = |run: &str| run.contains("apt-get") || run.contains("cargo install");
     let skipped: Vec<&str> = runs
         .iter()
         .filter(|(_, r)| not_run(r))
@@ -248,7 +246,6 @@ fn the_ci_templates_steps_pass_in_a_folder_with_only_the_init_result() {
             "Tools to fetch and build shadelab",
             "Debian packages shadelab needs",
             "Install shadelab",
-            "Grade against the reference solutions"
         ],
         "a new step must run here or be named in this list"
     );
@@ -269,10 +266,19 @@ fn the_ci_templates_steps_pass_in_a_folder_with_only_the_init_result() {
             .env_remove("DISPLAY")
             .output()
             .unwrap();
-        assert!(out.status.success(), "step `{name}`: {}", text(&out));
+        if run.contains("shadelab grade") {
+            // The starting pairs solve nothing: grading fails the step, and
+            // the report the next steps publish is written all the same.
+            assert_eq!(out.status.code(), Some(1), "step `{name}`: {}", text(&out));
+            let report = std::fs::read_to_string(dir.join("shadelab-report.xml"))
+                .expect("the JUnit report is written");
+            assert_eq!(report.matches("<testcase").count(), 9, "{report}");
+        } else {
+            assert!(out.status.success(), "step `{name}`: {}", text(&out));
+        }
         ran += 1;
     }
-    assert_eq!(ran, 1, "{runs:?}");
+    assert_eq!(ran, 2, "{runs:?}");
 }
 
 #[test]

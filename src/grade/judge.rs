@@ -179,13 +179,25 @@ fn passes(r: &Residual, tol: &Tolerance) -> bool {
     r.within >= tol.fraction && r.max <= tol.max_255 / 255.0
 }
 
-/// Fitted weights that no student would choose (negative, or an exponent at the
-/// end of the search range).
+/// The weight under which a term the problem asks for counts as absent.
+const ABSENT: f64 = 0.02;
+
+/// Fitted weights that no student would choose (negative, a term the problem
+/// asks for absent, or an exponent at the end of the search range). A picture
+/// that is only the vertex colour (a starting pair, unsolved) fits the model
+/// with every lit term at zero: it does not solve the problem.
 fn implausible(f: &Fit) -> Option<String> {
     let terms = f.family.model.terms();
     for (name, w) in terms.iter().zip(&f.weights) {
-        if w.min_element() < -0.02 {
+        if w.min_element() < -ABSENT {
             return Some(format!("the fitted {name} weight is negative ({:.3})", w.min_element()));
+        }
+        let optional = matches!(*name, "ambient" | "specular_grazing");
+        if !optional && w.max_element() < ABSENT {
+            return Some(format!(
+                "the picture has no {name} term (its fitted weight is {:.3}): the problem asks for it",
+                w.max_element()
+            ));
         }
     }
     if let (Some(theta), Some((name, lo, hi))) = (f.theta, f.family.model.nonlinear()) {

@@ -3,7 +3,9 @@
 //! In: the paths given to `grade`. Out: [`Submission`]s, each with one entry per
 //! problem found (a pair, or the file whose partner is missing). A folder that
 //! holds shader files is one submission; a folder that holds none but folders
-//! is a class, one submission per subfolder (sorted by name). File names follow
+//! is a class, one submission per subfolder (sorted by name, hidden folders
+//! left out); a folder whose `glsl/` holds shader files (a student's
+//! repository) is one submission named after it. File names follow
 //! the assignment, case-insensitively (`VsPhong_B.TXT` pairs with
 //! `fsphong_b.txt`), read as `check` reads them (a BOM and CRLF are fine).
 //! Refuses: paths that do not exist, files instead of folders, folders with
@@ -92,10 +94,19 @@ pub fn find_submissions(paths: &[PathBuf]) -> Result<Vec<Submission>, Submission
             out.push(s);
             continue;
         }
+        // A student's repository (what `shadelab init` writes) keeps its
+        // pairs in `glsl/`: one submission, named after the repository.
+        if let Some(mut s) = read_submission(&path.join("glsl")).ok().flatten() {
+            s.name = name_of(path);
+            out.push(s);
+            continue;
+        }
+        // Hidden folders (`.git`, `.github`) are not students.
         let mut folders: Vec<PathBuf> = std::fs::read_dir(path)
             .map_err(|source| DiscoverError::Unreadable { path: path.clone(), source })?
             .filter_map(|e| e.ok().map(|e| e.path()))
             .filter(|p| p.is_dir())
+            .filter(|p| !p.file_name().is_some_and(|n| n.to_string_lossy().starts_with('.')))
             .collect();
         if folders.is_empty() {
             return Err(SubmissionError::Empty(path.clone()));

@@ -1,5 +1,5 @@
-# Checks the shader pairs in glsl/ and grades them against the course's
-# reference solutions on every push, on Mesa's lavapipe (no GPU needed), and
+# Checks the shader pairs in glsl/ and grades each by its problem's model on
+# every push, on Mesa's lavapipe (no GPU needed), and
 # publishes the grading report. `shadelab init` writes this file; shadelab's
 # docs/grading.md ("CI in a students' repository") explains each step.
 #
@@ -48,7 +48,7 @@ jobs:
           cargo install --locked --git "$SHADELAB_GIT" ${SHADELAB_REV:+--rev "$SHADELAB_REV"} shadelab
       - name: Check every shader pair (naga + glslang)
         run: shadelab check
-      - name: Grade against the reference solutions
+      - name: Grade each pair by its problem's model
         run: shadelab grade . --junit shadelab-report.xml
       - name: Publish the grading report
         if: always()
