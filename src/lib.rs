@@ -13,7 +13,8 @@
 //! and built-in meshes), `normal_map`, `picture` and `scene` (what one picture
 //! needs), `reference` (the f64 simulation every GPU render can be measured
 //! against) with `scene_accuracy` (a render measured against it) and `tradeoffs`
-//! (what accuracy costs in GPU time); `output` (every file written), `error`
+//! (what accuracy costs in GPU time); `shader_test` (piglit's `.shader_test`
+//! files through the same compile path, drawn on Vulkan); `output` (every file written), `error`
 //! (the class of every error), `limits` and `suggest` (one rule each for every
 //! command).
 #![warn(unsafe_op_in_unsafe_fn)]
@@ -34,6 +35,7 @@ pub mod reference;
 pub mod render;
 pub mod scene;
 pub mod scene_accuracy;
+pub mod shader_test;
 pub mod suggest;
 pub mod tradeoffs;
 pub mod viewer;

@@ -10,6 +10,7 @@ mod devices;
 mod glslang_worker;
 mod reference;
 mod render;
+mod shader_test;
 mod tradeoffs;
 mod view;
 
@@ -57,6 +58,9 @@ enum Command {
     View(Box<view::ViewArgs>),
     /// Measure shading choices for GPU time and error against the f64 reference.
     Tradeoffs(tradeoffs::TradeoffsArgs),
+    /// Run piglit `.shader_test` files on Vulkan: pass, fail or skip per file.
+    #[command(name = "shader-test")]
+    ShaderTest(shader_test::ShaderTestArgs),
     /// Serve glslang jobs on stdin/stdout for this shadelab's compiles.
     #[command(name = "glslang-worker", hide = true)]
     GlslangWorker,
@@ -138,6 +142,7 @@ pub fn main() -> ExitCode {
         Command::Accuracy(args) => accuracy::run(&args),
         Command::View(args) => view::run(&args),
         Command::Tradeoffs(args) => tradeoffs::run(&args),
+        Command::ShaderTest(args) => shader_test::run(args),
         Command::GlslangWorker => glslang_worker::run(),
     };
     match result {
@@ -237,7 +242,8 @@ pub fn class_of(err: &anyhow::Error) -> ErrorClass {
     use shadelab::{
         compare::CompareError, gpu::GpuError, model::ModelError, normal_map::TextureError,
         output::OutputError, reference::ReferenceError, render::RenderError, scene::SceneError,
-        scene_accuracy::AccuracyError, tradeoffs::TradeoffsError, viewer::ViewerError,
+        scene_accuracy::AccuracyError, shader_test::DiscoverError as ShaderTestDiscoverError,
+        tradeoffs::TradeoffsError, viewer::ViewerError,
     };
     macro_rules! classified {
         ($cause:expr, $($t:ty),*) => {
@@ -264,7 +270,8 @@ pub fn class_of(err: &anyhow::Error) -> ErrorClass {
             ViewerError,
             ProtocolError,
             ServeError,
-            ReflectError
+            ReflectError,
+            ShaderTestDiscoverError
         );
     }
     ErrorClass::Input

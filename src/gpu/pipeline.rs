@@ -1,16 +1,19 @@
 //! The graphics pipeline of one compiled pair.
 //!
 //! In: a [`CompiledPair`] (two SPIR-V modules and the reflected
-//! [`PairInterface`]), the target's sample count and the pipeline cache. Out: a
+//! [`PairInterface`]), the target's sample count, the vertex layout, topology
+//! and depth test ([`PipelineDesc`]) and the pipeline cache. Out: a
 //! [`Pipeline`] owning the `VkPipeline`, its layout and the descriptor set layout.
-//! The vertex input state declares only the attributes the vertex shader reads,
-//! at the fixed offsets of [`Vertex`]; set 0 holds the uniform block and the
+//! The vertex input state declares only the attributes the vertex shader reads:
+//! at the fixed offsets of [`Vertex`] for meshes ([`VertexLayout::Framework`]),
+//! or one buffer per input for `shader-test` ([`VertexLayout::PerInput`]); set 0 holds the uniform block and the
 //! textures' images and samplers at the reflected bindings. OpenGL conventions:
 //! the viewport is given a negative height (core since Vulkan 1.1) so +Y is up,
 //! and depth takes OpenGL's [-w, w] through VK_EXT_depth_clip_control where the
 //! device has it (else `uniforms::DepthMapping::ProjectionFixup`). No culling, as
 //! in OpenGL's default; counter-clockwise is front. Refuses: descriptor sets other
-//! than 0, vertex locations outside the fixed layout, empty SPIR-V.
+//! than 0, vertex locations outside the fixed layout, matrix inputs in the
+//! per-input layout, empty SPIR-V.
 
 use ash::vk;
 use std::sync::Arc;
@@ -24,11 +27,42 @@ use super::pipeline_cache::PipelineCache;
 use super::target::{COLOR_FORMAT, DEPTH_FORMAT};
 use super::{vk_check, GpuError};
 
-/// Creating a pipeline: the reflected interface plus the target's sample count.
+/// Creating a pipeline: the reflected interface plus the target's sample count,
+/// how vertices are laid out, the topology and whether depth is tested.
 pub struct PipelineDesc<'a> {
     pub pair: &'a CompiledPair,
     pub samples: vk::SampleCountFlags,
+    pub vertices: VertexLayout,
+    pub topology: vk::PrimitiveTopology,
+    pub depth_test: bool,
 }
+
+impl<'a> PipelineDesc<'a> {
+    /// A mesh drawn as the framework draws it: interleaved [`Vertex`]es, a
+    /// triangle list, depth tested.
+    pub fn framework(pair: &'a CompiledPair, samples: vk::SampleCountFlags) -> Self {
+        PipelineDesc {
+            pair,
+            samples,
+            vertices: VertexLayout::Framework,
+            topology: vk::PrimitiveTopology::TRIANGLE_LIST,
+            depth_test: true,
+        }
+    }
+}
+
+/// Where the vertex shader's inputs come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum VertexLayout {
+    /// One buffer of interleaved [`Vertex`]es at binding 0 (the framework's).
+    Framework,
+    /// Input `i` of the interface reads binding `i`: four 32-bit components per
+    /// vertex, tightly packed (`shader-test`, whose inputs are any names).
+    PerInput,
+}
+
+/// Bytes per vertex of one [`VertexLayout::PerInput`] binding.
+pub const PER_INPUT_STRIDE: u32 = 16;
 
 pub struct Pipeline {
     pub raw: vk::Pipeline,
@@ -56,6 +90,54 @@ fn vertex_format(ty: GlslType) -> Option<vk::Format> {
         GlslType::Vec4 => vk::Format::R32G32B32A32_SFLOAT,
         _ => return None,
     })
+}
+
+/// [`VertexLayout::PerInput`]: input `i` at binding `i`, in the format of its
+/// declared type (float, signed or unsigned components).
+pub fn per_input_attributes(
+    interface: &PairInterface,
+) -> Result<Vec<vk::VertexInputAttributeDescription>, GpuError> {
+    use crate::interface::ScalarKind;
+    interface
+        .vertex_inputs
+        .iter()
+        .enumerate()
+        .map(|(i, input)| {
+            let n = input.ty.components();
+            if input.ty.columns() > 1 || n > 4 {
+                return Err(GpuError::BadSpirv {
+                    stage: "vertex",
+                    reason: format!("matrix vertex input '{}' is not supported", input.name),
+                });
+            }
+            let formats = match input.ty.scalar_kind() {
+                ScalarKind::Float => [
+                    vk::Format::R32_SFLOAT,
+                    vk::Format::R32G32_SFLOAT,
+                    vk::Format::R32G32B32_SFLOAT,
+                    vk::Format::R32G32B32A32_SFLOAT,
+                ],
+                ScalarKind::Int => [
+                    vk::Format::R32_SINT,
+                    vk::Format::R32G32_SINT,
+                    vk::Format::R32G32B32_SINT,
+                    vk::Format::R32G32B32A32_SINT,
+                ],
+                ScalarKind::UInt | ScalarKind::Bool => [
+                    vk::Format::R32_UINT,
+                    vk::Format::R32G32_UINT,
+                    vk::Format::R32G32B32_UINT,
+                    vk::Format::R32G32B32A32_UINT,
+                ],
+            };
+            Ok(vk::VertexInputAttributeDescription {
+                location: input.location,
+                binding: i as u32,
+                format: formats[n - 1],
+                offset: 0,
+            })
+        })
+        .collect()
 }
 
 /// The vertex attributes of the fixed layout the vertex shader reads, and nothing
@@ -192,7 +274,10 @@ impl Pipeline {
     ) -> Result<Self, GpuError> {
         let pair = desc.pair;
         let interface = &pair.interface;
-        let attributes = vertex_attributes(interface)?;
+        let attributes = match desc.vertices {
+            VertexLayout::Framework => vertex_attributes(interface)?,
+            VertexLayout::PerInput => per_input_attributes(interface)?,
+        };
         let bindings = set_layout_bindings(interface)?;
         let pool_sizes = pool_sizes(&bindings);
 
@@ -234,11 +319,20 @@ impl Pipeline {
                 .module(fs.raw)
                 .name(c"main"),
         ];
-        let vertex_bindings = [vk::VertexInputBindingDescription {
-            binding: 0,
-            stride: Vertex::STRIDE,
-            input_rate: vk::VertexInputRate::VERTEX,
-        }];
+        let vertex_bindings: Vec<vk::VertexInputBindingDescription> = match desc.vertices {
+            VertexLayout::Framework => vec![vk::VertexInputBindingDescription {
+                binding: 0,
+                stride: Vertex::STRIDE,
+                input_rate: vk::VertexInputRate::VERTEX,
+            }],
+            VertexLayout::PerInput => (0..attributes.len() as u32)
+                .map(|binding| vk::VertexInputBindingDescription {
+                    binding,
+                    stride: PER_INPUT_STRIDE,
+                    input_rate: vk::VertexInputRate::VERTEX,
+                })
+                .collect(),
+        };
         let vertex_input = if attributes.is_empty() {
             vk::PipelineVertexInputStateCreateInfo::default()
         } else {
@@ -247,7 +341,7 @@ impl Pipeline {
                 .vertex_attribute_descriptions(&attributes)
         };
         let input_assembly = vk::PipelineInputAssemblyStateCreateInfo::default()
-            .topology(vk::PrimitiveTopology::TRIANGLE_LIST);
+            .topology(desc.topology);
         let mut clip_control =
             vk::PipelineViewportDepthClipControlCreateInfoEXT::default().negative_one_to_one(true);
         let mut viewport = vk::PipelineViewportStateCreateInfo::default()
@@ -264,8 +358,8 @@ impl Pipeline {
         let multisample =
             vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(desc.samples);
         let depth = vk::PipelineDepthStencilStateCreateInfo::default()
-            .depth_test_enable(true)
-            .depth_write_enable(true)
+            .depth_test_enable(desc.depth_test)
+            .depth_write_enable(desc.depth_test)
             .depth_compare_op(vk::CompareOp::LESS);
         let blend_attachments = [vk::PipelineColorBlendAttachmentState::default()
             .blend_enable(false)

@@ -4,7 +4,8 @@
 //! [`OffscreenTarget`]: an RGBA32F colour image (float, so NaN and values outside
 //! [0, 1] survive to the readback), a D32 depth buffer and, with 4x MSAA, a
 //! single-sampled image the colour is resolved into. The commands that open and
-//! close dynamic rendering on it are recorded here. Refuses: other sample counts
+//! close dynamic rendering on it are recorded here, and those that open it again
+//! on what was drawn, after a readback ([`OffscreenTarget::resume`]). Refuses: other sample counts
 //! and sample counts the device lacks.
 
 use ash::vk;
@@ -142,12 +143,45 @@ impl OffscreenTarget {
                     | vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_READ,
             ),
         );
+        self.open_rendering(device, cmd, vk::AttachmentLoadOp::CLEAR, background);
+    }
 
+    /// Opens rendering again after [`OffscreenTarget::end`] (and a readback of
+    /// the output), keeping what was drawn: `shader-test` reads the picture back
+    /// between draws. Single-sampled targets only.
+    pub fn resume(&self, device: &Device, cmd: vk::CommandBuffer) {
+        debug_assert!(self.resolve.is_none(), "resume needs a single-sampled target");
+        self.color.transition(
+            cmd,
+            (
+                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                vk::PipelineStageFlags2::COPY,
+                vk::AccessFlags2::TRANSFER_READ,
+            ),
+            (
+                vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+                vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
+                vk::AccessFlags2::COLOR_ATTACHMENT_WRITE | vk::AccessFlags2::COLOR_ATTACHMENT_READ,
+            ),
+        );
+        self.open_rendering(device, cmd, vk::AttachmentLoadOp::LOAD, [0.0; 3]);
+    }
+
+    /// Begins dynamic rendering on the attachments, already in attachment
+    /// layouts, loading or clearing them.
+    fn open_rendering(
+        &self,
+        device: &Device,
+        cmd: vk::CommandBuffer,
+        load: vk::AttachmentLoadOp,
+        background: [f32; 3],
+    ) {
         let mut color = vk::RenderingAttachmentInfo::default()
             .image_view(self.color.view)
             .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
-            .load_op(vk::AttachmentLoadOp::CLEAR)
-            .store_op(vk::AttachmentStoreOp::STORE)
+            .load_op(load)
+            // Depth is not kept between passes: nothing reads it after a resume.
+            .store_op(vk::AttachmentStoreOp::DONT_CARE)
             .clear_value(vk::ClearValue {
                 color: vk::ClearColorValue {
                     float32: [background[0], background[1], background[2], 1.0],
@@ -165,7 +199,8 @@ impl OffscreenTarget {
         let depth = vk::RenderingAttachmentInfo::default()
             .image_view(self.depth.view)
             .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
-            .load_op(vk::AttachmentLoadOp::CLEAR)
+            .load_op(load)
+            // Depth is not kept between passes: nothing reads it after a resume.
             .store_op(vk::AttachmentStoreOp::DONT_CARE)
             .clear_value(vk::ClearValue {
                 depth_stencil: vk::ClearDepthStencilValue {
@@ -178,8 +213,8 @@ impl OffscreenTarget {
             .layer_count(1)
             .color_attachments(&color)
             .depth_attachment(&depth);
-        // SAFETY: `cmd` is recording; the attachments were just moved to the
-        // layouts named in `info` and match the pipeline's formats and samples.
+        // SAFETY: `cmd` is recording; the attachments are in the layouts named in
+        // `info` and match the pipeline's formats and samples.
         unsafe { device.raw.cmd_begin_rendering(cmd, &info) };
     }
 

@@ -1,0 +1,382 @@
+//! One `[test]` line -> [`Command`].
+//!
+//! In: a line without its comment. Out: the command with its numbers parsed
+//! as `shader_runner` parses them (commas and parentheses are separators;
+//! integers in decimal, `0x` hex or leading-zero octal, as `strtol` with base
+//! 0; a float written `0x...` is the bits of an IEEE single, as piglit writes
+//! exact values). Refuses: a known command with the wrong count of numbers or
+//! a number that does not parse. A command this runner does not run is
+//! [`Command::Unsupported`], which makes the file a skip.
+
+/// Where a probe looks.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Region {
+    /// Every pixel.
+    All,
+    /// One pixel, in GL window coordinates (origin at the bottom left).
+    Pixel(i64, i64),
+    /// `relative probe`: fractions of the framebuffer's width and height.
+    Relative(f64, f64),
+    /// `probe rect`: x, y, width, height in window coordinates.
+    Rect([i64; 4]),
+}
+
+/// A `probe` command.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Probe {
+    pub region: Region,
+    /// 3 (`rgb`) or 4 (`rgba`).
+    pub channels: usize,
+    pub expected: [f64; 4],
+}
+
+/// The scalar kind of a `uniform` command's values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ValueKind {
+    Float,
+    Int,
+    UInt,
+}
+
+/// A `uniform TYPE NAME VALUES` command.
+#[derive(Debug, Clone, PartialEq)]
+pub struct UniformSet {
+    /// The type as written (`vec3`, `mat2x3`).
+    pub type_name: String,
+    pub kind: ValueKind,
+    /// Columns and rows: (1, n) for vectors and scalars.
+    pub columns: usize,
+    pub rows: usize,
+    pub name: String,
+    /// `name[i]`.
+    pub index: Option<usize>,
+    /// The values' bits: an f32's, an i32's or a u32's.
+    pub bits: Vec<u32>,
+}
+
+/// The primitive mode of `draw arrays`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DrawMode {
+    Points,
+    Lines,
+    LineStrip,
+    LineLoop,
+    Triangles,
+    TriangleStrip,
+    TriangleFan,
+    Quads,
+    QuadStrip,
+    Polygon,
+}
+
+/// One command of `[test]`.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Command {
+    Clear,
+    ClearColor([f64; 4]),
+    ClearDepth(f64),
+    Uniform(UniformSet),
+    DrawRect { ortho: bool, rect: [f64; 4] },
+    DrawArrays { mode: DrawMode, first: usize, count: usize },
+    /// `ortho` (the window in pixels) or `ortho L R B T`.
+    Ortho(Option<[f64; 4]>),
+    Probe(Probe),
+    /// `tolerance R G B A`: the probes' per-channel tolerance from here on.
+    Tolerance([f64; 4]),
+    LinkError,
+    LinkSuccess,
+    Unsupported(String),
+}
+
+/// The words of a line, with `(`, `)` and `,` as separators.
+fn words(line: &str) -> Vec<&str> {
+    line.split(|c: char| c.is_whitespace() || "(),".contains(c))
+        .filter(|w| !w.is_empty())
+        .collect()
+}
+
+fn float(w: &str) -> Result<f64, String> {
+    if let Some(hex) = w.strip_prefix("0x").or_else(|| w.strip_prefix("0X")) {
+        return u32::from_str_radix(hex, 16)
+            .map(|b| f32::from_bits(b) as f64)
+            .map_err(|_| format!("`{w}` is not a number"));
+    }
+    w.parse::<f64>().map_err(|_| format!("`{w}` is not a number"))
+}
+
+/// `strtol`/`strtoul` with base 0, wrapped to 32 bits as piglit stores them.
+fn integer(w: &str) -> Result<i64, String> {
+    let (neg, digits) = match w.strip_prefix('-') {
+        Some(d) => (true, d),
+        None => (false, w.strip_prefix('+').unwrap_or(w)),
+    };
+    let parsed = if let Some(h) = digits.strip_prefix("0x").or_else(|| digits.strip_prefix("0X")) {
+        i64::from_str_radix(h, 16)
+    } else if digits.len() > 1 && digits.starts_with('0') {
+        i64::from_str_radix(&digits[1..], 8)
+    } else {
+        digits.parse::<i64>()
+    };
+    let v = parsed.map_err(|_| format!("`{w}` is not an integer"))?;
+    Ok(if neg { -v } else { v })
+}
+
+fn floats<const N: usize>(ws: &[&str], what: &str) -> Result<[f64; N], String> {
+    if ws.len() != N {
+        return Err(format!("{what} takes {N} numbers, got {}", ws.len()));
+    }
+    let mut out = [0.0; N];
+    for (o, w) in out.iter_mut().zip(ws) {
+        *o = float(w)?;
+    }
+    Ok(out)
+}
+
+fn ints<const N: usize>(ws: &[&str], what: &str) -> Result<[i64; N], String> {
+    if ws.len() != N {
+        return Err(format!("{what} takes {N} integers, got {}", ws.len()));
+    }
+    let mut out = [0; N];
+    for (o, w) in out.iter_mut().zip(ws) {
+        *o = integer(w)?;
+    }
+    Ok(out)
+}
+
+/// Parses one line of `[test]`.
+pub fn parse_command(line: &str) -> Result<Command, String> {
+    let ws = words(line);
+    let c = match ws.as_slice() {
+        ["clear"] => Command::Clear,
+        ["clear", "color", rest @ ..] => Command::ClearColor(floats(rest, "clear color")?),
+        ["clear", "depth", rest @ ..] => Command::ClearDepth(floats::<1>(rest, "clear depth")?[0]),
+        ["uniform", ty, name, values @ ..] => match uniform(ty, name, values)? {
+            Some(u) => Command::Uniform(u),
+            None => Command::Unsupported(format!("uniform {ty}")),
+        },
+        ["draw", "rect", "ortho", rest @ ..] => Command::DrawRect {
+            ortho: true,
+            rect: floats(rest, "draw rect ortho")?,
+        },
+        ["draw", "rect", rest @ ..] if rest.first().is_some_and(|w| float(w).is_ok()) => {
+            Command::DrawRect {
+                ortho: false,
+                rect: floats(rest, "draw rect")?,
+            }
+        }
+        ["draw", "arrays", mode, first, count] => match draw_mode(mode) {
+            Some(mode) => {
+                let [first, count] = ints(&[first, count], "draw arrays")?;
+                let bad = |v: i64| usize::try_from(v).map_err(|_| format!("`{v}` is negative"));
+                Command::DrawArrays {
+                    mode,
+                    first: bad(first)?,
+                    count: bad(count)?,
+                }
+            }
+            None => Command::Unsupported(format!("draw arrays {mode}")),
+        },
+        ["ortho"] => Command::Ortho(None),
+        ["ortho", rest @ ..] => Command::Ortho(Some(floats(rest, "ortho")?)),
+        ["probe", "all", ch, rest @ ..] => probe(ch, Region::All, rest)?,
+        ["probe", "rect", ch, rest @ ..] if rest.len() >= 4 => {
+            let rect = ints(&rest[..4], "probe rect")?;
+            probe(ch, Region::Rect(rect), &rest[4..])?
+        }
+        ["probe", ch @ ("rgb" | "rgba"), rest @ ..] if rest.len() >= 2 => {
+            let [x, y] = ints(&rest[..2], "probe")?;
+            probe(ch, Region::Pixel(x, y), &rest[2..])?
+        }
+        ["relative", "probe", ch @ ("rgb" | "rgba"), rest @ ..] if rest.len() >= 2 => {
+            let [x, y] = floats(&rest[..2], "relative probe")?;
+            probe(ch, Region::Relative(x, y), &rest[2..])?
+        }
+        ["tolerance", rest @ ..] => Command::Tolerance(floats(rest, "tolerance")?),
+        ["link", "error"] => Command::LinkError,
+        ["link", "success"] => Command::LinkSuccess,
+        _ => Command::Unsupported(ws.iter().take(2).copied().collect::<Vec<_>>().join(" ")),
+    };
+    Ok(c)
+}
+
+fn probe(channels: &str, region: Region, rest: &[&str]) -> Result<Command, String> {
+    let (n, what) = match channels {
+        "rgb" => (3, "an rgb probe"),
+        "rgba" => (4, "an rgba probe"),
+        other => return Ok(Command::Unsupported(format!("probe {other}"))),
+    };
+    let mut expected = [0.0, 0.0, 0.0, 1.0];
+    if rest.len() != n {
+        return Err(format!("{what} takes {n} colour values, got {}", rest.len()));
+    }
+    for (e, w) in expected.iter_mut().zip(rest) {
+        *e = float(w)?;
+    }
+    Ok(Command::Probe(Probe {
+        region,
+        channels: n,
+        expected,
+    }))
+}
+
+fn draw_mode(name: &str) -> Option<DrawMode> {
+    Some(match name {
+        "GL_POINTS" => DrawMode::Points,
+        "GL_LINES" => DrawMode::Lines,
+        "GL_LINE_STRIP" => DrawMode::LineStrip,
+        "GL_LINE_LOOP" => DrawMode::LineLoop,
+        "GL_TRIANGLES" => DrawMode::Triangles,
+        "GL_TRIANGLE_STRIP" => DrawMode::TriangleStrip,
+        "GL_TRIANGLE_FAN" => DrawMode::TriangleFan,
+        "GL_QUADS" => DrawMode::Quads,
+        "GL_QUAD_STRIP" => DrawMode::QuadStrip,
+        "GL_POLYGON" => DrawMode::Polygon,
+        _ => return None,
+    })
+}
+
+/// The kind, columns and rows of a uniform type name; `None` for types this
+/// runner does not set (doubles, 64-bit integers, handles, subroutines).
+pub fn uniform_type(name: &str) -> Option<(ValueKind, usize, usize)> {
+    let vec = |rest: &str| -> Option<usize> {
+        match rest {
+            "2" => Some(2),
+            "3" => Some(3),
+            "4" => Some(4),
+            _ => None,
+        }
+    };
+    Some(match name {
+        "float" => (ValueKind::Float, 1, 1),
+        "int" | "bool" => (ValueKind::Int, 1, 1),
+        "uint" => (ValueKind::UInt, 1, 1),
+        _ if name.starts_with("vec") => (ValueKind::Float, 1, vec(&name[3..])?),
+        _ if name.starts_with("ivec") || name.starts_with("bvec") => {
+            (ValueKind::Int, 1, vec(&name[4..])?)
+        }
+        _ if name.starts_with("uvec") => (ValueKind::UInt, 1, vec(&name[4..])?),
+        _ if name.starts_with("mat") => {
+            let dims = &name[3..];
+            let (c, r) = match dims.split_once('x') {
+                Some((c, r)) => (vec(c)?, vec(r)?),
+                None => (vec(dims)?, vec(dims)?),
+            };
+            (ValueKind::Float, c, r)
+        }
+        _ => return None,
+    })
+}
+
+fn uniform(ty: &str, name: &str, values: &[&str]) -> Result<Option<UniformSet>, String> {
+    let Some((kind, columns, rows)) = uniform_type(ty) else {
+        return Ok(None);
+    };
+    let (base, index) = match name.split_once('[') {
+        Some((base, rest)) => {
+            let i = rest
+                .strip_suffix(']')
+                .and_then(|i| i.parse::<usize>().ok())
+                .ok_or_else(|| format!("`{name}` is not NAME or NAME[INDEX]"))?;
+            (base, Some(i))
+        }
+        None => (name, None),
+    };
+    let n = columns * rows;
+    if values.is_empty() || !values.len().is_multiple_of(n) {
+        return Err(format!(
+            "uniform {ty} {name} takes a multiple of {n} values, got {}",
+            values.len()
+        ));
+    }
+    let bits = values
+        .iter()
+        .map(|w| match kind {
+            ValueKind::Float => float(w).map(|v| (v as f32).to_bits()),
+            ValueKind::Int => integer(w).map(|v| v as i32 as u32),
+            ValueKind::UInt => integer(w).map(|v| v as u32),
+        })
+        .collect::<Result<Vec<u32>, String>>()?;
+    Ok(Some(UniformSet {
+        type_name: ty.to_string(),
+        kind,
+        columns,
+        rows,
+        name: base.to_string(),
+        index,
+        bits,
+    }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn probes_of_each_kind_parse() {
+        let p = |l| match parse_command(l).unwrap() {
+            Command::Probe(p) => p,
+            other => panic!("{other:?}"),
+        };
+        assert_eq!(p("probe all rgba 0 1 0 1").region, Region::All);
+        let rect = p("probe rect rgb (0, 0, 4, 4) (0.0, 1.0, 0.0)");
+        assert_eq!((rect.region, rect.channels), (Region::Rect([0, 0, 4, 4]), 3));
+        assert_eq!(rect.expected, [0.0, 1.0, 0.0, 1.0]);
+        assert_eq!(p("probe rgba 15 16 1 0 0 1").region, Region::Pixel(15, 16));
+        assert_eq!(
+            p("relative probe rgb (0.25, 0.75) (1, 0, 0)").region,
+            Region::Relative(0.25, 0.75)
+        );
+        assert!(parse_command("probe rgba 1 2 0 1 0").is_err());
+        assert!(parse_command("probe all rgba 0 x 0 1").is_err());
+    }
+
+    #[test]
+    fn uniforms_keep_the_bits_piglit_writes() {
+        let u = |l| match parse_command(l).unwrap() {
+            Command::Uniform(u) => u,
+            other => panic!("{other:?}"),
+        };
+        let f = u("uniform float x 0x3f800000");
+        assert_eq!(f.bits, [1.0f32.to_bits()]);
+        let m = u("uniform mat2x3 m 1 2 3 4 5 6");
+        assert_eq!((m.columns, m.rows, m.bits.len()), (2, 3, 6));
+        assert_eq!(u("uniform uint a 0xffffffff").bits, [u32::MAX]);
+        assert_eq!(u("uniform int a -5").bits, [(-5i32) as u32]);
+        assert_eq!(u("uniform int a 010").bits, [8]);
+        let a = u("uniform vec2 arr[3] 1 2");
+        assert_eq!((a.name.as_str(), a.index), ("arr", Some(3)));
+        assert!(parse_command("uniform vec3 v 1 2").is_err());
+        assert_eq!(
+            parse_command("uniform dvec2 d 1 2").unwrap(),
+            Command::Unsupported("uniform dvec2".into())
+        );
+    }
+
+    #[test]
+    fn draws_and_unknown_commands() {
+        assert_eq!(
+            parse_command("draw rect ortho 0 0 4 4").unwrap(),
+            Command::DrawRect {
+                ortho: true,
+                rect: [0.0, 0.0, 4.0, 4.0]
+            }
+        );
+        assert_eq!(
+            parse_command("draw arrays GL_QUADS 0 4").unwrap(),
+            Command::DrawArrays {
+                mode: DrawMode::Quads,
+                first: 0,
+                count: 4
+            }
+        );
+        assert_eq!(
+            parse_command("enable GL_CLIP_PLANE0").unwrap(),
+            Command::Unsupported("enable GL_CLIP_PLANE0".into())
+        );
+        assert!(matches!(
+            parse_command("draw rect tex 0 0 1 1 0 0 1 1").unwrap(),
+            Command::Unsupported(_)
+        ));
+        assert!(parse_command("draw arrays GL_TRIANGLES 0 -3").is_err());
+    }
+}

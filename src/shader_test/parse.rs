@@ -1,0 +1,316 @@
+//! `.shader_test` text -> [`ShaderTest`]: the sections of piglit's format
+//! (`[require]`, `[vertex shader]`, `[vertex shader passthrough]`,
+//! `[fragment shader]`, `[vertex data]`, `[test]`), each line kept with its
+//! line number.
+//!
+//! In: a file's bytes and its path. Out: the requirements, the shader texts
+//! (padded with blank lines so that a compiler's line number is the line of the
+//! `.shader_test` file), the vertex data table and the `[test]` commands.
+//! Refuses with a [`ParseError`] naming the file and line: non-UTF-8 text, a
+//! file over [`MAX_FILE_BYTES`], text before the first section, an unknown
+//! section, a stage given twice, a malformed requirement, vertex data row or
+//! command. Stages this runner does not draw (geometry, tessellation, compute,
+//! ARB programs) are kept by name, for a skip.
+
+use std::path::{Path, PathBuf};
+
+use super::commands::{parse_command, Command};
+use super::require::{parse_requirement, Requirement};
+use super::vertex_data::VertexData;
+
+/// Larger files are refused before they are read as text.
+pub const MAX_FILE_BYTES: u64 = 4 << 20;
+
+/// A value with the 1-based line of the file it came from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Located<T> {
+    pub line: usize,
+    pub item: T,
+}
+
+/// One shader's text, laid out so that its line N is line N of the file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShaderText {
+    /// The line of the section header.
+    pub header_line: usize,
+    /// The header's lines as blank lines, then the section's own lines.
+    pub padded: String,
+    /// Whether the text has its own `#version`.
+    pub has_version: bool,
+}
+
+/// The vertex stage of a file.
+#[derive(Debug, Clone, PartialEq)]
+pub enum VertexShader {
+    Source(ShaderText),
+    /// `[vertex shader passthrough]`: `gl_Position = piglit_vertex`.
+    Passthrough,
+}
+
+/// A parsed `.shader_test` file.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ShaderTest {
+    pub path: PathBuf,
+    pub requirements: Vec<Located<Requirement>>,
+    pub vertex: Option<VertexShader>,
+    pub fragment: Option<ShaderText>,
+    /// Sections naming stages or programs this runner does not draw, or a
+    /// second shader of one stage (a program of several compilation units).
+    pub unsupported: Vec<Located<String>>,
+    pub vertex_data: Option<Located<VertexData>>,
+    pub commands: Vec<Located<Command>>,
+}
+
+/// A file that is not a well-formed `.shader_test`.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{}:{line}: {message}", path.display())]
+pub struct ParseError {
+    pub path: PathBuf,
+    /// 1-based; 0 for the whole file.
+    pub line: usize,
+    pub message: String,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Section {
+    Require,
+    Vertex,
+    Passthrough,
+    Fragment,
+    VertexData,
+    Test,
+    /// Kept by name for the skip; its lines are not read.
+    Unsupported,
+}
+
+fn section_of(name: &str) -> Option<Section> {
+    Some(match name {
+        "require" => Section::Require,
+        "vertex shader" => Section::Vertex,
+        "vertex shader passthrough" => Section::Passthrough,
+        "fragment shader" => Section::Fragment,
+        "vertex data" => Section::VertexData,
+        "test" => Section::Test,
+        "geometry shader"
+        | "geometry shader passthrough"
+        | "tessellation control shader"
+        | "tessellation evaluation shader"
+        | "compute shader"
+        | "vertex program"
+        | "fragment program"
+        | "vertex shader spirv"
+        | "fragment shader spirv"
+        | "vertex shader specialization constants"
+        | "fragment shader specialization constants" => Section::Unsupported,
+        _ => return None,
+    })
+}
+
+/// Reads and parses one file.
+pub fn read(path: &Path) -> Result<ShaderTest, ParseError> {
+    let whole = |message: String| ParseError {
+        path: path.to_path_buf(),
+        line: 0,
+        message,
+    };
+    let meta = std::fs::metadata(path).map_err(|e| whole(format!("cannot read: {e}")))?;
+    if meta.len() > MAX_FILE_BYTES {
+        return Err(whole(format!(
+            "{} bytes is more than the {} a .shader_test may have",
+            meta.len(),
+            MAX_FILE_BYTES
+        )));
+    }
+    let bytes = std::fs::read(path).map_err(|e| whole(format!("cannot read: {e}")))?;
+    parse(path, &bytes)
+}
+
+/// Parses a file's bytes.
+pub fn parse(path: &Path, bytes: &[u8]) -> Result<ShaderTest, ParseError> {
+    let err = |line: usize, message: String| ParseError {
+        path: path.to_path_buf(),
+        line,
+        message,
+    };
+    let text = std::str::from_utf8(bytes).map_err(|e| {
+        let line = 1 + bytes[..e.valid_up_to()].iter().filter(|b| **b == b'\n').count();
+        err(line, "not UTF-8 text".into())
+    })?;
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let mut test = ShaderTest {
+        path: path.to_path_buf(),
+        ..ShaderTest::default()
+    };
+    let mut current: Option<(Section, usize)> = None;
+    let mut body: Vec<&str> = Vec::new();
+    for (i, raw) in text.lines().enumerate() {
+        let line_no = i + 1;
+        let trimmed = raw.trim();
+        if let Some(name) = trimmed.strip_prefix('[').and_then(|t| t.strip_suffix(']')) {
+            if let Some(section) = section_of(name) {
+                if let Some((s, start)) = current.take() {
+                    finish_section(&mut test, s, start, &body).map_err(|(l, m)| err(l, m))?;
+                }
+                body.clear();
+                if section == Section::Unsupported {
+                    push_unsupported(&mut test, line_no, format!("[{name}]"));
+                }
+                current = Some((section, line_no));
+                continue;
+            }
+            // Inside a shader, `[` starts GLSL (an array) only after code; a
+            // bracketed line of words elsewhere is a section this runner lacks.
+            if !matches!(
+                current,
+                Some((Section::Vertex | Section::Fragment | Section::Unsupported, _))
+            ) {
+                return Err(err(line_no, format!("unknown section [{name}]")));
+            }
+        }
+        if current.is_none() && !trimmed.is_empty() && !trimmed.starts_with('#') {
+            return Err(err(
+                line_no,
+                format!("`{trimmed}` before the first section (expected [require])"),
+            ));
+        }
+        body.push(raw);
+    }
+    if let Some((s, start)) = current {
+        finish_section(&mut test, s, start, &body).map_err(|(l, m)| err(l, m))?;
+    }
+    Ok(test)
+}
+
+fn push_unsupported(test: &mut ShaderTest, line: usize, what: String) {
+    test.unsupported.push(Located { line, item: what });
+}
+
+/// The lines of one section, after its header at `start`, into `test`.
+fn finish_section(
+    test: &mut ShaderTest,
+    section: Section,
+    start: usize,
+    body: &[&str],
+) -> Result<(), (usize, String)> {
+    let lines = body.iter().enumerate().map(|(i, l)| (start + 1 + i, *l));
+    match section {
+        Section::Require => {
+            for (n, l) in lines {
+                if let Some(r) = parse_requirement(strip_comment(l)).map_err(|m| (n, m))? {
+                    test.requirements.push(Located { line: n, item: r });
+                }
+            }
+        }
+        Section::Vertex | Section::Passthrough => {
+            if test.vertex.is_some() {
+                push_unsupported(test, start, "a second vertex shader".into());
+            } else if section == Section::Passthrough {
+                test.vertex = Some(VertexShader::Passthrough);
+            } else {
+                test.vertex = Some(VertexShader::Source(shader_text(start, body)));
+            }
+        }
+        Section::Fragment => {
+            if test.fragment.is_some() {
+                push_unsupported(test, start, "a second fragment shader".into());
+            } else {
+                test.fragment = Some(shader_text(start, body));
+            }
+        }
+        Section::VertexData => {
+            if test.vertex_data.is_some() {
+                return Err((start, "a second [vertex data] section".into()));
+            }
+            let rows: Vec<(usize, &str)> = lines.map(|(n, l)| (n, strip_comment(l))).collect();
+            let data = VertexData::parse(&rows)?;
+            test.vertex_data = Some(Located {
+                line: start,
+                item: data,
+            });
+        }
+        Section::Test => {
+            for (n, l) in lines {
+                let l = strip_comment(l);
+                if l.is_empty() {
+                    continue;
+                }
+                let command = parse_command(l).map_err(|m| (n, m))?;
+                test.commands.push(Located {
+                    line: n,
+                    item: command,
+                });
+            }
+        }
+        Section::Unsupported => {}
+    }
+    Ok(())
+}
+
+/// A line without its `#` comment and surrounding blanks.
+fn strip_comment(line: &str) -> &str {
+    line.split_once('#').map_or(line, |(l, _)| l).trim()
+}
+
+fn shader_text(header_line: usize, body: &[&str]) -> ShaderText {
+    let mut padded = "\n".repeat(header_line);
+    for l in body {
+        padded.push_str(l);
+        padded.push('\n');
+    }
+    let has_version = body.iter().any(|l| l.trim_start().starts_with("#version"));
+    ShaderText {
+        header_line,
+        padded,
+        has_version,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse_str(text: &str) -> Result<ShaderTest, ParseError> {
+        parse(Path::new("t.shader_test"), text.as_bytes())
+    }
+
+    #[test]
+    fn shader_lines_keep_the_line_numbers_of_the_file() {
+        let t = parse_str(
+            "[require]\nGLSL >= 1.30\n\n[fragment shader]\nvoid main()\n{ bad; }\n[test]\nclear\n",
+        )
+        .unwrap();
+        let fs = t.fragment.unwrap();
+        assert_eq!(fs.header_line, 4);
+        assert_eq!(fs.padded.lines().nth(5), Some("{ bad; }"));
+        assert!(!fs.has_version);
+        assert_eq!(t.commands.len(), 1);
+        assert_eq!(t.commands[0].line, 8);
+    }
+
+    #[test]
+    fn a_bad_file_names_its_line() {
+        let e = parse_str("[require]\nGLSL >= 1.10\n[frobnicate]\n").unwrap_err();
+        assert_eq!(e.line, 3);
+        assert!(e.to_string().starts_with("t.shader_test:3: unknown section [frobnicate]"), "{e}");
+        let e = parse_str("void main() {}\n").unwrap_err();
+        assert_eq!(e.line, 1);
+        let e = parse(Path::new("t"), b"[test]\n\xff\xfe\n").unwrap_err();
+        assert_eq!((e.line, e.message.as_str()), (2, "not UTF-8 text"));
+        let e = parse_str("[test]\nprobe rgba 1\n").unwrap_err();
+        assert_eq!(e.line, 2);
+    }
+
+    #[test]
+    fn stages_the_runner_lacks_are_kept_for_a_skip() {
+        let t = parse_str("[require]\n[geometry shader]\nvoid main() {}\n[fragment shader]\n[fragment shader]\n")
+            .unwrap();
+        let what: Vec<_> = t.unsupported.iter().map(|u| u.item.as_str()).collect();
+        assert_eq!(what, ["[geometry shader]", "a second fragment shader"]);
+    }
+
+    #[test]
+    fn a_bracketed_line_inside_a_shader_is_glsl() {
+        let t = parse_str("[fragment shader]\nfloat a[2];\n[foo]\n").unwrap();
+        assert!(t.fragment.unwrap().padded.contains("[foo]"));
+    }
+}

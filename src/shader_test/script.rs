@@ -1,0 +1,384 @@
+//! The `[test]` commands of a compiled program -> a [`Plan`]: the clears and
+//! draws in order, each draw with its vertices and the uniform values current
+//! at that draw, the points where the framebuffer is read back, and the
+//! probes on each read-back picture. No Vulkan here; `draw` executes the plan.
+//!
+//! In: the commands, the program's reflected interface, the `[vertex data]`
+//! and the framebuffer size. Out: the [`Plan`], or the first command that
+//! fails (`line N: ...`, as `shader_runner` would fail it): an unknown
+//! uniform, `draw arrays` past the vertex data or without it. `link error`
+//! and `link success` are decided by the caller from the compile result.
+//! Geometry follows piglit: `draw rect` is `piglit_draw_rect` (a triangle
+//! strip at z = 0 with texture coordinates 0..1), `draw rect ortho` converts
+//! window pixels to NDC first, `ortho` sets the projection the legacy
+//! matrices carry. A vertex input with no data gets (0, 0, 0, 1), GL's
+//! current attribute value.
+
+use crate::compiler::PairInterface;
+use crate::interface::ScalarKind;
+
+use super::commands::{Command, DrawMode, Probe, ValueKind};
+use super::parse::Located;
+use super::probe::piglit_tolerance;
+use super::uniforms::{ortho_matrix, BlockValues};
+use super::vertex_data::VertexData;
+
+/// The primitive topologies the plan uses (GL's other modes are rewritten).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Topology {
+    Points,
+    Lines,
+    LineStrip,
+    Triangles,
+    TriangleStrip,
+    TriangleFan,
+}
+
+/// One draw: a topology, per vertex input (in the interface's order) four
+/// 32-bit components per vertex, and the uniform block's bytes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Draw {
+    pub topology: Topology,
+    pub vertex_count: u32,
+    /// `inputs[i]` is input `i`'s stream: `vertex_count` entries.
+    pub inputs: Vec<Vec<[u32; 4]>>,
+    pub uniforms: Vec<u8>,
+}
+
+/// A step on the GPU.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Op {
+    Clear { color: [f32; 4], depth: f32 },
+    Draw(Draw),
+    /// Read the framebuffer back here; snapshots are numbered in order.
+    Snapshot,
+}
+
+/// A probe on snapshot `snapshot`, with the tolerance in force.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlannedProbe {
+    pub line: usize,
+    pub snapshot: usize,
+    pub probe: Probe,
+    pub tolerance: [f64; 4],
+}
+
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Plan {
+    pub ops: Vec<Op>,
+    pub probes: Vec<PlannedProbe>,
+}
+
+impl Plan {
+    pub fn snapshots(&self) -> usize {
+        self.ops.iter().filter(|o| matches!(o, Op::Snapshot)).count()
+    }
+}
+
+/// The state of a run, as GL's context would hold it.
+struct State<'a> {
+    interface: &'a PairInterface,
+    size: (u32, u32),
+    clear_color: [f32; 4],
+    clear_depth: f32,
+    block: BlockValues,
+    projection: Option<[f32; 16]>,
+    tolerance: [f64; 4],
+    /// Whether anything was drawn or cleared since the last snapshot.
+    dirty: bool,
+}
+
+/// Builds the plan, or the first failing command as `line N: message`.
+pub fn plan(
+    commands: &[Located<Command>],
+    interface: &PairInterface,
+    vertex_data: Option<&VertexData>,
+    size: (u32, u32),
+) -> Result<Plan, String> {
+    let block = interface.uniform_block.as_ref();
+    let mut st = State {
+        interface,
+        size,
+        clear_color: [0.0; 4],
+        clear_depth: 1.0,
+        block: BlockValues::new(block)?,
+        projection: None,
+        tolerance: piglit_tolerance(),
+        dirty: true,
+    };
+    let mut out = Plan::default();
+    for c in commands {
+        step(&mut st, &mut out, &c.item, vertex_data).map_err(|m| format!("line {}: {m}", c.line))?;
+        if let Command::Probe(p) = &c.item {
+            if st.dirty {
+                out.ops.push(Op::Snapshot);
+                st.dirty = false;
+            }
+            out.probes.push(PlannedProbe {
+                line: c.line,
+                snapshot: out.snapshots() - 1,
+                probe: p.clone(),
+                tolerance: st.tolerance,
+            });
+        }
+    }
+    Ok(out)
+}
+
+fn step(
+    st: &mut State<'_>,
+    out: &mut Plan,
+    command: &Command,
+    vertex_data: Option<&VertexData>,
+) -> Result<(), String> {
+    let block = st.interface.uniform_block.as_ref();
+    match command {
+        Command::Clear => {
+            out.ops.push(Op::Clear {
+                color: st.clear_color,
+                depth: st.clear_depth,
+            });
+            st.dirty = true;
+        }
+        Command::ClearColor(c) => st.clear_color = c.map(|v| v as f32),
+        Command::ClearDepth(d) => st.clear_depth = *d as f32,
+        Command::Uniform(u) => st.block.set(block, u)?,
+        Command::Ortho(bounds) => {
+            let (w, h) = st.size;
+            st.projection = Some(ortho_matrix(bounds.unwrap_or([0.0, w as f64, 0.0, h as f64])));
+        }
+        Command::Tolerance(t) => st.tolerance = *t,
+        Command::DrawRect { ortho, rect } => {
+            let rect = if *ortho { to_ndc(*rect, st.size) } else { *rect };
+            let draw = rect_draw(st, rect)?;
+            out.ops.push(Op::Draw(draw));
+            st.dirty = true;
+        }
+        Command::DrawArrays { mode, first, count } => {
+            let data = vertex_data.ok_or("draw arrays without a [vertex data] section")?;
+            if first + count > data.rows.len() {
+                return Err(format!(
+                    "draw arrays {first} {count} reads past the {} vertices of [vertex data]",
+                    data.rows.len()
+                ));
+            }
+            let (topology, order) = expand(*mode, *first, *count);
+            let inputs = arrays_inputs(st.interface, data, &order);
+            let uniforms = st.block.for_draw(block, st.projection)?;
+            out.ops.push(Op::Draw(Draw {
+                topology,
+                vertex_count: order.len() as u32,
+                inputs,
+                uniforms,
+            }));
+            st.dirty = true;
+        }
+        Command::Probe(_) | Command::LinkError | Command::LinkSuccess => {}
+        Command::Unsupported(what) => return Err(format!("`{what}` is not supported")),
+    }
+    Ok(())
+}
+
+/// `draw rect ortho`: window pixels to NDC, as shader_runner converts them.
+fn to_ndc([x, y, w, h]: [f64; 4], (width, height): (u32, u32)) -> [f64; 4] {
+    let (fw, fh) = (width as f64, height as f64);
+    [
+        -1.0 + 2.0 * x / fw,
+        -1.0 + 2.0 * y / fh,
+        2.0 * w / fw,
+        2.0 * h / fh,
+    ]
+}
+
+/// GL's current attribute value for an input with no data: (0, 0, 0, 1).
+fn default_attribute(kind: ScalarKind) -> [u32; 4] {
+    match kind {
+        ScalarKind::Float => [0, 0, 0, 1.0f32.to_bits()],
+        _ => [0, 0, 0, 1],
+    }
+}
+
+/// `piglit_draw_rect`: four vertices as a triangle strip, positions at z = 0,
+/// texture coordinates from 0 to 1.
+fn rect_draw(st: &State<'_>, [x, y, w, h]: [f64; 4]) -> Result<Draw, String> {
+    let corners = [(x, y, 0.0, 0.0), (x + w, y, 1.0, 0.0), (x, y + h, 0.0, 1.0), (x + w, y + h, 1.0, 1.0)];
+    let f = |v: f64| (v as f32).to_bits();
+    let inputs = st
+        .interface
+        .vertex_inputs
+        .iter()
+        .map(|input| {
+            corners
+                .iter()
+                .map(|&(px, py, u, v)| match input.name.as_str() {
+                    "piglit_vertex" | "gl_Vertex" => [f(px), f(py), 0, f(1.0)],
+                    "piglit_texcoord" | "gl_MultiTexCoord0" => [f(u), f(v), 0, f(1.0)],
+                    _ => default_attribute(input.ty.scalar_kind()),
+                })
+                .collect()
+        })
+        .collect();
+    Ok(Draw {
+        topology: Topology::TriangleStrip,
+        vertex_count: 4,
+        inputs,
+        uniforms: st
+            .block
+            .for_draw(st.interface.uniform_block.as_ref(), st.projection)?,
+    })
+}
+
+/// GL's mode as a Vulkan topology and the vertex order that draws the same
+/// primitives (quads split in two triangles, a loop closed by its first
+/// vertex).
+fn expand(mode: DrawMode, first: usize, count: usize) -> (Topology, Vec<usize>) {
+    let range: Vec<usize> = (first..first + count).collect();
+    match mode {
+        DrawMode::Points => (Topology::Points, range),
+        DrawMode::Lines => (Topology::Lines, range[..count / 2 * 2].to_vec()),
+        DrawMode::LineStrip => (Topology::LineStrip, range),
+        DrawMode::LineLoop => {
+            let mut r = range;
+            if let Some(f) = r.first().copied() {
+                r.push(f);
+            }
+            (Topology::LineStrip, r)
+        }
+        DrawMode::Triangles => (Topology::Triangles, range[..count / 3 * 3].to_vec()),
+        DrawMode::TriangleStrip | DrawMode::QuadStrip => (Topology::TriangleStrip, range),
+        DrawMode::TriangleFan | DrawMode::Polygon => (Topology::TriangleFan, range),
+        DrawMode::Quads => {
+            let order = range
+                .chunks_exact(4)
+                .flat_map(|q| [q[0], q[1], q[2], q[0], q[2], q[3]])
+                .collect();
+            (Topology::Triangles, order)
+        }
+    }
+}
+
+/// Each vertex input's stream from the `[vertex data]` column of its name,
+/// its missing components filled as GL fills them (0, 0, 1).
+fn arrays_inputs(interface: &PairInterface, data: &VertexData, order: &[usize]) -> Vec<Vec<[u32; 4]>> {
+    interface
+        .vertex_inputs
+        .iter()
+        .map(|input| {
+            let kind = input.ty.scalar_kind();
+            let column = data.attributes.iter().position(|a| a.name == input.name);
+            order
+                .iter()
+                .map(|&v| {
+                    let mut value = default_attribute(kind);
+                    if let Some(i) = column {
+                        let from = data.attributes[i].kind;
+                        for (slot, bits) in value.iter_mut().zip(&data.rows[v][data.columns(i)]) {
+                            *slot = convert(*bits, from, kind);
+                        }
+                    }
+                    value
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// A column's value for an input of another scalar kind, by value.
+fn convert(bits: u32, from: ValueKind, to: ScalarKind) -> u32 {
+    match (from, to) {
+        (ValueKind::Float, ScalarKind::Float) => bits,
+        (ValueKind::Float, _) => f32::from_bits(bits) as i32 as u32,
+        (ValueKind::Int, ScalarKind::Float) => (bits as i32 as f32).to_bits(),
+        (ValueKind::UInt, ScalarKind::Float) => (bits as f32).to_bits(),
+        _ => bits,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::compiler::{CompilerKind, FragmentOutput, InputBinding};
+    use crate::interface::GlslType;
+    use crate::shader_test::commands::parse_command;
+
+    fn interface() -> PairInterface {
+        PairInterface {
+            vertex_inputs: vec![
+                InputBinding {
+                    name: "piglit_vertex".into(),
+                    location: 0,
+                    ty: GlslType::Vec4,
+                },
+                InputBinding {
+                    name: "value".into(),
+                    location: 1,
+                    ty: GlslType::Int,
+                },
+            ],
+            varyings: vec![],
+            uniform_block: None,
+            textures: vec![],
+            fragment_output: FragmentOutput {
+                name: "gl_FragColor".into(),
+                ty: GlslType::Vec4,
+            },
+            compiler: CompilerKind::Naga,
+            fallback_reason: None,
+        }
+    }
+
+    fn commands(text: &str) -> Vec<Located<Command>> {
+        text.lines()
+            .enumerate()
+            .map(|(i, l)| Located {
+                line: i + 1,
+                item: parse_command(l).unwrap(),
+            })
+            .collect()
+    }
+
+    #[test]
+    fn probes_share_a_snapshot_until_something_is_drawn() {
+        let p = plan(
+            &commands("clear\nprobe all rgba 0 0 0 0\nprobe rgba 1 1 0 0 0 0\ndraw rect -1 -1 2 2\nprobe all rgb 1 1 1"),
+            &interface(),
+            None,
+            (250, 250),
+        )
+        .unwrap();
+        let snaps: Vec<usize> = p.probes.iter().map(|p| p.snapshot).collect();
+        assert_eq!(snaps, [0, 0, 1]);
+        assert_eq!(p.snapshots(), 2);
+    }
+
+    #[test]
+    fn draw_rect_ortho_is_in_window_pixels() {
+        assert_eq!(to_ndc([0.0, 0.0, 125.0, 250.0], (250, 250)), [-1.0, -1.0, 1.0, 2.0]);
+        let p = plan(&commands("draw rect ortho 0 0 125 125"), &interface(), None, (250, 250)).unwrap();
+        let Op::Draw(d) = &p.ops[0] else { panic!() };
+        assert_eq!(d.topology, Topology::TriangleStrip);
+        assert_eq!(f32::from_bits(d.inputs[0][3][0]), 0.0);
+        assert_eq!(d.inputs[1][0], [0, 0, 0, 1]);
+    }
+
+    #[test]
+    fn draw_arrays_reads_columns_by_name_and_fails_past_the_data() {
+        let data = VertexData::parse(&[
+            (1, "piglit_vertex/float/2 value/int/1"),
+            (2, "-1 -1 3"),
+            (3, "1 -1 4"),
+            (4, "1 1 5"),
+            (5, "-1 1 6"),
+        ])
+        .unwrap();
+        let p = plan(&commands("draw arrays GL_QUADS 0 4"), &interface(), Some(&data), (250, 250)).unwrap();
+        let Op::Draw(d) = &p.ops[0] else { panic!() };
+        assert_eq!((d.topology, d.vertex_count), (Topology::Triangles, 6));
+        assert_eq!(d.inputs[1][5][0], 6);
+        assert_eq!(d.inputs[0][0][3], 1.0f32.to_bits());
+        let e = plan(&commands("\ndraw arrays GL_TRIANGLES 2 3"), &interface(), Some(&data), (250, 250))
+            .unwrap_err();
+        assert!(e.starts_with("line 2:"), "{e}");
+        assert!(plan(&commands("draw arrays GL_POINTS 0 1"), &interface(), None, (250, 250)).is_err());
+    }
+}

@@ -1,0 +1,265 @@
+//! `uniform` commands -> the bytes of the program's std140 block.
+//!
+//! In: the reflected [`UniformBlock`] (names, declared types, offsets) and
+//! [`UniformSet`]s. Out: the block's bytes as they stand after each command
+//! ([`BlockValues`]), initialised from the declarations' initialisers and 0
+//! elsewhere, as GL leaves a program's uniforms after linking. The legacy
+//! matrices (`gl_ModelViewProjectionMatrix`, `gl_ProjectionMatrix`,
+//! `gl_ModelViewMatrix`, `gl_NormalMatrix`) are the runner's: identity, or
+//! the `ortho` projection. Refuses, with a message for the file's failure:
+//! a name the program does not declare (as `shader_runner` fails when
+//! `glGetUniformLocation` finds nothing), a type other than the declared one
+//! (GL's `GL_INVALID_OPERATION`), an index past the end.
+
+use crate::compiler::{UniformBlock, UniformMember};
+use crate::interface::{GlslType, ScalarKind};
+
+use super::commands::{UniformSet, ValueKind};
+
+/// The legacy matrices the runner fills, and what each is.
+const LEGACY_MATRICES: &[(&str, LegacyMatrix)] = &[
+    ("gl_ModelViewProjectionMatrix", LegacyMatrix::Projection),
+    ("gl_ProjectionMatrix", LegacyMatrix::Projection),
+    ("gl_ModelViewMatrix", LegacyMatrix::Identity),
+    ("gl_NormalMatrix", LegacyMatrix::Identity),
+];
+
+#[derive(Clone, Copy)]
+enum LegacyMatrix {
+    Projection,
+    Identity,
+}
+
+/// The block as the commands so far have set it.
+#[derive(Debug, Clone)]
+pub struct BlockValues {
+    pub bytes: Vec<u8>,
+}
+
+/// `glOrtho(l, r, b, t, -1, 1)`, column-major.
+pub fn ortho_matrix([l, r, b, t]: [f64; 4]) -> [f32; 16] {
+    let mut m = [0.0f32; 16];
+    m[0] = (2.0 / (r - l)) as f32;
+    m[5] = (2.0 / (t - b)) as f32;
+    m[10] = -1.0;
+    m[12] = (-(r + l) / (r - l)) as f32;
+    m[13] = (-(t + b) / (t - b)) as f32;
+    m[15] = 1.0;
+    m
+}
+
+fn identity() -> [f32; 16] {
+    let mut m = [0.0f32; 16];
+    for i in 0..4 {
+        m[i * 5] = 1.0;
+    }
+    m
+}
+
+/// Columns and rows of a declared type (1 column for scalars and vectors).
+fn shape(ty: GlslType) -> (usize, usize) {
+    let columns = ty.columns();
+    (columns.max(1), ty.components() / columns.max(1))
+}
+
+fn put(bytes: &mut [u8], at: usize, bits: u32) -> Result<(), String> {
+    let slot = bytes
+        .get_mut(at..at + 4)
+        .ok_or_else(|| format!("offset {at} is outside the {}-byte block", bytes.len()))?;
+    slot.copy_from_slice(&bits.to_le_bytes());
+    Ok(())
+}
+
+/// Writes `values` (column-major scalars as bits of `kind`) into the member,
+/// std140: a matrix column every 16 bytes, bools as 0 or 1.
+fn write_member(
+    bytes: &mut [u8],
+    member: &UniformMember,
+    kind: ValueKind,
+    values: &[u32],
+) -> Result<(), String> {
+    let (columns, rows) = shape(member.ty);
+    let target = member.ty.scalar_kind();
+    for (i, bits) in values.iter().enumerate().take(columns * rows) {
+        let (c, r) = (i / rows, i % rows);
+        let at = member.offset as usize + c * 16 + r * 4;
+        let stored = match (target, kind) {
+            (ScalarKind::Bool, ValueKind::Float) => (f32::from_bits(*bits) != 0.0) as u32,
+            (ScalarKind::Bool, _) => (*bits != 0) as u32,
+            _ => *bits,
+        };
+        put(bytes, at, stored)?;
+    }
+    Ok(())
+}
+
+fn default_bits(member: &UniformMember) -> Option<(ValueKind, Vec<u32>)> {
+    let values = member.default.as_ref()?;
+    let (kind, bits) = match member.ty.scalar_kind() {
+        ScalarKind::Float => (
+            ValueKind::Float,
+            values.iter().map(|v| (*v as f32).to_bits()).collect(),
+        ),
+        ScalarKind::Int => (ValueKind::Int, values.iter().map(|v| *v as i32 as u32).collect()),
+        ScalarKind::UInt | ScalarKind::Bool => {
+            (ValueKind::UInt, values.iter().map(|v| *v as u32).collect())
+        }
+    };
+    Some((kind, bits))
+}
+
+impl BlockValues {
+    /// The block after linking: initialisers, else zeros. `None` block: no bytes.
+    pub fn new(block: Option<&UniformBlock>) -> Result<BlockValues, String> {
+        let Some(block) = block else {
+            return Ok(BlockValues { bytes: Vec::new() });
+        };
+        let mut bytes = vec![0u8; block.size as usize];
+        for m in &block.members {
+            if let Some((kind, bits)) = default_bits(m) {
+                write_member(&mut bytes, m, kind, &bits)?;
+            }
+        }
+        Ok(BlockValues { bytes })
+    }
+
+    /// Applies one `uniform` command.
+    pub fn set(&mut self, block: Option<&UniformBlock>, u: &UniformSet) -> Result<(), String> {
+        let member = block
+            .and_then(|b| b.members.iter().find(|m| m.name == u.name))
+            .ok_or_else(|| {
+                format!(
+                    "the program has no uniform `{}` (shader_runner fails the same way)",
+                    u.name
+                )
+            })?;
+        if u.index.is_some_and(|i| i > 0) {
+            return Err(format!(
+                "`{}` is not an array in the reflected interface",
+                u.name
+            ));
+        }
+        let declared = member.ty;
+        let (columns, rows) = shape(declared);
+        let same_shape = (u.columns, u.rows) == (columns, rows);
+        let same_kind = match declared.scalar_kind() {
+            ScalarKind::Float => u.kind == ValueKind::Float,
+            ScalarKind::Int => u.kind == ValueKind::Int,
+            ScalarKind::UInt => u.kind == ValueKind::UInt,
+            // glUniform*i, *ui and *f all set a bool.
+            ScalarKind::Bool => true,
+        };
+        if !same_shape || !same_kind {
+            return Err(format!(
+                "uniform {} {}: the shader declares it {}",
+                u.type_name,
+                u.name,
+                declared.name()
+            ));
+        }
+        write_member(&mut self.bytes, member, u.kind, &u.bits)
+    }
+
+    /// The bytes for one draw: the commands' values, with the legacy matrices
+    /// for the current projection (`None`: identity).
+    pub fn for_draw(
+        &self,
+        block: Option<&UniformBlock>,
+        projection: Option<[f32; 16]>,
+    ) -> Result<Vec<u8>, String> {
+        let mut bytes = self.bytes.clone();
+        let Some(block) = block else {
+            return Ok(bytes);
+        };
+        for (name, what) in LEGACY_MATRICES {
+            let Some(m) = block.members.iter().find(|m| m.name == *name) else {
+                continue;
+            };
+            let matrix = match what {
+                LegacyMatrix::Projection => projection.unwrap_or_else(identity),
+                LegacyMatrix::Identity => identity(),
+            };
+            let (columns, rows) = shape(m.ty);
+            let values: Vec<u32> = (0..columns * rows)
+                .map(|i| matrix[(i / rows) * 4 + i % rows].to_bits())
+                .collect();
+            write_member(&mut bytes, m, ValueKind::Float, &values)?;
+        }
+        Ok(bytes)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::compiler::UniformSource;
+    use crate::shader_test::commands::{parse_command, Command};
+
+    fn block() -> UniformBlock {
+        let m = |name: &str, ty, offset| UniformMember {
+            name: name.into(),
+            ty,
+            offset,
+            source: UniformSource::User,
+            default: None,
+        };
+        UniformBlock {
+            set: 0,
+            binding: 0,
+            size: 128,
+            members: vec![
+                m("f", GlslType::Float, 0),
+                m("b", GlslType::Bool, 4),
+                m("v", GlslType::Vec3, 16),
+                m("m", GlslType::Mat2, 32),
+                m("gl_ModelViewProjectionMatrix", GlslType::Mat4, 64),
+            ],
+        }
+    }
+
+    fn set(values: &mut BlockValues, line: &str) -> Result<(), String> {
+        let Command::Uniform(u) = parse_command(line).unwrap() else {
+            panic!("{line}")
+        };
+        values.set(Some(&block()), &u)
+    }
+
+    fn word(bytes: &[u8], at: usize) -> u32 {
+        u32::from_le_bytes(bytes[at..at + 4].try_into().unwrap())
+    }
+
+    #[test]
+    fn values_land_at_std140_offsets() {
+        let b = block();
+        let mut v = BlockValues::new(Some(&b)).unwrap();
+        set(&mut v, "uniform float f 2.5").unwrap();
+        set(&mut v, "uniform int b 7").unwrap();
+        set(&mut v, "uniform vec3 v 1 2 3").unwrap();
+        set(&mut v, "uniform mat2 m 1 2 3 4").unwrap();
+        assert_eq!(f32::from_bits(word(&v.bytes, 0)), 2.5);
+        assert_eq!(word(&v.bytes, 4), 1);
+        assert_eq!(f32::from_bits(word(&v.bytes, 24)), 3.0);
+        // mat2: the second column starts 16 bytes after the first.
+        assert_eq!(f32::from_bits(word(&v.bytes, 36)), 2.0);
+        assert_eq!(f32::from_bits(word(&v.bytes, 48)), 3.0);
+    }
+
+    #[test]
+    fn unknown_names_and_other_types_are_failures() {
+        let mut v = BlockValues::new(Some(&block())).unwrap();
+        assert!(set(&mut v, "uniform float nope 1").unwrap_err().contains("nope"));
+        assert!(set(&mut v, "uniform int f 1").unwrap_err().contains("declares it float"));
+        assert!(set(&mut v, "uniform vec2 v 1 2").is_err());
+    }
+
+    #[test]
+    fn ortho_fills_the_legacy_matrix() {
+        let b = block();
+        let v = BlockValues::new(Some(&b)).unwrap();
+        let bytes = v.for_draw(Some(&b), Some(ortho_matrix([0.0, 250.0, 0.0, 250.0]))).unwrap();
+        assert_eq!(f32::from_bits(word(&bytes, 64)), 2.0 / 250.0);
+        assert_eq!(f32::from_bits(word(&bytes, 64 + 48)), -1.0);
+        let id = v.for_draw(Some(&b), None).unwrap();
+        assert_eq!(f32::from_bits(word(&id, 64 + 20)), 1.0);
+    }
+}
