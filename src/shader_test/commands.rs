@@ -166,7 +166,7 @@ pub fn parse_command(line: &str) -> Result<Command, String> {
         }
         ["draw", "arrays", mode, first, count] => match draw_mode(mode) {
             Some(mode) => {
-                let [first, count] = ints(&[first, count], "draw arrays")?;
+                let [first, count] = ints(&[*first, *count], "draw arrays")?;
                 let bad = |v: i64| usize::try_from(v).map_err(|_| format!("`{v}` is negative"));
                 Command::DrawArrays {
                     mode,

@@ -63,9 +63,10 @@ fn shape(ty: GlslType) -> (usize, usize) {
 }
 
 fn put(bytes: &mut [u8], at: usize, bits: u32) -> Result<(), String> {
+    let len = bytes.len();
     let slot = bytes
         .get_mut(at..at + 4)
-        .ok_or_else(|| format!("offset {at} is outside the {}-byte block", bytes.len()))?;
+        .ok_or_else(|| format!("offset {at} is outside the {len}-byte block"))?;
     slot.copy_from_slice(&bits.to_le_bytes());
     Ok(())
 }
