@@ -15,11 +15,19 @@ const PIGLIT: &str = "/usr/lib/x86_64-linux-gnu/piglit";
 /// The sample's paths and the pass count its header records
 /// (`# at least N pass`).
 fn sample() -> (Vec<String>, usize) {
-    let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/piglit-sample.txt"))
-        .expect("tests/piglit-sample.txt is in the repository");
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/piglit-sample.txt"),
+    )
+    .expect("tests/piglit-sample.txt is in the repository");
     let at_least = text
         .lines()
-        .find_map(|l| l.strip_prefix("# at least ")?.split_whitespace().next()?.parse().ok())
+        .find_map(|l| {
+            l.strip_prefix("# at least ")?
+                .split_whitespace()
+                .next()?
+                .parse()
+                .ok()
+        })
         .expect("the sample's header says `# at least N pass`");
     let files = text
         .lines()
@@ -32,7 +40,8 @@ fn sample() -> (Vec<String>, usize) {
 #[test]
 fn the_piglit_sample_passes_at_least_the_recorded_count() {
     if !Path::new(PIGLIT).join("tests/spec").is_dir() {
-        let why = format!("piglit is not installed at {PIGLIT} (tools/setup --conformance installs it)");
+        let why =
+            format!("piglit is not installed at {PIGLIT} (tools/setup --conformance installs it)");
         if std::env::var("SHADELAB_REQUIRE_PIGLIT").is_ok_and(|v| v == "1") {
             panic!("{why}, and SHADELAB_REQUIRE_PIGLIT=1");
         }
@@ -44,12 +53,14 @@ fn the_piglit_sample_passes_at_least_the_recorded_count() {
         .arg("shader-test")
         .arg("--json")
         .args(&files)
-        .env("SHADELAB_CACHE_DIR", std::env::temp_dir().join("shadelab-piglit-sample-cache"))
+        .env(
+            "SHADELAB_CACHE_DIR",
+            std::env::temp_dir().join("shadelab-piglit-sample-cache"),
+        )
         .output()
         .expect("shadelab runs");
-    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
-        panic!("no JSON ({e}): {}", String::from_utf8_lossy(&out.stderr))
-    });
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout)
+        .unwrap_or_else(|e| panic!("no JSON ({e}): {}", String::from_utf8_lossy(&out.stderr)));
     let results = doc["results"].as_array().expect("results");
     assert_eq!(results.len(), files.len(), "one result per file");
     let passed = doc["summary"]["pass"].as_u64().unwrap() as usize;
@@ -57,11 +68,19 @@ fn the_piglit_sample_passes_at_least_the_recorded_count() {
         .iter()
         .filter(|r| r["result"] != "pass")
         .map(|r| {
-            let first = r["message"].as_str().unwrap_or("").lines().next().unwrap_or("");
+            let first = r["message"]
+                .as_str()
+                .unwrap_or("")
+                .lines()
+                .next()
+                .unwrap_or("");
             format!("{} {}: {first}", r["result"], r["file"])
         })
         .collect();
-    eprintln!("piglit sample: {passed} of {} pass (at least {at_least} expected)", files.len());
+    eprintln!(
+        "piglit sample: {passed} of {} pass (at least {at_least} expected)",
+        files.len()
+    );
     assert!(
         passed >= at_least,
         "{passed} of {} piglit files pass, fewer than the {at_least} recorded; not passing:\n{}",

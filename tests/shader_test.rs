@@ -13,7 +13,10 @@ use std::process::Command;
 fn shadelab(args: &[&str]) -> (i32, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_shadelab"))
         .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .env("SHADELAB_CACHE_DIR", std::env::temp_dir().join("shadelab-shader-test-cache"))
+        .env(
+            "SHADELAB_CACHE_DIR",
+            std::env::temp_dir().join("shadelab-shader-test-cache"),
+        )
         .args(args)
         .output()
         .expect("shadelab runs");
@@ -85,13 +88,20 @@ fn each_file_comes_to_the_verdict_its_folder_names() {
 
 #[test]
 fn failures_say_where_and_what() {
-    let (code, stdout, _) = shadelab(&["shader-test", "--json", "tests/shader_tests/fail", "tests/shader_tests/malformed", "tests/shader_tests/skip"]);
+    let (code, stdout, _) = shadelab(&[
+        "shader-test",
+        "--json",
+        "tests/shader_tests/fail",
+        "tests/shader_tests/malformed",
+        "tests/shader_tests/skip",
+    ]);
     assert_eq!(code, 1);
     let got = results(&stdout);
     let msg = |f: &str| got[&format!("tests/shader_tests/{f}")].1.clone();
     let wrong = msg("fail/wrong-colour.shader_test");
     assert!(
-        wrong.contains("line 14") && wrong.contains("expected 1.000000 0.000000 0.000000 1.000000")
+        wrong.contains("line 14")
+            && wrong.contains("expected 1.000000 0.000000 0.000000 1.000000")
             && wrong.contains("observed 0.000000 1.000000 0.000000 1.000000"),
         "{wrong}"
     );
@@ -101,7 +111,9 @@ fn failures_say_where_and_what() {
     assert!(msg("fail/does-not-compile.shader_test").contains(":9:"));
     let section = msg("malformed/unknown-section.shader_test");
     assert!(
-        section.starts_with("tests/shader_tests/malformed/unknown-section.shader_test:4: unknown section"),
+        section.starts_with(
+            "tests/shader_tests/malformed/unknown-section.shader_test:4: unknown section"
+        ),
         "{section}"
     );
     assert!(msg("malformed/bad-probe.shader_test").contains(".shader_test:12:"));
@@ -113,9 +125,18 @@ fn failures_say_where_and_what() {
 
 #[test]
 fn the_piglit_line_per_file_and_the_summary() {
-    let (code, stdout, stderr) = shadelab(&["shader-test", "tests/shader_tests/pass/clear.shader_test", "tests/shader_tests/skip"]);
+    let (code, stdout, stderr) = shadelab(&[
+        "shader-test",
+        "tests/shader_tests/pass/clear.shader_test",
+        "tests/shader_tests/skip",
+    ]);
     assert_eq!(code, 0, "skips are not failures\n{stdout}\n{stderr}");
-    assert!(stdout.starts_with("tests/shader_tests/pass/clear.shader_test\nPIGLIT: {\"result\": \"pass\"}\n"), "{stdout}");
+    assert!(
+        stdout.starts_with(
+            "tests/shader_tests/pass/clear.shader_test\nPIGLIT: {\"result\": \"pass\"}\n"
+        ),
+        "{stdout}"
+    );
     assert!(stdout.contains("PIGLIT: {\"result\": \"skip\"}"));
     assert_eq!(stdout.lines().last(), Some("1 passed, 0 failed, 4 skipped"));
     assert!(!stderr.contains("panicked"), "{stderr}");
@@ -136,13 +157,21 @@ fn an_endless_loop_fails_with_a_timeout_and_the_run_goes_on() {
     let (result, message) = &got["tests/shader_tests/timeout/endless-loop.shader_test"];
     assert_eq!(result, "fail");
     assert!(message.contains("did not finish"), "{message}");
-    assert_eq!(got["tests/shader_tests/pass/draw-rect.shader_test"].0, "pass");
+    assert_eq!(
+        got["tests/shader_tests/pass/draw-rect.shader_test"].0,
+        "pass"
+    );
 }
 
 #[test]
 fn a_path_that_does_not_exist_is_a_usage_error() {
     let (code, _, stderr) = shadelab(&["shader-test", "tests/shader_tests/nowhere.shader_test"]);
     assert_eq!(code, 2, "{stderr}");
-    assert!(stderr.contains("nowhere.shader_test: no such file or folder"), "{stderr}");
-    assert!(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/shader_tests").is_dir());
+    assert!(
+        stderr.contains("nowhere.shader_test: no such file or folder"),
+        "{stderr}"
+    );
+    assert!(Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/shader_tests")
+        .is_dir());
 }

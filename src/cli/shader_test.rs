@@ -76,5 +76,9 @@ pub fn run(args: ShaderTestArgs) -> anyhow::Result<ExitCode> {
         shadelab::output::save_bytes(path, xml.as_bytes())?;
     }
     let failed = results.iter().any(|r| r.result == Verdict::Fail);
-    Ok(ExitCode::from(if failed { exit::FAILURE } else { exit::OK }))
+    Ok(ExitCode::from(if failed {
+        exit::FAILURE
+    } else {
+        exit::OK
+    }))
 }

@@ -35,6 +35,10 @@ pub struct PipelineDesc<'a> {
     pub vertices: VertexLayout,
     pub topology: vk::PrimitiveTopology,
     pub depth_test: bool,
+    /// Which winding is front-facing in framebuffer coordinates: counter-clockwise
+    /// under the framework's flipped viewport; clockwise where the viewport is
+    /// not flipped and the picture is read bottom row first (`shader-test`).
+    pub front_face: vk::FrontFace,
 }
 
 impl<'a> PipelineDesc<'a> {
@@ -47,6 +51,7 @@ impl<'a> PipelineDesc<'a> {
             vertices: VertexLayout::Framework,
             topology: vk::PrimitiveTopology::TRIANGLE_LIST,
             depth_test: true,
+            front_face: vk::FrontFace::COUNTER_CLOCKWISE,
         }
     }
 }
@@ -340,8 +345,8 @@ impl Pipeline {
                 .vertex_binding_descriptions(&vertex_bindings)
                 .vertex_attribute_descriptions(&attributes)
         };
-        let input_assembly = vk::PipelineInputAssemblyStateCreateInfo::default()
-            .topology(desc.topology);
+        let input_assembly =
+            vk::PipelineInputAssemblyStateCreateInfo::default().topology(desc.topology);
         let mut clip_control =
             vk::PipelineViewportDepthClipControlCreateInfoEXT::default().negative_one_to_one(true);
         let mut viewport = vk::PipelineViewportStateCreateInfo::default()
@@ -353,7 +358,7 @@ impl Pipeline {
         let raster = vk::PipelineRasterizationStateCreateInfo::default()
             .polygon_mode(vk::PolygonMode::FILL)
             .cull_mode(vk::CullModeFlags::NONE)
-            .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
+            .front_face(desc.front_face)
             .line_width(1.0);
         let multisample =
             vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(desc.samples);

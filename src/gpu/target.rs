@@ -150,7 +150,10 @@ impl OffscreenTarget {
     /// the output), keeping what was drawn: `shader-test` reads the picture back
     /// between draws. Single-sampled targets only.
     pub fn resume(&self, device: &Device, cmd: vk::CommandBuffer) {
-        debug_assert!(self.resolve.is_none(), "resume needs a single-sampled target");
+        debug_assert!(
+            self.resolve.is_none(),
+            "resume needs a single-sampled target"
+        );
         self.color.transition(
             cmd,
             (

@@ -321,7 +321,11 @@ impl Renderer {
         let key = (pipeline_key(pair), settings.msaa);
         let reused = self.pipelines.contains_key(&key);
         if !reused {
-            let p = Pipeline::new(&self.device, &self.cache, &PipelineDesc::framework(pair, samples))?;
+            let p = Pipeline::new(
+                &self.device,
+                &self.cache,
+                &PipelineDesc::framework(pair, samples),
+            )?;
             self.pipelines.insert(key, p);
         }
         Ok((key, ms(t.elapsed()), reused))

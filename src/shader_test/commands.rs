@@ -76,8 +76,15 @@ pub enum Command {
     ClearColor([f64; 4]),
     ClearDepth(f64),
     Uniform(UniformSet),
-    DrawRect { ortho: bool, rect: [f64; 4] },
-    DrawArrays { mode: DrawMode, first: usize, count: usize },
+    DrawRect {
+        ortho: bool,
+        rect: [f64; 4],
+    },
+    DrawArrays {
+        mode: DrawMode,
+        first: usize,
+        count: usize,
+    },
     /// `ortho` (the window in pixels) or `ortho L R B T`.
     Ortho(Option<[f64; 4]>),
     Probe(Probe),
@@ -101,7 +108,8 @@ fn float(w: &str) -> Result<f64, String> {
             .map(|b| f32::from_bits(b) as f64)
             .map_err(|_| format!("`{w}` is not a number"));
     }
-    w.parse::<f64>().map_err(|_| format!("`{w}` is not a number"))
+    w.parse::<f64>()
+        .map_err(|_| format!("`{w}` is not a number"))
 }
 
 /// `strtol`/`strtoul` with base 0, wrapped to 32 bits as piglit stores them.
@@ -110,7 +118,10 @@ fn integer(w: &str) -> Result<i64, String> {
         Some(d) => (true, d),
         None => (false, w.strip_prefix('+').unwrap_or(w)),
     };
-    let parsed = if let Some(h) = digits.strip_prefix("0x").or_else(|| digits.strip_prefix("0X")) {
+    let parsed = if let Some(h) = digits
+        .strip_prefix("0x")
+        .or_else(|| digits.strip_prefix("0X"))
+    {
         i64::from_str_radix(h, 16)
     } else if digits.len() > 1 && digits.starts_with('0') {
         i64::from_str_radix(&digits[1..], 8)
@@ -179,16 +190,16 @@ pub fn parse_command(line: &str) -> Result<Command, String> {
         ["ortho"] => Command::Ortho(None),
         ["ortho", rest @ ..] => Command::Ortho(Some(floats(rest, "ortho")?)),
         ["probe", "all", ch, rest @ ..] => probe(ch, Region::All, rest)?,
-        ["probe", "rect", ch, rest @ ..] if rest.len() >= 4 => {
-            let rect = ints(&rest[..4], "probe rect")?;
+        ["probe", "rect", ch, rest @ ..] => {
+            let rect = ints(rest.get(..4).unwrap_or(rest), "probe rect")?;
             probe(ch, Region::Rect(rect), &rest[4..])?
         }
-        ["probe", ch @ ("rgb" | "rgba"), rest @ ..] if rest.len() >= 2 => {
-            let [x, y] = ints(&rest[..2], "probe")?;
+        ["probe", ch @ ("rgb" | "rgba"), rest @ ..] => {
+            let [x, y] = ints(rest.get(..2).unwrap_or(rest), "probe")?;
             probe(ch, Region::Pixel(x, y), &rest[2..])?
         }
-        ["relative", "probe", ch @ ("rgb" | "rgba"), rest @ ..] if rest.len() >= 2 => {
-            let [x, y] = floats(&rest[..2], "relative probe")?;
+        ["relative", "probe", ch @ ("rgb" | "rgba"), rest @ ..] => {
+            let [x, y] = floats(rest.get(..2).unwrap_or(rest), "relative probe")?;
             probe(ch, Region::Relative(x, y), &rest[2..])?
         }
         ["tolerance", rest @ ..] => Command::Tolerance(floats(rest, "tolerance")?),
@@ -207,7 +218,10 @@ fn probe(channels: &str, region: Region, rest: &[&str]) -> Result<Command, Strin
     };
     let mut expected = [0.0, 0.0, 0.0, 1.0];
     if rest.len() != n {
-        return Err(format!("{what} takes {n} colour values, got {}", rest.len()));
+        return Err(format!(
+            "{what} takes {n} colour values, got {}",
+            rest.len()
+        ));
     }
     for (e, w) in expected.iter_mut().zip(rest) {
         *e = float(w)?;
@@ -319,7 +333,10 @@ mod tests {
         };
         assert_eq!(p("probe all rgba 0 1 0 1").region, Region::All);
         let rect = p("probe rect rgb (0, 0, 4, 4) (0.0, 1.0, 0.0)");
-        assert_eq!((rect.region, rect.channels), (Region::Rect([0, 0, 4, 4]), 3));
+        assert_eq!(
+            (rect.region, rect.channels),
+            (Region::Rect([0, 0, 4, 4]), 3)
+        );
         assert_eq!(rect.expected, [0.0, 1.0, 0.0, 1.0]);
         assert_eq!(p("probe rgba 15 16 1 0 0 1").region, Region::Pixel(15, 16));
         assert_eq!(
@@ -327,6 +344,8 @@ mod tests {
             Region::Relative(0.25, 0.75)
         );
         assert!(parse_command("probe rgba 1 2 0 1 0").is_err());
+        assert!(parse_command("probe rgba 1").is_err());
+        assert!(parse_command("probe rect rgb (0, 0, 4)").is_err());
         assert!(parse_command("probe all rgba 0 x 0 1").is_err());
     }
 

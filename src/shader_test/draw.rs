@@ -5,7 +5,9 @@
 //! [`Framebuffer`] per snapshot of the plan, as piglit's RGBA8 framebuffer
 //! holds it. All of a file's clears and draws are recorded into one command
 //! buffer: draws into the single-sampled offscreen target (no depth test, no
-//! blending, no culling: GL's defaults), a copy to a readback buffer at each
+//! blending, no culling: GL's defaults) with GL's window orientation (row 0 at
+//! the bottom: gl_FragCoord, dFdy and gl_FrontFacing as GL gives them), a copy
+//! to a readback buffer at each
 //! snapshot, and rendering resumed on what was drawn. Each draw gets its own
 //! vertex buffers (one per input, `VertexLayout::PerInput`), uniform buffer
 //! and descriptor set, so it sees the values current at that draw. Refuses:
@@ -120,6 +122,7 @@ impl Session {
                 vertices: VertexLayout::PerInput,
                 topology: vk_topology(topology),
                 depth_test: false,
+                front_face: vk::FrontFace::CLOCKWISE,
             };
             let p = Pipeline::new(&self.device, &self.cache, &desc)?;
             self.pipelines.insert(key, p);
@@ -189,7 +192,13 @@ impl Session {
 }
 
 /// `glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT)` inside rendering.
-fn clear(device: &Device, cmd: vk::CommandBuffer, target: &OffscreenTarget, color: [f32; 4], depth: f32) {
+fn clear(
+    device: &Device,
+    cmd: vk::CommandBuffer,
+    target: &OffscreenTarget,
+    color: [f32; 4],
+    depth: f32,
+) {
     let attachments = [
         vk::ClearAttachment {
             aspect_mask: vk::ImageAspectFlags::COLOR,
@@ -258,12 +267,15 @@ fn record_draw(
     };
     let set = DescriptorSet::new(device, pipeline, interface, uniforms.as_ref(), &[])?;
     let extent = target.output().extent();
+    // Not flipped: framebuffer row r is GL's window row y = r, so gl_FragCoord
+    // and dFdy read as in GL, and the picture is read back bottom row first, as
+    // glReadPixels gives it. The winding GL calls counter-clockwise is then
+    // clockwise in Vulkan's framebuffer coordinates (the pipeline's front face).
     let viewport = [vk::Viewport {
         x: 0.0,
-        // Negative height: GL's +Y-up window lands upright.
-        y: extent.height as f32,
+        y: 0.0,
         width: extent.width as f32,
-        height: -(extent.height as f32),
+        height: extent.height as f32,
         min_depth: 0.0,
         max_depth: 1.0,
     }];

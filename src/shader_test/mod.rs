@@ -147,9 +147,12 @@ pub fn run(
     let mut results = Vec::with_capacity(files.len());
     std::thread::scope(|scope| -> Result<(), GpuError> {
         scope.spawn(move || {
-            files.par_iter().enumerate().for_each_with(tx, |tx, (i, f)| {
-                let _ = tx.send((i, prepare::prepare(f, compile)));
-            });
+            files
+                .par_iter()
+                .enumerate()
+                .for_each_with(tx, |tx, (i, f)| {
+                    let _ = tx.send((i, prepare::prepare(f, compile)));
+                });
         });
         let mut waiting = BTreeMap::new();
         for (i, prepared) in rx {
@@ -196,7 +199,11 @@ fn finish(
     };
     let messages = gpu.validation_messages();
     if let Some(m) = messages.get(seen) {
-        return Ok(result(Verdict::Fail, Some(format!("validation: {m}")), seconds));
+        return Ok(result(
+            Verdict::Fail,
+            Some(format!("validation: {m}")),
+            seconds,
+        ));
     }
     for planned in &plan.probes {
         let fb = &pictures[planned.snapshot];

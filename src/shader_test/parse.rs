@@ -7,8 +7,7 @@
 //! (padded with blank lines so that a compiler's line number is the line of the
 //! `.shader_test` file), the vertex data table and the `[test]` commands.
 //! Refuses with a [`ParseError`] naming the file and line: non-UTF-8 text, a
-//! file over [`MAX_FILE_BYTES`], text before the first section, an unknown
-//! section, a stage given twice, a malformed requirement, vertex data row or
+//! file over [`MAX_FILE_BYTES`], an unknown section, a stage given twice, a malformed requirement, vertex data row or
 //! command. Stages this runner does not draw (geometry, tessellation, compute,
 //! ARB programs) are kept by name, for a skip.
 
@@ -133,7 +132,10 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<ShaderTest, ParseError> {
         message,
     };
     let text = std::str::from_utf8(bytes).map_err(|e| {
-        let line = 1 + bytes[..e.valid_up_to()].iter().filter(|b| **b == b'\n').count();
+        let line = 1 + bytes[..e.valid_up_to()]
+            .iter()
+            .filter(|b| **b == b'\n')
+            .count();
         err(line, "not UTF-8 text".into())
     })?;
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
@@ -162,18 +164,18 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<ShaderTest, ParseError> {
             // bracketed line of words elsewhere is a section this runner lacks.
             if !matches!(
                 current,
-                Some((Section::Vertex | Section::Fragment | Section::Unsupported, _))
+                Some((
+                    Section::Vertex | Section::Fragment | Section::Unsupported,
+                    _
+                ))
             ) {
                 return Err(err(line_no, format!("unknown section [{name}]")));
             }
         }
-        if current.is_none() && !trimmed.is_empty() && !trimmed.starts_with('#') {
-            return Err(err(
-                line_no,
-                format!("`{trimmed}` before the first section (expected [require])"),
-            ));
+        // Text before the first section is a comment, as shader_runner reads it.
+        if current.is_some() {
+            body.push(raw);
         }
-        body.push(raw);
     }
     if let Some((s, start)) = current {
         finish_section(&mut test, s, start, &body).map_err(|(l, m)| err(l, m))?;
@@ -291,9 +293,19 @@ mod tests {
     fn a_bad_file_names_its_line() {
         let e = parse_str("[require]\nGLSL >= 1.10\n[frobnicate]\n").unwrap_err();
         assert_eq!(e.line, 3);
-        assert!(e.to_string().starts_with("t.shader_test:3: unknown section [frobnicate]"), "{e}");
-        let e = parse_str("void main() {}\n").unwrap_err();
-        assert_eq!(e.line, 1);
+        assert!(
+            e.to_string()
+                .starts_with("t.shader_test:3: unknown section [frobnicate]"),
+            "{e}"
+        );
+        // Text before the first section is a comment, as shader_runner reads it.
+        assert_eq!(
+            parse_str("/* about this test */\n[test]\nclear\n")
+                .unwrap()
+                .commands
+                .len(),
+            1
+        );
         let e = parse(Path::new("t"), b"[test]\n\xff\xfe\n").unwrap_err();
         assert_eq!((e.line, e.message.as_str()), (2, "not UTF-8 text"));
         let e = parse_str("[test]\nprobe rgba 1\n").unwrap_err();
@@ -302,8 +314,10 @@ mod tests {
 
     #[test]
     fn stages_the_runner_lacks_are_kept_for_a_skip() {
-        let t = parse_str("[require]\n[geometry shader]\nvoid main() {}\n[fragment shader]\n[fragment shader]\n")
-            .unwrap();
+        let t = parse_str(
+            "[require]\n[geometry shader]\nvoid main() {}\n[fragment shader]\n[fragment shader]\n",
+        )
+        .unwrap();
         let what: Vec<_> = t.unsupported.iter().map(|u| u.item.as_str()).collect();
         assert_eq!(what, ["[geometry shader]", "a second fragment shader"]);
     }

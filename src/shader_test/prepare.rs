@@ -11,7 +11,9 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use crate::compiler::{compile_pair, CompileOptions, CompiledPair, PairSources, ShaderSource, Stage};
+use crate::compiler::{
+    compile_pair, CompileOptions, CompiledPair, PairSources, ShaderSource, Stage,
+};
 
 use super::commands::Command;
 use super::parse::{self, ShaderTest, ShaderText, VertexShader};
@@ -64,16 +66,24 @@ fn skip_reason(test: &ShaderTest) -> Option<String> {
     if let Some(u) = test.unsupported.first() {
         return Some(format!("line {}: {} is not supported", u.line, u.item));
     }
-    if let Some(c) = test.commands.iter().find(|c| matches!(c.item, Command::Unsupported(_))) {
+    if let Some(c) = test
+        .commands
+        .iter()
+        .find(|c| matches!(c.item, Command::Unsupported(_)))
+    {
         if let Command::Unsupported(what) = &c.item {
             return Some(format!("line {}: `{what}` is not supported", c.line));
         }
     }
     if test.vertex.is_none() {
-        return Some("no [vertex shader]: fixed-function vertex processing is not supported".into());
+        return Some(
+            "no [vertex shader]: fixed-function vertex processing is not supported".into(),
+        );
     }
     if test.fragment.is_none() {
-        return Some("no [fragment shader]: fixed-function fragment processing is not supported".into());
+        return Some(
+            "no [fragment shader]: fixed-function fragment processing is not supported".into(),
+        );
     }
     None
 }
@@ -103,29 +113,49 @@ fn prepare_parsed(test: &ShaderTest, opts: &CompileOptions) -> Prepared {
     let sources = PairSources {
         name: test.path.display().to_string(),
         vertex: source(Stage::Vertex, "vertex shader", vertex_text),
-        fragment: source(Stage::Fragment, "fragment shader", versioned(fragment, version)),
+        fragment: source(
+            Stage::Fragment,
+            "fragment shader",
+            versioned(fragment, version),
+        ),
     };
     let expects_link_error = test.commands.iter().any(|c| c.item == Command::LinkError);
     let compiled = match compile_pair(&sources, opts) {
         Ok(c) => c,
-        Err(_) if expects_link_error => return Prepared::Decided {
-            verdict: Verdict::Pass,
-            message: None,
-        },
+        Err(_) if expects_link_error => {
+            return Prepared::Decided {
+                verdict: Verdict::Pass,
+                message: None,
+            }
+        }
         Err(failure) => return decided(Verdict::Fail, failure.report().trim_end().to_string()),
     };
     if expects_link_error {
-        return decided(Verdict::Fail, "`link error` expected, but the program compiled and linked");
+        return decided(
+            Verdict::Fail,
+            "`link error` expected, but the program compiled and linked",
+        );
     }
     let pair = compiled.pair;
     if let Some(t) = pair.interface.textures.first() {
         return decided(
             Verdict::Skip,
-            format!("sampler `{}`: textures are not supported by shader-test", t.name),
+            format!(
+                "sampler `{}`: textures are not supported by shader-test",
+                t.name
+            ),
         );
     }
-    if let Some(m) = pair.interface.vertex_inputs.iter().find(|i| i.ty.columns() > 1) {
-        return decided(Verdict::Skip, format!("matrix vertex input `{}` is not supported", m.name));
+    if let Some(m) = pair
+        .interface
+        .vertex_inputs
+        .iter()
+        .find(|i| i.ty.columns() > 1)
+    {
+        return decided(
+            Verdict::Skip,
+            format!("matrix vertex input `{}` is not supported", m.name),
+        );
     }
     let data = test.vertex_data.as_ref().map(|d| &d.item);
     match script::plan(&test.commands, &pair.interface, data, setup.size) {

@@ -1,6 +1,7 @@
 //! Probes on the framebuffer, as piglit's `piglit_probe_*` make them.
 //!
-//! In: the picture read back (float RGBA, row 0 at the top) and a
+//! In: the picture read back (float RGBA, bottom row first, as GL's window
+//! and glReadPixels order it) and a
 //! [`Probe`]. Out: `Ok` or the first pixel that is off, with the expected and
 //! observed colours and its place in GL window coordinates (origin at the
 //! bottom left). The framebuffer is RGBA8, as piglit's default: each channel
@@ -23,7 +24,7 @@ pub fn piglit_tolerance() -> [f64; 4] {
 pub struct Framebuffer {
     pub width: u32,
     pub height: u32,
-    /// `k / 255` per channel, row 0 at the top.
+    /// `k / 255` per channel, the bottom row (GL's y = 0) first.
     pub rgba: Vec<f32>,
 }
 
@@ -47,8 +48,7 @@ impl Framebuffer {
 
     /// The pixel at GL window coordinates (x right, y up).
     fn pixel(&self, x: u32, y: u32) -> [f32; 4] {
-        let row = (self.height - 1 - y) as usize;
-        let i = (row * self.width as usize + x as usize) * 4;
+        let i = (y as usize * self.width as usize + x as usize) * 4;
         [
             self.rgba[i],
             self.rgba[i + 1],
@@ -108,12 +108,8 @@ pub fn run_probe(fb: &Framebuffer, probe: &Probe, tolerance: [f64; 4]) -> Result
     let [x0, y0, w, h] = rect_of(&probe.region, fb.width, fb.height);
     let n = probe.channels;
     let expected = probe.expected[..n].to_vec();
-    let outside = x0 < 0
-        || y0 < 0
-        || w < 1
-        || h < 1
-        || x0 + w > fb.width as i64
-        || y0 + h > fb.height as i64;
+    let outside =
+        x0 < 0 || y0 < 0 || w < 1 || h < 1 || x0 + w > fb.width as i64 || y0 + h > fb.height as i64;
     if outside {
         return Err(ProbeFailure {
             x: x0,
@@ -143,11 +139,11 @@ pub fn run_probe(fb: &Framebuffer, probe: &Probe, tolerance: [f64; 4]) -> Result
 mod tests {
     use super::*;
 
-    /// 2x2: bottom row red, top row green (rows stored top first).
+    /// 2x2: bottom row red, top row green (the bottom row stored first).
     fn fb() -> Framebuffer {
         let green = [0.0, 1.0, 0.0, 1.0];
         let red = [1.0, 0.0, 0.0, 1.0];
-        let rgba: Vec<f32> = [green, green, red, red].concat();
+        let rgba: Vec<f32> = [red, red, green, green].concat();
         Framebuffer::from_float(2, 2, &rgba)
     }
 
@@ -167,9 +163,24 @@ mod tests {
         let e = run_probe(&fb(), &probe(Region::All, [1.0, 0.0, 0.0, 1.0]), t).unwrap_err();
         assert_eq!((e.x, e.y), (0, 1));
         assert_eq!(e.observed, [0.0, 1.0, 0.0, 1.0]);
-        assert!(run_probe(&fb(), &probe(Region::Relative(0.9, 0.9), [0.0, 1.0, 0.0, 1.0]), t).is_ok());
-        assert!(run_probe(&fb(), &probe(Region::Rect([0, 0, 2, 1]), [1.0, 0.0, 0.0, 1.0]), t).is_ok());
-        assert!(run_probe(&fb(), &probe(Region::Rect([1, 1, 2, 1]), [0.0, 1.0, 0.0, 1.0]), t).is_err());
+        assert!(run_probe(
+            &fb(),
+            &probe(Region::Relative(0.9, 0.9), [0.0, 1.0, 0.0, 1.0]),
+            t
+        )
+        .is_ok());
+        assert!(run_probe(
+            &fb(),
+            &probe(Region::Rect([0, 0, 2, 1]), [1.0, 0.0, 0.0, 1.0]),
+            t
+        )
+        .is_ok());
+        assert!(run_probe(
+            &fb(),
+            &probe(Region::Rect([1, 1, 2, 1]), [0.0, 1.0, 0.0, 1.0]),
+            t
+        )
+        .is_err());
     }
 
     #[test]
@@ -177,7 +188,12 @@ mod tests {
         // 0.5 is stored as 128/255 = 0.50196.
         let one = |v: f64| {
             let fb = Framebuffer::from_float(1, 1, &[0.5, 0.5, 0.5, 1.0]);
-            run_probe(&fb, &probe(Region::All, [v, 0.5, 0.5, 1.0]), piglit_tolerance()).is_ok()
+            run_probe(
+                &fb,
+                &probe(Region::All, [v, 0.5, 0.5, 1.0]),
+                piglit_tolerance(),
+            )
+            .is_ok()
         };
         let stored = 128.0 / 255.0;
         assert!(one(stored + 3.0 / 256.0 - 1e-6));

@@ -106,7 +106,11 @@ mod tests {
         };
         vec![
             r("a.shader_test", Verdict::Pass, None),
-            r("b.shader_test", Verdict::Fail, Some("line 9: probe at (0, 0): expected 0 1 0 1, observed 1 0 0 1")),
+            r(
+                "b.shader_test",
+                Verdict::Fail,
+                Some("line 9: probe at (0, 0): expected 0 1 0 1, observed 1 0 0 1"),
+            ),
             r("c.shader_test", Verdict::Skip, Some("requires GL_ARB_foo")),
         ]
     }
@@ -114,7 +118,10 @@ mod tests {
     #[test]
     fn the_json_contract() {
         let v = json(&results());
-        assert_eq!(v["summary"], serde_json::json!({"pass": 1, "fail": 1, "skip": 1}));
+        assert_eq!(
+            v["summary"],
+            serde_json::json!({"pass": 1, "fail": 1, "skip": 1})
+        );
         let b = &v["results"][1];
         assert_eq!(b["file"], "b.shader_test");
         assert_eq!(b["result"], "fail");
@@ -128,16 +135,30 @@ mod tests {
     #[test]
     fn piglit_line_and_summary() {
         let text = piglit_lines(&results()[1]);
-        assert!(text.contains("\nPIGLIT: {\"result\": \"fail\"}\n  line 9"), "{text}");
-        let piglit_json = text.lines().nth(1).unwrap().strip_prefix("PIGLIT: ").unwrap();
+        assert!(
+            text.contains("\nPIGLIT: {\"result\": \"fail\"}\n  line 9"),
+            "{text}"
+        );
+        let piglit_json = text
+            .lines()
+            .nth(1)
+            .unwrap()
+            .strip_prefix("PIGLIT: ")
+            .unwrap();
         assert!(serde_json::from_str::<serde_json::Value>(piglit_json).is_ok());
-        assert_eq!(Summary::of(&results()).to_string(), "1 passed, 1 failed, 1 skipped");
+        assert_eq!(
+            Summary::of(&results()).to_string(),
+            "1 passed, 1 failed, 1 skipped"
+        );
     }
 
     #[test]
     fn junit_has_a_case_per_file() {
         let xml = junit(&results()).unwrap();
         assert_eq!(xml.matches("<testcase").count(), 3);
-        assert!(xml.contains("<failure") && xml.contains("<skipped"), "{xml}");
+        assert!(
+            xml.contains("<failure") && xml.contains("<skipped"),
+            "{xml}"
+        );
     }
 }

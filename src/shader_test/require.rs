@@ -5,8 +5,7 @@
 //! In: one line of `[require]` ([`parse_requirement`]), then all of them
 //! ([`check`]). Out: a [`Setup`] or a skip reason. Supported: GLSL 1.10 to
 //! 1.50 (as the adapter's free-interface mode takes them), GL up to 3.2 core
-//! or compatibility, the limits in [`LIMITS`] (GL 3.2's minimums, which
-//! lavapipe exceeds), `SIZE W H` up to [`MAX_SIZE`]. Anything else (GLSL ES,
+//! or compatibility, the limits in [`LIMITS`], `SIZE W H` up to [`MAX_SIZE`]. Anything else (GLSL ES,
 //! an extension, an unknown limit) is a skip naming it, never a failure.
 //! Refuses as malformed: a version or number that does not parse, an absurd
 //! `SIZE`.
@@ -22,15 +21,18 @@ pub const MAX_GLSL: u32 = 150;
 /// The GL version that goes with it.
 pub const MAX_GL: u32 = 32;
 
-/// Limits a file may ask for, with the value this runner guarantees: GL 3.2's
-/// required minimums, which Vulkan on lavapipe exceeds.
+/// Limits a file may ask for, with the value this runner offers: lavapipe's
+/// Vulkan limits where GL's name one (`maxVertexOutputComponents` and
+/// `maxFragmentInputComponents` 128, `maxVertexInputAttributes` 32), and for
+/// uniforms what llvmpipe's GL reports (4096 components), which the 64 KiB
+/// uniform block holds.
 pub const LIMITS: &[(&str, f64)] = &[
-    ("GL_MAX_VERTEX_OUTPUT_COMPONENTS", 64.0),
+    ("GL_MAX_VERTEX_OUTPUT_COMPONENTS", 128.0),
     ("GL_MAX_FRAGMENT_INPUT_COMPONENTS", 128.0),
-    ("GL_MAX_VARYING_COMPONENTS", 60.0),
-    ("GL_MAX_VARYING_FLOATS", 60.0),
-    ("GL_MAX_VERTEX_UNIFORM_COMPONENTS", 1024.0),
-    ("GL_MAX_FRAGMENT_UNIFORM_COMPONENTS", 1024.0),
+    ("GL_MAX_VARYING_COMPONENTS", 128.0),
+    ("GL_MAX_VARYING_FLOATS", 128.0),
+    ("GL_MAX_VERTEX_UNIFORM_COMPONENTS", 4096.0),
+    ("GL_MAX_FRAGMENT_UNIFORM_COMPONENTS", 4096.0),
     ("GL_MAX_VERTEX_ATTRIBS", 16.0),
 ];
 
@@ -189,12 +191,18 @@ pub fn check(requirements: &[Requirement]) -> Result<Setup, String> {
                             cmp_text(*cmp)
                         ))
                     }
-                    None => return Err(format!("requires {name}, a limit shader-test does not know")),
+                    None => {
+                        return Err(format!(
+                            "requires {name}, a limit shader-test does not know"
+                        ))
+                    }
                 }
             }
             Requirement::Size(w, h) => setup.size = (*w, *h),
             Requirement::Unsupported(what) => {
-                return Err(format!("requires `{what}`, which shader-test does not offer"))
+                return Err(format!(
+                    "requires `{what}`, which shader-test does not offer"
+                ))
             }
             Requirement::Ignored => {}
         }
@@ -246,7 +254,7 @@ mod tests {
         assert!(skip.contains("GL_ARB_texture_rg"), "{skip}");
         assert!(check(&reqs(&["!GL_ARB_texture_rg"])).is_ok());
         assert!(check(&reqs(&["GL_MAX_VERTEX_OUTPUT_COMPONENTS >= 64"])).is_ok());
-        assert!(check(&reqs(&["GL_MAX_VERTEX_OUTPUT_COMPONENTS >= 128"])).is_err());
+        assert!(check(&reqs(&["GL_MAX_VERTEX_OUTPUT_COMPONENTS >= 256"])).is_err());
         assert!(check(&reqs(&["GL_MAX_TEXTURE_SIZE >= 1"])).is_err());
         assert_eq!(check(&reqs(&["SIZE 20 10"])).unwrap().size, (20, 10));
     }

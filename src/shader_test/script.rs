@@ -48,7 +48,10 @@ pub struct Draw {
 /// A step on the GPU.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Op {
-    Clear { color: [f32; 4], depth: f32 },
+    Clear {
+        color: [f32; 4],
+        depth: f32,
+    },
     Draw(Draw),
     /// Read the framebuffer back here; snapshots are numbered in order.
     Snapshot,
@@ -71,7 +74,10 @@ pub struct Plan {
 
 impl Plan {
     pub fn snapshots(&self) -> usize {
-        self.ops.iter().filter(|o| matches!(o, Op::Snapshot)).count()
+        self.ops
+            .iter()
+            .filter(|o| matches!(o, Op::Snapshot))
+            .count()
     }
 }
 
@@ -108,7 +114,8 @@ pub fn plan(
     };
     let mut out = Plan::default();
     for c in commands {
-        step(&mut st, &mut out, &c.item, vertex_data).map_err(|m| format!("line {}: {m}", c.line))?;
+        step(&mut st, &mut out, &c.item, vertex_data)
+            .map_err(|m| format!("line {}: {m}", c.line))?;
         if let Command::Probe(p) = &c.item {
             if st.dirty {
                 out.ops.push(Op::Snapshot);
@@ -145,11 +152,17 @@ fn step(
         Command::Uniform(u) => st.block.set(block, u)?,
         Command::Ortho(bounds) => {
             let (w, h) = st.size;
-            st.projection = Some(ortho_matrix(bounds.unwrap_or([0.0, w as f64, 0.0, h as f64])));
+            st.projection = Some(ortho_matrix(
+                bounds.unwrap_or([0.0, w as f64, 0.0, h as f64]),
+            ));
         }
         Command::Tolerance(t) => st.tolerance = *t,
         Command::DrawRect { ortho, rect } => {
-            let rect = if *ortho { to_ndc(*rect, st.size) } else { *rect };
+            let rect = if *ortho {
+                to_ndc(*rect, st.size)
+            } else {
+                *rect
+            };
             let draw = rect_draw(st, rect)?;
             out.ops.push(Op::Draw(draw));
             st.dirty = true;
@@ -201,7 +214,12 @@ fn default_attribute(kind: ScalarKind) -> [u32; 4] {
 /// `piglit_draw_rect`: four vertices as a triangle strip, positions at z = 0,
 /// texture coordinates from 0 to 1.
 fn rect_draw(st: &State<'_>, [x, y, w, h]: [f64; 4]) -> Result<Draw, String> {
-    let corners = [(x, y, 0.0, 0.0), (x + w, y, 1.0, 0.0), (x, y + h, 0.0, 1.0), (x + w, y + h, 1.0, 1.0)];
+    let corners = [
+        (x, y, 0.0, 0.0),
+        (x + w, y, 1.0, 0.0),
+        (x, y + h, 0.0, 1.0),
+        (x + w, y + h, 1.0, 1.0),
+    ];
     let f = |v: f64| (v as f32).to_bits();
     let inputs = st
         .interface
@@ -259,7 +277,11 @@ fn expand(mode: DrawMode, first: usize, count: usize) -> (Topology, Vec<usize>) 
 
 /// Each vertex input's stream from the `[vertex data]` column of its name,
 /// its missing components filled as GL fills them (0, 0, 1).
-fn arrays_inputs(interface: &PairInterface, data: &VertexData, order: &[usize]) -> Vec<Vec<[u32; 4]>> {
+fn arrays_inputs(
+    interface: &PairInterface,
+    data: &VertexData,
+    order: &[usize],
+) -> Vec<Vec<[u32; 4]>> {
     interface
         .vertex_inputs
         .iter()
@@ -330,6 +352,7 @@ mod tests {
     fn commands(text: &str) -> Vec<Located<Command>> {
         text.lines()
             .enumerate()
+            .filter(|(_, l)| !l.is_empty())
             .map(|(i, l)| Located {
                 line: i + 1,
                 item: parse_command(l).unwrap(),
@@ -353,8 +376,17 @@ mod tests {
 
     #[test]
     fn draw_rect_ortho_is_in_window_pixels() {
-        assert_eq!(to_ndc([0.0, 0.0, 125.0, 250.0], (250, 250)), [-1.0, -1.0, 1.0, 2.0]);
-        let p = plan(&commands("draw rect ortho 0 0 125 125"), &interface(), None, (250, 250)).unwrap();
+        assert_eq!(
+            to_ndc([0.0, 0.0, 125.0, 250.0], (250, 250)),
+            [-1.0, -1.0, 1.0, 2.0]
+        );
+        let p = plan(
+            &commands("draw rect ortho 0 0 125 125"),
+            &interface(),
+            None,
+            (250, 250),
+        )
+        .unwrap();
         let Op::Draw(d) = &p.ops[0] else { panic!() };
         assert_eq!(d.topology, Topology::TriangleStrip);
         assert_eq!(f32::from_bits(d.inputs[0][3][0]), 0.0);
@@ -371,14 +403,31 @@ mod tests {
             (5, "-1 1 6"),
         ])
         .unwrap();
-        let p = plan(&commands("draw arrays GL_QUADS 0 4"), &interface(), Some(&data), (250, 250)).unwrap();
+        let p = plan(
+            &commands("draw arrays GL_QUADS 0 4"),
+            &interface(),
+            Some(&data),
+            (250, 250),
+        )
+        .unwrap();
         let Op::Draw(d) = &p.ops[0] else { panic!() };
         assert_eq!((d.topology, d.vertex_count), (Topology::Triangles, 6));
         assert_eq!(d.inputs[1][5][0], 6);
         assert_eq!(d.inputs[0][0][3], 1.0f32.to_bits());
-        let e = plan(&commands("\ndraw arrays GL_TRIANGLES 2 3"), &interface(), Some(&data), (250, 250))
-            .unwrap_err();
+        let e = plan(
+            &commands("\ndraw arrays GL_TRIANGLES 2 3"),
+            &interface(),
+            Some(&data),
+            (250, 250),
+        )
+        .unwrap_err();
         assert!(e.starts_with("line 2:"), "{e}");
-        assert!(plan(&commands("draw arrays GL_POINTS 0 1"), &interface(), None, (250, 250)).is_err());
+        assert!(plan(
+            &commands("draw arrays GL_POINTS 0 1"),
+            &interface(),
+            None,
+            (250, 250)
+        )
+        .is_err());
     }
 }

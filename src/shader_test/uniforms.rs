@@ -101,7 +101,10 @@ fn default_bits(member: &UniformMember) -> Option<(ValueKind, Vec<u32>)> {
             ValueKind::Float,
             values.iter().map(|v| (*v as f32).to_bits()).collect(),
         ),
-        ScalarKind::Int => (ValueKind::Int, values.iter().map(|v| *v as i32 as u32).collect()),
+        ScalarKind::Int => (
+            ValueKind::Int,
+            values.iter().map(|v| *v as i32 as u32).collect(),
+        ),
         ScalarKind::UInt | ScalarKind::Bool => {
             (ValueKind::UInt, values.iter().map(|v| *v as u32).collect())
         }
@@ -248,8 +251,12 @@ mod tests {
     #[test]
     fn unknown_names_and_other_types_are_failures() {
         let mut v = BlockValues::new(Some(&block())).unwrap();
-        assert!(set(&mut v, "uniform float nope 1").unwrap_err().contains("nope"));
-        assert!(set(&mut v, "uniform int f 1").unwrap_err().contains("declares it float"));
+        assert!(set(&mut v, "uniform float nope 1")
+            .unwrap_err()
+            .contains("nope"));
+        assert!(set(&mut v, "uniform int f 1")
+            .unwrap_err()
+            .contains("declares it float"));
         assert!(set(&mut v, "uniform vec2 v 1 2").is_err());
     }
 
@@ -257,7 +264,9 @@ mod tests {
     fn ortho_fills_the_legacy_matrix() {
         let b = block();
         let v = BlockValues::new(Some(&b)).unwrap();
-        let bytes = v.for_draw(Some(&b), Some(ortho_matrix([0.0, 250.0, 0.0, 250.0]))).unwrap();
+        let bytes = v
+            .for_draw(Some(&b), Some(ortho_matrix([0.0, 250.0, 0.0, 250.0])))
+            .unwrap();
         assert_eq!(f32::from_bits(word(&bytes, 64)), 2.0 / 250.0);
         assert_eq!(f32::from_bits(word(&bytes, 64 + 48)), -1.0);
         let id = v.for_draw(Some(&b), None).unwrap();

@@ -44,7 +44,10 @@ fn attribute(word: &str) -> Option<Attribute> {
         _ => return None,
     };
     let digits = count.trim_start_matches(|c: char| c.is_ascii_alphabetic());
-    let components = digits.parse::<usize>().ok().filter(|n| (1..=4).contains(n))?;
+    let components = digits
+        .parse::<usize>()
+        .ok()
+        .filter(|n| (1..=4).contains(n))?;
     Some(Attribute {
         name,
         kind,
@@ -87,7 +90,10 @@ impl VertexData {
             if values.len() != width {
                 return Err((
                     *n,
-                    format!("{} values where the header has {width} columns", values.len()),
+                    format!(
+                        "{} values where the header has {width} columns",
+                        values.len()
+                    ),
                 ));
             }
             let row = values
@@ -112,9 +118,10 @@ fn scalar_bits(text: &str, kind: ValueKind) -> Option<u32> {
     match kind {
         ValueKind::Float => text.parse::<f32>().ok().map(f32::to_bits),
         ValueKind::Int => text.parse::<i32>().ok().map(|v| v as u32),
-        ValueKind::UInt => text
-            .strip_prefix("0x")
-            .map_or_else(|| text.parse::<u32>().ok(), |h| u32::from_str_radix(h, 16).ok()),
+        ValueKind::UInt => text.strip_prefix("0x").map_or_else(
+            || text.parse::<u32>().ok(),
+            |h| u32::from_str_radix(h, 16).ok(),
+        ),
     }
 }
 
