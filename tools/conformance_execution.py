@@ -3,7 +3,7 @@
 Mesa's `shader_runner`, file by file, on piglit's execution tests.
 
   tools/conformance execution [--out FILE] [--json FILE] [--set builtin|handwritten|all]
-                              [--mesa-jobs N] [--limit N]
+                              [--mesa-jobs N] [--limit N] [--mesa-store FILE [--mesa-only]]
   (also runnable alone: python3 tools/conformance_execution.py execution ...)
 
 The sets:
@@ -131,9 +131,26 @@ def cause(message):
     return line[:120]
 
 
-def measure(name, files, binary, jobs):
+def mesa_results(key, files, jobs, store):
+    """Mesa's verdicts and wall time for `files`: measured, or read from
+    `store` (a JSON file of earlier measurements, by set) when it has them."""
+    saved = json.loads(Path(store).read_text()) if store and Path(store).exists() else {}
+    names = [str(f) for f in files]
+    if key in saved and saved[key]["files"] == names:
+        return [tuple(r) for r in saved[key]["results"]], saved[key]["seconds"]
+    results, seconds = run_mesa(files, jobs)
+    if store:
+        saved[key] = {"files": names, "results": results, "seconds": seconds, "jobs": jobs,
+                      "date": str(datetime.date.today())}
+        Path(store).write_text(json.dumps(saved))
+    return results, seconds
+
+
+def measure(name, files, binary, jobs, store):
     print(f"{name}: {len(files)} files; Mesa's shader_runner ...", file=sys.stderr)
-    mesa, mesa_s = run_mesa(files, jobs)
+    mesa, mesa_s = mesa_results(name, files, jobs, store)
+    if binary is None:
+        return None
     print(f"{name}: shadelab shader-test ...", file=sys.stderr)
     ours, ours_s = run_shadelab(binary, files)
     rows = []
@@ -195,14 +212,16 @@ def execution(args):
     if not SHADER_RUNNER.exists():
         print(f"{SHADER_RUNNER} not found; run tools/setup --conformance", file=sys.stderr)
         return 2
-    binary = shadelab_binary()
+    binary = None if args.mesa_only else shadelab_binary()
     sets = []
     if args.set in ("builtin", "all"):
         sets.append(("Built-in function tests (GLSL 1.10, 1.20, 1.30; vs and fs)", builtin_files()))
     if args.set in ("handwritten", "all"):
         sets.append(("Hand-written execution tests (GLSL 1.10 to 1.50, vertex/fragment)", handwritten_files()))
     jobs = args.mesa_jobs or os.cpu_count()
-    measured = [measure(n, f[: args.limit] if args.limit else f, binary, jobs) for n, f in sets]
+    measured = [measure(n, f[: args.limit] if args.limit else f, binary, jobs, args.mesa_store) for n, f in sets]
+    if args.mesa_only:
+        return 0
     lines = [
         "## Execution tests",
         "",
@@ -228,6 +247,8 @@ def add_parser(sub):
     e.add_argument("--set", choices=["builtin", "handwritten", "all"], default="all")
     e.add_argument("--mesa-jobs", type=int, help="shader_runner processes at a time")
     e.add_argument("--limit", type=int, help="the first N files of each set only")
+    e.add_argument("--mesa-store", help="a JSON file keeping Mesa's results: read when it has the set, else written")
+    e.add_argument("--mesa-only", action="store_true", help="measure Mesa only (into --mesa-store)")
     return e
 
 

@@ -103,6 +103,8 @@ fn words(line: &str) -> Vec<&str> {
 }
 
 fn float(w: &str) -> Result<f64, String> {
+    // strtod stops at the first character that is not a number: `2.0;` is 2.
+    let w = w.trim_end_matches(';');
     if let Some(hex) = w.strip_prefix("0x").or_else(|| w.strip_prefix("0X")) {
         return u32::from_str_radix(hex, 16)
             .map(|b| f32::from_bits(b) as f64)
@@ -112,8 +114,9 @@ fn float(w: &str) -> Result<f64, String> {
         .map_err(|_| format!("`{w}` is not a number"))
 }
 
-/// `strtol`/`strtoul` with base 0, wrapped to 32 bits as piglit stores them.
-fn integer(w: &str) -> Result<i64, String> {
+/// `strtol`/`strtoul` with base 0 (to be wrapped to 32 bits, as piglit stores them).
+pub(super) fn integer(w: &str) -> Result<i64, String> {
+    let w = w.trim_end_matches(';');
     let (neg, digits) = match w.strip_prefix('-') {
         Some(d) => (true, d),
         None => (false, w.strip_prefix('+').unwrap_or(w)),
@@ -163,7 +166,7 @@ pub fn parse_command(line: &str) -> Result<Command, String> {
         ["clear", "depth", rest @ ..] => Command::ClearDepth(floats::<1>(rest, "clear depth")?[0]),
         ["uniform", ty, name, values @ ..] => match uniform(ty, name, values)? {
             Some(u) => Command::Uniform(u),
-            None => Command::Unsupported(format!("uniform {ty}")),
+            None => Command::Unsupported(format!("uniform {ty} {name}")),
         },
         ["draw", "rect", "ortho", rest @ ..] => Command::DrawRect {
             ortho: true,
@@ -217,7 +220,9 @@ fn probe(channels: &str, region: Region, rest: &[&str]) -> Result<Command, Strin
         other => return Ok(Command::Unsupported(format!("probe {other}"))),
     };
     let mut expected = [0.0, 0.0, 0.0, 1.0];
-    if rest.len() != n {
+    // shader_runner reads the first n values and ignores the rest (`probe rgb
+    // X Y R G B A` is common in piglit).
+    if rest.len() < n {
         return Err(format!(
             "{what} takes {n} colour values, got {}",
             rest.len()
@@ -285,25 +290,30 @@ fn uniform(ty: &str, name: &str, values: &[&str]) -> Result<Option<UniformSet>, 
     let Some((kind, columns, rows)) = uniform_type(ty) else {
         return Ok(None);
     };
+    // Struct members (`s.v`) and arrays of arrays are not set by this runner.
     let (base, index) = match name.split_once('[') {
-        Some((base, rest)) => {
-            let i = rest
-                .strip_suffix(']')
-                .and_then(|i| i.parse::<usize>().ok())
-                .ok_or_else(|| format!("`{name}` is not NAME or NAME[INDEX]"))?;
-            (base, Some(i))
-        }
+        _ if name.contains('.') => return Ok(None),
+        Some((base, rest)) => match rest.strip_suffix(']').and_then(|i| i.parse::<usize>().ok()) {
+            Some(i) => (base, Some(i)),
+            None => return Ok(None),
+        },
         None => (name, None),
     };
     let n = columns * rows;
-    if values.is_empty() || !values.len().is_multiple_of(n) {
-        return Err(format!(
-            "uniform {ty} {name} takes a multiple of {n} values, got {}",
-            values.len()
-        ));
+    if values.is_empty() {
+        return Err(format!("uniform {ty} {name} has no values"));
     }
+    // As shader_runner: missing components read 0, a partial last element of
+    // several is dropped.
+    let whole = if values.len() < n {
+        n
+    } else {
+        values.len() / n * n
+    };
     let bits = values
         .iter()
+        .chain(std::iter::repeat(&"0"))
+        .take(whole)
         .map(|w| match kind {
             ValueKind::Float => float(w).map(|v| (v as f32).to_bits()),
             ValueKind::Int => integer(w).map(|v| v as i32 as u32),
@@ -344,6 +354,7 @@ mod tests {
             Region::Relative(0.25, 0.75)
         );
         assert!(parse_command("probe rgba 1 2 0 1 0").is_err());
+        assert_eq!(p("probe rgb 1 2 0 1 0 1").expected, [0.0, 1.0, 0.0, 1.0]);
         assert!(parse_command("probe rgba 1").is_err());
         assert!(parse_command("probe rect rgb (0, 0, 4)").is_err());
         assert!(parse_command("probe all rgba 0 x 0 1").is_err());
@@ -364,10 +375,14 @@ mod tests {
         assert_eq!(u("uniform int a 010").bits, [8]);
         let a = u("uniform vec2 arr[3] 1 2");
         assert_eq!((a.name.as_str(), a.index), ("arr", Some(3)));
-        assert!(parse_command("uniform vec3 v 1 2").is_err());
+        assert_eq!(
+            u("uniform vec3 v 1 2").bits,
+            [1.0f32.to_bits(), 2.0f32.to_bits(), 0]
+        );
+        assert!(parse_command("uniform vec3 v").is_err());
         assert_eq!(
             parse_command("uniform dvec2 d 1 2").unwrap(),
-            Command::Unsupported("uniform dvec2".into())
+            Command::Unsupported("uniform dvec2 d".into())
         );
     }
 

@@ -194,11 +194,11 @@ fn finish_section(
     start: usize,
     body: &[&str],
 ) -> Result<(), (usize, String)> {
-    let lines = body.iter().enumerate().map(|(i, l)| (start + 1 + i, *l));
+    let lines = uncommented(start, body);
     match section {
         Section::Require => {
             for (n, l) in lines {
-                if let Some(r) = parse_requirement(strip_comment(l)).map_err(|m| (n, m))? {
+                if let Some(r) = parse_requirement(&l).map_err(|m| (n, m))? {
                     test.requirements.push(Located { line: n, item: r });
                 }
             }
@@ -223,7 +223,7 @@ fn finish_section(
             if test.vertex_data.is_some() {
                 return Err((start, "a second [vertex data] section".into()));
             }
-            let rows: Vec<(usize, &str)> = lines.map(|(n, l)| (n, strip_comment(l))).collect();
+            let rows: Vec<(usize, &str)> = lines.iter().map(|(n, l)| (*n, l.as_str())).collect();
             let data = VertexData::parse(&rows)?;
             test.vertex_data = Some(Located {
                 line: start,
@@ -232,11 +232,10 @@ fn finish_section(
         }
         Section::Test => {
             for (n, l) in lines {
-                let l = strip_comment(l);
                 if l.is_empty() {
                     continue;
                 }
-                let command = parse_command(l).map_err(|m| (n, m))?;
+                let command = parse_command(&l).map_err(|m| (n, m))?;
                 test.commands.push(Located {
                     line: n,
                     item: command,
@@ -248,9 +247,45 @@ fn finish_section(
     Ok(())
 }
 
-/// A line without its `#` comment and surrounding blanks.
-fn strip_comment(line: &str) -> &str {
-    line.split_once('#').map_or(line, |(l, _)| l).trim()
+/// The lines of a non-shader section with their numbers, without `#` comments,
+/// `/* ... */` comments (which may span lines) and surrounding blanks.
+fn uncommented(start: usize, body: &[&str]) -> Vec<(usize, String)> {
+    let mut in_block = false;
+    let mut out = Vec::with_capacity(body.len());
+    for (i, line) in body.iter().enumerate() {
+        let mut kept = String::new();
+        let mut rest = *line;
+        loop {
+            if in_block {
+                match rest.split_once("*/") {
+                    Some((_, after)) => {
+                        in_block = false;
+                        rest = after;
+                    }
+                    None => break,
+                }
+            } else {
+                match rest.split_once("/*") {
+                    Some((before, after)) => {
+                        kept.push_str(before);
+                        kept.push(' ');
+                        in_block = true;
+                        rest = after;
+                    }
+                    None => {
+                        kept.push_str(rest);
+                        break;
+                    }
+                }
+            }
+        }
+        let kept = kept
+            .split_once('#')
+            .map_or(kept.as_str(), |(l, _)| l)
+            .trim();
+        out.push((start + 1 + i, kept.to_string()));
+    }
+    out
 }
 
 fn shader_text(header_line: usize, body: &[&str]) -> ShaderText {
@@ -320,6 +355,17 @@ mod tests {
         .unwrap();
         let what: Vec<_> = t.unsupported.iter().map(|u| u.item.as_str()).collect();
         assert_eq!(what, ["[geometry shader]", "a second fragment shader"]);
+    }
+
+    #[test]
+    fn comments_in_require_and_test_are_skipped() {
+        let t = parse_str(
+            "[require]\n/* a comment\n * GL_ARB_foo\n */\nGLSL >= 1.10 # why\n[test]\nclear /* now */\n",
+        )
+        .unwrap();
+        assert_eq!(t.requirements.len(), 1);
+        assert_eq!(t.requirements[0].line, 5);
+        assert_eq!(t.commands[0].item, Command::Clear);
     }
 
     #[test]

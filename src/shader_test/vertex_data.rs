@@ -7,7 +7,7 @@
 //! as 32-bit patterns, ready for a vertex buffer. Refuses: a malformed header,
 //! a row with the wrong count of numbers, more than [`MAX_VERTICES`] rows.
 
-use super::commands::ValueKind;
+use super::commands::{integer, ValueKind};
 
 /// More rows than this is refused as absurd.
 pub const MAX_VERTICES: usize = 1 << 20;
@@ -117,11 +117,8 @@ impl VertexData {
 fn scalar_bits(text: &str, kind: ValueKind) -> Option<u32> {
     match kind {
         ValueKind::Float => text.parse::<f32>().ok().map(f32::to_bits),
-        ValueKind::Int => text.parse::<i32>().ok().map(|v| v as u32),
-        ValueKind::UInt => text.strip_prefix("0x").map_or_else(
-            || text.parse::<u32>().ok(),
-            |h| u32::from_str_radix(h, 16).ok(),
-        ),
+        // As shader_runner's strtol/strtoul with base 0: `-0x3e433294` too.
+        ValueKind::Int | ValueKind::UInt => integer(text).ok().map(|v| v as u32),
     }
 }
 
@@ -143,6 +140,8 @@ mod tests {
         assert_eq!(d.columns(1), 2..3);
         assert_eq!(d.rows[1][2], (-2i32) as u32);
         assert_eq!(d.rows[0][0], (-1.0f32).to_bits());
+        let hex = VertexData::parse(&[(1, "v/int/2"), (2, "0x10 -0x10")]).unwrap();
+        assert_eq!(hex.rows[0], [16, (-16i32) as u32]);
         let vec3 = VertexData::parse(&[(1, "color/float/vec3"), (2, "1 2 3")]).unwrap();
         assert_eq!(vec3.attributes[0].components, 3);
     }
