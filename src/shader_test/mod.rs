@@ -11,12 +11,14 @@
 //! `[require]` asks), `commands` (`[test]` lines), `vertex_data`, `prepare`
 //! (parse + compile through `crate::compiler::compile_pair` + plan, on the
 //! worker pool), `script` (commands -> clears, draws, snapshots, probes),
-//! `uniforms` (std140 bytes), `draw` (the plan on Vulkan), `probe` (piglit's
+//! `uniforms` (std140 bytes), `locations` (the varying-location guard),
+//! `draw` (the plan on Vulkan), `probe` (piglit's
 //! probes and tolerance), `report` (the PIGLIT line, JSON, JUnit).
 //! docs/shader-test.md tells the whole story.
 
 pub mod commands;
 pub mod draw;
+pub mod locations;
 pub mod parse;
 pub mod prepare;
 pub mod probe;

@@ -16,10 +16,14 @@ use crate::compiler::{
 };
 
 use super::commands::Command;
+use super::locations;
 use super::parse::{self, ShaderTest, ShaderText, VertexShader};
 use super::require;
 use super::script::{self, Plan};
 use super::Verdict;
+
+/// Varying locations lavapipe offers (`maxVertexOutputComponents` 128 / 4).
+const MAX_VARYING_LOCATIONS: u32 = 32;
 
 /// A file made ready for the GPU, or decided without it.
 pub enum Prepared {
@@ -155,6 +159,17 @@ fn prepare_parsed(test: &ShaderTest, opts: &CompileOptions) -> Prepared {
         return decided(
             Verdict::Skip,
             format!("matrix vertex input `{}` is not supported", m.name),
+        );
+    }
+    // lavapipe crashes (not an error) on more varying locations than it offers.
+    let used = locations::output_locations(&pair.vertex_spv);
+    if used > MAX_VARYING_LOCATIONS {
+        return decided(
+            Verdict::Fail,
+            format!(
+                "the varyings take {used} locations; the device offers {MAX_VARYING_LOCATIONS} \
+                 (Vulkan gives each array element a location; GL packs them into components)"
+            ),
         );
     }
     let data = test.vertex_data.as_ref().map(|d| &d.item);

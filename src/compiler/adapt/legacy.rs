@@ -47,7 +47,11 @@ pub const BUILTINS: [Builtin; 12] = [
     b("gl_MultiTexCoord1", GlslType::Vec4, Kind::VertexInput),
     b("gl_MultiTexCoord2", GlslType::Vec4, Kind::VertexInput),
     b("gl_MultiTexCoord3", GlslType::Vec4, Kind::VertexInput),
-    b("gl_ModelViewProjectionMatrix", GlslType::Mat4, Kind::Uniform),
+    b(
+        "gl_ModelViewProjectionMatrix",
+        GlslType::Mat4,
+        Kind::Uniform,
+    ),
     b("gl_ModelViewMatrix", GlslType::Mat4, Kind::Uniform),
     b("gl_ProjectionMatrix", GlslType::Mat4, Kind::Uniform),
     b("gl_NormalMatrix", GlslType::Mat3, Kind::Uniform),
@@ -128,7 +132,11 @@ pub fn declare(scan: &mut StageScan, stage: Stage) -> Vec<&'static Builtin> {
 /// declared number (not the adapted text's 450), and each question whether it
 /// is defined (`#ifdef __VERSION__`, `defined(__VERSION__)`) gives "yes":
 /// glslang 12 answers "no" there, though it is always defined.
-pub fn version_macro_edits(text: &str, all: &[Token], declared: u32) -> Vec<(Range<usize>, String)> {
+pub fn version_macro_edits(
+    text: &str,
+    all: &[Token],
+    declared: u32,
+) -> Vec<(Range<usize>, String)> {
     let mut out = Vec::new();
     for t in all {
         let piece = &text[t.span.clone()];
@@ -211,7 +219,8 @@ pub fn close_version_gap(bytes: &[u8]) -> Option<Vec<u8>> {
                 continue;
             }
             let padded = format!("{replacement:len$}");
-            out[t.span.start + range.start..t.span.start + range.end].copy_from_slice(padded.as_bytes());
+            out[t.span.start + range.start..t.span.start + range.end]
+                .copy_from_slice(padded.as_bytes());
             changed = true;
         }
     }

@@ -571,7 +571,11 @@ impl<'s, 'a> Rewrite<'s, 'a> {
                 name("gl_ModelViewProjectionMatrix"),
                 name("gl_Vertex")
             );
-            self.deprecated(word, "`ModelViewProjection * position` with declared names", t.span(i));
+            self.deprecated(
+                word,
+                "`ModelViewProjection * position` with declared names",
+                t.span(i),
+            );
             self.edits
                 .push(Edit::replace(t.span(i).start..t.span(i + 2).end, text));
             return true;
