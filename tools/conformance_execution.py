@@ -212,7 +212,7 @@ def execution(args):
     if not SHADER_RUNNER.exists():
         print(f"{SHADER_RUNNER} not found; run tools/setup --conformance", file=sys.stderr)
         return 2
-    binary = None if args.mesa_only else shadelab_binary()
+    binary = None if args.mesa_only else (Path(args.shadelab) if args.shadelab else shadelab_binary())
     sets = []
     if args.set in ("builtin", "all"):
         sets.append(("Built-in function tests (GLSL 1.10, 1.20, 1.30; vs and fs)", builtin_files()))
@@ -249,6 +249,7 @@ def add_parser(sub):
     e.add_argument("--limit", type=int, help="the first N files of each set only")
     e.add_argument("--mesa-store", help="a JSON file keeping Mesa's results: read when it has the set, else written")
     e.add_argument("--mesa-only", action="store_true", help="measure Mesa only (into --mesa-store)")
+    e.add_argument("--shadelab", help="this shadelab binary instead of a release build made here")
     return e
 
 
