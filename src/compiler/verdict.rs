@@ -264,14 +264,7 @@ fn glslang_instead(
     timings: &mut CompileTimings,
 ) -> Result<(String, Vec<KeptStage>, Findings), Findings> {
     let mut retry = Findings::default();
-    let stages = check_kept(
-        jobs,
-        CompilerKind::Glslang,
-        glslang,
-        None,
-        &mut retry,
-        timings,
-    );
+    let stages = check_kept(jobs, CompilerKind::Glslang, glslang, None, &mut retry, timings);
     if !retry.errors.is_empty() {
         return Err(naga);
     }
@@ -281,10 +274,7 @@ fn glslang_instead(
     );
     for mut d in naga.errors {
         d.severity = Severity::Warning;
-        d.message = format!(
-            "naga limitation, glslang's SPIR-V is used instead: {}",
-            d.message
-        );
+        d.message = format!("naga limitation, glslang's SPIR-V is used instead: {}", d.message);
         retry.warnings.push(d);
     }
     retry.warnings.extend(naga.warnings);
@@ -444,9 +434,10 @@ fn choose(
             }
             Some((CompilerKind::Glslang, g, Some(reason)))
         }
+        // glslang's message first: it is what GL's own compilers say.
         (None, None, None) => {
-            found.errors.extend(naga_failures(Severity::Error));
             found.errors.extend(glslang_errors());
+            found.errors.extend(naga_failures(Severity::Error));
             None
         }
     }
