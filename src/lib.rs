@@ -15,7 +15,8 @@
 //! against) with `scene_accuracy` (a render measured against it) and `tradeoffs`
 //! (what accuracy costs in GPU time); `bundled` (the files built into the
 //! binary), `init` (a student's starting folder), `packages` (the Debian
-//! packages shadelab needs); `output` (every file written), `error`
+//! packages shadelab needs); `shader_test` (piglit's `.shader_test`
+//! files through the same compile path, drawn on Vulkan); `output` (every file written), `error`
 //! (the class of every error), `limits` and `suggest` (one rule each for every
 //! command).
 #![warn(unsafe_op_in_unsafe_fn)]
@@ -40,6 +41,7 @@ pub mod reference;
 pub mod render;
 pub mod scene;
 pub mod scene_accuracy;
+pub mod shader_test;
 pub mod suggest;
 pub mod tradeoffs;
 pub mod viewer;

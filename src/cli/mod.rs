@@ -13,6 +13,7 @@ mod init;
 mod reference;
 mod render;
 mod setup;
+mod shader_test;
 mod tradeoffs;
 mod view;
 
@@ -69,6 +70,9 @@ enum Command {
     Setup(setup::SetupArgs),
     /// Grade students' hand-ins by each problem's model: HTML, JUnit, JSON.
     Grade(Box<grade::GradeArgs>),
+    /// Run piglit `.shader_test` files on Vulkan: pass, fail or skip per file.
+    #[command(name = "shader-test")]
+    ShaderTest(shader_test::ShaderTestArgs),
     /// Serve glslang jobs on stdin/stdout for this shadelab's compiles.
     #[command(name = "glslang-worker", hide = true)]
     GlslangWorker,
@@ -170,6 +174,7 @@ pub fn main() -> ExitCode {
         Command::Init(args) => init::run(&args),
         Command::Setup(args) => setup::run(&args),
         Command::Grade(args) => grade::run(&args),
+        Command::ShaderTest(args) => shader_test::run(args),
         Command::GlslangWorker => glslang_worker::run(),
     };
     match result {
@@ -270,6 +275,7 @@ pub fn class_of(err: &anyhow::Error) -> ErrorClass {
         compare::CompareError, gpu::GpuError, init::InitError, model::ModelError,
         normal_map::TextureError, output::OutputError, reference::ReferenceError,
         render::RenderError, scene::SceneError, scene_accuracy::AccuracyError,
+        shader_test::DiscoverError as ShaderTestDiscoverError,
         tradeoffs::TradeoffsError, viewer::ViewerError,
     };
     use shadelab::grade::{report::html::HtmlError, submissions::SubmissionError, GradeError};
@@ -302,7 +308,8 @@ pub fn class_of(err: &anyhow::Error) -> ErrorClass {
             ReflectError,
             GradeError,
             SubmissionError,
-            HtmlError
+            HtmlError,
+            ShaderTestDiscoverError
         );
     }
     ErrorClass::Input
