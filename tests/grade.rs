@@ -114,6 +114,7 @@ fn options() -> GradeOptions {
             ..RendererOptions::default()
         },
         jobs: 2,
+        reference: None,
     }
 }
 
@@ -146,6 +147,15 @@ fn a_synthetic_class_is_graded_by_the_models() {
         assert_eq!(r.views.len(), 3);
         for v in &r.views {
             assert!(v.within >= 0.99 && v.residual <= 8.0 && v.compared_pixels > 500, "{p} {}: {} {}", v.scene, v.within, v.residual);
+            // The built-in reference solution is drawn beside it, a picture
+            // of the same size that is not the student's (other constants).
+            let verdict = v.verdict.as_ref().unwrap();
+            let reference = verdict.reference_rgb8.as_ref().expect("the reference solution's picture");
+            assert_eq!(reference.len(), verdict.student_rgb8.len());
+            assert!(v.reference_image.as_deref().is_some_and(|i| i.ends_with("-reference.png")));
+            if p != "Simple" && p != "Halflife" {
+                assert_ne!(reference, &verdict.student_rgb8, "{p} {}", v.scene);
+            }
         }
     }
     for p in ["Phong_a", "Phong_b", "BlinnPhong"] {

@@ -49,6 +49,10 @@ pub struct GradeArgs {
     /// Tolerances, points and view size (TOML; docs/grading.md).
     #[arg(long, value_name = "FILE")]
     pub rubric: Option<PathBuf>,
+    /// The course's reference solutions (vsNAME.txt / fsNAME.txt), drawn
+    /// beside each student's picture [default: the ones built in].
+    #[arg(long, value_name = "DIR")]
+    pub reference: Option<PathBuf>,
     #[command(flatten)]
     pub compile: CompileFlags,
     #[command(flatten)]
@@ -94,6 +98,9 @@ pub fn run(args: &GradeArgs) -> anyhow::Result<ExitCode> {
     let jobs = args.jobs.map(usize::from).unwrap_or_else(|| {
         std::thread::available_parallelism().map_or(2, |n| n.get())
     });
+    if let Some(dir) = args.reference.as_ref().filter(|d| !d.is_dir()) {
+        return Err(UsageError(format!("--reference {}: no such folder", dir.display())).into());
+    }
     let options = GradeOptions {
         problems,
         rubric,
@@ -103,6 +110,7 @@ pub fn run(args: &GradeArgs) -> anyhow::Result<ExitCode> {
             ..args.device.renderer_options()
         },
         jobs,
+        reference: args.reference.clone(),
     };
     let mut tick = progress(subs.len());
     let class = grade(&subs, &options, &mut *tick)?;

@@ -32,6 +32,8 @@ pub struct ViewVerdict {
     pub height: u32,
     pub student_rgb8: Vec<u8>,
     pub model_rgb8: Vec<u8>,
+    /// The reference solution's picture of the view, when there is one.
+    pub reference_rgb8: Option<Vec<u8>>,
     /// Per pixel, the largest channel error (0 where not compared).
     pub errors: Vec<f64>,
 }
@@ -244,10 +246,15 @@ fn describe(s: &FitSummary) -> String {
     format!("{}{}: {}", s.model, if s.per_vertex { " per vertex" } else { "" }, parts.join(", "))
 }
 
+/// A float RGBA picture as the RGB8 bytes the report shows.
+pub fn rgb8(rgba: &[f32]) -> Vec<u8> {
+    rgba.chunks_exact(4).flat_map(|p| [0, 1, 2].map(|c| to_u8(p[c] as f64))).collect()
+}
+
 /// Judges the student's picture `rgba` of `view`.
 pub fn judge_view(view: &View, g: &Geometry, problem: Problem, rgba: &[f32], tol: &Tolerance) -> ViewVerdict {
     let n = (g.width * g.height) as usize;
-    let student_rgb8: Vec<u8> = rgba.chunks_exact(4).flat_map(|p| [0, 1, 2].map(|c| to_u8(p[c] as f64))).collect();
+    let student_rgb8 = rgb8(rgba);
     let mut verdict = ViewVerdict {
         view: view.name,
         passed: false,
@@ -260,6 +267,7 @@ pub fn judge_view(view: &View, g: &Geometry, problem: Problem, rgba: &[f32], tol
         height: g.height,
         student_rgb8,
         model_rgb8: vec![0; n * 3],
+        reference_rgb8: None,
         errors: vec![0.0; n],
     };
     if let Some((x, y, count)) = non_finite(rgba, g.width) {

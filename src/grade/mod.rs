@@ -85,6 +85,10 @@ pub struct ViewReport {
     pub passed: bool,
     pub model_image: String,
     pub heat_map: String,
+    /// The reference solution's picture of the same view, for a person to
+    /// look at (the verdict is the model fit's, not a comparison with it).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reference_image: Option<String>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub fit: Option<judge::FitSummary>,
     #[serde(skip)]
@@ -148,6 +152,9 @@ pub struct GradeOptions {
     pub renderer: RendererOptions,
     /// Threads for compiling and fitting.
     pub jobs: usize,
+    /// The course's reference solutions, drawn beside each student's picture
+    /// in the report; `None`: the ones built into shadelab.
+    pub reference: Option<PathBuf>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -196,14 +203,34 @@ fn compile_one(hand_in: Option<&HandIn>, options: &CompileOptions) -> Compiledne
     }
 }
 
-/// The class grader: one device, the views' geometry computed once.
+/// The class grader: one device, the views' geometry and the reference
+/// solutions' pictures computed once.
 struct Grader<'a> {
     options: &'a GradeOptions,
     renderer: Renderer,
     geometry: HashMap<Problem, Arc<Vec<(View, Geometry)>>>,
+    references: HashMap<Problem, Option<Arc<Vec<Vec<u8>>>>>,
 }
 
 impl Grader<'_> {
+    /// The reference solution's picture of every view of `p` (RGB8), or
+    /// `None` when it has none, does not compile or does not draw.
+    fn reference(&mut self, p: Problem, views: &[(View, Geometry)]) -> Option<Arc<Vec<Vec<u8>>>> {
+        if let Some(r) = self.references.get(&p) {
+            return r.clone();
+        }
+        let pair = match &self.options.reference {
+            Some(dir) => crate::compiler::discover::find_pair(dir, p.name()).ok(),
+            None => crate::bundled::reference_pair(p.name()),
+        };
+        let pictures = pair
+            .and_then(|pair| compile_pair(&pair, &self.options.compile).ok())
+            .and_then(|compiled| self.draw(&compiled, views).ok())
+            .map(|all| Arc::new(all.iter().map(|rgba| judge::rgb8(rgba)).collect()));
+        self.references.insert(p, pictures.clone());
+        pictures
+    }
+
     fn views(&mut self, p: Problem) -> Arc<Vec<(View, Geometry)>> {
         let size = self.options.rubric.size;
         self.geometry
@@ -252,6 +279,7 @@ impl Grader<'_> {
 
 fn view_report(sub: &str, problem: Problem, v: ViewVerdict) -> ViewReport {
     let base = format!("{}/{}-{}", slug(sub), problem.name(), v.view);
+    let reference_image = v.reference_rgb8.as_ref().map(|_| format!("{base}-reference.png"));
     ViewReport {
         scene: v.view,
         image: format!("{base}.png"),
@@ -261,6 +289,7 @@ fn view_report(sub: &str, problem: Problem, v: ViewVerdict) -> ViewReport {
         passed: v.passed,
         model_image: format!("{base}-model.png"),
         heat_map: format!("{base}-residual.png"),
+        reference_image,
         fit: v.fit.clone(),
         verdict: Some(Arc::new(v)),
     }
@@ -301,11 +330,17 @@ fn grade_problem(g: &mut Grader, sub: &Submission, p: Problem, c: Compiledness) 
         }
     };
     let tol = g.options.rubric.tolerance;
-    let verdicts: Vec<ViewVerdict> = views
+    let reference = g.reference(p, &views);
+    let mut verdicts: Vec<ViewVerdict> = views
         .par_iter()
         .zip(pictures.par_iter())
         .map(|((view, geo), rgba)| judge_view(view, geo, p, rgba, &tol))
         .collect();
+    if let Some(reference) = reference {
+        for (v, r) in verdicts.iter_mut().zip(reference.iter()) {
+            v.reference_rgb8 = Some(r.clone());
+        }
+    }
     let passed = verdicts.iter().all(|v| v.passed);
     for v in verdicts {
         report.findings.extend(v.findings.iter().cloned());
@@ -331,6 +366,7 @@ pub fn grade(
         options,
         renderer: Renderer::new(options.renderer.clone())?,
         geometry: HashMap::new(),
+        references: HashMap::new(),
     };
     let mut reports = Vec::new();
     for sub in subs {

@@ -33,7 +33,18 @@ pub struct GapEdits {
 }
 
 const MODF_TYPES: [&str; 4] = ["float", "vec2", "vec3", "vec4"];
-const MATRIX_TYPES: [(&str, usize); 3] = [("mat2", 2), ("mat3", 3), ("mat4", 4)];
+/// Every matrix type with its column count (GLSL 1.20 has the non-square ones).
+const MATRIX_TYPES: [(&str, usize); 9] = [
+    ("mat2", 2),
+    ("mat3", 3),
+    ("mat4", 4),
+    ("mat2x3", 2),
+    ("mat2x4", 2),
+    ("mat3x2", 3),
+    ("mat3x4", 3),
+    ("mat4x2", 4),
+    ("mat4x3", 4),
+];
 
 pub fn close(s: &StageScan, plan: &StagePlan) -> GapEdits {
     let mut g = GapEdits::default();

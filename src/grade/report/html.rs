@@ -82,6 +82,9 @@ fn write_pictures(root: &Path, view: &ViewReport) -> Result<(), HtmlError> {
     let (w, h) = (v.width, v.height);
     save(&root.join(&view.image), &Picture::rgb8(w, h, &v.student_rgb8))?;
     save(&root.join(&view.model_image), &Picture::rgb8(w, h, &v.model_rgb8))?;
+    if let (Some(path), Some(rgb)) = (&view.reference_image, &v.reference_rgb8) {
+        save(&root.join(path), &Picture::rgb8(w, h, rgb))?;
+    }
     let heat: Vec<u8> = v.errors.iter().flat_map(|e| heat(*e)).collect();
     save(&root.join(&view.heat_map), &Picture::rgb8(w, h, &heat))?;
     Ok(())
@@ -157,7 +160,12 @@ fn problem_section(h: &mut String, p: &ProblemReport) {
     }
     for v in &p.views {
         let _ = write!(h, "<h3>view {} — {:.1} % within tolerance, largest difference {:.1}/255</h3>", v.scene, v.within * 100.0, v.residual);
-        for (src, caption) in [(&v.image, "your picture"), (&v.model_image, "the fitted model"), (&v.heat_map, "difference")] {
+        let reference = v.reference_image.as_ref().map(|r| (r, "the reference solution"));
+        let figures = [(&v.image, "your picture")].into_iter().chain(reference).chain([
+            (&v.model_image, "the fitted model"),
+            (&v.heat_map, "difference from the model"),
+        ]);
+        for (src, caption) in figures {
             let _ = write!(h, "<figure><img src=\"{}\" alt=\"{caption}\"><figcaption>{caption}</figcaption></figure>", esc(src));
         }
         if let Some(fit) = &v.fit {

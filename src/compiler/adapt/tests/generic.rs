@@ -242,3 +242,14 @@ fn front_color_links_the_stages_as_a_varying() {
     assert!(p.fragment.text.contains("= shadelab_FrontColor;"), "{}", p.fragment.text);
     both_compile(&p);
 }
+
+#[test]
+fn matrix_comp_mult_takes_non_square_matrices() {
+    let fs = "#version 120\nuniform mat2x3 a;\nuniform mat2x3 b;\nvoid main() { mat2x3 m = matrixCompMult(a, b); gl_FragColor = vec4(m[0], 1.0); }\n";
+    let s = free_stage(Stage::Fragment, fs).unwrap();
+    assert!(s.text.contains("mat2x3 shadelab_matrixCompMult(mat2x3 a, mat2x3 b)"), "{}", s.text);
+    naga_accepts(&s).unwrap();
+    if let Some(Err(e)) = glslang_accepts(&s) {
+        panic!("{e}");
+    }
+}
