@@ -13,7 +13,12 @@ use std::path::Path;
 use std::time::Duration;
 
 fn glsl(name: &str) -> String {
-    std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("glsl").join(name)).unwrap()
+    std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("glsl")
+            .join(name),
+    )
+    .unwrap()
 }
 
 /// Replaces whole words (identifiers and numbers are whole words here).
@@ -27,7 +32,11 @@ fn rename(text: &str, pairs: &[(&str, &str)]) -> String {
             let after = rest[at + from.len()..].chars().next();
             let word = |c: Option<char>| c.is_some_and(|c| c.is_alphanumeric() || c == '_');
             result.push_str(&rest[..at]);
-            result.push_str(if word(before) || word(after) { from } else { to });
+            result.push_str(if word(before) || word(after) {
+                from
+            } else {
+                to
+            });
             rest = &rest[at + from.len()..];
         }
         result.push_str(rest);
@@ -43,8 +52,14 @@ fn write(dir: &Path, name: &str, text: &str) {
 
 /// The student's constants: ka 0.15, kd 0.7, ks 0.35, exponent 20, renamed.
 const CONSTANTS: &[(&str, &str)] = &[
-    ("ka", "k_ambient"), ("kd", "k_diffuse"), ("ks", "k_specular"), ("shininess", "n_exp"),
-    ("0.1", "0.15"), ("0.8", "0.7"), ("0.5", "0.35"), ("32.0", "20.0"),
+    ("ka", "k_ambient"),
+    ("kd", "k_diffuse"),
+    ("ks", "k_specular"),
+    ("shininess", "n_exp"),
+    ("0.1", "0.15"),
+    ("0.8", "0.7"),
+    ("0.5", "0.35"),
+    ("32.0", "20.0"),
 ];
 
 fn pair(dir: &Path, problem: &str, vs: &str, fs: &str) {
@@ -53,7 +68,10 @@ fn pair(dir: &Path, problem: &str, vs: &str, fs: &str) {
 }
 
 fn own(problem: &str) -> (String, String) {
-    (glsl(&format!("vs{problem}.txt")), rename(&glsl(&format!("fs{problem}.txt")), CONSTANTS))
+    (
+        glsl(&format!("vs{problem}.txt")),
+        rename(&glsl(&format!("fs{problem}.txt")), CONSTANTS),
+    )
 }
 
 fn make_class(root: &Path) {
@@ -63,7 +81,12 @@ fn make_class(root: &Path) {
         pair(&good, p, &vs, &fs);
     }
     // Half-Life's 0.5 N.L + 0.5 is the assignment's, not the student's.
-    pair(&good, "Halflife", &glsl("vsHalflife.txt"), &glsl("fsHalflife.txt"));
+    pair(
+        &good,
+        "Halflife",
+        &glsl("vsHalflife.txt"),
+        &glsl("fsHalflife.txt"),
+    );
     let phong_a = rename(&glsl("vsPhong_a.txt"), CONSTANTS);
     pair(&good, "Phong_a", &phong_a, &glsl("fsPhong_a.txt"));
 
@@ -81,11 +104,20 @@ fn make_class(root: &Path) {
     let (vs, fs) = own("Phong_b");
     pair(&m, "BlinnPhong", &vs, &fs);
     // Half-Life with the light left in world space.
-    let world = glsl("vsHalflife.txt").replace("(View * vec4(light_position, 1.0)).xyz", "light_position");
+    let world =
+        glsl("vsHalflife.txt").replace("(View * vec4(light_position, 1.0)).xyz", "light_position");
     assert_ne!(world, glsl("vsHalflife.txt"), "the edit applies");
     pair(&m, "Halflife", &world, &glsl("fsHalflife.txt"));
     // A syntax error.
-    pair(&m, "Simple", &glsl("vsSimple.txt"), &glsl("fsSimple.txt").replace("frag_color = vec4(vertex_color, 1.0);", "frag_color = vec4(vertex_color 1.0);"));
+    pair(
+        &m,
+        "Simple",
+        &glsl("vsSimple.txt"),
+        &glsl("fsSimple.txt").replace(
+            "frag_color = vec4(vertex_color, 1.0);",
+            "frag_color = vec4(vertex_color 1.0);",
+        ),
+    );
     // Only the vertex file of Phong_a.
     write(&m, "vsPhong_a.txt", &phong_a);
 
@@ -96,15 +128,23 @@ fn make_class(root: &Path) {
     assert_ne!(raw, fs);
     pair(&d, "Phong_b", &vs, &raw);
     // A NaN source.
-    let nan = fs.replace("float NL = max(dot(N, L), 0.0);", "float NL = sqrt(-1.0 - dot(N, L) * dot(N, L));");
+    let nan = fs.replace(
+        "float NL = max(dot(N, L), 0.0);",
+        "float NL = sqrt(-1.0 - dot(N, L) * dot(N, L));",
+    );
     assert_ne!(nan, fs);
     pair(&d, "BlinnPhong", &vs, &nan);
-
 }
 
 fn options() -> GradeOptions {
     GradeOptions {
-        problems: vec![Problem::Simple, Problem::Halflife, Problem::PhongA, Problem::PhongB, Problem::BlinnPhong],
+        problems: vec![
+            Problem::Simple,
+            Problem::Halflife,
+            Problem::PhongA,
+            Problem::PhongB,
+            Problem::BlinnPhong,
+        ],
         rubric: Rubric::parse("size = [96, 96]").unwrap(),
         compile: CompileOptions::standard(),
         renderer: RendererOptions {
@@ -119,8 +159,15 @@ fn options() -> GradeOptions {
 }
 
 fn problem<'a>(class: &'a ClassReport, sub: &str, p: &str) -> &'a ProblemReport {
-    class.submissions.iter().find(|s| s.name == sub).unwrap()
-        .problems.iter().find(|q| q.problem == p).unwrap()
+    class
+        .submissions
+        .iter()
+        .find(|s| s.name == sub)
+        .unwrap()
+        .problems
+        .iter()
+        .find(|q| q.problem == p)
+        .unwrap()
 }
 
 fn kinds(p: &ProblemReport) -> Vec<&str> {
@@ -129,7 +176,14 @@ fn kinds(p: &ProblemReport) -> Vec<&str> {
 
 fn constant(p: &ProblemReport, view: &str, name: &str) -> f64 {
     let v = p.views.iter().find(|v| v.scene == view).unwrap();
-    v.fit.as_ref().unwrap().constants.iter().find(|(n, _)| n == name).unwrap().1
+    v.fit
+        .as_ref()
+        .unwrap()
+        .constants
+        .iter()
+        .find(|(n, _)| n == name)
+        .unwrap()
+        .1
 }
 
 #[test]
@@ -137,7 +191,10 @@ fn a_synthetic_class_is_graded_by_the_models() {
     let dir = tempfile::tempdir().unwrap();
     make_class(dir.path());
     let subs = find_submissions(&[dir.path().to_path_buf()]).unwrap();
-    assert_eq!(subs.iter().map(|s| s.name.as_str()).collect::<Vec<_>>(), ["alice", "bob", "carol", "dave"]);
+    assert_eq!(
+        subs.iter().map(|s| s.name.as_str()).collect::<Vec<_>>(),
+        ["alice", "bob", "carol", "dave"]
+    );
     let class = grade(&subs, &options(), &mut |_| {}).unwrap();
     let say = |p: &ProblemReport| format!("{} {:?} {:#?}", p.problem, p.status, p.findings);
 
@@ -146,13 +203,25 @@ fn a_synthetic_class_is_graded_by_the_models() {
         assert_eq!(r.status, Status::Pass, "{}", say(r));
         assert_eq!(r.views.len(), 3);
         for v in &r.views {
-            assert!(v.within >= 0.99 && v.residual <= 8.0 && v.compared_pixels > 500, "{p} {}: {} {}", v.scene, v.within, v.residual);
+            assert!(
+                v.within >= 0.99 && v.residual <= 8.0 && v.compared_pixels > 500,
+                "{p} {}: {} {}",
+                v.scene,
+                v.within,
+                v.residual
+            );
             // The built-in reference solution is drawn beside it, a picture
             // of the same size that is not the student's (other constants).
             let verdict = v.verdict.as_ref().unwrap();
-            let reference = verdict.reference_rgb8.as_ref().expect("the reference solution's picture");
+            let reference = verdict
+                .reference_rgb8
+                .as_ref()
+                .expect("the reference solution's picture");
             assert_eq!(reference.len(), verdict.student_rgb8.len());
-            assert!(v.reference_image.as_deref().is_some_and(|i| i.ends_with("-reference.png")));
+            assert!(v
+                .reference_image
+                .as_deref()
+                .is_some_and(|i| i.ends_with("-reference.png")));
             if p != "Simple" && p != "Halflife" {
                 assert_ne!(reference, &verdict.student_rgb8, "{p} {}", v.scene);
             }
@@ -163,7 +232,10 @@ fn a_synthetic_class_is_graded_by_the_models() {
         for view in ["default", "moved"] {
             let close = |name: &str, want: f64, tol: f64| {
                 let got = constant(r, view, name);
-                assert!((got - want).abs() <= tol, "{p} {view}: {name} {got}, want {want}");
+                assert!(
+                    (got - want).abs() <= tol,
+                    "{p} {view}: {name} {got}, want {want}"
+                );
             };
             close("ambient", 0.15, 0.01);
             close("diffuse", 0.7, 0.02);
@@ -171,7 +243,9 @@ fn a_synthetic_class_is_graded_by_the_models() {
             close("exponent", 20.0, 2.0);
         }
     }
-    assert!((constant(problem(&class, "alice", "Halflife"), "default", "half_life") - 1.0).abs() < 0.01);
+    assert!(
+        (constant(problem(&class, "alice", "Halflife"), "default", "half_life") - 1.0).abs() < 0.01
+    );
 
     let bob = problem(&class, "bob", "Phong_b");
     assert_eq!(bob.status, Status::Pass, "{}", say(bob));
@@ -179,10 +253,28 @@ fn a_synthetic_class_is_graded_by_the_models() {
     assert_eq!(problem(&class, "bob", "Simple").status, Status::Missing);
 
     let carol = |p| problem(&class, "carol", p);
-    assert_eq!(carol("Phong_b").status, Status::Fail, "{}", say(carol("Phong_b")));
-    assert!(kinds(carol("Phong_b")).contains(&"per_vertex"), "{}", say(carol("Phong_b")));
-    assert!(kinds(carol("BlinnPhong")).contains(&"wrong_model"), "{}", say(carol("BlinnPhong")));
-    assert_eq!(carol("Halflife").status, Status::Fail, "{}", say(carol("Halflife")));
+    assert_eq!(
+        carol("Phong_b").status,
+        Status::Fail,
+        "{}",
+        say(carol("Phong_b"))
+    );
+    assert!(
+        kinds(carol("Phong_b")).contains(&"per_vertex"),
+        "{}",
+        say(carol("Phong_b"))
+    );
+    assert!(
+        kinds(carol("BlinnPhong")).contains(&"wrong_model"),
+        "{}",
+        say(carol("BlinnPhong"))
+    );
+    assert_eq!(
+        carol("Halflife").status,
+        Status::Fail,
+        "{}",
+        say(carol("Halflife"))
+    );
     assert!(kinds(carol("Halflife")).contains(&"residual"));
     let simple = carol("Simple");
     assert_eq!(simple.status, Status::Error, "{}", say(simple));
@@ -190,15 +282,36 @@ fn a_synthetic_class_is_graded_by_the_models() {
     assert!(diagnostics.contains("fsSimple.txt"), "{diagnostics}");
     let partial = carol("Phong_a");
     assert_eq!(partial.status, Status::Missing);
-    assert!(partial.findings[0].message.contains("fsPhong_a.txt"), "{}", say(partial));
+    assert!(
+        partial.findings[0].message.contains("fsPhong_a.txt"),
+        "{}",
+        say(partial)
+    );
 
     let dave = |p| problem(&class, "dave", p);
-    assert_eq!(dave("Phong_b").status, Status::Fail, "{}", say(dave("Phong_b")));
-    assert!(kinds(dave("Phong_b")).contains(&"not_normalized"), "{}", say(dave("Phong_b")));
+    assert_eq!(
+        dave("Phong_b").status,
+        Status::Fail,
+        "{}",
+        say(dave("Phong_b"))
+    );
+    assert!(
+        kinds(dave("Phong_b")).contains(&"not_normalized"),
+        "{}",
+        say(dave("Phong_b"))
+    );
     let nan = dave("BlinnPhong");
     assert_eq!(nan.status, Status::Fail);
-    let f = nan.findings.iter().find(|f| f.kind == "non_finite").unwrap_or_else(|| panic!("{}", say(nan)));
-    assert!(f.message.contains("NaN") && f.fields.contains_key("pixel"), "{}", f.message);
+    let f = nan
+        .findings
+        .iter()
+        .find(|f| f.kind == "non_finite")
+        .unwrap_or_else(|| panic!("{}", say(nan)));
+    assert!(
+        f.message.contains("NaN") && f.fields.contains_key("pixel"),
+        "{}",
+        f.message
+    );
 
     assert!(!class.all_passed());
     assert_eq!(class.summary.pass, 5 + 1);

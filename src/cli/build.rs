@@ -83,7 +83,10 @@ pub fn run(args: BuildArgs) -> anyhow::Result<ExitCode> {
             ),
             CheckUnit::Single { name, source, .. } => {
                 let partner = partner_path(&source.path).unwrap_or_default();
-                (name.clone(), Err(vec![missing_partner(&source.path, &partner)]))
+                (
+                    name.clone(),
+                    Err(vec![missing_partner(&source.path, &partner)]),
+                )
             }
         })
         .collect();

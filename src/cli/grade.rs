@@ -68,8 +68,10 @@ fn progress(total: usize) -> Box<dyn FnMut(&SubmissionReport)> {
     if std::io::stderr().is_terminal() {
         let bar = indicatif::ProgressBar::new(total as u64);
         bar.set_style(
-            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} {msg} [{elapsed}, {eta} left]")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            indicatif::ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} {msg} [{elapsed}, {eta} left]",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
         );
         Box::new(move |s: &SubmissionReport| {
             bar.set_message(s.name.clone());
@@ -80,7 +82,10 @@ fn progress(total: usize) -> Box<dyn FnMut(&SubmissionReport)> {
         })
     } else {
         Box::new(|s: &SubmissionReport| {
-            eprintln!("graded {}: {:.1} / {:.1} points", s.name, s.points, s.max_points)
+            eprintln!(
+                "graded {}: {:.1} / {:.1} points",
+                s.name, s.points, s.max_points
+            )
         })
     }
 }
@@ -94,10 +99,15 @@ pub fn run(args: &GradeArgs) -> anyhow::Result<ExitCode> {
         html::check_destination(&args.out).map_err(|e| UsageError(format!("--out {e}")))?;
     }
     let subs = find_submissions(&args.submissions)?;
-    let problems = if args.problems.is_empty() { Problem::ALL.to_vec() } else { args.problems.clone() };
-    let jobs = args.jobs.map(usize::from).unwrap_or_else(|| {
-        std::thread::available_parallelism().map_or(2, |n| n.get())
-    });
+    let problems = if args.problems.is_empty() {
+        Problem::ALL.to_vec()
+    } else {
+        args.problems.clone()
+    };
+    let jobs = args
+        .jobs
+        .map(usize::from)
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(2, |n| n.get()));
     if let Some(dir) = args.reference.as_ref().filter(|d| !d.is_dir()) {
         return Err(UsageError(format!("--reference {}: no such folder", dir.display())).into());
     }
@@ -132,5 +142,9 @@ pub fn run(args: &GradeArgs) -> anyhow::Result<ExitCode> {
             if args.no_html { String::new() } else { format!("; report {}", args.out.join("index.html").display()) }
         );
     }
-    Ok(ExitCode::from(if class.all_passed() { exit::OK } else { exit::FAILURE }))
+    Ok(ExitCode::from(if class.all_passed() {
+        exit::OK
+    } else {
+        exit::FAILURE
+    }))
 }

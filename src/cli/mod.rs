@@ -271,14 +271,14 @@ pub fn class_of(err: &anyhow::Error) -> ErrorClass {
     use shadelab::compiler::{
         cache::CacheError, discover::DiscoverError, reflect::ReflectError, CompileFailure,
     };
+    use shadelab::grade::{report::html::HtmlError, submissions::SubmissionError, GradeError};
     use shadelab::{
         compare::CompareError, gpu::GpuError, init::InitError, model::ModelError,
         normal_map::TextureError, output::OutputError, reference::ReferenceError,
         render::RenderError, scene::SceneError, scene_accuracy::AccuracyError,
-        shader_test::DiscoverError as ShaderTestDiscoverError,
-        tradeoffs::TradeoffsError, viewer::ViewerError,
+        shader_test::DiscoverError as ShaderTestDiscoverError, tradeoffs::TradeoffsError,
+        viewer::ViewerError,
     };
-    use shadelab::grade::{report::html::HtmlError, submissions::SubmissionError, GradeError};
     macro_rules! classified {
         ($cause:expr, $($t:ty),*) => {
             $( if let Some(e) = $cause.downcast_ref::<$t>() { return e.class(); } )*

@@ -162,9 +162,9 @@ pub fn existing_partner(path: &Path) -> Option<PathBuf> {
         .filter_map(Result::ok)
         .map(|e| path.with_file_name(e.file_name()))
         .filter(|p| {
-            stage_and_naming(p).is_some_and(|(s, n, k)| {
-                s != stage && k == naming && n.eq_ignore_ascii_case(&name)
-            }) && p.is_file()
+            stage_and_naming(p)
+                .is_some_and(|(s, n, k)| s != stage && k == naming && n.eq_ignore_ascii_case(&name))
+                && p.is_file()
         })
         .collect();
     found.sort();

@@ -264,7 +264,14 @@ fn glslang_instead(
     timings: &mut CompileTimings,
 ) -> Result<(String, Vec<KeptStage>, Findings), Findings> {
     let mut retry = Findings::default();
-    let stages = check_kept(jobs, CompilerKind::Glslang, glslang, None, &mut retry, timings);
+    let stages = check_kept(
+        jobs,
+        CompilerKind::Glslang,
+        glslang,
+        None,
+        &mut retry,
+        timings,
+    );
     if !retry.errors.is_empty() {
         return Err(naga);
     }
@@ -274,7 +281,10 @@ fn glslang_instead(
     );
     for mut d in naga.errors {
         d.severity = Severity::Warning;
-        d.message = format!("naga limitation, glslang's SPIR-V is used instead: {}", d.message);
+        d.message = format!(
+            "naga limitation, glslang's SPIR-V is used instead: {}",
+            d.message
+        );
         retry.warnings.push(d);
     }
     retry.warnings.extend(naga.warnings);

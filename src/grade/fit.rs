@@ -137,7 +137,12 @@ fn lobe(model: Model, s: &Shading, theta: f64, gate: Gate) -> Terms {
         Model::Aniso => {
             let (diff, hs) = heidrich_seidel(s.l, s.v, s.fibre);
             let shadow = nl.max(0.0);
-            [s.c, s.c * diff * shadow, DVec3::splat(hs.powf(theta) * shadow), z]
+            [
+                s.c,
+                s.c * diff * shadow,
+                DVec3::splat(hs.powf(theta) * shadow),
+                z,
+            ]
         }
         Model::CookTorrance => {
             let vn = s.v.dot(s.n);
@@ -149,7 +154,12 @@ fn lobe(model: Model, s: &Shading, theta: f64, gate: Gate) -> Terms {
             let g = geometry_g(nh, vn, nl, s.v.dot(h));
             let base = beckmann_d_dot(nh, theta) * g / (PI * (vn * nl).max(1e-12)) * nl;
             let x5 = (1.0 - vn).powi(5);
-            [s.c, diffuse, DVec3::splat(base * (1.0 - x5)), DVec3::splat(base * x5)]
+            [
+                s.c,
+                diffuse,
+                DVec3::splat(base * (1.0 - x5)),
+                DVec3::splat(base * x5),
+            ]
         }
     }
 }
@@ -171,7 +181,11 @@ enum Point {
 }
 
 fn shading_at(g: &VertexGeometry, light: DVec3, fam: Family, map: Option<&NormalMap>) -> Shading {
-    let mut n = if fam.renormalised { normalize(g.normal) } else { g.normal };
+    let mut n = if fam.renormalised {
+        normalize(g.normal)
+    } else {
+        g.normal
+    };
     if fam.normal_map {
         if let Some(map) = map {
             let texel = effects::sample_bilinear_repeat(map, effects::torus_texcoord(g.uv));
@@ -236,7 +250,13 @@ impl Prepared {
     }
 }
 
-fn point(g: &Geometry, c: &Covered, fam: Family, map: Option<&NormalMap>, fm: glam::DMat3) -> Point {
+fn point(
+    g: &Geometry,
+    c: &Covered,
+    fam: Family,
+    map: Option<&NormalMap>,
+    fm: glam::DMat3,
+) -> Point {
     let fix = |mut s: Shading| {
         if fam.model == Model::Aniso {
             s.fibre = normalize(fm * s.fibre);
@@ -316,7 +336,11 @@ fn eval(weights: &[DVec3], t: &Terms) -> DVec3 {
 
 /// Solves the k x k system by Gaussian elimination with partial pivoting; a
 /// term that no pixel exercises (a zero column) gets weight 0.
-fn gauss(mut a: [[f64; MAX_TERMS]; MAX_TERMS], mut b: [f64; MAX_TERMS], k: usize) -> [f64; MAX_TERMS] {
+fn gauss(
+    mut a: [[f64; MAX_TERMS]; MAX_TERMS],
+    mut b: [f64; MAX_TERMS],
+    k: usize,
+) -> [f64; MAX_TERMS] {
     let scale = (0..k).map(|i| a[i][i]).fold(0.0, f64::max).max(1e-300);
     for (i, row) in a.iter_mut().enumerate().take(k) {
         row[i] += scale * 1e-12;
@@ -423,7 +447,10 @@ mod tests {
         a[1][0] = 1.0;
         a[1][1] = 3.0;
         let x = gauss(a, [5.0, 10.0, 0.0, 0.0], 3);
-        assert!((x[0] - 1.0).abs() < 1e-9 && (x[1] - 3.0).abs() < 1e-9, "{x:?}");
+        assert!(
+            (x[0] - 1.0).abs() < 1e-9 && (x[1] - 3.0).abs() < 1e-9,
+            "{x:?}"
+        );
         assert_eq!(x[2], 0.0);
     }
 }

@@ -84,15 +84,33 @@ fn alternatives(family: Family) -> Vec<(Family, &'static str, &'static str)> {
             "the interpolated normal is not normalised again in the fragment shader (a coarse mesh shows it)"));
     }
     match family.model {
-        Model::Phong => alt.push((Family { model: Model::BlinnPhong, ..family }, "wrong_model",
-            "the highlight follows Blinn-Phong's half vector N.H, not Phong's reflection R.V")),
-        Model::BlinnPhong => alt.push((Family { model: Model::Phong, ..family }, "wrong_model",
-            "the highlight follows Phong's reflection R.V, not Blinn-Phong's half vector N.H")),
+        Model::Phong => alt.push((
+            Family {
+                model: Model::BlinnPhong,
+                ..family
+            },
+            "wrong_model",
+            "the highlight follows Blinn-Phong's half vector N.H, not Phong's reflection R.V",
+        )),
+        Model::BlinnPhong => alt.push((
+            Family {
+                model: Model::Phong,
+                ..family
+            },
+            "wrong_model",
+            "the highlight follows Phong's reflection R.V, not Blinn-Phong's half vector N.H",
+        )),
         _ => {}
     }
     if family.normal_map {
-        alt.push((Family { normal_map: false, ..family }, "no_normal_map",
-            "the normal map is not applied: the picture is smooth Phong on the torus"));
+        alt.push((
+            Family {
+                normal_map: false,
+                ..family
+            },
+            "no_normal_map",
+            "the normal map is not applied: the picture is smooth Phong on the torus",
+        ));
     }
     alt
 }
@@ -102,26 +120,38 @@ pub fn edge_band(g: &Geometry, corners: &[u32]) -> Vec<bool> {
     let (w, h) = (g.width as i64, g.height as i64);
     let tri = |x: i64, y: i64| g.triangles[(y * w + x) as usize];
     let shares = |a: u32, b: u32| {
-        let (a, b) = (&corners[3 * a as usize..3 * a as usize + 3], &corners[3 * b as usize..3 * b as usize + 3]);
+        let (a, b) = (
+            &corners[3 * a as usize..3 * a as usize + 3],
+            &corners[3 * b as usize..3 * b as usize + 3],
+        );
         a.iter().any(|v| b.contains(v))
     };
     let mut band = vec![false; (w * h) as usize];
     for y in 0..h {
         for x in 0..w {
             let here = tri(x, y);
-            let edge = [(-1, 0), (1, 0), (0, -1), (0, 1), (-1, -1), (1, 1), (-1, 1), (1, -1)]
-                .iter()
-                .any(|(dx, dy)| {
-                    let (nx, ny) = (x + dx, y + dy);
-                    if nx < 0 || ny < 0 || nx >= w || ny >= h {
-                        return here.is_some();
-                    }
-                    match (here, tri(nx, ny)) {
-                        (None, None) => false,
-                        (Some(a), Some(b)) => a != b && !shares(a, b),
-                        _ => true,
-                    }
-                });
+            let edge = [
+                (-1, 0),
+                (1, 0),
+                (0, -1),
+                (0, 1),
+                (-1, -1),
+                (1, 1),
+                (-1, 1),
+                (1, -1),
+            ]
+            .iter()
+            .any(|(dx, dy)| {
+                let (nx, ny) = (x + dx, y + dy);
+                if nx < 0 || ny < 0 || nx >= w || ny >= h {
+                    return here.is_some();
+                }
+                match (here, tri(nx, ny)) {
+                    (None, None) => false,
+                    (Some(a), Some(b)) => a != b && !shares(a, b),
+                    _ => true,
+                }
+            });
             band[(y * w + x) as usize] = edge;
         }
     }
@@ -129,7 +159,11 @@ pub fn edge_band(g: &Geometry, corners: &[u32]) -> Vec<bool> {
 }
 
 fn clamp01(x: f64) -> f64 {
-    if x.is_nan() { 0.0 } else { x.clamp(0.0, 1.0) }
+    if x.is_nan() {
+        0.0
+    } else {
+        x.clamp(0.0, 1.0)
+    }
 }
 
 fn to_u8(x: f64) -> u8 {
@@ -192,7 +226,10 @@ fn implausible(f: &Fit) -> Option<String> {
     let terms = f.family.model.terms();
     for (name, w) in terms.iter().zip(&f.weights) {
         if w.min_element() < -ABSENT {
-            return Some(format!("the fitted {name} weight is negative ({:.3})", w.min_element()));
+            return Some(format!(
+                "the fitted {name} weight is negative ({:.3})",
+                w.min_element()
+            ));
         }
         let optional = matches!(*name, "ambient" | "specular_grazing");
         if !optional && w.max_element() < ABSENT {
@@ -205,7 +242,9 @@ fn implausible(f: &Fit) -> Option<String> {
     if let (Some(theta), Some((name, lo, hi))) = (f.theta, f.family.model.nonlinear()) {
         let spec = f.weights.get(2).map_or(0.0, |w| w.max_element());
         if spec > 0.02 && (theta < lo * 1.05 || theta > hi / 1.05) {
-            return Some(format!("the fitted {name} ({theta:.3}) is at the end of the plausible range"));
+            return Some(format!(
+                "the fitted {name} ({theta:.3}) is at the end of the plausible range"
+            ));
         }
     }
     None
@@ -231,7 +270,11 @@ pub fn summary(f: &Fit) -> FitSummary {
             Gate::TimesNl => "times N.L",
         },
         constants,
-        rgb: terms.iter().zip(&f.weights).map(|(t, w)| (t.to_string(), w.to_array())).collect(),
+        rgb: terms
+            .iter()
+            .zip(&f.weights)
+            .map(|(t, w)| (t.to_string(), w.to_array()))
+            .collect(),
     }
 }
 
@@ -240,19 +283,36 @@ fn describe(s: &FitSummary) -> String {
         .constants
         .iter()
         .map(|(n, v)| {
-            if n == "exponent" { format!("{n} about {v:.0}") } else { format!("{n} {v:.3}") }
+            if n == "exponent" {
+                format!("{n} about {v:.0}")
+            } else {
+                format!("{n} {v:.3}")
+            }
         })
         .collect();
-    format!("{}{}: {}", s.model, if s.per_vertex { " per vertex" } else { "" }, parts.join(", "))
+    format!(
+        "{}{}: {}",
+        s.model,
+        if s.per_vertex { " per vertex" } else { "" },
+        parts.join(", ")
+    )
 }
 
 /// A float RGBA picture as the RGB8 bytes the report shows.
 pub fn rgb8(rgba: &[f32]) -> Vec<u8> {
-    rgba.chunks_exact(4).flat_map(|p| [0, 1, 2].map(|c| to_u8(p[c] as f64))).collect()
+    rgba.chunks_exact(4)
+        .flat_map(|p| [0, 1, 2].map(|c| to_u8(p[c] as f64)))
+        .collect()
 }
 
 /// Judges the student's picture `rgba` of `view`.
-pub fn judge_view(view: &View, g: &Geometry, problem: Problem, rgba: &[f32], tol: &Tolerance) -> ViewVerdict {
+pub fn judge_view(
+    view: &View,
+    g: &Geometry,
+    problem: Problem,
+    rgba: &[f32],
+    tol: &Tolerance,
+) -> ViewVerdict {
     let n = (g.width * g.height) as usize;
     let student_rgb8 = rgb8(rgba);
     let mut verdict = ViewVerdict {
@@ -284,7 +344,9 @@ pub fn judge_view(view: &View, g: &Geometry, problem: Problem, rgba: &[f32], tol
         return verdict;
     }
     let band = edge_band(g, &view.mesh.indices);
-    let compare: Vec<bool> = (0..n).map(|i| !band[i] && g.triangles[i].is_some()).collect();
+    let compare: Vec<bool> = (0..n)
+        .map(|i| !band[i] && g.triangles[i].is_some())
+        .collect();
     let stray = (0..n)
         .filter(|&i| !band[i] && g.triangles[i].is_none())
         .filter(|&i| rgba[i * 4..i * 4 + 3].iter().any(|v| *v > 0.5 / 255.0))
@@ -304,7 +366,10 @@ pub fn judge_view(view: &View, g: &Geometry, problem: Problem, rgba: &[f32], tol
     let Some(family) = family_of(problem) else {
         verdict.findings.push(Finding::new(
             "not_fitted",
-            format!("view {}: no model family is fitted for {problem} yet; only the draw was checked", view.name),
+            format!(
+                "view {}: no model family is fitted for {problem} yet; only the draw was checked",
+                view.name
+            ),
             json!({"view": view.name}),
         ));
         verdict.passed = verdict.findings.len() == 1;
@@ -321,17 +386,28 @@ pub fn judge_view(view: &View, g: &Geometry, problem: Problem, rgba: &[f32], tol
     verdict.compared = prepared.pixels.len();
     for (k, &px) in prepared.pixels.iter().enumerate() {
         let m = fitted.model[k];
-        verdict.model_rgb8[px * 3..px * 3 + 3].copy_from_slice(&[to_u8(m.x), to_u8(m.y), to_u8(m.z)]);
+        verdict.model_rgb8[px * 3..px * 3 + 3].copy_from_slice(&[
+            to_u8(m.x),
+            to_u8(m.y),
+            to_u8(m.z),
+        ]);
     }
     verdict.errors = r.errors.clone();
-    let constants: serde_json::Map<String, serde_json::Value> =
-        s.constants.iter().map(|(k, v)| (k.clone(), json!(v))).collect();
+    let constants: serde_json::Map<String, serde_json::Value> = s
+        .constants
+        .iter()
+        .map(|(k, v)| (k.clone(), json!(v)))
+        .collect();
     let fields = json!({"view": view.name, "within": r.within, "max_error_255": r.max * 255.0,
         "constants": constants});
     let ok = passes(&r, tol) && verdict.findings.is_empty();
     match (ok, implausible(&fitted)) {
         (true, None) => {
-            verdict.findings.push(Finding::new("fit", format!("view {}: {}", view.name, describe(&s)), fields));
+            verdict.findings.push(Finding::new(
+                "fit",
+                format!("view {}: {}", view.name, describe(&s)),
+                fields,
+            ));
             verdict.passed = true;
         }
         (true, Some(why)) => verdict.findings.push(Finding::new(
@@ -372,11 +448,18 @@ fn diagnose(
     n: usize,
 ) -> Option<Finding> {
     let _ = DVec3::ZERO;
-    alternatives(family).into_iter().find_map(|(alt, kind, message)| {
-        let p = Prepared::new(g, alt, rgba, compare, map, nm);
-        let f = fit(&p);
-        let r = residual(&f, &p, rgba, n, tol);
-        (passes(&r, tol) && implausible(&f).is_none())
-            .then(|| Finding::new(kind, message.to_string(), json!({"fits": describe(&summary(&f))})))
-    })
+    alternatives(family)
+        .into_iter()
+        .find_map(|(alt, kind, message)| {
+            let p = Prepared::new(g, alt, rgba, compare, map, nm);
+            let f = fit(&p);
+            let r = residual(&f, &p, rgba, n, tol);
+            (passes(&r, tol) && implausible(&f).is_none()).then(|| {
+                Finding::new(
+                    kind,
+                    message.to_string(),
+                    json!({"fits": describe(&summary(&f))}),
+                )
+            })
+        })
 }

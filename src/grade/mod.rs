@@ -178,9 +178,19 @@ impl crate::Classify for GradeError {
 pub fn slug(name: &str) -> String {
     let s: String = name
         .chars()
-        .map(|c| if c.is_ascii_alphanumeric() || "-_.".contains(c) { c } else { '_' })
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || "-_.".contains(c) {
+                c
+            } else {
+                '_'
+            }
+        })
         .collect();
-    if s.is_empty() || s.starts_with('.') { format!("_{s}") } else { s }
+    if s.is_empty() || s.starts_with('.') {
+        format!("_{s}")
+    } else {
+        s
+    }
 }
 
 enum Compiledness {
@@ -191,7 +201,9 @@ enum Compiledness {
 
 fn compile_one(hand_in: Option<&HandIn>, options: &CompileOptions) -> Compiledness {
     match hand_in {
-        None => Compiledness::Missing("the files vsNAME.txt and fsNAME.txt are not in the folder".into()),
+        None => Compiledness::Missing(
+            "the files vsNAME.txt and fsNAME.txt are not in the folder".into(),
+        ),
         Some(HandIn::Partial(why)) => Compiledness::Missing(why.clone()),
         Some(HandIn::Pair(pair)) => {
             match std::panic::catch_unwind(AssertUnwindSafe(|| compile_pair(pair, options))) {
@@ -250,10 +262,19 @@ impl Grader<'_> {
     }
 
     /// Draws every view; `Err` is the status and finding that stopped it.
-    fn draw(&mut self, compiled: &Compiled, views: &[(View, Geometry)]) -> Result<Vec<Vec<f32>>, (Status, Finding)> {
+    fn draw(
+        &mut self,
+        compiled: &Compiled,
+        views: &[(View, Geometry)],
+    ) -> Result<Vec<Vec<f32>>, (Status, Finding)> {
         let mut out = Vec::new();
         for (view, _) in views {
-            match self.renderer.render(&compiled.pair, &view.mesh, view.normal_map.as_ref(), &view.settings()) {
+            match self.renderer.render(
+                &compiled.pair,
+                &view.mesh,
+                view.normal_map.as_ref(),
+                &view.settings(),
+            ) {
                 Ok(r) => out.push(r.rgba),
                 Err(e) => return Err(self.draw_failure(e, view.name)),
             }
@@ -262,28 +283,50 @@ impl Grader<'_> {
     }
 
     fn draw_failure(&mut self, e: RenderError, view: &str) -> (Status, Finding) {
-        let lost = matches!(e, RenderError::Gpu(GpuError::Timeout(_) | GpuError::DeviceLost));
+        let lost = matches!(
+            e,
+            RenderError::Gpu(GpuError::Timeout(_) | GpuError::DeviceLost)
+        );
         if lost {
             // The device is lost after an abandoned draw: the next one gets a fresh one.
             if let Ok(r) = Renderer::new(self.options.renderer.clone()) {
                 self.renderer = r;
             }
             let secs = self.options.renderer.fence_timeout.as_secs_f64();
-            return (Status::Timeout, Finding::new("timeout",
-                format!("view {view}: the draw ran past {secs} s (an endless loop?)"),
-                serde_json::json!({"view": view, "seconds": secs})));
+            return (
+                Status::Timeout,
+                Finding::new(
+                    "timeout",
+                    format!("view {view}: the draw ran past {secs} s (an endless loop?)"),
+                    serde_json::json!({"view": view, "seconds": secs}),
+                ),
+            );
         }
-        (Status::Error, Finding::new("draw", format!("view {view}: {e}"), serde_json::json!({"view": view})))
+        (
+            Status::Error,
+            Finding::new(
+                "draw",
+                format!("view {view}: {e}"),
+                serde_json::json!({"view": view}),
+            ),
+        )
     }
 }
 
 fn view_report(sub: &str, problem: Problem, v: ViewVerdict) -> ViewReport {
     let base = format!("{}/{}-{}", slug(sub), problem.name(), v.view);
-    let reference_image = v.reference_rgb8.as_ref().map(|_| format!("{base}-reference.png"));
+    let reference_image = v
+        .reference_rgb8
+        .as_ref()
+        .map(|_| format!("{base}-reference.png"));
     ViewReport {
         scene: v.view,
         image: format!("{base}.png"),
-        residual: if v.max_error.is_finite() { v.max_error * 255.0 } else { f64::INFINITY.min(1e9) },
+        residual: if v.max_error.is_finite() {
+            v.max_error * 255.0
+        } else {
+            f64::INFINITY.min(1e9)
+        },
         within: v.within,
         compared_pixels: v.compared,
         passed: v.passed,
@@ -309,12 +352,18 @@ fn grade_problem(g: &mut Grader, sub: &Submission, p: Problem, c: Compiledness) 
     let compiled = match c {
         Compiledness::Missing(why) => {
             report.status = Status::Missing;
-            report.findings.push(Finding::new("missing", why, serde_json::json!({})));
+            report
+                .findings
+                .push(Finding::new("missing", why, serde_json::json!({})));
             return report;
         }
         Compiledness::Failed(text) => {
             report.status = Status::Error;
-            report.findings.push(Finding::new("compile", "the pair does not compile; the diagnostics are on your lines".into(), serde_json::json!({})));
+            report.findings.push(Finding::new(
+                "compile",
+                "the pair does not compile; the diagnostics are on your lines".into(),
+                serde_json::json!({}),
+            ));
             report.diagnostics = Some(text);
             return report;
         }
@@ -410,5 +459,8 @@ pub fn grade(
             Status::Missing => summary.missing += 1,
         }
     }
-    Ok(ClassReport { submissions: reports, summary })
+    Ok(ClassReport {
+        submissions: reports,
+        summary,
+    })
 }

@@ -79,7 +79,10 @@ pub struct RubricError {
 impl Rubric {
     /// The points a problem is worth.
     pub fn points(&self, p: Problem) -> f64 {
-        self.points.get(p.name()).copied().unwrap_or(self.default_points)
+        self.points
+            .get(p.name())
+            .copied()
+            .unwrap_or(self.default_points)
     }
 
     pub fn load(path: &Path) -> Result<Rubric, RubricError> {
@@ -87,12 +90,14 @@ impl Rubric {
             path: path.to_path_buf(),
             message,
         };
-        let text = std::fs::read_to_string(path).map_err(|e| err(format!("cannot be read: {e}")))?;
+        let text =
+            std::fs::read_to_string(path).map_err(|e| err(format!("cannot be read: {e}")))?;
         Rubric::parse(&text).map_err(err)
     }
 
     pub fn parse(text: &str) -> Result<Rubric, String> {
-        let file: RubricFile = toml::from_str(text).map_err(|e| e.to_string().trim_end().to_string())?;
+        let file: RubricFile =
+            toml::from_str(text).map_err(|e| e.to_string().trim_end().to_string())?;
         let mut rubric = Rubric::default();
         if let Some([w, h]) = file.size {
             if !(16..=1024).contains(&w) || !(16..=1024).contains(&h) {
@@ -102,12 +107,17 @@ impl Rubric {
         }
         let t = file.tolerance;
         if !(t.within_255 > 0.0 && t.max_255 >= t.within_255 && (0.0..=1.0).contains(&t.fraction)) {
-            return Err("[tolerance]: needs within_255 > 0, max_255 >= within_255 and fraction in 0..=1".into());
+            return Err(
+                "[tolerance]: needs within_255 > 0, max_255 >= within_255 and fraction in 0..=1"
+                    .into(),
+            );
         }
         rubric.tolerance = t;
         for (name, value) in file.points {
             if !(value.is_finite() && value >= 0.0) {
-                return Err(format!("[points] {name} = {value}: points must be a number >= 0"));
+                return Err(format!(
+                    "[points] {name} = {value}: points must be a number >= 0"
+                ));
             }
             if name == "default" {
                 rubric.default_points = value;
@@ -126,7 +136,10 @@ mod tests {
 
     #[test]
     fn a_rubric_sets_points_size_and_tolerance() {
-        let r = Rubric::parse("size = [64, 48]\n[tolerance]\nfraction = 0.9\n[points]\ndefault = 2\nphong_b = 5\n").unwrap();
+        let r = Rubric::parse(
+            "size = [64, 48]\n[tolerance]\nfraction = 0.9\n[points]\ndefault = 2\nphong_b = 5\n",
+        )
+        .unwrap();
         assert_eq!(r.size, (64, 48));
         assert_eq!(r.tolerance.fraction, 0.9);
         assert_eq!(r.points(Problem::PhongB), 5.0);
@@ -136,7 +149,11 @@ mod tests {
     #[test]
     fn unknown_keys_and_problems_are_refused_by_name() {
         assert!(Rubric::parse("colour = 1").unwrap_err().contains("colour"));
-        assert!(Rubric::parse("[points]\nPhong_c = 1").unwrap_err().contains("Phong_c"));
-        assert!(Rubric::parse("size = [2, 2]").unwrap_err().contains("16..=1024"));
+        assert!(Rubric::parse("[points]\nPhong_c = 1")
+            .unwrap_err()
+            .contains("Phong_c"));
+        assert!(Rubric::parse("size = [2, 2]")
+            .unwrap_err()
+            .contains("16..=1024"));
     }
 }

@@ -103,10 +103,16 @@ pub fn find_submissions(paths: &[PathBuf]) -> Result<Vec<Submission>, Submission
         }
         // Hidden folders (`.git`, `.github`) are not students.
         let mut folders: Vec<PathBuf> = std::fs::read_dir(path)
-            .map_err(|source| DiscoverError::Unreadable { path: path.clone(), source })?
+            .map_err(|source| DiscoverError::Unreadable {
+                path: path.clone(),
+                source,
+            })?
             .filter_map(|e| e.ok().map(|e| e.path()))
             .filter(|p| p.is_dir())
-            .filter(|p| !p.file_name().is_some_and(|n| n.to_string_lossy().starts_with('.')))
+            .filter(|p| {
+                !p.file_name()
+                    .is_some_and(|n| n.to_string_lossy().starts_with('.'))
+            })
             .collect();
         if folders.is_empty() {
             return Err(SubmissionError::Empty(path.clone()));
@@ -140,14 +146,24 @@ fn read_submission(dir: &Path) -> Result<Option<Submission>, SubmissionError> {
     for unit in units {
         let (name, hand_in) = match unit {
             CheckUnit::Pair(pair) => (pair.name.clone(), HandIn::Pair(pair)),
-            CheckUnit::Single { name, source, missing_partner } => {
-                let found = source.path.file_name().map(|n| n.to_string_lossy().into_owned());
+            CheckUnit::Single {
+                name,
+                source,
+                missing_partner,
+            } => {
+                let found = source
+                    .path
+                    .file_name()
+                    .map(|n| n.to_string_lossy().into_owned());
                 let missing = missing_partner
                     .as_deref()
                     .and_then(Path::file_name)
                     .map(|n| n.to_string_lossy().into_owned())
                     .unwrap_or_else(|| "its partner".into());
-                let text = format!("{missing} is missing ({} is there)", found.unwrap_or_default());
+                let text = format!(
+                    "{missing} is missing ({} is there)",
+                    found.unwrap_or_default()
+                );
                 (name, HandIn::Partial(text))
             }
         };

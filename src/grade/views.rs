@@ -85,11 +85,31 @@ pub fn views_for(problem: Problem, size: (u32, u32)) -> Vec<View> {
         crate::model::load(name, &options).expect("the built-in models load")
     };
     let (model, cam, lit) = match problem {
-        Problem::Uv => (load("uv-torus", 96), camera(0.0, 35.0, 3.8), light(3.0, 4.0, 5.0)),
-        Problem::CookTorrance => (load("torus", 0), camera(0.0, 35.0, 3.0), light(4.0, 4.0, 4.0)),
-        Problem::Aniso => (load("sphere", 0), camera(90.0, 15.0, 3.0), light(4.0, 3.0, 3.0)),
-        Problem::PhongA => (coarse_sphere(), camera(20.0, 10.0, 3.0), light(4.0, 3.0, 4.0)),
-        _ => (load("bunny", 0), camera(0.0, 20.0, 3.0), light(4.0, 4.0, 4.0)),
+        Problem::Uv => (
+            load("uv-torus", 96),
+            camera(0.0, 35.0, 3.8),
+            light(3.0, 4.0, 5.0),
+        ),
+        Problem::CookTorrance => (
+            load("torus", 0),
+            camera(0.0, 35.0, 3.0),
+            light(4.0, 4.0, 4.0),
+        ),
+        Problem::Aniso => (
+            load("sphere", 0),
+            camera(90.0, 15.0, 3.0),
+            light(4.0, 3.0, 3.0),
+        ),
+        Problem::PhongA => (
+            coarse_sphere(),
+            camera(20.0, 10.0, 3.0),
+            light(4.0, 3.0, 4.0),
+        ),
+        _ => (
+            load("bunny", 0),
+            camera(0.0, 20.0, 3.0),
+            light(4.0, 4.0, 4.0),
+        ),
     };
     let normal_map = (problem == Problem::Uv)
         .then(|| crate::normal_map::builtin_normal_map("bumpy").expect("built-in map"));
@@ -108,10 +128,18 @@ pub fn views_for(problem: Problem, size: (u32, u32)) -> Vec<View> {
         } else {
             (camera(20.0, 10.0, 3.0), light(4.0, 3.0, 4.0))
         };
-        let coarse = if problem == Problem::PhongA { load("bunny", 0) } else { coarse_sphere() };
+        let coarse = if problem == Problem::PhongA {
+            load("bunny", 0)
+        } else {
+            coarse_sphere()
+        };
         views.push(view("coarse", coarse, c, l));
     }
-    let moved_camera = camera(cam.azimuth_deg + 130.0, cam.elevation_deg + 10.0, cam.distance);
+    let moved_camera = camera(
+        cam.azimuth_deg + 130.0,
+        cam.elevation_deg + 10.0,
+        cam.distance,
+    );
     views.push(view("moved", model, moved_camera, light(-3.0, 4.0, 2.0)));
     views
 }
@@ -125,7 +153,11 @@ pub fn coarse_sphere() -> Mesh {
         for i in 0..=cols {
             let theta = std::f64::consts::PI * j as f64 / rows as f64;
             let phi = std::f64::consts::TAU * i as f64 / cols as f64;
-            let p = DVec3::new(theta.sin() * phi.sin(), theta.cos(), theta.sin() * phi.cos());
+            let p = DVec3::new(
+                theta.sin() * phi.sin(),
+                theta.cos(),
+                theta.sin() * phi.cos(),
+            );
             vertices.push(Vertex {
                 position: p.as_vec3().to_array(),
                 normal: p.as_vec3().to_array(),

@@ -9,8 +9,8 @@
 use std::collections::{BTreeSet, HashMap};
 use std::ops::Range;
 
-use super::declarations::{parse, GlobalDecl, Item, Storage, Tokens};
 use super::constants::evaluate;
+use super::declarations::{parse, GlobalDecl, Item, Storage, Tokens};
 use super::legacy;
 use super::lex::{tokenize, Token, TokenKind};
 use super::AdaptProblem;
@@ -209,7 +209,9 @@ pub fn scan(text: &str, stage: Stage, generic: bool) -> Result<StageScan<'_>, Ve
             Item::Decl(d) => {
                 let interpolation = d.interpolation.clone().unwrap_or_else(|| "smooth".into());
                 match d.storage {
-                    Storage::Uniform if version == Version::Glsl150 && d.block.is_some() && generic => {
+                    Storage::Uniform
+                        if version == Version::Glsl150 && d.block.is_some() && generic =>
+                    {
                         s.uniform_blocks.push(idx);
                     }
                     Storage::Uniform if version == Version::Glsl150 && d.block.is_some() => {
@@ -317,7 +319,9 @@ fn loose_uniforms(s: &mut StageScan, d: &GlobalDecl, errors: &mut Vec<Located>) 
 pub fn redeclares_builtin(d: &GlobalDecl) -> bool {
     match &d.block {
         Some(b) => b.name.starts_with("gl_"),
-        None => !d.declarators.is_empty() && d.declarators.iter().all(|x| x.name.starts_with("gl_")),
+        None => {
+            !d.declarators.is_empty() && d.declarators.iter().all(|x| x.name.starts_with("gl_"))
+        }
     }
 }
 
@@ -359,7 +363,9 @@ fn io_decls(d: &GlobalDecl, interpolation: String) -> Vec<IoDecl> {
                 } else {
                     d.struct_members
                         .iter()
-                        .map(|m| slots_of(&m.ty) * m.array.as_ref().map_or(1, |a| a.len.unwrap_or(1)))
+                        .map(|m| {
+                            slots_of(&m.ty) * m.array.as_ref().map_or(1, |a| a.len.unwrap_or(1))
+                        })
                         .sum::<u32>()
                         .max(1)
                 };

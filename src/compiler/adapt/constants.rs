@@ -271,5 +271,4 @@ mod tests {
         assert_eq!(eval("vec3(1.0)", GlslType::Float), None);
         assert_eq!(eval("1 / 0", GlslType::Int), None);
     }
-
 }

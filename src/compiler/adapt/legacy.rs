@@ -87,7 +87,11 @@ pub const BUILTINS: [Builtin; 18] = [
     b("gl_FrontSecondaryColor", GlslType::Vec4, Kind::VertexOutput),
     read_as("gl_Color", "gl_FrontColor"),
     read_as("gl_SecondaryColor", "gl_FrontSecondaryColor"),
-    b("gl_ModelViewProjectionMatrix", GlslType::Mat4, Kind::Uniform),
+    b(
+        "gl_ModelViewProjectionMatrix",
+        GlslType::Mat4,
+        Kind::Uniform,
+    ),
     b("gl_ModelViewMatrix", GlslType::Mat4, Kind::Uniform),
     b("gl_ProjectionMatrix", GlslType::Mat4, Kind::Uniform),
     b("gl_NormalMatrix", GlslType::Mat3, Kind::Uniform),
@@ -107,7 +111,9 @@ pub fn builtin_in(spelled: &str, stage: Stage) -> Option<&'static Builtin> {
 
 /// A built-in uniform by name (the runner sets them).
 pub fn builtin(name: &str) -> Option<&'static Builtin> {
-    BUILTINS.iter().find(|b| b.name == name && b.kind == Kind::Uniform)
+    BUILTINS
+        .iter()
+        .find(|b| b.name == name && b.kind == Kind::Uniform)
 }
 
 /// The name the adapted text uses for a built-in (`gl_` names are reserved).
@@ -133,7 +139,10 @@ fn used(scan: &StageScan, stage: Stage) -> Vec<(&'static Builtin, Range<usize>)>
         let word = t.s(i);
         if word == FTRANSFORM && !user_ftransform && stage == Stage::Vertex {
             for name in ["gl_Vertex", "gl_ModelViewProjectionMatrix"] {
-                add(builtin_in(name, stage).expect("in the table"), tok.span.clone());
+                add(
+                    builtin_in(name, stage).expect("in the table"),
+                    tok.span.clone(),
+                );
             }
         } else if let Some(b) = builtin_in(word, stage) {
             add(b, tok.span.clone());
@@ -181,7 +190,11 @@ pub fn declare(scan: &mut StageScan, stage: Stage) -> Vec<&'static Builtin> {
 /// declared number (not the adapted text's 450), and each question whether it
 /// is defined (`#ifdef __VERSION__`, `defined(__VERSION__)`) gives "yes":
 /// glslang 12 answers "no" there, though it is always defined.
-pub fn version_macro_edits(text: &str, all: &[Token], declared: u32) -> Vec<(Range<usize>, String)> {
+pub fn version_macro_edits(
+    text: &str,
+    all: &[Token],
+    declared: u32,
+) -> Vec<(Range<usize>, String)> {
     let mut out = Vec::new();
     for t in all {
         let piece = &text[t.span.clone()];
@@ -264,7 +277,8 @@ pub fn close_version_gap(bytes: &[u8]) -> Option<Vec<u8>> {
                 continue;
             }
             let padded = format!("{replacement:len$}");
-            out[t.span.start + range.start..t.span.start + range.end].copy_from_slice(padded.as_bytes());
+            out[t.span.start + range.start..t.span.start + range.end]
+                .copy_from_slice(padded.as_bytes());
             changed = true;
         }
     }

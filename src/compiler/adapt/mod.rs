@@ -262,10 +262,12 @@ fn block_bindings(scans: &[&StageScan]) -> BTreeMap<String, u32> {
     let mut names: Vec<&str> = scans
         .iter()
         .flat_map(|s| {
-            s.uniform_blocks.iter().filter_map(|&i| match s.items.get(i) {
-                Some(declarations::Item::Decl(d)) => d.block.as_ref().map(|b| b.name.as_str()),
-                _ => None,
-            })
+            s.uniform_blocks
+                .iter()
+                .filter_map(|&i| match s.items.get(i) {
+                    Some(declarations::Item::Decl(d)) => d.block.as_ref().map(|b| b.name.as_str()),
+                    _ => None,
+                })
         })
         .collect();
     names.sort_unstable();
@@ -495,7 +497,8 @@ pub fn adapt_stage(
 ) -> Result<(AdaptedStage, StageInterface, Vec<Diagnostic>), Vec<Diagnostic>> {
     let text = decode(src)?;
     let input = Input::new(src, text);
-    let scan = bindings::scan(text, src.stage, opts.free_interface).map_err(|e| located(&input, e))?;
+    let scan =
+        bindings::scan(text, src.stage, opts.free_interface).map_err(|e| located(&input, e))?;
     let mut errors = Vec::new();
     let mut warnings = Vec::new();
     if !opts.free_interface && scan.version == Version::Glsl150 {

@@ -12,7 +12,9 @@ pub enum AdaptProblem {
     NotUtf8 { offset: usize },
     #[error("`{ch}` is not a character GLSL allows outside comments: names are ASCII letters, digits and `_`")]
     NonAscii { ch: char },
-    #[error("the expression is too deep to compile safely: {what}; split it into several statements")]
+    #[error(
+        "the expression is too deep to compile safely: {what}; split it into several statements"
+    )]
     TooDeep { what: String },
     #[error("uniform block array `{name}` has no size; a uniform block array must declare one (GLSL 1.50, section 4.3.7)")]
     UnsizedBlockArray { name: String },
@@ -148,4 +150,3 @@ impl AdaptProblem {
         }
     }
 }
-

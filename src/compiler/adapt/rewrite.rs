@@ -96,7 +96,11 @@ pub fn keyword_renames(scans: &[&StageScan]) -> BTreeMap<String, String> {
         }
         // A fragment stage's `gl_Color` is a varying, the vertex stage's an
         // attribute: `legacy_builtin_use` names the varying itself.
-        for b in s.legacy.iter().filter(|b| b.kind != legacy::Kind::FragmentInput) {
+        for b in s
+            .legacy
+            .iter()
+            .filter(|b| b.kind != legacy::Kind::FragmentInput)
+        {
             out.entry(b.spelled.to_string())
                 .or_insert_with(|| fresh_name(&legacy::adapted_name(b.name), &taken));
         }

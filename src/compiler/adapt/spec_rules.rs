@@ -38,9 +38,8 @@ pub fn check(s: &StageScan) -> Vec<Located> {
             }
         }
     }
-    let variable = |w: &str| {
-        s.uniforms.iter().any(|u| u.name == w) || s.inputs.iter().any(|i| i.name == w)
-    };
+    let variable =
+        |w: &str| s.uniforms.iter().any(|u| u.name == w) || s.inputs.iter().any(|i| i.name == w);
     for i in 0..t.toks.len() {
         if block_arrays.contains(&t.s(i)) && t.s(i + 1) == "[" && (i == 0 || t.s(i - 1) != ".") {
             let close = t.matching(i + 1);
@@ -57,7 +56,9 @@ pub fn check(s: &StageScan) -> Vec<Located> {
     }
     for item in &s.items {
         let Item::Function(f) = item else { continue };
-        let end = f.body.map_or_else(|| t.matching(f.name_tok + 1), |(_, close)| close);
+        let end = f
+            .body
+            .map_or_else(|| t.matching(f.name_tok + 1), |(_, close)| close);
         if let Some(k) = (f.name_tok + 1..end).find(|&k| t.s(k) == "layout") {
             out.push((AdaptProblem::LayoutOutsideGlobalScope, Some(t.span(k))));
         }

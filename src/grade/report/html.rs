@@ -22,7 +22,10 @@ pub enum HtmlError {
     #[error("{}: exists and is not a report shadelab grade wrote (no {MARKER} in it); choose another --out or remove it", .0.display())]
     NotOurs(PathBuf),
     #[error("{}: {source}", path.display())]
-    Io { path: PathBuf, source: std::io::Error },
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
     #[error(transparent)]
     Output(#[from] OutputError),
 }
@@ -46,7 +49,10 @@ pub fn check_destination(dir: &Path) -> Result<(), HtmlError> {
 }
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> HtmlError + '_ {
-    move |source| HtmlError::Io { path: path.to_path_buf(), source }
+    move |source| HtmlError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
 }
 
 /// Writes the report folder `dir`.
@@ -57,9 +63,15 @@ pub fn write_html(class: &ClassReport, dir: &Path) -> Result<(), HtmlError> {
         _ => PathBuf::from("."),
     };
     std::fs::create_dir_all(&parent).map_err(io(&parent))?;
-    let tmp = tempfile::Builder::new().prefix(".grade-report-").tempdir_in(&parent).map_err(io(&parent))?;
+    let tmp = tempfile::Builder::new()
+        .prefix(".grade-report-")
+        .tempdir_in(&parent)
+        .map_err(io(&parent))?;
     let root = tmp.path();
-    save_bytes(&root.join(MARKER), b"written by shadelab grade; the folder is replaced by the next run\n")?;
+    save_bytes(
+        &root.join(MARKER),
+        b"written by shadelab grade; the folder is replaced by the next run\n",
+    )?;
     save_bytes(&root.join("index.html"), index(class).as_bytes())?;
     for sub in &class.submissions {
         let pictures = root.join(slug(&sub.name));
@@ -67,7 +79,10 @@ pub fn write_html(class: &ClassReport, dir: &Path) -> Result<(), HtmlError> {
         for view in sub.problems.iter().flat_map(|p| &p.views) {
             write_pictures(root, view)?;
         }
-        save_bytes(&root.join(format!("{}.html", slug(&sub.name))), page(sub).as_bytes())?;
+        save_bytes(
+            &root.join(format!("{}.html", slug(&sub.name))),
+            page(sub).as_bytes(),
+        )?;
     }
     if dir.exists() {
         std::fs::remove_dir_all(dir).map_err(io(dir))?;
@@ -78,10 +93,18 @@ pub fn write_html(class: &ClassReport, dir: &Path) -> Result<(), HtmlError> {
 }
 
 fn write_pictures(root: &Path, view: &ViewReport) -> Result<(), HtmlError> {
-    let Some(v) = &view.verdict else { return Ok(()) };
+    let Some(v) = &view.verdict else {
+        return Ok(());
+    };
     let (w, h) = (v.width, v.height);
-    save(&root.join(&view.image), &Picture::rgb8(w, h, &v.student_rgb8))?;
-    save(&root.join(&view.model_image), &Picture::rgb8(w, h, &v.model_rgb8))?;
+    save(
+        &root.join(&view.image),
+        &Picture::rgb8(w, h, &v.student_rgb8),
+    )?;
+    save(
+        &root.join(&view.model_image),
+        &Picture::rgb8(w, h, &v.model_rgb8),
+    )?;
     if let (Some(path), Some(rgb)) = (&view.reference_image, &v.reference_rgb8) {
         save(&root.join(path), &Picture::rgb8(w, h, rgb))?;
     }
@@ -99,14 +122,21 @@ fn heat(e: f64) -> [u8; 3] {
         [0, 0, (60.0 + 90.0 * e) as u8]
     } else if e <= 8.0 {
         let t = (e - 2.0) / 6.0;
-        [(255.0 * t) as u8, (255.0 * t) as u8, (240.0 * (1.0 - t)) as u8]
+        [
+            (255.0 * t) as u8,
+            (255.0 * t) as u8,
+            (240.0 * (1.0 - t)) as u8,
+        ]
     } else {
         [255, 0, 0]
     }
 }
 
 fn esc(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
 }
 
 const STYLE: &str = "body{font-family:sans-serif;margin:1.5em}table{border-collapse:collapse}\
@@ -131,13 +161,22 @@ fn index(class: &ClassReport) -> String {
     let _ = write!(h, "<p>{} submissions, {} problems graded: {} pass, {} fail, {} error, {} timeout, {} missing; {:.1} of {:.1} points; {:.1} s.</p>",
         s.submissions, s.graded, s.pass, s.fail, s.error, s.timeout, s.missing, s.points, s.max_points, s.seconds);
     h.push_str("<table><tr><th>submission</th>");
-    let problems: Vec<&str> = class.submissions.first().map(|s| s.problems.iter().map(|p| p.problem).collect()).unwrap_or_default();
+    let problems: Vec<&str> = class
+        .submissions
+        .first()
+        .map(|s| s.problems.iter().map(|p| p.problem).collect())
+        .unwrap_or_default();
     for p in &problems {
         let _ = write!(h, "<th>{p}</th>");
     }
     h.push_str("<th>points</th></tr>");
     for sub in &class.submissions {
-        let _ = write!(h, "<tr><td><a href=\"{}.html\">{}</a></td>", esc(&slug(&sub.name)), esc(&sub.name));
+        let _ = write!(
+            h,
+            "<tr><td><a href=\"{}.html\">{}</a></td>",
+            esc(&slug(&sub.name)),
+            esc(&sub.name)
+        );
         for p in &sub.problems {
             let w = status_word(p.status);
             let _ = write!(h, "<td class=\"{w}\">{w}</td>");
@@ -150,7 +189,11 @@ fn index(class: &ClassReport) -> String {
 
 fn problem_section(h: &mut String, p: &ProblemReport) {
     let w = status_word(p.status);
-    let _ = write!(h, "<h2 id=\"{0}\">{0} <span class=\"{w}\">{w}</span> {1:.1} / {2:.1}</h2><ul>", p.problem, p.points, p.max_points);
+    let _ = write!(
+        h,
+        "<h2 id=\"{0}\">{0} <span class=\"{w}\">{w}</span> {1:.1} / {2:.1}</h2><ul>",
+        p.problem, p.points, p.max_points
+    );
     for f in &p.findings {
         let _ = write!(h, "<li><b>{}</b>: {}</li>", esc(&f.kind), esc(&f.message));
     }
@@ -159,18 +202,41 @@ fn problem_section(h: &mut String, p: &ProblemReport) {
         let _ = write!(h, "<pre>{}</pre>", esc(d));
     }
     for v in &p.views {
-        let _ = write!(h, "<h3>view {} — {:.1} % within tolerance, largest difference {:.1}/255</h3>", v.scene, v.within * 100.0, v.residual);
-        let reference = v.reference_image.as_ref().map(|r| (r, "the reference solution"));
-        let figures = [(&v.image, "your picture")].into_iter().chain(reference).chain([
-            (&v.model_image, "the fitted model"),
-            (&v.heat_map, "difference from the model"),
-        ]);
+        let _ = write!(
+            h,
+            "<h3>view {} — {:.1} % within tolerance, largest difference {:.1}/255</h3>",
+            v.scene,
+            v.within * 100.0,
+            v.residual
+        );
+        let reference = v
+            .reference_image
+            .as_ref()
+            .map(|r| (r, "the reference solution"));
+        let figures = [(&v.image, "your picture")]
+            .into_iter()
+            .chain(reference)
+            .chain([
+                (&v.model_image, "the fitted model"),
+                (&v.heat_map, "difference from the model"),
+            ]);
         for (src, caption) in figures {
             let _ = write!(h, "<figure><img src=\"{}\" alt=\"{caption}\"><figcaption>{caption}</figcaption></figure>", esc(src));
         }
         if let Some(fit) = &v.fit {
-            let c: Vec<String> = fit.constants.iter().map(|(n, x)| format!("{n} = {x:.3}")).collect();
-            let _ = write!(h, "<p>{}{}: {}; specular {}</p>", fit.model, if fit.per_vertex { " per vertex" } else { "" }, esc(&c.join(", ")), fit.specular_gate);
+            let c: Vec<String> = fit
+                .constants
+                .iter()
+                .map(|(n, x)| format!("{n} = {x:.3}"))
+                .collect();
+            let _ = write!(
+                h,
+                "<p>{}{}: {}; specular {}</p>",
+                fit.model,
+                if fit.per_vertex { " per vertex" } else { "" },
+                esc(&c.join(", ")),
+                fit.specular_gate
+            );
         }
     }
 }

@@ -20,10 +20,19 @@ pub fn junit_xml(class: &ClassReport) -> String {
             let status = match p.status {
                 Status::Pass => TestCaseStatus::success(),
                 other => {
-                    let kind = if matches!(other, Status::Fail | Status::Missing) { NonSuccessKind::Failure } else { NonSuccessKind::Error };
+                    let kind = if matches!(other, Status::Fail | Status::Missing) {
+                        NonSuccessKind::Failure
+                    } else {
+                        NonSuccessKind::Error
+                    };
                     let mut s = TestCaseStatus::non_success(kind);
                     s.set_type(format!("{other:?}").to_lowercase());
-                    s.set_message(p.findings.first().map(|f| f.message.clone()).unwrap_or_default());
+                    s.set_message(
+                        p.findings
+                            .first()
+                            .map(|f| f.message.clone())
+                            .unwrap_or_default(),
+                    );
                     s.set_description(text.join("\n"));
                     s
                 }
@@ -34,5 +43,7 @@ pub fn junit_xml(class: &ClassReport) -> String {
         }
         report.add_test_suite(suite);
     }
-    report.to_string().unwrap_or_else(|e| format!("<!-- {e} -->"))
+    report
+        .to_string()
+        .unwrap_or_else(|e| format!("<!-- {e} -->"))
 }

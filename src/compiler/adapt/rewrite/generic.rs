@@ -29,7 +29,12 @@ impl Rewrite<'_, '_> {
                 continue;
             };
             let Some(block) = &d.block else { continue };
-            let binding = self.plan.block_bindings.get(&block.name).copied().unwrap_or(0);
+            let binding = self
+                .plan
+                .block_bindings
+                .get(&block.name)
+                .copied()
+                .unwrap_or(0);
             let place = format!("set = {OWN_BLOCK_SET}, binding = {binding}");
             let layout = (d.first..d.ty_tok).find(|&i| t.s(i) == "layout" && t.s(i + 1) == "(");
             match layout {

@@ -32,7 +32,11 @@ impl Rewrite<'_, '_> {
                 name("gl_ModelViewProjectionMatrix"),
                 name("gl_Vertex")
             );
-            self.deprecated(word, "`ModelViewProjection * position` with declared names", t.span(i));
+            self.deprecated(
+                word,
+                "`ModelViewProjection * position` with declared names",
+                t.span(i),
+            );
             self.edits
                 .push(Edit::replace(t.span(i).start..t.span(i + 2).end, text));
             return true;
@@ -103,5 +107,4 @@ impl Rewrite<'_, '_> {
         self.edits.push(Edit::replace(t.span(i), *new));
         true
     }
-
 }

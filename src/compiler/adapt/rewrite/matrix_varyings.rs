@@ -68,4 +68,3 @@ pub(super) fn split_matrix_varying(
     }
     edits.push(Edit::insert(t.span(close).start, format!("{copies} ")));
 }
-

@@ -26,7 +26,11 @@ const LEGACY_FS: &str = "void main() {\n  gl_FragColor = vec4(0.0, 1.0, 0.0, 1.0
 #[test]
 fn a_file_without_version_is_glsl_110_with_its_builtins_declared() {
     let p = free_pair(LEGACY_VS, LEGACY_FS).unwrap();
-    assert!(p.vertex.text.starts_with("#version 450\n"), "{}", p.vertex.text);
+    assert!(
+        p.vertex.text.starts_with("#version 450\n"),
+        "{}",
+        p.vertex.text
+    );
     assert_eq!(locations(&p.declared.vertex_inputs), [("gl_Vertex", 0)]);
     let mvp = p
         .declared
@@ -39,9 +43,19 @@ fn a_file_without_version_is_glsl_110_with_its_builtins_declared() {
     assert!(p.vertex.text.contains("in vec4 shadelab_Vertex;"));
     // Deprecation warnings, not "no initialiser" for the runner's matrix.
     let w = warnings_of(&p);
-    assert!(w.iter().any(|m| m.contains("`gl_Vertex` is deprecated")), "{w:?}");
-    assert!(!w.iter().any(|m| m.contains("gl_ModelViewProjectionMatrix` has no")), "{w:?}");
-    assert!(w.iter().any(|m| m.contains("`scale` has no initialiser")), "{w:?}");
+    assert!(
+        w.iter().any(|m| m.contains("`gl_Vertex` is deprecated")),
+        "{w:?}"
+    );
+    assert!(
+        !w.iter()
+            .any(|m| m.contains("gl_ModelViewProjectionMatrix` has no")),
+        "{w:?}"
+    );
+    assert!(
+        w.iter().any(|m| m.contains("`scale` has no initialiser")),
+        "{w:?}"
+    );
     // Errors stay on the student's lines: line 3 holds the expression.
     let at = p
         .vertex
@@ -58,11 +72,17 @@ fn ftransform_is_the_matrix_times_the_vertex() {
     let vs = "#version 120\nvoid main() { gl_Position = ftransform(); }\n";
     let p = free_pair(vs, LEGACY_FS).unwrap();
     assert!(
-        p.vertex.text.contains("(shadelab_ModelViewProjectionMatrix * shadelab_Vertex)"),
+        p.vertex
+            .text
+            .contains("(shadelab_ModelViewProjectionMatrix * shadelab_Vertex)"),
         "{}",
         p.vertex.text
     );
-    assert!(p.declared.uniforms.iter().any(|u| u.name == "gl_ModelViewProjectionMatrix"));
+    assert!(p
+        .declared
+        .uniforms
+        .iter()
+        .any(|u| u.name == "gl_ModelViewProjectionMatrix"));
     both_compile(&p);
 }
 
@@ -121,9 +141,24 @@ fn version_macro_reads_the_declared_version() {
 fn own_uniform_blocks_compile_as_std140_in_set_1() {
     let fs = "#version 150\nlayout(packed) uniform;\nlayout(shared) uniform A { vec4 a; };\nuniform B { vec4 b; } bs[2];\nlayout(std140, row_major) uniform C { mat4 m; };\nout vec4 c;\nvoid main() { c = a + bs[1].b + m[0]; }\n";
     let s = free_stage(Stage::Fragment, fs).unwrap();
-    assert!(s.text.contains("layout(set = 1, binding = 0, std140) uniform A"), "{}", s.text);
-    assert!(s.text.contains("layout(std140, set = 1, binding = 1) uniform B"), "{}", s.text);
-    assert!(s.text.contains("layout(set = 1, binding = 2, std140, row_major) uniform C"), "{}", s.text);
+    assert!(
+        s.text
+            .contains("layout(set = 1, binding = 0, std140) uniform A"),
+        "{}",
+        s.text
+    );
+    assert!(
+        s.text
+            .contains("layout(std140, set = 1, binding = 1) uniform B"),
+        "{}",
+        s.text
+    );
+    assert!(
+        s.text
+            .contains("layout(set = 1, binding = 2, std140, row_major) uniform C"),
+        "{}",
+        s.text
+    );
     assert!(s.text.contains("layout(std140) uniform;"), "{}", s.text);
     if let Some(Err(e)) = glslang_accepts(&s) {
         panic!("{e}");
@@ -132,8 +167,16 @@ fn own_uniform_blocks_compile_as_std140_in_set_1() {
     let vs = "#version 150\nuniform B { vec4 b; };\nuniform A { vec4 a; };\nvoid main() { gl_Position = a + b; }\n";
     let fs = "#version 150\nuniform B { vec4 b; };\nout vec4 c;\nvoid main() { c = b; }\n";
     let p = free_pair(vs, fs).unwrap();
-    assert!(p.vertex.text.contains("binding = 1) uniform B"), "{}", p.vertex.text);
-    assert!(p.fragment.text.contains("binding = 1) uniform B"), "{}", p.fragment.text);
+    assert!(
+        p.vertex.text.contains("binding = 1) uniform B"),
+        "{}",
+        p.vertex.text
+    );
+    assert!(
+        p.fragment.text.contains("binding = 1) uniform B"),
+        "{}",
+        p.fragment.text
+    );
 }
 
 #[test]
@@ -141,7 +184,12 @@ fn frag_coord_conventions_are_emulated() {
     let fs = "#version 150\nlayout(origin_upper_left, pixel_center_integer) in vec4 gl_FragCoord;\nout vec4 c;\nvoid main() { c = gl_FragCoord.xyzz; }\n";
     let s = free_stage(Stage::Fragment, fs).unwrap();
     assert!(!s.text.contains("pixel_center_integer"), "{}", s.text);
-    assert!(s.text.contains("(gl_FragCoord - vec4(0.5, 0.5, 0.0, 0.0)).xyzz"), "{}", s.text);
+    assert!(
+        s.text
+            .contains("(gl_FragCoord - vec4(0.5, 0.5, 0.0, 0.0)).xyzz"),
+        "{}",
+        s.text
+    );
     naga_accepts(&s).unwrap();
     if let Some(Err(e)) = glslang_accepts(&s) {
         panic!("{e}");
@@ -164,24 +212,39 @@ fn deep_expressions_are_refused_at_their_line() {
 fn a_non_ascii_letter_is_named() {
     let fs = "#version 150\nout vec4 c;\nvoid main() { float grün = 1.0; c = vec4(grün); }\n";
     let e = adapt_stage(&source(Stage::Fragment, fs), &AdaptOptions::default()).unwrap_err();
-    assert!(e[0].message.contains("`ü` is not a character GLSL allows"), "{e:?}");
+    assert!(
+        e[0].message.contains("`ü` is not a character GLSL allows"),
+        "{e:?}"
+    );
     // Columns count bytes, as the compilers' do.
     assert_eq!((e[0].line, e[0].column), (Some(3), Some(23)));
 }
 
 #[test]
 fn a_misspelt_framework_matrix_is_an_error_and_a_near_name_a_warning() {
-    let vs = VS.replace("uniform mat4 ModelViewProjection;", "uniform mat4 ModelViewProjektion;")
+    let vs = VS
+        .replace(
+            "uniform mat4 ModelViewProjection;",
+            "uniform mat4 ModelViewProjektion;",
+        )
         .replace("ModelViewProjection *", "ModelViewProjektion *");
     let e = errors(&vs, FS);
     assert!(
         e[0].message.contains("`mat4 ModelViewProjektion` is not a framework matrix (did you mean `ModelViewProjection`?)"),
         "{e:?}"
     );
-    let fs = FS.replace("uniform float shininess = 32.0;", "uniform vec3 light_directon;");
+    let fs = FS.replace(
+        "uniform float shininess = 32.0;",
+        "uniform vec3 light_directon;",
+    );
     let p = ok_pair(VS, &fs);
     let w = warnings_of(&p);
-    assert!(w.iter().any(|m| m.contains("`light_directon` is one or two letters from the framework uniform `light_direction`")), "{w:?}");
+    assert!(
+        w.iter().any(|m| m.contains(
+            "`light_directon` is one or two letters from the framework uniform `light_direction`"
+        )),
+        "{w:?}"
+    );
 }
 
 #[test]
@@ -189,25 +252,44 @@ fn a_sampler_the_framework_does_not_bind_is_a_warning() {
     let fs = fs_with("uniform sampler2D tex;\nvoid main() { color = texture(tex, n.xy); }\n");
     let p = ok_pair(VS, &fs);
     let w = warnings_of(&p);
-    assert!(w.iter().any(|m| m.contains("sampler `tex` is not the framework's `texNormalMap`")), "{w:?}");
+    assert!(
+        w.iter()
+            .any(|m| m.contains("sampler `tex` is not the framework's `texNormalMap`")),
+        "{w:?}"
+    );
 }
 
 #[test]
 fn an_explicit_location_must_be_the_framework_one() {
     let ext = "#version 150\n#extension GL_ARB_explicit_attrib_location : require\n";
-    let vs = VS.replace("#version 150\n", ext).replace("in vec3 normal;", "layout(location = 1) in vec3 normal;");
+    let vs = VS
+        .replace("#version 150\n", ext)
+        .replace("in vec3 normal;", "layout(location = 1) in vec3 normal;");
     ok_pair(&vs, FS);
-    let vs = VS.replace("#version 150\n", ext).replace("in vec3 position;", "layout(location = 1) in vec3 position;");
+    let vs = VS.replace("#version 150\n", ext).replace(
+        "in vec3 position;",
+        "layout(location = 1) in vec3 position;",
+    );
     let e = errors(&vs, FS);
     assert_eq!(e.len(), 1, "{e:?}");
-    assert!(e[0].message.contains("`position` is at location 0 in the framework, not 1"), "{e:?}");
+    assert!(
+        e[0].message
+            .contains("`position` is at location 0 in the framework, not 1"),
+        "{e:?}"
+    );
 }
 
 #[test]
 fn non_square_and_two_row_matrices_are_uniforms() {
     let fs = "#version 150\nuniform mat2 m;\nuniform mat2x3 n;\nuniform mat3x2 k = mat3x2(2.0);\nout vec4 c;\nvoid main() { c = vec4(m[1], n[0].xy) + vec4(k[2], 0.0, 0.0); }\n";
     let (s, iface, _) = adapt_stage(&source(Stage::Fragment, fs), &FREE).unwrap();
-    let ty = |name: &str| iface.uniforms.iter().find(|u| u.name == name).map(|u| (u.ty, u.block_name.clone()));
+    let ty = |name: &str| {
+        iface
+            .uniforms
+            .iter()
+            .find(|u| u.name == name)
+            .map(|u| (u.ty, u.block_name.clone()))
+    };
     // std140 puts a two-row matrix's columns 16 bytes apart: it travels as
     // four rows, which naga can write, and is read back as declared.
     assert_eq!(ty("m"), Some((GlslType::Mat2, "m_u".to_string())));
@@ -216,7 +298,11 @@ fn non_square_and_two_row_matrices_are_uniforms() {
     assert!(s.text.contains("mat3x4 k_u;"), "{}", s.text);
     assert!(s.text.contains("vec4(mat2(m_u)[1]"), "{}", s.text);
     let k = iface.uniforms.iter().find(|u| u.name == "k").unwrap();
-    assert_eq!(k.default, Some(vec![2.0, 0.0, 0.0, 2.0, 0.0, 0.0]), "column-major diagonal");
+    assert_eq!(
+        k.default,
+        Some(vec![2.0, 0.0, 0.0, 2.0, 0.0, 0.0]),
+        "column-major diagonal"
+    );
     naga_accepts(&s).unwrap();
     if let Some(Err(e)) = glslang_accepts(&s) {
         panic!("{e}");
@@ -234,12 +320,37 @@ fn front_color_links_the_stages_as_a_varying() {
     let p = free_pair(vs, fs).unwrap();
     // The vertex stage reads the attribute gl_Color and writes the varying;
     // the fragment stage's gl_Color is that varying.
-    assert_eq!(locations(&p.declared.vertex_inputs), [("gl_Vertex", 0), ("gl_Color", 1)]);
+    assert_eq!(
+        locations(&p.declared.vertex_inputs),
+        [("gl_Vertex", 0), ("gl_Color", 1)]
+    );
     assert_eq!(locations(&p.declared.varyings), [("gl_FrontColor", 0)]);
-    assert!(p.vertex.text.contains("layout(location = 0) out vec4 shadelab_FrontColor;"), "{}", p.vertex.text);
-    assert!(p.vertex.text.contains("shadelab_FrontColor = shadelab_Color;"), "{}", p.vertex.text);
-    assert!(p.fragment.text.contains("layout(location = 0) in vec4 shadelab_FrontColor;"), "{}", p.fragment.text);
-    assert!(p.fragment.text.contains("= shadelab_FrontColor;"), "{}", p.fragment.text);
+    assert!(
+        p.vertex
+            .text
+            .contains("layout(location = 0) out vec4 shadelab_FrontColor;"),
+        "{}",
+        p.vertex.text
+    );
+    assert!(
+        p.vertex
+            .text
+            .contains("shadelab_FrontColor = shadelab_Color;"),
+        "{}",
+        p.vertex.text
+    );
+    assert!(
+        p.fragment
+            .text
+            .contains("layout(location = 0) in vec4 shadelab_FrontColor;"),
+        "{}",
+        p.fragment.text
+    );
+    assert!(
+        p.fragment.text.contains("= shadelab_FrontColor;"),
+        "{}",
+        p.fragment.text
+    );
     both_compile(&p);
 }
 
@@ -247,7 +358,12 @@ fn front_color_links_the_stages_as_a_varying() {
 fn matrix_comp_mult_takes_non_square_matrices() {
     let fs = "#version 120\nuniform mat2x3 a;\nuniform mat2x3 b;\nvoid main() { mat2x3 m = matrixCompMult(a, b); gl_FragColor = vec4(m[0], 1.0); }\n";
     let s = free_stage(Stage::Fragment, fs).unwrap();
-    assert!(s.text.contains("mat2x3 shadelab_matrixCompMult(mat2x3 a, mat2x3 b)"), "{}", s.text);
+    assert!(
+        s.text
+            .contains("mat2x3 shadelab_matrixCompMult(mat2x3 a, mat2x3 b)"),
+        "{}",
+        s.text
+    );
     naga_accepts(&s).unwrap();
     if let Some(Err(e)) = glslang_accepts(&s) {
         panic!("{e}");

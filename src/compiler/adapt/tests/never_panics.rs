@@ -238,7 +238,20 @@ fn deep_nesting_and_huge_declaration_lists_stay_bounded() {
     assert_eq!(p.declared.uniforms.len(), 5_000);
     assert_eq!(p.declared.textures.len(), 5_000);
     assert_eq!(p.declared.varyings.len(), 5_000);
-    let count = |what: &str| p.warnings.iter().filter(|w| w.message.contains(what)).count();
-    assert_eq!(count("no initialiser"), 5_000, "one no-initialiser warning per uniform");
-    assert_eq!(count("not the framework's"), 5_000, "one warning per sampler, not per stage");
+    let count = |what: &str| {
+        p.warnings
+            .iter()
+            .filter(|w| w.message.contains(what))
+            .count()
+    };
+    assert_eq!(
+        count("no initialiser"),
+        5_000,
+        "one no-initialiser warning per uniform"
+    );
+    assert_eq!(
+        count("not the framework's"),
+        5_000,
+        "one warning per sampler, not per stage"
+    );
 }
