@@ -399,8 +399,9 @@ fn bytes_per_pixel(msaa: u32) -> u64 {
     20 * msaa as u64 + if msaa > 1 { 16 } else { 0 } + 16
 }
 
-/// Pipelines are reused for the same SPIR-V and interface.
-fn pipeline_key(pair: &CompiledPair) -> blake3::Hash {
+/// Pipelines are reused for the same SPIR-V and interface (here and in
+/// `shader_test`).
+pub(crate) fn pipeline_key(pair: &CompiledPair) -> blake3::Hash {
     let mut h = blake3::Hasher::new();
     h.update(bytemuck::cast_slice(&pair.vertex_spv));
     h.update(&[0xff]);

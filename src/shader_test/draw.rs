@@ -66,19 +66,6 @@ fn vk_topology(t: Topology) -> vk::PrimitiveTopology {
     }
 }
 
-fn pair_key(pair: &CompiledPair) -> blake3::Hash {
-    let mut h = blake3::Hasher::new();
-    h.update(bytemuck::cast_slice(&pair.vertex_spv));
-    h.update(&[0xff]);
-    h.update(bytemuck::cast_slice(&pair.fragment_spv));
-    h.update(
-        serde_json::to_string(&pair.interface)
-            .unwrap_or_default()
-            .as_bytes(),
-    );
-    h.finalize()
-}
-
 /// What one draw binds, kept alive until the submission is done.
 struct Bound {
     _vertices: Vec<Buffer>,
@@ -114,7 +101,7 @@ impl Session {
     }
 
     fn pipeline(&mut self, pair: &CompiledPair, topology: Topology) -> Result<(), GpuError> {
-        let key = (pair_key(pair), topology);
+        let key = (crate::render::pipeline_key(pair), topology);
         if !self.pipelines.contains_key(&key) {
             let desc = PipelineDesc {
                 pair,
@@ -155,7 +142,7 @@ impl Session {
         target.begin(&device, cmd, [0.0; 3]);
         // GL's framebuffer starts as (0, 0, 0, 0); `begin` clears alpha to 1.
         clear(&device, cmd, &target, [0.0; 4], 1.0);
-        let key = pair_key(pair);
+        let key = crate::render::pipeline_key(pair);
         let mut bound = Vec::new();
         let mut next = readbacks.iter();
         for op in &plan.ops {
