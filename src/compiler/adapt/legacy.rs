@@ -201,7 +201,7 @@ pub fn version_macro_edits(
         match t.kind {
             TokenKind::Ident if piece == MACRO => out.push((t.span.clone(), declared.to_string())),
             TokenKind::Preprocessor => {
-                for (range, replacement) in directive_edits(piece, declared) {
+                for (range, replacement) in directive_edits(piece, Some(declared)) {
                     let start = t.span.start;
                     out.push((start + range.start..start + range.end, replacement));
                 }
@@ -214,8 +214,10 @@ pub fn version_macro_edits(
 
 const MACRO: &str = "__VERSION__";
 
-/// The edits inside one preprocessor line, relative to its start.
-fn directive_edits(line: &str, declared: u32) -> Vec<(Range<usize>, String)> {
+/// The edits inside one preprocessor line, relative to its start: the
+/// questions whether `__VERSION__` is defined, and the reads of it when
+/// `declared` gives the number they read (`None`: the reads stay).
+fn directive_edits(line: &str, declared: Option<u32>) -> Vec<(Range<usize>, String)> {
     let word = |c: Option<char>| c.is_some_and(|c| c.is_ascii_alphanumeric() || c == '_');
     let body = line.trim_start_matches('#').trim_start();
     let body_at = line.len() - body.len();
@@ -252,7 +254,9 @@ fn directive_edits(line: &str, declared: u32) -> Vec<(Range<usize>, String)> {
             }
             continue;
         }
-        out.push((k..end, declared.to_string()));
+        if let Some(n) = declared {
+            out.push((k..end, n.to_string()));
+        }
     }
     out
 }
@@ -270,10 +274,10 @@ pub fn close_version_gap(bytes: &[u8]) -> Option<Vec<u8>> {
     let mut changed = false;
     for t in all.iter().filter(|t| t.kind == TokenKind::Preprocessor) {
         let line = &text[t.span.clone()];
-        for (range, replacement) in directive_edits(line, 0) {
+        // Only the questions, not the reads: glslang reads the value right.
+        for (range, replacement) in directive_edits(line, None) {
             let len = range.end - range.start;
-            // Only the questions, not the reads: glslang reads the value right.
-            if replacement.len() > len || replacement.parse::<u32>() == Ok(0) {
+            if replacement.len() > len {
                 continue;
             }
             let padded = format!("{replacement:len$}");
