@@ -152,7 +152,6 @@ pub fn existing_partner(path: &Path) -> Option<PathBuf> {
     if exact.is_file() {
         return Some(exact);
     }
-    let (stage, name, naming) = stage_and_naming(path)?;
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
@@ -161,11 +160,7 @@ pub fn existing_partner(path: &Path) -> Option<PathBuf> {
         .ok()?
         .filter_map(Result::ok)
         .map(|e| path.with_file_name(e.file_name()))
-        .filter(|p| {
-            stage_and_naming(p)
-                .is_some_and(|(s, n, k)| s != stage && k == naming && n.eq_ignore_ascii_case(&name))
-                && p.is_file()
-        })
+        .filter(|p| are_partners(path, p) && p.is_file())
         .collect();
     found.sort();
     found.into_iter().next()
@@ -321,16 +316,21 @@ pub fn discover_with(paths: &[PathBuf], pairing: Pairing) -> Result<Vec<CheckUni
 
 /// `file`'s partner among the files named on the command line.
 fn named_partner(file: &Path, named: &[PathBuf]) -> Option<PathBuf> {
-    let (stage, name, naming) = stage_and_naming(file)?;
     named
         .iter()
-        .find(|p| {
-            p.parent() == file.parent()
-                && stage_and_naming(p).is_some_and(|(s, n, k)| {
-                    s != stage && k == naming && n.eq_ignore_ascii_case(&name)
-                })
-        })
+        .find(|p| p.parent() == file.parent() && are_partners(file, p))
         .cloned()
+}
+
+/// Whether two file names are the two stages of one pair: the other stage,
+/// the same naming, the same name without case.
+fn are_partners(a: &Path, b: &Path) -> bool {
+    match (stage_and_naming(a), stage_and_naming(b)) {
+        (Some((sa, na, ka)), Some((sb, nb, kb))) => {
+            sa != sb && ka == kb && na.eq_ignore_ascii_case(&nb)
+        }
+        _ => false,
+    }
 }
 
 /// The pair the runner draws: `name_or_path` is a problem name, matched
