@@ -316,3 +316,165 @@ fn a_synthetic_class_is_graded_by_the_models() {
     assert!(!class.all_passed());
     assert_eq!(class.summary.pass, 5 + 1);
 }
+
+fn options_for(problems: Vec<Problem>) -> GradeOptions {
+    GradeOptions {
+        problems,
+        ..options()
+    }
+}
+
+/// Toon, UV, Aniso and Cook-Torrance: the reference solutions with other
+/// constants pass, with those constants read back; the usual mistakes fail with
+/// the finding that names them.
+#[test]
+fn toon_uv_aniso_and_cook_torrance_are_graded_by_their_models() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = dir.path().join("erin");
+    let toon = rename(
+        &glsl("fsToon.txt"),
+        &[
+            ("0.66", "0.6"),
+            ("0.33", "0.3"),
+            ("silhouette", "outline"),
+            ("0.25", "0.2"),
+            ("toon_color", "paint"),
+        ],
+    );
+    assert!(toon.contains("d > 0.6 ?") && toon.contains("outline = 0.2"));
+    pair(&good, "Toon", &glsl("vsToon.txt"), &toon);
+    for p in ["UV", "Aniso"] {
+        let (vs, fs) = own(p);
+        pair(&good, p, &vs, &fs);
+    }
+    let ct = rename(
+        &glsl("fsCookTorrance.txt"),
+        &[("ka", "ambient_k"), ("0.1", "0.15"), ("0.25", "0.35")],
+    );
+    assert!(ct.contains("m = 0.35"));
+    pair(&good, "CookTorrance", &glsl("vsCookTorrance.txt"), &ct);
+
+    let bad = dir.path().join("fred");
+    // Toon handed in as the smooth per-pixel Phong it starts from.
+    let (vs, fs) = own("Phong_b");
+    pair(&bad, "Toon", &vs, &fs);
+    // The normal map left off.
+    let flat = glsl("fsUV.txt").replace("use_normal_map = 1", "use_normal_map = 0");
+    assert_ne!(flat, glsl("fsUV.txt"));
+    pair(&bad, "UV", &glsl("vsUV.txt"), &flat);
+    // Isotropic Phong handed in for the anisotropic problem.
+    pair(&bad, "Aniso", &vs, &fs);
+    let bad2 = dir.path().join("gina");
+    // Toon without its silhouette.
+    let no_outline = glsl("fsToon.txt").replace("silhouette = 0.25", "silhouette = -1.0");
+    assert_ne!(no_outline, glsl("fsToon.txt"));
+    pair(&bad2, "Toon", &glsl("vsToon.txt"), &no_outline);
+    // Toon with the four lit levels of the assignment's example.
+    let four = glsl("fsToon.txt").replace(
+        "float level = d > 0.66 ? 1.0 : (d > 0.33 ? 0.66 : 0.33);",
+        "float level = d > 0.75 ? 1.0 : (d > 0.5 ? 0.75 : (d > 0.25 ? 0.5 : 0.25));",
+    );
+    assert_ne!(four, glsl("fsToon.txt"));
+    pair(&dir.path().join("hank"), "Toon", &glsl("vsToon.txt"), &four);
+
+    let subs = find_submissions(&[dir.path().to_path_buf()]).unwrap();
+    let class = grade(
+        &subs,
+        &options_for(vec![
+            Problem::Toon,
+            Problem::Uv,
+            Problem::Aniso,
+            Problem::CookTorrance,
+        ]),
+        &mut |_| {},
+    )
+    .unwrap();
+    let say = |p: &ProblemReport| format!("{} {:?} {:#?}", p.problem, p.status, p.findings);
+    for p in ["Toon", "UV", "Aniso", "CookTorrance"] {
+        let r = problem(&class, "erin", p);
+        assert_eq!(r.status, Status::Pass, "{}", say(r));
+        assert!(r.views.len() >= 2);
+        for v in &r.views {
+            assert!(
+                v.compared_pixels > 500,
+                "{p} {}: {}",
+                v.scene,
+                v.compared_pixels
+            );
+            let verdict = v.verdict.as_ref().unwrap();
+            // The fitted model's picture is drawn where the pixels are compared.
+            assert!(
+                verdict.model_rgb8.iter().any(|b| *b > 20),
+                "{p} {}",
+                v.scene
+            );
+        }
+    }
+    let toon = problem(&class, "erin", "Toon");
+    for view in ["default", "coarse"] {
+        let near = |name: &str, want: f64, tol: f64| {
+            let got = constant(toon, view, name);
+            assert!(
+                (got - want).abs() <= tol,
+                "Toon {view}: {name} {got}, want {want}"
+            );
+        };
+        near("diffuse_levels", 3.0, 0.0);
+        near("level_1_from_nl", 0.3, 0.02);
+        near("level_2_from_nl", 0.6, 0.02);
+        near("silhouette_vn", 0.2, 0.02);
+        // pow(R.V, 32) > 0.5 where R.V > 0.5^(1/32).
+        near("highlight_from_rv", 0.5f64.powf(1.0 / 32.0), 0.005);
+    }
+    let uv = problem(&class, "erin", "UV");
+    // The torus's colour (0.7 after the renaming) times the weights 0.15 and 0.7.
+    assert!(
+        (constant(uv, "default", "ambient") - 0.105).abs() < 0.01,
+        "{}",
+        say(uv)
+    );
+    assert!(
+        (constant(uv, "default", "diffuse") - 0.49).abs() < 0.02,
+        "{}",
+        say(uv)
+    );
+    assert!((constant(uv, "default", "exponent") - 20.0).abs() < 2.0);
+    let ct = problem(&class, "erin", "CookTorrance");
+    for view in ["default", "moved"] {
+        assert!((constant(ct, view, "m") - 0.35).abs() < 0.02, "{}", say(ct));
+        assert!((constant(ct, view, "ambient") - 0.15).abs() < 0.01);
+    }
+    let aniso = problem(&class, "erin", "Aniso");
+    assert!((constant(aniso, "default", "exponent") - 20.0).abs() < 2.0);
+
+    let fred = |p| problem(&class, "fred", p);
+    for p in ["Toon", "UV", "Aniso"] {
+        assert_eq!(fred(p).status, Status::Fail, "{}", say(fred(p)));
+    }
+    assert!(
+        kinds(fred("Toon")).contains(&"not_quantised"),
+        "{}",
+        say(fred("Toon"))
+    );
+    assert!(
+        kinds(fred("UV")).contains(&"no_normal_map"),
+        "{}",
+        say(fred("UV"))
+    );
+    assert!(
+        kinds(fred("Aniso")).contains(&"residual"),
+        "{}",
+        say(fred("Aniso"))
+    );
+    let gina = problem(&class, "gina", "Toon");
+    assert_eq!(gina.status, Status::Fail, "{}", say(gina));
+    assert!(kinds(gina).contains(&"no_silhouette"), "{}", say(gina));
+    let hank = problem(&class, "hank", "Toon");
+    assert_eq!(hank.status, Status::Fail, "{}", say(hank));
+    let levels = hank.findings.iter().find(|f| f.kind == "diffuse_levels");
+    assert!(
+        levels.is_some_and(|f| f.fields["levels"] == 4),
+        "{}",
+        say(hank)
+    );
+}

@@ -11,6 +11,7 @@
 
 use super::fit::{fit, Family, Fit, Gate, Model, Prepared};
 use super::rubric::Tolerance;
+use super::toon::{fit_toon, toon_constants, toon_findings};
 use super::views::{Geometry, View};
 use super::Finding;
 use crate::reference::Problem;
@@ -116,8 +117,21 @@ fn alternatives(family: Family) -> Vec<(Family, &'static str, &'static str)> {
 }
 
 /// Pixels not to compare: next to a coverage change or an occluding contour.
-pub fn edge_band(g: &Geometry, corners: &[u32]) -> Vec<bool> {
+pub fn edge_band(g: &Geometry, corners: &[u32], fov_y_deg: f64) -> Vec<bool> {
     let (w, h) = (g.width as i64, g.height as i64);
+    // Triangles smaller than a pixel (the uv-torus at grading size) put
+    // neighbouring pixels on triangles that share no corner although the surface
+    // is continuous: two pixels are on one surface when their camera-space
+    // points are within a few pixel footprints of each other.
+    let footprint = 2.0 * (fov_y_deg.to_radians() / 2.0).tan() / h as f64;
+    let mut position = vec![None; (w * h) as usize];
+    for c in &g.covered {
+        position[c.pixel] = Some(g.at(c).position);
+    }
+    let near = |a: usize, b: usize| match (position[a], position[b]) {
+        (Some(p), Some(q)) => p.distance(q) < 4.0 * footprint * p.z.abs().max(q.z.abs()),
+        _ => false,
+    };
     let tri = |x: i64, y: i64| g.triangles[(y * w + x) as usize];
     let shares = |a: u32, b: u32| {
         let (a, b) = (
@@ -148,7 +162,11 @@ pub fn edge_band(g: &Geometry, corners: &[u32]) -> Vec<bool> {
                 }
                 match (here, tri(nx, ny)) {
                     (None, None) => false,
-                    (Some(a), Some(b)) => a != b && !shares(a, b),
+                    (Some(a), Some(b)) => {
+                        a != b
+                            && !shares(a, b)
+                            && !near((y * w + x) as usize, (ny * w + nx) as usize)
+                    }
                     _ => true,
                 }
             });
@@ -343,7 +361,7 @@ pub fn judge_view(
         ));
         return verdict;
     }
-    let band = edge_band(g, &view.mesh.indices);
+    let band = edge_band(g, &view.mesh.indices, view.camera.fov_y_deg);
     let compare: Vec<bool> = (0..n)
         .map(|i| !band[i] && g.triangles[i].is_some())
         .collect();
@@ -364,15 +382,7 @@ pub fn judge_view(
         ));
     }
     let Some(family) = family_of(problem) else {
-        verdict.findings.push(Finding::new(
-            "not_fitted",
-            format!(
-                "view {}: no model family is fitted for {problem} yet; only the draw was checked",
-                view.name
-            ),
-            json!({"view": view.name}),
-        ));
-        verdict.passed = verdict.findings.len() == 1;
+        judge_toon(&mut verdict, view, g, rgba, &compare, tol);
         return verdict;
     };
     let nm = view.frame().normal_matrix();
@@ -433,6 +443,84 @@ pub fn judge_view(
     }
     verdict.fit = Some(s);
     verdict
+}
+
+/// Toon's verdict: the levels, highlight and silhouette read off the picture,
+/// and the picture against that piecewise-constant model.
+fn judge_toon(
+    verdict: &mut ViewVerdict,
+    view: &View,
+    g: &Geometry,
+    rgba: &[f32],
+    compare: &[bool],
+    tol: &Tolerance,
+) {
+    let fit = fit_toon(g, rgba, compare);
+    let mut within = 0usize;
+    verdict.max_error = 0.0;
+    for (m, &px) in fit.model.iter().zip(&fit.pixels) {
+        let s = &rgba[px * 4..px * 4 + 3];
+        let e = (0..3)
+            .map(|c| (clamp01(s[c] as f64) - m[c]).abs())
+            .fold(0.0, f64::max);
+        verdict.errors[px] = e;
+        verdict.max_error = verdict.max_error.max(e);
+        within += usize::from(e <= tol.within_255 / 255.0);
+        verdict.model_rgb8[px * 3..px * 3 + 3].copy_from_slice(&[
+            to_u8(m.x),
+            to_u8(m.y),
+            to_u8(m.z),
+        ]);
+    }
+    verdict.compared = fit.pixels.len();
+    verdict.within = within as f64 / fit.pixels.len().max(1) as f64;
+    let summary = FitSummary {
+        model: "toon",
+        per_vertex: false,
+        specular_gate: "zero where N.L <= 0",
+        constants: toon_constants(&fit),
+        rgb: fit
+            .levels
+            .iter()
+            .enumerate()
+            .map(|(k, l)| (format!("level_{k}"), l.rgb))
+            .chain(
+                fit.highlight
+                    .map(|(_, c)| ("highlight".to_string(), c.to_array())),
+            )
+            .collect(),
+    };
+    let described = describe(&summary);
+    let mut findings = toon_findings(&fit, view.name);
+    if findings.is_empty() && verdict.within < tol.steps_fraction {
+        findings.push(Finding::new(
+            "residual",
+            format!(
+                "view {}: the picture is not toon shading by N.L, R.V and V.N: {:.1} % of pixels \
+                 within {}/255 of the best fit (needs {:.0} %; best fit {described})",
+                view.name,
+                verdict.within * 100.0,
+                tol.within_255,
+                tol.steps_fraction * 100.0
+            ),
+            json!({"view": view.name, "within": verdict.within}),
+        ));
+    }
+    verdict.passed = findings.is_empty() && verdict.findings.is_empty();
+    if verdict.passed {
+        let constants: serde_json::Map<String, serde_json::Value> = summary
+            .constants
+            .iter()
+            .map(|(k, v)| (k.clone(), json!(v)))
+            .collect();
+        findings.push(Finding::new(
+            "fit",
+            format!("view {}: {described}", view.name),
+            json!({"view": view.name, "within": verdict.within, "constants": constants}),
+        ));
+    }
+    verdict.findings.extend(findings);
+    verdict.fit = Some(summary);
 }
 
 /// The first alternative reading that explains the picture, as a finding.

@@ -20,6 +20,7 @@ pub mod judge;
 pub mod report;
 pub mod rubric;
 pub mod submissions;
+pub mod toon;
 pub mod views;
 
 use crate::compiler::{compile_pair, CompileOptions, Compiled};

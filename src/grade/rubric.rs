@@ -10,6 +10,7 @@
 //! within_255 = 2.0           # a pixel is close when within 2/255 of the fit
 //! fraction = 0.99            # of compared pixels that must be close
 //! max_255 = 8.0              # and none may be further than 8/255
+//! steps_fraction = 0.97      # Toon: fraction close to the fitted levels
 //! [points]
 //! default = 1.0
 //! Phong_b = 2.0
@@ -27,6 +28,9 @@ pub struct Tolerance {
     pub within_255: f64,
     pub fraction: f64,
     pub max_255: f64,
+    /// For Toon, whose levels are steps: the fraction of compared pixels that
+    /// must be close (a pixel on a step's edge may fall either side).
+    pub steps_fraction: f64,
 }
 
 impl Default for Tolerance {
@@ -35,6 +39,7 @@ impl Default for Tolerance {
             within_255: 2.0,
             fraction: 0.99,
             max_255: 8.0,
+            steps_fraction: 0.97,
         }
     }
 }
@@ -106,9 +111,13 @@ impl Rubric {
             rubric.size = (w, h);
         }
         let t = file.tolerance;
-        if !(t.within_255 > 0.0 && t.max_255 >= t.within_255 && (0.0..=1.0).contains(&t.fraction)) {
+        if !(t.within_255 > 0.0
+            && t.max_255 >= t.within_255
+            && (0.0..=1.0).contains(&t.fraction)
+            && (0.0..=1.0).contains(&t.steps_fraction))
+        {
             return Err(
-                "[tolerance]: needs within_255 > 0, max_255 >= within_255 and fraction in 0..=1"
+                "[tolerance]: needs within_255 > 0, max_255 >= within_255, and fraction and steps_fraction in 0..=1"
                     .into(),
             );
         }

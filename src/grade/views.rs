@@ -271,6 +271,9 @@ impl Geometry {
                     g.tangent = normalize(nm * normalize(t.tangent));
                     g.bitangent = normalize(nm * normalize(t.bitangent));
                     g.normal = normalize(nm * normalize(t.normal));
+                    // The uv-torus carries no colour: the object colour is the
+                    // student's constant, which the fitted weights absorb.
+                    g.color = DVec3::ONE;
                     t.position
                 } else {
                     g.normal = normalize(nm * f3(v.normal));
