@@ -16,8 +16,14 @@ pub struct RenderSettings {
     pub background: [f32; 3],
     pub camera: OrbitCamera,
     pub light: Light,
-    /// User parameter overrides (`--set NAME=VALUE`), by name.
+    /// User parameter values given on purpose (`--set NAME=VALUE`), by name:
+    /// each must be a user parameter of the pair.
     pub params: BTreeMap<String, Vec<f64>>,
+    /// The scene's user parameter values, by name: they belong to the scene's
+    /// own pair, so each is used where the pair drawn declares a parameter of
+    /// that name and size and skipped otherwise
+    /// (`gpu::uniforms::skipped_scene_parameters` says which). `params` wins.
+    pub scene_params: BTreeMap<String, Vec<f64>>,
     pub time: f64,
 }
 
@@ -30,6 +36,7 @@ impl Default for RenderSettings {
             camera: OrbitCamera::default(),
             light: Light::default(),
             params: BTreeMap::new(),
+            scene_params: BTreeMap::new(),
             time: 0.0,
         }
     }

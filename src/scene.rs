@@ -362,7 +362,7 @@ impl Scene {
             background: self.background,
             camera: self.camera,
             light: self.light,
-            params: self.params.clone(),
+            scene_params: self.params.clone(),
             ..RenderSettings::default()
         }
     }

@@ -15,6 +15,7 @@ use crate::reference::accuracy::{self, Accuracy};
 use crate::reference::{self, ReferenceError, ReferenceScene, Rendering};
 use crate::render::{RenderError, RenderOutput, RenderSettings, Renderer};
 use crate::scene::Scene;
+use std::collections::BTreeMap;
 
 #[derive(Debug, thiserror::Error)]
 pub enum AccuracyError {
@@ -61,7 +62,8 @@ pub fn measure_scene(
         background: scene.background,
         camera: scene.camera,
         light: scene.light,
-        params: scene.params.clone(),
+        params: BTreeMap::new(),
+        scene_params: scene.params.clone(),
         time: 0.0,
     };
     let rendered = renderer.render(

@@ -131,3 +131,57 @@ fn a_missing_scene_is_a_usage_error_and_a_broken_one_bad_input() {
     );
     assert!(!e.contains("panicked"), "{e}");
 }
+
+/// A student's pair in the reference solution's scene: a scene parameter the
+/// pair does not declare is skipped with a note; one given with `--set` must
+/// still exist.
+#[test]
+fn a_scene_parameter_the_pair_does_not_declare_is_skipped_with_a_note() {
+    let dir = tempfile::tempdir().unwrap();
+    let student = dir.path().join("student");
+    std::fs::create_dir_all(&student).unwrap();
+    for f in ["vsCookTorrance.txt", "fsCookTorrance.txt"] {
+        let text = std::fs::read_to_string(root().join("glsl").join(f)).unwrap();
+        std::fs::write(student.join(f), text.replace("ct_terms", "ct_mode")).unwrap();
+    }
+    let vs = student.join("vsCookTorrance.txt");
+    let vs = vs.to_str().unwrap();
+    let o = shadelab(
+        dir.path(),
+        &[
+            vs,
+            "--scene",
+            "cooktorrance",
+            "--size",
+            "64x64",
+            "-o",
+            "x.png",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("note: the scene's parameter `ct_terms` is skipped"),
+        "{}",
+        stderr(&o)
+    );
+    let (w, _, px) = pixels(dir.path().join("x.png"));
+    assert_eq!(w, 64);
+    assert!(px.iter().any(|b| *b > 40), "the torus is drawn");
+    let o = shadelab(
+        dir.path(),
+        &[
+            vs,
+            "--scene",
+            "cooktorrance",
+            "--size",
+            "64x64",
+            "--set",
+            "ct_terms=1",
+            "-o",
+            "y.png",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("ct_mode"), "{}", stderr(&o));
+    assert!(!dir.path().join("y.png").exists());
+}

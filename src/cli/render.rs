@@ -22,6 +22,7 @@ use shadelab::compiler::{
     compile_pair, compile_pair_early, CompileFailure, Compiled, CompilerKind, EarlyCompile,
     PairSources,
 };
+use shadelab::gpu::uniforms::skipped_scene_parameters;
 use shadelab::interface::NORMAL_MAP;
 use shadelab::model::{self, Mesh, ModelOptions};
 use shadelab::normal_map::NormalMap;
@@ -136,6 +137,7 @@ impl RenderArgs {
                 .map(|p| Light { position: p })
                 .unwrap_or_default(),
             params,
+            scene_params: Default::default(),
             time: 0.0,
         })
     }
@@ -235,7 +237,7 @@ impl RenderArgs {
                 background: scene.background,
                 camera: scene.camera,
                 light: scene.light,
-                params: scene.params.clone(),
+                scene_params: scene.params.clone(),
                 ..flags
             },
         })
@@ -368,6 +370,17 @@ impl Report<'_> {
     }
 }
 
+/// A note for each scene parameter the pair drawn does not take.
+fn print_skipped_scene_parameters(
+    pair: &shadelab::compiler::CompiledPair,
+    settings: &RenderSettings,
+) {
+    let block = pair.interface.uniform_block.as_ref();
+    for note in skipped_scene_parameters(block, &settings.scene_params, &settings.params) {
+        eprintln!("note: {note}");
+    }
+}
+
 pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     if args.all {
         return run_all(&args);
@@ -404,6 +417,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     if args.verbose {
         eprintln!("device: {}", renderer.device_choice());
     }
+    print_skipped_scene_parameters(pair, &settings);
     let out = renderer.render(pair, &mesh, normal_map.as_ref(), &settings)?;
     let messages = renderer.validation_messages();
     let startup_ms = renderer.startup().as_secs_f64() * 1e3;
@@ -492,6 +506,7 @@ fn run_all(args: &RenderArgs) -> anyhow::Result<ExitCode> {
                 continue;
             }
         };
+        print_skipped_scene_parameters(&compiled.pair, &job.settings);
         let out = renderer
             .render(
                 &compiled.pair,

@@ -144,11 +144,45 @@ fn check_arity(member: &UniformMember, value: &[f64]) -> Result<(), GpuError> {
     Ok(())
 }
 
-/// Fills `block` for one frame.
+/// The scene's parameters that the pair does not take (no user parameter of
+/// that name, or one of another size), each as a sentence: they are skipped.
+pub fn skipped_scene_parameters(
+    block: Option<&UniformBlock>,
+    scene: &BTreeMap<String, Vec<f64>>,
+    given: &BTreeMap<String, Vec<f64>>,
+) -> Vec<String> {
+    scene
+        .iter()
+        .filter(|(name, _)| !given.contains_key(*name))
+        .filter_map(|(name, value)| {
+            let member = block.and_then(|b| {
+                b.members
+                    .iter()
+                    .find(|m| m.name == *name && m.source == UniformSource::User)
+            });
+            match member {
+                None => Some(format!(
+                    "the scene's parameter `{name}` is skipped: the pair declares no such user parameter"
+                )),
+                Some(m) if m.ty.components() != value.len() => Some(format!(
+                    "the scene's parameter `{name}` is skipped: the pair declares it as {}, the scene gives {} value(s)",
+                    m.ty,
+                    value.len()
+                )),
+                Some(_) => None,
+            }
+        })
+        .collect()
+}
+
+/// Fills `block` for one frame: a user parameter takes its value from
+/// `params` (checked: each must exist), else from `scene` where the size
+/// matches, else its default.
 pub fn fill_block(
     block: &UniformBlock,
     frame: &FrameInputs,
     params: &BTreeMap<String, Vec<f64>>,
+    scene: &BTreeMap<String, Vec<f64>>,
     mapping: DepthMapping,
 ) -> Result<FilledBlock, GpuError> {
     check_parameters(Some(block), params)?;
@@ -167,11 +201,17 @@ pub fn fill_block(
                 })?,
                 "framework",
             ),
-            UniformSource::User => match (params.get(&member.name), &member.default) {
-                (Some(v), _) => (v.clone(), "given"),
-                (None, Some(d)) => (d.clone(), "default"),
-                (None, None) => (vec![0.0; member.ty.components()], "no default: zero"),
-            },
+            UniformSource::User => {
+                let from_scene = scene
+                    .get(&member.name)
+                    .filter(|v| v.len() == member.ty.components());
+                match (params.get(&member.name), from_scene, &member.default) {
+                    (Some(v), _, _) => (v.clone(), "given"),
+                    (None, Some(v), _) => (v.clone(), "scene"),
+                    (None, None, Some(d)) => (d.clone(), "default"),
+                    (None, None, None) => (vec![0.0; member.ty.components()], "no default: zero"),
+                }
+            }
         };
         check_arity(member, &value)?;
         write_member(&mut bytes, member, &value, block.size)?;
@@ -289,6 +329,7 @@ mod tests {
             &block(),
             &f,
             &BTreeMap::new(),
+            &BTreeMap::new(),
             DepthMapping::NegativeOneToOne,
         )
         .unwrap();
@@ -308,8 +349,14 @@ mod tests {
         let mut params = BTreeMap::new();
         params.insert("tint".to_string(), vec![0.25, 0.5, 0.75]);
         params.insert("use_texture".to_string(), vec![1.0]);
-        let filled =
-            fill_block(&block(), &frame(), &params, DepthMapping::NegativeOneToOne).unwrap();
+        let filled = fill_block(
+            &block(),
+            &frame(),
+            &params,
+            &BTreeMap::new(),
+            DepthMapping::NegativeOneToOne,
+        )
+        .unwrap();
         assert_eq!(f32_at(&filled.bytes, 112), 32.0);
         assert_eq!(u32_at(&filled.bytes, 116), 1);
         assert_eq!(f32_at(&filled.bytes, 128), 0.25);
@@ -329,9 +376,15 @@ mod tests {
     fn unknown_set_name_lists_the_user_parameters_and_suggests() {
         let mut params = BTreeMap::new();
         params.insert("shinines".to_string(), vec![8.0]);
-        let err = fill_block(&block(), &frame(), &params, DepthMapping::NegativeOneToOne)
-            .unwrap_err()
-            .to_string();
+        let err = fill_block(
+            &block(),
+            &frame(),
+            &params,
+            &BTreeMap::new(),
+            DepthMapping::NegativeOneToOne,
+        )
+        .unwrap_err()
+        .to_string();
         assert!(err.contains("no user parameter `shinines`"), "{err}");
         assert!(err.contains("did you mean 'shininess'"), "{err}");
         assert!(err.contains("tint (vec3, default 0)"), "{err}");
@@ -371,6 +424,7 @@ mod tests {
             &b,
             &frame(),
             &BTreeMap::new(),
+            &BTreeMap::new(),
             DepthMapping::NegativeOneToOne,
         )
         .unwrap_err();
@@ -398,5 +452,42 @@ mod tests {
             framework_value(&f, "ModelView", DepthMapping::ProjectionFixup),
             f.value("ModelView")
         );
+    }
+
+    #[test]
+    fn scene_parameters_apply_where_declared_and_are_skipped_otherwise() {
+        let scene: BTreeMap<String, Vec<f64>> = [
+            ("shininess".to_string(), vec![8.0]),
+            ("ct_terms".to_string(), vec![1.0]),
+            ("tint".to_string(), vec![0.5]),
+        ]
+        .into();
+        let given: BTreeMap<String, Vec<f64>> = [("ct_terms".to_string(), vec![1.0])].into();
+        let skipped = skipped_scene_parameters(Some(&block()), &scene, &BTreeMap::new());
+        assert_eq!(skipped.len(), 2, "{skipped:?}");
+        assert!(skipped[0].contains("`ct_terms`") && skipped[0].contains("no such"));
+        assert!(skipped[1].contains("`tint`") && skipped[1].contains("vec3"));
+        // A parameter given on purpose is never skipped quietly: it is checked.
+        assert_eq!(
+            skipped_scene_parameters(Some(&block()), &scene, &given).len(),
+            1
+        );
+        assert!(fill_block(
+            &block(),
+            &frame(),
+            &given,
+            &scene,
+            DepthMapping::NegativeOneToOne
+        )
+        .is_err());
+        let filled = fill_block(
+            &block(),
+            &frame(),
+            &BTreeMap::new(),
+            &scene,
+            DepthMapping::NegativeOneToOne,
+        )
+        .unwrap();
+        assert_eq!(f32_at(&filled.bytes, 112), 8.0);
     }
 }

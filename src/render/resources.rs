@@ -126,7 +126,13 @@ impl DrawResources {
             viewport: settings.size,
             time: settings.time,
         };
-        let filled = fill_block(block, &frame, &settings.params, mapping)?;
+        let filled = fill_block(
+            block,
+            &frame,
+            &settings.params,
+            &settings.scene_params,
+            mapping,
+        )?;
         buffer.mapped_mut()[..filled.bytes.len()].copy_from_slice(&filled.bytes);
         Ok(filled.bound)
     }
