@@ -109,6 +109,15 @@ pub enum GpuError {
     BadSpirv { stage: &'static str, reason: String },
 }
 
+impl GpuError {
+    /// Whether this error left the device abandoned (a draw past the fence limit,
+    /// or a device already lost by one): nothing more can run on it, so whoever
+    /// drew with it makes a fresh one (`grade`, `shader-test`, the viewer).
+    pub fn abandons_device(&self) -> bool {
+        matches!(self, GpuError::Timeout(_) | GpuError::DeviceLost)
+    }
+}
+
 /// The one mapper from `vk::Result` to [`GpuError`]: keeps which call failed and
 /// for which object.
 pub(crate) fn vk_check<T>(

@@ -283,11 +283,7 @@ impl Grader<'_> {
     }
 
     fn draw_failure(&mut self, e: RenderError, view: &str) -> (Status, Finding) {
-        let lost = matches!(
-            e,
-            RenderError::Gpu(GpuError::Timeout(_) | GpuError::DeviceLost)
-        );
-        if lost {
+        if e.abandons_device() {
             // The device is lost after an abandoned draw: the next one gets a fresh one.
             if let Ok(r) = Renderer::new(self.options.renderer.clone()) {
                 self.renderer = r;

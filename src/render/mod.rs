@@ -130,6 +130,13 @@ pub enum RenderError {
     Output(#[from] crate::output::OutputError),
 }
 
+impl RenderError {
+    /// Whether the draw left the device abandoned ([`GpuError::abandons_device`]).
+    pub fn abandons_device(&self) -> bool {
+        matches!(self, RenderError::Gpu(e) if e.abandons_device())
+    }
+}
+
 /// The instance, device and pipelines, reused across renders.
 pub struct Renderer {
     // Field order is drop order: pipelines before the cache they were made with

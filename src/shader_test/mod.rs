@@ -193,7 +193,7 @@ fn finish(
     let seconds = p.seconds + t.elapsed().as_secs_f64();
     let pictures = match drawn {
         Ok(pictures) => pictures,
-        Err(e @ (GpuError::Timeout(_) | GpuError::DeviceLost)) => {
+        Err(e) if e.abandons_device() => {
             *gpu = Session::new(session.clone())?;
             return Ok(result(Verdict::Fail, Some(e.to_string()), seconds));
         }
