@@ -110,6 +110,61 @@ pub fn screenshot_stem(pair: &str, model: &str) -> String {
     format!("{pair}-{model}")
 }
 
+/// Where a frame that never finished probably loops: the file of the pair
+/// saved last (`fsPhong_b.txt`) and the line of its first loop, if it has one.
+/// A guess, so the title writes it `fsPhong_b.txt:9?`. `None` when neither file
+/// exists.
+pub fn loop_location(files: &[PathBuf; 2]) -> Option<(String, Option<usize>)> {
+    let modified = |p: &&PathBuf| std::fs::metadata(p).and_then(|m| m.modified()).ok();
+    let file = files.iter().filter(|p| p.is_file()).max_by_key(modified)?;
+    let name = file.file_name()?.to_string_lossy().into_owned();
+    let line = std::fs::read_to_string(file)
+        .ok()
+        .and_then(|source| first_loop_line(&source));
+    Some((name, line))
+}
+
+/// The 1-based line of the first `for`, `while` or `do` in GLSL `source`,
+/// outside comments.
+pub fn first_loop_line(source: &str) -> Option<usize> {
+    let mut in_block = false;
+    for (index, line) in source.lines().enumerate() {
+        // The line without its comments, a comment counting as a space.
+        let mut code = String::new();
+        let mut rest = line;
+        while !rest.is_empty() {
+            if in_block {
+                let Some(end) = rest.find("*/") else { break };
+                rest = &rest[end + 2..];
+                in_block = false;
+                code.push(' ');
+            } else if let Some(at) = rest.find('/') {
+                code.push_str(&rest[..at]);
+                let after = &rest[at..];
+                if after.starts_with("//") {
+                    break;
+                } else if let Some(inside) = after.strip_prefix("/*") {
+                    in_block = true;
+                    rest = inside;
+                } else {
+                    code.push('/');
+                    rest = &after[1..];
+                }
+            } else {
+                code.push_str(rest);
+                break;
+            }
+        }
+        let is_loop = code
+            .split(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+            .any(|word| matches!(word, "for" | "while" | "do"));
+        if is_loop {
+            return Some(index + 1);
+        }
+    }
+    None
+}
+
 /// Why the current pair could not be loaded; the last good one keeps drawing.
 #[derive(Debug, thiserror::Error)]
 pub enum PairLoadError {

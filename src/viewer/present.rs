@@ -18,6 +18,7 @@
 use super::PairLoadError;
 use crate::output::Destination;
 use std::ffi::CStr;
+use std::mem::ManuallyDrop;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -47,9 +48,11 @@ struct FrameSync {
 }
 
 pub struct WindowGpu {
-    // Field order is drop order: what draws into the window (swapchain, sync,
-    // the live target) before the surface, all of them before the renderer (which
-    // owns the device and instance), the window last.
+    // Drop order: the swapchain, then the surface made for it (both in `Drop`),
+    // then the fields in order: what draws into the window (sync, the live
+    // target) before the renderer (which owns the device and instance), the
+    // window last. After a frame past the limit the swapchain, the surface and
+    // the window are leaked instead (see `Drop`).
     swapchain: Option<Swapchain>,
     /// The window size the swapchain was built for: a new size rebuilds it.
     built_for: (u32, u32),
@@ -57,9 +60,16 @@ pub struct WindowGpu {
     sync: FrameSync,
     /// The runner's target and bound resources, kept between frames.
     live: Option<LiveTarget>,
-    surface: Surface,
+    /// Dropped by hand in `Drop`, after the swapchain, or never when the device
+    /// was abandoned.
+    surface: ManuallyDrop<Surface>,
     /// The last pair that compiled: it keeps drawing while the file is broken.
     pair: Option<CompiledPair>,
+    /// Whether `pair` has finished a frame.
+    pair_drew: bool,
+    /// The pair that last finished a frame, while `pair` (a later compile of
+    /// the same pair) has not: what is drawn again when `pair` never finishes.
+    last_good: Option<CompiledPair>,
     mesh: Mesh,
     normal_map: NormalMap,
     /// Whether the last frame drawn showed a pair (else only the background).
@@ -117,8 +127,10 @@ impl WindowGpu {
             recreate: true,
             sync,
             live: None,
-            surface,
+            surface: ManuallyDrop::new(surface),
             pair: None,
+            pair_drew: false,
+            last_good: None,
             mesh,
             normal_map,
             last_drew_pair: false,
@@ -143,6 +155,10 @@ impl WindowGpu {
         state: &mut ViewerState,
     ) -> Result<Duration, PairLoadError> {
         let name = state.pairs.current().clone();
+        // A pair just switched to: what drew before is another pair's.
+        if state.status == super::PairStatus::Pending {
+            self.last_good = None;
+        }
         let sources = compiler::discover::find_pair(&config.shader_dir, &name).map_err(|e| {
             state.set_failure(e.to_string());
             PairLoadError::Discover(e)
@@ -165,7 +181,10 @@ impl WindowGpu {
                 }
                 eprint!("{}", compiled.warnings_report());
                 state.set_interface(iface);
-                self.pair = Some(compiled.pair);
+                let previous = self.pair.replace(compiled.pair);
+                if std::mem::take(&mut self.pair_drew) {
+                    self.last_good = previous;
+                }
                 Ok(compiled.timings.total)
             }
             Err(failure) => {
@@ -179,6 +198,7 @@ impl WindowGpu {
                 // nothing rather than the previous pair under the new name.
                 if state.status == super::PairStatus::Pending {
                     self.pair = None;
+                    self.pair_drew = false;
                 }
                 state.set_failure(first);
                 Err(PairLoadError::Compile(failure))
@@ -396,6 +416,10 @@ impl WindowGpu {
             self.recreate = true;
         }
         self.last_drew_pair = drawn.is_some();
+        if drawn.is_some() && !self.pair_drew {
+            self.pair_drew = true;
+            self.last_good = None;
+        }
         self.last_times = Some(FrameTimes {
             pipeline_ms: drawn.map_or(0.0, |f| f.pipeline_ms),
             record_ms,
@@ -403,6 +427,37 @@ impl WindowGpu {
             present_ms: ms(submitted.elapsed()) - drawn_ms,
         });
         Ok(true)
+    }
+
+    /// Whether a frame ran past the limit (or the device was lost otherwise):
+    /// nothing more can be drawn with this one.
+    pub fn is_lost(&self) -> bool {
+        self.renderer.device().is_lost()
+    }
+
+    /// The instance, whose validation messages are read at the end.
+    pub fn instance(&self) -> Arc<crate::gpu::instance::Instance> {
+        self.renderer.device().instance.clone()
+    }
+
+    /// After a frame that never finished: the pair to draw again on a new
+    /// device, the last one that finished a frame before the current pair,
+    /// which did not. `None` when there is none, or when the pair that never
+    /// finished had finished frames before (a user parameter or `time` made it
+    /// loop): drawing it again would only loop again.
+    pub fn take_last_good(&mut self) -> Option<CompiledPair> {
+        if self.pair_drew {
+            return None;
+        }
+        self.last_good.take()
+    }
+
+    /// Draws `pair` from the next frame on, as the last pair that finished a
+    /// frame (on a new device after the old one was abandoned).
+    pub fn show(&mut self, pair: Option<CompiledPair>) {
+        self.pair = pair;
+        self.pair_drew = false;
+        self.last_good = None;
     }
 
     /// Waits for the GPU, destroys everything, and returns the validation
@@ -420,9 +475,18 @@ impl Drop for WindowGpu {
     fn drop(&mut self) {
         if self.renderer.device().is_lost() {
             // A frame that never finished may still be drawing into the
-            // swapchain; its images and semaphores must outlive this process.
+            // swapchain; its images and semaphores must outlive this process,
+            // and so must the surface it was made for (a surface is destroyed
+            // only after its swapchains) and the window under that surface
+            // (its owner hides it). The rest checks `is_lost` itself.
             std::mem::forget(self.swapchain.take());
+            std::mem::forget(self._window.clone());
+            return;
         }
+        drop(self.swapchain.take());
+        // SAFETY: dropped once, here, after the swapchain made from it; the
+        // field is not used again.
+        unsafe { ManuallyDrop::drop(&mut self.surface) };
     }
 }
 

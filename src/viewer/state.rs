@@ -328,6 +328,21 @@ impl ViewerState {
         self.status = PairStatus::Failed { message, drawing };
     }
 
+    /// After a frame ran past the limit and its device was abandoned: the
+    /// message for the title, and the interface of the pair drawn again instead
+    /// (its parameters and compiler), or `None` when nothing is drawn until the
+    /// next reload.
+    pub fn set_abandoned_frame(&mut self, message: String, drawing: Option<&PairInterface>) {
+        match drawing {
+            Some(interface) => self.set_interface(interface),
+            None => {
+                self.status = PairStatus::Pending;
+                self.animated = false;
+            }
+        }
+        self.set_failure(message);
+    }
+
     /// A new pair is being loaded: its parameters are not known until it compiles.
     pub fn forget_pipeline(&mut self) {
         self.status = PairStatus::Pending;

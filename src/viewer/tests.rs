@@ -257,6 +257,60 @@ fn title_shows_pair_compiler_model_map_time_and_failure() {
 }
 
 #[test]
+fn an_abandoned_frame_shows_the_pair_drawn_instead_or_nothing() {
+    let mut s = state();
+    let animated = interface(&[("time", GlslType::Float, UniformSource::Framework, None)]);
+    s.set_interface(&animated);
+    s.set_abandoned_frame(
+        "fsPhong_b.txt:9? — the last save looped past 2 s (--timeout)".into(),
+        Some(&interface(&[])),
+    );
+    let t = s.title();
+    assert!(
+        t.starts_with("RELOAD FAILED: fsPhong_b.txt:9? — the last save looped")
+            && t.contains("[naga, last good]"),
+        "{t}"
+    );
+    assert!(!s.animated(), "the pair drawn instead does not read time");
+    s.set_abandoned_frame("looped".into(), None);
+    assert!(s.title().contains("[nothing to draw]"), "{}", s.title());
+}
+
+#[test]
+fn the_first_loop_is_found_outside_comments() {
+    let source = "#version 150\n\
+                  // for the student: a comment with while in it\n\
+                  /* a block comment\n   with do and for */ float f = 1.0; /* for */\n\
+                  void main() {\n\
+                  \x20   float forward = 0.0, while_ = 1.0; // for\n\
+                  \x20   for(int i = 0; i < 4; i++) {}\n\
+                  \x20   while (true) {}\n\
+                  }\n";
+    assert_eq!(first_loop_line(source), Some(7));
+    assert_eq!(
+        first_loop_line("void main() {\n    do { } while (x);\n}"),
+        Some(2)
+    );
+    assert_eq!(first_loop_line("void main() { x = a / b; }"), None);
+}
+
+#[test]
+fn the_loop_is_looked_for_in_the_file_saved_last() {
+    let dir = tempfile::tempdir().unwrap();
+    let vs = dir.path().join("vsA.txt");
+    let fs = dir.path().join("fsA.txt");
+    std::fs::write(&vs, "void main() {\n  for (;;) {}\n}\n").unwrap();
+    std::thread::sleep(Duration::from_millis(20));
+    std::fs::write(&fs, "void main() {\n\n  while (true) {}\n}\n").unwrap();
+    let files = [vs, fs.clone()];
+    assert_eq!(loop_location(&files), Some(("fsA.txt".into(), Some(3))));
+    std::fs::write(&fs, "void main() {}\n").unwrap();
+    assert_eq!(loop_location(&files), Some(("fsA.txt".into(), None)));
+    let gone = [dir.path().join("vsB.txt"), dir.path().join("fsB.txt")];
+    assert_eq!(loop_location(&gone), None);
+}
+
+#[test]
 fn x11_display_names_are_checked_for_a_local_socket() {
     assert!(!x11_display_reachable(""));
     assert!(!x11_display_reachable(":"));

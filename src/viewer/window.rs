@@ -12,7 +12,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use winit::application::ApplicationHandler;
-use winit::dpi::PhysicalSize;
+use winit::dpi::{PhysicalPosition, PhysicalSize};
 use winit::event::{ElementState, KeyEvent, MouseButton, MouseScrollDelta, WindowEvent};
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop, EventLoopProxy};
 use winit::keyboard::{Key as WinitKey, NamedKey};
@@ -22,6 +22,9 @@ use super::controls::{self, Action, Key};
 use super::reload::{Debounce, PairWatcher, DEBOUNCE};
 use super::script::Command;
 use super::{Effect, ViewerConfig, ViewerError, ViewerOutcome, ViewerState};
+use crate::gpu::instance::Instance;
+use crate::gpu::GpuError;
+use crate::render::RenderError;
 
 /// Woken from the file-watch thread.
 #[derive(Debug, Clone, Copy)]
@@ -131,6 +134,9 @@ struct App {
     dragging: bool,
     shift: bool,
     failure: Option<ViewerError>,
+    /// The instances of devices abandoned after a frame past the limit: leaked
+    /// with them, and asked for their validation messages at the end.
+    abandoned: Vec<Arc<Instance>>,
     outcome: ViewerOutcome,
 }
 
@@ -161,12 +167,14 @@ impl App {
             dragging: false,
             shift: false,
             failure: None,
+            abandoned: Vec::new(),
             outcome: ViewerOutcome::default(),
         }
     }
 
     fn finish(mut self) -> Result<ViewerOutcome, ViewerError> {
-        let messages = self.gpu.take().map(|g| g.close()).unwrap_or_default();
+        let mut messages: Vec<String> = self.abandoned.iter().flat_map(|i| i.messages()).collect();
+        messages.extend(self.gpu.take().map(|g| g.close()).unwrap_or_default());
         if let Some(e) = self.failure.take() {
             return Err(e);
         }
@@ -185,10 +193,25 @@ impl App {
     }
 
     fn open(&mut self, event_loop: &ActiveEventLoop) -> Result<(), ViewerError> {
-        let (w, h) = self.config.size;
-        let attrs = Window::default_attributes()
+        self.open_window(event_loop, self.config.size, None)?;
+        self.load_pair()?;
+        Ok(())
+    }
+
+    /// A window of `size` (at `position`, else where the window manager puts
+    /// it) and a new device drawing into it.
+    fn open_window(
+        &mut self,
+        event_loop: &ActiveEventLoop,
+        (w, h): (u32, u32),
+        position: Option<PhysicalPosition<i32>>,
+    ) -> Result<(), ViewerError> {
+        let mut attrs = Window::default_attributes()
             .with_title(self.state.title())
             .with_inner_size(PhysicalSize::new(w, h));
+        if let Some(p) = position {
+            attrs = attrs.with_position(p);
+        }
         let window = Arc::new(
             event_loop
                 .create_window(attrs)
@@ -197,8 +220,82 @@ impl App {
         let gpu = super::present::WindowGpu::new(&self.config, &self.state, window.clone())?;
         self.window = Some(window);
         self.gpu = Some(gpu);
-        self.load_pair()?;
         Ok(())
+    }
+
+    /// A frame ran past `--timeout` (or lost the device): the device is
+    /// abandoned, leaked with everything the frame used, since the driver may
+    /// still run the shader (on lavapipe it does) and destroying or waiting for
+    /// it is undefined or endless. Its swapchain keeps the window's surface, so
+    /// the window is hidden and left too and the viewer goes on in a new one,
+    /// where it was, with a new device, drawing the last good pair again. The
+    /// title and the terminal (once) say why; the next save is reloaded as
+    /// usual.
+    fn recover(&mut self, event_loop: &ActiveEventLoop, error: ViewerError) {
+        let Some(mut old) = self.gpu.take() else {
+            return self.fail(event_loop, error);
+        };
+        let last_good = old.take_last_good();
+        self.abandoned.push(old.instance());
+        drop(old);
+        let (size, position) = match self.window.take() {
+            Some(w) => {
+                let size = window_size(&w)
+                    .filter(|s| s.width > 0 && s.height > 0)
+                    .map_or(self.config.size, |s| (s.width, s.height));
+                let position = w.outer_position().ok();
+                w.set_visible(false);
+                (size, position)
+            }
+            None => (self.config.size, None),
+        };
+
+        let pair = self.state.pairs.current().clone();
+        let files = self.config.pair_files(&pair);
+        let (location, why) = match super::loop_location(&files) {
+            Some((file, Some(line))) => (
+                format!("{file}:{line}?"),
+                format!("line {line} holds the first loop of {file}, the file saved last; "),
+            ),
+            Some((file, None)) => (file, String::new()),
+            None => (pair.clone(), String::new()),
+        };
+        let reason = match &error {
+            ViewerError::Render(RenderError::Gpu(GpuError::Timeout(limit))) => {
+                format!("looped past {} s (--timeout)", limit.as_secs_f64())
+            }
+            _ => "lost the GPU device".to_string(),
+        };
+        let (title, goes_on) = match &last_good {
+            Some(_) => (
+                format!("{location} — the last save {reason}; showing the last good pair"),
+                format!("draws the last good {pair} again"),
+            ),
+            None => (
+                format!("{location} — the pair {reason}; nothing to draw until a fix is saved"),
+                "draws nothing until a fix is saved".to_string(),
+            ),
+        };
+        eprintln!(
+            "error: {location}: {error}\n\
+             note: {why}the viewer goes on with a new device in a new window and {goes_on}; \
+             save a fix (or press SPACE) to reload"
+        );
+        self.state
+            .set_abandoned_frame(title, last_good.as_ref().map(|p| &p.interface));
+        // The reload that brought the loop is over; its latency is not measured.
+        self.awaiting_frame = false;
+        self.latency_from = None;
+        self.dirty = true;
+        match self.open_window(event_loop, size, position) {
+            Ok(()) => {
+                if let Some(gpu) = self.gpu.as_mut() {
+                    gpu.show(last_good);
+                }
+                self.update_title();
+            }
+            Err(e) => self.fail(event_loop, e),
+        }
     }
 
     /// (Re)compiles the current pair and watches its files.
@@ -418,6 +515,7 @@ impl App {
         match gpu.draw_frame(&self.state, (size.width, size.height)) {
             Ok(false) => return,
             Ok(true) => {}
+            Err(e) if gpu.is_lost() => return self.recover(event_loop, e),
             Err(e) => return self.fail(event_loop, e),
         }
         let now = Instant::now();
@@ -427,7 +525,8 @@ impl App {
             self.said_slow = true;
             eprintln!(
                 "note: a frame took {:.1} s (a shader that loops for very long?); a frame past \
-                 {:.0} s (--timeout) ends the viewer",
+                 {} s (--timeout) is abandoned with its device, and the viewer goes on in a new \
+                 window drawing the last good pair",
                 (now - start).as_secs_f64(),
                 self.config.fence_timeout.as_secs_f64()
             );
@@ -537,7 +636,11 @@ impl ApplicationHandler<Wake> for App {
         }
     }
 
-    fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+    fn window_event(&mut self, event_loop: &ActiveEventLoop, id: WindowId, event: WindowEvent) {
+        // A window left hidden after its device was abandoned says nothing.
+        if self.window.as_ref().is_some_and(|w| w.id() != id) {
+            return;
+        }
         match event {
             WindowEvent::CloseRequested => event_loop.exit(),
             WindowEvent::RedrawRequested => self.draw(event_loop),
