@@ -25,8 +25,13 @@ fn workdir() -> tempfile::TempDir {
 }
 
 fn shadelab(dir: &Path, display: Option<&str>, args: &[&str]) -> Output {
+    shadelab_with(dir, display, args, &[])
+}
+
+/// `shadelab`, with `env` set for it too.
+fn shadelab_with(dir: &Path, display: Option<&str>, args: &[&str], env: &[(&str, &str)]) -> Output {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_shadelab"));
-    cmd.current_dir(dir).args(args);
+    cmd.current_dir(dir).args(args).envs(env.iter().copied());
     // Pipeline and compile caches stay inside the test's folder.
     cmd.env("XDG_CACHE_HOME", dir.join("cache"));
     cmd.env_remove("WAYLAND_DISPLAY");
@@ -473,49 +478,253 @@ fn the_default_command_opens_the_viewer_with_a_display_and_renders_a_file_when_a
     );
 }
 
+/// fsPhong_b with loops that do not end on their own before its last line:
+/// lavapipe cuts each loop at 65535 turns, so there are 128 of them one after
+/// another (about 25 s a frame at 200x200 on one lavapipe thread). Returns the
+/// source and the line of its first loop.
+fn phong_b_looping(dir: &Path) -> (String, usize) {
+    let fs = std::fs::read_to_string(dir.join("glsl/fsPhong_b.txt")).unwrap();
+    let last = "    frag_color = vec4(vertex_color * (ka + kd * NL) + ks * spec, 1.0);";
+    let at = fs
+        .find(last)
+        .expect("fsPhong_b.txt changed; update the test");
+    let mut loops = String::from("    float turns = 0.0;\n");
+    let first_loop = fs[..at].lines().count() + 2;
+    for k in 0..128 {
+        loops.push_str(&format!(
+            "    for (float x = gl_FragCoord.x + {k}.0; x >= 0.0; x = x * 1.0001 + 1.0) \
+             {{ turns += 1.0; }}\n"
+        ));
+    }
+    let looping = format!(
+        "{}{loops}    frag_color = vec4(vertex_color * (ka + kd * NL) + ks * spec, 1.0) \
+         * min(turns, 1.0);{}",
+        &fs[..at],
+        &fs[at + last.len()..]
+    );
+    assert!(looping
+        .lines()
+        .nth(first_loop - 1)
+        .unwrap()
+        .contains("for ("));
+    (looping, first_loop)
+}
+
 #[test]
-fn a_shader_that_never_finishes_ends_the_viewer_with_an_error_not_a_hang() {
+fn a_save_that_loops_forever_is_abandoned_and_the_viewer_goes_on_with_the_last_good_pair() {
     let Some(x) = Xvfb::start() else { return };
     let dir = workdir();
     let d = dir.path();
-    let endless = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/shaders/fsEndless.txt");
-    std::fs::copy(&endless, d.join("endless.txt")).unwrap();
-    let original = std::fs::read(d.join("glsl/vsPhong_b.txt")).unwrap();
+    let (looping, loop_line) = phong_b_looping(d);
+    std::fs::write(d.join("loop.txt"), looping).unwrap();
     std::fs::write(
-        d.join("script.txt"),
-        "frame 2\ncopy endless.txt glsl/fsPhong_b.txt\nwait-reload 60000\nframe 2\nquit\n",
+        d.join("green.txt"),
+        phong_b_variant(d, "vec4(0.2, 1.0, 0.2, 1.0)", false),
     )
     .unwrap();
+    let vertex = std::fs::read(d.join("glsl/vsPhong_b.txt")).unwrap();
+    // The looping save, then SPACE reloads it and it loops again, then the fix
+    // is saved.
+    let script = "frame 3\nwrite before.png\n\
+                  copy loop.txt glsl/fsPhong_b.txt\nwait-reload 60000\nframe 3\ntitle\nwrite during.png\n\
+                  key space\nframe 3\ntitle\nwrite again.png\n\
+                  copy green.txt glsl/fsPhong_b.txt\nwait-reload 60000\nframe 2\ntitle\nwrite fixed.png\n\
+                  quit\n";
+    std::fs::write(d.join("script.txt"), script).unwrap();
     let start = std::time::Instant::now();
-    let out = shadelab(
+    let out = shadelab_with(
         d,
         Some(&x.display),
         &[
             "view",
             "phong_b",
             "bunny.obj",
+            "--validation",
             "--script",
             "script.txt",
             "--size",
-            "512x512",
+            "200x200",
             "--timeout",
             "1",
         ],
+        // One lavapipe thread: the looping frame's length does not shrink with
+        // the machine's cores, so it outlasts the limit everywhere.
+        &[("LP_NUM_THREADS", "1")],
     );
     let took = start.elapsed();
     let (stdout, stderr) = text(&out);
-    assert_eq!(out.status.code(), Some(1), "{stdout}\n{stderr}");
-    assert!(stderr.contains("did not finish within 1s"), "{stderr}");
-    assert!(!stderr.contains("panicked"), "{stderr}");
+    let all = format!(
+        "exit {:?}\nstdout:\n{stdout}\nstderr:\n{stderr}",
+        out.status.code()
+    );
+    // The viewer stayed: the script ran to its end and quit cleanly, with every
+    // validation message (of the abandoned devices too) a failure.
+    assert!(out.status.success(), "{all}");
+    assert!(stdout.contains("frames drawn"), "{all}");
     assert!(
-        took < std::time::Duration::from_secs(30),
-        "the viewer took {took:?} to end"
+        !stdout.to_lowercase().contains("validation")
+            && !stderr.to_lowercase().contains("validation"),
+        "{all}"
     );
-    // The student's files are as they were: nothing is rewritten on the way out.
+    assert!(
+        !stderr.contains("panicked") && !stderr.contains("backtrace"),
+        "{all}"
+    );
+    assert!(took < std::time::Duration::from_secs(90), "took {took:?}");
+
+    // The terminal says why, once per frame past the limit.
+    let location = format!("fsPhong_b.txt:{loop_line}?");
     assert_eq!(
-        std::fs::read(d.join("glsl/vsPhong_b.txt")).unwrap(),
-        original
+        stderr
+            .matches(&format!(
+                "error: {location}: the draw did not finish within 1s"
+            ))
+            .count(),
+        2,
+        "{all}"
     );
+    assert_eq!(
+        stderr
+            .matches("the viewer goes on with a new device in a new window")
+            .count(),
+        2,
+        "{all}"
+    );
+    assert!(
+        stderr.contains(&format!(
+            "line {loop_line} holds the first loop of fsPhong_b.txt"
+        )),
+        "{all}"
+    );
+
+    // So does the title, the place first.
+    let titles: Vec<&str> = stdout
+        .lines()
+        .filter(|l| l.starts_with("title: "))
+        .collect();
+    assert_eq!(titles.len(), 3, "{all}");
+    for title in &titles[..2] {
+        assert!(
+            title.starts_with(&format!(
+                "title: RELOAD FAILED: {location} — the last save looped past 1 s (--timeout); \
+                 showing the last good pair"
+            )),
+            "{title}"
+        );
+        assert!(title.contains("last good]"), "{title}");
+    }
+    assert!(!titles[2].contains("FAILED"), "{}", titles[2]);
+
+    // The last good pair is drawn again, on the new device, and the fix shows.
+    let [before, during, again, fixed] =
+        ["before", "during", "again", "fixed"].map(|n| png(&d.join(format!("{n}.png"))));
+    assert!(before.coverage() > 0.05, "coverage {}", before.coverage());
+    assert_eq!(
+        during.max_difference(&before),
+        0,
+        "the last good pair again"
+    );
+    assert_eq!(again.max_difference(&before), 0, "the last good pair again");
+    assert!(fixed.coverage() > 0.05, "coverage {}", fixed.coverage());
+    let [r, g, _] = fixed.mean_lit();
+    assert!(
+        g > 2.0 * r,
+        "the fixed save shows: mean {:?}",
+        fixed.mean_lit()
+    );
+
+    // The student's other file is as it was.
+    assert_eq!(std::fs::read(d.join("glsl/vsPhong_b.txt")).unwrap(), vertex);
+}
+
+/// The names of the windows on `display` whose name contains `name`
+/// (`xdotool search`, `--onlyvisible` with `visible`).
+fn windows_named(display: &str, name: &str, visible: bool) -> Vec<String> {
+    let mut cmd = Command::new("xdotool");
+    cmd.arg("search");
+    if visible {
+        cmd.arg("--onlyvisible");
+    }
+    let found = cmd
+        .args(["--name", name])
+        .env("DISPLAY", display)
+        .output()
+        .unwrap();
+    String::from_utf8_lossy(&found.stdout)
+        .lines()
+        .map(|id| {
+            let named = Command::new("xdotool")
+                .args(["getwindowname", id])
+                .env("DISPLAY", display)
+                .output()
+                .unwrap();
+            String::from_utf8_lossy(&named.stdout).trim().to_string()
+        })
+        .collect()
+}
+
+#[test]
+fn after_a_frame_past_the_limit_one_new_window_shows_why_in_its_title() {
+    let Some(x) = Xvfb::start() else { return };
+    let found = Command::new("sh")
+        .args(["-c", "command -v xdotool"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !found {
+        skip::missing("xdotool", "tools/setup installs the xdotool package");
+        return;
+    }
+    let dir = workdir();
+    let d = dir.path();
+    std::fs::write(d.join("loop.txt"), phong_b_looping(d).0).unwrap();
+    // No quit: the viewer stays open after the script.
+    std::fs::write(
+        d.join("script.txt"),
+        "frame 3\ncopy loop.txt glsl/fsPhong_b.txt\nwait-reload 60000\nframe 3\nwrite during.png\n",
+    )
+    .unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_shadelab"))
+        .current_dir(d)
+        .args(["view", "phong_b", "bunny.obj", "--size", "200x200"])
+        .args(["--validation", "--timeout", "1", "--script", "script.txt"])
+        .env("DISPLAY", &x.display)
+        .env("LP_NUM_THREADS", "1")
+        .env_remove("WAYLAND_DISPLAY")
+        .env("XDG_CACHE_HOME", d.join("cache"))
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+    let mut visible = Vec::new();
+    while std::time::Instant::now() < deadline {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the viewer ended: {}",
+            String::from_utf8_lossy(&child.wait_with_output().unwrap().stderr)
+        );
+        if d.join("during.png").exists() {
+            visible = windows_named(&x.display, "shadelab", true);
+            if visible.iter().any(|t| t.contains("RELOAD FAILED")) {
+                break;
+            }
+        }
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+    let all = windows_named(&x.display, "shadelab", false);
+    let _ = child.kill();
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(visible.len(), 1, "one window shows: {visible:?}\n{stderr}");
+    assert!(
+        visible[0].starts_with("RELOAD FAILED: fsPhong_b.txt:")
+            && visible[0].contains("looped past 1 s (--timeout); showing the last good pair"),
+        "{visible:?}"
+    );
+    // The window of the abandoned device is hidden, kept for the surface that
+    // its swapchain still holds.
+    assert_eq!(all.len(), 2, "{all:?}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
 }
 
 #[test]
