@@ -5,7 +5,9 @@
 //! In: a [`ViewerConfig`] (checked by the CLI). Out: frames in a window,
 //! screenshots, diagnostics in the terminal. Refuses: nothing at run time that the
 //! user can fix by editing: a pair that stops compiling keeps the last good
-//! pipeline drawing and shows the failure in the title.
+//! pipeline drawing and shows the failure in the title, and one whose frame runs
+//! past `--timeout` (an endless loop) costs its device and window, not the
+//! viewer: a new window and device draw the last good pair again (`window`).
 //!
 //! This file is the app state: what is picked, the camera and light, the user
 //! parameters, the title. It is pure logic; the window (`window`), the swapchain
@@ -194,8 +196,8 @@ pub enum ViewerError {
     Watch(#[from] reload::ReloadError),
     #[error("Vulkan: {0}")]
     Vulkan(String),
-    /// The runner refused or failed (no device, a size over the limits, a lost
-    /// device after an endless loop).
+    /// The runner refused or failed (no device, a size over the limits, no new
+    /// device after an endless loop abandoned the last one).
     #[error(transparent)]
     Gpu(#[from] crate::gpu::GpuError),
     #[error(transparent)]

@@ -5,7 +5,9 @@
 //! In: a [`ViewerConfig`]. Out: frames presented to the window, screenshots, the
 //! reload diagnostics in the terminal, and a [`ViewerOutcome`] when the window
 //! closes. Refuses: a display that cannot open a window ([`ViewerError::NoDisplay`],
-//! so the default command can fall back to a PNG), a failing script step.
+//! so the default command can fall back to a PNG), a failing script step. A frame
+//! past `--timeout` is not a refusal: its device and window are abandoned and the
+//! viewer goes on in new ones (`App::recover`).
 
 use std::collections::VecDeque;
 use std::sync::Arc;
