@@ -479,8 +479,8 @@ fn the_default_command_opens_the_viewer_with_a_display_and_renders_a_file_when_a
 }
 
 /// fsPhong_b with loops that do not end on their own before its last line:
-/// lavapipe cuts each loop at 65535 turns, so there are 128 of them one after
-/// another (about 25 s a frame at 200x200 on one lavapipe thread). Returns the
+/// lavapipe cuts each loop at 65535 turns, so there are 256 of them one after
+/// another (about 50 s a frame at 200x200 on one lavapipe thread). Returns the
 /// source and the line of its first loop.
 fn phong_b_looping(dir: &Path) -> (String, usize) {
     let fs = std::fs::read_to_string(dir.join("glsl/fsPhong_b.txt")).unwrap();
@@ -490,7 +490,7 @@ fn phong_b_looping(dir: &Path) -> (String, usize) {
         .expect("fsPhong_b.txt changed; update the test");
     let mut loops = String::from("    float turns = 0.0;\n");
     let first_loop = fs[..at].lines().count() + 2;
-    for k in 0..128 {
+    for k in 0..256 {
         loops.push_str(&format!(
             "    for (float x = gl_FragCoord.x + {k}.0; x >= 0.0; x = x * 1.0001 + 1.0) \
              {{ turns += 1.0; }}\n"
@@ -545,10 +545,12 @@ fn a_save_that_loops_forever_is_abandoned_and_the_viewer_goes_on_with_the_last_g
             "--size",
             "200x200",
             "--timeout",
-            "1",
+            "3",
         ],
         // One lavapipe thread: the looping frame's length does not shrink with
-        // the machine's cores, so it outlasts the limit everywhere.
+        // the machine's cores, so it outlasts the limit everywhere. The limit
+        // (3 s) leaves room for a new device's first good frame, in which
+        // lavapipe compiles the fragment shader, on a busy machine.
         &[("LP_NUM_THREADS", "1")],
     );
     let took = start.elapsed();
@@ -577,7 +579,7 @@ fn a_save_that_loops_forever_is_abandoned_and_the_viewer_goes_on_with_the_last_g
     assert_eq!(
         stderr
             .matches(&format!(
-                "error: {location}: the draw did not finish within 1s"
+                "error: {location}: the draw did not finish within 3s"
             ))
             .count(),
         2,
@@ -606,7 +608,7 @@ fn a_save_that_loops_forever_is_abandoned_and_the_viewer_goes_on_with_the_last_g
     for title in &titles[..2] {
         assert!(
             title.starts_with(&format!(
-                "title: RELOAD FAILED: {location} — the last save looped past 1 s (--timeout); \
+                "title: RELOAD FAILED: {location} — the last save looped past 3 s (--timeout); \
                  showing the last good pair"
             )),
             "{title}"
@@ -686,7 +688,7 @@ fn after_a_frame_past_the_limit_one_new_window_shows_why_in_its_title() {
     let mut child = Command::new(env!("CARGO_BIN_EXE_shadelab"))
         .current_dir(d)
         .args(["view", "phong_b", "bunny.obj", "--size", "200x200"])
-        .args(["--validation", "--timeout", "1", "--script", "script.txt"])
+        .args(["--validation", "--timeout", "3", "--script", "script.txt"])
         .env("DISPLAY", &x.display)
         .env("LP_NUM_THREADS", "1")
         .env_remove("WAYLAND_DISPLAY")
@@ -718,7 +720,7 @@ fn after_a_frame_past_the_limit_one_new_window_shows_why_in_its_title() {
     assert_eq!(visible.len(), 1, "one window shows: {visible:?}\n{stderr}");
     assert!(
         visible[0].starts_with("RELOAD FAILED: fsPhong_b.txt:")
-            && visible[0].contains("looped past 1 s (--timeout); showing the last good pair"),
+            && visible[0].contains("looped past 3 s (--timeout); showing the last good pair"),
         "{visible:?}"
     );
     // The window of the abandoned device is hidden, kept for the surface that
