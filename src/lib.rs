@@ -37,6 +37,7 @@ pub mod normal_map;
 pub mod output;
 pub mod packages;
 pub mod picture;
+pub mod plot;
 pub mod reference;
 pub mod render;
 pub mod scene;

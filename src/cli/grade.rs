@@ -125,7 +125,8 @@ pub fn run(args: &GradeArgs) -> anyhow::Result<ExitCode> {
     let mut tick = progress(subs.len());
     let class = grade(&subs, &options, &mut *tick)?;
     if !args.no_html {
-        write_html(&class, &args.out).with_context(|| format!("--out {}", args.out.display()))?;
+        write_html(&class, &options.rubric.tolerance, &args.out)
+            .with_context(|| format!("--out {}", args.out.display()))?;
     }
     if let Some(path) = &args.junit {
         shadelab::output::save_bytes(path, junit_xml(&class).as_bytes())

@@ -37,6 +37,20 @@ pub struct ViewVerdict {
     pub reference_rgb8: Option<Vec<u8>>,
     /// Per pixel, the largest channel error (0 where not compared).
     pub errors: Vec<f64>,
+    /// The compared pixels counted by their error: bin k holds errors in
+    /// [k, k + 1) times [`HISTOGRAM_BIN_255`]/255, the last bin everything beyond.
+    pub histogram: Vec<u64>,
+}
+
+/// The width of a histogram bin, in 1/255.
+pub const HISTOGRAM_BIN_255: f64 = 0.5;
+/// The number of bins: 0 to 16/255 in half steps, and one for the rest.
+pub const HISTOGRAM_BINS: usize = 33;
+
+/// Adds an error (0..1) to a histogram of [`HISTOGRAM_BINS`] bins.
+fn count(histogram: &mut [u64], e: f64) {
+    let k = ((e * 255.0 / HISTOGRAM_BIN_255) as usize).min(HISTOGRAM_BINS - 1);
+    histogram[k] += 1;
 }
 
 /// The fitted constants, for the report.
@@ -205,10 +219,12 @@ struct Residual {
     within: f64,
     max: f64,
     errors: Vec<f64>,
+    histogram: Vec<u64>,
 }
 
 fn residual(f: &Fit, p: &Prepared, rgba: &[f32], n: usize, tol: &Tolerance) -> Residual {
     let mut errors = vec![0.0; n];
+    let mut histogram = vec![0; HISTOGRAM_BINS];
     let (mut within, mut max) = (0usize, 0.0f64);
     for (k, &px) in p.pixels.iter().enumerate() {
         let s = &rgba[px * 4..px * 4 + 3];
@@ -217,6 +233,7 @@ fn residual(f: &Fit, p: &Prepared, rgba: &[f32], n: usize, tol: &Tolerance) -> R
             .map(|c| (clamp01(s[c] as f64) - clamp01(m[c])).abs())
             .fold(0.0, f64::max);
         errors[px] = e;
+        count(&mut histogram, e);
         max = max.max(e);
         if e <= tol.within_255 / 255.0 {
             within += 1;
@@ -226,6 +243,7 @@ fn residual(f: &Fit, p: &Prepared, rgba: &[f32], n: usize, tol: &Tolerance) -> R
         within: within as f64 / p.pixels.len().max(1) as f64,
         max,
         errors,
+        histogram,
     }
 }
 
@@ -347,6 +365,7 @@ pub fn judge_view(
         model_rgb8: vec![0; n * 3],
         reference_rgb8: None,
         errors: vec![0.0; n],
+        histogram: vec![0; HISTOGRAM_BINS],
     };
     if let Some((x, y, count)) = non_finite(rgba, g.width) {
         verdict.findings.push(Finding::new(
@@ -403,6 +422,7 @@ pub fn judge_view(
         ]);
     }
     verdict.errors = r.errors.clone();
+    verdict.histogram = r.histogram.clone();
     let constants: serde_json::Map<String, serde_json::Value> = s
         .constants
         .iter()
@@ -464,6 +484,7 @@ fn judge_toon(
             .map(|c| (clamp01(s[c] as f64) - m[c]).abs())
             .fold(0.0, f64::max);
         verdict.errors[px] = e;
+        count(&mut verdict.histogram, e);
         verdict.max_error = verdict.max_error.max(e);
         within += usize::from(e <= tol.within_255 / 255.0);
         verdict.model_rgb8[px * 3..px * 3 + 3].copy_from_slice(&[

@@ -2,6 +2,7 @@
 //! time.
 
 use super::*;
+use crate::plot::{register_font, FONT};
 use std::fmt::Write as _;
 
 /// The plot's axes: decades of time (x) and of mean error (y).
@@ -18,24 +19,6 @@ const ERROR_FLOOR: f64 = 1e-6;
 
 /// The plot's width and height in pixels.
 pub const PLOT_SIZE: (u32, u32) = (960, 600);
-
-/// The family name the plot's text is drawn in.
-const FONT: &str = "DejaVu Sans";
-
-/// Gives plotters DejaVu Sans (the `dejavu` crate embeds it), once.
-fn register_font() -> Result<(), String> {
-    static REGISTERED: std::sync::OnceLock<Result<(), String>> = std::sync::OnceLock::new();
-    REGISTERED
-        .get_or_init(|| {
-            plotters::style::register_font(
-                FONT,
-                plotters::style::FontStyle::Normal,
-                dejavu::sans::regular(),
-            )
-            .map_err(|_| "the built-in DejaVu Sans font does not load".to_string())
-        })
-        .clone()
-}
 
 /// A tick label of the time axis: ms as plain numbers from 0.01 to 10000,
 /// else a power of ten.

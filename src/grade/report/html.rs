@@ -9,6 +9,8 @@
 //! when it holds [`MARKER`], the file every report folder gets; any other
 //! existing folder is refused, so nothing the user had is lost.
 
+use super::histogram::{has_histogram, problem_histogram};
+use crate::grade::rubric::Tolerance;
 use crate::grade::{slug, ClassReport, ProblemReport, Status, SubmissionReport, ViewReport};
 use crate::output::{save, save_bytes, OutputError, Picture};
 use std::fmt::Write as _;
@@ -56,7 +58,7 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> HtmlError + '_ {
 }
 
 /// Writes the report folder `dir`.
-pub fn write_html(class: &ClassReport, dir: &Path) -> Result<(), HtmlError> {
+pub fn write_html(class: &ClassReport, tol: &Tolerance, dir: &Path) -> Result<(), HtmlError> {
     check_destination(dir)?;
     let parent = match dir.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
@@ -79,6 +81,9 @@ pub fn write_html(class: &ClassReport, dir: &Path) -> Result<(), HtmlError> {
         for view in sub.problems.iter().flat_map(|p| &p.views) {
             write_pictures(root, view)?;
         }
+        for p in &sub.problems {
+            write_histogram(root, &sub.name, p, tol)?;
+        }
         save_bytes(
             &root.join(format!("{}.html", slug(&sub.name))),
             page(sub).as_bytes(),
@@ -89,6 +94,31 @@ pub fn write_html(class: &ClassReport, dir: &Path) -> Result<(), HtmlError> {
     }
     let kept = tmp.keep();
     std::fs::rename(&kept, dir).map_err(io(dir))?;
+    Ok(())
+}
+
+/// Where a problem's histogram goes, relative to the report folder.
+fn histogram_path(sub: &str, p: &ProblemReport) -> String {
+    format!("{}/{}-histogram.png", slug(sub), p.problem)
+}
+
+fn write_histogram(
+    root: &Path,
+    sub: &str,
+    p: &ProblemReport,
+    tol: &Tolerance,
+) -> Result<(), HtmlError> {
+    let path = root.join(histogram_path(sub, p));
+    let plot = problem_histogram(p, tol).map_err(|reason| HtmlError::Io {
+        path: path.clone(),
+        source: std::io::Error::other(reason),
+    })?;
+    if let Some(plot) = plot {
+        save(
+            &path,
+            &Picture::rgb8(plot.width(), plot.height(), plot.as_raw()),
+        )?;
+    }
     Ok(())
 }
 
@@ -142,7 +172,7 @@ fn esc(s: &str) -> String {
 const STYLE: &str = "body{font-family:sans-serif;margin:1.5em}table{border-collapse:collapse}\
 td,th{border:1px solid #999;padding:4px 8px;text-align:center}\
 .pass{background:#b7e4b0}.fail{background:#f4b6b0}.error{background:#f7d28c}\
-.timeout{background:#d8b4f0}.missing{background:#ddd}img{image-rendering:pixelated;width:192px;margin:2px}\
+.timeout{background:#d8b4f0}.missing{background:#ddd}img{image-rendering:pixelated;width:192px;margin:2px}img.plot{image-rendering:auto;width:560px}\
 pre{background:#f4f4f4;padding:8px;overflow-x:auto}figure{display:inline-block;margin:4px}";
 
 fn status_word(s: Status) -> &'static str {
@@ -187,7 +217,7 @@ fn index(class: &ClassReport) -> String {
     h
 }
 
-fn problem_section(h: &mut String, p: &ProblemReport) {
+fn problem_section(h: &mut String, sub: &str, p: &ProblemReport) {
     let w = status_word(p.status);
     let _ = write!(
         h,
@@ -200,6 +230,13 @@ fn problem_section(h: &mut String, p: &ProblemReport) {
     h.push_str("</ul>");
     if let Some(d) = &p.diagnostics {
         let _ = write!(h, "<pre>{}</pre>", esc(d));
+    }
+    if has_histogram(p) {
+        let _ = write!(
+            h,
+            "<figure><img class=\"plot\" src=\"{}\" alt=\"error histogram\"><figcaption>how far the pixels are from the fitted model</figcaption></figure>",
+            esc(&histogram_path(sub, p))
+        );
     }
     for v in &p.views {
         let _ = write!(
@@ -229,13 +266,18 @@ fn problem_section(h: &mut String, p: &ProblemReport) {
                 .iter()
                 .map(|(n, x)| format!("{n} = {x:.3}"))
                 .collect();
+            let specular = fit.constants.iter().any(|(n, _)| n.starts_with("specular"));
             let _ = write!(
                 h,
-                "<p>{}{}: {}; specular {}</p>",
+                "<p>{}{}: {}{}</p>",
                 fit.model,
                 if fit.per_vertex { " per vertex" } else { "" },
                 esc(&c.join(", ")),
-                fit.specular_gate
+                if specular {
+                    format!("; specular {}", fit.specular_gate)
+                } else {
+                    String::new()
+                }
             );
         }
     }
@@ -245,7 +287,7 @@ fn page(sub: &SubmissionReport) -> String {
     let mut h = format!("<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>{0}</title><style>{STYLE}</style></head><body><p><a href=\"index.html\">all submissions</a></p><h1>{0}: {1:.1} / {2:.1}</h1>",
         esc(&sub.name), sub.points, sub.max_points);
     for p in &sub.problems {
-        problem_section(&mut h, p);
+        problem_section(&mut h, &sub.name, p);
     }
     h.push_str("</body></html>\n");
     h

@@ -6,6 +6,7 @@
 //! `crate::output` (whole or not at all). Refuses: a report folder that exists
 //! and was not written by `grade` (it holds no marker file).
 
+pub mod histogram;
 pub mod html;
 pub mod junit;
 

@@ -1,0 +1,203 @@
+//! `shadelab grade` as a teaching assistant runs it: a class folder in, the
+//! JSON document on stdout, JUnit XML and the HTML report out, the exit code
+//! saying whether every problem passed. The report is opened in a real browser
+//! (headless Chromium from Debian): the overview shows the table coloured by
+//! status, a submission page shows the pictures and the histogram.
+
+mod skip;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn glsl(name: &str) -> String {
+    std::fs::read_to_string(root().join("glsl").join(name)).unwrap()
+}
+
+fn grade(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_shadelab"))
+        .current_dir(dir)
+        .arg("grade")
+        .args(args)
+        .env("XDG_CACHE_HOME", dir.join("cache"))
+        .output()
+        .unwrap()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// alice solves Simple and Phong_b; bob's Phong_b has a syntax error and his
+/// Simple is missing.
+fn make_class(class: &Path) {
+    let alice = class.join("alice");
+    let bob = class.join("bob");
+    std::fs::create_dir_all(&alice).unwrap();
+    std::fs::create_dir_all(&bob).unwrap();
+    for f in [
+        "vsSimple.txt",
+        "fsSimple.txt",
+        "vsPhong_b.txt",
+        "fsPhong_b.txt",
+    ] {
+        std::fs::write(alice.join(f), glsl(f)).unwrap();
+    }
+    std::fs::write(bob.join("vsPhong_b.txt"), glsl("vsPhong_b.txt")).unwrap();
+    let broken = glsl("fsPhong_b.txt").replace(
+        "float NL = max(dot(N, L), 0.0);",
+        "float NL = max(dot(N, L), 0.0)",
+    );
+    assert_ne!(broken, glsl("fsPhong_b.txt"));
+    std::fs::write(bob.join("fsPhong_b.txt"), broken).unwrap();
+}
+
+fn chromium() -> Option<PathBuf> {
+    ["chromium", "chromium-browser"].iter().find_map(|name| {
+        std::env::var_os("PATH").and_then(|paths| {
+            std::env::split_paths(&paths)
+                .map(|p| p.join(name))
+                .find(|p| p.is_file())
+        })
+    })
+}
+
+/// A screenshot of `page` in headless Chromium, as RGB pixels.
+fn screenshot(browser: &Path, page: &Path, out: &Path) -> image::RgbImage {
+    let o = Command::new(browser)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--hide-scrollbars",
+            "--window-size=1200,1400",
+        ])
+        .arg(format!("--screenshot={}", out.display()))
+        .arg(format!("file://{}", page.display()))
+        .env("HOME", out.parent().unwrap())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "chromium: {}", stderr(&o));
+    image::open(out)
+        .unwrap_or_else(|e| panic!("{}: {e}", out.display()))
+        .to_rgb8()
+}
+
+fn pixels_of(img: &image::RgbImage, rgb: [u8; 3]) -> usize {
+    img.pixels().filter(|p| p.0 == rgb).count()
+}
+
+#[test]
+fn a_class_is_graded_from_the_command_line_and_its_report_reads_in_a_browser() {
+    let dir = tempfile::tempdir().unwrap();
+    let class = dir.path().join("class");
+    make_class(&class);
+    let o = grade(
+        dir.path(),
+        &[
+            "class",
+            "--problems",
+            "Simple,Phong_b",
+            "--out",
+            "report",
+            "--junit",
+            "grades.xml",
+            "--json",
+            "--validation",
+        ],
+    );
+    // bob did not pass everything: exit 1, and the document on stdout.
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
+    let doc: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let subs = doc["submissions"].as_array().unwrap();
+    assert_eq!(subs.len(), 2);
+    let status = |s: usize, p: usize| {
+        subs[s]["problems"][p]["status"]
+            .as_str()
+            .unwrap()
+            .to_string()
+    };
+    assert_eq!(subs[0]["name"], "alice");
+    assert_eq!((status(0, 0), status(0, 1)), ("pass".into(), "pass".into()));
+    assert_eq!(subs[1]["name"], "bob");
+    assert_eq!(
+        (status(1, 0), status(1, 1)),
+        ("missing".into(), "error".into())
+    );
+    assert_eq!(subs[0]["points"], 2.0);
+    assert_eq!(doc["summary"]["pass"], 2);
+
+    let junit = std::fs::read_to_string(dir.path().join("grades.xml")).unwrap();
+    assert!(junit.contains("<testsuite name=\"alice\""), "{junit}");
+    assert!(junit.contains("<testsuite name=\"bob\""), "{junit}");
+    assert!(junit.contains("<failure"), "{junit}");
+
+    let report = dir.path().join("report");
+    assert!(report.join("index.html").is_file());
+    assert!(report.join("alice/Phong_b-histogram.png").is_file());
+    // A second run replaces its own report; a folder it did not write is refused.
+    let o = grade(
+        dir.path(),
+        &["class", "--problems", "Simple", "--out", "report"],
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    std::fs::create_dir_all(dir.path().join("mine")).unwrap();
+    std::fs::write(dir.path().join("mine/notes.txt"), "keep").unwrap();
+    let o = grade(
+        dir.path(),
+        &["class", "--problems", "Simple", "--out", "mine"],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("mine"), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read_to_string(dir.path().join("mine/notes.txt")).unwrap(),
+        "keep"
+    );
+    let o = grade(
+        dir.path(),
+        &["class", "--problems", "Simple,Phong_b", "--out", "report"],
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+
+    let Some(browser) = chromium() else {
+        skip::missing("chromium", "tools/setup installs the chromium package");
+        return;
+    };
+    let overview = screenshot(
+        &browser,
+        &report.join("index.html"),
+        &dir.path().join("index.png"),
+    );
+    // The table's cells in the report's colours: pass green, error orange,
+    // missing grey.
+    for (what, rgb) in [
+        ("pass", [0xb7, 0xe4, 0xb0]),
+        ("error", [0xf7, 0xd2, 0x8c]),
+        ("missing", [0xdd, 0xdd, 0xdd]),
+    ] {
+        assert!(
+            pixels_of(&overview, rgb) > 200,
+            "no {what} cell in the overview"
+        );
+    }
+    let page = screenshot(
+        &browser,
+        &report.join("alice.html"),
+        &dir.path().join("alice.png"),
+    );
+    // The histogram's bars (the first view's colour) and the pictures: the
+    // Simple bunny's grey vertex colour, drawn from the PNGs beside the page.
+    assert!(
+        pixels_of(&page, [31, 119, 180]) > 20,
+        "no histogram on the page"
+    );
+    let grey = page
+        .pixels()
+        .filter(|p| p.0.iter().all(|c| (190..=215).contains(c)) && p.0[0] == p.0[1])
+        .count();
+    assert!(grey > 5000, "no pictures on the page ({grey} grey pixels)");
+}
