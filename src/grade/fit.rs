@@ -164,6 +164,67 @@ fn lobe(model: Model, s: &Shading, theta: f64, gate: Gate) -> Terms {
     }
 }
 
+/// One shading point of a model whose only nonlinear constant is an exponent
+/// on a base (Phong, Blinn-Phong, Heidrich-Seidel), with everything that does
+/// not depend on the exponent worked out: the colour and diffuse terms, the
+/// logarithm of the base, and the specular term's factor under each gate. The
+/// specular term is then `exp(theta * ln_base) * factor[gate]`, the same
+/// number as `lobe` computes, at one `exp` per point and exponent.
+#[derive(Debug, Clone, Copy)]
+struct Split {
+    colour: DVec3,
+    diffuse: DVec3,
+    ln_base: f64,
+    /// By [`Gate`]: gated, ungated, times N.L.
+    factor: [f64; 3],
+}
+
+impl Split {
+    fn of(model: Model, s: &Shading) -> Option<Split> {
+        let nl = s.n.dot(s.l);
+        let (base, diffuse, factor) = match model {
+            Model::Phong | Model::BlinnPhong => {
+                let base = if model == Model::Phong {
+                    reflect(-s.l, s.n).dot(s.v)
+                } else {
+                    s.n.dot(normalize(s.l + s.v))
+                };
+                let gated = if nl <= 0.0 { 0.0 } else { 1.0 };
+                (base, s.c * nl.max(0.0), [gated, 1.0, nl.max(0.0)])
+            }
+            Model::Aniso => {
+                let (diff, hs) = heidrich_seidel(s.l, s.v, s.fibre);
+                let shadow = nl.max(0.0);
+                (hs, s.c * diff * shadow, [shadow; 3])
+            }
+            _ => return None,
+        };
+        Some(Split {
+            colour: s.c,
+            diffuse,
+            ln_base: base.max(0.0).ln(),
+            factor,
+        })
+    }
+
+    fn terms(&self, theta: f64, gate: Gate) -> Terms {
+        let g = match gate {
+            Gate::Gated => 0,
+            Gate::Ungated => 1,
+            Gate::TimesNl => 2,
+        };
+        let spec = (theta * self.ln_base).exp() * self.factor[g];
+        [self.colour, self.diffuse, DVec3::splat(spec), DVec3::ZERO]
+    }
+}
+
+/// A point's shading split for the fast path: at the pixel or at the corners.
+#[derive(Debug, Clone, Copy)]
+enum SplitPoint {
+    Pixel(Split),
+    Corners([Split; 3], DVec3),
+}
+
 /// Per compared pixel, what a family needs, prepared once per family and view.
 pub struct Prepared {
     family: Family,
@@ -173,6 +234,8 @@ pub struct Prepared {
     target: Vec<[f64; 3]>,
     fitted: Vec<bool>,
     pub pixels: Vec<usize>,
+    /// The same points split for the exponent models, where they apply.
+    split: Option<Vec<SplitPoint>>,
 }
 
 enum Point {
@@ -230,16 +293,36 @@ impl Prepared {
             target.push(y);
             pixels.push(c.pixel);
         }
+        let split = points
+            .iter()
+            .map(|p| match p {
+                Point::Pixel(s) => Some(SplitPoint::Pixel(Split::of(family.model, s)?)),
+                Point::Corners(s, w) => {
+                    let [a, b, c] = s.map(|s| Split::of(family.model, &s));
+                    Some(SplitPoint::Corners([a?, b?, c?], *w))
+                }
+            })
+            .collect();
         Prepared {
             family,
             points,
             target,
             fitted,
             pixels,
+            split,
         }
     }
 
     fn terms(&self, i: usize, theta: f64, gate: Gate) -> Terms {
+        if let Some(split) = &self.split {
+            return match &split[i] {
+                SplitPoint::Pixel(s) => s.terms(theta, gate),
+                SplitPoint::Corners(s, w) => {
+                    let t = s.map(|s| s.terms(theta, gate));
+                    std::array::from_fn(|k| t[0][k] * w.x + t[1][k] * w.y + t[2][k] * w.z)
+                }
+            };
+        }
         match &self.points[i] {
             Point::Pixel(s) => lobe(self.family.model, s, theta, gate),
             Point::Corners(s, w) => {
@@ -300,18 +383,28 @@ fn solve(p: &Prepared, theta: f64, gate: Gate, stride: usize) -> (Vec<DVec3>, f6
     let k = p.family.model.terms().len();
     let mut ata = [[[0.0; MAX_TERMS]; MAX_TERMS]; 3];
     let mut aty = [[0.0; MAX_TERMS]; 3];
-    let mut rows = Vec::new();
+    let mut yty = [0.0; 3];
+    let mut rows = 0usize;
     for i in (0..p.points.len()).step_by(stride).filter(|i| p.fitted[*i]) {
         let t = p.terms(i, theta, gate);
         for ch in 0..3 {
+            let y = p.target[i][ch];
+            yty[ch] += y * y;
             for a in 0..k {
-                aty[ch][a] += t[a][ch] * p.target[i][ch];
-                for b in 0..k {
+                aty[ch][a] += t[a][ch] * y;
+                for b in a..k {
                     ata[ch][a][b] += t[a][ch] * t[b][ch];
                 }
             }
         }
-        rows.push((i, t));
+        rows += 1;
+    }
+    for m in ata.iter_mut() {
+        for a in 0..k {
+            for b in 0..a {
+                m[a][b] = m[b][a];
+            }
+        }
     }
     let weights: Vec<DVec3> = {
         let per_channel: Vec<[f64; MAX_TERMS]> =
@@ -320,14 +413,21 @@ fn solve(p: &Prepared, theta: f64, gate: Gate, stride: usize) -> (Vec<DVec3>, f6
             .map(|a| DVec3::new(per_channel[0][a], per_channel[1][a], per_channel[2][a]))
             .collect()
     };
+    // The squared residual from the normal equations, |y|^2 - 2 w.A'y + w'A'Aw,
+    // without a second pass over the pixels.
     let mut sum = 0.0;
-    for (i, t) in &rows {
-        let m = eval(&weights, t);
-        for ch in 0..3 {
-            sum += (m[ch] - p.target[*i][ch]).powi(2);
+    for ch in 0..3 {
+        let w: Vec<f64> = weights.iter().map(|w| w[ch]).collect();
+        let mut r = yty[ch];
+        for a in 0..k {
+            r -= 2.0 * w[a] * aty[ch][a];
+            for b in 0..k {
+                r += w[a] * ata[ch][a][b] * w[b];
+            }
         }
+        sum += r.max(0.0);
     }
-    (weights, (sum / (3 * rows.len().max(1)) as f64).sqrt())
+    (weights, (sum / (3 * rows.max(1)) as f64).sqrt())
 }
 
 fn eval(weights: &[DVec3], t: &Terms) -> DVec3 {
@@ -381,6 +481,9 @@ pub fn fit(p: &Prepared) -> Fit {
         Model::Phong | Model::BlinnPhong => &[Gate::Gated, Gate::Ungated, Gate::TimesNl],
         _ => &[Gate::Gated],
     };
+    // The coarse grid over every gate looks at about 1500 points, the search
+    // around its best at about 6000, the final solve at all of them.
+    let coarse = (p.points.len() / 1500).max(1);
     let stride = (p.points.len() / 6000).max(1);
     let (gate, theta) = match model.nonlinear() {
         None => (Gate::Gated, None),
@@ -391,7 +494,7 @@ pub fn fit(p: &Prepared) -> Fit {
             let mut best = (f64::INFINITY, Gate::Gated, 0);
             for &gate in gates {
                 for k in 0..=steps {
-                    let rms = solve(p, at(k).exp(), gate, stride).1;
+                    let rms = solve(p, at(k).exp(), gate, coarse).1;
                     if rms < best.0 {
                         best = (rms, gate, k);
                     }

@@ -29,7 +29,7 @@ use crate::reference::Problem;
 use crate::render::{RenderError, Renderer, RendererOptions};
 use judge::{judge_view, ViewVerdict};
 use rayon::prelude::*;
-use rubric::Rubric;
+use rubric::{Rubric, Tolerance};
 use serde::Serialize;
 use std::collections::HashMap;
 use std::panic::AssertUnwindSafe;
@@ -335,13 +335,27 @@ fn view_report(sub: &str, problem: Problem, v: ViewVerdict) -> ViewReport {
     }
 }
 
-fn grade_problem(g: &mut Grader, sub: &Submission, p: Problem, c: Compiledness) -> ProblemReport {
-    let max_points = g.options.rubric.points(p);
+/// A problem after the device's part: its report so far, and the pictures
+/// still to judge.
+struct Drawn {
+    report: ProblemReport,
+    pictures: Option<Pictures>,
+}
+
+struct Pictures {
+    views: Arc<Vec<(View, Geometry)>>,
+    rgba: Vec<Vec<f32>>,
+    reference: Option<Arc<Vec<Vec<u8>>>>,
+}
+
+/// The device's part of grading a problem (one at a time: one device): the
+/// compile's outcome, then every view drawn.
+fn draw_problem(g: &mut Grader, p: Problem, c: Compiledness) -> Drawn {
     let mut report = ProblemReport {
         problem: p.name(),
         status: Status::Pass,
         points: 0.0,
-        max_points,
+        max_points: g.options.rubric.points(p),
         findings: Vec::new(),
         views: Vec::new(),
         diagnostics: None,
@@ -352,7 +366,10 @@ fn grade_problem(g: &mut Grader, sub: &Submission, p: Problem, c: Compiledness) 
             report
                 .findings
                 .push(Finding::new("missing", why, serde_json::json!({})));
-            return report;
+            return Drawn {
+                report,
+                pictures: None,
+            };
         }
         Compiledness::Failed(text) => {
             report.status = Status::Error;
@@ -362,27 +379,54 @@ fn grade_problem(g: &mut Grader, sub: &Submission, p: Problem, c: Compiledness) 
                 serde_json::json!({}),
             ));
             report.diagnostics = Some(text);
-            return report;
+            return Drawn {
+                report,
+                pictures: None,
+            };
         }
         Compiledness::Ready(c) => c,
     };
     let views = g.views(p);
-    let pictures = match g.draw(&compiled, &views) {
-        Ok(p) => p,
+    match g.draw(&compiled, &views) {
+        Ok(rgba) => {
+            let reference = g.reference(p, &views);
+            Drawn {
+                report,
+                pictures: Some(Pictures {
+                    views,
+                    rgba,
+                    reference,
+                }),
+            }
+        }
         Err((status, finding)) => {
             report.status = status;
             report.findings.push(finding);
-            return report;
+            Drawn {
+                report,
+                pictures: None,
+            }
         }
+    }
+}
+
+/// The host's part: every view judged against the problem's model (the views
+/// in parallel; problems may be judged in parallel too).
+fn judge_problem(drawn: Drawn, sub: &str, p: Problem, tol: &Tolerance) -> ProblemReport {
+    let Drawn {
+        mut report,
+        pictures,
+    } = drawn;
+    let Some(pictures) = pictures else {
+        return report;
     };
-    let tol = g.options.rubric.tolerance;
-    let reference = g.reference(p, &views);
-    let mut verdicts: Vec<ViewVerdict> = views
+    let mut verdicts: Vec<ViewVerdict> = pictures
+        .views
         .par_iter()
-        .zip(pictures.par_iter())
-        .map(|((view, geo), rgba)| judge_view(view, geo, p, rgba, &tol))
+        .zip(pictures.rgba.par_iter())
+        .map(|((view, geo), rgba)| judge_view(view, geo, p, rgba, tol))
         .collect();
-    if let Some(reference) = reference {
+    if let Some(reference) = &pictures.reference {
         for (v, r) in verdicts.iter_mut().zip(reference.iter()) {
             v.reference_rgb8 = Some(r.clone());
         }
@@ -390,10 +434,10 @@ fn grade_problem(g: &mut Grader, sub: &Submission, p: Problem, c: Compiledness) 
     let passed = verdicts.iter().all(|v| v.passed);
     for v in verdicts {
         report.findings.extend(v.findings.iter().cloned());
-        report.views.push(view_report(&sub.name, p, v));
+        report.views.push(view_report(sub, p, v));
     }
     report.status = if passed { Status::Pass } else { Status::Fail };
-    report.points = if passed { max_points } else { 0.0 };
+    report.points = if passed { report.max_points } else { 0.0 };
     report
 }
 
@@ -415,30 +459,51 @@ pub fn grade(
         references: HashMap::new(),
     };
     let mut reports = Vec::new();
-    for sub in subs {
-        let compiled: Vec<Compiledness> = pool.install(|| {
+    let compile = |sub: &Submission| -> Vec<Compiledness> {
+        pool.install(|| {
             options
                 .problems
                 .par_iter()
                 .map(|p| compile_one(sub.hand_ins.get(&ProblemKey::of(*p)), &options.compile))
                 .collect()
+        })
+    };
+    let tol = options.rubric.tolerance;
+    std::thread::scope(|scope| {
+        // The next submissions compile while this one is drawn and judged.
+        let (send, compiled) = std::sync::mpsc::sync_channel(2);
+        scope.spawn(move || {
+            for sub in subs {
+                if send.send(compile(sub)).is_err() {
+                    return;
+                }
+            }
         });
-        let problems: Vec<ProblemReport> = options
-            .problems
-            .iter()
-            .zip(compiled)
-            .map(|(p, c)| pool.install(|| grade_problem(&mut grader, sub, *p, c)))
-            .collect();
-        let report = SubmissionReport {
-            name: sub.name.clone(),
-            path: sub.path.clone(),
-            points: problems.iter().map(|p| p.points).sum(),
-            max_points: problems.iter().map(|p| p.max_points).sum(),
-            problems,
-        };
-        progress(&report);
-        reports.push(report);
-    }
+        for (sub, compiled) in subs.iter().zip(compiled) {
+            let drawn: Vec<Drawn> = options
+                .problems
+                .iter()
+                .zip(compiled)
+                .map(|(p, c)| draw_problem(&mut grader, *p, c))
+                .collect();
+            let problems: Vec<ProblemReport> = pool.install(|| {
+                drawn
+                    .into_par_iter()
+                    .zip(options.problems.par_iter())
+                    .map(|(d, p)| judge_problem(d, &sub.name, *p, &tol))
+                    .collect()
+            });
+            let report = SubmissionReport {
+                name: sub.name.clone(),
+                path: sub.path.clone(),
+                points: problems.iter().map(|p| p.points).sum(),
+                max_points: problems.iter().map(|p| p.max_points).sum(),
+                problems,
+            };
+            progress(&report);
+            reports.push(report);
+        }
+    });
     let mut summary = Summary {
         submissions: reports.len(),
         seconds: start.elapsed().as_secs_f64(),
