@@ -201,7 +201,7 @@ fn a_synthetic_class_is_graded_by_the_models() {
     for p in ["Simple", "Halflife", "Phong_a", "Phong_b", "BlinnPhong"] {
         let r = problem(&class, "alice", p);
         assert_eq!(r.status, Status::Pass, "{}", say(r));
-        assert_eq!(r.views.len(), 3);
+        assert!(r.views.len() >= 3, "{}", say(r));
         for v in &r.views {
             assert!(
                 v.within >= 0.99 && v.residual <= 8.0 && v.compared_pixels > 500,

@@ -11,7 +11,8 @@
 //! The views: the problem's default scene, a coarse sphere where interpolation
 //! shows (Phong_a against Phong_b, a missing renormalisation), and the default
 //! model seen from a moved camera under a moved light, so a picture tuned to one
-//! view cannot pass.
+//! view cannot pass, and for the problems with a highlight a grazing view: a low
+//! camera and a light from the side, where N.L and V.N both approach 0.
 
 use crate::camera::{Light, OrbitCamera};
 use crate::framework_values::FrameInputs;
@@ -27,7 +28,7 @@ use rayon::prelude::*;
 /// One picture a problem is judged on.
 #[derive(Debug, Clone)]
 pub struct View {
-    /// `default`, `coarse`, `moved`.
+    /// `default`, `coarse`, `moved`, `grazing`.
     pub name: &'static str,
     pub mesh: Mesh,
     pub normal_map: Option<NormalMap>,
@@ -140,7 +141,21 @@ pub fn views_for(problem: Problem, size: (u32, u32)) -> Vec<View> {
         cam.elevation_deg + 10.0,
         cam.distance,
     );
-    views.push(view("moved", model, moved_camera, light(-3.0, 4.0, 2.0)));
+    views.push(view("moved", model.clone(), moved_camera, light(-3.0, 4.0, 2.0)));
+    if matches!(
+        problem,
+        Problem::PhongB | Problem::BlinnPhong | Problem::Aniso | Problem::CookTorrance
+    ) {
+        // The hard case: a low camera and a light from the side and a little
+        // behind, so the highlight sits where both N.L and V.N approach 0 (a
+        // division by one of them, or pow and acos at their domain's edge,
+        // shows here first).
+        let low = camera(cam.azimuth_deg, 5.0, cam.distance);
+        let az = (cam.azimuth_deg + 100.0).to_radians();
+        let (el, d) = (10f64.to_radians(), 5.0);
+        let side = light(az.sin() * el.cos() * d, el.sin() * d, az.cos() * el.cos() * d);
+        views.push(view("grazing", model, low, side));
+    }
     views
 }
 
@@ -341,7 +356,12 @@ mod tests {
         for p in Problem::ALL {
             let names: Vec<_> = views_for(p, (32, 32)).iter().map(|v| v.name).collect();
             assert_eq!(names.first(), Some(&"default"), "{p}");
-            assert_eq!(names.last(), Some(&"moved"), "{p}");
+            assert!(names.contains(&"moved"), "{p}");
+            let highlight = matches!(
+                p,
+                Problem::PhongB | Problem::BlinnPhong | Problem::Aniso | Problem::CookTorrance
+            );
+            assert_eq!(names.contains(&"grazing"), highlight, "{p}");
         }
     }
 
