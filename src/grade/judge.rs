@@ -11,7 +11,7 @@
 
 use super::fit::{fit, Family, Fit, Gate, Model, Prepared};
 use super::rubric::Tolerance;
-use super::toon::{fit_toon, toon_constants, toon_findings};
+use super::toon::{fit_toon, toon_constants, toon_findings, toon_model, ToonFit, ToonView};
 use super::views::{Geometry, View};
 use super::Finding;
 use crate::reference::Problem;
@@ -342,12 +342,28 @@ pub fn rgb8(rgba: &[f32]) -> Vec<u8> {
 }
 
 /// Judges the student's picture `rgba` of `view`.
+/// The pixels of a view that are compared: covered, and not next to a change
+/// of coverage or an occluding contour.
+pub fn compare_mask(view: &View, g: &Geometry) -> Vec<bool> {
+    compared(g, &edge_band(g, &view.mesh.indices, view.camera.fov_y_deg))
+}
+
+fn compared(g: &Geometry, band: &[bool]) -> Vec<bool> {
+    (0..band.len())
+        .map(|i| !band[i] && g.triangles[i].is_some())
+        .collect()
+}
+
+/// Judges the student's picture `rgba` of `view`. For Toon, `toon` is the
+/// model fitted to all of the problem's views at once ([`fit_toon`]); without
+/// it the view is fitted alone.
 pub fn judge_view(
     view: &View,
     g: &Geometry,
     problem: Problem,
     rgba: &[f32],
     tol: &Tolerance,
+    toon: Option<&ToonFit>,
 ) -> ViewVerdict {
     let n = (g.width * g.height) as usize;
     let student_rgb8 = rgb8(rgba);
@@ -381,9 +397,7 @@ pub fn judge_view(
         return verdict;
     }
     let band = edge_band(g, &view.mesh.indices, view.camera.fov_y_deg);
-    let compare: Vec<bool> = (0..n)
-        .map(|i| !band[i] && g.triangles[i].is_some())
-        .collect();
+    let compare = compared(g, &band);
     let stray = (0..n)
         .filter(|&i| !band[i] && g.triangles[i].is_none())
         .filter(|&i| rgba[i * 4..i * 4 + 3].iter().any(|v| *v > 0.5 / 255.0))
@@ -401,7 +415,7 @@ pub fn judge_view(
         ));
     }
     let Some(family) = family_of(problem) else {
-        judge_toon(&mut verdict, view, g, rgba, &compare, tol);
+        judge_toon(&mut verdict, view, g, rgba, &compare, tol, toon);
         return verdict;
     };
     let nm = view.frame().normal_matrix();
@@ -474,11 +488,26 @@ fn judge_toon(
     rgba: &[f32],
     compare: &[bool],
     tol: &Tolerance,
+    joint: Option<&ToonFit>,
 ) {
-    let fit = fit_toon(g, rgba, compare);
+    let this = ToonView {
+        geometry: g,
+        rgba,
+        compare,
+    };
+    let alone;
+    let fit = match joint {
+        Some(fit) => fit,
+        None => {
+            alone = fit_toon(std::slice::from_ref(&this));
+            &alone
+        }
+    };
+    let model = toon_model(fit, &this);
     let mut within = 0usize;
     verdict.max_error = 0.0;
-    for (m, &px) in fit.model.iter().zip(&fit.pixels) {
+    for (px, m) in &model {
+        let px = *px;
         let s = &rgba[px * 4..px * 4 + 3];
         let e = (0..3)
             .map(|c| (clamp01(s[c] as f64) - m[c]).abs())
@@ -493,8 +522,8 @@ fn judge_toon(
             to_u8(m.z),
         ]);
     }
-    verdict.compared = fit.pixels.len();
-    verdict.within = within as f64 / fit.pixels.len().max(1) as f64;
+    verdict.compared = model.len();
+    verdict.within = within as f64 / model.len().max(1) as f64;
     let summary = FitSummary {
         model: "toon",
         per_vertex: false,
@@ -512,7 +541,12 @@ fn judge_toon(
             .collect(),
     };
     let described = describe(&summary);
-    let mut findings = toon_findings(&fit, view.name);
+    // A joint fit's findings are the problem's: said once, with the default view.
+    let mut findings = match joint {
+        Some(_) if view.name != "default" => Vec::new(),
+        Some(_) => toon_findings(fit, "all"),
+        None => toon_findings(fit, view.name),
+    };
     if findings.is_empty() && verdict.within < tol.steps_fraction {
         findings.push(Finding::new(
             "residual",

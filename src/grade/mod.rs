@@ -420,11 +420,31 @@ fn judge_problem(drawn: Drawn, sub: &str, p: Problem, tol: &Tolerance) -> Proble
     let Some(pictures) = pictures else {
         return report;
     };
+    // Toon's levels and thresholds are read off all its views at once.
+    let toon = (p == Problem::Toon).then(|| {
+        let masks: Vec<Vec<bool>> = pictures
+            .views
+            .par_iter()
+            .map(|(view, geo)| judge::compare_mask(view, geo))
+            .collect();
+        let inputs: Vec<toon::ToonView> = pictures
+            .views
+            .iter()
+            .zip(&pictures.rgba)
+            .zip(&masks)
+            .map(|(((_, geometry), rgba), compare)| toon::ToonView {
+                geometry,
+                rgba,
+                compare,
+            })
+            .collect();
+        toon::fit_toon(&inputs)
+    });
     let mut verdicts: Vec<ViewVerdict> = pictures
         .views
         .par_iter()
         .zip(pictures.rgba.par_iter())
-        .map(|((view, geo), rgba)| judge_view(view, geo, p, rgba, tol))
+        .map(|((view, geo), rgba)| judge_view(view, geo, p, rgba, tol, toon.as_ref()))
         .collect();
     if let Some(reference) = &pictures.reference {
         for (v, r) in verdicts.iter_mut().zip(reference.iter()) {

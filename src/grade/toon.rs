@@ -21,7 +21,7 @@ const BLACK: f64 = 3.0 / 255.0;
 /// Two colours closer than this (per channel) are one level.
 const SAME: f64 = 3.0 / 255.0;
 /// A level holds at least this fraction of the diffuse pixels.
-const LEVEL_SHARE: f64 = 0.005;
+const LEVEL_SHARE: f64 = 0.001;
 /// The levels together hold at least this fraction of the diffuse pixels.
 const QUANTISED_SHARE: f64 = 0.95;
 /// More shades than this is smooth shading, not levels.
@@ -66,9 +66,14 @@ pub struct ToonFit {
     /// The view shows N.L from low to high on enough pixels that three levels
     /// must show.
     pub spans_nl: bool,
-    /// Per compared pixel (in `pixels`' order), the model's colour.
-    pub model: Vec<DVec3>,
-    pub pixels: Vec<usize>,
+}
+
+/// One view's part of a joint fit: its geometry, the student's picture and
+/// which pixels are compared.
+pub struct ToonView<'a> {
+    pub geometry: &'a Geometry,
+    pub rgba: &'a [f32],
+    pub compare: &'a [bool],
 }
 
 fn samples(g: &Geometry, rgba: &[f32], compare: &[bool]) -> Vec<Sample> {
@@ -157,7 +162,7 @@ fn nearest(levels: &[(DVec3, usize)], y: DVec3) -> Option<usize> {
 /// The diffuse levels of the pixels that carry no highlight.
 fn diffuse_levels(diffuse: &[&Sample]) -> (Vec<Level>, f64) {
     let colours: Vec<DVec3> = diffuse.iter().map(|s| s.y).collect();
-    let min = ((diffuse.len() as f64 * LEVEL_SHARE) as usize).max(4);
+    let min = ((diffuse.len() as f64 * LEVEL_SHARE) as usize).max(6);
     let mut found: Vec<(DVec3, usize)> = cluster(&colours)
         .into_iter()
         .filter(|l| l.1 >= min)
@@ -218,33 +223,45 @@ fn spans_nl(all: &[Sample]) -> bool {
     !all.is_empty() && share(&|nl| (0.0..0.25).contains(&nl)) && share(&|nl| nl > 0.8)
 }
 
-/// The colour a highlight adds: per channel, the median of what the pixels
-/// over the threshold add to their level, from the pixels where the channel did
-/// not clamp at 1 (a clamped channel shows less than was added).
+/// The colour a highlight adds: per channel, the most common amount (to
+/// 1/255) that the pixels over the threshold add to their level, counting only
+/// pixels where the channel did not clamp at 1 (a clamped one shows less than
+/// was added); where every one clamps, 1, which clamps everywhere.
 fn highlight_colour(over: &[&(&Sample, DVec3)]) -> DVec3 {
     let channel = |c: usize| {
-        let mut added: Vec<f64> = over
-            .iter()
-            .filter(|(s, _)| s.y[c] < 0.999)
-            .map(|(_, e)| e[c])
-            .collect();
-        if added.is_empty() {
-            added = over.iter().map(|(_, e)| e[c]).collect();
+        let mut counts: std::collections::HashMap<i64, usize> = Default::default();
+        for (s, e) in over {
+            if s.y[c] < 0.999 {
+                *counts.entry((e[c] * 255.0).round() as i64).or_default() += 1;
+            }
         }
-        added.sort_by(f64::total_cmp);
-        added.get(added.len() / 2).copied().unwrap_or(0.0)
+        let mode = counts
+            .into_iter()
+            .max_by_key(|(v, n)| (*n, -*v))
+            .map(|(v, _)| v);
+        mode.map_or(1.0, |v| v as f64 / 255.0)
     };
     DVec3::new(channel(0), channel(1), channel(2))
 }
 
-/// Reads the toon model off the student's picture.
-pub fn fit_toon(g: &Geometry, rgba: &[f32], compare: &[bool]) -> ToonFit {
-    let all = samples(g, rgba, compare);
+/// Reads the toon model off the student's pictures of every view at once: the
+/// thresholds and colours are the student's constants, the same in each view,
+/// and a level one view shows only under the highlight is seen in another.
+pub fn fit_toon(views: &[ToonView]) -> ToonFit {
+    let all: Vec<Sample> = views
+        .iter()
+        .flat_map(|v| samples(v.geometry, v.rgba, v.compare))
+        .collect();
     let black = |s: &Sample| s.y.max_element() <= BLACK;
     // The silhouette is a band a pixel or two wide at the contour, where the
     // compared pixels stop: it is read on every covered pixel.
-    let covered: Vec<bool> = g.triangles.iter().map(Option::is_some).collect();
-    let rim = samples(g, rgba, &covered);
+    let rim: Vec<Sample> = views
+        .iter()
+        .flat_map(|v| {
+            let covered: Vec<bool> = v.geometry.triangles.iter().map(Option::is_some).collect();
+            samples(v.geometry, v.rgba, &covered)
+        })
+        .collect();
     let lit: Vec<&Sample> = rim.iter().filter(|s| s.nl > LIT).collect();
     let grazing = lit.iter().filter(|s| s.vn < 0.15).count();
     let silhouette = separate(&lit, |s| s.vn, |s| black(s)).filter(|t| {
@@ -254,9 +271,11 @@ pub fn fit_toon(g: &Geometry, rgba: &[f32], compare: &[bool]) -> ToonFit {
     let outline = |s: &Sample| silhouette.is_some_and(|t| s.vn < t);
     let mut highlight_from = 0.8;
     let mut fit = ToonFit::default();
-    // Twice: the first pass finds the highlight's R.V threshold, the second
-    // leaves the highlight out of the diffuse levels when it starts lower.
-    for _ in 0..2 {
+    // The first pass leaves out of the diffuse levels every pixel that could
+    // be highlight (R.V >= 0.8) and finds the highlight's own R.V threshold;
+    // the next ones leave out only what is under that threshold, so that a
+    // level showing mostly near the highlight is found, until it settles.
+    for _ in 0..3 {
         let diffuse: Vec<&Sample> = all
             .iter()
             .filter(|s| !outline(s) && (s.rv < highlight_from || s.nl <= 0.0))
@@ -285,27 +304,33 @@ pub fn fit_toon(g: &Geometry, rgba: &[f32], compare: &[bool]) -> ToonFit {
             mirror_visible: lit.iter().any(|s| s.rv > 0.999),
             grazing_visible: grazing >= 20 && grazing * 200 >= lit.len(),
             spans_nl: spans_nl(&all),
-            ..ToonFit::default()
         };
         match highlight {
-            Some((t, _)) if t < highlight_from => highlight_from = t - 0.02,
+            Some((t, _)) if (t - 0.02 - highlight_from).abs() > 1e-3 => highlight_from = t - 0.02,
             _ => break,
         }
     }
-    for s in &all {
-        let m = if outline(s) {
-            DVec3::ZERO
-        } else {
-            let base = level_at(&fit.levels, s.nl).unwrap_or(DVec3::ZERO);
-            match fit.highlight {
-                Some((t, c)) if s.nl > 0.0 && s.rv >= t => (base + c).min(DVec3::ONE),
-                _ => base,
-            }
-        };
-        fit.model.push(m);
-        fit.pixels.push(s.pixel);
-    }
     fit
+}
+
+/// The fitted model's colour at each compared pixel of one view, with the
+/// pixel's index.
+pub fn toon_model(fit: &ToonFit, view: &ToonView) -> Vec<(usize, DVec3)> {
+    samples(view.geometry, view.rgba, view.compare)
+        .iter()
+        .map(|s| {
+            let m = if fit.silhouette.is_some_and(|t| s.vn < t) {
+                DVec3::ZERO
+            } else {
+                let base = level_at(&fit.levels, s.nl).unwrap_or(DVec3::ZERO);
+                match fit.highlight {
+                    Some((t, c)) if s.nl > 0.0 && s.rv >= t => (base + c).min(DVec3::ONE),
+                    _ => base,
+                }
+            };
+            (s.pixel, m)
+        })
+        .collect()
 }
 
 /// What the problem asks that the fitted model lacks, as findings; `view`

@@ -141,7 +141,12 @@ pub fn views_for(problem: Problem, size: (u32, u32)) -> Vec<View> {
         cam.elevation_deg + 10.0,
         cam.distance,
     );
-    views.push(view("moved", model.clone(), moved_camera, light(-3.0, 4.0, 2.0)));
+    views.push(view(
+        "moved",
+        model.clone(),
+        moved_camera,
+        light(-3.0, 4.0, 2.0),
+    ));
     if matches!(
         problem,
         Problem::PhongB | Problem::BlinnPhong | Problem::Aniso | Problem::CookTorrance
@@ -153,7 +158,11 @@ pub fn views_for(problem: Problem, size: (u32, u32)) -> Vec<View> {
         let low = camera(cam.azimuth_deg, 5.0, cam.distance);
         let az = (cam.azimuth_deg + 100.0).to_radians();
         let (el, d) = (10f64.to_radians(), 5.0);
-        let side = light(az.sin() * el.cos() * d, el.sin() * d, az.cos() * el.cos() * d);
+        let side = light(
+            az.sin() * el.cos() * d,
+            el.sin() * d,
+            az.cos() * el.cos() * d,
+        );
         views.push(view("grazing", model, low, side));
     }
     views

@@ -311,7 +311,11 @@ fn render_settings_carry_the_scene() {
     assert_eq!((r.size, r.msaa), ((64, 48), 4));
     assert_eq!(r.light.position, [1.0, 2.0, 3.0]);
     assert_eq!(r.camera, s.camera);
-    assert_eq!(r.params["m"], vec![0.5]);
+    assert_eq!(r.scene_params["m"], vec![0.5]);
+    assert!(
+        r.params.is_empty(),
+        "the scene's values are not given on purpose"
+    );
 }
 
 #[test]
