@@ -267,101 +267,50 @@ pub fn parse(t: &Tokens) -> Vec<Item> {
     items
 }
 
-fn parse_item(t: &Tokens, first: usize, last: usize) -> Item {
-    let other = Item::Other;
-    let mut i = first;
-    let mut storage = Storage::None;
-    let mut storage_tok = None;
-    let mut layout = false;
-    let mut location = None;
-    let mut interpolation = None;
-    loop {
-        match t.s(i) {
-            "layout" if t.s(i + 1) == "(" => {
-                layout = true;
-                let close = t.matching(i + 1);
-                for k in i + 2..close {
-                    if t.s(k) == "location" && t.s(k + 1) == "=" {
-                        location = t.s(k + 2).parse().ok();
-                    }
-                }
-                i = close + 1;
-                continue;
-            }
-            "precision" => return other,
-            "const" => (storage, storage_tok) = (Storage::Const, Some(i)),
-            "uniform" => (storage, storage_tok) = (Storage::Uniform, Some(i)),
-            "in" => (storage, storage_tok) = (Storage::In, Some(i)),
-            "out" => (storage, storage_tok) = (Storage::Out, Some(i)),
-            "attribute" => (storage, storage_tok) = (Storage::Attribute, Some(i)),
-            "varying" => (storage, storage_tok) = (Storage::Varying, Some(i)),
-            "flat" | "smooth" | "noperspective" => interpolation = Some(t.s(i).to_string()),
-            "centroid" | "invariant" | "precise" => {}
-            s if PRECISIONS.contains(&s) => {}
-            _ => break,
-        }
-        i += 1;
-        if i > last {
-            return other;
-        }
-    }
-    if t.s(i) == "struct" {
-        // `flat in struct S { ... } s;`: a varying of a struct type declared
-        // in place, which needs its location like any other.
-        let io = matches!(storage, Storage::In | Storage::Out | Storage::Varying);
-        if io && t.is_ident(i + 1) && t.s(i + 2) == "{" {
-            let close = t.matching(i + 2);
-            if t.is_ident(close + 1) && close < last {
-                return Item::Decl(GlobalDecl {
-                    first,
-                    last,
-                    storage,
-                    storage_tok,
-                    ty_tok: i + 1,
-                    ty: t.s(i + 1).to_string(),
-                    layout,
-                    location,
-                    interpolation,
-                    declarators: parse_declarators(t, close + 1, last),
-                    block: None,
-                    struct_members: parse_members(t, i + 3, close),
-                });
-            }
-        }
-        return Item::Struct;
-    }
-    if !t.is_ident(i) {
-        return other;
-    }
-    // An interface block: `in NAME { ... } instance;`.
-    if t.s(i + 1) == "{" && matches!(storage, Storage::In | Storage::Out | Storage::Uniform) {
-        let close = t.matching(i + 1);
-        let members = parse_members(t, i + 2, close);
-        let mut declarators = Vec::new();
-        if t.is_ident(close + 1) && close < last {
-            declarators = parse_declarators(t, close + 1, last);
-        }
-        return Item::Decl(GlobalDecl {
+/// The qualifiers before a global item's type, as read by [`parse_qualifiers`].
+struct Qualifiers {
+    storage: Storage,
+    storage_tok: Option<usize>,
+    layout: bool,
+    location: Option<u32>,
+    interpolation: Option<String>,
+}
+
+impl Qualifiers {
+    /// A declaration of tokens `first..=last` of type `ty_tok`, with no declarators or members yet.
+    fn decl(self, t: &Tokens, first: usize, last: usize, ty_tok: usize) -> GlobalDecl {
+        GlobalDecl {
             first,
             last,
-            storage,
-            storage_tok,
-            ty_tok: i,
-            ty: t.s(i).to_string(),
-            layout,
-            location,
-            interpolation,
-            declarators,
-            block: Some(InterfaceBlock {
-                name: t.s(i).to_string(),
-                name_span: t.span(i),
-                members,
-            }),
+            storage: self.storage,
+            storage_tok: self.storage_tok,
+            ty_tok,
+            ty: t.s(ty_tok).to_string(),
+            layout: self.layout,
+            location: self.location,
+            interpolation: self.interpolation,
+            declarators: Vec::new(),
+            block: None,
             struct_members: Vec::new(),
-        });
+        }
+    }
+}
+
+fn parse_item(t: &Tokens, first: usize, last: usize) -> Item {
+    let Some((q, mut i)) = parse_qualifiers(t, first, last) else {
+        return Item::Other;
+    };
+    if t.s(i) == "struct" {
+        return parse_struct_item(t, q, first, last, i);
+    }
+    if !t.is_ident(i) {
+        return Item::Other;
+    }
+    // An interface block: `in NAME { ... } instance;`.
+    if t.s(i + 1) == "{" && matches!(q.storage, Storage::In | Storage::Out | Storage::Uniform) {
+        return parse_block_item(t, q, first, last, i);
     }
     let ty_tok = i;
-    let ty = t.s(i).to_string();
     i += 1;
     // A sized array type (`float[3] a`) is read as the element type.
     if t.s(i) == "[" {
@@ -372,7 +321,7 @@ fn parse_item(t: &Tokens, first: usize, last: usize) -> Item {
         let params = parse_params(t, i + 2, close);
         let body = (t.s(close + 1) == "{").then(|| (close + 1, t.matching(close + 1)));
         return Item::Function(Function {
-            ret_ty: ty,
+            ret_ty: t.s(ty_tok).to_string(),
             name: t.s(i).to_string(),
             name_tok: i,
             params,
@@ -380,21 +329,93 @@ fn parse_item(t: &Tokens, first: usize, last: usize) -> Item {
         });
     }
     if !t.is_ident(i) {
-        return other;
+        return Item::Other;
     }
     Item::Decl(GlobalDecl {
-        first,
-        last,
-        storage,
-        storage_tok,
-        ty_tok,
-        ty,
-        layout,
-        location,
-        interpolation,
         declarators: parse_declarators(t, i, last),
-        block: None,
-        struct_members: Vec::new(),
+        ..q.decl(t, first, last, ty_tok)
+    })
+}
+
+/// Reads the qualifiers from `first` and the index of the token after them;
+/// `None` for a `precision` statement or an item that is all qualifiers.
+fn parse_qualifiers(t: &Tokens, first: usize, last: usize) -> Option<(Qualifiers, usize)> {
+    let mut i = first;
+    let mut q = Qualifiers {
+        storage: Storage::None,
+        storage_tok: None,
+        layout: false,
+        location: None,
+        interpolation: None,
+    };
+    loop {
+        match t.s(i) {
+            "layout" if t.s(i + 1) == "(" => {
+                q.layout = true;
+                let close = t.matching(i + 1);
+                for k in i + 2..close {
+                    if t.s(k) == "location" && t.s(k + 1) == "=" {
+                        q.location = t.s(k + 2).parse().ok();
+                    }
+                }
+                i = close + 1;
+                continue;
+            }
+            "precision" => return None,
+            "const" => (q.storage, q.storage_tok) = (Storage::Const, Some(i)),
+            "uniform" => (q.storage, q.storage_tok) = (Storage::Uniform, Some(i)),
+            "in" => (q.storage, q.storage_tok) = (Storage::In, Some(i)),
+            "out" => (q.storage, q.storage_tok) = (Storage::Out, Some(i)),
+            "attribute" => (q.storage, q.storage_tok) = (Storage::Attribute, Some(i)),
+            "varying" => (q.storage, q.storage_tok) = (Storage::Varying, Some(i)),
+            "flat" | "smooth" | "noperspective" => q.interpolation = Some(t.s(i).to_string()),
+            "centroid" | "invariant" | "precise" => {}
+            s if PRECISIONS.contains(&s) => {}
+            _ => break,
+        }
+        i += 1;
+        if i > last {
+            return None;
+        }
+    }
+    Some((q, i))
+}
+
+/// Reads an item whose type starts with the `struct` at `i`: a varying of a
+/// struct type declared in place, or else a plain [`Item::Struct`].
+fn parse_struct_item(t: &Tokens, q: Qualifiers, first: usize, last: usize, i: usize) -> Item {
+    // `flat in struct S { ... } s;`: a varying of a struct type declared
+    // in place, which needs its location like any other.
+    let io = matches!(q.storage, Storage::In | Storage::Out | Storage::Varying);
+    if io && t.is_ident(i + 1) && t.s(i + 2) == "{" {
+        let close = t.matching(i + 2);
+        if t.is_ident(close + 1) && close < last {
+            return Item::Decl(GlobalDecl {
+                declarators: parse_declarators(t, close + 1, last),
+                struct_members: parse_members(t, i + 3, close),
+                ..q.decl(t, first, last, i + 1)
+            });
+        }
+    }
+    Item::Struct
+}
+
+/// Reads the interface block `NAME { ... } instance;` whose name is at `i`.
+fn parse_block_item(t: &Tokens, q: Qualifiers, first: usize, last: usize, i: usize) -> Item {
+    let close = t.matching(i + 1);
+    let members = parse_members(t, i + 2, close);
+    let mut declarators = Vec::new();
+    if t.is_ident(close + 1) && close < last {
+        declarators = parse_declarators(t, close + 1, last);
+    }
+    Item::Decl(GlobalDecl {
+        declarators,
+        block: Some(InterfaceBlock {
+            name: t.s(i).to_string(),
+            name_span: t.span(i),
+            members,
+        }),
+        ..q.decl(t, first, last, i)
     })
 }
 
