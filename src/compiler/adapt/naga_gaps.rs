@@ -314,124 +314,163 @@ struct OutArg {
     last: usize,
 }
 
+/// A statement whose calls pass [`OutArg`]s, to be wrapped in temporaries.
+struct OutStatement {
+    /// Token indices of its first token and of the `;` that ends it.
+    start: usize,
+    stop: usize,
+    /// Whether it is the unbraced body of `if`/`else`/`while`/`for`.
+    braces: bool,
+    args: Vec<OutArg>,
+}
+
 /// `f(s.m)` with an `out`/`inout` parameter -> a temporary copied in before the
 /// statement and back after it.
 fn out_arguments(s: &StageScan, taken: &BTreeSet<&str>, g: &mut GapEdits) {
-    let t = &s.toks;
     let mut counter = 0usize;
     for f in functions(s) {
         let Some((open, close)) = f.body else {
             continue;
         };
-        // Statement start token -> (statement end token, needs braces, args).
-        let mut statements: BTreeMap<usize, (usize, bool, Vec<OutArg>)> = BTreeMap::new();
-        for i in open + 1..close {
-            if !(t.is_ident(i) && t.s(i + 1) == "(") {
-                continue;
-            }
-            let Some(overloads) = s.functions.get(t.s(i)) else {
-                continue;
-            };
-            let paren = i + 1;
-            let Some(end) = t.matching_within(paren, SCAN_LIMIT) else {
-                continue;
-            };
-            let mut args = Vec::new();
-            let mut k = paren + 1;
-            while k < end {
-                let e = t.find_at_depth0(k, end, |w| w == ",");
-                args.push((k, e.saturating_sub(1)));
-                k = e + 1;
-            }
-            let candidates: Vec<&Function> = overloads
-                .iter()
-                .filter_map(|&fi| match s.items.get(fi) {
-                    Some(Item::Function(c)) if c.params.len() == args.len() => Some(c),
-                    _ => None,
-                })
-                .collect();
-            let Some(first) = candidates.first() else {
-                continue;
-            };
-            for (p, &(a, b)) in args.iter().enumerate() {
-                let param = &first.params[p];
-                // An array parameter would need an array temporary: left as is.
-                let array_param = param.name_tok.is_some_and(|n| t.s(n + 1) == "[");
-                if param.dir == ParamDir::In || b < a || array_param || !is_lvalue(t, a, b) {
-                    continue;
-                }
-                // Overloads that disagree on this parameter: leave it to glslang.
-                if candidates
-                    .iter()
-                    .any(|c| c.params[p].ty != param.ty || c.params[p].dir != param.dir)
-                {
-                    continue;
-                }
-                let Some((start, stop, braces)) = statement_of(t, open, close, i) else {
-                    continue;
-                };
-                let entry = statements
-                    .entry(start)
-                    .or_insert((stop, braces, Vec::new()));
-                entry.2.push(OutArg {
-                    ty: param.ty.clone(),
-                    first: a,
-                    last: b,
-                });
-            }
+        for statement in out_statements(s, open, close) {
+            copy_through_temporaries(&s.toks, f, &statement, taken, &mut counter, g);
         }
-        for (start, (stop, braces, args)) in statements {
-            let is_return = t.s(start) == "return";
-            let is_decl = t.is_ident(start) && t.is_ident(start + 1) && t.s(start) != "return"
-                || t.s(start) == "const";
-            if (is_return && (f.ret_ty == "void" || braces)) || (is_decl && braces) {
+    }
+}
+
+/// The statements of the body `open..close` that pass [`OutArg`]s, in source order.
+fn out_statements(s: &StageScan, open: usize, close: usize) -> Vec<OutStatement> {
+    let t = &s.toks;
+    // Statement start token -> the statement.
+    let mut statements: BTreeMap<usize, OutStatement> = BTreeMap::new();
+    for i in open + 1..close {
+        if !(t.is_ident(i) && t.s(i + 1) == "(") {
+            continue;
+        }
+        let Some(overloads) = s.functions.get(t.s(i)) else {
+            continue;
+        };
+        let paren = i + 1;
+        let Some(end) = t.matching_within(paren, SCAN_LIMIT) else {
+            continue;
+        };
+        let args = call_arguments(t, paren, end);
+        let candidates: Vec<&Function> = overloads
+            .iter()
+            .filter_map(|&fi| match s.items.get(fi) {
+                Some(Item::Function(c)) if c.params.len() == args.len() => Some(c),
+                _ => None,
+            })
+            .collect();
+        let Some(first) = candidates.first() else {
+            continue;
+        };
+        for (p, &(a, b)) in args.iter().enumerate() {
+            let param = &first.params[p];
+            // An array parameter would need an array temporary: left as is.
+            let array_param = param.name_tok.is_some_and(|n| t.s(n + 1) == "[");
+            if param.dir == ParamDir::In || b < a || array_param || !is_lvalue(t, a, b) {
                 continue;
             }
-            let open_brace = !is_decl;
-            let mut pre = vec![text(if open_brace { "{ " } else { "" }, t.span(start))];
-            let mut post = Vec::new();
-            for arg in &args {
-                let lv = t.range(arg.first, arg.last);
-                let tmp = fresh_name(&format!("shadelab_tmp{counter}"), taken);
-                counter += 1;
-                pre.push(text(format!("{} {tmp} = ", arg.ty), lv.clone()));
-                pre.push(Piece::Original(lv.clone()));
-                pre.push(text("; ", lv.clone()));
-                post.push(text(" ", lv.clone()));
-                post.push(Piece::Original(lv.clone()));
-                post.push(text(format!(" = {tmp};"), lv.clone()));
-                g.edits.push(Edit {
-                    local: true,
-                    ..Edit::replace(lv, tmp)
-                });
+            // Overloads that disagree on this parameter: leave it to glslang.
+            if candidates
+                .iter()
+                .any(|c| c.params[p].ty != param.ty || c.params[p].dir != param.dir)
+            {
+                continue;
             }
-            let end = t.span(stop).end;
-            if is_return {
-                let ret = fresh_name("shadelab_ret", taken);
-                pre.push(text(format!("{} {ret} =", f.ret_ty), t.span(start)));
-                g.edits.push(Edit {
-                    range: t.span(start),
-                    pieces: pre,
-                    local: false,
-                });
-                post.push(text(format!(" return {ret}; }}"), t.span(stop)));
-            } else {
-                g.edits.push(Edit {
-                    range: t.span(start).start..t.span(start).start,
-                    pieces: pre,
-                    local: false,
-                });
-                if open_brace {
-                    post.push(text(" }", t.span(stop)));
-                }
-            }
-            g.edits.push(Edit {
-                range: end..end,
-                pieces: post,
-                local: false,
+            let Some((start, stop, braces)) = statement_of(t, open, close, i) else {
+                continue;
+            };
+            let entry = statements.entry(start).or_insert(OutStatement {
+                start,
+                stop,
+                braces,
+                args: Vec::new(),
+            });
+            entry.args.push(OutArg {
+                ty: param.ty.clone(),
+                first: a,
+                last: b,
             });
         }
     }
+    statements.into_values().collect()
+}
+
+/// The arguments of the call whose parentheses are at `paren` and `end`, as
+/// token indices (inclusive; `b < a` for an empty one).
+fn call_arguments(t: &Tokens, paren: usize, end: usize) -> Vec<(usize, usize)> {
+    let mut args = Vec::new();
+    let mut k = paren + 1;
+    while k < end {
+        let e = t.find_at_depth0(k, end, |w| w == ",");
+        args.push((k, e.saturating_sub(1)));
+        k = e + 1;
+    }
+    args
+}
+
+/// Edits that copy each argument of `st` through a temporary before the
+/// statement and back after it (braced, or through a return temporary).
+fn copy_through_temporaries(
+    t: &Tokens,
+    f: &Function,
+    st: &OutStatement,
+    taken: &BTreeSet<&str>,
+    counter: &mut usize,
+    g: &mut GapEdits,
+) {
+    let (start, stop, braces) = (st.start, st.stop, st.braces);
+    let is_return = t.s(start) == "return";
+    let is_decl = t.is_ident(start) && t.is_ident(start + 1) && t.s(start) != "return"
+        || t.s(start) == "const";
+    if (is_return && (f.ret_ty == "void" || braces)) || (is_decl && braces) {
+        return;
+    }
+    let open_brace = !is_decl;
+    let mut pre = vec![text(if open_brace { "{ " } else { "" }, t.span(start))];
+    let mut post = Vec::new();
+    for arg in &st.args {
+        let lv = t.range(arg.first, arg.last);
+        let tmp = fresh_name(&format!("shadelab_tmp{counter}"), taken);
+        *counter += 1;
+        pre.push(text(format!("{} {tmp} = ", arg.ty), lv.clone()));
+        pre.push(Piece::Original(lv.clone()));
+        pre.push(text("; ", lv.clone()));
+        post.push(text(" ", lv.clone()));
+        post.push(Piece::Original(lv.clone()));
+        post.push(text(format!(" = {tmp};"), lv.clone()));
+        g.edits.push(Edit {
+            local: true,
+            ..Edit::replace(lv, tmp)
+        });
+    }
+    let end = t.span(stop).end;
+    if is_return {
+        let ret = fresh_name("shadelab_ret", taken);
+        pre.push(text(format!("{} {ret} =", f.ret_ty), t.span(start)));
+        g.edits.push(Edit {
+            range: t.span(start),
+            pieces: pre,
+            local: false,
+        });
+        post.push(text(format!(" return {ret}; }}"), t.span(stop)));
+    } else {
+        g.edits.push(Edit {
+            range: t.span(start).start..t.span(start).start,
+            pieces: pre,
+            local: false,
+        });
+        if open_brace {
+            post.push(text(" }", t.span(stop)));
+        }
+    }
+    g.edits.push(Edit {
+        range: end..end,
+        pieces: post,
+        local: false,
+    });
 }
 
 /// `s.m`, `a[i].v`, `v.x`: a variable with member, element or component
