@@ -146,37 +146,11 @@ pub type Located = (AdaptProblem, Option<Range<usize>>);
 pub fn scan(text: &str, stage: Stage, generic: bool) -> Result<StageScan<'_>, Vec<Located>> {
     let all = tokenize(text);
     let mut errors = Vec::new();
-    if let Some(t) = all
-        .iter()
-        .find(|t| t.kind == TokenKind::BlockComment { terminated: false })
-    {
-        errors.push((
-            AdaptProblem::UnterminatedComment,
-            Some(t.span.start..t.span.start + 2),
-        ));
-    }
-    let (version, version_span, declared_version) = match read_version(text, &all, generic) {
-        Ok(v) => v,
-        Err(e) => {
-            errors.push(e);
-            return Err(errors);
-        }
-    };
-    if let Some(t) = all
-        .iter()
-        .find(|t| t.kind == TokenKind::Unknown && !text[t.span.clone()].is_ascii())
-    {
-        let ch = text[t.span.clone()].chars().next().unwrap_or('?');
-        let start = t.span.start;
-        errors.push((
-            AdaptProblem::NonAscii { ch },
-            Some(start..start + ch.len_utf8()),
-        ));
-    }
-    if let Some(too_deep) = nesting_limit(text, &all) {
-        errors.push(too_deep);
+    let Some((version, version_span, declared_version)) =
+        token_checks(text, &all, generic, &mut errors)
+    else {
         return Err(errors);
-    }
+    };
     let toks = Tokens::new(text, &all);
     let items = parse(&toks);
     let idents = toks
@@ -203,6 +177,74 @@ pub fn scan(text: &str, stage: Stage, generic: bool) -> Result<StageScan<'_>, Ve
         legacy: Vec::new(),
         version_macros: legacy::version_macro_edits(text, &all, declared_version),
     };
+    sort_items(&mut s, &items, stage, generic, &mut errors);
+    s.items = items;
+    if version == Version::Glsl150 {
+        errors.extend(super::spec_rules::check(&s));
+    }
+    if generic && version == Version::Glsl150 {
+        s.legacy = legacy::declare(&mut s, stage);
+    }
+    if errors.is_empty() {
+        Ok(s)
+    } else {
+        Err(errors)
+    }
+}
+
+/// The checks on the tokens before parsing (unterminated comment, version,
+/// non-ASCII text, nesting), pushed to `errors`; the version read, or `None`
+/// where the stage cannot be read further.
+fn token_checks(
+    text: &str,
+    all: &[Token],
+    generic: bool,
+    errors: &mut Vec<Located>,
+) -> Option<(Version, Range<usize>, u32)> {
+    if let Some(t) = all
+        .iter()
+        .find(|t| t.kind == TokenKind::BlockComment { terminated: false })
+    {
+        errors.push((
+            AdaptProblem::UnterminatedComment,
+            Some(t.span.start..t.span.start + 2),
+        ));
+    }
+    let version = match read_version(text, all, generic) {
+        Ok(v) => v,
+        Err(e) => {
+            errors.push(e);
+            return None;
+        }
+    };
+    if let Some(t) = all
+        .iter()
+        .find(|t| t.kind == TokenKind::Unknown && !text[t.span.clone()].is_ascii())
+    {
+        let ch = text[t.span.clone()].chars().next().unwrap_or('?');
+        let start = t.span.start;
+        errors.push((
+            AdaptProblem::NonAscii { ch },
+            Some(start..start + ch.len_utf8()),
+        ));
+    }
+    if let Some(too_deep) = nesting_limit(text, all) {
+        errors.push(too_deep);
+        return None;
+    }
+    Some(version)
+}
+
+/// Files each item of the stage under `s`: functions by name, uniforms,
+/// uniform blocks, inputs and outputs; refused declarations go to `errors`.
+fn sort_items(
+    s: &mut StageScan,
+    items: &[Item],
+    stage: Stage,
+    generic: bool,
+    errors: &mut Vec<Located>,
+) {
+    let version = s.version;
     for (idx, item) in items.iter().enumerate() {
         match item {
             Item::Function(f) => s.functions.entry(f.name.clone()).or_default().push(idx),
@@ -221,7 +263,7 @@ pub fn scan(text: &str, stage: Stage, generic: bool) -> Result<StageScan<'_>, Ve
                     }
                     Storage::Uniform if version == Version::Glsl150 => {
                         s.uniform_items.push(idx);
-                        loose_uniforms(&mut s, d, &mut errors);
+                        loose_uniforms(s, d, errors);
                     }
                     Storage::In | Storage::Out | Storage::Attribute | Storage::Varying
                         if !redeclares_builtin(d) =>
@@ -241,18 +283,6 @@ pub fn scan(text: &str, stage: Stage, generic: bool) -> Result<StageScan<'_>, Ve
             }
             _ => {}
         }
-    }
-    s.items = items;
-    if version == Version::Glsl150 {
-        errors.extend(super::spec_rules::check(&s));
-    }
-    if generic && version == Version::Glsl150 {
-        s.legacy = legacy::declare(&mut s, stage);
-    }
-    if errors.is_empty() {
-        Ok(s)
-    } else {
-        Err(errors)
     }
 }
 
