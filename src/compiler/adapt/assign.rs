@@ -135,6 +135,20 @@ fn not_a_user_parameter(u: &UniformDecl) -> Option<AdaptProblem> {
 /// that are probably a framework name misspelt.
 pub fn framework_checks(scan: &StageScan, stage: Stage) -> Vec<Located> {
     let mut errors = Vec::new();
+    uniform_checks(scan, &mut errors);
+    sampler_checks(scan, &mut errors);
+    if stage == Stage::Fragment {
+        fragment_output_checks(scan, &mut errors);
+    }
+    if stage == Stage::Vertex {
+        vertex_input_checks(scan, &mut errors);
+    }
+    errors
+}
+
+/// Framework uniforms declared with the wrong type, the normal map declared
+/// as a plain uniform, and uniforms that cannot be user parameters.
+fn uniform_checks(scan: &StageScan, errors: &mut Vec<Located>) {
     for u in &scan.uniforms {
         if let Some(f) = interface::framework_uniform(&u.name) {
             if f.ty != u.ty {
@@ -158,6 +172,11 @@ pub fn framework_checks(scan: &StageScan, stage: Stage) -> Vec<Located> {
             errors.push((problem, Some(u.span.clone())));
         }
     }
+}
+
+/// Samplers named like framework uniforms, a normal map of the wrong type,
+/// and samplers the framework does not bind.
+fn sampler_checks(scan: &StageScan, errors: &mut Vec<Located>) {
     for s in &scan.samplers {
         if let Some(f) = interface::framework_uniform(&s.name) {
             errors.push((
@@ -184,63 +203,65 @@ pub fn framework_checks(scan: &StageScan, stage: Stage) -> Vec<Located> {
             ));
         }
     }
-    if stage == Stage::Fragment {
-        if let Some(extra) = scan.outputs.get(1) {
+}
+
+/// The fragment stage's single `vec3`/`vec4` output (or `gl_FragColor`).
+fn fragment_output_checks(scan: &StageScan, errors: &mut Vec<Located>) {
+    if let Some(extra) = scan.outputs.get(1) {
+        errors.push((
+            AdaptProblem::FragmentOutputCount {
+                count: scan.outputs.len(),
+            },
+            Some(extra.span.clone()),
+        ));
+    }
+    match scan.outputs.first() {
+        Some(o) if !matches!(o.ty.as_str(), "vec3" | "vec4") || o.array.is_some() || o.is_block => {
             errors.push((
-                AdaptProblem::FragmentOutputCount {
-                    count: scan.outputs.len(),
+                AdaptProblem::FragmentOutputType {
+                    name: o.name.clone(),
+                    found: shape(o),
                 },
-                Some(extra.span.clone()),
+                Some(o.span.clone()),
             ));
         }
-        match scan.outputs.first() {
-            Some(o)
-                if !matches!(o.ty.as_str(), "vec3" | "vec4") || o.array.is_some() || o.is_block =>
-            {
-                errors.push((
-                    AdaptProblem::FragmentOutputType {
-                        name: o.name.clone(),
-                        found: shape(o),
-                    },
-                    Some(o.span.clone()),
-                ));
-            }
-            None if !rewrite::uses_frag_color(scan) => {
-                errors.push((AdaptProblem::NoFragmentOutput, None));
-            }
-            _ => {}
+        None if !rewrite::uses_frag_color(scan) => {
+            errors.push((AdaptProblem::NoFragmentOutput, None));
+        }
+        _ => {}
+    }
+}
+
+/// The vertex stage's inputs against the framework's vertex attributes:
+/// name, type and any explicit location.
+fn vertex_input_checks(scan: &StageScan, errors: &mut Vec<Located>) {
+    for d in &scan.inputs {
+        match interface::vertex_input(&d.name) {
+            None => errors.push((
+                AdaptProblem::UnknownVertexInput {
+                    name: d.name.clone(),
+                },
+                Some(d.span.clone()),
+            )),
+            Some(v) if v.ty.name() != d.ty || d.array.is_some() => errors.push((
+                AdaptProblem::VertexInputType {
+                    name: d.name.clone(),
+                    expected: v.ty,
+                    found: shape(d),
+                },
+                Some(d.span.clone()),
+            )),
+            Some(v) if d.location.is_some_and(|l| l != v.location) => errors.push((
+                AdaptProblem::VertexInputLocation {
+                    name: d.name.clone(),
+                    found: d.location.unwrap_or_default(),
+                    expected: v.location,
+                },
+                Some(d.span.clone()),
+            )),
+            Some(_) => {}
         }
     }
-    if stage == Stage::Vertex {
-        for d in &scan.inputs {
-            match interface::vertex_input(&d.name) {
-                None => errors.push((
-                    AdaptProblem::UnknownVertexInput {
-                        name: d.name.clone(),
-                    },
-                    Some(d.span.clone()),
-                )),
-                Some(v) if v.ty.name() != d.ty || d.array.is_some() => errors.push((
-                    AdaptProblem::VertexInputType {
-                        name: d.name.clone(),
-                        expected: v.ty,
-                        found: shape(d),
-                    },
-                    Some(d.span.clone()),
-                )),
-                Some(v) if d.location.is_some_and(|l| l != v.location) => errors.push((
-                    AdaptProblem::VertexInputLocation {
-                        name: d.name.clone(),
-                        found: d.location.unwrap_or_default(),
-                        expected: v.location,
-                    },
-                    Some(d.span.clone()),
-                )),
-                Some(_) => {}
-            }
-        }
-    }
-    errors
 }
 
 pub type Gathered = (
