@@ -289,12 +289,33 @@ impl Pipeline {
         let vs = ShaderModule::new(device, &pair.vertex_spv, "vertex", &pair.name)?;
         let fs = ShaderModule::new(device, &pair.fragment_spv, "fragment", &pair.name)?;
 
-        let set_info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings);
+        let mut pipeline = Pipeline::with_layouts(device, &pair.name, &bindings, pool_sizes)?;
+        pipeline.raw = create_graphics_pipeline(
+            device,
+            cache,
+            desc,
+            [vs.raw, fs.raw],
+            &attributes,
+            pipeline.layout,
+        )?;
+        device.set_name(pipeline.raw, &format!("{} pipeline", pair.name));
+        Ok(pipeline)
+    }
+
+    /// A pipeline with its set 0 layout and pipeline layout created but no
+    /// `VkPipeline` yet, so that dropping it on a later error frees them.
+    fn with_layouts(
+        device: &Arc<Device>,
+        name: &str,
+        bindings: &[vk::DescriptorSetLayoutBinding<'_>],
+        pool_sizes: Vec<vk::DescriptorPoolSize>,
+    ) -> Result<Self, GpuError> {
+        let set_info = vk::DescriptorSetLayoutCreateInfo::default().bindings(bindings);
         // SAFETY: the bindings are unique per the reflection and the device is alive.
         let set_layout = vk_check(
             unsafe { device.raw.create_descriptor_set_layout(&set_info, None) },
             "vkCreateDescriptorSetLayout",
-            pair.name.clone(),
+            name,
         )?;
         let mut pipeline = Pipeline {
             raw: vk::Pipeline::null(),
@@ -303,104 +324,120 @@ impl Pipeline {
             pool_sizes,
             device: device.clone(),
         };
-        device.set_name(set_layout, &format!("{} set 0", pair.name));
+        device.set_name(set_layout, &format!("{name} set 0"));
         let set_layouts = [set_layout];
         let layout_info = vk::PipelineLayoutCreateInfo::default().set_layouts(&set_layouts);
         // SAFETY: the set layout is alive.
         pipeline.layout = vk_check(
             unsafe { device.raw.create_pipeline_layout(&layout_info, None) },
             "vkCreatePipelineLayout",
-            pair.name.clone(),
+            name,
         )?;
-        device.set_name(pipeline.layout, &format!("{} layout", pair.name));
-
-        let stages = [
-            vk::PipelineShaderStageCreateInfo::default()
-                .stage(vk::ShaderStageFlags::VERTEX)
-                .module(vs.raw)
-                .name(c"main"),
-            vk::PipelineShaderStageCreateInfo::default()
-                .stage(vk::ShaderStageFlags::FRAGMENT)
-                .module(fs.raw)
-                .name(c"main"),
-        ];
-        let vertex_bindings: Vec<vk::VertexInputBindingDescription> = match desc.vertices {
-            VertexLayout::Framework => vec![vk::VertexInputBindingDescription {
-                binding: 0,
-                stride: Vertex::STRIDE,
-                input_rate: vk::VertexInputRate::VERTEX,
-            }],
-            VertexLayout::PerInput => (0..attributes.len() as u32)
-                .map(|binding| vk::VertexInputBindingDescription {
-                    binding,
-                    stride: PER_INPUT_STRIDE,
-                    input_rate: vk::VertexInputRate::VERTEX,
-                })
-                .collect(),
-        };
-        let vertex_input = if attributes.is_empty() {
-            vk::PipelineVertexInputStateCreateInfo::default()
-        } else {
-            vk::PipelineVertexInputStateCreateInfo::default()
-                .vertex_binding_descriptions(&vertex_bindings)
-                .vertex_attribute_descriptions(&attributes)
-        };
-        let input_assembly =
-            vk::PipelineInputAssemblyStateCreateInfo::default().topology(desc.topology);
-        let mut clip_control =
-            vk::PipelineViewportDepthClipControlCreateInfoEXT::default().negative_one_to_one(true);
-        let mut viewport = vk::PipelineViewportStateCreateInfo::default()
-            .viewport_count(1)
-            .scissor_count(1);
-        if device.depth_clip_control {
-            viewport = viewport.push_next(&mut clip_control);
-        }
-        let raster = vk::PipelineRasterizationStateCreateInfo::default()
-            .polygon_mode(vk::PolygonMode::FILL)
-            .cull_mode(vk::CullModeFlags::NONE)
-            .front_face(desc.front_face)
-            .line_width(1.0);
-        let multisample =
-            vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(desc.samples);
-        let depth = vk::PipelineDepthStencilStateCreateInfo::default()
-            .depth_test_enable(desc.depth_test)
-            .depth_write_enable(desc.depth_test)
-            .depth_compare_op(vk::CompareOp::LESS);
-        let blend_attachments = [vk::PipelineColorBlendAttachmentState::default()
-            .blend_enable(false)
-            .color_write_mask(color_write_mask(interface))];
-        let blend =
-            vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
-        let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
-        let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
-        let color_formats = [COLOR_FORMAT];
-        let mut rendering = vk::PipelineRenderingCreateInfo::default()
-            .color_attachment_formats(&color_formats)
-            .depth_attachment_format(DEPTH_FORMAT);
-        let info = [vk::GraphicsPipelineCreateInfo::default()
-            .stages(&stages)
-            .vertex_input_state(&vertex_input)
-            .input_assembly_state(&input_assembly)
-            .viewport_state(&viewport)
-            .rasterization_state(&raster)
-            .multisample_state(&multisample)
-            .depth_stencil_state(&depth)
-            .color_blend_state(&blend)
-            .dynamic_state(&dynamic)
-            .layout(pipeline.layout)
-            .push_next(&mut rendering)];
-        // SAFETY: every state struct and handle referenced by `info` is alive for the
-        // call; the formats match the offscreen target's; depth clip control is only
-        // chained when the device enabled it.
-        let created = unsafe { device.raw.create_graphics_pipelines(cache.raw, &info, None) };
-        pipeline.raw = vk_check(
-            created.map(|p| p[0]).map_err(|(_, e)| e),
-            "vkCreateGraphicsPipelines",
-            pair.name.clone(),
-        )?;
-        device.set_name(pipeline.raw, &format!("{} pipeline", pair.name));
+        device.set_name(pipeline.layout, &format!("{name} layout"));
         Ok(pipeline)
     }
+}
+
+/// The vertex buffer bindings of a layout with `inputs` attributes.
+fn vertex_bindings(
+    vertices: VertexLayout,
+    inputs: usize,
+) -> Vec<vk::VertexInputBindingDescription> {
+    match vertices {
+        VertexLayout::Framework => vec![vk::VertexInputBindingDescription {
+            binding: 0,
+            stride: Vertex::STRIDE,
+            input_rate: vk::VertexInputRate::VERTEX,
+        }],
+        VertexLayout::PerInput => (0..inputs as u32)
+            .map(|binding| vk::VertexInputBindingDescription {
+                binding,
+                stride: PER_INPUT_STRIDE,
+                input_rate: vk::VertexInputRate::VERTEX,
+            })
+            .collect(),
+    }
+}
+
+/// The `VkPipeline` of `desc` from its vertex and fragment modules, under `layout`.
+fn create_graphics_pipeline(
+    device: &Device,
+    cache: &PipelineCache,
+    desc: &PipelineDesc<'_>,
+    [vs, fs]: [vk::ShaderModule; 2],
+    attributes: &[vk::VertexInputAttributeDescription],
+    layout: vk::PipelineLayout,
+) -> Result<vk::Pipeline, GpuError> {
+    let stages = [
+        vk::PipelineShaderStageCreateInfo::default()
+            .stage(vk::ShaderStageFlags::VERTEX)
+            .module(vs)
+            .name(c"main"),
+        vk::PipelineShaderStageCreateInfo::default()
+            .stage(vk::ShaderStageFlags::FRAGMENT)
+            .module(fs)
+            .name(c"main"),
+    ];
+    let bindings = vertex_bindings(desc.vertices, attributes.len());
+    let vertex_input = if attributes.is_empty() {
+        vk::PipelineVertexInputStateCreateInfo::default()
+    } else {
+        vk::PipelineVertexInputStateCreateInfo::default()
+            .vertex_binding_descriptions(&bindings)
+            .vertex_attribute_descriptions(attributes)
+    };
+    let input_assembly =
+        vk::PipelineInputAssemblyStateCreateInfo::default().topology(desc.topology);
+    let mut clip_control =
+        vk::PipelineViewportDepthClipControlCreateInfoEXT::default().negative_one_to_one(true);
+    let mut viewport = vk::PipelineViewportStateCreateInfo::default()
+        .viewport_count(1)
+        .scissor_count(1);
+    if device.depth_clip_control {
+        viewport = viewport.push_next(&mut clip_control);
+    }
+    let raster = vk::PipelineRasterizationStateCreateInfo::default()
+        .polygon_mode(vk::PolygonMode::FILL)
+        .cull_mode(vk::CullModeFlags::NONE)
+        .front_face(desc.front_face)
+        .line_width(1.0);
+    let multisample =
+        vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(desc.samples);
+    let depth = vk::PipelineDepthStencilStateCreateInfo::default()
+        .depth_test_enable(desc.depth_test)
+        .depth_write_enable(desc.depth_test)
+        .depth_compare_op(vk::CompareOp::LESS);
+    let blend_attachments = [vk::PipelineColorBlendAttachmentState::default()
+        .blend_enable(false)
+        .color_write_mask(color_write_mask(&desc.pair.interface))];
+    let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
+    let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
+    let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
+    let color_formats = [COLOR_FORMAT];
+    let mut rendering = vk::PipelineRenderingCreateInfo::default()
+        .color_attachment_formats(&color_formats)
+        .depth_attachment_format(DEPTH_FORMAT);
+    let info = [vk::GraphicsPipelineCreateInfo::default()
+        .stages(&stages)
+        .vertex_input_state(&vertex_input)
+        .input_assembly_state(&input_assembly)
+        .viewport_state(&viewport)
+        .rasterization_state(&raster)
+        .multisample_state(&multisample)
+        .depth_stencil_state(&depth)
+        .color_blend_state(&blend)
+        .dynamic_state(&dynamic)
+        .layout(layout)
+        .push_next(&mut rendering)];
+    // SAFETY: every state struct and handle referenced by `info` is alive for the
+    // call; the formats match the offscreen target's; depth clip control is only
+    // chained when the device enabled it.
+    let created = unsafe { device.raw.create_graphics_pipelines(cache.raw, &info, None) };
+    vk_check(
+        created.map(|p| p[0]).map_err(|(_, e)| e),
+        "vkCreateGraphicsPipelines",
+        desc.pair.name.clone(),
+    )
 }
 
 /// How many descriptors of each type one set of these bindings takes.
