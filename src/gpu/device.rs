@@ -294,6 +294,61 @@ fn new_allocator(
     })
 }
 
+/// The logical device: one graphics queue in `queue_family`, Vulkan 1.3's
+/// dynamic rendering and synchronization2, the `extra` extensions and the
+/// optional ones chosen.
+fn create_device(
+    instance: &Instance,
+    physical: vk::PhysicalDevice,
+    queue_family: u32,
+    extra: &[&CStr],
+    depth_clip_control: bool,
+    host_import: bool,
+    name: &str,
+) -> Result<ash::Device, GpuError> {
+    let priorities = [1.0f32];
+    let queue_info = [vk::DeviceQueueCreateInfo::default()
+        .queue_family_index(queue_family)
+        .queue_priorities(&priorities)];
+    let mut ext_names: Vec<*const std::ffi::c_char> = extra.iter().map(|e| e.as_ptr()).collect();
+    let mut f13 = vk::PhysicalDeviceVulkan13Features::default()
+        .dynamic_rendering(true)
+        .synchronization2(true);
+    let mut clip_enable =
+        vk::PhysicalDeviceDepthClipControlFeaturesEXT::default().depth_clip_control(true);
+    let mut info = vk::DeviceCreateInfo::default()
+        .queue_create_infos(&queue_info)
+        .push_next(&mut f13);
+    if depth_clip_control {
+        ext_names.push(ash::ext::depth_clip_control::NAME.as_ptr());
+        info = info.push_next(&mut clip_enable);
+    }
+    if host_import {
+        ext_names.push(ash::ext::external_memory_host::NAME.as_ptr());
+    }
+    let info = info.enabled_extension_names(&ext_names);
+    // SAFETY: the features and extensions asked for were checked by the caller
+    // (`why_unusable`, the extension list); pointers outlive the call.
+    vk_check(
+        unsafe { instance.raw.create_device(physical, &info, None) },
+        "vkCreateDevice",
+        name,
+    )
+}
+
+impl DeviceLimits {
+    /// The limits of a device with these properties, using the queue family `queue`.
+    fn new(props: &vk::PhysicalDeviceProperties, queue: &vk::QueueFamilyProperties) -> Self {
+        DeviceLimits {
+            max_image_dimension_2d: props.limits.max_image_dimension2_d,
+            color_samples: props.limits.framebuffer_color_sample_counts,
+            depth_samples: props.limits.framebuffer_depth_sample_counts,
+            timestamp_period: props.limits.timestamp_period as f64,
+            timestamp_valid_bits: queue.timestamp_valid_bits,
+        }
+    }
+}
+
 impl HostImport {
     /// VK_EXT_external_memory_host's functions and the alignment it needs.
     fn new(instance: &Instance, physical: vk::PhysicalDevice, raw: &ash::Device) -> HostImport {
@@ -359,40 +414,20 @@ impl Device {
             wanted_clip_control && offers_depth_clip_control(&instance, physical, &extensions);
         let host_import = has_extension(&extensions, ash::ext::external_memory_host::NAME);
 
-        let priorities = [1.0f32];
-        let queue_info = [vk::DeviceQueueCreateInfo::default()
-            .queue_family_index(queue_family)
-            .queue_priorities(&priorities)];
         if let Some(missing) = extra.iter().find(|want| !has_extension(&extensions, want)) {
             return Err(GpuError::MissingFeature {
                 device: summary.name.clone(),
                 what: missing.to_string_lossy().into_owned(),
             });
         }
-        let mut ext_names: Vec<*const std::ffi::c_char> =
-            extra.iter().map(|e| e.as_ptr()).collect();
-        let mut f13 = vk::PhysicalDeviceVulkan13Features::default()
-            .dynamic_rendering(true)
-            .synchronization2(true);
-        let mut clip_enable =
-            vk::PhysicalDeviceDepthClipControlFeaturesEXT::default().depth_clip_control(true);
-        let mut info = vk::DeviceCreateInfo::default()
-            .queue_create_infos(&queue_info)
-            .push_next(&mut f13);
-        if depth_clip_control {
-            ext_names.push(ash::ext::depth_clip_control::NAME.as_ptr());
-            info = info.push_next(&mut clip_enable);
-        }
-        if host_import {
-            ext_names.push(ash::ext::external_memory_host::NAME.as_ptr());
-        }
-        let info = info.enabled_extension_names(&ext_names);
-        // SAFETY: the features and extensions asked for were checked above
-        // (`why_unusable`, the extension list); pointers outlive the call.
-        let raw = vk_check(
-            unsafe { instance.raw.create_device(physical, &info, None) },
-            "vkCreateDevice",
-            summary.name.clone(),
+        let raw = create_device(
+            &instance,
+            physical,
+            queue_family,
+            extra,
+            depth_clip_control,
+            host_import,
+            &summary.name,
         )?;
         // SAFETY: one queue was created in `queue_family`.
         let queue = unsafe { raw.get_device_queue(queue_family, 0) };
@@ -402,13 +437,7 @@ impl Device {
         let debug_utils = instance
             .validation()
             .then(|| ash::ext::debug_utils::Device::new(&instance.raw, &raw));
-        let limits = DeviceLimits {
-            max_image_dimension_2d: props.limits.max_image_dimension2_d,
-            color_samples: props.limits.framebuffer_color_sample_counts,
-            depth_samples: props.limits.framebuffer_depth_sample_counts,
-            timestamp_period: props.limits.timestamp_period as f64,
-            timestamp_valid_bits: families[queue_family as usize].timestamp_valid_bits,
-        };
+        let limits = DeviceLimits::new(&props, &families[queue_family as usize]);
         let device = Arc::new(Device {
             allocator: Mutex::new(Some(allocator)),
             debug_utils,
