@@ -164,6 +164,77 @@ pub fn choose_image_count(caps: &vk::SurfaceCapabilitiesKHR) -> u32 {
     }
 }
 
+/// A surface's capabilities, formats and present modes on one physical device.
+type SurfaceSupport = (
+    vk::SurfaceCapabilitiesKHR,
+    Vec<vk::SurfaceFormatKHR>,
+    Vec<vk::PresentModeKHR>,
+);
+
+/// The surface's capabilities, formats and present modes on `physical`.
+fn surface_support(
+    surface: &Surface,
+    physical: vk::PhysicalDevice,
+) -> Result<SurfaceSupport, SwapchainError> {
+    let sl = &surface.loader;
+    // SAFETY: surface and physical device belong to the same instance.
+    unsafe {
+        Ok((
+            check(
+                sl.get_physical_device_surface_capabilities(physical, surface.raw),
+                "vkGetPhysicalDeviceSurfaceCapabilitiesKHR",
+            )?,
+            check(
+                sl.get_physical_device_surface_formats(physical, surface.raw),
+                "vkGetPhysicalDeviceSurfaceFormatsKHR",
+            )?,
+            check(
+                sl.get_physical_device_surface_present_modes(physical, surface.raw),
+                "vkGetPhysicalDeviceSurfacePresentModesKHR",
+            )?,
+        ))
+    }
+}
+
+/// The format to use, refusing a surface with no UNORM 8-bit format or whose
+/// images cannot be copied into.
+fn usable_format(
+    caps: &vk::SurfaceCapabilitiesKHR,
+    formats: &[vk::SurfaceFormatKHR],
+) -> Result<vk::SurfaceFormatKHR, SwapchainError> {
+    let format = choose_format(formats).ok_or_else(|| {
+        SwapchainError::NoFormat(
+            formats
+                .iter()
+                .map(|f| format!("{:?}", f.format))
+                .collect::<Vec<_>>()
+                .join(", "),
+        )
+    })?;
+    if !caps
+        .supported_usage_flags
+        .contains(vk::ImageUsageFlags::TRANSFER_DST)
+    {
+        return Err(SwapchainError::NoFormat(
+            "images that can be copied into (TRANSFER_DST)".into(),
+        ));
+    }
+    Ok(format)
+}
+
+/// The first of opaque, inherit, pre- and post-multiplied the surface supports.
+fn choose_composite_alpha(caps: &vk::SurfaceCapabilitiesKHR) -> vk::CompositeAlphaFlagsKHR {
+    [
+        vk::CompositeAlphaFlagsKHR::OPAQUE,
+        vk::CompositeAlphaFlagsKHR::INHERIT,
+        vk::CompositeAlphaFlagsKHR::PRE_MULTIPLIED,
+        vk::CompositeAlphaFlagsKHR::POST_MULTIPLIED,
+    ]
+    .into_iter()
+    .find(|c| caps.supported_composite_alpha.contains(*c))
+    .unwrap_or(vk::CompositeAlphaFlagsKHR::OPAQUE)
+}
+
 /// What presenting a frame said about the swapchain.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Presented {
@@ -197,53 +268,11 @@ impl Swapchain {
         vsync: bool,
         old: Option<&Swapchain>,
     ) -> Result<Option<Self>, SwapchainError> {
-        let sl = &surface.loader;
-        // SAFETY: surface and physical device belong to the same instance.
-        let (caps, formats, modes) = unsafe {
-            (
-                check(
-                    sl.get_physical_device_surface_capabilities(physical, surface.raw),
-                    "vkGetPhysicalDeviceSurfaceCapabilitiesKHR",
-                )?,
-                check(
-                    sl.get_physical_device_surface_formats(physical, surface.raw),
-                    "vkGetPhysicalDeviceSurfaceFormatsKHR",
-                )?,
-                check(
-                    sl.get_physical_device_surface_present_modes(physical, surface.raw),
-                    "vkGetPhysicalDeviceSurfacePresentModesKHR",
-                )?,
-            )
-        };
+        let (caps, formats, modes) = surface_support(surface, physical)?;
         let Some(extent) = choose_extent(&caps, wanted) else {
             return Ok(None);
         };
-        let format = choose_format(&formats).ok_or_else(|| {
-            SwapchainError::NoFormat(
-                formats
-                    .iter()
-                    .map(|f| format!("{:?}", f.format))
-                    .collect::<Vec<_>>()
-                    .join(", "),
-            )
-        })?;
-        if !caps
-            .supported_usage_flags
-            .contains(vk::ImageUsageFlags::TRANSFER_DST)
-        {
-            return Err(SwapchainError::NoFormat(
-                "images that can be copied into (TRANSFER_DST)".into(),
-            ));
-        }
-        let composite = [
-            vk::CompositeAlphaFlagsKHR::OPAQUE,
-            vk::CompositeAlphaFlagsKHR::INHERIT,
-            vk::CompositeAlphaFlagsKHR::PRE_MULTIPLIED,
-            vk::CompositeAlphaFlagsKHR::POST_MULTIPLIED,
-        ]
-        .into_iter()
-        .find(|c| caps.supported_composite_alpha.contains(*c))
-        .unwrap_or(vk::CompositeAlphaFlagsKHR::OPAQUE);
+        let format = usable_format(&caps, &formats)?;
         let info = vk::SwapchainCreateInfoKHR::default()
             .surface(surface.raw)
             .min_image_count(choose_image_count(&caps))
@@ -254,7 +283,7 @@ impl Swapchain {
             .image_usage(vk::ImageUsageFlags::TRANSFER_DST)
             .image_sharing_mode(vk::SharingMode::EXCLUSIVE)
             .pre_transform(caps.current_transform)
-            .composite_alpha(composite)
+            .composite_alpha(choose_composite_alpha(&caps))
             .present_mode(choose_present_mode(&modes, vsync))
             .clipped(true)
             .old_swapchain(old.map_or(vk::SwapchainKHR::null(), |o| o.raw));
@@ -274,20 +303,30 @@ impl Swapchain {
             extent,
             rendered: Vec::new(),
         };
-        // SAFETY: `raw` is the swapchain just created.
-        chain.images = check(
-            unsafe { chain.loader.get_swapchain_images(raw) },
+        chain.add_images()?;
+        Ok(Some(chain))
+    }
+
+    /// Fetches the swapchain's images and makes one `rendered` semaphore per
+    /// image; what was made before an error is destroyed with the swapchain.
+    fn add_images(&mut self) -> Result<(), SwapchainError> {
+        // SAFETY: `self.raw` is the swapchain `new` just created.
+        self.images = check(
+            unsafe { self.loader.get_swapchain_images(self.raw) },
             "vkGetSwapchainImagesKHR",
         )?;
-        for _ in 0..chain.images.len() {
+        for _ in 0..self.images.len() {
             // SAFETY: plain semaphore creation on a live device.
             let s = check(
-                unsafe { device.create_semaphore(&vk::SemaphoreCreateInfo::default(), None) },
+                unsafe {
+                    self.device
+                        .create_semaphore(&vk::SemaphoreCreateInfo::default(), None)
+                },
                 "vkCreateSemaphore",
             )?;
-            chain.rendered.push(s);
+            self.rendered.push(s);
         }
-        Ok(Some(chain))
+        Ok(())
     }
 
     /// Acquires the next image, signalling `acquired`; `None` when the swapchain
