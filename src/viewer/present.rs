@@ -34,7 +34,7 @@ use crate::gpu::device::Device;
 use crate::gpu::image::{record_blit, record_transition, LayoutState};
 use crate::model::{self, Mesh, ModelOptions};
 use crate::normal_map::{self, NormalMap};
-use crate::render::{self, LiveTarget, RenderSettings, Renderer, RendererOptions};
+use crate::render::{self, LiveFrame, LiveTarget, RenderSettings, Renderer, RendererOptions};
 
 /// One frame in flight, waited for before it is presented: on a CPU driver
 /// the draw and the next frame's recording compete for the same cores anyway,
@@ -329,16 +329,7 @@ impl WindowGpu {
         let start = Instant::now();
         // SAFETY: the previous frame's fence was waited for before it returned, so
         // the command buffer is no longer in use; the pool allows resetting it.
-        unsafe {
-            raw.reset_command_buffer(cmd, vk::CommandBufferResetFlags::empty())
-                .map_err(vk_err("vkResetCommandBuffer"))?;
-            raw.begin_command_buffer(
-                cmd,
-                &vk::CommandBufferBeginInfo::default()
-                    .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
-            )
-            .map_err(vk_err("vkBeginCommandBuffer"))?;
-        }
+        unsafe { restart_recording(raw, cmd) }?;
         let drawn = match &self.pair {
             Some(pair) => {
                 let window = (extent.width, extent.height);
@@ -365,40 +356,11 @@ impl WindowGpu {
             }
             None => None,
         };
-        let to_dst = (
-            (
-                vk::ImageLayout::UNDEFINED,
-                vk::PipelineStageFlags2::ALL_TRANSFER,
-                vk::AccessFlags2::NONE,
-            ),
-            (
-                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                vk::PipelineStageFlags2::ALL_TRANSFER,
-                vk::AccessFlags2::TRANSFER_WRITE,
-            ),
-        );
-        barrier(raw, cmd, image, to_dst.0, to_dst.1);
-        match &drawn {
-            // SAFETY: `cmd` is recording outside rendering; the picture was moved
-            // to TRANSFER_SRC by the draw recorded above (at its own extent) and
-            // the swapchain image to TRANSFER_DST just now (at the swapchain's).
-            Some(frame) => unsafe {
-                record_blit(raw, cmd, frame.image, frame.extent, image, extent)
-            },
-            // SAFETY: as above, for the swapchain image alone.
-            None => unsafe { record_clear(raw, cmd, image, self.background) },
-        }
-        barrier(
-            raw,
-            cmd,
-            image,
-            to_dst.1,
-            (
-                vk::ImageLayout::PRESENT_SRC_KHR,
-                vk::PipelineStageFlags2::NONE,
-                vk::AccessFlags2::NONE,
-            ),
-        );
+        // SAFETY: `cmd` is recording outside rendering; the draw recorded above
+        // (if any) left its picture in TRANSFER_SRC.
+        unsafe {
+            record_copy_to_swapchain(raw, cmd, drawn.as_ref(), image, extent, self.background)
+        };
         // SAFETY: recording started above.
         unsafe { raw.end_command_buffer(cmd) }.map_err(vk_err("vkEndCommandBuffer"))?;
         let record_ms = ms(start.elapsed());
@@ -488,6 +450,74 @@ impl Drop for WindowGpu {
         // field is not used again.
         unsafe { ManuallyDrop::drop(&mut self.surface) };
     }
+}
+
+/// Resets the frame's command buffer and begins recording it, for one submit.
+///
+/// # Safety
+/// `cmd` is not in use (its last submission's fence has signalled) and comes
+/// from a pool that allows resetting it.
+unsafe fn restart_recording(raw: &ash::Device, cmd: vk::CommandBuffer) -> Result<(), ViewerError> {
+    // SAFETY: the caller guarantees the command buffer is idle and resettable.
+    unsafe {
+        raw.reset_command_buffer(cmd, vk::CommandBufferResetFlags::empty())
+            .map_err(vk_err("vkResetCommandBuffer"))?;
+        raw.begin_command_buffer(
+            cmd,
+            &vk::CommandBufferBeginInfo::default()
+                .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
+        )
+        .map_err(vk_err("vkBeginCommandBuffer"))?;
+    }
+    Ok(())
+}
+
+/// Records the picture's blit into the swapchain image (or a clear to the
+/// background when nothing was drawn), leaving the image ready to present.
+///
+/// # Safety
+/// `cmd` is recording outside rendering, and `drawn`'s picture is in
+/// TRANSFER_SRC_OPTIMAL by the draw recorded before this.
+unsafe fn record_copy_to_swapchain(
+    raw: &ash::Device,
+    cmd: vk::CommandBuffer,
+    drawn: Option<&LiveFrame>,
+    image: vk::Image,
+    extent: vk::Extent2D,
+    background: [f32; 3],
+) {
+    let to_dst = (
+        (
+            vk::ImageLayout::UNDEFINED,
+            vk::PipelineStageFlags2::ALL_TRANSFER,
+            vk::AccessFlags2::NONE,
+        ),
+        (
+            vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+            vk::PipelineStageFlags2::ALL_TRANSFER,
+            vk::AccessFlags2::TRANSFER_WRITE,
+        ),
+    );
+    barrier(raw, cmd, image, to_dst.0, to_dst.1);
+    match drawn {
+        // SAFETY: `cmd` is recording outside rendering; the picture was moved
+        // to TRANSFER_SRC by the draw the caller recorded (at its own extent) and
+        // the swapchain image to TRANSFER_DST just now (at the swapchain's).
+        Some(frame) => unsafe { record_blit(raw, cmd, frame.image, frame.extent, image, extent) },
+        // SAFETY: as above, for the swapchain image alone.
+        None => unsafe { record_clear(raw, cmd, image, background) },
+    }
+    barrier(
+        raw,
+        cmd,
+        image,
+        to_dst.1,
+        (
+            vk::ImageLayout::PRESENT_SRC_KHR,
+            vk::PipelineStageFlags2::NONE,
+            vk::AccessFlags2::NONE,
+        ),
+    );
 }
 
 /// `file:line:col: message` for the title.
