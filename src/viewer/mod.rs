@@ -15,6 +15,7 @@
 //! (`script`) sit around it.
 
 pub mod controls;
+mod frame;
 mod present;
 pub use present::FrameTimes;
 pub mod reload;
