@@ -354,6 +354,45 @@ fn compared(g: &Geometry, band: &[bool]) -> Vec<bool> {
         .collect()
 }
 
+/// NaN or infinite pixels, with the first one and the usual causes.
+fn non_finite_finding(view: &str, rgba: &[f32], width: u32) -> Option<Finding> {
+    let (x, y, count) = non_finite(rgba, width)?;
+    Some(Finding::new(
+        "non_finite",
+        format!(
+            "view {view}: {count} pixels are NaN or infinite, the first at ({x}, {y}); usual causes: \
+             pow of a negative base, acos outside [-1, 1], normalize of a zero vector, \
+             a division by a dot product that reaches 0"
+        ),
+        json!({"view": view, "pixel": [x, y], "count": count}),
+    ))
+}
+
+/// Drawn pixels well outside the model (more than 2 % of the compared ones).
+fn stray_finding(
+    view: &str,
+    g: &Geometry,
+    band: &[bool],
+    compare: &[bool],
+    rgba: &[f32],
+) -> Option<Finding> {
+    let stray = (0..band.len())
+        .filter(|&i| !band[i] && g.triangles[i].is_none())
+        .filter(|&i| rgba[i * 4..i * 4 + 3].iter().any(|v| *v > 0.5 / 255.0))
+        .count();
+    let covered = compare.iter().filter(|c| **c).count();
+    (stray * 50 > covered).then(|| {
+        Finding::new(
+            "geometry",
+            format!(
+                "view {view}: {stray} pixels outside the model are drawn: the object is not where \
+                 ModelViewProjection puts it (a position left in the wrong space?)"
+            ),
+            json!({"view": view, "stray_pixels": stray}),
+        )
+    })
+}
+
 /// Judges the student's picture `rgba` of `view`. For Toon, `toon` is the
 /// model fitted to all of the problem's views at once ([`fit_toon`]); without
 /// it the view is fitted alone.
@@ -383,37 +422,15 @@ pub fn judge_view(
         errors: vec![0.0; n],
         histogram: vec![0; HISTOGRAM_BINS],
     };
-    if let Some((x, y, count)) = non_finite(rgba, g.width) {
-        verdict.findings.push(Finding::new(
-            "non_finite",
-            format!(
-                "view {}: {count} pixels are NaN or infinite, the first at ({x}, {y}); usual causes: \
-                 pow of a negative base, acos outside [-1, 1], normalize of a zero vector, \
-                 a division by a dot product that reaches 0",
-                view.name
-            ),
-            json!({"view": view.name, "pixel": [x, y], "count": count}),
-        ));
+    if let Some(f) = non_finite_finding(view.name, rgba, g.width) {
+        verdict.findings.push(f);
         return verdict;
     }
     let band = edge_band(g, &view.mesh.indices, view.camera.fov_y_deg);
     let compare = compared(g, &band);
-    let stray = (0..n)
-        .filter(|&i| !band[i] && g.triangles[i].is_none())
-        .filter(|&i| rgba[i * 4..i * 4 + 3].iter().any(|v| *v > 0.5 / 255.0))
-        .count();
-    let covered = compare.iter().filter(|c| **c).count();
-    if stray * 50 > covered {
-        verdict.findings.push(Finding::new(
-            "geometry",
-            format!(
-                "view {}: {stray} pixels outside the model are drawn: the object is not where \
-                 ModelViewProjection puts it (a position left in the wrong space?)",
-                view.name
-            ),
-            json!({"view": view.name, "stray_pixels": stray}),
-        ));
-    }
+    verdict
+        .findings
+        .extend(stray_finding(view.name, g, &band, &compare, rgba));
     let Some(family) = family_of(problem) else {
         judge_toon(&mut verdict, view, g, rgba, &compare, tol, toon);
         return verdict;
