@@ -473,17 +473,43 @@ fn gauss(
     x
 }
 
-/// Fits the family: every gate on a coarse grid of the nonlinear constant, then a
-/// golden-section search around the best.
+/// The minimum of `f` on [a, b] by golden-section search: where, and its value.
+fn golden(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> (f64, f64) {
+    let phi = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut c, mut d) = (b - phi * (b - a), a + phi * (b - a));
+    let (mut fc, mut fd) = (f(c), f(d));
+    for _ in 0..22 {
+        if fc < fd {
+            b = d;
+            d = c;
+            fd = fc;
+            c = b - phi * (b - a);
+            fc = f(c);
+        } else {
+            a = c;
+            c = d;
+            fc = fd;
+            d = a + phi * (b - a);
+            fd = f(d);
+        }
+    }
+    let x = 0.5 * (a + b);
+    (x, f(x))
+}
+
+/// Fits the family: per gate a coarse grid of the nonlinear constant and a
+/// golden-section search around its best; the lowest residual wins.
 pub fn fit(p: &Prepared) -> Fit {
     let model = p.family.model;
     let gates: &[Gate] = match model {
         Model::Phong | Model::BlinnPhong => &[Gate::Gated, Gate::Ungated, Gate::TimesNl],
         _ => &[Gate::Gated],
     };
-    // The coarse grid over every gate looks at about 1500 points, the search
-    // around its best at about 6000, the final solve at all of them.
-    let coarse = (p.points.len() / 1500).max(1);
+    // Per gate, a coarse grid of the nonlinear constant on about 3000 points,
+    // then a golden-section search around its best on about 6000; the gate
+    // whose search ends lowest wins (a gate chosen on the grid alone can be the
+    // wrong one where N.L is small over the highlight, as in a grazing light).
+    let coarse = (p.points.len() / 3000).max(1);
     let stride = (p.points.len() / 6000).max(1);
     let (gate, theta) = match model.nonlinear() {
         None => (Gate::Gated, None),
@@ -491,37 +517,22 @@ pub fn fit(p: &Prepared) -> Fit {
             let (lo, hi) = (lo.ln(), hi.ln());
             let steps = 24;
             let at = |k: usize| lo + (hi - lo) * k as f64 / steps as f64;
-            let mut best = (f64::INFINITY, Gate::Gated, 0);
+            let mut best = (f64::INFINITY, Gate::Gated, 1.0);
             for &gate in gates {
-                for k in 0..=steps {
-                    let rms = solve(p, at(k).exp(), gate, coarse).1;
-                    if rms < best.0 {
-                        best = (rms, gate, k);
-                    }
+                let k = (0..=steps)
+                    .map(|k| (solve(p, at(k).exp(), gate, coarse).1, k))
+                    .min_by(|a, b| a.0.total_cmp(&b.0))
+                    .map_or(0, |(_, k)| k);
+                let (theta, rms) = golden(
+                    |x| solve(p, x.exp(), gate, stride).1,
+                    at(k.saturating_sub(1)),
+                    at((k + 1).min(steps)),
+                );
+                if rms < best.0 {
+                    best = (rms, gate, theta.exp());
                 }
             }
-            let (_, gate, k) = best;
-            let (mut a, mut b) = (at(k.saturating_sub(1)), at((k + 1).min(steps)));
-            let phi = 0.5 * (5f64.sqrt() - 1.0);
-            let f = |x: f64| solve(p, x.exp(), gate, stride).1;
-            let (mut c, mut d) = (b - phi * (b - a), a + phi * (b - a));
-            let (mut fc, mut fd) = (f(c), f(d));
-            for _ in 0..22 {
-                if fc < fd {
-                    b = d;
-                    d = c;
-                    fd = fc;
-                    c = b - phi * (b - a);
-                    fc = f(c);
-                } else {
-                    a = c;
-                    c = d;
-                    fc = fd;
-                    d = a + phi * (b - a);
-                    fd = f(d);
-                }
-            }
-            (gate, Some((0.5 * (a + b)).exp()))
+            (best.1, Some(best.2))
         }
     };
     let (weights, rms) = solve(p, theta.unwrap_or(1.0), gate, 1);

@@ -13,6 +13,7 @@ use super::histogram::{has_histogram, problem_histogram};
 use crate::grade::rubric::Tolerance;
 use crate::grade::{slug, ClassReport, ProblemReport, Status, SubmissionReport, ViewReport};
 use crate::output::{save, save_bytes, OutputError, Picture};
+use rayon::prelude::*;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -75,25 +76,33 @@ pub fn write_html(class: &ClassReport, tol: &Tolerance, dir: &Path) -> Result<()
         b"written by shadelab grade; the folder is replaced by the next run\n",
     )?;
     save_bytes(&root.join("index.html"), index(class).as_bytes())?;
-    for sub in &class.submissions {
-        let pictures = root.join(slug(&sub.name));
-        std::fs::create_dir_all(&pictures).map_err(io(&pictures))?;
-        for view in sub.problems.iter().flat_map(|p| &p.views) {
-            write_pictures(root, view)?;
-        }
-        for p in &sub.problems {
-            write_histogram(root, &sub.name, p, tol)?;
-        }
-        save_bytes(
-            &root.join(format!("{}.html", slug(&sub.name))),
-            page(sub).as_bytes(),
-        )?;
-    }
+    // The submissions' pictures are encoded in parallel: most of the report's time.
+    class
+        .submissions
+        .par_iter()
+        .try_for_each(|sub| write_submission(root, sub, tol))?;
     if dir.exists() {
         std::fs::remove_dir_all(dir).map_err(io(dir))?;
     }
     let kept = tmp.keep();
     std::fs::rename(&kept, dir).map_err(io(dir))?;
+    Ok(())
+}
+
+/// One submission's page, pictures and histograms.
+fn write_submission(root: &Path, sub: &SubmissionReport, tol: &Tolerance) -> Result<(), HtmlError> {
+    let pictures = root.join(slug(&sub.name));
+    std::fs::create_dir_all(&pictures).map_err(io(&pictures))?;
+    for view in sub.problems.iter().flat_map(|p| &p.views) {
+        write_pictures(root, view)?;
+    }
+    for p in &sub.problems {
+        write_histogram(root, &sub.name, p, tol)?;
+    }
+    save_bytes(
+        &root.join(format!("{}.html", slug(&sub.name))),
+        page(sub).as_bytes(),
+    )?;
     Ok(())
 }
 
