@@ -466,6 +466,11 @@ fn toon_uv_aniso_and_cook_torrance_are_graded_by_their_models() {
         "{}",
         say(fred("Aniso"))
     );
+    assert!(
+        kinds(fred("Aniso")).contains(&"isotropic"),
+        "{}",
+        say(fred("Aniso"))
+    );
     let gina = problem(&class, "gina", "Toon");
     assert_eq!(gina.status, Status::Fail, "{}", say(gina));
     assert!(kinds(gina).contains(&"no_silhouette"), "{}", say(gina));

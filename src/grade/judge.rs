@@ -115,6 +115,23 @@ fn alternatives(family: Family) -> Vec<(Family, &'static str, &'static str)> {
             "wrong_model",
             "the highlight follows Phong's reflection R.V, not Blinn-Phong's half vector N.H",
         )),
+        Model::Aniso => alt.push((
+            Family {
+                model: Model::Phong,
+                ..family
+            },
+            "isotropic",
+            "the highlight is round (isotropic Phong), not stretched across the brushing \
+             direction as Heidrich-Seidel's is",
+        )),
+        Model::CookTorrance => alt.push((
+            Family {
+                model: Model::BlinnPhong,
+                ..family
+            },
+            "wrong_model",
+            "the highlight is a power of N.H (Blinn-Phong), not Cook-Torrance's microfacet terms",
+        )),
         _ => {}
     }
     if family.normal_map {
