@@ -60,6 +60,7 @@ pub const SCENES: &[File] = files![
     "scenes/halflife.toml",
     "scenes/phong_a.toml",
     "scenes/phong_b.toml",
+    "scenes/simple.toml",
     "scenes/toon.toml",
     "scenes/uv.toml",
 ];

@@ -108,14 +108,18 @@ fn flags_override_the_scene() {
 fn a_missing_scene_is_a_usage_error_and_a_broken_one_bad_input() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    // The Simple pair has no scene of its own.
-    let o = shadelab(d, &["simple", "-o", "x.png"]);
+    // A misspelt scene name: the closest one is suggested.
+    let o = shadelab(d, &["phong_c", "-o", "x.png"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     let e = stderr(&o);
     assert!(
-        e.contains("no scene named `simple`") && e.contains("phong_b"),
+        e.contains("no scene named `phong_c`") && e.contains("did you mean `phong_a`?"),
         "{e}"
     );
+    assert!(!d.join("x.png").exists());
+    // Simple has its scene like the other problems.
+    let o = shadelab(d, &["simple", "-o", "simple.png"]);
+    assert!(o.status.success(), "{}", stderr(&o));
     std::fs::write(
         d.join("bad.toml"),
         "shader = \"Phong_b\"\nmodel = \"cube\"\nshinyness = 3\n",

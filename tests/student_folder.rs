@@ -137,7 +137,7 @@ fn init_writes_the_starting_folder_into_an_empty_one() {
     assert!(!report.contains("built-in reference"), "{report}");
     assert_eq!(
         std::fs::read_dir(dir.join("renders")).unwrap().count(),
-        8,
+        shadelab::bundled::SCENES.len(),
         "{report}"
     );
 }
