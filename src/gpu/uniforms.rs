@@ -93,18 +93,21 @@ fn join(v: &[f64]) -> String {
         .join(",")
 }
 
+/// The block's user parameter called `name`, if it has one.
+fn user_parameter<'a>(block: Option<&'a UniformBlock>, name: &str) -> Option<&'a UniformMember> {
+    block?
+        .members
+        .iter()
+        .find(|m| m.name == name && m.source == UniformSource::User)
+}
+
 /// Checks every `--set` name against the pair's user parameters.
 pub fn check_parameters(
     block: Option<&UniformBlock>,
     params: &BTreeMap<String, Vec<f64>>,
 ) -> Result<(), GpuError> {
     for (name, value) in params {
-        let member = block.and_then(|b| {
-            b.members
-                .iter()
-                .find(|m| m.name == *name && m.source == UniformSource::User)
-        });
-        let Some(member) = member else {
+        let Some(member) = user_parameter(block, name) else {
             let mut available = describe_user_parameters(block);
             if framework_uniform(name).is_some() {
                 available = format!("{name} is a framework uniform, set by the scene; {available}");
@@ -155,12 +158,7 @@ pub fn skipped_scene_parameters(
         .iter()
         .filter(|(name, _)| !given.contains_key(*name))
         .filter_map(|(name, value)| {
-            let member = block.and_then(|b| {
-                b.members
-                    .iter()
-                    .find(|m| m.name == *name && m.source == UniformSource::User)
-            });
-            match member {
+            match user_parameter(block, name) {
                 None => Some(format!(
                     "the scene's parameter `{name}` is skipped: the pair declares no such user parameter"
                 )),

@@ -117,32 +117,13 @@ type Terms = [DVec3; MAX_TERMS];
 fn lobe(model: Model, s: &Shading, theta: f64, gate: Gate) -> Terms {
     let nl = s.n.dot(s.l);
     let diffuse = s.c * nl.max(0.0);
-    let gated = |x: f64| match gate {
-        Gate::Gated if nl <= 0.0 => 0.0,
-        Gate::TimesNl => x * nl.max(0.0),
-        _ => x,
-    };
     let z = DVec3::ZERO;
     match model {
         Model::Unlit => [s.c, z, z, z],
         Model::HalfLife => [s.c * effects::half_life(s.n, s.l), DVec3::ONE, z, z],
-        Model::Phong => {
-            let spec = reflect(-s.l, s.n).dot(s.v).max(0.0).powf(theta);
-            [s.c, diffuse, DVec3::splat(gated(spec)), z]
-        }
-        Model::BlinnPhong => {
-            let spec = s.n.dot(normalize(s.l + s.v)).max(0.0).powf(theta);
-            [s.c, diffuse, DVec3::splat(gated(spec)), z]
-        }
-        Model::Aniso => {
-            let (diff, hs) = heidrich_seidel(s.l, s.v, s.fibre);
-            let shadow = nl.max(0.0);
-            [
-                s.c,
-                s.c * diff * shadow,
-                DVec3::splat(hs.powf(theta) * shadow),
-                z,
-            ]
+        // One formula for the exponent models: the split the fit's fast path uses.
+        Model::Phong | Model::BlinnPhong | Model::Aniso => {
+            Split::of(model, s).map_or([s.c, diffuse, z, z], |split| split.terms(theta, gate))
         }
         Model::CookTorrance => {
             let vn = s.v.dot(s.n);

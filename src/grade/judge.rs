@@ -147,66 +147,6 @@ fn alternatives(family: Family) -> Vec<(Family, &'static str, &'static str)> {
     alt
 }
 
-/// Pixels not to compare: next to a coverage change or an occluding contour.
-pub fn edge_band(g: &Geometry, corners: &[u32], fov_y_deg: f64) -> Vec<bool> {
-    let (w, h) = (g.width as i64, g.height as i64);
-    // Triangles smaller than a pixel (the uv-torus at grading size) put
-    // neighbouring pixels on triangles that share no corner although the surface
-    // is continuous: two pixels are on one surface when their camera-space
-    // points are within a few pixel footprints of each other.
-    let footprint = 2.0 * (fov_y_deg.to_radians() / 2.0).tan() / h as f64;
-    let mut position = vec![None; (w * h) as usize];
-    for c in &g.covered {
-        position[c.pixel] = Some(g.at(c).position);
-    }
-    let near = |a: usize, b: usize| match (position[a], position[b]) {
-        (Some(p), Some(q)) => p.distance(q) < 4.0 * footprint * p.z.abs().max(q.z.abs()),
-        _ => false,
-    };
-    let tri = |x: i64, y: i64| g.triangles[(y * w + x) as usize];
-    let shares = |a: u32, b: u32| {
-        let (a, b) = (
-            &corners[3 * a as usize..3 * a as usize + 3],
-            &corners[3 * b as usize..3 * b as usize + 3],
-        );
-        a.iter().any(|v| b.contains(v))
-    };
-    let mut band = vec![false; (w * h) as usize];
-    for y in 0..h {
-        for x in 0..w {
-            let here = tri(x, y);
-            let edge = [
-                (-1, 0),
-                (1, 0),
-                (0, -1),
-                (0, 1),
-                (-1, -1),
-                (1, 1),
-                (-1, 1),
-                (1, -1),
-            ]
-            .iter()
-            .any(|(dx, dy)| {
-                let (nx, ny) = (x + dx, y + dy);
-                if nx < 0 || ny < 0 || nx >= w || ny >= h {
-                    return here.is_some();
-                }
-                match (here, tri(nx, ny)) {
-                    (None, None) => false,
-                    (Some(a), Some(b)) => {
-                        a != b
-                            && !shares(a, b)
-                            && !near((y * w + x) as usize, (ny * w + nx) as usize)
-                    }
-                    _ => true,
-                }
-            });
-            band[(y * w + x) as usize] = edge;
-        }
-    }
-    band
-}
-
 fn clamp01(x: f64) -> f64 {
     if x.is_nan() {
         0.0
@@ -239,29 +179,60 @@ struct Residual {
     histogram: Vec<u64>,
 }
 
-fn residual(f: &Fit, p: &Prepared, rgba: &[f32], n: usize, tol: &Tolerance) -> Residual {
+/// The residual figures of a fit: `model` is each compared pixel with the
+/// model's colour there (clamped to 0..1 as the picture is).
+fn residual(
+    model: impl Iterator<Item = (usize, DVec3)>,
+    rgba: &[f32],
+    n: usize,
+    tol: &Tolerance,
+) -> Residual {
     let mut errors = vec![0.0; n];
     let mut histogram = vec![0; HISTOGRAM_BINS];
-    let (mut within, mut max) = (0usize, 0.0f64);
-    for (k, &px) in p.pixels.iter().enumerate() {
+    let (mut within, mut max, mut compared) = (0usize, 0.0f64, 0usize);
+    for (px, m) in model {
         let s = &rgba[px * 4..px * 4 + 3];
-        let m = f.model[k];
         let e = (0..3)
             .map(|c| (clamp01(s[c] as f64) - clamp01(m[c])).abs())
             .fold(0.0, f64::max);
         errors[px] = e;
         count(&mut histogram, e);
         max = max.max(e);
+        compared += 1;
         if e <= tol.within_255 / 255.0 {
             within += 1;
         }
     }
     Residual {
-        within: within as f64 / p.pixels.len().max(1) as f64,
+        within: within as f64 / compared.max(1) as f64,
         max,
         errors,
         histogram,
     }
+}
+
+/// A fit's compared pixels with the fitted colour at each.
+fn fitted_pixels<'a>(f: &'a Fit, p: &'a Prepared) -> impl Iterator<Item = (usize, DVec3)> + 'a {
+    p.pixels.iter().copied().zip(f.model.iter().copied())
+}
+
+/// Draws the model's colours into the verdict's model picture and takes the
+/// residual's figures.
+fn record(verdict: &mut ViewVerdict, model: impl Iterator<Item = (usize, DVec3)>, r: Residual) {
+    let mut compared = 0;
+    for (px, m) in model {
+        verdict.model_rgb8[px * 3..px * 3 + 3].copy_from_slice(&[
+            to_u8(m.x),
+            to_u8(m.y),
+            to_u8(m.z),
+        ]);
+        compared += 1;
+    }
+    verdict.compared = compared;
+    verdict.within = r.within;
+    verdict.max_error = r.max;
+    verdict.errors = r.errors;
+    verdict.histogram = r.histogram;
 }
 
 fn passes(r: &Residual, tol: &Tolerance) -> bool {
@@ -358,16 +329,11 @@ pub fn rgb8(rgba: &[f32]) -> Vec<u8> {
         .collect()
 }
 
-/// Judges the student's picture `rgba` of `view`.
-/// The pixels of a view that are compared: covered, and not next to a change
-/// of coverage or an occluding contour.
-pub fn compare_mask(view: &View, g: &Geometry) -> Vec<bool> {
-    compared(g, &edge_band(g, &view.mesh.indices, view.camera.fov_y_deg))
-}
-
-fn compared(g: &Geometry, band: &[bool]) -> Vec<bool> {
-    (0..band.len())
-        .map(|i| !band[i] && g.triangles[i].is_some())
+/// The pixels of a view that are compared: covered, and not in the view's
+/// edge band ([`Geometry::band`]).
+pub fn compare_mask(g: &Geometry) -> Vec<bool> {
+    (0..g.band.len())
+        .map(|i| !g.band[i] && g.triangles[i].is_some())
         .collect()
 }
 
@@ -386,15 +352,9 @@ fn non_finite_finding(view: &str, rgba: &[f32], width: u32) -> Option<Finding> {
 }
 
 /// Drawn pixels well outside the model (more than 2 % of the compared ones).
-fn stray_finding(
-    view: &str,
-    g: &Geometry,
-    band: &[bool],
-    compare: &[bool],
-    rgba: &[f32],
-) -> Option<Finding> {
-    let stray = (0..band.len())
-        .filter(|&i| !band[i] && g.triangles[i].is_none())
+fn stray_finding(view: &str, g: &Geometry, compare: &[bool], rgba: &[f32]) -> Option<Finding> {
+    let stray = (0..g.band.len())
+        .filter(|&i| !g.band[i] && g.triangles[i].is_none())
         .filter(|&i| rgba[i * 4..i * 4 + 3].iter().any(|v| *v > 0.5 / 255.0))
         .count();
     let covered = compare.iter().filter(|c| **c).count();
@@ -443,11 +403,10 @@ pub fn judge_view(
         verdict.findings.push(f);
         return verdict;
     }
-    let band = edge_band(g, &view.mesh.indices, view.camera.fov_y_deg);
-    let compare = compared(g, &band);
+    let compare = compare_mask(g);
     verdict
         .findings
-        .extend(stray_finding(view.name, g, &band, &compare, rgba));
+        .extend(stray_finding(view.name, g, &compare, rgba));
     let Some(family) = family_of(problem) else {
         judge_toon(&mut verdict, view, g, rgba, &compare, tol, toon);
         return verdict;
@@ -456,29 +415,19 @@ pub fn judge_view(
     let map = view.normal_map.as_ref();
     let prepared = Prepared::new(g, family, rgba, &compare, map, nm);
     let fitted = fit(&prepared);
-    let r = residual(&fitted, &prepared, rgba, n, tol);
+    let r = residual(fitted_pixels(&fitted, &prepared), rgba, n, tol);
     let s = summary(&fitted);
-    verdict.within = r.within;
-    verdict.max_error = r.max;
-    verdict.compared = prepared.pixels.len();
-    for (k, &px) in prepared.pixels.iter().enumerate() {
-        let m = fitted.model[k];
-        verdict.model_rgb8[px * 3..px * 3 + 3].copy_from_slice(&[
-            to_u8(m.x),
-            to_u8(m.y),
-            to_u8(m.z),
-        ]);
-    }
-    verdict.errors = r.errors.clone();
-    verdict.histogram = r.histogram.clone();
+    let close = passes(&r, tol);
+    let (within, max) = (r.within, r.max);
+    record(&mut verdict, fitted_pixels(&fitted, &prepared), r);
     let constants: serde_json::Map<String, serde_json::Value> = s
         .constants
         .iter()
         .map(|(k, v)| (k.clone(), json!(v)))
         .collect();
-    let fields = json!({"view": view.name, "within": r.within, "max_error_255": r.max * 255.0,
+    let fields = json!({"view": view.name, "within": within, "max_error_255": max * 255.0,
         "constants": constants});
-    let ok = passes(&r, tol) && verdict.findings.is_empty();
+    let ok = close && verdict.findings.is_empty();
     match (ok, implausible(&fitted)) {
         (true, None) => {
             verdict.findings.push(Finding::new(
@@ -499,8 +448,8 @@ pub fn judge_view(
                 format!(
                     "view {}: the picture is not the {} model: {:.1} % of pixels within {}/255 of the \
                      best fit (needs {:.0} %), the largest difference {:.0}/255 (best fit {})",
-                    view.name, family.model.name(), r.within * 100.0, tol.within_255,
-                    tol.fraction * 100.0, r.max * 255.0, describe(&s)
+                    view.name, family.model.name(), within * 100.0, tol.within_255,
+                    tol.fraction * 100.0, max * 255.0, describe(&s)
                 ),
                 fields,
             ));
@@ -538,31 +487,13 @@ fn judge_toon(
         }
     };
     let model = toon_model(fit, &this);
-    let mut within = 0usize;
-    verdict.max_error = 0.0;
-    for (px, m) in &model {
-        let px = *px;
-        let s = &rgba[px * 4..px * 4 + 3];
-        let e = (0..3)
-            .map(|c| (clamp01(s[c] as f64) - m[c]).abs())
-            .fold(0.0, f64::max);
-        verdict.errors[px] = e;
-        count(&mut verdict.histogram, e);
-        verdict.max_error = verdict.max_error.max(e);
-        within += usize::from(e <= tol.within_255 / 255.0);
-        verdict.model_rgb8[px * 3..px * 3 + 3].copy_from_slice(&[
-            to_u8(m.x),
-            to_u8(m.y),
-            to_u8(m.z),
-        ]);
-    }
-    verdict.compared = model.len();
-    verdict.within = within as f64 / model.len().max(1) as f64;
+    let r = residual(model.iter().copied(), rgba, verdict.errors.len(), tol);
+    record(verdict, model.iter().copied(), r);
     let summary = FitSummary {
         model: "toon",
         per_vertex: false,
         specular_gate: "zero where N.L <= 0",
-        constants: toon_constants(&fit),
+        constants: toon_constants(fit),
         rgb: fit
             .levels
             .iter()
@@ -630,7 +561,7 @@ fn diagnose(
         .find_map(|(alt, kind, message)| {
             let p = Prepared::new(g, alt, rgba, compare, map, nm);
             let f = fit(&p);
-            let r = residual(&f, &p, rgba, n, tol);
+            let r = residual(fitted_pixels(&f, &p), rgba, n, tol);
             (passes(&r, tol) && implausible(&f).is_none()).then(|| {
                 Finding::new(
                     kind,

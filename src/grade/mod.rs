@@ -425,7 +425,7 @@ fn judge_problem(drawn: Drawn, sub: &str, p: Problem, tol: &Tolerance) -> Proble
         let masks: Vec<Vec<bool>> = pictures
             .views
             .par_iter()
-            .map(|(view, geo)| judge::compare_mask(view, geo))
+            .map(|(_, geo)| judge::compare_mask(geo))
             .collect();
         let inputs: Vec<toon::ToonView> = pictures
             .views

@@ -248,20 +248,17 @@ fn highlight_colour(over: &[&(&Sample, DVec3)]) -> DVec3 {
 /// thresholds and colours are the student's constants, the same in each view,
 /// and a level one view shows only under the highlight is seen in another.
 pub fn fit_toon(views: &[ToonView]) -> ToonFit {
-    let all: Vec<Sample> = views
-        .iter()
-        .flat_map(|v| samples(v.geometry, v.rgba, v.compare))
-        .collect();
-    let black = |s: &Sample| s.y.max_element() <= BLACK;
     // The silhouette is a band a pixel or two wide at the contour, where the
-    // compared pixels stop: it is read on every covered pixel.
-    let rim: Vec<Sample> = views
-        .iter()
-        .flat_map(|v| {
-            let covered: Vec<bool> = v.geometry.triangles.iter().map(Option::is_some).collect();
-            samples(v.geometry, v.rgba, &covered)
-        })
-        .collect();
+    // compared pixels stop: it is read on every covered pixel (`rim`), the
+    // levels and the highlight on the compared ones (`all`).
+    let (mut all, mut rim) = (Vec::new(), Vec::new());
+    for v in views {
+        let covered: Vec<bool> = v.geometry.triangles.iter().map(Option::is_some).collect();
+        let at_view = samples(v.geometry, v.rgba, &covered);
+        all.extend(at_view.iter().filter(|s| v.compare[s.pixel]).copied());
+        rim.extend(at_view);
+    }
+    let black = |s: &Sample| s.y.max_element() <= BLACK;
     let lit: Vec<&Sample> = rim.iter().filter(|s| s.nl > LIT).collect();
     let grazing = lit.iter().filter(|s| s.vn < 0.15).count();
     let silhouette = separate(&lit, |s| s.vn, |s| black(s)).filter(|t| {

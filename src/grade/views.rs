@@ -267,6 +267,11 @@ pub struct Geometry {
     /// Per pixel, the triangle drawn there (an index into the mesh's triangles).
     pub triangles: Vec<Option<u32>>,
     pub covered: Vec<Covered>,
+    /// Per pixel, whether it is next to a change of coverage or an occluding
+    /// contour, where the GPU and the reference may disagree on which triangle
+    /// (or none) the pixel samples: not compared. It depends on the view alone,
+    /// so it is worked out once with the geometry.
+    pub band: Vec<bool>,
 }
 
 impl Geometry {
@@ -334,14 +339,17 @@ impl Geometry {
                 })
             })
             .collect();
-        Geometry {
+        let mut g = Geometry {
             width: w,
             height: h,
             light: frame.view().transform_point3(frame.light.position()),
             vertices: vertices.into_iter().map(|(_, g)| g).collect(),
             triangles: fragments.iter().map(|f| f.map(|f| f.triangle)).collect(),
             covered,
-        }
+            band: Vec::new(),
+        };
+        g.band = edge_band(&g, indices, view.camera.fov_y_deg);
+        g
     }
 
     /// The interpolated vertex quantities at a covered pixel.
@@ -354,6 +362,66 @@ impl Geometry {
     pub fn corners(&self, c: &Covered) -> [&VertexGeometry; 3] {
         c.corners.map(|i| &self.vertices[i as usize])
     }
+}
+
+/// Pixels not to compare: next to a coverage change or an occluding contour.
+fn edge_band(g: &Geometry, corners: &[u32], fov_y_deg: f64) -> Vec<bool> {
+    let (w, h) = (g.width as i64, g.height as i64);
+    // Triangles smaller than a pixel (the uv-torus at grading size) put
+    // neighbouring pixels on triangles that share no corner although the surface
+    // is continuous: two pixels are on one surface when their camera-space
+    // points are within a few pixel footprints of each other.
+    let footprint = 2.0 * (fov_y_deg.to_radians() / 2.0).tan() / h as f64;
+    let mut position = vec![None; (w * h) as usize];
+    for c in &g.covered {
+        position[c.pixel] = Some(g.at(c).position);
+    }
+    let near = |a: usize, b: usize| match (position[a], position[b]) {
+        (Some(p), Some(q)) => p.distance(q) < 4.0 * footprint * p.z.abs().max(q.z.abs()),
+        _ => false,
+    };
+    let tri = |x: i64, y: i64| g.triangles[(y * w + x) as usize];
+    let shares = |a: u32, b: u32| {
+        let (a, b) = (
+            &corners[3 * a as usize..3 * a as usize + 3],
+            &corners[3 * b as usize..3 * b as usize + 3],
+        );
+        a.iter().any(|v| b.contains(v))
+    };
+    let mut band = vec![false; (w * h) as usize];
+    for y in 0..h {
+        for x in 0..w {
+            let here = tri(x, y);
+            let edge = [
+                (-1, 0),
+                (1, 0),
+                (0, -1),
+                (0, 1),
+                (-1, -1),
+                (1, 1),
+                (-1, 1),
+                (1, -1),
+            ]
+            .iter()
+            .any(|(dx, dy)| {
+                let (nx, ny) = (x + dx, y + dy);
+                if nx < 0 || ny < 0 || nx >= w || ny >= h {
+                    return here.is_some();
+                }
+                match (here, tri(nx, ny)) {
+                    (None, None) => false,
+                    (Some(a), Some(b)) => {
+                        a != b
+                            && !shares(a, b)
+                            && !near((y * w + x) as usize, (ny * w + nx) as usize)
+                    }
+                    _ => true,
+                }
+            });
+            band[(y * w + x) as usize] = edge;
+        }
+    }
+    band
 }
 
 #[cfg(test)]
