@@ -20,6 +20,17 @@ pub struct FrameInputs {
 }
 
 impl FrameInputs {
+    /// A still frame (time 0): what a scene or a grading view is drawn at.
+    pub fn still(model: DMat4, camera: OrbitCamera, light: Light, viewport: (u32, u32)) -> Self {
+        FrameInputs {
+            model,
+            camera,
+            light,
+            viewport,
+            time: 0.0,
+        }
+    }
+
     pub fn view(&self) -> DMat4 {
         self.camera.view()
     }

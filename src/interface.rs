@@ -274,55 +274,24 @@ const fn fu(name: &'static str, ty: GlslType, meaning: &'static str) -> Framewor
 }
 
 /// The uniforms the framework fills by name.
+#[rustfmt::skip]
 pub const FRAMEWORK_UNIFORMS: [FrameworkUniform; 16] = [
-    fu("Model", GlslType::Mat4, "object space -> world space"),
-    fu("View", GlslType::Mat4, "world space -> camera space"),
-    fu(
-        "Projection",
-        GlslType::Mat4,
-        "camera space -> clip space (OpenGL style)",
-    ),
-    fu("ModelView", GlslType::Mat4, "View * Model"),
-    fu(
-        "ModelViewProjection",
-        GlslType::Mat4,
-        "Projection * View * Model",
-    ),
-    fu("ModelInverse", GlslType::Mat4, "inverse(Model)"),
-    fu("ViewInverse", GlslType::Mat4, "inverse(View)"),
-    fu("ProjectionInverse", GlslType::Mat4, "inverse(Projection)"),
-    fu("ModelViewInverse", GlslType::Mat4, "inverse(ModelView)"),
-    fu(
-        "ModelViewProjectionInverse",
-        GlslType::Mat4,
-        "inverse(ModelViewProjection)",
-    ),
-    fu(
-        "NormalMatrix",
-        GlslType::Mat3,
-        "inverse transpose of ModelView's upper 3x3",
-    ),
-    fu(
-        "light_position",
-        GlslType::Vec3,
-        "light position, world space",
-    ),
-    fu(
-        "light_direction",
-        GlslType::Vec3,
-        "unit vector from the model's centre toward the light, world space",
-    ),
-    fu(
-        "camera_position",
-        GlslType::Vec3,
-        "camera position, world space",
-    ),
-    fu("time", GlslType::Float, "seconds since the start"),
-    fu(
-        "viewport_size",
-        GlslType::Vec2,
-        "framebuffer size in pixels",
-    ),
+    fu("Model",                      GlslType::Mat4, "object space -> world space"),
+    fu("View",                       GlslType::Mat4, "world space -> camera space"),
+    fu("Projection",                 GlslType::Mat4, "camera space -> clip space (OpenGL style)"),
+    fu("ModelView",                  GlslType::Mat4, "View * Model"),
+    fu("ModelViewProjection",        GlslType::Mat4, "Projection * View * Model"),
+    fu("ModelInverse",               GlslType::Mat4, "inverse(Model)"),
+    fu("ViewInverse",                GlslType::Mat4, "inverse(View)"),
+    fu("ProjectionInverse",          GlslType::Mat4, "inverse(Projection)"),
+    fu("ModelViewInverse",           GlslType::Mat4, "inverse(ModelView)"),
+    fu("ModelViewProjectionInverse", GlslType::Mat4, "inverse(ModelViewProjection)"),
+    fu("NormalMatrix",               GlslType::Mat3, "inverse transpose of ModelView's upper 3x3"),
+    fu("light_position",             GlslType::Vec3, "light position, world space"),
+    fu("light_direction",            GlslType::Vec3, "unit vector from the model's centre toward the light, world space"),
+    fu("camera_position",            GlslType::Vec3, "camera position, world space"),
+    fu("time",                       GlslType::Float, "seconds since the start"),
+    fu("viewport_size",              GlslType::Vec2, "framebuffer size in pixels"),
 ];
 
 /// Looks up a framework uniform by name.

@@ -19,3 +19,24 @@ pub fn register_font() -> Result<(), String> {
         })
         .clone()
 }
+
+/// Draws the legend of every labelled series of `chart` in its upper right
+/// corner, in [`FONT`] at `size`, on a light box with a black border.
+pub fn draw_legend<'a, DB, CT>(
+    chart: &mut plotters::chart::ChartContext<'a, DB, CT>,
+    size: u32,
+) -> Result<(), String>
+where
+    DB: plotters::prelude::DrawingBackend + 'a,
+    CT: plotters::coord::CoordTranslate,
+{
+    use plotters::prelude::*;
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .label_font((FONT, size).into_font())
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| e.to_string())
+}

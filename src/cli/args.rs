@@ -5,6 +5,7 @@
 //! naming the flag, because clap adds the flag to the message.
 
 use clap::{Args, ValueEnum};
+use shadelab::camera::{Light, OrbitCamera};
 use shadelab::compiler::{cache, CompileOptions, CompilerKind};
 use shadelab::limits;
 use std::path::PathBuf;
@@ -103,6 +104,62 @@ pub fn parameters(
         }
     }
     Ok(params)
+}
+
+/// What a picture shows, laid over the scene's or the defaults: the user
+/// parameters, the light, the camera and the background. `render`, the
+/// default command and `view` take the same flags with the same checks.
+#[derive(Args, Debug, Clone, Default)]
+pub struct PictureFlags {
+    /// Set a user parameter: NAME=VALUE, a vector as NAME=X,Y,Z; repeatable.
+    #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_set)]
+    pub set: Vec<(String, Vec<f64>)>,
+    /// Light position in world space.
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3)]
+    pub light: Option<[f64; 3]>,
+    /// Orbit camera: degrees around +Y, degrees of elevation, distance.
+    #[arg(long, value_name = "AZIMUTH,ELEVATION,DISTANCE", value_parser = parse_vec3)]
+    pub camera: Option<[f64; 3]>,
+    /// Background colour, components in [0, 1].
+    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
+    pub background: Option<[f64; 3]>,
+}
+
+impl PictureFlags {
+    /// The camera `--camera` gives (a positive distance), or the default one.
+    pub fn camera(&self) -> Result<OrbitCamera, shadelab::UsageError> {
+        let mut camera = OrbitCamera::default();
+        if let Some([azimuth, elevation, distance]) = self.camera {
+            if distance <= 0.0 || !distance.is_finite() {
+                return Err(shadelab::UsageError(format!(
+                    "--camera: the distance must be positive, not {distance}"
+                )));
+            }
+            camera.azimuth_deg = azimuth;
+            camera.elevation_deg = elevation;
+            camera.distance = distance;
+        }
+        Ok(camera)
+    }
+
+    /// The light `--light` places, or the default one.
+    pub fn light(&self) -> Light {
+        self.light
+            .map(|position| Light { position })
+            .unwrap_or_default()
+    }
+
+    /// `--background` as the renderer takes it.
+    pub fn background(&self) -> Option<[f32; 3]> {
+        self.background.map(|b| b.map(|c| c as f32))
+    }
+
+    /// The `--set` values by name; a name given twice is a usage error.
+    pub fn params(
+        &self,
+    ) -> Result<std::collections::BTreeMap<String, Vec<f64>>, shadelab::UsageError> {
+        parameters(&self.set)
+    }
 }
 
 #[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]

@@ -17,7 +17,6 @@ use anyhow::Context;
 use clap::Args;
 use serde::Serialize;
 use shadelab::bundled::find_pair;
-use shadelab::camera::{Light, OrbitCamera};
 use shadelab::compiler::{
     compile_pair, compile_pair_early, CompileFailure, Compiled, CompilerKind, EarlyCompile,
     PairSources,
@@ -34,9 +33,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
-use super::args::{
-    parameters, parse_msaa, parse_set, parse_size, parse_vec3, CompileFlags, DeviceFlags,
-};
+use super::args::{parse_msaa, parse_size, CompileFlags, DeviceFlags, PictureFlags};
 use super::SceneFolders;
 
 #[derive(Args, Debug, Clone)]
@@ -60,18 +57,8 @@ pub struct RenderArgs {
     /// The normal map bound to texNormalMap: a built-in name or a PNG file.
     #[arg(long, value_name = "NAME|FILE")]
     pub normal_map: Option<String>,
-    /// Set a user parameter: NAME=VALUE, a vector as NAME=X,Y,Z; repeatable.
-    #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_set)]
-    pub set: Vec<(String, Vec<f64>)>,
-    /// Light position in world space.
-    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3)]
-    pub light: Option<[f64; 3]>,
-    /// Orbit camera: degrees around +Y, degrees of elevation, distance.
-    #[arg(long, value_name = "AZIMUTH,ELEVATION,DISTANCE", value_parser = parse_vec3)]
-    pub camera: Option<[f64; 3]>,
-    /// Background colour, components in [0, 1].
-    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
-    pub background: Option<[f64; 3]>,
+    #[command(flatten)]
+    pub picture: PictureFlags,
     /// Samples per pixel: 1 or 4 [default: 1, or the scene's].
     #[arg(long, value_parser = parse_msaa)]
     pub msaa: Option<u32>,
@@ -112,30 +99,14 @@ impl RenderArgs {
     /// The checked settings.
     pub fn settings(&self) -> Result<RenderSettings, UsageError> {
         let defaults = RenderSettings::default();
-        let mut camera = OrbitCamera::default();
-        if let Some([az, el, dist]) = self.camera {
-            if dist <= 0.0 {
-                return Err(UsageError(format!(
-                    "--camera: the distance must be positive, not {dist}"
-                )));
-            }
-            camera.azimuth_deg = az;
-            camera.elevation_deg = el;
-            camera.distance = dist;
-        }
-        let params = parameters(&self.set)?;
+        let camera = self.picture.camera()?;
+        let params = self.picture.params()?;
         Ok(RenderSettings {
             size: self.size.unwrap_or(defaults.size),
             msaa: self.msaa.unwrap_or(defaults.msaa),
-            background: self
-                .background
-                .map(|b| b.map(|c| c as f32))
-                .unwrap_or(defaults.background),
+            background: self.picture.background().unwrap_or(defaults.background),
             camera,
-            light: self
-                .light
-                .map(|p| Light { position: p })
-                .unwrap_or_default(),
+            light: self.picture.light(),
             params,
             scene_params: Default::default(),
             time: 0.0,
@@ -214,11 +185,11 @@ impl RenderArgs {
             model: self.model.clone(),
             normal_map: self.normal_map.clone(),
             grid: self.grid,
-            light: self.light,
-            camera: self.camera.map(|[a, e, d]| (a, e, d)),
+            light: self.picture.light,
+            camera: self.picture.camera.map(|[a, e, d]| (a, e, d)),
             size: self.size,
             msaa: self.msaa,
-            background: self.background.map(|b| b.map(|c| c as f32)),
+            background: self.picture.background(),
             params: flags.params.clone(),
         };
         let scene = scene.with_overrides(&overrides).map_err(|e| match e {

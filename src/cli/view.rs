@@ -8,9 +8,7 @@ use shadelab::{exit, UsageError};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use super::args::{
-    parameters, parse_msaa, parse_set, parse_size, parse_vec3, CompileFlags, DeviceFlags,
-};
+use super::args::{parse_msaa, parse_size, CompileFlags, DeviceFlags, PictureFlags};
 
 #[derive(Args, Debug)]
 pub struct ViewArgs {
@@ -21,18 +19,8 @@ pub struct ViewArgs {
     /// Normal map: a built-in name or a PNG file.
     #[arg(long, default_value = "flat")]
     pub normal_map: String,
-    /// User parameter NAME=VALUE[,VALUE...] (repeatable).
-    #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_set)]
-    pub set: Vec<(String, Vec<f64>)>,
-    /// Light position X,Y,Z in world space.
-    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3)]
-    pub light: Option<[f64; 3]>,
-    /// Camera AZIMUTH,ELEVATION,DISTANCE (degrees, degrees, world units).
-    #[arg(long, value_name = "AZ,EL,DIST", value_parser = parse_vec3)]
-    pub camera: Option<[f64; 3]>,
-    /// Background colour R,G,B in [0, 1].
-    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
-    pub background: Option<[f64; 3]>,
+    #[command(flatten)]
+    pub picture: PictureFlags,
     /// Initial window size WxH.
     #[arg(long, value_name = "WxH", default_value = "800x600", value_parser = parse_size)]
     pub size: (u32, u32),
@@ -73,10 +61,7 @@ impl ViewArgs {
             shader: r.shader.clone()?,
             model: r.model.clone()?,
             normal_map: r.normal_map.clone().unwrap_or_else(|| "flat".into()),
-            set: r.set.clone(),
-            light: r.light,
-            camera: r.camera,
-            background: r.background,
+            picture: r.picture.clone(),
             size: r.size.unwrap_or(shadelab::scene::DEFAULT_SIZE),
             msaa: r.msaa.unwrap_or(1),
             frames: None,
@@ -96,7 +81,7 @@ impl ViewArgs {
 
     pub fn config(&self) -> anyhow::Result<ViewerConfig> {
         let size = self.size;
-        let overrides = parameters(&self.set)?;
+        let overrides = self.picture.params()?;
         let script = match &self.script {
             Some(path) => script::load(path).map_err(|e| UsageError(e.to_string()))?,
             None => Vec::new(),
@@ -117,26 +102,24 @@ impl ViewArgs {
         // Before a window opens: a model or normal map that is not there.
         shadelab::model::check_name(&self.model)?;
         shadelab::normal_map::check_name(&self.normal_map)?;
-        let mut camera = shadelab::camera::OrbitCamera::default();
-        if let Some([azimuth, elevation, distance]) = self.camera {
-            let (lo, hi) = viewer::DISTANCE_RANGE;
-            if !(lo..=hi).contains(&distance) || elevation.abs() > viewer::MAX_ELEVATION_DEG {
-                return Err(UsageError(format!(
-                    "--camera {azimuth},{elevation},{distance}: the distance must be in \
-                     {lo}..={hi} and the elevation within ±{} degrees",
-                    viewer::MAX_ELEVATION_DEG
-                ))
-                .into());
-            }
-            camera.azimuth_deg = azimuth;
-            camera.elevation_deg = elevation;
-            camera.distance = distance;
+        let camera = self.picture.camera()?;
+        let (lo, hi) = viewer::DISTANCE_RANGE;
+        if self.picture.camera.is_some()
+            && (!(lo..=hi).contains(&camera.distance)
+                || camera.elevation_deg.abs() > viewer::MAX_ELEVATION_DEG)
+        {
+            return Err(UsageError(format!(
+                "--camera {},{},{}: the viewer's distance must be in {lo}..={hi} and \
+                 the elevation within ±{} degrees",
+                camera.azimuth_deg,
+                camera.elevation_deg,
+                camera.distance,
+                viewer::MAX_ELEVATION_DEG
+            ))
+            .into());
         }
-        let mut light = shadelab::camera::Light::default();
-        if let Some(position) = self.light {
-            light.position = position;
-        }
-        let background = self.background.unwrap_or_default().map(|c| c as f32);
+        let light = self.picture.light();
+        let background = self.picture.background().unwrap_or_default();
         let cwd = std::env::current_dir().context("reading the current folder")?;
         let pairs = viewer::pairs_in(&pair.0);
         Ok(ViewerConfig {

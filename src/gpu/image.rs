@@ -153,6 +153,22 @@ impl Image {
     }
 }
 
+/// The copy region of mip 0, layer 0 of a `width` x `height` colour image to or
+/// from a tightly packed buffer.
+pub fn whole_colour_region(width: u32, height: u32) -> [vk::BufferImageCopy; 1] {
+    [vk::BufferImageCopy::default()
+        .image_subresource(
+            vk::ImageSubresourceLayers::default()
+                .aspect_mask(vk::ImageAspectFlags::COLOR)
+                .layer_count(1),
+        )
+        .image_extent(vk::Extent3D {
+            width,
+            height,
+            depth: 1,
+        })]
+}
+
 /// Records a copy of tightly packed texels from `buffer` into mip 0, layer 0 of
 /// the colour image `image`, which is in TRANSFER_DST_OPTIMAL when it runs. Shared
 /// by texture uploads and the viewer's copy into swapchain images.
@@ -169,17 +185,7 @@ pub unsafe fn record_copy_from_buffer(
     width: u32,
     height: u32,
 ) {
-    let region = [vk::BufferImageCopy::default()
-        .image_subresource(
-            vk::ImageSubresourceLayers::default()
-                .aspect_mask(vk::ImageAspectFlags::COLOR)
-                .layer_count(1),
-        )
-        .image_extent(vk::Extent3D {
-            width,
-            height,
-            depth: 1,
-        })];
+    let region = whole_colour_region(width, height);
     // SAFETY: the caller guarantees the recording state, the buffer's size and
     // the lifetimes; the region covers the whole of mip 0, layer 0.
     unsafe {
@@ -196,6 +202,39 @@ pub unsafe fn record_copy_from_buffer(
 /// A layout together with the stages and accesses that use the image in it: one
 /// side of a barrier.
 pub type LayoutState = (vk::ImageLayout, vk::PipelineStageFlags2, vk::AccessFlags2);
+
+/// The layout states shadelab's images pass through, each named once.
+pub mod layout {
+    use super::LayoutState;
+    use ash::vk::{AccessFlags2 as A, ImageLayout as L, PipelineStageFlags2 as S};
+
+    const COLOR_RW: A =
+        A::from_raw(A::COLOR_ATTACHMENT_WRITE.as_raw() | A::COLOR_ATTACHMENT_READ.as_raw());
+    const DEPTH_RW: A = A::from_raw(
+        A::DEPTH_STENCIL_ATTACHMENT_WRITE.as_raw() | A::DEPTH_STENCIL_ATTACHMENT_READ.as_raw(),
+    );
+    const DEPTH_TESTS: S =
+        S::from_raw(S::EARLY_FRAGMENT_TESTS.as_raw() | S::LATE_FRAGMENT_TESTS.as_raw());
+    const SHADERS: S = S::from_raw(S::VERTEX_SHADER.as_raw() | S::FRAGMENT_SHADER.as_raw());
+
+    /// Contents discarded: the start of every frame and upload.
+    pub const UNDEFINED: LayoutState = (L::UNDEFINED, S::TOP_OF_PIPE, A::NONE);
+    /// The destination of a copy or clear.
+    pub const TRANSFER_DST: LayoutState = (L::TRANSFER_DST_OPTIMAL, S::COPY, A::TRANSFER_WRITE);
+    /// The source of a copy (readback, blit).
+    pub const TRANSFER_SRC: LayoutState = (L::TRANSFER_SRC_OPTIMAL, S::COPY, A::TRANSFER_READ);
+    /// A colour attachment being drawn (and blended) into.
+    pub const COLOR_ATTACHMENT: LayoutState = (
+        L::COLOR_ATTACHMENT_OPTIMAL,
+        S::COLOR_ATTACHMENT_OUTPUT,
+        COLOR_RW,
+    );
+    /// A depth attachment, tested and written.
+    pub const DEPTH_ATTACHMENT: LayoutState = (L::DEPTH_ATTACHMENT_OPTIMAL, DEPTH_TESTS, DEPTH_RW);
+    /// A texture sampled by either shader stage.
+    pub const SHADER_READ: LayoutState =
+        (L::SHADER_READ_ONLY_OPTIMAL, SHADERS, A::SHADER_SAMPLED_READ);
+}
 
 /// Records one layout transition of `range` of `image` into `cmd`. Shared by
 /// [`Image::transition`] and images shadelab does not own (swapchain images).

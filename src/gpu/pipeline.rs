@@ -272,6 +272,63 @@ impl Drop for ShaderModule<'_> {
 }
 
 impl Pipeline {
+    /// Records the binding of this pipeline with a viewport and scissor over
+    /// all of `extent`, the vertex buffers (binding i from buffer i) and the
+    /// descriptor set. `flip_y` gives the framework's upright picture (a
+    /// negative-height viewport: OpenGL's +Y-up clip space lands upright);
+    /// without it framebuffer row r is GL's window row y = r.
+    ///
+    /// # Safety
+    /// `cmd` must be recording inside rendering on a target whose formats and
+    /// samples match the pipeline, and the buffers and the set must stay alive
+    /// until the command buffer has finished executing.
+    pub unsafe fn record_bind(
+        &self,
+        device: &Device,
+        cmd: vk::CommandBuffer,
+        extent: vk::Extent2D,
+        flip_y: bool,
+        vertex_buffers: &[vk::Buffer],
+        set: Option<vk::DescriptorSet>,
+    ) {
+        let (w, h) = (extent.width as f32, extent.height as f32);
+        let (y, height) = if flip_y { (h, -h) } else { (0.0, h) };
+        let viewport = [vk::Viewport {
+            x: 0.0,
+            y,
+            width: w,
+            height,
+            min_depth: 0.0,
+            max_depth: 1.0,
+        }];
+        let scissor = [vk::Rect2D {
+            offset: vk::Offset2D { x: 0, y: 0 },
+            extent,
+        }];
+        let offsets = vec![0u64; vertex_buffers.len()];
+        let raw = &device.raw;
+        // SAFETY: the caller guarantees the recording state, the match of the
+        // pipeline with the target and the lifetimes.
+        unsafe {
+            raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.raw);
+            raw.cmd_set_viewport(cmd, 0, &viewport);
+            raw.cmd_set_scissor(cmd, 0, &scissor);
+            if !vertex_buffers.is_empty() {
+                raw.cmd_bind_vertex_buffers(cmd, 0, vertex_buffers, &offsets);
+            }
+            if let Some(set) = set {
+                raw.cmd_bind_descriptor_sets(
+                    cmd,
+                    vk::PipelineBindPoint::GRAPHICS,
+                    self.layout,
+                    0,
+                    &[set],
+                    &[],
+                );
+            }
+        }
+    }
+
     pub fn new(
         device: &Arc<Device>,
         cache: &PipelineCache,

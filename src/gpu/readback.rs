@@ -107,17 +107,7 @@ impl Readback {
 
     /// Records the copy and the barrier that makes it visible to the host.
     pub fn record(&self, device: &Device, cmd: vk::CommandBuffer, image: &Image) {
-        let region = [vk::BufferImageCopy::default()
-            .image_subresource(
-                vk::ImageSubresourceLayers::default()
-                    .aspect_mask(vk::ImageAspectFlags::COLOR)
-                    .layer_count(1),
-            )
-            .image_extent(vk::Extent3D {
-                width: self.width,
-                height: self.height,
-                depth: 1,
-            })];
+        let region = super::image::whole_colour_region(self.width, self.height);
         let barrier = [vk::MemoryBarrier2::default()
             .src_stage_mask(vk::PipelineStageFlags2::COPY)
             .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)

@@ -12,7 +12,7 @@ use ash::vk;
 use std::sync::Arc;
 
 use super::device::Device;
-use super::image::{check_size, Image, ImageDesc};
+use super::image::{check_size, layout, Image, ImageDesc};
 use super::GpuError;
 
 pub const COLOR_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
@@ -118,31 +118,13 @@ impl OffscreenTarget {
     /// Records the transitions into attachment layouts and opens dynamic rendering
     /// with the colour cleared to `background` (alpha 1) and depth cleared to 1.
     pub fn begin(&self, device: &Device, cmd: vk::CommandBuffer, background: [f32; 3]) {
-        let undefined = (
-            vk::ImageLayout::UNDEFINED,
-            vk::PipelineStageFlags2::TOP_OF_PIPE,
-            vk::AccessFlags2::NONE,
-        );
-        let color_att = (
-            vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-            vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
-            vk::AccessFlags2::COLOR_ATTACHMENT_WRITE | vk::AccessFlags2::COLOR_ATTACHMENT_READ,
-        );
-        self.color.transition(cmd, undefined, color_att);
+        self.color
+            .transition(cmd, layout::UNDEFINED, layout::COLOR_ATTACHMENT);
         if let Some(r) = &self.resolve {
-            r.transition(cmd, undefined, color_att);
+            r.transition(cmd, layout::UNDEFINED, layout::COLOR_ATTACHMENT);
         }
-        self.depth.transition(
-            cmd,
-            undefined,
-            (
-                vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
-                vk::PipelineStageFlags2::EARLY_FRAGMENT_TESTS
-                    | vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS,
-                vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE
-                    | vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_READ,
-            ),
-        );
+        self.depth
+            .transition(cmd, layout::UNDEFINED, layout::DEPTH_ATTACHMENT);
         self.open_rendering(device, cmd, vk::AttachmentLoadOp::CLEAR, background);
     }
 
@@ -154,19 +136,8 @@ impl OffscreenTarget {
             self.resolve.is_none(),
             "resume needs a single-sampled target"
         );
-        self.color.transition(
-            cmd,
-            (
-                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                vk::PipelineStageFlags2::COPY,
-                vk::AccessFlags2::TRANSFER_READ,
-            ),
-            (
-                vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-                vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
-                vk::AccessFlags2::COLOR_ATTACHMENT_WRITE | vk::AccessFlags2::COLOR_ATTACHMENT_READ,
-            ),
-        );
+        self.color
+            .transition(cmd, layout::TRANSFER_SRC, layout::COLOR_ATTACHMENT);
         self.open_rendering(device, cmd, vk::AttachmentLoadOp::LOAD, [0.0; 3]);
     }
 
@@ -225,18 +196,7 @@ impl OffscreenTarget {
     pub fn end(&self, device: &Device, cmd: vk::CommandBuffer) {
         // SAFETY: `begin` opened rendering on this command buffer.
         unsafe { device.raw.cmd_end_rendering(cmd) };
-        self.output().transition(
-            cmd,
-            (
-                vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-                vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
-                vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
-            ),
-            (
-                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                vk::PipelineStageFlags2::COPY,
-                vk::AccessFlags2::TRANSFER_READ,
-            ),
-        );
+        self.output()
+            .transition(cmd, layout::COLOR_ATTACHMENT, layout::TRANSFER_SRC);
     }
 }

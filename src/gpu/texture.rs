@@ -18,7 +18,7 @@ use std::sync::Arc;
 
 use super::buffer::Buffer;
 use super::device::Device;
-use super::image::{record_copy_from_buffer, Image, ImageDesc};
+use super::image::{layout, record_copy_from_buffer, Image, ImageDesc};
 use super::{vk_check, GpuError};
 
 pub struct SampledTexture {
@@ -85,36 +85,12 @@ impl SampledTexture {
         )?;
         device.set_name(sampler, &format!("{name} sampler"));
 
-        image.transition(
-            cmd,
-            (
-                vk::ImageLayout::UNDEFINED,
-                vk::PipelineStageFlags2::TOP_OF_PIPE,
-                vk::AccessFlags2::NONE,
-            ),
-            (
-                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                vk::PipelineStageFlags2::COPY,
-                vk::AccessFlags2::TRANSFER_WRITE,
-            ),
-        );
+        image.transition(cmd, layout::UNDEFINED, layout::TRANSFER_DST);
         // SAFETY: `cmd` is recording outside rendering; the staging buffer holds
         // exactly width * height * 8 bytes (four u16 channels), the image is in
         // TRANSFER_DST by then, and both live in the returned texture.
         unsafe { record_copy_from_buffer(&device.raw, cmd, staging.raw, image.raw, width, height) };
-        image.transition(
-            cmd,
-            (
-                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                vk::PipelineStageFlags2::COPY,
-                vk::AccessFlags2::TRANSFER_WRITE,
-            ),
-            (
-                vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
-                vk::PipelineStageFlags2::VERTEX_SHADER | vk::PipelineStageFlags2::FRAGMENT_SHADER,
-                vk::AccessFlags2::SHADER_SAMPLED_READ,
-            ),
-        );
+        image.transition(cmd, layout::TRANSFER_DST, layout::SHADER_READ);
         Ok(SampledTexture {
             image,
             sampler,

@@ -19,10 +19,10 @@ use crate::framework_values::FrameInputs;
 use crate::model::{Mesh, ModelOptions, Vertex};
 use crate::normal_map::NormalMap;
 use crate::picture::RenderSettings;
-use crate::reference::effects::{normalize, torus_frame};
+use crate::reference::program::{FrameConsts, Varyings};
 use crate::reference::raster::{rasterize, ClipVertex, Varying};
 use crate::reference::Problem;
-use glam::{DVec2, DVec3, DVec4};
+use glam::DVec3;
 use rayon::prelude::*;
 
 /// One picture a problem is judged on.
@@ -51,13 +51,7 @@ impl View {
     }
 
     pub fn frame(&self) -> FrameInputs {
-        FrameInputs {
-            model: self.mesh.model_matrix,
-            camera: self.camera,
-            light: self.light,
-            viewport: self.size,
-            time: 0.0,
-        }
+        FrameInputs::still(self.mesh.model_matrix, self.camera, self.light, self.size)
     }
 }
 
@@ -210,33 +204,9 @@ pub fn coarse_sphere() -> Mesh {
     }
 }
 
-/// What the vertex stage knows of one vertex, in camera space unless named.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct VertexGeometry {
-    pub position: DVec3,
-    /// Unit normal (the analytic torus normal on the uv-torus).
-    pub normal: DVec3,
-    pub color: DVec3,
-    pub tangent: DVec3,
-    pub bitangent: DVec3,
-    pub object_position: DVec3,
-    pub uv: DVec2,
-}
-
-impl VertexGeometry {
-    fn weighted(v: [&VertexGeometry; 3], w: DVec3) -> VertexGeometry {
-        let mix = |f: fn(&VertexGeometry) -> DVec3| f(v[0]) * w.x + f(v[1]) * w.y + f(v[2]) * w.z;
-        VertexGeometry {
-            position: mix(|g| g.position),
-            normal: mix(|g| g.normal),
-            color: mix(|g| g.color),
-            tangent: mix(|g| g.tangent),
-            bitangent: mix(|g| g.bitangent),
-            object_position: mix(|g| g.object_position),
-            uv: v[0].uv * w.x + v[1].uv * w.y + v[2].uv * w.z,
-        }
-    }
-}
+/// What the vertex stage knows of one vertex, in camera space unless named:
+/// the reference's varyings, before any lighting.
+pub type VertexGeometry = Varyings;
 
 /// Barycentric weights as a varying: one-hot at the corners of an unshared triangle.
 #[derive(Debug, Clone, Copy)]
@@ -278,39 +248,21 @@ impl Geometry {
     /// The vertex stage of every vertex and the reference raster of the view.
     pub fn of(view: &View, problem: Problem) -> Geometry {
         let frame = view.frame();
-        let (mv, mvp, nm) = (
-            frame.model_view(),
-            frame.model_view_projection(),
-            frame.normal_matrix(),
-        );
-        let vertices: Vec<(DVec4, VertexGeometry)> = view
+        let consts = FrameConsts::of(&frame);
+        let uv_torus = problem == Problem::Uv;
+        let vertices: Vec<ClipVertex<VertexGeometry>> = view
             .mesh
             .vertices
             .par_iter()
             .map(|v| {
-                let f3 = |a: [f32; 3]| DVec3::from_array(a.map(f64::from));
-                let uv = DVec2::new(v.in_parameter[0] as f64, v.in_parameter[1] as f64);
-                let mut g = VertexGeometry {
-                    color: f3(v.color),
-                    uv,
-                    ..VertexGeometry::default()
-                };
-                let object = if problem == Problem::Uv {
-                    let t = torus_frame(uv.x, uv.y);
-                    g.tangent = normalize(nm * normalize(t.tangent));
-                    g.bitangent = normalize(nm * normalize(t.bitangent));
-                    g.normal = normalize(nm * normalize(t.normal));
-                    // The uv-torus carries no colour: the object colour is the
-                    // student's constant, which the fitted weights absorb.
-                    g.color = DVec3::ONE;
-                    t.position
+                // The uv-torus carries no colour: the object colour is the
+                // student's constant, which the fitted weights absorb.
+                let color = if uv_torus {
+                    DVec3::ONE
                 } else {
-                    g.normal = normalize(nm * f3(v.normal));
-                    f3(v.position)
+                    DVec3::from_array(v.color.map(f64::from))
                 };
-                g.object_position = object;
-                g.position = mv.transform_point3(object);
-                (mvp * DVec4::from((object, 1.0)), g)
+                consts.vertex(v, uv_torus, color)
             })
             .collect();
         let indices = &view.mesh.indices;
@@ -319,7 +271,7 @@ impl Geometry {
             .iter()
             .enumerate()
             .map(|(k, &i)| ClipVertex {
-                clip: vertices[i as usize].0,
+                clip: vertices[i as usize].clip,
                 varyings: Bary(corners[k % 3]),
             })
             .collect();
@@ -342,8 +294,8 @@ impl Geometry {
         let mut g = Geometry {
             width: w,
             height: h,
-            light: frame.view().transform_point3(frame.light.position()),
-            vertices: vertices.into_iter().map(|(_, g)| g).collect(),
+            light: consts.light,
+            vertices: vertices.into_iter().map(|v| v.varyings).collect(),
             triangles: fragments.iter().map(|f| f.map(|f| f.triangle)).collect(),
             covered,
             band: Vec::new(),
@@ -355,7 +307,8 @@ impl Geometry {
     /// The interpolated vertex quantities at a covered pixel.
     pub fn at(&self, c: &Covered) -> VertexGeometry {
         let v = c.corners.map(|i| &self.vertices[i as usize]);
-        VertexGeometry::weighted(v, c.weights)
+        let w = c.weights;
+        VertexGeometry::weighted(v[0], v[1], v[2], [w.x, w.y, w.z])
     }
 
     /// The three corners' vertex quantities.

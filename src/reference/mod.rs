@@ -334,13 +334,7 @@ impl ReferenceScene {
 
     /// The framework values of this scene's frame (time 0).
     pub fn frame(&self) -> FrameInputs {
-        FrameInputs {
-            model: self.mesh.model_matrix,
-            camera: self.camera,
-            light: self.light,
-            viewport: self.size,
-            time: 0.0,
-        }
+        FrameInputs::still(self.mesh.model_matrix, self.camera, self.light, self.size)
     }
 
     /// The effects this scene names.

@@ -230,12 +230,58 @@ impl Varying for Varyings {
 
 /// The matrices and light of one frame, in f64.
 #[derive(Debug, Clone, Copy)]
-struct FrameConsts {
-    model_view: DMat4,
-    model_view_projection: DMat4,
-    normal_matrix: DMat3,
+pub struct FrameConsts {
+    pub model_view: DMat4,
+    pub model_view_projection: DMat4,
+    pub normal_matrix: DMat3,
     /// Lc = (View * vec4(light_position, 1)).xyz.
-    light: DVec3,
+    pub light: DVec3,
+}
+
+impl FrameConsts {
+    pub fn of(frame: &FrameInputs) -> FrameConsts {
+        FrameConsts {
+            model_view: frame.model_view(),
+            model_view_projection: frame.model_view_projection(),
+            normal_matrix: frame.normal_matrix(),
+            light: frame.view().transform_point3(frame.light.position()),
+        }
+    }
+
+    /// The geometric half of the vertex stage: camera-space position, unit
+    /// normal (from the analytic frame on the uv-torus, with its tangent and
+    /// bitangent) and the torus parameter, with `color` as the object colour.
+    /// The grader's geometry and [`Program::vertex`] share it.
+    pub fn vertex(&self, v: &Vertex, uv_torus: bool, color: DVec3) -> ClipVertex<Varyings> {
+        let nm = self.normal_matrix;
+        let mut out = Varyings {
+            color,
+            uv: DVec2::new(v.in_parameter[0] as f64, v.in_parameter[1] as f64),
+            ..Varyings::default()
+        };
+        let object_position = if uv_torus {
+            let TorusFrame {
+                position,
+                tangent,
+                bitangent,
+                normal,
+            } = effects::torus_frame(out.uv.x, out.uv.y);
+            out.tangent = effects::normalize(nm * effects::normalize(tangent));
+            out.bitangent = effects::normalize(nm * effects::normalize(bitangent));
+            out.normal = effects::normalize(nm * effects::normalize(normal));
+            position
+        } else {
+            let n = DVec3::from_array(v.normal.map(f64::from));
+            out.normal = effects::normalize(nm * n);
+            DVec3::from_array(v.position.map(f64::from))
+        };
+        out.object_position = object_position;
+        out.position = self.model_view.transform_point3(object_position);
+        ClipVertex {
+            clip: self.model_view_projection * DVec4::from((object_position, 1.0)),
+            varyings: out,
+        }
+    }
 }
 
 /// A fragment's colour and its distance from the nearest discontinuity of the
@@ -272,12 +318,7 @@ impl<'a> Program<'a> {
             problem,
             effects,
             params,
-            frame: FrameConsts {
-                model_view: frame.model_view(),
-                model_view_projection: frame.model_view_projection(),
-                normal_matrix: frame.normal_matrix(),
-                light: frame.view().transform_point3(frame.light.position()),
-            },
+            frame: FrameConsts::of(frame),
             normal_map,
         }
     }
@@ -301,42 +342,21 @@ impl<'a> Program<'a> {
 
     /// The vertex stage.
     pub fn vertex(&self, v: &Vertex, counts: &mut EffectCounts) -> ClipVertex<Varyings> {
-        let nm = self.frame.normal_matrix;
-        let mut out = Varyings {
-            color: self.object_color(v),
-            uv: DVec2::new(v.in_parameter[0] as f64, v.in_parameter[1] as f64),
-            ..Varyings::default()
-        };
-        let object_position = if self.uses(Effect::UvTorus) {
+        let uv_torus = self.uses(Effect::UvTorus);
+        if uv_torus {
             counts.add(Effect::UvTorus);
-            let TorusFrame {
-                position,
-                tangent,
-                bitangent,
-                normal,
-            } = effects::torus_frame(out.uv.x, out.uv.y);
-            out.tangent = effects::normalize(nm * effects::normalize(tangent));
-            out.bitangent = effects::normalize(nm * effects::normalize(bitangent));
-            out.normal = effects::normalize(nm * effects::normalize(normal));
-            position
-        } else {
-            let n = DVec3::from_array(v.normal.map(f64::from));
-            out.normal = effects::normalize(nm * n);
-            DVec3::from_array(v.position.map(f64::from))
-        };
-        out.object_position = object_position;
-        out.position = self.frame.model_view.transform_point3(object_position);
+        }
+        let mut out = self.frame.vertex(v, uv_torus, self.object_color(v));
         if self.uses(Effect::PerVertex) {
             counts.add(Effect::PerVertex);
-            let l = effects::normalize(self.frame.light - out.position);
-            let v = effects::normalize(-out.position);
+            let p = out.varyings.position;
+            let l = effects::normalize(self.frame.light - p);
+            let view = effects::normalize(-p);
             let mut margin = f64::INFINITY;
-            out.color = self.shade(out.normal, l, v, out.color, None, counts, &mut margin);
+            let (n, c) = (out.varyings.normal, out.varyings.color);
+            out.varyings.color = self.shade(n, l, view, c, None, counts, &mut margin);
         }
-        ClipVertex {
-            clip: self.frame.model_view_projection * DVec4::from((object_position, 1.0)),
-            varyings: out,
-        }
+        out
     }
 
     /// The fragment stage: the colour of one fragment, unclamped.

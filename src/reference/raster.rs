@@ -309,6 +309,11 @@ mod tests {
         }
     }
 
+    /// The corners of the axis-aligned square from (x0, y0) to (x1, y1), at z = 0.
+    fn square(x0: f64, y0: f64, x1: f64, y1: f64) -> [ClipVertex<f64>; 4] {
+        [(x0, y0), (x1, y0), (x1, y1), (x0, y1)].map(|(x, y)| at(x, y, 0.0, 0.0))
+    }
+
     fn covered(frame: &[Option<Fragment<f64>>]) -> usize {
         frame.iter().filter(|f| f.is_some()).count()
     }
@@ -316,17 +321,21 @@ mod tests {
     #[test]
     fn pixel_aligned_square_covers_exactly_its_pixels() {
         // Edges on pixel boundaries: no centre is on an edge.
-        let v = [
-            at(2.0, 3.0, 0.0, 0.0),
-            at(7.0, 3.0, 0.0, 0.0),
-            at(7.0, 9.0, 0.0, 0.0),
-            at(2.0, 9.0, 0.0, 0.0),
-        ];
+        let v = square(2.0, 3.0, 7.0, 9.0);
         let frame = rasterize(W, H, &v, &[0, 1, 2, 0, 2, 3]);
         assert_eq!(covered(&frame), 5 * 6);
+        assert_covers_exactly(&frame, 2..7, 3..9);
+    }
+
+    /// The pixels covered are exactly those of columns `xs` and rows `ys`.
+    fn assert_covers_exactly<T>(
+        frame: &[Option<T>],
+        xs: std::ops::Range<usize>,
+        ys: std::ops::Range<usize>,
+    ) {
         for y in 0..H as usize {
             for x in 0..W as usize {
-                let inside = (2..7).contains(&x) && (3..9).contains(&y);
+                let inside = xs.contains(&x) && ys.contains(&y);
                 assert_eq!(frame[y * W as usize + x].is_some(), inside, "({x}, {y})");
             }
         }
@@ -336,24 +345,14 @@ mod tests {
     fn square_through_pixel_centres_keeps_top_and_left_edges_only() {
         // Edges through centres: the top row and left column are in, the bottom row
         // and right column are out.
-        let v = [
-            at(2.5, 3.5, 0.0, 0.0),
-            at(6.5, 3.5, 0.0, 0.0),
-            at(6.5, 8.5, 0.0, 0.0),
-            at(2.5, 8.5, 0.0, 0.0),
-        ];
+        let v = square(2.5, 3.5, 6.5, 8.5);
         for idx in [
             [0u32, 1, 2, 0, 2, 3],
             [0, 2, 1, 0, 3, 2],
             [1, 3, 0, 1, 2, 3],
         ] {
             let frame = rasterize(W, H, &v, &idx);
-            for y in 0..H as usize {
-                for x in 0..W as usize {
-                    let inside = (2..6).contains(&x) && (3..8).contains(&y);
-                    assert_eq!(frame[y * W as usize + x].is_some(), inside, "({x}, {y})");
-                }
-            }
+            assert_covers_exactly(&frame, 2..6, 3..8);
         }
     }
 

@@ -151,41 +151,15 @@ pub(super) fn record_draw(
 ) {
     let extent = target.output().extent();
     target.begin(device, cmd, background);
-    let viewport = [vk::Viewport {
-        x: 0.0,
-        // Negative height: OpenGL's +Y-up clip space lands upright.
-        y: extent.height as f32,
-        width: extent.width as f32,
-        height: -(extent.height as f32),
-        min_depth: 0.0,
-        max_depth: 1.0,
-    }];
-    let scissor = [vk::Rect2D {
-        offset: vk::Offset2D { x: 0, y: 0 },
-        extent,
-    }];
+    let vertices: Vec<vk::Buffer> = res.vertices.iter().map(|v| v.raw).collect();
     // SAFETY: `cmd` is recording inside dynamic rendering on a target whose
     // formats and samples match the pipeline; every bound buffer and set is
     // alive until the caller's fence, and the index count matches the buffer.
     unsafe {
+        let set = res.set.as_ref().map(|s| s.raw);
+        pipeline.record_bind(device, cmd, extent, true, &vertices, set);
         let raw = &device.raw;
-        raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
-        raw.cmd_set_viewport(cmd, 0, &viewport);
-        raw.cmd_set_scissor(cmd, 0, &scissor);
-        if let Some(v) = &res.vertices {
-            raw.cmd_bind_vertex_buffers(cmd, 0, &[v.raw], &[0]);
-        }
         raw.cmd_bind_index_buffer(cmd, res.indices.raw, 0, vk::IndexType::UINT32);
-        if let Some(s) = &res.set {
-            raw.cmd_bind_descriptor_sets(
-                cmd,
-                vk::PipelineBindPoint::GRAPHICS,
-                pipeline.layout,
-                0,
-                &[s.raw],
-                &[],
-            );
-        }
     }
     if let Some(q) = queries {
         q.write(cmd, true);

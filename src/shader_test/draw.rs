@@ -258,43 +258,15 @@ fn record_draw(
     // and dFdy read as in GL, and the picture is read back bottom row first, as
     // glReadPixels gives it. The winding GL calls counter-clockwise is then
     // clockwise in Vulkan's framebuffer coordinates (the pipeline's front face).
-    let viewport = [vk::Viewport {
-        x: 0.0,
-        y: 0.0,
-        width: extent.width as f32,
-        height: extent.height as f32,
-        min_depth: 0.0,
-        max_depth: 1.0,
-    }];
-    let scissor = [vk::Rect2D {
-        offset: vk::Offset2D { x: 0, y: 0 },
-        extent,
-    }];
     let raws: Vec<vk::Buffer> = vertices.iter().map(|b| b.raw).collect();
-    let offsets = vec![0u64; raws.len()];
     // SAFETY: `cmd` is recording inside rendering on a target whose format and
     // samples match the pipeline; binding i holds input i's stream of
     // `vertex_count` entries (`VertexLayout::PerInput`); the buffers and the set
     // live in the returned `Bound` until the caller's fence.
     unsafe {
-        let raw = &device.raw;
-        raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
-        raw.cmd_set_viewport(cmd, 0, &viewport);
-        raw.cmd_set_scissor(cmd, 0, &scissor);
-        if !raws.is_empty() {
-            raw.cmd_bind_vertex_buffers(cmd, 0, &raws, &offsets);
-        }
-        if let Some(s) = &set {
-            raw.cmd_bind_descriptor_sets(
-                cmd,
-                vk::PipelineBindPoint::GRAPHICS,
-                pipeline.layout,
-                0,
-                &[s.raw],
-                &[],
-            );
-        }
-        raw.cmd_draw(cmd, draw.vertex_count, 1, 0, 0);
+        let set_raw = set.as_ref().map(|s| s.raw);
+        pipeline.record_bind(device, cmd, extent, false, &raws, set_raw);
+        device.raw.cmd_draw(cmd, draw.vertex_count, 1, 0, 0);
     }
     Ok(Bound {
         _vertices: vertices,

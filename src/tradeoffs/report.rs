@@ -2,7 +2,7 @@
 //! time.
 
 use super::*;
-use crate::plot::{register_font, FONT};
+use crate::plot::{draw_legend, register_font, FONT};
 use std::fmt::Write as _;
 
 /// The plot's axes: decades of time (x) and of mean error (y).
@@ -180,14 +180,7 @@ impl Tradeoffs {
                     .draw_series(points.iter().map(|p| Circle::new(*p, 5, colour.filled())))
                     .map_err(|e| e.to_string())?;
             }
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperRight)
-                .label_font((FONT, 14).into_font())
-                .background_style(WHITE.mix(0.9))
-                .border_style(BLACK)
-                .draw()
-                .map_err(|e| e.to_string())?;
+            draw_legend(&mut chart, 14)?;
             root.present().map_err(|e| e.to_string())?;
         }
         image::RgbImage::from_raw(PLOT_SIZE.0, PLOT_SIZE.1, buf)

@@ -9,7 +9,7 @@
 use crate::grade::judge::{HISTOGRAM_BINS, HISTOGRAM_BIN_255};
 use crate::grade::rubric::Tolerance;
 use crate::grade::ProblemReport;
-use crate::plot::{register_font, FONT};
+use crate::plot::{draw_legend, register_font, FONT};
 
 /// The histogram's width and height in pixels.
 pub const SIZE: (u32, u32) = (560, 300);
@@ -116,14 +116,7 @@ pub fn problem_histogram(
                     .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 12, y)], colour));
             }
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font((FONT, 11).into_font())
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .draw()
-            .map_err(|e| e.to_string())?;
+        draw_legend(&mut chart, 11)?;
         root.present().map_err(|e| e.to_string())?;
     }
     image::RgbImage::from_raw(SIZE.0, SIZE.1, buf)
