@@ -21,6 +21,13 @@ use super::{AdaptProblem, AdaptedStage, Located, StagePlan};
 use crate::compiler::Stage;
 use crate::interface::GlslType;
 
+/// The version of the adapted text. 440 rather than 450: naga takes both, every
+/// built-in of GLSL 1.10 to 1.50 is in both, and glslang builds its built-in
+/// tables for fewer stages under 440 (no mesh or task shaders): a fresh glslang
+/// compiles a one-line shader in about half the CPU time, and that table build
+/// is the slowest step of a cold compile.
+pub const ADAPTED_VERSION: &str = "440";
+
 /// Identifiers that GLSL 1.50 allows but Vulkan GLSL 450 reserves.
 const KEYWORDS_450: [&str; 22] = [
     "sample",
@@ -134,10 +141,12 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
     }
     let mut r = Rewrite::new(s, plan);
     if s.has_version {
-        r.edits.push(Edit::replace(s.version_span.clone(), "450"));
+        r.edits
+            .push(Edit::replace(s.version_span.clone(), ADAPTED_VERSION));
     } else {
         // A generic file without `#version` (GLSL 1.10): before everything.
-        r.early.push(Edit::insert(0, "#version 450\n"));
+        r.early
+            .push(Edit::insert(0, format!("#version {ADAPTED_VERSION}\n")));
     }
     for (span, text) in &s.version_macros {
         r.edits.push(Edit::replace(span.clone(), text.clone()));

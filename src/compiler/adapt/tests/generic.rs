@@ -27,7 +27,7 @@ const LEGACY_FS: &str = "void main() {\n  gl_FragColor = vec4(0.0, 1.0, 0.0, 1.0
 fn a_file_without_version_is_glsl_110_with_its_builtins_declared() {
     let p = free_pair(LEGACY_VS, LEGACY_FS).unwrap();
     assert!(
-        p.vertex.text.starts_with("#version 450\n"),
+        p.vertex.text.starts_with("#version 440\n"),
         "{}",
         p.vertex.text
     );
@@ -97,7 +97,7 @@ fn versions_110_to_150_are_read_and_others_refused() {
     for v in ["110", "120", "130", "140", "150", "150 compatibility"] {
         let fs = format!("#version {v}\nvoid main() {{ gl_FragColor = vec4(1.0); }}\n");
         let s = free_stage(Stage::Fragment, &fs).unwrap_or_else(|e| panic!("{v}: {e:?}"));
-        assert!(s.text.starts_with("#version 450"), "{v}: {}", s.text);
+        assert!(s.text.starts_with("#version 440"), "{v}: {}", s.text);
     }
     let e = free_stage(Stage::Fragment, "#version 330\nvoid main() {}\n").unwrap_err();
     assert!(e[0].message.contains("1.10 to 1.50"), "{e:?}");

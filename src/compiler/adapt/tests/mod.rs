@@ -144,7 +144,7 @@ void main() {\n\
 #[test]
 fn simple_pair_compiles_with_both_compilers() {
     let p = ok_pair(VS, FS);
-    assert!(p.vertex.text.starts_with("#version 450\n"));
+    assert!(p.vertex.text.starts_with("#version 440\n"));
     both_compile(&p);
     let names: Vec<&str> = p
         .declared

@@ -24,7 +24,7 @@ fn missing_version_is_an_error() {
 #[test]
 fn version_150_core_is_accepted() {
     let p = ok_pair(&VS.replace("150", "150 core"), FS);
-    assert!(p.vertex.text.starts_with("#version 450\n"));
+    assert!(p.vertex.text.starts_with("#version 440\n"));
     both_compile(&p);
 }
 
