@@ -12,16 +12,22 @@
 //! right (a conditional, which naga lowers to a branch, so it short-circuits),
 //! struct members, array elements and components passed as `out`/`inout`
 //! arguments (copied through a temporary, naga's SPIR-V writer panics on them),
-//! and `return 0;` in float functions.
+//! `return 0;` in float functions, and `do`-`while` loops (a `for` loop that
+//! tests the condition at the top of every pass but the first: naga's `continue`
+//! in a `do`-`while` skips the condition, and its condition sees the body's
+//! declarations).
 
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeSet;
 
 use super::bindings::StageScan;
-use super::declarations::{Function, Item, ParamDir, Storage, Tokens};
+use super::declarations::{Function, Item, Storage, Tokens};
 use super::rewrite::fresh_name;
 use super::source_map::{Edit, Piece};
 use super::StagePlan;
 use crate::interface::GlslType;
+
+mod out_arguments;
+use out_arguments::out_arguments;
 
 #[derive(Default)]
 pub struct GapEdits {
@@ -55,6 +61,7 @@ pub fn close(s: &StageScan, plan: &StagePlan) -> GapEdits {
     short_circuits(s, &mut g);
     out_arguments(s, taken, &mut g);
     parameter_qualifiers(s, &mut g);
+    do_while_loops(s, taken, &mut g);
     g
 }
 
@@ -306,236 +313,78 @@ fn short_circuits(s: &StageScan, g: &mut GapEdits) {
     }
 }
 
-/// One `out`/`inout` argument that is not a plain variable.
-struct OutArg {
-    ty: String,
-    /// Token indices of the argument (inclusive).
-    first: usize,
-    last: usize,
-}
-
-/// A statement whose calls pass [`OutArg`]s, to be wrapped in temporaries.
-struct OutStatement {
-    /// Token indices of its first token and of the `;` that ends it.
-    start: usize,
-    stop: usize,
-    /// Whether it is the unbraced body of `if`/`else`/`while`/`for`.
-    braces: bool,
-    args: Vec<OutArg>,
-}
-
-/// `f(s.m)` with an `out`/`inout` parameter -> a temporary copied in before the
-/// statement and back after it.
-fn out_arguments(s: &StageScan, taken: &BTreeSet<&str>, g: &mut GapEdits) {
+/// `do BODY while (C);` -> `for (bool F = true; ; F = false) { if (!F && !(C))
+/// break; BODY }`: the same loop, in a form naga compiles as GLSL means it. A
+/// body that is itself an unbraced `do` loop is left as written.
+fn do_while_loops(s: &StageScan, taken: &BTreeSet<&str>, g: &mut GapEdits) {
+    let t = &s.toks;
     let mut counter = 0usize;
     for f in functions(s) {
         let Some((open, close)) = f.body else {
             continue;
         };
-        for statement in out_statements(s, open, close) {
-            copy_through_temporaries(&s.toks, f, &statement, taken, &mut counter, g);
-        }
-    }
-}
-
-/// The statements of the body `open..close` that pass [`OutArg`]s, in source order.
-fn out_statements(s: &StageScan, open: usize, close: usize) -> Vec<OutStatement> {
-    let t = &s.toks;
-    // Statement start token -> the statement.
-    let mut statements: BTreeMap<usize, OutStatement> = BTreeMap::new();
-    for i in open + 1..close {
-        if !(t.is_ident(i) && t.s(i + 1) == "(") {
-            continue;
-        }
-        let Some(overloads) = s.functions.get(t.s(i)) else {
-            continue;
-        };
-        let paren = i + 1;
-        let Some(end) = t.matching_within(paren, SCAN_LIMIT) else {
-            continue;
-        };
-        let args = call_arguments(t, paren, end);
-        let candidates: Vec<&Function> = overloads
-            .iter()
-            .filter_map(|&fi| match s.items.get(fi) {
-                Some(Item::Function(c)) if c.params.len() == args.len() => Some(c),
-                _ => None,
-            })
-            .collect();
-        let Some(first) = candidates.first() else {
-            continue;
-        };
-        for (p, &(a, b)) in args.iter().enumerate() {
-            let param = &first.params[p];
-            // An array parameter would need an array temporary: left as is.
-            let array_param = param.name_tok.is_some_and(|n| t.s(n + 1) == "[");
-            if param.dir == ParamDir::In || b < a || array_param || !is_lvalue(t, a, b) {
+        for i in open + 1..close {
+            if t.s(i) != "do" {
                 continue;
             }
-            // Overloads that disagree on this parameter: leave it to glslang.
-            if candidates
-                .iter()
-                .any(|c| c.params[p].ty != param.ty || c.params[p].dir != param.dir)
-            {
-                continue;
-            }
-            let Some((start, stop, braces)) = statement_of(t, open, close, i) else {
+            let Some(body_end) = loop_body_end(t, i + 1, close) else {
                 continue;
             };
-            let entry = statements.entry(start).or_insert(OutStatement {
-                start,
-                stop,
-                braces,
-                args: Vec::new(),
+            let (w, paren) = (body_end + 1, body_end + 2);
+            if t.s(w) != "while" || t.s(paren) != "(" {
+                continue;
+            }
+            let Some(cond_close) = t.matching_within(paren, SCAN_LIMIT) else {
+                continue;
+            };
+            if cond_close <= paren + 1 || t.s(cond_close + 1) != ";" || cond_close >= close {
+                continue;
+            }
+            let first = fresh_name(&format!("shadelab_first{counter}"), taken);
+            counter += 1;
+            let cond = t.range(paren + 1, cond_close - 1);
+            let at = t.span(i);
+            g.edits.push(Edit {
+                range: at.clone(),
+                pieces: vec![
+                    text(
+                        format!(
+                            "for (bool {first} = true; ; {first} = false) {{ if (!{first} && !("
+                        ),
+                        at.clone(),
+                    ),
+                    Piece::Original(cond.clone()),
+                    text(")) break;", at),
+                ],
+                local: false,
             });
-            entry.args.push(OutArg {
-                ty: param.ty.clone(),
-                first: a,
-                last: b,
-            });
+            let tail = t.span(w).start..t.span(cond_close + 1).end;
+            g.edits.push(Edit::replace(tail, "}"));
         }
     }
-    statements.into_values().collect()
 }
 
-/// The arguments of the call whose parentheses are at `paren` and `end`, as
-/// token indices (inclusive; `b < a` for an empty one).
-fn call_arguments(t: &Tokens, paren: usize, end: usize) -> Vec<(usize, usize)> {
-    let mut args = Vec::new();
-    let mut k = paren + 1;
-    while k < end {
-        let e = t.find_at_depth0(k, end, |w| w == ",");
-        args.push((k, e.saturating_sub(1)));
-        k = e + 1;
-    }
-    args
-}
-
-/// Edits that copy each argument of `st` through a temporary before the
-/// statement and back after it (braced, or through a return temporary).
-fn copy_through_temporaries(
-    t: &Tokens,
-    f: &Function,
-    st: &OutStatement,
-    taken: &BTreeSet<&str>,
-    counter: &mut usize,
-    g: &mut GapEdits,
-) {
-    let (start, stop, braces) = (st.start, st.stop, st.braces);
-    let is_return = t.s(start) == "return";
-    let is_decl = t.is_ident(start) && t.is_ident(start + 1) && t.s(start) != "return"
-        || t.s(start) == "const";
-    if (is_return && (f.ret_ty == "void" || braces)) || (is_decl && braces) {
-        return;
-    }
-    let open_brace = !is_decl;
-    let mut pre = vec![text(if open_brace { "{ " } else { "" }, t.span(start))];
-    let mut post = Vec::new();
-    for arg in &st.args {
-        let lv = t.range(arg.first, arg.last);
-        let tmp = fresh_name(&format!("shadelab_tmp{counter}"), taken);
-        *counter += 1;
-        pre.push(text(format!("{} {tmp} = ", arg.ty), lv.clone()));
-        pre.push(Piece::Original(lv.clone()));
-        pre.push(text("; ", lv.clone()));
-        post.push(text(" ", lv.clone()));
-        post.push(Piece::Original(lv.clone()));
-        post.push(text(format!(" = {tmp};"), lv.clone()));
-        g.edits.push(Edit {
-            local: true,
-            ..Edit::replace(lv, tmp)
-        });
-    }
-    let end = t.span(stop).end;
-    if is_return {
-        let ret = fresh_name("shadelab_ret", taken);
-        pre.push(text(format!("{} {ret} =", f.ret_ty), t.span(start)));
-        g.edits.push(Edit {
-            range: t.span(start),
-            pieces: pre,
-            local: false,
-        });
-        post.push(text(format!(" return {ret}; }}"), t.span(stop)));
-    } else {
-        g.edits.push(Edit {
-            range: t.span(start).start..t.span(start).start,
-            pieces: pre,
-            local: false,
-        });
-        if open_brace {
-            post.push(text(" }", t.span(stop)));
-        }
-    }
-    g.edits.push(Edit {
-        range: end..end,
-        pieces: post,
-        local: false,
-    });
-}
-
-/// `s.m`, `a[i].v`, `v.x`: a variable with member, element or component
-/// selection (a plain variable needs no temporary; anything else is no lvalue).
-fn is_lvalue(t: &Tokens, a: usize, b: usize) -> bool {
-    if !t.is_ident(a) || a == b {
-        return false;
-    }
-    let mut k = a + 1;
-    while k <= b {
-        match t.s(k) {
-            "." if t.is_ident(k + 1) => k += 2,
-            "[" => match t.matching_within(k, b - k + 1) {
-                Some(close) => k = close + 1,
-                None => return false,
-            },
-            _ => return false,
-        }
-    }
-    k == b + 1
-}
-
-/// The statement around token `at` in a body: (first token, `;` token, whether
-/// it is the unbraced body of `if`/`else`/`while`/`for`). `None` where the call
-/// sits in a condition or loop header, which a temporary cannot wrap.
-fn statement_of(t: &Tokens, open: usize, close: usize, at: usize) -> Option<(usize, usize, bool)> {
-    let mut j = at;
-    let (start, braces) = loop {
-        j -= 1;
-        if j <= open {
-            break (open + 1, false);
-        }
-        if at - j > SCAN_LIMIT {
-            return None;
-        }
-        match t.s(j) {
-            ";" | "{" | "}" => break (j + 1, false),
-            "else" => break (j + 1, true),
-            "do" => return None,
-            "(" | "[" => {
-                if matches!(t.s(j.saturating_sub(1)), "if" | "while" | "for" | "switch") {
+/// The last token of the loop body that starts at token `b`: its closing brace,
+/// or the `;` ending an unbraced statement. `None` for an unbraced `do` (whose
+/// `while` would be ambiguous) or a body that does not end before `close`.
+fn loop_body_end(t: &Tokens, b: usize, close: usize) -> Option<usize> {
+    match t.s(b) {
+        "{" => t.matching_within(b, SCAN_LIMIT).filter(|&e| e < close),
+        "do" => None,
+        _ => {
+            let mut depth = 0isize;
+            for k in b..close.min(b + SCAN_LIMIT) {
+                match t.s(k) {
+                    "(" | "[" | "{" => depth += 1,
+                    ")" | "]" | "}" => depth -= 1,
+                    ";" if depth == 0 => return Some(k),
+                    _ => {}
+                }
+                if depth < 0 {
                     return None;
                 }
             }
-            ")" | "]" => {
-                let o = t.opening(j, open.max(j.saturating_sub(SCAN_LIMIT)))?;
-                if matches!(t.s(o.saturating_sub(1)), "if" | "while" | "for") {
-                    break (j + 1, true);
-                }
-                j = o;
-            }
-            _ => {}
-        }
-    };
-    // Forward to the `;` that ends the statement; the call may sit inside
-    // brackets that close before it.
-    let mut depth = 0isize;
-    for stop in at..close.min(at + SCAN_LIMIT) {
-        match t.s(stop) {
-            "(" | "[" => depth += 1,
-            ")" | "]" => depth -= 1,
-            ";" if depth <= 0 => return Some((start, stop, braces)),
-            "{" | "}" => return None,
-            _ => {}
+            None
         }
     }
-    None
 }

@@ -171,3 +171,50 @@ fn identifiers_that_are_keywords_under_450_are_renamed_and_mapped_back() {
     );
     both_compile(&p);
 }
+
+#[test]
+fn an_indexed_out_argument_is_written_back_where_it_was_read() {
+    // GL evaluates `v[i]` once, before the call: the copy back goes to the
+    // element read, although the call sets `i` to 0.
+    let p = gap_pair(
+        "void func(inout int i, inout float f) { i = 0; f = 1.0; }\n\
+         void main() { vec4 v = vec4(0.0); int i = int(n.x) + 1; func(i, v[i]); \
+         float a[2]; a[1] = 0.0; func(i, a[1]); color = v + vec4(a[1]); }\n",
+    );
+    let t = &p.fragment.text;
+    contains(
+        t,
+        "{ int shadelab_idx1 = int(i); float shadelab_tmp0 = v[shadelab_idx1]; func(i, shadelab_tmp0); \
+         v[shadelab_idx1] = shadelab_tmp0; }",
+    );
+    // A literal index cannot change: no index temporary.
+    contains(
+        t,
+        "{ float shadelab_tmp2 = a[1]; func(i, shadelab_tmp2); a[1] = shadelab_tmp2; }",
+    );
+    both_compile(&p);
+}
+
+#[test]
+fn do_while_loops_become_for_loops_that_test_the_condition_after_the_first_pass() {
+    let p = gap_pair(
+        "void main() { int x = 0; int y = 0;\n\
+         do { ++x; if (x >= 2) continue; ++y; } while (x < 3);\n\
+         int j = -2; do int x = (j++, 0); while (x <= 0 && j < 3);\n\
+         color = vec4(float(x), float(y), float(j), 1.0); }\n",
+    );
+    let t = &p.fragment.text;
+    contains(
+        t,
+        "for (bool shadelab_first0 = true; ; shadelab_first0 = false) { if (!shadelab_first0 && !(x < 3)) break; \
+         { ++x; if (x >= 2) continue; ++y; } }",
+    );
+    // The unbraced body's declaration is inside the loop, the test before it:
+    // the condition reads the outer `x`, as GLSL scopes it.
+    contains(
+        t,
+        "for (bool shadelab_first1 = true; ; shadelab_first1 = false) { if (!shadelab_first1 && !(x <= 0 && j < 3)) break; \
+         int x = (j++, 0); }",
+    );
+    both_compile(&p);
+}
