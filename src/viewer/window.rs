@@ -28,6 +28,9 @@ use crate::gpu::instance::Instance;
 use crate::gpu::GpuError;
 use crate::render::RenderError;
 
+mod recovery;
+mod script_steps;
+
 /// Woken from the file-watch thread.
 #[derive(Debug, Clone, Copy)]
 enum Wake {
@@ -194,112 +197,6 @@ impl App {
         event_loop.exit();
     }
 
-    fn open(&mut self, event_loop: &ActiveEventLoop) -> Result<(), ViewerError> {
-        self.open_window(event_loop, self.config.size, None)?;
-        self.load_pair()?;
-        Ok(())
-    }
-
-    /// A window of `size` (at `position`, else where the window manager puts
-    /// it) and a new device drawing into it.
-    fn open_window(
-        &mut self,
-        event_loop: &ActiveEventLoop,
-        (w, h): (u32, u32),
-        position: Option<PhysicalPosition<i32>>,
-    ) -> Result<(), ViewerError> {
-        let mut attrs = Window::default_attributes()
-            .with_title(self.state.title())
-            .with_inner_size(PhysicalSize::new(w, h));
-        if let Some(p) = position {
-            attrs = attrs.with_position(p);
-        }
-        let window = Arc::new(
-            event_loop
-                .create_window(attrs)
-                .map_err(|e| no_display(&e))?,
-        );
-        let gpu = super::present::WindowGpu::new(&self.config, &self.state, window.clone())?;
-        self.window = Some(window);
-        self.gpu = Some(gpu);
-        Ok(())
-    }
-
-    /// A frame ran past `--timeout` (or lost the device): the device is
-    /// abandoned, leaked with everything the frame used, since the driver may
-    /// still run the shader (on lavapipe it does) and destroying or waiting for
-    /// it is undefined or endless. Its swapchain keeps the window's surface, so
-    /// the window is hidden and left too and the viewer goes on in a new one,
-    /// where it was, with a new device, drawing the last good pair again. The
-    /// title and the terminal (once) say why; the next save is reloaded as
-    /// usual.
-    fn recover(&mut self, event_loop: &ActiveEventLoop, error: ViewerError) {
-        let Some(mut old) = self.gpu.take() else {
-            return self.fail(event_loop, error);
-        };
-        let last_good = old.take_last_good();
-        self.abandoned.push(old.instance());
-        drop(old);
-        let (size, position) = match self.window.take() {
-            Some(w) => {
-                let size = window_size(&w)
-                    .filter(|s| s.width > 0 && s.height > 0)
-                    .map_or(self.config.size, |s| (s.width, s.height));
-                let position = w.outer_position().ok();
-                w.set_visible(false);
-                (size, position)
-            }
-            None => (self.config.size, None),
-        };
-
-        let pair = self.state.pairs.current().clone();
-        let files = self.config.pair_files(&pair);
-        let (location, why) = match super::loop_location(&files) {
-            Some((file, Some(line))) => (
-                format!("{file}:{line}?"),
-                format!("line {line} holds the first loop of {file}, the file saved last; "),
-            ),
-            Some((file, None)) => (file, String::new()),
-            None => (pair.clone(), String::new()),
-        };
-        let reason = match &error {
-            ViewerError::Render(RenderError::Gpu(GpuError::Timeout(limit))) => {
-                format!("looped past {} s (--timeout)", limit.as_secs_f64())
-            }
-            _ => "lost the GPU device".to_string(),
-        };
-        let (title, goes_on) = match &last_good {
-            Some(_) => (
-                format!("{location} — the last save {reason}; showing the last good pair"),
-                format!("draws the last good {pair} again"),
-            ),
-            None => (
-                format!("{location} — the pair {reason}; nothing to draw until a fix is saved"),
-                "draws nothing until a fix is saved".to_string(),
-            ),
-        };
-        eprintln!(
-            "error: {location}: {error}\n\
-             note: {why}the viewer goes on with a new device in a new window and {goes_on}; \
-             save a fix (or press SPACE) to reload"
-        );
-        self.state
-            .set_abandoned_frame(title, last_good.as_ref().map(|p| &p.interface));
-        // The reload that brought the loop is over; its latency is not measured.
-        self.awaiting_frame = false;
-        self.latency_from = None;
-        self.dirty = true;
-        match self.open_window(event_loop, size, position) {
-            Ok(()) => {
-                if let Some(gpu) = self.gpu.as_mut() {
-                    gpu.show(last_good);
-                }
-                self.update_title();
-            }
-            Err(e) => self.fail(event_loop, e),
-        }
-    }
-
     /// (Re)compiles the current pair and watches its files.
     fn load_pair(&mut self) -> Result<(), ViewerError> {
         let files = self.config.pair_files(self.state.pairs.current());
@@ -421,89 +318,6 @@ impl App {
         gpu.screenshot(path)?;
         println!("screenshot: {}", path.display());
         Ok(())
-    }
-
-    /// Runs script commands until one has to wait for frames or a reload.
-    fn step_script(&mut self, event_loop: &ActiveEventLoop) {
-        loop {
-            match self.waiting {
-                Some(Waiting::Frames(0)) => self.waiting = None,
-                Some(Waiting::Frames(_)) => return,
-                Some(Waiting::Reload {
-                    seen,
-                    until,
-                    timeout,
-                }) => {
-                    if self.reloads_done > seen && !self.awaiting_frame {
-                        self.waiting = None;
-                    } else if Instant::now() > until {
-                        return self.fail(
-                            event_loop,
-                            ViewerError::Script(format!(
-                                "wait-reload: no reload finished and drawn within {timeout:?}"
-                            )),
-                        );
-                    } else {
-                        return;
-                    }
-                }
-                None => {}
-            }
-            let Some(command) = self.script.pop_front() else {
-                return;
-            };
-            match command {
-                Command::Frames(n) => self.waiting = Some(Waiting::Frames(n)),
-                Command::Key { key, shift } => {
-                    if let Some(a) = controls::action_for_key(key, shift) {
-                        self.act(event_loop, a);
-                    }
-                }
-                Command::Drag { dx, dy, shift } => {
-                    self.act(event_loop, controls::action_for_drag(dx, dy, shift))
-                }
-                Command::Wheel(steps) => self.act(event_loop, controls::action_for_wheel(steps)),
-                Command::Resize { width, height } => {
-                    if let Some(w) = &self.window {
-                        let _ = w.request_inner_size(PhysicalSize::new(width, height));
-                    }
-                }
-                Command::Write(path) => {
-                    if let Err(e) = self.screenshot(&path) {
-                        return self.fail(event_loop, e);
-                    }
-                }
-                Command::Copy { from, to } => {
-                    let at = Instant::now();
-                    if let Err(e) = std::fs::copy(&from, &to) {
-                        return self.fail(
-                            event_loop,
-                            ViewerError::Script(format!(
-                                "copy {} {}: {e}",
-                                from.display(),
-                                to.display()
-                            )),
-                        );
-                    }
-                    self.saved_at = Some(at);
-                }
-                Command::WaitReload(timeout) => {
-                    self.waiting = Some(Waiting::Reload {
-                        seen: self.reloads_done,
-                        until: Instant::now() + timeout,
-                        timeout,
-                    })
-                }
-                Command::Title => println!("title: {}", self.state.title()),
-                Command::Quit => {
-                    event_loop.exit();
-                    return;
-                }
-            }
-            if self.failure.is_some() {
-                return;
-            }
-        }
     }
 
     fn draw(&mut self, event_loop: &ActiveEventLoop) {
