@@ -92,7 +92,41 @@ pub enum Command {
     Tolerance([f64; 4]),
     LinkError,
     LinkSuccess,
+    /// `color R G B A`: GL's current colour (`glColor4f`), what `gl_Color`
+    /// reads where no vertex data gives it.
+    Color([f64; 4]),
+    /// `clip plane N A B C D`: user clip plane N (`glClipPlane`).
+    ClipPlane(usize, [f64; 4]),
+    /// `enable GL_CLIP_PLANEn` / `disable GL_CLIP_PLANEn`.
+    ClipEnable(usize, bool),
+    /// `frustum L R B T N F`: the projection `glFrustum` makes.
+    Frustum([f64; 6]),
+    /// A command that changes nothing this runner draws: `hint ...`,
+    /// `enable GL_PROGRAM_POINT_SIZE` (Vulkan always takes the shader's
+    /// point size).
+    NoOp,
     Unsupported(String),
+}
+
+/// User clip planes GL guarantees (`GL_MAX_CLIP_PLANES`), which lavapipe's
+/// `maxClipDistances` covers.
+pub const MAX_CLIP_PLANES: usize = 8;
+
+/// `GL_CLIP_PLANEn` (or `GL_CLIP_DISTANCEn`, its GL 3 name) -> n.
+fn clip_cap(name: &str) -> Option<usize> {
+    let n = name
+        .strip_prefix("GL_CLIP_PLANE")
+        .or_else(|| name.strip_prefix("GL_CLIP_DISTANCE"))?;
+    n.parse::<usize>().ok().filter(|n| *n < MAX_CLIP_PLANES)
+}
+
+/// `enable CAP` / `disable CAP`.
+fn enable(cap: &str, on: bool) -> Command {
+    match (clip_cap(cap), cap) {
+        (Some(n), _) => Command::ClipEnable(n, on),
+        (None, "GL_PROGRAM_POINT_SIZE" | "GL_VERTEX_PROGRAM_POINT_SIZE") if on => Command::NoOp,
+        _ => Command::Unsupported(format!("{} {cap}", if on { "enable" } else { "disable" })),
+    }
 }
 
 /// The words of a line, with `(`, `)` and `,` as separators.
@@ -208,6 +242,18 @@ pub fn parse_command(line: &str) -> Result<Command, String> {
         ["tolerance", rest @ ..] => Command::Tolerance(floats(rest, "tolerance")?),
         ["link", "error"] => Command::LinkError,
         ["link", "success"] => Command::LinkSuccess,
+        ["color", rest @ ..] => Command::Color(floats(rest, "color")?),
+        ["clip", "plane", n, rest @ ..] => {
+            let n = usize::try_from(integer(n)?)
+                .ok()
+                .filter(|n| *n < MAX_CLIP_PLANES)
+                .ok_or_else(|| format!("clip plane id {n} out of range"))?;
+            Command::ClipPlane(n, floats(rest, "clip plane")?)
+        }
+        ["enable", cap] => enable(cap, true),
+        ["disable", cap] => enable(cap, false),
+        ["frustum", rest @ ..] => Command::Frustum(floats(rest, "frustum")?),
+        ["hint", ..] => Command::NoOp,
         _ => Command::Unsupported(ws.iter().take(2).copied().collect::<Vec<_>>().join(" ")),
     };
     Ok(c)
@@ -404,8 +450,33 @@ mod tests {
             }
         );
         assert_eq!(
-            parse_command("enable GL_CLIP_PLANE0").unwrap(),
-            Command::Unsupported("enable GL_CLIP_PLANE0".into())
+            parse_command("enable GL_CLIP_PLANE3").unwrap(),
+            Command::ClipEnable(3, true)
+        );
+        assert_eq!(
+            parse_command("disable GL_CLIP_DISTANCE1").unwrap(),
+            Command::ClipEnable(1, false)
+        );
+        assert_eq!(
+            parse_command("clip plane 2 0 1 0 -0.5").unwrap(),
+            Command::ClipPlane(2, [0.0, 1.0, 0.0, -0.5])
+        );
+        assert!(parse_command("clip plane 8 0 1 0 0").is_err());
+        assert_eq!(
+            parse_command("color 0.25 0.75 0.5 0.25").unwrap(),
+            Command::Color([0.25, 0.75, 0.5, 0.25])
+        );
+        assert_eq!(
+            parse_command("hint GL_FRAGMENT_SHADER_DERIVATIVE_HINT GL_NICEST").unwrap(),
+            Command::NoOp
+        );
+        assert_eq!(
+            parse_command("disable GL_PROGRAM_POINT_SIZE").unwrap(),
+            Command::Unsupported("disable GL_PROGRAM_POINT_SIZE".into())
+        );
+        assert_eq!(
+            parse_command("enable GL_BLEND").unwrap(),
+            Command::Unsupported("enable GL_BLEND".into())
         );
         assert!(matches!(
             parse_command("draw rect tex 0 0 1 1 0 0 1 1").unwrap(),

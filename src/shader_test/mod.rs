@@ -8,16 +8,21 @@
 //! Everything wrong with one file is that file's failure, never the run's.
 //!
 //! The stages, one module each: `parse` (sections), `require` (what
-//! `[require]` asks), `commands` (`[test]` lines), `vertex_data`, `prepare`
-//! (parse + compile through `crate::compiler::compile_pair` + plan, on the
-//! worker pool), `script` (commands -> clears, draws, snapshots, probes),
+//! `[require]` asks), `commands` (`[test]` lines), `vertex_data`, `link`
+//! (several sections of one stage -> one text), `fixed_function` (the stage a
+//! file leaves out, as a shader), `clip` (user clip planes as clip
+//! distances), `prepare` (parse + compile through
+//! `crate::compiler::compile_pair` + plan, on the worker pool), `script` (commands -> clears, draws, snapshots, probes),
 //! `uniforms` (std140 bytes), `locations` (the varying-location guard),
 //! `draw` (the plan on Vulkan), `probe` (piglit's
 //! probes and tolerance), `report` (the PIGLIT line, JSON, JUnit).
 //! docs/shader-test.md tells the whole story.
 
+pub mod clip;
 pub mod commands;
 pub mod draw;
+pub mod fixed_function;
+pub mod link;
 pub mod locations;
 pub mod parse;
 pub mod prepare;

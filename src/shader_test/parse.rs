@@ -1,13 +1,14 @@
 //! `.shader_test` text -> [`ShaderTest`]: the sections of piglit's format
 //! (`[require]`, `[vertex shader]`, `[vertex shader passthrough]`,
 //! `[fragment shader]`, `[vertex data]`, `[test]`), each line kept with its
-//! line number.
+//! line number. A stage may have several sections: GL links them into one
+//! program (one has `main`, others define what it calls), so each is kept.
 //!
 //! In: a file's bytes and its path. Out: the requirements, the shader texts
 //! (padded with blank lines so that a compiler's line number is the line of the
 //! `.shader_test` file), the vertex data table and the `[test]` commands.
 //! Refuses with a [`ParseError`] naming the file and line: non-UTF-8 text, a
-//! file over [`MAX_FILE_BYTES`], an unknown section, a stage given twice, a malformed requirement, vertex data row or
+//! file over [`MAX_FILE_BYTES`], an unknown section, a malformed requirement, vertex data row or
 //! command. Stages this runner does not draw (geometry, tessellation, compute,
 //! ARB programs) are kept by name, for a skip.
 
@@ -41,7 +42,8 @@ pub struct ShaderText {
 /// The vertex stage of a file.
 #[derive(Debug, Clone, PartialEq)]
 pub enum VertexShader {
-    Source(ShaderText),
+    /// One or more `[vertex shader]` sections, in file order.
+    Source(Vec<ShaderText>),
     /// `[vertex shader passthrough]`: `gl_Position = piglit_vertex`.
     Passthrough,
 }
@@ -51,10 +53,13 @@ pub enum VertexShader {
 pub struct ShaderTest {
     pub path: PathBuf,
     pub requirements: Vec<Located<Requirement>>,
+    /// `None`: fixed-function vertex processing.
     pub vertex: Option<VertexShader>,
-    pub fragment: Option<ShaderText>,
+    /// The `[fragment shader]` sections, in file order; none: fixed-function
+    /// fragment processing.
+    pub fragment: Vec<ShaderText>,
     /// Sections naming stages or programs this runner does not draw, or a
-    /// second shader of one stage (a program of several compilation units).
+    /// passthrough vertex shader with another vertex shader.
     pub unsupported: Vec<Located<String>>,
     pub vertex_data: Option<Located<VertexData>>,
     pub commands: Vec<Located<Command>>,
@@ -203,22 +208,19 @@ fn finish_section(
                 }
             }
         }
-        Section::Vertex | Section::Passthrough => {
-            if test.vertex.is_some() {
-                push_unsupported(test, start, "a second vertex shader".into());
-            } else if section == Section::Passthrough {
-                test.vertex = Some(VertexShader::Passthrough);
-            } else {
-                test.vertex = Some(VertexShader::Source(shader_text(start, body)));
+        Section::Vertex | Section::Passthrough => match (&mut test.vertex, section) {
+            (None, Section::Passthrough) => test.vertex = Some(VertexShader::Passthrough),
+            (None, _) => test.vertex = Some(VertexShader::Source(vec![shader_text(start, body)])),
+            (Some(VertexShader::Source(units)), Section::Vertex) => {
+                units.push(shader_text(start, body))
             }
-        }
-        Section::Fragment => {
-            if test.fragment.is_some() {
-                push_unsupported(test, start, "a second fragment shader".into());
-            } else {
-                test.fragment = Some(shader_text(start, body));
-            }
-        }
+            (Some(_), _) => push_unsupported(
+                test,
+                start,
+                "a passthrough vertex shader with another vertex shader".into(),
+            ),
+        },
+        Section::Fragment => test.fragment.push(shader_text(start, body)),
         Section::VertexData => {
             if test.vertex_data.is_some() {
                 return Err((start, "a second [vertex data] section".into()));
@@ -316,7 +318,7 @@ mod tests {
             "[require]\nGLSL >= 1.30\n\n[fragment shader]\nvoid main()\n{ bad; }\n[test]\nclear\n",
         )
         .unwrap();
-        let fs = t.fragment.unwrap();
+        let fs = &t.fragment[0];
         assert_eq!(fs.header_line, 4);
         assert_eq!(fs.padded.lines().nth(5), Some("{ bad; }"));
         assert!(!fs.has_version);
@@ -350,11 +352,26 @@ mod tests {
     #[test]
     fn stages_the_runner_lacks_are_kept_for_a_skip() {
         let t = parse_str(
-            "[require]\n[geometry shader]\nvoid main() {}\n[fragment shader]\n[fragment shader]\n",
+            "[require]\n[geometry shader]\nvoid main() {}\n[vertex shader passthrough]\n[vertex shader]\n",
         )
         .unwrap();
         let what: Vec<_> = t.unsupported.iter().map(|u| u.item.as_str()).collect();
-        assert_eq!(what, ["[geometry shader]", "a second fragment shader"]);
+        assert_eq!(
+            what,
+            [
+                "[geometry shader]",
+                "a passthrough vertex shader with another vertex shader"
+            ]
+        );
+    }
+
+    #[test]
+    fn a_stage_keeps_each_of_its_sections() {
+        let t =
+            parse_str("[fragment shader]\nvoid f();\n[fragment shader]\nvoid f() {}\n").unwrap();
+        assert_eq!(t.fragment.len(), 2);
+        assert_eq!(t.fragment[1].header_line, 3);
+        assert!(t.unsupported.is_empty());
     }
 
     #[test]
@@ -371,6 +388,6 @@ mod tests {
     #[test]
     fn a_bracketed_line_inside_a_shader_is_glsl() {
         let t = parse_str("[fragment shader]\nfloat a[2];\n[foo]\n").unwrap();
-        assert!(t.fragment.unwrap().padded.contains("[foo]"));
+        assert!(t.fragment[0].padded.contains("[foo]"));
     }
 }

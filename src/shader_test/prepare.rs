@@ -6,7 +6,10 @@
 //! error` met) or a compiled pair with its [`Plan`] and framebuffer size.
 //! Runs on the worker pool, many files at once. A shader without `#version`
 //! gets the one `[require]` names, as `shader_runner` gives it;
-//! `[vertex shader passthrough]` is `gl_Position = piglit_vertex`.
+//! `[vertex shader passthrough]` is `gl_Position = piglit_vertex`; several
+//! sections of one stage are linked into one text (`link`); a missing stage
+//! is GL's fixed-function one (`fixed_function`); a vertex stage that clips
+//! gets its clip distances from the clip rewrite (`clip`).
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -15,9 +18,12 @@ use crate::compiler::{
     compile_pair, CompileOptions, CompiledPair, PairSources, ShaderSource, Stage,
 };
 
+use super::clip;
 use super::commands::Command;
+use super::fixed_function::{self, mentions};
+use super::link::{link_stage, LinkError};
 use super::locations;
-use super::parse::{self, ShaderTest, ShaderText, VertexShader};
+use super::parse::{self, ShaderTest, VertexShader};
 use super::require;
 use super::script::{self, Plan};
 use super::Verdict;
@@ -79,17 +85,66 @@ fn skip_reason(test: &ShaderTest) -> Option<String> {
             return Some(format!("line {}: `{what}` is not supported", c.line));
         }
     }
-    if test.vertex.is_none() {
-        return Some(
-            "no [vertex shader]: fixed-function vertex processing is not supported".into(),
-        );
-    }
-    if test.fragment.is_none() {
-        return Some(
-            "no [fragment shader]: fixed-function fragment processing is not supported".into(),
-        );
+    if test.vertex.is_none() && test.fragment.is_empty() {
+        return Some("no shaders: a program of fixed-function stages only".into());
     }
     None
+}
+
+/// Why a file's stages give no program to compile.
+enum StageError {
+    /// GL's linker refuses the program.
+    Link(String),
+    Skip(String),
+}
+
+/// The two stages' texts with their labels: the file's sections linked, a
+/// missing stage synthesised, the vertex stage's clipping added.
+fn stage_texts(test: &ShaderTest, version: u32) -> Result<[(String, String); 2], StageError> {
+    let link = |units| {
+        link_stage(units, version).map_err(|e| match e {
+            LinkError::Gl(_) => StageError::Link(e.to_string()),
+            LinkError::Unsupported(m) => StageError::Skip(m),
+        })
+    };
+    let planes = clip_planes(&test.commands);
+    let fragment = match test.fragment.as_slice() {
+        [] => None,
+        units => Some(link(units)?),
+    };
+    let vertex = match (&test.vertex, &fragment) {
+        (Some(VertexShader::Source(units)), _) => ("vertex shader".into(), link(units)?),
+        (Some(VertexShader::Passthrough), _) => ("vertex shader".into(), passthrough(version)),
+        (None, Some(f)) => (
+            "fixed-function vertex stage".into(),
+            fixed_function::vertex_stage(f, planes > 0).map_err(StageError::Skip)?,
+        ),
+        (None, None) => return Err(StageError::Skip("no shaders".into())),
+    };
+    let fragment = match fragment {
+        Some(f) => ("fragment shader".into(), f),
+        None => (
+            "fixed-function fragment stage".into(),
+            fixed_function::fragment_stage(&vertex.1).map_err(StageError::Skip)?,
+        ),
+    };
+    let (label, mut text) = vertex;
+    if planes > 0 || mentions(&text, "gl_ClipDistance") || mentions(&text, "gl_ClipVertex") {
+        text = clip::rewrite(&text, planes);
+    }
+    Ok([(label, text), fragment])
+}
+
+/// How many user clip planes the commands name (one past the highest).
+fn clip_planes(commands: &[parse::Located<Command>]) -> usize {
+    commands
+        .iter()
+        .filter_map(|c| match c.item {
+            Command::ClipPlane(n, _) | Command::ClipEnable(n, _) => Some(n + 1),
+            _ => None,
+        })
+        .max()
+        .unwrap_or(0)
 }
 
 fn prepare_parsed(test: &ShaderTest, opts: &CompileOptions) -> Prepared {
@@ -101,29 +156,29 @@ fn prepare_parsed(test: &ShaderTest, opts: &CompileOptions) -> Prepared {
     if let Some(reason) = skip_reason(test) {
         return decided(Verdict::Skip, reason);
     }
-    let (Some(vertex), Some(fragment)) = (&test.vertex, &test.fragment) else {
-        return decided(Verdict::Skip, "a stage is missing");
-    };
-    let version = setup.glsl_version;
+    let expects_link_error = test.commands.iter().any(|c| c.item == Command::LinkError);
+    let [(vertex_label, vertex), (fragment_label, fragment)] =
+        match stage_texts(test, setup.glsl_version) {
+            Ok(texts) => texts,
+            Err(StageError::Skip(reason)) => return decided(Verdict::Skip, reason),
+            Err(StageError::Link(_)) if expects_link_error => {
+                return Prepared::Decided {
+                    verdict: Verdict::Pass,
+                    message: None,
+                }
+            }
+            Err(StageError::Link(message)) => return decided(Verdict::Fail, message),
+        };
     let source = |stage: Stage, label: &str, text: String| ShaderSource {
         path: PathBuf::from(format!("{} [{label}]", test.path.display())),
         bytes: text.into_bytes(),
         stage,
     };
-    let vertex_text = match vertex {
-        VertexShader::Source(t) => versioned(t, version),
-        VertexShader::Passthrough => passthrough(version),
-    };
     let sources = PairSources {
         name: test.path.display().to_string(),
-        vertex: source(Stage::Vertex, "vertex shader", vertex_text),
-        fragment: source(
-            Stage::Fragment,
-            "fragment shader",
-            versioned(fragment, version),
-        ),
+        vertex: source(Stage::Vertex, &vertex_label, vertex),
+        fragment: source(Stage::Fragment, &fragment_label, fragment),
     };
-    let expects_link_error = test.commands.iter().any(|c| c.item == Command::LinkError);
     let compiled = match compile_pair(&sources, opts) {
         Ok(c) => c,
         Err(_) if expects_link_error => {
@@ -183,16 +238,6 @@ fn prepare_parsed(test: &ShaderTest, opts: &CompileOptions) -> Prepared {
     }
 }
 
-/// The shader's text, with `#version` on its (blank) first line when it has none.
-fn versioned(text: &ShaderText, version: u32) -> String {
-    if text.has_version {
-        return text.padded.clone();
-    }
-    // The padding is `header_line` (at least one) newlines: the directive takes
-    // the first line's place, so line numbers stay those of the file.
-    format!("#version {version}{}", text.padded)
-}
-
 /// `shader_runner`'s passthrough vertex shader.
 fn passthrough(version: u32) -> String {
     let input = if version >= 130 { "in" } else { "attribute" };
@@ -204,15 +249,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn a_version_is_added_on_the_first_line_keeping_line_numbers() {
-        let t = ShaderText {
-            header_line: 3,
-            padded: "\n\n\nvoid main() {}\n".into(),
-            has_version: false,
-        };
-        let v = versioned(&t, 130);
-        assert_eq!(v.lines().next(), Some("#version 130"));
-        assert_eq!(v.lines().nth(3), Some("void main() {}"));
+    fn the_passthrough_shader_follows_the_version() {
         assert!(passthrough(110).contains("attribute vec4 piglit_vertex"));
         assert!(passthrough(150).contains("in vec4 piglit_vertex"));
     }

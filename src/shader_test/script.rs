@@ -11,8 +11,10 @@
 //! Geometry follows piglit: `draw rect` is `piglit_draw_rect` (a triangle
 //! strip at z = 0 with texture coordinates 0..1), `draw rect ortho` converts
 //! window pixels to NDC first, `ortho` sets the projection the legacy
-//! matrices carry. A vertex input with no data gets (0, 0, 0, 1), GL's
-//! current attribute value.
+//! matrices carry (`frustum` too). A vertex input with no data gets GL's
+//! current attribute value: (0, 0, 0, 1), or for `gl_Color` the current
+//! colour `color` sets ((1, 1, 1, 1) until then). `clip plane` and
+//! `enable`/`disable GL_CLIP_PLANEn` are state each draw's uniforms carry.
 
 use crate::compiler::PairInterface;
 use crate::interface::ScalarKind;
@@ -20,7 +22,7 @@ use crate::interface::ScalarKind;
 use super::commands::{Command, DrawMode, Probe, ValueKind};
 use super::parse::Located;
 use super::probe::piglit_tolerance;
-use super::uniforms::{ortho_matrix, BlockValues};
+use super::uniforms::{frustum_matrix, ortho_matrix, BlockValues, GlState};
 use super::vertex_data::VertexData;
 
 /// The primitive topologies the plan uses (GL's other modes are rewritten).
@@ -88,7 +90,9 @@ struct State<'a> {
     clear_color: [f32; 4],
     clear_depth: f32,
     block: BlockValues,
-    projection: Option<[f32; 16]>,
+    gl: GlState,
+    /// GL's current colour: what `gl_Color` reads without vertex data.
+    color: [f32; 4],
     tolerance: [f64; 4],
     /// Whether anything was drawn or cleared since the last snapshot.
     dirty: bool,
@@ -108,7 +112,8 @@ pub fn plan(
         clear_color: [0.0; 4],
         clear_depth: 1.0,
         block: BlockValues::new(block)?,
-        projection: None,
+        gl: GlState::default(),
+        color: [1.0; 4],
         tolerance: piglit_tolerance(),
         dirty: true,
     };
@@ -152,10 +157,14 @@ fn step(
         Command::Uniform(u) => st.block.set(block, u)?,
         Command::Ortho(bounds) => {
             let (w, h) = st.size;
-            st.projection = Some(ortho_matrix(
+            st.gl.projection = Some(ortho_matrix(
                 bounds.unwrap_or([0.0, w as f64, 0.0, h as f64]),
             ));
         }
+        Command::Frustum(f) => st.gl.projection = Some(frustum_matrix(*f)),
+        Command::Color(c) => st.color = c.map(|v| v as f32),
+        Command::ClipPlane(n, p) => st.gl.clip_planes[*n] = p.map(|v| v as f32),
+        Command::ClipEnable(n, on) => st.gl.clip_enabled[*n] = *on,
         Command::Tolerance(t) => st.tolerance = *t,
         Command::DrawRect { ortho, rect } => {
             let rect = if *ortho {
@@ -176,8 +185,8 @@ fn step(
                 ));
             }
             let (topology, order) = expand(*mode, *first, *count);
-            let inputs = arrays_inputs(st.interface, data, &order);
-            let uniforms = st.block.for_draw(block, st.projection)?;
+            let inputs = arrays_inputs(st, data, &order);
+            let uniforms = st.block.for_draw(block, &st.gl)?;
             out.ops.push(Op::Draw(Draw {
                 topology,
                 vertex_count: order.len() as u32,
@@ -186,7 +195,7 @@ fn step(
             }));
             st.dirty = true;
         }
-        Command::Probe(_) | Command::LinkError | Command::LinkSuccess => {}
+        Command::Probe(_) | Command::LinkError | Command::LinkSuccess | Command::NoOp => {}
         Command::Unsupported(what) => return Err(format!("`{what}` is not supported")),
     }
     Ok(())
@@ -203,9 +212,11 @@ fn to_ndc([x, y, w, h]: [f64; 4], (width, height): (u32, u32)) -> [f64; 4] {
     ]
 }
 
-/// GL's current attribute value for an input with no data: (0, 0, 0, 1).
-fn default_attribute(kind: ScalarKind) -> [u32; 4] {
+/// GL's current attribute value for an input with no data: (0, 0, 0, 1),
+/// the current colour for `gl_Color`.
+fn default_attribute(st: &State<'_>, name: &str, kind: ScalarKind) -> [u32; 4] {
     match kind {
+        ScalarKind::Float if name == "gl_Color" => st.color.map(f32::to_bits),
         ScalarKind::Float => [0, 0, 0, 1.0f32.to_bits()],
         _ => [0, 0, 0, 1],
     }
@@ -231,7 +242,7 @@ fn rect_draw(st: &State<'_>, [x, y, w, h]: [f64; 4]) -> Result<Draw, String> {
                 .map(|&(px, py, u, v)| match input.name.as_str() {
                     "piglit_vertex" | "gl_Vertex" => [f(px), f(py), 0, f(1.0)],
                     "piglit_texcoord" | "gl_MultiTexCoord0" => [f(u), f(v), 0, f(1.0)],
-                    _ => default_attribute(input.ty.scalar_kind()),
+                    name => default_attribute(st, name, input.ty.scalar_kind()),
                 })
                 .collect()
         })
@@ -242,7 +253,7 @@ fn rect_draw(st: &State<'_>, [x, y, w, h]: [f64; 4]) -> Result<Draw, String> {
         inputs,
         uniforms: st
             .block
-            .for_draw(st.interface.uniform_block.as_ref(), st.projection)?,
+            .for_draw(st.interface.uniform_block.as_ref(), &st.gl)?,
     })
 }
 
@@ -277,12 +288,8 @@ fn expand(mode: DrawMode, first: usize, count: usize) -> (Topology, Vec<usize>) 
 
 /// Each vertex input's stream from the `[vertex data]` column of its name,
 /// its missing components filled as GL fills them (0, 0, 1).
-fn arrays_inputs(
-    interface: &PairInterface,
-    data: &VertexData,
-    order: &[usize],
-) -> Vec<Vec<[u32; 4]>> {
-    interface
+fn arrays_inputs(st: &State<'_>, data: &VertexData, order: &[usize]) -> Vec<Vec<[u32; 4]>> {
+    st.interface
         .vertex_inputs
         .iter()
         .map(|input| {
@@ -291,7 +298,7 @@ fn arrays_inputs(
             order
                 .iter()
                 .map(|&v| {
-                    let mut value = default_attribute(kind);
+                    let mut value = default_attribute(st, &input.name, kind);
                     if let Some(i) = column {
                         let from = data.attributes[i].kind;
                         for (slot, bits) in value.iter_mut().zip(&data.rows[v][data.columns(i)]) {

@@ -6,7 +6,9 @@
 //! elsewhere, as GL leaves a program's uniforms after linking. The legacy
 //! matrices (`gl_ModelViewProjectionMatrix`, `gl_ProjectionMatrix`,
 //! `gl_ModelViewMatrix`, `gl_NormalMatrix`) are the runner's: identity, or
-//! the `ortho` projection. Refuses, with a message for the file's failure:
+//! the `ortho` or `frustum` projection. The clip planes and their enables
+//! are the runner's too, in the uniforms the clip rewrite declares
+//! (`super::clip`). Refuses, with a message for the file's failure:
 //! a name the program does not declare (as `shader_runner` fails when
 //! `glGetUniformLocation` finds nothing), a type other than the declared one
 //! (GL's `GL_INVALID_OPERATION`), an index past the end.
@@ -14,7 +16,8 @@
 use crate::compiler::{UniformBlock, UniformMember};
 use crate::interface::{GlslType, ScalarKind};
 
-use super::commands::{UniformSet, ValueKind};
+use super::clip::{plane_uniform, ENABLED_UNIFORMS};
+use super::commands::{UniformSet, ValueKind, MAX_CLIP_PLANES};
 
 /// The legacy matrices the runner fills, and what each is.
 const LEGACY_MATRICES: &[(&str, LegacyMatrix)] = &[
@@ -28,6 +31,29 @@ const LEGACY_MATRICES: &[(&str, LegacyMatrix)] = &[
 enum LegacyMatrix {
     Projection,
     Identity,
+}
+
+/// The GL state the runner passes in its own uniforms.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct GlState {
+    /// `None`: identity.
+    pub projection: Option<[f32; 16]>,
+    /// Eye-space planes, as `clip plane` set them (0 until set, as in GL).
+    pub clip_planes: [[f32; 4]; MAX_CLIP_PLANES],
+    pub clip_enabled: [bool; MAX_CLIP_PLANES],
+}
+
+/// `glFrustum(l, r, b, t, n, f)`, column-major.
+pub fn frustum_matrix([l, r, b, t, n, f]: [f64; 6]) -> [f32; 16] {
+    let mut m = [0.0f32; 16];
+    m[0] = (2.0 * n / (r - l)) as f32;
+    m[5] = (2.0 * n / (t - b)) as f32;
+    m[8] = ((r + l) / (r - l)) as f32;
+    m[9] = ((t + b) / (t - b)) as f32;
+    m[10] = (-(f + n) / (f - n)) as f32;
+    m[11] = -1.0;
+    m[14] = (-2.0 * f * n / (f - n)) as f32;
+    m
 }
 
 /// The block as the commands so far have set it.
@@ -165,22 +191,19 @@ impl BlockValues {
     }
 
     /// The bytes for one draw: the commands' values, with the legacy matrices
-    /// for the current projection (`None`: identity).
-    pub fn for_draw(
-        &self,
-        block: Option<&UniformBlock>,
-        projection: Option<[f32; 16]>,
-    ) -> Result<Vec<u8>, String> {
+    /// and the clip planes of `gl`.
+    pub fn for_draw(&self, block: Option<&UniformBlock>, gl: &GlState) -> Result<Vec<u8>, String> {
         let mut bytes = self.bytes.clone();
         let Some(block) = block else {
             return Ok(bytes);
         };
+        write_clip_state(&mut bytes, block, gl)?;
         for (name, what) in LEGACY_MATRICES {
             let Some(m) = block.members.iter().find(|m| m.name == *name) else {
                 continue;
             };
             let matrix = match what {
-                LegacyMatrix::Projection => projection.unwrap_or_else(identity),
+                LegacyMatrix::Projection => gl.projection.unwrap_or_else(identity),
                 LegacyMatrix::Identity => identity(),
             };
             let (columns, rows) = shape(m.ty);
@@ -191,6 +214,27 @@ impl BlockValues {
         }
         Ok(bytes)
     }
+}
+
+/// The clip rewrite's uniforms: each plane, and the enables as 0 or 1.
+fn write_clip_state(bytes: &mut [u8], block: &UniformBlock, gl: &GlState) -> Result<(), String> {
+    let member = |name: &str| block.members.iter().find(|m| m.name == name);
+    for (i, plane) in gl.clip_planes.iter().enumerate() {
+        if let Some(m) = member(&plane_uniform(i)) {
+            let bits: Vec<u32> = plane.iter().map(|v| v.to_bits()).collect();
+            write_member(bytes, m, ValueKind::Float, &bits)?;
+        }
+    }
+    for (k, name) in ENABLED_UNIFORMS.iter().enumerate() {
+        if let Some(m) = member(name) {
+            let bits: Vec<u32> = gl.clip_enabled[k * 4..k * 4 + 4]
+                .iter()
+                .map(|on| if *on { 1.0f32 } else { 0.0 }.to_bits())
+                .collect();
+            write_member(bytes, m, ValueKind::Float, &bits)?;
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -264,12 +308,14 @@ mod tests {
     fn ortho_fills_the_legacy_matrix() {
         let b = block();
         let v = BlockValues::new(Some(&b)).unwrap();
-        let bytes = v
-            .for_draw(Some(&b), Some(ortho_matrix([0.0, 250.0, 0.0, 250.0])))
-            .unwrap();
+        let gl = GlState {
+            projection: Some(ortho_matrix([0.0, 250.0, 0.0, 250.0])),
+            ..GlState::default()
+        };
+        let bytes = v.for_draw(Some(&b), &gl).unwrap();
         assert_eq!(f32::from_bits(word(&bytes, 64)), 2.0 / 250.0);
         assert_eq!(f32::from_bits(word(&bytes, 64 + 48)), -1.0);
-        let id = v.for_draw(Some(&b), None).unwrap();
+        let id = v.for_draw(Some(&b), &GlState::default()).unwrap();
         assert_eq!(f32::from_bits(word(&id, 64 + 20)), 1.0);
     }
 }

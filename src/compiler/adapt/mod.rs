@@ -22,7 +22,7 @@ mod bindings;
 mod constants;
 mod declarations;
 mod legacy;
-mod lex;
+pub mod lex;
 mod naga_gaps;
 mod problem;
 mod rewrite;
