@@ -119,7 +119,8 @@ fn failures_say_where_and_what() {
     assert!(msg("malformed/bad-probe.shader_test").contains(".shader_test:12:"));
     assert!(msg("malformed/absurd-size.shader_test").contains(":2:"));
     assert!(msg("skip/extension.shader_test").contains("GL_ARB_gpu_shader_fp64"));
-    assert!(msg("skip/unknown-command.shader_test").contains("enable GL_CLIP_PLANE0"));
+    assert!(msg("skip/unknown-command.shader_test").contains("enable GL_BLEND"));
+    assert!(msg("fail/second-section-error.shader_test").contains(":12:"));
     assert!(msg("skip/geometry-shader.shader_test").contains("[geometry shader]"));
 }
 

@@ -295,8 +295,9 @@ fn new_allocator(
 }
 
 /// The logical device: one graphics queue in `queue_family`, Vulkan 1.3's
-/// dynamic rendering and synchronization2, the `extra` extensions and the
-/// optional ones chosen.
+/// dynamic rendering and synchronization2, `shaderClipDistance` where the
+/// device has it (user clip planes), the `extra` extensions and the optional
+/// ones chosen.
 fn create_device(
     instance: &Instance,
     physical: vk::PhysicalDevice,
@@ -316,8 +317,13 @@ fn create_device(
         .synchronization2(true);
     let mut clip_enable =
         vk::PhysicalDeviceDepthClipControlFeaturesEXT::default().depth_clip_control(true);
+    // SAFETY: `physical` came from this instance.
+    let supported = unsafe { instance.raw.get_physical_device_features(physical) };
+    let core = vk::PhysicalDeviceFeatures::default()
+        .shader_clip_distance(supported.shader_clip_distance == vk::TRUE);
     let mut info = vk::DeviceCreateInfo::default()
         .queue_create_infos(&queue_info)
+        .enabled_features(&core)
         .push_next(&mut f13);
     if depth_clip_control {
         ext_names.push(ash::ext::depth_clip_control::NAME.as_ptr());
