@@ -224,7 +224,9 @@ fn merge_globals(text: &mut String, owner: &[Range<usize>]) -> Result<(), LinkEr
         let elsewhere = uses.functions.iter().any(|(u, n)| u != unit && n == name);
         if !declared_here && elsewhere {
             return Err(LinkError::Unsupported(format!(
-                "line {line}: `{name}` is called where it is not declared, and another section                  of the stage defines a function of that name: one shader text cannot keep the                  two apart"
+                "line {line}: `{name}` is called where it is not declared, and another section \
+                 of the stage defines a function of that name: one shader text cannot keep \
+                 the two apart"
             )));
         }
     }

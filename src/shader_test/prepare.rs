@@ -253,4 +253,27 @@ mod tests {
         assert!(passthrough(110).contains("attribute vec4 piglit_vertex"));
         assert!(passthrough(150).contains("in vec4 piglit_vertex"));
     }
+
+    #[test]
+    fn missing_stages_are_synthesised_and_clipping_added() {
+        let test = parse::parse(
+            std::path::Path::new("t.shader_test"),
+            b"[require]\nGLSL >= 1.10\n[fragment shader]\nvoid main() { gl_FragColor = gl_Color; }\n[test]\nclip plane 1 1 0 0 0\nenable GL_CLIP_PLANE1\n",
+        )
+        .unwrap();
+        let Ok([(vl, vs), (fl, fs)]) = stage_texts(&test, 110) else {
+            panic!("stages")
+        };
+        assert_eq!(
+            (vl.as_str(), fl.as_str()),
+            ("fixed-function vertex stage", "fragment shader")
+        );
+        assert!(vs.contains("gl_FrontColor = gl_Color;") && vs.contains("shadelab_user_main"));
+        assert!(vs.contains("shadelab_ClipPlane1") && vs.starts_with("#version 130"));
+        assert_eq!(
+            fs.lines().nth(3),
+            Some("void main() { gl_FragColor = gl_Color; }")
+        );
+        assert_eq!(clip_planes(&test.commands), 2);
+    }
 }
