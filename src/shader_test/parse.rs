@@ -8,8 +8,8 @@
 //! (padded with blank lines so that a compiler's line number is the line of the
 //! `.shader_test` file), the vertex data table and the `[test]` commands.
 //! Refuses with a [`ParseError`] naming the file and line: non-UTF-8 text, a
-//! file over [`MAX_FILE_BYTES`], an unknown section, a malformed requirement, vertex data row or
-//! command. Stages this runner does not draw (geometry, tessellation, compute,
+//! file over [`MAX_FILE_BYTES`], an unknown section, a malformed requirement,
+//! vertex data row or command. Stages this runner does not draw (geometry, tessellation, compute,
 //! ARB programs) are kept by name, for a skip.
 
 use std::path::{Path, PathBuf};
