@@ -8,8 +8,8 @@
 //!
 //! Closed here: `modf` and `matrixCompMult` (generated helpers), global
 //! initialisers that are not constants (moved to the start of `main`, which naga
-//! would otherwise drop), `a && f()` / `a || f()` with a user function on the
-//! right (a conditional, which naga lowers to a branch, so it short-circuits),
+//! would otherwise drop), `a && f()` / `a || ++x` with an effect on the right
+//! (a conditional, which naga lowers to a branch, so it short-circuits),
 //! struct members, array elements and components passed as `out`/`inout`
 //! arguments (copied through a temporary, naga's SPIR-V writer panics on them),
 //! `return 0;` in float functions, and `do`-`while` loops (a `for` loop that
@@ -214,7 +214,8 @@ const ASSIGN: [&str; 11] = [
 ];
 
 /// `a && f()` -> `((a) ? (f()) : false)`, `a || f()` -> `((a) ? true : (f()))`
-/// where the right side calls a user function.
+/// where the right side has an effect: it calls a user function, increments,
+/// decrements or assigns (`a && ++x > 0.0`).
 fn short_circuits(s: &StageScan, g: &mut GapEdits) {
     let t = &s.toks;
     for f in functions(s) {
@@ -289,9 +290,15 @@ fn short_circuits(s: &StageScan, g: &mut GapEdits) {
             if left >= i || right <= i {
                 continue;
             }
-            let calls_user =
-                (i + 1..=right).any(|k| t.s(k + 1) == "(" && s.functions.contains_key(t.s(k)));
-            if !calls_user {
+            // A right side with an effect: a user function's call, `++`/`--`
+            // or an assignment (naga evaluates the right side regardless).
+            let effect = (i + 1..=right).any(|k| {
+                let w = t.s(k);
+                (t.s(k + 1) == "(" && s.functions.contains_key(w))
+                    || matches!(w, "++" | "--")
+                    || ASSIGN.contains(&w)
+            });
+            if !effect {
                 continue;
             }
             let (a, b) = (t.range(left, i - 1), t.range(i + 1, right));

@@ -72,6 +72,20 @@ fn and_and_or_with_a_user_function_on_the_right_short_circuit() {
 }
 
 #[test]
+fn and_and_or_with_an_increment_or_assignment_on_the_right_short_circuit() {
+    let p = gap_pair(
+        "void main() { float x = n.x; float y = 0.0;\n\
+         if (x <= 0.5 && ++x > 0.0) x += 0.1;\n\
+         bool b = x > 2.0 || (y = 1.0) > 0.0;\n\
+         color = vec4(x, y, float(b), 1.0); }\n",
+    );
+    let t = &p.fragment.text;
+    contains(t, "if (((x <= 0.5) ? (++x > 0.0) : false)) x += 0.1;");
+    contains(t, "bool b = ((x > 2.0) ? true : ((y = 1.0) > 0.0));");
+    both_compile(&p);
+}
+
+#[test]
 fn members_elements_and_components_passed_as_out_arguments_go_through_temporaries() {
     let p = gap_pair(
         "struct S { float v; vec3 w; };\nvoid twice(inout float x) { x *= 2.0; }\n\
