@@ -70,6 +70,9 @@ pub struct TextureBinding {
     pub set: u32,
     pub texture_binding: u32,
     pub sampler_binding: u32,
+    /// The sampler type as declared (`sampler2D`, `sampler1DShadow`).
+    #[serde(default)]
+    pub kind: String,
     /// The stages that sample it.
     pub stages: Vec<Stage>,
 }

@@ -2,7 +2,7 @@
 //! allocated from it, written with the uniform buffer and the textures.
 //!
 //! In: the pipeline's set layout and pool sizes, the uniform buffer (if the pair
-//! has a block) and one texture per reflected sampler. Out: a written
+//! has a block) and one image view + sampler per reflected sampler. Out: a written
 //! [`DescriptorSet`], destroyed with its pool.
 
 use ash::vk;
@@ -13,7 +13,6 @@ use crate::compiler::PairInterface;
 use super::buffer::Buffer;
 use super::device::Device;
 use super::pipeline::Pipeline;
-use super::texture::SampledTexture;
 use super::{vk_check, GpuError};
 
 pub struct DescriptorSet {
@@ -23,13 +22,14 @@ pub struct DescriptorSet {
 }
 
 impl DescriptorSet {
-    /// `textures` is in the order of `interface.textures`.
+    /// `textures` (a view and a sampler each) is in the order of
+    /// `interface.textures`.
     pub fn new(
         device: &Arc<Device>,
         pipeline: &Pipeline,
         interface: &PairInterface,
         uniforms: Option<&Buffer>,
-        textures: &[SampledTexture],
+        textures: &[(vk::ImageView, vk::Sampler)],
     ) -> Result<Option<Self>, GpuError> {
         if pipeline.pool_sizes.is_empty() {
             return Ok(None);
@@ -78,13 +78,13 @@ impl DescriptorSet {
             .iter()
             .map(|t| {
                 [vk::DescriptorImageInfo::default()
-                    .image_view(t.image.view)
+                    .image_view(t.0)
                     .image_layout(vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL)]
             })
             .collect();
         let sampler_infos: Vec<[vk::DescriptorImageInfo; 1]> = textures
             .iter()
-            .map(|t| [vk::DescriptorImageInfo::default().sampler(t.sampler)])
+            .map(|t| [vk::DescriptorImageInfo::default().sampler(t.1)])
             .collect();
         for (i, binding) in interface.textures.iter().enumerate().take(textures.len()) {
             writes.push(

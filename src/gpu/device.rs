@@ -7,7 +7,9 @@
 //! synchronization2, a graphics queue); an index overrides it. Refuses: no usable
 //! device, an index out of range or naming an unusable device. Optional
 //! extensions are enabled where offered: VK_EXT_depth_clip_control (OpenGL's
-//! depth range) and VK_EXT_external_memory_host (readback without a copy).
+//! depth range), VK_EXT_custom_border_color (GL's border colours) and
+//! VK_EXT_external_memory_host (readback without a copy); `device_features`
+//! probes them.
 
 use ash::vk;
 use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, Allocator, AllocatorCreateDesc};
@@ -16,6 +18,7 @@ use std::ffi::{CStr, CString};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 
+use super::device_features::{has_extension, Optional};
 use super::instance::{Instance, API_VERSION};
 use super::{vk_check, GpuError};
 
@@ -234,38 +237,13 @@ pub struct Device {
     /// VK_EXT_depth_clip_control is enabled: pipelines take OpenGL's [-w, w] depth
     /// directly (negativeOneToOne) instead of a fixed-up projection.
     pub depth_clip_control: bool,
+    /// VK_EXT_custom_border_color is enabled: samplers take any border colour.
+    pub custom_border_color: bool,
     /// VK_EXT_external_memory_host, where offered: the readback copies straight
     /// into the pixels' own memory instead of a buffer they are copied out of.
     pub host_import: Option<HostImport>,
     lost: AtomicBool,
     pub instance: Arc<Instance>,
-}
-
-/// Whether `extensions` offers `name`.
-fn has_extension(extensions: &[vk::ExtensionProperties], name: &CStr) -> bool {
-    extensions
-        .iter()
-        .any(|e| e.extension_name_as_c_str() == Ok(name))
-}
-
-/// VK_EXT_depth_clip_control offered and its feature supported.
-fn offers_depth_clip_control(
-    instance: &Instance,
-    physical: vk::PhysicalDevice,
-    extensions: &[vk::ExtensionProperties],
-) -> bool {
-    if !has_extension(extensions, ash::ext::depth_clip_control::NAME) {
-        return false;
-    }
-    let mut clip_features = vk::PhysicalDeviceDepthClipControlFeaturesEXT::default();
-    let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut clip_features);
-    // SAFETY: the extension is offered, so its feature struct may be queried.
-    unsafe {
-        instance
-            .raw
-            .get_physical_device_features2(physical, &mut f2)
-    };
-    clip_features.depth_clip_control == vk::TRUE
 }
 
 /// gpu-allocator on the new device; on failure the device, which nothing was
@@ -302,8 +280,7 @@ fn create_device(
     physical: vk::PhysicalDevice,
     queue_family: u32,
     extra: &[&CStr],
-    depth_clip_control: bool,
-    host_import: bool,
+    optional: Optional,
     name: &str,
 ) -> Result<ash::Device, GpuError> {
     let priorities = [1.0f32];
@@ -316,14 +293,20 @@ fn create_device(
         .synchronization2(true);
     let mut clip_enable =
         vk::PhysicalDeviceDepthClipControlFeaturesEXT::default().depth_clip_control(true);
+    let mut border_enable =
+        vk::PhysicalDeviceCustomBorderColorFeaturesEXT::default().custom_border_colors(true);
     let mut info = vk::DeviceCreateInfo::default()
         .queue_create_infos(&queue_info)
         .push_next(&mut f13);
-    if depth_clip_control {
+    if optional.depth_clip_control {
         ext_names.push(ash::ext::depth_clip_control::NAME.as_ptr());
         info = info.push_next(&mut clip_enable);
     }
-    if host_import {
+    if optional.custom_border_color {
+        ext_names.push(ash::ext::custom_border_color::NAME.as_ptr());
+        info = info.push_next(&mut border_enable);
+    }
+    if optional.host_import {
         ext_names.push(ash::ext::external_memory_host::NAME.as_ptr());
     }
     let info = info.enabled_extension_names(&ext_names);
@@ -410,9 +393,7 @@ impl Device {
                     .get_physical_device_queue_family_properties(physical),
             )
         };
-        let depth_clip_control =
-            wanted_clip_control && offers_depth_clip_control(&instance, physical, &extensions);
-        let host_import = has_extension(&extensions, ash::ext::external_memory_host::NAME);
+        let optional = Optional::probe(&instance, physical, &extensions, wanted_clip_control);
 
         if let Some(missing) = extra.iter().find(|want| !has_extension(&extensions, want)) {
             return Err(GpuError::MissingFeature {
@@ -425,15 +406,16 @@ impl Device {
             physical,
             queue_family,
             extra,
-            depth_clip_control,
-            host_import,
+            optional,
             &summary.name,
         )?;
         // SAFETY: one queue was created in `queue_family`.
         let queue = unsafe { raw.get_device_queue(queue_family, 0) };
 
         let allocator = new_allocator(&instance, &raw, physical)?;
-        let host_import = host_import.then(|| HostImport::new(&instance, physical, &raw));
+        let host_import = optional
+            .host_import
+            .then(|| HostImport::new(&instance, physical, &raw));
         let debug_utils = instance
             .validation()
             .then(|| ash::ext::debug_utils::Device::new(&instance.raw, &raw));
@@ -448,7 +430,8 @@ impl Device {
             summary,
             choice,
             limits,
-            depth_clip_control,
+            depth_clip_control: optional.depth_clip_control,
+            custom_border_color: optional.custom_border_color,
             host_import,
             lost: AtomicBool::new(false),
             instance,

@@ -26,6 +26,8 @@ pub mod buffer;
 pub mod commands;
 pub mod descriptors;
 pub mod device;
+pub mod device_features;
+pub mod gl_texture;
 pub mod image;
 pub mod instance;
 pub mod pipeline;

@@ -510,6 +510,7 @@ mod tests {
                 set: 0,
                 texture_binding: 1,
                 sampler_binding: 2,
+                kind: "sampler2D".into(),
                 stages: vec![Stage::Fragment],
             }],
             fragment_output: FragmentOutput {

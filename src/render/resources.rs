@@ -94,7 +94,8 @@ impl DrawResources {
                 device, cmd, &t.name, tex.width, tex.height, &tex.rgba8,
             )?);
         }
-        let set = DescriptorSet::new(device, pipeline, interface, uniforms.as_ref(), &textures)?;
+        let views: Vec<_> = textures.iter().map(|t| (t.image.view, t.sampler)).collect();
+        let set = DescriptorSet::new(device, pipeline, interface, uniforms.as_ref(), &views)?;
         Ok(DrawResources {
             vertices,
             indices,

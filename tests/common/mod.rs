@@ -179,6 +179,7 @@ pub fn normal_map_pair() -> CompiledPair {
                 set: 0,
                 texture_binding: 1,
                 sampler_binding: 2,
+                kind: "sampler2D".into(),
                 stages: vec![Stage::Fragment],
             }],
             GlslType::Vec4,

@@ -419,6 +419,7 @@ impl Gathering {
             set: interface::UNIFORM_SET,
             texture_binding: interface::UNIFORM_BINDING + 1 + 2 * k,
             sampler_binding: interface::UNIFORM_BINDING + 2 + 2 * k,
+            kind: s.kind.combined.to_string(),
             stages: vec![stage],
         });
     }

@@ -61,17 +61,29 @@ const TYPES_450: [&str; 8] = [
 ];
 
 /// Legacy texture functions and their GLSL 1.50 names.
-const LEGACY_TEXTURE_FUNCTIONS: [(&str, &str); 10] = [
+const LEGACY_TEXTURE_FUNCTIONS: [(&str, &str); 22] = [
     ("texture1D", "texture"),
     ("texture2D", "texture"),
     ("texture3D", "texture"),
     ("textureCube", "texture"),
+    ("texture1DLod", "textureLod"),
     ("texture2DLod", "textureLod"),
-    ("texture2DProj", "textureProj"),
-    ("texture2DProjLod", "textureProjLod"),
-    ("textureCubeLod", "textureLod"),
-    ("shadow2D", "texture"),
     ("texture3DLod", "textureLod"),
+    ("textureCubeLod", "textureLod"),
+    ("texture1DProj", "textureProj"),
+    ("texture2DProj", "textureProj"),
+    ("texture3DProj", "textureProj"),
+    ("texture1DProjLod", "textureProjLod"),
+    ("texture2DProjLod", "textureProjLod"),
+    ("texture3DProjLod", "textureProjLod"),
+    ("shadow1D", "texture"),
+    ("shadow2D", "texture"),
+    ("shadow1DLod", "textureLod"),
+    ("shadow2DLod", "textureLod"),
+    ("shadow1DProj", "textureProj"),
+    ("shadow2DProj", "textureProj"),
+    ("shadow1DProjLod", "textureProjLod"),
+    ("shadow2DProjLod", "textureProjLod"),
 ];
 
 /// A name like `base` that none of `taken` uses.

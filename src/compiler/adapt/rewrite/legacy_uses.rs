@@ -1,7 +1,9 @@
 //! The uses of legacy forms, each rewritten to what Vulkan GLSL 450 takes: the
 //! compatibility built-ins of generic files and `ftransform()`, the legacy
 //! texture functions (`texture2D` ...), and implicit-LOD sampling in a vertex
-//! shader; each with a deprecation warning the first time it is seen.
+//! shader; each with a deprecation warning the first time it is seen. A
+//! legacy shadow lookup (`shadow2D` ...) returns a `vec4`, GL's default depth
+//! mode (luminance): `vec4(vec3(r), 1.0)` around the 1.50 function's `float`.
 //!
 //! In: one identifier use of the stage being rewritten. Out: its edits, and
 //! whether the use was taken. Refuses nothing.
@@ -68,7 +70,7 @@ impl Rewrite<'_, '_> {
         }
         let legacy = LEGACY_TEXTURE_FUNCTIONS
             .iter()
-            .find(|(old, new)| *old == word && *new == "texture");
+            .find(|(old, new)| *old == word && *new == "texture" && !old.starts_with("shadow"));
         if word != "texture" && legacy.is_none() {
             return false;
         }
@@ -104,7 +106,15 @@ impl Rewrite<'_, '_> {
             return false;
         };
         self.deprecated(word, &format!("`{new}`"), t.span(i));
-        self.edits.push(Edit::replace(t.span(i), *new));
+        if word.starts_with("shadow") {
+            // GL's depth mode LUMINANCE: (r, r, r, 1).
+            let close = t.matching(i + 1);
+            self.edits
+                .push(Edit::replace(t.span(i), format!("vec4(vec3({new}")));
+            self.edits.push(Edit::insert(t.span(close).end, "), 1.0)"));
+        } else {
+            self.edits.push(Edit::replace(t.span(i), *new));
+        }
         true
     }
 }
