@@ -8,6 +8,8 @@
 //! a number that does not parse. A command this runner does not run is
 //! [`Command::Unsupported`], which makes the file a skip.
 
+use super::textures::{self, TextureCommand};
+
 /// Where a probe looks.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Region {
@@ -92,6 +94,8 @@ pub enum Command {
     Tolerance([f64; 4]),
     LinkError,
     LinkSuccess,
+    /// `texture ...` and `texparameter ...`.
+    Texture(TextureCommand),
     Unsupported(String),
 }
 
@@ -206,6 +210,10 @@ pub fn parse_command(line: &str) -> Result<Command, String> {
             probe(ch, Region::Relative(x, y), &rest[2..])?
         }
         ["tolerance", rest @ ..] => Command::Tolerance(floats(rest, "tolerance")?),
+        ["texture" | "texparameter", ..] => match textures::parse(&ws, integer)? {
+            Some(t) => Command::Texture(t),
+            None => Command::Unsupported(ws.iter().take(3).copied().collect::<Vec<_>>().join(" ")),
+        },
         ["link", "error"] => Command::LinkError,
         ["link", "success"] => Command::LinkSuccess,
         _ => Command::Unsupported(ws.iter().take(2).copied().collect::<Vec<_>>().join(" ")),

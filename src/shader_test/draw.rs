@@ -10,7 +10,9 @@
 //! to a readback buffer at each
 //! snapshot, and rendering resumed on what was drawn. Each draw gets its own
 //! vertex buffers (one per input, `VertexLayout::PerInput`), uniform buffer
-//! and descriptor set, so it sees the values current at that draw. Refuses:
+//! and descriptor set, so it sees the values current at that draw; the
+//! file's textures are uploaded before its first draw and each draw binds
+//! the views and samplers its samplers read then (`draw_textures`). Refuses:
 //! a draw that does not finish within the time limit ([`GpuError::Timeout`];
 //! the device is then lost and the caller makes a new [`Session`]).
 
@@ -32,6 +34,7 @@ use crate::gpu::readback::Readback;
 use crate::gpu::target::OffscreenTarget;
 use crate::gpu::GpuError;
 
+use super::draw_textures::{self, DrawBindings};
 use super::probe::Framebuffer;
 use super::script::{Draw, Op, Plan, Topology};
 
@@ -71,6 +74,7 @@ struct Bound {
     _vertices: Vec<Buffer>,
     _uniforms: Option<Buffer>,
     _set: Option<DescriptorSet>,
+    _textures: DrawBindings,
 }
 
 impl Session {
@@ -139,6 +143,7 @@ impl Session {
             .collect::<Result<Vec<_>, _>>()?;
         let commands = Commands::begin(&device, &format!("shader-test {}", pair.name))?;
         let cmd = commands.cmd;
+        let textures = draw_textures::upload(&device, cmd, plan)?;
         target.begin(&device, cmd, [0.0; 3]);
         // GL's framebuffer starts as (0, 0, 0, 0); `begin` clears alpha to 1.
         clear(&device, cmd, &target, [0.0; 4], 1.0);
@@ -150,7 +155,8 @@ impl Session {
                 Op::Clear { color, depth } => clear(&device, cmd, &target, *color, *depth),
                 Op::Draw(d) => {
                     let pipeline = &self.pipelines[&(key, d.topology)];
-                    bound.push(record_draw(&device, cmd, pipeline, pair, d, &target)?);
+                    let t = textures.bind(&device, &d.textures)?;
+                    bound.push(record_draw(&device, cmd, pipeline, pair, d, &target, t)?);
                 }
                 Op::Snapshot => {
                     target.end(&device, cmd);
@@ -166,6 +172,7 @@ impl Session {
         // destruction: the driver may still be running the shader.
         commands.submit_and_wait(self.options.timeout)?;
         drop(bound);
+        drop(textures);
         Ok(readbacks
             .into_iter()
             .map(|r| Framebuffer::from_float(width, height, &r.into_pixels()))
@@ -221,6 +228,7 @@ fn record_draw(
     pair: &CompiledPair,
     draw: &Draw,
     target: &OffscreenTarget,
+    textures: DrawBindings,
 ) -> Result<Bound, GpuError> {
     let interface = &pair.interface;
     let vertices = draw
@@ -252,7 +260,13 @@ fn record_draw(
         }
         None => None,
     };
-    let set = DescriptorSet::new(device, pipeline, interface, uniforms.as_ref(), &[])?;
+    let set = DescriptorSet::new(
+        device,
+        pipeline,
+        interface,
+        uniforms.as_ref(),
+        &textures.pairs,
+    )?;
     let extent = target.output().extent();
     // Not flipped: framebuffer row r is GL's window row y = r, so gl_FragCoord
     // and dFdy read as in GL, and the picture is read back bottom row first, as
@@ -300,5 +314,6 @@ fn record_draw(
         _vertices: vertices,
         _uniforms: uniforms,
         _set: set,
+        _textures: textures,
     })
 }

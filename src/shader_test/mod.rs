@@ -11,13 +11,15 @@
 //! `[require]` asks), `commands` (`[test]` lines), `vertex_data`, `prepare`
 //! (parse + compile through `crate::compiler::compile_pair` + plan, on the
 //! worker pool), `script` (commands -> clears, draws, snapshots, probes),
-//! `uniforms` (std140 bytes), `locations` (the varying-location guard),
-//! `draw` (the plan on Vulkan), `probe` (piglit's
+//! `uniforms` (std140 bytes), `textures` (texture commands, GL's texture
+//! units and piglit's texels), `locations` (the varying-location guard),
+//! `draw` (the plan on Vulkan, its textures in `draw_textures`), `probe` (piglit's
 //! probes and tolerance), `report` (the PIGLIT line, JSON, JUnit).
 //! docs/shader-test.md tells the whole story.
 
 pub mod commands;
 pub mod draw;
+mod draw_textures;
 pub mod locations;
 pub mod parse;
 pub mod prepare;
@@ -25,6 +27,7 @@ pub mod probe;
 pub mod report;
 pub mod require;
 pub mod script;
+pub mod textures;
 pub mod uniforms;
 pub mod vertex_data;
 

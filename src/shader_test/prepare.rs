@@ -20,6 +20,7 @@ use super::locations;
 use super::parse::{self, ShaderTest, ShaderText, VertexShader};
 use super::require;
 use super::script::{self, Plan};
+use super::textures;
 use super::Verdict;
 
 /// Varying locations lavapipe offers (`maxVertexOutputComponents` 128 / 4).
@@ -141,12 +142,17 @@ fn prepare_parsed(test: &ShaderTest, opts: &CompileOptions) -> Prepared {
         );
     }
     let pair = compiled.pair;
-    if let Some(t) = pair.interface.textures.first() {
+    if let Some(t) = pair
+        .interface
+        .textures
+        .iter()
+        .find(|t| textures::sampler_target(&t.kind).is_none())
+    {
         return decided(
             Verdict::Skip,
             format!(
-                "sampler `{}`: textures are not supported by shader-test",
-                t.name
+                "sampler `{}`: `{}` textures are not supported by shader-test",
+                t.name, t.kind
             ),
         );
     }

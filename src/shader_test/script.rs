@@ -8,7 +8,9 @@
 //! fails (`line N: ...`, as `shader_runner` would fail it): an unknown
 //! uniform, `draw arrays` past the vertex data or without it. `link error`
 //! and `link success` are decided by the caller from the compile result.
-//! Geometry follows piglit: `draw rect` is `piglit_draw_rect` (a triangle
+//! Textures are GL's (`textures`): `uniform int SAMPLER UNIT` picks a
+//! sampler's unit, and each draw names the texture and state each sampler
+//! reads then. Geometry follows piglit: `draw rect` is `piglit_draw_rect` (a triangle
 //! strip at z = 0 with texture coordinates 0..1), `draw rect ortho` converts
 //! window pixels to NDC first, `ortho` sets the projection the legacy
 //! matrices carry. A vertex input with no data gets (0, 0, 0, 1), GL's
@@ -17,9 +19,10 @@
 use crate::compiler::PairInterface;
 use crate::interface::ScalarKind;
 
-use super::commands::{Command, DrawMode, Probe, ValueKind};
+use super::commands::{Command, DrawMode, Probe, UniformSet, ValueKind};
 use super::parse::Located;
 use super::probe::piglit_tolerance;
+use super::textures::{DrawTexture, TextureData, TextureState};
 use super::uniforms::{ortho_matrix, BlockValues};
 use super::vertex_data::VertexData;
 
@@ -43,6 +46,8 @@ pub struct Draw {
     /// `inputs[i]` is input `i`'s stream: `vertex_count` entries.
     pub inputs: Vec<Vec<[u32; 4]>>,
     pub uniforms: Vec<u8>,
+    /// Per sampler of the interface (in its order), what it reads.
+    pub textures: Vec<DrawTexture>,
 }
 
 /// A step on the GPU.
@@ -70,6 +75,8 @@ pub struct PlannedProbe {
 pub struct Plan {
     pub ops: Vec<Op>,
     pub probes: Vec<PlannedProbe>,
+    /// Every texture the file makes; draws name them by index.
+    pub textures: Vec<TextureData>,
 }
 
 impl Plan {
@@ -90,8 +97,34 @@ struct State<'a> {
     block: BlockValues,
     projection: Option<[f32; 16]>,
     tolerance: [f64; 4],
+    textures: TextureState,
     /// Whether anything was drawn or cleared since the last snapshot.
     dirty: bool,
+}
+
+impl State<'_> {
+    /// What each sampler reads at a draw now.
+    fn draw_textures(&self) -> Result<Vec<DrawTexture>, String> {
+        self.interface
+            .textures
+            .iter()
+            .map(|t| self.textures.for_draw(&t.name, &t.kind))
+            .collect()
+    }
+
+    /// `uniform int SAMPLER UNIT`, or any other uniform.
+    fn set_uniform(&mut self, u: &UniformSet) -> Result<(), String> {
+        if !self.interface.textures.iter().any(|t| t.name == u.name) {
+            return self.block.set(self.interface.uniform_block.as_ref(), u);
+        }
+        match (u.kind, u.columns * u.rows, u.index) {
+            (ValueKind::Int, 1, None) => self.textures.set_unit(&u.name, u.bits[0] as i32 as i64),
+            _ => Err(format!(
+                "sampler `{}` takes `uniform int {} UNIT`",
+                u.name, u.name
+            )),
+        }
+    }
 }
 
 /// Builds the plan, or the first failing command as `line N: message`.
@@ -110,6 +143,7 @@ pub fn plan(
         block: BlockValues::new(block)?,
         projection: None,
         tolerance: piglit_tolerance(),
+        textures: TextureState::default(),
         dirty: true,
     };
     let mut out = Plan::default();
@@ -129,6 +163,7 @@ pub fn plan(
             });
         }
     }
+    out.textures = std::mem::take(&mut st.textures.data);
     Ok(out)
 }
 
@@ -149,7 +184,8 @@ fn step(
         }
         Command::ClearColor(c) => st.clear_color = c.map(|v| v as f32),
         Command::ClearDepth(d) => st.clear_depth = *d as f32,
-        Command::Uniform(u) => st.block.set(block, u)?,
+        Command::Uniform(u) => st.set_uniform(u)?,
+        Command::Texture(t) => st.textures.apply(t)?,
         Command::Ortho(bounds) => {
             let (w, h) = st.size;
             st.projection = Some(ortho_matrix(
@@ -183,6 +219,7 @@ fn step(
                 vertex_count: order.len() as u32,
                 inputs,
                 uniforms,
+                textures: st.draw_textures()?,
             }));
             st.dirty = true;
         }
@@ -243,6 +280,7 @@ fn rect_draw(st: &State<'_>, [x, y, w, h]: [f64; 4]) -> Result<Draw, String> {
         uniforms: st
             .block
             .for_draw(st.interface.uniform_block.as_ref(), st.projection)?,
+        textures: st.draw_textures()?,
     })
 }
 
