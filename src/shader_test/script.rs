@@ -16,6 +16,7 @@
 //! matrices carry. A vertex input with no data gets (0, 0, 0, 1), GL's
 //! current attribute value.
 
+use crate::compiler::adapt::depth_mode_uniform;
 use crate::compiler::PairInterface;
 use crate::interface::ScalarKind;
 
@@ -112,6 +113,38 @@ impl State<'_> {
             .collect()
     }
 
+    /// The depth-mode members the adapter gave the samplers of legacy shadow
+    /// lookups, from the textures they read now.
+    fn sync_depth_modes(&mut self) -> Result<(), String> {
+        let Some(block) = self.interface.uniform_block.as_ref() else {
+            return Ok(());
+        };
+        for t in &self.interface.textures {
+            let name = depth_mode_uniform(&t.name);
+            let mode = self.textures.depth_mode(&t.name, &t.kind);
+            if let (Some(mode), true) = (mode, block.members.iter().any(|m| m.name == name)) {
+                let set = UniformSet {
+                    type_name: "int".into(),
+                    kind: ValueKind::Int,
+                    columns: 1,
+                    rows: 1,
+                    name,
+                    index: None,
+                    bits: vec![mode as u32],
+                };
+                self.block.set(Some(block), &set)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The uniform block's bytes for a draw now.
+    fn draw_uniforms(&mut self) -> Result<Vec<u8>, String> {
+        self.sync_depth_modes()?;
+        self.block
+            .for_draw(self.interface.uniform_block.as_ref(), self.projection)
+    }
+
     /// `uniform int SAMPLER UNIT`, or any other uniform.
     fn set_uniform(&mut self, u: &UniformSet) -> Result<(), String> {
         if !self.interface.textures.iter().any(|t| t.name == u.name) {
@@ -173,7 +206,6 @@ fn step(
     command: &Command,
     vertex_data: Option<&VertexData>,
 ) -> Result<(), String> {
-    let block = st.interface.uniform_block.as_ref();
     match command {
         Command::Clear => {
             out.ops.push(Op::Clear {
@@ -213,7 +245,7 @@ fn step(
             }
             let (topology, order) = expand(*mode, *first, *count);
             let inputs = arrays_inputs(st.interface, data, &order);
-            let uniforms = st.block.for_draw(block, st.projection)?;
+            let uniforms = st.draw_uniforms()?;
             out.ops.push(Op::Draw(Draw {
                 topology,
                 vertex_count: order.len() as u32,
@@ -250,7 +282,7 @@ fn default_attribute(kind: ScalarKind) -> [u32; 4] {
 
 /// `piglit_draw_rect`: four vertices as a triangle strip, positions at z = 0,
 /// texture coordinates from 0 to 1.
-fn rect_draw(st: &State<'_>, [x, y, w, h]: [f64; 4]) -> Result<Draw, String> {
+fn rect_draw(st: &mut State<'_>, [x, y, w, h]: [f64; 4]) -> Result<Draw, String> {
     let corners = [
         (x, y, 0.0, 0.0),
         (x + w, y, 1.0, 0.0),
@@ -277,9 +309,7 @@ fn rect_draw(st: &State<'_>, [x, y, w, h]: [f64; 4]) -> Result<Draw, String> {
         topology: Topology::TriangleStrip,
         vertex_count: 4,
         inputs,
-        uniforms: st
-            .block
-            .for_draw(st.interface.uniform_block.as_ref(), st.projection)?,
+        uniforms: st.draw_uniforms()?,
         textures: st.draw_textures()?,
     })
 }

@@ -481,6 +481,21 @@ impl TextureState {
         Ok(())
     }
 
+    /// GL's depth texture mode of the texture the sampler `name` of type
+    /// `kind` reads now, as the adapter's depth-mode member carries it
+    /// (0 luminance, 1 intensity, 2 alpha, 3 red).
+    pub fn depth_mode(&self, name: &str, kind: &str) -> Option<i32> {
+        let (target, _) = sampler_target(kind)?;
+        let unit = self.units.get(name).copied().unwrap_or(0);
+        let o = &self.objects[*self.bound.get(&(unit, target))?];
+        Some(match o.params.depth_mode {
+            DepthMode::Luminance => 0,
+            DepthMode::Intensity => 1,
+            DepthMode::Alpha => 2,
+            DepthMode::Red => 3,
+        })
+    }
+
     /// What the sampler `name` of type `kind` reads now.
     pub fn for_draw(&self, name: &str, kind: &str) -> Result<DrawTexture, String> {
         let (target, shadow) =

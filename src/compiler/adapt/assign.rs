@@ -10,7 +10,9 @@ use std::collections::{BTreeMap, HashMap};
 use std::ops::Range;
 
 use super::bindings::{IoDecl, Located, SamplerDecl, SamplerKind, StageScan, UniformDecl};
-use super::{diagnostic, label, rewrite, AdaptOptions, AdaptProblem, DeclaredUniform, Input};
+use super::{
+    diagnostic, label, legacy, rewrite, AdaptOptions, AdaptProblem, DeclaredUniform, Input,
+};
 use crate::compiler::diagnostic::Diagnostic;
 use crate::compiler::{FragmentOutput, Stage, TextureBinding, UniformSource, VaryingBinding};
 use crate::interface::{self, GlslType};
@@ -520,6 +522,12 @@ pub fn stage_header(
             header.push_str(&format!(" {} {name};", u.ty.block_carrier()));
         }
         header.push_str(" };");
+    }
+    let depth_modes = uniforms
+        .iter()
+        .any(|u| u.stages.contains(&stage) && u.name.starts_with(&legacy::depth_mode_uniform("")));
+    if depth_modes {
+        header.push_str(legacy::DEPTH_MODE_HELPER);
     }
     for t in textures {
         let Some(kind) = samplers.get(&t.name) else {

@@ -184,6 +184,7 @@ pub fn scan(text: &str, stage: Stage, generic: bool) -> Result<StageScan<'_>, Ve
     }
     if generic && version == Version::Glsl150 {
         s.legacy = legacy::declare(&mut s, stage);
+        legacy::declare_depth_modes(&mut s);
     }
     if errors.is_empty() {
         Ok(s)

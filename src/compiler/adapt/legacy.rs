@@ -7,8 +7,12 @@
 //! (`gl_Vertex` -> `in vec4 shadelab_Vertex`, `gl_ModelViewProjectionMatrix` ->
 //! a member of the uniform block), which the interface lists under the GL name,
 //! so a runner binds `gl_Vertex` and sets `gl_ModelViewProjectionMatrix` by the
-//! names the test uses. Refuses nothing; the framework mode never calls it (the
-//! course's interface has its own names).
+//! names the test uses. A sampler a legacy shadow lookup (`shadow2D(tex, ...)`)
+//! reads gets an `int` member [`depth_mode_uniform`] too: GL's depth texture
+//! mode (0 luminance, 1 intensity, 2 alpha, 3 red), which spreads the lookup's
+//! result over its `vec4` and which the runner sets from the texture's state.
+//! Refuses nothing; the framework mode never calls it (the course's interface
+//! has its own names).
 
 use std::ops::Range;
 
@@ -184,6 +188,55 @@ pub fn declare(scan: &mut StageScan, stage: Stage) -> Vec<&'static Builtin> {
         }
     }
     used.into_iter().map(|(b, _)| b).collect()
+}
+
+/// The block member that carries GL's depth texture mode of `sampler`.
+pub fn depth_mode_uniform(sampler: &str) -> String {
+    format!("shadelab_depth_mode_{sampler}")
+}
+
+/// The helper the rewritten legacy shadow lookups call: the comparison's
+/// result spread as `mode` (see [`depth_mode_uniform`]) says.
+pub const DEPTH_MODE_HELPER: &str = " vec4 shadelab_depth_mode(float r, int m) { return m == 1 ? vec4(r) : m == 2 ? vec4(0.0, 0.0, 0.0, r) : m == 3 ? vec4(r, 0.0, 0.0, 1.0) : vec4(r, r, r, 1.0); }";
+
+/// Whether `word` is a legacy shadow lookup (`shadow2DProj` ...).
+pub fn is_shadow_lookup(word: &str) -> bool {
+    (word.starts_with("shadow1D") || word.starts_with("shadow2D"))
+        && ["", "Lod", "Proj", "ProjLod"].contains(&&word[8..])
+}
+
+/// The sampler uniform a legacy shadow lookup at token `i` reads by name, if
+/// it reads one.
+pub fn shadow_lookup_sampler<'s>(scan: &'s StageScan, i: usize) -> Option<&'s str> {
+    let t = &scan.toks;
+    let word = t.s(i);
+    let plain = t.toks[i].kind == TokenKind::Ident && (i == 0 || t.s(i - 1) != ".");
+    if !plain || !is_shadow_lookup(word) || scan.functions.contains_key(word) || t.s(i + 1) != "(" {
+        return None;
+    }
+    let arg = t.s(i + 2);
+    (t.s(i + 3) == "," && scan.samplers.iter().any(|s| s.name == arg)).then_some(arg)
+}
+
+/// Declares the depth-mode member of every sampler a legacy shadow lookup of
+/// the stage reads by name.
+pub fn declare_depth_modes(scan: &mut StageScan) {
+    let mut found: Vec<(String, Range<usize>)> = Vec::new();
+    for i in 0..scan.toks.toks.len() {
+        if let Some(name) = shadow_lookup_sampler(scan, i) {
+            if !found.iter().any(|(n, _)| n == name) {
+                found.push((name.to_string(), scan.toks.span(i)));
+            }
+        }
+    }
+    for (name, span) in found {
+        scan.uniforms.push(UniformDecl {
+            name: depth_mode_uniform(&name),
+            ty: GlslType::Int,
+            default: Some(vec![0.0]),
+            span,
+        });
+    }
 }
 
 /// What `__VERSION__` reads, as edits on the stage's text: each read gives the

@@ -35,7 +35,7 @@ use std::collections::{BTreeMap, HashMap};
 use std::ops::Range;
 use std::path::Path;
 
-pub use legacy::close_version_gap;
+pub use legacy::{close_version_gap, depth_mode_uniform};
 pub use problem::AdaptProblem;
 pub use source_map::SourceMap;
 

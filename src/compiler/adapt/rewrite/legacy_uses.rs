@@ -11,6 +11,41 @@
 use super::{legacy, Edit, Rewrite, Stage, LEGACY_TEXTURE_FUNCTIONS};
 
 impl Rewrite<'_, '_> {
+    /// `shadow2D(tex, c)` -> `shadelab_depth_mode(texture(tex, c), MODE)`.
+    fn shadow_lookup(&mut self, i: usize, new: &str) {
+        let t = &self.s.toks;
+        let close = t.matching(i + 1);
+        let mode = legacy::shadow_lookup_sampler(self.s, i)
+            .map(legacy::depth_mode_uniform)
+            .filter(|m| self.s.uniforms.iter().any(|u| &u.name == m));
+        let (open, shut) = match &mode {
+            Some(_) => (format!("shadelab_depth_mode({new}"), ")".to_string()),
+            None => (format!("vec4(vec3({new}"), "), 1.0)".to_string()),
+        };
+        self.edits.push(Edit::replace(t.span(i), open));
+        if self.s.toks.s(i).starts_with("shadow1D") {
+            // The coordinate: from after the first comma to the next.
+            let comma = t.find_at_depth0(i + 2, close, |w| w == ",");
+            let end = t.find_at_depth0(comma + 1, close, |w| w == ",");
+            if comma < close && end > comma + 1 {
+                let swizzle = if self.s.toks.s(i).contains("Proj") {
+                    ").xzzw"
+                } else {
+                    ").xzz"
+                };
+                self.edits.push(Edit::insert(t.span(comma + 1).start, "("));
+                self.edits.push(Edit::insert(t.span(end - 1).end, swizzle));
+            }
+        }
+        let tail = match mode {
+            Some(m) => format!(", {m}{shut}"),
+            None => shut,
+        };
+        self.edits.push(Edit::insert(t.span(close).end, tail));
+    }
+}
+
+impl Rewrite<'_, '_> {
     /// A compatibility built-in: renamed (by `keyword_use`, after a
     /// deprecation warning), and `ftransform()` written out.
     pub(super) fn legacy_builtin_use(&mut self, i: usize) -> bool {
@@ -106,12 +141,8 @@ impl Rewrite<'_, '_> {
             return false;
         };
         self.deprecated(word, &format!("`{new}`"), t.span(i));
-        if word.starts_with("shadow") {
-            // GL's depth mode LUMINANCE: (r, r, r, 1).
-            let close = t.matching(i + 1);
-            self.edits
-                .push(Edit::replace(t.span(i), format!("vec4(vec3({new}")));
-            self.edits.push(Edit::insert(t.span(close).end, "), 1.0)"));
+        if legacy::is_shadow_lookup(word) {
+            self.shadow_lookup(i, new);
         } else {
             self.edits.push(Edit::replace(t.span(i), *new));
         }
