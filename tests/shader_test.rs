@@ -1,7 +1,7 @@
 //! `shadelab shader-test` as a user runs it, on the project's own
-//! `.shader_test` files (tests/shader_tests/): every file under `pass/` passes,
-//! every file under `fail/` fails (wrong expectations, a tolerance edge, a
-//! compile error), `skip/` skips with its reason, `malformed/` fails naming its
+//! `.shader_test` files (tests/shader_tests/): every file under `pass/` passes
+//! (each texture command among them), every file under `fail/` fails (wrong
+//! expectations, a texture read wrong, a tolerance edge, a compile error), `skip/` skips with its reason, `malformed/` fails naming its
 //! file and line; an endless loop fails with a timeout and the run goes on;
 //! the JSON and JUnit outputs; exit codes. Validation is on: a message fails
 //! the file.
@@ -121,6 +121,8 @@ fn failures_say_where_and_what() {
     assert!(msg("skip/extension.shader_test").contains("GL_ARB_gpu_shader_fp64"));
     assert!(msg("skip/unknown-command.shader_test").contains("enable GL_CLIP_PLANE0"));
     assert!(msg("skip/geometry-shader.shader_test").contains("[geometry shader]"));
+    assert!(msg("skip/texture-rgbw-1d.shader_test").contains("texture rgbw 1D"));
+    assert!(msg("fail/texture-wrong-quadrant.shader_test").contains("probe at (187, 62)"));
 }
 
 #[test]
@@ -138,7 +140,7 @@ fn the_piglit_line_per_file_and_the_summary() {
         "{stdout}"
     );
     assert!(stdout.contains("PIGLIT: {\"result\": \"skip\"}"));
-    assert_eq!(stdout.lines().last(), Some("1 passed, 0 failed, 4 skipped"));
+    assert_eq!(stdout.lines().last(), Some("1 passed, 0 failed, 5 skipped"));
     assert!(!stderr.contains("panicked"), "{stderr}");
 }
 
