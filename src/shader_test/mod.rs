@@ -11,10 +11,11 @@
 //! `[require]` asks), `commands` (`[test]` lines), `vertex_data`, `prepare`
 //! (parse + compile through `crate::compiler::compile_pair` + plan, on the
 //! worker pool), `script` (commands -> clears, draws, snapshots, probes),
-//! `uniforms` (std140 bytes), `textures` (texture commands, GL's texture
-//! units and piglit's texels), `locations` (the varying-location guard),
-//! `draw` (the plan on Vulkan, its textures in `draw_textures`), `probe` (piglit's
-//! probes and tolerance), `report` (the PIGLIT line, JSON, JUnit).
+//! `uniforms` (std140 bytes), `textures` (texture commands and GL's texture
+//! units; `piglit_textures`, piglit's texels), `locations` (the
+//! varying-location guard), `draw` (the plan on Vulkan, its textures in
+//! `draw_textures`), `probe` (piglit's probes and tolerance), `report` (the
+//! PIGLIT line, JSON, JUnit).
 //! docs/shader-test.md tells the whole story.
 
 pub mod commands;
@@ -22,6 +23,7 @@ pub mod draw;
 mod draw_textures;
 pub mod locations;
 pub mod parse;
+pub mod piglit_textures;
 pub mod prepare;
 pub mod probe;
 pub mod report;
