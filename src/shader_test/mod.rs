@@ -12,24 +12,29 @@
 //! (several sections of one stage -> one text), `fixed_function` (the stage a
 //! file leaves out, as a shader), `clip` (user clip planes as clip
 //! distances), `prepare` (parse + compile through
-//! `crate::compiler::compile_pair` + plan, on the worker pool), `script` (commands -> clears, draws, snapshots, probes),
-//! `uniforms` (std140 bytes), `locations` (the varying-location guard),
-//! `draw` (the plan on Vulkan), `probe` (piglit's
-//! probes and tolerance), `report` (the PIGLIT line, JSON, JUnit).
+//! `crate::compiler::compile_pair` + plan, on the worker pool), `script`
+//! (commands -> clears, draws, snapshots, probes), `uniforms` (std140 bytes),
+//! `textures` (texture commands and GL's texture units; `piglit_textures`,
+//! piglit's texels), `locations` (the varying-location guard), `draw` (the
+//! plan on Vulkan, its textures in `draw_textures`), `probe` (piglit's probes
+//! and tolerance), `report` (the PIGLIT line, JSON, JUnit).
 //! docs/shader-test.md tells the whole story.
 
 pub mod clip;
 pub mod commands;
 pub mod draw;
+mod draw_textures;
 pub mod fixed_function;
 pub mod link;
 pub mod locations;
 pub mod parse;
+pub mod piglit_textures;
 pub mod prepare;
 pub mod probe;
 pub mod report;
 pub mod require;
 pub mod script;
+pub mod textures;
 pub mod uniforms;
 pub mod vertex_data;
 

@@ -8,7 +8,9 @@
 //! fails (`line N: ...`, as `shader_runner` would fail it): an unknown
 //! uniform, `draw arrays` past the vertex data or without it. `link error`
 //! and `link success` are decided by the caller from the compile result.
-//! Geometry follows piglit: `draw rect` is `piglit_draw_rect` (a triangle
+//! Textures are GL's (`textures`): `uniform int SAMPLER UNIT` picks a
+//! sampler's unit, and each draw names the texture and state each sampler
+//! reads then. Geometry follows piglit: `draw rect` is `piglit_draw_rect` (a triangle
 //! strip at z = 0 with texture coordinates 0..1), `draw rect ortho` converts
 //! window pixels to NDC first, `ortho` sets the projection the legacy
 //! matrices carry (`frustum` too). A vertex input with no data gets GL's
@@ -16,12 +18,14 @@
 //! colour `color` sets ((1, 1, 1, 1) until then). `clip plane` and
 //! `enable`/`disable GL_CLIP_PLANEn` are state each draw's uniforms carry.
 
+use crate::compiler::adapt::depth_mode_uniform;
 use crate::compiler::PairInterface;
 use crate::interface::ScalarKind;
 
-use super::commands::{Command, DrawMode, Probe, ValueKind};
+use super::commands::{Command, DrawMode, Probe, UniformSet, ValueKind};
 use super::parse::Located;
 use super::probe::piglit_tolerance;
+use super::textures::{DrawTexture, TextureData, TextureState};
 use super::uniforms::{frustum_matrix, ortho_matrix, BlockValues, GlState};
 use super::vertex_data::VertexData;
 
@@ -45,6 +49,8 @@ pub struct Draw {
     /// `inputs[i]` is input `i`'s stream: `vertex_count` entries.
     pub inputs: Vec<Vec<[u32; 4]>>,
     pub uniforms: Vec<u8>,
+    /// Per sampler of the interface (in its order), what it reads.
+    pub textures: Vec<DrawTexture>,
 }
 
 /// A step on the GPU.
@@ -72,6 +78,8 @@ pub struct PlannedProbe {
 pub struct Plan {
     pub ops: Vec<Op>,
     pub probes: Vec<PlannedProbe>,
+    /// Every texture the file makes; draws name them by index.
+    pub textures: Vec<TextureData>,
 }
 
 impl Plan {
@@ -94,8 +102,66 @@ struct State<'a> {
     /// GL's current colour: what `gl_Color` reads without vertex data.
     color: [f32; 4],
     tolerance: [f64; 4],
+    textures: TextureState,
     /// Whether anything was drawn or cleared since the last snapshot.
     dirty: bool,
+}
+
+impl State<'_> {
+    /// What each sampler reads at a draw now.
+    fn draw_textures(&self) -> Result<Vec<DrawTexture>, String> {
+        self.interface
+            .textures
+            .iter()
+            .map(|t| self.textures.for_draw(&t.name, &t.kind))
+            .collect()
+    }
+
+    /// The depth-mode members the adapter gave the samplers of legacy shadow
+    /// lookups, from the textures they read now.
+    fn sync_depth_modes(&mut self) -> Result<(), String> {
+        let Some(block) = self.interface.uniform_block.as_ref() else {
+            return Ok(());
+        };
+        for t in &self.interface.textures {
+            let name = depth_mode_uniform(&t.name);
+            let mode = self.textures.depth_mode(&t.name, &t.kind);
+            if let (Some(mode), true) = (mode, block.members.iter().any(|m| m.name == name)) {
+                let set = UniformSet {
+                    type_name: "int".into(),
+                    kind: ValueKind::Int,
+                    columns: 1,
+                    rows: 1,
+                    name,
+                    index: None,
+                    bits: vec![mode as u32],
+                };
+                self.block.set(Some(block), &set)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The uniform block's bytes for a draw now.
+    fn draw_uniforms(&mut self) -> Result<Vec<u8>, String> {
+        self.sync_depth_modes()?;
+        self.block
+            .for_draw(self.interface.uniform_block.as_ref(), &self.gl)
+    }
+
+    /// `uniform int SAMPLER UNIT`, or any other uniform.
+    fn set_uniform(&mut self, u: &UniformSet) -> Result<(), String> {
+        if !self.interface.textures.iter().any(|t| t.name == u.name) {
+            return self.block.set(self.interface.uniform_block.as_ref(), u);
+        }
+        match (u.kind, u.columns * u.rows, u.index) {
+            (ValueKind::Int, 1, None) => self.textures.set_unit(&u.name, u.bits[0] as i32 as i64),
+            _ => Err(format!(
+                "sampler `{}` takes `uniform int {} UNIT`",
+                u.name, u.name
+            )),
+        }
+    }
 }
 
 /// Builds the plan, or the first failing command as `line N: message`.
@@ -115,6 +181,7 @@ pub fn plan(
         gl: GlState::default(),
         color: [1.0; 4],
         tolerance: piglit_tolerance(),
+        textures: TextureState::default(),
         dirty: true,
     };
     let mut out = Plan::default();
@@ -134,6 +201,7 @@ pub fn plan(
             });
         }
     }
+    out.textures = std::mem::take(&mut st.textures.data);
     Ok(out)
 }
 
@@ -143,7 +211,6 @@ fn step(
     command: &Command,
     vertex_data: Option<&VertexData>,
 ) -> Result<(), String> {
-    let block = st.interface.uniform_block.as_ref();
     match command {
         Command::Clear => {
             out.ops.push(Op::Clear {
@@ -154,7 +221,8 @@ fn step(
         }
         Command::ClearColor(c) => st.clear_color = c.map(|v| v as f32),
         Command::ClearDepth(d) => st.clear_depth = *d as f32,
-        Command::Uniform(u) => st.block.set(block, u)?,
+        Command::Uniform(u) => st.set_uniform(u)?,
+        Command::Texture(t) => st.textures.apply(t)?,
         Command::Ortho(bounds) => {
             let (w, h) = st.size;
             st.gl.projection = Some(ortho_matrix(
@@ -186,12 +254,13 @@ fn step(
             }
             let (topology, order) = expand(*mode, *first, *count);
             let inputs = arrays_inputs(st, data, &order);
-            let uniforms = st.block.for_draw(block, &st.gl)?;
+            let uniforms = st.draw_uniforms()?;
             out.ops.push(Op::Draw(Draw {
                 topology,
                 vertex_count: order.len() as u32,
                 inputs,
                 uniforms,
+                textures: st.draw_textures()?,
             }));
             st.dirty = true;
         }
@@ -224,7 +293,7 @@ fn default_attribute(st: &State<'_>, name: &str, kind: ScalarKind) -> [u32; 4] {
 
 /// `piglit_draw_rect`: four vertices as a triangle strip, positions at z = 0,
 /// texture coordinates from 0 to 1.
-fn rect_draw(st: &State<'_>, [x, y, w, h]: [f64; 4]) -> Result<Draw, String> {
+fn rect_draw(st: &mut State<'_>, [x, y, w, h]: [f64; 4]) -> Result<Draw, String> {
     let corners = [
         (x, y, 0.0, 0.0),
         (x + w, y, 1.0, 0.0),
@@ -251,9 +320,8 @@ fn rect_draw(st: &State<'_>, [x, y, w, h]: [f64; 4]) -> Result<Draw, String> {
         topology: Topology::TriangleStrip,
         vertex_count: 4,
         inputs,
-        uniforms: st
-            .block
-            .for_draw(st.interface.uniform_block.as_ref(), &st.gl)?,
+        uniforms: st.draw_uniforms()?,
+        textures: st.draw_textures()?,
     })
 }
 
