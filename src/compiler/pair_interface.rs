@@ -124,7 +124,7 @@ pub(super) fn declared_stage(
         .uniforms
         .iter()
         .filter(|u| u.stages.contains(&stage))
-        .map(|u| (u.block_name.clone(), u.ty.block_carrier()))
+        .map(|u| (u.block_name.clone(), u.ty.block_carrier(), u.array))
         .collect();
     match stage {
         Stage::Vertex => reflect::DeclaredStage {
@@ -161,25 +161,18 @@ pub(super) fn pair_interface(
         })
     });
     let uniform_block = (!declared.uniforms.is_empty()).then(|| {
-        let offset_of = |block_name: &str| {
+        let reflected = |block_name: &str| {
             verdict
                 .stages
                 .iter()
                 .flat_map(|s| &s.reflection.blocks)
                 .flat_map(|b| &b.members)
                 .find(|m| m.name.as_deref() == Some(block_name))
-                .map(|m| m.offset)
         };
         let members: Vec<UniformMember> = declared
             .uniforms
             .iter()
-            .map(|u| UniformMember {
-                name: u.name.clone(),
-                ty: u.ty,
-                offset: offset_of(&u.block_name).unwrap_or(0),
-                source: u.source,
-                default: u.default.clone(),
-            })
+            .flat_map(|u| uniform_members(u, reflected(&u.block_name)))
             .collect();
         let needed = members
             .iter()
@@ -205,6 +198,44 @@ pub(super) fn pair_interface(
     }
 }
 
+/// The members the runner sets for one declared uniform: the uniform itself,
+/// or each element of an array as `NAME[i]` at the reflected stride, with its
+/// share of the initialiser's value.
+fn uniform_members(
+    u: &adapt::DeclaredUniform,
+    reflected: Option<&reflect::ReflectedMember>,
+) -> Vec<UniformMember> {
+    let offset = reflected.map_or(0, |m| m.offset);
+    let Some(len) = u.array else {
+        return vec![UniformMember {
+            name: u.name.clone(),
+            ty: u.ty,
+            offset,
+            source: u.source,
+            default: u.default.clone(),
+        }];
+    };
+    // std140: every element starts on a 16-byte boundary.
+    let std140_stride = u.ty.std140_size_align().0.div_ceil(16) * 16;
+    let stride = reflected
+        .and_then(|m| m.array)
+        .map_or(std140_stride, |(_, stride)| stride);
+    let n = u.ty.components();
+    (0..len)
+        .map(|i| UniformMember {
+            name: format!("{}[{i}]", u.name),
+            ty: u.ty,
+            offset: offset + i * stride,
+            source: u.source,
+            default: u
+                .default
+                .as_ref()
+                .and_then(|d| d.get(i as usize * n..(i as usize + 1) * n))
+                .map(<[f64]>::to_vec),
+        })
+        .collect()
+}
+
 /// What a lone file's adapter run declared, in reflection's terms.
 pub(super) fn declared_lone_stage(iface: &adapt::StageInterface) -> reflect::DeclaredStage {
     let bindings = |v: &[VaryingBinding]| -> Vec<(String, u32, GlslType)> {
@@ -218,7 +249,7 @@ pub(super) fn declared_lone_stage(iface: &adapt::StageInterface) -> reflect::Dec
         uniforms: iface
             .uniforms
             .iter()
-            .map(|u| (u.block_name.clone(), u.ty.block_carrier()))
+            .map(|u| (u.block_name.clone(), u.ty.block_carrier(), u.array))
             .collect(),
     }
 }

@@ -33,12 +33,17 @@ pub struct ReflectedVarying {
     pub interpolation: Option<String>,
 }
 
-/// One member of a uniform block.
-#[derive(Debug, Clone, PartialEq)]
+/// One member of a uniform block (or of a struct inside one).
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct ReflectedMember {
     pub name: Option<String>,
     pub offset: u32,
+    /// The type, or an array's element type; `None` for a struct (then
+    /// `members` has its members, offsets relative to this one's).
     pub ty: Option<GlslType>,
+    /// An array: (element count, byte stride between elements).
+    pub array: Option<(u32, u32)>,
+    pub members: Vec<ReflectedMember>,
 }
 
 /// A uniform buffer.
@@ -140,11 +145,7 @@ pub fn reflect(words: &[u32], stage: Stage) -> Result<StageReflection, ReflectEr
                     size: span,
                     members: members
                         .iter()
-                        .map(|m| ReflectedMember {
-                            name: m.name.clone(),
-                            offset: m.offset,
-                            ty: glsl_type(&module.types[m.ty].inner),
-                        })
+                        .map(|m| reflected_member(&module, m, 0))
                         .collect(),
                 })
             }
@@ -173,6 +174,43 @@ pub fn reflect(words: &[u32], stage: Stage) -> Result<StageReflection, ReflectEr
         blocks,
         resources,
     })
+}
+
+/// How deep structs inside a uniform block are followed.
+const MAX_STRUCT_DEPTH: usize = 8;
+
+/// A block member: its type, or an array's element type and stride, or a
+/// struct's members.
+fn reflected_member(
+    module: &naga::Module,
+    m: &naga::StructMember,
+    depth: usize,
+) -> ReflectedMember {
+    let mut out = ReflectedMember {
+        name: m.name.clone(),
+        offset: m.offset,
+        ..ReflectedMember::default()
+    };
+    let mut inner = &module.types[m.ty].inner;
+    if let naga::TypeInner::Array {
+        base,
+        size: naga::ArraySize::Constant(n),
+        stride,
+    } = inner
+    {
+        out.array = Some((n.get(), *stride));
+        inner = &module.types[*base].inner;
+    }
+    match inner {
+        naga::TypeInner::Struct { members, .. } if depth < MAX_STRUCT_DEPTH => {
+            out.members = members
+                .iter()
+                .map(|m| reflected_member(module, m, depth + 1))
+                .collect();
+        }
+        other => out.ty = glsl_type(other),
+    }
+    out
 }
 
 /// naga's writer wraps a block struct in an unnamed one-member struct; its
@@ -278,6 +316,24 @@ fn glsl_type(inner: &naga::TypeInner) -> Option<GlslType> {
     }
 }
 
+/// The bytes a member takes (an array: up to the end of its last element;
+/// a struct: up to the end of its last member).
+pub fn member_size(m: &ReflectedMember) -> u32 {
+    let one = match m.ty {
+        Some(t) => t.std140_size_align().0,
+        None => m
+            .members
+            .iter()
+            .map(|x| x.offset + member_size(x))
+            .max()
+            .unwrap_or(0),
+    };
+    match m.array {
+        Some((n, stride)) => stride * n.saturating_sub(1) + one,
+        None => one,
+    }
+}
+
 fn show(name: &Option<String>) -> &str {
     name.as_deref().unwrap_or("<unnamed>")
 }
@@ -319,7 +375,7 @@ pub fn compare(naga: &StageReflection, glslang: &StageReflection) -> Vec<String>
                     "{stage}: uniform `{}` is in naga's block only",
                     show(&m.name)
                 )),
-                Some(gm) if gm.offset != m.offset || gm.ty != m.ty => out.push(format!(
+                Some(gm) if gm.offset != m.offset || gm.ty != m.ty || gm.array != m.array => out.push(format!(
                     "{stage}: uniform `{}` is {} at offset {} in naga's SPIR-V but {} at offset {} in glslang's",
                     show(&m.name),
                     show_ty(m.ty),
@@ -344,7 +400,7 @@ pub fn compare(naga: &StageReflection, glslang: &StageReflection) -> Vec<String>
         let needed = |b: &ReflectedBlock| {
             b.members
                 .iter()
-                .map(|m| m.offset + m.ty.map(|t| t.std140_size_align().0).unwrap_or(0))
+                .map(|m| m.offset + member_size(m))
                 .max()
                 .unwrap_or(0)
         };
@@ -420,8 +476,9 @@ pub struct DeclaredStage {
     /// (name, location, type) of each input the stage declares.
     pub inputs: Vec<(String, u32, GlslType)>,
     pub outputs: Vec<(String, u32, GlslType)>,
-    /// (name, block carrier type) of each member of the set 0 binding 0 block.
-    pub uniforms: Vec<(String, GlslType)>,
+    /// (name, block carrier type or element type, array length) of each
+    /// member of the set 0 binding 0 block.
+    pub uniforms: Vec<(String, GlslType, Option<u32>)>,
 }
 
 /// Where the kept SPIR-V does not have what the adapter declared. A location the
@@ -455,7 +512,7 @@ pub fn check_declared(declared: &DeclaredStage, reflected: &StageReflection) -> 
         }) {
             None => out.push("the SPIR-V has no uniform block at set 0, binding 0".to_string()),
             Some(block) => {
-                for (name, ty) in &declared.uniforms {
+                for (name, ty, array) in &declared.uniforms {
                     match block
                         .members
                         .iter()
@@ -464,6 +521,11 @@ pub fn check_declared(declared: &DeclaredStage, reflected: &StageReflection) -> 
                         None => {
                             out.push(format!("uniform `{name}` is missing from the SPIR-V block"))
                         }
+                        Some(m) if m.array.map(|a| a.0) != *array => out.push(format!(
+                            "uniform `{name}` was declared with {} elements but the SPIR-V block has {}",
+                            array.unwrap_or(1),
+                            m.array.map_or(1, |a| a.0)
+                        )),
                         Some(m) if m.ty != Some(*ty) => out.push(format!(
                             "uniform `{name}` was declared {} but the SPIR-V block has {}",
                             ty.name(),
@@ -604,13 +666,13 @@ void main() {
         let good = DeclaredStage {
             inputs: vec![("normal_cam".into(), 0, GlslType::Vec3)],
             outputs: vec![("frag_color".into(), 0, GlslType::Vec4)],
-            uniforms: vec![("shininess".into(), GlslType::Float)],
+            uniforms: vec![("shininess".into(), GlslType::Float, None)],
         };
         assert!(check_declared(&good, &r).is_empty());
         let bad = DeclaredStage {
             inputs: vec![("normal_cam".into(), 0, GlslType::Vec2)],
             outputs: vec![],
-            uniforms: vec![("gloss".into(), GlslType::Float)],
+            uniforms: vec![("gloss".into(), GlslType::Float, None)],
         };
         let d = check_declared(&bad, &r);
         assert_eq!(d.len(), 2, "{d:?}");

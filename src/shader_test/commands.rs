@@ -47,9 +47,9 @@ pub struct UniformSet {
     /// Columns and rows: (1, n) for vectors and scalars.
     pub columns: usize,
     pub rows: usize,
+    /// The name as `glGetUniformLocation` takes it: `a`, `a[2]`, `s.v`,
+    /// `s[1].m[0]`.
     pub name: String,
-    /// `name[i]`.
-    pub index: Option<usize>,
     /// The values' bits: an f32's, an i32's or a u32's.
     pub bits: Vec<u32>,
 }
@@ -286,19 +286,33 @@ pub fn uniform_type(name: &str) -> Option<(ValueKind, usize, usize)> {
     })
 }
 
+/// Whether `name` is one `glGetUniformLocation` can find: identifiers joined
+/// by `.`, each with any number of `[N]` indices.
+fn uniform_name(name: &str) -> bool {
+    name.split('.').all(|part| {
+        let (ident, mut rest) = part.split_at(part.find('[').unwrap_or(part.len()));
+        let ident_ok = ident.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_')
+            && ident.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
+        while let Some(after) = rest.strip_prefix('[') {
+            let Some((index, tail)) = after.split_once(']') else {
+                return false;
+            };
+            if index.is_empty() || !index.chars().all(|c| c.is_ascii_digit()) {
+                return false;
+            }
+            rest = tail;
+        }
+        ident_ok && rest.is_empty()
+    })
+}
+
 fn uniform(ty: &str, name: &str, values: &[&str]) -> Result<Option<UniformSet>, String> {
     let Some((kind, columns, rows)) = uniform_type(ty) else {
         return Ok(None);
     };
-    // Struct members (`s.v`) and arrays of arrays are not set by this runner.
-    let (base, index) = match name.split_once('[') {
-        _ if name.contains('.') => return Ok(None),
-        Some((base, rest)) => match rest.strip_suffix(']').and_then(|i| i.parse::<usize>().ok()) {
-            Some(i) => (base, Some(i)),
-            None => return Ok(None),
-        },
-        None => (name, None),
-    };
+    if !uniform_name(name) {
+        return Ok(None);
+    }
     let n = columns * rows;
     if values.is_empty() {
         return Err(format!("uniform {ty} {name} has no values"));
@@ -325,8 +339,7 @@ fn uniform(ty: &str, name: &str, values: &[&str]) -> Result<Option<UniformSet>, 
         kind,
         columns,
         rows,
-        name: base.to_string(),
-        index,
+        name: name.to_string(),
         bits,
     }))
 }
@@ -373,8 +386,17 @@ mod tests {
         assert_eq!(u("uniform uint a 0xffffffff").bits, [u32::MAX]);
         assert_eq!(u("uniform int a -5").bits, [(-5i32) as u32]);
         assert_eq!(u("uniform int a 010").bits, [8]);
-        let a = u("uniform vec2 arr[3] 1 2");
-        assert_eq!((a.name.as_str(), a.index), ("arr", Some(3)));
+        assert_eq!(u("uniform vec2 arr[3] 1 2").name, "arr[3]");
+        assert_eq!(u("uniform vec4 s[1].v[0] 1 2 3 4").name, "s[1].v[0]");
+        assert_eq!(u("uniform float s.f 1").name, "s.f");
+        assert_eq!(
+            parse_command("uniform float s..f 1").unwrap(),
+            Command::Unsupported("uniform float s..f".into())
+        );
+        assert_eq!(
+            parse_command("uniform float a[i] 1").unwrap(),
+            Command::Unsupported("uniform float a[i]".into())
+        );
         assert_eq!(
             u("uniform vec3 v 1 2").bits,
             [1.0f32.to_bits(), 2.0f32.to_bits(), 0]

@@ -112,6 +112,44 @@ fn default_bits(member: &UniformMember) -> Option<(ValueKind, Vec<u32>)> {
     Some((kind, bits))
 }
 
+/// The member `glGetUniformLocation(name)` would find: the name itself, an
+/// array's first element by the array's name (`a` is `a[0]`), or `x[0]` of a
+/// uniform `x` that is not an array.
+fn find_member<'b>(
+    block: Option<&'b UniformBlock>,
+    name: &str,
+) -> Result<&'b UniformMember, String> {
+    let members = block.map(|b| b.members.as_slice()).unwrap_or_default();
+    let find = |n: &str| members.iter().find(|m| m.name == n);
+    let first_element = format!("{name}[0]");
+    let found = find(name)
+        .or_else(|| find(&first_element))
+        .or_else(|| name.strip_suffix("[0]").and_then(find));
+    if let Some(m) = found {
+        return Ok(m);
+    }
+    // `a[k]` past the end of `a`, or an index on a uniform that has none.
+    if let Some((array, _)) = name.rsplit_once('[') {
+        let elements = members
+            .iter()
+            .filter(|m| {
+                m.name
+                    .strip_prefix(array)
+                    .is_some_and(|r| r.starts_with('['))
+            })
+            .count();
+        if elements > 0 || find(array).is_some() {
+            return Err(format!(
+                "`{name}` is past the end of `{array}`, which has {} element(s)",
+                elements.max(1)
+            ));
+        }
+    }
+    Err(format!(
+        "the program has no uniform `{name}` (shader_runner fails the same way)"
+    ))
+}
+
 impl BlockValues {
     /// The block after linking: initialisers, else zeros. `None` block: no bytes.
     pub fn new(block: Option<&UniformBlock>) -> Result<BlockValues, String> {
@@ -129,20 +167,7 @@ impl BlockValues {
 
     /// Applies one `uniform` command.
     pub fn set(&mut self, block: Option<&UniformBlock>, u: &UniformSet) -> Result<(), String> {
-        let member = block
-            .and_then(|b| b.members.iter().find(|m| m.name == u.name))
-            .ok_or_else(|| {
-                format!(
-                    "the program has no uniform `{}` (shader_runner fails the same way)",
-                    u.name
-                )
-            })?;
-        if u.index.is_some_and(|i| i > 0) {
-            return Err(format!(
-                "`{}` is not an array in the reflected interface",
-                u.name
-            ));
-        }
+        let member = find_member(block, &u.name)?;
         let declared = member.ty;
         let (columns, rows) = shape(declared);
         let same_shape = (u.columns, u.rows) == (columns, rows);
@@ -210,13 +235,16 @@ mod tests {
         UniformBlock {
             set: 0,
             binding: 0,
-            size: 128,
+            size: 176,
             members: vec![
                 m("f", GlslType::Float, 0),
                 m("b", GlslType::Bool, 4),
                 m("v", GlslType::Vec3, 16),
                 m("m", GlslType::Mat2, 32),
                 m("gl_ModelViewProjectionMatrix", GlslType::Mat4, 64),
+                m("a[0]", GlslType::Float, 128),
+                m("a[1]", GlslType::Float, 144),
+                m("s.v", GlslType::Vec2, 160),
             ],
         }
     }
@@ -258,6 +286,23 @@ mod tests {
             .unwrap_err()
             .contains("declares it float"));
         assert!(set(&mut v, "uniform vec2 v 1 2").is_err());
+    }
+
+    #[test]
+    fn array_elements_and_struct_members_by_name() {
+        let mut v = BlockValues::new(Some(&block())).unwrap();
+        set(&mut v, "uniform float a 1.5").unwrap();
+        set(&mut v, "uniform float a[1] 2.5").unwrap();
+        set(&mut v, "uniform vec2 s.v 3 4").unwrap();
+        assert_eq!(f32::from_bits(word(&v.bytes, 128)), 1.5);
+        assert_eq!(f32::from_bits(word(&v.bytes, 144)), 2.5);
+        assert_eq!(f32::from_bits(word(&v.bytes, 164)), 4.0);
+        // `f[0]` is `f`, as glGetUniformLocation has it.
+        set(&mut v, "uniform float f[0] 6").unwrap();
+        assert_eq!(f32::from_bits(word(&v.bytes, 0)), 6.0);
+        let past = set(&mut v, "uniform float a[2] 1").unwrap_err();
+        assert!(past.contains("past the end of `a`"), "{past}");
+        assert!(set(&mut v, "uniform float f[1] 1").is_err());
     }
 
     #[test]

@@ -264,10 +264,14 @@ fn vertex_input_checks(scan: &StageScan, errors: &mut Vec<Located>) {
     }
 }
 
+/// A loose uniform's block member as the rewrite sees it: (member name,
+/// declared type or element type, element count of an array).
+pub type Member = (String, GlslType, Option<u32>);
+
 pub type Gathered = (
     Vec<DeclaredUniform>,
     Vec<TextureBinding>,
-    HashMap<String, (String, GlslType)>,
+    HashMap<String, Member>,
     HashMap<String, SamplerKind>,
 );
 
@@ -299,7 +303,7 @@ pub fn gather_uniforms(
     let members = g
         .uniforms
         .iter()
-        .map(|u| (u.name.clone(), (u.block_name.clone(), u.ty)))
+        .map(|u| (u.name.clone(), (u.block_name.clone(), u.ty, u.array)))
         .collect();
     Ok((g.uniforms, g.textures, members, g.samplers))
 }
@@ -332,8 +336,11 @@ impl Gathering {
         renames: &BTreeMap<String, String>,
         all_idents: &std::collections::BTreeSet<&str>,
     ) {
+        let ty = match u.array {
+            Some(n) => format!("{}[{n}]", u.ty),
+            None => u.ty.to_string(),
+        };
         if self.first_place.contains_key(&u.name) {
-            let ty = u.ty.to_string();
             if self.conflicts(stages, input, &u.name, &ty, &u.span) {
                 return;
             }
@@ -353,7 +360,7 @@ impl Gathering {
             return;
         }
         self.first_place
-            .insert(u.name.clone(), (si, u.span.clone(), u.ty.to_string()));
+            .insert(u.name.clone(), (si, u.span.clone(), ty));
         let source = if !opts.free_interface && interface::framework_uniform(&u.name).is_some() {
             UniformSource::Framework
         } else {
@@ -374,6 +381,7 @@ impl Gathering {
             name: u.name.clone(),
             block_name,
             ty: u.ty,
+            array: u.array,
             source,
             default: u.default.clone(),
             stages: vec![stage],
@@ -516,7 +524,8 @@ pub fn stage_header(
         ));
         for u in uniforms {
             let name = private(&u.block_name, u.stages.contains(&stage));
-            header.push_str(&format!(" {} {name};", u.ty.block_carrier()));
+            let array = u.array.map(|n| format!("[{n}]")).unwrap_or_default();
+            header.push_str(&format!(" {} {name}{array};", u.ty.block_carrier()));
         }
         header.push_str(" };");
     }

@@ -3,13 +3,15 @@
 //!
 //! In: the parsed items of a stage. Out: a [`StageScan`] listing each interface
 //! declaration with its type, span and initialiser value. Refuses (as
-//! [`AdaptProblem`]s with spans): a missing or non-1.50 `#version`, uniform arrays
-//! and struct uniforms, uniform initialisers that are not constants it can evaluate.
+//! [`AdaptProblem`]s with spans): a missing or non-1.50 `#version`, struct
+//! uniforms, uniform arrays under the framework interface (the free interface
+//! takes arrays of a known size), uniform initialisers that are not constants it
+//! can evaluate.
 
 use std::collections::{BTreeSet, HashMap};
 use std::ops::Range;
 
-use super::constants::evaluate;
+use super::constants::{evaluate, evaluate_array};
 use super::declarations::{parse, GlobalDecl, Item, Storage, Tokens};
 use super::legacy;
 use super::lex::{tokenize, Token, TokenKind};
@@ -72,7 +74,11 @@ pub fn sampler_kind(ty: &str) -> Option<SamplerKind> {
 #[derive(Debug, Clone)]
 pub struct UniformDecl {
     pub name: String,
+    /// The type, or the element type of an array.
     pub ty: GlslType,
+    /// The element count of an array (free interface only).
+    pub array: Option<u32>,
+    /// Scalar components in column-major order, element after element.
     pub default: Option<Vec<f64>>,
     pub span: Range<usize>,
 }
@@ -263,7 +269,7 @@ fn sort_items(
                     }
                     Storage::Uniform if version == Version::Glsl150 => {
                         s.uniform_items.push(idx);
-                        loose_uniforms(s, d, errors);
+                        loose_uniforms(s, d, generic, errors);
                     }
                     Storage::In | Storage::Out | Storage::Attribute | Storage::Varying
                         if !redeclares_builtin(d) =>
@@ -287,9 +293,9 @@ fn sort_items(
 }
 
 /// The loose uniforms of one declaration: samplers, and the members of the
-/// block with their type and initialiser's value; arrays, other types and
-/// initialisers that are not constant are errors.
-fn loose_uniforms(s: &mut StageScan, d: &GlobalDecl, errors: &mut Vec<Located>) {
+/// block with their type and initialiser's value; other types, initialisers
+/// that are not constant and (framework interface) arrays are errors.
+fn loose_uniforms(s: &mut StageScan, d: &GlobalDecl, generic: bool, errors: &mut Vec<Located>) {
     for decl in &d.declarators {
         let span = decl.name_span.clone();
         if let Some(kind) = sampler_kind(&d.ty) {
@@ -300,13 +306,12 @@ fn loose_uniforms(s: &mut StageScan, d: &GlobalDecl, errors: &mut Vec<Located>) 
             });
             continue;
         }
-        if decl.array.is_some() {
-            errors.push((
-                AdaptProblem::UniformArray {
-                    name: decl.name.clone(),
-                },
-                Some(span),
-            ));
+        let array_error = || {
+            let name = decl.name.clone();
+            (AdaptProblem::UniformArray { name }, Some(span.clone()))
+        };
+        if decl.array.is_some() && !generic {
+            errors.push(array_error());
             continue;
         }
         let Some(ty) = GlslType::from_name(&d.ty) else {
@@ -319,18 +324,25 @@ fn loose_uniforms(s: &mut StageScan, d: &GlobalDecl, errors: &mut Vec<Located>) 
             ));
             continue;
         };
-        let default = match decl.init {
-            None => None,
-            Some((a, b)) => match evaluate(&s.toks, a, b, ty) {
-                Some(v) => Some(v),
+        let declared_len = decl.array.as_ref().map(|a| a.len);
+        let (default, array) = match (decl.init, declared_len) {
+            (None, None) => (None, None),
+            (None, Some(Some(n))) if n > 0 => (None, Some(n)),
+            (None, Some(_)) => {
+                errors.push(array_error());
+                continue;
+            }
+            (Some((a, b)), None) => match evaluate(&s.toks, a, b, ty) {
+                Some(v) => (Some(v), None),
                 None => {
-                    errors.push((
-                        AdaptProblem::UniformInitialiser {
-                            name: decl.name.clone(),
-                            ty,
-                        },
-                        Some(s.toks.range(a, b)),
-                    ));
+                    errors.push(initialiser_error(s, &decl.name, ty, a, b));
+                    continue;
+                }
+            },
+            (Some((a, b)), Some(len)) => match evaluate_array(&s.toks, a, b, ty, len) {
+                Some((v, n)) => (Some(v), Some(n)),
+                None => {
+                    errors.push(initialiser_error(s, &decl.name, ty, a, b));
                     continue;
                 }
             },
@@ -338,10 +350,19 @@ fn loose_uniforms(s: &mut StageScan, d: &GlobalDecl, errors: &mut Vec<Located>) 
         s.uniforms.push(UniformDecl {
             name: decl.name.clone(),
             ty,
+            array,
             default,
             span,
         });
     }
+}
+
+fn initialiser_error(s: &StageScan, name: &str, ty: GlslType, a: usize, b: usize) -> Located {
+    let name = name.to_string();
+    (
+        AdaptProblem::UniformInitialiser { name, ty },
+        Some(s.toks.range(a, b)),
+    )
 }
 
 /// A redeclaration of a built-in (`in vec4 gl_FragCoord;`, `out gl_PerVertex

@@ -1,8 +1,9 @@
 //! Constant initialisers of loose uniforms (`uniform vec3 k = vec3(0.5) * 2.0;`),
 //! evaluated to the value the runner uploads as the parameter's default.
 //!
-//! In: the tokens of one initialiser and the uniform's type. Out: its scalar
-//! components in column-major order. Refuses (returns `None`): anything but
+//! In: the tokens of one initialiser and the uniform's type (and, for an array,
+//! its declared size). Out: its scalar components in column-major order,
+//! element after element. Refuses (returns `None`): anything but
 //! literals, constructors, unary and binary `+ - * /`, and a value whose
 //! shape does not fit the type.
 
@@ -32,6 +33,57 @@ pub fn evaluate(t: &Tokens, a: usize, b: usize, ty: GlslType) -> Option<Vec<f64>
         return None;
     }
     Some(v.comps)
+}
+
+/// Evaluates an array initialiser `T[N](e, ...)` or `T[](e, ...)` whose
+/// elements are constants of `elem`: every element's components, element after
+/// element, and the element count. `len`: the declared size where it is a
+/// literal (the initialiser must have that many elements).
+pub fn evaluate_array(
+    t: &Tokens,
+    a: usize,
+    b: usize,
+    elem: GlslType,
+    len: Option<u32>,
+) -> Option<(Vec<f64>, u32)> {
+    let mut p = ConstParser {
+        t,
+        i: a,
+        end: b + 1,
+    };
+    (p.peek() == elem.name()).then_some(())?;
+    p.i += 1;
+    (p.peek() == "[").then_some(())?;
+    p.i += 1;
+    let sized = if p.peek() == "]" {
+        None
+    } else {
+        let n = parse_number(p.peek()).filter(|v| v.int)?.comps[0] as u32;
+        p.i += 1;
+        Some(n)
+    };
+    (p.peek() == "]").then_some(())?;
+    p.i += 1;
+    (p.peek() == "(").then_some(())?;
+    p.i += 1;
+    let mut comps = Vec::new();
+    let mut count = 0u32;
+    loop {
+        let v = p.expr(0)?;
+        (v.comps.len() == elem.components()).then_some(())?;
+        comps.extend(construct(elem, &[v])?.comps);
+        count += 1;
+        match p.peek() {
+            "," => p.i += 1,
+            ")" => {
+                p.i += 1;
+                break;
+            }
+            _ => return None,
+        }
+    }
+    let agrees = |n: Option<u32>| n.is_none_or(|n| n == count);
+    (p.i == p.end && agrees(sized) && agrees(len)).then_some((comps, count))
 }
 
 struct ConstParser<'t, 'a> {
@@ -260,6 +312,29 @@ mod tests {
             Some(vec![2.0, 0.0, 0.0, 2.0])
         );
         assert_eq!(eval("1.5e1f", GlslType::Float), Some(vec![15.0]));
+    }
+
+    fn eval_array(src: &str, ty: GlslType, len: Option<u32>) -> Option<(Vec<f64>, u32)> {
+        let all = tokenize(src);
+        let t = Tokens::new(src, &all);
+        evaluate_array(&t, 0, t.toks.len() - 1, ty, len)
+    }
+
+    #[test]
+    fn evaluates_array_initialisers() {
+        assert_eq!(
+            eval_array("float[](0, 1, 2.5)", GlslType::Float, None),
+            Some((vec![0.0, 1.0, 2.5], 3))
+        );
+        assert_eq!(
+            eval_array("vec2[2](vec2(1, 2), vec2(3.0))", GlslType::Vec2, Some(2)),
+            Some((vec![1.0, 2.0, 3.0, 3.0], 2))
+        );
+        // The declared size and the initialiser's disagree; a scalar is not a vec2.
+        assert_eq!(eval_array("float[2](1, 2)", GlslType::Float, Some(3)), None);
+        assert_eq!(eval_array("float[3](1, 2)", GlslType::Float, None), None);
+        assert_eq!(eval_array("vec2[](1.0)", GlslType::Vec2, None), None);
+        assert_eq!(eval_array("int[](1, 2)", GlslType::Float, None), None);
     }
 
     #[test]

@@ -178,6 +178,7 @@ pub fn declare(scan: &mut StageScan, stage: Stage) -> Vec<&'static Builtin> {
             Kind::Uniform => scan.uniforms.push(UniformDecl {
                 name: b.name.to_string(),
                 ty: b.ty,
+                array: None,
                 default: None,
                 span: span.clone(),
             }),

@@ -107,10 +107,15 @@ pub struct DeclaredUniform {
     /// The member's name in the block (differs for bool uniforms, carried as
     /// uint in `NAME_u`, and for names that are keywords under 450).
     pub block_name: String,
-    /// The type as declared (bool stays bool; the block carries it as uint).
+    /// The type as declared, or an array's element type (bool stays bool; the
+    /// block carries it as uint).
     pub ty: GlslType,
+    /// The element count of an array (free interface only): a std140 array,
+    /// every element on a 16-byte stride.
+    pub array: Option<u32>,
     pub source: UniformSource,
-    /// The initialiser's value, scalar components in column-major order.
+    /// The initialiser's value, scalar components in column-major order,
+    /// element after element for an array.
     pub default: Option<Vec<f64>>,
     pub stages: Vec<Stage>,
     /// Where each stage declares it, in that stage's original text.
@@ -246,8 +251,8 @@ pub(crate) struct StagePlan {
     pub output_locations: HashMap<String, u32>,
     /// The uniform block and texture declarations (same layout in both stages).
     pub header: String,
-    /// Loose uniform name -> (member name, declared type).
-    pub members: HashMap<String, (String, GlslType)>,
+    /// Loose uniform name -> (member name, declared or element type, array length).
+    pub members: HashMap<String, assign::Member>,
     /// Sampler name -> its kind.
     pub samplers: HashMap<String, SamplerKind>,
     /// Keyword renames shared by both stages: original -> adapted.

@@ -527,7 +527,8 @@ impl<'s, 'a> Rewrite<'s, 'a> {
     {
         let s: &'w StageScan = self.s;
         let word: &'w str = s.toks.s(i);
-        let Some((member, ty)) = self.plan.members.get(word).filter(|_| !self.after_dot(i)) else {
+        let Some((member, ty, array)) = self.plan.members.get(word).filter(|_| !self.after_dot(i))
+        else {
             return false;
         };
         let declared = is_declaration_name(s, i);
@@ -538,10 +539,27 @@ impl<'s, 'a> Rewrite<'s, 'a> {
         }
         let shadowed = declared || scopes.iter().any(|sc| sc.contains(&word));
         if ty.block_carrier() != *ty && !shadowed {
-            self.edits.push(Edit::replace(
-                s.toks.span(i),
-                format!("{}({member})", ty.name()),
-            ));
+            // An element of a bool array reads back its element: `b[k]` is
+            // `bool(b_u[k])`; the whole array is left as it is.
+            let close = (s.toks.s(i + 1) == "[").then(|| s.toks.matching(i + 1));
+            match (array, close) {
+                (Some(_), Some(close)) => {
+                    self.edits.push(Edit::replace(
+                        s.toks.span(i),
+                        format!("{}({member}", ty.name()),
+                    ));
+                    self.edits
+                        .push(Edit::insert(s.toks.span(close).end, ")".to_string()));
+                }
+                (Some(_), None) => {
+                    self.edits
+                        .push(Edit::replace(s.toks.span(i), member.clone()));
+                }
+                (None, _) => self.edits.push(Edit::replace(
+                    s.toks.span(i),
+                    format!("{}({member})", ty.name()),
+                )),
+            }
             self.renames.push((member.clone(), word.to_string()));
             return true;
         }

@@ -199,6 +199,7 @@ mod naga_gaps;
 mod never_panics;
 mod samplers;
 mod source_map;
+mod uniform_arrays;
 mod uniforms;
 mod varyings;
 /// (name, location) of each binding, in order.

@@ -1,0 +1,60 @@
+//! Uniform arrays under the free interface: std140 arrays in the shared block,
+//! array initialisers as defaults, bool arrays read back element by element
+//! (the framework interface still refuses arrays: `uniforms.rs`).
+
+use super::*;
+
+fn free_pair(vs: &str, fs: &str) -> Result<AdaptedPair, Vec<Diagnostic>> {
+    let opts = AdaptOptions {
+        free_interface: true,
+    };
+    adapt_pair(
+        &source(Stage::Vertex, vs),
+        &source(Stage::Fragment, fs),
+        &opts,
+    )
+}
+
+const VS: &str = "#version 120\nuniform vec4 offsets[2];\nvoid main() { gl_Position = gl_Vertex + offsets[1]; }\n";
+
+#[test]
+fn free_interface_arrays_are_block_members() {
+    let fs = "#version 120\nuniform float a[3] = float[](0.5, 1, 2.0);\nuniform mat2 m[2];\n\
+              uniform bool on[2];\nuniform int k;\n\
+              void main() { float x = on[k] ? a[k] : m[1][0][1]; gl_FragColor = vec4(x); }\n";
+    let p = free_pair(VS, fs).unwrap();
+    let u = |name: &str| p.declared.uniforms.iter().find(|u| u.name == name).unwrap();
+    assert_eq!(
+        (u("offsets").ty, u("offsets").array),
+        (GlslType::Vec4, Some(2))
+    );
+    assert_eq!(u("a").array, Some(3));
+    assert_eq!(u("a").default, Some(vec![0.5, 1.0, 2.0]));
+    assert_eq!((u("m").ty, u("m").array), (GlslType::Mat2, Some(2)));
+    let header = block_line(&p.fragment.text);
+    contains(header, "vec4 offsets[2];");
+    contains(header, "float a[3];");
+    // mat2 travels as mat2x4 (the same std140 bytes), read back per element.
+    contains(header, "mat2x4 m_u[2];");
+    contains(&p.fragment.text, "mat2(m_u[1])");
+    contains(header, "uint on_u[2];");
+    // A bool element is read back from its uint: `on[k]` is `bool(on_u[k])`.
+    contains(&p.fragment.text, "bool(on_u[k])");
+    both_compile(&p);
+}
+
+#[test]
+fn array_sizes_must_be_known_and_agree() {
+    let fs = "#version 120\nuniform float a[] = float[](1.0, 2.0);\nvoid main() { gl_FragColor = vec4(a[1]); }\n";
+    let p = free_pair(VS, fs).unwrap();
+    assert_eq!(p.declared.uniforms[1].array, Some(2));
+    contains(block_line(&p.fragment.text), "float a[2];");
+    both_compile(&p);
+    let fs = "#version 120\nuniform float a[3] = float[](1.0, 2.0);\nvoid main() { gl_FragColor = vec4(a[1]); }\n";
+    let e = free_pair(VS, fs).unwrap_err();
+    assert!(e[0].message.contains("initialiser of uniform `a`"), "{e:?}");
+    // The two stages must declare the same length.
+    let fs = "#version 120\nuniform vec4 offsets[3];\nvoid main() { gl_FragColor = offsets[2]; }\n";
+    let e = free_pair(VS, fs).unwrap_err();
+    assert!(e[0].message.contains("vec4[3]"), "{e:?}");
+}
