@@ -23,7 +23,8 @@ pub fn shape(d: &IoDecl) -> String {
             .iter()
             .map(|(n, t, _, _)| format!("{t} {n}"))
             .collect();
-        format!("{} {{ {} }}", d.name, m.join("; "))
+        let array = d.array.map(|n| format!("[{n}]")).unwrap_or_default();
+        format!("{} {{ {} }}{array}", d.name, m.join("; "))
     } else {
         match d.array {
             Some(n) => format!("{}[{n}]", d.ty),
@@ -69,16 +70,23 @@ pub fn push_varyings(out: &mut Vec<VaryingBinding>, d: &IoDecl, base: u32, split
         }
     } else if d.is_block {
         let mut loc = base;
-        for (name, ty, _, slots) in &d.members {
-            if let Some(t) = GlslType::from_name(ty) {
-                out.push(VaryingBinding {
-                    name: format!("{}.{name}", d.name),
-                    location: loc,
-                    ty: t,
-                    interpolation: d.interpolation.clone(),
-                });
+        let elements = d.array.unwrap_or(1);
+        for k in 0..elements {
+            let block = match d.array {
+                Some(_) => format!("{}[{k}]", d.name),
+                None => d.name.clone(),
+            };
+            for (name, ty, _, slots) in &d.members {
+                if let Some(t) = GlslType::from_name(ty) {
+                    out.push(VaryingBinding {
+                        name: format!("{block}.{name}"),
+                        location: loc,
+                        ty: t,
+                        interpolation: d.interpolation.clone(),
+                    });
+                }
+                loc = loc.saturating_add(*slots);
             }
-            loc = loc.saturating_add(*slots);
         }
     } else if let Some(t) = GlslType::from_name(&d.ty) {
         out.push(VaryingBinding {

@@ -393,11 +393,19 @@ fn io_decls(d: &GlobalDecl, interpolation: String) -> Vec<IoDecl> {
                 )
             })
             .collect();
+        // An instance array (`} ifc[2];`) takes the block's locations once
+        // per element.
+        let array = d
+            .declarators
+            .first()
+            .and_then(|x| x.array.as_ref())
+            .map(|a| a.len.unwrap_or(1));
+        let one: u32 = members.iter().map(|m| m.3).sum::<u32>().max(1);
         vec![IoDecl {
             name: b.name.clone(),
             ty: b.name.clone(),
-            array: None,
-            slots: members.iter().map(|m| m.3).sum::<u32>().max(1),
+            array,
+            slots: one * array.unwrap_or(1),
             location: d.location,
             interpolation,
             span: b.name_span.clone(),

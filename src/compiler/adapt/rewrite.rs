@@ -455,6 +455,7 @@ impl<'s, 'a> Rewrite<'s, 'a> {
                 || self.bool_member_use(i, &mut scopes)
                 || self.frag_color_use(i, frag_color_name)
                 || self.frag_coord_use(i)
+                || self.vertex_index_use(i)
                 || self.legacy_builtin_use(i)
                 || self.vertex_texture_use(i)
                 || self.legacy_function_use(i);

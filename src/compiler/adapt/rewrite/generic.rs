@@ -1,6 +1,7 @@
 //! Edits only generic GLSL needs (the free interface, piglit's files): the
-//! student's own uniform blocks, and `gl_FragCoord` redeclared with GL's
-//! fragment-coordinate conventions.
+//! student's own uniform blocks, `gl_FragCoord` redeclared with GL's
+//! fragment-coordinate conventions, and GL's names of the vertex and instance
+//! numbers (`gl_VertexID`, `gl_InstanceID`).
 //!
 //! In: the stage being rewritten. Out: more edits on it. Refuses nothing.
 
@@ -125,5 +126,26 @@ impl Rewrite<'_, '_> {
             return true;
         }
         false
+    }
+
+    /// `gl_VertexID` and `gl_InstanceID` are GL's names; Vulkan GLSL has
+    /// `gl_VertexIndex` and `gl_InstanceIndex`. The vertex numbers agree: both
+    /// count from the draw's first vertex (`glDrawArrays`' `first`, Vulkan's
+    /// `firstVertex`) and add the base vertex of an indexed draw. The instance
+    /// numbers agree as long as the draw's first instance is 0, as the runner
+    /// draws.
+    pub(super) fn vertex_index_use(&mut self, i: usize) -> bool {
+        let t = &self.s.toks;
+        let vulkan = match t.s(i) {
+            "gl_VertexID" => "gl_VertexIndex",
+            "gl_InstanceID" => "gl_InstanceIndex",
+            _ => return false,
+        };
+        if self.plan.stage != Stage::Vertex || self.after_dot(i) {
+            return false;
+        }
+        self.edits.push(Edit::replace(t.span(i), vulkan));
+        self.renames.push((vulkan.to_string(), t.s(i).to_string()));
+        true
     }
 }
