@@ -11,7 +11,7 @@
 use std::collections::{BTreeSet, HashMap};
 use std::ops::Range;
 
-use super::constants::{evaluate, evaluate_array};
+use super::constants::{evaluate, evaluate_array, object_macros, Macros};
 use super::declarations::{parse, GlobalDecl, Item, Storage, Tokens};
 use super::legacy;
 use super::lex::{tokenize, Token, TokenKind};
@@ -139,6 +139,8 @@ pub struct StageScan<'a> {
     /// says there (the declared version, not 450).
     pub version_macros: Vec<(Range<usize>, String)>,
     pub idents: BTreeSet<&'a str>,
+    /// Object-like `#define`s, for constant uniform initialisers.
+    pub macros: Macros,
 }
 
 /// A problem with a place: (problem, span in this stage's original text).
@@ -182,6 +184,11 @@ pub fn scan(text: &str, stage: Stage, generic: bool) -> Result<StageScan<'_>, Ve
         idents,
         legacy: Vec::new(),
         version_macros: legacy::version_macro_edits(text, &all, declared_version),
+        macros: object_macros(
+            all.iter()
+                .filter(|t| t.kind == TokenKind::Preprocessor)
+                .map(|t| &text[t.span.clone()]),
+        ),
     };
     sort_items(&mut s, &items, stage, generic, &mut errors);
     s.items = items;
@@ -332,14 +339,15 @@ fn loose_uniforms(s: &mut StageScan, d: &GlobalDecl, generic: bool, errors: &mut
                 errors.push(array_error());
                 continue;
             }
-            (Some((a, b)), None) => match evaluate(&s.toks, a, b, ty) {
+            (Some((a, b)), None) => match evaluate(&s.toks, &s.macros, (a, b), ty) {
                 Some(v) => (Some(v), None),
                 None => {
                     errors.push(initialiser_error(s, &decl.name, ty, a, b));
                     continue;
                 }
             },
-            (Some((a, b)), Some(len)) => match evaluate_array(&s.toks, a, b, ty, len) {
+            (Some((a, b)), Some(len)) => match evaluate_array(&s.toks, &s.macros, (a, b), ty, len)
+            {
                 Some((v, n)) => (Some(v), Some(n)),
                 None => {
                     errors.push(initialiser_error(s, &decl.name, ty, a, b));

@@ -7,8 +7,37 @@
 //! literals, constructors, unary and binary `+ - * /`, and a value whose
 //! shape does not fit the type.
 
+use std::collections::HashMap;
+
 use super::declarations::Tokens;
 use crate::interface::GlslType;
+
+/// Object-like macros whose body is one number (`#define FLT_MAX 3.4e38`):
+/// name -> body.
+pub type Macros = HashMap<String, String>;
+
+/// The object-like `#define`s of a stage's preprocessor lines (the last one of
+/// a name wins; function-like macros are left out).
+pub fn object_macros<'l>(lines: impl Iterator<Item = &'l str>) -> Macros {
+    let mut out = Macros::new();
+    for line in lines {
+        let Some(rest) = line.trim_start_matches('#').trim_start().strip_prefix("define") else {
+            continue;
+        };
+        if !rest.starts_with([' ', '\t']) {
+            continue;
+        }
+        let rest = rest.trim_start();
+        let end = rest
+            .find(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+            .unwrap_or(rest.len());
+        let (name, body) = rest.split_at(end);
+        if !name.is_empty() && !body.starts_with('(') {
+            out.insert(name.to_string(), body.trim().to_string());
+        }
+    }
+    out
+}
 
 /// A constant value: components and whether they are integers.
 #[derive(Debug, Clone)]
@@ -19,9 +48,15 @@ struct Value {
 
 /// Evaluates a constant initialiser (literals, constructors, unary and binary
 /// `+ - * /` componentwise) to the components of `ty`, or `None`.
-pub fn evaluate(t: &Tokens, a: usize, b: usize, ty: GlslType) -> Option<Vec<f64>> {
+pub fn evaluate(
+    t: &Tokens,
+    macros: &Macros,
+    (a, b): (usize, usize),
+    ty: GlslType,
+) -> Option<Vec<f64>> {
     let mut p = ConstParser {
         t,
+        macros,
         i: a,
         end: b + 1,
     };
@@ -41,13 +76,14 @@ pub fn evaluate(t: &Tokens, a: usize, b: usize, ty: GlslType) -> Option<Vec<f64>
 /// literal (the initialiser must have that many elements).
 pub fn evaluate_array(
     t: &Tokens,
-    a: usize,
-    b: usize,
+    macros: &Macros,
+    (a, b): (usize, usize),
     elem: GlslType,
     len: Option<u32>,
 ) -> Option<(Vec<f64>, u32)> {
     let mut p = ConstParser {
         t,
+        macros,
         i: a,
         end: b + 1,
     };
@@ -88,6 +124,7 @@ pub fn evaluate_array(
 
 struct ConstParser<'t, 'a> {
     t: &'t Tokens<'a>,
+    macros: &'t Macros,
     i: usize,
     end: usize,
 }
@@ -168,6 +205,9 @@ impl ConstParser<'_, '_> {
         if tok.starts_with(|c: char| c.is_ascii_digit() || c == '.') {
             return parse_number(&tok);
         }
+        if let Some(body) = self.macros.get(&tok) {
+            return macro_number(body);
+        }
         let ty = match tok.as_str() {
             "float" => GlslType::Float,
             "int" => GlslType::Int,
@@ -191,6 +231,19 @@ impl ConstParser<'_, '_> {
         }
         construct(ty, &args)
     }
+}
+
+/// A macro body that is one number, with an optional sign.
+fn macro_number(body: &str) -> Option<Value> {
+    let (negative, digits) = match body.strip_prefix('-') {
+        Some(rest) => (true, rest.trim_start()),
+        None => (false, body.strip_prefix('+').unwrap_or(body).trim_start()),
+    };
+    let mut v = parse_number(digits)?;
+    if negative {
+        v.comps.iter_mut().for_each(|c| *c = -*c);
+    }
+    Some(v)
 }
 
 fn parse_number(tok: &str) -> Option<Value> {
@@ -285,7 +338,8 @@ mod tests {
     fn eval(src: &str, ty: GlslType) -> Option<Vec<f64>> {
         let all = tokenize(src);
         let t = Tokens::new(src, &all);
-        evaluate(&t, 0, t.toks.len() - 1, ty)
+        let macros = object_macros(["#define BIG -1.5e3", "#define F(x) x"].into_iter());
+        evaluate(&t, &macros, (0, t.toks.len() - 1), ty)
     }
 
     #[test]
@@ -312,12 +366,15 @@ mod tests {
             Some(vec![2.0, 0.0, 0.0, 2.0])
         );
         assert_eq!(eval("1.5e1f", GlslType::Float), Some(vec![15.0]));
+        // An object-like macro whose body is a number.
+        assert_eq!(eval("vec2(BIG, 1)", GlslType::Vec2), Some(vec![-1500.0, 1.0]));
+        assert_eq!(eval("F", GlslType::Float), None);
     }
 
     fn eval_array(src: &str, ty: GlslType, len: Option<u32>) -> Option<(Vec<f64>, u32)> {
         let all = tokenize(src);
         let t = Tokens::new(src, &all);
-        evaluate_array(&t, 0, t.toks.len() - 1, ty, len)
+        evaluate_array(&t, &Macros::new(), (0, t.toks.len() - 1), ty, len)
     }
 
     #[test]
