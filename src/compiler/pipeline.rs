@@ -132,12 +132,14 @@ fn start_original_check(
     sources: &[&ShaderSource],
     opts: &CompileOptions,
 ) -> Running<OriginalVerdict> {
-    // glslang 12 does not count `__VERSION__` as defined: the question is
-    // answered in the text it reads, columns kept.
+    // glslang 12 does not count `__VERSION__` as defined, and refuses line
+    // continuations before GLSL 4.20: both are settled in the text it reads,
+    // lines and columns kept.
     let stages: Vec<(Stage, Vec<u8>)> = sources
         .iter()
         .map(|s| {
             let bytes = adapt::close_version_gap(&s.bytes).unwrap_or_else(|| s.bytes.clone());
+            let bytes = adapt::join_line_continuations(&bytes).unwrap_or(bytes);
             (s.stage, bytes)
         })
         .collect();

@@ -346,14 +346,15 @@ fn loose_uniforms(s: &mut StageScan, d: &GlobalDecl, generic: bool, errors: &mut
                     continue;
                 }
             },
-            (Some((a, b)), Some(len)) => match evaluate_array(&s.toks, &s.macros, (a, b), ty, len)
-            {
-                Some((v, n)) => (Some(v), Some(n)),
-                None => {
-                    errors.push(initialiser_error(s, &decl.name, ty, a, b));
-                    continue;
+            (Some((a, b)), Some(len)) => {
+                match evaluate_array(&s.toks, &s.macros, (a, b), ty, len) {
+                    Some((v, n)) => (Some(v), Some(n)),
+                    None => {
+                        errors.push(initialiser_error(s, &decl.name, ty, a, b));
+                        continue;
+                    }
                 }
-            },
+            }
         };
         s.uniforms.push(UniformDecl {
             name: decl.name.clone(),

@@ -21,7 +21,11 @@ pub type Macros = HashMap<String, String>;
 pub fn object_macros<'l>(lines: impl Iterator<Item = &'l str>) -> Macros {
     let mut out = Macros::new();
     for line in lines {
-        let Some(rest) = line.trim_start_matches('#').trim_start().strip_prefix("define") else {
+        let Some(rest) = line
+            .trim_start_matches('#')
+            .trim_start()
+            .strip_prefix("define")
+        else {
             continue;
         };
         if !rest.starts_with([' ', '\t']) {
@@ -367,7 +371,10 @@ mod tests {
         );
         assert_eq!(eval("1.5e1f", GlslType::Float), Some(vec![15.0]));
         // An object-like macro whose body is a number.
-        assert_eq!(eval("vec2(BIG, 1)", GlslType::Vec2), Some(vec![-1500.0, 1.0]));
+        assert_eq!(
+            eval("vec2(BIG, 1)", GlslType::Vec2),
+            Some(vec![-1500.0, 1.0])
+        );
         assert_eq!(eval("F", GlslType::Float), None);
     }
 

@@ -20,6 +20,7 @@
 mod assign;
 mod bindings;
 mod constants;
+mod continuations;
 mod declarations;
 mod legacy;
 mod lex;
@@ -35,6 +36,7 @@ use std::collections::{BTreeMap, HashMap};
 use std::ops::Range;
 use std::path::Path;
 
+pub use continuations::join_line_continuations;
 pub use legacy::close_version_gap;
 pub use problem::AdaptProblem;
 pub use source_map::SourceMap;
