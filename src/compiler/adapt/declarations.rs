@@ -312,10 +312,10 @@ fn parse_item(t: &Tokens, first: usize, last: usize) -> Item {
     }
     let ty_tok = i;
     i += 1;
-    // A sized array type (`float[3] a`) is read as the element type.
-    if t.s(i) == "[" {
-        i = t.matching(i) + 1;
-    }
+    // An array type (`float[3] a`): the element type, and each declarator
+    // without its own size is an array of that size.
+    let (type_array, next) = parse_array(t, i);
+    i = next;
     if t.is_ident(i) && t.s(i + 1) == "(" {
         let close = t.matching(i + 1);
         let params = parse_params(t, i + 2, close);
@@ -331,8 +331,12 @@ fn parse_item(t: &Tokens, first: usize, last: usize) -> Item {
     if !t.is_ident(i) {
         return Item::Other;
     }
+    let mut declarators = parse_declarators(t, i, last);
+    for d in &mut declarators {
+        d.array = d.array.take().or_else(|| type_array.clone());
+    }
     Item::Decl(GlobalDecl {
-        declarators: parse_declarators(t, i, last),
+        declarators,
         ..q.decl(t, first, last, ty_tok)
     })
 }

@@ -116,8 +116,19 @@ pub fn keyword_renames(scans: &[&StageScan]) -> BTreeMap<String, String> {
     out
 }
 
+/// Whether the stage writes GL's built-in colour output: `gl_FragColor`, or
+/// `gl_FragData` used only as `gl_FragData[0]` (the one colour output there is).
 pub fn uses_frag_color(s: &StageScan) -> bool {
     s.idents.contains("gl_FragColor")
+        || (s.idents.contains("gl_FragData") && frag_data_zero_only(s))
+}
+
+/// Whether every use of `gl_FragData` is `gl_FragData[0]`.
+fn frag_data_zero_only(s: &StageScan) -> bool {
+    let t = &s.toks;
+    (0..t.toks.len())
+        .filter(|&i| t.s(i) == "gl_FragData")
+        .all(|i| t.s(i + 1) == "[" && t.s(i + 2) == "0" && t.s(i + 3) == "]")
 }
 
 /// Writes the adapted text of one stage: one pass per kind of edit, in order.
@@ -574,6 +585,12 @@ impl<'s, 'a> Rewrite<'s, 'a> {
             Some(name) if t.s(i) == "gl_FragColor" => {
                 self.deprecated("gl_FragColor", "a declared `out vec4`", t.span(i));
                 self.edits.push(Edit::replace(t.span(i), name));
+                true
+            }
+            Some(name) if t.s(i) == "gl_FragData" && t.s(i + 2) == "0" => {
+                self.deprecated("gl_FragData", "a declared `out vec4`", t.span(i));
+                let whole = t.span(i).start..t.span(i + 3).end;
+                self.edits.push(Edit::replace(whole, name));
                 true
             }
             _ => false,

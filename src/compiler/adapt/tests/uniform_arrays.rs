@@ -58,3 +58,29 @@ fn array_sizes_must_be_known_and_agree() {
     let e = free_pair(VS, fs).unwrap_err();
     assert!(e[0].message.contains("vec4[3]"), "{e:?}");
 }
+
+#[test]
+fn an_array_type_sizes_its_declarators() {
+    let fs = "#version 120\nuniform vec2[2] c = vec2[2](vec2(0.0, 1.0), vec2(0.5));\n\
+              void main() { gl_FragData[0] = vec4(c[0], c[1]); }\n";
+    let p = free_pair(VS, fs).unwrap();
+    let c = &p.declared.uniforms[1];
+    assert_eq!(
+        (c.array, c.default.clone()),
+        (Some(2), Some(vec![0.0, 1.0, 0.5, 0.5]))
+    );
+    contains(block_line(&p.fragment.text), "vec2 c[2];");
+    // `gl_FragData[0]` is the one colour output, as `gl_FragColor` would be.
+    contains(&p.fragment.text, "shadelab_FragColor = vec4(c[0], c[1]);");
+    both_compile(&p);
+}
+
+#[test]
+fn gl_vertex_id_is_vulkans_vertex_index() {
+    let vs = "#version 130\nflat out int id;\nvoid main() { id = gl_VertexID + gl_InstanceID; gl_Position = gl_Vertex; }\n";
+    let fs = "#version 130\nflat in int id;\nvoid main() { gl_FragColor = vec4(float(id)); }\n";
+    let p = free_pair(vs, fs).unwrap();
+    contains(&p.vertex.text, "id = gl_VertexIndex + gl_InstanceIndex;");
+    assert_eq!(p.vertex.original_names("gl_VertexIndex"), "gl_VertexID");
+    both_compile(&p);
+}
