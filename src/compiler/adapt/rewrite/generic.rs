@@ -133,7 +133,8 @@ impl Rewrite<'_, '_> {
     /// count from the draw's first vertex (`glDrawArrays`' `first`, Vulkan's
     /// `firstVertex`) and add the base vertex of an indexed draw. The instance
     /// numbers agree as long as the draw's first instance is 0, as the runner
-    /// draws.
+    /// draws. The use reads `int(gl_VertexIndex)`: naga's GLSL front end gives
+    /// the built-in as uint, where GLSL has it int.
     pub(super) fn vertex_index_use(&mut self, i: usize) -> bool {
         let t = &self.s.toks;
         let vulkan = match t.s(i) {
@@ -144,7 +145,9 @@ impl Rewrite<'_, '_> {
         if self.plan.stage != Stage::Vertex || self.after_dot(i) {
             return false;
         }
-        self.edits.push(Edit::replace(t.span(i), vulkan));
+        // naga's front end types the Vulkan built-ins as uint; GLSL's are int.
+        self.edits
+            .push(Edit::replace(t.span(i), format!("int({vulkan})")));
         self.renames.push((vulkan.to_string(), t.s(i).to_string()));
         true
     }

@@ -80,7 +80,10 @@ fn gl_vertex_id_is_vulkans_vertex_index() {
     let vs = "#version 130\nflat out int id;\nvoid main() { id = gl_VertexID + gl_InstanceID; gl_Position = gl_Vertex; }\n";
     let fs = "#version 130\nflat in int id;\nvoid main() { gl_FragColor = vec4(float(id)); }\n";
     let p = free_pair(vs, fs).unwrap();
-    contains(&p.vertex.text, "id = gl_VertexIndex + gl_InstanceIndex;");
+    contains(
+        &p.vertex.text,
+        "id = int(gl_VertexIndex) + int(gl_InstanceIndex);",
+    );
     assert_eq!(p.vertex.original_names("gl_VertexIndex"), "gl_VertexID");
     both_compile(&p);
 }
