@@ -9,6 +9,7 @@
 mod generic;
 mod legacy_uses;
 mod matrix_varyings;
+mod uniform_uses;
 
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 
@@ -529,53 +530,6 @@ impl<'s, 'a> Rewrite<'s, 'a> {
         };
         self.edits.push(Edit::replace(t.span(i), text));
         true
-    }
-
-    /// A bool (or bvec) uniform travels as uint in the block: a use reads it
-    /// back as its type, unless a local of the same name shadows it.
-    fn bool_member_use<'w>(&mut self, i: usize, scopes: &mut [Vec<&'w str>]) -> bool
-    where
-        's: 'w,
-    {
-        let s: &'w StageScan = self.s;
-        let word: &'w str = s.toks.s(i);
-        let Some((member, ty, array)) = self.plan.members.get(word).filter(|_| !self.after_dot(i))
-        else {
-            return false;
-        };
-        let declared = is_declaration_name(s, i);
-        if declared {
-            if let Some(scope) = scopes.last_mut() {
-                scope.push(word);
-            }
-        }
-        let shadowed = declared || scopes.iter().any(|sc| sc.contains(&word));
-        if ty.block_carrier() != *ty && !shadowed {
-            // An element of a bool array reads back its element: `b[k]` is
-            // `bool(b_u[k])`; the whole array is left as it is.
-            let close = (s.toks.s(i + 1) == "[").then(|| s.toks.matching(i + 1));
-            match (array, close) {
-                (Some(_), Some(close)) => {
-                    self.edits.push(Edit::replace(
-                        s.toks.span(i),
-                        format!("{}({member}", ty.name()),
-                    ));
-                    self.edits
-                        .push(Edit::insert(s.toks.span(close).end, ")".to_string()));
-                }
-                (Some(_), None) => {
-                    self.edits
-                        .push(Edit::replace(s.toks.span(i), member.clone()));
-                }
-                (None, _) => self.edits.push(Edit::replace(
-                    s.toks.span(i),
-                    format!("{}({member})", ty.name()),
-                )),
-            }
-            self.renames.push((member.clone(), word.to_string()));
-            return true;
-        }
-        false
     }
 
     /// `gl_FragColor` as the declared output that stands in for it.
