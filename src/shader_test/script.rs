@@ -133,7 +133,6 @@ impl State<'_> {
                     columns: 1,
                     rows: 1,
                     name,
-                    index: None,
                     bits: vec![mode as u32],
                 };
                 self.block.set(Some(block), &set)?;
@@ -154,8 +153,8 @@ impl State<'_> {
         if !self.interface.textures.iter().any(|t| t.name == u.name) {
             return self.block.set(self.interface.uniform_block.as_ref(), u);
         }
-        match (u.kind, u.columns * u.rows, u.index) {
-            (ValueKind::Int, 1, None) => self.textures.set_unit(&u.name, u.bits[0] as i32 as i64),
+        match (u.kind, u.columns * u.rows) {
+            (ValueKind::Int, 1) => self.textures.set_unit(&u.name, u.bits[0] as i32 as i64),
             _ => Err(format!(
                 "sampler `{}` takes `uniform int {} UNIT`",
                 u.name, u.name

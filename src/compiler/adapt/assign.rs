@@ -25,7 +25,8 @@ pub fn shape(d: &IoDecl) -> String {
             .iter()
             .map(|(n, t, _, _)| format!("{t} {n}"))
             .collect();
-        format!("{} {{ {} }}", d.name, m.join("; "))
+        let array = d.array.map(|n| format!("[{n}]")).unwrap_or_default();
+        format!("{} {{ {} }}{array}", d.name, m.join("; "))
     } else {
         match d.array {
             Some(n) => format!("{}[{n}]", d.ty),
@@ -71,16 +72,23 @@ pub fn push_varyings(out: &mut Vec<VaryingBinding>, d: &IoDecl, base: u32, split
         }
     } else if d.is_block {
         let mut loc = base;
-        for (name, ty, _, slots) in &d.members {
-            if let Some(t) = GlslType::from_name(ty) {
-                out.push(VaryingBinding {
-                    name: format!("{}.{name}", d.name),
-                    location: loc,
-                    ty: t,
-                    interpolation: d.interpolation.clone(),
-                });
+        let elements = d.array.unwrap_or(1);
+        for k in 0..elements {
+            let block = match d.array {
+                Some(_) => format!("{}[{k}]", d.name),
+                None => d.name.clone(),
+            };
+            for (name, ty, _, slots) in &d.members {
+                if let Some(t) = GlslType::from_name(ty) {
+                    out.push(VaryingBinding {
+                        name: format!("{block}.{name}"),
+                        location: loc,
+                        ty: t,
+                        interpolation: d.interpolation.clone(),
+                    });
+                }
+                loc = loc.saturating_add(*slots);
             }
-            loc = loc.saturating_add(*slots);
         }
     } else if let Some(t) = GlslType::from_name(&d.ty) {
         out.push(VaryingBinding {
@@ -266,10 +274,14 @@ fn vertex_input_checks(scan: &StageScan, errors: &mut Vec<Located>) {
     }
 }
 
+/// A loose uniform's block member as the rewrite sees it: (member name,
+/// declared type or element type, element count of an array).
+pub type Member = (String, GlslType, Option<u32>);
+
 pub type Gathered = (
     Vec<DeclaredUniform>,
     Vec<TextureBinding>,
-    HashMap<String, (String, GlslType)>,
+    HashMap<String, Member>,
     HashMap<String, SamplerKind>,
 );
 
@@ -301,7 +313,7 @@ pub fn gather_uniforms(
     let members = g
         .uniforms
         .iter()
-        .map(|u| (u.name.clone(), (u.block_name.clone(), u.ty)))
+        .map(|u| (u.name.clone(), (u.block_name.clone(), u.ty, u.array)))
         .collect();
     Ok((g.uniforms, g.textures, members, g.samplers))
 }
@@ -334,8 +346,11 @@ impl Gathering {
         renames: &BTreeMap<String, String>,
         all_idents: &std::collections::BTreeSet<&str>,
     ) {
+        let ty = match u.array {
+            Some(n) => format!("{}[{n}]", u.ty),
+            None => u.ty.to_string(),
+        };
         if self.first_place.contains_key(&u.name) {
-            let ty = u.ty.to_string();
             if self.conflicts(stages, input, &u.name, &ty, &u.span) {
                 return;
             }
@@ -355,7 +370,7 @@ impl Gathering {
             return;
         }
         self.first_place
-            .insert(u.name.clone(), (si, u.span.clone(), u.ty.to_string()));
+            .insert(u.name.clone(), (si, u.span.clone(), ty));
         let source = if !opts.free_interface && interface::framework_uniform(&u.name).is_some() {
             UniformSource::Framework
         } else {
@@ -376,6 +391,7 @@ impl Gathering {
             name: u.name.clone(),
             block_name,
             ty: u.ty,
+            array: u.array,
             source,
             default: u.default.clone(),
             stages: vec![stage],
@@ -519,7 +535,8 @@ pub fn stage_header(
         ));
         for u in uniforms {
             let name = private(&u.block_name, u.stages.contains(&stage));
-            header.push_str(&format!(" {} {name};", u.ty.block_carrier()));
+            let array = u.array.map(|n| format!("[{n}]")).unwrap_or_default();
+            header.push_str(&format!(" {} {name}{array};", u.ty.block_carrier()));
         }
         header.push_str(" };");
     }

@@ -1,13 +1,47 @@
 //! Constant initialisers of loose uniforms (`uniform vec3 k = vec3(0.5) * 2.0;`),
 //! evaluated to the value the runner uploads as the parameter's default.
 //!
-//! In: the tokens of one initialiser and the uniform's type. Out: its scalar
-//! components in column-major order. Refuses (returns `None`): anything but
+//! In: the tokens of one initialiser and the uniform's type (and, for an array,
+//! its declared size). Out: its scalar components in column-major order,
+//! element after element. Refuses (returns `None`): anything but
 //! literals, constructors, unary and binary `+ - * /`, and a value whose
 //! shape does not fit the type.
 
+use std::collections::HashMap;
+
 use super::declarations::Tokens;
 use crate::interface::GlslType;
+
+/// Object-like macros whose body is one number (`#define FLT_MAX 3.4e38`):
+/// name -> body.
+pub type Macros = HashMap<String, String>;
+
+/// The object-like `#define`s of a stage's preprocessor lines (the last one of
+/// a name wins; function-like macros are left out).
+pub fn object_macros<'l>(lines: impl Iterator<Item = &'l str>) -> Macros {
+    let mut out = Macros::new();
+    for line in lines {
+        let Some(rest) = line
+            .trim_start_matches('#')
+            .trim_start()
+            .strip_prefix("define")
+        else {
+            continue;
+        };
+        if !rest.starts_with([' ', '\t']) {
+            continue;
+        }
+        let rest = rest.trim_start();
+        let end = rest
+            .find(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+            .unwrap_or(rest.len());
+        let (name, body) = rest.split_at(end);
+        if !name.is_empty() && !body.starts_with('(') {
+            out.insert(name.to_string(), body.trim().to_string());
+        }
+    }
+    out
+}
 
 /// A constant value: components and whether they are integers.
 #[derive(Debug, Clone)]
@@ -18,9 +52,15 @@ struct Value {
 
 /// Evaluates a constant initialiser (literals, constructors, unary and binary
 /// `+ - * /` componentwise) to the components of `ty`, or `None`.
-pub fn evaluate(t: &Tokens, a: usize, b: usize, ty: GlslType) -> Option<Vec<f64>> {
+pub fn evaluate(
+    t: &Tokens,
+    macros: &Macros,
+    (a, b): (usize, usize),
+    ty: GlslType,
+) -> Option<Vec<f64>> {
     let mut p = ConstParser {
         t,
+        macros,
         i: a,
         end: b + 1,
     };
@@ -34,8 +74,61 @@ pub fn evaluate(t: &Tokens, a: usize, b: usize, ty: GlslType) -> Option<Vec<f64>
     Some(v.comps)
 }
 
+/// Evaluates an array initialiser `T[N](e, ...)` or `T[](e, ...)` whose
+/// elements are constants of `elem`: every element's components, element after
+/// element, and the element count. `len`: the declared size where it is a
+/// literal (the initialiser must have that many elements).
+pub fn evaluate_array(
+    t: &Tokens,
+    macros: &Macros,
+    (a, b): (usize, usize),
+    elem: GlslType,
+    len: Option<u32>,
+) -> Option<(Vec<f64>, u32)> {
+    let mut p = ConstParser {
+        t,
+        macros,
+        i: a,
+        end: b + 1,
+    };
+    (p.peek() == elem.name()).then_some(())?;
+    p.i += 1;
+    (p.peek() == "[").then_some(())?;
+    p.i += 1;
+    let sized = if p.peek() == "]" {
+        None
+    } else {
+        let n = parse_number(p.peek()).filter(|v| v.int)?.comps[0] as u32;
+        p.i += 1;
+        Some(n)
+    };
+    (p.peek() == "]").then_some(())?;
+    p.i += 1;
+    (p.peek() == "(").then_some(())?;
+    p.i += 1;
+    let mut comps = Vec::new();
+    let mut count = 0u32;
+    loop {
+        let v = p.expr(0)?;
+        (v.comps.len() == elem.components()).then_some(())?;
+        comps.extend(construct(elem, &[v])?.comps);
+        count += 1;
+        match p.peek() {
+            "," => p.i += 1,
+            ")" => {
+                p.i += 1;
+                break;
+            }
+            _ => return None,
+        }
+    }
+    let agrees = |n: Option<u32>| n.is_none_or(|n| n == count);
+    (p.i == p.end && agrees(sized) && agrees(len)).then_some((comps, count))
+}
+
 struct ConstParser<'t, 'a> {
     t: &'t Tokens<'a>,
+    macros: &'t Macros,
     i: usize,
     end: usize,
 }
@@ -116,6 +209,9 @@ impl ConstParser<'_, '_> {
         if tok.starts_with(|c: char| c.is_ascii_digit() || c == '.') {
             return parse_number(&tok);
         }
+        if let Some(body) = self.macros.get(&tok) {
+            return macro_number(body);
+        }
         let ty = match tok.as_str() {
             "float" => GlslType::Float,
             "int" => GlslType::Int,
@@ -139,6 +235,19 @@ impl ConstParser<'_, '_> {
         }
         construct(ty, &args)
     }
+}
+
+/// A macro body that is one number, with an optional sign.
+fn macro_number(body: &str) -> Option<Value> {
+    let (negative, digits) = match body.strip_prefix('-') {
+        Some(rest) => (true, rest.trim_start()),
+        None => (false, body.strip_prefix('+').unwrap_or(body).trim_start()),
+    };
+    let mut v = parse_number(digits)?;
+    if negative {
+        v.comps.iter_mut().for_each(|c| *c = -*c);
+    }
+    Some(v)
 }
 
 fn parse_number(tok: &str) -> Option<Value> {
@@ -233,7 +342,8 @@ mod tests {
     fn eval(src: &str, ty: GlslType) -> Option<Vec<f64>> {
         let all = tokenize(src);
         let t = Tokens::new(src, &all);
-        evaluate(&t, 0, t.toks.len() - 1, ty)
+        let macros = object_macros(["#define BIG -1.5e3", "#define F(x) x"].into_iter());
+        evaluate(&t, &macros, (0, t.toks.len() - 1), ty)
     }
 
     #[test]
@@ -260,6 +370,35 @@ mod tests {
             Some(vec![2.0, 0.0, 0.0, 2.0])
         );
         assert_eq!(eval("1.5e1f", GlslType::Float), Some(vec![15.0]));
+        // An object-like macro whose body is a number.
+        assert_eq!(
+            eval("vec2(BIG, 1)", GlslType::Vec2),
+            Some(vec![-1500.0, 1.0])
+        );
+        assert_eq!(eval("F", GlslType::Float), None);
+    }
+
+    fn eval_array(src: &str, ty: GlslType, len: Option<u32>) -> Option<(Vec<f64>, u32)> {
+        let all = tokenize(src);
+        let t = Tokens::new(src, &all);
+        evaluate_array(&t, &Macros::new(), (0, t.toks.len() - 1), ty, len)
+    }
+
+    #[test]
+    fn evaluates_array_initialisers() {
+        assert_eq!(
+            eval_array("float[](0, 1, 2.5)", GlslType::Float, None),
+            Some((vec![0.0, 1.0, 2.5], 3))
+        );
+        assert_eq!(
+            eval_array("vec2[2](vec2(1, 2), vec2(3.0))", GlslType::Vec2, Some(2)),
+            Some((vec![1.0, 2.0, 3.0, 3.0], 2))
+        );
+        // The declared size and the initialiser's disagree; a scalar is not a vec2.
+        assert_eq!(eval_array("float[2](1, 2)", GlslType::Float, Some(3)), None);
+        assert_eq!(eval_array("float[3](1, 2)", GlslType::Float, None), None);
+        assert_eq!(eval_array("vec2[](1.0)", GlslType::Vec2, None), None);
+        assert_eq!(eval_array("int[](1, 2)", GlslType::Float, None), None);
     }
 
     #[test]

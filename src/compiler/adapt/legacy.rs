@@ -182,6 +182,7 @@ pub fn declare(scan: &mut StageScan, stage: Stage) -> Vec<&'static Builtin> {
             Kind::Uniform => scan.uniforms.push(UniformDecl {
                 name: b.name.to_string(),
                 ty: b.ty,
+                array: None,
                 default: None,
                 span: span.clone(),
             }),
@@ -233,6 +234,7 @@ pub fn declare_depth_modes(scan: &mut StageScan) {
         scan.uniforms.push(UniformDecl {
             name: depth_mode_uniform(&name),
             ty: GlslType::Int,
+            array: None,
             default: Some(vec![0.0]),
             span,
         });

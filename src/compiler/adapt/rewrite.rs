@@ -9,6 +9,7 @@
 mod generic;
 mod legacy_uses;
 mod matrix_varyings;
+mod uniform_uses;
 
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 
@@ -135,8 +136,19 @@ pub fn keyword_renames(scans: &[&StageScan]) -> BTreeMap<String, String> {
     out
 }
 
+/// Whether the stage writes GL's built-in colour output: `gl_FragColor`, or
+/// `gl_FragData` used only as `gl_FragData[0]` (the one colour output there is).
 pub fn uses_frag_color(s: &StageScan) -> bool {
     s.idents.contains("gl_FragColor")
+        || (s.idents.contains("gl_FragData") && frag_data_zero_only(s))
+}
+
+/// Whether every use of `gl_FragData` is `gl_FragData[0]`.
+fn frag_data_zero_only(s: &StageScan) -> bool {
+    let t = &s.toks;
+    (0..t.toks.len())
+        .filter(|&i| t.s(i) == "gl_FragData")
+        .all(|i| t.s(i + 1) == "[" && t.s(i + 2) == "0" && t.s(i + 3) == "]")
 }
 
 /// Writes the adapted text of one stage: one pass per kind of edit, in order.
@@ -476,6 +488,7 @@ impl<'s, 'a> Rewrite<'s, 'a> {
                 || self.bool_member_use(i, &mut scopes)
                 || self.frag_color_use(i, frag_color_name)
                 || self.frag_coord_use(i)
+                || self.vertex_index_use(i)
                 || self.legacy_builtin_use(i)
                 || self.vertex_texture_use(i)
                 || self.legacy_function_use(i);
@@ -540,35 +553,6 @@ impl<'s, 'a> Rewrite<'s, 'a> {
         true
     }
 
-    /// A bool (or bvec) uniform travels as uint in the block: a use reads it
-    /// back as its type, unless a local of the same name shadows it.
-    fn bool_member_use<'w>(&mut self, i: usize, scopes: &mut [Vec<&'w str>]) -> bool
-    where
-        's: 'w,
-    {
-        let s: &'w StageScan = self.s;
-        let word: &'w str = s.toks.s(i);
-        let Some((member, ty)) = self.plan.members.get(word).filter(|_| !self.after_dot(i)) else {
-            return false;
-        };
-        let declared = is_declaration_name(s, i);
-        if declared {
-            if let Some(scope) = scopes.last_mut() {
-                scope.push(word);
-            }
-        }
-        let shadowed = declared || scopes.iter().any(|sc| sc.contains(&word));
-        if ty.block_carrier() != *ty && !shadowed {
-            self.edits.push(Edit::replace(
-                s.toks.span(i),
-                format!("{}({member})", ty.name()),
-            ));
-            self.renames.push((member.clone(), word.to_string()));
-            return true;
-        }
-        false
-    }
-
     /// `gl_FragColor` as the declared output that stands in for it.
     fn frag_color_use(&mut self, i: usize, frag_color_name: Option<&str>) -> bool {
         let t = &self.s.toks;
@@ -576,6 +560,12 @@ impl<'s, 'a> Rewrite<'s, 'a> {
             Some(name) if t.s(i) == "gl_FragColor" => {
                 self.deprecated("gl_FragColor", "a declared `out vec4`", t.span(i));
                 self.edits.push(Edit::replace(t.span(i), name));
+                true
+            }
+            Some(name) if t.s(i) == "gl_FragData" && t.s(i + 2) == "0" => {
+                self.deprecated("gl_FragData", "a declared `out vec4`", t.span(i));
+                let whole = t.span(i).start..t.span(i + 3).end;
+                self.edits.push(Edit::replace(whole, name));
                 true
             }
             _ => false,
