@@ -197,7 +197,12 @@ fn ints<const N: usize>(ws: &[&str], what: &str) -> Result<[i64; N], String> {
 
 /// Parses one line of `[test]`.
 pub fn parse_command(line: &str) -> Result<Command, String> {
-    let ws = words(line);
+    let mut ws = words(line);
+    // `probe warn ...`: the same probe; piglit reports its failure as a warning,
+    // shader-test as a failure (a wrong picture never passes).
+    if ws.len() > 2 && ws[0] == "probe" && ws[1] == "warn" {
+        ws.remove(1);
+    }
     let c = match ws.as_slice() {
         ["clear"] => Command::Clear,
         ["clear", "color", rest @ ..] => Command::ClearColor(floats(rest, "clear color")?),
@@ -409,6 +414,11 @@ mod tests {
             other => panic!("{other:?}"),
         };
         assert_eq!(p("probe all rgba 0 1 0 1").region, Region::All);
+        // `probe warn` is the same probe (its failure is a failure here).
+        assert_eq!(
+            format!("{:?}", p("probe warn all rgba 0 1 0 1")),
+            format!("{:?}", p("probe all rgba 0 1 0 1"))
+        );
         let rect = p("probe rect rgb (0, 0, 4, 4) (0.0, 1.0, 0.0)");
         assert_eq!(
             (rect.region, rect.channels),
