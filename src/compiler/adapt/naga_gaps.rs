@@ -213,6 +213,64 @@ const ASSIGN: [&str; 11] = [
     "=", "+=", "-=", "*=", "/=", "%=", "<<=", ">>=", "&=", "|=", "^=",
 ];
 
+/// The first token of the left operand and the last of the right operand of
+/// the `&&`/`||` at token `i` in the body `open..close`, each bounded by the
+/// stop words; `None` where either runs past the scan limits.
+fn operands(
+    t: &Tokens,
+    i: usize,
+    (open, close): (usize, usize),
+    stop_left: impl Fn(&str) -> bool,
+    stop_right: impl Fn(&str) -> bool,
+) -> Option<(usize, usize)> {
+    // Operands are scanned within bounds: a longer chain or operand is
+    // left to glslang rather than rewritten in quadratic time or nested
+    // without limit.
+    let mut operators = 0usize;
+    let mut j = i - 1;
+    let left = loop {
+        if j <= open {
+            break Some(open + 1);
+        }
+        if i - j > SCAN_LIMIT || operators > MAX_CHAIN {
+            break None;
+        }
+        let w = t.s(j);
+        if matches!(w, ")" | "]") {
+            match t.opening(j, open.max(j.saturating_sub(SCAN_LIMIT))) {
+                Some(o) => j = o - 1,
+                None => break None,
+            }
+            continue;
+        }
+        if stop_left(w) {
+            break Some(j + 1);
+        }
+        operators += usize::from(matches!(w, "&&" | "||" | "^^"));
+        j -= 1;
+    };
+    let mut j = i + 1;
+    let right = loop {
+        if j >= close {
+            break Some(close - 1);
+        }
+        if j - i > SCAN_LIMIT || operators > MAX_CHAIN {
+            break None;
+        }
+        let w = t.s(j);
+        if matches!(w, "(" | "[") {
+            j = t.matching(j) + 1;
+            continue;
+        }
+        if stop_right(w) {
+            break Some(j - 1);
+        }
+        operators += usize::from(matches!(w, "&&" | "||" | "^^"));
+        j += 1;
+    };
+    Some((left?, right?))
+}
+
 /// `a && f()` -> `((a) ? (f()) : false)`, `a || f()` -> `((a) ? true : (f()))`
 /// where the right side has an effect: it calls a user function, increments,
 /// decrements or assigns (`a && ++x > 0.0`).
@@ -239,52 +297,7 @@ fn short_circuits(s: &StageScan, g: &mut GapEdits) {
                     || w == "||"
                     || (and && matches!(w, "&&" | "^^"))
             };
-            // Operands are scanned within bounds: a longer chain or operand is
-            // left to glslang rather than rewritten in quadratic time or nested
-            // without limit.
-            let mut operators = 0usize;
-            let mut j = i - 1;
-            let left = loop {
-                if j <= open {
-                    break Some(open + 1);
-                }
-                if i - j > SCAN_LIMIT || operators > MAX_CHAIN {
-                    break None;
-                }
-                let w = t.s(j);
-                if matches!(w, ")" | "]") {
-                    match t.opening(j, open.max(j.saturating_sub(SCAN_LIMIT))) {
-                        Some(o) => j = o - 1,
-                        None => break None,
-                    }
-                    continue;
-                }
-                if stop_left(w) {
-                    break Some(j + 1);
-                }
-                operators += usize::from(matches!(w, "&&" | "||" | "^^"));
-                j -= 1;
-            };
-            let mut j = i + 1;
-            let right = loop {
-                if j >= close {
-                    break Some(close - 1);
-                }
-                if j - i > SCAN_LIMIT || operators > MAX_CHAIN {
-                    break None;
-                }
-                let w = t.s(j);
-                if matches!(w, "(" | "[") {
-                    j = t.matching(j) + 1;
-                    continue;
-                }
-                if stop_right(w) {
-                    break Some(j - 1);
-                }
-                operators += usize::from(matches!(w, "&&" | "||" | "^^"));
-                j += 1;
-            };
-            let (Some(left), Some(right)) = (left, right) else {
+            let Some((left, right)) = operands(t, i, (open, close), stop_left, stop_right) else {
                 continue;
             };
             if left >= i || right <= i {

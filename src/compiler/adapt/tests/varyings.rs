@@ -9,12 +9,7 @@ fn varyings_get_locations_by_name_in_both_stages() {
     let fs = "#version 150\nin vec3 a_first;\nin mat3 frame;\nflat in int id;\nin vec2 uv;\nout vec4 color;\n\
               void main() { color = vec4(frame * a_first + vec3(uv, float(id)), 1.0); }\n";
     let p = ok_pair(vs, fs);
-    let locs: Vec<(&str, u32)> = p
-        .declared
-        .varyings
-        .iter()
-        .map(|v| (v.name.as_str(), v.location))
-        .collect();
+    let locs = varying_locations(&p);
     assert_eq!(
         locs,
         [
@@ -82,12 +77,7 @@ fn interface_blocks_match_by_block_name() {
     let fs = "#version 150\nin Data { vec3 normal; vec2 uv; } fi;\nin vec3 z;\nout vec4 color;\n\
               void main() { color = vec4(fi.normal + z + vec3(fi.uv, 0.0), 1.0); }\n";
     let p = ok_pair(vs, fs);
-    let locs: Vec<(&str, u32)> = p
-        .declared
-        .varyings
-        .iter()
-        .map(|v| (v.name.as_str(), v.location))
-        .collect();
+    let locs = varying_locations(&p);
     assert_eq!(locs, [("Data.normal", 0), ("Data.uv", 1), ("z", 2)]);
     assert!(p.vertex.text.contains("layout(location = 0) out Data {"));
     assert!(p.fragment.text.contains("layout(location = 0) in Data {"));
@@ -119,4 +109,13 @@ fn a_varying_type_mismatch_is_a_link_error_with_both_places() {
     );
     assert_eq!(e[0].labels[0].file, PathBuf::from("vsTest.txt"));
     assert_eq!(&VS[e[0].labels[0].span.clone()], "n");
+}
+
+/// Each varying's name and the location the adapter gave it.
+fn varying_locations(p: &AdaptedPair) -> Vec<(&str, u32)> {
+    p.declared
+        .varyings
+        .iter()
+        .map(|v| (v.name.as_str(), v.location))
+        .collect()
 }
