@@ -126,7 +126,7 @@ pub(super) fn declared_stage(
     let uniforms = declared
         .uniforms
         .iter()
-        .filter(|u| u.stages.contains(&stage))
+        .filter(|u| u.stages.contains(&stage) && u.structure.is_none())
         .map(|u| (u.block_name.clone(), u.ty.block_carrier(), u.array))
         .collect();
     match stage {
@@ -209,6 +209,13 @@ fn uniform_members(
     reflected: Option<&reflect::ReflectedMember>,
 ) -> Vec<UniformMember> {
     let offset = reflected.map_or(0, |m| m.offset);
+    if u.structure.is_some() {
+        let mut out = Vec::new();
+        if let Some(m) = reflected {
+            struct_leaves(u, m, &u.name, 0, 0, &mut out);
+        }
+        return out;
+    }
     let Some(len) = u.array else {
         return vec![UniformMember {
             name: u.name.clone(),
@@ -239,6 +246,43 @@ fn uniform_members(
         .collect()
 }
 
+/// The leaves of a struct uniform (or of an array of them) as the runner
+/// sets them: `s.v`, `s[1].m`, `s.inner.f[2]`, at the reflected offsets
+/// (`base` plus the member's, members' offsets relative to their struct's).
+fn struct_leaves(
+    u: &adapt::DeclaredUniform,
+    m: &reflect::ReflectedMember,
+    name: &str,
+    base: u32,
+    depth: usize,
+    out: &mut Vec<UniformMember>,
+) {
+    let start = base + m.offset;
+    let elements: Vec<(String, u32)> = match m.array {
+        Some((n, stride)) => (0..n)
+            .map(|i| (format!("{name}[{i}]"), start + i * stride))
+            .collect(),
+        None => vec![(name.to_string(), start)],
+    };
+    for (element, at) in elements {
+        if let Some(ty) = m.ty {
+            out.push(UniformMember {
+                name: element,
+                ty,
+                offset: at,
+                source: u.source,
+                default: None,
+            });
+        } else if depth < 8 {
+            for inner in &m.members {
+                let Some(member) = &inner.name else { continue };
+                let inner_name = format!("{element}.{member}");
+                struct_leaves(u, inner, &inner_name, at, depth + 1, out);
+            }
+        }
+    }
+}
+
 /// What a lone file's adapter run declared, in reflection's terms.
 pub(super) fn declared_lone_stage(iface: &adapt::StageInterface) -> reflect::DeclaredStage {
     let bindings = |v: &[VaryingBinding]| -> Vec<(String, u32, GlslType)> {
@@ -252,6 +296,7 @@ pub(super) fn declared_lone_stage(iface: &adapt::StageInterface) -> reflect::Dec
         uniforms: iface
             .uniforms
             .iter()
+            .filter(|u| u.structure.is_none())
             .map(|u| (u.block_name.clone(), u.ty.block_carrier(), u.array))
             .collect(),
     }

@@ -11,7 +11,7 @@ use std::ops::Range;
 
 use super::bindings::{IoDecl, Located, SamplerDecl, SamplerKind, StageScan, UniformDecl};
 use super::{
-    diagnostic, label, legacy, rewrite, AdaptOptions, AdaptProblem, DeclaredUniform, Input,
+    diagnostic, label, legacy, rewrite, structs, AdaptOptions, AdaptProblem, DeclaredUniform, Input,
 };
 use crate::compiler::diagnostic::Diagnostic;
 use crate::compiler::{FragmentOutput, Stage, TextureBinding, UniformSource, VaryingBinding};
@@ -346,9 +346,10 @@ impl Gathering {
         renames: &BTreeMap<String, String>,
         all_idents: &std::collections::BTreeSet<&str>,
     ) {
+        let element = u.structure.clone().unwrap_or_else(|| u.ty.to_string());
         let ty = match u.array {
-            Some(n) => format!("{}[{n}]", u.ty),
-            None => u.ty.to_string(),
+            Some(n) => format!("{element}[{n}]"),
+            None => element,
         };
         if self.first_place.contains_key(&u.name) {
             if self.conflicts(stages, input, &u.name, &ty, &u.span) {
@@ -394,6 +395,10 @@ impl Gathering {
             array: u.array,
             source,
             default: u.default.clone(),
+            structure: u
+                .structure
+                .as_ref()
+                .map(|name| structs::struct_type(stages[si].1, name)),
             stages: vec![stage],
             spans: vec![(stage, u.span.clone())],
         });
@@ -526,7 +531,7 @@ pub fn stage_header(
             rewrite::fresh_name(&format!("shadelab_unused_{name}"), &scan.idents)
         }
     };
-    let mut header = String::new();
+    let mut header = structs::header_text(uniforms);
     if !uniforms.is_empty() {
         header.push_str(&format!(
             "layout(std140, set = {}, binding = {}) uniform ShadelabUniforms {{",
@@ -536,7 +541,11 @@ pub fn stage_header(
         for u in uniforms {
             let name = private(&u.block_name, u.stages.contains(&stage));
             let array = u.array.map(|n| format!("[{n}]")).unwrap_or_default();
-            header.push_str(&format!(" {} {name}{array};", u.ty.block_carrier()));
+            let ty = match &u.structure {
+                Some(s) => s.name.clone(),
+                None => u.ty.block_carrier().to_string(),
+            };
+            header.push_str(&format!(" {ty} {name}{array};"));
         }
         header.push_str(" };");
     }

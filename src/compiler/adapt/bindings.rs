@@ -4,17 +4,19 @@
 //! In: the parsed items of a stage. Out: a [`StageScan`] listing each interface
 //! declaration with its type, span and initialiser value. Refuses (as
 //! [`AdaptProblem`]s with spans): a missing or non-1.50 `#version`, struct
-//! uniforms, uniform arrays under the framework interface (the free interface
-//! takes arrays of a known size), uniform initialisers that are not constants it
-//! can evaluate.
+//! uniforms under the framework interface (the free interface takes structs of
+//! plain members, without initialiser), uniform arrays under the framework
+//! interface (the free interface takes arrays of a known size), uniform
+//! initialisers that are not constants it can evaluate.
 
 use std::collections::{BTreeSet, HashMap};
 use std::ops::Range;
 
 use super::constants::{evaluate, evaluate_array, object_macros, Macros};
-use super::declarations::{parse, GlobalDecl, Item, Storage, Tokens};
+use super::declarations::{parse, GlobalDecl, Item, Storage, StructDef, Tokens};
 use super::legacy;
 use super::lex::{tokenize, Token, TokenKind};
+use super::structs::plain_struct;
 use super::AdaptProblem;
 use crate::compiler::Stage;
 use crate::interface::GlslType;
@@ -80,6 +82,9 @@ pub struct UniformDecl {
     pub array: Option<u32>,
     /// Scalar components in column-major order, element after element.
     pub default: Option<Vec<f64>>,
+    /// A struct uniform (free interface): the struct's name; `ty` is then a
+    /// placeholder.
+    pub structure: Option<String>,
     pub span: Range<usize>,
 }
 
@@ -130,6 +135,8 @@ pub struct StageScan<'a> {
     /// Item indices of the student's own uniform blocks (generic files): kept,
     /// with a std140 layout and a binding of their own.
     pub uniform_blocks: Vec<usize>,
+    /// Struct types defined on their own, in order, with their item indices.
+    pub structs: Vec<(usize, StructDef)>,
     /// Functions by name: item indices.
     pub functions: HashMap<String, Vec<usize>>,
     /// The compatibility built-ins a generic stage uses (`gl_Vertex`, ...),
@@ -180,6 +187,7 @@ pub fn scan(text: &str, stage: Stage, generic: bool) -> Result<StageScan<'_>, Ve
         outputs: Vec::new(),
         uniform_items: Vec::new(),
         uniform_blocks: Vec::new(),
+        structs: Vec::new(),
         functions: HashMap::new(),
         idents,
         legacy: Vec::new(),
@@ -262,6 +270,7 @@ fn sort_items(
     for (idx, item) in items.iter().enumerate() {
         match item {
             Item::Function(f) => s.functions.entry(f.name.clone()).or_default().push(idx),
+            Item::Struct(Some(def)) => s.structs.push((idx, def.clone())),
             Item::Decl(d) => {
                 let interpolation = d.interpolation.clone().unwrap_or_else(|| "smooth".into());
                 match d.storage {
@@ -322,6 +331,25 @@ fn loose_uniforms(s: &mut StageScan, d: &GlobalDecl, generic: bool, errors: &mut
             errors.push(array_error());
             continue;
         }
+        if generic && decl.init.is_none() && plain_struct(s, &d.ty, 0) {
+            let array = match decl.array.as_ref().map(|a| a.len) {
+                None => None,
+                Some(Some(n)) if n > 0 => Some(n),
+                Some(_) => {
+                    errors.push(array_error());
+                    continue;
+                }
+            };
+            s.uniforms.push(UniformDecl {
+                name: decl.name.clone(),
+                ty: GlslType::Float,
+                array,
+                default: None,
+                structure: Some(d.ty.clone()),
+                span,
+            });
+            continue;
+        }
         let Some(ty) = GlslType::from_name(&d.ty) else {
             errors.push((
                 AdaptProblem::UniformType {
@@ -362,6 +390,7 @@ fn loose_uniforms(s: &mut StageScan, d: &GlobalDecl, generic: bool, errors: &mut
             ty,
             array,
             default,
+            structure: None,
             span,
         });
     }

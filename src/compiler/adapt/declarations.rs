@@ -157,6 +157,16 @@ pub struct BlockMember {
     pub array: Option<ArraySpec>,
 }
 
+/// A struct type defined on its own (`struct S { ... };`).
+#[derive(Debug, Clone)]
+pub struct StructDef {
+    pub name: String,
+    /// Token indices of `struct` and of the closing `;`.
+    pub first: usize,
+    pub last: usize,
+    pub members: Vec<BlockMember>,
+}
+
 #[derive(Debug, Clone)]
 pub struct InterfaceBlock {
     pub name: String,
@@ -220,8 +230,9 @@ pub struct Function {
 pub enum Item {
     Decl(GlobalDecl),
     Function(Function),
-    /// `struct S { ... };` (any declarators after it are not interface).
-    Struct,
+    /// `struct S { ... };`: its definition where it stands alone (any
+    /// declarators after it are not interface).
+    Struct(Option<StructDef>),
     Other,
 }
 
@@ -401,7 +412,13 @@ fn parse_struct_item(t: &Tokens, q: Qualifiers, first: usize, last: usize, i: us
             });
         }
     }
-    Item::Struct
+    let alone = t.is_ident(i + 1) && t.s(i + 2) == "{" && t.matching(i + 2) + 1 == last;
+    Item::Struct(alone.then(|| StructDef {
+        name: t.s(i + 1).to_string(),
+        first,
+        last,
+        members: parse_members(t, i + 3, last - 1),
+    }))
 }
 
 /// Reads the interface block `NAME { ... } instance;` whose name is at `i`.
@@ -568,7 +585,7 @@ mod tests {
             "struct L { vec3 p; }; out V { vec3 n; flat int k; } v; \
              float f(in float x, out vec3 y); void main() { if (a) { b; } }",
         );
-        assert!(matches!(&it[0], Item::Struct));
+        assert!(matches!(&it[0], Item::Struct(Some(d)) if d.name == "L" && d.members.len() == 1));
         let Item::Decl(d) = &it[1] else { panic!() };
         let b = d.block.as_ref().unwrap();
         assert_eq!(b.members.len(), 2);

@@ -184,6 +184,7 @@ pub fn declare(scan: &mut StageScan, stage: Stage) -> Vec<&'static Builtin> {
                 ty: b.ty,
                 array: None,
                 default: None,
+                structure: None,
                 span: span.clone(),
             }),
         }
@@ -236,6 +237,7 @@ pub fn declare_depth_modes(scan: &mut StageScan) {
             ty: GlslType::Int,
             array: None,
             default: Some(vec![0.0]),
+            structure: None,
             span,
         });
     }

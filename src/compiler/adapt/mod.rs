@@ -29,6 +29,7 @@ mod problem;
 mod rewrite;
 mod source_map;
 mod spec_rules;
+mod structs;
 #[cfg(test)]
 mod tests;
 
@@ -119,6 +120,8 @@ pub struct DeclaredUniform {
     /// The initialiser's value, scalar components in column-major order,
     /// element after element for an array.
     pub default: Option<Vec<f64>>,
+    /// A struct uniform (free interface): its type; `ty` is then a placeholder.
+    pub structure: Option<structs::StructType>,
     pub stages: Vec<Stage>,
     /// Where each stage declares it, in that stage's original text.
     pub spans: Vec<(Stage, Range<usize>)>,
@@ -262,6 +265,8 @@ pub(crate) struct StagePlan {
     /// The binding (in set 1) of each of the student's own uniform blocks
     /// (generic files), by block name: the same in both stages.
     pub block_bindings: BTreeMap<String, u32>,
+    /// The structs the header defines, whose own definitions go.
+    pub hoisted_structs: Vec<String>,
 }
 
 /// Bindings for the student's own uniform blocks of these stages, by name.
@@ -398,6 +403,7 @@ pub fn adapt_pair(
         samplers: samplers.clone(),
         keyword_renames: keyword_renames.clone(),
         block_bindings: block_bindings(&[&vs, &fs]),
+        hoisted_structs: structs::hoisted(&uniforms),
     };
     let vplan = plan(Stage::Vertex, &vs, vin_locs, out_locs.clone());
     let fplan = plan(Stage::Fragment, &fs, out_locs, frag_outputs);
@@ -581,6 +587,7 @@ pub fn adapt_stage(
         samplers,
         keyword_renames,
         block_bindings: block_bindings(&[&scan]),
+        hoisted_structs: structs::hoisted(&iface.uniforms),
     };
     let (stage, warn) = rewrite::adapt(&scan, &plan);
     warnings.extend(located(&input, warn));

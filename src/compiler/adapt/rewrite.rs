@@ -290,9 +290,16 @@ impl<'s, 'a> Rewrite<'s, 'a> {
         }
     }
 
-    /// Loose uniforms move into the block: their declarations go.
+    /// Loose uniforms move into the block: their declarations go, and so do
+    /// the definitions of the structs the header defines.
     fn remove_uniform_declarations(&mut self) {
         let t = &self.s.toks;
+        for (_, def) in &self.s.structs {
+            if self.plan.hoisted_structs.contains(&def.name) {
+                self.edits
+                    .push(Edit::replace(t.range(def.first, def.last), ""));
+            }
+        }
         for &idx in &self.s.uniform_items {
             if let Some(Item::Decl(d)) = self.s.items.get(idx) {
                 self.edits.push(Edit::replace(t.range(d.first, d.last), ""));

@@ -200,6 +200,7 @@ mod never_panics;
 mod samplers;
 mod source_map;
 mod uniform_arrays;
+mod uniform_structs;
 mod uniforms;
 mod varyings;
 /// (name, location) of each binding, in order.
