@@ -18,7 +18,7 @@ use std::sync::Arc;
 
 use super::buffer::Buffer;
 use super::device::Device;
-use super::image::{check_size, record_transition};
+use super::image::{check_size, layout, record_transition};
 use super::{vk_check, GpuError};
 
 /// The texels of one level.
@@ -289,16 +289,8 @@ impl GlTexture {
                 cmd,
                 self.raw,
                 all,
-                (
-                    vk::ImageLayout::UNDEFINED,
-                    vk::PipelineStageFlags2::TOP_OF_PIPE,
-                    vk::AccessFlags2::NONE,
-                ),
-                (
-                    vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                    vk::PipelineStageFlags2::COPY,
-                    vk::AccessFlags2::TRANSFER_WRITE,
-                ),
+                layout::UNDEFINED,
+                layout::TRANSFER_DST,
             );
             raw.cmd_copy_buffer_to_image(
                 cmd,
@@ -312,17 +304,8 @@ impl GlTexture {
                 cmd,
                 self.raw,
                 all,
-                (
-                    vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                    vk::PipelineStageFlags2::COPY,
-                    vk::AccessFlags2::TRANSFER_WRITE,
-                ),
-                (
-                    vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
-                    vk::PipelineStageFlags2::VERTEX_SHADER
-                        | vk::PipelineStageFlags2::FRAGMENT_SHADER,
-                    vk::AccessFlags2::SHADER_SAMPLED_READ,
-                ),
+                layout::TRANSFER_DST,
+                layout::SHADER_READ,
             );
         }
     }

@@ -25,13 +25,7 @@ pub fn mentions(text: &str, name: &str) -> bool {
 
 /// The `#version` number on a text's first line (the runner puts it there).
 pub fn version_of(text: &str) -> Option<u32> {
-    let first = text.lines().next()?.trim();
-    first
-        .strip_prefix("#version")?
-        .split_whitespace()
-        .next()?
-        .parse()
-        .ok()
+    super::link::version_directive(text.lines().next()?).map(|(number, _)| number)
 }
 
 /// Compatibility built-ins are in GLSL 1.10 to 1.30; a later fragment shader

@@ -37,8 +37,8 @@ pub enum LinkError {
     Unsupported(String),
 }
 
-/// A unit's `#version` directive: its number and the rest (`core`).
-fn version_of(line: &str) -> Option<(u32, String)> {
+/// A `#version` directive line: its number and the rest (`core`).
+pub(super) fn version_directive(line: &str) -> Option<(u32, String)> {
     let rest = line.trim().strip_prefix("#version")?;
     let mut words = rest.split_whitespace();
     let number = words.next()?.parse::<u32>().ok()?;
@@ -59,7 +59,7 @@ pub fn link_stage(units: &[ShaderText], version: u32) -> Result<String, LinkErro
     for u in units {
         let mut own = None;
         for (i, line) in u.padded.lines().enumerate().skip(u.header_line) {
-            match version_of(line) {
+            match version_directive(line) {
                 Some(v) if own.is_none() => own = Some(v),
                 _ => lines[i] = line.to_string(),
             }

@@ -104,23 +104,12 @@ pub fn evaluate_array(
     };
     (p.peek() == "]").then_some(())?;
     p.i += 1;
-    (p.peek() == "(").then_some(())?;
-    p.i += 1;
     let mut comps = Vec::new();
-    let mut count = 0u32;
-    loop {
-        let v = p.expr(0)?;
+    let elements = p.arguments(0)?;
+    let count = elements.len() as u32;
+    for v in elements {
         (v.comps.len() == elem.components()).then_some(())?;
         comps.extend(construct(elem, &[v])?.comps);
-        count += 1;
-        match p.peek() {
-            "," => p.i += 1,
-            ")" => {
-                p.i += 1;
-                break;
-            }
-            _ => return None,
-        }
     }
     let agrees = |n: Option<u32>| n.is_none_or(|n| n == count);
     (p.i == p.end && agrees(sized) && agrees(len)).then_some((comps, count))
@@ -219,21 +208,25 @@ impl ConstParser<'_, '_> {
             "bool" => GlslType::Bool,
             other => GlslType::from_name(other)?,
         };
+        construct(ty, &self.arguments(depth + 1)?)
+    }
+
+    /// `( e, e, ... )`: at least one expression, each at `depth`.
+    fn arguments(&mut self, depth: usize) -> Option<Vec<Value>> {
         (self.peek() == "(").then_some(())?;
         self.i += 1;
         let mut args = Vec::new();
         loop {
-            args.push(self.expr(depth + 1)?);
+            args.push(self.expr(depth)?);
             match self.peek() {
                 "," => self.i += 1,
                 ")" => {
                     self.i += 1;
-                    break;
+                    return Some(args);
                 }
                 _ => return None,
             }
         }
-        construct(ty, &args)
     }
 }
 

@@ -8,14 +8,6 @@ const FREE: AdaptOptions = AdaptOptions {
     free_interface: true,
 };
 
-fn free_pair(vs: &str, fs: &str) -> Result<AdaptedPair, Vec<Diagnostic>> {
-    adapt_pair(
-        &source(Stage::Vertex, vs),
-        &source(Stage::Fragment, fs),
-        &FREE,
-    )
-}
-
 fn free_stage(stage: Stage, text: &str) -> Result<AdaptedStage, Vec<Diagnostic>> {
     adapt_stage(&source(stage, text), &FREE).map(|(s, _, _)| s)
 }

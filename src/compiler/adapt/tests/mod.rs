@@ -25,6 +25,18 @@ fn pair(vs: &str, fs: &str) -> Result<AdaptedPair, Vec<Diagnostic>> {
     )
 }
 
+/// A pair adapted under the free interface (generic GLSL, no framework rules).
+fn free_pair(vs: &str, fs: &str) -> Result<AdaptedPair, Vec<Diagnostic>> {
+    let opts = AdaptOptions {
+        free_interface: true,
+    };
+    adapt_pair(
+        &source(Stage::Vertex, vs),
+        &source(Stage::Fragment, fs),
+        &opts,
+    )
+}
+
 fn ok_pair(vs: &str, fs: &str) -> AdaptedPair {
     match pair(vs, fs) {
         Ok(p) => p,

@@ -4,17 +4,6 @@
 
 use super::*;
 
-fn free_pair(vs: &str, fs: &str) -> Result<AdaptedPair, Vec<Diagnostic>> {
-    let opts = AdaptOptions {
-        free_interface: true,
-    };
-    adapt_pair(
-        &source(Stage::Vertex, vs),
-        &source(Stage::Fragment, fs),
-        &opts,
-    )
-}
-
 const VS: &str = "#version 120\nvoid main() { gl_Position = gl_Vertex; }\n";
 
 #[test]
