@@ -308,37 +308,43 @@ pub const UNIFORM_BINDING: u32 = 0;
 
 /// The text `shadelab list` prints.
 pub fn describe() -> String {
-    let mut s = String::new();
-    s.push_str("Vertex inputs (fixed locations, declare any subset by name):\n");
-    for v in &VERTEX_INPUTS {
-        s.push_str(&format!(
-            "  in {:<5} {:<13} location {}  {}\n",
-            v.ty.name(),
-            v.name,
-            v.location,
-            v.meaning
-        ));
-    }
-    s.push_str("\nFramework uniforms (loose `uniform` declarations):\n");
-    for u in &FRAMEWORK_UNIFORMS {
-        s.push_str(&format!(
-            "  uniform {:<5} {:<27} {}\n",
-            u.ty.name(),
-            u.name,
-            u.meaning
-        ));
-    }
-    s.push_str("\nSamplers:\n");
-    s.push_str(&format!(
-        "  uniform sampler2D {NORMAL_MAP};  the scene's normal map (RGB = tangent-space normal * 0.5 + 0.5)\n"
-    ));
-    s.push_str("  uniform sampler2D <other>;     a texture the user supplies\n");
-    s.push_str("\nUser parameters: any other scalar or vector uniform; its initialiser is its\n");
-    s.push_str("default (`uniform float shininess = 32.0;`), `--set NAME=VALUE` overrides it.\n");
-    s.push_str("\nFragment output: one `out vec3` or `out vec4` (vec3 means alpha 1).\n");
-    s.push_str("\nConventions: right-handed world; camera space looks down -Z; OpenGL-style\n");
-    s.push_str("projection (the runner maps depth and y to Vulkan's conventions).\n");
-    s
+    let inputs: String = VERTEX_INPUTS
+        .iter()
+        .map(|v| {
+            let (ty, name) = (v.ty.name(), v.name);
+            format!(
+                "  in {ty:<5} {name:<13} location {}  {}\n",
+                v.location, v.meaning
+            )
+        })
+        .collect();
+    let uniforms: String = FRAMEWORK_UNIFORMS
+        .iter()
+        .map(|u| {
+            format!(
+                "  uniform {:<5} {:<27} {}\n",
+                u.ty.name(),
+                u.name,
+                u.meaning
+            )
+        })
+        .collect();
+    format!(
+        "Vertex inputs (fixed locations, declare any subset by name):\n{inputs}
+Framework uniforms (loose `uniform` declarations):\n{uniforms}
+Samplers:
+  uniform sampler2D {NORMAL_MAP};  the scene's normal map (RGB = tangent-space normal * 0.5 + 0.5)
+  uniform sampler2D <other>;     a texture the user supplies
+
+User parameters: any other scalar or vector uniform; its initialiser is its
+default (`uniform float shininess = 32.0;`), `--set NAME=VALUE` overrides it.
+
+Fragment output: one `out vec3` or `out vec4` (vec3 means alpha 1).
+
+Conventions: right-handed world; camera space looks down -Z; OpenGL-style
+projection (the runner maps depth and y to Vulkan's conventions).
+"
+    )
 }
 
 #[cfg(test)]

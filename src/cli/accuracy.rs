@@ -7,7 +7,7 @@
 //! shader pairs or sizes (exit 2), pairs that do not compile (exit 1), no Vulkan
 //! (exit 3).
 
-use super::args::{parse_size, CompileFlags, DeviceFlags};
+use super::args::{parse_size, SceneRunFlags};
 use super::reference::load_scene;
 use anyhow::Context;
 use clap::Args;
@@ -42,11 +42,7 @@ pub struct AccuracyArgs {
     #[arg(long)]
     pub verbose: bool,
     #[command(flatten)]
-    pub folders: super::SceneFolders,
-    #[command(flatten)]
-    pub compile: CompileFlags,
-    #[command(flatten)]
-    pub device: DeviceFlags,
+    pub run: SceneRunFlags,
 }
 
 #[derive(Serialize)]
@@ -125,17 +121,17 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<ExitCode> {
         check_outputs(&[(heat.as_path(), Format::Png)], &[Path::new(&args.scene)])
             .map_err(|e| UsageError(e.to_string()))?;
     }
-    let mut scene = load_scene(&args.scene, args.folders.scenes())?;
+    let mut scene = load_scene(&args.scene, args.run.folders.scenes())?;
     if let Some(size) = args.size {
         scene.size = size;
     }
-    let mut renderer = Renderer::new(args.device.renderer_options())?;
+    let mut renderer = Renderer::new(args.run.device.renderer_options())?;
     let measured = match measure_scene(
         &mut renderer,
         &scene,
-        args.folders.shaders(),
+        args.run.folders.shaders(),
         args.shader.as_deref(),
-        &args.compile.options(false),
+        &args.run.compile.options(false),
     ) {
         Ok(m) => m,
         Err(AccuracyError::Compile(failure)) => return Err(failure.into()),

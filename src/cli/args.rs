@@ -238,6 +238,19 @@ fn usable_cache(dir: PathBuf) -> Option<PathBuf> {
     }
 }
 
+/// What every command that draws a named scene takes: the folders its names
+/// are looked up in, how its pair compiles, and the device it draws on
+/// (`render`, `accuracy`, `tradeoffs`).
+#[derive(Args, Debug, Clone)]
+pub struct SceneRunFlags {
+    #[command(flatten)]
+    pub folders: super::SceneFolders,
+    #[command(flatten)]
+    pub compile: CompileFlags,
+    #[command(flatten)]
+    pub device: DeviceFlags,
+}
+
 /// Which Vulkan device, with what checks, and how long a draw may take.
 #[derive(Args, Debug, Clone)]
 pub struct DeviceFlags {

@@ -33,8 +33,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
-use super::args::{parse_msaa, parse_size, CompileFlags, DeviceFlags, PictureFlags};
-use super::SceneFolders;
+use super::args::{parse_msaa, parse_size, PictureFlags, SceneRunFlags};
 
 #[derive(Args, Debug, Clone)]
 pub struct RenderArgs {
@@ -62,16 +61,12 @@ pub struct RenderArgs {
     /// Samples per pixel: 1 or 4 [default: 1, or the scene's].
     #[arg(long, value_parser = parse_msaa)]
     pub msaa: Option<u32>,
-    #[command(flatten)]
-    pub compile: CompileFlags,
-    #[command(flatten)]
-    pub folders: SceneFolders,
     /// Draw SHADER in this scene (a name in --scene-dir or a .toml file), with
     /// MODEL and the other flags laid over it.
     #[arg(long, value_name = "NAME|FILE")]
     pub scene: Option<String>,
     #[command(flatten)]
-    pub device: DeviceFlags,
+    pub run: SceneRunFlags,
     /// Print the device choice and everything that was bound.
     #[arg(long)]
     pub verbose: bool,
@@ -157,8 +152,8 @@ impl RenderArgs {
     /// over it.
     fn scene_job(&self, flags: RenderSettings, explicit: Option<&str>) -> anyhow::Result<Job> {
         let found = match explicit {
-            Some(arg) => Scene::open(arg, self.folders.scenes()),
-            None => Scene::find(self.shader(), self.folders.scenes()),
+            Some(arg) => Scene::open(arg, self.run.folders.scenes()),
+            None => Scene::find(self.shader(), self.run.folders.scenes()),
         };
         let scene = found.map_err(|e| match e {
             e @ SceneError::NotFound { .. } => anyhow::Error::from(UsageError(format!(
@@ -217,7 +212,7 @@ impl RenderArgs {
     /// SHADER's pair: a problem name in the shader folder (or built in, where
     /// there is none) or a file's path; says so when it is built in.
     fn sources(&self, shader: &str) -> anyhow::Result<PairSources> {
-        let folder = self.folders.shaders();
+        let folder = self.run.folders.shaders();
         let found = find_pair(&folder, shader)?;
         if let Some(note) = found.note(&folder) {
             eprintln!("{note}");
@@ -228,7 +223,7 @@ impl RenderArgs {
     /// Compiles a pair as every command does, printing its warnings; its
     /// diagnostics travel in the error when it does not compile.
     fn compile(&self, sources: &PairSources) -> Result<Compiled, CompileFailure> {
-        let compiled = compile_pair(sources, &self.compile.options(false))?;
+        let compiled = compile_pair(sources, &self.run.compile.options(false))?;
         if !self.json {
             eprint!("{}", compiled.warnings_report());
         }
@@ -250,7 +245,7 @@ impl RenderArgs {
     }
 
     fn renderer(&self) -> anyhow::Result<Renderer> {
-        Ok(Renderer::new(self.device.renderer_options())?)
+        Ok(Renderer::new(self.run.device.renderer_options())?)
     }
 
     /// Compiles the pair and starts Vulkan at the same time, and returns as
@@ -265,7 +260,8 @@ impl RenderArgs {
         let (compiled, renderer) = std::thread::scope(|s| {
             let compiling = s.spawn(|| {
                 let t = Instant::now();
-                compile_pair_early(sources, &self.compile.options(false)).map(|e| (e, t.elapsed()))
+                compile_pair_early(sources, &self.run.compile.options(false))
+                    .map(|e| (e, t.elapsed()))
             });
             let renderer = self.renderer();
             let compiled = compiling
@@ -455,7 +451,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
 /// the pipeline cache and the compiler's cache; one line per picture.
 fn run_all(args: &RenderArgs) -> anyhow::Result<ExitCode> {
     let flags = args.settings()?;
-    let scenes = Scene::available(args.folders.scenes())?;
+    let scenes = Scene::available(args.run.folders.scenes())?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
     let mut renderer = args.renderer()?;

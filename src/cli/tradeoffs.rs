@@ -7,7 +7,7 @@
 //! time), and the table on stdout. Refuses: zero draws or unreadable sizes
 //! (exit 2), pairs that do not compile (exit 1), no Vulkan (exit 3).
 
-use super::args::{parse_size, CompileFlags, DeviceFlags};
+use super::args::{parse_size, SceneRunFlags};
 use clap::Args;
 use shadelab::render::Renderer;
 use shadelab::tradeoffs::{self, TradeoffsConfig, TradeoffsError};
@@ -27,11 +27,7 @@ pub struct TradeoffsArgs {
     #[arg(long, value_name = "WxH", value_parser = parse_size, default_value = "512x512")]
     pub size: (u32, u32),
     #[command(flatten)]
-    pub folders: super::SceneFolders,
-    #[command(flatten)]
-    pub compile: CompileFlags,
-    #[command(flatten)]
-    pub device: DeviceFlags,
+    pub run: SceneRunFlags,
     /// Where the variant fragment shaders are [default: assets/variants;
     /// where there is no such folder, the built-in ones].
     #[arg(long, value_name = "DIR")]
@@ -56,10 +52,10 @@ pub fn run(args: &TradeoffsArgs) -> anyhow::Result<ExitCode> {
         grids: args.grids.clone().unwrap_or(defaults.grids),
         reference_grid: args.reference_grid.unwrap_or(defaults.reference_grid),
         resolutions: args.resolutions.clone().unwrap_or(defaults.resolutions),
-        scenes: args.folders.scenes(),
-        shader_dir: args.folders.shaders(),
+        scenes: args.run.folders.scenes(),
+        shader_dir: args.run.folders.shaders(),
         variants: super::folder(args.variants.as_ref(), "assets/variants"),
-        compile: args.compile.options(false),
+        compile: args.run.compile.options(false),
     };
     for (folder, what) in [
         (&config.shader_dir, "reference solutions"),
@@ -81,7 +77,7 @@ pub fn run(args: &TradeoffsArgs) -> anyhow::Result<ExitCode> {
         };
         anyhow::Error::new(UsageError(format!("{flag}: {e}")))
     })?;
-    let mut renderer = Renderer::new(args.device.renderer_options())?;
+    let mut renderer = Renderer::new(args.run.device.renderer_options())?;
     let measured = match tradeoffs::measure(&mut renderer, &config) {
         Ok(m) => m,
         Err(TradeoffsError::Compile(failure)) => return Err(failure.into()),

@@ -68,13 +68,14 @@ impl ViewArgs {
             screenshot: None,
             script: None,
             shader_dir: r
+                .run
                 .folders
                 .shader_dir
                 .clone()
                 .unwrap_or_else(|| "glsl".into()),
             no_vsync: false,
-            device: r.device.clone(),
-            compile: r.compile.clone(),
+            device: r.run.device.clone(),
+            compile: r.run.compile.clone(),
             report_latency: false,
         })
     }

@@ -28,6 +28,18 @@ pub enum ToolError {
     Malformed { program: String, problem: String },
 }
 
+impl ToolError {
+    /// Why `program` did not start: not installed, or another failure.
+    pub fn spawn(program: &str, source: std::io::Error) -> ToolError {
+        let program = program.to_string();
+        if source.kind() == std::io::ErrorKind::NotFound {
+            ToolError::Missing { program }
+        } else {
+            ToolError::Spawn { program, source }
+        }
+    }
+}
+
 /// What a tool said.
 #[derive(Debug, Clone)]
 pub struct ToolOutput {
@@ -69,18 +81,9 @@ pub fn run_tool(
     if let Some(dir) = cwd {
         cmd.current_dir(dir);
     }
-    let mut child = cmd.spawn().map_err(|source| {
-        if source.kind() == std::io::ErrorKind::NotFound {
-            ToolError::Missing {
-                program: program.to_string(),
-            }
-        } else {
-            ToolError::Spawn {
-                program: program.to_string(),
-                source,
-            }
-        }
-    })?;
+    let mut child = cmd
+        .spawn()
+        .map_err(|source| ToolError::spawn(program, source))?;
 
     // Pipes are drained on their own threads so a chatty tool cannot block on a
     // full pipe while this thread waits for it to exit.

@@ -130,14 +130,11 @@ impl Buffer {
 
 impl Drop for Buffer {
     fn drop(&mut self) {
-        if self.device.is_lost() {
-            return;
-        }
-        // SAFETY: the renderer waits for the fence before dropping what a command
-        // buffer used, so the buffer is not in use.
-        unsafe { self.device.raw.destroy_buffer(self.raw, None) };
-        if let Some(a) = self.allocation.take() {
-            self.device.free(a);
-        }
+        let allocation = self.allocation.take();
+        self.device.release(allocation, |raw| {
+            // SAFETY: the renderer waits for the fence before dropping what a command
+            // buffer used, so the buffer is not in use.
+            unsafe { raw.destroy_buffer(self.raw, None) };
+        });
     }
 }

@@ -165,14 +165,13 @@ pub fn wait_fence(
 
 impl Drop for Commands {
     fn drop(&mut self) {
-        if self.device.is_lost() {
-            return;
-        }
-        // SAFETY: the submission (if any) was waited for; freeing the pool frees its
-        // command buffer; null handles are allowed.
-        unsafe {
-            self.device.raw.destroy_fence(self.fence, None);
-            self.device.raw.destroy_command_pool(self.pool, None);
-        }
+        self.device.release(None, |raw| {
+            // SAFETY: the submission (if any) was waited for; freeing the pool frees its
+            // command buffer; null handles are allowed.
+            unsafe {
+                raw.destroy_fence(self.fence, None);
+                raw.destroy_command_pool(self.pool, None);
+            }
+        });
     }
 }

@@ -67,10 +67,7 @@ impl DescriptorSet {
                 .buffer(buffer.raw)
                 .range(vk::WHOLE_SIZE)];
             writes.push(
-                vk::WriteDescriptorSet::default()
-                    .dst_set(set.raw)
-                    .dst_binding(block.binding)
-                    .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER)
+                write(set.raw, block.binding, vk::DescriptorType::UNIFORM_BUFFER)
                     .buffer_info(&buffer_info),
             );
         }
@@ -86,21 +83,13 @@ impl DescriptorSet {
             .iter()
             .map(|t| [vk::DescriptorImageInfo::default().sampler(t.1)])
             .collect();
-        for (i, binding) in interface.textures.iter().enumerate().take(textures.len()) {
-            writes.push(
-                vk::WriteDescriptorSet::default()
-                    .dst_set(set.raw)
-                    .dst_binding(binding.texture_binding)
-                    .descriptor_type(vk::DescriptorType::SAMPLED_IMAGE)
-                    .image_info(&image_infos[i]),
-            );
-            writes.push(
-                vk::WriteDescriptorSet::default()
-                    .dst_set(set.raw)
-                    .dst_binding(binding.sampler_binding)
-                    .descriptor_type(vk::DescriptorType::SAMPLER)
-                    .image_info(&sampler_infos[i]),
-            );
+        let (image, sampler) = (
+            vk::DescriptorType::SAMPLED_IMAGE,
+            vk::DescriptorType::SAMPLER,
+        );
+        for (i, b) in interface.textures.iter().enumerate().take(textures.len()) {
+            writes.push(write(set.raw, b.texture_binding, image).image_info(&image_infos[i]));
+            writes.push(write(set.raw, b.sampler_binding, sampler).image_info(&sampler_infos[i]));
         }
         // SAFETY: every write names a binding of the set's layout with its type, and
         // the buffer, views and samplers are alive.
@@ -109,12 +98,24 @@ impl DescriptorSet {
     }
 }
 
+/// A write of one descriptor of `ty` at `binding` of `set`; the caller adds
+/// what it points at.
+fn write<'a>(
+    set: vk::DescriptorSet,
+    binding: u32,
+    ty: vk::DescriptorType,
+) -> vk::WriteDescriptorSet<'a> {
+    vk::WriteDescriptorSet::default()
+        .dst_set(set)
+        .dst_binding(binding)
+        .descriptor_type(ty)
+}
+
 impl Drop for DescriptorSet {
     fn drop(&mut self) {
-        if self.device.is_lost() {
-            return;
-        }
-        // SAFETY: the set's draw has finished; destroying the pool frees the set.
-        unsafe { self.device.raw.destroy_descriptor_pool(self.pool, None) };
+        self.device.release(None, |raw| {
+            // SAFETY: the set's draw has finished; destroying the pool frees the set.
+            unsafe { raw.destroy_descriptor_pool(self.pool, None) };
+        });
     }
 }

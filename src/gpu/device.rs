@@ -485,6 +485,20 @@ impl Device {
     pub fn is_lost(&self) -> bool {
         self.lost.load(Ordering::SeqCst)
     }
+
+    /// What a dropped object owns, given back: `destroy` gets the raw device to
+    /// destroy its handles, then `allocation` returns to the allocator. On a lost
+    /// device neither happens, since the GPU may still be using them (the
+    /// device's own drop leaks everything then).
+    pub fn release(&self, allocation: Option<Allocation>, destroy: impl FnOnce(&ash::Device)) {
+        if self.is_lost() {
+            return;
+        }
+        destroy(&self.raw);
+        if let Some(a) = allocation {
+            self.free(a);
+        }
+    }
 }
 
 impl Drop for Device {

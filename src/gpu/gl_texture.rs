@@ -403,35 +403,30 @@ impl GlSampler {
 
 impl Drop for GlTexture {
     fn drop(&mut self) {
-        if self.device.is_lost() {
-            return;
-        }
-        // SAFETY: textures are dropped after the fence of the submission that
-        // sampled them.
-        unsafe { self.device.raw.destroy_image(self.raw, None) };
-        if let Some(a) = self.allocation.take() {
-            self.device.free(a);
-        }
+        let allocation = self.allocation.take();
+        self.device.release(allocation, |raw| {
+            // SAFETY: textures are dropped after the fence of the submission that
+            // sampled them.
+            unsafe { raw.destroy_image(self.raw, None) };
+        });
     }
 }
 
 impl Drop for GlView {
     fn drop(&mut self) {
-        if self.device.is_lost() {
-            return;
-        }
-        // SAFETY: views are dropped after the fence of the submission that used them.
-        unsafe { self.device.raw.destroy_image_view(self.raw, None) };
+        self.device.release(None, |raw| {
+            // SAFETY: views are dropped after the fence of the submission that used them.
+            unsafe { raw.destroy_image_view(self.raw, None) };
+        });
     }
 }
 
 impl Drop for GlSampler {
     fn drop(&mut self) {
-        if self.device.is_lost() {
-            return;
-        }
-        // SAFETY: samplers are dropped after the fence of the submission that used them.
-        unsafe { self.device.raw.destroy_sampler(self.raw, None) };
+        self.device.release(None, |raw| {
+            // SAFETY: samplers are dropped after the fence of the submission that used them.
+            unsafe { raw.destroy_sampler(self.raw, None) };
+        });
     }
 }
 

@@ -267,18 +267,15 @@ pub unsafe fn record_transition(
 
 impl Drop for Image {
     fn drop(&mut self) {
-        if self.device.is_lost() {
-            return;
-        }
-        // SAFETY: the renderer waits for the fence before dropping what a command
-        // buffer used; the view goes before its image.
-        unsafe {
-            self.device.raw.destroy_image_view(self.view, None);
-            self.device.raw.destroy_image(self.raw, None);
-        }
-        if let Some(a) = self.allocation.take() {
-            self.device.free(a);
-        }
+        let allocation = self.allocation.take();
+        self.device.release(allocation, |raw| {
+            // SAFETY: the renderer waits for the fence before dropping what a command
+            // buffer used; the view goes before its image.
+            unsafe {
+                raw.destroy_image_view(self.view, None);
+                raw.destroy_image(self.raw, None);
+            }
+        });
     }
 }
 

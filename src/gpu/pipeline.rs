@@ -523,18 +523,17 @@ fn color_write_mask(interface: &crate::compiler::PairInterface) -> vk::ColorComp
 
 impl Drop for Pipeline {
     fn drop(&mut self) {
-        if self.device.is_lost() {
-            return;
-        }
-        // SAFETY: pipelines are dropped only after the fences of the draws that used
-        // them; destroying null handles is allowed.
-        unsafe {
-            self.device.raw.destroy_pipeline(self.raw, None);
-            self.device.raw.destroy_pipeline_layout(self.layout, None);
-            self.device
-                .raw
-                .destroy_descriptor_set_layout(self.set_layout, None);
-        }
+        self.device.release(None, |raw| {
+            // SAFETY: pipelines are dropped only after the fences of the draws that used
+            // them; destroying null handles is allowed.
+            unsafe {
+                raw.destroy_pipeline(self.raw, None);
+                raw.destroy_pipeline_layout(self.layout, None);
+                self.device
+                    .raw
+                    .destroy_descriptor_set_layout(self.set_layout, None);
+            }
+        });
     }
 }
 

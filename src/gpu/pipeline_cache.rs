@@ -125,13 +125,12 @@ impl PipelineCache {
 
 impl Drop for PipelineCache {
     fn drop(&mut self) {
-        if self.device.is_lost() {
-            return;
-        }
-        // A cache that cannot be written only makes the next run slower.
-        let _ = self.save();
-        // SAFETY: no pipeline creation is in flight (creation is synchronous).
-        unsafe { self.device.raw.destroy_pipeline_cache(self.raw, None) };
+        self.device.release(None, |raw| {
+            // A cache that cannot be written only makes the next run slower.
+            let _ = self.save();
+            // SAFETY: no pipeline creation is in flight (creation is synchronous).
+            unsafe { raw.destroy_pipeline_cache(self.raw, None) };
+        });
     }
 }
 

@@ -102,10 +102,9 @@ impl SampledTexture {
 
 impl Drop for SampledTexture {
     fn drop(&mut self) {
-        if self.device.is_lost() {
-            return;
-        }
-        // SAFETY: textures are dropped after the fence of the frame that sampled them.
-        unsafe { self.device.raw.destroy_sampler(self.sampler, None) };
+        self.device.release(None, |raw| {
+            // SAFETY: textures are dropped after the fence of the frame that sampled them.
+            unsafe { raw.destroy_sampler(self.sampler, None) };
+        });
     }
 }

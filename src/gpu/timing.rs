@@ -84,10 +84,9 @@ impl TimestampQueries {
 
 impl Drop for TimestampQueries {
     fn drop(&mut self) {
-        if self.device.is_lost() {
-            return;
-        }
-        // SAFETY: the results were read (or the submission finished) before drop.
-        unsafe { self.device.raw.destroy_query_pool(self.raw, None) };
+        self.device.release(None, |raw| {
+            // SAFETY: the results were read (or the submission finished) before drop.
+            unsafe { raw.destroy_query_pool(self.raw, None) };
+        });
     }
 }

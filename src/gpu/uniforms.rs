@@ -320,6 +320,20 @@ mod tests {
         u32::from_le_bytes(bytes[at..at + 4].try_into().unwrap())
     }
 
+    /// `block()` filled from `frame()` with these parameters and scene values.
+    fn fill(
+        params: &BTreeMap<String, Vec<f64>>,
+        scene: &BTreeMap<String, Vec<f64>>,
+    ) -> Result<FilledBlock, GpuError> {
+        fill_block(
+            &block(),
+            &frame(),
+            params,
+            scene,
+            DepthMapping::NegativeOneToOne,
+        )
+    }
+
     #[test]
     fn mat3_columns_are_padded_to_vec4() {
         let f = frame();
@@ -347,14 +361,7 @@ mod tests {
         let mut params = BTreeMap::new();
         params.insert("tint".to_string(), vec![0.25, 0.5, 0.75]);
         params.insert("use_texture".to_string(), vec![1.0]);
-        let filled = fill_block(
-            &block(),
-            &frame(),
-            &params,
-            &BTreeMap::new(),
-            DepthMapping::NegativeOneToOne,
-        )
-        .unwrap();
+        let filled = fill(&params, &BTreeMap::new()).unwrap();
         assert_eq!(f32_at(&filled.bytes, 112), 32.0);
         assert_eq!(u32_at(&filled.bytes, 116), 1);
         assert_eq!(f32_at(&filled.bytes, 128), 0.25);
@@ -374,15 +381,7 @@ mod tests {
     fn unknown_set_name_lists_the_user_parameters_and_suggests() {
         let mut params = BTreeMap::new();
         params.insert("shinines".to_string(), vec![8.0]);
-        let err = fill_block(
-            &block(),
-            &frame(),
-            &params,
-            &BTreeMap::new(),
-            DepthMapping::NegativeOneToOne,
-        )
-        .unwrap_err()
-        .to_string();
+        let err = fill(&params, &BTreeMap::new()).unwrap_err().to_string();
         assert!(err.contains("no user parameter `shinines`"), "{err}");
         assert!(err.contains("did you mean 'shininess'"), "{err}");
         assert!(err.contains("tint (vec3, default 0)"), "{err}");
@@ -470,22 +469,8 @@ mod tests {
             skipped_scene_parameters(Some(&block()), &scene, &given).len(),
             1
         );
-        assert!(fill_block(
-            &block(),
-            &frame(),
-            &given,
-            &scene,
-            DepthMapping::NegativeOneToOne
-        )
-        .is_err());
-        let filled = fill_block(
-            &block(),
-            &frame(),
-            &BTreeMap::new(),
-            &scene,
-            DepthMapping::NegativeOneToOne,
-        )
-        .unwrap();
+        assert!(fill(&given, &scene).is_err());
+        let filled = fill(&BTreeMap::new(), &scene).unwrap();
         assert_eq!(f32_at(&filled.bytes, 112), 8.0);
     }
 }

@@ -173,26 +173,29 @@ pub(super) fn integer(w: &str) -> Result<i64, String> {
     Ok(if neg { -v } else { v })
 }
 
-fn floats<const N: usize>(ws: &[&str], what: &str) -> Result<[f64; N], String> {
+/// Exactly `N` values, each read by `parse`; `unit` names them in the message.
+fn values<T: Copy + Default, const N: usize>(
+    ws: &[&str],
+    what: &str,
+    unit: &str,
+    parse: fn(&str) -> Result<T, String>,
+) -> Result<[T; N], String> {
     if ws.len() != N {
-        return Err(format!("{what} takes {N} numbers, got {}", ws.len()));
+        return Err(format!("{what} takes {N} {unit}, got {}", ws.len()));
     }
-    let mut out = [0.0; N];
+    let mut out = [T::default(); N];
     for (o, w) in out.iter_mut().zip(ws) {
-        *o = float(w)?;
+        *o = parse(w)?;
     }
     Ok(out)
 }
 
+fn floats<const N: usize>(ws: &[&str], what: &str) -> Result<[f64; N], String> {
+    values(ws, what, "numbers", float)
+}
+
 fn ints<const N: usize>(ws: &[&str], what: &str) -> Result<[i64; N], String> {
-    if ws.len() != N {
-        return Err(format!("{what} takes {N} integers, got {}", ws.len()));
-    }
-    let mut out = [0; N];
-    for (o, w) in out.iter_mut().zip(ws) {
-        *o = integer(w)?;
-    }
-    Ok(out)
+    values(ws, what, "integers", integer)
 }
 
 /// Parses one line of `[test]`.

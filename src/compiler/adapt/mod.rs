@@ -148,9 +148,6 @@ pub struct StageInterface {
     /// Vertex stage: varyings; fragment stage: colour outputs.
     pub outputs: Vec<VaryingBinding>,
     pub uniforms: Vec<DeclaredUniform>,
-    pub textures: Vec<TextureBinding>,
-    /// The fragment stage's (first) colour output.
-    pub fragment_output: Option<FragmentOutput>,
 }
 
 /// A pair, adapted.
@@ -464,39 +461,28 @@ fn link_varyings(
         };
         let vshape = shape(v);
         let fshape = shape(f);
-        if vshape != fshape {
-            let mut d = diagnostic(
-                &fin,
-                &AdaptProblem::VaryingTypeMismatch {
-                    name: f.name.clone(),
-                    vertex: vshape,
-                    fragment: fshape,
-                },
-                Some(f.span.clone()),
-            );
-            d.labels.push(label(
-                &vin.src.path,
-                v.span.clone(),
-                "declared here in the vertex shader",
-            ));
-            errors.push(d);
+        let problem = if vshape != fshape {
+            AdaptProblem::VaryingTypeMismatch {
+                name: f.name.clone(),
+                vertex: vshape,
+                fragment: fshape,
+            }
         } else if v.interpolation != f.interpolation {
-            let mut d = diagnostic(
-                &fin,
-                &AdaptProblem::InterpolationMismatch {
-                    name: f.name.clone(),
-                    vertex: v.interpolation.clone(),
-                    fragment: f.interpolation.clone(),
-                },
-                Some(f.span.clone()),
-            );
-            d.labels.push(label(
-                &vin.src.path,
-                v.span.clone(),
-                "declared here in the vertex shader",
-            ));
-            errors.push(d);
-        }
+            AdaptProblem::InterpolationMismatch {
+                name: f.name.clone(),
+                vertex: v.interpolation.clone(),
+                fragment: f.interpolation.clone(),
+            }
+        } else {
+            continue;
+        };
+        let mut d = diagnostic(&fin, &problem, Some(f.span.clone()));
+        d.labels.push(label(
+            &vin.src.path,
+            v.span.clone(),
+            "declared here in the vertex shader",
+        ));
+        errors.push(d);
     }
     errors
 }
@@ -545,11 +531,10 @@ pub fn adapt_stage(
     } else {
         varying_locations(&scan.inputs, opts.free_interface)
     };
-    let (output_locations, fragment_output) = if vertex {
-        (varying_locations(&scan.outputs, opts.free_interface), None)
+    let output_locations = if vertex {
+        varying_locations(&scan.outputs, opts.free_interface)
     } else {
-        let (locs, out) = fragment_outputs(&scan);
-        (locs, Some(out))
+        fragment_outputs(&scan).0
     };
     // Varyings (fragment inputs, vertex outputs) of a 1.50 stage travel as
     // columns when they are matrices.
@@ -575,8 +560,6 @@ pub fn adapt_stage(
         inputs: bindings_of(&scan.inputs, &input_locations, !vertex),
         outputs: bindings_of(&scan.outputs, &output_locations, vertex),
         uniforms,
-        textures,
-        fragment_output,
     };
     let plan = StagePlan {
         stage: src.stage,

@@ -131,20 +131,12 @@ impl AdaptProblem {
     pub(super) fn notes(&self) -> Vec<String> {
         match self {
             AdaptProblem::UnknownVertexInput { .. } | AdaptProblem::VertexInputType { .. } => {
-                let list = interface::VERTEX_INPUTS
-                    .iter()
-                    .map(|v| format!("in {} {}", v.ty, v.name))
-                    .collect::<Vec<_>>()
-                    .join(", ");
-                vec![format!("the vertex inputs are: {list}")]
+                let list = interface::VERTEX_INPUTS.map(|v| format!("in {} {}", v.ty, v.name));
+                vec![format!("the vertex inputs are: {}", list.join(", "))]
             }
             AdaptProblem::FrameworkUniformType { .. } => {
-                let list = interface::FRAMEWORK_UNIFORMS
-                    .iter()
-                    .map(|u| format!("{} {}", u.ty, u.name))
-                    .collect::<Vec<_>>()
-                    .join(", ");
-                vec![format!("the framework uniforms are: {list}")]
+                let list = interface::FRAMEWORK_UNIFORMS.map(|u| format!("{} {}", u.ty, u.name));
+                vec![format!("the framework uniforms are: {}", list.join(", "))]
             }
             _ => Vec::new(),
         }

@@ -161,29 +161,24 @@ struct Output {
 
 impl Output {
     fn copy(&mut self, original: &str, range: Range<usize>) {
-        if range.is_empty() {
-            return;
-        }
-        self.segments.push(Segment {
-            adapted_start: self.text.len(),
-            len: range.len(),
-            original_start: range.start,
-            anchor_len: 0,
-            copied: true,
-        });
-        self.text.push_str(&original[range]);
+        self.push(&original[range.clone()], range.start, 0, true);
     }
 
     fn insert(&mut self, text: &str, anchor: &Range<usize>) {
+        self.push(text, anchor.start, anchor.len(), false);
+    }
+
+    /// Appends `text` with its segment; empty text adds nothing.
+    fn push(&mut self, text: &str, original_start: usize, anchor_len: usize, copied: bool) {
         if text.is_empty() {
             return;
         }
         self.segments.push(Segment {
             adapted_start: self.text.len(),
             len: text.len(),
-            original_start: anchor.start,
-            anchor_len: anchor.len(),
-            copied: false,
+            original_start,
+            anchor_len,
+            copied,
         });
         self.text.push_str(text);
     }

@@ -196,18 +196,7 @@ impl WorkerPool {
             .stdout(Stdio::piped())
             .stderr(Stdio::piped())
             .spawn()
-            .map_err(|source| {
-                if source.kind() == std::io::ErrorKind::NotFound {
-                    ToolError::Missing {
-                        program: self.name(),
-                    }
-                } else {
-                    ToolError::Spawn {
-                        program: self.name(),
-                        source,
-                    }
-                }
-            })?;
+            .map_err(|source| ToolError::spawn(&self.name(), source))?;
         self.started.fetch_add(1, Ordering::Relaxed);
         let (Some(mut stdin), Some(mut stdout), Some(stderr)) =
             (child.stdin.take(), child.stdout.take(), child.stderr.take())

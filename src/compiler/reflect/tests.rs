@@ -60,11 +60,18 @@ fn expect_std140(r: &StageReflection) {
     assert_eq!(r.outputs[0].ty, Some(GlslType::Vec4));
 }
 
+/// `FRAG` compiled by naga, reflected.
+fn naga_fragment() -> StageReflection {
+    reflect(
+        &compile_stage(FRAG, Stage::Fragment).unwrap(),
+        Stage::Fragment,
+    )
+    .unwrap()
+}
+
 #[test]
 fn naga_spirv_reflects_std140_offsets_bindings_and_locations() {
-    let words = compile_stage(FRAG, Stage::Fragment).unwrap();
-    let r = reflect(&words, Stage::Fragment).unwrap();
-    expect_std140(&r);
+    expect_std140(&naga_fragment());
 }
 
 #[test]
@@ -78,21 +85,13 @@ fn glslang_spirv_reflects_the_same() {
     };
     let g = reflect(out.fragment.as_ref().unwrap(), Stage::Fragment).unwrap();
     expect_std140(&g);
-    let n = reflect(
-        &compile_stage(FRAG, Stage::Fragment).unwrap(),
-        Stage::Fragment,
-    )
-    .unwrap();
+    let n = naga_fragment();
     assert_eq!(compare(&n, &g), Vec::<String>::new());
 }
 
 #[test]
 fn compare_names_each_disagreement() {
-    let n = reflect(
-        &compile_stage(FRAG, Stage::Fragment).unwrap(),
-        Stage::Fragment,
-    )
-    .unwrap();
+    let n = naga_fragment();
     let mut g = n.clone();
     g.blocks[0].members[2].offset = 80;
     g.inputs.remove(1);
@@ -114,11 +113,7 @@ fn compare_names_each_disagreement() {
 
 #[test]
 fn declared_types_are_checked_against_the_spirv() {
-    let r = reflect(
-        &compile_stage(FRAG, Stage::Fragment).unwrap(),
-        Stage::Fragment,
-    )
-    .unwrap();
+    let r = naga_fragment();
     let good = DeclaredStage {
         inputs: vec![("normal_cam".into(), 0, GlslType::Vec3)],
         outputs: vec![("frag_color".into(), 0, GlslType::Vec4)],

@@ -37,7 +37,7 @@ fn free_interface_takes_any_names_in_declaration_order() {
 fn a_single_framework_stage_adapts_alone() {
     let (stage, iface, warnings) =
         adapt_stage(&source(Stage::Fragment, FS), &AdaptOptions::default()).unwrap();
-    assert_eq!(iface.fragment_output.unwrap().name, "color");
+    assert_eq!(iface.outputs[0].name, "color");
     assert_eq!(iface.inputs[0].name, "n");
     assert!(warnings.is_empty());
     naga_accepts(&stage).unwrap();
