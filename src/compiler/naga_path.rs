@@ -10,6 +10,12 @@
 //! The SPIR-V is written without `ADJUST_COORDINATE_SPACE` (no negated
 //! `gl_Position.y`) and without frag-depth clamping, so it renders like glslang's.
 //! `DEBUG` stays on: it emits the `OpName`s that reflection reads member names from.
+//!
+//! One form is refused before naga sees it, because naga gets it wrong without
+//! an error: `gl_ClipDistance`. Redeclared (`out float gl_ClipDistance[8];`),
+//! naga makes it an ordinary output at location 0, so nothing is clipped; used
+//! as the built-in, its validator refuses it. Refusing it sends the stage to
+//! glslang, whose SPIR-V clips.
 
 use std::cell::Cell;
 use std::ops::Range;
@@ -59,7 +65,30 @@ pub fn compile_stage(text: &str, stage: Stage) -> Result<Vec<u32>, NagaError> {
         .unwrap_or_else(|message| Err(NagaError::Panicked(message)))
 }
 
+/// The first use of a built-in naga miscompiles or refuses (see the module
+/// documentation), as the error naga would give.
+fn unsupported_builtin(text: &str) -> Option<NagaError> {
+    const NAME: &str = "gl_ClipDistance";
+    if !text.contains(NAME) {
+        return None;
+    }
+    let token = crate::compiler::adapt::lex::tokenize(text)
+        .into_iter()
+        .find(|t| !t.is_trivia() && &text[t.span.clone()] == NAME)?;
+    Some(NagaError::Parse(vec![SpannedMessage {
+        message: format!(
+            "naga does not compile `{NAME}`: a redeclared one becomes an ordinary \
+             output (nothing would be clipped), the built-in fails its validator"
+        ),
+        span: Some(token.span),
+        notes: Vec::new(),
+    }]))
+}
+
 fn compile_unguarded(text: &str, stage: Stage) -> Result<Vec<u32>, NagaError> {
+    if let Some(e) = unsupported_builtin(text) {
+        return Err(e);
+    }
     let shader_stage = match stage {
         Stage::Vertex => naga::ShaderStage::Vertex,
         Stage::Fragment => naga::ShaderStage::Fragment,

@@ -7,7 +7,8 @@
 //! synchronization2, a graphics queue); an index overrides it. Refuses: no usable
 //! device, an index out of range or naming an unusable device. Optional
 //! extensions are enabled where offered: VK_EXT_depth_clip_control (OpenGL's
-//! depth range), VK_EXT_custom_border_color (GL's border colours) and
+//! depth range), VK_EXT_custom_border_color (GL's border colours),
+//! VK_EXT_provoking_vertex (GL's flat values from the last vertex) and
 //! VK_EXT_external_memory_host (readback without a copy); `device_features`
 //! probes them.
 
@@ -239,6 +240,9 @@ pub struct Device {
     pub depth_clip_control: bool,
     /// VK_EXT_custom_border_color is enabled: samplers take any border colour.
     pub custom_border_color: bool,
+    /// VK_EXT_provoking_vertex is enabled: a pipeline may take its flat values
+    /// from a primitive's last vertex, as GL does.
+    pub provoking_vertex_last: bool,
     /// VK_EXT_external_memory_host, where offered: the readback copies straight
     /// into the pixels' own memory instead of a buffer they are copied out of.
     pub host_import: Option<HostImport>,
@@ -273,9 +277,9 @@ fn new_allocator(
 }
 
 /// The logical device: one graphics queue in `queue_family`, Vulkan 1.3's
-/// dynamic rendering and synchronization2, `shaderClipDistance` where the
-/// device has it (user clip planes), the `extra` extensions and the optional
-/// ones chosen.
+/// dynamic rendering and synchronization2, `shaderClipDistance` (user clip
+/// planes) and `geometryShader` (`gl_PrimitiveID` in a fragment shader) where
+/// the device has them, the `extra` extensions and the optional ones chosen.
 fn create_device(
     instance: &Instance,
     physical: vk::PhysicalDevice,
@@ -296,10 +300,14 @@ fn create_device(
         vk::PhysicalDeviceDepthClipControlFeaturesEXT::default().depth_clip_control(true);
     // SAFETY: `physical` came from this instance.
     let supported = unsafe { instance.raw.get_physical_device_features(physical) };
+    // Geometry: the capability a fragment shader reading `gl_PrimitiveID` declares.
     let core = vk::PhysicalDeviceFeatures::default()
-        .shader_clip_distance(supported.shader_clip_distance == vk::TRUE);
+        .shader_clip_distance(supported.shader_clip_distance == vk::TRUE)
+        .geometry_shader(supported.geometry_shader == vk::TRUE);
     let mut border_enable =
         vk::PhysicalDeviceCustomBorderColorFeaturesEXT::default().custom_border_colors(true);
+    let mut provoking_enable =
+        vk::PhysicalDeviceProvokingVertexFeaturesEXT::default().provoking_vertex_last(true);
     let mut info = vk::DeviceCreateInfo::default()
         .queue_create_infos(&queue_info)
         .enabled_features(&core)
@@ -311,6 +319,10 @@ fn create_device(
     if optional.custom_border_color {
         ext_names.push(ash::ext::custom_border_color::NAME.as_ptr());
         info = info.push_next(&mut border_enable);
+    }
+    if optional.provoking_vertex_last {
+        ext_names.push(ash::ext::provoking_vertex::NAME.as_ptr());
+        info = info.push_next(&mut provoking_enable);
     }
     if optional.host_import {
         ext_names.push(ash::ext::external_memory_host::NAME.as_ptr());
@@ -438,6 +450,7 @@ impl Device {
             limits,
             depth_clip_control: optional.depth_clip_control,
             custom_border_color: optional.custom_border_color,
+            provoking_vertex_last: optional.provoking_vertex_last,
             host_import,
             lost: AtomicBool::new(false),
             instance,

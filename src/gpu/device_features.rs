@@ -1,9 +1,10 @@
 //! The optional device extensions shadelab enables where a device offers them.
 //!
 //! In: a physical device and its extension list. Out: an [`Optional`] saying
-//! which of VK_EXT_depth_clip_control, VK_EXT_custom_border_color and
-//! VK_EXT_external_memory_host to enable (an extension counts only with its
-//! feature supported). Refuses nothing: what is missing is left off.
+//! which of VK_EXT_depth_clip_control, VK_EXT_custom_border_color,
+//! VK_EXT_provoking_vertex and VK_EXT_external_memory_host to enable (an
+//! extension counts only with its feature supported). Refuses nothing: what is
+//! missing is left off.
 
 use ash::vk;
 use std::ffi::CStr;
@@ -15,6 +16,8 @@ use super::instance::Instance;
 pub struct Optional {
     pub depth_clip_control: bool,
     pub custom_border_color: bool,
+    /// VK_EXT_provoking_vertex with `provokingVertexLast`: GL's convention.
+    pub provoking_vertex_last: bool,
     pub host_import: bool,
 }
 
@@ -36,14 +39,19 @@ impl Optional {
         let clip =
             want_clip_control && has_extension(extensions, ash::ext::depth_clip_control::NAME);
         let border = has_extension(extensions, ash::ext::custom_border_color::NAME);
+        let provoking = has_extension(extensions, ash::ext::provoking_vertex::NAME);
         let mut clip_features = vk::PhysicalDeviceDepthClipControlFeaturesEXT::default();
         let mut border_features = vk::PhysicalDeviceCustomBorderColorFeaturesEXT::default();
+        let mut provoking_features = vk::PhysicalDeviceProvokingVertexFeaturesEXT::default();
         let mut f2 = vk::PhysicalDeviceFeatures2::default();
         if clip {
             f2 = f2.push_next(&mut clip_features);
         }
         if border {
             f2 = f2.push_next(&mut border_features);
+        }
+        if provoking {
+            f2 = f2.push_next(&mut provoking_features);
         }
         // SAFETY: only the feature structs of offered extensions are chained.
         unsafe {
@@ -54,6 +62,8 @@ impl Optional {
         Optional {
             depth_clip_control: clip && clip_features.depth_clip_control == vk::TRUE,
             custom_border_color: border && border_features.custom_border_colors == vk::TRUE,
+            provoking_vertex_last: provoking
+                && provoking_features.provoking_vertex_last == vk::TRUE,
             host_import: has_extension(extensions, ash::ext::external_memory_host::NAME),
         }
     }

@@ -39,6 +39,10 @@ pub struct PipelineDesc<'a> {
     /// under the framework's flipped viewport; clockwise where the viewport is
     /// not flipped and the picture is read bottom row first (`shader-test`).
     pub front_face: vk::FrontFace,
+    /// Flat values from each primitive's last vertex (GL's convention) instead
+    /// of its first (Vulkan's); honoured where the device enabled
+    /// VK_EXT_provoking_vertex.
+    pub provoking_last: bool,
 }
 
 impl<'a> PipelineDesc<'a> {
@@ -52,6 +56,7 @@ impl<'a> PipelineDesc<'a> {
             topology: vk::PrimitiveTopology::TRIANGLE_LIST,
             depth_test: true,
             front_face: vk::FrontFace::COUNTER_CLOCKWISE,
+            provoking_last: false,
         }
     }
 }
@@ -453,11 +458,16 @@ fn create_graphics_pipeline(
     if device.depth_clip_control {
         viewport = viewport.push_next(&mut clip_control);
     }
-    let raster = vk::PipelineRasterizationStateCreateInfo::default()
+    let mut provoking = vk::PipelineRasterizationProvokingVertexStateCreateInfoEXT::default()
+        .provoking_vertex_mode(vk::ProvokingVertexModeEXT::LAST_VERTEX);
+    let mut raster = vk::PipelineRasterizationStateCreateInfo::default()
         .polygon_mode(vk::PolygonMode::FILL)
         .cull_mode(vk::CullModeFlags::NONE)
         .front_face(desc.front_face)
         .line_width(1.0);
+    if desc.provoking_last && device.provoking_vertex_last {
+        raster = raster.push_next(&mut provoking);
+    }
     let multisample =
         vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(desc.samples);
     let depth = vk::PipelineDepthStencilStateCreateInfo::default()
@@ -487,8 +497,8 @@ fn create_graphics_pipeline(
         .layout(layout)
         .push_next(&mut rendering)];
     // SAFETY: every state struct and handle referenced by `info` is alive for the
-    // call; the formats match the offscreen target's; depth clip control is only
-    // chained when the device enabled it.
+    // call; the formats match the offscreen target's; depth clip control and the
+    // provoking vertex mode are only chained when the device enabled them.
     let created = unsafe { device.raw.create_graphics_pipelines(cache.raw, &info, None) };
     vk_check(
         created.map(|p| p[0]).map_err(|(_, e)| e),

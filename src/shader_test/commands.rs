@@ -103,12 +103,18 @@ pub enum Command {
     ClipEnable(usize, bool),
     /// `frustum L R B T N F`: the projection `glFrustum` makes.
     Frustum([f64; 6]),
-    /// A command that changes nothing this runner draws: `hint ...`,
-    /// `enable GL_PROGRAM_POINT_SIZE` (Vulkan always takes the shader's
-    /// point size).
+    /// A command that changes nothing this runner draws: `hint ...`.
     NoOp,
     /// `texture ...` and `texparameter ...`.
     Texture(TextureCommand),
+    /// `enable GL_PROGRAM_POINT_SIZE`: points take the size the vertex
+    /// shader writes (otherwise GL's `glPointSize`, 1).
+    ProgramPointSize,
+    /// `provoking vertex first|last` (`glProvokingVertex`): which vertex of a
+    /// primitive gives its flat values; `last` is GL's default.
+    ProvokingVertex {
+        last: bool,
+    },
     Unsupported(String),
 }
 
@@ -128,7 +134,9 @@ fn clip_cap(name: &str) -> Option<usize> {
 fn enable(cap: &str, on: bool) -> Command {
     match (clip_cap(cap), cap) {
         (Some(n), _) => Command::ClipEnable(n, on),
-        (None, "GL_PROGRAM_POINT_SIZE" | "GL_VERTEX_PROGRAM_POINT_SIZE") if on => Command::NoOp,
+        (None, "GL_PROGRAM_POINT_SIZE" | "GL_VERTEX_PROGRAM_POINT_SIZE") if on => {
+            Command::ProgramPointSize
+        }
         _ => Command::Unsupported(format!("{} {cap}", if on { "enable" } else { "disable" })),
     }
 }
@@ -270,6 +278,8 @@ pub fn parse_command(line: &str) -> Result<Command, String> {
         ["disable", cap] => enable(cap, false),
         ["frustum", rest @ ..] => Command::Frustum(floats(rest, "frustum")?),
         ["hint", ..] => Command::NoOp,
+        ["provoking", "vertex", "first"] => Command::ProvokingVertex { last: false },
+        ["provoking", "vertex", "last"] => Command::ProvokingVertex { last: true },
         _ => Command::Unsupported(ws.iter().take(2).copied().collect::<Vec<_>>().join(" ")),
     };
     Ok(c)

@@ -52,7 +52,7 @@ pub struct SessionOptions {
 /// The device and pipelines of a run.
 pub struct Session {
     // Field order is drop order: pipelines, then the cache, then the device.
-    pipelines: HashMap<(blake3::Hash, Topology), Pipeline>,
+    pipelines: HashMap<(blake3::Hash, Topology, bool), Pipeline>,
     cache: PipelineCache,
     device: Arc<Device>,
     options: SessionOptions,
@@ -72,6 +72,7 @@ fn vk_topology(t: Topology) -> vk::PrimitiveTopology {
 /// What one draw binds, kept alive until the submission is done.
 struct Bound {
     _vertices: Vec<Buffer>,
+    _indices: Buffer,
     _uniforms: Option<Buffer>,
     _set: Option<DescriptorSet>,
     _textures: DrawBindings,
@@ -104,8 +105,13 @@ impl Session {
         &self.device.summary.name
     }
 
-    fn pipeline(&mut self, pair: &CompiledPair, topology: Topology) -> Result<(), GpuError> {
-        let key = (crate::render::pipeline_key(pair), topology);
+    fn pipeline(
+        &mut self,
+        pair: &CompiledPair,
+        topology: Topology,
+        provoking_last: bool,
+    ) -> Result<(), GpuError> {
+        let key = (crate::render::pipeline_key(pair), topology, provoking_last);
         if !self.pipelines.contains_key(&key) {
             let desc = PipelineDesc {
                 pair,
@@ -114,6 +120,7 @@ impl Session {
                 topology: vk_topology(topology),
                 depth_test: false,
                 front_face: vk::FrontFace::CLOCKWISE,
+                provoking_last,
             };
             let p = Pipeline::new(&self.device, &self.cache, &desc)?;
             self.pipelines.insert(key, p);
@@ -133,7 +140,7 @@ impl Session {
         }
         for op in &plan.ops {
             if let Op::Draw(d) = op {
-                self.pipeline(pair, d.topology)?;
+                self.pipeline(pair, d.topology, d.provoking_last)?;
             }
         }
         let device = self.device.clone();
@@ -154,7 +161,7 @@ impl Session {
             match op {
                 Op::Clear { color, depth } => clear(&device, cmd, &target, *color, *depth),
                 Op::Draw(d) => {
-                    let pipeline = &self.pipelines[&(key, d.topology)];
+                    let pipeline = &self.pipelines[&(key, d.topology, d.provoking_last)];
                     let t = textures.bind(&device, &d.textures)?;
                     bound.push(record_draw(&device, cmd, pipeline, pair, d, &target, t)?);
                 }
@@ -244,6 +251,12 @@ fn record_draw(
             )
         })
         .collect::<Result<Vec<_>, _>>()?;
+    let indices = Buffer::with_data(
+        device,
+        "vertex indices".to_string(),
+        vk::BufferUsageFlags::INDEX_BUFFER,
+        bytemuck::cast_slice(&draw.indices),
+    )?;
     let uniforms = match &interface.uniform_block {
         Some(block) => {
             let mut b = Buffer::new(
@@ -274,16 +287,23 @@ fn record_draw(
     // clockwise in Vulkan's framebuffer coordinates (the pipeline's front face).
     let raws: Vec<vk::Buffer> = vertices.iter().map(|b| b.raw).collect();
     // SAFETY: `cmd` is recording inside rendering on a target whose format and
-    // samples match the pipeline; binding i holds input i's stream of
-    // `vertex_count` entries (`VertexLayout::PerInput`); the buffers and the set
-    // live in the returned `Bound` until the caller's fence.
+    // samples match the pipeline; binding i holds input i's stream
+    // (`VertexLayout::PerInput`) with an entry for every index the index
+    // buffer holds; the buffers and the set live in the returned `Bound` until
+    // the caller's fence.
     unsafe {
         let set_raw = set.as_ref().map(|s| s.raw);
         pipeline.record_bind(device, cmd, extent, false, &raws, set_raw);
-        device.raw.cmd_draw(cmd, draw.vertex_count, 1, 0, 0);
+        device
+            .raw
+            .cmd_bind_index_buffer(cmd, indices.raw, 0, vk::IndexType::UINT32);
+        device
+            .raw
+            .cmd_draw_indexed(cmd, draw.indices.len() as u32, 1, 0, 0, 0);
     }
     Ok(Bound {
         _vertices: vertices,
+        _indices: indices,
         _uniforms: uniforms,
         _set: set,
         _textures: textures,

@@ -29,6 +29,7 @@ pub mod link;
 pub mod locations;
 pub mod parse;
 pub mod piglit_textures;
+mod point_size;
 pub mod prepare;
 pub mod probe;
 pub mod report;

@@ -19,11 +19,12 @@ use crate::compiler::{
 };
 
 use super::clip;
-use super::commands::Command;
+use super::commands::{Command, DrawMode};
 use super::fixed_function::{self, mentions};
 use super::link::{link_stage, LinkError};
 use super::locations;
 use super::parse::{self, ShaderTest, VertexShader};
+use super::point_size;
 use super::require;
 use super::script::{self, Plan};
 use super::textures;
@@ -130,10 +131,32 @@ fn stage_texts(test: &ShaderTest, version: u32) -> Result<[(String, String); 2],
         ),
     };
     let (label, mut text) = vertex;
+    if draws_points(&test.commands) {
+        let program_size = test
+            .commands
+            .iter()
+            .any(|c| c.item == Command::ProgramPointSize);
+        if let Some(sized) = point_size::rewrite(&text, program_size) {
+            text = sized;
+        }
+    }
     if planes > 0 || mentions(&text, "gl_ClipDistance") || mentions(&text, "gl_ClipVertex") {
         text = clip::rewrite(&text, planes);
     }
     Ok([(label, text), fragment])
+}
+
+/// Whether a `draw arrays GL_POINTS` is among the commands.
+fn draws_points(commands: &[parse::Located<Command>]) -> bool {
+    commands.iter().any(|c| {
+        matches!(
+            c.item,
+            Command::DrawArrays {
+                mode: DrawMode::Points,
+                ..
+            }
+        )
+    })
 }
 
 /// How many user clip planes the commands name (one past the highest).

@@ -36,6 +36,18 @@ pub const LIMITS: &[(&str, f64)] = &[
     ("GL_MAX_VERTEX_ATTRIBS", 16.0),
 ];
 
+/// Extensions a file may require, each for what it gives that this runner
+/// does: `glProvokingVertex` (the `provoking vertex` command; devices without
+/// VK_EXT_provoking_vertex draw every flat value from the first vertex),
+/// `layout(location = N)` on 1.30 and 1.40 inputs and outputs, and the red
+/// depth texture mode of GL_ARB_texture_rg (its R and RG formats are not in
+/// any `texture` command this runner takes).
+pub const EXTENSIONS: &[&str] = &[
+    "GL_EXT_provoking_vertex",
+    "GL_ARB_explicit_attrib_location",
+    "GL_ARB_texture_rg",
+];
+
 /// How a version or limit is compared.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Cmp {
@@ -177,8 +189,14 @@ pub fn check(requirements: &[Requirement]) -> Result<Setup, String> {
                 }
             }
             Requirement::Extension { name, absent } => {
-                if !absent {
+                let offered = EXTENSIONS.contains(&name.as_str());
+                if !absent && !offered {
                     return Err(format!("requires {name}, which shader-test does not offer"));
+                }
+                if *absent && offered {
+                    return Err(format!(
+                        "requires {name} to be missing; shader-test offers it"
+                    ));
                 }
             }
             Requirement::Limit { name, cmp, value } => {
@@ -250,9 +268,11 @@ mod tests {
 
     #[test]
     fn extensions_and_unknown_limits_skip_and_known_limits_pass() {
-        let skip = check(&reqs(&["GL_ARB_texture_rg"])).unwrap_err();
-        assert!(skip.contains("GL_ARB_texture_rg"), "{skip}");
-        assert!(check(&reqs(&["!GL_ARB_texture_rg"])).is_ok());
+        let skip = check(&reqs(&["GL_ARB_texture_float"])).unwrap_err();
+        assert!(skip.contains("GL_ARB_texture_float"), "{skip}");
+        assert!(check(&reqs(&["!GL_ARB_texture_float"])).is_ok());
+        assert!(check(&reqs(&["GL_EXT_provoking_vertex"])).is_ok());
+        assert!(check(&reqs(&["!GL_EXT_provoking_vertex"])).is_err());
         assert!(check(&reqs(&["GL_MAX_VERTEX_OUTPUT_COMPONENTS >= 64"])).is_ok());
         assert!(check(&reqs(&["GL_MAX_VERTEX_OUTPUT_COMPONENTS >= 256"])).is_err());
         assert!(check(&reqs(&["GL_MAX_TEXTURE_SIZE >= 1"])).is_err());

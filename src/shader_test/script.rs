@@ -29,6 +29,11 @@ use super::textures::{DrawTexture, TextureData, TextureState};
 use super::uniforms::{frustum_matrix, ortho_matrix, BlockValues, GlState};
 use super::vertex_data::VertexData;
 
+/// The most vertices one `draw arrays` may number (first + count): GL's
+/// current values fill them where no [vertex data] does, so a typo cannot
+/// ask for gigabytes.
+pub const MAX_DRAW_VERTICES: usize = 1 << 20;
+
 /// The primitive topologies the plan uses (GL's other modes are rewritten).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Topology {
@@ -45,12 +50,18 @@ pub enum Topology {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Draw {
     pub topology: Topology,
-    pub vertex_count: u32,
-    /// `inputs[i]` is input `i`'s stream: `vertex_count` entries.
+    /// The vertices drawn, in order: indices into the streams, so that
+    /// `gl_VertexID` reads GL's vertex number however the mode is rewritten.
+    pub indices: Vec<u32>,
+    /// `inputs[i]` is input `i`'s stream: one entry per vertex number up to
+    /// the largest index.
     pub inputs: Vec<Vec<[u32; 4]>>,
     pub uniforms: Vec<u8>,
     /// Per sampler of the interface (in its order), what it reads.
     pub textures: Vec<DrawTexture>,
+    /// Flat values from each primitive's last vertex (GL's default) rather
+    /// than its first.
+    pub provoking_last: bool,
 }
 
 /// A step on the GPU.
@@ -103,6 +114,8 @@ struct State<'a> {
     color: [f32; 4],
     tolerance: [f64; 4],
     textures: TextureState,
+    /// `glProvokingVertex`: the last vertex (GL's default) or the first.
+    provoking_last: bool,
     /// Whether anything was drawn or cleared since the last snapshot.
     dirty: bool,
 }
@@ -181,6 +194,7 @@ pub fn plan(
         color: [1.0; 4],
         tolerance: piglit_tolerance(),
         textures: TextureState::default(),
+        provoking_last: true,
         dirty: true,
     };
     let mut out = Plan::default();
@@ -244,26 +258,36 @@ fn step(
             st.dirty = true;
         }
         Command::DrawArrays { mode, first, count } => {
-            let data = vertex_data.ok_or("draw arrays without a [vertex data] section")?;
-            if first + count > data.rows.len() {
+            if first + count > MAX_DRAW_VERTICES {
+                return Err(format!(
+                    "draw arrays {first} {count}: more than {MAX_DRAW_VERTICES} vertices"
+                ));
+            }
+            if let Some(data) = vertex_data.filter(|d| first + count > d.rows.len()) {
                 return Err(format!(
                     "draw arrays {first} {count} reads past the {} vertices of [vertex data]",
                     data.rows.len()
                 ));
             }
-            let (topology, order) = expand(*mode, *first, *count);
-            let inputs = arrays_inputs(st, data, &order);
+            let (topology, order) = expand(*mode, *first, *count, st.provoking_last);
+            let inputs = arrays_inputs(st, vertex_data, first + count);
             let uniforms = st.draw_uniforms()?;
             out.ops.push(Op::Draw(Draw {
                 topology,
-                vertex_count: order.len() as u32,
+                indices: order.iter().map(|&v| v as u32).collect(),
                 inputs,
                 uniforms,
                 textures: st.draw_textures()?,
+                provoking_last: st.provoking_last,
             }));
             st.dirty = true;
         }
-        Command::Probe(_) | Command::LinkError | Command::LinkSuccess | Command::NoOp => {}
+        Command::ProvokingVertex { last } => st.provoking_last = *last,
+        Command::Probe(_)
+        | Command::LinkError
+        | Command::LinkSuccess
+        | Command::NoOp
+        | Command::ProgramPointSize => {}
         Command::Unsupported(what) => return Err(format!("`{what}` is not supported")),
     }
     Ok(())
@@ -317,18 +341,23 @@ fn rect_draw(st: &mut State<'_>, [x, y, w, h]: [f64; 4]) -> Result<Draw, String>
         .collect();
     Ok(Draw {
         topology: Topology::TriangleStrip,
-        vertex_count: 4,
+        indices: vec![0, 1, 2, 3],
         inputs,
         uniforms: st.draw_uniforms()?,
         textures: st.draw_textures()?,
+        provoking_last: st.provoking_last,
     })
 }
 
 /// GL's mode as a Vulkan topology and the vertex order that draws the same
-/// primitives (quads split in two triangles, a loop closed by its first
-/// vertex).
-fn expand(mode: DrawMode, first: usize, count: usize) -> (Topology, Vec<usize>) {
+/// primitives with the same provoking vertex (`last`: GL's default, the
+/// pipeline then takes flat values from a triangle's last vertex): a loop is
+/// closed by its first vertex; quads, quad strips and polygons become
+/// triangle lists whose triangles all end (or start) at the vertex GL takes
+/// their flat values from, each triangle in the winding of its quad.
+fn expand(mode: DrawMode, first: usize, count: usize, last: bool) -> (Topology, Vec<usize>) {
     let range: Vec<usize> = (first..first + count).collect();
+    let list = |tris: Vec<[usize; 3]>| (Topology::Triangles, tris.concat());
     match mode {
         DrawMode::Points => (Topology::Points, range),
         DrawMode::Lines => (Topology::Lines, range[..count / 2 * 2].to_vec()),
@@ -341,32 +370,63 @@ fn expand(mode: DrawMode, first: usize, count: usize) -> (Topology, Vec<usize>) 
             (Topology::LineStrip, r)
         }
         DrawMode::Triangles => (Topology::Triangles, range[..count / 3 * 3].to_vec()),
-        DrawMode::TriangleStrip | DrawMode::QuadStrip => (Topology::TriangleStrip, range),
-        DrawMode::TriangleFan | DrawMode::Polygon => (Topology::TriangleFan, range),
-        DrawMode::Quads => {
-            let order = range
+        DrawMode::TriangleStrip => (Topology::TriangleStrip, range),
+        DrawMode::TriangleFan => (Topology::TriangleFan, range),
+        // GL: a quad's flat values come from its last vertex (first-vertex
+        // convention: its first).
+        DrawMode::Quads => list(
+            range
                 .chunks_exact(4)
-                .flat_map(|q| [q[0], q[1], q[2], q[0], q[2], q[3]])
-                .collect();
-            (Topology::Triangles, order)
-        }
+                .flat_map(|q| match last {
+                    true => [[q[0], q[1], q[3]], [q[1], q[2], q[3]]],
+                    false => [[q[0], q[1], q[2]], [q[0], q[2], q[3]]],
+                })
+                .collect(),
+        ),
+        // Quad i of a strip is (2i, 2i+1, 2i+3, 2i+2); GL takes its flat
+        // values from 2i+3 (first-vertex convention: 2i).
+        DrawMode::QuadStrip => list(
+            (0..count.saturating_sub(2) / 2)
+                .flat_map(|i| {
+                    let [a, b, c, d] = [0, 1, 3, 2].map(|k| first + 2 * i + k);
+                    match last {
+                        true => [[a, b, c], [d, a, c]],
+                        false => [[a, b, c], [a, c, d]],
+                    }
+                })
+                .collect(),
+        ),
+        // A polygon is one primitive: its first vertex gives the flat values.
+        DrawMode::Polygon => list(
+            (1..count.saturating_sub(1))
+                .map(|i| {
+                    let [a, b, c] = [0, i, i + 1].map(|k| first + k);
+                    match last {
+                        true => [b, c, a],
+                        false => [a, b, c],
+                    }
+                })
+                .collect(),
+        ),
     }
 }
 
 /// Each vertex input's stream from the `[vertex data]` column of its name,
 /// its missing components filled as GL fills them (0, 0, 1).
-fn arrays_inputs(st: &State<'_>, data: &VertexData, order: &[usize]) -> Vec<Vec<[u32; 4]>> {
+fn arrays_inputs(st: &State<'_>, data: Option<&VertexData>, vertices: usize) -> Vec<Vec<[u32; 4]>> {
     st.interface
         .vertex_inputs
         .iter()
         .map(|input| {
             let kind = input.ty.scalar_kind();
-            let column = data.attributes.iter().position(|a| a.name == input.name);
-            order
-                .iter()
-                .map(|&v| {
+            let column = data.and_then(|d| {
+                let i = d.attributes.iter().position(|a| a.name == input.name)?;
+                Some((d, i))
+            });
+            (0..vertices)
+                .map(|v| {
                     let mut value = default_attribute(st, &input.name, kind);
-                    if let Some(i) = column {
+                    if let Some((data, i)) = column {
                         let from = data.attributes[i].kind;
                         for (slot, bits) in value.iter_mut().zip(&data.rows[v][data.columns(i)]) {
                             *slot = convert(*bits, from, kind);
@@ -485,8 +545,10 @@ mod tests {
         )
         .unwrap();
         let Op::Draw(d) = &p.ops[0] else { panic!() };
-        assert_eq!((d.topology, d.vertex_count), (Topology::Triangles, 6));
-        assert_eq!(d.inputs[1][5][0], 6);
+        assert_eq!(d.topology, Topology::Triangles);
+        // GL's last-vertex convention: both triangles end at the quad's last.
+        assert_eq!(d.indices, [0, 1, 3, 1, 2, 3]);
+        assert_eq!(d.inputs[1][3][0], 6);
         assert_eq!(d.inputs[0][0][3], 1.0f32.to_bits());
         let e = plan(
             &commands("\ndraw arrays GL_TRIANGLES 2 3"),
@@ -496,12 +558,40 @@ mod tests {
         )
         .unwrap_err();
         assert!(e.starts_with("line 2:"), "{e}");
-        assert!(plan(
+        // Without [vertex data] every input reads GL's current value.
+        let p = plan(
             &commands("draw arrays GL_POINTS 0 1"),
             &interface(),
             None,
-            (250, 250)
+            (250, 250),
         )
-        .is_err());
+        .unwrap();
+        let Op::Draw(d) = &p.ops[0] else { panic!() };
+        assert_eq!(d.inputs[1], [[0, 0, 0, 1]]);
+    }
+
+    #[test]
+    fn flat_values_come_from_the_vertex_gl_takes_them_from() {
+        let quads = |last| expand(DrawMode::Quads, 0, 4, last).1;
+        assert_eq!(quads(true), [0, 1, 3, 1, 2, 3]);
+        assert_eq!(quads(false), [0, 1, 2, 0, 2, 3]);
+        // Quad 1 of the strip is (2, 3, 5, 4): GL's flat values from 5 (last)
+        // or 2 (first).
+        let strip = |last| expand(DrawMode::QuadStrip, 0, 6, last).1;
+        assert_eq!(&strip(true)[6..], [2, 3, 5, 4, 2, 5]);
+        assert_eq!(&strip(false)[6..], [2, 3, 5, 2, 5, 4]);
+        // A polygon's flat values come from its first vertex either way.
+        let polygon = |last| expand(DrawMode::Polygon, 1, 4, last).1;
+        assert_eq!(polygon(true), [2, 3, 1, 3, 4, 1]);
+        assert_eq!(polygon(false), [1, 2, 3, 1, 3, 4]);
+        let p = plan(
+            &commands("provoking vertex first\ndraw rect -1 -1 2 2"),
+            &interface(),
+            None,
+            (250, 250),
+        )
+        .unwrap();
+        let Op::Draw(d) = &p.ops[0] else { panic!() };
+        assert!(!d.provoking_last);
     }
 }
