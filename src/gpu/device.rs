@@ -243,6 +243,8 @@ pub struct Device {
     /// VK_EXT_provoking_vertex is enabled: a pipeline may take its flat values
     /// from a primitive's last vertex, as GL does.
     pub provoking_vertex_last: bool,
+    /// `fillModeNonSolid` is enabled: polygons may be drawn as lines or points.
+    pub fill_mode_non_solid: bool,
     /// VK_EXT_external_memory_host, where offered: the readback copies straight
     /// into the pixels' own memory instead of a buffer they are copied out of.
     pub host_import: Option<HostImport>,
@@ -278,8 +280,9 @@ fn new_allocator(
 
 /// The logical device: one graphics queue in `queue_family`, Vulkan 1.3's
 /// dynamic rendering and synchronization2, `shaderClipDistance` (user clip
-/// planes) and `geometryShader` (`gl_PrimitiveID` in a fragment shader) where
-/// the device has them, the `extra` extensions and the optional ones chosen.
+/// planes), `geometryShader` (`gl_PrimitiveID` in a fragment shader) and
+/// `fillModeNonSolid` (GL's line and point polygon modes) where the device
+/// has them, the `extra` extensions and the optional ones chosen.
 fn create_device(
     instance: &Instance,
     physical: vk::PhysicalDevice,
@@ -303,7 +306,8 @@ fn create_device(
     // Geometry: the capability a fragment shader reading `gl_PrimitiveID` declares.
     let core = vk::PhysicalDeviceFeatures::default()
         .shader_clip_distance(supported.shader_clip_distance == vk::TRUE)
-        .geometry_shader(supported.geometry_shader == vk::TRUE);
+        .geometry_shader(supported.geometry_shader == vk::TRUE)
+        .fill_mode_non_solid(supported.fill_mode_non_solid == vk::TRUE);
     let mut border_enable =
         vk::PhysicalDeviceCustomBorderColorFeaturesEXT::default().custom_border_colors(true);
     let mut provoking_enable =
@@ -438,6 +442,9 @@ impl Device {
             .validation()
             .then(|| ash::ext::debug_utils::Device::new(&instance.raw, &raw));
         let limits = DeviceLimits::new(&props, &families[queue_family as usize]);
+        // SAFETY: `physical` came from this instance.
+        let features = unsafe { instance.raw.get_physical_device_features(physical) };
+        let fill_mode_non_solid = features.fill_mode_non_solid == vk::TRUE;
         let device = Arc::new(Device {
             allocator: Mutex::new(Some(allocator)),
             debug_utils,
@@ -451,6 +458,7 @@ impl Device {
             depth_clip_control: optional.depth_clip_control,
             custom_border_color: optional.custom_border_color,
             provoking_vertex_last: optional.provoking_vertex_last,
+            fill_mode_non_solid,
             host_import,
             lost: AtomicBool::new(false),
             instance,

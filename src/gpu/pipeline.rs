@@ -43,6 +43,9 @@ pub struct PipelineDesc<'a> {
     /// of its first (Vulkan's); honoured where the device enabled
     /// VK_EXT_provoking_vertex.
     pub provoking_last: bool,
+    /// `FILL`, or `LINE` / `POINT` where the device enabled `fillModeNonSolid`
+    /// (the caller checks).
+    pub polygon_mode: vk::PolygonMode,
 }
 
 impl<'a> PipelineDesc<'a> {
@@ -57,6 +60,7 @@ impl<'a> PipelineDesc<'a> {
             depth_test: true,
             front_face: vk::FrontFace::COUNTER_CLOCKWISE,
             provoking_last: false,
+            polygon_mode: vk::PolygonMode::FILL,
         }
     }
 }
@@ -461,7 +465,7 @@ fn create_graphics_pipeline(
     let mut provoking = vk::PipelineRasterizationProvokingVertexStateCreateInfoEXT::default()
         .provoking_vertex_mode(vk::ProvokingVertexModeEXT::LAST_VERTEX);
     let mut raster = vk::PipelineRasterizationStateCreateInfo::default()
-        .polygon_mode(vk::PolygonMode::FILL)
+        .polygon_mode(desc.polygon_mode)
         .cull_mode(vk::CullModeFlags::NONE)
         .front_face(desc.front_face)
         .line_width(1.0);

@@ -56,6 +56,15 @@ pub struct UniformSet {
     pub bits: Vec<u32>,
 }
 
+/// How polygons are rasterised (`glPolygonMode`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum PolygonMode {
+    #[default]
+    Fill,
+    Line,
+    Point,
+}
+
 /// The primitive mode of `draw arrays`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum DrawMode {
@@ -86,7 +95,11 @@ pub enum Command {
         mode: DrawMode,
         first: usize,
         count: usize,
+        /// `draw arrays instanced`: how many instances (1 otherwise).
+        instances: usize,
     },
+    /// `polygon mode GL_FRONT_AND_BACK MODE` (`glPolygonMode`).
+    PolygonMode(PolygonMode),
     /// `ortho` (the window in pixels) or `ortho L R B T`.
     Ortho(Option<[f64; 4]>),
     Probe(Probe),
@@ -232,18 +245,10 @@ pub fn parse_command(line: &str) -> Result<Command, String> {
                 rect: floats(rest, "draw rect")?,
             }
         }
-        ["draw", "arrays", mode, first, count] => match draw_mode(mode) {
-            Some(mode) => {
-                let [first, count] = ints(&[*first, *count], "draw arrays")?;
-                let bad = |v: i64| usize::try_from(v).map_err(|_| format!("`{v}` is negative"));
-                Command::DrawArrays {
-                    mode,
-                    first: bad(first)?,
-                    count: bad(count)?,
-                }
-            }
-            None => Command::Unsupported(format!("draw arrays {mode}")),
-        },
+        ["draw", "arrays", mode, first, count] => draw_arrays(mode, first, count, "1")?,
+        ["draw", "arrays", "instanced", mode, first, count, instances] => {
+            draw_arrays(mode, first, count, instances)?
+        }
         ["ortho"] => Command::Ortho(None),
         ["ortho", rest @ ..] => Command::Ortho(Some(floats(rest, "ortho")?)),
         ["probe", "all", ch, rest @ ..] => probe(ch, Region::All, rest)?,
@@ -278,6 +283,7 @@ pub fn parse_command(line: &str) -> Result<Command, String> {
         ["disable", cap] => enable(cap, false),
         ["frustum", rest @ ..] => Command::Frustum(floats(rest, "frustum")?),
         ["hint", ..] => Command::NoOp,
+        ["polygon", "mode", face, mode] => polygon_mode(face, mode),
         ["provoking", "vertex", "first"] => Command::ProvokingVertex { last: false },
         ["provoking", "vertex", "last"] => Command::ProvokingVertex { last: true },
         _ => Command::Unsupported(ws.iter().take(2).copied().collect::<Vec<_>>().join(" ")),
@@ -308,6 +314,35 @@ fn probe(channels: &str, region: Region, rest: &[&str]) -> Result<Command, Strin
         channels: n,
         expected,
     }))
+}
+
+/// `draw arrays [instanced] MODE FIRST COUNT [INSTANCES]`.
+fn draw_arrays(mode: &str, first: &str, count: &str, instances: &str) -> Result<Command, String> {
+    let Some(mode) = draw_mode(mode) else {
+        return Ok(Command::Unsupported(format!("draw arrays {mode}")));
+    };
+    let [first, count, instances] = ints(&[first, count, instances], "draw arrays")?;
+    let bad = |v: i64| usize::try_from(v).map_err(|_| format!("`{v}` is negative"));
+    Ok(Command::DrawArrays {
+        mode,
+        first: bad(first)?,
+        count: bad(count)?,
+        instances: bad(instances)?,
+    })
+}
+
+/// `polygon mode FACE MODE`: Vulkan has one mode for both faces.
+fn polygon_mode(face: &str, mode: &str) -> Command {
+    let mode = match mode {
+        "GL_FILL" => PolygonMode::Fill,
+        "GL_LINE" => PolygonMode::Line,
+        "GL_POINT" => PolygonMode::Point,
+        _ => return Command::Unsupported(format!("polygon mode {face} {mode}")),
+    };
+    match face {
+        "GL_FRONT_AND_BACK" => Command::PolygonMode(mode),
+        _ => Command::Unsupported(format!("polygon mode {face}")),
+    }
 }
 
 fn draw_mode(name: &str) -> Option<DrawMode> {
@@ -499,9 +534,27 @@ mod tests {
             Command::DrawArrays {
                 mode: DrawMode::Quads,
                 first: 0,
-                count: 4
+                count: 4,
+                instances: 1,
             }
         );
+        assert_eq!(
+            parse_command("draw arrays instanced GL_TRIANGLE_FAN 0 6 2").unwrap(),
+            Command::DrawArrays {
+                mode: DrawMode::TriangleFan,
+                first: 0,
+                count: 6,
+                instances: 2,
+            }
+        );
+        assert_eq!(
+            parse_command("polygon mode GL_FRONT_AND_BACK GL_LINE").unwrap(),
+            Command::PolygonMode(PolygonMode::Line)
+        );
+        assert!(matches!(
+            parse_command("polygon mode GL_FRONT GL_LINE").unwrap(),
+            Command::Unsupported(_)
+        ));
         assert_eq!(
             parse_command("enable GL_CLIP_PLANE3").unwrap(),
             Command::ClipEnable(3, true)

@@ -34,6 +34,7 @@ use crate::gpu::readback::Readback;
 use crate::gpu::target::OffscreenTarget;
 use crate::gpu::GpuError;
 
+use super::commands::PolygonMode;
 use super::draw_textures::{self, DrawBindings};
 use super::probe::Framebuffer;
 use super::script::{Draw, Op, Plan, Topology};
@@ -52,7 +53,7 @@ pub struct SessionOptions {
 /// The device and pipelines of a run.
 pub struct Session {
     // Field order is drop order: pipelines, then the cache, then the device.
-    pipelines: HashMap<(blake3::Hash, Topology, bool), Pipeline>,
+    pipelines: HashMap<(blake3::Hash, DrawState), Pipeline>,
     cache: PipelineCache,
     device: Arc<Device>,
     options: SessionOptions,
@@ -66,6 +67,24 @@ fn vk_topology(t: Topology) -> vk::PrimitiveTopology {
         Topology::Triangles => vk::PrimitiveTopology::TRIANGLE_LIST,
         Topology::TriangleStrip => vk::PrimitiveTopology::TRIANGLE_STRIP,
         Topology::TriangleFan => vk::PrimitiveTopology::TRIANGLE_FAN,
+    }
+}
+
+/// What of a draw its pipeline is made for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+struct DrawState {
+    topology: Topology,
+    provoking_last: bool,
+    polygon_mode: PolygonMode,
+}
+
+impl DrawState {
+    fn of(d: &Draw) -> DrawState {
+        DrawState {
+            topology: d.topology,
+            provoking_last: d.provoking_last,
+            polygon_mode: d.polygon_mode,
+        }
     }
 }
 
@@ -105,22 +124,28 @@ impl Session {
         &self.device.summary.name
     }
 
-    fn pipeline(
-        &mut self,
-        pair: &CompiledPair,
-        topology: Topology,
-        provoking_last: bool,
-    ) -> Result<(), GpuError> {
-        let key = (crate::render::pipeline_key(pair), topology, provoking_last);
+    fn pipeline(&mut self, pair: &CompiledPair, state: DrawState) -> Result<(), GpuError> {
+        let key = (crate::render::pipeline_key(pair), state);
+        if state.polygon_mode != PolygonMode::Fill && !self.device.fill_mode_non_solid {
+            return Err(GpuError::MissingFeature {
+                device: self.device.summary.name.clone(),
+                what: "fillModeNonSolid (polygons drawn as lines or points)".into(),
+            });
+        }
         if !self.pipelines.contains_key(&key) {
             let desc = PipelineDesc {
                 pair,
                 samples: vk::SampleCountFlags::TYPE_1,
                 vertices: VertexLayout::PerInput,
-                topology: vk_topology(topology),
+                topology: vk_topology(state.topology),
                 depth_test: false,
                 front_face: vk::FrontFace::CLOCKWISE,
-                provoking_last,
+                provoking_last: state.provoking_last,
+                polygon_mode: match state.polygon_mode {
+                    PolygonMode::Fill => vk::PolygonMode::FILL,
+                    PolygonMode::Line => vk::PolygonMode::LINE,
+                    PolygonMode::Point => vk::PolygonMode::POINT,
+                },
             };
             let p = Pipeline::new(&self.device, &self.cache, &desc)?;
             self.pipelines.insert(key, p);
@@ -140,7 +165,7 @@ impl Session {
         }
         for op in &plan.ops {
             if let Op::Draw(d) = op {
-                self.pipeline(pair, d.topology, d.provoking_last)?;
+                self.pipeline(pair, DrawState::of(d))?;
             }
         }
         let device = self.device.clone();
@@ -161,7 +186,7 @@ impl Session {
             match op {
                 Op::Clear { color, depth } => clear(&device, cmd, &target, *color, *depth),
                 Op::Draw(d) => {
-                    let pipeline = &self.pipelines[&(key, d.topology, d.provoking_last)];
+                    let pipeline = &self.pipelines[&(key, DrawState::of(d))];
                     let t = textures.bind(&device, &d.textures)?;
                     bound.push(record_draw(&device, cmd, pipeline, pair, d, &target, t)?);
                 }
@@ -299,7 +324,7 @@ fn record_draw(
             .cmd_bind_index_buffer(cmd, indices.raw, 0, vk::IndexType::UINT32);
         device
             .raw
-            .cmd_draw_indexed(cmd, draw.indices.len() as u32, 1, 0, 0, 0);
+            .cmd_draw_indexed(cmd, draw.indices.len() as u32, draw.instances, 0, 0, 0);
     }
     Ok(Bound {
         _vertices: vertices,

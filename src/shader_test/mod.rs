@@ -31,6 +31,7 @@ pub mod parse;
 pub mod piglit_textures;
 mod point_size;
 pub mod prepare;
+mod primitive_id;
 pub mod probe;
 pub mod report;
 pub mod require;

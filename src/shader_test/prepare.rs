@@ -25,6 +25,7 @@ use super::link::{link_stage, LinkError};
 use super::locations;
 use super::parse::{self, ShaderTest, VertexShader};
 use super::point_size;
+use super::primitive_id;
 use super::require;
 use super::script::{self, Plan};
 use super::textures;
@@ -124,6 +125,9 @@ fn stage_texts(test: &ShaderTest, version: u32) -> Result<[(String, String); 2],
         (None, None) => return Err(StageError::Skip("no shaders".into())),
     };
     let fragment = match fragment {
+        Some(f) if mentions(&f, "gl_PrimitiveID") => {
+            ("fragment shader".into(), primitive_id::rewrite(&f))
+        }
         Some(f) => ("fragment shader".into(), f),
         None => (
             "fixed-function fragment stage".into(),

@@ -22,7 +22,7 @@ use crate::compiler::adapt::depth_mode_uniform;
 use crate::compiler::PairInterface;
 use crate::interface::ScalarKind;
 
-use super::commands::{Command, DrawMode, Probe, UniformSet, ValueKind};
+use super::commands::{Command, DrawMode, PolygonMode, Probe, UniformSet, ValueKind};
 use super::parse::Located;
 use super::probe::piglit_tolerance;
 use super::textures::{DrawTexture, TextureData, TextureState};
@@ -62,6 +62,9 @@ pub struct Draw {
     /// Flat values from each primitive's last vertex (GL's default) rather
     /// than its first.
     pub provoking_last: bool,
+    pub polygon_mode: PolygonMode,
+    /// Instances drawn (`draw arrays instanced`; 1 otherwise).
+    pub instances: u32,
 }
 
 /// A step on the GPU.
@@ -116,6 +119,7 @@ struct State<'a> {
     textures: TextureState,
     /// `glProvokingVertex`: the last vertex (GL's default) or the first.
     provoking_last: bool,
+    polygon_mode: PolygonMode,
     /// Whether anything was drawn or cleared since the last snapshot.
     dirty: bool,
 }
@@ -195,6 +199,7 @@ pub fn plan(
         tolerance: piglit_tolerance(),
         textures: TextureState::default(),
         provoking_last: true,
+        polygon_mode: PolygonMode::Fill,
         dirty: true,
     };
     let mut out = Plan::default();
@@ -257,7 +262,12 @@ fn step(
             out.ops.push(Op::Draw(draw));
             st.dirty = true;
         }
-        Command::DrawArrays { mode, first, count } => {
+        Command::DrawArrays {
+            mode,
+            first,
+            count,
+            instances,
+        } => {
             if first + count > MAX_DRAW_VERTICES {
                 return Err(format!(
                     "draw arrays {first} {count}: more than {MAX_DRAW_VERTICES} vertices"
@@ -270,6 +280,7 @@ fn step(
                 ));
             }
             let (topology, order) = expand(*mode, *first, *count, st.provoking_last);
+            st.gl.primitive_shift = super::primitive_id::shift(*mode);
             let inputs = arrays_inputs(st, vertex_data, first + count);
             let uniforms = st.draw_uniforms()?;
             out.ops.push(Op::Draw(Draw {
@@ -279,10 +290,13 @@ fn step(
                 uniforms,
                 textures: st.draw_textures()?,
                 provoking_last: st.provoking_last,
+                polygon_mode: st.polygon_mode,
+                instances: u32::try_from(*instances).map_err(|_| "too many instances")?,
             }));
             st.dirty = true;
         }
         Command::ProvokingVertex { last } => st.provoking_last = *last,
+        Command::PolygonMode(mode) => st.polygon_mode = *mode,
         Command::Probe(_)
         | Command::LinkError
         | Command::LinkSuccess
@@ -317,6 +331,7 @@ fn default_attribute(st: &State<'_>, name: &str, kind: ScalarKind) -> [u32; 4] {
 /// `piglit_draw_rect`: four vertices as a triangle strip, positions at z = 0,
 /// texture coordinates from 0 to 1.
 fn rect_draw(st: &mut State<'_>, [x, y, w, h]: [f64; 4]) -> Result<Draw, String> {
+    st.gl.primitive_shift = 0;
     let corners = [
         (x, y, 0.0, 0.0),
         (x + w, y, 1.0, 0.0),
@@ -346,6 +361,8 @@ fn rect_draw(st: &mut State<'_>, [x, y, w, h]: [f64; 4]) -> Result<Draw, String>
         uniforms: st.draw_uniforms()?,
         textures: st.draw_textures()?,
         provoking_last: st.provoking_last,
+        polygon_mode: st.polygon_mode,
+        instances: 1,
     })
 }
 

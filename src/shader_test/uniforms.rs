@@ -18,6 +18,7 @@ use crate::interface::{GlslType, ScalarKind};
 
 use super::clip::{plane_uniform, ENABLED_UNIFORMS};
 use super::commands::{UniformSet, ValueKind, MAX_CLIP_PLANES};
+use super::primitive_id;
 
 /// The legacy matrices the runner fills, and what each is.
 const LEGACY_MATRICES: &[(&str, LegacyMatrix)] = &[
@@ -41,6 +42,8 @@ pub struct GlState {
     /// Eye-space planes, as `clip plane` set them (0 until set, as in GL).
     pub clip_planes: [[f32; 4]; MAX_CLIP_PLANES],
     pub clip_enabled: [bool; MAX_CLIP_PLANES],
+    /// The draw's `primitive_id::shift`.
+    pub primitive_shift: i32,
 }
 
 /// `glFrustum(l, r, b, t, n, f)`, column-major.
@@ -241,7 +244,8 @@ impl BlockValues {
     }
 }
 
-/// The clip rewrite's uniforms: each plane, and the enables as 0 or 1.
+/// The clip rewrite's uniforms (each plane, and the enables as 0 or 1) and
+/// the primitive-number shift.
 fn write_clip_state(bytes: &mut [u8], block: &UniformBlock, gl: &GlState) -> Result<(), String> {
     let member = |name: &str| block.members.iter().find(|m| m.name == name);
     for (i, plane) in gl.clip_planes.iter().enumerate() {
@@ -249,6 +253,9 @@ fn write_clip_state(bytes: &mut [u8], block: &UniformBlock, gl: &GlState) -> Res
             let bits: Vec<u32> = plane.iter().map(|v| v.to_bits()).collect();
             write_member(bytes, m, ValueKind::Float, &bits)?;
         }
+    }
+    if let Some(m) = member(primitive_id::SHIFT_UNIFORM) {
+        write_member(bytes, m, ValueKind::Int, &[gl.primitive_shift as u32])?;
     }
     for (k, name) in ENABLED_UNIFORMS.iter().enumerate() {
         if let Some(m) = member(name) {

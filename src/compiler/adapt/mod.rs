@@ -434,7 +434,7 @@ fn link_varyings(
     for f in &fs.inputs {
         let Some(v) = vout_index.get(f.name.as_str()).map(|&k| &vouts[k]) else {
             let mut d = diagnostic(
-                &fin,
+                fin,
                 &AdaptProblem::MissingVarying {
                     name: f.name.clone(),
                 },
@@ -476,7 +476,7 @@ fn link_varyings(
         } else {
             continue;
         };
-        let mut d = diagnostic(&fin, &problem, Some(f.span.clone()));
+        let mut d = diagnostic(fin, &problem, Some(f.span.clone()));
         d.labels.push(label(
             &vin.src.path,
             v.span.clone(),
