@@ -37,7 +37,7 @@ use crate::gpu::GpuError;
 use super::commands::PolygonMode;
 use super::draw_textures::{self, DrawBindings};
 use super::probe::Framebuffer;
-use super::script::{Draw, Op, Plan, Topology};
+use super::script::{Draw, Op, Plan, Raster, Topology};
 
 /// How a [`Session`] is set up.
 #[derive(Debug, Clone)]
@@ -74,16 +74,14 @@ fn vk_topology(t: Topology) -> vk::PrimitiveTopology {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 struct DrawState {
     topology: Topology,
-    provoking_last: bool,
-    polygon_mode: PolygonMode,
+    raster: Raster,
 }
 
 impl DrawState {
     fn of(d: &Draw) -> DrawState {
         DrawState {
             topology: d.topology,
-            provoking_last: d.provoking_last,
-            polygon_mode: d.polygon_mode,
+            raster: d.raster,
         }
     }
 }
@@ -126,7 +124,7 @@ impl Session {
 
     fn pipeline(&mut self, pair: &CompiledPair, state: DrawState) -> Result<(), GpuError> {
         let key = (crate::render::pipeline_key(pair), state);
-        if state.polygon_mode != PolygonMode::Fill && !self.device.fill_mode_non_solid {
+        if state.raster.polygon_mode != PolygonMode::Fill && !self.device.fill_mode_non_solid {
             return Err(GpuError::MissingFeature {
                 device: self.device.summary.name.clone(),
                 what: "fillModeNonSolid (polygons drawn as lines or points)".into(),
@@ -140,8 +138,8 @@ impl Session {
                 topology: vk_topology(state.topology),
                 depth_test: false,
                 front_face: vk::FrontFace::CLOCKWISE,
-                provoking_last: state.provoking_last,
-                polygon_mode: match state.polygon_mode {
+                provoking_last: state.raster.provoking_last,
+                polygon_mode: match state.raster.polygon_mode {
                     PolygonMode::Fill => vk::PolygonMode::FILL,
                     PolygonMode::Line => vk::PolygonMode::LINE,
                     PolygonMode::Point => vk::PolygonMode::POINT,

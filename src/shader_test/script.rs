@@ -45,6 +45,25 @@ pub enum Topology {
     TriangleFan,
 }
 
+/// GL's rasterisation state a draw's pipeline is made with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Raster {
+    /// `glProvokingVertex`: flat values from each primitive's last vertex
+    /// (GL's default) or its first.
+    pub provoking_last: bool,
+    /// `glPolygonMode` for both faces.
+    pub polygon_mode: PolygonMode,
+}
+
+impl Default for Raster {
+    fn default() -> Raster {
+        Raster {
+            provoking_last: true,
+            polygon_mode: PolygonMode::Fill,
+        }
+    }
+}
+
 /// One draw: a topology, per vertex input (in the interface's order) four
 /// 32-bit components per vertex, and the uniform block's bytes.
 #[derive(Debug, Clone, PartialEq)]
@@ -59,10 +78,7 @@ pub struct Draw {
     pub uniforms: Vec<u8>,
     /// Per sampler of the interface (in its order), what it reads.
     pub textures: Vec<DrawTexture>,
-    /// Flat values from each primitive's last vertex (GL's default) rather
-    /// than its first.
-    pub provoking_last: bool,
-    pub polygon_mode: PolygonMode,
+    pub raster: Raster,
     /// Instances drawn (`draw arrays instanced`; 1 otherwise).
     pub instances: u32,
 }
@@ -117,9 +133,7 @@ struct State<'a> {
     color: [f32; 4],
     tolerance: [f64; 4],
     textures: TextureState,
-    /// `glProvokingVertex`: the last vertex (GL's default) or the first.
-    provoking_last: bool,
-    polygon_mode: PolygonMode,
+    raster: Raster,
     /// Whether anything was drawn or cleared since the last snapshot.
     dirty: bool,
 }
@@ -198,8 +212,7 @@ pub fn plan(
         color: [1.0; 4],
         tolerance: piglit_tolerance(),
         textures: TextureState::default(),
-        provoking_last: true,
-        polygon_mode: PolygonMode::Fill,
+        raster: Raster::default(),
         dirty: true,
     };
     let mut out = Plan::default();
@@ -279,7 +292,7 @@ fn step(
                     data.rows.len()
                 ));
             }
-            let (topology, order) = expand(*mode, *first, *count, st.provoking_last);
+            let (topology, order) = expand(*mode, *first, *count, st.raster.provoking_last);
             st.gl.primitive_shift = super::primitive_id::shift(*mode);
             let inputs = arrays_inputs(st, vertex_data, first + count);
             let uniforms = st.draw_uniforms()?;
@@ -289,14 +302,13 @@ fn step(
                 inputs,
                 uniforms,
                 textures: st.draw_textures()?,
-                provoking_last: st.provoking_last,
-                polygon_mode: st.polygon_mode,
+                raster: st.raster,
                 instances: u32::try_from(*instances).map_err(|_| "too many instances")?,
             }));
             st.dirty = true;
         }
-        Command::ProvokingVertex { last } => st.provoking_last = *last,
-        Command::PolygonMode(mode) => st.polygon_mode = *mode,
+        Command::ProvokingVertex { last } => st.raster.provoking_last = *last,
+        Command::PolygonMode(mode) => st.raster.polygon_mode = *mode,
         Command::Probe(_)
         | Command::LinkError
         | Command::LinkSuccess
@@ -360,8 +372,7 @@ fn rect_draw(st: &mut State<'_>, [x, y, w, h]: [f64; 4]) -> Result<Draw, String>
         inputs,
         uniforms: st.draw_uniforms()?,
         textures: st.draw_textures()?,
-        provoking_last: st.provoking_last,
-        polygon_mode: st.polygon_mode,
+        raster: st.raster,
         instances: 1,
     })
 }
@@ -609,6 +620,6 @@ mod tests {
         )
         .unwrap();
         let Op::Draw(d) = &p.ops[0] else { panic!() };
-        assert!(!d.provoking_last);
+        assert!(!d.raster.provoking_last);
     }
 }
