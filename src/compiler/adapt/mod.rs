@@ -33,7 +33,7 @@ mod structs;
 #[cfg(test)]
 mod tests;
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::ops::Range;
 use std::path::Path;
 
@@ -264,6 +264,9 @@ pub(crate) struct StagePlan {
     pub block_bindings: BTreeMap<String, u32>,
     /// The structs the header defines, whose own definitions go.
     pub hoisted_structs: Vec<String>,
+    /// Fragment inputs that no vertex output feeds and the stage never reads:
+    /// GL links such a pair, so they become private globals.
+    pub unread_inputs: BTreeSet<String>,
 }
 
 /// Bindings for the student's own uniform blocks of these stages, by name.
@@ -379,7 +382,8 @@ pub fn adapt_pair(
         push_varyings(&mut varyings, d, base, vs.version == Version::Glsl150);
     }
     varyings.sort_by_key(|v| v.location);
-    errors.extend(link_varyings((&vin, &vs), (&fin, &fs), &vout_index));
+    let (link_errors, unread_inputs) = link_varyings((&vin, &vs), (&fin, &fs), &vout_index);
+    errors.extend(link_errors);
     let (frag_outputs, fragment_output) = fragment_outputs(&fs);
     if !errors.is_empty() {
         return Err(errors);
@@ -401,9 +405,13 @@ pub fn adapt_pair(
         keyword_renames: keyword_renames.clone(),
         block_bindings: block_bindings(&[&vs, &fs]),
         hoisted_structs: structs::hoisted(&uniforms),
+        unread_inputs: BTreeSet::new(),
     };
     let vplan = plan(Stage::Vertex, &vs, vin_locs, out_locs.clone());
-    let fplan = plan(Stage::Fragment, &fs, out_locs, frag_outputs);
+    let fplan = StagePlan {
+        unread_inputs,
+        ..plan(Stage::Fragment, &fs, out_locs, frag_outputs)
+    };
     let (vstage, vwarn) = rewrite::adapt(&vs, &vplan);
     let (fstage, fwarn) = rewrite::adapt(&fs, &fplan);
     warnings.extend(located(&vin, vwarn));
@@ -422,17 +430,31 @@ pub fn adapt_pair(
     })
 }
 
-/// The link between the stages: every fragment input is a vertex output of
-/// the same shape and interpolation. `vout_index`: the vertex outputs by name.
+/// Whether `scan` names `name` anywhere but at `declared` (its declaration).
+fn reads(scan: &StageScan, name: &str, declared: &Range<usize>) -> bool {
+    let t = &scan.toks;
+    (0..t.toks.len()).any(|i| t.is_ident(i) && t.s(i) == name && t.span(i) != *declared)
+}
+
+/// The link between the stages: every fragment input the fragment shader
+/// reads is a vertex output of the same shape and interpolation; the ones it
+/// never reads that no output feeds are returned (they become globals).
+/// `vout_index`: the vertex outputs by name.
 fn link_varyings(
     (vin, vs): (&Input, &StageScan),
     (fin, fs): (&Input, &StageScan),
     vout_index: &HashMap<&str, usize>,
-) -> Vec<Diagnostic> {
+) -> (Vec<Diagnostic>, BTreeSet<String>) {
     let mut errors = Vec::new();
+    let mut unread = BTreeSet::new();
     let vouts = &vs.outputs;
     for f in &fs.inputs {
         let Some(v) = vout_index.get(f.name.as_str()).map(|&k| &vouts[k]) else {
+            // GL: a link error only for an input the fragment shader reads.
+            if !f.is_block && !reads(fs, &f.name, &f.span) {
+                unread.insert(f.name.clone());
+                continue;
+            }
             let mut d = diagnostic(
                 fin,
                 &AdaptProblem::MissingVarying {
@@ -484,7 +506,7 @@ fn link_varyings(
         ));
         errors.push(d);
     }
-    errors
+    (errors, unread)
 }
 
 /// One stage alone (`check` of a single file, `--free-interface` files).
@@ -571,6 +593,7 @@ pub fn adapt_stage(
         keyword_renames,
         block_bindings: block_bindings(&[&scan]),
         hoisted_structs: structs::hoisted(&iface.uniforms),
+        unread_inputs: BTreeSet::new(),
     };
     let (stage, warn) = rewrite::adapt(&scan, &plan);
     warnings.extend(located(&input, warn));

@@ -1,6 +1,8 @@
 //! The stage's inputs and outputs as Vulkan GLSL declares them: `attribute` /
 //! `varying` as `in` / `out`, an explicit location on each, one declaration
-//! per declarator, and matrix varyings of a 1.50 stage as columns.
+//! per declarator, and matrix varyings of a 1.50 stage as columns. A fragment
+//! input no vertex output feeds and the stage never reads loses its
+//! qualifiers (a private global), as GL links such a pair.
 //!
 //! In: the declarations of the stage being rewritten and the locations its
 //! plan assigned. Out: their edits, and a deprecation warning for each legacy
@@ -26,6 +28,17 @@ impl Rewrite<'_, '_> {
                 (Storage::Out, _) | (Storage::Varying, Stage::Vertex) => false,
                 _ => continue,
             };
+            let unread = |n: &String| plan.unread_inputs.contains(n);
+            if is_input
+                && !d.declarators.is_empty()
+                && d.declarators.iter().all(|v| unread(&v.name))
+            {
+                // Read nowhere and fed by nothing: a private global, as GL
+                // links it.
+                self.edits
+                    .push(Edit::replace(t.range(d.first, d.ty_tok - 1), ""));
+                continue;
+            }
             let storage = if is_input { "in" } else { "out" };
             if let Some(st) = d.storage_tok {
                 let word = t.s(st);

@@ -86,7 +86,9 @@ fn interface_blocks_match_by_block_name() {
 
 #[test]
 fn a_fragment_input_the_vertex_shader_never_writes_is_a_link_error() {
-    let fs = FS.replace("in vec3 n;", "in vec3 n;\nin vec2 uv;");
+    let fs = FS
+        .replace("in vec3 n;", "in vec3 n;\nin vec2 uv;")
+        .replace("1.0);\n}", "uv.x);\n}");
     let e = errors(VS, &fs);
     assert_eq!(e.len(), 1);
     assert_eq!(e[0].origin, Origin::Link);
@@ -97,6 +99,21 @@ fn a_fragment_input_the_vertex_shader_never_writes_is_a_link_error() {
     );
     assert_eq!((e[0].line, e[0].column), (Some(5), Some(9)));
     assert_eq!(e[0].labels[0].file, PathBuf::from("vsTest.txt"));
+}
+
+#[test]
+fn a_fragment_input_nothing_writes_or_reads_links_as_in_gl() {
+    // GL links the pair: only a read of an unfed input is an error.
+    let fs = FS.replace("in vec3 n;", "in vec3 n;\nflat in vec2 uv;");
+    let p = ok_pair(VS, &fs);
+    assert!(p.fragment.text.contains(" vec2 uv;"), "{}", p.fragment.text);
+    assert!(
+        !p.fragment.text.contains("in vec2 uv"),
+        "{}",
+        p.fragment.text
+    );
+    assert!(!varying_locations(&p).iter().any(|(n, _)| n == "uv"));
+    both_compile(&p);
 }
 
 #[test]
