@@ -214,6 +214,15 @@ fn uniform_members(
         if let Some(m) = reflected {
             struct_leaves(u, m, &u.name, 0, 0, &mut out);
         }
+        // The initialiser's components come leaf after leaf, in this order.
+        if let Some(values) = &u.default {
+            let mut at = 0;
+            for leaf in &mut out {
+                let n = leaf.ty.components();
+                leaf.default = values.get(at..at + n).map(<[f64]>::to_vec);
+                at += n;
+            }
+        }
         return out;
     }
     let Some(len) = u.array else {

@@ -559,10 +559,11 @@ pub fn stage_header(
         let Some(kind) = samplers.get(&t.name) else {
             continue;
         };
-        let name = renames
-            .get(&t.name)
-            .cloned()
-            .unwrap_or_else(|| t.name.clone());
+        let name = match renames.get(&t.name) {
+            Some(renamed) => renamed.clone(),
+            None if t.name.contains('.') => structs::leaf_ident(&t.name, &scan.idents),
+            None => t.name.clone(),
+        };
         let name = private(&name, t.stages.contains(&stage));
         header.push_str(&format!(
             " layout(set = {}, binding = {}) uniform {} {name}; layout(set = {}, binding = {}) uniform {} {name}_sampler;",

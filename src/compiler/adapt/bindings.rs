@@ -5,18 +5,18 @@
 //! declaration with its type, span and initialiser value. Refuses (as
 //! [`AdaptProblem`]s with spans): a missing or non-1.50 `#version`, struct
 //! uniforms under the framework interface (the free interface takes structs of
-//! plain members, without initialiser), uniform arrays under the framework
-//! interface (the free interface takes arrays of a known size), uniform
-//! initialisers that are not constants it can evaluate.
+//! plain members and samplers: `structs`), uniform arrays under the framework
+//! interface (the free interface takes arrays whose size is a constant it can
+//! read), uniform initialisers that are not constants it can evaluate.
 
 use std::collections::{BTreeSet, HashMap};
 use std::ops::Range;
 
-use super::constants::{evaluate, evaluate_array, object_macros, Macros};
+use super::constants::{evaluate, evaluate_array, object_macros, resolve_array_sizes, Macros};
 use super::declarations::{parse, GlobalDecl, Item, Storage, StructDef, Tokens};
 use super::legacy;
 use super::lex::{tokenize, Token, TokenKind};
-use super::structs::plain_struct;
+use super::structs::{self, plain_struct};
 use super::AdaptProblem;
 use crate::compiler::Stage;
 use crate::interface::GlslType;
@@ -167,7 +167,7 @@ pub fn scan(text: &str, stage: Stage, generic: bool) -> Result<StageScan<'_>, Ve
         return Err(errors);
     };
     let toks = Tokens::new(text, &all);
-    let items = parse(&toks);
+    let mut items = parse(&toks);
     let idents = toks
         .toks
         .iter()
@@ -198,6 +198,7 @@ pub fn scan(text: &str, stage: Stage, generic: bool) -> Result<StageScan<'_>, Ve
                 .map(|t| &text[t.span.clone()]),
         ),
     };
+    resolve_array_sizes(&mut items, &s.toks, &s.macros);
     sort_items(&mut s, &items, stage, generic, &mut errors);
     s.items = items;
     if version == Version::Glsl150 {
@@ -325,29 +326,25 @@ fn loose_uniforms(s: &mut StageScan, d: &GlobalDecl, generic: bool, errors: &mut
         }
         let array_error = || {
             let name = decl.name.clone();
-            (AdaptProblem::UniformArray { name }, Some(span.clone()))
+            let problem = if generic {
+                AdaptProblem::UniformArraySize { name }
+            } else {
+                AdaptProblem::UniformArray { name }
+            };
+            (problem, Some(span.clone()))
         };
         if decl.array.is_some() && !generic {
             errors.push(array_error());
             continue;
         }
-        if generic && decl.init.is_none() && plain_struct(s, &d.ty, 0) {
-            let array = match decl.array.as_ref().map(|a| a.len) {
-                None => None,
-                Some(Some(n)) if n > 0 => Some(n),
-                Some(_) => {
-                    errors.push(array_error());
-                    continue;
+        if generic && plain_struct(s, &d.ty, 0) {
+            match structs::struct_uniform(s, &d.ty, decl) {
+                Ok((uniform, samplers)) => {
+                    s.uniforms.push(uniform);
+                    s.samplers.extend(samplers);
                 }
-            };
-            s.uniforms.push(UniformDecl {
-                name: decl.name.clone(),
-                ty: GlslType::Float,
-                array,
-                default: None,
-                structure: Some(d.ty.clone()),
-                span,
-            });
+                Err(e) => errors.push(e),
+            }
             continue;
         }
         let Some(ty) = GlslType::from_name(&d.ty) else {
@@ -371,7 +368,7 @@ fn loose_uniforms(s: &mut StageScan, d: &GlobalDecl, generic: bool, errors: &mut
             (Some((a, b)), None) => match evaluate(&s.toks, &s.macros, (a, b), ty) {
                 Some(v) => (Some(v), None),
                 None => {
-                    errors.push(initialiser_error(s, &decl.name, ty, a, b));
+                    errors.push(initialiser_error(s, &decl.name, ty.name(), a, b));
                     continue;
                 }
             },
@@ -379,7 +376,7 @@ fn loose_uniforms(s: &mut StageScan, d: &GlobalDecl, generic: bool, errors: &mut
                 match evaluate_array(&s.toks, &s.macros, (a, b), ty, len) {
                     Some((v, n)) => (Some(v), Some(n)),
                     None => {
-                        errors.push(initialiser_error(s, &decl.name, ty, a, b));
+                        errors.push(initialiser_error(s, &decl.name, ty.name(), a, b));
                         continue;
                     }
                 }
@@ -396,8 +393,9 @@ fn loose_uniforms(s: &mut StageScan, d: &GlobalDecl, generic: bool, errors: &mut
     }
 }
 
-fn initialiser_error(s: &StageScan, name: &str, ty: GlslType, a: usize, b: usize) -> Located {
+pub fn initialiser_error(s: &StageScan, name: &str, ty: &str, a: usize, b: usize) -> Located {
     let name = name.to_string();
+    let ty = ty.to_string();
     (
         AdaptProblem::UniformInitialiser { name, ty },
         Some(s.toks.range(a, b)),

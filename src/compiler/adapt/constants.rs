@@ -9,7 +9,7 @@
 
 use std::collections::HashMap;
 
-use super::declarations::Tokens;
+use super::declarations::{ArraySpec, BlockMember, Item, Storage, Tokens};
 use crate::interface::GlslType;
 
 /// Object-like macros whose body is one number (`#define FLT_MAX 3.4e38`):
@@ -41,6 +41,64 @@ pub fn object_macros<'l>(lines: impl Iterator<Item = &'l str>) -> Macros {
         }
     }
     out
+}
+
+/// Array sizes that are constant expressions rather than literals
+/// (`uniform vec2 o[FILTER_SIZE];`, `float a[N * 2];` after `const int N = 4;`):
+/// each [`ArraySpec::len`] the parse left empty, evaluated with the stage's
+/// object-like macros and the global `const int`s declared before it.
+pub fn resolve_array_sizes(items: &mut [Item], t: &Tokens, macros: &Macros) {
+    let mut known = macros.clone();
+    let members = |list: &mut [BlockMember], known: &Macros| {
+        for m in list {
+            resolve(m.array.as_mut(), t, known);
+        }
+    };
+    for item in items.iter_mut() {
+        match item {
+            Item::Decl(d) => {
+                for x in &mut d.declarators {
+                    resolve(x.array.as_mut(), t, &known);
+                }
+                members(&mut d.struct_members, &known);
+                if let Some(b) = d.block.as_mut() {
+                    members(&mut b.members, &known);
+                }
+                if d.storage != Storage::Const || !matches!(d.ty.as_str(), "int" | "uint") {
+                    continue;
+                }
+                for x in d.declarators.iter().filter(|x| x.array.is_none()) {
+                    if let Some(n) = x.init.and_then(|r| integer(t, &known, r)) {
+                        known.insert(x.name.clone(), n.to_string());
+                    }
+                }
+            }
+            Item::Struct(Some(def)) => members(&mut def.members, &known),
+            _ => {}
+        }
+    }
+}
+
+fn resolve(spec: Option<&mut ArraySpec>, t: &Tokens, known: &Macros) {
+    if let Some(spec) = spec.filter(|s| s.len.is_none()) {
+        spec.len = spec
+            .size
+            .and_then(|r| integer(t, known, r))
+            .and_then(|n| u32::try_from(n).ok())
+            .filter(|&n| n > 0);
+    }
+}
+
+/// An integer constant expression over `known` (literals, macros, + - * /).
+fn integer(t: &Tokens, known: &Macros, (a, b): (usize, usize)) -> Option<i64> {
+    let mut p = ConstParser {
+        t,
+        macros: known,
+        i: a,
+        end: b + 1,
+    };
+    let v = p.expr(0)?;
+    (p.i == p.end && v.int && v.comps.len() == 1).then_some(v.comps[0] as i64)
 }
 
 /// A constant value: components and whether they are integers.
@@ -113,6 +171,47 @@ pub fn evaluate_array(
     }
     let agrees = |n: Option<u32>| n.is_none_or(|n| n == count);
     (p.i == p.end && agrees(sized) && agrees(len)).then_some((comps, count))
+}
+
+/// The type of a value an initialiser builds, for struct uniforms: a
+/// scalar, vector or matrix, a sized array, or a struct of members in order.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Shape {
+    Value(GlslType),
+    Array(Box<Shape>, u32),
+    Struct(String, Vec<Shape>),
+}
+
+impl Shape {
+    /// The constructor's name (an array's is its element's and a size).
+    fn constructor(&self) -> Option<&str> {
+        match self {
+            Shape::Value(ty) => Some(ty.name()),
+            Shape::Struct(name, _) => Some(name),
+            Shape::Array(..) => None,
+        }
+    }
+}
+
+/// Evaluates a constant initialiser of a struct, an array of structs or a
+/// member of one (`S(9, 33.3, vec4[2](...))`, `S[2](S(...), S(...))`) to
+/// its scalar components, member after member in declaration order, element
+/// after element. Integer members take integer values only; float members
+/// take either (GLSL 1.20's implicit conversion).
+pub fn evaluate_shaped(
+    t: &Tokens,
+    macros: &Macros,
+    (a, b): (usize, usize),
+    shape: &Shape,
+) -> Option<Vec<f64>> {
+    let mut p = ConstParser {
+        t,
+        macros,
+        i: a,
+        end: b + 1,
+    };
+    let comps = p.shaped(shape, 0)?;
+    (p.i == p.end).then_some(comps)
 }
 
 struct ConstParser<'t, 'a> {
@@ -209,6 +308,60 @@ impl ConstParser<'_, '_> {
             other => GlslType::from_name(other)?,
         };
         construct(ty, &self.arguments(depth + 1)?)
+    }
+
+    /// A value of `shape`: an expression of its type, or its constructor.
+    fn shaped(&mut self, shape: &Shape, depth: usize) -> Option<Vec<f64>> {
+        if depth > 64 {
+            return None;
+        }
+        match shape {
+            Shape::Value(ty) => {
+                let v = self.expr(depth + 1)?;
+                let float = ty.scalar_kind() == crate::interface::ScalarKind::Float;
+                (v.comps.len() == ty.components() && (v.int || float)).then_some(())?;
+                Some(construct(*ty, &[v])?.comps)
+            }
+            Shape::Array(elem, n) => {
+                (self.peek() == elem.constructor()?).then_some(())?;
+                self.i += 1;
+                (self.peek() == "[").then_some(())?;
+                self.i += 1;
+                if self.peek() != "]" {
+                    let size = parse_number(self.peek()).filter(|v| v.int)?;
+                    (size.comps[0] == f64::from(*n)).then_some(())?;
+                    self.i += 1;
+                }
+                (self.peek() == "]").then_some(())?;
+                self.i += 1;
+                let elements = vec![elem.as_ref(); *n as usize];
+                self.shaped_arguments(&elements, depth + 1)
+            }
+            Shape::Struct(name, members) => {
+                (self.peek() == name).then_some(())?;
+                self.i += 1;
+                let members: Vec<&Shape> = members.iter().collect();
+                self.shaped_arguments(&members, depth + 1)
+            }
+        }
+    }
+
+    /// `( a, b, ... )` with one argument of each shape, their components
+    /// one after another.
+    fn shaped_arguments(&mut self, shapes: &[&Shape], depth: usize) -> Option<Vec<f64>> {
+        (self.peek() == "(").then_some(())?;
+        self.i += 1;
+        let mut comps = Vec::new();
+        for (k, shape) in shapes.iter().enumerate() {
+            if k > 0 {
+                (self.peek() == ",").then_some(())?;
+                self.i += 1;
+            }
+            comps.extend(self.shaped(shape, depth)?);
+        }
+        (self.peek() == ")").then_some(())?;
+        self.i += 1;
+        Some(comps)
     }
 
     /// `( e, e, ... )`: at least one expression, each at `depth`.

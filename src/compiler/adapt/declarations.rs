@@ -132,8 +132,12 @@ pub enum Storage {
 
 #[derive(Debug, Clone)]
 pub struct ArraySpec {
-    /// The size when it is a plain integer literal.
+    /// The size when it is a plain integer literal, or (after
+    /// `constants::resolve_array_sizes`) a constant expression of macros and
+    /// global `const int`s.
     pub len: Option<u32>,
+    /// Token indices of the size expression (first, last); `None` for `[]`.
+    pub size: Option<(usize, usize)>,
 }
 
 #[derive(Debug, Clone)]
@@ -450,7 +454,8 @@ fn parse_array(t: &Tokens, i: usize) -> (Option<ArraySpec>, usize) {
     } else {
         None
     };
-    (Some(ArraySpec { len }), close + 1)
+    let size = (close > i + 1).then(|| (i + 1, close - 1));
+    (Some(ArraySpec { len, size }), close + 1)
 }
 
 /// `a [N] = init, b, c = init ;` from token `i` to the `;` at `last`.

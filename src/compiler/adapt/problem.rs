@@ -32,6 +32,10 @@ pub enum AdaptProblem {
     UnsupportedVersion { found: String },
     #[error("uniform `{name}` is an array; the framework interface takes single values only")]
     UniformArray { name: String },
+    #[error("uniform array `{name}` has a size the adapter cannot read; give it an integer literal, a `#define`d number or a global `const int`")]
+    UniformArraySize { name: String },
+    #[error("uniform `{name}` is an array of structs holding samplers; the adapter binds the samplers of single struct uniforms only")]
+    SamplerStructArray { name: String },
     #[error("uniform block `{name}`: the framework takes loose uniforms (`uniform vec3 name;`), which it gathers into one block itself")]
     UniformBlock { name: String },
     #[error(
@@ -39,7 +43,7 @@ pub enum AdaptProblem {
     )]
     UniformType { name: String, ty: String },
     #[error("the initialiser of uniform `{name}` is not a constant `{ty}` the adapter can evaluate (use literals, constructors such as `vec3(1.0, 0.5, 0.0)`, and + - * /)")]
-    UniformInitialiser { name: String, ty: GlslType },
+    UniformInitialiser { name: String, ty: String },
     #[error("framework uniform `{name}` must have type `{expected}`, not `{found}`")]
     FrameworkUniformType {
         name: String,

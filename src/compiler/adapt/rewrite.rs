@@ -10,6 +10,7 @@ mod generic;
 mod legacy_uses;
 mod locations;
 mod matrix_varyings;
+mod struct_samplers;
 mod uniform_uses;
 
 use std::collections::{BTreeMap, BTreeSet, HashMap};
@@ -188,9 +189,19 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
     r.finish()
 }
 
-/// The functions whose bodies see sampler parameters: (first token, last
-/// token, parameter name -> kind).
-type LocalSamplers = Vec<(usize, usize, HashMap<String, SamplerKind>)>;
+/// What the parameters of one function are, for the uses in it.
+struct FunctionLocals {
+    /// The function's name token and the last token of its body.
+    first: usize,
+    last: usize,
+    /// Sampler parameters: name -> kind.
+    samplers: HashMap<String, SamplerKind>,
+    /// Struct parameters holding samplers: name -> struct type.
+    sampler_structs: HashMap<String, String>,
+}
+
+/// The functions with bodies, in order.
+type LocalSamplers = Vec<FunctionLocals>;
 
 /// One stage being rewritten: the edits so far and what the student is told.
 struct Rewrite<'s, 'a> {
@@ -207,6 +218,9 @@ struct Rewrite<'s, 'a> {
     renames: Vec<(String, String)>,
     /// GL's fragment-coordinate conventions, where the stage redeclares them.
     frag_coord: generic::FragCoordConventions,
+    /// The uses before this token are rewritten already (a struct's sampler
+    /// member replaced its whole path).
+    skip_to: usize,
 }
 
 impl<'s, 'a> Rewrite<'s, 'a> {
@@ -219,6 +233,7 @@ impl<'s, 'a> Rewrite<'s, 'a> {
             warnings: Vec::new(),
             warned: Vec::new(),
             frag_coord: Default::default(),
+            skip_to: 0,
             renames: plan
                 .keyword_renames
                 .iter()
@@ -316,7 +331,17 @@ impl<'s, 'a> Rewrite<'s, 'a> {
         for item in &s.items {
             let Item::Function(f) = item else { continue };
             let mut params = HashMap::new();
+            let mut sampler_structs = HashMap::new();
             for p in &f.params {
+                let pairs = self.struct_sampler_parameters(&p.ty, p.name.as_deref());
+                if !pairs.is_empty() {
+                    let at = p.name_tok.unwrap_or(p.ty_tok);
+                    self.edits.push(Edit::insert(t.span(at).end, pairs));
+                    if let Some(n) = &p.name {
+                        sampler_structs.insert(n.clone(), p.ty.clone());
+                    }
+                    continue;
+                }
                 let Some(kind) = sampler_kind(&p.ty) else {
                     continue;
                 };
@@ -339,7 +364,12 @@ impl<'s, 'a> Rewrite<'s, 'a> {
                 }
             }
             if let Some((open, close)) = f.body {
-                local_samplers.push((f.name_tok, close.max(open), params));
+                local_samplers.push(FunctionLocals {
+                    first: f.name_tok,
+                    last: close.max(open),
+                    samplers: params,
+                    sampler_structs,
+                });
             }
         }
         local_samplers
@@ -376,6 +406,9 @@ impl<'s, 'a> Rewrite<'s, 'a> {
             .collect();
         let mut current = 0usize;
         for (i, &is_removed) in removed.iter().enumerate() {
+            if i < self.skip_to {
+                continue;
+            }
             let word = t.s(i);
             match word {
                 "(" | "[" | "{" => {
@@ -405,21 +438,22 @@ impl<'s, 'a> Rewrite<'s, 'a> {
             if !t.is_ident(i) || is_removed {
                 continue;
             }
-            while current < local_samplers.len() && local_samplers[current].1 < i {
+            while current < local_samplers.len() && local_samplers[current].last < i {
                 current += 1;
             }
             let locals = local_samplers
                 .get(current)
-                .filter(|(a, b, _)| *a <= i && i <= *b)
-                .map(|l| &l.2);
-            let taken = self.sampler_use(i, locals, calls.last())
-                || self.bool_member_use(i, &mut scopes)
-                || self.frag_color_use(i, frag_color_name)
-                || self.frag_coord_use(i)
-                || self.vertex_index_use(i)
-                || self.legacy_builtin_use(i)
-                || self.vertex_texture_use(i)
-                || self.legacy_function_use(i);
+                .filter(|l| l.first <= i && i <= l.last);
+            let taken =
+                self.struct_sampler_use(i, locals.map(|l| &l.sampler_structs), calls.last())
+                    || self.sampler_use(i, locals.map(|l| &l.samplers), calls.last())
+                    || self.bool_member_use(i, &mut scopes)
+                    || self.frag_color_use(i, frag_color_name)
+                    || self.frag_coord_use(i)
+                    || self.vertex_index_use(i)
+                    || self.legacy_builtin_use(i)
+                    || self.vertex_texture_use(i)
+                    || self.legacy_function_use(i);
             if !taken {
                 self.keyword_use(i);
             }

@@ -49,6 +49,27 @@ fn array_sizes_must_be_known_and_agree() {
 }
 
 #[test]
+fn array_sizes_may_be_macros_and_constants() {
+    let fs = "#version 110\n#define SIZE 4\nconst int HALF = SIZE / 2;\n\
+              uniform vec2 o[SIZE];\nuniform float c[HALF + 1];\n\
+              void main() { gl_FragColor = vec4(o[3], c[2], 1.0); }\n";
+    let p = free_pair(VS, fs).unwrap();
+    let u = |name: &str| p.declared.uniforms.iter().find(|u| u.name == name).unwrap();
+    assert_eq!((u("o").array, u("c").array), (Some(4), Some(3)));
+    let header = block_line(&p.fragment.text);
+    contains(header, "vec2 o[4];");
+    contains(header, "float c[3];");
+    both_compile(&p);
+    // A size that is not an integer constant is named as such.
+    let fs = "#version 110\nuniform float k;\nuniform vec2 o[SIZE];\nvoid main() { gl_FragColor = vec4(o[0], k, 1.0); }\n";
+    let e = free_pair(VS, fs).unwrap_err();
+    assert!(
+        e[0].message.contains("size the adapter cannot read"),
+        "{e:?}"
+    );
+}
+
+#[test]
 fn an_array_type_sizes_its_declarators() {
     let fs = "#version 120\nuniform vec2[2] c = vec2[2](vec2(0.0, 1.0), vec2(0.5));\n\
               void main() { gl_FragData[0] = vec4(c[0], c[1]); }\n";

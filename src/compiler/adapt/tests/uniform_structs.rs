@@ -1,6 +1,7 @@
 //! Struct uniforms under the free interface: block members whose definitions
-//! come before the block in both stages; structs holding samplers, bools or
-//! initialisers, and any struct under the framework interface, stay refused.
+//! come before the block in both stages, initialisers as the leaves'
+//! defaults; structs holding samplers or bools, and any struct under the
+//! framework interface, stay refused.
 
 use super::*;
 
@@ -33,11 +34,94 @@ fn struct_uniforms_are_block_members_after_their_definitions() {
 }
 
 #[test]
+fn struct_initialisers_are_defaults_leaf_after_leaf() {
+    let fs = "#version 120\nstruct In { int i; vec2 g[2]; };\nstruct S { float f; In inner; };\n\
+              uniform S s = S(1, In(3, vec2[2](vec2(0.5), vec2(1.0, 2.0))));\n\
+              uniform In t[2] = In[](In(-1, vec2[](vec2(0.0), vec2(1.0))), In(2, vec2[2](vec2(3.0), vec2(4.0))));\n\
+              void main() { gl_FragColor = vec4(s.f, s.inner.g[1], t[1].g[0].x); }\n";
+    let p = free_pair(VS, fs).unwrap();
+    let u = |name: &str| p.declared.uniforms.iter().find(|u| u.name == name).unwrap();
+    assert_eq!(u("s").default, Some(vec![1.0, 3.0, 0.5, 0.5, 1.0, 2.0]));
+    let t = vec![-1.0, 0.0, 0.0, 1.0, 1.0, 2.0, 3.0, 3.0, 4.0, 4.0];
+    assert_eq!((u("t").array, u("t").default.clone()), (Some(2), Some(t)));
+    contains(block_line(&p.fragment.text), "S s; In t[2];");
+    both_compile(&p);
+}
+
+#[test]
+fn struct_initialisers_of_the_wrong_shape_are_refused() {
+    for init in [
+        "S(1.0)",
+        "S(1.0, 2)",
+        "S(1.0, 2.5, vec4(0.0))",
+        "S(1.0, 2, vec4(0.0), 3.0)",
+        "T(1.0, 2, vec4(0.0))",
+        "S(1.0, f(2), vec4(0.0))",
+    ] {
+        let fs = format!(
+            "#version 120\nstruct S {{ float f; int i; vec4 v; }};\nuniform S s = {init};\n\
+             void main() {{ gl_FragColor = s.v; }}\n"
+        );
+        let errors = free_pair(VS, &fs).unwrap_err();
+        assert!(
+            errors.iter().any(|e| e
+                .message
+                .contains("initialiser of uniform `s` is not a constant `S`")),
+            "{init}: {errors:?}"
+        );
+    }
+}
+
+#[test]
+fn sampler_members_are_texture_bindings_of_their_own() {
+    let fs = "#version 110\nstruct In { vec4 c; sampler2D tex; };\n\
+              struct S { vec4 v; In inner; sampler2D sampler[2]; };\nuniform S s;\nvarying vec2 uv;\n\
+              vec4 f(in S p, vec2 at) { return texture2D(p.inner.tex, at) * p.inner.c + p.v; }\n\
+              vec4 g(sampler2D t) { return texture2D(t, uv); }\n\
+              void main() { gl_FragColor = f(s, uv) + g(s.sampler[1]) + texture2D(s.sampler[0], uv); }\n";
+    let vs = "#version 110\nvarying vec2 uv;\nvoid main() { uv = gl_Vertex.xy; gl_Position = gl_Vertex; }\n";
+    let p = free_pair(vs, fs).unwrap();
+    let names: Vec<&str> = p
+        .declared
+        .textures
+        .iter()
+        .map(|t| t.name.as_str())
+        .collect();
+    assert_eq!(names, ["s.inner.tex", "s.sampler[0]", "s.sampler[1]"]);
+    let text = &p.fragment.text;
+    // The block's structs keep the data members only.
+    contains(text, "struct In { vec4 c; };");
+    contains(text, "struct S { vec4 v; In inner; };");
+    contains(text, "uniform texture2D s_inner_tex;");
+    contains(text, "uniform sampler s_sampler_1_sampler;");
+    // A struct parameter takes its samplers after it; the call passes them.
+    contains(
+        text,
+        "in S p, texture2D p_inner_tex, sampler p_inner_tex_sampler, texture2D p_sampler_0, \
+         sampler p_sampler_0_sampler, texture2D p_sampler_1, sampler p_sampler_1_sampler, vec2 at",
+    );
+    contains(
+        text,
+        "texture(sampler2D(p_inner_tex, p_inner_tex_sampler), at)",
+    );
+    contains(
+        text,
+        "f(s, s_inner_tex, s_inner_tex_sampler, s_sampler_0, s_sampler_0_sampler, s_sampler_1, \
+         s_sampler_1_sampler, uv)",
+    );
+    contains(text, "g(s_sampler_1, s_sampler_1_sampler)");
+    contains(
+        text,
+        "texture(sampler2D(s_sampler_0, s_sampler_0_sampler), uv)",
+    );
+    both_compile(&p);
+}
+
+#[test]
 fn structs_it_cannot_carry_stay_refused() {
     for decl in [
         "struct S { sampler2D t; }; uniform S s;",
         "struct S { bool b; }; uniform S s;",
-        "struct S { float f; }; uniform S s = S(1.0);",
     ] {
         let fs = format!("#version 120\n{decl}\nvoid main() {{ gl_FragColor = vec4(0.0); }}\n");
         let errors = free_pair(VS, &fs).unwrap_err();
@@ -45,6 +129,18 @@ fn structs_it_cannot_carry_stay_refused() {
             errors.iter().any(|e| e.message.contains("has type `S`")),
             "{decl}: {errors:?}"
         );
+    }
+    // Samplers take no initialiser, and arrays of such structs no binding.
+    for (decl, message) in [
+        ("uniform S s = S(1.0);", "initialiser of uniform `s`"),
+        ("uniform S s[2];", "array of structs holding samplers"),
+    ] {
+        let fs = format!(
+            "#version 120\nstruct S {{ float f; sampler2D t; }};\n{decl}\n\
+             void main() {{ gl_FragColor = vec4(0.0); }}\n"
+        );
+        let errors = free_pair(VS, &fs).unwrap_err();
+        assert!(errors[0].message.contains(message), "{decl}: {errors:?}");
     }
 }
 
