@@ -112,7 +112,7 @@ fn a_fragment_input_nothing_writes_or_reads_links_as_in_gl() {
         "{}",
         p.fragment.text
     );
-    assert!(!varying_locations(&p).iter().any(|(n, _)| n == "uv"));
+    assert!(!varying_locations(&p).iter().any(|(n, _)| *n == "uv"));
     both_compile(&p);
 }
 
