@@ -10,7 +10,7 @@
 //! planes the vertex stage also writes `gl_ClipVertex`, the eye-space vertex
 //! (`gl_ModelViewMatrix * gl_Vertex`), as fixed-function clipping uses it.
 //! Refuses (a reason for a skip): a fragment shader that reads texture
-//! coordinates (`gl_TexCoord`, which the compiler does not offer), a vertex
+//! coordinates (`gl_TexCoord`, which this stage does not write), a vertex
 //! shader that writes no `gl_FrontColor` for the fixed-function fragment
 //! stage to read.
 

@@ -148,13 +148,18 @@ impl State<'_> {
             .for_draw(self.interface.uniform_block.as_ref(), &self.gl)
     }
 
-    /// `uniform int SAMPLER UNIT`, or any other uniform.
+    /// `uniform int SAMPLER UNIT`, or any other uniform. A sampler array's
+    /// name alone is its first element, as in GL (`tex` is `tex[0]`).
     fn set_uniform(&mut self, u: &UniformSet) -> Result<(), String> {
-        if !self.interface.textures.iter().any(|t| t.name == u.name) {
-            return self.block.set(self.interface.uniform_block.as_ref(), u);
-        }
+        let is_sampler = |name: &str| self.interface.textures.iter().any(|t| t.name == name);
+        let first = format!("{}[0]", u.name);
+        let sampler = match (is_sampler(&u.name), is_sampler(&first)) {
+            (true, _) => u.name.as_str(),
+            (false, true) => first.as_str(),
+            (false, false) => return self.block.set(self.interface.uniform_block.as_ref(), u),
+        };
         match (u.kind, u.columns * u.rows) {
-            (ValueKind::Int, 1) => self.textures.set_unit(&u.name, u.bits[0] as i32 as i64),
+            (ValueKind::Int, 1) => self.textures.set_unit(sampler, u.bits[0] as i32 as i64),
             _ => Err(format!(
                 "sampler `{}` takes `uniform int {} UNIT`",
                 u.name, u.name

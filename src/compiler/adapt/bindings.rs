@@ -15,7 +15,9 @@ use std::ops::Range;
 use super::constants::{evaluate, evaluate_array, object_macros, Macros};
 use super::declarations::{parse, GlobalDecl, Item, Storage, StructDef, Tokens};
 use super::legacy;
+use super::legacy_state;
 use super::lex::{tokenize, Token, TokenKind};
+use super::limits;
 use super::structs::plain_struct;
 use super::AdaptProblem;
 use crate::compiler::Stage;
@@ -88,8 +90,14 @@ pub struct UniformDecl {
     pub span: Range<usize>,
 }
 
+/// The interface name of element `k` of sampler array `array` (`tex[1]`).
+pub fn sampler_element(array: &str, k: u32) -> String {
+    format!("{array}[{k}]")
+}
+
 #[derive(Debug, Clone)]
 pub struct SamplerDecl {
+    /// The name, or an array element's (`tex[1]`, see [`sampler_element`]).
     pub name: String,
     pub kind: SamplerKind,
     pub span: Range<usize>,
@@ -142,6 +150,9 @@ pub struct StageScan<'a> {
     /// The compatibility built-ins a generic stage uses (`gl_Vertex`, ...),
     /// declared in `inputs` and `uniforms` like the student's own.
     pub legacy: Vec<&'static legacy::Builtin>,
+    /// The GL state of struct type it reads (`gl_DepthRange`, ...), given
+    /// as constants.
+    pub state: Vec<&'static legacy_state::StateConstant>,
     /// Where `__VERSION__` is read or asked about, and what the adapted text
     /// says there (the declared version, not 450).
     pub version_macros: Vec<(Range<usize>, String)>,
@@ -191,6 +202,7 @@ pub fn scan(text: &str, stage: Stage, generic: bool) -> Result<StageScan<'_>, Ve
         functions: HashMap::new(),
         idents,
         legacy: Vec::new(),
+        state: Vec::new(),
         version_macros: legacy::version_macro_edits(text, &all, declared_version),
         macros: object_macros(
             all.iter()
@@ -200,8 +212,10 @@ pub fn scan(text: &str, stage: Stage, generic: bool) -> Result<StageScan<'_>, Ve
     };
     sort_items(&mut s, &items, stage, generic, &mut errors);
     s.items = items;
+    errors.extend(limits::call_tree_too_large(&s));
     if version == Version::Glsl150 {
         errors.extend(super::spec_rules::check(&s));
+        s.state = legacy_state::used(&s.idents, generic);
     }
     if generic && version == Version::Glsl150 {
         s.legacy = legacy::declare(&mut s, stage);
@@ -250,7 +264,7 @@ fn token_checks(
             Some(start..start + ch.len_utf8()),
         ));
     }
-    if let Some(too_deep) = nesting_limit(text, all) {
+    if let Some(too_deep) = limits::nesting_limit(text, all) {
         errors.push(too_deep);
         return None;
     }
@@ -315,18 +329,30 @@ fn sort_items(
 fn loose_uniforms(s: &mut StageScan, d: &GlobalDecl, generic: bool, errors: &mut Vec<Located>) {
     for decl in &d.declarators {
         let span = decl.name_span.clone();
-        if let Some(kind) = sampler_kind(&d.ty) {
-            s.samplers.push(SamplerDecl {
-                name: decl.name.clone(),
-                kind,
-                span,
-            });
-            continue;
-        }
         let array_error = || {
             let name = decl.name.clone();
             (AdaptProblem::UniformArray { name }, Some(span.clone()))
         };
+        if let Some(kind) = sampler_kind(&d.ty) {
+            match decl.array.as_ref().map(|a| a.len) {
+                None => s.samplers.push(SamplerDecl {
+                    name: decl.name.clone(),
+                    kind,
+                    span,
+                }),
+                // Each element is a sampler of its own (`tex[1]`), as GL
+                // lists them: GLSL 1.10 to 1.50 index them by constants only.
+                Some(Some(n)) if generic && n > 0 => {
+                    s.samplers.extend((0..n).map(|k| SamplerDecl {
+                        name: sampler_element(&decl.name, k),
+                        kind,
+                        span: span.clone(),
+                    }))
+                }
+                Some(_) => errors.push(array_error()),
+            }
+            continue;
+        }
         if decl.array.is_some() && !generic {
             errors.push(array_error());
             continue;
@@ -494,47 +520,6 @@ pub fn slots_of(ty: &str) -> u32 {
             .unwrap_or(1),
         None => 1,
     }
-}
-
-/// The most brackets open at once, and the most operators in one statement,
-/// that a stage may have. Compilers parse and lower expressions recursively, so
-/// an expression deeper than this could exhaust the stack and abort the whole
-/// process; hand-written shaders stay far below (the course's deepest
-/// statement has about 40 operators).
-pub const MAX_NESTING: usize = 128;
-pub const MAX_OPERATORS: usize = 1000;
-
-/// The first place a stage goes past [`MAX_NESTING`] or [`MAX_OPERATORS`].
-fn nesting_limit(text: &str, all: &[Token]) -> Option<Located> {
-    let mut depth = 0usize;
-    let mut operators = 0usize;
-    for t in all.iter().filter(|t| !t.is_trivia()) {
-        let piece = &text[t.span.clone()];
-        match piece {
-            "(" | "[" | "{" => {
-                depth += 1;
-                if depth > MAX_NESTING {
-                    let problem = AdaptProblem::TooDeep {
-                        what: format!("more than {MAX_NESTING} brackets open at once"),
-                    };
-                    return Some((problem, Some(t.span.clone())));
-                }
-            }
-            ")" | "]" | "}" => depth = depth.saturating_sub(1),
-            ";" => operators = 0,
-            _ if t.kind == TokenKind::Punct && piece != "," && piece != "." => {
-                operators += 1;
-                if operators > MAX_OPERATORS {
-                    let problem = AdaptProblem::TooDeep {
-                        what: format!("more than {MAX_OPERATORS} operators in one statement"),
-                    };
-                    return Some((problem, Some(t.span.clone())));
-                }
-            }
-            _ => {}
-        }
-    }
-    None
 }
 
 /// The GLSL versions a generic file may declare.

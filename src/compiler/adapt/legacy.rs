@@ -1,6 +1,7 @@
 //! The compatibility-profile built-ins of generic GLSL (piglit's tests, older
 //! tutorials): `gl_Vertex` and the other fixed-function vertex inputs, the
-//! fixed-function matrices, `ftransform()`, and what `__VERSION__` reads.
+//! colour and texture-coordinate varyings (`gl_FrontColor`, `gl_TexCoord[]`),
+//! the fixed-function matrices, `ftransform()`, and what `__VERSION__` reads.
 //!
 //! In: a generic stage's [`StageScan`]. Out: the built-ins it uses, each turned
 //! into an ordinary input or user uniform under a name of the adapter's
@@ -45,6 +46,8 @@ pub struct Builtin {
     /// stage's `gl_FrontColor`).
     pub spelled: &'static str,
     pub ty: GlslType,
+    /// The element count of an array built-in (`gl_TexCoord`).
+    pub array: Option<u32>,
     pub kind: Kind,
 }
 
@@ -64,6 +67,7 @@ const fn b(name: &'static str, ty: GlslType, kind: Kind) -> Builtin {
         name,
         spelled: name,
         ty,
+        array: None,
         kind,
     }
 }
@@ -73,12 +77,29 @@ const fn read_as(spelled: &'static str, name: &'static str) -> Builtin {
         name,
         spelled,
         ty: GlslType::Vec4,
+        array: None,
         kind: Kind::FragmentInput,
     }
 }
 
+/// GL's `gl_MaxTextureCoords` on Mesa: the length of `gl_TexCoord[]`,
+/// whatever length a stage redeclares it with, so that both stages agree.
+pub const MAX_TEXTURE_COORDS: u32 = 8;
+
+/// `gl_TexCoord[]`, the texture coordinates the vertex stage writes and the
+/// fragment stage reads.
+const fn tex_coord(kind: Kind) -> Builtin {
+    Builtin {
+        name: "gl_TexCoord",
+        spelled: "gl_TexCoord",
+        ty: GlslType::Vec4,
+        array: Some(MAX_TEXTURE_COORDS),
+        kind,
+    }
+}
+
 /// The built-ins the adapter provides.
-pub const BUILTINS: [Builtin; 18] = [
+pub const BUILTINS: [Builtin; 20] = [
     b("gl_Vertex", GlslType::Vec4, Kind::VertexInput),
     b("gl_Normal", GlslType::Vec3, Kind::VertexInput),
     b("gl_Color", GlslType::Vec4, Kind::VertexInput),
@@ -91,6 +112,8 @@ pub const BUILTINS: [Builtin; 18] = [
     b("gl_FrontSecondaryColor", GlslType::Vec4, Kind::VertexOutput),
     read_as("gl_Color", "gl_FrontColor"),
     read_as("gl_SecondaryColor", "gl_FrontSecondaryColor"),
+    tex_coord(Kind::VertexOutput),
+    tex_coord(Kind::FragmentInput),
     b(
         "gl_ModelViewProjectionMatrix",
         GlslType::Mat4,
@@ -166,8 +189,8 @@ pub fn declare(scan: &mut StageScan, stage: Stage) -> Vec<&'static Builtin> {
                 let decl = IoDecl {
                     name: b.name.to_string(),
                     ty: b.ty.name().to_string(),
-                    array: None,
-                    slots: 1,
+                    array: b.array,
+                    slots: b.array.unwrap_or(1),
                     location: None,
                     interpolation: "smooth".into(),
                     span: span.clone(),

@@ -10,6 +10,7 @@ mod generic;
 mod legacy_uses;
 mod locations;
 mod matrix_varyings;
+mod sampler_uses;
 mod uniform_uses;
 
 use std::collections::{BTreeMap, BTreeSet, HashMap};
@@ -17,6 +18,7 @@ use std::collections::{BTreeMap, BTreeSet, HashMap};
 use super::bindings::{sampler_kind, SamplerKind, StageScan, Version};
 use super::declarations::{Item, Storage};
 use super::legacy;
+use super::legacy_state;
 use super::naga_gaps;
 use super::source_map::{apply, Edit};
 use super::{AdaptProblem, AdaptedStage, Located, StagePlan};
@@ -125,6 +127,16 @@ pub fn keyword_renames(scans: &[&StageScan]) -> BTreeMap<String, String> {
             out.entry(b.spelled.to_string())
                 .or_insert_with(|| fresh_name(&legacy::adapted_name(b.name), &taken));
         }
+        // The elements of a sampler array are samplers of their own.
+        for (array, k) in s.samplers.iter().filter_map(|d| d.name.split_once('[')) {
+            out.entry(format!("{array}[{k}")).or_insert_with(|| {
+                fresh_name(&format!("{array}_{}", k.trim_end_matches(']')), &taken)
+            });
+        }
+        for name in s.state.iter().flat_map(|c| [c.name, c.ty]) {
+            out.entry(name.to_string())
+                .or_insert_with(|| fresh_name(&legacy::adapted_name(name), &taken));
+        }
         for (i, t) in s.toks.toks.iter().enumerate() {
             let word = &s.text[t.span.clone()];
             let reserved = KEYWORDS_450.contains(&word)
@@ -185,6 +197,7 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
     r.explicit_locations();
     let local_samplers = r.split_sampler_parameters();
     r.rewrite_uses(&local_samplers, frag_color_name.as_deref());
+    r.clamp_vertex_colours();
     r.finish()
 }
 
@@ -266,14 +279,25 @@ impl<'s, 'a> Rewrite<'s, 'a> {
             };
             let name = name.unwrap_or_else(|| legacy::adapted_name(b.name));
             let location = locations.get(b.name).copied().unwrap_or(0);
+            let array = b.array.map(|n| format!("[{n}]")).unwrap_or_default();
             header.push_str(&format!(
-                " layout(location = {location}) {storage} {} {name};",
+                " layout(location = {location}) {storage} {} {name}{array};",
                 b.ty.name()
             ));
         }
+        header.push_str(&legacy_state::declarations(&s.state, |n| {
+            let renamed = self.plan.keyword_renames.get(n).cloned();
+            renamed.unwrap_or_else(|| legacy::adapted_name(n))
+        }));
         header.push_str(&gap.helpers);
         let header = header.trim_start().to_string();
         if header.is_empty() {
+            return;
+        }
+        if let Some(line) = conditional_before_first_token(s.text) {
+            // The first token is inside `#ifdef GL_ES ... #endif` (or the
+            // like): the header goes on a line of its own before that block.
+            self.edits.push(Edit::insert(line, format!("{header}\n")));
             return;
         }
         match t.toks.first() {
@@ -306,43 +330,6 @@ impl<'s, 'a> Rewrite<'s, 'a> {
                 self.edits.push(Edit::replace(t.range(d.first, d.last), ""));
             }
         }
-    }
-
-    /// Function parameters of sampler type become a texture + sampler pair;
-    /// returns which functions' bodies see which.
-    fn split_sampler_parameters(&mut self) -> LocalSamplers {
-        let (s, t) = (self.s, &self.s.toks);
-        let mut local_samplers = Vec::new();
-        for item in &s.items {
-            let Item::Function(f) = item else { continue };
-            let mut params = HashMap::new();
-            for p in &f.params {
-                let Some(kind) = sampler_kind(&p.ty) else {
-                    continue;
-                };
-                match (p.name.as_ref(), p.name_tok) {
-                    (Some(n), Some(nt)) => {
-                        let adapted = self.plan.keyword_renames.get(n).unwrap_or(n);
-                        self.edits.push(Edit::replace(
-                            t.range(p.ty_tok, nt),
-                            format!(
-                                "{} {adapted}, {} {adapted}_sampler",
-                                kind.texture, kind.sampler
-                            ),
-                        ));
-                        params.insert(n.clone(), kind);
-                    }
-                    _ => self.edits.push(Edit::replace(
-                        t.span(p.ty_tok),
-                        format!("{}, {}", kind.texture, kind.sampler),
-                    )),
-                }
-            }
-            if let Some((open, close)) = f.body {
-                local_samplers.push((f.name_tok, close.max(open), params));
-            }
-        }
-        local_samplers
     }
 
     /// Identifier uses, with a stack of open brackets to know which call an
@@ -434,53 +421,6 @@ impl<'s, 'a> Rewrite<'s, 'a> {
         self.s.toks.s(i + 1) == "("
     }
 
-    /// A sampler (uniform or parameter) used by name: the combined sampler
-    /// the 450 functions take, or both halves where a user function takes it.
-    fn sampler_use(
-        &mut self,
-        i: usize,
-        locals: Option<&HashMap<String, SamplerKind>>,
-        call: Option<&(Option<String>, usize)>,
-    ) -> bool {
-        let (s, t, word) = (self.s, &self.s.toks, self.s.toks.s(i));
-        let sampler = locals
-            .and_then(|l| l.get(word))
-            .or_else(|| self.plan.samplers.get(word))
-            .copied();
-        let Some(kind) = sampler.filter(|_| !self.after_dot(i) && !self.called(i)) else {
-            return false;
-        };
-        if is_declaration_name(s, i) {
-            return true;
-        }
-        let name = self
-            .plan
-            .keyword_renames
-            .get(word)
-            .map_or(word, String::as_str);
-        let whole_arg = matches!(i.checked_sub(1).map_or("", |k| t.s(k)), "(" | ",")
-            && matches!(t.s(i + 1), ")" | ",");
-        let to_user_function = call.and_then(|(callee, arg)| {
-            let callee = callee.as_ref()?;
-            let overloads = s.functions.get(callee)?;
-            overloads.iter().find_map(|&fi| match s.items.get(fi) {
-                Some(Item::Function(f)) => f
-                    .params
-                    .get(*arg)
-                    .filter(|p| sampler_kind(&p.ty).is_some())
-                    .map(|_| ()),
-                _ => None,
-            })
-        });
-        let text = if whole_arg && to_user_function.is_some() {
-            format!("{name}, {name}_sampler")
-        } else {
-            format!("{}({name}, {name}_sampler)", kind.combined)
-        };
-        self.edits.push(Edit::replace(t.span(i), text));
-        true
-    }
-
     /// `gl_FragColor` as the declared output that stands in for it.
     fn frag_color_use(&mut self, i: usize, frag_color_name: Option<&str>) -> bool {
         let t = &self.s.toks;
@@ -528,6 +468,35 @@ impl<'s, 'a> Rewrite<'s, 'a> {
     }
 }
 
+/// Where the line starts of the first preprocessor conditional (`#if`,
+/// `#ifdef`, `#ifndef`) that is open at the stage's first token, if one is:
+/// a header put before that token could be compiled out.
+fn conditional_before_first_token(text: &str) -> Option<usize> {
+    let mut depth = 0usize;
+    let mut opened_at = None;
+    for t in super::lex::tokenize(text) {
+        if t.kind != super::lex::TokenKind::Preprocessor {
+            if t.is_trivia() {
+                continue;
+            }
+            return opened_at.filter(|_| depth > 0);
+        }
+        let body = text[t.span.clone()].trim_start_matches('#').trim_start();
+        let word = body.split(|c: char| !c.is_ascii_alphanumeric()).next();
+        match word.unwrap_or("") {
+            "if" | "ifdef" | "ifndef" => {
+                if depth == 0 {
+                    opened_at = Some(text[..t.span.start].rfind('\n').map_or(0, |n| n + 1));
+                }
+                depth += 1;
+            }
+            "endif" => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+    }
+    None
+}
+
 /// The column count of a square matrix type.
 pub fn matrix_columns(ty: &str) -> Option<usize> {
     match ty {
@@ -545,4 +514,28 @@ fn is_declaration_name(s: &StageScan, i: usize) -> bool {
     i > 0
         && t.is_ident(i - 1)
         && (GlslType::from_name(t.s(i - 1)).is_some() || sampler_kind(t.s(i - 1)).is_some())
+}
+
+/// The body of `main`: the tokens of its `{` and `}`.
+fn main_body(s: &StageScan) -> Option<(usize, usize)> {
+    s.functions.get("main").and_then(|m| {
+        m.iter().find_map(|&fi| match s.items.get(fi) {
+            Some(Item::Function(f)) => f.body,
+            _ => None,
+        })
+    })
+}
+
+/// `text` (statements) wherever the function with body `(open, close)`
+/// ends: before each `return` (in braces with it) and before its `}`.
+fn at_every_end(s: &StageScan, (open, close): (usize, usize), text: &str, edits: &mut Vec<Edit>) {
+    let t = &s.toks;
+    for i in open + 1..close {
+        if t.s(i) == "return" {
+            let end = t.find_at_depth0(i, close, |w| w == ";");
+            edits.push(Edit::insert(t.span(i).start, format!("{{{text} ")));
+            edits.push(Edit::insert(t.span(end).end, " }"));
+        }
+    }
+    edits.push(Edit::insert(t.span(close).start, format!("{text} ")));
 }

@@ -4,11 +4,12 @@
 //! shader; each with a deprecation warning the first time it is seen. A
 //! legacy shadow lookup (`shadow2D` ...) returns a `vec4`, GL's default depth
 //! mode (luminance): `vec4(vec3(r), 1.0)` around the 1.50 function's `float`.
+//! The colours a vertex stage writes are clamped to [0, 1] as GL clamps them.
 //!
-//! In: one identifier use of the stage being rewritten. Out: its edits, and
-//! whether the use was taken. Refuses nothing.
+//! In: one identifier use of the stage being rewritten (or, for the clamp,
+//! the stage). Out: its edits, and whether the use was taken. Refuses nothing.
 
-use super::{legacy, Edit, Rewrite, Stage, LEGACY_TEXTURE_FUNCTIONS};
+use super::{at_every_end, legacy, main_body, Edit, Rewrite, Stage, LEGACY_TEXTURE_FUNCTIONS};
 
 impl Rewrite<'_, '_> {
     /// `shadow2D(tex, c)` -> `shadelab_depth_mode(texture(tex, c), MODE)`.
@@ -81,6 +82,10 @@ impl Rewrite<'_, '_> {
         let Some(b) = s.legacy.iter().find(|b| b.spelled == word) else {
             return false;
         };
+        if super::is_declaration_name(s, i) {
+            // The name in a redeclaration, which goes as a whole.
+            return true;
+        }
         let new = match b.kind {
             legacy::Kind::VertexInput | legacy::Kind::FragmentInput => "a declared `in`",
             legacy::Kind::VertexOutput => "a declared `out`",
@@ -94,6 +99,31 @@ impl Rewrite<'_, '_> {
             self.keyword_use(i);
         }
         true
+    }
+
+    /// GL clamps the colours a vertex stage writes (`gl_FrontColor`,
+    /// `gl_FrontSecondaryColor`) to [0, 1] before they are interpolated
+    /// (`GL_CLAMP_VERTEX_COLOR`, on by default in the compatibility
+    /// profile); Vulkan passes any value on. Each is clamped wherever `main`
+    /// ends.
+    pub(super) fn clamp_vertex_colours(&mut self) {
+        if self.plan.stage != Stage::Vertex {
+            return;
+        }
+        let clamps: String = self
+            .s
+            .legacy
+            .iter()
+            .filter(|b| b.kind == legacy::Kind::VertexOutput && b.name.ends_with("Color"))
+            .map(|b| {
+                let name = self.plan.keyword_renames.get(b.spelled).cloned();
+                let name = name.unwrap_or_else(|| legacy::adapted_name(b.name));
+                format!(" {name} = clamp({name}, 0.0, 1.0);")
+            })
+            .collect();
+        if let (false, Some(body)) = (clamps.is_empty(), main_body(self.s)) {
+            at_every_end(self.s, body, &clamps, &mut self.edits);
+        }
     }
 
     /// `texture(s, uv)` in a vertex shader samples level 0 (there are no

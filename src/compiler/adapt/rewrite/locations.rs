@@ -1,6 +1,8 @@
 //! The stage's inputs and outputs as Vulkan GLSL declares them: `attribute` /
 //! `varying` as `in` / `out`, an explicit location on each, one declaration
-//! per declarator, and matrix varyings of a 1.50 stage as columns.
+//! per declarator, and matrix varyings of a 1.50 stage as columns; a
+//! redeclared compatibility built-in (`varying vec4 gl_TexCoord[4];`) goes,
+//! as the header declares it.
 //!
 //! In: the declarations of the stage being rewritten and the locations its
 //! plan assigned. Out: their edits, and a deprecation warning for each legacy
@@ -8,10 +10,20 @@
 
 use super::{matrix_columns, Edit, Rewrite};
 use crate::compiler::adapt::bindings;
-use crate::compiler::adapt::declarations::{Item, Storage};
+use crate::compiler::adapt::declarations::{GlobalDecl, Item, Storage};
 use crate::compiler::Stage;
 
 impl Rewrite<'_, '_> {
+    /// `varying vec4 gl_TexCoord[4];` redeclares a compatibility built-in
+    /// that the header declares (at its one length): the redeclaration goes.
+    fn legacy_redeclaration(&mut self, d: &GlobalDecl) {
+        let declared = |name: &str| self.s.legacy.iter().any(|b| b.spelled == name);
+        if d.block.is_none() && d.declarators.iter().all(|x| declared(&x.name)) {
+            let t = &self.s.toks;
+            self.edits.push(Edit::replace(t.range(d.first, d.last), ""));
+        }
+    }
+
     /// Inputs and outputs: `attribute` / `varying` as `in` / `out`, explicit
     /// locations, one declaration per declarator, matrix varyings as columns.
     pub(super) fn explicit_locations(&mut self) {
@@ -19,6 +31,7 @@ impl Rewrite<'_, '_> {
         for item in &s.items {
             let Item::Decl(d) = item else { continue };
             if bindings::redeclares_builtin(d) {
+                self.legacy_redeclaration(d);
                 continue;
             }
             let is_input = match (d.storage, plan.stage) {

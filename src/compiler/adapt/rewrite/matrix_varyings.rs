@@ -8,7 +8,7 @@ use super::super::bindings::StageScan;
 use super::super::declarations::GlobalDecl;
 use super::super::source_map::Edit;
 use super::super::StagePlan;
-use super::{fresh_name, Item, Stage};
+use super::{at_every_end, fresh_name, main_body, Stage};
 
 /// A matrix varying travels as its columns: naga cannot pass matrices between
 /// stages. `out mat3 m;` becomes a private `mat3 m;` plus one `vec3` output per
@@ -39,12 +39,7 @@ pub(super) fn split_matrix_varying(
         ));
     }
     edits.push(Edit::replace(t.range(d.first, d.last), text));
-    let Some((open, close)) = s.functions.get("main").and_then(|m| {
-        m.iter().find_map(|&fi| match s.items.get(fi) {
-            Some(Item::Function(f)) => f.body,
-            _ => None,
-        })
-    }) else {
+    let Some((open, close)) = main_body(s) else {
         return;
     };
     if plan.stage == Stage::Fragment {
@@ -59,12 +54,5 @@ pub(super) fn split_matrix_varying(
         .enumerate()
         .map(|(k, col)| format!(" {col} = {name}[{k}];"))
         .collect();
-    for i in open + 1..close {
-        if t.s(i) == "return" {
-            let end = t.find_at_depth0(i, close, |w| w == ";");
-            edits.push(Edit::insert(t.span(i).start, format!("{{{copies} ")));
-            edits.push(Edit::insert(t.span(end).end, " }"));
-        }
-    }
-    edits.push(Edit::insert(t.span(close).start, format!("{copies} ")));
+    at_every_end(s, (open, close), &copies, edits);
 }

@@ -207,6 +207,7 @@ fn gap_pair(fs_body: &str) -> AdaptedPair {
 mod fragment_output;
 mod free_interface;
 mod generic;
+mod legacy_builtins;
 mod naga_gaps;
 mod never_panics;
 mod samplers;

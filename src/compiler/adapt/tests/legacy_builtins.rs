@@ -1,0 +1,144 @@
+//! The compatibility built-ins of generic GLSL beyond the vertex inputs and
+//! matrices: `gl_TexCoord[]` as a varying (redeclared or not), GL state of
+//! struct type as constants, sampler array elements, GL's clamp of vertex
+//! colours, the header outside a `#ifdef` block, and the limit on call trees.
+
+use super::*;
+
+const PLAIN_VS: &str = "void main() { gl_Position = gl_Vertex; }\n";
+
+#[test]
+fn tex_coord_is_one_varying_of_gl_max_texture_coords_whatever_a_stage_redeclares() {
+    let vs = "varying vec4 gl_TexCoord[5];\nvoid main() {\n  gl_Position = gl_Vertex;\n  gl_TexCoord[3] = vec4(0.5);\n}\n";
+    let fs = "void main() { gl_FragColor = gl_TexCoord[3]; }\n";
+    let p = free_pair(vs, fs).unwrap();
+    contains(
+        &p.vertex.text,
+        "layout(location = 0) out vec4 shadelab_TexCoord[8];",
+    );
+    contains(&p.vertex.text, "shadelab_TexCoord[3] = vec4(0.5);");
+    assert!(!p.vertex.text.contains("varying"), "{}", p.vertex.text);
+    contains(
+        &p.fragment.text,
+        "layout(location = 0) in vec4 shadelab_TexCoord[8];",
+    );
+    contains(&p.fragment.text, "= shadelab_TexCoord[3];");
+    assert_eq!(locations(&p.declared.varyings), [("gl_TexCoord", 0)]);
+    both_compile(&p);
+}
+
+#[test]
+fn the_header_goes_before_a_conditional_block_that_holds_the_first_token() {
+    let vs = "#version 110\n#ifdef GL_ES\nprecision mediump float;\n#endif\nvoid main() {\n  gl_Position = gl_Vertex;\n}\n";
+    let p = free_pair(vs, "void main() { gl_FragColor = vec4(1.0); }\n").unwrap();
+    let t = &p.vertex.text;
+    let header = t.find("in vec4 shadelab_Vertex;").expect("declared");
+    assert!(header < t.find("#ifdef").unwrap(), "{t}");
+    // The student's lines keep their numbers in messages.
+    let at = t.find("gl_Position = shadelab_Vertex").unwrap();
+    let map = &p.vertex.source_map;
+    assert_eq!(map.original_line_of(map.to_original(at)), 6);
+    both_compile(&p);
+}
+
+#[test]
+fn gl_state_of_struct_type_reads_gl_initial_values() {
+    let fs = "uniform int index;\n\
+              vec4 mix_lighting(gl_LightSourceParameters l) { return l.constantAttenuation / 2.0 + l.ambient.xwxx; }\n\
+              void main() { gl_FragColor = mix_lighting(gl_LightSource[index]) * gl_DepthRange.far; }\n";
+    let p = free_pair(PLAIN_VS, fs).unwrap();
+    let t = &p.fragment.text;
+    contains(t, "struct shadelab_LightSourceParameters { vec4 ambient;");
+    contains(t, "const shadelab_LightSourceParameters shadelab_LightSource[8] = shadelab_LightSourceParameters[8](shadelab_LightSourceParameters(vec4(0.0, 0.0, 0.0, 1.0), vec4(1.0),");
+    contains(t, "const shadelab_DepthRangeParameters shadelab_DepthRange = shadelab_DepthRangeParameters(0.0, 1.0, 1.0);");
+    contains(t, "vec4 mix_lighting(shadelab_LightSourceParameters l)");
+    contains(
+        t,
+        "mix_lighting(shadelab_LightSource[index]) * shadelab_DepthRange.far",
+    );
+    assert_eq!(
+        p.fragment.original_names("shadelab_LightSource"),
+        "gl_LightSource"
+    );
+    both_compile(&p);
+}
+
+#[test]
+fn the_core_profile_gets_the_depth_range_only() {
+    let fs = FS.replace(
+        "color = vec4(",
+        "float far = gl_DepthRange.far;\n    color = far * vec4(",
+    );
+    let p = ok_pair(VS, &fs);
+    contains(&p.fragment.text, "const shadelab_DepthRangeParameters");
+    assert!(!p.fragment.text.contains("LightSource"));
+    both_compile(&p);
+}
+
+#[test]
+fn sampler_array_elements_are_samplers_of_their_own() {
+    let fs = "varying vec4 uv;\nuniform sampler2D tex[2];\n\
+              vec4 fetch(sampler2D s) { return texture2D(s, uv.xy); }\n\
+              void main() { gl_FragColor = texture2D(tex[1], uv.xy) + fetch(tex[0]); }\n";
+    let vs = "varying vec4 uv;\nvoid main() { gl_Position = gl_Vertex; uv = gl_Vertex; }\n";
+    let p = free_pair(vs, fs).unwrap();
+    let names: Vec<&str> = p
+        .declared
+        .textures
+        .iter()
+        .map(|t| t.name.as_str())
+        .collect();
+    assert_eq!(names, ["tex[0]", "tex[1]"]);
+    let t = &p.fragment.text;
+    contains(
+        t,
+        "uniform texture2D tex_1; layout(set = 0, binding = 4) uniform sampler tex_1_sampler;",
+    );
+    contains(t, "texture(sampler2D(tex_1, tex_1_sampler), uv.xy)");
+    contains(t, "fetch(tex_0, tex_0_sampler)");
+    both_compile(&p);
+}
+
+#[test]
+fn a_sampler_array_stays_refused_by_the_framework_interface() {
+    let fs = FS.replace(
+        "uniform vec3 light_direction;",
+        "uniform vec3 light_direction;\nuniform sampler2D maps[2];",
+    );
+    let e = errors(VS, &fs);
+    assert!(
+        e.iter().any(|d| d.message.contains("`maps` is an array")),
+        "{e:#?}"
+    );
+}
+
+#[test]
+fn vertex_colours_are_clamped_wherever_main_ends() {
+    let vs = "uniform int early;\nvoid main() {\n  gl_Position = gl_Vertex;\n  gl_FrontColor = vec4(-2.0);\n  if (early == 1) return;\n  gl_FrontSecondaryColor = vec4(3.0);\n}\n";
+    let fs = "void main() { gl_FragColor = gl_Color + gl_SecondaryColor; }\n";
+    let p = free_pair(vs, fs).unwrap();
+    let t = &p.vertex.text;
+    let clamps = " shadelab_FrontColor = clamp(shadelab_FrontColor, 0.0, 1.0); shadelab_FrontSecondaryColor = clamp(shadelab_FrontSecondaryColor, 0.0, 1.0);";
+    contains(t, &format!("if (early == 1) {{{clamps} return; }}"));
+    contains(t, &format!("= vec4(3.0);\n{clamps} }}"));
+    assert!(!p.fragment.text.contains("clamp"), "{}", p.fragment.text);
+    both_compile(&p);
+}
+
+#[test]
+fn a_call_tree_that_doubles_at_each_level_is_refused_at_main() {
+    let mut fs = String::from("void f40() { gl_FragColor = exp(gl_FragColor); }\n");
+    for k in (0..40).rev() {
+        fs.push_str(&format!("void f{k}() {{ f{}(); f{}(); }}\n", k + 1, k + 1));
+    }
+    fs.push_str("void main() { f0(); }\n");
+    let e = free_pair(PLAIN_VS, &fs).unwrap_err();
+    assert!(
+        e.iter()
+            .any(|d| d.message.contains("once every call is inlined")),
+        "{e:#?}"
+    );
+    // Ten levels inline to about ten thousand tokens: well within.
+    let shallow = fs.replace("void main() { f0(); }", "void main() { f30(); }");
+    free_pair(PLAIN_VS, &shallow).unwrap();
+}
