@@ -99,7 +99,7 @@ pub enum Requirement {
     Size(u32, u32),
     /// What this runner cannot give (`GLSL ES >= 3.00`, `SSO ENABLED`).
     Unsupported(String),
-    /// Lines with no effect here (`rlimit`, `fbsize`).
+    /// Lines with no effect here (`fbsize`).
     Ignored,
 }
 
@@ -136,7 +136,11 @@ pub fn parse_requirement(line: &str) -> Result<Option<Requirement>, String> {
                 _ => return Err(format!("`{line}`: each side must be 1..={MAX_SIZE} pixels")),
             }
         }
-        ["rlimit", ..] | ["fbsize", ..] => Requirement::Ignored,
+        // A memory limit on the process is what such a file tests (a
+        // compiler that must not blow up); shader-test sets none, so passing
+        // it would claim what was not checked.
+        ["rlimit", ..] => Requirement::Unsupported(line.trim().to_string()),
+        ["fbsize", ..] => Requirement::Ignored,
         [name, op, value] if name.starts_with("GL_") => Requirement::Limit {
             name: name.to_string(),
             cmp: Cmp::parse(op).ok_or_else(bad)?,
@@ -273,6 +277,8 @@ mod tests {
         assert!(check(&reqs(&["!GL_ARB_texture_float"])).is_ok());
         assert!(check(&reqs(&["GL_EXT_provoking_vertex"])).is_ok());
         assert!(check(&reqs(&["!GL_EXT_provoking_vertex"])).is_err());
+        let skip = check(&reqs(&["rlimit 268435456"])).unwrap_err();
+        assert!(skip.contains("rlimit 268435456"), "{skip}");
         assert!(check(&reqs(&["GL_MAX_VERTEX_OUTPUT_COMPONENTS >= 64"])).is_ok());
         assert!(check(&reqs(&["GL_MAX_VERTEX_OUTPUT_COMPONENTS >= 256"])).is_err());
         assert!(check(&reqs(&["GL_MAX_TEXTURE_SIZE >= 1"])).is_err());

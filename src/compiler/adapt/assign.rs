@@ -559,9 +559,11 @@ pub fn stage_header(
         let Some(kind) = samplers.get(&t.name) else {
             continue;
         };
+        // A struct's sampler member (`s.tex[0]`) is spelled by its path;
+        // a keyword or array element by its rename.
         let name = match renames.get(&t.name) {
+            _ if t.name.contains('.') => structs::leaf_ident(&t.name, &scan.idents),
             Some(renamed) => renamed.clone(),
-            None if t.name.contains('.') => structs::leaf_ident(&t.name, &scan.idents),
             None => t.name.clone(),
         };
         let name = private(&name, t.stages.contains(&stage));
