@@ -300,6 +300,13 @@ pub fn gather_uniforms(
     let mut g = Gathering::default();
     for (si, (input, scan, stage)) in stages.iter().enumerate() {
         for u in &scan.uniforms {
+            if let Some(bytes) = super::limits::uniform_too_large(u.ty, u.array) {
+                let name = u.name.clone();
+                let problem = AdaptProblem::UniformTooLarge { name, bytes };
+                g.errors
+                    .push(diagnostic(input, &problem, Some(u.span.clone())));
+                continue;
+            }
             g.uniform(stages, si, input, *stage, u, opts, &renames, &all_idents);
         }
         for s in &scan.samplers {

@@ -98,7 +98,7 @@ fn integer(t: &Tokens, known: &Macros, (a, b): (usize, usize)) -> Option<i64> {
         end: b + 1,
     };
     let v = p.expr(0)?;
-    (p.i == p.end && v.int && v.comps.len() == 1).then_some(v.comps[0] as i64)
+    (p.i == p.end && v.int && v.comps.len() == 1).then(|| v.comps[0] as i64)
 }
 
 /// A constant value: components and whether they are integers.

@@ -7,10 +7,14 @@
 //! ...) is a few lines of GLSL and billions of statements once inlined, and
 //! the driver would take all the machine's memory over it.
 //!
-//! In: a stage's tokens, or its [`StageScan`]. Out: the problem, at the
-//! first bracket or operator past [`MAX_NESTING`] or [`MAX_OPERATORS`], or at
-//! `main` where its inlined size passes [`MAX_INLINED_TOKENS`]. Refuses
-//! nothing else.
+//! A uniform is also refused where it alone would not fit the uniform block
+//! the device binds ([`MAX_UNIFORM_BYTES`]): `uniform float a[100000000]`
+//! compiles, and would then ask for gigabytes at every draw.
+//!
+//! In: a stage's tokens, or its [`StageScan`], or one uniform's type and
+//! length. Out: the problem, at the first bracket or operator past
+//! [`MAX_NESTING`] or [`MAX_OPERATORS`], at `main` where its inlined size
+//! passes [`MAX_INLINED_TOKENS`], or at the uniform. Refuses nothing else.
 
 use std::collections::{HashMap, HashSet};
 
@@ -63,6 +67,23 @@ pub fn nesting_limit(text: &str, all: &[Token]) -> Option<Located> {
 /// The most tokens `main` may take with every call inlined: about a hundred
 /// times the largest hand-written shader of piglit's execution tests.
 pub const MAX_INLINED_TOKENS: u64 = 1 << 20;
+
+/// The most bytes of the uniform block one uniform may take: 64 KiB, Vulkan's
+/// `maxUniformBufferRange` on lavapipe and most GPUs (and GL's usual
+/// `GL_MAX_UNIFORM_BLOCK_SIZE`).
+pub const MAX_UNIFORM_BYTES: u64 = 1 << 16;
+
+/// The std140 bytes of a uniform of `ty` (an array of `len`), when it passes
+/// [`MAX_UNIFORM_BYTES`].
+pub fn uniform_too_large(ty: crate::interface::GlslType, len: Option<u32>) -> Option<u64> {
+    let (size, _) = ty.std140_size_align();
+    let bytes = match len {
+        // std140: every array element starts on 16 bytes.
+        Some(n) => u64::from(size.div_ceil(16) * 16) * u64::from(n),
+        None => u64::from(size),
+    };
+    (bytes > MAX_UNIFORM_BYTES).then_some(bytes)
+}
 
 /// The problem, where `main` inlines to more than [`MAX_INLINED_TOKENS`].
 pub fn call_tree_too_large(s: &StageScan) -> Option<Located> {

@@ -18,6 +18,11 @@ pub enum AdaptProblem {
     TooDeep { what: String },
     #[error("`main` grows past {} tokens once every call is inlined, as the Vulkan driver compiles it (a call tree that doubles at each level); call fewer functions per function", super::limits::MAX_INLINED_TOKENS)]
     CallTreeTooLarge,
+    #[error(
+        "uniform `{name}` takes {bytes} bytes; the uniform block holds at most {} bytes (64 KiB)",
+        super::limits::MAX_UNIFORM_BYTES
+    )]
+    UniformTooLarge { name: String, bytes: u64 },
     #[error("uniform block array `{name}` has no size; a uniform block array must declare one (GLSL 1.50, section 4.3.7)")]
     UnsizedBlockArray { name: String },
     #[error("uniform block array `{name}` is indexed by `{index}`, which is not a constant expression (GLSL 1.50, section 4.3.7)")]

@@ -97,3 +97,19 @@ fn gl_vertex_id_is_vulkans_vertex_index() {
     assert_eq!(p.vertex.original_names("gl_VertexIndex"), "gl_VertexID");
     both_compile(&p);
 }
+
+#[test]
+fn a_uniform_larger_than_the_block_is_refused_at_its_declaration() {
+    let fs = "#version 110\n#define N 100000000\nuniform float a[N];\nuniform vec4 fits[4096];\nvoid main() { gl_FragColor = vec4(a[0]) + fits[1]; }\n";
+    let e = free_pair(VS, fs).unwrap_err();
+    assert_eq!(e.len(), 1, "{e:?}");
+    assert!(
+        e[0].message.contains("uniform `a` takes 1600000000 bytes"),
+        "{}",
+        e[0].message
+    );
+    assert_eq!((e[0].line, e[0].column), (Some(3), Some(15)));
+    // 4096 vec4s are exactly 64 KiB: accepted.
+    let fs = "#version 110\nuniform vec4 fits[4096];\nvoid main() { gl_FragColor = fits[1]; }\n";
+    free_pair(VS, fs).unwrap();
+}
