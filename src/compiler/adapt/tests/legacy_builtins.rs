@@ -82,13 +82,7 @@ fn sampler_array_elements_are_samplers_of_their_own() {
               void main() { gl_FragColor = texture2D(tex[1], uv.xy) + fetch(tex[0]); }\n";
     let vs = "varying vec4 uv;\nvoid main() { gl_Position = gl_Vertex; uv = gl_Vertex; }\n";
     let p = free_pair(vs, fs).unwrap();
-    let names: Vec<&str> = p
-        .declared
-        .textures
-        .iter()
-        .map(|t| t.name.as_str())
-        .collect();
-    assert_eq!(names, ["tex[0]", "tex[1]"]);
+    assert_eq!(texture_names(&p), ["tex[0]", "tex[1]"]);
     let t = &p.fragment.text;
     contains(
         t,

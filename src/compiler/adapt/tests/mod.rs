@@ -26,6 +26,15 @@ fn pair(vs: &str, fs: &str) -> Result<AdaptedPair, Vec<Diagnostic>> {
 }
 
 /// A pair adapted under the free interface (generic GLSL, no framework rules).
+/// The names of the textures the adapter declared, in binding order.
+fn texture_names(p: &AdaptedPair) -> Vec<&str> {
+    p.declared
+        .textures
+        .iter()
+        .map(|t| t.name.as_str())
+        .collect()
+}
+
 fn free_pair(vs: &str, fs: &str) -> Result<AdaptedPair, Vec<Diagnostic>> {
     let opts = AdaptOptions {
         free_interface: true,

@@ -81,13 +81,10 @@ fn sampler_members_are_texture_bindings_of_their_own() {
               void main() { gl_FragColor = f(s, uv) + g(s.sampler[1]) + texture2D(s.sampler[0], uv); }\n";
     let vs = "#version 110\nvarying vec2 uv;\nvoid main() { uv = gl_Vertex.xy; gl_Position = gl_Vertex; }\n";
     let p = free_pair(vs, fs).unwrap();
-    let names: Vec<&str> = p
-        .declared
-        .textures
-        .iter()
-        .map(|t| t.name.as_str())
-        .collect();
-    assert_eq!(names, ["s.inner.tex", "s.sampler[0]", "s.sampler[1]"]);
+    assert_eq!(
+        texture_names(&p),
+        ["s.inner.tex", "s.sampler[0]", "s.sampler[1]"]
+    );
     let text = &p.fragment.text;
     // The block's structs keep the data members only.
     contains(text, "struct In { vec4 c; };");
