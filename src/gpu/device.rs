@@ -278,17 +278,29 @@ fn new_allocator(
     })
 }
 
+/// The core features enabled, each where `physical` has it:
+/// `shaderClipDistance` (user clip planes), `geometryShader` (the capability a
+/// fragment shader reading `gl_PrimitiveID` declares) and `fillModeNonSolid`
+/// (GL's line and point polygon modes).
+fn core_features(instance: &Instance, physical: vk::PhysicalDevice) -> vk::PhysicalDeviceFeatures {
+    // SAFETY: `physical` came from this instance.
+    let supported = unsafe { instance.raw.get_physical_device_features(physical) };
+    vk::PhysicalDeviceFeatures::default()
+        .shader_clip_distance(supported.shader_clip_distance == vk::TRUE)
+        .geometry_shader(supported.geometry_shader == vk::TRUE)
+        .fill_mode_non_solid(supported.fill_mode_non_solid == vk::TRUE)
+}
+
 /// The logical device: one graphics queue in `queue_family`, Vulkan 1.3's
-/// dynamic rendering and synchronization2, `shaderClipDistance` (user clip
-/// planes), `geometryShader` (`gl_PrimitiveID` in a fragment shader) and
-/// `fillModeNonSolid` (GL's line and point polygon modes) where the device
-/// has them, the `extra` extensions and the optional ones chosen.
+/// dynamic rendering and synchronization2, the `core` features
+/// ([`core_features`]), the `extra` extensions and the optional ones chosen.
 fn create_device(
     instance: &Instance,
     physical: vk::PhysicalDevice,
     queue_family: u32,
     extra: &[&CStr],
     optional: Optional,
+    core: &vk::PhysicalDeviceFeatures,
     name: &str,
 ) -> Result<ash::Device, GpuError> {
     let priorities = [1.0f32];
@@ -301,20 +313,13 @@ fn create_device(
         .synchronization2(true);
     let mut clip_enable =
         vk::PhysicalDeviceDepthClipControlFeaturesEXT::default().depth_clip_control(true);
-    // SAFETY: `physical` came from this instance.
-    let supported = unsafe { instance.raw.get_physical_device_features(physical) };
-    // Geometry: the capability a fragment shader reading `gl_PrimitiveID` declares.
-    let core = vk::PhysicalDeviceFeatures::default()
-        .shader_clip_distance(supported.shader_clip_distance == vk::TRUE)
-        .geometry_shader(supported.geometry_shader == vk::TRUE)
-        .fill_mode_non_solid(supported.fill_mode_non_solid == vk::TRUE);
     let mut border_enable =
         vk::PhysicalDeviceCustomBorderColorFeaturesEXT::default().custom_border_colors(true);
     let mut provoking_enable =
         vk::PhysicalDeviceProvokingVertexFeaturesEXT::default().provoking_vertex_last(true);
     let mut info = vk::DeviceCreateInfo::default()
         .queue_create_infos(&queue_info)
-        .enabled_features(&core)
+        .enabled_features(core)
         .push_next(&mut f13);
     if optional.depth_clip_control {
         ext_names.push(ash::ext::depth_clip_control::NAME.as_ptr());
@@ -423,12 +428,14 @@ impl Device {
                 what: missing.to_string_lossy().into_owned(),
             });
         }
+        let core = core_features(&instance, physical);
         let raw = create_device(
             &instance,
             physical,
             queue_family,
             extra,
             optional,
+            &core,
             &summary.name,
         )?;
         // SAFETY: one queue was created in `queue_family`.
@@ -442,9 +449,7 @@ impl Device {
             .validation()
             .then(|| ash::ext::debug_utils::Device::new(&instance.raw, &raw));
         let limits = DeviceLimits::new(&props, &families[queue_family as usize]);
-        // SAFETY: `physical` came from this instance.
-        let features = unsafe { instance.raw.get_physical_device_features(physical) };
-        let fill_mode_non_solid = features.fill_mode_non_solid == vk::TRUE;
+        let fill_mode_non_solid = core.fill_mode_non_solid == vk::TRUE;
         let device = Arc::new(Device {
             allocator: Mutex::new(Some(allocator)),
             debug_utils,

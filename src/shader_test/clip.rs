@@ -18,10 +18,10 @@
 //! 1.30 (no `gl_ClipDistance`) is raised to 1.30, which keeps every 1.10 and
 //! 1.20 construct. Refuses nothing.
 
-use crate::compiler::adapt::lex::{tokenize, TokenKind};
+use crate::compiler::adapt::lex::tokenize;
 
 use super::commands::MAX_CLIP_PLANES;
-use super::fixed_function::{mentions, version_of};
+use super::fixed_function::{mentions, rewrite_identifiers, version_of};
 
 /// What `main` is renamed to.
 const USER_MAIN: &str = "shadelab_user_main";
@@ -74,21 +74,16 @@ pub fn rewrite(text: &str, planes: usize) -> String {
         planes
     }
     .min(MAX_CLIP_PLANES);
-    let mut out = String::with_capacity(text.len() + 512);
-    let mut declared = !clip_vertex;
-    for (i, t) in toks.iter().enumerate() {
-        let w = &text[t.span.clone()];
-        let after_dot = i > 0 && &text[toks[i - 1].span.clone()] == ".";
-        if !declared && !t.is_trivia() {
-            out.push_str(&format!("vec4 {CLIP_VERTEX}; "));
-            declared = true;
-        }
-        match w {
-            "main" if t.kind == TokenKind::Ident && !after_dot => out.push_str(USER_MAIN),
-            "gl_ClipVertex" if t.kind == TokenKind::Ident => out.push_str(CLIP_VERTEX),
-            _ => out.push_str(w),
-        }
-    }
+    let declaration = if clip_vertex {
+        format!("vec4 {CLIP_VERTEX}; ")
+    } else {
+        String::new()
+    };
+    let mut out = rewrite_identifiers(text, &declaration, |w| match w {
+        "main" => Some(USER_MAIN.to_string()),
+        "gl_ClipVertex" => Some(CLIP_VERTEX.to_string()),
+        _ => None,
+    });
     if version_of(&out).is_some_and(|v| v < 130) {
         let first = out.find('\n').unwrap_or(out.len());
         out.replace_range(..first, "#version 130");

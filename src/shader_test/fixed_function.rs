@@ -23,6 +23,37 @@ pub fn mentions(text: &str, name: &str) -> bool {
         .any(|t| t.kind == TokenKind::Ident && &text[t.span.clone()] == name)
 }
 
+/// `text` with `prefix` written before its first token that is not a
+/// comment, blank or preprocessor line (on that token's line, so every line
+/// keeps its number), and each identifier that is not a member (`.name`)
+/// written as `replace` gives it, where that gives `Some`. What the runner's
+/// rewrites of a stage (clip planes, point size, primitive numbers) share.
+pub fn rewrite_identifiers(
+    text: &str,
+    prefix: &str,
+    replace: impl Fn(&str) -> Option<String>,
+) -> String {
+    let toks = tokenize(text);
+    let mut out = String::with_capacity(text.len() + prefix.len() + 64);
+    let mut prefixed = prefix.is_empty();
+    for (i, t) in toks.iter().enumerate() {
+        let w = &text[t.span.clone()];
+        if !prefixed && !t.is_trivia() {
+            out.push_str(prefix);
+            prefixed = true;
+        }
+        let after_dot = i > 0 && &text[toks[i - 1].span.clone()] == ".";
+        match (t.kind == TokenKind::Ident && !after_dot)
+            .then(|| replace(w))
+            .flatten()
+        {
+            Some(new) => out.push_str(&new),
+            None => out.push_str(w),
+        }
+    }
+    out
+}
+
 /// The `#version` number on a text's first line (the runner puts it there).
 pub fn version_of(text: &str) -> Option<u32> {
     super::link::version_directive(text.lines().next()?).map(|(number, _)| number)

@@ -8,9 +8,7 @@
 //! Vulkan takes a point's size from the shader alone and needs it written.
 //! Refuses nothing.
 
-use crate::compiler::adapt::lex::{tokenize, TokenKind};
-
-use super::fixed_function::mentions;
+use super::fixed_function::{mentions, rewrite_identifiers};
 
 /// What `main` is renamed to.
 const POINT_MAIN: &str = "shadelab_point_main";
@@ -21,16 +19,7 @@ pub fn rewrite(text: &str, program_point_size: bool) -> Option<String> {
     if writes && program_point_size {
         return None;
     }
-    let toks = tokenize(text);
-    let mut out = String::with_capacity(text.len() + 96);
-    for (i, t) in toks.iter().enumerate() {
-        let w = &text[t.span.clone()];
-        let after_dot = i > 0 && &text[toks[i - 1].span.clone()] == ".";
-        match w {
-            "main" if t.kind == TokenKind::Ident && !after_dot => out.push_str(POINT_MAIN),
-            _ => out.push_str(w),
-        }
-    }
+    let mut out = rewrite_identifiers(text, "", |w| (w == "main").then(|| POINT_MAIN.into()));
     if !out.ends_with('\n') {
         out.push('\n');
     }

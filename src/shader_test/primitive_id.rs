@@ -9,9 +9,8 @@
 //! polygon (one primitive however many triangles), 0 where Vulkan's count is
 //! GL's. Refuses nothing.
 
-use crate::compiler::adapt::lex::{tokenize, TokenKind};
-
 use super::commands::DrawMode;
+use super::fixed_function::rewrite_identifiers;
 
 /// The uniform holding the shift.
 pub const SHIFT_UNIFORM: &str = "shadelab_PrimitiveShift";
@@ -27,24 +26,10 @@ pub fn shift(mode: DrawMode) -> i32 {
 
 /// The fragment text reading GL's primitive number.
 pub fn rewrite(text: &str) -> String {
-    let toks = tokenize(text);
-    let mut out = String::with_capacity(text.len() + 64);
-    let mut declared = false;
-    for (i, t) in toks.iter().enumerate() {
-        let w = &text[t.span.clone()];
-        if !declared && !t.is_trivia() {
-            out.push_str(&format!("uniform int {SHIFT_UNIFORM}; "));
-            declared = true;
-        }
-        let after_dot = i > 0 && &text[toks[i - 1].span.clone()] == ".";
-        match w {
-            "gl_PrimitiveID" if t.kind == TokenKind::Ident && !after_dot => {
-                out.push_str(&format!("(gl_PrimitiveID >> {SHIFT_UNIFORM})"))
-            }
-            _ => out.push_str(w),
-        }
-    }
-    out
+    let declaration = format!("uniform int {SHIFT_UNIFORM}; ");
+    rewrite_identifiers(text, &declaration, |w| {
+        (w == "gl_PrimitiveID").then(|| format!("(gl_PrimitiveID >> {SHIFT_UNIFORM})"))
+    })
 }
 
 #[cfg(test)]

@@ -162,11 +162,10 @@ fn a_struct_member_array_of_samplers_is_one_pair_per_element() {
     let vs = "#version 110\nvarying vec4 texcoords;\nvoid main() { gl_Position = gl_Vertex; texcoords = gl_Vertex; }\n";
     let fs = "#version 110\nvarying vec4 texcoords;\nstruct S {\n\tfloat f;\n\tsampler2D tex[1];\n};\nuniform S s;\nvec4 foo(in S foo_s, vec4 foo_texcoords)\n{\n\treturn texture2D(foo_s.tex[0], foo_texcoords.xy) * foo_s.f;\n}\nvoid main()\n{\n\tgl_FragColor = foo(s, texcoords);\n}\n";
     let p = free_pair(vs, fs).unwrap();
-    let text = &p.fragment.text;
-    assert!(text.contains("uniform texture2D s_tex_0;"), "{text}");
-    assert!(
-        text.contains("foo(s, s_tex_0, s_tex_0_sampler, texcoords)"),
-        "{text}"
+    contains(&p.fragment.text, "uniform texture2D s_tex_0;");
+    contains(
+        &p.fragment.text,
+        "foo(s, s_tex_0, s_tex_0_sampler, texcoords)",
     );
     both_compile(&p);
 }
