@@ -127,10 +127,12 @@ pub fn check_original_with(
     Ok(OriginalVerdict { accepted, messages })
 }
 
-/// `glslangValidator [-l] vertex.vert fragment.frag` in a scratch folder.
+/// `glslangValidator -d [-l] vertex.vert fragment.frag` in a scratch folder.
 fn validator_check(stages: &[(Stage, &[u8])]) -> Result<super::subprocess::ToolOutput, ToolError> {
     let dir = ScratchDir::new("glslang").map_err(scratch_io)?;
-    let mut args: Vec<&str> = Vec::new();
+    // `-d`: a file without `#version` is desktop GLSL 1.10, as GL reads it
+    // (glslang's own default is GLSL ES 1.00).
+    let mut args: Vec<&str> = vec!["-d"];
     if stages.len() > 1 {
         args.push("-l");
     }

@@ -6,9 +6,11 @@
 // Each job does what glslangValidator 12 does for shadelab's two command lines,
 // through the same C++ API its StandAlone.cpp uses, and prints the same text:
 //   vulkan = 0, the check of the student's original text:
-//     `glslangValidator FILE` for one stage (the handle API, ShCompile), or
-//     `glslangValidator -l VS FS` for two (TShader + TProgram, linked);
-//     default version 100, no forced profile, EShMsgDefault.
+//     `glslangValidator -d FILE` for one stage (the handle API, ShCompile), or
+//     `glslangValidator -d -l VS FS` for two (TShader + TProgram, linked);
+//     default version 110 (`-d`: a file without #version is desktop GLSL 1.10,
+//     as GL reads it, not glslang's own default of GLSL ES 1.00), no forced
+//     profile, EShMsgDefault.
 //   vulkan = 1, the compile of the adapted text: `glslangValidator -V VS [FS]`:
 //     Vulkan 1.0 client, SPIR-V 1.0 target, input semantics 100,
 //     EShMsgSpvRules | EShMsgVulkanRules, linked, IO mapped, then GlslangToSpv
@@ -58,6 +60,9 @@ void puts_if_non_empty(std::string& log, const char* text) {
     }
 }
 
+// The version of a file without #version: desktop GLSL 1.10 (glslangValidator -d).
+const int kDesktopDefaultVersion = 110;
+
 EShLanguage language(int stage) { return stage == 0 ? EShLangVertex : EShLangFragment; }
 
 // One stage without -l: glslangValidator compiles it with the handle API and
@@ -69,8 +74,8 @@ void compile_alone(Output& out, int stage, const char* name, const char* text) {
         return;
     }
     const char* strings[1] = {text};
-    int ok = ShCompile(compiler, strings, 1, nullptr, EShOptNone, GetDefaultResources(), 0, 100,
-                       false, EShMsgDefault);
+    int ok = ShCompile(compiler, strings, 1, nullptr, EShOptNone, GetDefaultResources(), 0,
+                       kDesktopDefaultVersion, false, EShMsgDefault);
     const char* info = ShGetInfoLog(compiler);
     if (info != nullptr && info[0] != '\0') {
         puts_if_non_empty(out.log, name);
@@ -109,7 +114,8 @@ void compile_and_link(Output& out, bool vulkan, int count, const int* stages,
         // glslangValidator passes a directory-stack includer; a shader that
         // includes a file fails the same way with the default (forbidding) one,
         // since shadelab's scratch folders hold no headers.
-        if (!shader->parse(GetDefaultResources(), 100, false, messages))
+        int default_version = vulkan ? 100 : kDesktopDefaultVersion;
+        if (!shader->parse(GetDefaultResources(), default_version, false, messages))
             compile_failed = true;
         program->addShader(shader);
         puts_if_non_empty(out.log, names[i]);

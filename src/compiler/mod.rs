@@ -33,6 +33,7 @@ pub mod glslang_worker;
 pub mod naga_path;
 pub mod pair_interface;
 mod pipeline;
+pub mod preprocess;
 pub mod reflect;
 pub mod spirv_val;
 pub mod subprocess;

@@ -32,6 +32,10 @@ impl verdict::PositionMap for adapt::SourceMap {
     fn line_to_original(&self, adapted_line: usize) -> usize {
         adapt::SourceMap::line_to_original(self, adapted_line)
     }
+    fn expansion_note(&self, adapted_offset: usize, source: &str) -> Option<String> {
+        self.expansion_at(adapted_offset)
+            .map(|e| adapt::expansion_note(e, source))
+    }
 }
 
 /// What the cache keeps: a compile that succeeded (with its warnings) or failed

@@ -38,6 +38,11 @@ pub trait PositionMap: Sync {
     fn to_original(&self, adapted_offset: usize) -> usize;
     /// 1-based adapted line -> 1-based original line.
     fn line_to_original(&self, adapted_line: usize) -> usize;
+    /// Where an adapted byte comes from a macro: "in the expansion of `NAME`
+    /// (defined at L:C)", with `source` the student's text.
+    fn expansion_note(&self, _adapted_offset: usize, _source: &str) -> Option<String> {
+        None
+    }
 }
 
 /// One stage as the driver sees it.

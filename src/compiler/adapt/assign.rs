@@ -485,7 +485,7 @@ impl Gathering {
             Some(span.clone()),
         );
         d.labels.push(label(
-            &stages[*osi].0.src.path,
+            stages[*osi].0,
             ospan.clone(),
             format!("declared `{oty}` here"),
         ));

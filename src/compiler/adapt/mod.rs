@@ -37,7 +37,6 @@ mod tests;
 
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::ops::Range;
-use std::path::Path;
 
 pub use continuations::join_line_continuations;
 pub use legacy::{close_version_gap, depth_mode_uniform};
@@ -45,6 +44,7 @@ pub use problem::AdaptProblem;
 pub use source_map::SourceMap;
 
 use super::diagnostic::{Diagnostic, Label};
+use super::preprocess::{preprocess, PpProblem, PreprocessMap, Preprocessed};
 use super::{
     FragmentOutput, InputBinding, ShaderSource, Stage, TextureBinding, UniformSource,
     VaryingBinding,
@@ -164,37 +164,94 @@ pub struct AdaptedPair {
     pub warnings: Vec<Diagnostic>,
 }
 
-/// One source file, decoded, with what diagnostics need.
+/// One source file, decoded and preprocessed, with what diagnostics need.
 struct Input<'a> {
     src: &'a ShaderSource,
+    /// The student's text.
+    source: &'a str,
+    /// What the adapter reads: the preprocessed text, and its map back to
+    /// `source` (`None`: `source` itself, before preprocessing).
     text: &'a str,
-    /// Byte offsets of line starts, computed on the first diagnostic.
+    map: Option<&'a PreprocessMap>,
+    /// The preprocessor's respelled words: (in the text, as written).
+    renamed: &'a [(String, String)],
+    /// Byte offsets of line starts in `source`, computed on the first diagnostic.
     line_starts: std::cell::OnceCell<Vec<usize>>,
 }
 
 impl<'a> Input<'a> {
-    fn new(src: &'a ShaderSource, text: &'a str) -> Input<'a> {
+    fn new(src: &'a ShaderSource, source: &'a str) -> Input<'a> {
         Input {
             src,
-            text,
+            source,
+            text: source,
+            map: None,
+            renamed: &[],
             line_starts: std::cell::OnceCell::new(),
         }
     }
 
-    /// 1-based line and byte column of `offset`.
+    fn preprocessed(src: &'a ShaderSource, source: &'a str, pre: &'a Preprocessed) -> Input<'a> {
+        Input {
+            text: &pre.text,
+            map: Some(&pre.map),
+            renamed: &pre.renamed,
+            ..Input::new(src, source)
+        }
+    }
+
+    /// A span of the text the adapter reads -> the student's bytes.
+    fn to_source(&self, span: Range<usize>) -> Range<usize> {
+        match self.map {
+            Some(m) => m.range_to_source(span),
+            None => span,
+        }
+    }
+
+    /// 1-based line and byte column of `offset` in the student's text.
     fn line_column(&self, offset: usize) -> (usize, usize) {
         let starts = self.line_starts.get_or_init(|| {
             std::iter::once(0)
-                .chain(self.text.match_indices('\n').map(|(i, _)| i + 1))
+                .chain(self.source.match_indices('\n').map(|(i, _)| i + 1))
                 .collect()
         });
-        let offset = offset.min(self.text.len());
+        let offset = offset.min(self.source.len());
         let line = starts.partition_point(|&s| s <= offset).max(1);
         (line, offset - starts[line - 1] + 1)
     }
+
+    /// An adapted stage whose map ends in the student's bytes.
+    fn home(&self, mut stage: AdaptedStage) -> AdaptedStage {
+        if let Some(map) = self.map {
+            stage.source_map = stage.source_map.through(map, self.text.len(), self.source);
+        }
+        stage.renames.extend(self.renamed.iter().cloned());
+        stage
+    }
+
+    /// "in the expansion of `NAME` (defined at L:C)", where `span` (in the
+    /// text the adapter reads) comes from a macro.
+    fn expansion_note(&self, span: &Range<usize>) -> Option<String> {
+        let e = self.map?.expansion_at(span.start)?;
+        Some(expansion_note(e, self.source))
+    }
+}
+
+/// The note a diagnostic inside a macro's expansion carries.
+pub fn expansion_note(e: &crate::compiler::preprocess::Expansion, source: &str) -> String {
+    let before = &source[..e.defined.start.min(source.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+    format!(
+        "in the expansion of `{}` (defined at {line}:{column})",
+        e.name
+    )
 }
 
 fn diagnostic(input: &Input, problem: &AdaptProblem, span: Option<Range<usize>>) -> Diagnostic {
+    let mut notes = problem.notes();
+    notes.extend(span.as_ref().and_then(|s| input.expansion_note(s)));
+    let span = span.map(|s| input.to_source(s));
     let (line, column) = match &span {
         Some(s) => {
             let (l, c) = input.line_column(s.start);
@@ -211,16 +268,43 @@ fn diagnostic(input: &Input, problem: &AdaptProblem, span: Option<Range<usize>>)
         line,
         column,
         labels: Vec::new(),
-        notes: problem.notes(),
+        notes,
     }
 }
 
-fn label(file: &Path, span: Range<usize>, message: impl Into<String>) -> Label {
+fn label(input: &Input, span: Range<usize>, message: impl Into<String>) -> Label {
     Label {
-        file: file.to_path_buf(),
-        span,
+        file: input.src.path.clone(),
+        span: input.to_source(span),
         message: message.into(),
     }
+}
+
+/// The preprocessor's problems as diagnostics on the student's file.
+fn preprocessor_diagnostics(input: &Input, problems: Vec<PpProblem>) -> Vec<Diagnostic> {
+    problems
+        .into_iter()
+        .map(|p| {
+            let problem = AdaptProblem::Preprocessor {
+                message: p.message,
+                warning: p.warning,
+            };
+            let mut d = diagnostic(input, &problem, Some(p.span));
+            if let Some((span, message)) = p.related {
+                d.labels.push(label(input, span, message));
+            }
+            d
+        })
+        .collect()
+}
+
+/// Decodes and preprocesses a stage: (the student's text, the preprocessed
+/// stage) or its diagnostics.
+fn read(src: &ShaderSource) -> Result<(&str, Preprocessed), Vec<Diagnostic>> {
+    let source = decode(src)?;
+    preprocess(source)
+        .map(|p| (source, p))
+        .map_err(|problems| preprocessor_diagnostics(&Input::new(src, source), problems))
 }
 
 fn decode(src: &ShaderSource) -> Result<&str, Vec<Diagnostic>> {
@@ -301,13 +385,14 @@ pub fn adapt_pair(
     fragment: &ShaderSource,
     opts: &AdaptOptions,
 ) -> Result<AdaptedPair, Vec<Diagnostic>> {
-    let texts = [decode(vertex), decode(fragment)];
-    let (vtext, ftext) = match texts {
+    let read = [read(vertex), read(fragment)];
+    let ((vsource, vpre), (fsource, fpre)) = match read {
         [Ok(v), Ok(f)] => (v, f),
         [a, b] => return Err(a.err().into_iter().chain(b.err()).flatten().collect()),
     };
-    let vin = Input::new(vertex, vtext);
-    let fin = Input::new(fragment, ftext);
+    let vin = Input::preprocessed(vertex, vsource, &vpre);
+    let fin = Input::preprocessed(fragment, fsource, &fpre);
+    let (vtext, ftext) = (vin.text, fin.text);
     let (vs, fs) = match (
         bindings::scan(vtext, Stage::Vertex, opts.free_interface),
         bindings::scan(ftext, Stage::Fragment, opts.free_interface),
@@ -325,7 +410,8 @@ pub fn adapt_pair(
         }
     };
     let mut errors = Vec::new();
-    let mut warnings = Vec::new();
+    let mut warnings = preprocessor_diagnostics(&vin, vpre.warnings.clone());
+    warnings.extend(preprocessor_diagnostics(&fin, fpre.warnings.clone()));
     let stages = [(&vin, &vs, Stage::Vertex), (&fin, &fs, Stage::Fragment)];
     for (input, scan, stage) in stages {
         if !opts.free_interface && scan.version == Version::Glsl150 {
@@ -416,6 +502,7 @@ pub fn adapt_pair(
     };
     let (vstage, vwarn) = rewrite::adapt(&vs, &vplan);
     let (fstage, fwarn) = rewrite::adapt(&fs, &fplan);
+    let (vstage, fstage) = (vin.home(vstage), fin.home(fstage));
     warnings.extend(located(&vin, vwarn));
     warnings.extend(located(&fin, fwarn));
     Ok(AdaptedPair {
@@ -473,7 +560,7 @@ fn link_varyings(
                 })
                 .unwrap_or(0..0);
             d.labels.push(label(
-                &vin.src.path,
+                vin,
                 at,
                 format!(
                     "the vertex shader would have to declare `out {} {};`",
@@ -502,7 +589,7 @@ fn link_varyings(
         };
         let mut d = diagnostic(fin, &problem, Some(f.span.clone()));
         d.labels.push(label(
-            &vin.src.path,
+            vin,
             v.span.clone(),
             "declared here in the vertex shader",
         ));
@@ -518,12 +605,12 @@ pub fn adapt_stage(
     src: &ShaderSource,
     opts: &AdaptOptions,
 ) -> Result<(AdaptedStage, StageInterface, Vec<Diagnostic>), Vec<Diagnostic>> {
-    let text = decode(src)?;
-    let input = Input::new(src, text);
-    let scan =
-        bindings::scan(text, src.stage, opts.free_interface).map_err(|e| located(&input, e))?;
+    let (source, pre) = read(src)?;
+    let input = Input::preprocessed(src, source, &pre);
+    let scan = bindings::scan(input.text, src.stage, opts.free_interface)
+        .map_err(|e| located(&input, e))?;
     let mut errors = Vec::new();
-    let mut warnings = Vec::new();
+    let mut warnings = preprocessor_diagnostics(&input, pre.warnings.clone());
     if !opts.free_interface && scan.version == Version::Glsl150 {
         let (e, w) = split_severity(located(&input, framework_checks(&scan, src.stage)));
         errors.extend(e);
@@ -599,5 +686,5 @@ pub fn adapt_stage(
     };
     let (stage, warn) = rewrite::adapt(&scan, &plan);
     warnings.extend(located(&input, warn));
-    Ok((stage, iface, warnings))
+    Ok((input.home(stage), iface, warnings))
 }

@@ -8,6 +8,9 @@ use crate::interface::{self, GlslType};
 /// Everything the adapter refuses or warns about.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum AdaptProblem {
+    /// The preprocessor's own message (`crate::compiler::preprocess`).
+    #[error("{message}")]
+    Preprocessor { message: String, warning: bool },
     #[error("the file is not UTF-8 text (invalid byte at offset {offset})")]
     NotUtf8 { offset: usize },
     #[error("`{ch}` is not a character GLSL allows outside comments: names are ASCII letters, digits and `_`")]
@@ -119,7 +122,8 @@ pub enum AdaptProblem {
 impl AdaptProblem {
     pub(super) fn severity(&self) -> Severity {
         match self {
-            AdaptProblem::Deprecated { .. }
+            AdaptProblem::Preprocessor { warning: true, .. }
+            | AdaptProblem::Deprecated { .. }
             | AdaptProblem::NoInitialiser { .. }
             | AdaptProblem::NearFrameworkName { .. }
             | AdaptProblem::UnknownSampler { .. } => Severity::Warning,

@@ -8,6 +8,9 @@
 //! (the rules that create edits never produce them).
 
 use std::ops::Range;
+use std::sync::Arc;
+
+use crate::compiler::preprocess::{Expansion, PreprocessMap};
 
 /// One part of an edit's replacement.
 #[derive(Debug, Clone, PartialEq)]
@@ -68,12 +71,17 @@ struct Segment {
 }
 
 /// Adapted byte offset -> original byte offset, and the same for lines.
+///
+/// The edits are made on the preprocessed text; once [`SourceMap::through`]
+/// has joined the preprocessor's map, "original" is the student's file.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct SourceMap {
     segments: Vec<Segment>,
     adapted_line_starts: Vec<usize>,
     original_line_starts: Vec<usize>,
     original_len: usize,
+    /// The preprocessed text's length and its map to the student's bytes.
+    preprocessed: Option<(usize, Arc<PreprocessMap>)>,
 }
 
 fn line_starts(text: &str) -> Vec<usize> {
@@ -102,7 +110,32 @@ impl SourceMap {
         } else {
             seg.original_start + delta.min(seg.anchor_len.saturating_sub(1))
         };
-        mapped.min(self.original_len)
+        match &self.preprocessed {
+            Some((len, pp)) => pp.to_source(mapped.min(*len)),
+            None => mapped.min(self.original_len),
+        }
+        .min(self.original_len)
+    }
+
+    /// The map continued through the preprocessor's, onto `source` (the
+    /// student's text the preprocessed text was made from).
+    pub fn through(mut self, pp: &PreprocessMap, preprocessed_len: usize, source: &str) -> SourceMap {
+        self.original_line_starts = line_starts(source);
+        self.original_len = source.len();
+        self.preprocessed = Some((preprocessed_len, Arc::new(pp.clone())));
+        self
+    }
+
+    /// The macro expansion an adapted byte comes from, if any.
+    pub fn expansion_at(&self, adapted_offset: usize) -> Option<&Expansion> {
+        let (len, pp) = self.preprocessed.as_ref()?;
+        let idx = self
+            .segments
+            .partition_point(|s| s.adapted_start <= adapted_offset);
+        let seg = idx.checked_sub(1).and_then(|i| self.segments.get(i))?;
+        let delta = adapted_offset - seg.adapted_start;
+        let limit = if seg.copied { seg.len } else { seg.anchor_len };
+        pp.expansion_at((seg.original_start + delta.min(limit.saturating_sub(1))).min(*len))
     }
 
     /// Adapted 1-based line -> original 1-based line (glslang reports lines only).
@@ -148,6 +181,7 @@ pub fn apply(original: &str, edits: Vec<Edit>) -> (String, SourceMap) {
         adapted_line_starts: line_starts(&out.text),
         original_line_starts: line_starts(original),
         original_len: original.len(),
+        preprocessed: None,
         segments: out.segments,
     };
     (out.text, map)

@@ -179,7 +179,11 @@ pub(super) fn naga_diagnostic(
     let text = original_text(job.original);
     let file = &job.original.path;
     let place = |d: Diagnostic, span: &Option<std::ops::Range<usize>>| match span {
-        Some(s) => d.at(map_span(job.map, s.clone()), &text),
+        Some(s) => {
+            let mut d = d.at(map_span(job.map, s.clone()), &text);
+            d.notes.extend(job.map.expansion_note(s.start, &text));
+            d
+        }
         None => d,
     };
     match err {

@@ -100,16 +100,16 @@ fn versions_110_to_150_are_read_and_others_refused() {
 fn version_macro_reads_the_declared_version() {
     let fs = "#version 130\n#if __VERSION__ != 130\n#error wrong\n#endif\nout vec4 c;\nvoid main() { c = vec4(float(__VERSION__)); }\n";
     let s = free_stage(Stage::Fragment, fs).unwrap();
-    assert!(s.text.contains("#if 130 != 130"), "{}", s.text);
-    assert!(s.text.contains("float(130)"), "{}", s.text);
+    // The preprocessor decides `#if` and expands the macro.
+    assert!(!s.text.contains("#if") && !s.text.contains("#error"), "{}", s.text);
+    assert!(s.text.contains("float( 130 )"), "{}", s.text);
     assert!(!s.text.contains("__VERSION__"), "{}", s.text);
     naga_accepts(&s).unwrap();
-    // Whether it is defined: glslang 12 says no; the adapted text says yes.
+    // It is defined, as GLSL says (glslang 12 says no: `close_version_gap`).
     let fs = "#version 150\n#if !defined __VERSION__\n#error a\n#endif\n#ifndef __VERSION__\n#error b\n#endif\n#if defined(__VERSION__) && __VERSION__ == 150\nout vec4 c;\n#endif\nvoid main() { c = vec4(1.0); }\n";
     let s = free_stage(Stage::Fragment, fs).unwrap();
-    assert!(s.text.contains("#if !1\n"), "{}", s.text);
-    assert!(s.text.contains("#if 0\n"), "{}", s.text);
-    assert!(s.text.contains("#if 1 && 150 == 150\n"), "{}", s.text);
+    assert!(s.text.contains("out vec4 c;"), "{}", s.text);
+    assert!(!s.text.contains("#error"), "{}", s.text);
     if let Some(Err(e)) = glslang_accepts(&s) {
         panic!("{e}");
     }
@@ -126,7 +126,7 @@ fn version_macro_reads_the_declared_version() {
     // The course's files read 150 as well.
     let fs = "#version 150\nout vec4 c;\nvoid main() { c = vec4(float(__VERSION__) / 150.0); }\n";
     let (s, _, _) = adapt_stage(&source(Stage::Fragment, fs), &AdaptOptions::default()).unwrap();
-    assert!(s.text.contains("float(150)"), "{}", s.text);
+    assert!(s.text.contains("float( 150 )"), "{}", s.text);
 }
 
 #[test]

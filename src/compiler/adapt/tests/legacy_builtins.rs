@@ -28,12 +28,13 @@ fn tex_coord_is_one_varying_of_gl_max_texture_coords_whatever_a_stage_redeclares
 }
 
 #[test]
-fn the_header_goes_before_a_conditional_block_that_holds_the_first_token() {
+fn a_conditional_block_before_the_first_token_is_decided_first() {
     let vs = "#version 110\n#ifdef GL_ES\nprecision mediump float;\n#endif\nvoid main() {\n  gl_Position = gl_Vertex;\n}\n";
     let p = free_pair(vs, "void main() { gl_FragColor = vec4(1.0); }\n").unwrap();
     let t = &p.vertex.text;
-    let header = t.find("in vec4 shadelab_Vertex;").expect("declared");
-    assert!(header < t.find("#ifdef").unwrap(), "{t}");
+    assert!(t.contains("in vec4 shadelab_Vertex;"), "{t}");
+    // GL_ES is not defined in desktop GLSL: the block is gone.
+    assert!(!t.contains("#ifdef") && !t.contains("precision"), "{t}");
     // The student's lines keep their numbers in messages.
     let at = t.find("gl_Position = shadelab_Vertex").unwrap();
     let map = &p.vertex.source_map;
