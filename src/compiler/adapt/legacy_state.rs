@@ -49,8 +49,17 @@ const MATERIAL_MEMBERS: &str =
 const MATERIAL: &str = "vec4(0.0, 0.0, 0.0, 1.0), vec4(0.2, 0.2, 0.2, 1.0), \
      vec4(0.8, 0.8, 0.8, 1.0), vec4(0.0, 0.0, 0.0, 1.0), 0.0";
 
+/// The products of light 0 (white) and the default material: ambient 0,
+/// diffuse the material's 0.8, specular 0; each alpha is the material's.
+const PRODUCT0: &str = "vec4(0.0, 0.0, 0.0, 1.0), vec4(0.8, 0.8, 0.8, 1.0), vec4(0.0, 0.0, 0.0, 1.0)";
+const PRODUCT: &str = "vec4(0.0, 0.0, 0.0, 1.0), vec4(0.0, 0.0, 0.0, 1.0), vec4(0.0, 0.0, 0.0, 1.0)";
+const PRODUCTS: &[&str] = &[PRODUCT0, PRODUCT, PRODUCT, PRODUCT, PRODUCT, PRODUCT, PRODUCT, PRODUCT];
+const PRODUCT_MEMBERS: &str = "vec4 ambient; vec4 diffuse; vec4 specular;";
+/// The emission plus the material's ambient times the light model's: 0.2 * 0.2.
+const SCENE_COLOR: &str = "vec4(0.04, 0.04, 0.04, 1.0)";
+
 /// The state the adapter provides.
-pub const STATE: [StateConstant; 6] = [
+pub const STATE: [StateConstant; 10] = [
     StateConstant {
         name: "gl_DepthRange",
         ty: "gl_DepthRangeParameters",
@@ -97,6 +106,38 @@ pub const STATE: [StateConstant; 6] = [
         members: "vec4 color; float density; float start; float end; float scale;",
         array: None,
         values: &["vec4(0.0), 1.0, 0.0, 1.0, 1.0"],
+        compatibility: true,
+    },
+    StateConstant {
+        name: "gl_FrontLightProduct",
+        ty: "gl_LightProducts",
+        members: PRODUCT_MEMBERS,
+        array: Some(8),
+        values: PRODUCTS,
+        compatibility: true,
+    },
+    StateConstant {
+        name: "gl_BackLightProduct",
+        ty: "gl_LightProducts",
+        members: PRODUCT_MEMBERS,
+        array: Some(8),
+        values: PRODUCTS,
+        compatibility: true,
+    },
+    StateConstant {
+        name: "gl_FrontLightModelProduct",
+        ty: "gl_LightModelProducts",
+        members: "vec4 sceneColor;",
+        array: None,
+        values: &[SCENE_COLOR],
+        compatibility: true,
+    },
+    StateConstant {
+        name: "gl_BackLightModelProduct",
+        ty: "gl_LightModelProducts",
+        members: "vec4 sceneColor;",
+        array: None,
+        values: &[SCENE_COLOR],
         compatibility: true,
     },
 ];

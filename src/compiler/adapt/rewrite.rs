@@ -377,7 +377,14 @@ impl<'s, 'a> Rewrite<'s, 'a> {
             })
             .collect();
         let mut current = 0usize;
+        // The last token of each open `for` statement, whose header's
+        // declarations are a scope of their own that ends with the statement.
+        let mut for_ends: Vec<usize> = Vec::new();
         for (i, &is_removed) in removed.iter().enumerate() {
+            while for_ends.last().is_some_and(|&end| i > end) {
+                for_ends.pop();
+                scopes.pop();
+            }
             if i < self.skip_to {
                 continue;
             }
@@ -386,6 +393,10 @@ impl<'s, 'a> Rewrite<'s, 'a> {
                 "(" | "[" | "{" => {
                     let callee =
                         (word == "(" && i > 0 && t.is_ident(i - 1)).then(|| t.s(i - 1).to_string());
+                    if callee.as_deref() == Some("for") {
+                        for_ends.push(statement_end(t, t.matching(i) + 1));
+                        scopes.push(Vec::new());
+                    }
                     calls.push((callee, 0));
                     if word == "{" {
                         scopes.push(body_params.get(&i).cloned().unwrap_or_default());
@@ -557,4 +568,22 @@ fn at_every_end(s: &StageScan, (open, close): (usize, usize), text: &str, edits:
         }
     }
     edits.push(Edit::insert(t.span(close).start, format!("{text} ")));
+}
+
+/// The last token of the statement starting at token `k`: a block's `}`, or
+/// the `;` that ends a simple statement (brackets skipped).
+fn statement_end(t: &super::declarations::Tokens, k: usize) -> usize {
+    if t.s(k) == "{" {
+        return t.matching(k);
+    }
+    let mut j = k;
+    while j < t.toks.len() {
+        match t.s(j) {
+            "(" | "[" | "{" => j = t.matching(j),
+            ";" => return j,
+            _ => {}
+        }
+        j += 1;
+    }
+    t.toks.len().saturating_sub(1)
 }

@@ -98,16 +98,17 @@ impl PreprocessMap {
     }
 
     /// A byte of the preprocessed text -> the student's byte it came from
-    /// (inside an expansion: the use, clamped to its last byte).
+    /// (inside an expansion: the start of the use).
     pub fn to_source(&self, out: usize) -> usize {
         let Some(seg) = self.segment(out) else {
             return out.min(self.source_len);
         };
-        let delta = out - seg.out_start;
-        let delta = if seg.clamped {
-            delta.min(seg.src_len.saturating_sub(1))
-        } else {
-            delta
+        // An expansion is one place, its use's start, whatever part of its
+        // text a message is about; a respelled word keeps its columns.
+        let delta = match (seg.expansion, seg.clamped) {
+            (Some(_), _) => 0,
+            (None, true) => (out - seg.out_start).min(seg.src_len.saturating_sub(1)),
+            (None, false) => out - seg.out_start,
         };
         (seg.src_start + delta).min(self.source_len)
     }

@@ -67,7 +67,7 @@ fn an_expansion_maps_to_its_use_and_names_its_definition() {
     let p = pp(src);
     let at = p.text.find("kd").unwrap();
     let used = src.rfind("KD").unwrap();
-    assert!((used..used + 2).contains(&p.map.to_source(at)));
+    assert_eq!(p.map.to_source(at), used);
     let e = p.map.expansion_at(at).unwrap();
     assert_eq!(e.name, "KD");
     assert_eq!(&src[e.defined.clone()], "KD");

@@ -65,6 +65,15 @@ fn gl_state_of_struct_type_reads_gl_initial_values() {
 }
 
 #[test]
+fn light_and_light_model_products_read_gl_initial_values() {
+    let vs = "#version 120\nvoid main() {\n    vec3 n = normalize(gl_NormalMatrix * gl_Normal);\n    float d = max(dot(n, vec3(0.0, 0.0, 1.0)), 0.0);\n    gl_FrontColor = gl_FrontLightModelProduct.sceneColor + gl_FrontLightProduct[0].ambient + d * gl_FrontLightProduct[0].diffuse + gl_BackLightProduct[1].specular + gl_BackLightModelProduct.sceneColor;\n    gl_Position = ftransform();\n}\n";
+    let p = free_pair(vs, "void main() { gl_FragColor = gl_Color; }\n").unwrap_or_else(|e| panic!("{e:#?}"));
+    contains(&p.vertex.text, "shadelab_LightProducts(vec4(0.0, 0.0, 0.0, 1.0), vec4(0.8, 0.8, 0.8, 1.0)");
+    contains(&p.vertex.text, "shadelab_LightModelProducts(vec4(0.04, 0.04, 0.04, 1.0))");
+    both_compile(&p);
+}
+
+#[test]
 fn the_core_profile_gets_the_depth_range_only() {
     let fs = FS.replace(
         "color = vec4(",

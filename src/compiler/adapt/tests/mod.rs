@@ -218,6 +218,7 @@ mod free_interface;
 mod generic;
 mod legacy_builtins;
 mod naga_gaps;
+mod preprocessed;
 mod never_panics;
 mod samplers;
 mod source_map;
