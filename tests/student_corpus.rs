@@ -45,6 +45,16 @@ fn pair_names(dir: &Path) -> Vec<String> {
     names
 }
 
+/// Where shadelab's verdict is not Mesa's, on purpose: (pair, why). Each is
+/// asserted to differ, so the list cannot outlive its reason.
+const NOT_MESAS_VERDICT: [(&str, &str); 2] = [
+    // Mesa's compiler takes the text it is given, and a byte-order mark is
+    // text before `#version`; shadelab reads a file from a Windows editor as
+    // the student meant it (`ShaderSource::new` drops the mark).
+    ("BomAtStart", "a UTF-8 byte-order mark is read as the editor meant it"),
+    ("BomCrlfWindows", "a UTF-8 byte-order mark is read as the editor meant it"),
+];
+
 /// The options every command compiles with, without the user's cache.
 fn options() -> CompileOptions {
     CompileOptions {
@@ -63,11 +73,13 @@ fn every_pair_gets_mesas_verdict_and_errors_name_the_file_mesa_refuses() {
     for name in &names {
         let (vs, fs) = (format!("vs{name}.txt"), format!("fs{name}.txt"));
         let mesa = |f: &str| *verdicts.get(f).unwrap_or_else(|| panic!("no verdict for {f}"));
-        let expected = mesa(&vs) && mesa(&fs);
+        let exception = NOT_MESAS_VERDICT.iter().find(|(n, _)| n == name);
+        let expected = (mesa(&vs) && mesa(&fs)) != exception.is_some();
         let sources = find_pair(&pairs, name).unwrap_or_else(|e| panic!("{name}: {e}"));
         match (compile_pair(&sources, &options()), expected) {
             (Ok(_), true) => {}
             (Ok(_), false) => wrong.push(format!("{name}: accepted; Mesa refuses it")),
+            (Err(_), false) if exception.is_some() => {}
             (Err(f), true) => wrong.push(format!(
                 "{name}: refused; Mesa accepts it:\n{}",
                 f.diagnostics

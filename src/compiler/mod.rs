@@ -81,10 +81,18 @@ const UTF8_BOM: &[u8] = b"\xEF\xBB\xBF";
 
 impl ShaderSource {
     /// A file's contents as a shader; a leading UTF-8 byte-order mark is
-    /// dropped (no compiler reads it, and the student cannot see it).
+    /// dropped (no compiler reads it, and the student cannot see it), and a
+    /// carriage return alone (an old Mac editor's line end) is a line feed:
+    /// GLSL ends a line at either (section 3.1), and the same number of
+    /// bytes keeps every place where it was.
     pub fn new(path: impl Into<PathBuf>, mut bytes: Vec<u8>, stage: Stage) -> ShaderSource {
         if bytes.starts_with(UTF8_BOM) {
             bytes.drain(..UTF8_BOM.len());
+        }
+        for i in 0..bytes.len() {
+            if bytes[i] == b'\r' && bytes.get(i + 1) != Some(&b'\n') {
+                bytes[i] = b'\n';
+            }
         }
         ShaderSource {
             path: path.into(),

@@ -19,7 +19,7 @@ use super::diagnostic::{self, Diagnostic};
 use super::glslang::{self, AdaptedOutput, OriginalVerdict};
 use super::naga_path::{self, NagaError};
 use super::{
-    adapt, cache, pair_interface, reflect, subprocess, verdict, CompileFailure, CompileOptions,
+    adapt, cache, preprocess, pair_interface, reflect, subprocess, verdict, CompileFailure, CompileOptions,
     CompileTimings, Compiled, CompiledPair, CompiledStage, CompilerKind, PairSources, ShaderSource,
     Stage,
 };
@@ -131,19 +131,23 @@ impl<T: Send + 'static> Running<T> {
     }
 }
 
-/// glslang's check of the original files.
+/// glslang's check of the original files, as the preprocessor reads them:
+/// one reading of `#if`, macros and line continuations for both opinions
+/// (glslang's own preprocessor refuses what Mesa's takes: a continuation
+/// before GLSL 4.20, `0x` in an `#if 0` block), lines kept. A file the
+/// preprocessor refuses goes as written, `__VERSION__` settled for glslang 12.
 fn start_original_check(
     sources: &[&ShaderSource],
     opts: &CompileOptions,
 ) -> Running<OriginalVerdict> {
-    // glslang 12 does not count `__VERSION__` as defined, and refuses line
-    // continuations before GLSL 4.20: both are settled in the text it reads,
-    // lines and columns kept.
     let stages: Vec<(Stage, Vec<u8>)> = sources
         .iter()
         .map(|s| {
-            let bytes = adapt::close_version_gap(&s.bytes).unwrap_or_else(|| s.bytes.clone());
-            let bytes = adapt::join_line_continuations(&bytes).unwrap_or(bytes);
+            let text = std::str::from_utf8(&s.bytes).ok();
+            let bytes = match text.map(preprocess::preprocess) {
+                Some(Ok(p)) => p.text.into_bytes(),
+                _ => adapt::close_version_gap(&s.bytes).unwrap_or_else(|| s.bytes.clone()),
+            };
             (s.stage, bytes)
         })
         .collect();

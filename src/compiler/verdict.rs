@@ -118,8 +118,7 @@ pub fn merge_with_original(
         _ => out.extend(adapter),
     }
     // Errors first, in file order, then warnings.
-    out.sort_by_key(|d| std::cmp::Reverse(d.severity));
-    out
+    messages::explained(out)
 }
 
 fn no_second_opinion(err: &ToolError, file: &std::path::Path, required: bool) -> Diagnostic {
@@ -180,8 +179,19 @@ pub struct Outputs {
 }
 
 /// Checks every output with spirv-val, reflects the kept SPIR-V and decides,
-/// one function per rule below.
+/// one function per rule below. A failure's messages are the ones a person
+/// can act on, each with what to do where the compiler's text does not say
+/// (`messages::explained`).
 pub fn decide(
+    jobs: &[StageJob],
+    outputs: &Outputs,
+    opts: &CompileOptions,
+    timings: &mut CompileTimings,
+) -> Result<Verdict, Vec<Diagnostic>> {
+    decide_all(jobs, outputs, opts, timings).map_err(messages::explained)
+}
+
+fn decide_all(
     jobs: &[StageJob],
     outputs: &Outputs,
     opts: &CompileOptions,

@@ -186,8 +186,11 @@ fn why_unusable(
     let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut f13);
     // SAFETY: `pd` came from this instance and the device supports 1.3.
     unsafe { instance.raw.get_physical_device_features2(pd, &mut f2) };
-    if f13.dynamic_rendering == vk::FALSE || f13.synchronization2 == vk::FALSE {
-        return Some("dynamic rendering and synchronization2 are needed".into());
+    if f13.dynamic_rendering == vk::FALSE
+        || f13.synchronization2 == vk::FALSE
+        || f13.maintenance4 == vk::FALSE
+    {
+        return Some("dynamic rendering, synchronization2 and maintenance4 are needed".into());
     }
     if graphics_queue_family(instance, pd).is_none() {
         return Some("no graphics queue".into());
@@ -308,9 +311,12 @@ fn create_device(
         .queue_family_index(queue_family)
         .queue_priorities(&priorities)];
     let mut ext_names: Vec<*const std::ffi::c_char> = extra.iter().map(|e| e.as_ptr()).collect();
+    // maintenance4 (required of every Vulkan 1.3 device): a vertex output the
+    // fragment stage does not read is legal in GL and, with it, in Vulkan too.
     let mut f13 = vk::PhysicalDeviceVulkan13Features::default()
         .dynamic_rendering(true)
-        .synchronization2(true);
+        .synchronization2(true)
+        .maintenance4(true);
     let mut clip_enable =
         vk::PhysicalDeviceDepthClipControlFeaturesEXT::default().depth_clip_control(true);
     let mut border_enable =

@@ -20,7 +20,6 @@
 mod assign;
 mod bindings;
 mod constants;
-mod continuations;
 mod declarations;
 mod legacy;
 mod legacy_state;
@@ -38,7 +37,6 @@ mod tests;
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::ops::Range;
 
-pub use continuations::join_line_continuations;
 pub use legacy::{close_version_gap, depth_mode_uniform};
 pub use problem::AdaptProblem;
 pub use source_map::SourceMap;

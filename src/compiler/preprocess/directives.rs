@@ -20,6 +20,9 @@ impl<'a> Pp<'a> {
         let args = (hash + 2).min(end)..end;
         let active = self.active();
         let mut keep = false;
+        if let Some(word @ ("else" | "endif")) = name.filter(|_| !args.is_empty()) {
+            self.error(span.clone(), format!("`#{word}` takes nothing after it (a comment may follow)"));
+        }
         match name {
             Some("if" | "ifdef" | "ifndef") => self.open_if(name.unwrap_or("if"), args, &span),
             Some("elif") => self.elif(args, &span),
@@ -183,6 +186,10 @@ impl<'a> Pp<'a> {
             self.version = n;
         }
         let profile = words.next();
+        if self.version >= 130 {
+            // GLSL 1.30, section 4.5.4: defined in both stages.
+            self.predefine("GL_FRAGMENT_PRECISION_HIGH", vec![XTok::number(1)], None);
+        }
         if self.version >= 150 {
             let name = match profile {
                 Some("compatibility") => "GL_compatibility_profile",
@@ -224,6 +231,12 @@ impl<'a> Pp<'a> {
             None
         };
         let body: Vec<XTok> = (body_start..args.end).map(|j| self.xtok(j)).collect();
+        if body.iter().any(|t| t.is("#")) {
+            return self.error(
+                span.clone(),
+                format!("`#define {name}`: `#` (stringification) is not part of GLSL, which has no strings"),
+            );
+        }
         let new = Macro {
             params,
             body,
@@ -275,6 +288,9 @@ impl<'a> Pp<'a> {
         let Some(name) = self.one_name(args, "undef", span) else {
             return;
         };
+        if name.starts_with("GL_") {
+            return self.error(span.clone(), format!("`{name}`: macro names beginning with `GL_` are reserved"));
+        }
         match self.macros.get(name) {
             // Mesa's GL compiler keeps them too, with a warning.
             Some(m) if m.predefined() => {
@@ -290,13 +306,18 @@ impl<'a> Pp<'a> {
     fn line(&mut self, args: Range<usize>, span: &Range<usize>) {
         let toks: Vec<XTok> = args.map(|k| self.xtok(k)).collect();
         let line = self.line_of(span.start) as i64 + self.line_delta;
-        let n = self
-            .expand(VecDeque::from(toks), None, 0, line)
-            .ok()
-            .and_then(|t| t.first().and_then(|t| t.text.parse::<i64>().ok()));
-        match n {
-            Some(n) => self.line_delta = n - (self.line_of(span.start) as i64 + 1),
-            None => self.error(span.clone(), "`#line` needs a line number"),
+        // Mesa takes numbers only here, not expressions (`#line 40 + 2`).
+        let numbers: Option<Vec<i64>> = self.expand(VecDeque::from(toks), None, 0, line).ok().and_then(|t| {
+            t.iter()
+                .map(|t| (t.kind == PpKind::Number).then(|| t.text.parse::<i64>().ok()).flatten())
+                .collect()
+        });
+        match numbers.as_deref() {
+            Some([n] | [n, _]) => self.line_delta = n - (self.line_of(span.start) as i64 + 1),
+            _ => self.error(
+                span.clone(),
+                "`#line` takes a line number and, optionally, a source string number",
+            ),
         }
     }
 }

@@ -4,8 +4,8 @@
 //! their own (a directive ends at the first newline outside a comment), and the
 //! spans of the comments, which the preprocessor blanks. A comment is one space:
 //! a block comment that spans lines does not end the directive it sits in, as
-//! in C. A backslash before a newline joins the lines (Mesa's GL compiler does
-//! so in every version). Refuses nothing: an unterminated block comment is
+//! in C. Backslash-newlines are already joined (`join_line_continuations`).
+//! Refuses nothing: an unterminated block comment is
 //! reported by the preprocessor, and bytes that are no token become
 //! [`PpKind::Other`] tokens of one character.
 
@@ -43,15 +43,6 @@ const PUNCTS: [&str; 22] = [
     "%=", "&=", "|=", "^=", "<<", ">>", "##",
 ];
 
-/// The length of a backslash-newline at `i` (`\` + `\n` or `\` + `\r\n`), or 0.
-fn continuation(bytes: &[u8], i: usize) -> usize {
-    match (bytes.get(i), bytes.get(i + 1), bytes.get(i + 2)) {
-        (Some(b'\\'), Some(b'\n'), _) => 2,
-        (Some(b'\\'), Some(b'\r'), Some(b'\n')) => 3,
-        _ => 0,
-    }
-}
-
 pub fn lex(text: &str) -> Lexed {
     let bytes = text.as_bytes();
     let mut tokens = Vec::new();
@@ -62,11 +53,6 @@ pub fn lex(text: &str) -> Lexed {
     while i < bytes.len() {
         let start = i;
         let b = bytes[i];
-        let join = continuation(bytes, i);
-        if join > 0 {
-            i += join;
-            continue;
-        }
         let kind = match b {
             b'\n' => {
                 i += 1;
@@ -79,7 +65,7 @@ pub fn lex(text: &str) -> Lexed {
             }
             b'/' if bytes.get(i + 1) == Some(&b'/') => {
                 while i < bytes.len() && bytes[i] != b'\n' {
-                    i += continuation(bytes, i).max(1);
+                    i += 1;
                 }
                 // A `\r` before the newline belongs to the line ending.
                 let end = if i > start && bytes[i - 1] == b'\r' { i - 1 } else { i };
@@ -196,10 +182,6 @@ mod tests {
         assert_eq!(texts("1.5e-3f+0x1Fu .5"), ["1.5e-3f", "+", "0x1Fu", ".5"]);
     }
 
-    #[test]
-    fn a_backslash_newline_joins_lines() {
-        assert_eq!(texts("a \\\r\n b\nc"), ["a", "b", "\\n", "c"]);
-    }
 
     #[test]
     fn comments_are_recorded_and_an_open_one_is_flagged() {

@@ -67,8 +67,55 @@ pub struct Preprocessed {
     pub renamed: Vec<(String, String)>,
 }
 
+/// `text` with each backslash-newline removed, so that a name or number split
+/// by one is whole again (C's second translation phase, which Mesa applies in
+/// every GLSL version). The text keeps its length and every line after a
+/// joined one its place: the line breaks a joined line swallowed follow its
+/// end, after as many spaces as the backslashes took.
+pub fn join_line_continuations(text: &str) -> std::borrow::Cow<'_, str> {
+    if !text.contains('\\') {
+        return text.into();
+    }
+    let bytes = text.as_bytes();
+    let mut out = Vec::with_capacity(bytes.len());
+    // What the current logical line owes at its end: spaces, then breaks.
+    let (mut spaces, mut breaks) = (0usize, Vec::new());
+    let mut i = 0;
+    while i < bytes.len() {
+        let n = match bytes.get(i..i + 3) {
+            Some([b'\\', b'\n', ..]) => 2,
+            Some([b'\\', b'\r', b'\n']) => 3,
+            _ if bytes.get(i..) == Some(b"\\\n") => 2,
+            _ => 0,
+        };
+        if n > 0 {
+            spaces += 1;
+            breaks.extend_from_slice(&bytes[i + 1..i + n]);
+            i += n;
+            continue;
+        }
+        if bytes[i] == b'\n' || (bytes[i] == b'\r' && bytes.get(i + 1) == Some(&b'\n')) {
+            out.extend(std::iter::repeat_n(b' ', spaces));
+            let end = if bytes[i] == b'\r' { i + 2 } else { i + 1 };
+            out.extend_from_slice(&bytes[i..end]);
+            out.append(&mut breaks);
+            spaces = 0;
+            i = end;
+            continue;
+        }
+        out.push(bytes[i]);
+        i += 1;
+    }
+    out.extend(std::iter::repeat_n(b' ', spaces));
+    out.append(&mut breaks);
+    // Only ASCII bytes moved.
+    String::from_utf8(out).map_or_else(|_| text.into(), Into::into)
+}
+
 /// Preprocesses one stage. `Err` holds every error found (and the warnings).
 pub fn preprocess(text: &str) -> Result<Preprocessed, Vec<PpProblem>> {
+    let joined = join_line_continuations(text);
+    let text: &str = &joined;
     let lexed = lex(text);
     let mut pp = Pp::new(text, &lexed.tokens);
     if let Some(at) = lexed.unterminated_comment {

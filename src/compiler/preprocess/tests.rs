@@ -136,6 +136,9 @@ fn version_and_profile_macros() {
     let lines = squeezed("#version 150\n#if __VERSION__ >= 150 && GL_core_profile\nfloat v = __VERSION__;\n#endif\n");
     assert_eq!(lines[2], "float v = 150 ;");
     assert!(squeezed("#ifdef GL_ES\nprecision mediump float;\n#endif\nx;\n")[1].is_empty());
+    let high = "#if GL_FRAGMENT_PRECISION_HIGH == 1\nyes;\n#endif\n";
+    assert_eq!(squeezed(&format!("#version 130\n{high}"))[2], "yes;");
+    assert_eq!(squeezed(&format!("#version 120\n{high}"))[2], "");
 }
 
 #[test]
@@ -182,6 +185,12 @@ fn what_glsl_refuses() {
     assert!(refused("a /* open\n").contains("unterminated block comment"));
     assert!(refused("#define F(a, a) a\n").contains("named twice"));
     assert!(refused("#if 1 ? 1 : 0\n#endif\n").contains("unexpected"));
+    assert!(refused("#define S(a) #a\n").contains("stringification"));
+    assert!(refused("#line 40 + 2\n").contains("line number"));
+    assert!(refused("#if 1\n#else X\n#endif\n").contains("nothing after"));
+    assert!(refused("#if 1\n#endif X\n").contains("nothing after"));
+    assert!(refused("#undef GL_core_profile\n").contains("reserved"));
+    pp("#if 1\n#else // why\n#endif /* done */\n");
 }
 
 #[test]
@@ -217,4 +226,16 @@ fn never_panics_on_fragments() {
             assert_eq!(p.text.matches('\n').count(), s.matches('\n').count(), "{s:?}");
         }
     }
+}
+
+#[test]
+fn a_backslash_newline_joins_even_a_name_and_later_lines_keep_their_place() {
+    let src = "float Nor\\\nmal = 1.0;\n#define A(x) \\\r\n  (x + \\\n 1)\nfloat f = A(2);\n";
+    let joined = join_line_continuations(src);
+    assert_eq!(joined.len(), src.len());
+    assert_eq!(joined.find("float f"), src.find("float f"));
+    let lines = squeezed(src);
+    assert_eq!(lines[0], "float Normal = 1.0;");
+    assert_eq!(lines[lines.len() - 1], "float f = ( 2 + 1 ) ;");
+    assert_eq!(lines.len(), src.lines().count());
 }

@@ -85,6 +85,43 @@ pub fn original_messages(messages: &[GlslangMessage], stages: &[&ShaderSource]) 
     out
 }
 
+/// A failed verdict's diagnostics as a person reads them: errors before
+/// warnings; a "Missing entry point" without a place dropped where another
+/// error has one (it follows from a syntax error, which hid `main`); a note
+/// on what to do where the compiler's words do not say it.
+pub fn explained(found: Vec<Diagnostic>) -> Vec<Diagnostic> {
+    let placed_error = found.iter().any(|d| d.is_error() && d.line.is_some());
+    let (mut errors, warnings): (Vec<Diagnostic>, Vec<Diagnostic>) = found
+        .into_iter()
+        .filter(|d| !(placed_error && d.line.is_none() && d.message.contains("Missing entry point")))
+        .partition(Diagnostic::is_error);
+    for d in &mut errors {
+        if let Some(note) = advice(&d.message) {
+            if !d.notes.contains(&note) {
+                d.notes.push(note);
+            }
+        }
+    }
+    errors.extend(warnings);
+    errors
+}
+
+/// What to do about a compiler message whose words do not say it.
+fn advice(message: &str) -> Option<String> {
+    if message.contains("'location'") && message.contains("not supported for this version") {
+        return Some(
+            "GLSL 1.50 assigns locations by name: leave `layout(location = N)` out, or enable it with `#extension GL_ARB_explicit_attrib_location : enable` after `#version`".into(),
+        );
+    }
+    let name = message.strip_prefix('\'')?.split_once("': redefinition")?.0;
+    crate::interface::vertex_input(name).map(|v| {
+        format!(
+            "`{name}` is the framework's vertex input `in {} {name}`; a vertex shader's inputs and outputs share one name space, so give the output another name (the same in the fragment shader)",
+            v.ty
+        )
+    })
+}
+
 /// The span of `token` on 1-based `line` of `text`, else the line's text
 /// without its indentation.
 fn token_span(text: &str, line: usize, token: Option<&str>) -> Option<std::ops::Range<usize>> {
