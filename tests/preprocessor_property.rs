@@ -210,8 +210,10 @@ fn apply(text: &str, edits: &[&Edit], stage_tag: &str) -> String {
                 }
             }
             EditKind::DeadBlock(g) => {
+                // At a line's end, so that a line comment there cannot take
+                // the `#if` in.
                 if let Some(at) = pick(&line_ends, e.at) {
-                    inserts.push((at + 1, format!("#if 0\n{g}\n  # x{g}\n#endif\n")));
+                    inserts.push((at, format!("\n#if 0\n{g}\n  # x{g}\n#endif")));
                 }
             }
             EditKind::NameMacro | EditKind::NumberMacro => {

@@ -32,6 +32,10 @@ pub enum AdaptProblem {
     BlockArrayIndex { name: String, index: String },
     #[error("layout qualifiers can only be declared at global scope (GLSL 1.50, section 4.3.8)")]
     LayoutOutsideGlobalScope,
+    #[error("`{ty}` holds a sampler, and out and inout parameters cannot (GLSL 1.50, section 4.1.7: a sampler is only a uniform or an `in` parameter)")]
+    OpaqueOut { ty: String },
+    #[error("a function cannot return `{ty}`, which holds a sampler (GLSL 1.50, section 4.1.7)")]
+    OpaqueReturn { ty: String },
     #[error("unterminated block comment: `/*` without `*/`")]
     UnterminatedComment,
     #[error("missing `#version 150`: the first line of a course shader must be `#version 150`")]

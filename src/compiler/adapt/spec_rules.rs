@@ -5,12 +5,15 @@
 //! - a uniform block array is indexed only by constant expressions (4.3.7):
 //!   a uniform or an input as the index is refused;
 //! - layout qualifiers are declared at global scope only (4.3.8), not on a
-//!   function's parameters or inside its body.
+//!   function's parameters or inside its body;
+//! - a sampler, or a struct holding one, is no `out` or `inout` parameter and
+//!   no return type (GLSL 1.10, 4.1.7: samplers are only function parameters
+//!   and uniforms).
 //!
 //! In: a desktop stage's [`StageScan`]. Out: [`Located`] problems. Refuses
 //! only what the specification forbids.
 
-use super::bindings::{Located, StageScan};
+use super::bindings::{sampler_kind, Located, StageScan};
 use super::declarations::Item;
 use super::AdaptProblem;
 
@@ -56,6 +59,19 @@ pub fn check(s: &StageScan) -> Vec<Located> {
     }
     for item in &s.items {
         let Item::Function(f) = item else { continue };
+        let opaque_out = f.params.iter().find(|p| {
+            !matches!(p.dir, super::declarations::ParamDir::In) && holds_sampler(s, &p.ty, 0)
+        });
+        if let Some(p) = opaque_out {
+            out.push((AdaptProblem::OpaqueOut { ty: p.ty.clone() }, Some(t.span(p.ty_tok))));
+        } else if holds_sampler(s, &f.ret_ty, 0) {
+            out.push((
+                AdaptProblem::OpaqueReturn {
+                    ty: f.ret_ty.clone(),
+                },
+                Some(t.span(f.name_tok)),
+            ));
+        }
         let end = f
             .body
             .map_or_else(|| t.matching(f.name_tok + 1), |(_, close)| close);
@@ -64,4 +80,13 @@ pub fn check(s: &StageScan) -> Vec<Located> {
         }
     }
     out
+}
+
+/// Whether `ty` is a sampler or a struct of the stage that holds one.
+fn holds_sampler(s: &StageScan, ty: &str, depth: usize) -> bool {
+    sampler_kind(ty).is_some()
+        || (depth < 16
+            && s.structs.iter().any(|(_, d)| {
+                d.name == ty && d.members.iter().any(|m| holds_sampler(s, &m.ty, depth + 1))
+            }))
 }

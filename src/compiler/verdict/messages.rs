@@ -85,6 +85,21 @@ pub fn original_messages(messages: &[GlslangMessage], stages: &[&ShaderSource]) 
     out
 }
 
+/// glslang's words for a type of the adapted text, without what the adapter
+/// added (`layout( location=0) smooth out highp 4-component vector of float`
+/// is `out 4-component vector of float` in the student's file).
+fn without_adapted_qualifiers(message: &str) -> String {
+    let mut out = message.to_string();
+    while let Some(start) = out.find("layout(") {
+        let Some(len) = out[start..].find(") ") else { break };
+        out.replace_range(start..start + len + 2, "");
+    }
+    for q in ["smooth ", "highp ", "mediump ", "lowp "] {
+        out = out.replace(q, "");
+    }
+    out
+}
+
 /// A failed verdict's diagnostics as a person reads them: errors before
 /// warnings; a "Missing entry point" without a place dropped where another
 /// error has one (it follows from a syntax error, which hid `main`); a note
@@ -268,7 +283,8 @@ pub(super) fn adapted_messages(messages: &[GlslangMessage], jobs: &[StageJob]) -
                 .find(|j| Some(j.original.stage) == m.stage)
                 .or(jobs.first())?;
             let text = original_text(job.original);
-            let mut d = Diagnostic::error(Origin::Glslang, &job.original.path, &m.message);
+            let message = without_adapted_qualifiers(&m.message);
+            let mut d = Diagnostic::error(Origin::Glslang, &job.original.path, message);
             if let Some(line) = m.line {
                 let line = job.map.line_to_original(line);
                 if let Some(span) = token_span(&text, line, m.token.as_deref()) {
@@ -283,6 +299,14 @@ pub(super) fn adapted_messages(messages: &[GlslangMessage], jobs: &[StageJob]) -
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn glslangs_types_lose_the_adapters_qualifiers() {
+        assert_eq!(
+            without_adapted_qualifiers("'assign': cannot convert from ' const float' to 'layout( location=0) smooth out highp 4-component vector of float'"),
+            "'assign': cannot convert from ' const float' to 'out 4-component vector of float'"
+        );
+    }
 
     #[test]
     fn words_are_found_whole() {

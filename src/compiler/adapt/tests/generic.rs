@@ -361,3 +361,16 @@ fn matrix_comp_mult_takes_non_square_matrices() {
         panic!("{e}");
     }
 }
+
+#[test]
+fn a_sampler_is_no_out_parameter_and_no_return_value() {
+    let s = "struct foo { float x; sampler2D tex; };\n";
+    for f in ["void f(out foo p) {}", "void f(inout sampler2D t) {}", "foo f() { foo r; return r; }"] {
+        let fs = format!("{s}{f}\nvoid main() {{ gl_FragColor = vec4(1.0); }}\n");
+        let e = free_stage(Stage::Fragment, &fs).unwrap_err();
+        assert!(e[0].message.contains("sampler"), "{f}: {e:?}");
+        assert_eq!(e[0].line, Some(2), "{f}");
+    }
+    let fs = format!("{s}uniform foo u;\nvec4 f(in foo p) {{ return texture2D(p.tex, vec2(p.x)); }}\nvoid main() {{ gl_FragColor = f(u); }}\n");
+    free_stage(Stage::Fragment, &fs).unwrap_or_else(|e| panic!("{e:?}"));
+}
