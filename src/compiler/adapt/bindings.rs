@@ -156,6 +156,8 @@ pub struct StageScan<'a> {
     /// Where `__VERSION__` is read or asked about, and what the adapted text
     /// says there (the declared version, not 450).
     pub version_macros: Vec<(Range<usize>, String)>,
+    /// The number `#version` declares (110 where there is none).
+    pub declared_version: u32,
     pub idents: BTreeSet<&'a str>,
     /// Object-like `#define`s, for constant uniform initialisers.
     pub macros: Macros,
@@ -204,6 +206,7 @@ pub fn scan(text: &str, stage: Stage, generic: bool) -> Result<StageScan<'_>, Ve
         legacy: Vec::new(),
         state: Vec::new(),
         version_macros: legacy::version_macro_edits(text, &all, declared_version),
+        declared_version,
         macros: object_macros(
             all.iter()
                 .filter(|t| t.kind == TokenKind::Preprocessor)

@@ -117,7 +117,7 @@ pub enum AdaptProblem {
     NearFrameworkName { name: String, framework: String },
     #[error("sampler `{name}` is not the framework's `texNormalMap`; it is drawn as a 1x1 white texture")]
     UnknownSampler { name: String },
-    #[error("`{old}` is deprecated; use {new}")]
+    #[error("`{old}` is deprecated since GLSL 1.30; use {new}")]
     Deprecated { old: String, new: String },
     #[error("user uniform `{name}` has no initialiser; it defaults to 0")]
     NoInitialiser { name: String },

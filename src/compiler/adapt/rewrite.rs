@@ -255,8 +255,12 @@ impl<'s, 'a> Rewrite<'s, 'a> {
         }
     }
 
-    /// A deprecated form, warned about the first time it is seen.
+    /// A deprecated form, warned about the first time it is seen; GLSL
+    /// deprecated these forms in 1.30, and before that they are the language.
     fn deprecated(&mut self, old: &str, new: &str, span: std::ops::Range<usize>) {
+        if self.s.declared_version < 130 {
+            return;
+        }
         if !self.warned.iter().any(|w| w == old) {
             self.warned.push(old.to_string());
             self.warnings.push((

@@ -15,6 +15,8 @@ pub struct Expansion {
     pub used: Range<usize>,
     /// The `#define` line's macro name in the student's text.
     pub defined: Range<usize>,
+    /// What it expanded to, its tokens one space apart.
+    pub expanded: String,
 }
 
 #[derive(Debug, Clone, PartialEq, Eq)]

@@ -398,6 +398,7 @@ impl<'a> Pp<'a> {
                     name: name.to_string(),
                     used: used.clone(),
                     defined: m.defined.clone(),
+                    expanded: text.trim().to_string(),
                 };
                 self.expansions.push((used, text, info));
                 cursor.pos

@@ -50,8 +50,30 @@ pub fn original_messages(messages: &[GlslangMessage], stages: &[&ShaderSource]) 
         let mut d = Diagnostic::new(m.severity, Origin::Glslang, &src.path, &m.message);
         match m.line {
             Some(line) => {
-                if let Some(span) = token_span(text, line, m.token.as_deref()) {
-                    d = d.at(span, text);
+                // glslang read the preprocessed text: a token it names that
+                // the line does not spell came from a macro used there.
+                match expansion_on_line(text, line, m.token.as_deref()) {
+                    Some((span, note)) => {
+                        d = d.at(span, text);
+                        d.notes.push(note);
+                    }
+                    None => {
+                        if let Some(span) = token_span(text, line, m.token.as_deref()) {
+                            d = d.at(span, text);
+                        }
+                    }
+                }
+                // A redefinition: the first declaration is the other place.
+                let redefined = m.message.strip_prefix('\'').and_then(|r| r.split_once("': redefinition"));
+                if let Some((name, _)) = redefined {
+                    let first = declaration_span(text, name).filter(|f| Some(f) != d.span.as_ref());
+                    if let Some(first) = first {
+                        d = d.with_label(Label {
+                            file: src.path.clone(),
+                            span: first,
+                            message: format!("`{name}` is declared here first"),
+                        });
+                    }
                 }
             }
             None => {
@@ -135,6 +157,25 @@ fn advice(message: &str) -> Option<String> {
             v.ty
         )
     })
+}
+
+/// Where `token`, which `line` of `text` does not spell, came from a macro
+/// used on that line: the use's span and the note naming the macro.
+fn expansion_on_line(
+    text: &str,
+    line: usize,
+    token: Option<&str>,
+) -> Option<(std::ops::Range<usize>, String)> {
+    let token = token.filter(|t| !t.is_empty())?;
+    let span = line_span(text, line)?;
+    if find_word(&text[span.clone()], token).is_some() {
+        return None;
+    }
+    let pre = crate::compiler::preprocess::preprocess(text).ok()?;
+    let e = pre.map.expansions().iter().find(|e| {
+        span.contains(&e.used.start) && find_word(&e.expanded, token).is_some()
+    })?;
+    Some((e.used.clone(), crate::compiler::adapt::expansion_note(e, text)))
 }
 
 /// The span of `token` on 1-based `line` of `text`, else the line's text

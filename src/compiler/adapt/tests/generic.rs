@@ -33,10 +33,14 @@ fn a_file_without_version_is_glsl_110_with_its_builtins_declared() {
     assert_eq!(mvp.ty, GlslType::Mat4);
     assert_eq!(mvp.block_name, "shadelab_ModelViewProjectionMatrix");
     assert!(p.vertex.text.contains("in vec4 shadelab_Vertex;"));
-    // Deprecation warnings, not "no initialiser" for the runner's matrix.
+    // No deprecation warning: in GLSL 1.10 these are the language. And no
+    // "no initialiser" for the runner's matrix.
     let w = warnings_of(&p);
+    assert!(!w.iter().any(|m| m.contains("deprecated")), "{w:?}");
+    let p130 = free_pair(&format!("#version 130\n{LEGACY_VS}"), &format!("#version 130\n{LEGACY_FS}")).unwrap();
+    let w = warnings_of(&p130);
     assert!(
-        w.iter().any(|m| m.contains("`gl_Vertex` is deprecated")),
+        w.iter().any(|m| m.contains("`gl_Vertex` is deprecated since GLSL 1.30")),
         "{w:?}"
     );
     assert!(
