@@ -135,7 +135,7 @@ impl<T: Send + 'static> Running<T> {
 /// one reading of `#if`, macros and line continuations for both opinions
 /// (glslang's own preprocessor refuses what Mesa's takes: a continuation
 /// before GLSL 4.20, `0x` in an `#if 0` block), lines kept. A file the
-/// preprocessor refuses goes as written, `__VERSION__` settled for glslang 12.
+/// preprocessor refuses goes as written (the adapter reports why).
 fn start_original_check(
     sources: &[&ShaderSource],
     opts: &CompileOptions,
@@ -146,7 +146,7 @@ fn start_original_check(
             let text = std::str::from_utf8(&s.bytes).ok();
             let bytes = match text.map(preprocess::preprocess) {
                 Some(Ok(p)) => p.text.into_bytes(),
-                _ => adapt::close_version_gap(&s.bytes).unwrap_or_else(|| s.bytes.clone()),
+                _ => s.bytes.clone(),
             };
             (s.stage, bytes)
         })

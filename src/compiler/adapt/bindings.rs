@@ -12,7 +12,7 @@
 use std::collections::{BTreeSet, HashMap};
 use std::ops::Range;
 
-use super::constants::{evaluate, evaluate_array, object_macros, resolve_array_sizes, Macros};
+use super::constants::{evaluate, evaluate_array, resolve_array_sizes, Macros};
 use super::declarations::{parse, GlobalDecl, Item, Storage, StructDef, Tokens};
 use super::legacy;
 use super::legacy_state;
@@ -153,14 +153,9 @@ pub struct StageScan<'a> {
     /// The GL state of struct type it reads (`gl_DepthRange`, ...), given
     /// as constants.
     pub state: Vec<&'static legacy_state::StateConstant>,
-    /// Where `__VERSION__` is read or asked about, and what the adapted text
-    /// says there (the declared version, not 450).
-    pub version_macros: Vec<(Range<usize>, String)>,
     /// The number `#version` declares (110 where there is none).
     pub declared_version: u32,
     pub idents: BTreeSet<&'a str>,
-    /// Object-like `#define`s, for constant uniform initialisers.
-    pub macros: Macros,
 }
 
 /// A problem with a place: (problem, span in this stage's original text).
@@ -205,15 +200,9 @@ pub fn scan(text: &str, stage: Stage, generic: bool) -> Result<StageScan<'_>, Ve
         idents,
         legacy: Vec::new(),
         state: Vec::new(),
-        version_macros: legacy::version_macro_edits(text, &all, declared_version),
         declared_version,
-        macros: object_macros(
-            all.iter()
-                .filter(|t| t.kind == TokenKind::Preprocessor)
-                .map(|t| &text[t.span.clone()]),
-        ),
     };
-    resolve_array_sizes(&mut items, &s.toks, &s.macros);
+    resolve_array_sizes(&mut items, &s.toks, &Macros::new());
     sort_items(&mut s, &items, stage, generic, &mut errors);
     s.items = items;
     errors.extend(limits::call_tree_too_large(&s));
@@ -394,7 +383,7 @@ fn loose_uniforms(s: &mut StageScan, d: &GlobalDecl, generic: bool, errors: &mut
                 errors.push(array_error());
                 continue;
             }
-            (Some((a, b)), None) => match evaluate(&s.toks, &s.macros, (a, b), ty) {
+            (Some((a, b)), None) => match evaluate(&s.toks, &Macros::new(), (a, b), ty) {
                 Some(v) => (Some(v), None),
                 None => {
                     errors.push(initialiser_error(s, &decl.name, ty.name(), a, b));
@@ -402,7 +391,7 @@ fn loose_uniforms(s: &mut StageScan, d: &GlobalDecl, generic: bool, errors: &mut
                 }
             },
             (Some((a, b)), Some(len)) => {
-                match evaluate_array(&s.toks, &s.macros, (a, b), ty, len) {
+                match evaluate_array(&s.toks, &Macros::new(), (a, b), ty, len) {
                     Some((v, n)) => (Some(v), Some(n)),
                     None => {
                         errors.push(initialiser_error(s, &decl.name, ty.name(), a, b));

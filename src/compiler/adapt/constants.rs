@@ -12,36 +12,9 @@ use std::collections::HashMap;
 use super::declarations::{ArraySpec, BlockMember, Item, Storage, Tokens};
 use crate::interface::GlslType;
 
-/// Object-like macros whose body is one number (`#define FLT_MAX 3.4e38`):
-/// name -> body.
+/// Named constants an expression may read (the global `const int`s declared
+/// before it): name -> value. Macros are already expanded (`preprocess`).
 pub type Macros = HashMap<String, String>;
-
-/// The object-like `#define`s of a stage's preprocessor lines (the last one of
-/// a name wins; function-like macros are left out).
-pub fn object_macros<'l>(lines: impl Iterator<Item = &'l str>) -> Macros {
-    let mut out = Macros::new();
-    for line in lines {
-        let Some(rest) = line
-            .trim_start_matches('#')
-            .trim_start()
-            .strip_prefix("define")
-        else {
-            continue;
-        };
-        if !rest.starts_with([' ', '\t']) {
-            continue;
-        }
-        let rest = rest.trim_start();
-        let end = rest
-            .find(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
-            .unwrap_or(rest.len());
-        let (name, body) = rest.split_at(end);
-        if !name.is_empty() && !body.starts_with('(') {
-            out.insert(name.to_string(), body.trim().to_string());
-        }
-    }
-    out
-}
 
 /// Array sizes that are constant expressions rather than literals
 /// (`uniform vec2 o[FILTER_SIZE];`, `float a[N * 2];` after `const int N = 4;`):
@@ -488,7 +461,7 @@ mod tests {
     fn eval(src: &str, ty: GlslType) -> Option<Vec<f64>> {
         let all = tokenize(src);
         let t = Tokens::new(src, &all);
-        let macros = object_macros(["#define BIG -1.5e3", "#define F(x) x"].into_iter());
+        let macros = Macros::from([("BIG".to_string(), "-1.5e3".to_string())]);
         evaluate(&t, &macros, (0, t.toks.len() - 1), ty)
     }
 

@@ -1,7 +1,7 @@
 //! The compatibility-profile built-ins of generic GLSL (piglit's tests, older
 //! tutorials): `gl_Vertex` and the other fixed-function vertex inputs, the
 //! colour and texture-coordinate varyings (`gl_FrontColor`, `gl_TexCoord[]`),
-//! the fixed-function matrices, `ftransform()`, and what `__VERSION__` reads.
+//! the fixed-function matrices and `ftransform()`.
 //!
 //! In: a generic stage's [`StageScan`]. Out: the built-ins it uses, each turned
 //! into an ordinary input or user uniform under a name of the adapter's
@@ -18,7 +18,7 @@
 use std::ops::Range;
 
 use super::bindings::{IoDecl, StageScan, UniformDecl};
-use super::lex::{Token, TokenKind};
+use super::lex::TokenKind;
 use crate::compiler::Stage;
 use crate::interface::GlslType;
 
@@ -266,105 +266,3 @@ pub fn declare_depth_modes(scan: &mut StageScan) {
     }
 }
 
-/// What `__VERSION__` reads, as edits on the stage's text: each read gives the
-/// declared number (not the adapted text's 450), and each question whether it
-/// is defined (`#ifdef __VERSION__`, `defined(__VERSION__)`) gives "yes":
-/// glslang 12 answers "no" there, though it is always defined.
-pub fn version_macro_edits(
-    text: &str,
-    all: &[Token],
-    declared: u32,
-) -> Vec<(Range<usize>, String)> {
-    let mut out = Vec::new();
-    for t in all {
-        let piece = &text[t.span.clone()];
-        match t.kind {
-            TokenKind::Ident if piece == MACRO => out.push((t.span.clone(), declared.to_string())),
-            TokenKind::Preprocessor => {
-                for (range, replacement) in directive_edits(piece, Some(declared)) {
-                    let start = t.span.start;
-                    out.push((start + range.start..start + range.end, replacement));
-                }
-            }
-            _ => {}
-        }
-    }
-    out
-}
-
-const MACRO: &str = "__VERSION__";
-
-/// The edits inside one preprocessor line, relative to its start: the
-/// questions whether `__VERSION__` is defined, and the reads of it when
-/// `declared` gives the number they read (`None`: the reads stay).
-fn directive_edits(line: &str, declared: Option<u32>) -> Vec<(Range<usize>, String)> {
-    let word = |c: Option<char>| c.is_some_and(|c| c.is_ascii_alphanumeric() || c == '_');
-    let body = line.trim_start_matches('#').trim_start();
-    let body_at = line.len() - body.len();
-    for (directive, answer) in [("ifdef", "if 1"), ("ifndef", "if 0")] {
-        if let Some(rest) = body.strip_prefix(directive) {
-            if rest.trim() == MACRO {
-                return vec![(body_at..line.len(), answer.to_string())];
-            }
-        }
-    }
-    if body.starts_with("undef") || body.starts_with("define") {
-        return Vec::new();
-    }
-    let mut out = Vec::new();
-    for (k, _) in line.match_indices(MACRO) {
-        let end = k + MACRO.len();
-        if word(line[..k].chars().next_back()) || word(line[end..].chars().next()) {
-            continue;
-        }
-        // `defined __VERSION__` or `defined ( __VERSION__ )`: the whole question.
-        let before = line[..k].trim_end();
-        let (open, before) = match before.strip_suffix('(') {
-            Some(b) => (true, b.trim_end()),
-            None => (false, before),
-        };
-        if let Some(lead) = before.strip_suffix("defined") {
-            let close = if open {
-                line[end..].find(')').map(|c| end + c + 1)
-            } else {
-                Some(end)
-            };
-            if let Some(close) = close {
-                out.push((lead.len()..close, "1".to_string()));
-            }
-            continue;
-        }
-        if let Some(n) = declared {
-            out.push((k..end, n.to_string()));
-        }
-    }
-    out
-}
-
-/// `bytes` with glslang's `__VERSION__` gap closed (see
-/// [`version_macro_edits`]), padded with spaces so that every other byte keeps
-/// its line and column: what glslang's check of the original reads.
-pub fn close_version_gap(bytes: &[u8]) -> Option<Vec<u8>> {
-    let text = std::str::from_utf8(bytes).ok()?;
-    if !text.contains(MACRO) {
-        return None;
-    }
-    let all = super::lex::tokenize(text);
-    let mut out = bytes.to_vec();
-    let mut changed = false;
-    for t in all.iter().filter(|t| t.kind == TokenKind::Preprocessor) {
-        let line = &text[t.span.clone()];
-        // Only the questions, not the reads: glslang reads the value right.
-        for (range, replacement) in directive_edits(line, None) {
-            let len = range.end - range.start;
-            if replacement.len() > len {
-                continue;
-            }
-            let padded = format!("{replacement:len$}");
-            out[t.span.start + range.start..t.span.start + range.end]
-                .copy_from_slice(padded.as_bytes());
-            changed = true;
-        }
-    }
-    changed.then_some(out)
-}

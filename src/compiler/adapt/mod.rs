@@ -37,7 +37,7 @@ mod tests;
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::ops::Range;
 
-pub use legacy::{close_version_gap, depth_mode_uniform};
+pub use legacy::depth_mode_uniform;
 pub use problem::AdaptProblem;
 pub use source_map::SourceMap;
 

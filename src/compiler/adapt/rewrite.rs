@@ -186,9 +186,6 @@ pub fn adapt(s: &StageScan, plan: &StagePlan) -> (AdaptedStage, Vec<Located>) {
         r.early
             .push(Edit::insert(0, format!("#version {ADAPTED_VERSION}\n")));
     }
-    for (span, text) in &s.version_macros {
-        r.edits.push(Edit::replace(span.clone(), text.clone()));
-    }
     let frag_color = plan.stage == Stage::Fragment && s.outputs.is_empty() && uses_frag_color(s);
     let frag_color_name = frag_color.then(|| fresh_name("shadelab_FragColor", &s.idents));
     r.header(frag_color_name.as_deref());

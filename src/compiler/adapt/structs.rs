@@ -195,7 +195,7 @@ pub fn initialiser(
         Some(n) => Shape::Array(Box::new(one), n),
         None => one,
     };
-    super::constants::evaluate_shaped(&s.toks, &s.macros, range, &whole)
+    super::constants::evaluate_shaped(&s.toks, &super::constants::Macros::new(), range, &whole)
 }
 
 /// A struct uniform `decl` of type `ty` (which [`plain_struct`] takes): its

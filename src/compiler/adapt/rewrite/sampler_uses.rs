@@ -75,12 +75,12 @@ impl Rewrite<'_, '_> {
     /// The element of a sampler array that `name[...]` at token `i` reads:
     /// its interface name and kind, and the token of the `]`.
     fn sampler_element_use(&self, i: usize) -> Option<(String, SamplerKind, usize)> {
-        let (s, t, word) = (self.s, &self.s.toks, self.s.toks.s(i));
+        let (t, word) = (&self.s.toks, self.s.toks.s(i));
         if t.s(i + 1) != "[" || !self.plan.samplers.contains_key(&sampler_element(word, 0)) {
             return None;
         }
         let close = t.matching(i + 1);
-        let index = evaluate(t, &s.macros, (i + 2, close.checked_sub(1)?), GlslType::Int)?;
+        let index = evaluate(t, &crate::compiler::adapt::constants::Macros::new(), (i + 2, close.checked_sub(1)?), GlslType::Int)?;
         let k = u32::try_from(*index.first()? as i64).ok()?;
         let element = sampler_element(word, k);
         let kind = *self.plan.samplers.get(&element)?;

@@ -109,7 +109,7 @@ fn version_macro_reads_the_declared_version() {
     assert!(s.text.contains("float( 130 )"), "{}", s.text);
     assert!(!s.text.contains("__VERSION__"), "{}", s.text);
     naga_accepts(&s).unwrap();
-    // It is defined, as GLSL says (glslang 12 says no: `close_version_gap`).
+    // It is defined, as GLSL says (glslang 12 says no; it reads the preprocessed text).
     let fs = "#version 150\n#if !defined __VERSION__\n#error a\n#endif\n#ifndef __VERSION__\n#error b\n#endif\n#if defined(__VERSION__) && __VERSION__ == 150\nout vec4 c;\n#endif\nvoid main() { c = vec4(1.0); }\n";
     let s = free_stage(Stage::Fragment, fs).unwrap();
     assert!(s.text.contains("out vec4 c;"), "{}", s.text);
@@ -117,16 +117,6 @@ fn version_macro_reads_the_declared_version() {
     if let Some(Err(e)) = glslang_accepts(&s) {
         panic!("{e}");
     }
-    let closed = close_version_gap(fs.as_bytes()).unwrap();
-    let closed = String::from_utf8(closed).unwrap();
-    assert_eq!(closed.len(), fs.len());
-    let lines: Vec<&str> = closed.lines().map(str::trim_end).collect();
-    assert_eq!(lines[1], "#if !1", "{closed}");
-    assert_eq!(lines[4], "#if 0", "{closed}");
-    for (a, b) in closed.lines().zip(fs.lines()) {
-        assert_eq!(a.len(), b.len(), "columns move: {a:?} for {b:?}");
-    }
-    assert!(closed.contains("__VERSION__ == 150"), "{closed}");
     // The course's files read 150 as well.
     let fs = "#version 150\nout vec4 c;\nvoid main() { c = vec4(float(__VERSION__) / 150.0); }\n";
     let (s, _, _) = adapt_stage(&source(Stage::Fragment, fs), &AdaptOptions::default()).unwrap();
