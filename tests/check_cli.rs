@@ -72,10 +72,19 @@ broken_snapshot!(wrong_version, "WrongVersion");
 broken_snapshot!(sampler_used_as_a_value, "BadSampler");
 broken_snapshot!(non_utf8_file, "NotUtf8");
 broken_snapshot!(empty_file, "Empty");
-broken_snapshot!(an_error_from_a_macro_names_its_use_and_definition, "MacroTypo");
-broken_snapshot!(a_pasted_location_layout_says_how_to_allow_it, "PastedLayout");
+broken_snapshot!(
+    an_error_from_a_macro_names_its_use_and_definition,
+    "MacroTypo"
+);
+broken_snapshot!(
+    a_pasted_location_layout_says_how_to_allow_it,
+    "PastedLayout"
+);
 broken_snapshot!(an_output_named_like_a_framework_input_says_so, "NameClash");
-broken_snapshot!(a_syntax_error_has_no_follow_on_missing_entry_point, "NoMainAfterSyntax");
+broken_snapshot!(
+    a_syntax_error_has_no_follow_on_missing_entry_point,
+    "NoMainAfterSyntax"
+);
 
 #[test]
 fn the_repository_shaders_check_clean() {

@@ -60,7 +60,11 @@ struct Edit {
 fn garbage() -> impl Strategy<Value = String> {
     proptest::string::string_regex("[a-zA-Z0-9 _@$%^&*()\\[\\]{};:,.<>?!~|=+\\-'\"é→漢]{0,24}")
         .expect("a valid pattern")
-        .prop_map(|s| s.replace("*/", "* /").replace("/*", "/ *").replace("//", "/ /"))
+        .prop_map(|s| {
+            s.replace("*/", "* /")
+                .replace("/*", "/ *")
+                .replace("//", "/ /")
+        })
 }
 
 fn edit() -> impl Strategy<Value = Edit> {
@@ -142,7 +146,8 @@ fn on_directive(text: &str, at: usize) -> bool {
 }
 
 fn pick<T: Clone>(items: &[T], at: f64) -> Option<T> {
-    (!items.is_empty()).then(|| items[((at * items.len() as f64) as usize).min(items.len() - 1)].clone())
+    (!items.is_empty())
+        .then(|| items[((at * items.len() as f64) as usize).min(items.len() - 1)].clone())
 }
 
 /// The uniforms a stage declares: (type, name).
@@ -217,8 +222,16 @@ fn apply(text: &str, edits: &[&Edit], stage_tag: &str) -> String {
                 }
             }
             EditKind::NameMacro | EditKind::NumberMacro => {
-                let want = if matches!(e.kind, EditKind::NameMacro) { Kind::Word } else { Kind::Number };
-                let choices: Vec<_> = code.iter().filter(|(r, k)| *k == want && !taken.contains(r)).cloned().collect();
+                let want = if matches!(e.kind, EditKind::NameMacro) {
+                    Kind::Word
+                } else {
+                    Kind::Number
+                };
+                let choices: Vec<_> = code
+                    .iter()
+                    .filter(|(r, k)| *k == want && !taken.contains(r))
+                    .cloned()
+                    .collect();
                 if let Some((r, _)) = pick(&choices, e.at) {
                     defines.push_str(&format!("#define M_{name} {}\n", &text[r.clone()]));
                     replaces.push((r.clone(), format!("M_{name}")));
@@ -232,7 +245,9 @@ fn apply(text: &str, edits: &[&Edit], stage_tag: &str) -> String {
                         *k == Kind::Word
                             && !taken.contains(r)
                             && uniforms.iter().any(|(_, u)| *u == text[r.clone()])
-                            && !text[..r.start].trim_end().ends_with(|c: char| c.is_ascii_alphanumeric())
+                            && !text[..r.start]
+                                .trim_end()
+                                .ends_with(|c: char| c.is_ascii_alphanumeric())
                     })
                     .cloned()
                     .collect();
@@ -243,10 +258,14 @@ fn apply(text: &str, edits: &[&Edit], stage_tag: &str) -> String {
                 }
             }
             EditKind::ShadowingBlock | EditKind::ShadowingLoop => {
-                if let (Some(at), Some((ty, u))) = (pick(&bodies, e.at), pick(&uniforms, 1.0 - e.at)) {
+                if let (Some(at), Some((ty, u))) =
+                    (pick(&bodies, e.at), pick(&uniforms, 1.0 - e.at))
+                {
                     let v = value_of(&ty);
                     let piece = match e.kind {
-                        EditKind::ShadowingBlock => format!("    {{ {ty} {u} = {v}; {u} = {u}; }}\n"),
+                        EditKind::ShadowingBlock => {
+                            format!("    {{ {ty} {u} = {v}; {u} = {u}; }}\n")
+                        }
                         _ => format!("    for ({ty} {u} = {v}; false; ) {{ {u} = {u}; }}\n"),
                     };
                     inserts.push((at, piece));
@@ -282,7 +301,11 @@ struct Reference {
 }
 
 /// Draws `sources` in `scene` from naga's SPIR-V, small.
-fn draw(renderer: &mut Renderer, scene: &Scene, sources: &PairSources) -> Result<RenderOutput, String> {
+fn draw(
+    renderer: &mut Renderer,
+    scene: &Scene,
+    sources: &PairSources,
+) -> Result<RenderOutput, String> {
     let options = CompileOptions {
         glslang: false,
         force: Some(CompilerKind::Naga),
@@ -314,31 +337,63 @@ fn meaning_preserving_rewrites_of_the_reference_pairs_draw_the_same_picture() {
         })
         .expect("lavapipe and the validation layers are installed (tools/setup)"),
     );
-    let names = ["simple", "halflife", "phong_a", "phong_b", "blinnphong", "toon", "uv", "aniso", "cooktorrance"];
+    let names = [
+        "simple",
+        "halflife",
+        "phong_a",
+        "phong_b",
+        "blinnphong",
+        "toon",
+        "uv",
+        "aniso",
+        "cooktorrance",
+    ];
     let references: Vec<Reference> = names
         .iter()
         .map(|n| {
             let scene = Scene::find(n, &root().join("scenes")).unwrap_or_else(|e| panic!("{e}"));
-            let sources = find_pair(&root().join("glsl"), &scene.shader).unwrap_or_else(|e| panic!("{e}"));
-            let picture = draw(&mut renderer.borrow_mut(), &scene, &sources).unwrap_or_else(|e| panic!("{n}: {e}"));
-            Reference { scene, sources, picture }
+            let sources =
+                find_pair(&root().join("glsl"), &scene.shader).unwrap_or_else(|e| panic!("{e}"));
+            let picture = draw(&mut renderer.borrow_mut(), &scene, &sources)
+                .unwrap_or_else(|e| panic!("{n}: {e}"));
+            Reference {
+                scene,
+                sources,
+                picture,
+            }
         })
         .collect();
     let config = Config {
         failure_persistence: None,
         ..Config::default()
     };
-    let strategy = (0..references.len(), proptest::collection::vec(edit(), 1..12));
+    let strategy = (
+        0..references.len(),
+        proptest::collection::vec(edit(), 1..12),
+    );
     let mut runner = TestRunner::new(config);
     let result = runner.run(&strategy, |(which, edits)| {
         let r = &references[which];
         let text = |s: &ShaderSource| String::from_utf8(s.bytes.clone()).expect("UTF-8");
         let (vs, fs) = (text(&r.sources.vertex), text(&r.sources.fragment));
-        let mine = |vertex: bool| edits.iter().filter(|e| e.vertex == vertex).collect::<Vec<_>>();
+        let mine = |vertex: bool| {
+            edits
+                .iter()
+                .filter(|e| e.vertex == vertex)
+                .collect::<Vec<_>>()
+        };
         let variant = PairSources {
             name: r.sources.name.clone(),
-            vertex: ShaderSource::new(&r.sources.vertex.path, apply(&vs, &mine(true), "v").into_bytes(), r.sources.vertex.stage),
-            fragment: ShaderSource::new(&r.sources.fragment.path, apply(&fs, &mine(false), "f").into_bytes(), r.sources.fragment.stage),
+            vertex: ShaderSource::new(
+                &r.sources.vertex.path,
+                apply(&vs, &mine(true), "v").into_bytes(),
+                r.sources.vertex.stage,
+            ),
+            fragment: ShaderSource::new(
+                &r.sources.fragment.path,
+                apply(&fs, &mine(false), "f").into_bytes(),
+                r.sources.fragment.stage,
+            ),
         };
         let shown = || {
             format!(

@@ -51,8 +51,14 @@ const NOT_MESAS_VERDICT: [(&str, &str); 2] = [
     // Mesa's compiler takes the text it is given, and a byte-order mark is
     // text before `#version`; shadelab reads a file from a Windows editor as
     // the student meant it (`ShaderSource::new` drops the mark).
-    ("BomAtStart", "a UTF-8 byte-order mark is read as the editor meant it"),
-    ("BomCrlfWindows", "a UTF-8 byte-order mark is read as the editor meant it"),
+    (
+        "BomAtStart",
+        "a UTF-8 byte-order mark is read as the editor meant it",
+    ),
+    (
+        "BomCrlfWindows",
+        "a UTF-8 byte-order mark is read as the editor meant it",
+    ),
 ];
 
 /// The options every command compiles with, without the user's cache.
@@ -72,7 +78,11 @@ fn every_pair_gets_mesas_verdict_and_errors_name_the_file_mesa_refuses() {
     let mut wrong = Vec::new();
     for name in &names {
         let (vs, fs) = (format!("vs{name}.txt"), format!("fs{name}.txt"));
-        let mesa = |f: &str| *verdicts.get(f).unwrap_or_else(|| panic!("no verdict for {f}"));
+        let mesa = |f: &str| {
+            *verdicts
+                .get(f)
+                .unwrap_or_else(|| panic!("no verdict for {f}"))
+        };
         let exception = NOT_MESAS_VERDICT.iter().find(|(n, _)| n == name);
         let expected = (mesa(&vs) && mesa(&fs)) != exception.is_some();
         let sources = find_pair(&pairs, name).unwrap_or_else(|e| panic!("{name}: {e}"));
@@ -91,7 +101,9 @@ fn every_pair_gets_mesas_verdict_and_errors_name_the_file_mesa_refuses() {
             (Err(f), false) => {
                 // The first error is on a file Mesa refuses.
                 let first = f.diagnostics.iter().find(|d| d.is_error());
-                let file = first.and_then(|d| d.file.file_name()).and_then(|n| n.to_str());
+                let file = first
+                    .and_then(|d| d.file.file_name())
+                    .and_then(|n| n.to_str());
                 if file.is_some_and(|f| mesa(f)) {
                     wrong.push(format!(
                         "{name}: the first error is on {file:?}, which Mesa accepts: {:?}",
@@ -101,7 +113,13 @@ fn every_pair_gets_mesas_verdict_and_errors_name_the_file_mesa_refuses() {
             }
         }
     }
-    assert!(wrong.is_empty(), "{} of {} pairs:\n{}", wrong.len(), names.len(), wrong.join("\n"));
+    assert!(
+        wrong.is_empty(),
+        "{} of {} pairs:\n{}",
+        wrong.len(),
+        names.len(),
+        wrong.join("\n")
+    );
 }
 
 #[test]
@@ -158,7 +176,10 @@ fn every_accepted_pair_is_nagas_and_draws_the_plain_programs_picture() {
                 }
             }
         }
-        assert!(worst <= 1.0 / 255.0, "{name}: differs from its plain twin by {worst}");
+        assert!(
+            worst <= 1.0 / 255.0,
+            "{name}: differs from its plain twin by {worst}"
+        );
         drawn += 1;
     }
     assert!(drawn >= 60, "only {drawn} accepted pairs were drawn");

@@ -19,9 +19,9 @@ use super::diagnostic::{self, Diagnostic};
 use super::glslang::{self, AdaptedOutput, OriginalVerdict};
 use super::naga_path::{self, NagaError};
 use super::{
-    adapt, cache, preprocess, pair_interface, reflect, subprocess, verdict, CompileFailure, CompileOptions,
-    CompileTimings, Compiled, CompiledPair, CompiledStage, CompilerKind, PairSources, ShaderSource,
-    Stage,
+    adapt, cache, pair_interface, preprocess, reflect, subprocess, verdict, CompileFailure,
+    CompileOptions, CompileTimings, Compiled, CompiledPair, CompiledStage, CompilerKind,
+    PairSources, ShaderSource, Stage,
 };
 use subprocess::ToolError;
 

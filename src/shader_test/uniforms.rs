@@ -5,8 +5,8 @@
 //! ([`BlockValues`]), initialised from the declarations' initialisers and 0
 //! elsewhere, as GL leaves a program's uniforms after linking. The legacy
 //! matrices (`gl_ModelViewProjectionMatrix`, `gl_ProjectionMatrix`,
-//! `gl_ModelViewMatrix`, `gl_NormalMatrix`) are the runner's: identity, or
-//! the `ortho` or `frustum` projection. The clip planes and their enables
+//! `gl_ModelViewMatrix`, `gl_NormalMatrix`, their inverses and transposes)
+//! are the runner's: identity, or the `ortho` or `frustum` projection. The clip planes and their enables
 //! are the runner's too, in the uniforms the clip rewrite declares
 //! (`super::clip`). Refuses, with a message for the file's failure:
 //! a name the program does not declare (as `shader_runner` fails when
@@ -20,18 +20,59 @@ use super::clip::{plane_uniform, ENABLED_UNIFORMS};
 use super::commands::{UniformSet, ValueKind, MAX_CLIP_PLANES};
 use super::primitive_id;
 
-/// The legacy matrices the runner fills, and what each is.
+/// The legacy matrices the runner fills, and what each is: the model-view
+/// and texture matrices are the identity, so the projection and its products
+/// with them are the projection (`ortho`, `frustum` or the identity).
 const LEGACY_MATRICES: &[(&str, LegacyMatrix)] = &[
     ("gl_ModelViewProjectionMatrix", LegacyMatrix::Projection),
     ("gl_ProjectionMatrix", LegacyMatrix::Projection),
+    ("gl_ProjectionMatrixInverse", LegacyMatrix::Inverse),
+    ("gl_ModelViewProjectionMatrixInverse", LegacyMatrix::Inverse),
+    ("gl_ProjectionMatrixTranspose", LegacyMatrix::Transpose),
+    (
+        "gl_ModelViewProjectionMatrixTranspose",
+        LegacyMatrix::Transpose,
+    ),
+    (
+        "gl_ProjectionMatrixInverseTranspose",
+        LegacyMatrix::InverseTranspose,
+    ),
+    (
+        "gl_ModelViewProjectionMatrixInverseTranspose",
+        LegacyMatrix::InverseTranspose,
+    ),
     ("gl_ModelViewMatrix", LegacyMatrix::Identity),
+    ("gl_ModelViewMatrixInverse", LegacyMatrix::Identity),
+    ("gl_ModelViewMatrixTranspose", LegacyMatrix::Identity),
+    ("gl_ModelViewMatrixInverseTranspose", LegacyMatrix::Identity),
     ("gl_NormalMatrix", LegacyMatrix::Identity),
+    ("gl_TextureMatrix0", LegacyMatrix::Identity),
+    ("gl_TextureMatrix", LegacyMatrix::Identity),
+    ("gl_TextureMatrixInverse", LegacyMatrix::Identity),
+    ("gl_TextureMatrixTranspose", LegacyMatrix::Identity),
+    ("gl_TextureMatrixInverseTranspose", LegacyMatrix::Identity),
 ];
 
 #[derive(Clone, Copy)]
 enum LegacyMatrix {
     Projection,
+    Inverse,
+    Transpose,
+    InverseTranspose,
     Identity,
+}
+
+impl LegacyMatrix {
+    fn of(self, projection: [f32; 16]) -> [f32; 16] {
+        let p = glam::Mat4::from_cols_array(&projection);
+        match self {
+            LegacyMatrix::Projection => projection,
+            LegacyMatrix::Inverse => p.inverse().to_cols_array(),
+            LegacyMatrix::Transpose => p.transpose().to_cols_array(),
+            LegacyMatrix::InverseTranspose => p.inverse().transpose().to_cols_array(),
+            LegacyMatrix::Identity => identity(),
+        }
+    }
 }
 
 /// The GL state the runner passes in its own uniforms.
@@ -226,19 +267,22 @@ impl BlockValues {
             return Ok(bytes);
         };
         write_clip_state(&mut bytes, block, gl)?;
+        // A matrix array (`gl_TextureMatrix[]`) is a member per element.
+        let named = |m: &&UniformMember, name: &str| {
+            m.name == name
+                || m.name
+                    .strip_prefix(name)
+                    .is_some_and(|r| r.starts_with('['))
+        };
         for (name, what) in LEGACY_MATRICES {
-            let Some(m) = block.members.iter().find(|m| m.name == *name) else {
-                continue;
-            };
-            let matrix = match what {
-                LegacyMatrix::Projection => gl.projection.unwrap_or_else(identity),
-                LegacyMatrix::Identity => identity(),
-            };
-            let (columns, rows) = shape(m.ty);
-            let values: Vec<u32> = (0..columns * rows)
-                .map(|i| matrix[(i / rows) * 4 + i % rows].to_bits())
-                .collect();
-            write_member(&mut bytes, m, ValueKind::Float, &values)?;
+            for m in block.members.iter().filter(|m| named(m, name)) {
+                let matrix = what.of(gl.projection.unwrap_or_else(identity));
+                let (columns, rows) = shape(m.ty);
+                let values: Vec<u32> = (0..columns * rows)
+                    .map(|i| matrix[(i / rows) * 4 + i % rows].to_bits())
+                    .collect();
+                write_member(&mut bytes, m, ValueKind::Float, &values)?;
+            }
         }
         Ok(bytes)
     }

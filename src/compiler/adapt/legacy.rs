@@ -37,7 +37,7 @@ pub enum Kind {
 }
 
 /// One compatibility built-in.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Builtin {
     /// The name the interface lists it under; for a varying, the name both
     /// stages share (`gl_FrontColor`).
@@ -49,6 +49,8 @@ pub struct Builtin {
     /// The element count of an array built-in (`gl_TexCoord`).
     pub array: Option<u32>,
     pub kind: Kind,
+    /// GL's value of a uniform no runner sets (`gl_NormalScale`: 1).
+    pub initial: Option<f64>,
 }
 
 impl Builtin {
@@ -69,6 +71,7 @@ const fn b(name: &'static str, ty: GlslType, kind: Kind) -> Builtin {
         ty,
         array: None,
         kind,
+        initial: None,
     }
 }
 
@@ -79,6 +82,7 @@ const fn read_as(spelled: &'static str, name: &'static str) -> Builtin {
         ty: GlslType::Vec4,
         array: None,
         kind: Kind::FragmentInput,
+        initial: None,
     }
 }
 
@@ -95,23 +99,50 @@ const fn tex_coord(kind: Kind) -> Builtin {
         ty: GlslType::Vec4,
         array: Some(MAX_TEXTURE_COORDS),
         kind,
+        initial: None,
     }
 }
 
-/// The built-ins the adapter provides.
-pub const BUILTINS: [Builtin; 20] = [
+/// A varying the fragment stage reads under its own name.
+const fn varying_in(name: &'static str, ty: GlslType) -> Builtin {
+    Builtin {
+        name,
+        spelled: name,
+        ty,
+        array: None,
+        kind: Kind::FragmentInput,
+        initial: None,
+    }
+}
+
+/// The built-ins the adapter provides: the attributes, varyings and matrices
+/// of GLSL 1.20's section 7 (the state of struct type and the constant state
+/// are `legacy_state`'s). A vertex output the fragment stage does not read
+/// (`gl_BackColor`, `gl_ClipVertex`: a runner without two-sided lighting or
+/// user clip planes) is written and goes nowhere, as in GL.
+pub const BUILTINS: [Builtin; 43] = [
     b("gl_Vertex", GlslType::Vec4, Kind::VertexInput),
     b("gl_Normal", GlslType::Vec3, Kind::VertexInput),
     b("gl_Color", GlslType::Vec4, Kind::VertexInput),
     b("gl_SecondaryColor", GlslType::Vec4, Kind::VertexInput),
+    b("gl_FogCoord", GlslType::Float, Kind::VertexInput),
     b("gl_MultiTexCoord0", GlslType::Vec4, Kind::VertexInput),
     b("gl_MultiTexCoord1", GlslType::Vec4, Kind::VertexInput),
     b("gl_MultiTexCoord2", GlslType::Vec4, Kind::VertexInput),
     b("gl_MultiTexCoord3", GlslType::Vec4, Kind::VertexInput),
+    b("gl_MultiTexCoord4", GlslType::Vec4, Kind::VertexInput),
+    b("gl_MultiTexCoord5", GlslType::Vec4, Kind::VertexInput),
+    b("gl_MultiTexCoord6", GlslType::Vec4, Kind::VertexInput),
+    b("gl_MultiTexCoord7", GlslType::Vec4, Kind::VertexInput),
     b("gl_FrontColor", GlslType::Vec4, Kind::VertexOutput),
     b("gl_FrontSecondaryColor", GlslType::Vec4, Kind::VertexOutput),
+    b("gl_BackColor", GlslType::Vec4, Kind::VertexOutput),
+    b("gl_BackSecondaryColor", GlslType::Vec4, Kind::VertexOutput),
+    b("gl_FogFragCoord", GlslType::Float, Kind::VertexOutput),
+    b("gl_ClipVertex", GlslType::Vec4, Kind::VertexOutput),
     read_as("gl_Color", "gl_FrontColor"),
     read_as("gl_SecondaryColor", "gl_FrontSecondaryColor"),
+    varying_in("gl_FogFragCoord", GlslType::Float),
     tex_coord(Kind::VertexOutput),
     tex_coord(Kind::FragmentInput),
     b(
@@ -124,7 +155,55 @@ pub const BUILTINS: [Builtin; 20] = [
     b("gl_NormalMatrix", GlslType::Mat3, Kind::Uniform),
     b("gl_TextureMatrix0", GlslType::Mat4, Kind::Uniform),
     b("gl_ModelViewMatrixInverse", GlslType::Mat4, Kind::Uniform),
+    b("gl_ProjectionMatrixInverse", GlslType::Mat4, Kind::Uniform),
+    b(
+        "gl_ModelViewProjectionMatrixInverse",
+        GlslType::Mat4,
+        Kind::Uniform,
+    ),
+    b("gl_ModelViewMatrixTranspose", GlslType::Mat4, Kind::Uniform),
+    b(
+        "gl_ProjectionMatrixTranspose",
+        GlslType::Mat4,
+        Kind::Uniform,
+    ),
+    b(
+        "gl_ModelViewProjectionMatrixTranspose",
+        GlslType::Mat4,
+        Kind::Uniform,
+    ),
+    b(
+        "gl_ModelViewMatrixInverseTranspose",
+        GlslType::Mat4,
+        Kind::Uniform,
+    ),
+    b(
+        "gl_ProjectionMatrixInverseTranspose",
+        GlslType::Mat4,
+        Kind::Uniform,
+    ),
+    b(
+        "gl_ModelViewProjectionMatrixInverseTranspose",
+        GlslType::Mat4,
+        Kind::Uniform,
+    ),
+    Builtin {
+        initial: Some(1.0),
+        ..b("gl_NormalScale", GlslType::Float, Kind::Uniform)
+    },
+    texture_matrix("gl_TextureMatrix"),
+    texture_matrix("gl_TextureMatrixInverse"),
+    texture_matrix("gl_TextureMatrixTranspose"),
+    texture_matrix("gl_TextureMatrixInverseTranspose"),
 ];
+
+/// A matrix per texture unit (`gl_TextureMatrix[]`), the runner's to set.
+const fn texture_matrix(name: &'static str) -> Builtin {
+    Builtin {
+        array: Some(MAX_TEXTURE_COORDS),
+        ..b(name, GlslType::Mat4, Kind::Uniform)
+    }
+}
 
 /// `ftransform()`: the fixed-function transform of `gl_Vertex`.
 pub const FTRANSFORM: &str = "ftransform";
@@ -205,8 +284,8 @@ pub fn declare(scan: &mut StageScan, stage: Stage) -> Vec<&'static Builtin> {
             Kind::Uniform => scan.uniforms.push(UniformDecl {
                 name: b.name.to_string(),
                 ty: b.ty,
-                array: None,
-                default: None,
+                array: b.array,
+                default: b.initial.map(|v| vec![v]),
                 structure: None,
                 span: span.clone(),
             }),
@@ -265,4 +344,3 @@ pub fn declare_depth_modes(scan: &mut StageScan) {
         });
     }
 }
-

@@ -18,9 +18,9 @@ use std::collections::BTreeSet;
 pub struct StateConstant {
     /// The variable (`gl_LightSource`).
     pub name: &'static str,
-    /// Its struct type (`gl_LightSourceParameters`).
+    /// Its struct type (`gl_LightSourceParameters`), or a plain type (`vec4`).
     pub ty: &'static str,
-    /// The struct's members as declared in it.
+    /// The struct's members as declared in it; empty for a plain type.
     pub members: &'static str,
     /// The element count of an array (`gl_MaxLights`).
     pub array: Option<u32>,
@@ -51,15 +51,35 @@ const MATERIAL: &str = "vec4(0.0, 0.0, 0.0, 1.0), vec4(0.2, 0.2, 0.2, 1.0), \
 
 /// The products of light 0 (white) and the default material: ambient 0,
 /// diffuse the material's 0.8, specular 0; each alpha is the material's.
-const PRODUCT0: &str = "vec4(0.0, 0.0, 0.0, 1.0), vec4(0.8, 0.8, 0.8, 1.0), vec4(0.0, 0.0, 0.0, 1.0)";
-const PRODUCT: &str = "vec4(0.0, 0.0, 0.0, 1.0), vec4(0.0, 0.0, 0.0, 1.0), vec4(0.0, 0.0, 0.0, 1.0)";
-const PRODUCTS: &[&str] = &[PRODUCT0, PRODUCT, PRODUCT, PRODUCT, PRODUCT, PRODUCT, PRODUCT, PRODUCT];
+const PRODUCT0: &str =
+    "vec4(0.0, 0.0, 0.0, 1.0), vec4(0.8, 0.8, 0.8, 1.0), vec4(0.0, 0.0, 0.0, 1.0)";
+const PRODUCT: &str =
+    "vec4(0.0, 0.0, 0.0, 1.0), vec4(0.0, 0.0, 0.0, 1.0), vec4(0.0, 0.0, 0.0, 1.0)";
+const PRODUCTS: &[&str] = &[
+    PRODUCT0, PRODUCT, PRODUCT, PRODUCT, PRODUCT, PRODUCT, PRODUCT, PRODUCT,
+];
 const PRODUCT_MEMBERS: &str = "vec4 ambient; vec4 diffuse; vec4 specular;";
 /// The emission plus the material's ambient times the light model's: 0.2 * 0.2.
 const SCENE_COLOR: &str = "vec4(0.04, 0.04, 0.04, 1.0)";
 
+/// A `vec4` array of `gl_MaxTextureCoords` (8) elements, all `value`.
+const fn planes(name: &'static str, value: &'static [&'static str]) -> StateConstant {
+    StateConstant {
+        name,
+        ty: "vec4",
+        members: "",
+        array: Some(8),
+        values: value,
+        compatibility: true,
+    }
+}
+
+const S_PLANE: &[&str] = &["1.0, 0.0, 0.0, 0.0"; 8];
+const T_PLANE: &[&str] = &["0.0, 1.0, 0.0, 0.0"; 8];
+const ZERO_PLANE: &[&str] = &["0.0"; 8];
+
 /// The state the adapter provides.
-pub const STATE: [StateConstant; 10] = [
+pub const STATE: [StateConstant; 21] = [
     StateConstant {
         name: "gl_DepthRange",
         ty: "gl_DepthRangeParameters",
@@ -140,6 +160,28 @@ pub const STATE: [StateConstant; 10] = [
         values: &[SCENE_COLOR],
         compatibility: true,
     },
+    // Texture coordinate generation: S and T planes are the x and y axes.
+    planes("gl_EyePlaneS", S_PLANE),
+    planes("gl_EyePlaneT", T_PLANE),
+    planes("gl_EyePlaneR", ZERO_PLANE),
+    planes("gl_EyePlaneQ", ZERO_PLANE),
+    planes("gl_ObjectPlaneS", S_PLANE),
+    planes("gl_ObjectPlaneT", T_PLANE),
+    planes("gl_ObjectPlaneR", ZERO_PLANE),
+    planes("gl_ObjectPlaneQ", ZERO_PLANE),
+    planes("gl_TextureEnvColor", ZERO_PLANE),
+    planes("gl_ClipPlane", ZERO_PLANE),
+    StateConstant {
+        name: "gl_Point",
+        ty: "gl_PointParameters",
+        members: "float size; float sizeMin; float sizeMax; float fadeThresholdSize; \
+             float distanceConstantAttenuation; float distanceLinearAttenuation; \
+             float distanceQuadraticAttenuation;",
+        array: None,
+        // The largest point llvmpipe draws is 255 pixels.
+        values: &["1.0, 0.0, 255.0, 1.0, 1.0, 0.0, 0.0"],
+        compatibility: true,
+    },
 ];
 
 /// The state a stage names (the variable or its type); `compatibility`: a
@@ -148,8 +190,14 @@ pub fn used(idents: &BTreeSet<&str>, compatibility: bool) -> Vec<&'static StateC
     STATE
         .iter()
         .filter(|c| compatibility || !c.compatibility)
-        .filter(|c| idents.contains(c.name) || idents.contains(c.ty))
+        .filter(|c| idents.contains(c.name) || (c.is_struct() && idents.contains(c.ty)))
         .collect()
+}
+
+impl StateConstant {
+    pub fn is_struct(&self) -> bool {
+        !self.members.is_empty()
+    }
 }
 
 /// The struct definitions and constants of `used`, under the names `rename`
@@ -158,8 +206,12 @@ pub fn declarations(used: &[&StateConstant], rename: impl Fn(&str) -> String) ->
     let mut out = String::new();
     let mut defined: Vec<&str> = Vec::new();
     for c in used {
-        let ty = rename(c.ty);
-        if !defined.contains(&c.ty) {
+        let ty = if c.is_struct() {
+            rename(c.ty)
+        } else {
+            c.ty.to_string()
+        };
+        if c.is_struct() && !defined.contains(&c.ty) {
             defined.push(c.ty);
             out.push_str(&format!(" struct {ty} {{ {} }};", c.members));
         }
@@ -183,7 +235,7 @@ mod tests {
     fn every_value_has_one_argument_per_member_and_one_element_per_array_slot() {
         for c in STATE {
             let members = c.members.matches(';').count();
-            for v in c.values {
+            for v in c.values.iter().filter(|_| c.is_struct()) {
                 let depth0_commas = v
                     .chars()
                     .scan(0i32, |d, ch| {

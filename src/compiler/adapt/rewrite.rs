@@ -134,7 +134,12 @@ pub fn keyword_renames(scans: &[&StageScan]) -> BTreeMap<String, String> {
                 fresh_name(&format!("{array}_{}", k.trim_end_matches(']')), &taken)
             });
         }
-        for name in s.state.iter().flat_map(|c| [c.name, c.ty]) {
+        for name in s
+            .state
+            .iter()
+            .flat_map(|c| [Some(c.name), c.is_struct().then_some(c.ty)])
+            .flatten()
+        {
             out.entry(name.to_string())
                 .or_insert_with(|| fresh_name(&legacy::adapted_name(name), &taken));
         }

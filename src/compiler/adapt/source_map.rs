@@ -119,7 +119,12 @@ impl SourceMap {
 
     /// The map continued through the preprocessor's, onto `source` (the
     /// student's text the preprocessed text was made from).
-    pub fn through(mut self, pp: &PreprocessMap, preprocessed_len: usize, source: &str) -> SourceMap {
+    pub fn through(
+        mut self,
+        pp: &PreprocessMap,
+        preprocessed_len: usize,
+        source: &str,
+    ) -> SourceMap {
         self.original_line_starts = line_starts(source);
         self.original_len = source.len();
         self.preprocessed = Some((preprocessed_len, Arc::new(pp.clone())));

@@ -63,7 +63,10 @@ pub fn check(s: &StageScan) -> Vec<Located> {
             !matches!(p.dir, super::declarations::ParamDir::In) && holds_sampler(s, &p.ty, 0)
         });
         if let Some(p) = opaque_out {
-            out.push((AdaptProblem::OpaqueOut { ty: p.ty.clone() }, Some(t.span(p.ty_tok))));
+            out.push((
+                AdaptProblem::OpaqueOut { ty: p.ty.clone() },
+                Some(t.span(p.ty_tok)),
+            ));
         } else if holds_sampler(s, &f.ret_ty, 0) {
             out.push((
                 AdaptProblem::OpaqueReturn {

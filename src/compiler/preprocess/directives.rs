@@ -15,13 +15,16 @@ impl<'a> Pp<'a> {
     /// The directive whose `#` is token `hash`; `end` is its newline.
     pub(super) fn directive(&mut self, hash: usize, end: usize) {
         let span = self.toks[hash].span.start..self.toks[end - 1].span.end;
-        let name = (hash + 1 < end && self.toks[hash + 1].kind == PpKind::Ident)
-            .then(|| self.s(hash + 1));
+        let name =
+            (hash + 1 < end && self.toks[hash + 1].kind == PpKind::Ident).then(|| self.s(hash + 1));
         let args = (hash + 2).min(end)..end;
         let active = self.active();
         let mut keep = false;
         if let Some(word @ ("else" | "endif")) = name.filter(|_| !args.is_empty()) {
-            self.error(span.clone(), format!("`#{word}` takes nothing after it (a comment may follow)"));
+            self.error(
+                span.clone(),
+                format!("`#{word}` takes nothing after it (a comment may follow)"),
+            );
         }
         match name {
             Some("if" | "ifdef" | "ifndef") => self.open_if(name.unwrap_or("if"), args, &span),
@@ -48,7 +51,10 @@ impl<'a> Pp<'a> {
             Some("line") => self.line(args, &span),
             Some("extension" | "pragma") => keep = true,
             Some(other) => {
-                self.error(span.clone(), format!("unknown preprocessor directive `#{other}`"));
+                self.error(
+                    span.clone(),
+                    format!("unknown preprocessor directive `#{other}`"),
+                );
             }
         }
         if active && name != Some("version") {
@@ -201,7 +207,11 @@ impl<'a> Pp<'a> {
     }
 
     fn define(&mut self, args: Range<usize>, span: &Range<usize>) {
-        let Some(k) = args.clone().next().filter(|&k| self.toks[k].kind == PpKind::Ident) else {
+        let Some(k) = args
+            .clone()
+            .next()
+            .filter(|&k| self.toks[k].kind == PpKind::Ident)
+        else {
             return self.error(span.clone(), "`#define` needs a macro name");
         };
         let name = self.s(k);
@@ -210,10 +220,16 @@ impl<'a> Pp<'a> {
             return self.error(name_span, "`defined` cannot be a macro name");
         }
         if name.starts_with("GL_") {
-            return self.error(name_span, format!("`{name}`: macro names beginning with `GL_` are reserved"));
+            return self.error(
+                name_span,
+                format!("`{name}`: macro names beginning with `GL_` are reserved"),
+            );
         }
         if name.contains("__") {
-            self.warn(name_span.clone(), format!("`{name}`: names containing `__` are reserved"));
+            self.warn(
+                name_span.clone(),
+                format!("`{name}`: names containing `__` are reserved"),
+            );
         }
         let mut body_start = k + 1;
         let params = if body_start < args.end
@@ -225,7 +241,9 @@ impl<'a> Pp<'a> {
                     body_start = after;
                     Some(params)
                 }
-                Err(message) => return self.error(span.clone(), format!("`#define {name}`: {message}")),
+                Err(message) => {
+                    return self.error(span.clone(), format!("`#define {name}`: {message}"))
+                }
             }
         } else {
             None
@@ -245,12 +263,17 @@ impl<'a> Pp<'a> {
         };
         if let Some(old) = self.macros.get(name) {
             if old.predefined() {
-                return self.error(name_span, format!("`{name}` is predefined and cannot be redefined"));
+                return self.error(
+                    name_span,
+                    format!("`{name}` is predefined and cannot be redefined"),
+                );
             }
             if !old.same_definition(&new) {
                 let at = old.defined.clone();
                 self.problems.push(PpProblem {
-                    message: format!("macro `{name}` is redefined with a different body; `#undef {name}` first"),
+                    message: format!(
+                        "macro `{name}` is redefined with a different body; `#undef {name}` first"
+                    ),
                     span: name_span,
                     warning: false,
                     related: Some((at, "first defined here".into())),
@@ -289,12 +312,18 @@ impl<'a> Pp<'a> {
             return;
         };
         if name.starts_with("GL_") {
-            return self.error(span.clone(), format!("`{name}`: macro names beginning with `GL_` are reserved"));
+            return self.error(
+                span.clone(),
+                format!("`{name}`: macro names beginning with `GL_` are reserved"),
+            );
         }
         match self.macros.get(name) {
             // Mesa's GL compiler keeps them too, with a warning.
             Some(m) if m.predefined() => {
-                self.warn(span.clone(), format!("`{name}` is predefined and stays defined"));
+                self.warn(
+                    span.clone(),
+                    format!("`{name}` is predefined and stays defined"),
+                );
             }
             _ => {
                 self.macros.remove(name);
@@ -307,11 +336,18 @@ impl<'a> Pp<'a> {
         let toks: Vec<XTok> = args.map(|k| self.xtok(k)).collect();
         let line = self.line_of(span.start) as i64 + self.line_delta;
         // Mesa takes numbers only here, not expressions (`#line 40 + 2`).
-        let numbers: Option<Vec<i64>> = self.expand(VecDeque::from(toks), None, 0, line).ok().and_then(|t| {
-            t.iter()
-                .map(|t| (t.kind == PpKind::Number).then(|| t.text.parse::<i64>().ok()).flatten())
-                .collect()
-        });
+        let numbers: Option<Vec<i64>> = self
+            .expand(VecDeque::from(toks), None, 0, line)
+            .ok()
+            .and_then(|t| {
+                t.iter()
+                    .map(|t| {
+                        (t.kind == PpKind::Number)
+                            .then(|| t.text.parse::<i64>().ok())
+                            .flatten()
+                    })
+                    .collect()
+            });
         match numbers.as_deref() {
             Some([n] | [n, _]) => self.line_delta = n - (self.line_of(span.start) as i64 + 1),
             _ => self.error(

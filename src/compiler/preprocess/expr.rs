@@ -14,7 +14,11 @@ pub fn evaluate(tokens: &[ExprToken]) -> Result<i64, String> {
     if tokens.is_empty() {
         return Err("the condition is empty".into());
     }
-    let mut p = Parser { tokens, at: 0, depth: 0 };
+    let mut p = Parser {
+        tokens,
+        at: 0,
+        depth: 0,
+    };
     let v = p.binary(0)?;
     match p.tokens.get(p.at) {
         None => Ok(v),

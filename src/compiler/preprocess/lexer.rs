@@ -68,7 +68,11 @@ pub fn lex(text: &str) -> Lexed {
                     i += 1;
                 }
                 // A `\r` before the newline belongs to the line ending.
-                let end = if i > start && bytes[i - 1] == b'\r' { i - 1 } else { i };
+                let end = if i > start && bytes[i - 1] == b'\r' {
+                    i - 1
+                } else {
+                    i
+                };
                 comments.push(start..end);
                 space = true;
                 continue;
@@ -168,20 +172,28 @@ mod tests {
         lex(text)
             .tokens
             .into_iter()
-            .map(|t| if t.kind == PpKind::Newline { "\\n" } else { &text[t.span] })
+            .map(|t| {
+                if t.kind == PpKind::Newline {
+                    "\\n"
+                } else {
+                    &text[t.span]
+                }
+            })
             .collect()
     }
 
     #[test]
     fn a_block_comment_across_lines_is_one_space_not_a_newline() {
-        assert_eq!(texts("#define A 1 /* x\n y */ + 2\nb"), ["#", "define", "A", "1", "+", "2", "\\n", "b"]);
+        assert_eq!(
+            texts("#define A 1 /* x\n y */ + 2\nb"),
+            ["#", "define", "A", "1", "+", "2", "\\n", "b"]
+        );
     }
 
     #[test]
     fn numbers_keep_exponents_and_suffixes() {
         assert_eq!(texts("1.5e-3f+0x1Fu .5"), ["1.5e-3f", "+", "0x1Fu", ".5"]);
     }
-
 
     #[test]
     fn comments_are_recorded_and_an_open_one_is_flagged() {

@@ -132,7 +132,11 @@ pub fn preprocess(text: &str) -> Result<Preprocessed, Vec<PpProblem>> {
         map,
         version: pp.version,
         warnings: pp.problems,
-        renamed: pp.renamed.into_iter().map(|(w, n)| (n, w.to_string())).collect(),
+        renamed: pp
+            .renamed
+            .into_iter()
+            .map(|(w, n)| (n, w.to_string()))
+            .collect(),
     })
 }
 
@@ -162,9 +166,12 @@ impl Macro {
     fn same_definition(&self, other: &Macro) -> bool {
         self.params == other.params
             && self.body.len() == other.body.len()
-            && self.body.iter().zip(&other.body).enumerate().all(|(k, (a, b))| {
-                a.text == b.text && (k == 0 || a.space_before == b.space_before)
-            })
+            && self
+                .body
+                .iter()
+                .zip(&other.body)
+                .enumerate()
+                .all(|(k, (a, b))| a.text == b.text && (k == 0 || a.space_before == b.space_before))
     }
 }
 
@@ -355,7 +362,9 @@ impl<'a> Pp<'a> {
             let word = self.s(k);
             k = match self.macros.get(word).cloned() {
                 Some(m) if self.toks[k].kind == PpKind::Ident => self.expand_use(k, &m),
-                _ if self.toks[k].kind == PpKind::Ident && words::is_free_in(word, self.version) => {
+                _ if self.toks[k].kind == PpKind::Ident
+                    && words::is_free_in(word, self.version) =>
+                {
                     let name = self.spelling(word);
                     let used = self.toks[k].span.clone();
                     self.respelled.push((used, name));
@@ -433,7 +442,11 @@ impl<'a> Pp<'a> {
     fn next_source(&self, cursor: &mut Cursor, consume: bool) -> Option<XTok> {
         let mut pos = cursor.pos;
         while pos < self.toks.len() && self.toks[pos].kind == PpKind::Newline {
-            if self.toks.get(pos + 1).is_some_and(|t| &self.text[t.span.clone()] == "#") {
+            if self
+                .toks
+                .get(pos + 1)
+                .is_some_and(|t| &self.text[t.span.clone()] == "#")
+            {
                 return None;
             }
             pos += 1;
@@ -527,7 +540,12 @@ impl<'a> Pp<'a> {
                     }
                     let mut expanded = Vec::with_capacity(args.len());
                     for a in &args {
-                        expanded.push(self.expand(a.iter().cloned().collect(), None, depth + 1, line)?);
+                        expanded.push(self.expand(
+                            a.iter().cloned().collect(),
+                            None,
+                            depth + 1,
+                            line,
+                        )?);
                     }
                     substitute(&m, &args, &expanded, &hide)
                 }
@@ -626,7 +644,12 @@ impl<'a> Pp<'a> {
 /// A macro's body with its parameters replaced: by the argument as written
 /// next to `##`, by the expanded argument elsewhere; `a ## b` pasted into one
 /// token. Every token gets `hide`.
-fn substitute(m: &Macro, args: &[Vec<XTok>], expanded: &[Vec<XTok>], hide: &Rc<Vec<Rc<str>>>) -> Vec<XTok> {
+fn substitute(
+    m: &Macro,
+    args: &[Vec<XTok>],
+    expanded: &[Vec<XTok>],
+    hide: &Rc<Vec<Rc<str>>>,
+) -> Vec<XTok> {
     let params = m.params.as_deref().unwrap_or(&[]);
     let mut out: Vec<XTok> = Vec::with_capacity(m.body.len());
     let mut paste_next = false;

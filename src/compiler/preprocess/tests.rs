@@ -22,22 +22,36 @@ fn squeezed(text: &str) -> Vec<String> {
 fn refused(text: &str) -> String {
     match preprocess(text) {
         Ok(p) => panic!("accepted {text:?} as {:?}", p.text),
-        Err(e) => e.iter().filter(|p| !p.warning).map(|p| p.message.clone()).collect::<Vec<_>>().join("; "),
+        Err(e) => e
+            .iter()
+            .filter(|p| !p.warning)
+            .map(|p| p.message.clone())
+            .collect::<Vec<_>>()
+            .join("; "),
     }
 }
 
 #[test]
 fn the_handouts_version_line_keeps_its_version_and_loses_its_comment() {
     let p = pp("#version 150      // GLSL version to use\nin vec3 position;\n");
-    assert_eq!(squeezed("#version 150      // GLSL version to use\n"), ["#version 150"]);
+    assert_eq!(
+        squeezed("#version 150      // GLSL version to use\n"),
+        ["#version 150"]
+    );
     assert_eq!(p.version, 150);
-    assert_eq!(p.text.len(), "#version 150      // GLSL version to use\nin vec3 position;\n".len());
+    assert_eq!(
+        p.text.len(),
+        "#version 150      // GLSL version to use\nin vec3 position;\n".len()
+    );
 }
 
 #[test]
 fn a_comment_may_stand_before_version() {
     assert_eq!(squeezed("/* Lab 3 */ #version 150\n")[0], "#version 150");
-    assert_eq!(pp("// a\n\n/* b\n c */\n#version 150 core // core\n").version, 150);
+    assert_eq!(
+        pp("// a\n\n/* b\n c */\n#version 150 core // core\n").version,
+        150
+    );
 }
 
 #[test]
@@ -80,7 +94,10 @@ fn function_like_macros_take_arguments_across_lines() {
     let src = "#define SAT(x) clamp(x, 0.0, 1.0)\nfloat a = SAT(b +\n  c);\nfloat d;\n";
     let lines = squeezed(src);
     assert_eq!(lines[1], "float a = clamp ( b + c , 0.0 , 1.0 )");
-    assert_eq!(lines[2], ";", "the argument's line stays a line, with what follows the call");
+    assert_eq!(
+        lines[2], ";",
+        "the argument's line stays a line, with what follows the call"
+    );
     assert_eq!(lines[3], "float d;");
 }
 
@@ -91,14 +108,23 @@ fn a_function_like_name_without_arguments_is_a_name() {
 
 #[test]
 fn rescanning_takes_arguments_from_the_source() {
-    assert_eq!(squeezed("#define f(x) (x)\n#define g f\nfloat a = g(1.0);\n")[2], "float a = ( 1.0 ) ;");
+    assert_eq!(
+        squeezed("#define f(x) (x)\n#define g f\nfloat a = g(1.0);\n")[2],
+        "float a = ( 1.0 ) ;"
+    );
 }
 
 #[test]
 fn a_self_referential_macro_stops() {
-    assert_eq!(squeezed("#define x x + 1\nfloat y = x;\n")[1], "float y = x + 1 ;");
+    assert_eq!(
+        squeezed("#define x x + 1\nfloat y = x;\n")[1],
+        "float y = x + 1 ;"
+    );
     // `a` -> `b` -> `a`, which may not expand again: the text says `a`.
-    assert_eq!(squeezed("#define a b\n#define b a\nfloat y = a;\n")[2], "float y = a;");
+    assert_eq!(
+        squeezed("#define a b\n#define b a\nfloat y = a;\n")[2],
+        "float y = a;"
+    );
 }
 
 #[test]
@@ -117,7 +143,13 @@ fn if_chooses_a_declaration_and_blanks_the_other() {
 #[test]
 fn conditions_read_defined_arithmetic_and_nesting() {
     let src = "#define A 2\n#if defined(A) && A * 2 == 4\n#ifdef B\nno;\n#elif !defined B || 0\nyes;\n#else\nno;\n#endif\n#endif\n";
-    assert_eq!(squeezed(src).into_iter().filter(|l| !l.is_empty()).collect::<Vec<_>>(), ["yes;"]);
+    assert_eq!(
+        squeezed(src)
+            .into_iter()
+            .filter(|l| !l.is_empty())
+            .collect::<Vec<_>>(),
+        ["yes;"]
+    );
 }
 
 #[test]
@@ -133,7 +165,9 @@ fn elif_after_a_taken_branch_is_not_read() {
 
 #[test]
 fn version_and_profile_macros() {
-    let lines = squeezed("#version 150\n#if __VERSION__ >= 150 && GL_core_profile\nfloat v = __VERSION__;\n#endif\n");
+    let lines = squeezed(
+        "#version 150\n#if __VERSION__ >= 150 && GL_core_profile\nfloat v = __VERSION__;\n#endif\n",
+    );
     assert_eq!(lines[2], "float v = 150 ;");
     assert!(squeezed("#ifdef GL_ES\nprecision mediump float;\n#endif\nx;\n")[1].is_empty());
     let high = "#if GL_FRAGMENT_PRECISION_HIGH == 1\nyes;\n#endif\n";
@@ -151,14 +185,20 @@ fn line_and_line_directive() {
 #[test]
 fn extension_pragma_and_the_null_directive() {
     let lines = squeezed("#version 150\n#extension GL_ARB_explicit_attrib_location : enable // x\n#\n#pragma optimize(on)\n");
-    assert_eq!(lines[1], "#extension GL_ARB_explicit_attrib_location : enable");
+    assert_eq!(
+        lines[1],
+        "#extension GL_ARB_explicit_attrib_location : enable"
+    );
     assert_eq!(lines[2], "");
     assert_eq!(lines[3], "#pragma optimize(on)");
 }
 
 #[test]
 fn a_block_comment_on_a_define_line_continues_it() {
-    assert_eq!(squeezed("#define A 1 /* open\n close */ + 2\nfloat a = A;\n")[2], "float a = 1 + 2 ;");
+    assert_eq!(
+        squeezed("#define A 1 /* open\n close */ + 2\nfloat a = A;\n")[2],
+        "float a = 1 + 2 ;"
+    );
 }
 
 #[test]
@@ -180,7 +220,8 @@ fn what_glsl_refuses() {
     assert!(refused("#endif\n").contains("without `#if`"));
     assert!(refused("#foo\n").contains("unknown preprocessor directive"));
     assert!(refused("#if (1\n#endif\n").contains("`)`"));
-    assert!(refused("#define F(a, b) a\nfloat x = F(1);\n").contains("takes 2 arguments but is given 1"));
+    assert!(refused("#define F(a, b) a\nfloat x = F(1);\n")
+        .contains("takes 2 arguments but is given 1"));
     assert!(refused("#define F(a) a\nfloat x = F(1;\n").contains("no closing"));
     assert!(refused("a /* open\n").contains("unterminated block comment"));
     assert!(refused("#define F(a, a) a\n").contains("named twice"));
@@ -205,25 +246,38 @@ fn an_exponential_macro_is_refused_not_expanded() {
 
 #[test]
 fn deeply_nested_calls_are_refused() {
-    let src = format!("#define F(x) x\nfloat y = {}1{};\n", "F(".repeat(1000), ")".repeat(1000));
+    let src = format!(
+        "#define F(x) x\nfloat y = {}1{};\n",
+        "F(".repeat(1000),
+        ")".repeat(1000)
+    );
     assert!(refused(&src).contains("nested"));
 }
 
 #[test]
 fn never_panics_on_fragments() {
-    let pieces = ["#", "define", " ", "\n", "(", ")", ",", "A", "##", "if", "defined", "/*", "*/", "//", "\\\n", "1", "é", "\r\n", "elif", "else", "endif", "line", "x"];
+    let pieces = [
+        "#", "define", " ", "\n", "(", ")", ",", "A", "##", "if", "defined", "/*", "*/", "//",
+        "\\\n", "1", "é", "\r\n", "elif", "else", "endif", "line", "x",
+    ];
     let mut seed = 12345u64;
     for _ in 0..3000 {
         let mut s = String::new();
         for _ in 0..(seed % 40) {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             s.push_str(pieces[(seed >> 33) as usize % pieces.len()]);
         }
         if let Ok(p) = preprocess(&s) {
             for i in 0..=p.text.len() {
                 assert!(p.map.to_source(i) <= s.len());
             }
-            assert_eq!(p.text.matches('\n').count(), s.matches('\n').count(), "{s:?}");
+            assert_eq!(
+                p.text.matches('\n').count(),
+                s.matches('\n').count(),
+                "{s:?}"
+            );
         }
     }
 }

@@ -64,7 +64,10 @@ pub fn original_messages(messages: &[GlslangMessage], stages: &[&ShaderSource]) 
                     }
                 }
                 // A redefinition: the first declaration is the other place.
-                let redefined = m.message.strip_prefix('\'').and_then(|r| r.split_once("': redefinition"));
+                let redefined = m
+                    .message
+                    .strip_prefix('\'')
+                    .and_then(|r| r.split_once("': redefinition"));
                 if let Some((name, _)) = redefined {
                     let first = declaration_span(text, name).filter(|f| Some(f) != d.span.as_ref());
                     if let Some(first) = first {
@@ -113,7 +116,9 @@ pub fn original_messages(messages: &[GlslangMessage], stages: &[&ShaderSource]) 
 fn without_adapted_qualifiers(message: &str) -> String {
     let mut out = message.to_string();
     while let Some(start) = out.find("layout(") {
-        let Some(len) = out[start..].find(") ") else { break };
+        let Some(len) = out[start..].find(") ") else {
+            break;
+        };
         out.replace_range(start..start + len + 2, "");
     }
     for q in ["smooth ", "highp ", "mediump ", "lowp "] {
@@ -130,7 +135,9 @@ pub fn explained(found: Vec<Diagnostic>) -> Vec<Diagnostic> {
     let placed_error = found.iter().any(|d| d.is_error() && d.line.is_some());
     let (mut errors, warnings): (Vec<Diagnostic>, Vec<Diagnostic>) = found
         .into_iter()
-        .filter(|d| !(placed_error && d.line.is_none() && d.message.contains("Missing entry point")))
+        .filter(|d| {
+            !(placed_error && d.line.is_none() && d.message.contains("Missing entry point"))
+        })
         .partition(Diagnostic::is_error);
     for d in &mut errors {
         if let Some(note) = advice(&d.message) {
@@ -172,10 +179,15 @@ fn expansion_on_line(
         return None;
     }
     let pre = crate::compiler::preprocess::preprocess(text).ok()?;
-    let e = pre.map.expansions().iter().find(|e| {
-        span.contains(&e.used.start) && find_word(&e.expanded, token).is_some()
-    })?;
-    Some((e.used.clone(), crate::compiler::adapt::expansion_note(e, text)))
+    let e = pre
+        .map
+        .expansions()
+        .iter()
+        .find(|e| span.contains(&e.used.start) && find_word(&e.expanded, token).is_some())?;
+    Some((
+        e.used.clone(),
+        crate::compiler::adapt::expansion_note(e, text),
+    ))
 }
 
 /// The span of `token` on 1-based `line` of `text`, else the line's text

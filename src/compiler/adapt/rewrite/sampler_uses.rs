@@ -80,7 +80,12 @@ impl Rewrite<'_, '_> {
             return None;
         }
         let close = t.matching(i + 1);
-        let index = evaluate(t, &crate::compiler::adapt::constants::Macros::new(), (i + 2, close.checked_sub(1)?), GlslType::Int)?;
+        let index = evaluate(
+            t,
+            &crate::compiler::adapt::constants::Macros::new(),
+            (i + 2, close.checked_sub(1)?),
+            GlslType::Int,
+        )?;
         let k = u32::try_from(*index.first()? as i64).ok()?;
         let element = sampler_element(word, k);
         let kind = *self.plan.samplers.get(&element)?;

@@ -37,10 +37,15 @@ fn a_file_without_version_is_glsl_110_with_its_builtins_declared() {
     // "no initialiser" for the runner's matrix.
     let w = warnings_of(&p);
     assert!(!w.iter().any(|m| m.contains("deprecated")), "{w:?}");
-    let p130 = free_pair(&format!("#version 130\n{LEGACY_VS}"), &format!("#version 130\n{LEGACY_FS}")).unwrap();
+    let p130 = free_pair(
+        &format!("#version 130\n{LEGACY_VS}"),
+        &format!("#version 130\n{LEGACY_FS}"),
+    )
+    .unwrap();
     let w = warnings_of(&p130);
     assert!(
-        w.iter().any(|m| m.contains("`gl_Vertex` is deprecated since GLSL 1.30")),
+        w.iter()
+            .any(|m| m.contains("`gl_Vertex` is deprecated since GLSL 1.30")),
         "{w:?}"
     );
     assert!(
@@ -105,7 +110,11 @@ fn version_macro_reads_the_declared_version() {
     let fs = "#version 130\n#if __VERSION__ != 130\n#error wrong\n#endif\nout vec4 c;\nvoid main() { c = vec4(float(__VERSION__)); }\n";
     let s = free_stage(Stage::Fragment, fs).unwrap();
     // The preprocessor decides `#if` and expands the macro.
-    assert!(!s.text.contains("#if") && !s.text.contains("#error"), "{}", s.text);
+    assert!(
+        !s.text.contains("#if") && !s.text.contains("#error"),
+        "{}",
+        s.text
+    );
     assert!(s.text.contains("float( 130 )"), "{}", s.text);
     assert!(!s.text.contains("__VERSION__"), "{}", s.text);
     naga_accepts(&s).unwrap();
@@ -359,7 +368,11 @@ fn matrix_comp_mult_takes_non_square_matrices() {
 #[test]
 fn a_sampler_is_no_out_parameter_and_no_return_value() {
     let s = "struct foo { float x; sampler2D tex; };\n";
-    for f in ["void f(out foo p) {}", "void f(inout sampler2D t) {}", "foo f() { foo r; return r; }"] {
+    for f in [
+        "void f(out foo p) {}",
+        "void f(inout sampler2D t) {}",
+        "foo f() { foo r; return r; }",
+    ] {
         let fs = format!("{s}{f}\nvoid main() {{ gl_FragColor = vec4(1.0); }}\n");
         let e = free_stage(Stage::Fragment, &fs).unwrap_err();
         assert!(e[0].message.contains("sampler"), "{f}: {e:?}");

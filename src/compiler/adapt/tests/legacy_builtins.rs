@@ -67,9 +67,16 @@ fn gl_state_of_struct_type_reads_gl_initial_values() {
 #[test]
 fn light_and_light_model_products_read_gl_initial_values() {
     let vs = "#version 120\nvoid main() {\n    vec3 n = normalize(gl_NormalMatrix * gl_Normal);\n    float d = max(dot(n, vec3(0.0, 0.0, 1.0)), 0.0);\n    gl_FrontColor = gl_FrontLightModelProduct.sceneColor + gl_FrontLightProduct[0].ambient + d * gl_FrontLightProduct[0].diffuse + gl_BackLightProduct[1].specular + gl_BackLightModelProduct.sceneColor;\n    gl_Position = ftransform();\n}\n";
-    let p = free_pair(vs, "void main() { gl_FragColor = gl_Color; }\n").unwrap_or_else(|e| panic!("{e:#?}"));
-    contains(&p.vertex.text, "shadelab_LightProducts(vec4(0.0, 0.0, 0.0, 1.0), vec4(0.8, 0.8, 0.8, 1.0)");
-    contains(&p.vertex.text, "shadelab_LightModelProducts(vec4(0.04, 0.04, 0.04, 1.0))");
+    let p = free_pair(vs, "void main() { gl_FragColor = gl_Color; }\n")
+        .unwrap_or_else(|e| panic!("{e:#?}"));
+    contains(
+        &p.vertex.text,
+        "shadelab_LightProducts(vec4(0.0, 0.0, 0.0, 1.0), vec4(0.8, 0.8, 0.8, 1.0)",
+    );
+    contains(
+        &p.vertex.text,
+        "shadelab_LightModelProducts(vec4(0.04, 0.04, 0.04, 1.0))",
+    );
     both_compile(&p);
 }
 
@@ -145,4 +152,39 @@ fn a_call_tree_that_doubles_at_each_level_is_refused_at_main() {
     // Ten levels inline to about ten thousand tokens: well within.
     let shallow = fs.replace("void main() { f0(); }", "void main() { f30(); }");
     free_pair(PLAIN_VS, &shallow).unwrap();
+}
+
+#[test]
+fn the_rest_of_glsl_120s_compatibility_state_and_varyings() {
+    let vs = "#version 120\nvarying float d;\nvoid main() {\n    vec4 eye = gl_ModelViewMatrix * gl_Vertex;\n    gl_ClipVertex = eye;\n    gl_FogFragCoord = abs(eye.z) * gl_FogCoord;\n    gl_BackColor = gl_Color;\n    d = dot(gl_EyePlaneS[0], eye) + gl_ObjectPlaneT[1].y + gl_Point.size + gl_NormalScale + gl_ClipPlane[0].x + gl_TextureEnvColor[2].w;\n    gl_TexCoord[0] = gl_TextureMatrix[0] * gl_TextureMatrixInverse[1] * gl_MultiTexCoord5;\n    gl_Position = gl_ProjectionMatrix * gl_ModelViewMatrixInverseTranspose * gl_ModelViewProjectionMatrixInverse * eye;\n}\n";
+    let fs = "#version 120\nvarying float d;\nvoid main() { gl_FragColor = vec4(d, gl_FogFragCoord, gl_TexCoord[0].x, 1.0); }\n";
+    let p = free_pair(vs, fs).unwrap_or_else(|e| panic!("{e:#?}"));
+    let t = &p.vertex.text;
+    contains(
+        t,
+        "const vec4 shadelab_EyePlaneS[8] = vec4[8](vec4(1.0, 0.0, 0.0, 0.0),",
+    );
+    contains(
+        t,
+        "const shadelab_PointParameters shadelab_Point = shadelab_PointParameters(1.0, 0.0, 255.0,",
+    );
+    let scale = p
+        .declared
+        .uniforms
+        .iter()
+        .find(|u| u.name == "gl_NormalScale")
+        .unwrap();
+    assert_eq!(scale.default, Some(vec![1.0]));
+    let names: Vec<&str> = p
+        .declared
+        .varyings
+        .iter()
+        .map(|v| v.name.as_str())
+        .collect();
+    assert!(
+        names.contains(&"gl_FogFragCoord") && names.contains(&"gl_ClipVertex"),
+        "{names:?}"
+    );
+    assert!(warnings_of(&p).is_empty(), "{:?}", warnings_of(&p));
+    both_compile(&p);
 }

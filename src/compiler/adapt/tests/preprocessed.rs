@@ -24,7 +24,11 @@ fn the_handouts_first_line_is_glsl_150() {
 
 #[test]
 fn comments_around_version() {
-    for first in ["/* Lab 3 */ #version 150", "#version 150 core // core profile", "// name\n\t\n#version 150 /* x */"] {
+    for first in [
+        "/* Lab 3 */ #version 150",
+        "#version 150 core // core profile",
+        "// name\n\t\n#version 150 /* x */",
+    ] {
         let vs = HANDOUT_VS.replacen("#version 150      // GLSL version to use", first, 1);
         both_compile(&ok_pair(&vs, HANDOUT_FS));
     }
@@ -34,7 +38,10 @@ fn comments_around_version() {
 fn a_macro_naming_the_sampler_is_split_with_it() {
     let fs = "#version 150\n#define NMAP texNormalMap\nuniform sampler2D texNormalMap;\nin vec3 n;\nout vec4 color;\nvoid main() { color = texture(NMAP, n.xy); }\n";
     let p = ok_pair(VS, fs);
-    contains(&p.fragment.text, "sampler2D(texNormalMap, texNormalMap_sampler)");
+    contains(
+        &p.fragment.text,
+        "sampler2D(texNormalMap, texNormalMap_sampler)",
+    );
     both_compile(&p);
 }
 
@@ -54,7 +61,8 @@ fn a_block_comment_from_a_define_line_into_the_next() {
 
 #[test]
 fn the_null_directive_is_nothing() {
-    let fs = "#version 150\n#\nin vec3 n;\nout vec4 color;\n#\nvoid main() { color = vec4(n, 1.0); }\n";
+    let fs =
+        "#version 150\n#\nin vec3 n;\nout vec4 color;\n#\nvoid main() { color = vec4(n, 1.0); }\n";
     let p = ok_pair(VS, fs);
     assert!(!p.fragment.text.contains('#') || p.fragment.text.matches('#').count() == 1);
     both_compile(&p);
@@ -64,7 +72,12 @@ fn the_null_directive_is_nothing() {
 fn if_chooses_the_declaration_and_its_default() {
     let fs = "#version 150\n#define BRIGHT 0\n#if BRIGHT\nuniform float gain = 2.0;\n#else\nuniform float gain = 0.5;\n#endif\nin vec3 n;\nout vec4 color;\nvoid main() { color = vec4(n * gain, 1.0); }\n";
     let p = ok_pair(VS, fs);
-    let gain = p.declared.uniforms.iter().find(|u| u.name == "gain").unwrap();
+    let gain = p
+        .declared
+        .uniforms
+        .iter()
+        .find(|u| u.name == "gain")
+        .unwrap();
     assert_eq!(gain.default, Some(vec![0.5]));
     both_compile(&p);
 }
@@ -73,7 +86,12 @@ fn if_chooses_the_declaration_and_its_default() {
 fn a_macro_in_a_uniforms_initialiser_is_its_value() {
     let fs = "#version 150\n#define SHINY (16.0 * 2.0)\nuniform float shininess = SHINY;\nin vec3 n;\nout vec4 color;\nvoid main() { color = vec4(n * shininess, 1.0); }\n";
     let p = ok_pair(VS, fs);
-    let s = p.declared.uniforms.iter().find(|u| u.name == "shininess").unwrap();
+    let s = p
+        .declared
+        .uniforms
+        .iter()
+        .find(|u| u.name == "shininess")
+        .unwrap();
     assert_eq!(s.default, Some(vec![32.0]));
 }
 
@@ -88,10 +106,16 @@ fn an_error_from_a_macro_names_the_use_and_the_definition() {
     // The map takes naga's place home: the use on line 6, and the note.
     let at = p.fragment.text.find("gain_typo").unwrap();
     let original = p.fragment.source_map.to_original(at);
-    assert_eq!(p.fragment.source_map.original_line_column(original), (6, 22));
+    assert_eq!(
+        p.fragment.source_map.original_line_column(original),
+        (6, 22)
+    );
     let e = p.fragment.source_map.expansion_at(at).unwrap();
     assert_eq!(e.name, "GAIN");
-    assert_eq!(expansion_note(e, fs), "in the expansion of `GAIN` (defined at 2:9)");
+    assert_eq!(
+        expansion_note(e, fs),
+        "in the expansion of `GAIN` (defined at 2:9)"
+    );
 }
 
 #[test]
@@ -113,7 +137,10 @@ fn words_later_versions_reserve_are_names_in_older_files() {
     let vs = "#version 120\nvarying vec3 flat;\nvoid main() { flat = gl_Normal; gl_Position = ftransform(); }\n";
     let p = free_pair(vs, fs).unwrap_or_else(|e| panic!("{e:#?}"));
     contains(&p.fragment.text, "smooth_");
-    assert_eq!(p.fragment.original_names("`smooth_` is wrong"), "`smooth` is wrong");
+    assert_eq!(
+        p.fragment.original_names("`smooth_` is wrong"),
+        "`smooth` is wrong"
+    );
     both_compile(&p);
 }
 
@@ -132,7 +159,10 @@ fn a_for_loops_variable_is_gone_after_the_loop() {
     for body in ["s += 1.0;", "{ s += 1.0; }"] {
         let fs = format!("#version 150\nuniform bool flip = false;\nin vec3 n;\nout vec4 color;\nvoid main() {{\n    float s = 0.0;\n    for (bool flip = true; flip; flip = false) {body}\n    color = vec4(flip ? n : n * s, 1.0);\n}}\n");
         let p = ok_pair(VS, &fs);
-        contains(&p.fragment.text, "for (bool flip = true; flip; flip = false)");
+        contains(
+            &p.fragment.text,
+            "for (bool flip = true; flip; flip = false)",
+        );
         contains(&p.fragment.text, "vec4(bool(flip_u) ?");
         both_compile(&p);
     }
