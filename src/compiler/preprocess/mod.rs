@@ -363,7 +363,8 @@ impl<'a> Pp<'a> {
             k = match self.macros.get(word).cloned() {
                 Some(m) if self.toks[k].kind == PpKind::Ident => self.expand_use(k, &m),
                 _ if self.toks[k].kind == PpKind::Ident
-                    && words::is_free_in(word, self.version) =>
+                    && words::is_free_in(word, self.version)
+                    && !(word == "layout" && self.next_is(k, "(")) =>
                 {
                     let name = self.spelling(word);
                     let used = self.toks[k].span.clone();
@@ -418,6 +419,13 @@ impl<'a> Pp<'a> {
                 cursor.pos.max(k + 1)
             }
         }
+    }
+
+    /// Whether the token after `k` is `text`.
+    fn next_is(&self, k: usize, text: &str) -> bool {
+        self.toks
+            .get(k + 1)
+            .is_some_and(|t| &self.text[t.span.clone()] == text)
     }
 
     /// How a word GLSL 4.40 reserves is spelled where the file's version

@@ -293,3 +293,13 @@ fn a_backslash_newline_joins_even_a_name_and_later_lines_keep_their_place() {
     assert_eq!(lines[lines.len() - 1], "float f = ( 2 + 1 ) ;");
     assert_eq!(lines.len(), src.lines().count());
 }
+
+#[test]
+fn layout_is_a_qualifier_where_an_extension_brings_it() {
+    let src = "#version 120\n#extension GL_ARB_explicit_attrib_location : enable\nlayout(location = 0) out vec4 c;\nfloat layout;\n";
+    let lines = squeezed(src);
+    assert_eq!(lines[2], "layout(location = 0) out vec4 c;");
+    assert_eq!(lines[3], "float layout_;");
+    let v130 = "#version 130\nlayout(location = 0) out vec4 c;\n";
+    assert_eq!(squeezed(v130)[1], "layout(location = 0) out vec4 c;");
+}

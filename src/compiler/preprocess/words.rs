@@ -17,7 +17,9 @@ const LATER_KEYWORDS: [(&str, u32); 11] = [
     ("uvec3", 130),
     ("uvec4", 130),
     ("case", 130),
-    ("layout", 140),
+    // A keyword from 1.30 on, and before that with an extension that brings
+    // it (`GL_ARB_explicit_attrib_location`): `layout (` stays a qualifier.
+    ("layout", 130),
 ];
 
 /// Whether `word` is a name, not a keyword, in `version` but a keyword in 4.40.
@@ -47,8 +49,8 @@ mod tests {
         assert!(is_free_in("smooth", 110));
         assert!(is_free_in("smooth", 120));
         assert!(!is_free_in("smooth", 130));
-        assert!(is_free_in("layout", 130));
-        assert!(!is_free_in("layout", 140));
+        assert!(is_free_in("layout", 120));
+        assert!(!is_free_in("layout", 130));
         assert!(!is_free_in("centroid", 120));
         assert!(!is_free_in("float", 110));
     }
