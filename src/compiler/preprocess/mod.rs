@@ -14,7 +14,11 @@
 //! integer operators (`expr`), `#ifdef`/`#ifndef`/`#else`/`#endif`, the null
 //! directive, `#line`, `#error`, `#pragma`, `#extension`, `__LINE__`,
 //! `__FILE__`, `__VERSION__`, `GL_core_profile`, token pasting with `##`, and
-//! backslash-newline joins (`lexer`). Refuses, as [`PpProblem`]s on the
+//! backslash-newline joins ([`join_line_continuations`]); words GLSL 4.40
+//! reserves and the file's version does not are respelled (`words`). The
+//! files: `lexer` (tokens), `directives` (one directive line), `expr` (`#if`
+//! conditions), `map` (back to the student's bytes), and here the driver and
+//! macro expansion. Refuses, as [`PpProblem`]s on the
 //! student's bytes: `#error`, malformed directives, a macro redefined
 //! differently, reserved names (`GL_`), wrong argument counts, an unterminated
 //! `#if` or comment, a `#version` after anything but comments, expansions past
