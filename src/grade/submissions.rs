@@ -3,9 +3,13 @@
 //! In: the paths given to `grade`. Out: [`Submission`]s, each with one entry per
 //! problem found (a pair, or the file whose partner is missing). A folder that
 //! holds shader files is one submission; a folder that holds none but folders
-//! is a class, one submission per subfolder (sorted by name, hidden folders
-//! left out); a folder whose `glsl/` holds shader files (a student's
-//! repository) is one submission named after it. File names follow
+//! is a class, one submission per subfolder (sorted by name; hidden folders
+//! and `__MACOSX/` left out). A student's shader files are found where
+//! students put them ([`shader_folder`]): in the folder itself, in its
+//! `glsl/` (what `shadelab init` lays out), in `shaders/` (the course
+//! viewer's folder), or one folder deeper (an archive extracted into a
+//! folder of its own name); the submission is named after the student's
+//! folder. File names follow
 //! the assignment, case-insensitively (`VsPhong_B.TXT` pairs with
 //! `fsphong_b.txt`), read as `check` reads them (a BOM and CRLF are fine).
 //! Refuses: paths that do not exist, files instead of folders, folders with
@@ -90,44 +94,99 @@ pub fn find_submissions(paths: &[PathBuf]) -> Result<Vec<Submission>, Submission
         if !path.is_dir() {
             return Err(SubmissionError::NotAFolder(path.clone()));
         }
-        if let Some(s) = read_submission(path)? {
-            out.push(s);
-            continue;
+        // The path itself is a student's folder when it (or its `glsl/` or
+        // `shaders/`) holds shader files; else a class. A class of one
+        // student is still a class, so no deeper look here.
+        if let Some(found) = shader_folder_within(path, 0) {
+            if let Some(mut s) = read_submission(&found)? {
+                s.name = name_of(path);
+                out.push(s);
+                continue;
+            }
         }
-        // A student's repository (what `shadelab init` writes) keeps its
-        // pairs in `glsl/`: one submission, named after the repository.
-        if let Some(mut s) = read_submission(&path.join("glsl")).ok().flatten() {
-            s.name = name_of(path);
-            out.push(s);
-            continue;
-        }
-        // Hidden folders (`.git`, `.github`) are not students.
-        let mut folders: Vec<PathBuf> = std::fs::read_dir(path)
-            .map_err(|source| DiscoverError::Unreadable {
+        let mut folders: Vec<PathBuf> =
+            subfolders(path).map_err(|source| DiscoverError::Unreadable {
                 path: path.clone(),
                 source,
-            })?
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| p.is_dir())
-            .filter(|p| {
-                !p.file_name()
-                    .is_some_and(|n| n.to_string_lossy().starts_with('.'))
-            })
-            .collect();
+            })?;
         if folders.is_empty() {
             return Err(SubmissionError::Empty(path.clone()));
         }
         folders.sort();
         for folder in folders {
-            out.push(read_submission(&folder)?.unwrap_or_else(|| Submission {
-                name: name_of(&folder),
-                path: folder.clone(),
-                hand_ins: BTreeMap::new(),
-                ignored: Vec::new(),
-            }));
+            let found = match shader_folder(&folder) {
+                Some(f) => read_submission(&f)?,
+                None => None,
+            };
+            out.push(match found {
+                Some(s) => Submission {
+                    name: name_of(&folder),
+                    ..s
+                },
+                None => Submission {
+                    name: name_of(&folder),
+                    path: folder.clone(),
+                    hand_ins: BTreeMap::new(),
+                    ignored: Vec::new(),
+                },
+            });
         }
     }
     Ok(out)
+}
+
+/// The folders of `dir` that can be students or hold their files: not
+/// hidden (`.git`, `.github`) and not a macOS archive's `__MACOSX`.
+fn subfolders(dir: &Path) -> std::io::Result<Vec<PathBuf>> {
+    Ok(std::fs::read_dir(dir)?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_dir())
+        .filter(|p| {
+            !p.file_name().is_some_and(|n| {
+                let n = n.to_string_lossy();
+                n.starts_with('.') || n == "__MACOSX"
+            })
+        })
+        .collect())
+}
+
+/// Whether `dir` holds shader files of its own (not in subfolders).
+fn holds_shaders(dir: &Path) -> bool {
+    std::fs::read_dir(dir).is_ok_and(|entries| {
+        entries.filter_map(Result::ok).any(|e| {
+            let path = e.path();
+            path.is_file() && crate::compiler::discover::stage_of(&path).is_some()
+        })
+    })
+}
+
+/// Where a student's shader files are, from their folder `dir`: the folder
+/// itself, its `glsl/` or `shaders/` (any case), or the same one folder
+/// deeper when `dir` holds a single folder (an extracted archive).
+pub fn shader_folder(dir: &Path) -> Option<PathBuf> {
+    shader_folder_within(dir, 1)
+}
+
+fn shader_folder_within(dir: &Path, depth: u32) -> Option<PathBuf> {
+    if holds_shaders(dir) {
+        return Some(dir.to_path_buf());
+    }
+    let folders = subfolders(dir).ok()?;
+    let named = |want: &str| {
+        folders.iter().find(|f| {
+            f.file_name()
+                .is_some_and(|n| n.to_string_lossy().eq_ignore_ascii_case(want))
+        })
+    };
+    for want in ["glsl", "shaders"] {
+        if let Some(f) = named(want).filter(|f| holds_shaders(f)) {
+            return Some(f.clone());
+        }
+    }
+    match folders.as_slice() {
+        [only] if depth > 0 => shader_folder_within(only, depth - 1),
+        _ => None,
+    }
 }
 
 /// The submission in `dir`, or `None` when it holds no shader files.
@@ -175,4 +234,60 @@ fn read_submission(dir: &Path) -> Result<Option<Submission>, SubmissionError> {
         }
     }
     Ok(Some(s))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pair(dir: &Path, name: &str) {
+        std::fs::create_dir_all(dir).unwrap();
+        for stage in ["vs", "fs"] {
+            std::fs::write(dir.join(format!("{stage}{name}.txt")), "#version 150\n").unwrap();
+        }
+    }
+
+    fn problems(s: &Submission) -> Vec<&'static str> {
+        s.hand_ins.keys().map(|k| k.problem().name()).collect()
+    }
+
+    #[test]
+    fn a_class_is_read_in_every_layout_students_hand_in() {
+        let class = tempfile::tempdir().unwrap();
+        let c = class.path();
+        pair(&c.join("anna"), "Phong_b");
+        pair(&c.join("ben/glsl"), "Toon");
+        pair(&c.join("cleo/Shaders"), "Halflife");
+        pair(&c.join("dev/dev-lab3/glsl"), "UV");
+        pair(&c.join("eve/eve"), "Aniso");
+        pair(&c.join("__MACOSX/anna"), "Phong_b");
+        pair(&c.join(".git/x"), "Phong_b");
+        std::fs::create_dir_all(c.join("fred/notes")).unwrap();
+        let subs = find_submissions(&[c.to_path_buf()]).unwrap();
+        let names: Vec<&str> = subs.iter().map(|s| s.name.as_str()).collect();
+        assert_eq!(names, ["anna", "ben", "cleo", "dev", "eve", "fred"]);
+        let found: Vec<Vec<&str>> = subs.iter().map(problems).collect();
+        assert_eq!(found[0], ["Phong_b"]);
+        assert_eq!(found[1], ["Toon"]);
+        assert_eq!(found[2], ["Halflife"]);
+        assert_eq!(found[3], ["UV"]);
+        assert_eq!(found[4], ["Aniso"]);
+        assert!(found[5].is_empty());
+    }
+
+    #[test]
+    fn a_class_of_one_student_is_still_a_class() {
+        let class = tempfile::tempdir().unwrap();
+        pair(&class.path().join("anna/glsl"), "Toon");
+        let subs = find_submissions(&[class.path().to_path_buf()]).unwrap();
+        assert_eq!(subs.len(), 1);
+        assert_eq!(subs[0].name, "anna");
+        assert_eq!(problems(&subs[0]), ["Toon"]);
+        // The student's own folder, given alone, is that student.
+        let subs = find_submissions(&[class.path().join("anna")]).unwrap();
+        assert_eq!(
+            (subs[0].name.as_str(), problems(&subs[0])),
+            ("anna", vec!["Toon"])
+        );
+    }
 }
