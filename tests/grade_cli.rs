@@ -128,7 +128,8 @@ fn a_class_is_graded_from_the_command_line_and_its_report_reads_in_a_browser() {
         (status(1, 0), status(1, 1)),
         ("missing".into(), "error".into())
     );
-    assert_eq!(subs[0]["points"], 2.0);
+    // Simple is handed out complete and earns nothing; Phong_b earns 1.
+    assert_eq!(subs[0]["points"], 1.0);
     assert_eq!(doc["summary"]["pass"], 2);
 
     let junit = std::fs::read_to_string(dir.path().join("grades.xml")).unwrap();

@@ -12,7 +12,7 @@
 //! max_255 = 8.0              # and none may be further than 8/255
 //! steps_fraction = 0.97      # Toon: fraction close to the fitted levels
 //! [points]
-//! default = 1.0
+//! default = 1.0              # every problem but Simple, which is 0 unless named
 //! Phong_b = 2.0
 //! ```
 
@@ -68,7 +68,9 @@ impl Default for Rubric {
         Rubric {
             size: (128, 128),
             tolerance: Tolerance::default(),
-            points: BTreeMap::new(),
+            // `shadelab init` hands the Simple pair out complete: an untouched
+            // starting folder earns nothing.
+            points: BTreeMap::from([(Problem::Simple.name(), 0.0)]),
             default_points: 1.0,
         }
     }
@@ -153,6 +155,9 @@ mod tests {
         assert_eq!(r.tolerance.fraction, 0.9);
         assert_eq!(r.points(Problem::PhongB), 5.0);
         assert_eq!(r.points(Problem::Toon), 2.0);
+        assert_eq!(r.points(Problem::Simple), 0.0, "handed out complete");
+        assert_eq!(Rubric::default().points(Problem::Simple), 0.0);
+        assert_eq!(Rubric::default().points(Problem::Toon), 1.0);
     }
 
     #[test]
