@@ -3,14 +3,13 @@
 //! In: the paths given to `grade`. Out: [`Submission`]s, each with one entry per
 //! problem found (a pair, or the file whose partner is missing). A folder that
 //! holds shader files is one submission; a folder that holds none but folders
-//! is a class, one submission per subfolder (sorted by name; hidden folders
-//! and `__MACOSX/` left out). A student's shader files are found where
-//! students put them ([`shader_folder`]): in the folder itself, in its
-//! `glsl/` (what `shadelab init` lays out), in `shaders/` (the course
-//! viewer's folder), or one folder deeper (an archive extracted into a
-//! folder of its own name); the submission is named after the student's
-//! folder. File names follow
-//! the assignment, case-insensitively (`VsPhong_B.TXT` pairs with
+//! is a class, one submission per subfolder (sorted by name; hidden folders,
+//! `__MACOSX/` and the report folder `grade` writes left out). A student's
+//! shader files are found where students put them ([`shader_folder`]): in
+//! the folder itself, in its `glsl/` (what `shadelab init` lays out), in
+//! `shaders/` (the course viewer's folder), or one folder deeper (an archive
+//! extracted into a folder of its own name); the submission is named after
+//! the student's folder. File names follow the assignment, case-insensitively (`VsPhong_B.TXT` pairs with
 //! `fsphong_b.txt`), read as `check` reads them (a BOM and CRLF are fine).
 //! Refuses: paths that do not exist, files instead of folders, folders with
 //! neither shader files nor subfolders.
@@ -136,11 +135,13 @@ pub fn find_submissions(paths: &[PathBuf]) -> Result<Vec<Submission>, Submission
 }
 
 /// The folders of `dir` that can be students or hold their files: not
-/// hidden (`.git`, `.github`) and not a macOS archive's `__MACOSX`.
+/// hidden (`.git`, `.github`), not a macOS archive's `__MACOSX`, and not a
+/// report `grade` wrote (it carries `report::html::MARKER`).
 fn subfolders(dir: &Path) -> std::io::Result<Vec<PathBuf>> {
     Ok(std::fs::read_dir(dir)?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.is_dir())
+        .filter(|p| !p.join(super::report::html::MARKER).is_file())
         .filter(|p| {
             !p.file_name().is_some_and(|n| {
                 let n = n.to_string_lossy();
@@ -262,6 +263,13 @@ mod tests {
         pair(&c.join("eve/eve"), "Aniso");
         pair(&c.join("__MACOSX/anna"), "Phong_b");
         pair(&c.join(".git/x"), "Phong_b");
+        std::fs::create_dir_all(c.join("grade-report")).unwrap();
+        std::fs::write(
+            c.join("grade-report")
+                .join(super::super::report::html::MARKER),
+            "",
+        )
+        .unwrap();
         std::fs::create_dir_all(c.join("fred/notes")).unwrap();
         let subs = find_submissions(&[c.to_path_buf()]).unwrap();
         let names: Vec<&str> = subs.iter().map(|s| s.name.as_str()).collect();
