@@ -9,8 +9,9 @@
 //! the folder itself, in its `glsl/` (what `shadelab init` lays out), in
 //! `shaders/` (the course viewer's folder), or one folder deeper (an archive
 //! extracted into a folder of its own name); the submission is named after
-//! the student's folder. File names follow the assignment, case-insensitively (`VsPhong_B.TXT` pairs with
-//! `fsphong_b.txt`), read as `check` reads them (a BOM and CRLF are fine).
+//! the student's folder. File names follow the assignment, case-insensitively
+//! (`VsPhong_B.TXT` pairs with `fsphong_b.txt`), read as `check` reads them (a
+//! BOM and CRLF are fine).
 //! Refuses: paths that do not exist, files instead of folders, folders with
 //! neither shader files nor subfolders.
 
