@@ -16,6 +16,7 @@
 
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestCaseError, TestRunner};
+use shadelab::compiler::adapt::lex::{tokenize, TokenKind};
 use shadelab::compiler::{
     compile_pair, discover::find_pair, CompileOptions, CompilerKind, PairSources, ShaderSource,
 };
@@ -82,7 +83,7 @@ fn edit() -> impl Strategy<Value = Edit> {
     (kind, 0.0..1.0f64, any::<bool>()).prop_map(|(kind, at, vertex)| Edit { kind, at, vertex })
 }
 
-/// A token of a reference file: its byte range and whether it is a name or a number.
+/// What a token of a reference file is, for choosing where an edit goes.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Kind {
     Word,
@@ -90,59 +91,21 @@ enum Kind {
     Other,
 }
 
+/// The tokens of a reference file (the adapter's tokenizer), without white
+/// space, comments and directive lines.
 fn tokens(text: &str) -> Vec<(std::ops::Range<usize>, Kind)> {
-    let b = text.as_bytes();
-    let mut out = Vec::new();
-    let mut i = 0;
-    while i < b.len() {
-        let start = i;
-        if b[i] == b'/' && b.get(i + 1) == Some(&b'/') {
-            while i < b.len() && b[i] != b'\n' {
-                i += 1;
-            }
-            continue;
-        }
-        if b[i] == b'/' && b.get(i + 1) == Some(&b'*') {
-            i += 2;
-            while i + 1 < b.len() && !(b[i] == b'*' && b[i + 1] == b'/') {
-                i += 1;
-            }
-            i += 2;
-            continue;
-        }
-        let kind = if b[i].is_ascii_alphabetic() || b[i] == b'_' {
-            while i < b.len() && (b[i].is_ascii_alphanumeric() || b[i] == b'_') {
-                i += 1;
-            }
-            Kind::Word
-        } else if b[i].is_ascii_digit() {
-            while i < b.len()
-                && (b[i].is_ascii_alphanumeric()
-                    || b[i] == b'.'
-                    || (matches!(b[i], b'+' | b'-') && matches!(b[i - 1], b'e' | b'E')))
-            {
-                i += 1;
-            }
-            Kind::Number
-        } else if b[i].is_ascii_whitespace() {
-            i += 1;
-            continue;
-        } else {
-            // A run of punctuation is one place: `+=` must not become `+ /**/ =`.
-            while i < b.len() && b[i].is_ascii_punctuation() && b[i] != b'_' {
-                i += 1;
-            }
-            Kind::Other
-        };
-        out.push((start..i, kind));
-    }
-    out
-}
-
-/// Whether byte `at` of `text` is on a directive line.
-fn on_directive(text: &str, at: usize) -> bool {
-    let line_start = text[..at].rfind('\n').map_or(0, |i| i + 1);
-    text[line_start..].trim_start().starts_with('#')
+    tokenize(text)
+        .into_iter()
+        .filter(|t| !t.is_trivia())
+        .map(|t| {
+            let kind = match t.kind {
+                TokenKind::Ident => Kind::Word,
+                TokenKind::Number => Kind::Number,
+                _ => Kind::Other,
+            };
+            (t.span, kind)
+        })
+        .collect()
 }
 
 fn pick<T: Clone>(items: &[T], at: f64) -> Option<T> {
@@ -185,7 +148,7 @@ fn apply(text: &str, edits: &[&Edit], stage_tag: &str) -> String {
     let toks = tokens(text);
     let code: Vec<_> = toks
         .iter()
-        .filter(|(r, _)| r.start >= version_end && !on_directive(text, r.start))
+        .filter(|(r, _)| r.start >= version_end)
         .cloned()
         .collect();
     let line_ends: Vec<usize> = text

@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{assert_clean, covered, luminance, renderer};
+use common::{assert_clean, covered, luminance, pair_names, renderer};
 use shadelab::camera::{Light, OrbitCamera};
 use shadelab::compiler::discover::find_pair;
 use shadelab::compiler::{compile_pair, CompileOptions, CompiledPair, CompilerKind};
@@ -175,15 +175,7 @@ fn the_uv_torus_is_made_in_the_vertex_shader_from_the_parameter_alone() {
 fn reference_pairs() -> Vec<(String, Option<Scene>)> {
     let glsl = root().join("glsl");
     let scenes = root().join("scenes");
-    let mut names: Vec<String> = std::fs::read_dir(&glsl)
-        .unwrap()
-        .filter_map(|e| {
-            let name = e.ok()?.file_name().into_string().ok()?;
-            Some(name.strip_prefix("vs")?.strip_suffix(".txt")?.to_string())
-        })
-        .collect();
-    names.sort();
-    names
+    pair_names(&glsl)
         .into_iter()
         .map(|n| {
             let scene = Scene::find(&n, &scenes).ok();

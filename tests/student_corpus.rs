@@ -8,6 +8,9 @@
 //! be drawn from naga's own SPIR-V (no fallback to glslang's), and draw the
 //! picture of the same program written plainly (`plain/`), within 1/255.
 
+mod common;
+
+use common::pair_names;
 use shadelab::compiler::{compile_pair, discover::find_pair, CompileOptions, CompilerKind};
 use shadelab::model::{self, ModelOptions};
 use shadelab::render::{RenderSettings, Renderer, RendererOptions};
@@ -30,19 +33,6 @@ fn mesa_verdicts() -> BTreeMap<String, bool> {
             (file.to_string(), verdict == "pass")
         })
         .collect()
-}
-
-/// The pair names of the corpus, from its `vsNAME.txt` files.
-fn pair_names(dir: &Path) -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(dir)
-        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
-        .filter_map(|e| {
-            let name = e.ok()?.file_name().into_string().ok()?;
-            Some(name.strip_prefix("vs")?.strip_suffix(".txt")?.to_string())
-        })
-        .collect();
-    names.sort();
-    names
 }
 
 /// Where shadelab's verdict is not Mesa's, on purpose: (pair, why). Each is

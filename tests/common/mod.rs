@@ -15,6 +15,19 @@ use shadelab::render::{RenderOutput, RenderSettings, Renderer, RendererOptions};
 use std::path::Path;
 use std::process::Command;
 
+/// The pair names of a shader folder, from its `vsNAME.txt` files, sorted.
+pub fn pair_names(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .filter_map(|e| {
+            let name = e.ok()?.file_name().into_string().ok()?;
+            Some(name.strip_prefix("vs")?.strip_suffix(".txt")?.to_string())
+        })
+        .collect();
+    names.sort();
+    names
+}
+
 /// Compiles tests/shaders/NAME with glslangValidator into SPIR-V words.
 pub fn spirv(name: &str) -> Vec<u32> {
     let src = Path::new(env!("CARGO_MANIFEST_DIR"))

@@ -59,6 +59,30 @@ const PRODUCTS: &[&str] = &[
     PRODUCT0, PRODUCT, PRODUCT, PRODUCT, PRODUCT, PRODUCT, PRODUCT, PRODUCT,
 ];
 const PRODUCT_MEMBERS: &str = "vec4 ambient; vec4 diffuse; vec4 specular;";
+
+/// `gl_FrontLightProduct[]` or `gl_BackLightProduct[]`: the same for both faces.
+const fn light_products(name: &'static str) -> StateConstant {
+    StateConstant {
+        name,
+        ty: "gl_LightProducts",
+        members: PRODUCT_MEMBERS,
+        array: Some(8),
+        values: PRODUCTS,
+        compatibility: true,
+    }
+}
+
+/// `gl_FrontLightModelProduct` or `gl_BackLightModelProduct`.
+const fn light_model_product(name: &'static str) -> StateConstant {
+    StateConstant {
+        name,
+        ty: "gl_LightModelProducts",
+        members: "vec4 sceneColor;",
+        array: None,
+        values: &[SCENE_COLOR],
+        compatibility: true,
+    }
+}
 /// The emission plus the material's ambient times the light model's: 0.2 * 0.2.
 const SCENE_COLOR: &str = "vec4(0.04, 0.04, 0.04, 1.0)";
 
@@ -128,38 +152,10 @@ pub const STATE: [StateConstant; 21] = [
         values: &["vec4(0.0), 1.0, 0.0, 1.0, 1.0"],
         compatibility: true,
     },
-    StateConstant {
-        name: "gl_FrontLightProduct",
-        ty: "gl_LightProducts",
-        members: PRODUCT_MEMBERS,
-        array: Some(8),
-        values: PRODUCTS,
-        compatibility: true,
-    },
-    StateConstant {
-        name: "gl_BackLightProduct",
-        ty: "gl_LightProducts",
-        members: PRODUCT_MEMBERS,
-        array: Some(8),
-        values: PRODUCTS,
-        compatibility: true,
-    },
-    StateConstant {
-        name: "gl_FrontLightModelProduct",
-        ty: "gl_LightModelProducts",
-        members: "vec4 sceneColor;",
-        array: None,
-        values: &[SCENE_COLOR],
-        compatibility: true,
-    },
-    StateConstant {
-        name: "gl_BackLightModelProduct",
-        ty: "gl_LightModelProducts",
-        members: "vec4 sceneColor;",
-        array: None,
-        values: &[SCENE_COLOR],
-        compatibility: true,
-    },
+    light_products("gl_FrontLightProduct"),
+    light_products("gl_BackLightProduct"),
+    light_model_product("gl_FrontLightModelProduct"),
+    light_model_product("gl_BackLightModelProduct"),
     // Texture coordinate generation: S and T planes are the x and y axes.
     planes("gl_EyePlaneS", S_PLANE),
     planes("gl_EyePlaneT", T_PLANE),

@@ -42,7 +42,7 @@ pub use problem::AdaptProblem;
 pub use source_map::SourceMap;
 
 use super::diagnostic::{Diagnostic, Label};
-use super::preprocess::{preprocess, PpProblem, PreprocessMap, Preprocessed};
+use super::preprocess::{preprocess, PpProblem, Preprocessed};
 use super::{
     FragmentOutput, InputBinding, ShaderSource, Stage, TextureBinding, UniformSource,
     VaryingBinding,
@@ -167,12 +167,12 @@ struct Input<'a> {
     src: &'a ShaderSource,
     /// The student's text.
     source: &'a str,
-    /// What the adapter reads: the preprocessed text, and its map back to
-    /// `source` (`None`: `source` itself, before preprocessing).
+    /// What the adapter reads: `pre`'s text, or `source` itself before
+    /// preprocessing.
     text: &'a str,
-    map: Option<&'a PreprocessMap>,
-    /// The preprocessor's respelled words: (in the text, as written).
-    renamed: &'a [(String, String)],
+    /// The preprocessed stage: its text, map back to `source` and respelled
+    /// words.
+    pre: Option<&'a Preprocessed>,
     /// Byte offsets of line starts in `source`, computed on the first diagnostic.
     line_starts: std::cell::OnceCell<Vec<usize>>,
 }
@@ -183,8 +183,7 @@ impl<'a> Input<'a> {
             src,
             source,
             text: source,
-            map: None,
-            renamed: &[],
+            pre: None,
             line_starts: std::cell::OnceCell::new(),
         }
     }
@@ -192,16 +191,15 @@ impl<'a> Input<'a> {
     fn preprocessed(src: &'a ShaderSource, source: &'a str, pre: &'a Preprocessed) -> Input<'a> {
         Input {
             text: &pre.text,
-            map: Some(&pre.map),
-            renamed: &pre.renamed,
+            pre: Some(pre),
             ..Input::new(src, source)
         }
     }
 
     /// A span of the text the adapter reads -> the student's bytes.
     fn to_source(&self, span: Range<usize>) -> Range<usize> {
-        match self.map {
-            Some(m) => m.range_to_source(span),
+        match self.pre {
+            Some(p) => p.map.range_to_source(span),
             None => span,
         }
     }
@@ -220,17 +218,19 @@ impl<'a> Input<'a> {
 
     /// An adapted stage whose map ends in the student's bytes.
     fn home(&self, mut stage: AdaptedStage) -> AdaptedStage {
-        if let Some(map) = self.map {
-            stage.source_map = stage.source_map.through(map, self.text.len(), self.source);
+        if let Some(pre) = self.pre {
+            stage.source_map = stage
+                .source_map
+                .through(&pre.map, pre.text.len(), self.source);
+            stage.renames.extend(pre.renamed.iter().cloned());
         }
-        stage.renames.extend(self.renamed.iter().cloned());
         stage
     }
 
     /// "in the expansion of `NAME` (defined at L:C)", where `span` (in the
     /// text the adapter reads) comes from a macro.
     fn expansion_note(&self, span: &Range<usize>) -> Option<String> {
-        let e = self.map?.expansion_at(span.start)?;
+        let e = self.pre?.map.expansion_at(span.start)?;
         Some(expansion_note(e, self.source))
     }
 }

@@ -98,23 +98,26 @@ fn line_starts(text: &str) -> Vec<usize> {
 impl SourceMap {
     /// Byte offset in the adapted text -> byte offset in the student's original file.
     pub fn to_original(&self, adapted_offset: usize) -> usize {
+        let Some(edited) = self.edited_offset(adapted_offset) else {
+            return 0;
+        };
+        match &self.preprocessed {
+            Some((len, pp)) => pp.to_source(edited.min(*len)),
+            None => edited,
+        }
+        .min(self.original_len)
+    }
+
+    /// An adapted byte -> the byte of the text the edits were made on (the
+    /// preprocessed text, once [`SourceMap::through`] has joined its map).
+    fn edited_offset(&self, adapted_offset: usize) -> Option<usize> {
         let idx = self
             .segments
             .partition_point(|s| s.adapted_start <= adapted_offset);
-        let Some(seg) = idx.checked_sub(1).and_then(|i| self.segments.get(i)) else {
-            return 0;
-        };
+        let seg = idx.checked_sub(1).and_then(|i| self.segments.get(i))?;
         let delta = adapted_offset - seg.adapted_start;
-        let mapped = if seg.copied {
-            seg.original_start + delta.min(seg.len.saturating_sub(1))
-        } else {
-            seg.original_start + delta.min(seg.anchor_len.saturating_sub(1))
-        };
-        match &self.preprocessed {
-            Some((len, pp)) => pp.to_source(mapped.min(*len)),
-            None => mapped.min(self.original_len),
-        }
-        .min(self.original_len)
+        let limit = if seg.copied { seg.len } else { seg.anchor_len };
+        Some(seg.original_start + delta.min(limit.saturating_sub(1)))
     }
 
     /// The map continued through the preprocessor's, onto `source` (the
@@ -134,13 +137,7 @@ impl SourceMap {
     /// The macro expansion an adapted byte comes from, if any.
     pub fn expansion_at(&self, adapted_offset: usize) -> Option<&Expansion> {
         let (len, pp) = self.preprocessed.as_ref()?;
-        let idx = self
-            .segments
-            .partition_point(|s| s.adapted_start <= adapted_offset);
-        let seg = idx.checked_sub(1).and_then(|i| self.segments.get(i))?;
-        let delta = adapted_offset - seg.adapted_start;
-        let limit = if seg.copied { seg.len } else { seg.anchor_len };
-        pp.expansion_at((seg.original_start + delta.min(limit.saturating_sub(1))).min(*len))
+        pp.expansion_at(self.edited_offset(adapted_offset)?.min(*len))
     }
 
     /// Adapted 1-based line -> original 1-based line (glslang reports lines only).

@@ -454,11 +454,7 @@ impl<'a> Pp<'a> {
     fn next_source(&self, cursor: &mut Cursor, consume: bool) -> Option<XTok> {
         let mut pos = cursor.pos;
         while pos < self.toks.len() && self.toks[pos].kind == PpKind::Newline {
-            if self
-                .toks
-                .get(pos + 1)
-                .is_some_and(|t| &self.text[t.span.clone()] == "#")
-            {
+            if self.next_is(pos, "#") {
                 return None;
             }
             pos += 1;

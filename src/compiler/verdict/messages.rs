@@ -64,11 +64,7 @@ pub fn original_messages(messages: &[GlslangMessage], stages: &[&ShaderSource]) 
                     }
                 }
                 // A redefinition: the first declaration is the other place.
-                let redefined = m
-                    .message
-                    .strip_prefix('\'')
-                    .and_then(|r| r.split_once("': redefinition"));
-                if let Some((name, _)) = redefined {
+                if let Some(name) = redefined(&m.message) {
                     let first = declaration_span(text, name).filter(|f| Some(f) != d.span.as_ref());
                     if let Some(first) = first {
                         d = d.with_label(Label {
@@ -150,6 +146,11 @@ pub fn explained(found: Vec<Diagnostic>) -> Vec<Diagnostic> {
     errors
 }
 
+/// The name of glslang's `'NAME': redefinition`.
+fn redefined(message: &str) -> Option<&str> {
+    Some(message.strip_prefix('\'')?.split_once("': redefinition")?.0)
+}
+
 /// What to do about a compiler message whose words do not say it.
 fn advice(message: &str) -> Option<String> {
     if message.contains("'location'") && message.contains("not supported for this version") {
@@ -157,7 +158,7 @@ fn advice(message: &str) -> Option<String> {
             "GLSL 1.50 assigns locations by name: leave `layout(location = N)` out, or enable it with `#extension GL_ARB_explicit_attrib_location : enable` after `#version`".into(),
         );
     }
-    let name = message.strip_prefix('\'')?.split_once("': redefinition")?.0;
+    let name = redefined(message)?;
     crate::interface::vertex_input(name).map(|v| {
         format!(
             "`{name}` is the framework's vertex input `in {} {name}`; a vertex shader's inputs and outputs share one name space, so give the output another name (the same in the fragment shader)",
