@@ -103,18 +103,6 @@ const fn tex_coord(kind: Kind) -> Builtin {
     }
 }
 
-/// A varying the fragment stage reads under its own name.
-const fn varying_in(name: &'static str, ty: GlslType) -> Builtin {
-    Builtin {
-        name,
-        spelled: name,
-        ty,
-        array: None,
-        kind: Kind::FragmentInput,
-        initial: None,
-    }
-}
-
 /// The built-ins the adapter provides: the attributes, varyings and matrices
 /// of GLSL 1.20's section 7 (the state of struct type and the constant state
 /// are `legacy_state`'s). A vertex output the fragment stage does not read
@@ -142,7 +130,7 @@ pub const BUILTINS: [Builtin; 43] = [
     b("gl_ClipVertex", GlslType::Vec4, Kind::VertexOutput),
     read_as("gl_Color", "gl_FrontColor"),
     read_as("gl_SecondaryColor", "gl_FrontSecondaryColor"),
-    varying_in("gl_FogFragCoord", GlslType::Float),
+    b("gl_FogFragCoord", GlslType::Float, Kind::FragmentInput),
     tex_coord(Kind::VertexOutput),
     tex_coord(Kind::FragmentInput),
     b(

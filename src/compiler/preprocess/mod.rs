@@ -136,11 +136,7 @@ pub fn preprocess(text: &str) -> Result<Preprocessed, Vec<PpProblem>> {
         map,
         version: pp.version,
         warnings: pp.problems,
-        renamed: pp
-            .renamed
-            .into_iter()
-            .map(|(w, n)| (n, w.to_string()))
-            .collect(),
+        renamed: pp.renamed.into_iter().map(|(w, n)| (n, w)).collect(),
     })
 }
 
@@ -240,7 +236,7 @@ struct Pp<'a> {
     line_delta: i64,
     budget: usize,
     /// `words`: a reserved-later word -> its spelling in the text.
-    renamed: Vec<(&'a str, String)>,
+    renamed: Vec<(String, String)>,
     /// Where the text respells such a word outside expansions.
     respelled: Vec<(Range<usize>, String)>,
 }
@@ -441,11 +437,7 @@ impl<'a> Pp<'a> {
         let (text, toks) = (self.text, self.toks);
         let taken = |n: &str| toks.iter().any(|t| &text[t.span.clone()] == n);
         let name = words::fresh(word, &taken);
-        let word: &'a str = match toks.iter().find(|t| &text[t.span.clone()] == word) {
-            Some(t) => &text[t.span.clone()],
-            None => return name,
-        };
-        self.renamed.push((word, name.clone()));
+        self.renamed.push((word.to_string(), name.clone()));
         name
     }
 
