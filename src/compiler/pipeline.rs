@@ -134,24 +134,29 @@ impl<T: Send + 'static> Running<T> {
 /// glslang's check of the original files, as the preprocessor reads them:
 /// one reading of `#if`, macros and line continuations for both opinions
 /// (glslang's own preprocessor refuses what Mesa's takes: a continuation
-/// before GLSL 4.20, `0x` in an `#if 0` block), lines kept. A file the
-/// preprocessor refuses goes as written (the adapter reports why).
+/// before GLSL 4.20, `0x` in an `#if 0` block), lines kept. Not run for a
+/// pair the preprocessor refuses: the adapter refuses it with the
+/// preprocessor's messages, and glslang's preprocessor would expand a
+/// hostile file without the preprocessor's bounds.
 fn start_original_check(
     sources: &[&ShaderSource],
     opts: &CompileOptions,
 ) -> Running<OriginalVerdict> {
-    let stages: Vec<(Stage, Vec<u8>)> = sources
-        .iter()
-        .map(|s| {
-            let text = std::str::from_utf8(&s.bytes).ok();
-            let bytes = match text.map(preprocess::preprocess) {
-                Some(Ok(p)) => p.text.into_bytes(),
-                _ => s.bytes.clone(),
-            };
-            (s.stage, bytes)
+    let wanted = opts.glslang || opts.require_glslang;
+    let stages: Option<Vec<(Stage, Vec<u8>)>> = wanted
+        .then(|| {
+            sources
+                .iter()
+                .map(|s| {
+                    let text = std::str::from_utf8(&s.bytes).ok()?;
+                    let p = preprocess::preprocess(text).ok()?;
+                    Some((s.stage, p.text.into_bytes()))
+                })
+                .collect()
         })
-        .collect();
-    Running::start(opts.glslang || opts.require_glslang, move || {
+        .flatten();
+    Running::start(stages.is_some(), move || {
+        let stages = stages.unwrap_or_default();
         let borrowed: Vec<(Stage, &[u8])> =
             stages.iter().map(|(s, b)| (*s, b.as_slice())).collect();
         glslang::check_original(&borrowed)

@@ -485,10 +485,15 @@ impl<'a> Pp<'a> {
         line: i64,
     ) -> Result<Vec<XTok>, String> {
         let mut out = Vec::new();
-        while let Some(t) = pending.pop_front() {
+        while let Some(mut t) = pending.pop_front() {
             let m = match self.macros.get(&*t.text) {
                 Some(m) if t.kind == PpKind::Ident && !t.hide.contains(&t.text) => m.clone(),
                 _ => {
+                    // Only an argument's expansion (depth > 0) is scanned
+                    // again; elsewhere the set would only hold memory.
+                    if depth == 0 {
+                        t.hide = Rc::default();
+                    }
                     out.push(t);
                     continue;
                 }
@@ -681,6 +686,12 @@ fn substitute(
         out.extend(toks);
     }
     for t in &mut out {
+        // A body's own tokens share the call's set; only an argument's
+        // tokens, which bring sets of their own, need the union.
+        if t.hide.is_empty() {
+            t.hide = hide.clone();
+            continue;
+        }
         let mut h = (*t.hide).clone();
         for name in hide.iter() {
             if !h.contains(name) {
