@@ -174,3 +174,43 @@ fn every_accepted_pair_is_nagas_and_draws_the_plain_programs_picture() {
     }
     assert!(drawn >= 60, "only {drawn} accepted pairs were drawn");
 }
+
+/// The adapter's syntax tree reads every function body of every file Mesa
+/// accepts, and of the course's own pairs: a body it could not parse would
+/// lose scope resolution there (its uses read as global).
+#[test]
+fn the_syntax_tree_reads_every_body_mesa_accepts() {
+    use shadelab::compiler::adapt::read_syntax;
+    use shadelab::compiler::{ShaderSource, Stage};
+    let verdicts = mesa_verdicts();
+    let course = Path::new(env!("CARGO_MANIFEST_DIR")).join("glsl");
+    let mut files: Vec<PathBuf> = verdicts
+        .iter()
+        .filter(|(_, &pass)| pass)
+        .map(|(f, _)| corpus().join("pairs").join(f))
+        .collect();
+    files.extend(
+        std::fs::read_dir(&course)
+            .expect("glsl/")
+            .map(|e| e.expect("glsl/ entry").path()),
+    );
+    let mut parsed = 0;
+    for path in &files {
+        let name = path.file_name().unwrap().to_string_lossy().to_lowercase();
+        let stage = if name.starts_with("vs") {
+            Stage::Vertex
+        } else {
+            Stage::Fragment
+        };
+        let bytes = std::fs::read(path).expect("a corpus file");
+        let src = ShaderSource::new(path.clone(), bytes, stage);
+        let report = read_syntax(&src, false).unwrap_or_else(|e| panic!("{path:?}: {e:?}"));
+        assert_eq!(report.unparsed, [], "{path:?}");
+        parsed += report.parsed;
+    }
+    assert!(
+        parsed >= files.len(),
+        "{parsed} bodies in {} files",
+        files.len()
+    );
+}

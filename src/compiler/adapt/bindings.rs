@@ -19,6 +19,7 @@ use super::legacy_state;
 use super::lex::{tokenize, Token, TokenKind};
 use super::limits;
 use super::structs::{self, plain_struct};
+use super::syntax::{resolve, Body, Names};
 use super::AdaptProblem;
 use crate::compiler::Stage;
 use crate::interface::GlslType;
@@ -156,6 +157,10 @@ pub struct StageScan<'a> {
     /// The number `#version` declares (110 where there is none).
     pub declared_version: u32,
     pub idents: BTreeSet<&'a str>,
+    /// The function bodies that parsed (`syntax`), in order.
+    pub bodies: Vec<Body>,
+    /// What every identifier token is, by scope.
+    pub names: Names,
 }
 
 /// A problem with a place: (problem, span in this stage's original text).
@@ -201,10 +206,13 @@ pub fn scan(text: &str, stage: Stage, generic: bool) -> Result<StageScan<'_>, Ve
         legacy: Vec::new(),
         state: Vec::new(),
         declared_version,
+        bodies: Vec::new(),
+        names: Names::default(),
     };
     resolve_array_sizes(&mut items, &s.toks, &Macros::new());
     sort_items(&mut s, &items, stage, generic, &mut errors);
     s.items = items;
+    (s.bodies, s.names) = resolve(&s.toks, &s.items);
     errors.extend(limits::call_tree_too_large(&s));
     if version == Version::Glsl150 {
         errors.extend(super::spec_rules::check(&s));

@@ -83,15 +83,6 @@ impl<'a> Tokens<'a> {
         }
     }
 
-    /// The index of the bracket opening the one at `close`, if it is at or
-    /// after `floor`.
-    pub fn opening(&self, close: usize, floor: usize) -> Option<usize> {
-        match self.partner.get(close) {
-            Some(&p) if p != NO_PARTNER && p < close && p >= floor => Some(p),
-            _ => None,
-        }
-    }
-
     /// The first index at or after `from` (and before `end`) where `stop` holds at
     /// bracket depth 0, or `end`.
     pub fn find_at_depth0(&self, from: usize, end: usize, stop: impl Fn(&str) -> bool) -> usize {

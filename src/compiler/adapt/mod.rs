@@ -31,6 +31,7 @@ mod rewrite;
 mod source_map;
 mod spec_rules;
 mod structs;
+mod syntax;
 #[cfg(test)]
 mod tests;
 
@@ -594,6 +595,39 @@ fn link_varyings(
         errors.push(d);
     }
     (errors, unread)
+}
+
+/// How the syntax tree reads one stage: the function bodies it parsed, and
+/// for each one it could not, the line (the student's: the preprocessor
+/// keeps lines) and what it expected there. For measurement
+/// (`benches/compile.rs`, `tools/parse-corpus`); the adapter itself leaves
+/// a body that does not parse to the compilers.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SyntaxReport {
+    pub parsed: usize,
+    pub unparsed: Vec<(usize, &'static str)>,
+}
+
+/// Reads `src` as the adapter does, up to its syntax tree; `Err` where the
+/// adapter refuses it before (the preprocessor, `#version`, limits).
+pub fn read_syntax(src: &ShaderSource, generic: bool) -> Result<SyntaxReport, Vec<Diagnostic>> {
+    let (source, pre) = read(src)?;
+    let input = Input::preprocessed(src, source, &pre);
+    let scan = bindings::scan(input.text, src.stage, generic).map_err(|e| located(&input, e))?;
+    let line = |tok: usize| {
+        1 + input.text[..scan.toks.span(tok).start]
+            .matches('\n')
+            .count()
+    };
+    Ok(SyntaxReport {
+        parsed: scan.bodies.len(),
+        unparsed: scan
+            .names
+            .unparsed
+            .iter()
+            .map(|e| (line(e.at), e.expected))
+            .collect(),
+    })
 }
 
 /// One stage alone (`check` of a single file, `--free-interface` files).

@@ -20,9 +20,10 @@
 use std::collections::BTreeSet;
 
 use super::bindings::StageScan;
-use super::declarations::{Function, Item, Storage, Tokens};
+use super::declarations::{Function, Item, Storage};
 use super::rewrite::fresh_name;
 use super::source_map::{Edit, Piece};
+use super::syntax::{Expr, Stmt};
 use super::StagePlan;
 use crate::interface::GlslType;
 
@@ -204,166 +205,93 @@ fn parameter_qualifiers(s: &StageScan, g: &mut GapEdits) {
     }
 }
 
-/// The longest `&&`/`||` chain that is rewritten.
+/// The most `&&`/`||` in one expression that is rewritten.
 const MAX_CHAIN: usize = 64;
-/// How far (in tokens) an operand or statement is looked for.
-const SCAN_LIMIT: usize = 4096;
 
 const ASSIGN: [&str; 11] = [
     "=", "+=", "-=", "*=", "/=", "%=", "<<=", ">>=", "&=", "|=", "^=",
 ];
 
-/// The first token of the left operand and the last of the right operand of
-/// the `&&`/`||` at token `i` in the body `open..close`, each bounded by the
-/// stop words; `None` where either runs past the scan limits.
-fn operands(
-    t: &Tokens,
-    i: usize,
-    (open, close): (usize, usize),
-    stop_left: impl Fn(&str) -> bool,
-    stop_right: impl Fn(&str) -> bool,
-) -> Option<(usize, usize)> {
-    // Operands are scanned within bounds: a longer chain or operand is
-    // left to glslang rather than rewritten in quadratic time or nested
-    // without limit.
-    let mut operators = 0usize;
-    let mut j = i - 1;
-    let left = loop {
-        if j <= open {
-            break Some(open + 1);
-        }
-        if i - j > SCAN_LIMIT || operators > MAX_CHAIN {
-            break None;
-        }
-        let w = t.s(j);
-        if matches!(w, ")" | "]") {
-            match t.opening(j, open.max(j.saturating_sub(SCAN_LIMIT))) {
-                Some(o) => j = o - 1,
-                None => break None,
-            }
-            continue;
-        }
-        if stop_left(w) {
-            break Some(j + 1);
-        }
-        operators += usize::from(matches!(w, "&&" | "||" | "^^"));
-        j -= 1;
-    };
-    let mut j = i + 1;
-    let right = loop {
-        if j >= close {
-            break Some(close - 1);
-        }
-        if j - i > SCAN_LIMIT || operators > MAX_CHAIN {
-            break None;
-        }
-        let w = t.s(j);
-        if matches!(w, "(" | "[") {
-            j = t.matching(j) + 1;
-            continue;
-        }
-        if stop_right(w) {
-            break Some(j - 1);
-        }
-        operators += usize::from(matches!(w, "&&" | "||" | "^^"));
-        j += 1;
-    };
-    Some((left?, right?))
-}
-
 /// `a && f()` -> `((a) ? (f()) : false)`, `a || f()` -> `((a) ? true : (f()))`
 /// where the right side has an effect: it calls a user function, increments,
-/// decrements or assigns (`a && ++x > 0.0`).
+/// decrements or assigns (`a && ++x > 0.0`). The operands are the tree's; an
+/// expression with more than [`MAX_CHAIN`] `&&`/`||` is left to glslang
+/// rather than nested that deep.
 fn short_circuits(s: &StageScan, g: &mut GapEdits) {
     let t = &s.toks;
-    for f in functions(s) {
-        let Some((open, close)) = f.body else {
-            continue;
-        };
-        for i in open + 1..close {
-            let op = t.s(i);
-            if op != "&&" && op != "||" {
-                continue;
+    let logical = |e: &Expr| match e {
+        Expr::Binary { op, .. } => matches!(t.s(*op), "&&" | "||"),
+        _ => false,
+    };
+    for body in &s.bodies {
+        body.each_root(&mut |root| {
+            let mut count = 0usize;
+            root.walk(&mut |e| count += usize::from(logical(e)));
+            if count > MAX_CHAIN {
+                return;
             }
-            let and = op == "&&";
-            let stop_left = |w: &str| {
-                matches!(w, "(" | "[" | "{" | "}" | ";" | "," | "?" | ":" | "return")
-                    || ASSIGN.contains(&w)
-                    || (and && matches!(w, "||" | "^^"))
-            };
-            let stop_right = |w: &str| {
-                matches!(w, ")" | "]" | "}" | "{" | ";" | "," | "?" | ":")
-                    || ASSIGN.contains(&w)
-                    || w == "||"
-                    || (and && matches!(w, "&&" | "^^"))
-            };
-            let Some((left, right)) = operands(t, i, (open, close), stop_left, stop_right) else {
-                continue;
-            };
-            if left >= i || right <= i {
-                continue;
-            }
-            // A right side with an effect: a user function's call, `++`/`--`
-            // or an assignment (naga evaluates the right side regardless).
-            let effect = (i + 1..=right).any(|k| {
-                let w = t.s(k);
-                (t.s(k + 1) == "(" && s.functions.contains_key(w))
-                    || matches!(w, "++" | "--")
-                    || ASSIGN.contains(&w)
+            root.walk(&mut |e| {
+                let Expr::Binary { lhs, op, rhs } = e else {
+                    return;
+                };
+                if !logical(e) || !has_effect(s, rhs) {
+                    return;
+                }
+                let and = t.s(*op) == "&&";
+                let (a, b) = (
+                    t.range(lhs.tokens().0, lhs.tokens().1),
+                    t.range(rhs.tokens().0, rhs.tokens().1),
+                );
+                let opspan = t.span(*op);
+                let mid = if and { ") ? (" } else { ") ? true : (" };
+                let end = if and { ") : false)" } else { "))" };
+                g.edits.push(Edit {
+                    range: a.start..b.end,
+                    pieces: vec![
+                        text("((", a.start..a.start + 1),
+                        Piece::Original(a),
+                        text(mid, opspan),
+                        Piece::Original(b.clone()),
+                        text(end, b.end.saturating_sub(1)..b.end),
+                    ],
+                    local: false,
+                });
             });
-            if !effect {
-                continue;
-            }
-            let (a, b) = (t.range(left, i - 1), t.range(i + 1, right));
-            let opspan = t.span(i);
-            let mid = if and { ") ? (" } else { ") ? true : (" };
-            let end = if and { ") : false)" } else { "))" };
-            g.edits.push(Edit {
-                range: a.start..b.end,
-                pieces: vec![
-                    text("((", a.start..a.start + 1),
-                    Piece::Original(a),
-                    text(mid, opspan.clone()),
-                    Piece::Original(b.clone()),
-                    text(end, b.end.saturating_sub(1)..b.end),
-                ],
-                local: false,
-            });
-        }
+        });
     }
 }
 
+/// Whether evaluating `e` changes something: a call of a user function,
+/// `++`/`--`, or an assignment.
+fn has_effect(s: &StageScan, e: &Expr) -> bool {
+    let t = &s.toks;
+    let mut effect = false;
+    e.walk(&mut |x| {
+        effect |= match x {
+            Expr::Call { callee, .. } => s.functions.contains_key(t.s(*callee)),
+            Expr::Prefix { op, .. } | Expr::Postfix { op, .. } => matches!(t.s(*op), "++" | "--"),
+            Expr::Binary { op, .. } => ASSIGN.contains(&t.s(*op)),
+            _ => false,
+        }
+    });
+    effect
+}
+
 /// `do BODY while (C);` -> `for (bool F = true; ; F = false) { if (!F && !(C))
-/// break; BODY }`: the same loop, in a form naga compiles as GLSL means it. A
-/// body that is itself an unbraced `do` loop is left as written.
+/// break; BODY }`: the same loop, in a form naga compiles as GLSL means it.
 fn do_while_loops(s: &StageScan, taken: &BTreeSet<&str>, g: &mut GapEdits) {
     let t = &s.toks;
     let mut counter = 0usize;
-    for f in functions(s) {
-        let Some((open, close)) = f.body else {
-            continue;
-        };
-        for i in open + 1..close {
-            if t.s(i) != "do" {
-                continue;
-            }
-            let Some(body_end) = loop_body_end(t, i + 1, close) else {
-                continue;
+    for body in &s.bodies {
+        body.each_stmt(&mut |stmt| {
+            let Stmt::DoWhile { kw, cond, semi, .. } = stmt else {
+                return;
             };
-            let (w, paren) = (body_end + 1, body_end + 2);
-            if t.s(w) != "while" || t.s(paren) != "(" {
-                continue;
-            }
-            let Some(cond_close) = t.matching_within(paren, SCAN_LIMIT) else {
-                continue;
-            };
-            if cond_close <= paren + 1 || t.s(cond_close + 1) != ";" || cond_close >= close {
-                continue;
-            }
             let first = fresh_name(&format!("shadelab_first{counter}"), taken);
             counter += 1;
-            let cond = t.range(paren + 1, cond_close - 1);
-            let at = t.span(i);
+            let (c0, c1) = cond.tokens();
+            let cond = t.range(c0, c1);
+            let at = t.span(*kw);
             g.edits.push(Edit {
                 range: at.clone(),
                 pieces: vec![
@@ -378,33 +306,11 @@ fn do_while_loops(s: &StageScan, taken: &BTreeSet<&str>, g: &mut GapEdits) {
                 ],
                 local: false,
             });
-            let tail = t.span(w).start..t.span(cond_close + 1).end;
+            // `while (C);` after the body: the `while` is the token after
+            // the body, and its `(` the next.
+            let w = c0 - 2;
+            let tail = t.span(w).start..t.span(*semi).end;
             g.edits.push(Edit::replace(tail, "}"));
-        }
-    }
-}
-
-/// The last token of the loop body that starts at token `b`: its closing brace,
-/// or the `;` ending an unbraced statement. `None` for an unbraced `do` (whose
-/// `while` would be ambiguous) or a body that does not end before `close`.
-fn loop_body_end(t: &Tokens, b: usize, close: usize) -> Option<usize> {
-    match t.s(b) {
-        "{" => t.matching_within(b, SCAN_LIMIT).filter(|&e| e < close),
-        "do" => None,
-        _ => {
-            let mut depth = 0isize;
-            for k in b..close.min(b + SCAN_LIMIT) {
-                match t.s(k) {
-                    "(" | "[" | "{" => depth += 1,
-                    ")" | "]" | "}" => depth -= 1,
-                    ";" if depth == 0 => return Some(k),
-                    _ => {}
-                }
-                if depth < 0 {
-                    return None;
-                }
-            }
-            None
-        }
+        });
     }
 }

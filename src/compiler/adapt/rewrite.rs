@@ -22,9 +22,9 @@ use super::legacy;
 use super::legacy_state;
 use super::naga_gaps;
 use super::source_map::{apply, Edit};
+use super::syntax::{Body, Stmt};
 use super::{AdaptProblem, AdaptedStage, Located, StagePlan};
 use crate::compiler::Stage;
-use crate::interface::GlslType;
 
 /// The version of the adapted text. 440 rather than 450: naga takes both, every
 /// built-in of GLSL 1.10 to 1.50 is in both, and glslang builds its built-in
@@ -353,10 +353,11 @@ impl<'s, 'a> Rewrite<'s, 'a> {
         }
     }
 
-    /// Identifier uses, with a stack of open brackets to know which call an
-    /// argument belongs to and a stack of scopes to know which names a local
-    /// takes over from a bool uniform; each use is handed to the first rule
-    /// that takes it.
+    /// Identifier uses, each handed to the first rule that takes it: what a
+    /// name is comes from scope resolution (`syntax`), so a parameter or
+    /// local keeps its own value wherever it hides a uniform, a sampler or a
+    /// built-in. A stack of open brackets says which call an argument
+    /// belongs to.
     fn rewrite_uses(&mut self, local_samplers: &LocalSamplers, frag_color_name: Option<&str>) {
         let (s, t) = (self.s, &self.s.toks);
         let mut removed = vec![false; t.toks.len()];
@@ -368,29 +369,8 @@ impl<'s, 'a> Rewrite<'s, 'a> {
             }
         }
         let mut calls: Vec<(Option<String>, usize)> = Vec::new();
-        let mut scopes: Vec<Vec<&str>> = Vec::new();
-        let body_params: HashMap<usize, Vec<&str>> = s
-            .items
-            .iter()
-            .filter_map(|item| match item {
-                Item::Function(f) => f.body.map(|(open, _)| {
-                    (
-                        open,
-                        f.params.iter().filter_map(|p| p.name.as_deref()).collect(),
-                    )
-                }),
-                _ => None,
-            })
-            .collect();
         let mut current = 0usize;
-        // The last token of each open `for` statement, whose header's
-        // declarations are a scope of their own that ends with the statement.
-        let mut for_ends: Vec<usize> = Vec::new();
         for (i, &is_removed) in removed.iter().enumerate() {
-            while for_ends.last().is_some_and(|&end| i > end) {
-                for_ends.pop();
-                scopes.pop();
-            }
             if i < self.skip_to {
                 continue;
             }
@@ -399,21 +379,11 @@ impl<'s, 'a> Rewrite<'s, 'a> {
                 "(" | "[" | "{" => {
                     let callee =
                         (word == "(" && i > 0 && t.is_ident(i - 1)).then(|| t.s(i - 1).to_string());
-                    if callee.as_deref() == Some("for") {
-                        for_ends.push(statement_end(t, t.matching(i) + 1));
-                        scopes.push(Vec::new());
-                    }
                     calls.push((callee, 0));
-                    if word == "{" {
-                        scopes.push(body_params.get(&i).cloned().unwrap_or_default());
-                    }
                     continue;
                 }
                 ")" | "]" | "}" => {
                     calls.pop();
-                    if word == "}" {
-                        scopes.pop();
-                    }
                     continue;
                 }
                 "," => {
@@ -433,16 +403,27 @@ impl<'s, 'a> Rewrite<'s, 'a> {
             let locals = local_samplers
                 .get(current)
                 .filter(|l| l.first <= i && i <= l.last);
-            let taken =
-                self.struct_sampler_use(i, locals.map(|l| &l.sampler_structs), calls.last())
-                    || self.sampler_use(i, locals.map(|l| &l.samplers), calls.last())
-                    || self.bool_member_use(i, &mut scopes)
+            let (structs, samplers) = (
+                locals.map(|l| &l.sampler_structs),
+                locals.map(|l| &l.samplers),
+            );
+            let taken = if s.names.is_local(i) {
+                // Only a parameter of sampler type (or of a struct type
+                // holding samplers) has a rule of its own.
+                s.names.is_parameter(i)
+                    && (self.struct_sampler_use(i, structs, calls.last(), false)
+                        || self.sampler_use(i, samplers, calls.last(), false))
+            } else {
+                self.struct_sampler_use(i, structs, calls.last(), true)
+                    || self.sampler_use(i, samplers, calls.last(), true)
+                    || self.bool_member_use(i)
                     || self.frag_color_use(i, frag_color_name)
                     || self.frag_coord_use(i)
                     || self.vertex_index_use(i)
                     || self.legacy_builtin_use(i)
                     || self.vertex_texture_use(i)
-                    || self.legacy_function_use(i);
+                    || self.legacy_function_use(i)
+            };
             if !taken {
                 self.keyword_use(i);
             }
@@ -543,53 +524,28 @@ pub fn matrix_columns(ty: &str) -> Option<usize> {
     }
 }
 
-/// Whether token `i` is the name in a local declaration (`vec3 name = ...`), so
-/// a local that shadows a uniform keeps its name.
-fn is_declaration_name(s: &StageScan, i: usize) -> bool {
-    let t = &s.toks;
-    i > 0
-        && t.is_ident(i - 1)
-        && (GlslType::from_name(t.s(i - 1)).is_some() || sampler_kind(t.s(i - 1)).is_some())
-}
-
-/// The body of `main`: the tokens of its `{` and `}`.
-fn main_body(s: &StageScan) -> Option<(usize, usize)> {
-    s.functions.get("main").and_then(|m| {
+/// The body of `main`, as parsed.
+fn main_body<'s>(s: &'s StageScan) -> Option<&'s Body> {
+    let (open, _) = s.functions.get("main").and_then(|m| {
         m.iter().find_map(|&fi| match s.items.get(fi) {
             Some(Item::Function(f)) => f.body,
             _ => None,
         })
-    })
+    })?;
+    s.bodies.iter().find(|b| b.open == open)
 }
 
-/// `text` (statements) wherever the function with body `(open, close)`
-/// ends: before each `return` (in braces with it) and before its `}`.
-fn at_every_end(s: &StageScan, (open, close): (usize, usize), text: &str, edits: &mut Vec<Edit>) {
+/// `text` (statements) wherever the function with `body` ends: before each
+/// `return` (in braces with it) and before its `}`.
+fn at_every_end(s: &StageScan, body: &Body, text: &str, edits: &mut Vec<Edit>) {
     let t = &s.toks;
-    for i in open + 1..close {
-        if t.s(i) == "return" {
-            let end = t.find_at_depth0(i, close, |w| w == ";");
-            edits.push(Edit::insert(t.span(i).start, format!("{{{text} ")));
-            edits.push(Edit::insert(t.span(end).end, " }"));
+    body.each_stmt(&mut |stmt| {
+        if let Stmt::Jump { kw, semi, .. } = stmt {
+            if t.s(*kw) == "return" {
+                edits.push(Edit::insert(t.span(*kw).start, format!("{{{text} ")));
+                edits.push(Edit::insert(t.span(*semi).end, " }"));
+            }
         }
-    }
-    edits.push(Edit::insert(t.span(close).start, format!("{text} ")));
-}
-
-/// The last token of the statement starting at token `k`: a block's `}`, or
-/// the `;` that ends a simple statement (brackets skipped).
-fn statement_end(t: &super::declarations::Tokens, k: usize) -> usize {
-    if t.s(k) == "{" {
-        return t.matching(k);
-    }
-    let mut j = k;
-    while j < t.toks.len() {
-        match t.s(j) {
-            "(" | "[" | "{" => j = t.matching(j),
-            ";" => return j,
-            _ => {}
-        }
-        j += 1;
-    }
-    t.toks.len().saturating_sub(1)
+    });
+    edits.push(Edit::insert(t.span(body.close).start, format!("{text} ")));
 }

@@ -13,7 +13,8 @@ use super::super::bindings::StageScan;
 use super::super::declarations::{Function, Item, ParamDir, Tokens};
 use super::super::rewrite::fresh_name;
 use super::super::source_map::{Edit, Piece};
-use super::{functions, text, GapEdits, SCAN_LIMIT};
+use super::super::syntax::{Expr, Stmt};
+use super::{functions, text, GapEdits};
 
 /// One `out`/`inout` argument that is not a plain variable.
 struct OutArg {
@@ -37,87 +38,130 @@ struct OutStatement {
 /// statement and back after it.
 pub(super) fn out_arguments(s: &StageScan, taken: &BTreeSet<&str>, g: &mut GapEdits) {
     let mut counter = 0usize;
+    let bodies = s
+        .bodies
+        .iter()
+        .map(|b| (b.open, b))
+        .collect::<BTreeMap<_, _>>();
     for f in functions(s) {
-        let Some((open, close)) = f.body else {
+        let Some(body) = f.body.and_then(|(open, _)| bodies.get(&open)) else {
             continue;
         };
-        for statement in out_statements(s, open, close) {
-            copy_through_temporaries(&s.toks, f, &statement, taken, &mut counter, g);
+        let mut simple = Vec::new();
+        simple_statements(&body.stmts, false, &mut simple);
+        for (stmt, braces) in simple {
+            if let Some(statement) = out_statement(s, stmt, braces) {
+                copy_through_temporaries(&s.toks, f, &statement, taken, &mut counter, g);
+            }
         }
     }
 }
 
-/// The statements of the body `open..close` that pass [`OutArg`]s, in source order.
-fn out_statements(s: &StageScan, open: usize, close: usize) -> Vec<OutStatement> {
+/// The statements a temporary can wrap: expression statements, declarations
+/// and `return`s, each with whether it is the unbraced body of
+/// `if`/`else`/`while`/`for` (`unbraced`). Loop headers, conditions and
+/// the unbraced body of a `do` are not among them.
+fn simple_statements<'b>(stmts: &'b [Stmt], unbraced: bool, out: &mut Vec<(&'b Stmt, bool)>) {
+    for stmt in stmts {
+        match stmt {
+            Stmt::Expr { .. } | Stmt::Decl(_) | Stmt::Jump { .. } => out.push((stmt, unbraced)),
+            Stmt::Block { stmts, .. } | Stmt::Switch { stmts, .. } => {
+                simple_statements(stmts, false, out)
+            }
+            Stmt::If {
+                then, otherwise, ..
+            } => {
+                simple_statements(std::slice::from_ref(then), true, out);
+                if let Some(o) = otherwise {
+                    simple_statements(std::slice::from_ref(o), true, out);
+                }
+            }
+            Stmt::While { body, .. } | Stmt::For { body, .. } => {
+                simple_statements(std::slice::from_ref(body), true, out)
+            }
+            Stmt::DoWhile { body, .. } => {
+                if let Stmt::Block { stmts, .. } = &**body {
+                    simple_statements(stmts, false, out)
+                }
+            }
+            Stmt::Empty(_) | Stmt::Label { .. } => {}
+        }
+    }
+}
+
+/// The [`OutArg`]s that the calls of user functions in `stmt` pass, if any.
+fn out_statement(s: &StageScan, stmt: &Stmt, braces: bool) -> Option<OutStatement> {
     let t = &s.toks;
-    // Statement start token -> the statement.
-    let mut statements: BTreeMap<usize, OutStatement> = BTreeMap::new();
-    for i in open + 1..close {
-        if !(t.is_ident(i) && t.s(i + 1) == "(") {
-            continue;
-        }
-        let Some(overloads) = s.functions.get(t.s(i)) else {
-            continue;
-        };
-        let paren = i + 1;
-        let Some(end) = t.matching_within(paren, SCAN_LIMIT) else {
-            continue;
-        };
-        let args = call_arguments(t, paren, end);
-        let candidates: Vec<&Function> = overloads
-            .iter()
-            .filter_map(|&fi| match s.items.get(fi) {
-                Some(Item::Function(c)) if c.params.len() == args.len() => Some(c),
-                _ => None,
-            })
-            .collect();
-        let Some(first) = candidates.first() else {
-            continue;
-        };
-        for (p, &(a, b)) in args.iter().enumerate() {
-            let param = &first.params[p];
-            // An array parameter would need an array temporary: left as is.
-            let array_param = param.name_tok.is_some_and(|n| t.s(n + 1) == "[");
-            if param.dir == ParamDir::In || b < a || array_param || !is_lvalue(t, a, b) {
-                continue;
-            }
-            // Overloads that disagree on this parameter: leave it to glslang.
-            if candidates
+    let (start, stop, roots): (usize, usize, Vec<&Expr>) = match stmt {
+        Stmt::Expr { expr, semi } => (expr.tokens().0, *semi, vec![expr]),
+        Stmt::Decl(d) => (
+            d.first,
+            d.semi,
+            d.declarators
                 .iter()
-                .any(|c| c.params[p].ty != param.ty || c.params[p].dir != param.dir)
-            {
-                continue;
-            }
-            let Some((start, stop, braces)) = statement_of(t, open, close, i) else {
-                continue;
-            };
-            let entry = statements.entry(start).or_insert(OutStatement {
-                start,
-                stop,
-                braces,
-                args: Vec::new(),
-            });
-            entry.args.push(OutArg {
-                ty: param.ty.clone(),
-                first: a,
-                last: b,
-            });
-        }
-    }
-    statements.into_values().collect()
-}
-
-/// The arguments of the call whose parentheses are at `paren` and `end`, as
-/// token indices (inclusive; `b < a` for an empty one).
-fn call_arguments(t: &Tokens, paren: usize, end: usize) -> Vec<(usize, usize)> {
+                .filter_map(|n| n.init.as_ref())
+                .collect(),
+        ),
+        Stmt::Jump {
+            kw,
+            value: Some(v),
+            semi,
+        } => (*kw, *semi, vec![v]),
+        _ => return None,
+    };
     let mut args = Vec::new();
-    let mut k = paren + 1;
-    while k < end {
-        let e = t.find_at_depth0(k, end, |w| w == ",");
-        args.push((k, e.saturating_sub(1)));
-        k = e + 1;
+    for root in roots {
+        root.walk(&mut |e| {
+            let Expr::Call {
+                callee,
+                args: given,
+                ..
+            } = e
+            else {
+                return;
+            };
+            let Some(overloads) = s.functions.get(t.s(*callee)) else {
+                return;
+            };
+            let candidates: Vec<&Function> = overloads
+                .iter()
+                .filter_map(|&fi| match s.items.get(fi) {
+                    Some(Item::Function(c)) if c.params.len() == given.len() => Some(c),
+                    _ => None,
+                })
+                .collect();
+            let Some(first) = candidates.first() else {
+                return;
+            };
+            for (p, arg) in given.iter().enumerate() {
+                let (a, b) = arg.tokens();
+                let param = &first.params[p];
+                // An array parameter would need an array temporary: left as is.
+                let array_param = param.name_tok.is_some_and(|n| t.s(n + 1) == "[");
+                if param.dir == ParamDir::In || array_param || !is_lvalue(arg) {
+                    continue;
+                }
+                // Overloads that disagree on this parameter: leave it to glslang.
+                if candidates
+                    .iter()
+                    .any(|c| c.params[p].ty != param.ty || c.params[p].dir != param.dir)
+                {
+                    continue;
+                }
+                args.push(OutArg {
+                    ty: param.ty.clone(),
+                    first: a,
+                    last: b,
+                });
+            }
+        });
     }
-    args
+    (!args.is_empty()).then_some(OutStatement {
+        start,
+        stop,
+        braces,
+        args,
+    })
 }
 
 /// Edits that copy each argument of `st` through a temporary before the
@@ -228,67 +272,13 @@ fn frozen_lvalue(
 
 /// `s.m`, `a[i].v`, `v.x`: a variable with member, element or component
 /// selection (a plain variable needs no temporary; anything else is no lvalue).
-fn is_lvalue(t: &Tokens, a: usize, b: usize) -> bool {
-    if !t.is_ident(a) || a == b {
-        return false;
-    }
-    let mut k = a + 1;
-    while k <= b {
-        match t.s(k) {
-            "." if t.is_ident(k + 1) => k += 2,
-            "[" => match t.matching_within(k, b - k + 1) {
-                Some(close) => k = close + 1,
-                None => return false,
-            },
-            _ => return false,
+fn is_lvalue(e: &Expr) -> bool {
+    fn selects_from_variable(e: &Expr) -> bool {
+        match e {
+            Expr::Name(_) => true,
+            Expr::Field { base, .. } | Expr::Index { base, .. } => selects_from_variable(base),
+            _ => false,
         }
     }
-    k == b + 1
-}
-
-/// The statement around token `at` in a body: (first token, `;` token, whether
-/// it is the unbraced body of `if`/`else`/`while`/`for`). `None` where the call
-/// sits in a condition or loop header, which a temporary cannot wrap.
-fn statement_of(t: &Tokens, open: usize, close: usize, at: usize) -> Option<(usize, usize, bool)> {
-    let mut j = at;
-    let (start, braces) = loop {
-        j -= 1;
-        if j <= open {
-            break (open + 1, false);
-        }
-        if at - j > SCAN_LIMIT {
-            return None;
-        }
-        match t.s(j) {
-            ";" | "{" | "}" => break (j + 1, false),
-            "else" => break (j + 1, true),
-            "do" => return None,
-            "(" | "[" => {
-                if matches!(t.s(j.saturating_sub(1)), "if" | "while" | "for" | "switch") {
-                    return None;
-                }
-            }
-            ")" | "]" => {
-                let o = t.opening(j, open.max(j.saturating_sub(SCAN_LIMIT)))?;
-                if matches!(t.s(o.saturating_sub(1)), "if" | "while" | "for") {
-                    break (j + 1, true);
-                }
-                j = o;
-            }
-            _ => {}
-        }
-    };
-    // Forward to the `;` that ends the statement; the call may sit inside
-    // brackets that close before it.
-    let mut depth = 0isize;
-    for stop in at..close.min(at + SCAN_LIMIT) {
-        match t.s(stop) {
-            "(" | "[" => depth += 1,
-            ")" | "]" => depth -= 1,
-            ";" if depth <= 0 => return Some((start, stop, braces)),
-            "{" | "}" => return None,
-            _ => {}
-        }
-    }
-    None
+    matches!(e, Expr::Field { .. } | Expr::Index { .. }) && selects_from_variable(e)
 }

@@ -115,7 +115,7 @@ impl Rewrite<'_, '_> {
         if t.s(i) != "gl_FragCoord" || self.after_dot(i) {
             return false;
         }
-        if super::is_declaration_name(self.s, i) {
+        if self.s.names.is_declaration(i) {
             return true;
         }
         if self.frag_coord.integer_centres {

@@ -82,7 +82,7 @@ impl Rewrite<'_, '_> {
         let Some(b) = s.legacy.iter().find(|b| b.spelled == word) else {
             return false;
         };
-        if super::is_declaration_name(s, i) {
+        if s.names.is_declaration(i) {
             // The name in a redeclaration, which goes as a whole.
             return true;
         }

@@ -39,12 +39,12 @@ pub(super) fn split_matrix_varying(
         ));
     }
     edits.push(Edit::replace(t.range(d.first, d.last), text));
-    let Some((open, close)) = main_body(s) else {
+    let Some(body) = main_body(s) else {
         return;
     };
     if plan.stage == Stage::Fragment {
         early.push(Edit::insert(
-            t.span(open).end,
+            t.span(body.open).end,
             format!(" {name} = {}({});", d.ty, cols.join(", ")),
         ));
         return;
@@ -54,5 +54,5 @@ pub(super) fn split_matrix_varying(
         .enumerate()
         .map(|(k, col)| format!(" {col} = {name}[{k}];"))
         .collect();
-    at_every_end(s, (open, close), &copies, edits);
+    at_every_end(s, body, &copies, edits);
 }

@@ -11,10 +11,7 @@
 
 use std::collections::HashMap;
 
-use super::{
-    is_declaration_name, sampler_kind, Edit, FunctionLocals, Item, LocalSamplers, Rewrite,
-    SamplerKind,
-};
+use super::{sampler_kind, Edit, FunctionLocals, Item, LocalSamplers, Rewrite, SamplerKind};
 use crate::compiler::adapt::bindings::sampler_element;
 use crate::compiler::adapt::constants::evaluate;
 use crate::interface::GlslType;
@@ -94,29 +91,35 @@ impl Rewrite<'_, '_> {
 
     /// A sampler (uniform, element of a uniform array, or parameter) used by
     /// name: the combined sampler the 450 functions take, or both halves
-    /// where a user function takes it.
+    /// where a user function takes it. `global`: whether the name at `i`
+    /// is global (a uniform), as scope resolution says, or a parameter.
     pub(super) fn sampler_use(
         &mut self,
         i: usize,
         locals: Option<&HashMap<String, SamplerKind>>,
         call: Option<&(Option<String>, usize)>,
+        global: bool,
     ) -> bool {
         let (s, t, word) = (self.s, &self.s.toks, self.s.toks.s(i));
         if self.after_dot(i) || self.called(i) {
             return false;
         }
-        let local = locals.and_then(|l| l.get(word));
-        let (name, kind, last) = match local.or_else(|| self.plan.samplers.get(word)) {
+        let found = match global {
+            true => self.plan.samplers.get(word),
+            false => locals.and_then(|l| l.get(word)),
+        };
+        let (name, kind, last) = match found {
             Some(&kind) => {
-                if is_declaration_name(s, i) {
+                if s.names.is_declaration(i) {
                     return true;
                 }
                 (word.to_string(), kind, i)
             }
-            None => match self.sampler_element_use(i) {
+            None if global => match self.sampler_element_use(i) {
                 Some(found) => found,
                 None => return false,
             },
+            None => return false,
         };
         let name = self
             .plan

@@ -13,6 +13,7 @@ use super::super::bindings::SamplerKind;
 use super::super::declarations::Item;
 use super::super::structs::{leaf_ident, sampler_leaves, struct_def};
 use super::{sampler_kind, Edit, Rewrite};
+use crate::compiler::adapt::syntax::Binding;
 
 /// Where a path from a struct value (`s`, `s.inner`, `s.tex[0]`) ends.
 enum PathEnd {
@@ -47,31 +48,36 @@ impl<'s> Rewrite<'s, '_> {
     /// A struct uniform or parameter holding samplers, at token `i`: a use of
     /// one of its sampler members, or the whole value passed to a user
     /// function (which then takes its samplers too). `params`: the struct
-    /// parameters of the function around `i`, by name.
+    /// parameters of the function around `i`, by name; `global`: whether
+    /// the name at `i` is global (a uniform) or a parameter.
     pub(super) fn struct_sampler_use(
         &mut self,
         i: usize,
         params: Option<&std::collections::HashMap<String, String>>,
         call: Option<&(Option<String>, usize)>,
+        global: bool,
     ) -> bool {
         let (s, t, word) = (self.s, &self.s.toks, self.s.toks.s(i));
-        if self.after_dot(i) {
+        // A member, or the name in a declaration (`in S p`).
+        if self.after_dot(i)
+            || !matches!(
+                s.names.get(i),
+                Binding::Local(_) | Binding::Global | Binding::Unresolved
+            )
+        {
             return false;
         }
-        let ty = params.and_then(|p| p.get(word)).cloned().or_else(|| {
-            s.uniforms
+        let ty = match global {
+            true => s
+                .uniforms
                 .iter()
                 .find(|u| u.name == word)
-                .and_then(|u| u.structure.clone())
-        });
+                .and_then(|u| u.structure.clone()),
+            false => params.and_then(|p| p.get(word)).cloned(),
+        };
         let Some(ty) = ty.filter(|ty| !sampler_leaves(s, ty).is_empty()) else {
             return false;
         };
-        // The name in a declaration (`S s;` inside another struct, `in S p`).
-        let declared = i > 0 && s.structs.iter().any(|(_, d)| d.name == t.s(i - 1));
-        if declared {
-            return false;
-        }
         let (end, what) = self.follow_path(i, &ty);
         let before = i.checked_sub(1).map_or("", |k| t.s(k));
         let whole_arg = matches!(before, "(" | ",") && matches!(t.s(end + 1), ")" | ",");

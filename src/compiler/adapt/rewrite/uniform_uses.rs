@@ -4,29 +4,20 @@
 //!
 //! In: the stage being rewritten. Out: more edits on it. Refuses nothing.
 
-use super::{is_declaration_name, Edit, Rewrite, StageScan};
+use super::{Edit, Rewrite, StageScan};
 
 impl<'s> Rewrite<'s, '_> {
     /// A bool (or bvec) uniform travels as uint in the block: a use reads it
-    /// back as its type, unless a local of the same name shadows it.
-    pub(super) fn bool_member_use<'w>(&mut self, i: usize, scopes: &mut [Vec<&'w str>]) -> bool
-    where
-        's: 'w,
-    {
-        let s: &'w StageScan = self.s;
-        let word: &'w str = s.toks.s(i);
+    /// back as its type (the caller has already passed every local or
+    /// parameter that hides it).
+    pub(super) fn bool_member_use(&mut self, i: usize) -> bool {
+        let s: &StageScan = self.s;
+        let word = s.toks.s(i);
         let Some((member, ty, array)) = self.plan.members.get(word).filter(|_| !self.after_dot(i))
         else {
             return false;
         };
-        let declared = is_declaration_name(s, i);
-        if declared {
-            if let Some(scope) = scopes.last_mut() {
-                scope.push(word);
-            }
-        }
-        let shadowed = declared || scopes.iter().any(|sc| sc.contains(&word));
-        if ty.block_carrier() != *ty && !shadowed {
+        if ty.block_carrier() != *ty && !s.names.is_declaration(i) {
             // An element of a bool array reads back its element: `b[k]` is
             // `bool(b_u[k])`; the whole array is left as it is.
             let close = (s.toks.s(i + 1) == "[").then(|| s.toks.matching(i + 1));
