@@ -117,26 +117,31 @@ fn functions<'s>(s: &'s StageScan) -> impl Iterator<Item = &'s Function> {
     })
 }
 
-/// `return 0;` in a float function -> `return 0.0;`.
+/// `return 0;` (or `return -1;`) in a float function -> `return 0.0;`.
 fn return_int_literals(s: &StageScan, g: &mut GapEdits) {
     let t = &s.toks;
-    for f in functions(s) {
-        let Some((open, close)) = f.body else {
+    for f in functions(s).filter(|f| f.ret_ty == "float") {
+        let Some(body) = f
+            .body
+            .and_then(|(open, _)| s.bodies.iter().find(|b| b.open == open))
+        else {
             continue;
         };
-        if f.ret_ty != "float" {
-            continue;
-        }
-        for i in open..close {
-            if t.s(i) != "return" {
-                continue;
+        body.each_stmt(&mut |stmt| {
+            let Stmt::Jump { value: Some(v), .. } = stmt else {
+                return;
+            };
+            let literal = match v {
+                Expr::Prefix { op, operand } if t.s(*op) == "-" => &**operand,
+                v => v,
+            };
+            if let Expr::Literal(n) = literal {
+                if t.s(*n).bytes().all(|b| b.is_ascii_digit()) {
+                    g.edits
+                        .push(Edit::replace(t.span(*n), format!("{}.0", t.s(*n))));
+                }
             }
-            let n = if t.s(i + 1) == "-" { i + 2 } else { i + 1 };
-            let lit = t.s(n);
-            if t.s(n + 1) == ";" && !lit.is_empty() && lit.bytes().all(|b| b.is_ascii_digit()) {
-                g.edits.push(Edit::replace(t.span(n), format!("{lit}.0")));
-            }
-        }
+        });
     }
 }
 
