@@ -108,6 +108,11 @@ fn failures_say_where_and_what() {
     assert!(msg("fail/one-pixel-off.shader_test").contains("probe at (20, 0)"));
     assert!(msg("fail/unknown-uniform.shader_test").contains("nowhere"));
     assert!(msg("fail/link-error-expected.shader_test").contains("link error"));
+    let compile = msg("fail/link-error-but-compile-error.shader_test");
+    assert!(
+        compile.contains("does not compile") && compile.contains(":12:"),
+        "{compile}"
+    );
     assert!(msg("fail/does-not-compile.shader_test").contains(":9:"));
     let section = msg("malformed/unknown-section.shader_test");
     assert!(
@@ -118,6 +123,24 @@ fn failures_say_where_and_what() {
     );
     assert!(msg("malformed/bad-probe.shader_test").contains(".shader_test:12:"));
     assert!(msg("malformed/absurd-size.shader_test").contains(":2:"));
+    // Files that would check nothing: each names its line and what is wrong.
+    for (file, want) in [
+        ("empty", ":1: nothing to check"),
+        ("nothing-to-check", ":1: nothing to check"),
+        (
+            "header-without-bracket",
+            ":5: `[fragment shader`: a section header without its `]`",
+        ),
+        ("nan-probe", ":14: `nan` is not a finite number"),
+        ("nan-rect", ":13: `nan` is not a finite number"),
+        (
+            "probe-outside",
+            "line 14: probe at (500, 500) is outside the 250x250 framebuffer",
+        ),
+    ] {
+        let m = msg(&format!("malformed/{file}.shader_test"));
+        assert!(m.contains(want), "{file}: {m}");
+    }
     assert!(msg("skip/extension.shader_test").contains("GL_ARB_gpu_shader_fp64"));
     assert!(msg("skip/unknown-command.shader_test").contains("enable GL_BLEND"));
     assert!(msg("fail/second-section-error.shader_test").contains(":12:"));

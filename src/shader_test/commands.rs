@@ -211,8 +211,20 @@ fn values<T: Copy + Default, const N: usize>(
     Ok(out)
 }
 
+/// A number that must be finite in f32, as GL stores it: a coordinate, a
+/// colour a probe expects, a tolerance. A NaN would make every comparison
+/// false (a probe that can never fail), an infinity a rectangle of nothing.
+fn finite(w: &str) -> Result<f64, String> {
+    let v = float(w)?;
+    if (v as f32).is_finite() {
+        Ok(v)
+    } else {
+        Err(format!("`{w}` is not a finite number"))
+    }
+}
+
 fn floats<const N: usize>(ws: &[&str], what: &str) -> Result<[f64; N], String> {
-    values(ws, what, "numbers", float)
+    values(ws, what, "numbers", finite)
 }
 
 fn ints<const N: usize>(ws: &[&str], what: &str) -> Result<[i64; N], String> {
@@ -307,7 +319,7 @@ fn probe(channels: &str, region: Region, rest: &[&str]) -> Result<Command, Strin
         ));
     }
     for (e, w) in expected.iter_mut().zip(rest) {
-        *e = float(w)?;
+        *e = finite(w)?;
     }
     Ok(Command::Probe(Probe {
         region,

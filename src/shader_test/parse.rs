@@ -153,6 +153,22 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<ShaderTest, ParseError> {
     for (i, raw) in text.lines().enumerate() {
         let line_no = i + 1;
         let trimmed = raw.trim();
+        let in_shader = matches!(
+            current,
+            Some((
+                Section::Vertex | Section::Fragment | Section::Unsupported,
+                _
+            ))
+        );
+        if let Some(name) = trimmed.strip_prefix('[').filter(|t| !t.ends_with(']')) {
+            // `[` opens an array only in GLSL; a section's name is never GLSL.
+            if !in_shader || section_of(name.trim()).is_some() {
+                return Err(err(
+                    line_no,
+                    format!("`{trimmed}`: a section header without its `]`"),
+                ));
+            }
+        }
         if let Some(name) = trimmed.strip_prefix('[').and_then(|t| t.strip_suffix(']')) {
             if let Some(section) = section_of(name) {
                 if let Some((s, start)) = current.take() {
@@ -167,13 +183,7 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<ShaderTest, ParseError> {
             }
             // Inside a shader, `[` starts GLSL (an array) only after code; a
             // bracketed line of words elsewhere is a section this runner lacks.
-            if !matches!(
-                current,
-                Some((
-                    Section::Vertex | Section::Fragment | Section::Unsupported,
-                    _
-                ))
-            ) {
+            if !in_shader {
                 return Err(err(line_no, format!("unknown section [{name}]")));
             }
         }
@@ -184,6 +194,17 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<ShaderTest, ParseError> {
     }
     if let Some((s, start)) = current {
         finish_section(&mut test, s, start, &body).map_err(|(l, m)| err(l, m))?;
+    }
+    // A file that would pass or skip without checking anything.
+    let nothing = test.vertex.is_none()
+        && test.fragment.is_empty()
+        && test.unsupported.is_empty()
+        && test.commands.is_empty();
+    if nothing {
+        return Err(err(
+            1,
+            "nothing to check: no shader section and no [test] commands".into(),
+        ));
     }
     Ok(test)
 }

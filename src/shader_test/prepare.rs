@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use crate::compiler::{
-    compile_pair, CompileOptions, CompiledPair, PairSources, ShaderSource, Stage,
+    compile_pair, compile_single, CompileOptions, CompiledPair, PairSources, ShaderSource, Stage,
 };
 
 use super::clip;
@@ -175,6 +175,29 @@ fn clip_planes(commands: &[parse::Located<Command>]) -> usize {
         .unwrap_or(0)
 }
 
+/// A pair that did not compile where the file expects `link error`: as
+/// piglit's `shader_runner`, which compiles each shader before `[test]`
+/// runs and checks only the link, the file passes when each stage compiles
+/// on its own (the link failed), and fails with the stage's diagnostics when
+/// one does not.
+fn link_failure(sources: &PairSources, opts: &CompileOptions) -> Prepared {
+    for stage in [&sources.vertex, &sources.fragment] {
+        if let Err(failure) = compile_single(stage, opts) {
+            return decided(
+                Verdict::Fail,
+                format!(
+                    "`link error` expected, but a shader does not compile:\n{}",
+                    failure.report().trim_end()
+                ),
+            );
+        }
+    }
+    Prepared::Decided {
+        verdict: Verdict::Pass,
+        message: None,
+    }
+}
+
 fn prepare_parsed(test: &ShaderTest, opts: &CompileOptions) -> Prepared {
     let requirements: Vec<_> = test.requirements.iter().map(|r| r.item.clone()).collect();
     let setup = match require::check(&requirements) {
@@ -209,12 +232,7 @@ fn prepare_parsed(test: &ShaderTest, opts: &CompileOptions) -> Prepared {
     };
     let compiled = match compile_pair(&sources, opts) {
         Ok(c) => c,
-        Err(_) if expects_link_error => {
-            return Prepared::Decided {
-                verdict: Verdict::Pass,
-                message: None,
-            }
-        }
+        Err(_) if expects_link_error => return link_failure(&sources, opts),
         Err(failure) => return decided(Verdict::Fail, failure.report().trim_end().to_string()),
     };
     if expects_link_error {

@@ -9,8 +9,8 @@
 //! as a UNORM8 attachment stores it. A channel passes when it is within
 //! `tolerance` of the expected value; piglit's tolerance for 8 bits per
 //! channel is 3/256 ([`piglit_tolerance`], `piglit_set_tolerance_for_bits`).
-//! Refuses: a probe outside the framebuffer (a failure, as piglit reads
-//! nothing there).
+//! Refuses: a probe outside the framebuffer ([`outside`]: the plan refuses
+//! it before anything is drawn; a probe here fails too).
 
 use super::commands::{Probe, Region};
 
@@ -102,15 +102,28 @@ fn rect_of(region: &Region, width: u32, height: u32) -> [i64; 4] {
     }
 }
 
+/// Why a probe's region is not inside a `width` x `height` framebuffer, if
+/// it is not: such a probe checks nothing (the plan refuses it, naming its
+/// line).
+pub fn outside(region: &Region, width: u32, height: u32) -> Option<String> {
+    let [x, y, w, h] = rect_of(region, width, height);
+    let inside =
+        x >= 0 && y >= 0 && w >= 1 && h >= 1 && x + w <= width as i64 && y + h <= height as i64;
+    (!inside).then(|| match region {
+        Region::Rect(_) => format!(
+            "probe rect ({x}, {y}, {w}, {h}) is not inside the {width}x{height} framebuffer"
+        ),
+        _ => format!("probe at ({x}, {y}) is outside the {width}x{height} framebuffer"),
+    })
+}
+
 /// Runs a probe; `Err` is the first pixel off (in reading order from the
 /// bottom row, as piglit scans).
 pub fn run_probe(fb: &Framebuffer, probe: &Probe, tolerance: [f64; 4]) -> Result<(), ProbeFailure> {
     let [x0, y0, w, h] = rect_of(&probe.region, fb.width, fb.height);
     let n = probe.channels;
     let expected = probe.expected[..n].to_vec();
-    let outside =
-        x0 < 0 || y0 < 0 || w < 1 || h < 1 || x0 + w > fb.width as i64 || y0 + h > fb.height as i64;
-    if outside {
+    if outside(&probe.region, fb.width, fb.height).is_some() {
         return Err(ProbeFailure {
             x: x0,
             y: y0,

@@ -6,7 +6,8 @@
 //! In: the commands, the program's reflected interface, the `[vertex data]`
 //! and the framebuffer size. Out: the [`Plan`], or the first command that
 //! fails (`line N: ...`, as `shader_runner` would fail it): an unknown
-//! uniform, `draw arrays` past the vertex data or without it. `link error`
+//! uniform, `draw arrays` past the vertex data or without it, a probe
+//! outside the framebuffer (it would check nothing). `link error`
 //! and `link success` are decided by the caller from the compile result.
 //! Textures are GL's (`textures`): `uniform int SAMPLER UNIT` picks a
 //! sampler's unit, and each draw names the texture and state each sampler
@@ -314,11 +315,12 @@ fn step(
         }
         Command::ProvokingVertex { last } => st.raster.provoking_last = *last,
         Command::PolygonMode(mode) => st.raster.polygon_mode = *mode,
-        Command::Probe(_)
-        | Command::LinkError
-        | Command::LinkSuccess
-        | Command::NoOp
-        | Command::ProgramPointSize => {}
+        Command::Probe(p) => {
+            if let Some(why) = super::probe::outside(&p.region, st.size.0, st.size.1) {
+                return Err(why);
+            }
+        }
+        Command::LinkError | Command::LinkSuccess | Command::NoOp | Command::ProgramPointSize => {}
         Command::Unsupported(what) => return Err(format!("`{what}` is not supported")),
     }
     Ok(())
