@@ -3,9 +3,11 @@
 //! when fewer pass than the count that file's header records, so a change
 //! that breaks files nobody here wrote is a failing test.
 //!
-//! piglit is not in the default set-up (`tools/setup --conformance` installs
-//! it). Without it this test prints `SKIPPED:` and why, and passes, even under
-//! CI; `SHADELAB_REQUIRE_PIGLIT=1` makes a missing piglit a failure.
+//! piglit comes with `tools/setup --conformance`, which `.ci/run` runs.
+//! Without it this test prints `SKIPPED:` and why; under CI (`CI=true`) a
+//! missing piglit is a failure, like every other missing tool (`skip`).
+
+mod skip;
 
 use std::path::Path;
 use std::process::Command;
@@ -39,13 +41,12 @@ fn sample() -> (Vec<String>, usize) {
 
 #[test]
 fn the_piglit_sample_passes_at_least_the_recorded_count() {
-    if !Path::new(PIGLIT).join("tests/spec").is_dir() {
-        let why =
-            format!("piglit is not installed at {PIGLIT} (tools/setup --conformance installs it)");
-        if std::env::var("SHADELAB_REQUIRE_PIGLIT").is_ok_and(|v| v == "1") {
-            panic!("{why}, and SHADELAB_REQUIRE_PIGLIT=1");
-        }
-        eprintln!("SKIPPED: the piglit sample did not run: {why}");
+    if !Path::new(PIGLIT).join("tests/spec").is_dir()
+        && !skip::missing(
+            &format!("piglit ({PIGLIT})"),
+            "tools/setup --conformance installs it",
+        )
+    {
         return;
     }
     let (files, at_least) = sample();
