@@ -79,6 +79,35 @@ fn each_file_comes_to_the_verdict_its_folder_names() {
         *counts.entry(want).or_insert(0) += 1;
     }
     let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    // Every drawn file says whose SPIR-V drew it; glslang's only where naga
+    // cannot compile the shader (gl_ClipDistance), with the reason.
+    let mut from_glslang = Vec::new();
+    for r in v["results"].as_array().unwrap() {
+        let file = r["file"].as_str().unwrap();
+        let drawn = !std::fs::read_to_string(file)
+            .unwrap()
+            .contains("\nlink error");
+        if file.contains("/pass/") {
+            assert_eq!(r["compiler"].is_string(), drawn, "{file}: {r}");
+        }
+        if r["compiler"] == "glslang" {
+            assert!(r["fallback_reason"].is_string(), "{file}: {r}");
+            from_glslang.push(file.rsplit('/').next().unwrap().to_string());
+        }
+    }
+    from_glslang.sort();
+    assert_eq!(
+        from_glslang,
+        [
+            "clip-distances.shader_test",
+            "clip-plane-ignored.shader_test",
+            "clip-planes.shader_test"
+        ]
+    );
+    assert_eq!(
+        v["summary"]["drawn"]["glslang"].as_u64(),
+        Some(from_glslang.len() as u64)
+    );
     assert_eq!(v["summary"]["pass"], counts["pass"]);
     assert_eq!(v["summary"]["fail"], counts["fail"]);
     assert_eq!(v["summary"]["skip"], counts["skip"]);

@@ -11,7 +11,7 @@ use clap::Args;
 use rayon::prelude::*;
 use shadelab::compiler::diagnostic::{render_human, Diagnostic, SourceTexts};
 use shadelab::compiler::discover::{discover, missing_partner, partner_path, CheckUnit};
-use shadelab::compiler::{compile_pair, CompiledPair, CompilerKind};
+use shadelab::compiler::{compile_pair, CompiledPair};
 use shadelab::{exit, UsageError};
 
 use super::args::CompileFlags;
@@ -108,10 +108,7 @@ pub fn run(args: BuildArgs) -> anyhow::Result<ExitCode> {
             Ok((pair, warnings)) => {
                 write!(out, "{}", render_human(&warnings, &texts))?;
                 let written = write_outputs(&args.out, &pair)?;
-                let compiler = match pair.interface.compiler {
-                    CompilerKind::Naga => "naga",
-                    CompilerKind::Glslang => "glslang",
-                };
+                let compiler = pair.interface.compiler.name();
                 writeln!(
                     out,
                     "{name}: wrote {} ({compiler})",

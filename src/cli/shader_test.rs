@@ -69,6 +69,9 @@ pub fn run(args: ShaderTestArgs) -> anyhow::Result<ExitCode> {
     if json {
         println!("{}", serde_json::to_string_pretty(&report::json(&results))?);
     } else {
+        if let Some(line) = summary.drawn_line() {
+            println!("{line}");
+        }
         println!("{summary}");
     }
     if let Some(path) = &args.junit {

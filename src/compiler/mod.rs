@@ -66,6 +66,16 @@ pub enum CompilerKind {
     Glslang,
 }
 
+impl CompilerKind {
+    /// The name every command prints and writes (`naga`, `glslang`).
+    pub fn name(self) -> &'static str {
+        match self {
+            CompilerKind::Naga => "naga",
+            CompilerKind::Glslang => "glslang",
+        }
+    }
+}
+
 /// One shader file as the student wrote it.
 #[derive(Debug, Clone)]
 pub struct ShaderSource {

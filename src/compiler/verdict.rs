@@ -470,13 +470,6 @@ fn choose(
     }
 }
 
-pub fn compiler_name(c: CompilerKind) -> &'static str {
-    match c {
-        CompilerKind::Naga => "naga",
-        CompilerKind::Glslang => "glslang",
-    }
-}
-
 /// The texts of the given sources, for rendering diagnostics.
 pub fn source_texts<'a>(sources: impl IntoIterator<Item = &'a ShaderSource>) -> SourceTexts {
     let mut t = SourceTexts::new();

@@ -47,7 +47,7 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use crate::compiler::CompileOptions;
+use crate::compiler::{CompileOptions, CompilerKind};
 use crate::gpu::GpuError;
 pub use draw::{Session, SessionOptions};
 use prepare::{Prepared, PreparedFile};
@@ -80,6 +80,11 @@ pub struct FileResult {
     /// Why it failed or was skipped (the first failing probe, with its line).
     pub message: Option<String>,
     pub seconds: f64,
+    /// Whose SPIR-V drew the picture the verdict rests on (`null` where
+    /// nothing was drawn: a skip, a compile failure, `link error`).
+    pub compiler: Option<CompilerKind>,
+    /// Why glslang's SPIR-V was kept instead of naga's.
+    pub fallback_reason: Option<String>,
 }
 
 /// A command-line path that names nothing to run.
@@ -189,15 +194,26 @@ fn finish(
     p: PreparedFile,
     session: &SessionOptions,
 ) -> Result<FileResult, GpuError> {
+    let (pair, plan, size) = match p.prepared {
+        Prepared::Decided { verdict, message } => {
+            return Ok(FileResult {
+                file: p.file,
+                result: verdict,
+                message,
+                seconds: p.seconds,
+                compiler: None,
+                fallback_reason: None,
+            })
+        }
+        Prepared::Ready { pair, plan, size } => (pair, plan, size),
+    };
     let result = |result, message, seconds| FileResult {
         file: p.file.clone(),
         result,
         message,
         seconds,
-    };
-    let (pair, plan, size) = match p.prepared {
-        Prepared::Decided { verdict, message } => return Ok(result(verdict, message, p.seconds)),
-        Prepared::Ready { pair, plan, size } => (pair, plan, size),
+        compiler: Some(pair.interface.compiler),
+        fallback_reason: pair.interface.fallback_reason.clone(),
     };
     let t = Instant::now();
     let seen = gpu.validation_messages().len();

@@ -368,10 +368,7 @@ impl ViewerState {
     /// The window title: pair, compiler, model, normal map, picked parameter,
     /// frame time, and a failed reload.
     pub fn title(&self) -> String {
-        let compiler = |k: &CompilerKind| match k {
-            CompilerKind::Naga => "naga",
-            CompilerKind::Glslang => "glslang",
-        };
+        let compiler = |k: &CompilerKind| k.name();
         let mut parts = vec![match &self.status {
             PairStatus::Pending => format!("{} (compiling)", self.pairs.current()),
             PairStatus::Good(k) => format!("{} [{}]", self.pairs.current(), compiler(k)),

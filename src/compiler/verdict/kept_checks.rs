@@ -5,7 +5,7 @@
 //! In: the stage jobs and each compiler's words. Out: the kept stages with
 //! their reflections; every problem goes into the verdict's findings.
 
-use super::{compiler_name, Findings, KeptStage, StageJob, Words, NOT_VALIDATED};
+use super::{Findings, KeptStage, StageJob, Words, NOT_VALIDATED};
 use crate::compiler::diagnostic::{Diagnostic, Origin, Severity};
 use crate::compiler::reflect;
 use crate::compiler::CompilerKind;
@@ -70,7 +70,7 @@ pub(super) fn validate(
                         severity,
                         Origin::SpirvVal,
                         &job.original.path,
-                        format!("{}'s SPIR-V for this stage is invalid", compiler_name(who)),
+                        format!("{}'s SPIR-V for this stage is invalid", who.name()),
                     )
                     .with_note(message),
                 );
