@@ -3,7 +3,7 @@
 //! those constants fitted back; hand-ins with a TA's usual mistakes fail with
 //! the finding that names the mistake. Real Vulkan on lavapipe, validation on.
 
-use shadelab::compiler::CompileOptions;
+use shadelab::compiler::{CompileOptions, CompilerKind};
 use shadelab::grade::rubric::Rubric;
 use shadelab::grade::submissions::find_submissions;
 use shadelab::grade::{grade, ClassReport, GradeOptions, ProblemReport, Status};
@@ -170,6 +170,28 @@ fn problem<'a>(class: &'a ClassReport, sub: &str, p: &str) -> &'a ProblemReport 
         .unwrap()
 }
 
+/// Every problem that drew was drawn from naga's own SPIR-V: the class is
+/// made from the course's reference pairs, which never need glslang's.
+fn drawn_by_naga(class: &ClassReport) {
+    for sub in &class.submissions {
+        for p in &sub.problems {
+            if let Some(k) = p.compiler {
+                assert_eq!(
+                    k,
+                    CompilerKind::Naga,
+                    "{} {}: {:?}",
+                    sub.name,
+                    p.problem,
+                    p.fallback_reason
+                );
+            }
+        }
+    }
+    let s = &class.summary;
+    assert_eq!(s.drawn.glslang, 0);
+    assert!(s.drawn.naga > 0 && s.drawn.naga <= s.graded);
+}
+
 fn kinds(p: &ProblemReport) -> Vec<&str> {
     p.findings.iter().map(|f| f.kind.as_str()).collect()
 }
@@ -197,6 +219,7 @@ fn a_synthetic_class_is_graded_by_the_models() {
     );
     let class = grade(&subs, &options(), &mut |_| {}).unwrap();
     let say = |p: &ProblemReport| format!("{} {:?} {:#?}", p.problem, p.status, p.findings);
+    drawn_by_naga(&class);
 
     for p in ["Simple", "Halflife", "Phong_a", "Phong_b", "BlinnPhong"] {
         let r = problem(&class, "alice", p);
@@ -389,6 +412,7 @@ fn toon_uv_aniso_and_cook_torrance_are_graded_by_their_models() {
         &mut |_| {},
     )
     .unwrap();
+    drawn_by_naga(&class);
     let say = |p: &ProblemReport| format!("{} {:?} {:#?}", p.problem, p.status, p.findings);
     for p in ["Toon", "UV", "Aniso", "CookTorrance"] {
         let r = problem(&class, "erin", p);

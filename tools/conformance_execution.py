@@ -163,6 +163,8 @@ def measure(name, files, binary, jobs, store):
                 "shadelab": o["result"],
                 "shadelab_message": o.get("message") or "",
                 "shadelab_seconds": o.get("seconds", 0),
+                "compiler": o.get("compiler"),
+                "fallback_reason": o.get("fallback_reason") or "",
             }
         )
     return {"name": name, "rows": rows, "mesa_seconds": mesa_s, "shadelab_seconds": ours_s}
@@ -191,6 +193,17 @@ def section(s, jobs):
         f"Of the {len(mesa_pass)} files Mesa passes, shadelab passes **{both}** ({share:.1f} %).",
         "",
     ]
+    passed = [r for r in rows if r["shadelab"] == "pass"]
+    naga = sum(r.get("compiler") == "naga" for r in passed)
+    glslang = [r for r in passed if r.get("compiler") == "glslang"]
+    naga_share = 100.0 * naga / len(passed) if passed else 0.0
+    lines.append(
+        f"Of the {len(passed)} files shadelab passes, **{naga}** ({naga_share:.1f} %) were drawn "
+        f"from naga's own SPIR-V and {len(glslang)} from glslang's, by cause:"
+    )
+    lines.append("")
+    lines += [f"- {n} x {c}" for c, n in collections.Counter(cause(r["fallback_reason"]) for r in glslang).most_common()]
+    lines.append("")
     silent = [r for r in rows if r["shadelab"] == "pass" and r["mesa"] != "pass"]
     lines.append(f"Files shadelab passes and Mesa does not: {len(silent)}.")
     lines += [f"- `{r['file']}`: Mesa {r['mesa']} {first_line(r['mesa_message'])}" for r in silent]

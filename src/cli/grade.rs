@@ -12,6 +12,7 @@
 use super::args::{CompileFlags, DeviceFlags};
 use anyhow::Context;
 use clap::Args;
+use shadelab::compiler::CompilerKind;
 use shadelab::grade::report::{html, junit_xml, write_html};
 use shadelab::grade::rubric::Rubric;
 use shadelab::grade::submissions::find_submissions;
@@ -136,6 +137,22 @@ pub fn run(args: &GradeArgs) -> anyhow::Result<ExitCode> {
         println!("{}", serde_json::to_string_pretty(&class)?);
     } else {
         let s = &class.summary;
+        let glslang: Vec<String> = class
+            .submissions
+            .iter()
+            .flat_map(|sub| sub.problems.iter().map(move |p| (sub, p)))
+            .filter_map(|(sub, p)| {
+                let why = p.fallback_reason.as_deref().unwrap_or("no reason given");
+                (p.compiler == Some(CompilerKind::Glslang))
+                    .then(|| format!("  {} {}: {why}", sub.name, p.problem))
+            })
+            .collect();
+        println!(
+            "drawn from naga's SPIR-V: {}, from glslang's: {}{}",
+            s.drawn.naga,
+            s.drawn.glslang,
+            glslang.iter().map(|l| format!("\n{l}")).collect::<String>()
+        );
         println!(
             "{} submissions, {} problems: {} pass, {} fail, {} error, {} timeout, {} missing; {:.1} / {:.1} points in {:.1} s{}",
             s.submissions, s.graded, s.pass, s.fail, s.error, s.timeout, s.missing, s.points,

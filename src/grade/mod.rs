@@ -23,7 +23,7 @@ pub mod submissions;
 pub mod toon;
 pub mod views;
 
-use crate::compiler::{compile_pair, CompileOptions, Compiled};
+use crate::compiler::{compile_pair, CompileOptions, Compiled, CompilerKind};
 use crate::gpu::GpuError;
 use crate::reference::Problem;
 use crate::render::{RenderError, Renderer, RendererOptions};
@@ -107,6 +107,11 @@ pub struct ProblemReport {
     /// The compiler's diagnostics on the student's lines (status `error`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub diagnostics: Option<String>,
+    /// Whose SPIR-V drew the pictures judged (`null` where the pair did not
+    /// compile or is missing).
+    pub compiler: Option<CompilerKind>,
+    /// Why glslang's SPIR-V was kept instead of naga's.
+    pub fallback_reason: Option<String>,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -130,6 +135,15 @@ pub struct Summary {
     pub points: f64,
     pub max_points: f64,
     pub seconds: f64,
+    /// Problems whose pictures each compiler's SPIR-V drew.
+    pub drawn: DrawnBy,
+}
+
+/// How many graded problems were drawn from each compiler's SPIR-V.
+#[derive(Debug, Clone, Copy, Default, Serialize)]
+pub struct DrawnBy {
+    pub naga: usize,
+    pub glslang: usize,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -359,6 +373,8 @@ fn draw_problem(g: &mut Grader, p: Problem, c: Compiledness) -> Drawn {
         findings: Vec::new(),
         views: Vec::new(),
         diagnostics: None,
+        compiler: None,
+        fallback_reason: None,
     };
     let compiled = match c {
         Compiledness::Missing(why) => {
@@ -386,6 +402,8 @@ fn draw_problem(g: &mut Grader, p: Problem, c: Compiledness) -> Drawn {
         }
         Compiledness::Ready(c) => c,
     };
+    report.compiler = Some(compiled.pair.interface.compiler);
+    report.fallback_reason = compiled.pair.interface.fallback_reason.clone();
     let views = g.views(p);
     match g.draw(&compiled, &views) {
         Ok(rgba) => {
@@ -530,6 +548,11 @@ pub fn grade(
         ..Summary::default()
     };
     for p in reports.iter().flat_map(|s| &s.problems) {
+        match p.compiler {
+            Some(CompilerKind::Naga) => summary.drawn.naga += 1,
+            Some(CompilerKind::Glslang) => summary.drawn.glslang += 1,
+            None => {}
+        }
         summary.graded += 1;
         summary.points += p.points;
         summary.max_points += p.max_points;

@@ -237,6 +237,18 @@ fn problem_section(h: &mut String, sub: &str, p: &ProblemReport) {
         let _ = write!(h, "<li><b>{}</b>: {}</li>", esc(&f.kind), esc(&f.message));
     }
     h.push_str("</ul>");
+    if let Some(k) = p.compiler {
+        let why = p
+            .fallback_reason
+            .as_deref()
+            .map(|r| format!(" ({})", esc(r)))
+            .unwrap_or_default();
+        let _ = write!(
+            h,
+            "<p class=\"compiler\">drawn from {}'s SPIR-V{why}</p>",
+            k.name()
+        );
+    }
     if let Some(d) = &p.diagnostics {
         let _ = write!(h, "<pre>{}</pre>", esc(d));
     }

@@ -39,6 +39,12 @@ pub fn junit_xml(class: &ClassReport) -> String {
             };
             let mut case = TestCase::new(p.problem, status);
             case.set_classname(sub.name.as_str());
+            if let Some(k) = p.compiler {
+                case.add_property(("compiler", k.name()));
+                if let Some(why) = &p.fallback_reason {
+                    case.add_property(("fallback_reason", why.as_str()));
+                }
+            }
             suite.add_test_case(case);
         }
         report.add_test_suite(suite);
