@@ -4,6 +4,7 @@
 //! the finding that names the mistake. Real Vulkan on lavapipe, validation on.
 
 use shadelab::compiler::{CompileOptions, CompilerKind};
+use shadelab::grade::report::junit_xml;
 use shadelab::grade::rubric::Rubric;
 use shadelab::grade::submissions::find_submissions;
 use shadelab::grade::{grade, ClassReport, GradeOptions, ProblemReport, Status};
@@ -506,4 +507,48 @@ fn toon_uv_aniso_and_cook_torrance_are_graded_by_their_models() {
         "{}",
         say(hank)
     );
+}
+
+#[test]
+fn a_student_without_shader_files_gets_one_finding_not_one_per_problem() {
+    let dir = tempfile::tempdir().unwrap();
+    let amy = dir.path().join("amy");
+    pair(&amy, "Simple", &glsl("vsSimple.txt"), &glsl("fsSimple.txt"));
+    let zed = dir.path().join("zed");
+    std::fs::create_dir_all(zed.join("notes")).unwrap();
+    std::fs::write(zed.join("README.txt"), "my lab\n").unwrap();
+    let subs = find_submissions(&[dir.path().to_path_buf()]).unwrap();
+    let class = grade(
+        &subs,
+        &options_for(vec![Problem::Simple, Problem::PhongB]),
+        &mut |_| {},
+    )
+    .unwrap();
+    // amy's missing problem names its files, not `vsNAME.txt`.
+    let missing = problem(&class, "amy", "Phong_b");
+    assert_eq!(missing.status, Status::Missing);
+    assert_eq!(
+        missing.findings[0].message,
+        "the files vsPhong_b.txt and fsPhong_b.txt are not in the folder"
+    );
+    let z = class.submissions.iter().find(|s| s.name == "zed").unwrap();
+    assert!(z.without_shaders());
+    assert_eq!(z.findings.len(), 1, "{:?}", z.findings);
+    let message = &z.findings[0].message;
+    let zed_dir = format!("{}/", zed.display());
+    let notes_dir = format!("{}/", zed.join("notes").display());
+    assert!(
+        message.contains(&zed_dir) && message.contains(&notes_dir),
+        "{message}"
+    );
+    for p in &z.problems {
+        assert_eq!(p.status, Status::Missing);
+        assert!(p.findings.is_empty(), "{:?}", p.findings);
+    }
+    assert_eq!(class.summary.without_shaders, 1);
+    let xml = junit_xml(&class);
+    let zed_suite = &xml[xml.find("name=\"zed\"").unwrap()..];
+    let zed_suite = &zed_suite[..zed_suite.find("</testsuite>").unwrap()];
+    assert_eq!(zed_suite.matches("<testcase").count(), 1, "{zed_suite}");
+    assert!(zed_suite.contains("no shader files"), "{zed_suite}");
 }

@@ -83,8 +83,13 @@ fn progress(total: usize) -> Box<dyn FnMut(&SubmissionReport)> {
         })
     } else {
         Box::new(|s: &SubmissionReport| {
+            let note = if s.without_shaders() {
+                " (no shader files)"
+            } else {
+                ""
+            };
             eprintln!(
-                "graded {}: {:.1} / {:.1} points",
+                "graded {}: {:.1} / {:.1} points{note}",
                 s.name, s.points, s.max_points
             )
         })
@@ -159,6 +164,11 @@ pub fn run(args: &GradeArgs) -> anyhow::Result<ExitCode> {
             s.max_points, s.seconds,
             if args.no_html { String::new() } else { format!("; report {}", args.out.join("index.html").display()) }
         );
+        for sub in class.submissions.iter().filter(|s| s.without_shaders()) {
+            for f in &sub.findings {
+                println!("{}: {}", sub.name, f.message);
+            }
+        }
     }
     Ok(ExitCode::from(if class.all_passed() {
         exit::OK

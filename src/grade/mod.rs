@@ -121,6 +121,18 @@ pub struct SubmissionReport {
     pub points: f64,
     pub max_points: f64,
     pub problems: Vec<ProblemReport>,
+    /// What concerns the whole submission: a folder with no shader files
+    /// gets one finding (`no_shader_files`, with where it was looked for),
+    /// and its problems are `missing` without one each.
+    pub findings: Vec<Finding>,
+}
+
+impl SubmissionReport {
+    /// Whether the folder held no shader files (its one finding says where
+    /// they were looked for).
+    pub fn without_shaders(&self) -> bool {
+        self.findings.iter().any(|f| f.kind == "no_shader_files")
+    }
 }
 
 #[derive(Debug, Clone, Default, Serialize)]
@@ -137,6 +149,8 @@ pub struct Summary {
     pub seconds: f64,
     /// Problems whose pictures each compiler's SPIR-V drew.
     pub drawn: DrawnBy,
+    /// Submissions whose folders hold no shader files.
+    pub without_shaders: usize,
 }
 
 /// How many graded problems were drawn from each compiler's SPIR-V.
@@ -214,11 +228,14 @@ enum Compiledness {
     Ready(Box<Compiled>),
 }
 
-fn compile_one(hand_in: Option<&HandIn>, options: &CompileOptions) -> Compiledness {
-    match hand_in {
-        None => Compiledness::Missing(
-            "the files vsNAME.txt and fsNAME.txt are not in the folder".into(),
-        ),
+fn compile_one(sub: &Submission, p: Problem, options: &CompileOptions) -> Compiledness {
+    match sub.hand_ins.get(&ProblemKey::of(p)) {
+        // The submission's one finding says it: no file at all.
+        None if !sub.looked_in.is_empty() => Compiledness::Missing(String::new()),
+        None => Compiledness::Missing(format!(
+            "the files vs{0}.txt and fs{0}.txt are not in the folder",
+            p.name()
+        )),
         Some(HandIn::Partial(why)) => Compiledness::Missing(why.clone()),
         Some(HandIn::Pair(pair)) => {
             match std::panic::catch_unwind(AssertUnwindSafe(|| compile_pair(pair, options))) {
@@ -379,9 +396,11 @@ fn draw_problem(g: &mut Grader, p: Problem, c: Compiledness) -> Drawn {
     let compiled = match c {
         Compiledness::Missing(why) => {
             report.status = Status::Missing;
-            report
-                .findings
-                .push(Finding::new("missing", why, serde_json::json!({})));
+            if !why.is_empty() {
+                report
+                    .findings
+                    .push(Finding::new("missing", why, serde_json::json!({})));
+            }
             return Drawn {
                 report,
                 pictures: None,
@@ -479,6 +498,27 @@ fn judge_problem(drawn: Drawn, sub: &str, p: Problem, tol: &Tolerance) -> Proble
     report
 }
 
+/// The finding of a submission whose folder holds no shader files: where
+/// they were looked for.
+fn no_shader_files(sub: &Submission) -> Option<Finding> {
+    if sub.looked_in.is_empty() {
+        return None;
+    }
+    let places: Vec<String> = sub
+        .looked_in
+        .iter()
+        .map(|p| format!("{}/", p.display()))
+        .collect();
+    Some(Finding::new(
+        "no_shader_files",
+        format!(
+            "no shader files (vsNAME.txt and fsNAME.txt) were found; looked in {}",
+            places.join(", ")
+        ),
+        serde_json::json!({ "looked_in": places }),
+    ))
+}
+
 /// Grades every submission; `progress` is called after each one.
 pub fn grade(
     subs: &[Submission],
@@ -502,7 +542,7 @@ pub fn grade(
             options
                 .problems
                 .par_iter()
-                .map(|p| compile_one(sub.hand_ins.get(&ProblemKey::of(*p)), &options.compile))
+                .map(|p| compile_one(sub, *p, &options.compile))
                 .collect()
         })
     };
@@ -537,6 +577,7 @@ pub fn grade(
                 points: problems.iter().map(|p| p.points).sum(),
                 max_points: problems.iter().map(|p| p.max_points).sum(),
                 problems,
+                findings: no_shader_files(sub).into_iter().collect(),
             };
             progress(&report);
             reports.push(report);
@@ -547,6 +588,7 @@ pub fn grade(
         seconds: start.elapsed().as_secs_f64(),
         ..Summary::default()
     };
+    summary.without_shaders = reports.iter().filter(|s| s.without_shaders()).count();
     for p in reports.iter().flat_map(|s| &s.problems) {
         match p.compiler {
             Some(CompilerKind::Naga) => summary.drawn.naga += 1,

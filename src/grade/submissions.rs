@@ -38,6 +38,9 @@ pub struct Submission {
     pub hand_ins: BTreeMap<ProblemKey, HandIn>,
     /// Shader pairs whose names are not problems of the assignment.
     pub ignored: Vec<String>,
+    /// Where shader files were looked for, when none were found: the
+    /// student gets one finding naming these, not one per problem.
+    pub looked_in: Vec<PathBuf>,
 }
 
 /// A problem as a map key, in the assignment's order.
@@ -128,6 +131,7 @@ pub fn find_submissions(paths: &[PathBuf]) -> Result<Vec<Submission>, Submission
                     path: folder.clone(),
                     hand_ins: BTreeMap::new(),
                     ignored: Vec::new(),
+                    looked_in: places_looked(&folder),
                 },
             });
         }
@@ -160,6 +164,29 @@ fn holds_shaders(dir: &Path) -> bool {
             path.is_file() && crate::compiler::discover::stage_of(&path).is_some()
         })
     })
+}
+
+/// The folders [`shader_folder`] looks in for `dir`, that exist: `dir`, its
+/// `glsl/` and `shaders/`, and the same one folder deeper when `dir` holds
+/// a single folder.
+fn places_looked(dir: &Path) -> Vec<PathBuf> {
+    fn within(dir: &Path, depth: u32, out: &mut Vec<PathBuf>) {
+        out.push(dir.to_path_buf());
+        let folders = subfolders(dir).unwrap_or_default();
+        for f in &folders {
+            let name = f.file_name().map(|n| n.to_string_lossy().to_lowercase());
+            if matches!(name.as_deref(), Some("glsl" | "shaders")) {
+                out.push(f.clone());
+            }
+        }
+        if let ([only], true) = (folders.as_slice(), depth > 0) {
+            within(only, depth - 1, out);
+        }
+    }
+    let mut out = Vec::new();
+    within(dir, 1, &mut out);
+    out.dedup();
+    out
 }
 
 /// Where a student's shader files are, from their folder `dir`: the folder
@@ -203,6 +230,7 @@ fn read_submission(dir: &Path) -> Result<Option<Submission>, SubmissionError> {
         path: dir.to_path_buf(),
         hand_ins: BTreeMap::new(),
         ignored: Vec::new(),
+        looked_in: Vec::new(),
     };
     for unit in units {
         let (name, hand_in) = match unit {
@@ -282,6 +310,10 @@ mod tests {
         assert_eq!(found[3], ["UV"]);
         assert_eq!(found[4], ["Aniso"]);
         assert!(found[5].is_empty());
+        // fred has no shader files: where they were looked for, for his one
+        // finding; the others were found.
+        assert_eq!(subs[5].looked_in, [c.join("fred"), c.join("fred/notes")]);
+        assert!(subs[..5].iter().all(|s| s.looked_in.is_empty()));
     }
 
     #[test]

@@ -216,9 +216,17 @@ fn index(class: &ClassReport) -> String {
             esc(&slug(&sub.name)),
             esc(&sub.name)
         );
-        for p in &sub.problems {
-            let w = status_word(p.status);
-            let _ = write!(h, "<td class=\"{w}\">{w}</td>");
+        if sub.without_shaders() {
+            let _ = write!(
+                h,
+                "<td class=\"missing\" colspan=\"{}\">no shader files</td>",
+                sub.problems.len()
+            );
+        } else {
+            for p in &sub.problems {
+                let w = status_word(p.status);
+                let _ = write!(h, "<td class=\"{w}\">{w}</td>");
+            }
         }
         let _ = write!(h, "<td>{:.1} / {:.1}</td></tr>", sub.points, sub.max_points);
     }
@@ -307,6 +315,13 @@ fn problem_section(h: &mut String, sub: &str, p: &ProblemReport) {
 fn page(sub: &SubmissionReport) -> String {
     let mut h = format!("<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>{0}</title><style>{STYLE}</style></head><body><p><a href=\"index.html\">all submissions</a></p><h1>{0}: {1:.1} / {2:.1}</h1>",
         esc(&sub.name), sub.points, sub.max_points);
+    if !sub.findings.is_empty() {
+        h.push_str("<ul>");
+        for f in &sub.findings {
+            let _ = write!(h, "<li><b>{}</b>: {}</li>", esc(&f.kind), esc(&f.message));
+        }
+        h.push_str("</ul>");
+    }
     for p in &sub.problems {
         problem_section(&mut h, &sub.name, p);
     }

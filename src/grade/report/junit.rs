@@ -10,6 +10,23 @@ pub fn junit_xml(class: &ClassReport) -> String {
     let mut report = Report::new("shadelab grade");
     for sub in &class.submissions {
         let mut suite = TestSuite::new(sub.name.as_str());
+        if sub.without_shaders() {
+            // One failure saying where the files were looked for, not one
+            // `missing` per problem.
+            let message = sub
+                .findings
+                .iter()
+                .map(|f| f.message.clone())
+                .collect::<Vec<_>>();
+            let mut s = TestCaseStatus::non_success(NonSuccessKind::Failure);
+            s.set_type("missing");
+            s.set_message(message.join("; "));
+            let mut case = TestCase::new("shader files", s);
+            case.set_classname(sub.name.as_str());
+            suite.add_test_case(case);
+            report.add_test_suite(suite);
+            continue;
+        }
         for p in &sub.problems {
             let text: Vec<String> = p
                 .findings
