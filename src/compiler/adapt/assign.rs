@@ -153,6 +153,7 @@ pub fn framework_checks(scan: &StageScan, stage: Stage) -> Vec<Located> {
     if stage == Stage::Vertex {
         vertex_input_checks(scan, &mut errors);
     }
+    errors.extend(super::flow::framework(scan, stage));
     errors
 }
 

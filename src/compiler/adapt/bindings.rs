@@ -214,6 +214,7 @@ pub fn scan(text: &str, stage: Stage, generic: bool) -> Result<StageScan<'_>, Ve
     s.items = items;
     (s.bodies, s.names) = resolve(&s.toks, &s.items);
     errors.extend(limits::call_tree_too_large(&s));
+    errors.extend(super::flow::recursion(&s));
     if version == Version::Glsl150 {
         errors.extend(super::spec_rules::check(&s));
         s.state = legacy_state::used(&s.idents, generic);

@@ -21,6 +21,7 @@ mod assign;
 mod bindings;
 mod constants;
 mod declarations;
+mod flow;
 mod legacy;
 mod legacy_state;
 pub mod lex;

@@ -38,6 +38,12 @@ pub enum AdaptProblem {
     OpaqueReturn { ty: String },
     #[error("unterminated block comment: `/*` without `*/`")]
     UnterminatedComment,
+    #[error("`{name}` calls itself ({cycle}); GLSL does not allow recursion, not even recursion that would end (GLSL 1.50, section 6.1)")]
+    Recursion { name: String, cycle: String },
+    #[error("the vertex stage never writes `gl_Position`, so nothing it draws lands on the screen; assign it in `main` (for example `gl_Position = ModelViewProjection * vec4(position, 1.0);`)")]
+    NoPosition,
+    #[error("this loop never ends once it starts: {why}, and nothing in it breaks, returns or discards; lavapipe stops a loop after 65,535 passes, but on a GPU the draw hangs")]
+    EndlessLoop { why: String },
     #[error("missing `#version 150`: the first line of a course shader must be `#version 150`")]
     MissingVersion,
     #[error("`#version {found}`: GLSL 1.50 is expected (`#version 150` or `#version 150 core`)")]
@@ -130,7 +136,8 @@ impl AdaptProblem {
             | AdaptProblem::Deprecated { .. }
             | AdaptProblem::NoInitialiser { .. }
             | AdaptProblem::NearFrameworkName { .. }
-            | AdaptProblem::UnknownSampler { .. } => Severity::Warning,
+            | AdaptProblem::UnknownSampler { .. }
+            | AdaptProblem::EndlessLoop { .. } => Severity::Warning,
             _ => Severity::Error,
         }
     }

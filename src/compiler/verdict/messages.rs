@@ -123,17 +123,22 @@ fn without_adapted_qualifiers(message: &str) -> String {
     out
 }
 
+/// glslang's placeless messages that a placed error says better: "Missing
+/// entry point" follows from a syntax error that hid `main`, and
+/// "Recursion detected" (with internal names) from the recursion the
+/// adapter names on its line.
+const FOLLOW_ON: [&str; 2] = ["Missing entry point", "Recursion detected"];
+
 /// A failed verdict's diagnostics as a person reads them: errors before
-/// warnings; a "Missing entry point" without a place dropped where another
-/// error has one (it follows from a syntax error, which hid `main`); a note
-/// on what to do where the compiler's words do not say it.
+/// warnings; a placeless follow-on message ([`FOLLOW_ON`]) dropped where
+/// another error has a place; a note on what to do where the compiler's
+/// words do not say it.
 pub fn explained(found: Vec<Diagnostic>) -> Vec<Diagnostic> {
     let placed_error = found.iter().any(|d| d.is_error() && d.line.is_some());
+    let follow_on = |d: &Diagnostic| FOLLOW_ON.iter().any(|m| d.message.contains(m));
     let (mut errors, warnings): (Vec<Diagnostic>, Vec<Diagnostic>) = found
         .into_iter()
-        .filter(|d| {
-            !(placed_error && d.line.is_none() && d.message.contains("Missing entry point"))
-        })
+        .filter(|d| !(placed_error && d.line.is_none() && follow_on(d)))
         .partition(Diagnostic::is_error);
     for d in &mut errors {
         if let Some(note) = advice(&d.message) {

@@ -318,7 +318,14 @@ impl Stmt {
 
     /// The expressions directly in this statement and in those it holds.
     fn each_root(&self, f: &mut impl FnMut(&Expr)) {
-        self.each_stmt(&mut |s| match s {
+        self.each_stmt(&mut |s| s.each_direct_root(f));
+    }
+
+    /// The expressions directly in this statement, not in the statements
+    /// it holds: an expression statement's, a condition, an initialiser, a
+    /// `for`'s step, a returned value.
+    pub fn each_direct_root(&self, f: &mut impl FnMut(&Expr)) {
+        match self {
             Stmt::Decl(d) => {
                 for n in &d.declarators {
                     n.init.iter().for_each(&mut *f);
@@ -334,7 +341,7 @@ impl Stmt {
             Stmt::Switch { value, .. } => f(value),
             Stmt::Label { value, .. } | Stmt::Jump { value, .. } => value.iter().for_each(&mut *f),
             Stmt::Block { .. } | Stmt::Empty(_) => {}
-        });
+        }
     }
 }
 

@@ -213,6 +213,7 @@ fn gap_pair(fs_body: &str) -> AdaptedPair {
     ok_pair(VS, &fs_with(fs_body))
 }
 
+mod flow;
 mod fragment_output;
 mod free_interface;
 mod generic;
