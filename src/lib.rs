@@ -66,4 +66,8 @@ pub mod exit {
     pub const NO_VULKAN: u8 = 3;
     /// An internal error: a bug in shadelab.
     pub const INTERNAL: u8 = 4;
+    /// Standard output was closed by its reader (`shadelab shader-test |
+    /// head -1`): the command ends quietly, with the status a command killed
+    /// by SIGPIPE has (128 + 13), as other command-line tools end.
+    pub const CLOSED_PIPE: u8 = 141;
 }

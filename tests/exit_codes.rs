@@ -280,3 +280,46 @@ fn outputs_that_would_lose_a_file_are_usage_errors() {
     );
     assert!(!dir.path().join("x.jpg").exists() && !dir.path().join("y.png").exists());
 }
+
+/// A reader that goes away (`shadelab shader-test DIR | head -1`) ends the
+/// command quietly with 141, as a command killed by SIGPIPE, never with a
+/// panic; a full standard output is an error naming it, exit 1.
+#[test]
+fn a_closed_pipe_ends_quietly_and_a_full_stdout_is_an_error() {
+    use std::process::Stdio;
+    for args in [
+        &["shader-test", "tests/shader_tests/pass"][..],
+        &["setup"][..],
+    ] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_shadelab"))
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .args(args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("shadelab runs");
+        // The reader goes away before the command prints anything (its
+        // first line comes after a compile or a package query).
+        drop(child.stdout.take());
+        let out = child.wait_with_output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+        assert_eq!(out.status.code(), Some(141), "{args:?}: {stderr}");
+    }
+    let full = std::fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/full")
+        .expect("/dev/full");
+    let out = Command::new(env!("CARGO_BIN_EXE_shadelab"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(["list"])
+        .stdout(full)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.starts_with("error: cannot write to standard output: No space left on device"),
+        "{stderr}"
+    );
+}

@@ -64,19 +64,24 @@ struct Json<'a> {
 
 impl Json<'_> {
     /// The figures for a person.
-    fn print(&self, verbose: bool) {
+    fn print(&self, verbose: bool) -> anyhow::Result<()> {
         let report = self.report;
-        println!(
+        outln!(
             "{} ({} on {}, {}x{}, {}):",
-            self.scene, self.shader, self.model, self.width, self.height, self.device
+            self.scene,
+            self.shader,
+            self.model,
+            self.width,
+            self.height,
+            self.device
         );
-        println!(
+        outln!(
             "  compared {} pixels: {:.3} % within 1/255, {:.3} % within 4/255",
             report.compared_pixels,
             report.within_1_255 * 100.0,
             report.within_4_255 * 100.0
         );
-        println!(
+        outln!(
             "  max error {:.3e} ({:.2}/255){}, mean {:.3e}, PSNR {}",
             report.max_abs_error,
             report.max_abs_error * 255.0,
@@ -90,14 +95,14 @@ impl Json<'_> {
                 .map(|p| format!("{p:.1} dB"))
                 .unwrap_or_else(|| "infinite".into())
         );
-        println!(
+        outln!(
             "  masked {} pixels: {} at edges, {} at discontinuities; {} NaN/Inf compared",
             report.masked_pixels,
             report.masked_edge_pixels,
             report.masked_discontinuity_pixels,
             report.non_finite_pixels
         );
-        println!(
+        outln!(
             "  targets ({:.1} % within 1/255, none beyond 4/255): {}; heat map {}",
             TARGET_WITHIN_1 * 100.0,
             if report.meets_targets {
@@ -108,11 +113,12 @@ impl Json<'_> {
             self.heat_map.display()
         );
         if verbose {
-            println!("  simulated effects: {}", self.effects.join(", "));
+            outln!("  simulated effects: {}", self.effects.join(", "));
             for line in self.bound {
-                println!("  bound: {line}");
+                outln!("  bound: {line}");
             }
         }
+        Ok(())
     }
 }
 
@@ -164,9 +170,9 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<ExitCode> {
         bound: &out.bound,
     };
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&json)?);
+        outln!("{}", serde_json::to_string_pretty(&json)?);
     } else {
-        json.print(args.verbose);
+        json.print(args.verbose)?;
     }
     let messages = renderer.validation_messages();
     for m in &messages {

@@ -2,7 +2,6 @@
 //! pair compiled and written as `NAME.vert.spv`, `NAME.frag.spv` and
 //! `NAME.interface.json`. Writes nothing else, and nothing for a pair that fails.
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -101,28 +100,26 @@ pub fn run(args: BuildArgs) -> anyhow::Result<ExitCode> {
             CheckUnit::Single { source, .. } => texts.add(&source.path, &source.bytes),
         }
     }
-    let mut out = std::io::stdout().lock();
     let mut failed = false;
     for (name, result) in results {
         match result {
             Ok((pair, warnings)) => {
-                write!(out, "{}", render_human(&warnings, &texts))?;
+                out!("{}", render_human(&warnings, &texts));
                 let written = write_outputs(&args.out, &pair)?;
                 let compiler = pair.interface.compiler.name();
-                writeln!(
-                    out,
+                outln!(
                     "{name}: wrote {} ({compiler})",
                     written
                         .iter()
                         .map(|p| p.display().to_string())
                         .collect::<Vec<_>>()
                         .join(", ")
-                )?;
+                );
             }
             Err(diagnostics) => {
                 failed = true;
-                write!(out, "{}", render_human(&diagnostics, &texts))?;
-                writeln!(out, "{name}: FAILED, nothing written")?;
+                out!("{}", render_human(&diagnostics, &texts));
+                outln!("{name}: FAILED, nothing written");
             }
         }
     }

@@ -1,7 +1,7 @@
 //! `shadelab check [PATHS]`: flags -> [`CompileOptions`], then every pair and lone
 //! file compiled and its diagnostics printed.
 
-use std::io::Write;
+use std::fmt::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -165,7 +165,8 @@ pub fn run(args: CheckArgs) -> anyhow::Result<ExitCode> {
     let (errors, warnings) = (count(Severity::Error), count(Severity::Warning));
     let failed = reports.iter().any(|r| !r.ok);
 
-    let mut out = std::io::stdout().lock();
+    // The whole report, written at once through the one stdout policy.
+    let mut out = String::new();
     let format = if args.json { Format::Json } else { args.format };
     match format {
         Format::Json => {
@@ -174,8 +175,8 @@ pub fn run(args: CheckArgs) -> anyhow::Result<ExitCode> {
                 errors,
                 warnings,
             };
-            serde_json::to_writer_pretty(&mut out, &report)?;
-            writeln!(out)?;
+            out.push_str(&serde_json::to_string_pretty(&report)?);
+            out.push('\n');
         }
         Format::Human => {
             let mut texts = SourceTexts::new();
@@ -205,6 +206,7 @@ pub fn run(args: CheckArgs) -> anyhow::Result<ExitCode> {
             )?;
         }
     }
+    out!("{out}");
     Ok(ExitCode::from(if failed {
         exit::FAILURE
     } else {

@@ -108,11 +108,11 @@ pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
             "diff": args.diff,
             "comparison": comparison,
         });
-        println!("{}", serde_json::to_string_pretty(&record)?);
+        outln!("{}", serde_json::to_string_pretty(&record)?);
     } else {
-        println!("{}", comparison.summary());
+        outln!("{}", comparison.summary());
         if let Some(diff) = &args.diff {
-            println!("difference image: {}", diff.display());
+            outln!("difference image: {}", diff.display());
         }
     }
     Ok(ExitCode::from(if comparison.within {

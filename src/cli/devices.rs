@@ -35,11 +35,11 @@ pub fn run(args: DevicesArgs) -> anyhow::Result<ExitCode> {
             picked,
             reason,
         };
-        println!("{}", serde_json::to_string_pretty(&listing)?);
+        outln!("{}", serde_json::to_string_pretty(&listing)?);
     } else {
         for d in &devices {
             let mark = if Some(d.index) == picked { "*" } else { " " };
-            println!(
+            outln!(
                 "{mark} {}: {} ({}, Vulkan {}){}",
                 d.index,
                 d.name,
@@ -51,7 +51,7 @@ pub fn run(args: DevicesArgs) -> anyhow::Result<ExitCode> {
                     .unwrap_or_default()
             );
         }
-        println!("picked: {reason}");
+        outln!("picked: {reason}");
     }
     Ok(ExitCode::from(if picked.is_some() {
         exit::OK

@@ -139,7 +139,7 @@ pub fn run(args: &GradeArgs) -> anyhow::Result<ExitCode> {
             .with_context(|| format!("--junit {}", path.display()))?;
     }
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&class)?);
+        outln!("{}", serde_json::to_string_pretty(&class)?);
     } else {
         let s = &class.summary;
         let glslang: Vec<String> = class
@@ -152,13 +152,13 @@ pub fn run(args: &GradeArgs) -> anyhow::Result<ExitCode> {
                     .then(|| format!("  {} {}: {why}", sub.name, p.problem))
             })
             .collect();
-        println!(
+        outln!(
             "drawn from naga's SPIR-V: {}, from glslang's: {}{}",
             s.drawn.naga,
             s.drawn.glslang,
             glslang.iter().map(|l| format!("\n{l}")).collect::<String>()
         );
-        println!(
+        outln!(
             "{} submissions, {} problems: {} pass, {} fail, {} error, {} timeout, {} missing; {:.1} / {:.1} points in {:.1} s{}",
             s.submissions, s.graded, s.pass, s.fail, s.error, s.timeout, s.missing, s.points,
             s.max_points, s.seconds,
@@ -166,7 +166,7 @@ pub fn run(args: &GradeArgs) -> anyhow::Result<ExitCode> {
         );
         for sub in class.submissions.iter().filter(|s| s.without_shaders()) {
             for f in &sub.findings {
-                println!("{}: {}", sub.name, f.message);
+                outln!("{}: {}", sub.name, f.message);
             }
         }
     }

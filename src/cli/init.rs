@@ -20,12 +20,12 @@ pub struct InitArgs {
 pub fn run(args: &InitArgs) -> anyhow::Result<ExitCode> {
     let report = shadelab::init::init(&args.dir)?;
     for path in &report.written {
-        println!("wrote {}", path.display());
+        outln!("wrote {}", path.display());
     }
     for path in &report.kept {
-        println!("kept  {} (it exists; not replaced)", path.display());
+        outln!("kept  {} (it exists; not replaced)", path.display());
     }
-    println!(
+    outln!(
         "{} files written, {} kept; next: cd {} && shadelab check",
         report.written.len(),
         report.kept.len(),

@@ -1,6 +1,21 @@
 //! Command-line flags (clap) and their translation into the library's checked
 //! configuration types. The library never sees clap.
 
+/// `println!` for what a command prints on standard output, through
+/// [`write_stdout`]: in a function that returns `anyhow::Result`.
+macro_rules! outln {
+    ($($arg:tt)*) => {
+        $crate::cli::write_stdout(format_args!("{}\n", format_args!($($arg)*)))?
+    };
+}
+
+/// `print!` through [`write_stdout`].
+macro_rules! out {
+    ($($arg:tt)*) => {
+        $crate::cli::write_stdout(format_args!($($arg)*))?
+    };
+}
+
 mod accuracy;
 mod args;
 mod build;
@@ -158,10 +173,10 @@ pub fn main() -> ExitCode {
         }
     };
     let result = match command {
-        Command::List => {
-            print!("{}", shadelab::interface::describe());
+        Command::List => (|| {
+            out!("{}", shadelab::interface::describe());
             Ok(ExitCode::from(exit::OK))
-        }
+        })(),
         Command::Compare(args) => compare::run(args),
         Command::Devices(args) => devices::run(args),
         Command::Check(args) => check::run(args),
@@ -193,6 +208,22 @@ pub fn main() -> ExitCode {
             }
             ExitCode::from(exit_code(class))
         }
+    }
+}
+
+/// Writes what a command prints on standard output (`outln!`, `out!`): a
+/// reader that went away ends the command quietly with
+/// [`exit::CLOSED_PIPE`], as a command killed by SIGPIPE; any other failure
+/// to write (a full disk) is an error naming standard output, exit 1.
+pub fn write_stdout(args: std::fmt::Arguments<'_>) -> anyhow::Result<()> {
+    use std::io::Write;
+    let mut stdout = std::io::stdout().lock();
+    match stdout.write_fmt(args).and_then(|()| stdout.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {
+            std::process::exit(exit::CLOSED_PIPE.into())
+        }
+        Err(e) => Err(anyhow::Error::new(e).context("cannot write to standard output")),
     }
 }
 

@@ -87,7 +87,7 @@ pub fn run(args: &ReferenceArgs) -> anyhow::Result<ExitCode> {
     }
     let img = &rendering.image;
     let covered = img.covered.iter().filter(|c| **c).count();
-    println!(
+    outln!(
         "{}: {} on {} ({} triangles), {}x{}, {} covered pixels, {:.1} ms -> {}{}",
         scene.name,
         refscene.problem,
@@ -108,12 +108,12 @@ pub fn run(args: &ReferenceArgs) -> anyhow::Result<ExitCode> {
         eprintln!("warning: {nan} NaN and {inf} infinite pixels in the simulation");
     }
     if args.verbose {
-        println!("effects the scene names, and evaluations:");
+        outln!("effects the scene names, and evaluations:");
         for effect in Effect::ALL {
             let named = rendering.named.contains(effect);
             let count = rendering.evaluated.get(effect);
             if named || count > 0 {
-                println!("  {:<34} {count}", effect.name());
+                outln!("  {:<34} {count}", effect.name());
             }
         }
         let unused: Vec<&str> = Effect::ALL
@@ -121,7 +121,7 @@ pub fn run(args: &ReferenceArgs) -> anyhow::Result<ExitCode> {
             .filter(|e| rendering.evaluated.get(*e) == 0)
             .map(Effect::name)
             .collect();
-        println!("not evaluated: {}", unused.join(", "));
+        outln!("not evaluated: {}", unused.join(", "));
     }
     Ok(ExitCode::from(exit::OK))
 }

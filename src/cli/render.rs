@@ -301,15 +301,15 @@ struct Report<'a> {
 
 impl Report<'_> {
     /// The picture's path and where the time went, for a person.
-    fn print(&self, verbose: bool) {
+    fn print(&self, verbose: bool) -> anyhow::Result<()> {
         if verbose {
             for line in self.bound {
                 eprintln!("bound: {line}");
             }
         }
-        println!("{}", self.output.display());
+        outln!("{}", self.output.display());
         let t = self.timings;
-        println!(
+        outln!(
             "compile {:.1} ms{}, vulkan start {:.1} ms, pipeline {:.1} ms, draw {} (GPU), \
              readback {:.1} ms, total {:.1} ms",
             self.compile_ms,
@@ -322,6 +322,7 @@ impl Report<'_> {
             t.readback_ms,
             self.process_ms,
         );
+        Ok(())
     }
 
     /// NaN and infinite pixels are the shader's, and the PNG cannot show them.
@@ -429,9 +430,9 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         validation_messages: messages.clone(),
     };
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        outln!("{}", serde_json::to_string_pretty(&report)?);
     } else {
-        report.print(args.verbose);
+        report.print(args.verbose)?;
     }
     report.warn_non_finite();
     if !messages.is_empty() {
@@ -486,7 +487,7 @@ fn run_all(args: &RenderArgs) -> anyhow::Result<ExitCode> {
             dir: &args.out,
             stem: name,
         })?;
-        println!(
+        outln!(
             "{}  {:.1} ms (compile {:.1} ms{}, pipeline {:.1} ms, readback {:.1} ms)",
             output.display(),
             picture.elapsed().as_secs_f64() * 1e3,
@@ -497,7 +498,7 @@ fn run_all(args: &RenderArgs) -> anyhow::Result<ExitCode> {
         );
     }
     let drawn = scenes.len() - failed;
-    println!(
+    outln!(
         "{drawn} pictures in {:.1} ms after a {:.1} ms Vulkan start: {:.1} ms per picture",
         started.elapsed().as_secs_f64() * 1e3,
         renderer.startup().as_secs_f64() * 1e3,

@@ -21,7 +21,7 @@ pub struct SetupArgs {
 pub fn run(args: &SetupArgs) -> anyhow::Result<ExitCode> {
     let needed = packages::to_build_and_run();
     if args.print_apt {
-        println!("{}", packages::apt_line(&needed));
+        outln!("{}", packages::apt_line(&needed));
         return Ok(ExitCode::from(exit::OK));
     }
     let installed = installed(&needed);
@@ -35,7 +35,7 @@ pub fn run(args: &SetupArgs) -> anyhow::Result<ExitCode> {
             }
             None => "unknown",
         };
-        println!(
+        outln!(
             "{:<24} {:<6} {:<9} {}",
             p.name,
             format!("{:?}", p.used_for).to_lowercase(),
@@ -44,11 +44,11 @@ pub fn run(args: &SetupArgs) -> anyhow::Result<ExitCode> {
         );
     }
     if installed.iter().any(Option::is_none) {
-        println!("(dpkg-query did not answer: this may not be a Debian system)");
+        outln!("(dpkg-query did not answer: this may not be a Debian system)");
     } else if missing.is_empty() {
-        println!("every package shadelab needs is installed");
+        outln!("every package shadelab needs is installed");
     } else {
-        println!(
+        outln!(
             "to install the missing ones, as root: apt-get update && {}",
             packages::apt_line(&missing)
         );

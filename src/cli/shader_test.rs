@@ -58,21 +58,24 @@ pub fn run(args: ShaderTestArgs) -> anyhow::Result<ExitCode> {
         ProgressBar::hidden()
     };
     let json = args.json;
+    let mut printed = Ok(());
     let results = shader_test::run(&files, &compile, session, |r| {
         bar.inc(1);
-        if !json {
-            bar.suspend(|| print!("{}", report::piglit_lines(r)));
+        if !json && printed.is_ok() {
+            let line = report::piglit_lines(r);
+            printed = bar.suspend(|| super::write_stdout(format_args!("{line}")));
         }
     })?;
+    printed?;
     bar.finish_and_clear();
     let summary = report::Summary::of(&results);
     if json {
-        println!("{}", serde_json::to_string_pretty(&report::json(&results))?);
+        outln!("{}", serde_json::to_string_pretty(&report::json(&results))?);
     } else {
         if let Some(line) = summary.drawn_line() {
-            println!("{line}");
+            outln!("{line}");
         }
-        println!("{summary}");
+        outln!("{summary}");
     }
     if let Some(path) = &args.junit {
         let xml = report::junit(&results).map_err(anyhow::Error::msg)?;

@@ -87,8 +87,8 @@ pub fn run(args: &TradeoffsArgs) -> anyhow::Result<ExitCode> {
         Err(e) => return Err(e.into()),
     };
     let (md, png) = measured.write(&args.out)?;
-    print!("{}", measured.to_markdown());
-    println!("\nwrote {} and {}", md.display(), png.display());
+    out!("{}", measured.to_markdown());
+    outln!("\nwrote {} and {}", md.display(), png.display());
     let messages = renderer.validation_messages();
     if !messages.is_empty() {
         eprintln!("{} validation messages:", messages.len());

@@ -154,14 +154,14 @@ impl ViewArgs {
 pub fn run(args: &ViewArgs) -> anyhow::Result<ExitCode> {
     let config = args.config()?;
     let outcome = viewer::window::run(config)?;
-    println!("{} frames drawn", outcome.frames);
+    outln!("{} frames drawn", outcome.frames);
     if args.report_latency {
         let ms = |v: &[std::time::Duration]| -> Vec<f64> {
             v.iter().map(|d| d.as_secs_f64() * 1e3).collect()
         };
         let (reloads, frames) = (ms(&outcome.reload_latencies), ms(&outcome.frame_times));
         if !reloads.is_empty() {
-            println!(
+            outln!(
                 "reloads: {}, save-to-frame latency median {:.1} ms, max {:.1} ms",
                 reloads.len(),
                 median(&reloads),
@@ -172,7 +172,7 @@ pub fn run(args: &ViewArgs) -> anyhow::Result<ExitCode> {
             let part = |f: fn(&FrameTimes) -> f64| -> Vec<f64> {
                 outcome.frame_parts.iter().map(f).collect()
             };
-            println!(
+            outln!(
                 "frame time: median {:.2} ms over {} frames (recording {:.2} ms, \
                  draw and blit {:.2} ms, present {:.2} ms)",
                 median(&frames),
