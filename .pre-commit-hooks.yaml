@@ -11,5 +11,5 @@
   description: Check GLSL 1.50 shader pairs (vsNAME.txt / fsNAME.txt, *.vert / *.frag) with naga and glslang.
   entry: shadelab check
   language: rust
-  files: '(^|/)(vs|fs)[^/]*\.txt$|\.(vert|frag)$'
+  files: '(?i)(^|/)(vs|fs)[^/]*\.txt$|\.(vert|frag)$'
   pass_filenames: true

@@ -221,6 +221,16 @@ fn the_ci_templates_steps_pass_in_a_folder_with_only_the_init_result() {
             .any(|u| u.starts_with("mikepenz/action-junit-report")),
         "{uses:?}"
     );
+    // The build is cached right after the install, whatever the grade.
+    let cache_steps: Vec<&String> = uses
+        .iter()
+        .filter(|u| u.starts_with("actions/cache"))
+        .collect();
+    assert_eq!(
+        cache_steps,
+        ["actions/cache/restore@v4", "actions/cache/save@v4"],
+        "{uses:?}"
+    );
 
     // The package line is the one the binary prints.
     let out = shadelab(&dir, cache.path(), &["setup", "--print-apt"]);
@@ -279,6 +289,27 @@ fn the_ci_templates_steps_pass_in_a_folder_with_only_the_init_result() {
         ran += 1;
     }
     assert_eq!(ran, 2, "{runs:?}");
+}
+
+#[test]
+fn the_ci_template_saves_its_cache_after_the_install_and_grades_after_a_compile_error() {
+    let file = root().join("assets/student/.github/workflows/shadelab.yml");
+    let docs = YamlLoader::load_from_str(&std::fs::read_to_string(file).unwrap()).unwrap();
+    assert_eq!(docs[0]["permissions"]["contents"].as_str(), Some("read"));
+    assert_eq!(docs[0]["permissions"]["checks"].as_str(), Some("write"));
+    let steps = docs[0]["jobs"]["shaders"]["steps"].as_vec().unwrap();
+    let named = |name: &str| {
+        steps
+            .iter()
+            .position(|s| s["name"].as_str().is_some_and(|n| n.starts_with(name)))
+            .unwrap_or_else(|| panic!("no step `{name}`"))
+    };
+    let install = named("Install shadelab");
+    let save = &steps[install + 1];
+    assert_eq!(save["uses"].as_str(), Some("actions/cache/save@v4"));
+    assert!(save["if"].as_str().unwrap().contains("always()"));
+    let grade = &steps[named("Grade each pair")];
+    assert!(grade["if"].as_str().unwrap().contains("always()"));
 }
 
 #[test]

@@ -16,5 +16,5 @@ repos:
         name: shadelab check
         entry: shadelab check
         language: system
-        files: '(^|/)(vs|fs)[^/]*\.txt$|\.(vert|frag)$'
+        files: '(?i)(^|/)(vs|fs)[^/]*\.txt$|\.(vert|frag)$'
         pass_filenames: true

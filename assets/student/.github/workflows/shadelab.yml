@@ -14,6 +14,11 @@ on:
   push:
   pull_request:
 
+# Read the repository; write the check run the JUnit publisher makes.
+permissions:
+  contents: read
+  checks: write
+
 jobs:
   shaders:
     runs-on: ubuntu-24.04
@@ -31,14 +36,15 @@ jobs:
       - name: Debian packages shadelab needs
         run: apt-get install -y --no-install-recommends build-essential glslang-dev glslang-tools spirv-tools libvulkan1 mesa-vulkan-drivers vulkan-validationlayers
       - uses: dtolnay/rust-toolchain@stable
-      - name: Cache the shadelab build of SHADELAB_REV
+      - name: Restore the shadelab build of SHADELAB_REV
         id: cache
         if: env.SHADELAB_REV != ''
-        uses: actions/cache@v4
+        uses: actions/cache/restore@v4
         with:
           path: ~/.cargo/bin/shadelab
           key: shadelab-${{ vars.SHADELAB_GIT }}-${{ vars.SHADELAB_REV }}
       - name: Install shadelab
+        id: install
         if: steps.cache.outputs.cache-hit != 'true'
         run: |
           if [ -z "$SHADELAB_GIT" ]; then
@@ -46,9 +52,19 @@ jobs:
             exit 1
           fi
           cargo install --locked --git "$SHADELAB_GIT" ${SHADELAB_REV:+--rev "$SHADELAB_REV"} shadelab
+      # Saved right after the install: a cache saved at the end of the job
+      # would be lost whenever grading fails it (until every problem passes).
+      - name: Save the shadelab build of SHADELAB_REV
+        if: always() && env.SHADELAB_REV != '' && steps.install.outcome == 'success'
+        uses: actions/cache/save@v4
+        with:
+          path: ~/.cargo/bin/shadelab
+          key: shadelab-${{ vars.SHADELAB_GIT }}-${{ vars.SHADELAB_REV }}
       - name: Check every shader pair (naga + glslang)
         run: shadelab check
+      # Graded even when a pair does not compile: the report says which.
       - name: Grade each pair by its problem's model
+        if: always() && steps.install.outcome != 'failure'
         run: shadelab grade . --junit shadelab-report.xml
       - name: Publish the grading report
         if: always()
