@@ -87,6 +87,14 @@ pub fn to_build_and_run() -> Vec<Package> {
         .collect()
 }
 
+/// The libraries the viewer's window opens (winit on X11).
+pub fn for_the_viewer() -> Vec<Package> {
+    all()
+        .into_iter()
+        .filter(|p| p.used_for == Use::Viewer)
+        .collect()
+}
+
 /// The apt-get command that installs `packages`, as a script or a CI step runs it.
 pub fn apt_line(packages: &[Package]) -> String {
     let names: Vec<&str> = packages.iter().map(|p| p.name).collect();

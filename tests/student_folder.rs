@@ -373,3 +373,44 @@ fn tools_setup_installs_every_package_of_the_list() {
         );
     }
 }
+
+#[test]
+fn shadelab_setup_lists_the_viewers_libraries_and_fails_when_one_is_missing() {
+    use std::os::unix::fs::PermissionsExt;
+    // A dpkg-query that has every package but libxi6 (a viewer library).
+    let fake = tempfile::tempdir().unwrap();
+    let query = fake.path().join("dpkg-query");
+    std::fs::write(
+        &query,
+        "#!/bin/sh\nfor a; do last=$a; done\n[ \"$last\" = libxi6 ] || printf 'install ok installed'\n",
+    )
+    .unwrap();
+    std::fs::set_permissions(&query, std::fs::Permissions::from_mode(0o755)).unwrap();
+    let path = format!(
+        "{}:{}",
+        fake.path().display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
+    let run = |path: &str| {
+        Command::new(env!("CARGO_BIN_EXE_shadelab"))
+            .arg("setup")
+            .env("PATH", path)
+            .output()
+            .unwrap()
+    };
+    let out = run(&path);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out));
+    assert!(
+        stdout.contains("libxi6") && stdout.contains("viewer"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("apt-get update && apt-get install -y --no-install-recommends libxi6\n"),
+        "{stdout}"
+    );
+    // With every package there: exit 0.
+    std::fs::write(&query, "#!/bin/sh\nprintf 'install ok installed'\n").unwrap();
+    let out = run(&path);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out));
+}

@@ -1,9 +1,10 @@
 //! `shadelab setup`: the Debian packages shadelab needs to be built and run
 //! (`shadelab::packages`, from the `tools/packages.txt` built into the binary).
 //!
-//! Out: with `--print-apt`, the apt-get line alone, for a script or a CI step;
-//! else each package, what it is for, whether dpkg has it installed, and the
-//! line for those missing.
+//! Out: with `--print-apt`, the apt-get line alone (building and running),
+//! for a script or a CI step; else each package shadelab needs to be built,
+//! run and to open its viewer window, what it is for, whether dpkg has it
+//! installed, and the line for those missing; exit 1 when one is missing.
 
 use clap::Args;
 use shadelab::exit;
@@ -24,6 +25,8 @@ pub fn run(args: &SetupArgs) -> anyhow::Result<ExitCode> {
         outln!("{}", packages::apt_line(&needed));
         return Ok(ExitCode::from(exit::OK));
     }
+    let mut needed = needed;
+    needed.extend(packages::for_the_viewer());
     let installed = installed(&needed);
     let mut missing: Vec<Package> = Vec::new();
     for (p, state) in needed.iter().zip(&installed) {
@@ -53,7 +56,11 @@ pub fn run(args: &SetupArgs) -> anyhow::Result<ExitCode> {
             packages::apt_line(&missing)
         );
     }
-    Ok(ExitCode::from(exit::OK))
+    Ok(ExitCode::from(if missing.is_empty() {
+        exit::OK
+    } else {
+        exit::FAILURE
+    }))
 }
 
 /// Whether dpkg has each package installed; `None` where dpkg-query cannot tell.

@@ -134,9 +134,9 @@ fn no_second_opinion(err: &ToolError, file: &std::path::Path, required: bool) ->
         format!("{NO_SECOND_OPINION}{err}"),
     )
     .with_note(if required {
-        "glslang's opinion is required; install glslang-tools (tools/setup) or stop requiring it"
+        "glslang's opinion is required; install glslang-tools (`shadelab setup` lists what is missing) or stop requiring it"
     } else {
-        "the shader was checked by naga alone; install glslang-tools (tools/setup) for the glslang check"
+        "the shader was checked by naga alone; install glslang-tools (`shadelab setup` lists what is missing) for the glslang check"
     })
 }
 

@@ -48,12 +48,12 @@ pub enum GpuError {
     #[error(
         "no Vulkan loader could be opened ({reason}); install the Debian packages \
          libvulkan1 and mesa-vulkan-drivers (lavapipe, a CPU Vulkan driver), \
-         for example with `sudo tools/setup`"
+         `shadelab setup` lists what is missing"
     )]
     NoVulkan { reason: String },
     #[error(
         "the Vulkan loader found no usable device ({reason}); install \
-         mesa-vulkan-drivers for lavapipe (`sudo tools/setup`) or a GPU driver"
+         mesa-vulkan-drivers for lavapipe (`shadelab setup` lists what is missing) or a GPU driver"
     )]
     NoDevice { reason: String },
     #[error(
@@ -62,7 +62,7 @@ pub enum GpuError {
     DeviceIndex { index: usize, count: usize },
     #[error(
         "validation was asked for but the layer VK_LAYER_KHRONOS_validation is not \
-         installed; install the Debian package vulkan-validationlayers (`sudo tools/setup`)"
+         installed; install the Debian package vulkan-validationlayers (`shadelab setup` lists what is missing)"
     )]
     NoValidationLayer,
     #[error("device '{device}' lacks {what}, which shadelab needs")]
@@ -147,7 +147,7 @@ mod tests {
         for needle in [
             "libvulkan1",
             "mesa-vulkan-drivers",
-            "tools/setup",
+            "shadelab setup",
             "libvulkan.so.1",
         ] {
             assert!(msg.contains(needle), "{msg}");
