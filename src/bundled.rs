@@ -98,11 +98,12 @@ pub const VARIANTS: &[File] = files![
 
 /// The student's starting folder without the simple pair (which is
 /// [`SOLUTIONS`]'): a starting pair per problem, the pre-commit configuration,
-/// the CI workflow and the `.gitignore` (kept as `gitignore`, so that it does
+/// the CI workflow, a README saying what to do next and the `.gitignore` (kept as `gitignore`, so that it does
 /// not apply to this folder of shadelab's own tree).
 pub const STUDENT: &[File] = files![
     "assets/student/.github/workflows/shadelab.yml",
     "assets/student/.pre-commit-config.yaml",
+    "assets/student/README.md",
     "assets/student/gitignore",
     "assets/student/glsl/fsAniso.txt",
     "assets/student/glsl/fsBlinnPhong.txt",

@@ -4,7 +4,8 @@
 //! pair (`glsl/vsSimple.txt`, `glsl/fsSimple.txt`), a commented starting pair
 //! for each problem with the framework's inputs and uniforms declared and no
 //! solution, `.pre-commit-config.yaml`, the CI workflow
-//! `.github/workflows/shadelab.yml` and a `.gitignore` (`bundled::STUDENT`),
+//! `.github/workflows/shadelab.yml`, a `README.md` saying what to do next
+//! and a `.gitignore` (`bundled::STUDENT`),
 //! each written only where no file is (`output::save_if_absent`), and which
 //! were written and which kept. Refuses: a DIR that is a file, a folder that
 //! cannot be written.
@@ -91,10 +92,11 @@ mod tests {
             ".gitignore",
             ".pre-commit-config.yaml",
             ".github/workflows/shadelab.yml",
+            "README.md",
         ] {
             assert!(names.contains(&file.to_string()), "{file}");
         }
-        assert_eq!(names.len(), 2 * bundled::pair_names().len() + 3);
+        assert_eq!(names.len(), 2 * bundled::pair_names().len() + 4);
     }
 
     #[test]

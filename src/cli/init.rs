@@ -26,7 +26,7 @@ pub fn run(args: &InitArgs) -> anyhow::Result<ExitCode> {
         outln!("kept  {} (it exists; not replaced)", path.display());
     }
     outln!(
-        "{} files written, {} kept; next: cd {} && shadelab check",
+        "{} files written, {} kept; next: cd {} && shadelab check (README.md there says the rest: git, pre-commit, CI)",
         report.written.len(),
         report.kept.len(),
         args.dir.display()
