@@ -165,7 +165,8 @@ fn root(e: &Expr) -> Option<Tok> {
 }
 
 /// The names `e` may write: assigned, incremented or decremented, or passed
-/// to a user function (which may take them as `out`).
+/// to a user function or to `modf` (the one built-in of GLSL 1.10-1.50 with
+/// an `out` parameter).
 fn written<'a>(s: &StageScan<'a>, e: &Expr, out: &mut HashSet<&'a str>) {
     let t = &s.toks;
     e.walk(&mut |x| match x {
@@ -177,7 +178,9 @@ fn written<'a>(s: &StageScan<'a>, e: &Expr, out: &mut HashSet<&'a str>) {
         {
             out.extend(root(operand).map(|r| t.s(r)));
         }
-        Expr::Call { callee, args, .. } if s.functions.contains_key(t.s(*callee)) => {
+        Expr::Call { callee, args, .. }
+            if s.functions.contains_key(t.s(*callee)) || t.s(*callee) == "modf" =>
+        {
             out.extend(args.iter().filter_map(root).map(|r| t.s(r)));
         }
         _ => {}

@@ -105,6 +105,7 @@ fn loops_that_end_are_no_warning() {
          while (true) { k += 0.1; if (k > 1.0) break; }\n\
          while (true) { if (k > 2.0) return; k += 1.0; }\n\
          while (k < 5.0) { step_k(k); }\n\
+         float whole = 0.0; while (whole < 3.0) { k += modf(k + 1.5, whole); }\n\
          while (true) { for (int j = 0; j < 2; j++) { if (j > 0) break; } discard; }\n\
          while (false) { }",
     );
