@@ -193,6 +193,17 @@ fn drawn_by_naga(class: &ClassReport) {
     assert!(s.drawn.naga > 0 && s.drawn.naga <= s.graded);
 }
 
+/// Every JUnit testcase has its time.
+fn junit_gives_every_testcase_its_time(class: &ClassReport) {
+    let xml = junit_xml(class);
+    let cases: Vec<&str> = xml.split("<testcase ").skip(1).collect();
+    assert!(!cases.is_empty());
+    for case in cases {
+        let tag = &case[..case.find('>').unwrap()];
+        assert!(tag.contains(" time=\""), "{tag}");
+    }
+}
+
 fn kinds(p: &ProblemReport) -> Vec<&str> {
     p.findings.iter().map(|f| f.kind.as_str()).collect()
 }
@@ -221,6 +232,7 @@ fn a_synthetic_class_is_graded_by_the_models() {
     let class = grade(&subs, &options(), &mut |_| {}).unwrap();
     let say = |p: &ProblemReport| format!("{} {:?} {:#?}", p.problem, p.status, p.findings);
     drawn_by_naga(&class);
+    junit_gives_every_testcase_its_time(&class);
 
     for p in ["Simple", "Halflife", "Phong_a", "Phong_b", "BlinnPhong"] {
         let r = problem(&class, "alice", p);
@@ -414,6 +426,7 @@ fn toon_uv_aniso_and_cook_torrance_are_graded_by_their_models() {
     )
     .unwrap();
     drawn_by_naga(&class);
+    junit_gives_every_testcase_its_time(&class);
     let say = |p: &ProblemReport| format!("{} {:?} {:#?}", p.problem, p.status, p.findings);
     for p in ["Toon", "UV", "Aniso", "CookTorrance"] {
         let r = problem(&class, "erin", p);

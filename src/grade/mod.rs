@@ -112,6 +112,9 @@ pub struct ProblemReport {
     pub compiler: Option<CompilerKind>,
     /// Why glslang's SPIR-V was kept instead of naga's.
     pub fallback_reason: Option<String>,
+    /// Seconds spent on this problem: its compile, its draws and its
+    /// judgement (other problems' work runs beside them).
+    pub seconds: f64,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -392,6 +395,7 @@ fn draw_problem(g: &mut Grader, p: Problem, c: Compiledness) -> Drawn {
         diagnostics: None,
         compiler: None,
         fallback_reason: None,
+        seconds: 0.0,
     };
     let compiled = match c {
         Compiledness::Missing(why) => {
@@ -537,12 +541,16 @@ pub fn grade(
         references: HashMap::new(),
     };
     let mut reports = Vec::new();
-    let compile = |sub: &Submission| -> Vec<Compiledness> {
+    let compile = |sub: &Submission| -> Vec<(Compiledness, f64)> {
         pool.install(|| {
             options
                 .problems
                 .par_iter()
-                .map(|p| compile_one(sub, *p, &options.compile))
+                .map(|p| {
+                    let start = Instant::now();
+                    let c = compile_one(sub, *p, &options.compile);
+                    (c, start.elapsed().as_secs_f64())
+                })
                 .collect()
         })
     };
@@ -562,13 +570,23 @@ pub fn grade(
                 .problems
                 .iter()
                 .zip(compiled)
-                .map(|(p, c)| draw_problem(&mut grader, *p, c))
+                .map(|(p, (c, compile_s))| {
+                    let start = Instant::now();
+                    let mut d = draw_problem(&mut grader, *p, c);
+                    d.report.seconds = compile_s + start.elapsed().as_secs_f64();
+                    d
+                })
                 .collect();
             let problems: Vec<ProblemReport> = pool.install(|| {
                 drawn
                     .into_par_iter()
                     .zip(options.problems.par_iter())
-                    .map(|(d, p)| judge_problem(d, &sub.name, *p, &tol))
+                    .map(|(d, p)| {
+                        let start = Instant::now();
+                        let mut r = judge_problem(d, &sub.name, *p, &tol);
+                        r.seconds += start.elapsed().as_secs_f64();
+                        r
+                    })
                     .collect()
             });
             let report = SubmissionReport {

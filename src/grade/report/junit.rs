@@ -23,6 +23,7 @@ pub fn junit_xml(class: &ClassReport) -> String {
             s.set_message(message.join("; "));
             let mut case = TestCase::new("shader files", s);
             case.set_classname(sub.name.as_str());
+            case.set_time(std::time::Duration::ZERO);
             suite.add_test_case(case);
             report.add_test_suite(suite);
             continue;
@@ -44,9 +45,11 @@ pub fn junit_xml(class: &ClassReport) -> String {
                     };
                     let mut s = TestCaseStatus::non_success(kind);
                     s.set_type(format!("{other:?}").to_lowercase());
+                    // The finding that failed, not a passing view's `fit`.
+                    let failed = p.findings.iter().find(|f| f.kind != "fit");
                     s.set_message(
-                        p.findings
-                            .first()
+                        failed
+                            .or(p.findings.first())
                             .map(|f| f.message.clone())
                             .unwrap_or_default(),
                     );
@@ -56,6 +59,7 @@ pub fn junit_xml(class: &ClassReport) -> String {
             };
             let mut case = TestCase::new(p.problem, status);
             case.set_classname(sub.name.as_str());
+            case.set_time(std::time::Duration::from_secs_f64(p.seconds.max(0.0)));
             if let Some(k) = p.compiler {
                 case.add_property(("compiler", k.name()));
                 if let Some(why) = &p.fallback_reason {
@@ -69,4 +73,54 @@ pub fn junit_xml(class: &ClassReport) -> String {
     report
         .to_string()
         .unwrap_or_else(|e| format!("<!-- {e} -->"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grade::{Finding, ProblemReport, Status, SubmissionReport, Summary};
+
+    fn finding(kind: &str, message: &str) -> Finding {
+        Finding::new(kind, message.to_string(), serde_json::json!({}))
+    }
+
+    #[test]
+    fn a_failure_is_headed_by_the_finding_that_failed_and_every_case_has_its_time() {
+        let problem = ProblemReport {
+            problem: "Phong_a",
+            status: Status::Fail,
+            points: 0.0,
+            max_points: 1.0,
+            // A passing view's fit comes first, the failing view's after it.
+            findings: vec![
+                finding("fit", "view default: Phong per vertex"),
+                finding(
+                    "residual",
+                    "view coarse: the picture is not the Phong model",
+                ),
+            ],
+            views: Vec::new(),
+            diagnostics: None,
+            compiler: None,
+            fallback_reason: None,
+            seconds: 1.25,
+        };
+        let class = ClassReport {
+            submissions: vec![SubmissionReport {
+                name: "amy".into(),
+                path: "amy".into(),
+                points: 0.0,
+                max_points: 1.0,
+                problems: vec![problem],
+                findings: Vec::new(),
+            }],
+            summary: Summary::default(),
+        };
+        let xml = junit_xml(&class);
+        assert!(
+            xml.contains(r#"message="view coarse: the picture is not the Phong model""#),
+            "{xml}"
+        );
+        assert!(xml.contains(r#"time="1.250""#), "{xml}");
+    }
 }
