@@ -34,6 +34,7 @@ pub fn parse_size(text: &str) -> Result<(u32, u32), String> {
 }
 
 /// Comma-separated finite numbers; `true` and `false` read as 1 and 0.
+/// Finite as the GPU stores them: in f32 (`1e40` is infinite there).
 fn parse_numbers(text: &str) -> Result<Vec<f64>, String> {
     text.split(',')
         .map(|s| {
@@ -44,8 +45,8 @@ fn parse_numbers(text: &str) -> Result<Vec<f64>, String> {
                 _ => s
                     .parse::<f64>()
                     .ok()
-                    .filter(|v| v.is_finite())
-                    .ok_or_else(|| format!("`{s}` is not a finite number")),
+                    .filter(|v| (*v as f32).is_finite())
+                    .ok_or_else(|| format!("`{s}` is not a finite number (in f32)")),
             }
         })
         .collect()
@@ -310,6 +311,9 @@ mod tests {
             Ok(("use_map".to_string(), vec![1.0]))
         );
         assert!(parse_set("=3").is_err());
+        // Finite in f64, infinite in the f32 the uniform holds.
+        assert!(parse_set("shininess=1e40").is_err());
+        assert!(parse_set("shininess=3e38").is_ok());
         assert!(parse_set("shininess").is_err());
         assert_eq!(parse_msaa("4"), Ok(4));
         assert!(parse_msaa("2").is_err());
