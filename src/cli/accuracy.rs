@@ -75,26 +75,38 @@ impl Json<'_> {
             self.height,
             self.device
         );
-        outln!(
-            "  compared {} pixels: {:.3} % within 1/255, {:.3} % within 4/255",
-            report.compared_pixels,
-            report.within_1_255 * 100.0,
-            report.within_4_255 * 100.0
-        );
-        outln!(
-            "  max error {:.3e} ({:.2}/255){}, mean {:.3e}, PSNR {}",
-            report.max_abs_error,
-            report.max_abs_error * 255.0,
-            report
-                .worst_pixel
-                .map(|(x, y)| format!(" at ({x}, {y})"))
-                .unwrap_or_default(),
-            report.mean_abs_error,
-            report
-                .psnr_db
-                .map(|p| format!("{p:.1} dB"))
-                .unwrap_or_else(|| "infinite".into())
-        );
+        if report.compared_pixels == 0 {
+            outln!("  compared 0 pixels: nothing to measure (every pixel is masked or background)");
+        } else {
+            outln!(
+                "  compared {} pixels: {:.3} % within 1/255, {:.3} % within 4/255",
+                report.compared_pixels,
+                report.within_1_255 * 100.0,
+                report.within_4_255 * 100.0
+            );
+        }
+        if report.non_finite_pixels > 0 {
+            // The errors of the other pixels would read as if all were fine.
+            outln!(
+                "  max error NaN: {} compared pixels are not finite numbers",
+                report.non_finite_pixels
+            );
+        } else {
+            outln!(
+                "  max error {:.3e} ({:.2}/255){}, mean {:.3e}, PSNR {}",
+                report.max_abs_error,
+                report.max_abs_error * 255.0,
+                report
+                    .worst_pixel
+                    .map(|(x, y)| format!(" at ({x}, {y})"))
+                    .unwrap_or_default(),
+                report.mean_abs_error,
+                report
+                    .psnr_db
+                    .map(|p| format!("{p:.1} dB"))
+                    .unwrap_or_else(|| "infinite".into())
+            );
+        }
         outln!(
             "  masked {} pixels: {} at edges, {} at discontinuities; {} NaN/Inf compared",
             report.masked_pixels,

@@ -166,7 +166,11 @@ pub fn measure(
         masked_discontinuity_pixels: masked_disc,
         non_finite_pixels: non_finite,
         worst_pixel: worst,
-        meets_targets: non_finite == 0 && frac(within1) >= TARGET_WITHIN_1 && within4 == compared,
+        // Nothing compared is nothing met (`--size 2x2` can mask every pixel).
+        meets_targets: compared > 0
+            && non_finite == 0
+            && frac(within1) >= TARGET_WITHIN_1
+            && within4 == compared,
     };
     Ok(Accuracy {
         width,
@@ -334,6 +338,17 @@ mod tests {
             rep.compared_pixels + rep.masked_pixels + background,
             48 * 32
         );
+    }
+
+    #[test]
+    fn nothing_compared_is_no_target_met() {
+        // A picture with no covered pixel (a model out of view, a tiny size).
+        let s = scene(Problem::PhongB);
+        let mut r = render(&s).unwrap();
+        r.image.covered.iter_mut().for_each(|c| *c = false);
+        let a = measure(&r, &s.mesh.indices, 48, 32, &as_rgba(&r)).unwrap();
+        assert_eq!(a.report.compared_pixels, 0, "{:?}", a.classes);
+        assert!(!a.report.meets_targets);
     }
 
     #[test]
