@@ -37,6 +37,14 @@ fn run(r: &mut Renderer, s: &Scene) -> SceneAccuracy {
 
 /// The case holds: finite everywhere on both sides, channels in [0, hi], targets met.
 fn holds(m: &SceneAccuracy, name: &str, hi: f64) {
+    stable(m, name, hi);
+    let rep = &m.accuracy.report;
+    assert!(rep.meets_targets, "{name}: {rep:?}");
+}
+
+/// Finite everywhere on both sides, channels in [0, hi]: what a case must
+/// keep even where no pixel is left to compare.
+fn stable(m: &SceneAccuracy, name: &str, hi: f64) {
     let rep = &m.accuracy.report;
     eprintln!(
         "{name}: {rep:?} gpu nan {} inf {}",
@@ -60,7 +68,6 @@ fn holds(m: &SceneAccuracy, name: &str, hi: f64) {
             );
         }
     }
-    assert!(rep.meets_targets, "{name}: {rep:?}");
 }
 
 #[test]
@@ -191,11 +198,15 @@ fn tiny_and_huge_models_and_near_and_far_cameras() {
         s.camera.distance = distance;
         let name = format!("camera at {distance}");
         let m = run(&mut r, &s);
-        holds(&m, &name, 1.5);
-        assert!(
-            m.accuracy.report.compared_pixels > 0 || distance > 100.0,
-            "{name}"
-        );
+        // From 10,000 away the sphere is smaller than a pixel: nothing is
+        // left to compare (which meets no target), and nothing may be NaN.
+        if distance > 100.0 {
+            stable(&m, &name, 1.5);
+            assert_eq!(m.accuracy.report.compared_pixels, 0, "{name}");
+        } else {
+            holds(&m, &name, 1.5);
+            assert!(m.accuracy.report.compared_pixels > 0, "{name}");
+        }
     }
 }
 
