@@ -153,9 +153,8 @@ pub fn run(args: &GradeArgs) -> anyhow::Result<ExitCode> {
             })
             .collect();
         outln!(
-            "drawn from naga's SPIR-V: {}, from glslang's: {}{}",
-            s.drawn.naga,
-            s.drawn.glslang,
+            "{}{}",
+            s.drawn,
             glslang.iter().map(|l| format!("\n{l}")).collect::<String>()
         );
         outln!(

@@ -66,6 +66,35 @@ pub enum CompilerKind {
     Glslang,
 }
 
+/// How many pictures each compiler's SPIR-V drew (`shader-test`'s files,
+/// `grade`'s problems): `{"naga": N, "glslang": M}` in the JSON.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+pub struct DrawnBy {
+    pub naga: usize,
+    pub glslang: usize,
+}
+
+impl DrawnBy {
+    /// Counts one result: drawn by `compiler`, or not drawn (`None`).
+    pub fn count(&mut self, compiler: Option<CompilerKind>) {
+        match compiler {
+            Some(CompilerKind::Naga) => self.naga += 1,
+            Some(CompilerKind::Glslang) => self.glslang += 1,
+            None => {}
+        }
+    }
+}
+
+impl std::fmt::Display for DrawnBy {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "drawn from naga's SPIR-V: {}, from glslang's: {}",
+            self.naga, self.glslang
+        )
+    }
+}
+
 impl CompilerKind {
     /// The name every command prints and writes (`naga`, `glslang`).
     pub fn name(self) -> &'static str {

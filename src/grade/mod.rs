@@ -23,7 +23,7 @@ pub mod submissions;
 pub mod toon;
 pub mod views;
 
-use crate::compiler::{compile_pair, CompileOptions, Compiled, CompilerKind};
+use crate::compiler::{compile_pair, CompileOptions, Compiled, CompilerKind, DrawnBy};
 use crate::gpu::GpuError;
 use crate::reference::Problem;
 use crate::render::{RenderError, Renderer, RendererOptions};
@@ -156,13 +156,6 @@ pub struct Summary {
     pub without_shaders: usize,
 }
 
-/// How many graded problems were drawn from each compiler's SPIR-V.
-#[derive(Debug, Clone, Copy, Default, Serialize)]
-pub struct DrawnBy {
-    pub naga: usize,
-    pub glslang: usize,
-}
-
 #[derive(Debug, Clone, Serialize)]
 pub struct ClassReport {
     pub submissions: Vec<SubmissionReport>,
@@ -226,7 +219,9 @@ pub fn slug(name: &str) -> String {
 }
 
 enum Compiledness {
-    Missing(String),
+    /// Not handed in: why, or `None` where the submission's own finding
+    /// says it (a folder with no shader files).
+    Missing(Option<String>),
     Failed(String),
     Ready(Box<Compiled>),
 }
@@ -234,12 +229,12 @@ enum Compiledness {
 fn compile_one(sub: &Submission, p: Problem, options: &CompileOptions) -> Compiledness {
     match sub.hand_ins.get(&ProblemKey::of(p)) {
         // The submission's one finding says it: no file at all.
-        None if !sub.looked_in.is_empty() => Compiledness::Missing(String::new()),
-        None => Compiledness::Missing(format!(
+        None if !sub.looked_in.is_empty() => Compiledness::Missing(None),
+        None => Compiledness::Missing(Some(format!(
             "the files vs{0}.txt and fs{0}.txt are not in the folder",
             p.name()
-        )),
-        Some(HandIn::Partial(why)) => Compiledness::Missing(why.clone()),
+        ))),
+        Some(HandIn::Partial(why)) => Compiledness::Missing(Some(why.clone())),
         Some(HandIn::Pair(pair)) => {
             match std::panic::catch_unwind(AssertUnwindSafe(|| compile_pair(pair, options))) {
                 Ok(Ok(c)) => Compiledness::Ready(Box::new(c)),
@@ -400,7 +395,7 @@ fn draw_problem(g: &mut Grader, p: Problem, c: Compiledness) -> Drawn {
     let compiled = match c {
         Compiledness::Missing(why) => {
             report.status = Status::Missing;
-            if !why.is_empty() {
+            if let Some(why) = why {
                 report
                     .findings
                     .push(Finding::new("missing", why, serde_json::json!({})));
@@ -608,11 +603,7 @@ pub fn grade(
     };
     summary.without_shaders = reports.iter().filter(|s| s.without_shaders()).count();
     for p in reports.iter().flat_map(|s| &s.problems) {
-        match p.compiler {
-            Some(CompilerKind::Naga) => summary.drawn.naga += 1,
-            Some(CompilerKind::Glslang) => summary.drawn.glslang += 1,
-            None => {}
-        }
+        summary.drawn.count(p.compiler);
         summary.graded += 1;
         summary.points += p.points;
         summary.max_points += p.max_points;

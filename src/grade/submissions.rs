@@ -131,7 +131,7 @@ pub fn find_submissions(paths: &[PathBuf]) -> Result<Vec<Submission>, Submission
                     path: folder.clone(),
                     hand_ins: BTreeMap::new(),
                     ignored: Vec::new(),
-                    looked_in: places_looked(&folder),
+                    looked_in: places_looked(&folder, 1),
                 },
             });
         }
@@ -166,56 +166,40 @@ fn holds_shaders(dir: &Path) -> bool {
     })
 }
 
-/// The folders [`shader_folder`] looks in for `dir`, that exist: `dir`, its
-/// `glsl/` and `shaders/`, and the same one folder deeper when `dir` holds
-/// a single folder.
-fn places_looked(dir: &Path) -> Vec<PathBuf> {
+/// The folders a student's shader files are looked for in, from `dir`, in
+/// order: `dir` itself, its `glsl/` and `shaders/` (any case), and the same
+/// one folder deeper (`depth` times) when a folder holds a single folder
+/// (an extracted archive).
+fn places_looked(dir: &Path, depth: u32) -> Vec<PathBuf> {
     fn within(dir: &Path, depth: u32, out: &mut Vec<PathBuf>) {
         out.push(dir.to_path_buf());
         let folders = subfolders(dir).unwrap_or_default();
-        for f in &folders {
-            let name = f.file_name().map(|n| n.to_string_lossy().to_lowercase());
-            if matches!(name.as_deref(), Some("glsl" | "shaders")) {
-                out.push(f.clone());
-            }
+        for want in ["glsl", "shaders"] {
+            out.extend(folders.iter().cloned().filter(|f| {
+                f.file_name()
+                    .is_some_and(|n| n.to_string_lossy().eq_ignore_ascii_case(want))
+            }));
         }
         if let ([only], true) = (folders.as_slice(), depth > 0) {
             within(only, depth - 1, out);
         }
     }
     let mut out = Vec::new();
-    within(dir, 1, &mut out);
+    within(dir, depth, &mut out);
     out.dedup();
     out
 }
 
-/// Where a student's shader files are, from their folder `dir`: the folder
-/// itself, its `glsl/` or `shaders/` (any case), or the same one folder
-/// deeper when `dir` holds a single folder (an extracted archive).
+/// Where a student's shader files are, from their folder `dir`: the first
+/// of [`places_looked`] that holds any.
 pub fn shader_folder(dir: &Path) -> Option<PathBuf> {
     shader_folder_within(dir, 1)
 }
 
 fn shader_folder_within(dir: &Path, depth: u32) -> Option<PathBuf> {
-    if holds_shaders(dir) {
-        return Some(dir.to_path_buf());
-    }
-    let folders = subfolders(dir).ok()?;
-    let named = |want: &str| {
-        folders.iter().find(|f| {
-            f.file_name()
-                .is_some_and(|n| n.to_string_lossy().eq_ignore_ascii_case(want))
-        })
-    };
-    for want in ["glsl", "shaders"] {
-        if let Some(f) = named(want).filter(|f| holds_shaders(f)) {
-            return Some(f.clone());
-        }
-    }
-    match folders.as_slice() {
-        [only] if depth > 0 => shader_folder_within(only, depth - 1),
-        _ => None,
-    }
+    places_looked(dir, depth)
+        .into_iter()
+        .find(|p| holds_shaders(p))
 }
 
 /// The submission in `dir`, or `None` when it holds no shader files.

@@ -15,7 +15,7 @@ use std::time::Duration;
 use quick_junit::{NonSuccessKind, Report, TestCase, TestCaseStatus, TestSuite};
 
 use super::{FileResult, Verdict};
-use crate::compiler::CompilerKind;
+use crate::compiler::{CompilerKind, DrawnBy};
 
 /// How many files came to each verdict, and whose SPIR-V drew them.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
@@ -23,37 +23,26 @@ pub struct Summary {
     pub pass: usize,
     pub fail: usize,
     pub skip: usize,
-    pub drawn: Drawn,
-}
-
-/// Files drawn from each compiler's SPIR-V.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
-pub struct Drawn {
-    pub naga: usize,
-    pub glslang: usize,
+    pub drawn: DrawnBy,
 }
 
 impl Summary {
     pub fn of(results: &[FileResult]) -> Summary {
         let count = |v| results.iter().filter(|r| r.result == v).count();
-        let drawn = |k| results.iter().filter(|r| r.compiler == Some(k)).count();
+        let mut drawn = DrawnBy::default();
+        results.iter().for_each(|r| drawn.count(r.compiler));
         Summary {
             pass: count(Verdict::Pass),
             fail: count(Verdict::Fail),
             skip: count(Verdict::Skip),
-            drawn: Drawn {
-                naga: drawn(CompilerKind::Naga),
-                glslang: drawn(CompilerKind::Glslang),
-            },
+            drawn,
         }
     }
 
     /// The line under the summary: whose SPIR-V drew the files, when any
     /// was drawn.
     pub fn drawn_line(&self) -> Option<String> {
-        let Drawn { naga, glslang } = self.drawn;
-        (naga + glslang > 0)
-            .then(|| format!("drawn from naga's SPIR-V: {naga}, from glslang's: {glslang}"))
+        (self.drawn.naga + self.drawn.glslang > 0).then(|| self.drawn.to_string())
     }
 }
 

@@ -13,7 +13,7 @@ use std::collections::{BTreeSet, HashMap};
 use std::ops::Range;
 
 use super::constants::{evaluate, evaluate_array, resolve_array_sizes, Macros};
-use super::declarations::{parse, GlobalDecl, Item, Storage, StructDef, Tokens};
+use super::declarations::{parse, Function, GlobalDecl, Item, Storage, StructDef, Tokens};
 use super::legacy;
 use super::legacy_state;
 use super::lex::{tokenize, Token, TokenKind};
@@ -161,6 +161,16 @@ pub struct StageScan<'a> {
     pub bodies: Vec<Body>,
     /// What every identifier token is, by scope.
     pub names: Names,
+}
+
+impl StageScan<'_> {
+    /// The parsed body of function `f`, if it has one and it parsed (the
+    /// bodies are in source order).
+    pub fn body(&self, f: &Function) -> Option<&Body> {
+        let (open, _) = f.body?;
+        let k = self.bodies.binary_search_by_key(&open, |b| b.open).ok()?;
+        self.bodies.get(k)
+    }
 }
 
 /// A problem with a place: (problem, span in this stage's original text).

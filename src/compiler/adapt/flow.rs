@@ -19,21 +19,16 @@ use std::collections::{HashMap, HashSet};
 
 use super::bindings::{Located, StageScan};
 use super::declarations::{Function, Item};
-use super::syntax::{Body, Expr, Stmt, Tok};
+use super::syntax::{Body, Expr, Stmt, Tok, ASSIGNMENT_OPERATORS};
 use super::AdaptProblem;
 use crate::compiler::Stage;
 
-const ASSIGNMENTS: [&str; 11] = [
-    "=", "+=", "-=", "*=", "/=", "%=", "<<=", ">>=", "&=", "|=", "^=",
-];
-
-/// The functions with parsed bodies, by the token of their body's `{`.
+/// The functions with parsed bodies, in source order.
 fn bodies<'s>(s: &'s StageScan) -> Vec<(&'s Function, &'s Body)> {
-    let by_open: HashMap<Tok, &Body> = s.bodies.iter().map(|b| (b.open, b)).collect();
     s.items
         .iter()
         .filter_map(|i| match i {
-            Item::Function(f) => Some((f, *by_open.get(&f.body?.0)?)),
+            Item::Function(f) => Some((f, s.body(f)?)),
             _ => None,
         })
         .collect()
@@ -170,7 +165,7 @@ fn root(e: &Expr) -> Option<Tok> {
 fn written<'a>(s: &StageScan<'a>, e: &Expr, out: &mut HashSet<&'a str>) {
     let t = &s.toks;
     e.walk(&mut |x| match x {
-        Expr::Binary { lhs, op, .. } if ASSIGNMENTS.contains(&t.s(*op)) => {
+        Expr::Binary { lhs, op, .. } if ASSIGNMENT_OPERATORS.contains(&t.s(*op)) => {
             out.extend(root(lhs).map(|r| t.s(r)));
         }
         Expr::Prefix { op, operand } | Expr::Postfix { operand, op }

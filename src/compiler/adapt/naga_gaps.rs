@@ -23,7 +23,7 @@ use super::bindings::StageScan;
 use super::declarations::{Function, Item, Storage};
 use super::rewrite::fresh_name;
 use super::source_map::{Edit, Piece};
-use super::syntax::{Expr, Stmt};
+use super::syntax::{Expr, Stmt, ASSIGNMENT_OPERATORS};
 use super::StagePlan;
 use crate::interface::GlslType;
 
@@ -121,10 +121,7 @@ fn functions<'s>(s: &'s StageScan) -> impl Iterator<Item = &'s Function> {
 fn return_int_literals(s: &StageScan, g: &mut GapEdits) {
     let t = &s.toks;
     for f in functions(s).filter(|f| f.ret_ty == "float") {
-        let Some(body) = f
-            .body
-            .and_then(|(open, _)| s.bodies.iter().find(|b| b.open == open))
-        else {
+        let Some(body) = s.body(f) else {
             continue;
         };
         body.each_stmt(&mut |stmt| {
@@ -213,10 +210,6 @@ fn parameter_qualifiers(s: &StageScan, g: &mut GapEdits) {
 /// The most `&&`/`||` in one expression that is rewritten.
 const MAX_CHAIN: usize = 64;
 
-const ASSIGN: [&str; 11] = [
-    "=", "+=", "-=", "*=", "/=", "%=", "<<=", ">>=", "&=", "|=", "^=",
-];
-
 /// `a && f()` -> `((a) ? (f()) : false)`, `a || f()` -> `((a) ? true : (f()))`
 /// where the right side has an effect: it calls a user function, increments,
 /// decrements or assigns (`a && ++x > 0.0`). The operands are the tree's; an
@@ -275,7 +268,7 @@ fn has_effect(s: &StageScan, e: &Expr) -> bool {
         effect |= match x {
             Expr::Call { callee, .. } => s.functions.contains_key(t.s(*callee)),
             Expr::Prefix { op, .. } | Expr::Postfix { op, .. } => matches!(t.s(*op), "++" | "--"),
-            Expr::Binary { op, .. } => ASSIGN.contains(&t.s(*op)),
+            Expr::Binary { op, .. } => ASSIGNMENT_OPERATORS.contains(&t.s(*op)),
             _ => false,
         }
     });

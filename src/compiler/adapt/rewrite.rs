@@ -526,13 +526,13 @@ pub fn matrix_columns(ty: &str) -> Option<usize> {
 
 /// The body of `main`, as parsed.
 fn main_body<'s>(s: &'s StageScan) -> Option<&'s Body> {
-    let (open, _) = s.functions.get("main").and_then(|m| {
-        m.iter().find_map(|&fi| match s.items.get(fi) {
-            Some(Item::Function(f)) => f.body,
+    s.functions
+        .get("main")?
+        .iter()
+        .find_map(|&fi| match s.items.get(fi) {
+            Some(Item::Function(f)) if f.body.is_some() => s.body(f),
             _ => None,
         })
-    })?;
-    s.bodies.iter().find(|b| b.open == open)
 }
 
 /// `text` (statements) wherever the function with `body` ends: before each

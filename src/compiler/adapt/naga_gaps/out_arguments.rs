@@ -7,7 +7,7 @@
 //! cannot wrap (in a loop header or condition, an array parameter, overloads
 //! that disagree) is left as written.
 
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeSet;
 
 use super::super::bindings::StageScan;
 use super::super::declarations::{Function, Item, ParamDir, Tokens};
@@ -38,13 +38,8 @@ struct OutStatement {
 /// statement and back after it.
 pub(super) fn out_arguments(s: &StageScan, taken: &BTreeSet<&str>, g: &mut GapEdits) {
     let mut counter = 0usize;
-    let bodies = s
-        .bodies
-        .iter()
-        .map(|b| (b.open, b))
-        .collect::<BTreeMap<_, _>>();
     for f in functions(s) {
-        let Some(body) = f.body.and_then(|(open, _)| bodies.get(&open)) else {
+        let Some(body) = s.body(f) else {
             continue;
         };
         let mut simple = Vec::new();

@@ -209,6 +209,11 @@ pub enum Expr {
     },
 }
 
+/// The assignment operators, `=` and the compound ones.
+pub const ASSIGNMENT_OPERATORS: [&str; 11] = [
+    "=", "+=", "-=", "*=", "/=", "%=", "<<=", ">>=", "&=", "|=", "^=",
+];
+
 impl Expr {
     /// The first and last token of the expression.
     pub fn tokens(&self) -> (Tok, Tok) {
@@ -351,7 +356,12 @@ impl Expr {
         f(self);
         match self {
             Expr::Name(_) | Expr::Literal(_) => {}
-            Expr::Call { args, .. } => args.iter().for_each(|a| a.walk(f)),
+            Expr::Call { array, args, .. } => {
+                if let Some(size) = array.as_ref().and_then(|a| a.size.as_deref()) {
+                    size.walk(f);
+                }
+                args.iter().for_each(|a| a.walk(f));
+            }
             Expr::Method { base, .. } | Expr::Field { base, .. } => base.walk(f),
             Expr::Index { base, index, .. } => {
                 base.walk(f);

@@ -10,7 +10,7 @@ use std::collections::HashSet;
 
 use super::{
     is_builtin_type, Array, Body, Condition, Declarator, Expr, LocalDecl, Stmt, Tok, TypeSpec,
-    MAX_CHAIN, MAX_DEPTH,
+    ASSIGNMENT_OPERATORS, MAX_CHAIN, MAX_DEPTH,
 };
 use crate::compiler::adapt::declarations::Tokens;
 use crate::compiler::adapt::lex::TokenKind;
@@ -90,9 +90,9 @@ const LOCAL_QUALIFIERS: [&str; 5] = ["const", "highp", "mediump", "lowp", "invar
 /// conditional operator.
 fn binary_precedence(op: &str) -> Option<(u8, bool)> {
     Some(match op {
-        "," => (1, false),
-        "=" | "+=" | "-=" | "*=" | "/=" | "%=" | "<<=" | ">>=" | "&=" | "^=" | "|=" => (2, true),
-        "?" => (3, true),
+        "," => (COMMA, false),
+        _ if ASSIGNMENT_OPERATORS.contains(&op) => (ASSIGNMENT, true),
+        "?" => (CONDITIONAL, true),
         "||" => (4, false),
         "^^" => (5, false),
         "&&" => (6, false),

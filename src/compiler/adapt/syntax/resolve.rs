@@ -287,51 +287,20 @@ impl<'a> Resolver<'_, 'a> {
     }
 
     fn expr(&mut self, e: &Expr) {
-        match e {
+        e.walk(&mut |x| match x {
             Expr::Name(t) => self.use_name(*t),
-            Expr::Literal(_) => {}
-            Expr::Call {
-                callee,
-                array,
-                args,
-                ..
-            } => {
+            Expr::Call { callee, .. } => {
                 let word = self.t.s(*callee);
                 if super::is_builtin_type(word) || self.structs.contains(word) {
                     self.of[*callee] = Binding::Type;
                 } else {
                     self.use_name(*callee);
                 }
-                if let Some(size) = array.as_ref().and_then(|a| a.size.as_deref()) {
-                    self.expr(size);
-                }
-                for a in args {
-                    self.expr(a);
-                }
             }
-            Expr::Method { base, name, .. } | Expr::Field { base, name } => {
-                self.expr(base);
+            Expr::Method { name, .. } | Expr::Field { name, .. } => {
                 self.of[*name] = Binding::Member;
             }
-            Expr::Index { base, index, .. } => {
-                self.expr(base);
-                self.expr(index);
-            }
-            Expr::Prefix { operand, .. } | Expr::Postfix { operand, .. } => self.expr(operand),
-            Expr::Binary { lhs, rhs, .. } => {
-                self.expr(lhs);
-                self.expr(rhs);
-            }
-            Expr::Conditional {
-                cond,
-                then,
-                otherwise,
-            } => {
-                self.expr(cond);
-                self.expr(then);
-                self.expr(otherwise);
-            }
-            Expr::Paren { inner, .. } => self.expr(inner),
-        }
+            _ => {}
+        });
     }
 }
