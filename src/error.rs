@@ -106,9 +106,11 @@ impl Classify for crate::output::OutputError {
     fn class(&self) -> ErrorClass {
         use crate::output::OutputError as E;
         match self {
-            E::Extension { .. } | E::SameAsInput { .. } | E::Twice { .. } | E::IsFolder { .. } => {
-                ErrorClass::Usage
-            }
+            E::Refused {
+                why: crate::output::Refusal::Unwritable(_),
+                ..
+            } => ErrorClass::Input,
+            E::Refused { .. } | E::IsFolder { .. } => ErrorClass::Usage,
             E::Io { .. } => ErrorClass::Input,
             E::Encode { .. } => ErrorClass::Internal,
         }

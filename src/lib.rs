@@ -16,7 +16,8 @@
 //! (what accuracy costs in GPU time); `bundled` (the files built into the
 //! binary), `init` (a student's starting folder), `packages` (the Debian
 //! packages shadelab needs); `shader_test` (piglit's `.shader_test`
-//! files through the same compile path, drawn on Vulkan); `output` (every file written), `error`
+//! files through the same compile path, drawn on Vulkan); `output` (every file written) with `interrupt` (what an interrupted
+//! run leaves: nothing), `error`
 //! (the class of every error), `limits` and `suggest` (one rule each for every
 //! command).
 #![warn(unsafe_op_in_unsafe_fn)]
@@ -31,6 +32,7 @@ pub mod gpu;
 pub mod grade;
 pub mod init;
 pub mod interface;
+pub mod interrupt;
 pub mod limits;
 pub mod model;
 pub mod normal_map;

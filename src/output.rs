@@ -23,6 +23,8 @@ use std::path::{Path, PathBuf};
 pub enum Format {
     Png,
     Exr,
+    /// A report (JUnit XML, Markdown, HTML): any name, `/dev/stdout` included.
+    Report,
 }
 
 impl Format {
@@ -30,6 +32,15 @@ impl Format {
         match self {
             Format::Png => "png",
             Format::Exr => "exr",
+            Format::Report => "txt",
+        }
+    }
+
+    /// The extension a name must end in, where the format has one.
+    fn required_extension(self) -> Option<&'static str> {
+        match self {
+            Format::Report => None,
+            other => Some(other.extension()),
         }
     }
 
@@ -37,23 +48,87 @@ impl Format {
         match self {
             Format::Png => "PNG",
             Format::Exr => "OpenEXR",
+            Format::Report => "report",
         }
     }
 }
 
+/// An output a command was told to write, as the user named it: a file, or a
+/// folder the command replaces whole (`grade --out`).
+#[derive(Debug, Clone, Copy)]
+pub struct Output<'a> {
+    /// The flag that named it, for the message (`-o`, `--junit`).
+    pub flag: &'static str,
+    pub path: &'a Path,
+    pub kind: OutputKind,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OutputKind {
+    File(Format),
+    /// A folder written beside its destination and renamed into place:
+    /// whatever was in it is gone after the run.
+    ReplacedFolder,
+    /// A folder files are written into (made if missing), by names shadelab
+    /// gives them (`build --out`, `render --all --out`).
+    Folder,
+}
+
+impl<'a> Output<'a> {
+    pub fn file(flag: &'static str, path: &'a Path, format: Format) -> Output<'a> {
+        Output {
+            flag,
+            path,
+            kind: OutputKind::File(format),
+        }
+    }
+
+    pub fn replaced_folder(flag: &'static str, path: &'a Path) -> Output<'a> {
+        Output {
+            flag,
+            path,
+            kind: OutputKind::ReplacedFolder,
+        }
+    }
+
+    pub fn folder(flag: &'static str, path: &'a Path) -> Output<'a> {
+        Output {
+            flag,
+            path,
+            kind: OutputKind::Folder,
+        }
+    }
+}
+
+/// Why an output is refused before any work.
+#[derive(Debug, thiserror::Error)]
+pub enum Refusal {
+    #[error("a {} file is written there, but its name does not end in .{}", .0.name(), .0.extension())]
+    Extension(Format),
+    #[error("it is an input of this command and would be overwritten by its output")]
+    Input,
+    #[error("it is named for another output too ({0})")]
+    Twice(&'static str),
+    #[error("it is a folder; not replacing it")]
+    Folder,
+    #[error("it is a file, not a folder")]
+    NotFolder,
+    #[error("it is inside the {0} folder, which is replaced whole")]
+    InsideFolder(&'static str),
+    #[error("the input {} is inside it, and the folder is replaced whole", .0.display())]
+    HoldsInput(PathBuf),
+    #[error("it cannot be written: {0}")]
+    Unwritable(std::io::Error),
+}
+
 #[derive(Debug, thiserror::Error)]
 pub enum OutputError {
-    #[error(
-        "{path}: a {format} file is written there, but its name does not end in .{ext}",
-        path = path.display(),
-        format = format.name(),
-        ext = format.extension()
-    )]
-    Extension { path: PathBuf, format: Format },
-    #[error("{path} is an input of this command and would be overwritten by its output", path = path.display())]
-    SameAsInput { path: PathBuf },
-    #[error("{path} is named for two outputs", path = path.display())]
-    Twice { path: PathBuf },
+    #[error("{flag} {path}: {why}", path = path.display())]
+    Refused {
+        flag: &'static str,
+        path: PathBuf,
+        why: Refusal,
+    },
     #[error("{path} is a folder; not replacing it", path = path.display())]
     IsFolder { path: PathBuf },
     #[error("cannot write {path}: {source}", path = path.display())]
@@ -75,6 +150,19 @@ pub fn same_file(a: &Path, b: &Path) -> bool {
     }
 }
 
+/// Whether `inner` is `folder` or lies somewhere under it.
+fn within(inner: &Path, folder: &Path) -> bool {
+    let folder = absolute(folder);
+    let mut at = Some(absolute(inner));
+    while let Some(p) = at {
+        if p == folder {
+            return true;
+        }
+        at = p.parent().map(Path::to_path_buf);
+    }
+    false
+}
+
 fn absolute(p: &Path) -> PathBuf {
     let name = p.file_name().map(PathBuf::from).unwrap_or_default();
     let parent = match p.parent() {
@@ -86,72 +174,268 @@ fn absolute(p: &Path) -> PathBuf {
         .join(name)
 }
 
-/// A command's picture outputs: an 8-bit PNG and an optional float EXR, as
-/// [`check_outputs`] takes them.
-pub fn picture_outputs<'a>(
-    png: Option<&'a Path>,
-    exr: Option<&'a Path>,
-) -> Vec<(&'a Path, Format)> {
-    png.map(|p| (p, Format::Png))
+/// A command's picture outputs: an 8-bit PNG (`-o`) and an optional float EXR
+/// (`--float`), as [`check_outputs`] takes them.
+pub fn picture_outputs<'a>(png: Option<&'a Path>, exr: Option<&'a Path>) -> Vec<Output<'a>> {
+    png.map(|p| Output::file("-o", p, Format::Png))
         .into_iter()
-        .chain(exr.map(|p| (p, Format::Exr)))
+        .chain(exr.map(|p| Output::file("--float", p, Format::Exr)))
         .collect()
 }
 
-/// Checks a command's outputs before it does any work: each has its format's
-/// extension, none is an input, none is named twice, none is a folder.
-pub fn check_outputs(outputs: &[(&Path, Format)], inputs: &[&Path]) -> Result<(), OutputError> {
-    for (i, (path, format)) in outputs.iter().enumerate() {
-        let ext_ok = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .is_some_and(|e| e.eq_ignore_ascii_case(format.extension()));
-        if !ext_ok {
-            return Err(OutputError::Extension {
-                path: path.to_path_buf(),
-                format: *format,
-            });
-        }
-        if path.is_dir() {
-            return Err(OutputError::IsFolder {
-                path: path.to_path_buf(),
-            });
-        }
-        if inputs.iter().any(|input| same_file(path, input)) {
-            return Err(OutputError::SameAsInput {
-                path: path.to_path_buf(),
-            });
-        }
-        if outputs[..i].iter().any(|(other, _)| same_file(path, other)) {
-            return Err(OutputError::Twice {
-                path: path.to_path_buf(),
-            });
+/// Checks a command's outputs before it does any work: each file has its
+/// format's extension, none is an input, none is named twice, none is a folder
+/// or inside a folder that is replaced, no replaced folder holds an input, and
+/// each can be written (its folder exists and takes a file).
+pub fn check_outputs(outputs: &[Output], inputs: &[&Path]) -> Result<(), OutputError> {
+    for (i, out) in outputs.iter().enumerate() {
+        let refuse = |why| OutputError::Refused {
+            flag: out.flag,
+            path: out.path.to_path_buf(),
+            why,
+        };
+        let earlier = &outputs[..i];
+        match out.kind {
+            OutputKind::File(format) => {
+                let ext_ok = format.required_extension().is_none_or(|want| {
+                    out.path
+                        .extension()
+                        .and_then(|e| e.to_str())
+                        .is_some_and(|e| e.eq_ignore_ascii_case(want))
+                });
+                if !ext_ok {
+                    return Err(refuse(Refusal::Extension(format)));
+                }
+                if out.path.is_dir() {
+                    return Err(refuse(Refusal::Folder));
+                }
+                if inputs.iter().any(|input| same_file(out.path, input)) {
+                    return Err(refuse(Refusal::Input));
+                }
+                if let Some(other) = earlier
+                    .iter()
+                    .find(|o| o.kind != OutputKind::ReplacedFolder && same_file(out.path, o.path))
+                {
+                    return Err(refuse(Refusal::Twice(other.flag)));
+                }
+                if let Some(folder) = outputs
+                    .iter()
+                    .find(|o| o.kind == OutputKind::ReplacedFolder && within(out.path, o.path))
+                {
+                    return Err(refuse(Refusal::InsideFolder(folder.flag)));
+                }
+                writable_file(out.path).map_err(|e| refuse(Refusal::Unwritable(e)))?;
+            }
+            OutputKind::ReplacedFolder => {
+                if let Some(input) = inputs.iter().find(|input| within(input, out.path)) {
+                    return Err(refuse(Refusal::HoldsInput(input.to_path_buf())));
+                }
+                if let Some(other) = earlier.iter().find(|o| same_file(out.path, o.path)) {
+                    return Err(refuse(Refusal::Twice(other.flag)));
+                }
+                // The new folder is made beside the old one and renamed.
+                writable_folder(&folder_of(&absolute(out.path)))
+                    .map_err(|e| refuse(Refusal::Unwritable(e)))?;
+            }
+            OutputKind::Folder => {
+                if out.path.exists() && !out.path.is_dir() {
+                    return Err(refuse(Refusal::NotFolder));
+                }
+                writable_folder(&absolute(out.path)).map_err(|e| refuse(Refusal::Unwritable(e)))?;
+            }
         }
     }
     Ok(())
 }
 
-/// The file being written: a hidden temporary file in the destination's folder.
-type Staged = BufWriter<tempfile::NamedTempFile>;
+/// Whether a file can be written at `path`: a file that is not a regular one
+/// (`/dev/stdout`, a FIFO) is opened as it will be; otherwise its folder must
+/// exist and take a new file (the temporary file the output is staged in).
+fn writable_file(path: &Path) -> std::io::Result<()> {
+    match std::fs::metadata(path) {
+        Ok(m) if !m.is_file() => return writable_special(path),
+        _ => {}
+    }
+    let target = resolved(path);
+    let dir = folder_of(&target);
+    probe(dir, false)
+}
 
-fn stage(dir: &Path, name: &str) -> Result<Staged, OutputError> {
+/// A device or FIFO: whether this process may write it (access(2); opening
+/// a FIFO to find out would end its reader's input).
+fn writable_special(path: &Path) -> std::io::Result<()> {
+    use std::os::unix::ffi::OsStrExt;
+    let c = std::ffi::CString::new(path.as_os_str().as_bytes())
+        .map_err(|_| std::io::Error::from(std::io::ErrorKind::InvalidInput))?;
+    // SAFETY: `c` is a NUL-terminated path that outlives the call.
+    if unsafe { libc::access(c.as_ptr(), libc::W_OK) } == 0 {
+        Ok(())
+    } else {
+        Err(std::io::Error::last_os_error())
+    }
+}
+
+/// Whether a folder can be made at `path`, or files in it: the folder, or the
+/// nearest one that exists above it, takes a new one.
+fn writable_folder(path: &Path) -> std::io::Result<()> {
+    let mut at = path.to_path_buf();
+    while !at.exists() {
+        match at.parent() {
+            Some(p) => at = p.to_path_buf(),
+            None => break,
+        }
+    }
+    probe(&at, true)
+}
+
+/// Makes and removes a file (or a folder) in `dir`: whether `dir` takes one,
+/// with the system's reason when not.
+fn probe(dir: &Path, folder: bool) -> std::io::Result<()> {
+    static COUNT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let n = COUNT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let path = dir.join(format!(".shadelab-probe-{}-{n}", std::process::id()));
+    let made = if folder {
+        std::fs::create_dir(&path)
+    } else {
+        std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&path)
+            .map(drop)
+    };
+    made.map_err(|e| std::io::Error::new(e.kind(), format!("{}: {e}", dir.display())))?;
+    let _tracked = crate::interrupt::track(&path);
+    let _ = if folder {
+        std::fs::remove_dir(&path)
+    } else {
+        std::fs::remove_file(&path)
+    };
+    Ok(())
+}
+
+fn folder_of(path: &Path) -> &Path {
+    match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    }
+}
+
+/// Where a named output really goes: through a symlink to its target, so
+/// that the link stays a link.
+fn resolved(path: &Path) -> PathBuf {
+    match std::fs::symlink_metadata(path) {
+        Ok(m) if m.file_type().is_symlink() => {
+            std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf())
+        }
+        _ => path.to_path_buf(),
+    }
+}
+
+/// The file being written: a hidden temporary file in the destination's folder.
+type Staged = BufWriter<StagedFile>;
+
+/// The temporary file, written as a plain file: a write error is the
+/// system's, said of the output's name (not of the temporary one), and is
+/// kept, so that an encoder that words it as its own (the EXR encoder) is
+/// still reported as the system's error it was.
+struct StagedFile {
+    file: tempfile::NamedTempFile,
+    failed: Option<std::io::Error>,
+}
+
+impl StagedFile {
+    fn kept<T>(&mut self, r: std::io::Result<T>) -> std::io::Result<T> {
+        if let Err(e) = &r {
+            self.failed = Some(match e.raw_os_error() {
+                Some(code) => std::io::Error::from_raw_os_error(code),
+                None => std::io::Error::new(e.kind(), e.to_string()),
+            });
+        }
+        r
+    }
+}
+
+impl Write for StagedFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let r = self.file.as_file_mut().write(buf);
+        self.kept(r)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        let r = self.file.as_file_mut().flush();
+        self.kept(r)
+    }
+}
+
+impl Seek for StagedFile {
+    fn seek(&mut self, pos: std::io::SeekFrom) -> std::io::Result<u64> {
+        let r = self.file.as_file_mut().seek(pos);
+        self.kept(r)
+    }
+}
+
+/// Runs `write` on the staged file; a failure is the system's when the file
+/// saw one.
+fn write_staged(
+    staged: &mut Staged,
+    path: &Path,
+    write: impl FnOnce(&mut dyn SeekWrite) -> Result<(), WriteFailure>,
+) -> Result<(), OutputError> {
+    write(staged).map_err(|e| match staged.get_mut().failed.take() {
+        Some(io) => WriteFailure::Io(io).at(path),
+        None => e.at(path),
+    })
+}
+
+/// Why writing an output's bytes failed: the system (a full disk, a closed
+/// pipe), or the encoder.
+#[derive(Debug)]
+pub enum WriteFailure {
+    Io(std::io::Error),
+    Encode(String),
+}
+
+impl From<std::io::Error> for WriteFailure {
+    fn from(e: std::io::Error) -> Self {
+        WriteFailure::Io(e)
+    }
+}
+
+impl WriteFailure {
+    fn at(self, path: &Path) -> OutputError {
+        match self {
+            WriteFailure::Io(source) => OutputError::Io {
+                path: path.to_path_buf(),
+                source,
+            },
+            WriteFailure::Encode(message) => OutputError::Encode {
+                path: path.to_path_buf(),
+                message,
+            },
+        }
+    }
+}
+
+/// A temporary file or folder being written: removed if the run is
+/// interrupted ([`crate::interrupt`]) before it is renamed into place.
+fn stage(dir: &Path, name: &str) -> Result<(Staged, crate::interrupt::Tracked), OutputError> {
     use std::os::unix::fs::PermissionsExt;
     let dir = if dir.as_os_str().is_empty() {
         Path::new(".")
     } else {
         dir
     };
-    tempfile::Builder::new()
+    let file = tempfile::Builder::new()
         .prefix(&format!(".{name}."))
         .suffix(".tmp")
         // What a plain create would give (the umask applies), not 0600.
         .permissions(std::fs::Permissions::from_mode(0o666))
         .tempfile_in(dir)
-        .map(BufWriter::new)
         .map_err(|source| OutputError::Io {
             path: dir.join(name),
             source,
-        })
+        })?;
+    let tracked = crate::interrupt::track(file.path());
+    Ok((BufWriter::new(StagedFile { file, failed: None }), tracked))
 }
 
 fn finish(staged: Staged, path: &Path) -> Result<tempfile::NamedTempFile, OutputError> {
@@ -159,38 +443,67 @@ fn finish(staged: Staged, path: &Path) -> Result<tempfile::NamedTempFile, Output
         path: path.to_path_buf(),
         source,
     };
-    let file = staged.into_inner().map_err(|e| io(e.into_error()))?;
+    let file = staged.into_inner().map_err(|e| io(e.into_error()))?.file;
     file.as_file().sync_data().map_err(io)?;
     Ok(file)
 }
 
 /// Writes `path` whole or not at all, replacing what is there (a named output).
+/// A symlink is followed (the link stays, its target is replaced); a path that
+/// is not a regular file (`/dev/stdout`, a FIFO) is written through, never
+/// replaced.
 pub fn write_replacing(
     path: &Path,
-    write: impl FnOnce(&mut Staged) -> Result<(), String>,
+    write: impl FnOnce(&mut dyn SeekWrite) -> Result<(), WriteFailure>,
 ) -> Result<(), OutputError> {
-    if path.is_dir() {
-        return Err(OutputError::IsFolder {
-            path: path.to_path_buf(),
-        });
+    match std::fs::metadata(path) {
+        Ok(m) if m.is_dir() => {
+            return Err(OutputError::IsFolder {
+                path: path.to_path_buf(),
+            })
+        }
+        Ok(m) if !m.is_file() => return write_through(path, write),
+        _ => {}
     }
-    let name = path
+    let target = resolved(path);
+    let name = target
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "output".into());
-    let mut staged = stage(path.parent().unwrap_or(Path::new(".")), &name)?;
-    write(&mut staged).map_err(|message| OutputError::Encode {
-        path: path.to_path_buf(),
-        message,
-    })?;
+    let (mut staged, _tracked) = stage(folder_of(&target), &name)?;
+    write_staged(&mut staged, path, write)?;
     finish(staged, path)?
-        .persist(path)
+        .persist(&target)
         .map_err(|e| OutputError::Io {
             path: path.to_path_buf(),
             source: e.error,
         })?;
     Ok(())
 }
+
+/// Writes into a device or FIFO as it is: the bytes are made first (an
+/// encoder may seek), then written in one go.
+fn write_through(
+    path: &Path,
+    write: impl FnOnce(&mut dyn SeekWrite) -> Result<(), WriteFailure>,
+) -> Result<(), OutputError> {
+    let mut bytes = std::io::Cursor::new(Vec::new());
+    write(&mut bytes).map_err(|e| e.at(path))?;
+    let io = |source| OutputError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let mut file = std::fs::OpenOptions::new()
+        .write(true)
+        .open(path)
+        .map_err(io)?;
+    file.write_all(bytes.get_ref()).map_err(io)?;
+    file.flush().map_err(io)
+}
+
+/// What an output's bytes are written to: the staged file, or memory.
+pub trait SeekWrite: Write + Seek {}
+impl<T: Write + Seek> SeekWrite for T {}
 
 /// Writes `dir/STEM.EXT`, or `STEM-1.EXT`, `STEM-2.EXT`, ... when that is taken,
 /// never replacing a file, even when another process picks names in the same
@@ -199,15 +512,12 @@ pub fn write_new(
     dir: &Path,
     stem: &str,
     format: Format,
-    write: impl FnOnce(&mut Staged) -> Result<(), String>,
+    write: impl FnOnce(&mut dyn SeekWrite) -> Result<(), WriteFailure>,
 ) -> Result<PathBuf, OutputError> {
     let ext = format.extension();
     let first = dir.join(format!("{stem}.{ext}"));
-    let mut staged = stage(dir, &format!("{stem}.{ext}"))?;
-    write(&mut staged).map_err(|message| OutputError::Encode {
-        path: first.clone(),
-        message,
-    })?;
+    let (mut staged, _tracked) = stage(dir, &format!("{stem}.{ext}"))?;
+    write_staged(&mut staged, &first, write)?;
     let mut file = finish(staged, &first)?;
     for n in 0u64.. {
         let candidate = if n == 0 {
@@ -270,7 +580,7 @@ impl<'a> Picture<'a> {
         }
     }
 
-    fn encode(&self, w: &mut (impl Write + Seek)) -> Result<(), String> {
+    fn encode(&self, mut w: &mut dyn SeekWrite) -> Result<(), WriteFailure> {
         use image::ExtendedColorType as C;
         let (width, height, bytes, color, format) = match *self {
             Picture::Rgb8 {
@@ -295,9 +605,18 @@ impl<'a> Picture<'a> {
                 image::ImageFormat::OpenExr,
             ),
         };
-        image::write_buffer_with_format(w, bytes, width, height, color, format)
-            .map_err(|e| e.to_string())?;
-        w.flush().map_err(|e| e.to_string())
+        image::write_buffer_with_format(&mut w, bytes, width, height, color, format)
+            .map_err(encoder_failure)?;
+        Ok(w.flush()?)
+    }
+}
+
+/// An encoder's error: the system's, or the encoder's own (see
+/// [`write_staged`] for a system error an encoder words as its own).
+fn encoder_failure(e: image::ImageError) -> WriteFailure {
+    match e {
+        image::ImageError::IoError(e) => WriteFailure::Io(e),
+        other => WriteFailure::Encode(other.to_string()),
     }
 }
 
@@ -343,7 +662,7 @@ pub fn save_new(dir: &Path, stem: &str, picture: &Picture) -> Result<PathBuf, Ou
 
 /// Writes bytes to a named path, replacing it (see the module's policy).
 pub fn save_bytes(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
-    write_replacing(path, |w| w.write_all(bytes).map_err(|e| e.to_string()))
+    write_replacing(path, |w| Ok(w.write_all(bytes)?))
 }
 
 /// Writes `path` whole, only when nothing is there (`init`'s files): the
@@ -358,7 +677,7 @@ pub fn save_if_absent(path: &Path, bytes: &[u8]) -> Result<bool, OutputError> {
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "output".into());
-    let mut staged = stage(path.parent().unwrap_or(Path::new(".")), &name)?;
+    let (mut staged, _tracked) = stage(folder_of(path), &name)?;
     staged.write_all(bytes).map_err(|source| OutputError::Io {
         path: path.to_path_buf(),
         source,
@@ -453,7 +772,7 @@ mod tests {
         std::fs::write(&path, b"old picture").unwrap();
         let err = write_replacing(&path, |w| {
             w.write_all(b"half a").unwrap();
-            Err("interrupted".into())
+            Err(WriteFailure::Encode("interrupted".into()))
         })
         .unwrap_err();
         assert!(matches!(err, OutputError::Encode { .. }));
@@ -463,6 +782,14 @@ mod tests {
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
     }
 
+    fn refusal(outputs: &[Output], inputs: &[&Path]) -> Option<Refusal> {
+        match check_outputs(outputs, inputs) {
+            Ok(()) => None,
+            Err(OutputError::Refused { why, .. }) => Some(why),
+            Err(other) => panic!("{other}"),
+        }
+    }
+
     #[test]
     fn outputs_are_checked_against_inputs_each_other_and_their_format() {
         let dir = tempfile::tempdir().unwrap();
@@ -470,38 +797,129 @@ mod tests {
         std::fs::write(&a, b"x").unwrap();
         let b = dir.path().join("b.png");
         let exr = dir.path().join("b.exr");
-        assert!(check_outputs(&[(&b, Format::Png), (&exr, Format::Exr)], &[&a]).is_ok());
-        assert!(matches!(
-            check_outputs(&[(&a, Format::Png)], &[&a]),
-            Err(OutputError::SameAsInput { .. })
-        ));
-        // The same file by another spelling.
+        let png = |p| Output::file("-o", p, Format::Png);
+        assert!(refusal(
+            &[png(&b), Output::file("--float", &exr, Format::Exr)],
+            &[&a]
+        )
+        .is_none());
+        assert!(matches!(refusal(&[png(&a)], &[&a]), Some(Refusal::Input)));
+        // The same file by another spelling, and through a link.
         let a_again = dir.path().join(".").join("a.png");
         assert!(matches!(
-            check_outputs(&[(&a_again, Format::Png)], &[&a]),
-            Err(OutputError::SameAsInput { .. })
+            refusal(&[png(&a_again)], &[&a]),
+            Some(Refusal::Input)
+        ));
+        let link = dir.path().join("link.png");
+        std::os::unix::fs::symlink(&a, &link).unwrap();
+        assert!(matches!(
+            refusal(&[png(&link)], &[&a]),
+            Some(Refusal::Input)
         ));
         let y = dir.path().join("y.png");
         assert!(matches!(
-            check_outputs(&[(&y, Format::Png), (&y, Format::Exr)], &[]),
-            Err(OutputError::Extension { .. })
+            refusal(&[png(&y), Output::file("--float", &y, Format::Exr)], &[]),
+            Some(Refusal::Extension(Format::Exr))
         ));
         assert!(matches!(
-            check_outputs(&[(&y, Format::Png), (&y, Format::Png)], &[]),
-            Err(OutputError::Twice { .. })
+            refusal(&[png(&y), Output::file("--diff", &y, Format::Png)], &[]),
+            Some(Refusal::Twice("-o"))
         ));
         let jpg = dir.path().join("x.jpg");
         assert!(matches!(
-            check_outputs(&[(&jpg, Format::Png)], &[]),
-            Err(OutputError::Extension { .. })
+            refusal(&[png(&jpg)], &[]),
+            Some(Refusal::Extension(_))
         ));
         let upper = dir.path().join("X.PNG");
-        assert!(check_outputs(&[(&upper, Format::Png)], &[]).is_ok());
+        assert!(refusal(&[png(&upper)], &[]).is_none());
+        // A report takes any name.
+        assert!(refusal(&[Output::file("--junit", &jpg, Format::Report)], &[]).is_none());
         let folder = dir.path().join("f.png");
         std::fs::create_dir(&folder).unwrap();
         assert!(matches!(
-            check_outputs(&[(&folder, Format::Png)], &[]),
-            Err(OutputError::IsFolder { .. })
+            refusal(&[png(&folder)], &[]),
+            Some(Refusal::Folder)
         ));
+        assert!(matches!(
+            refusal(&[Output::folder("--out", &a)], &[]),
+            Some(Refusal::NotFolder)
+        ));
+    }
+
+    #[test]
+    fn a_replaced_folder_holds_no_input_and_no_other_output() {
+        let dir = tempfile::tempdir().unwrap();
+        let report = dir.path().join("report");
+        let rubric = report.join("rubric.toml");
+        std::fs::create_dir(&report).unwrap();
+        std::fs::write(&rubric, b"").unwrap();
+        let out = Output::replaced_folder("--out", &report);
+        assert!(matches!(
+            refusal(&[out], &[&rubric]),
+            Some(Refusal::HoldsInput(p)) if p == rubric
+        ));
+        let junit = report.join("index.html");
+        assert!(matches!(
+            refusal(&[out, Output::file("--junit", &junit, Format::Report)], &[]),
+            Some(Refusal::InsideFolder("--out"))
+        ));
+        // Beside it is fine, and so is a folder that is not there yet.
+        let beside = dir.path().join("junit.xml");
+        let later = dir.path().join("new/deeper");
+        assert!(refusal(
+            &[out, Output::file("--junit", &beside, Format::Report)],
+            &[]
+        )
+        .is_none());
+        assert!(refusal(&[Output::replaced_folder("--out", &later)], &[]).is_none());
+        assert!(!later.exists(), "the check makes nothing");
+    }
+
+    #[test]
+    fn an_output_that_cannot_be_written_is_refused_with_the_systems_reason() {
+        let dir = tempfile::tempdir().unwrap();
+        let missing = dir.path().join("no/such/r.xml");
+        let why = refusal(&[Output::file("--junit", &missing, Format::Report)], &[]);
+        assert!(
+            matches!(&why, Some(Refusal::Unwritable(e)) if e.kind() == std::io::ErrorKind::NotFound),
+            "{why:?}"
+        );
+        // The probe leaves nothing behind.
+        let ok = dir.path().join("r.xml");
+        assert!(refusal(&[Output::file("--junit", &ok, Format::Report)], &[]).is_none());
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+        // A device is checked as it is written: through.
+        let null = Path::new("/dev/null");
+        assert!(refusal(&[Output::file("--junit", null, Format::Report)], &[]).is_none());
+        save_bytes(null, b"through").unwrap();
+        assert!(std::fs::metadata(null)
+            .unwrap()
+            .file_type()
+            .is_char_device_like());
+    }
+
+    trait CharDevice {
+        fn is_char_device_like(&self) -> bool;
+    }
+
+    impl CharDevice for std::fs::FileType {
+        fn is_char_device_like(&self) -> bool {
+            std::os::unix::fs::FileTypeExt::is_char_device(self)
+        }
+    }
+
+    #[test]
+    fn a_named_output_through_a_link_keeps_the_link() {
+        let dir = tempfile::tempdir().unwrap();
+        let target = dir.path().join("t.xml");
+        let link = dir.path().join("l.xml");
+        std::fs::write(&target, b"old").unwrap();
+        std::os::unix::fs::symlink(&target, &link).unwrap();
+        save_bytes(&link, b"new").unwrap();
+        assert!(std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink());
+        assert_eq!(std::fs::read(&target).unwrap(), b"new");
     }
 }

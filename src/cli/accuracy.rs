@@ -12,12 +12,12 @@ use super::reference::load_scene;
 use anyhow::Context;
 use clap::Args;
 use serde::Serialize;
-use shadelab::output::{check_outputs, Destination, Format};
+use shadelab::exit;
+use shadelab::output::{check_outputs, Destination, Format, Output};
 use shadelab::reference::accuracy::{AccuracyReport, TARGET_WITHIN_1};
 use shadelab::reference::Effect;
 use shadelab::render::Renderer;
 use shadelab::scene_accuracy::{measure_scene, AccuracyError};
-use shadelab::{exit, UsageError};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -136,8 +136,10 @@ impl Json<'_> {
 
 pub fn run(args: &AccuracyArgs) -> anyhow::Result<ExitCode> {
     if let Some(heat) = &args.output {
-        check_outputs(&[(heat.as_path(), Format::Png)], &[Path::new(&args.scene)])
-            .map_err(|e| UsageError(e.to_string()))?;
+        check_outputs(
+            &[Output::file("-o", heat, Format::Png)],
+            &[Path::new(&args.scene)],
+        )?;
     }
     let mut scene = load_scene(&args.scene, args.run.folders.scenes())?;
     if let Some(size) = args.size {

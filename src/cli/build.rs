@@ -11,7 +11,7 @@ use rayon::prelude::*;
 use shadelab::compiler::diagnostic::{render_human, Diagnostic, SourceTexts};
 use shadelab::compiler::discover::{discover, missing_partner, partner_path, CheckUnit};
 use shadelab::compiler::{compile_pair, CompiledPair};
-use shadelab::{exit, UsageError};
+use shadelab::exit;
 
 use super::args::CompileFlags;
 
@@ -22,7 +22,7 @@ pub struct BuildArgs {
     /// Shader files, pairs or directories (default: glsl/).
     pub paths: Vec<PathBuf>,
     /// Where the SPIR-V and interface files go.
-    #[arg(long, default_value = "spirv")]
+    #[arg(long, value_name = "DIR", default_value = "spirv")]
     pub out: PathBuf,
     /// Generic GLSL 1.50, not bound to the framework interface.
     #[arg(long)]
@@ -60,13 +60,7 @@ type PairOutcome = Result<(CompiledPair, Vec<Diagnostic>), Vec<Diagnostic>>;
 
 pub fn run(args: BuildArgs) -> anyhow::Result<ExitCode> {
     let opts = args.compile.options(args.free_interface);
-    if args.out.exists() && !args.out.is_dir() {
-        return Err(UsageError(format!(
-            "--out {}: exists and is not a directory",
-            args.out.display()
-        ))
-        .into());
-    }
+    shadelab::output::check_outputs(&[shadelab::output::Output::folder("--out", &args.out)], &[])?;
     let units = discover(&paths_or_default(&args.paths))?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;

@@ -4,7 +4,7 @@
 use anyhow::Context;
 use clap::Args;
 use shadelab::compare::{compare_images, difference_image, Image, Tolerance};
-use shadelab::output::{check_outputs, Format};
+use shadelab::output::{check_outputs, Format, Output};
 use shadelab::{exit, UsageError};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -81,10 +81,9 @@ pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
     // no verdict to give.
     if let Some(diff) = &args.diff {
         check_outputs(
-            &[(diff.as_path(), Format::Png)],
+            &[Output::file("--diff", diff, Format::Png)],
             &[&args.expected, &args.actual],
-        )
-        .map_err(|e| UsageError(format!("--diff: {e}")))?;
+        )?;
     }
     let load = |path: &PathBuf| Image::load(path).map_err(|e| UsageError(e.to_string()));
     let expected = load(&args.expected)?;

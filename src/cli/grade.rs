@@ -15,12 +15,13 @@ use clap::Args;
 use shadelab::compiler::CompilerKind;
 use shadelab::grade::report::{html, junit_xml, write_html};
 use shadelab::grade::rubric::Rubric;
-use shadelab::grade::submissions::find_submissions;
+use shadelab::grade::submissions::{find_submissions, HandIn, Submission};
 use shadelab::grade::{grade, GradeOptions, SubmissionReport};
+use shadelab::output::{Format, Output, OutputError};
 use shadelab::reference::Problem;
 use shadelab::{exit, UsageError};
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(Args, Debug)]
@@ -96,6 +97,39 @@ fn progress(total: usize) -> Box<dyn FnMut(&SubmissionReport)> {
     }
 }
 
+/// The report folder and the JUnit file against the class's files, the
+/// rubric and the reference pairs, and against each other: refused before
+/// anything is graded, as an output that cannot be written is.
+fn check_outputs(args: &GradeArgs, subs: &[Submission]) -> Result<(), OutputError> {
+    let mut outputs = Vec::new();
+    if !args.no_html {
+        outputs.push(Output::replaced_folder("--out", &args.out));
+    }
+    if let Some(path) = &args.junit {
+        outputs.push(Output::file("--junit", path, Format::Report));
+    }
+    let reference_files: Vec<PathBuf> = args
+        .reference
+        .iter()
+        .flat_map(|dir| std::fs::read_dir(dir).into_iter().flatten())
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .collect();
+    let mut inputs: Vec<&Path> = Vec::new();
+    for sub in subs {
+        inputs.push(&sub.path);
+        for hand_in in sub.hand_ins.values() {
+            if let HandIn::Pair(pair) = hand_in {
+                inputs.push(&pair.vertex.path);
+                inputs.push(&pair.fragment.path);
+            }
+        }
+    }
+    inputs.extend(args.rubric.as_deref());
+    inputs.extend(args.reference.as_deref());
+    inputs.extend(reference_files.iter().map(PathBuf::as_path));
+    shadelab::output::check_outputs(&outputs, &inputs)
+}
+
 pub fn run(args: &GradeArgs) -> anyhow::Result<ExitCode> {
     let rubric = match &args.rubric {
         Some(path) => Rubric::load(path).map_err(|e| UsageError(format!("--rubric {e}")))?,
@@ -105,6 +139,7 @@ pub fn run(args: &GradeArgs) -> anyhow::Result<ExitCode> {
         html::check_destination(&args.out).map_err(|e| UsageError(format!("--out {e}")))?;
     }
     let subs = find_submissions(&args.submissions)?;
+    check_outputs(args, &subs)?;
     let problems = if args.problems.is_empty() {
         Problem::ALL.to_vec()
     } else {

@@ -154,6 +154,8 @@ pub fn main() -> ExitCode {
             });
         }
     };
+    // An interrupted run removes the temporary files it was writing.
+    shadelab::interrupt::install();
     let command = match (cli.command, cli.default) {
         (Some(c), _) => c,
         (None, args) if args.shader.is_none() && !args.all => {

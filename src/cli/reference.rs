@@ -63,7 +63,7 @@ pub fn load_scene(arg: &str, dir: Folder) -> anyhow::Result<Scene> {
 
 pub fn run(args: &ReferenceArgs) -> anyhow::Result<ExitCode> {
     let outputs = picture_outputs(args.output.as_deref(), args.float.as_deref());
-    check_outputs(&outputs, &[Path::new(&args.scene)]).map_err(|e| UsageError(e.to_string()))?;
+    check_outputs(&outputs, &[Path::new(&args.scene)])?;
     let mut scene = load_scene(&args.scene, super::folder(args.scenes.as_ref(), "scenes"))?;
     if let Some(size) = args.size {
         scene.size = size;

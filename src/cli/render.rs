@@ -25,7 +25,7 @@ use shadelab::gpu::uniforms::skipped_scene_parameters;
 use shadelab::interface::NORMAL_MAP;
 use shadelab::model::{self, Mesh, ModelOptions};
 use shadelab::normal_map::NormalMap;
-use shadelab::output::{check_outputs, picture_outputs, Destination};
+use shadelab::output::{check_outputs, picture_outputs, Destination, OutputError};
 use shadelab::render::{RenderSettings, RenderTimings, Renderer};
 use shadelab::scene::{Scene, SceneError, SceneOverrides};
 use shadelab::{exit, normal_map, UsageError};
@@ -232,7 +232,7 @@ impl RenderArgs {
 
     /// `-o` and `--float` against each other, their formats and the inputs:
     /// refused before anything is drawn.
-    fn check_outputs(&self, sources: &PairSources) -> Result<(), UsageError> {
+    fn check_outputs(&self, sources: &PairSources) -> Result<(), OutputError> {
         let outputs = picture_outputs(self.output.as_deref(), self.float.as_deref());
         let mut inputs = vec![
             sources.vertex.path.as_path(),
@@ -241,7 +241,7 @@ impl RenderArgs {
         inputs.extend(self.model.iter().map(Path::new));
         inputs.extend(self.normal_map.iter().map(Path::new));
         inputs.extend(self.scene.iter().map(Path::new));
-        check_outputs(&outputs, &inputs).map_err(|e| UsageError(e.to_string()))
+        check_outputs(&outputs, &inputs)
     }
 
     fn renderer(&self) -> anyhow::Result<Renderer> {
@@ -453,6 +453,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
 fn run_all(args: &RenderArgs) -> anyhow::Result<ExitCode> {
     let flags = args.settings()?;
     let scenes = Scene::available(args.run.folders.scenes())?;
+    check_outputs(&[shadelab::output::Output::folder("--out", &args.out)], &[])?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
     let mut renderer = args.renderer()?;

@@ -3,13 +3,14 @@
 //! Exit 0 when no file failed, 1 when one did (skips are not failures).
 
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Duration;
 
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use shadelab::exit;
+use shadelab::output::{check_outputs, Format, Output};
 use shadelab::shader_test::{self, report, SessionOptions, Verdict};
 
 use super::args::{parse_timeout, CompileFlags};
@@ -41,6 +42,10 @@ pub struct ShaderTestArgs {
 
 pub fn run(args: ShaderTestArgs) -> anyhow::Result<ExitCode> {
     let files = shader_test::discover(&args.paths)?;
+    if let Some(path) = &args.junit {
+        let inputs: Vec<&Path> = files.iter().map(PathBuf::as_path).collect();
+        check_outputs(&[Output::file("--junit", path, Format::Report)], &inputs)?;
+    }
     let compile = args.compile.options(true);
     let session = SessionOptions {
         validation: args.validation,

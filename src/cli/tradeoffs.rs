@@ -45,6 +45,8 @@ pub struct TradeoffsArgs {
 }
 
 pub fn run(args: &TradeoffsArgs) -> anyhow::Result<ExitCode> {
+    // Before the minutes of measuring: a folder the table cannot be written to.
+    shadelab::output::check_outputs(&[shadelab::output::Output::folder("--out", &args.out)], &[])?;
     let defaults = TradeoffsConfig::new(std::path::Path::new("."));
     let config = TradeoffsConfig {
         size: args.size,

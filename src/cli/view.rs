@@ -100,6 +100,24 @@ impl ViewArgs {
         }
         let pair = viewer::resolve_pair(&self.shader_dir, &self.shader)
             .map_err(|e| UsageError(e.to_string()))?;
+        if let Some(shot) = &self.screenshot {
+            // The shader folder's files, the model and the normal map.
+            let files: Vec<PathBuf> = std::fs::read_dir(&pair.0)
+                .into_iter()
+                .flatten()
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .chain([PathBuf::from(&self.model), PathBuf::from(&self.normal_map)])
+                .collect();
+            let inputs: Vec<&std::path::Path> = files.iter().map(PathBuf::as_path).collect();
+            shadelab::output::check_outputs(
+                &[shadelab::output::Output::file(
+                    "--screenshot",
+                    shot,
+                    shadelab::output::Format::Png,
+                )],
+                &inputs,
+            )?;
+        }
         // Before a window opens: a model or normal map that is not there.
         shadelab::model::check_name(&self.model)?;
         shadelab::normal_map::check_name(&self.normal_map)?;

@@ -120,6 +120,8 @@ pub struct ProblemReport {
 #[derive(Debug, Clone, Serialize)]
 pub struct SubmissionReport {
     pub name: String,
+    /// Its page in the HTML report, `PAGE.html`, with its pictures in `PAGE/`.
+    pub page: String,
     pub path: PathBuf,
     pub points: f64,
     pub max_points: f64,
@@ -339,8 +341,9 @@ impl Grader<'_> {
     }
 }
 
-fn view_report(sub: &str, problem: Problem, v: ViewVerdict) -> ViewReport {
-    let base = format!("{}/{}-{}", slug(sub), problem.name(), v.view);
+/// A view's report; its pictures go in the submission's folder `page`.
+fn view_report(page: &str, problem: Problem, v: ViewVerdict) -> ViewReport {
+    let base = format!("{page}/{}-{}", problem.name(), v.view);
     let reference_image = v
         .reference_rgb8
         .as_ref()
@@ -448,7 +451,7 @@ fn draw_problem(g: &mut Grader, p: Problem, c: Compiledness) -> Drawn {
 
 /// The host's part: every view judged against the problem's model (the views
 /// in parallel; problems may be judged in parallel too).
-fn judge_problem(drawn: Drawn, sub: &str, p: Problem, tol: &Tolerance) -> ProblemReport {
+fn judge_problem(drawn: Drawn, page: &str, p: Problem, tol: &Tolerance) -> ProblemReport {
     let Drawn {
         mut report,
         pictures,
@@ -490,7 +493,7 @@ fn judge_problem(drawn: Drawn, sub: &str, p: Problem, tol: &Tolerance) -> Proble
     let passed = verdicts.iter().all(|v| v.passed);
     for v in verdicts {
         report.findings.extend(v.findings.iter().cloned());
-        report.views.push(view_report(sub, p, v));
+        report.views.push(view_report(page, p, v));
     }
     report.status = if passed { Status::Pass } else { Status::Fail };
     report.points = if passed { report.max_points } else { 0.0 };
@@ -578,7 +581,7 @@ pub fn grade(
                     .zip(options.problems.par_iter())
                     .map(|(d, p)| {
                         let start = Instant::now();
-                        let mut r = judge_problem(d, &sub.name, *p, &tol);
+                        let mut r = judge_problem(d, &sub.page, *p, &tol);
                         r.seconds += start.elapsed().as_secs_f64();
                         r
                     })
@@ -586,6 +589,7 @@ pub fn grade(
             });
             let report = SubmissionReport {
                 name: sub.name.clone(),
+                page: sub.page.clone(),
                 path: sub.path.clone(),
                 points: problems.iter().map(|p| p.points).sum(),
                 max_points: problems.iter().map(|p| p.max_points).sum(),

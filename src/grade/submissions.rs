@@ -34,6 +34,9 @@ pub enum HandIn {
 pub struct Submission {
     /// The folder's name.
     pub name: String,
+    /// The name of its report page and pictures' folder: unique in the
+    /// class (see [`assign_pages`]).
+    pub page: String,
     pub path: PathBuf,
     pub hand_ins: BTreeMap<ProblemKey, HandIn>,
     /// Shader pairs whose names are not problems of the assignment.
@@ -128,6 +131,7 @@ pub fn find_submissions(paths: &[PathBuf]) -> Result<Vec<Submission>, Submission
                 },
                 None => Submission {
                     name: name_of(&folder),
+                    page: String::new(),
                     path: folder.clone(),
                     hand_ins: BTreeMap::new(),
                     ignored: Vec::new(),
@@ -136,7 +140,27 @@ pub fn find_submissions(paths: &[PathBuf]) -> Result<Vec<Submission>, Submission
             });
         }
     }
+    assign_pages(&mut out);
     Ok(out)
+}
+
+/// Gives each submission its report page's name: its name as a file name
+/// ([`super::slug`]), numbered where that is taken (`gr__e`, `gr__e-2` for
+/// `grüße` and `größe`; two folders named `alice`), unique ignoring case (a
+/// report copied to a case-insensitive disk keeps them apart), never the
+/// report's own `index`.
+pub fn assign_pages(subs: &mut [Submission]) {
+    let mut taken = std::collections::HashSet::from(["index".to_string()]);
+    for s in subs {
+        let base = super::slug(&s.name);
+        let mut page = base.clone();
+        let mut n = 2;
+        while !taken.insert(page.to_lowercase()) {
+            page = format!("{base}-{n}");
+            n += 1;
+        }
+        s.page = page;
+    }
 }
 
 /// The folders of `dir` that can be students or hold their files: not
@@ -211,6 +235,7 @@ fn read_submission(dir: &Path) -> Result<Option<Submission>, SubmissionError> {
     };
     let mut s = Submission {
         name: name_of(dir),
+        page: String::new(),
         path: dir.to_path_buf(),
         hand_ins: BTreeMap::new(),
         ignored: Vec::new(),
@@ -259,6 +284,32 @@ mod tests {
         for stage in ["vs", "fs"] {
             std::fs::write(dir.join(format!("{stage}{name}.txt")), "#version 150\n").unwrap();
         }
+    }
+
+    #[test]
+    fn every_submission_gets_its_own_page() {
+        let class = tempfile::tempdir().unwrap();
+        let other = tempfile::tempdir().unwrap();
+        for name in ["grüße", "größe", "gr__e", "Alice", "index", "gr__e-2"] {
+            pair(&class.path().join(name).join("glsl"), "Phong_b");
+        }
+        pair(&other.path().join("alice"), "Phong_b");
+        let subs = find_submissions(&[class.path().into(), other.path().join("alice")]).unwrap();
+        let pages: Vec<&str> = subs.iter().map(|s| s.page.as_str()).collect();
+        let mut unique: Vec<String> = pages.iter().map(|p| p.to_lowercase()).collect();
+        unique.sort();
+        unique.dedup();
+        assert_eq!(unique.len(), subs.len(), "{pages:?}");
+        assert!(!unique.contains(&"index".to_string()), "{pages:?}");
+        // Names that are already file names keep them where they come first.
+        assert_eq!(
+            subs.iter().find(|s| s.name == "Alice").unwrap().page,
+            "Alice"
+        );
+        assert_eq!(
+            subs.iter().find(|s| s.name == "alice").unwrap().page,
+            "alice-2"
+        );
     }
 
     fn problems(s: &Submission) -> Vec<&'static str> {

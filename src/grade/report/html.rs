@@ -11,7 +11,7 @@
 
 use super::histogram::{has_histogram, problem_histogram};
 use crate::grade::rubric::Tolerance;
-use crate::grade::{slug, ClassReport, ProblemReport, Status, SubmissionReport, ViewReport};
+use crate::grade::{ClassReport, ProblemReport, Status, SubmissionReport, ViewReport};
 use crate::output::{save, save_bytes, OutputError, Picture};
 use rayon::prelude::*;
 use std::fmt::Write as _;
@@ -70,6 +70,7 @@ pub fn write_html(class: &ClassReport, tol: &Tolerance, dir: &Path) -> Result<()
         .prefix(".grade-report-")
         .tempdir_in(&parent)
         .map_err(io(&parent))?;
+    let _tracked = crate::interrupt::track(tmp.path());
     let root = tmp.path();
     save_bytes(
         &root.join(MARKER),
@@ -91,33 +92,33 @@ pub fn write_html(class: &ClassReport, tol: &Tolerance, dir: &Path) -> Result<()
 
 /// One submission's page, pictures and histograms.
 fn write_submission(root: &Path, sub: &SubmissionReport, tol: &Tolerance) -> Result<(), HtmlError> {
-    let pictures = root.join(slug(&sub.name));
+    let pictures = root.join(&sub.page);
     std::fs::create_dir_all(&pictures).map_err(io(&pictures))?;
     for view in sub.problems.iter().flat_map(|p| &p.views) {
         write_pictures(root, view)?;
     }
     for p in &sub.problems {
-        write_histogram(root, &sub.name, p, tol)?;
+        write_histogram(root, &sub.page, p, tol)?;
     }
     save_bytes(
-        &root.join(format!("{}.html", slug(&sub.name))),
+        &root.join(format!("{}.html", sub.page)),
         page(sub).as_bytes(),
     )?;
     Ok(())
 }
 
 /// Where a problem's histogram goes, relative to the report folder.
-fn histogram_path(sub: &str, p: &ProblemReport) -> String {
-    format!("{}/{}-histogram.png", slug(sub), p.problem)
+fn histogram_path(page: &str, p: &ProblemReport) -> String {
+    format!("{page}/{}-histogram.png", p.problem)
 }
 
 fn write_histogram(
     root: &Path,
-    sub: &str,
+    page: &str,
     p: &ProblemReport,
     tol: &Tolerance,
 ) -> Result<(), HtmlError> {
-    let path = root.join(histogram_path(sub, p));
+    let path = root.join(histogram_path(page, p));
     let plot = problem_histogram(p, tol).map_err(|reason| HtmlError::Io {
         path: path.clone(),
         source: std::io::Error::other(reason),
@@ -213,7 +214,7 @@ fn index(class: &ClassReport) -> String {
         let _ = write!(
             h,
             "<tr><td><a href=\"{}.html\">{}</a></td>",
-            esc(&slug(&sub.name)),
+            esc(&sub.page),
             esc(&sub.name)
         );
         if sub.without_shaders() {
@@ -234,7 +235,7 @@ fn index(class: &ClassReport) -> String {
     h
 }
 
-fn problem_section(h: &mut String, sub: &str, p: &ProblemReport) {
+fn problem_section(h: &mut String, page: &str, p: &ProblemReport) {
     let w = status_word(p.status);
     let _ = write!(
         h,
@@ -264,7 +265,7 @@ fn problem_section(h: &mut String, sub: &str, p: &ProblemReport) {
         let _ = write!(
             h,
             "<figure><img class=\"plot\" src=\"{}\" alt=\"error histogram\"><figcaption>how far the pixels are from the fitted model</figcaption></figure>",
-            esc(&histogram_path(sub, p))
+            esc(&histogram_path(page, p))
         );
     }
     for v in &p.views {
@@ -323,7 +324,7 @@ fn page(sub: &SubmissionReport) -> String {
         h.push_str("</ul>");
     }
     for p in &sub.problems {
-        problem_section(&mut h, &sub.name, p);
+        problem_section(&mut h, &sub.page, p);
     }
     h.push_str("</body></html>\n");
     h

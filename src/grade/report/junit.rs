@@ -108,6 +108,7 @@ mod tests {
         let class = ClassReport {
             submissions: vec![SubmissionReport {
                 name: "amy".into(),
+                page: "amy".into(),
                 path: "amy".into(),
                 points: 0.0,
                 max_points: 1.0,
