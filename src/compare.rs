@@ -103,13 +103,21 @@ impl Image {
             path: path.to_path_buf(),
             message,
         };
-        let reader = image::ImageReader::open(path)
+        crate::input::check(path, crate::input::Kind::ComparedImage)
+            .map_err(|e| read_error(e.to_string()))?;
+        let mut reader = image::ImageReader::open(path)
             .map_err(|e| read_error(e.to_string()))?
             .with_guessed_format()
             .map_err(|e| read_error(e.to_string()))?;
         if reader.format().is_none() {
             return Err(read_error("not a PNG or EXR image".to_string()));
         }
+        // Each side at most the largest render, read from the header first.
+        let mut limits = image::Limits::default();
+        limits.max_image_width = Some(crate::limits::MAX_IMAGE_SIDE);
+        limits.max_image_height = Some(crate::limits::MAX_IMAGE_SIDE);
+        limits.max_alloc = Some(crate::limits::MAX_COMPARED_IMAGE_BYTES);
+        reader.limits(limits);
         let decoded = reader.decode().map_err(|e| read_error(e.to_string()))?;
         let rgba = decoded.into_rgba32f();
         Ok(Image {

@@ -16,7 +16,8 @@
 //! (what accuracy costs in GPU time); `bundled` (the files built into the
 //! binary), `init` (a student's starting folder), `packages` (the Debian
 //! packages shadelab needs); `shader_test` (piglit's `.shader_test`
-//! files through the same compile path, drawn on Vulkan); `output` (every file written) with `interrupt` (what an interrupted
+//! files through the same compile path, drawn on Vulkan); `input` (every file read: regular files within
+//! their limits), `output` (every file written) with `interrupt` (what an interrupted
 //! run leaves: nothing), `error`
 //! (the class of every error), `limits` and `suggest` (one rule each for every
 //! command).
@@ -31,6 +32,7 @@ pub mod framework_values;
 pub mod gpu;
 pub mod grade;
 pub mod init;
+pub mod input;
 pub mod interface;
 pub mod interrupt;
 pub mod limits;

@@ -31,7 +31,7 @@ pub const BUILTIN_SIZE: u32 = 256;
 
 /// The largest accepted side: the smallest `maxImageDimension2D` Vulkan drivers
 /// commonly report (lavapipe and desktop GPUs allow 16384).
-pub const MAX_SIZE: u32 = crate::limits::MAX_IMAGE_SIDE;
+pub const MAX_SIZE: u32 = crate::limits::MAX_NORMAL_MAP_SIDE;
 
 /// Why a normal map could not be had.
 #[derive(Debug, thiserror::Error)]
@@ -111,9 +111,11 @@ pub fn check_name(name_or_path: &str) -> Result<(), TextureError> {
 
 /// Reads an RGB or RGBA PNG (8 or 16 bits per channel, 16 bits are rounded to 8).
 pub fn load_png(path: &Path) -> Result<NormalMap, TextureError> {
-    let bytes = std::fs::read(path).map_err(|source| TextureError::Io {
-        path: path.to_path_buf(),
-        source,
+    let bytes = crate::input::read(path, crate::input::Kind::NormalMap).map_err(|source| {
+        TextureError::Io {
+            path: path.to_path_buf(),
+            source,
+        }
     })?;
     match image::guess_format(&bytes) {
         Ok(image::ImageFormat::Png) => {}

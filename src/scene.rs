@@ -226,10 +226,13 @@ struct CameraFile {
 impl Scene {
     /// Reads and checks one scene file.
     pub fn load(path: &Path) -> Result<Scene, SceneError> {
-        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Read {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text =
+            crate::input::read_text(path, crate::input::Kind::Settings).map_err(|source| {
+                SceneError::Read {
+                    path: path.to_path_buf(),
+                    source,
+                }
+            })?;
         Scene::parse(&text, path)
     }
 

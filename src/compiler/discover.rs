@@ -168,7 +168,7 @@ pub fn existing_partner(path: &Path) -> Option<PathBuf> {
 
 /// Reads one shader file.
 pub fn read_source(path: &Path, stage: Stage) -> Result<ShaderSource, DiscoverError> {
-    let bytes = std::fs::read(path).map_err(|source| {
+    let bytes = crate::input::read(path, crate::input::Kind::Shader).map_err(|source| {
         if source.kind() == std::io::ErrorKind::NotFound {
             DiscoverError::NotFound(path.to_path_buf())
         } else {

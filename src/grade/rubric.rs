@@ -97,8 +97,8 @@ impl Rubric {
             path: path.to_path_buf(),
             message,
         };
-        let text =
-            std::fs::read_to_string(path).map_err(|e| err(format!("cannot be read: {e}")))?;
+        let text = crate::input::read_text(path, crate::input::Kind::Settings)
+            .map_err(|e| err(format!("cannot be read: {e}")))?;
         Rubric::parse(&text).map_err(err)
     }
 

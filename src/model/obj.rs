@@ -16,10 +16,11 @@ use std::path::{Path, PathBuf};
 
 /// Reads and loads an OBJ file from disk.
 pub(super) fn load_file(path: &Path, opts: &ModelOptions) -> Result<LoadedModel, ModelError> {
-    let bytes = std::fs::read(path).map_err(|source| ModelError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let bytes =
+        crate::input::read(path, crate::input::Kind::Model).map_err(|source| ModelError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
     let text = std::str::from_utf8(&bytes).map_err(|e| ModelError::Malformed {
         path: path.to_path_buf(),
         line: 1 + bytes[..e.valid_up_to()]
@@ -45,6 +46,8 @@ pub(super) fn load_text(
     material_dir: Option<&Path>,
     opts: &ModelOptions,
 ) -> Result<LoadedModel, ModelError> {
+    // A Windows editor's byte-order mark is not part of the first line.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let scan = Scan::run(path, text)?;
     let mut warnings = check_scan(path, &scan, opts)?;
     let (models, materials) = parse(path, text, material_dir, &scan, &mut warnings)?;
@@ -262,8 +265,12 @@ fn read_mtl(dir: Option<&Path>, name: &Path) -> Result<(PathBuf, String), String
         ));
     };
     let file = dir.join(name);
-    let text = std::fs::read_to_string(&file)
+    let text = crate::input::read_text(&file, crate::input::Kind::Material)
         .map_err(|e| format!("{}: cannot read: {e}", file.display()))?;
+    let text = match text.strip_prefix('\u{feff}') {
+        Some(rest) => rest.to_string(),
+        None => text,
+    };
     for (n, line) in text.lines().enumerate() {
         let mut words = line.split_whitespace();
         if let Some(key @ ("Ka" | "Kd" | "Ks" | "Ke")) = words.next() {

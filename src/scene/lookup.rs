@@ -31,10 +31,12 @@ impl SceneEntry {
         match &self.source {
             SceneSource::BuiltIn(file) => Scene::parse_built_in(file),
             SceneSource::File { path, replaces } => {
-                let text = std::fs::read_to_string(path).map_err(|source| SceneError::Read {
-                    path: path.clone(),
-                    source,
-                })?;
+                let text = crate::input::read_text(path, crate::input::Kind::Settings).map_err(
+                    |source| SceneError::Read {
+                        path: path.clone(),
+                        source,
+                    },
+                )?;
                 let mut scene = Scene::parse(&text, path)?;
                 // Only a replacement that differs is worth a word: the scenes
                 // folder of shadelab's own tree is the built-in scenes.

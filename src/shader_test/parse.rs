@@ -19,7 +19,7 @@ use super::require::{parse_requirement, Requirement};
 use super::vertex_data::VertexData;
 
 /// Larger files are refused before they are read as text.
-pub const MAX_FILE_BYTES: u64 = 4 << 20;
+pub const MAX_FILE_BYTES: u64 = crate::limits::MAX_SHADER_TEST_BYTES;
 
 /// A value with the 1-based line of the file it came from.
 #[derive(Debug, Clone, PartialEq)]
@@ -117,15 +117,8 @@ pub fn read(path: &Path) -> Result<ShaderTest, ParseError> {
         line: 0,
         message,
     };
-    let meta = std::fs::metadata(path).map_err(|e| whole(format!("cannot read: {e}")))?;
-    if meta.len() > MAX_FILE_BYTES {
-        return Err(whole(format!(
-            "{} bytes is more than the {} a .shader_test may have",
-            meta.len(),
-            MAX_FILE_BYTES
-        )));
-    }
-    let bytes = std::fs::read(path).map_err(|e| whole(format!("cannot read: {e}")))?;
+    let bytes = crate::input::read(path, crate::input::Kind::ShaderTest)
+        .map_err(|e| whole(format!("cannot read: {e}")))?;
     parse(path, &bytes)
 }
 

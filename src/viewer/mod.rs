@@ -121,7 +121,7 @@ pub fn loop_location(files: &[PathBuf; 2]) -> Option<(String, Option<usize>)> {
     let modified = |p: &&PathBuf| std::fs::metadata(p).and_then(|m| m.modified()).ok();
     let file = files.iter().filter(|p| p.is_file()).max_by_key(modified)?;
     let name = file.file_name()?.to_string_lossy().into_owned();
-    let line = std::fs::read_to_string(file)
+    let line = crate::input::read_text(file, crate::input::Kind::Shader)
         .ok()
         .and_then(|source| first_loop_line(&source));
     Some((name, line))

@@ -58,9 +58,11 @@ pub enum Command {
 
 /// Reads and parses a script file.
 pub fn load(path: &Path) -> Result<Vec<Command>, ScriptError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ScriptError::Read {
-        path: path.to_owned(),
-        source,
+    let text = crate::input::read_text(path, crate::input::Kind::Settings).map_err(|source| {
+        ScriptError::Read {
+            path: path.to_owned(),
+            source,
+        }
     })?;
     parse(path, &text)
 }
