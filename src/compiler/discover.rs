@@ -47,7 +47,7 @@ pub enum DiscoverError {
         available: Vec<String>,
         suggestion: Option<String>,
     },
-    #[error("{}: its partner {} does not exist", path.display(), partner.display())]
+    #[error("{}: {}", path.display(), partner_words(partner))]
     NoPartner { path: PathBuf, partner: PathBuf },
 }
 
@@ -70,10 +70,34 @@ pub fn missing_partner(file: &Path, partner: &Path) -> Diagnostic {
         Origin::Io,
         file,
         format!(
-            "its partner {} does not exist; a shader pair needs both files to be drawn",
-            partner.display()
+            "{}; a shader pair needs both files to be drawn",
+            partner_words(partner)
         ),
     )
+}
+
+/// What is wrong with a partner that is not a usable file: it is not there,
+/// it is a link to nothing, or it is something else (a folder, a FIFO, a
+/// device), said as what it is.
+fn partner_words(partner: &Path) -> String {
+    let name = partner.display();
+    match (
+        std::fs::symlink_metadata(partner),
+        std::fs::metadata(partner),
+    ) {
+        (Ok(link), Err(_)) if link.file_type().is_symlink() => {
+            let target = std::fs::read_link(partner).unwrap_or_default();
+            format!(
+                "its partner {name} is a link to {}, which does not exist",
+                target.display()
+            )
+        }
+        (_, Ok(meta)) => match crate::input::what_it_is(&meta) {
+            Some(what) => format!("its partner {name} is {what}, not a file"),
+            None => format!("its partner {name} cannot be read"),
+        },
+        _ => format!("its partner {name} does not exist"),
+    }
 }
 
 /// Whether files are paired with their partners.
@@ -375,6 +399,18 @@ pub fn find_pair(shader_dir: &Path, name_or_path: &str) -> Result<PairSources, D
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_partner_that_is_not_a_file_is_said_as_what_it_is() {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        std::fs::create_dir(d.join("fsA.txt")).unwrap();
+        std::os::unix::fs::symlink("nowhere.txt", d.join("fsB.txt")).unwrap();
+        let words = |name: &str| partner_words(&d.join(name));
+        assert!(words("fsA.txt").ends_with("is a folder, not a file"));
+        assert!(words("fsB.txt").ends_with("is a link to nowhere.txt, which does not exist"));
+        assert!(words("fsC.txt").ends_with("does not exist"));
+    }
 
     fn touch(dir: &Path, name: &str) -> PathBuf {
         let p = dir.join(name);
