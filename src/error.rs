@@ -85,7 +85,7 @@ impl Classify for crate::gpu::GpuError {
             | E::BadMsaa(..)
             | E::UnknownParameter { .. }
             | E::ParameterArity { .. } => ErrorClass::Usage,
-            E::Timeout(_) => ErrorClass::Shader,
+            E::Timeout(..) => ErrorClass::Shader,
             E::Vk { .. } | E::BlockLayout { .. } | E::BadSpirv { .. } => ErrorClass::Internal,
         }
     }

@@ -27,10 +27,20 @@ fn an_endless_loop_times_out_with_a_clear_error() {
     };
     let waited = start.elapsed();
     assert!(
-        matches!(err, RenderError::Gpu(GpuError::Timeout(_))),
+        matches!(err, RenderError::Gpu(GpuError::Timeout(..))),
         "{err}"
     );
-    assert!(err.to_string().contains("endless loop"), "{err}");
+    // The limit first, then what the draw was, then the loop.
+    let words = err.to_string();
+    let at = |w: &str| words.find(w).unwrap_or_else(|| panic!("`{w}` in: {words}"));
+    assert!(
+        at("time limit was reached") < at("triangles at 512x512"),
+        "{words}"
+    );
+    assert!(
+        at("triangles at 512x512") < at("loops without end"),
+        "{words}"
+    );
     assert!(waited < Duration::from_secs(10), "took {waited:?}");
     // The renderer refuses further work instead of hanging on the lost device.
     let again = r.render(&flat_pair(), &cube(), None, &front_view(8));

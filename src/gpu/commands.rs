@@ -146,7 +146,7 @@ pub fn wait_fence(
         Ok(()) => Ok(()),
         Err(vk::Result::TIMEOUT) => {
             device.mark_lost();
-            Err(GpuError::Timeout(limit))
+            Err(GpuError::Timeout(limit, None))
         }
         Err(vk::Result::ERROR_DEVICE_LOST) => {
             device.mark_lost();

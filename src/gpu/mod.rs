@@ -87,8 +87,8 @@ pub enum GpuError {
     },
     #[error("{0} samples per pixel: the device offers {1}")]
     BadMsaa(u32, String),
-    #[error("the draw did not finish within {0:?} (an endless loop in the shader?); the GPU was abandoned")]
-    Timeout(Duration),
+    #[error("{}", timeout_words(*.0, .1.as_ref()))]
+    Timeout(Duration, Option<DrawWork>),
     #[error("the GPU device was lost after an earlier timeout; start a new renderer")]
     DeviceLost,
     #[error("the shader has no user parameter `{name}`; {available}")]
@@ -116,7 +116,47 @@ impl GpuError {
     /// or a device already lost by one): nothing more can run on it, so whoever
     /// drew with it makes a fresh one (`grade`, `shader-test`, the viewer).
     pub fn abandons_device(&self) -> bool {
-        matches!(self, GpuError::Timeout(_) | GpuError::DeviceLost)
+        matches!(self, GpuError::Timeout(..) | GpuError::DeviceLost)
+    }
+
+    /// A timeout said with the work it cut short.
+    pub fn of_work(self, work: DrawWork) -> GpuError {
+        match self {
+            GpuError::Timeout(limit, None) => GpuError::Timeout(limit, Some(work)),
+            other => other,
+        }
+    }
+}
+
+/// What a draw was asked to do: said when it runs past the time limit, so a
+/// large picture is not taken for an endless loop.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct DrawWork {
+    pub width: u32,
+    pub height: u32,
+    pub samples: u32,
+    pub triangles: usize,
+}
+
+fn timeout_words(limit: Duration, work: Option<&DrawWork>) -> String {
+    match work {
+        Some(w) => {
+            let samples = if w.samples > 1 {
+                format!(", {} samples a pixel", w.samples)
+            } else {
+                String::new()
+            };
+            format!(
+                "the time limit was reached: the draw of {} triangles at {}x{}{samples} did not \
+                 finish within {limit:?} (--timeout), and the GPU was abandoned; a picture or \
+                 model that large may need a longer --timeout, else the shader loops without end",
+                w.triangles, w.width, w.height
+            )
+        }
+        None => format!(
+            "the draw did not finish within {limit:?}, the time limit (--timeout; an endless \
+             loop in the shader?), and the GPU was abandoned"
+        ),
     }
 }
 

@@ -279,7 +279,15 @@ impl Renderer {
         let t = Instant::now();
         // On a timeout the device is marked lost and every wrapper above skips its
         // destruction when dropped: the driver may still be running the shader.
-        commands.submit_and_wait(self.options.fence_timeout)?;
+        let work = crate::gpu::DrawWork {
+            width,
+            height,
+            samples: settings.msaa,
+            triangles: mesh.triangle_count(),
+        };
+        commands
+            .submit_and_wait(self.options.fence_timeout)
+            .map_err(|e| e.of_work(work))?;
         let submit_wait_ms = ms(t.elapsed());
         let gpu_draw_ms = queries.as_ref().and_then(|q| q.elapsed_ms());
         let mut times = DrawTimes {
@@ -288,7 +296,9 @@ impl Renderer {
         };
         for _ in 1..draws {
             let t = Instant::now();
-            commands.resubmit_and_wait(self.options.fence_timeout)?;
+            commands
+                .resubmit_and_wait(self.options.fence_timeout)
+                .map_err(|e| e.of_work(work))?;
             times.submit_ms.push(ms(t.elapsed()));
             times
                 .gpu_ms

@@ -77,7 +77,7 @@ impl App {
             None => (pair.clone(), String::new()),
         };
         let reason = match &error {
-            ViewerError::Render(RenderError::Gpu(GpuError::Timeout(limit))) => {
+            ViewerError::Render(RenderError::Gpu(GpuError::Timeout(limit, _))) => {
                 format!("looped past {} s (--timeout)", limit.as_secs_f64())
             }
             _ => "lost the GPU device".to_string(),
