@@ -13,7 +13,7 @@ use super::args::{CompileFlags, DeviceFlags};
 use anyhow::Context;
 use clap::Args;
 use shadelab::compiler::CompilerKind;
-use shadelab::grade::report::{html, junit_xml, write_html};
+use shadelab::grade::report::{html, junit_xml};
 use shadelab::grade::rubric::Rubric;
 use shadelab::grade::submissions::{find_submissions, HandIn, Submission};
 use shadelab::grade::{grade, GradeOptions, SubmissionReport};
@@ -163,10 +163,28 @@ pub fn run(args: &GradeArgs) -> anyhow::Result<ExitCode> {
         jobs,
         reference: args.reference.clone(),
     };
+    // Each submission's pages and pictures are written as soon as it is
+    // graded, and its pixels let go: memory does not grow with the class.
+    let report = if args.no_html {
+        None
+    } else {
+        Some(
+            html::HtmlReport::begin(&args.out, &options.rubric.tolerance)
+                .with_context(|| format!("--out {}", args.out.display()))?,
+        )
+    };
     let mut tick = progress(subs.len());
-    let class = grade(&subs, &options, &mut *tick)?;
-    if !args.no_html {
-        write_html(&class, &options.rubric.tolerance, &args.out)
+    let mut written = Ok(());
+    let class = grade(&subs, &options, &mut |sub: &mut SubmissionReport| {
+        tick(sub);
+        if let (Some(report), Ok(())) = (&report, &written) {
+            written = report.add(sub);
+        }
+        sub.drop_pictures();
+    })?;
+    if let Some(report) = report {
+        written
+            .and_then(|()| report.finish(&class))
             .with_context(|| format!("--out {}", args.out.display()))?;
     }
     if let Some(path) = &args.junit {

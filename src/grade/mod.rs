@@ -133,6 +133,16 @@ pub struct SubmissionReport {
 }
 
 impl SubmissionReport {
+    /// Lets go of the views' pixels (the pictures, the fitted model's, the
+    /// residuals): what a report writer does once it has written them, so a
+    /// class's memory does not grow with its size. The verdicts, fits and
+    /// findings stay.
+    pub fn drop_pictures(&mut self) {
+        for view in self.problems.iter_mut().flat_map(|p| p.views.iter_mut()) {
+            view.verdict = None;
+        }
+    }
+
     /// Whether the folder held no shader files (its one finding says where
     /// they were looked for).
     pub fn without_shaders(&self) -> bool {
@@ -521,11 +531,12 @@ fn no_shader_files(sub: &Submission) -> Option<Finding> {
     ))
 }
 
-/// Grades every submission; `progress` is called after each one.
+/// Grades every submission; `progress` is called after each one, with the
+/// report it may take from ([`SubmissionReport::drop_pictures`]).
 pub fn grade(
     subs: &[Submission],
     options: &GradeOptions,
-    progress: &mut dyn FnMut(&SubmissionReport),
+    progress: &mut dyn FnMut(&mut SubmissionReport),
 ) -> Result<ClassReport, GradeError> {
     let start = Instant::now();
     let pool = rayon::ThreadPoolBuilder::new()
@@ -587,7 +598,7 @@ pub fn grade(
                     })
                     .collect()
             });
-            let report = SubmissionReport {
+            let mut report = SubmissionReport {
                 name: sub.name.clone(),
                 page: sub.page.clone(),
                 path: sub.path.clone(),
@@ -596,7 +607,10 @@ pub fn grade(
                 problems,
                 findings: no_shader_files(sub).into_iter().collect(),
             };
-            progress(&report);
+            // The caller sees each submission as soon as it is graded, and
+            // may take what it needs (the HTML report writes its pictures
+            // and drops them): the class report keeps what is left.
+            progress(&mut report);
             reports.push(report);
         }
     });

@@ -38,7 +38,7 @@ impl Renderer {
             });
         }
         let live = live.as_mut().expect("made above");
-        let pipeline = &self.pipelines[&key];
+        let pipeline = self.prepared();
         if live.scene.as_ref().is_none_or(|(k, _)| *k != key) {
             live.scene = None;
             let resources = DrawResources::new(&device, cmd, pipeline, pair, mesh, normal_map)?;

@@ -17,7 +17,6 @@
 
 use ash::vk;
 use serde::Serialize;
-use std::collections::HashMap;
 use std::ffi::CStr;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -137,11 +136,19 @@ impl RenderError {
     }
 }
 
+/// The most pipelines a renderer keeps: the least recently used goes first.
+/// Enough for every pair a scene, the viewer or one graded student draws
+/// again; no draw is in flight when one goes (every draw is waited for).
+pub const MAX_PIPELINES: usize = 32;
+
 /// The instance, device and pipelines, reused across renders.
 pub struct Renderer {
     // Field order is drop order: pipelines before the cache they were made with
     // is saved, the device last.
-    pipelines: HashMap<(blake3::Hash, u32), Pipeline>,
+    /// The pipelines made, most recently used last, at most
+    /// [`MAX_PIPELINES`]: a class graded on one renderer makes nine for every
+    /// student, and each holds the driver's compiled shaders.
+    pipelines: Vec<((blake3::Hash, u32), Pipeline)>,
     cache: PipelineCache,
     device: Arc<Device>,
     options: RendererOptions,
@@ -160,7 +167,7 @@ impl Renderer {
         )?;
         let cache = PipelineCache::new(&device, options.cache_dir.as_deref())?;
         Ok(Renderer {
-            pipelines: HashMap::new(),
+            pipelines: Vec::new(),
             cache,
             device,
             options,
@@ -237,7 +244,7 @@ impl Renderer {
         let draws = draws.max(1);
         let start = Instant::now();
         let (width, height) = settings.size;
-        let (key, pipeline_ms, pipeline_reused) = self.prepare(pair, settings)?;
+        let (_, pipeline_ms, pipeline_reused) = self.prepare(pair, settings)?;
         let device = self.device.clone();
         let mut bound = vec![format!(
             "device: {} ({})",
@@ -256,7 +263,7 @@ impl Renderer {
             Commands::begin(&device, &name)?
         };
         let cmd = commands.cmd;
-        let pipeline = &self.pipelines[&key];
+        let pipeline = self.prepared();
         let mut resources = DrawResources::new(&device, cmd, pipeline, pair, mesh, normal_map)?;
         bound.append(&mut resources.bound);
         bound.extend(resources.write_uniforms(pair, mesh, settings, self.depth_mapping())?);
@@ -336,16 +343,29 @@ impl Renderer {
         check_parameters(pair.interface.uniform_block.as_ref(), &settings.params)?;
         let t = Instant::now();
         let key = (pipeline_key(pair), settings.msaa);
-        let reused = self.pipelines.contains_key(&key);
-        if !reused {
-            let p = Pipeline::new(
-                &self.device,
-                &self.cache,
-                &PipelineDesc::framework(pair, samples),
-            )?;
-            self.pipelines.insert(key, p);
-        }
+        let found = self.pipelines.iter().position(|(k, _)| *k == key);
+        let reused = found.is_some();
+        let entry = match found {
+            Some(i) => self.pipelines.remove(i),
+            None => {
+                if self.pipelines.len() >= MAX_PIPELINES {
+                    self.pipelines.remove(0);
+                }
+                let p = Pipeline::new(
+                    &self.device,
+                    &self.cache,
+                    &PipelineDesc::framework(pair, samples),
+                )?;
+                (key, p)
+            }
+        };
+        self.pipelines.push(entry);
         Ok((key, ms(t.elapsed()), reused))
+    }
+
+    /// The pipeline [`Renderer::prepare`] made or found: it leaves it last.
+    fn prepared(&self) -> &Pipeline {
+        &self.pipelines.last().expect("prepare leaves a pipeline").1
     }
 
     fn describe_target(&self, width: u32, height: u32, msaa: u32) -> String {

@@ -58,48 +58,83 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> HtmlError + '_ {
     }
 }
 
-/// Writes the report folder `dir`.
+/// A report folder being written: built in a hidden folder beside `dir`,
+/// one submission at a time as each is graded ([`HtmlReport::add`], so the
+/// class's pictures are never all in memory at once), and renamed into place
+/// by [`HtmlReport::finish`] with the index.
+pub struct HtmlReport {
+    tmp: tempfile::TempDir,
+    dir: PathBuf,
+    tol: Tolerance,
+    _tracked: crate::interrupt::Tracked,
+}
+
+impl HtmlReport {
+    /// Starts the report folder `dir` (absent, or a report grade wrote).
+    pub fn begin(dir: &Path, tol: &Tolerance) -> Result<HtmlReport, HtmlError> {
+        check_destination(dir)?;
+        let parent = match dir.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        std::fs::create_dir_all(&parent).map_err(io(&parent))?;
+        let tmp = tempfile::Builder::new()
+            .prefix(".grade-report-")
+            .tempdir_in(&parent)
+            .map_err(io(&parent))?;
+        let tracked = crate::interrupt::track(tmp.path());
+        save_bytes(
+            &tmp.path().join(MARKER),
+            b"written by shadelab grade; the folder is replaced by the next run\n",
+        )?;
+        Ok(HtmlReport {
+            tmp,
+            dir: dir.to_path_buf(),
+            tol: *tol,
+            _tracked: tracked,
+        })
+    }
+
+    /// Writes one submission's page, pictures and histograms.
+    pub fn add(&self, sub: &SubmissionReport) -> Result<(), HtmlError> {
+        write_submission(self.tmp.path(), sub, &self.tol)
+    }
+
+    /// Writes the index and puts the folder in place of `dir`.
+    pub fn finish(self, class: &ClassReport) -> Result<(), HtmlError> {
+        save_bytes(&self.tmp.path().join("index.html"), index(class).as_bytes())?;
+        let dir = &self.dir;
+        if dir.exists() {
+            std::fs::remove_dir_all(dir).map_err(io(dir))?;
+        }
+        let kept = self.tmp.keep();
+        std::fs::rename(&kept, dir).map_err(io(dir))?;
+        Ok(())
+    }
+}
+
+/// Writes the report folder `dir` for a class graded with its pictures kept.
 pub fn write_html(class: &ClassReport, tol: &Tolerance, dir: &Path) -> Result<(), HtmlError> {
-    check_destination(dir)?;
-    let parent = match dir.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    std::fs::create_dir_all(&parent).map_err(io(&parent))?;
-    let tmp = tempfile::Builder::new()
-        .prefix(".grade-report-")
-        .tempdir_in(&parent)
-        .map_err(io(&parent))?;
-    let _tracked = crate::interrupt::track(tmp.path());
-    let root = tmp.path();
-    save_bytes(
-        &root.join(MARKER),
-        b"written by shadelab grade; the folder is replaced by the next run\n",
-    )?;
-    save_bytes(&root.join("index.html"), index(class).as_bytes())?;
-    // The submissions' pictures are encoded in parallel: most of the report's time.
+    let report = HtmlReport::begin(dir, tol)?;
     class
         .submissions
         .par_iter()
-        .try_for_each(|sub| write_submission(root, sub, tol))?;
-    if dir.exists() {
-        std::fs::remove_dir_all(dir).map_err(io(dir))?;
-    }
-    let kept = tmp.keep();
-    std::fs::rename(&kept, dir).map_err(io(dir))?;
-    Ok(())
+        .try_for_each(|sub| report.add(sub))?;
+    report.finish(class)
 }
 
 /// One submission's page, pictures and histograms.
 fn write_submission(root: &Path, sub: &SubmissionReport, tol: &Tolerance) -> Result<(), HtmlError> {
     let pictures = root.join(&sub.page);
     std::fs::create_dir_all(&pictures).map_err(io(&pictures))?;
-    for view in sub.problems.iter().flat_map(|p| &p.views) {
-        write_pictures(root, view)?;
-    }
-    for p in &sub.problems {
-        write_histogram(root, &sub.page, p, tol)?;
-    }
+    // The pictures are encoded in parallel: most of the report's time.
+    let views: Vec<&ViewReport> = sub.problems.iter().flat_map(|p| &p.views).collect();
+    views
+        .par_iter()
+        .try_for_each(|view| write_pictures(root, view))?;
+    sub.problems
+        .par_iter()
+        .try_for_each(|p| write_histogram(root, &sub.page, p, tol))?;
     save_bytes(
         &root.join(format!("{}.html", sub.page)),
         page(sub).as_bytes(),
