@@ -41,3 +41,34 @@ impl Default for RenderSettings {
         }
     }
 }
+
+/// The one rule for the value a user parameter is given (a scene's
+/// `[params]`, `--set`, the f64 reference's constants) for a uniform of
+/// `components` scalars: that many values, or, for a vector, one value spread
+/// to every component, as GLSL's `vec3(x)` spreads it. A matrix takes all its
+/// values (GLSL's `mat3(x)` is a diagonal, not a spread). `None`: the value
+/// does not fit.
+pub fn parameter_value(value: &[f64], components: usize, matrix: bool) -> Option<Vec<f64>> {
+    match value {
+        v if v.len() == components => Some(v.to_vec()),
+        [x] if !matrix && components <= 4 => Some(vec![*x; components]),
+        _ => None,
+    }
+}
+
+#[cfg(test)]
+mod parameter_tests {
+    use super::parameter_value;
+
+    #[test]
+    fn a_scalar_spreads_over_a_vector_and_nothing_else_is_stretched() {
+        assert_eq!(parameter_value(&[0.1], 3, false), Some(vec![0.1; 3]));
+        assert_eq!(
+            parameter_value(&[1.0, 2.0, 3.0], 3, false),
+            Some(vec![1.0, 2.0, 3.0])
+        );
+        assert_eq!(parameter_value(&[1.0, 2.0], 3, false), None);
+        assert_eq!(parameter_value(&[1.0], 9, true), None);
+        assert_eq!(parameter_value(&[2.0], 1, false), Some(vec![2.0]));
+    }
+}

@@ -127,7 +127,7 @@ fn bad_input_gives_a_clear_message_and_a_non_zero_exit() {
             2,
             "tint (vec3, default 1,1,1)",
         ),
-        (vec!["--set", "tint=1"], 2, "expected 3 value(s)"),
+        (vec!["--set", "tint=1,2"], 2, "expected 3 value(s)"),
         (vec!["--msaa", "2"], 2, "1 or 4"),
         (vec!["--device", "7"], 2, "--device 7"),
         (

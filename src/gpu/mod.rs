@@ -93,7 +93,7 @@ pub enum GpuError {
     DeviceLost,
     #[error("the shader has no user parameter `{name}`; {available}")]
     UnknownParameter { name: String, available: String },
-    #[error("user parameter `{name}`: expected {expected} value(s) for a {ty}, got {got}")]
+    #[error("user parameter `{name}`: expected {expected} value(s) for a {ty} (or one, for every component of a vector), got {got}")]
     ParameterArity {
         name: String,
         ty: String,

@@ -135,8 +135,14 @@ fn closest_user_parameter<'a>(block: &'a UniformBlock, name: &str) -> Option<&'a
     )
 }
 
+/// `value` as the member takes it ([`crate::picture::parameter_value`]: a
+/// scalar spreads over a vector).
+fn fitted(member: &UniformMember, value: &[f64]) -> Option<Vec<f64>> {
+    crate::picture::parameter_value(value, member.ty.components(), member.ty.columns() > 1)
+}
+
 fn check_arity(member: &UniformMember, value: &[f64]) -> Result<(), GpuError> {
-    if value.len() != member.ty.components() {
+    if fitted(member, value).is_none() {
         return Err(GpuError::ParameterArity {
             name: member.name.clone(),
             ty: member.ty.to_string(),
@@ -162,7 +168,7 @@ pub fn skipped_scene_parameters(
                 None => Some(format!(
                     "the scene's parameter `{name}` is skipped: the pair declares no such user parameter"
                 )),
-                Some(m) if m.ty.components() != value.len() => Some(format!(
+                Some(m) if fitted(m, value).is_none() => Some(format!(
                     "the scene's parameter `{name}` is skipped: the pair declares it as {}, the scene gives {} value(s)",
                     m.ty,
                     value.len()
@@ -200,12 +206,11 @@ pub fn fill_block(
                 "framework",
             ),
             UniformSource::User => {
-                let from_scene = scene
-                    .get(&member.name)
-                    .filter(|v| v.len() == member.ty.components());
-                match (params.get(&member.name), from_scene, &member.default) {
-                    (Some(v), _, _) => (v.clone(), "given"),
-                    (None, Some(v), _) => (v.clone(), "scene"),
+                let given = params.get(&member.name).and_then(|v| fitted(member, v));
+                let from_scene = scene.get(&member.name).and_then(|v| fitted(member, v));
+                match (given, from_scene, &member.default) {
+                    (Some(v), _, _) => (v, "given"),
+                    (None, Some(v), _) => (v, "scene"),
                     (None, None, Some(d)) => (d.clone(), "default"),
                     (None, None, None) => (vec![0.0; member.ty.components()], "no default: zero"),
                 }
@@ -399,18 +404,22 @@ mod tests {
     }
 
     #[test]
-    fn wrong_number_of_values_is_an_error() {
+    fn wrong_number_of_values_is_an_error_and_one_spreads() {
         let mut params = BTreeMap::new();
-        params.insert("tint".to_string(), vec![1.0]);
+        params.insert("tint".to_string(), vec![1.0, 2.0]);
         let err = check_parameters(Some(&block()), &params).unwrap_err();
         assert!(matches!(
             err,
             GpuError::ParameterArity {
                 expected: 3,
-                got: 1,
+                got: 2,
                 ..
             }
         ));
+        // One value is every component's, as GLSL's vec3(x), for every
+        // command: the reference takes it the same way.
+        params.insert("tint".to_string(), vec![0.5]);
+        assert!(check_parameters(Some(&block()), &params).is_ok());
     }
 
     #[test]
@@ -456,7 +465,7 @@ mod tests {
         let scene: BTreeMap<String, Vec<f64>> = [
             ("shininess".to_string(), vec![8.0]),
             ("ct_terms".to_string(), vec![1.0]),
-            ("tint".to_string(), vec![0.5]),
+            ("tint".to_string(), vec![0.5, 0.5]),
         ]
         .into();
         let given: BTreeMap<String, Vec<f64>> = [("ct_terms".to_string(), vec![1.0])].into();
@@ -469,6 +478,9 @@ mod tests {
             skipped_scene_parameters(Some(&block()), &scene, &given).len(),
             1
         );
+        // One value for a vector is every component's, not a skip.
+        let spread: BTreeMap<String, Vec<f64>> = [("tint".to_string(), vec![0.5])].into();
+        assert!(skipped_scene_parameters(Some(&block()), &spread, &BTreeMap::new()).is_empty());
         assert!(fill(&given, &scene).is_err());
         let filled = fill(&BTreeMap::new(), &scene).unwrap();
         assert_eq!(f32_at(&filled.bytes, 112), 8.0);

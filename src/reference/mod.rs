@@ -226,15 +226,13 @@ impl Params {
         if let Some(bad) = value.iter().find(|x| !x.is_finite()) {
             return Err(err(format!("{bad} is not a finite number")));
         }
-        let scalar = || match value {
-            [x] => Ok(*x),
-            _ => Err(err(format!("expects 1 component, got {}", value.len()))),
+        // The rule every command follows (a scalar spreads over a vector).
+        let fit = |n: usize| {
+            crate::picture::parameter_value(value, n, false)
+                .ok_or_else(|| err(format!("expects {n} component(s), got {}", value.len())))
         };
-        let vec3 = || match value {
-            [x, y, z] => Ok(DVec3::new(*x, *y, *z)),
-            [x] => Ok(DVec3::splat(*x)),
-            _ => Err(err(format!("expects 3 components, got {}", value.len()))),
-        };
+        let scalar = || fit(1).map(|v| v[0]);
+        let vec3 = || fit(3).map(|v| DVec3::new(v[0], v[1], v[2]));
         match name {
             "ka" => self.ka = scalar()?,
             "kd" => self.kd = scalar()?,
