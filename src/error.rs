@@ -224,7 +224,7 @@ impl Classify for crate::viewer::ViewerError {
         use crate::viewer::ViewerError as E;
         match self {
             E::NoDisplay(_) => ErrorClass::Device,
-            E::Swapchain(_) | E::Vulkan(_) => ErrorClass::Device,
+            E::Swapchain(_) => ErrorClass::Device,
             E::Watch(_) | E::Scene(_) => ErrorClass::Input,
             E::Gpu(e) => e.class(),
             E::Render(e) => e.class(),

@@ -167,16 +167,39 @@ pub(crate) fn vk_check<T>(
     call: &'static str,
     what: impl Into<String>,
 ) -> Result<T, GpuError> {
-    result.map_err(|result| GpuError::Vk {
-        call,
-        what: what.into(),
-        result,
-    })
+    result.map_err(|result| vk_error(result, call, what))
+}
+
+/// The error of a failed call, as [`vk_check`] makes it.
+pub(crate) fn vk_error(
+    result: vk::Result,
+    call: &'static str,
+    what: impl Into<String>,
+) -> GpuError {
+    match result {
+        // Whichever call reports it, a lost device is the one error every
+        // caller recognises (`abandons_device`): nothing more runs on it.
+        vk::Result::ERROR_DEVICE_LOST => GpuError::DeviceLost,
+        result => GpuError::Vk {
+            call,
+            what: what.into(),
+            result,
+        },
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_lost_device_is_recognised_from_any_call() {
+        let e = vk_check::<()>(Err(vk::Result::ERROR_DEVICE_LOST), "vkQueueSubmit", "draw");
+        assert!(matches!(e, Err(GpuError::DeviceLost)));
+        assert!(e.unwrap_err().abandons_device());
+        let other = vk_error(vk::Result::ERROR_OUT_OF_HOST_MEMORY, "vkCreateBuffer", "vertices");
+        assert!(matches!(other, GpuError::Vk { .. }) && !other.abandons_device());
+    }
 
     #[test]
     fn no_vulkan_names_the_packages_and_the_setup_tool() {

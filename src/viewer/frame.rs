@@ -32,7 +32,9 @@ pub(super) struct FrameSync {
 
 /// The error of a failed Vulkan `call`, for `map_err`.
 pub(super) fn vk_err(call: &'static str) -> impl Fn(vk::Result) -> ViewerError {
-    move |result| ViewerError::Vulkan(format!("{call} failed: {result}"))
+    // The one mapper every Vulkan call goes through (`gpu::vk_check`): a lost
+    // device is recognised here as on the runner's path.
+    move |result| ViewerError::Gpu(crate::gpu::vk_error(result, call, "the window"))
 }
 
 /// Resets the frame's command buffer and begins recording it, for one submit.

@@ -195,8 +195,6 @@ pub enum ViewerError {
     Swapchain(#[from] swapchain::SwapchainError),
     #[error(transparent)]
     Watch(#[from] reload::ReloadError),
-    #[error("Vulkan: {0}")]
-    Vulkan(String),
     /// The runner refused or failed (no device, a size over the limits, no new
     /// device after an endless loop abandoned the last one).
     #[error(transparent)]
