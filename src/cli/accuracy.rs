@@ -184,7 +184,7 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<ExitCode> {
         bound: &out.bound,
     };
     if args.json {
-        outln!("{}", serde_json::to_string_pretty(&json)?);
+        super::json::print(&json)?;
     } else {
         json.print(args.verbose)?;
     }

@@ -55,9 +55,7 @@ pub struct UnitReport {
     pub name: String,
     pub files: Vec<PathBuf>,
     pub ok: bool,
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub compiler: Option<CompilerKind>,
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub fallback_reason: Option<String>,
     pub from_cache: bool,
     pub diagnostics: Vec<Diagnostic>,
@@ -175,7 +173,7 @@ pub fn run(args: CheckArgs) -> anyhow::Result<ExitCode> {
                 errors,
                 warnings,
             };
-            out.push_str(&serde_json::to_string_pretty(&report)?);
+            out.push_str(&super::json::document(&report)?);
             out.push('\n');
         }
         Format::Human => {

@@ -28,7 +28,7 @@ pub struct CompareArgs {
     max_fraction: f32,
     /// Print the numbers as JSON on stdout.
     #[arg(long)]
-    json: bool,
+    pub json: bool,
 }
 
 /// `0.01`, or `2/255` for two 8-bit steps.
@@ -107,7 +107,7 @@ pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
             "diff": args.diff,
             "comparison": comparison,
         });
-        outln!("{}", serde_json::to_string_pretty(&record)?);
+        super::json::print(&record)?;
     } else {
         outln!("{}", comparison.summary());
         if let Some(diff) = &args.diff {

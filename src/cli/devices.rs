@@ -12,7 +12,7 @@ use std::process::ExitCode;
 pub struct DevicesArgs {
     /// Print the list as JSON on stdout.
     #[arg(long)]
-    json: bool,
+    pub json: bool,
 }
 
 #[derive(Serialize)]
@@ -35,7 +35,7 @@ pub fn run(args: DevicesArgs) -> anyhow::Result<ExitCode> {
             picked,
             reason,
         };
-        outln!("{}", serde_json::to_string_pretty(&listing)?);
+        super::json::print(&listing)?;
     } else {
         for d in &devices {
             let mark = if Some(d.index) == picked { "*" } else { " " };

@@ -192,7 +192,7 @@ pub fn run(args: &GradeArgs) -> anyhow::Result<ExitCode> {
             .with_context(|| format!("--junit {}", path.display()))?;
     }
     if args.json {
-        outln!("{}", serde_json::to_string_pretty(&class)?);
+        super::json::print(&class)?;
     } else {
         let s = &class.summary;
         let glslang: Vec<String> = class

@@ -25,6 +25,7 @@ mod devices;
 mod glslang_worker;
 mod grade;
 mod init;
+mod json;
 mod reference;
 mod render;
 mod setup;
@@ -147,11 +148,24 @@ pub fn main() -> ExitCode {
         Ok(cli) => cli,
         Err(e) => {
             let _ = e.print();
-            return ExitCode::from(if e.use_stderr() {
-                exit::USAGE
-            } else {
-                exit::OK
-            });
+            if !e.use_stderr() {
+                return ExitCode::from(exit::OK);
+            }
+            let args: Vec<String> = std::env::args().collect();
+            if let Some(command) = json::requested_in_args(&args) {
+                let rendered = e.render().to_string();
+                let first = rendered.lines().next().unwrap_or_default();
+                json::print_failure(
+                    command,
+                    &json::Failure {
+                        class: json::class_word(ErrorClass::Usage),
+                        exit_code: exit::USAGE,
+                        message: first.strip_prefix("error: ").unwrap_or(first),
+                        diagnostics: None,
+                    },
+                );
+            }
+            return ExitCode::from(exit::USAGE);
         }
     };
     // An interrupted run removes the temporary files it was writing.
@@ -173,6 +187,16 @@ pub fn main() -> ExitCode {
                 _ => Command::Render(Box::new(args)),
             }
         }
+    };
+    let json_command = match &command {
+        Command::Render(a) if a.json => Some("render"),
+        Command::Check(a) if a.json || a.format == check::Format::Json => Some("check"),
+        Command::Compare(a) if a.json => Some("compare"),
+        Command::Devices(a) if a.json => Some("devices"),
+        Command::Grade(a) if a.json => Some("grade"),
+        Command::ShaderTest(a) if a.json => Some("shader-test"),
+        Command::Accuracy(a) if a.json => Some("accuracy"),
+        _ => None,
     };
     let result = match command {
         Command::List => (|| {
@@ -207,6 +231,18 @@ pub fn main() -> ExitCode {
                     describe(&err)
                 ),
                 None => eprintln!("error: {}", describe(&err)),
+            }
+            if let Some(command) = json_command {
+                let failure = err.downcast_ref::<shadelab::compiler::CompileFailure>();
+                json::print_failure(
+                    command,
+                    &json::Failure {
+                        class: json::class_word(class),
+                        exit_code: exit_code(class),
+                        message: &describe(&err),
+                        diagnostics: failure.map(|f| f.diagnostics.as_slice()),
+                    },
+                );
             }
             ExitCode::from(exit_code(class))
         }

@@ -287,6 +287,11 @@ struct Report<'a> {
     msaa: u32,
     device: &'a str,
     compiler: CompilerKind,
+    /// Why glslang's SPIR-V drew it, when it did.
+    fallback_reason: Option<&'a str>,
+    /// The compile's warnings, each with its file, line and column (empty
+    /// for a clean pair).
+    warnings: &'a [shadelab::compiler::Diagnostic],
     compile_ms: f64,
     compile_cached: bool,
     startup_ms: f64,
@@ -418,6 +423,8 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         msaa: settings.msaa,
         device: &device,
         compiler: pair.interface.compiler,
+        fallback_reason: pair.interface.fallback_reason.as_deref(),
+        warnings: &compiled.warnings,
         compile_ms,
         compile_cached: from_cache,
         startup_ms,
@@ -430,7 +437,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         validation_messages: messages.clone(),
     };
     if args.json {
-        outln!("{}", serde_json::to_string_pretty(&report)?);
+        super::json::print(&report)?;
     } else {
         report.print(args.verbose)?;
     }

@@ -75,7 +75,7 @@ pub fn run(args: ShaderTestArgs) -> anyhow::Result<ExitCode> {
     bar.finish_and_clear();
     let summary = report::Summary::of(&results);
     if json {
-        outln!("{}", serde_json::to_string_pretty(&report::json(&results))?);
+        super::json::print(&report::json(&results))?;
     } else {
         if let Some(line) = summary.drawn_line() {
             outln!("{line}");

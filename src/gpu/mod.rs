@@ -197,7 +197,11 @@ mod tests {
         let e = vk_check::<()>(Err(vk::Result::ERROR_DEVICE_LOST), "vkQueueSubmit", "draw");
         assert!(matches!(e, Err(GpuError::DeviceLost)));
         assert!(e.unwrap_err().abandons_device());
-        let other = vk_error(vk::Result::ERROR_OUT_OF_HOST_MEMORY, "vkCreateBuffer", "vertices");
+        let other = vk_error(
+            vk::Result::ERROR_OUT_OF_HOST_MEMORY,
+            "vkCreateBuffer",
+            "vertices",
+        );
         assert!(matches!(other, GpuError::Vk { .. }) && !other.abandons_device());
     }
 

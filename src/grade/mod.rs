@@ -88,9 +88,7 @@ pub struct ViewReport {
     pub heat_map: String,
     /// The reference solution's picture of the same view, for a person to
     /// look at (the verdict is the model fit's, not a comparison with it).
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub reference_image: Option<String>,
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub fit: Option<judge::FitSummary>,
     #[serde(skip)]
     pub verdict: Option<Arc<ViewVerdict>>,
@@ -105,7 +103,6 @@ pub struct ProblemReport {
     pub findings: Vec<Finding>,
     pub views: Vec<ViewReport>,
     /// The compiler's diagnostics on the student's lines (status `error`).
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub diagnostics: Option<String>,
     /// Whose SPIR-V drew the pictures judged (`null` where the pair did not
     /// compile or is missing).
