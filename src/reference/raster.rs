@@ -62,6 +62,13 @@ pub struct Fragment<V> {
 
 /// Rasterises `indices` (three per triangle) over a `width` x `height` viewport.
 /// Row 0 is the top of the image. The caller checks that indices are in range.
+///
+/// A triangle's corners are kept as indices into `vertices` (or, for the few
+/// a plane clips, into the corners clipping made), and a pixel keeps only the
+/// nearest triangle and its weights until the end, when the varyings are
+/// interpolated once: the memory is a few dozen bytes a triangle and a pixel,
+/// not three and one copies of the varyings (a 2-million-triangle torus was
+/// 1.8 GB).
 pub fn rasterize<V: Varying>(
     width: u32,
     height: u32,
@@ -69,23 +76,60 @@ pub fn rasterize<V: Varying>(
     indices: &[u32],
 ) -> Vec<Option<Fragment<V>>> {
     let (w, h) = (width as usize, height as usize);
-    let triangles: Vec<ScreenTriangle<V>> = indices
+    let n = vertices.len() as u32;
+    let corners_of = |idx: &[u32]| [0, 1, 2].map(|i| vertices[idx[i] as usize]);
+    // Per triangle, in parallel, those no plane cuts (`None` also where a
+    // triangle covers no pixel); the few a plane cuts are clipped in order
+    // below. Without any, the list is filtered in place: one allocation.
+    let whole: Vec<Option<ScreenTriangle>> = indices
         .par_chunks_exact(3)
         .enumerate()
-        .flat_map_iter(|(t, idx)| {
-            let tri = [
-                vertices[idx[0] as usize],
-                vertices[idx[1] as usize],
-                vertices[idx[2] as usize],
-            ];
-            clip_and_fan(&tri)
-                .into_iter()
-                .filter_map(move |sub| ScreenTriangle::new(t as u32, &sub, width, height))
+        .map(|(t, idx)| {
+            let tri = corners_of(idx);
+            let corners = [idx[0], idx[1], idx[2]];
+            let clip = tri.map(|v| v.clip);
+            (!needs_clipping(&tri))
+                .then(|| ScreenTriangle::new(t as u32, corners, clip, width, height))
+                .flatten()
         })
         .collect();
+    let cut: Vec<usize> = indices
+        .par_chunks_exact(3)
+        .enumerate()
+        .filter(|(_, idx)| needs_clipping(&corners_of(idx)))
+        .map(|(t, _)| t)
+        .collect();
+    // Submission order, so ties resolve as on the GPU (first one drawn wins
+    // under LESS); the clipped triangles' new corners go after `vertices`.
+    let mut clipped: Vec<V> = Vec::new();
+    let triangles: Vec<ScreenTriangle> = if cut.is_empty() {
+        // filter_map, not flatten: it collects into the same allocation.
+        #[allow(clippy::filter_map_identity)]
+        whole.into_iter().filter_map(|t| t).collect()
+    } else {
+        let mut out = Vec::with_capacity(whole.len());
+        let mut cut = cut.iter().peekable();
+        for (t, st) in whole.into_iter().enumerate() {
+            if cut.next_if_eq(&&t).is_none() {
+                out.extend(st);
+                continue;
+            }
+            for sub in clip_and_fan(&corners_of(&indices[3 * t..3 * t + 3])) {
+                let base = n + clipped.len() as u32;
+                clipped.extend(sub.iter().map(|v| v.varyings));
+                out.extend(ScreenTriangle::new(
+                    t as u32,
+                    [base, base + 1, base + 2],
+                    sub.map(|v| v.clip),
+                    width,
+                    height,
+                ));
+            }
+        }
+        out
+    };
 
-    // Each band lists the triangles that reach it, in submission order, so ties
-    // resolve as on the GPU (first one drawn wins under LESS).
+    // Each band lists the triangles that reach it, in submission order.
     let bands = h.div_ceil(BAND_ROWS);
     let mut bins: Vec<Vec<u32>> = vec![Vec::new(); bands];
     for (i, t) in triangles.iter().enumerate() {
@@ -94,18 +138,60 @@ pub fn rasterize<V: Varying>(
         }
     }
 
-    let mut frame: Vec<Option<Fragment<V>>> = vec![None; w * h];
-    frame
-        .par_chunks_mut(w * BAND_ROWS)
+    let mut hits: Vec<Option<Hit>> = vec![None; w * h];
+    hits.par_chunks_mut(w * BAND_ROWS)
         .zip(bins.par_iter())
         .enumerate()
         .for_each(|(band, (pixels, bin))| {
             let row0 = band * BAND_ROWS;
             for &ti in bin {
-                triangles[ti as usize].cover(row0, w, pixels);
+                triangles[ti as usize].cover(ti, row0, w, pixels);
             }
         });
-    frame
+    let varyings = |i: u32| match i.checked_sub(n) {
+        None => &vertices[i as usize].varyings,
+        Some(k) => &clipped[k as usize],
+    };
+    hits.into_par_iter()
+        .map(|hit| {
+            hit.map(|hit| {
+                let st = &triangles[hit.screen as usize];
+                let [a, b, c] = st.corners.map(varyings);
+                Fragment {
+                    depth: hit.depth,
+                    triangle: st.triangle,
+                    varyings: V::weighted(a, b, c, hit.weights),
+                }
+            })
+        })
+        .collect()
+}
+
+/// The nearest triangle at a pixel so far: which, at what depth, and the
+/// perspective-correct weights of its corners there.
+#[derive(Debug, Clone, Copy)]
+struct Hit {
+    depth: f64,
+    screen: u32,
+    weights: [f64; 3],
+}
+
+/// The planes a triangle is clipped against (see [`clip_and_fan`]): signed
+/// distances, each >= 0 inside.
+const PLANES: [fn(&DVec4) -> f64; 6] = [
+    |c| c.z + c.w,
+    |c| c.w - c.z,
+    |c| c.x + GUARD_BAND * c.w,
+    |c| GUARD_BAND * c.w - c.x,
+    |c| c.y + GUARD_BAND * c.w,
+    |c| GUARD_BAND * c.w - c.y,
+];
+
+/// Whether any plane cuts the triangle (else clipping returns it as it is).
+fn needs_clipping<V>(tri: &[ClipVertex<V>; 3]) -> bool {
+    PLANES
+        .iter()
+        .any(|dist| tri.iter().any(|v| dist(&v.clip).is_nan() || dist(&v.clip) < 0.0))
 }
 
 /// Clips a triangle to -w <= z <= w and fans the polygon left over.
@@ -114,15 +200,7 @@ fn clip_and_fan<V: Varying>(tri: &[ClipVertex<V>; 3]) -> Vec<[ClipVertex<V>; 3]>
     // Signed distances to the near (z + w >= 0) and far (w - z >= 0) planes, and
     // to a guard band far outside the viewport that keeps snapped coordinates in
     // the exact integer range; clipping there changes no pixel inside.
-    let planes: [fn(&DVec4) -> f64; 6] = [
-        |c| c.z + c.w,
-        |c| c.w - c.z,
-        |c| c.x + GUARD_BAND * c.w,
-        |c| GUARD_BAND * c.w - c.x,
-        |c| c.y + GUARD_BAND * c.w,
-        |c| GUARD_BAND * c.w - c.y,
-    ];
-    for dist in planes {
+    for dist in PLANES {
         if poly.iter().all(|v| dist(&v.clip) >= 0.0) {
             continue;
         }
@@ -154,8 +232,11 @@ fn clip_and_fan<V: Varying>(tri: &[ClipVertex<V>; 3]) -> Vec<[ClipVertex<V>; 3]>
 
 /// A triangle in snapped framebuffer coordinates, oriented so that its edge
 /// functions are positive inside.
-struct ScreenTriangle<V> {
+struct ScreenTriangle {
     triangle: u32,
+    /// The corners' varyings: indices into the vertices, or past them into
+    /// the corners clipping made.
+    corners: [u32; 3],
     /// Snapped positions, in 1/256 pixels.
     p: [(i64, i64); 3],
     /// Twice the signed area in the same units (positive).
@@ -163,7 +244,6 @@ struct ScreenTriangle<V> {
     /// Vulkan depth z' / w per vertex.
     depth: [f64; 3],
     inv_w: [f64; 3],
-    varyings: [V; 3],
     /// Whether the edge opposite vertex i (from i+1 to i+2) is a top or left edge.
     top_left: [bool; 3],
     /// Pixel bounds, [x0, x1) x [y0, y1), inside the viewport.
@@ -173,14 +253,20 @@ struct ScreenTriangle<V> {
     y1: usize,
 }
 
-impl<V: Varying> ScreenTriangle<V> {
-    fn new(triangle: u32, v: &[ClipVertex<V>; 3], width: u32, height: u32) -> Option<Self> {
+impl ScreenTriangle {
+    fn new(
+        triangle: u32,
+        corners: [u32; 3],
+        clip: [DVec4; 3],
+        width: u32,
+        height: u32,
+    ) -> Option<Self> {
         let (wf, hf) = (width as f64, height as f64);
         let mut p = [(0i64, 0i64); 3];
         let mut depth = [0.0; 3];
         let mut inv_w = [0.0; 3];
         for i in 0..3 {
-            let c = v[i].clip;
+            let c = clip[i];
             if !c.is_finite() || c.w <= 0.0 {
                 return None;
             }
@@ -191,7 +277,7 @@ impl<V: Varying> ScreenTriangle<V> {
             depth[i] = (ndc.z + 1.0) * 0.5;
             inv_w[i] = 1.0 / c.w;
         }
-        let mut varyings = [v[0].varyings, v[1].varyings, v[2].varyings];
+        let mut corners = corners;
         let mut area = edge(p[0], p[1], p[2]);
         if area == 0 {
             return None;
@@ -200,7 +286,7 @@ impl<V: Varying> ScreenTriangle<V> {
             p.swap(1, 2);
             depth.swap(1, 2);
             inv_w.swap(1, 2);
-            varyings.swap(1, 2);
+            corners.swap(1, 2);
             area = -area;
         }
         let top_left = [0, 1, 2].map(|i| {
@@ -227,11 +313,11 @@ impl<V: Varying> ScreenTriangle<V> {
         }
         Some(ScreenTriangle {
             triangle,
+            corners,
             p,
             area,
             depth,
             inv_w,
-            varyings,
             top_left,
             x0: x0 as usize,
             x1: x1 as usize,
@@ -240,9 +326,10 @@ impl<V: Varying> ScreenTriangle<V> {
         })
     }
 
-    /// Depth-tests this triangle's fragments into the band of rows starting at
-    /// `row0` (`pixels` holds whole rows of `width`).
-    fn cover(&self, row0: usize, width: usize, pixels: &mut [Option<Fragment<V>>]) {
+    /// Depth-tests this triangle's fragments (it is `screen` in the list)
+    /// into the band of rows starting at `row0` (`pixels` holds whole rows of
+    /// `width`).
+    fn cover(&self, screen: u32, row0: usize, width: usize, pixels: &mut [Option<Hit>]) {
         let rows = pixels.len() / width;
         let s = SUBPIXEL as i64;
         let ys = self.y0.max(row0)..self.y1.min(row0 + rows);
@@ -267,15 +354,10 @@ impl<V: Varying> ScreenTriangle<V> {
                 let q = [0, 1, 2].map(|i| l[i] * self.inv_w[i]);
                 let sum = q[0] + q[1] + q[2];
                 let weights = q.map(|qi| qi / sum);
-                *slot = Some(Fragment {
+                *slot = Some(Hit {
                     depth,
-                    triangle: self.triangle,
-                    varyings: V::weighted(
-                        &self.varyings[0],
-                        &self.varyings[1],
-                        &self.varyings[2],
-                        weights,
-                    ),
+                    screen,
+                    weights,
                 });
             }
         }
