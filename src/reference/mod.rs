@@ -479,37 +479,44 @@ pub fn render(scene: &ReferenceScene) -> Result<Rendering, ReferenceError> {
         .iter()
         .fold(EffectCounts::default(), |acc, (_, c)| acc.merge(*c));
     let vertices: Vec<_> = stage.into_iter().map(|(v, _)| v).collect();
-    let fragments = raster::rasterize(width, height, &vertices, &scene.mesh.indices);
+    let raster = raster::Raster::new(width, height, &vertices, &scene.mesh.indices);
 
-    let rows: Vec<(Vec<Option<Shaded>>, EffectCounts)> = fragments
-        .par_chunks(width as usize)
-        .map(|row| {
+    // Each pixel shaded as soon as its fragment is interpolated: the
+    // picture's fragments are never all in memory at once.
+    let w = width as usize;
+    let rows: Vec<(Vec<Option<(Shaded, u32)>>, EffectCounts)> = (0..height as usize)
+        .into_par_iter()
+        .map(|y| {
             let mut counts = EffectCounts::default();
-            let px = row
-                .iter()
-                .map(|f| f.map(|f| program.fragment_with_margin(&f.varyings, &mut counts)))
+            let px = (y * w..(y + 1) * w)
+                .map(|i| {
+                    raster.fragment(i).map(|f| {
+                        (program.fragment_with_margin(&f.varyings, &mut counts), f.triangle)
+                    })
+                })
                 .collect();
             (px, counts)
         })
         .collect();
+    drop(raster);
     let fragment_counts = rows
         .iter()
         .fold(EffectCounts::default(), |acc, (_, c)| acc.merge(*c));
-    let shaded: Vec<Option<Shaded>> = rows.into_iter().flat_map(|(px, _)| px).collect();
+    let shaded: Vec<Option<(Shaded, u32)>> = rows.into_iter().flat_map(|(px, _)| px).collect();
     Ok(Rendering {
         image: FloatImage {
             width,
             height,
             rgb: shaded
                 .iter()
-                .map(|s| s.map_or(scene.background, |s| s.rgb))
+                .map(|s| s.map_or(scene.background, |(s, _)| s.rgb))
                 .collect(),
             covered: shaded.iter().map(Option::is_some).collect(),
         },
-        triangles: fragments.iter().map(|f| f.map(|f| f.triangle)).collect(),
+        triangles: shaded.iter().map(|s| s.map(|(_, t)| t)).collect(),
         margins: shaded
             .iter()
-            .map(|s| s.map_or(f64::INFINITY, |s| s.margin))
+            .map(|s| s.map_or(f64::INFINITY, |(s, _)| s.margin))
             .collect(),
         named: program.effects(),
         evaluated: vertex_counts.merge(fragment_counts),

@@ -75,96 +75,134 @@ pub fn rasterize<V: Varying>(
     vertices: &[ClipVertex<V>],
     indices: &[u32],
 ) -> Vec<Option<Fragment<V>>> {
-    let (w, h) = (width as usize, height as usize);
-    let n = vertices.len() as u32;
-    let corners_of = |idx: &[u32]| [0, 1, 2].map(|i| vertices[idx[i] as usize]);
-    // Per triangle, in parallel, those no plane cuts (`None` also where a
-    // triangle covers no pixel); the few a plane cuts are clipped in order
-    // below. Without any, the list is filtered in place: one allocation.
-    let whole: Vec<Option<ScreenTriangle>> = indices
-        .par_chunks_exact(3)
-        .enumerate()
-        .map(|(t, idx)| {
-            let tri = corners_of(idx);
-            let corners = [idx[0], idx[1], idx[2]];
-            let clip = tri.map(|v| v.clip);
-            (!needs_clipping(&tri))
-                .then(|| ScreenTriangle::new(t as u32, corners, clip, width, height))
-                .flatten()
-        })
-        .collect();
-    let cut: Vec<usize> = indices
-        .par_chunks_exact(3)
-        .enumerate()
-        .filter(|(_, idx)| needs_clipping(&corners_of(idx)))
-        .map(|(t, _)| t)
-        .collect();
-    // Submission order, so ties resolve as on the GPU (first one drawn wins
-    // under LESS); the clipped triangles' new corners go after `vertices`.
-    let mut clipped: Vec<V> = Vec::new();
-    let triangles: Vec<ScreenTriangle> = if cut.is_empty() {
-        // filter_map, not flatten: it collects into the same allocation.
-        #[allow(clippy::filter_map_identity)]
-        whole.into_iter().filter_map(|t| t).collect()
-    } else {
-        let mut out = Vec::with_capacity(whole.len());
-        let mut cut = cut.iter().peekable();
-        for (t, st) in whole.into_iter().enumerate() {
-            if cut.next_if_eq(&&t).is_none() {
-                out.extend(st);
-                continue;
-            }
-            for sub in clip_and_fan(&corners_of(&indices[3 * t..3 * t + 3])) {
-                let base = n + clipped.len() as u32;
-                clipped.extend(sub.iter().map(|v| v.varyings));
-                out.extend(ScreenTriangle::new(
-                    t as u32,
-                    [base, base + 1, base + 2],
-                    sub.map(|v| v.clip),
-                    width,
-                    height,
-                ));
-            }
-        }
-        out
-    };
+    let raster = Raster::new(width, height, vertices, indices);
+    (0..raster.hits.len())
+        .into_par_iter()
+        .map(|i| raster.fragment(i))
+        .collect()
+}
 
-    // Each band lists the triangles that reach it, in submission order.
-    let bands = h.div_ceil(BAND_ROWS);
-    let mut bins: Vec<Vec<u32>> = vec![Vec::new(); bands];
-    for (i, t) in triangles.iter().enumerate() {
-        for bin in &mut bins[t.y0 / BAND_ROWS..=(t.y1 - 1) / BAND_ROWS] {
-            bin.push(i as u32);
-        }
+/// What rasterising leaves: per pixel the nearest triangle and its weights,
+/// from which [`Raster::fragment`] interpolates the varyings when they are
+/// wanted (the reference shades a pixel as soon as it has them, so the
+/// picture's fragments are never all in memory at once).
+pub struct Raster<'a, V> {
+    vertices: &'a [ClipVertex<V>],
+    clipped: Vec<V>,
+    triangles: Vec<ScreenTriangle>,
+    hits: Vec<Option<Hit>>,
+}
+
+impl<'a, V: Varying> Raster<'a, V> {
+    /// The number of pixels.
+    pub fn len(&self) -> usize {
+        self.hits.len()
     }
 
-    let mut hits: Vec<Option<Hit>> = vec![None; w * h];
-    hits.par_chunks_mut(w * BAND_ROWS)
-        .zip(bins.par_iter())
-        .enumerate()
-        .for_each(|(band, (pixels, bin))| {
-            let row0 = band * BAND_ROWS;
-            for &ti in bin {
-                triangles[ti as usize].cover(ti, row0, w, pixels);
+    pub fn is_empty(&self) -> bool {
+        self.hits.is_empty()
+    }
+
+    /// The nearest fragment of pixel `i` (row-major, row 0 at the top).
+    pub fn fragment(&self, i: usize) -> Option<Fragment<V>> {
+        let n = self.vertices.len() as u32;
+        let varyings = |c: u32| match c.checked_sub(n) {
+            None => &self.vertices[c as usize].varyings,
+            Some(k) => &self.clipped[k as usize],
+        };
+        self.hits[i].map(|hit| {
+            let st = &self.triangles[hit.screen as usize];
+            let [a, b, c] = st.corners.map(varyings);
+            Fragment {
+                depth: hit.depth,
+                triangle: st.triangle,
+                varyings: V::weighted(a, b, c, hit.weights),
             }
-        });
-    let varyings = |i: u32| match i.checked_sub(n) {
-        None => &vertices[i as usize].varyings,
-        Some(k) => &clipped[k as usize],
-    };
-    hits.into_par_iter()
-        .map(|hit| {
-            hit.map(|hit| {
-                let st = &triangles[hit.screen as usize];
-                let [a, b, c] = st.corners.map(varyings);
-                Fragment {
-                    depth: hit.depth,
-                    triangle: st.triangle,
-                    varyings: V::weighted(a, b, c, hit.weights),
-                }
-            })
         })
-        .collect()
+    }
+
+    /// Rasterises `indices` (see [`rasterize`]).
+    pub fn new(width: u32, height: u32, vertices: &'a [ClipVertex<V>], indices: &[u32]) -> Self {
+        let (w, h) = (width as usize, height as usize);
+        let n = vertices.len() as u32;
+        let corners_of = |idx: &[u32]| [0, 1, 2].map(|i| vertices[idx[i] as usize]);
+        // Per triangle, in parallel, those no plane cuts (`None` also where a
+        // triangle covers no pixel); the few a plane cuts are clipped in order
+        // below. Without any, the list is filtered in place: one allocation.
+        let whole: Vec<Option<ScreenTriangle>> = indices
+            .par_chunks_exact(3)
+            .enumerate()
+            .map(|(t, idx)| {
+                let tri = corners_of(idx);
+                let corners = [idx[0], idx[1], idx[2]];
+                let clip = tri.map(|v| v.clip);
+                (!needs_clipping(&tri))
+                    .then(|| ScreenTriangle::new(t as u32, corners, clip, width, height))
+                    .flatten()
+            })
+            .collect();
+        let cut: Vec<usize> = indices
+            .par_chunks_exact(3)
+            .enumerate()
+            .filter(|(_, idx)| needs_clipping(&corners_of(idx)))
+            .map(|(t, _)| t)
+            .collect();
+        // Submission order, so ties resolve as on the GPU (first one drawn wins
+        // under LESS); the clipped triangles' new corners go after `vertices`.
+        let mut clipped: Vec<V> = Vec::new();
+        let triangles: Vec<ScreenTriangle> = if cut.is_empty() {
+            // filter_map, not flatten: it collects into the same allocation.
+            #[allow(clippy::filter_map_identity)]
+            whole.into_iter().filter_map(|t| t).collect()
+        } else {
+            let mut out = Vec::with_capacity(whole.len());
+            let mut cut = cut.iter().peekable();
+            for (t, st) in whole.into_iter().enumerate() {
+                if cut.next_if_eq(&&t).is_none() {
+                    out.extend(st);
+                    continue;
+                }
+                for sub in clip_and_fan(&corners_of(&indices[3 * t..3 * t + 3])) {
+                    let base = n + clipped.len() as u32;
+                    clipped.extend(sub.iter().map(|v| v.varyings));
+                    out.extend(ScreenTriangle::new(
+                        t as u32,
+                        [base, base + 1, base + 2],
+                        sub.map(|v| v.clip),
+                        width,
+                        height,
+                    ));
+                }
+            }
+            out
+        };
+
+        // Each band lists the triangles that reach it, in submission order.
+        let bands = h.div_ceil(BAND_ROWS);
+        let mut bins: Vec<Vec<u32>> = vec![Vec::new(); bands];
+        for (i, t) in triangles.iter().enumerate() {
+            for bin in &mut bins[t.y0 / BAND_ROWS..=(t.y1 - 1) / BAND_ROWS] {
+                bin.push(i as u32);
+            }
+        }
+
+        let mut hits: Vec<Option<Hit>> = vec![None; w * h];
+        hits.par_chunks_mut(w * BAND_ROWS)
+            .zip(bins.par_iter())
+            .enumerate()
+            .for_each(|(band, (pixels, bin))| {
+                let row0 = band * BAND_ROWS;
+                for &ti in bin {
+                    triangles[ti as usize].cover(ti, row0, w, pixels);
+                }
+            });
+        Raster {
+            vertices,
+            clipped,
+            triangles,
+            hits,
+        }
+    }
 }
 
 /// The nearest triangle at a pixel so far: which, at what depth, and the
@@ -189,9 +227,10 @@ const PLANES: [fn(&DVec4) -> f64; 6] = [
 
 /// Whether any plane cuts the triangle (else clipping returns it as it is).
 fn needs_clipping<V>(tri: &[ClipVertex<V>; 3]) -> bool {
-    PLANES
-        .iter()
-        .any(|dist| tri.iter().any(|v| dist(&v.clip).is_nan() || dist(&v.clip) < 0.0))
+    PLANES.iter().any(|dist| {
+        tri.iter()
+            .any(|v| dist(&v.clip).is_nan() || dist(&v.clip) < 0.0)
+    })
 }
 
 /// Clips a triangle to -w <= z <= w and fans the polygon left over.
