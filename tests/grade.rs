@@ -565,3 +565,42 @@ fn a_student_without_shader_files_gets_one_finding_not_one_per_problem() {
     assert_eq!(zed_suite.matches("<testcase").count(), 1, "{zed_suite}");
     assert!(zed_suite.contains("no shader files"), "{zed_suite}");
 }
+
+/// A red material with a yellow highlight (blue is 0 everywhere, as in a widely
+/// copied Phong shader): each channel is fitted where it has signal, so the
+/// black channel decides nothing, and the correct pair passes; the same
+/// material with an unnormalised normal still fails.
+#[test]
+fn a_colour_channel_that_is_black_everywhere_is_no_false_fail() {
+    let dir = tempfile::tempdir().unwrap();
+    let red = |fs: &str| {
+        let out = fs.replace(
+            "frag_color = vec4(vertex_color * (ka + kd * NL) + ks * spec, 1.0);",
+            "vec3 material = vec3(0.5, 0.0, 0.0);\n    \
+             frag_color = vec4(material * (ka + kd * NL) + ks * spec * vec3(1.0, 1.0, 0.0), 1.0);",
+        );
+        assert_ne!(out, fs, "the reference's last line changed");
+        out
+    };
+    let fs = glsl("fsPhong_b.txt");
+    pair(
+        &dir.path().join("ruby"),
+        "Phong_b",
+        &glsl("vsPhong_b.txt"),
+        &red(&fs),
+    );
+    let unnormalised = red(&fs).replace("vec3 N = normalize(normal_cam);", "vec3 N = normal_cam;");
+    assert_ne!(unnormalised, red(&fs));
+    pair(
+        &dir.path().join("rex"),
+        "Phong_b",
+        &glsl("vsPhong_b.txt"),
+        &unnormalised,
+    );
+    let subs = find_submissions(&[dir.path().to_path_buf()]).unwrap();
+    let class = grade(&subs, &options_for(vec![Problem::PhongB]), &mut |_| {}).unwrap();
+    let good = problem(&class, "ruby", "Phong_b");
+    assert_eq!(good.status, Status::Pass, "{:?}", good.findings);
+    let bad = problem(&class, "rex", "Phong_b");
+    assert_eq!(bad.status, Status::Fail, "{:?}", bad.findings);
+}

@@ -211,9 +211,12 @@ pub struct Prepared {
     family: Family,
     /// Per point: the shading at the pixel, or at the three corners.
     points: Vec<Point>,
-    /// The student's pixel per point, and whether it takes part in the fit.
+    /// The student's pixel per point, and per channel whether it takes part
+    /// in the fit: a channel takes part where it is neither clamped at 0 nor
+    /// at 1, so a channel that is black everywhere (a red material) is fitted
+    /// to nothing and decides nothing about the others.
     target: Vec<[f64; 3]>,
-    fitted: Vec<bool>,
+    fitted: Vec<[bool; 3]>,
     pub pixels: Vec<usize>,
     /// The same points split for the exponent models, where they apply.
     split: Option<Vec<SplitPoint>>,
@@ -270,7 +273,7 @@ impl Prepared {
             let p = &rgba[c.pixel * 4..c.pixel * 4 + 3];
             let y = [p[0] as f64, p[1] as f64, p[2] as f64];
             points.push(point(geometry, c, family, normal_map, fibre_matrix));
-            fitted.push(y.iter().all(|v| v.is_finite() && *v < 0.999 && *v > 0.0005));
+            fitted.push(y.map(|v| v.is_finite() && v < 0.999 && v > 0.0005));
             target.push(y);
             pixels.push(c.pixel);
         }
@@ -366,9 +369,13 @@ fn solve(p: &Prepared, theta: f64, gate: Gate, stride: usize) -> (Vec<DVec3>, f6
     let mut aty = [[0.0; MAX_TERMS]; 3];
     let mut yty = [0.0; 3];
     let mut rows = 0usize;
-    for i in (0..p.points.len()).step_by(stride).filter(|i| p.fitted[*i]) {
+    for i in (0..p.points.len())
+        .step_by(stride)
+        .filter(|i| p.fitted[*i].iter().any(|f| *f))
+    {
         let t = p.terms(i, theta, gate);
-        for ch in 0..3 {
+        for ch in (0..3).filter(|ch| p.fitted[i][*ch]) {
+            rows += 1;
             let y = p.target[i][ch];
             yty[ch] += y * y;
             for a in 0..k {
@@ -378,7 +385,6 @@ fn solve(p: &Prepared, theta: f64, gate: Gate, stride: usize) -> (Vec<DVec3>, f6
                 }
             }
         }
-        rows += 1;
     }
     for m in ata.iter_mut() {
         for a in 0..k {
@@ -408,7 +414,8 @@ fn solve(p: &Prepared, theta: f64, gate: Gate, stride: usize) -> (Vec<DVec3>, f6
         }
         sum += r.max(0.0);
     }
-    (weights, (sum / (3 * rows.max(1)) as f64).sqrt())
+    // Over the fitted channel values (rows counts each once).
+    (weights, (sum / rows.max(1) as f64).sqrt())
 }
 
 fn eval(weights: &[DVec3], t: &Terms) -> DVec3 {

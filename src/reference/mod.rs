@@ -491,7 +491,10 @@ pub fn render(scene: &ReferenceScene) -> Result<Rendering, ReferenceError> {
             let px = (y * w..(y + 1) * w)
                 .map(|i| {
                     raster.fragment(i).map(|f| {
-                        (program.fragment_with_margin(&f.varyings, &mut counts), f.triangle)
+                        (
+                            program.fragment_with_margin(&f.varyings, &mut counts),
+                            f.triangle,
+                        )
                     })
                 })
                 .collect();
