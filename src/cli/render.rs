@@ -276,6 +276,81 @@ impl RenderArgs {
     }
 }
 
+/// Where a render's wall time went, phase after phase, so that the phases
+/// add up to the total (`--verbose`): what `Instant`s around each step of
+/// `run` measure, the draw split by the renderer's own timings, and the
+/// process's start before `main` from /proc (10 ms ticks).
+struct Phases {
+    last: Instant,
+    done: Vec<(&'static str, f64)>,
+}
+
+impl Phases {
+    fn since(start: Instant) -> Phases {
+        Phases {
+            last: start,
+            done: Vec::new(),
+        }
+    }
+
+    /// The time since the last mark is `name`'s.
+    fn mark(&mut self, name: &'static str) {
+        let now = Instant::now();
+        self.done
+            .push((name, (now - self.last).as_secs_f64() * 1e3));
+        self.last = now;
+    }
+
+    /// The draw's time, split as the renderer measured it; what it did not
+    /// measure is "draw, other".
+    fn split_draw(&mut self, t: &RenderTimings) {
+        let now = Instant::now();
+        let all = (now - self.last).as_secs_f64() * 1e3;
+        let parts = [
+            ("pipeline", t.pipeline_ms),
+            ("setup", t.setup_ms),
+            ("submit to fence", t.submit_wait_ms),
+            ("readback", t.readback_ms),
+        ];
+        let named: f64 = parts.iter().map(|(_, ms)| ms).sum();
+        self.done.extend(parts);
+        self.done.push(("draw, other", (all - named).max(0.0)));
+        self.last = now;
+    }
+
+    fn line(&self, total_ms: f64) -> String {
+        let parts: Vec<String> = self
+            .done
+            .iter()
+            .map(|(name, ms)| format!("{name} {ms:.1}"))
+            .collect();
+        let before = before_main_ms(total_ms)
+            .map(|ms| format!("; before main (process start, from /proc): about {ms:.0} ms"))
+            .unwrap_or_default();
+        format!(
+            "phases (ms): {} = {total_ms:.1} in the command{before}",
+            parts.join(", ")
+        )
+    }
+}
+
+/// How long the process ran before `run` began: its age (from
+/// /proc/self/stat's start time, in clock ticks of 10 ms) less `run`'s time.
+fn before_main_ms(run_ms: f64) -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // The fields after the command name (which may hold spaces), 3 onwards.
+    let rest = stat.rsplit_once(')')?.1;
+    let start_ticks: f64 = rest.split_whitespace().nth(19)?.parse().ok()?;
+    let uptime: f64 = std::fs::read_to_string("/proc/uptime")
+        .ok()?
+        .split_whitespace()
+        .next()?
+        .parse()
+        .ok()?;
+    let age_ms = (uptime - start_ticks / 100.0) * 1e3;
+    Some((age_ms - run_ms).max(0.0))
+}
+
 #[derive(Serialize)]
 struct Report<'a> {
     shader: &'a str,
@@ -371,10 +446,13 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         normal_map,
         settings,
     } = args.job()?;
+    let mut phases = Phases::since(started);
+    phases.mark("model and settings");
 
     let sources = args.sources(&shader)?;
     args.check_outputs(&sources)?;
     let (early, waited, mut renderer) = args.compile_and_start(&sources)?;
+    phases.mark("compile beside vulkan start");
     let compile_ms = waited.as_secs_f64() * 1e3;
     let from_cache = early.from_cache();
     let pair = &early.pair;
@@ -392,6 +470,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     }
     print_skipped_scene_parameters(pair, &settings);
     let out = renderer.render(pair, &mesh, normal_map.as_ref(), &settings)?;
+    phases.split_draw(&out.timings);
     let messages = renderer.validation_messages();
     let startup_ms = renderer.startup().as_secs_f64() * 1e3;
     let device = renderer.device_name().to_string();
@@ -399,10 +478,13 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     // the allocator's blocks) is released before the files are encoded, so the
     // encoders' buffers do not add to it at the process's peak.
     drop(renderer);
+    phases.mark("device teardown");
     let stem = format!("{}-{}", pair.name, mesh.name);
     let output = out.write_png(Destination::named_or_picked(args.output.as_deref(), &stem))?;
+    phases.mark("png");
     if let Some(exr) = &args.float {
         out.write_exr(exr)?;
+        phases.mark("exr");
     }
     // The rest of the verdict: its warnings, and the cache entry. What is
     // drawn is what it keeps, so only warnings can come of it.
@@ -411,7 +493,11 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         eprint!("{}", compiled.warnings_report());
     }
     let pair = &compiled.pair;
+    phases.mark("compile finish");
     let process_ms = started.elapsed().as_secs_f64() * 1e3;
+    if args.verbose {
+        eprintln!("{}", phases.line(process_ms));
+    }
 
     let report = Report {
         shader: &pair.name,
