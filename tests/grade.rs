@@ -604,3 +604,32 @@ fn a_colour_channel_that_is_black_everywhere_is_no_false_fail() {
     let bad = problem(&class, "rex", "Phong_b");
     assert_eq!(bad.status, Status::Fail, "{:?}", bad.findings);
 }
+
+/// Cook-Torrance as the handout writes it, I_spec = D F G / (pi (V.N)(N.L))
+/// with no extra N.L factor, passes, as the reference's form (times N.L)
+/// does.
+#[test]
+fn cook_torrance_as_the_handout_writes_it_passes() {
+    let dir = tempfile::tempdir().unwrap();
+    let fs = glsl("fsCookTorrance.txt");
+    let handout = fs.replace(
+        "vec3 spec = (NL > 0.0 && VN > 0.0) ? I * NL : vec3(0.0);",
+        "vec3 spec = (NL > 0.0 && VN > 0.0) ? I : vec3(0.0);",
+    );
+    assert_ne!(handout, fs, "the reference's specular line changed");
+    pair(
+        &dir.path().join("hana"),
+        "CookTorrance",
+        &glsl("vsCookTorrance.txt"),
+        &handout,
+    );
+    let subs = find_submissions(&[dir.path().to_path_buf()]).unwrap();
+    let class = grade(
+        &subs,
+        &options_for(vec![Problem::CookTorrance]),
+        &mut |_| {},
+    )
+    .unwrap();
+    let p = problem(&class, "hana", "CookTorrance");
+    assert_eq!(p.status, Status::Pass, "{:?}", p.findings);
+}

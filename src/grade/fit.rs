@@ -133,7 +133,11 @@ fn lobe(model: Model, s: &Shading, theta: f64, gate: Gate) -> Terms {
             let h = normalize(s.l + s.v);
             let nh = s.n.dot(h);
             let g = geometry_g(nh, vn, nl, s.v.dot(h));
-            let base = beckmann_d_dot(nh, theta) * g / (PI * (vn * nl).max(1e-12)) * nl;
+            // The reference multiplies the handout's D F G / (pi (V.N)(N.L))
+            // by N.L, as the rendering equation does; `Ungated` is the
+            // handout's formula as written, without it. Both are accepted.
+            let times_nl = if gate == Gate::Ungated { 1.0 } else { nl };
+            let base = beckmann_d_dot(nh, theta) * g / (PI * (vn * nl).max(1e-12)) * times_nl;
             let x5 = (1.0 - vn).powi(5);
             [
                 s.c,
@@ -491,6 +495,7 @@ pub fn fit(p: &Prepared) -> Fit {
     let model = p.family.model;
     let gates: &[Gate] = match model {
         Model::Phong | Model::BlinnPhong => &[Gate::Gated, Gate::Ungated, Gate::TimesNl],
+        Model::CookTorrance => &[Gate::Gated, Gate::Ungated],
         _ => &[Gate::Gated],
     };
     // Per gate, a coarse grid of the nonlinear constant on about 3000 points,
