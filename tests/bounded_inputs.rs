@@ -4,20 +4,17 @@
 //! whose header asks for more than the largest normal map is refused before
 //! anything is decoded.
 
+mod cli_support;
+
+use cli_support::{mkfifo, stderr};
 use shadelab::limits;
 use shadelab::model::{load_obj_text, ModelOptions};
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 use std::time::{Duration, Instant};
 
 fn shadelab(dir: &Path, args: &[&str]) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_shadelab"))
-        .current_dir(dir)
-        .args(args)
-        .env("XDG_CACHE_HOME", dir.join(".cache-home"))
-        .env_remove("SHADELAB_CACHE_DIR")
-        .env_remove("DISPLAY")
-        .env_remove("WAYLAND_DISPLAY")
+    let mut child = cli_support::shadelab(dir, args)
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::piped())
         .spawn()
@@ -33,14 +30,6 @@ fn shadelab(dir: &Path, args: &[&str]) -> Output {
         std::thread::sleep(Duration::from_millis(20));
     }
     child.wait_with_output().unwrap()
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-fn mkfifo(path: &Path) {
-    assert!(Command::new("mkfifo").arg(path).status().unwrap().success());
 }
 
 /// Writes a PNG at `path` whose header says `side` x `side` RGB, with sixteen

@@ -4,24 +4,14 @@
 //! same top-level fields every time, in the same order: `error` is `null` on
 //! success and says the class, the exit code and the message on failure.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+mod cli_support;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
+use cli_support::{root, shadelab, student_folder};
+use std::path::Path;
 
 /// Runs shadelab in `dir`: the exit code and the parsed document.
 fn run(dir: &Path, args: &[&str]) -> (i32, serde_json::Value) {
-    let out = Command::new(env!("CARGO_BIN_EXE_shadelab"))
-        .current_dir(dir)
-        .args(args)
-        .env("XDG_CACHE_HOME", dir.join(".cache-home"))
-        .env_remove("SHADELAB_CACHE_DIR")
-        .env_remove("DISPLAY")
-        .env_remove("WAYLAND_DISPLAY")
-        .output()
-        .unwrap();
+    let out = shadelab(dir, args).output().unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
     let doc: serde_json::Value = serde_json::from_str(&stdout).unwrap_or_else(|e| {
         panic!(
@@ -37,12 +27,8 @@ fn keys(doc: &serde_json::Value) -> Vec<String> {
 }
 
 fn folder() -> tempfile::TempDir {
-    let dir = tempfile::tempdir().unwrap();
+    let dir = student_folder();
     let d = dir.path();
-    std::fs::create_dir(d.join("glsl")).unwrap();
-    for entry in std::fs::read_dir(root().join("glsl")).unwrap().flatten() {
-        std::fs::copy(entry.path(), d.join("glsl").join(entry.file_name())).unwrap();
-    }
     std::fs::copy(
         root().join("glsl/vsSimple.txt"),
         d.join("glsl/vsBroken.txt"),

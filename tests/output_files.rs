@@ -3,62 +3,10 @@
 //! writes, a check that must leave the folder as it was, an editor's backup
 //! file beside the shader.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod cli_support;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn shadelab(dir: &Path, args: &[&str]) -> Command {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_shadelab"));
-    cmd.current_dir(dir)
-        .args(args)
-        .env("XDG_CACHE_HOME", dir.join(".cache-home"))
-        .env_remove("SHADELAB_CACHE_DIR")
-        .env_remove("DISPLAY")
-        .env_remove("WAYLAND_DISPLAY");
-    cmd
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-/// A folder with the repository's shaders in `glsl/`.
-fn student_folder() -> tempfile::TempDir {
-    let dir = tempfile::tempdir().unwrap();
-    std::fs::create_dir(dir.path().join("glsl")).unwrap();
-    for entry in std::fs::read_dir(root().join("glsl")).unwrap().flatten() {
-        std::fs::copy(
-            entry.path(),
-            dir.path().join("glsl").join(entry.file_name()),
-        )
-        .unwrap();
-    }
-    dir
-}
-
-/// Every file under `dir` (but the cache) with its bytes.
-fn snapshot(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
-    let mut out = Vec::new();
-    let mut todo = vec![dir.to_path_buf()];
-    while let Some(d) = todo.pop() {
-        for e in std::fs::read_dir(&d).unwrap().flatten() {
-            let p = e.path();
-            if p.file_name().is_some_and(|n| n == ".cache-home") {
-                continue;
-            }
-            if p.is_dir() {
-                todo.push(p);
-            } else {
-                out.push((p.clone(), std::fs::read(&p).unwrap()));
-            }
-        }
-    }
-    out.sort();
-    out
-}
+use cli_support::{shadelab, snapshot, stderr, student_folder};
+use std::process::Command;
 
 #[test]
 fn concurrent_default_commands_in_one_folder_each_keep_their_picture() {

@@ -5,27 +5,10 @@
 //! a new flag that takes a path and is in neither table fails the test that
 //! reads the commands' own help, so it cannot be forgotten.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+mod cli_support;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn shadelab(dir: &Path, args: &[&str]) -> Command {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_shadelab"));
-    cmd.current_dir(dir)
-        .args(args)
-        .env("XDG_CACHE_HOME", dir.join(".cache-home"))
-        .env_remove("SHADELAB_CACHE_DIR")
-        .env_remove("DISPLAY")
-        .env_remove("WAYLAND_DISPLAY");
-    cmd
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
+use cli_support::{mkfifo, root, shadelab, snapshot, stderr, student_folder};
+use std::process::{Command, Stdio};
 
 /// Each output flag, by command (`""` is the default command), with a command
 /// line in [`folder`] that names one of the command's inputs (or a file where
@@ -135,12 +118,8 @@ const NOT_OUTPUTS: &[(&str, &str)] = &[
 /// A student's folder with the repository's shaders, a scene file, a rubric,
 /// a `.shader_test`, and links named like outputs to some of them.
 fn folder() -> tempfile::TempDir {
-    let dir = tempfile::tempdir().unwrap();
+    let dir = student_folder();
     let d = dir.path();
-    std::fs::create_dir(d.join("glsl")).unwrap();
-    for entry in std::fs::read_dir(root().join("glsl")).unwrap().flatten() {
-        std::fs::copy(entry.path(), d.join("glsl").join(entry.file_name())).unwrap();
-    }
     std::fs::copy(root().join("scenes/phong_b.toml"), d.join("s.toml")).unwrap();
     std::fs::write(d.join("rubric.toml"), "").unwrap();
     std::fs::copy(
@@ -158,27 +137,6 @@ fn folder() -> tempfile::TempDir {
         std::os::unix::fs::symlink(target, d.join(link)).unwrap();
     }
     dir
-}
-
-/// Every file under `dir` (but the cache) with its bytes.
-fn snapshot(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
-    let mut out = Vec::new();
-    let mut todo = vec![dir.to_path_buf()];
-    while let Some(d) = todo.pop() {
-        for e in std::fs::read_dir(&d).unwrap().flatten() {
-            let p = e.path();
-            if p.file_name().is_some_and(|n| n == ".cache-home") {
-                continue;
-            }
-            if p.is_dir() {
-                todo.push(p);
-            } else {
-                out.push((p.clone(), std::fs::read(&p).unwrap_or_default()));
-            }
-        }
-    }
-    out.sort();
-    out
 }
 
 #[test]
@@ -276,11 +234,7 @@ fn a_fifo_or_device_is_written_through_and_a_symlink_stays_a_link() {
     let d = dir.path();
     // A FIFO with its reader: the report arrives whole, the FIFO stays one.
     let fifo = d.join("report.fifo");
-    assert!(Command::new("mkfifo")
-        .arg(&fifo)
-        .status()
-        .unwrap()
-        .success());
+    mkfifo(&fifo);
     let reader = {
         let fifo = fifo.clone();
         std::thread::spawn(move || std::fs::read_to_string(fifo).unwrap())
