@@ -94,15 +94,6 @@ pub struct Raster<'a, V> {
 }
 
 impl<'a, V: Varying> Raster<'a, V> {
-    /// The number of pixels.
-    pub fn len(&self) -> usize {
-        self.hits.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.hits.is_empty()
-    }
-
     /// The nearest fragment of pixel `i` (row-major, row 0 at the top).
     pub fn fragment(&self, i: usize) -> Option<Fragment<V>> {
         let n = self.vertices.len() as u32;
@@ -126,42 +117,39 @@ impl<'a, V: Varying> Raster<'a, V> {
         let (w, h) = (width as usize, height as usize);
         let n = vertices.len() as u32;
         let corners_of = |idx: &[u32]| [0, 1, 2].map(|i| vertices[idx[i] as usize]);
-        // Per triangle, in parallel, those no plane cuts (`None` also where a
-        // triangle covers no pixel); the few a plane cuts are clipped in order
-        // below. Without any, the list is filtered in place: one allocation.
-        let whole: Vec<Option<ScreenTriangle>> = indices
+        // Per triangle, in parallel: whole (`None` where it covers no
+        // pixel), or cut by a plane and clipped in order below. Without a cut,
+        // the list is filtered in place: one allocation.
+        let pieces: Vec<Piece> = indices
             .par_chunks_exact(3)
             .enumerate()
             .map(|(t, idx)| {
                 let tri = corners_of(idx);
+                if needs_clipping(&tri) {
+                    return Piece::Cut;
+                }
                 let corners = [idx[0], idx[1], idx[2]];
-                let clip = tri.map(|v| v.clip);
-                (!needs_clipping(&tri))
-                    .then(|| ScreenTriangle::new(t as u32, corners, clip, width, height))
-                    .flatten()
+                Piece::Whole(ScreenTriangle::new(
+                    t as u32,
+                    corners,
+                    tri.map(|v| v.clip),
+                    width,
+                    height,
+                ))
             })
-            .collect();
-        let cut: Vec<usize> = indices
-            .par_chunks_exact(3)
-            .enumerate()
-            .filter(|(_, idx)| needs_clipping(&corners_of(idx)))
-            .map(|(t, _)| t)
             .collect();
         // Submission order, so ties resolve as on the GPU (first one drawn wins
         // under LESS); the clipped triangles' new corners go after `vertices`.
         let mut clipped: Vec<V> = Vec::new();
-        let triangles: Vec<ScreenTriangle> = if cut.is_empty() {
-            // filter_map, not flatten: it collects into the same allocation.
-            #[allow(clippy::filter_map_identity)]
-            whole.into_iter().filter_map(|t| t).collect()
+        let triangles: Vec<ScreenTriangle> = if !pieces.iter().any(|p| matches!(p, Piece::Cut)) {
+            pieces.into_iter().filter_map(Piece::whole).collect()
         } else {
-            let mut out = Vec::with_capacity(whole.len());
-            let mut cut = cut.iter().peekable();
-            for (t, st) in whole.into_iter().enumerate() {
-                if cut.next_if_eq(&&t).is_none() {
-                    out.extend(st);
+            let mut out = Vec::with_capacity(pieces.len());
+            for (t, piece) in pieces.into_iter().enumerate() {
+                let Piece::Cut = piece else {
+                    out.extend(piece.whole());
                     continue;
-                }
+                };
                 for sub in clip_and_fan(&corners_of(&indices[3 * t..3 * t + 3])) {
                     let base = n + clipped.len() as u32;
                     clipped.extend(sub.iter().map(|v| v.varyings));
@@ -201,6 +189,23 @@ impl<'a, V: Varying> Raster<'a, V> {
             clipped,
             triangles,
             hits,
+        }
+    }
+}
+
+/// A triangle as the parallel pass leaves it.
+enum Piece {
+    /// Inside every plane: drawn as it is (`None`: it covers no pixel).
+    Whole(Option<ScreenTriangle>),
+    /// Cut by a plane: clipped in the ordered pass.
+    Cut,
+}
+
+impl Piece {
+    fn whole(self) -> Option<ScreenTriangle> {
+        match self {
+            Piece::Whole(st) => st,
+            Piece::Cut => None,
         }
     }
 }
