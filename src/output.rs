@@ -165,10 +165,7 @@ fn within(inner: &Path, folder: &Path) -> bool {
 
 fn absolute(p: &Path) -> PathBuf {
     let name = p.file_name().map(PathBuf::from).unwrap_or_default();
-    let parent = match p.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
+    let parent = folder_of(p).to_path_buf();
     std::fs::canonicalize(&parent)
         .unwrap_or_else(|_| std::path::absolute(&parent).unwrap_or(parent))
         .join(name)
@@ -313,7 +310,8 @@ fn probe(dir: &Path, folder: bool) -> std::io::Result<()> {
     Ok(())
 }
 
-fn folder_of(path: &Path) -> &Path {
+/// The folder `path` is in: its parent, or `.` for a bare name.
+pub fn folder_of(path: &Path) -> &Path {
     match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),

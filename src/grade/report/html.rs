@@ -73,10 +73,7 @@ impl HtmlReport {
     /// Starts the report folder `dir` (absent, or a report grade wrote).
     pub fn begin(dir: &Path, tol: &Tolerance) -> Result<HtmlReport, HtmlError> {
         check_destination(dir)?;
-        let parent = match dir.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-            _ => PathBuf::from("."),
-        };
+        let parent = crate::output::folder_of(dir).to_path_buf();
         std::fs::create_dir_all(&parent).map_err(io(&parent))?;
         let tmp = tempfile::Builder::new()
             .prefix(".grade-report-")
