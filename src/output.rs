@@ -150,17 +150,10 @@ pub fn same_file(a: &Path, b: &Path) -> bool {
     }
 }
 
-/// Whether `inner` is `folder` or lies somewhere under it.
+/// Whether `inner` is `folder` (an [`absolute`] path) or lies somewhere
+/// under it.
 fn within(inner: &Path, folder: &Path) -> bool {
-    let folder = absolute(folder);
-    let mut at = Some(absolute(inner));
-    while let Some(p) = at {
-        if p == folder {
-            return true;
-        }
-        at = p.parent().map(Path::to_path_buf);
-    }
-    false
+    absolute(inner).ancestors().any(|p| p == folder)
 }
 
 fn absolute(p: &Path) -> PathBuf {
@@ -215,16 +208,16 @@ pub fn check_outputs(outputs: &[Output], inputs: &[&Path]) -> Result<(), OutputE
                 {
                     return Err(refuse(Refusal::Twice(other.flag)));
                 }
-                if let Some(folder) = outputs
-                    .iter()
-                    .find(|o| o.kind == OutputKind::ReplacedFolder && within(out.path, o.path))
-                {
+                if let Some(folder) = outputs.iter().find(|o| {
+                    o.kind == OutputKind::ReplacedFolder && within(out.path, &absolute(o.path))
+                }) {
                     return Err(refuse(Refusal::InsideFolder(folder.flag)));
                 }
                 writable_file(out.path).map_err(|e| refuse(Refusal::Unwritable(e)))?;
             }
             OutputKind::ReplacedFolder => {
-                if let Some(input) = inputs.iter().find(|input| within(input, out.path)) {
+                let folder = absolute(out.path);
+                if let Some(input) = inputs.iter().find(|input| within(input, &folder)) {
                     return Err(refuse(Refusal::HoldsInput(input.to_path_buf())));
                 }
                 if let Some(other) = earlier.iter().find(|o| same_file(out.path, o.path)) {
