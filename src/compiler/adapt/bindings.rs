@@ -12,14 +12,14 @@
 use std::collections::{BTreeSet, HashMap};
 use std::ops::Range;
 
-use super::constants::{evaluate, evaluate_array, resolve_array_sizes, Macros};
-use super::declarations::{parse, Function, GlobalDecl, Item, Storage, StructDef, Tokens};
+use super::constants::{evaluate, evaluate_array, resolve_array_sizes};
+use super::declarations::{Function, GlobalDecl, Item, Storage, StructDef, Tokens};
 use super::legacy;
 use super::legacy_state;
 use super::lex::{tokenize, Token, TokenKind};
 use super::limits;
 use super::structs::{self, plain_struct};
-use super::syntax::{resolve, Body, Names};
+use super::syntax::{resolve, Body, Expr, Names};
 use super::AdaptProblem;
 use crate::compiler::Stage;
 use crate::interface::GlslType;
@@ -190,7 +190,7 @@ pub fn scan(text: &str, stage: Stage, generic: bool) -> Result<StageScan<'_>, Ve
         return Err(errors);
     };
     let toks = Tokens::new(text, &all);
-    let mut items = parse(&toks);
+    let mut items = super::syntax::parse_unit(&toks);
     let idents = toks
         .toks
         .iter()
@@ -219,7 +219,7 @@ pub fn scan(text: &str, stage: Stage, generic: bool) -> Result<StageScan<'_>, Ve
         bodies: Vec::new(),
         names: Names::default(),
     };
-    resolve_array_sizes(&mut items, &s.toks, &Macros::new());
+    resolve_array_sizes(&mut items, &s.toks);
     sort_items(&mut s, &items, stage, generic, &mut errors);
     s.items = items;
     (s.bodies, s.names) = resolve(&s.toks, &s.items);
@@ -395,29 +395,27 @@ fn loose_uniforms(s: &mut StageScan, d: &GlobalDecl, generic: bool, errors: &mut
             continue;
         };
         let declared_len = decl.array.as_ref().map(|a| a.len);
-        let (default, array) = match (decl.init, declared_len) {
+        let (default, array) = match (&decl.init, declared_len) {
             (None, None) => (None, None),
             (None, Some(Some(n))) if n > 0 => (None, Some(n)),
             (None, Some(_)) => {
                 errors.push(array_error());
                 continue;
             }
-            (Some((a, b)), None) => match evaluate(&s.toks, &Macros::new(), (a, b), ty) {
+            (Some(init), None) => match evaluate(&s.toks, init, ty) {
                 Some(v) => (Some(v), None),
                 None => {
-                    errors.push(initialiser_error(s, &decl.name, ty.name(), a, b));
+                    errors.push(initialiser_error(s, &decl.name, ty.name(), init));
                     continue;
                 }
             },
-            (Some((a, b)), Some(len)) => {
-                match evaluate_array(&s.toks, &Macros::new(), (a, b), ty, len) {
-                    Some((v, n)) => (Some(v), Some(n)),
-                    None => {
-                        errors.push(initialiser_error(s, &decl.name, ty.name(), a, b));
-                        continue;
-                    }
+            (Some(init), Some(len)) => match evaluate_array(&s.toks, init, ty, len) {
+                Some((v, n)) => (Some(v), Some(n)),
+                None => {
+                    errors.push(initialiser_error(s, &decl.name, ty.name(), init));
+                    continue;
                 }
-            }
+            },
         };
         s.uniforms.push(UniformDecl {
             name: decl.name.clone(),
@@ -430,9 +428,10 @@ fn loose_uniforms(s: &mut StageScan, d: &GlobalDecl, generic: bool, errors: &mut
     }
 }
 
-pub fn initialiser_error(s: &StageScan, name: &str, ty: &str, a: usize, b: usize) -> Located {
+pub fn initialiser_error(s: &StageScan, name: &str, ty: &str, init: &Expr) -> Located {
     let name = name.to_string();
     let ty = ty.to_string();
+    let (a, b) = init.tokens();
     (
         AdaptProblem::UniformInitialiser { name, ty },
         Some(s.toks.range(a, b)),

@@ -1,7 +1,7 @@
 //! Constant initialisers of loose uniforms (`uniform vec3 k = vec3(0.5) * 2.0;`),
 //! evaluated to the value the runner uploads as the parameter's default.
 //!
-//! In: the tokens of one initialiser and the uniform's type (and, for an array,
+//! In: the syntax tree of one initialiser and the uniform's type (and, for an array,
 //! its declared size). Out: its scalar components in column-major order,
 //! element after element. Refuses (returns `None`): anything but
 //! literals, constructors, unary and binary `+ - * /`, and a value whose
@@ -10,7 +10,8 @@
 use std::collections::HashMap;
 
 use super::declarations::{ArraySpec, BlockMember, Item, Storage, Tokens};
-use crate::interface::GlslType;
+use super::syntax::{Array, Expr};
+use crate::interface::{GlslType, ScalarKind};
 
 /// Named constants an expression may read (the global `const int`s declared
 /// before it): name -> value. Macros are already expanded (`preprocess`).
@@ -18,10 +19,10 @@ pub type Macros = HashMap<String, String>;
 
 /// Array sizes that are constant expressions rather than literals
 /// (`uniform vec2 o[FILTER_SIZE];`, `float a[N * 2];` after `const int N = 4;`):
-/// each [`ArraySpec::len`] the parse left empty, evaluated with the stage's
-/// object-like macros and the global `const int`s declared before it.
-pub fn resolve_array_sizes(items: &mut [Item], t: &Tokens, macros: &Macros) {
-    let mut known = macros.clone();
+/// each [`ArraySpec::len`] the parse left empty, evaluated with the global
+/// `const int`s declared before it.
+pub fn resolve_array_sizes(items: &mut [Item], t: &Tokens) {
+    let mut known = Macros::new();
     let members = |list: &mut [BlockMember], known: &Macros| {
         for m in list {
             resolve(m.array.as_mut(), t, known);
@@ -41,7 +42,7 @@ pub fn resolve_array_sizes(items: &mut [Item], t: &Tokens, macros: &Macros) {
                     continue;
                 }
                 for x in d.declarators.iter().filter(|x| x.array.is_none()) {
-                    if let Some(n) = x.init.and_then(|r| integer(t, &known, r)) {
+                    if let Some(n) = x.init.as_ref().and_then(|e| integer(t, &known, e)) {
                         known.insert(x.name.clone(), n.to_string());
                     }
                 }
@@ -56,22 +57,17 @@ fn resolve(spec: Option<&mut ArraySpec>, t: &Tokens, known: &Macros) {
     if let Some(spec) = spec.filter(|s| s.len.is_none()) {
         spec.len = spec
             .size
-            .and_then(|r| integer(t, known, r))
+            .as_ref()
+            .and_then(|e| integer(t, known, e))
             .and_then(|n| u32::try_from(n).ok())
             .filter(|&n| n > 0);
     }
 }
 
-/// An integer constant expression over `known` (literals, macros, + - * /).
-fn integer(t: &Tokens, known: &Macros, (a, b): (usize, usize)) -> Option<i64> {
-    let mut p = ConstParser {
-        t,
-        macros: known,
-        i: a,
-        end: b + 1,
-    };
-    let v = p.expr(0)?;
-    (p.i == p.end && v.int && v.comps.len() == 1).then(|| v.comps[0] as i64)
+/// An integer constant expression over `known` (literals, names, + - * /).
+fn integer(t: &Tokens, known: &Macros, e: &Expr) -> Option<i64> {
+    let v = Eval { t, known }.value(e)?;
+    (v.int && v.comps.len() == 1).then(|| v.comps[0] as i64)
 }
 
 /// A constant value: components and whether they are integers.
@@ -83,26 +79,9 @@ struct Value {
 
 /// Evaluates a constant initialiser (literals, constructors, unary and binary
 /// `+ - * /` componentwise) to the components of `ty`, or `None`.
-pub fn evaluate(
-    t: &Tokens,
-    macros: &Macros,
-    (a, b): (usize, usize),
-    ty: GlslType,
-) -> Option<Vec<f64>> {
-    let mut p = ConstParser {
-        t,
-        macros,
-        i: a,
-        end: b + 1,
-    };
-    let v = p.expr(0)?;
-    if p.i != p.end {
-        return None;
-    }
-    if v.comps.len() != ty.components() {
-        return None;
-    }
-    Some(v.comps)
+pub fn evaluate(t: &Tokens, e: &Expr, ty: GlslType) -> Option<Vec<f64>> {
+    let v = Eval::new(t).value(e)?;
+    (v.comps.len() == ty.components()).then_some(v.comps)
 }
 
 /// Evaluates an array initialiser `T[N](e, ...)` or `T[](e, ...)` whose
@@ -111,39 +90,22 @@ pub fn evaluate(
 /// literal (the initialiser must have that many elements).
 pub fn evaluate_array(
     t: &Tokens,
-    macros: &Macros,
-    (a, b): (usize, usize),
+    e: &Expr,
     elem: GlslType,
     len: Option<u32>,
 ) -> Option<(Vec<f64>, u32)> {
-    let mut p = ConstParser {
-        t,
-        macros,
-        i: a,
-        end: b + 1,
-    };
-    (p.peek() == elem.name()).then_some(())?;
-    p.i += 1;
-    (p.peek() == "[").then_some(())?;
-    p.i += 1;
-    let sized = if p.peek() == "]" {
-        None
-    } else {
-        let n = parse_number(p.peek()).filter(|v| v.int)?.comps[0] as u32;
-        p.i += 1;
-        Some(n)
-    };
-    (p.peek() == "]").then_some(())?;
-    p.i += 1;
+    let eval = Eval::new(t);
+    let (args, sized) = eval.array_constructor(e, elem.name())?;
+    let count = args.len() as u32;
+    let agrees = |n: Option<u32>| n.is_none_or(|n| n == count);
+    (agrees(sized) && agrees(len)).then_some(())?;
     let mut comps = Vec::new();
-    let elements = p.arguments(0)?;
-    let count = elements.len() as u32;
-    for v in elements {
+    for a in args {
+        let v = eval.value(a)?;
         (v.comps.len() == elem.components()).then_some(())?;
         comps.extend(construct(elem, &[v])?.comps);
     }
-    let agrees = |n: Option<u32>| n.is_none_or(|n| n == count);
-    (p.i == p.end && agrees(sized) && agrees(len)).then_some((comps, count))
+    Some((comps, count))
 }
 
 /// The type of a value an initialiser builds, for struct uniforms: a
@@ -155,204 +117,156 @@ pub enum Shape {
     Struct(String, Vec<Shape>),
 }
 
-impl Shape {
-    /// The constructor's name (an array's is its element's and a size).
-    fn constructor(&self) -> Option<&str> {
-        match self {
-            Shape::Value(ty) => Some(ty.name()),
-            Shape::Struct(name, _) => Some(name),
-            Shape::Array(..) => None,
-        }
-    }
-}
-
 /// Evaluates a constant initialiser of a struct, an array of structs or a
 /// member of one (`S(9, 33.3, vec4[2](...))`, `S[2](S(...), S(...))`) to
 /// its scalar components, member after member in declaration order, element
 /// after element. Integer members take integer values only; float members
 /// take either (GLSL 1.20's implicit conversion).
-pub fn evaluate_shaped(
-    t: &Tokens,
-    macros: &Macros,
-    (a, b): (usize, usize),
-    shape: &Shape,
-) -> Option<Vec<f64>> {
-    let mut p = ConstParser {
-        t,
-        macros,
-        i: a,
-        end: b + 1,
-    };
-    let comps = p.shaped(shape, 0)?;
-    (p.i == p.end).then_some(comps)
+pub fn evaluate_shaped(t: &Tokens, e: &Expr, shape: &Shape) -> Option<Vec<f64>> {
+    Eval::new(t).shaped(e, shape)
 }
 
-struct ConstParser<'t, 'a> {
+/// Evaluation over the syntax tree of an initialiser.
+struct Eval<'t, 'a> {
     t: &'t Tokens<'a>,
-    macros: &'t Macros,
-    i: usize,
-    end: usize,
+    known: &'t Macros,
 }
 
-impl ConstParser<'_, '_> {
-    fn peek(&self) -> &str {
-        if self.i < self.end {
-            self.t.s(self.i)
-        } else {
-            ""
+static NONE_KNOWN: std::sync::LazyLock<Macros> = std::sync::LazyLock::new(Macros::new);
+
+impl<'t, 'a> Eval<'t, 'a> {
+    fn new(t: &'t Tokens<'a>) -> Self {
+        Eval {
+            t,
+            known: &NONE_KNOWN,
         }
     }
 
-    fn expr(&mut self, depth: usize) -> Option<Value> {
-        // Deeply nested input is refused rather than overflowing the stack.
-        if depth > 64 {
-            return None;
-        }
-        let mut v = self.term(depth)?;
-        while matches!(self.peek(), "+" | "-") {
-            let op = self.peek().to_string();
-            self.i += 1;
-            let r = self.term(depth)?;
-            v = combine(v, r, |a, b| if op == "+" { a + b } else { a - b }, false)?;
-        }
-        Some(v)
-    }
-
-    fn term(&mut self, depth: usize) -> Option<Value> {
-        let mut v = self.unary(depth)?;
-        while matches!(self.peek(), "*" | "/") {
-            let op = self.peek().to_string();
-            self.i += 1;
-            let r = self.unary(depth)?;
-            if op == "/" {
-                v = combine(v, r, |a, b| a / b, true)?;
-            } else {
-                v = combine(v, r, |a, b| a * b, false)?;
-            }
-        }
-        Some(v)
-    }
-
-    fn unary(&mut self, depth: usize) -> Option<Value> {
-        if depth > 64 {
-            return None;
-        }
-        match self.peek() {
-            "-" => {
-                self.i += 1;
-                let mut v = self.unary(depth + 1)?;
-                v.comps.iter_mut().for_each(|c| *c = -*c);
+    fn value(&self, e: &Expr) -> Option<Value> {
+        let s = |k: usize| self.t.s(k);
+        match e {
+            Expr::Literal(k) => match s(*k) {
+                "true" => Some(Value {
+                    comps: vec![1.0],
+                    int: true,
+                }),
+                "false" => Some(Value {
+                    comps: vec![0.0],
+                    int: true,
+                }),
+                number => parse_number(number),
+            },
+            Expr::Name(k) => macro_number(self.known.get(s(*k))?),
+            Expr::Paren { inner, .. } => self.value(inner),
+            Expr::Prefix { op, operand } => {
+                let mut v = self.value(operand)?;
+                match s(*op) {
+                    "-" => v.comps.iter_mut().for_each(|c| *c = -*c),
+                    "+" => {}
+                    _ => return None,
+                }
                 Some(v)
             }
-            "+" => {
-                self.i += 1;
-                self.unary(depth + 1)
+            Expr::Binary { lhs, op, rhs } => {
+                let f: fn(f64, f64) -> f64 = match s(*op) {
+                    "+" => |a, b| a + b,
+                    "-" => |a, b| a - b,
+                    "*" => |a, b| a * b,
+                    "/" => |a, b| a / b,
+                    _ => return None,
+                };
+                combine(self.value(lhs)?, self.value(rhs)?, f, s(*op) == "/")
             }
-            _ => self.primary(depth),
+            Expr::Call {
+                callee,
+                array: None,
+                args,
+                ..
+            } => {
+                let ty = match s(*callee) {
+                    "float" => GlslType::Float,
+                    "int" => GlslType::Int,
+                    "uint" => GlslType::UInt,
+                    "bool" => GlslType::Bool,
+                    other => GlslType::from_name(other)?,
+                };
+                let values: Option<Vec<Value>> = args.iter().map(|a| self.value(a)).collect();
+                construct(ty, &values.filter(|v| !v.is_empty())?)
+            }
+            _ => None,
         }
     }
 
-    fn primary(&mut self, depth: usize) -> Option<Value> {
-        let tok = self.peek().to_string();
-        self.i += 1;
-        if tok == "(" {
-            let v = self.expr(depth + 1)?;
-            (self.peek() == ")").then_some(())?;
-            self.i += 1;
-            return Some(v);
-        }
-        if tok == "true" || tok == "false" {
-            return Some(Value {
-                comps: vec![if tok == "true" { 1.0 } else { 0.0 }],
-                int: true,
-            });
-        }
-        if tok.starts_with(|c: char| c.is_ascii_digit() || c == '.') {
-            return parse_number(&tok);
-        }
-        if let Some(body) = self.macros.get(&tok) {
-            return macro_number(body);
-        }
-        let ty = match tok.as_str() {
-            "float" => GlslType::Float,
-            "int" => GlslType::Int,
-            "uint" => GlslType::UInt,
-            "bool" => GlslType::Bool,
-            other => GlslType::from_name(other)?,
+    /// `T[N](args)` or `T[](args)` with `T` named `elem`: the arguments and
+    /// the size written, if any.
+    fn array_constructor<'e>(&self, e: &'e Expr, elem: &str) -> Option<(&'e [Expr], Option<u32>)> {
+        let Expr::Call {
+            callee,
+            array: Some(Array { size, .. }),
+            args,
+            ..
+        } = e
+        else {
+            return None;
         };
-        construct(ty, &self.arguments(depth + 1)?)
+        (self.t.s(*callee) == elem).then_some(())?;
+        let sized = match size.as_deref() {
+            None => None,
+            Some(Expr::Literal(k)) => {
+                let v = parse_number(self.t.s(*k)).filter(|v| v.int)?;
+                Some(v.comps[0] as u32)
+            }
+            Some(_) => return None,
+        };
+        Some((args, sized))
     }
 
     /// A value of `shape`: an expression of its type, or its constructor.
-    fn shaped(&mut self, shape: &Shape, depth: usize) -> Option<Vec<f64>> {
-        if depth > 64 {
-            return None;
-        }
+    fn shaped(&self, e: &Expr, shape: &Shape) -> Option<Vec<f64>> {
         match shape {
             Shape::Value(ty) => {
-                let v = self.expr(depth + 1)?;
-                let float = ty.scalar_kind() == crate::interface::ScalarKind::Float;
+                let v = self.value(e)?;
+                let float = ty.scalar_kind() == ScalarKind::Float;
                 (v.comps.len() == ty.components() && (v.int || float)).then_some(())?;
                 Some(construct(*ty, &[v])?.comps)
             }
             Shape::Array(elem, n) => {
-                (self.peek() == elem.constructor()?).then_some(())?;
-                self.i += 1;
-                (self.peek() == "[").then_some(())?;
-                self.i += 1;
-                if self.peek() != "]" {
-                    let size = parse_number(self.peek()).filter(|v| v.int)?;
-                    (size.comps[0] == f64::from(*n)).then_some(())?;
-                    self.i += 1;
-                }
-                (self.peek() == "]").then_some(())?;
-                self.i += 1;
-                let elements = vec![elem.as_ref(); *n as usize];
-                self.shaped_arguments(&elements, depth + 1)
+                let name = match elem.as_ref() {
+                    Shape::Value(ty) => ty.name(),
+                    Shape::Struct(name, _) => name,
+                    Shape::Array(..) => return None,
+                };
+                let (args, sized) = self.array_constructor(e, name)?;
+                (sized.is_none_or(|s| s == *n) && args.len() == *n as usize).then_some(())?;
+                self.each_shaped(args, std::iter::repeat_n(elem.as_ref(), args.len()))
             }
             Shape::Struct(name, members) => {
-                (self.peek() == name).then_some(())?;
-                self.i += 1;
-                let members: Vec<&Shape> = members.iter().collect();
-                self.shaped_arguments(&members, depth + 1)
+                let Expr::Call {
+                    callee,
+                    array: None,
+                    args,
+                    ..
+                } = e
+                else {
+                    return None;
+                };
+                (self.t.s(*callee) == name && args.len() == members.len()).then_some(())?;
+                self.each_shaped(args, members.iter())
             }
         }
     }
 
-    /// `( a, b, ... )` with one argument of each shape, their components
-    /// one after another.
-    fn shaped_arguments(&mut self, shapes: &[&Shape], depth: usize) -> Option<Vec<f64>> {
-        (self.peek() == "(").then_some(())?;
-        self.i += 1;
+    /// The components of each argument as its shape, one after another.
+    fn each_shaped<'s>(
+        &self,
+        args: &[Expr],
+        shapes: impl Iterator<Item = &'s Shape>,
+    ) -> Option<Vec<f64>> {
         let mut comps = Vec::new();
-        for (k, shape) in shapes.iter().enumerate() {
-            if k > 0 {
-                (self.peek() == ",").then_some(())?;
-                self.i += 1;
-            }
-            comps.extend(self.shaped(shape, depth)?);
+        for (a, shape) in args.iter().zip(shapes) {
+            comps.extend(self.shaped(a, shape)?);
         }
-        (self.peek() == ")").then_some(())?;
-        self.i += 1;
         Some(comps)
-    }
-
-    /// `( e, e, ... )`: at least one expression, each at `depth`.
-    fn arguments(&mut self, depth: usize) -> Option<Vec<Value>> {
-        (self.peek() == "(").then_some(())?;
-        self.i += 1;
-        let mut args = Vec::new();
-        loop {
-            args.push(self.expr(depth)?);
-            match self.peek() {
-                "," => self.i += 1,
-                ")" => {
-                    self.i += 1;
-                    return Some(args);
-                }
-                _ => return None,
-            }
-        }
     }
 }
 
@@ -458,11 +372,20 @@ mod tests {
     use super::*;
     use crate::compiler::adapt::lex::tokenize;
 
+    fn tree(t: &Tokens) -> Option<Expr> {
+        crate::compiler::adapt::syntax::parse_expr(t, 0, t.toks.len() - 1)
+    }
+
     fn eval(src: &str, ty: GlslType) -> Option<Vec<f64>> {
         let all = tokenize(src);
         let t = Tokens::new(src, &all);
-        let macros = Macros::from([("BIG".to_string(), "-1.5e3".to_string())]);
-        evaluate(&t, &macros, (0, t.toks.len() - 1), ty)
+        let known = Macros::from([("BIG".to_string(), "-1.5e3".to_string())]);
+        let v = Eval {
+            t: &t,
+            known: &known,
+        }
+        .value(&tree(&t)?)?;
+        (v.comps.len() == ty.components()).then_some(v.comps)
     }
 
     #[test]
@@ -500,7 +423,7 @@ mod tests {
     fn eval_array(src: &str, ty: GlslType, len: Option<u32>) -> Option<(Vec<f64>, u32)> {
         let all = tokenize(src);
         let t = Tokens::new(src, &all);
-        evaluate_array(&t, &Macros::new(), (0, t.toks.len() - 1), ty, len)
+        evaluate_array(&t, &tree(&t)?, ty, len)
     }
 
     #[test]

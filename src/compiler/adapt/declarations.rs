@@ -1,13 +1,14 @@
-//! The global structure of one GLSL stage: declarations, interface blocks,
-//! structs and functions, with their byte spans.
+//! The global structure of one GLSL stage, as the passes read it:
+//! declarations, interface blocks, structs and functions, with their token
+//! indices and byte spans, and the tokens they index.
 //!
-//! In: the significant tokens of a stage (trivia removed). Out: [`Item`]s in source
-//! order. Refuses nothing: a stretch it cannot read becomes [`Item::Other`], left
-//! for the compilers to report, so a syntax error never stops the adapter.
+//! `syntax::parse_unit` reads the [`Item`]s, with the grammar that reads
+//! the bodies; sizes and initialisers are expressions of the syntax tree.
 
 use std::ops::Range;
 
 use super::lex::{Token, TokenKind};
+use super::syntax::Expr;
 
 /// The significant tokens of a stage and the text they point into.
 pub struct Tokens<'a> {
@@ -127,8 +128,8 @@ pub struct ArraySpec {
     /// `constants::resolve_array_sizes`) a constant expression of macros and
     /// global `const int`s.
     pub len: Option<u32>,
-    /// Token indices of the size expression (first, last); `None` for `[]`.
-    pub size: Option<(usize, usize)>,
+    /// The size expression; `None` for `[]`.
+    pub size: Option<Expr>,
 }
 
 #[derive(Debug, Clone)]
@@ -136,8 +137,8 @@ pub struct Declarator {
     pub name: String,
     pub name_span: Range<usize>,
     pub array: Option<ArraySpec>,
-    /// The initialiser expression (after `=`), as token indices (inclusive).
-    pub init: Option<(usize, usize)>,
+    /// The initialiser expression (after `=`).
+    pub init: Option<Expr>,
     /// Token index of the `=`.
     pub eq_tok: Option<usize>,
     /// Token index of the `,` or `;` that ends this declarator.
@@ -231,326 +232,6 @@ pub enum Item {
     Other,
 }
 
-const PRECISIONS: [&str; 3] = ["highp", "mediump", "lowp"];
-
-/// Reads the global items of a stage.
-pub fn parse(t: &Tokens) -> Vec<Item> {
-    let n = t.toks.len();
-    let mut items = Vec::new();
-    let mut i = 0;
-    while i < n {
-        if t.s(i) == ";" {
-            i += 1;
-            continue;
-        }
-        // An item ends at `;` at depth 0, or at the `}` of a function body.
-        let mut j = i;
-        let mut depth = 0usize;
-        let end = loop {
-            if j >= n {
-                break n - 1;
-            }
-            match t.s(j) {
-                "(" | "[" => depth += 1,
-                ")" | "]" => depth = depth.saturating_sub(1),
-                "{" if depth == 0 => {
-                    let close = t.matching(j);
-                    if j > i && t.s(j - 1) == ")" {
-                        break close;
-                    }
-                    j = close;
-                }
-                "{" => depth += 1,
-                "}" => depth = depth.saturating_sub(1),
-                ";" if depth == 0 => break j,
-                _ => {}
-            }
-            j += 1;
-        };
-        items.push(parse_item(t, i, end));
-        i = end + 1;
-    }
-    items
-}
-
-/// The qualifiers before a global item's type, as read by [`parse_qualifiers`].
-struct Qualifiers {
-    storage: Storage,
-    storage_tok: Option<usize>,
-    layout: bool,
-    location: Option<u32>,
-    interpolation: Option<String>,
-}
-
-impl Qualifiers {
-    /// A declaration of tokens `first..=last` of type `ty_tok`, with no declarators or members yet.
-    fn decl(self, t: &Tokens, first: usize, last: usize, ty_tok: usize) -> GlobalDecl {
-        GlobalDecl {
-            first,
-            last,
-            storage: self.storage,
-            storage_tok: self.storage_tok,
-            ty_tok,
-            ty: t.s(ty_tok).to_string(),
-            layout: self.layout,
-            location: self.location,
-            interpolation: self.interpolation,
-            declarators: Vec::new(),
-            block: None,
-            struct_members: Vec::new(),
-        }
-    }
-}
-
-fn parse_item(t: &Tokens, first: usize, last: usize) -> Item {
-    let Some((q, mut i)) = parse_qualifiers(t, first, last) else {
-        return Item::Other;
-    };
-    if t.s(i) == "struct" {
-        return parse_struct_item(t, q, first, last, i);
-    }
-    if !t.is_ident(i) {
-        return Item::Other;
-    }
-    // An interface block: `in NAME { ... } instance;`.
-    if t.s(i + 1) == "{" && matches!(q.storage, Storage::In | Storage::Out | Storage::Uniform) {
-        return parse_block_item(t, q, first, last, i);
-    }
-    let ty_tok = i;
-    i += 1;
-    // An array type (`float[3] a`): the element type, and each declarator
-    // without its own size is an array of that size.
-    let (type_array, next) = parse_array(t, i);
-    i = next;
-    if t.is_ident(i) && t.s(i + 1) == "(" {
-        let close = t.matching(i + 1);
-        let params = parse_params(t, i + 2, close);
-        let body = (t.s(close + 1) == "{").then(|| (close + 1, t.matching(close + 1)));
-        return Item::Function(Function {
-            ret_ty: t.s(ty_tok).to_string(),
-            name: t.s(i).to_string(),
-            name_tok: i,
-            params,
-            body,
-        });
-    }
-    if !t.is_ident(i) {
-        return Item::Other;
-    }
-    let mut declarators = parse_declarators(t, i, last);
-    for d in &mut declarators {
-        d.array = d.array.take().or_else(|| type_array.clone());
-    }
-    Item::Decl(GlobalDecl {
-        declarators,
-        ..q.decl(t, first, last, ty_tok)
-    })
-}
-
-/// Reads the qualifiers from `first` and the index of the token after them;
-/// `None` for a `precision` statement or an item that is all qualifiers.
-fn parse_qualifiers(t: &Tokens, first: usize, last: usize) -> Option<(Qualifiers, usize)> {
-    let mut i = first;
-    let mut q = Qualifiers {
-        storage: Storage::None,
-        storage_tok: None,
-        layout: false,
-        location: None,
-        interpolation: None,
-    };
-    loop {
-        match t.s(i) {
-            "layout" if t.s(i + 1) == "(" => {
-                q.layout = true;
-                let close = t.matching(i + 1);
-                for k in i + 2..close {
-                    if t.s(k) == "location" && t.s(k + 1) == "=" {
-                        q.location = t.s(k + 2).parse().ok();
-                    }
-                }
-                i = close + 1;
-                continue;
-            }
-            "precision" => return None,
-            "const" => (q.storage, q.storage_tok) = (Storage::Const, Some(i)),
-            "uniform" => (q.storage, q.storage_tok) = (Storage::Uniform, Some(i)),
-            "in" => (q.storage, q.storage_tok) = (Storage::In, Some(i)),
-            "out" => (q.storage, q.storage_tok) = (Storage::Out, Some(i)),
-            "attribute" => (q.storage, q.storage_tok) = (Storage::Attribute, Some(i)),
-            "varying" => (q.storage, q.storage_tok) = (Storage::Varying, Some(i)),
-            "flat" | "smooth" | "noperspective" => q.interpolation = Some(t.s(i).to_string()),
-            "centroid" | "invariant" | "precise" => {}
-            s if PRECISIONS.contains(&s) => {}
-            _ => break,
-        }
-        i += 1;
-        if i > last {
-            return None;
-        }
-    }
-    Some((q, i))
-}
-
-/// Reads an item whose type starts with the `struct` at `i`: a varying of a
-/// struct type declared in place, or else a plain [`Item::Struct`].
-fn parse_struct_item(t: &Tokens, q: Qualifiers, first: usize, last: usize, i: usize) -> Item {
-    // `flat in struct S { ... } s;`: a varying of a struct type declared
-    // in place, which needs its location like any other.
-    let io = matches!(q.storage, Storage::In | Storage::Out | Storage::Varying);
-    if io && t.is_ident(i + 1) && t.s(i + 2) == "{" {
-        let close = t.matching(i + 2);
-        if t.is_ident(close + 1) && close < last {
-            return Item::Decl(GlobalDecl {
-                declarators: parse_declarators(t, close + 1, last),
-                struct_members: parse_members(t, i + 3, close),
-                ..q.decl(t, first, last, i + 1)
-            });
-        }
-    }
-    let alone = t.is_ident(i + 1) && t.s(i + 2) == "{" && t.matching(i + 2) + 1 == last;
-    Item::Struct(alone.then(|| StructDef {
-        name: t.s(i + 1).to_string(),
-        first,
-        last,
-        members: parse_members(t, i + 3, last - 1),
-    }))
-}
-
-/// Reads the interface block `NAME { ... } instance;` whose name is at `i`.
-fn parse_block_item(t: &Tokens, q: Qualifiers, first: usize, last: usize, i: usize) -> Item {
-    let close = t.matching(i + 1);
-    let members = parse_members(t, i + 2, close);
-    let mut declarators = Vec::new();
-    if t.is_ident(close + 1) && close < last {
-        declarators = parse_declarators(t, close + 1, last);
-    }
-    Item::Decl(GlobalDecl {
-        declarators,
-        block: Some(InterfaceBlock {
-            name: t.s(i).to_string(),
-            name_span: t.span(i),
-            members,
-        }),
-        ..q.decl(t, first, last, i)
-    })
-}
-
-fn parse_array(t: &Tokens, i: usize) -> (Option<ArraySpec>, usize) {
-    if t.s(i) != "[" {
-        return (None, i);
-    }
-    let close = t.matching(i);
-    let len = if close == i + 2 {
-        t.s(i + 1).parse::<u32>().ok()
-    } else {
-        None
-    };
-    let size = (close > i + 1).then(|| (i + 1, close - 1));
-    (Some(ArraySpec { len, size }), close + 1)
-}
-
-/// `a [N] = init, b, c = init ;` from token `i` to the `;` at `last`.
-fn parse_declarators(t: &Tokens, mut i: usize, last: usize) -> Vec<Declarator> {
-    let mut out = Vec::new();
-    while i <= last && t.is_ident(i) {
-        let name_tok = i;
-        let (array, next) = parse_array(t, i + 1);
-        i = next;
-        let mut init = None;
-        let mut eq_tok = None;
-        if t.s(i) == "=" {
-            eq_tok = Some(i);
-            let end = t.find_at_depth0(i + 1, last + 1, |s| s == "," || s == ";");
-            if end > i + 1 {
-                init = Some((i + 1, end - 1));
-            }
-            i = end;
-        }
-        if !matches!(t.s(i), "," | ";") || i > last {
-            break;
-        }
-        out.push(Declarator {
-            name: t.s(name_tok).to_string(),
-            name_span: t.span(name_tok),
-            array,
-            init,
-            eq_tok,
-            end_tok: i,
-        });
-        i += 1;
-    }
-    out
-}
-
-fn parse_members(t: &Tokens, mut i: usize, close: usize) -> Vec<BlockMember> {
-    let mut out = Vec::new();
-    while i < close {
-        let end = t.find_at_depth0(i, close, |s| s == ";");
-        let mut k = i;
-        while k < end
-            && (PRECISIONS.contains(&t.s(k))
-                || matches!(
-                    t.s(k),
-                    "flat" | "smooth" | "noperspective" | "centroid" | "invariant"
-                ))
-        {
-            k += 1;
-        }
-        if t.is_ident(k) {
-            let ty = t.s(k).to_string();
-            for d in parse_declarators(t, k + 1, end) {
-                out.push(BlockMember {
-                    ty: ty.clone(),
-                    name: d.name,
-                    name_span: d.name_span,
-                    array: d.array,
-                });
-            }
-        }
-        i = end + 1;
-    }
-    out
-}
-
-fn parse_params(t: &Tokens, open_after: usize, close: usize) -> Vec<Param> {
-    let mut out = Vec::new();
-    let mut i = open_after;
-    while i < close {
-        let end = t.find_at_depth0(i, close, |s| s == ",");
-        let mut dir = ParamDir::In;
-        let mut droppable = Vec::new();
-        let mut k = i;
-        while k < end {
-            match t.s(k) {
-                "in" => {}
-                "out" => dir = ParamDir::Out,
-                "inout" => dir = ParamDir::InOut,
-                s if s == "const" || PRECISIONS.contains(&s) => droppable.push(k),
-                _ => break,
-            }
-            k += 1;
-        }
-        // A precision qualifier may also follow the direction (`in highp float x`).
-        if PRECISIONS.contains(&t.s(k)) {
-            droppable.push(k);
-            k += 1;
-        }
-        if k < end && !(t.s(k) == "void" && end == k + 1) {
-            let name_tok = (k + 1 < end && t.is_ident(k + 1)).then_some(k + 1);
-            out.push(Param {
-                dir,
-                ty: t.s(k).to_string(),
-                ty_tok: k,
-                name: name_tok.map(|n| t.s(n).to_string()),
-                name_tok,
-                droppable,
-            });
-        }
-        i = end + 1;
-    }
-    out
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -558,7 +239,7 @@ mod tests {
 
     fn items(src: &str) -> Vec<Item> {
         let all = tokenize(src);
-        parse(&Tokens::new(src, &all))
+        crate::compiler::adapt::syntax::parse_unit(&Tokens::new(src, &all))
     }
 
     #[test]
@@ -593,6 +274,58 @@ mod tests {
         assert_eq!(m.name, "main");
         assert!(m.body.is_some());
         assert_eq!(it.len(), 4);
+    }
+
+    #[test]
+    fn reads_declarations_by_the_grammar() {
+        let it = items(
+            "layout(std140, location = 2) in vec3 p; uniform vector3 c; \
+             float[3] a, b[2]; const int k = (1 > 0) ? f(1, 2) : 3, m; \
+             out B { vec3 n; } blk[2]; flat in struct S { int k; } s; \
+             vec3 g(float, in vec2 [2]);",
+        );
+        let decl = |i: usize| match &it[i] {
+            Item::Decl(d) => d,
+            other => panic!("{i}: {other:?}"),
+        };
+        assert_eq!((decl(0).location, decl(0).layout), (Some(2), true));
+        // An unknown type is read, so that the adapter can say so.
+        assert_eq!(decl(1).ty, "vector3");
+        let lens: Vec<_> = decl(2)
+            .declarators
+            .iter()
+            .map(|d| d.array.as_ref().unwrap().len)
+            .collect();
+        assert_eq!(lens, [Some(3), Some(2)]);
+        // The initialiser is one expression: its commas are the call's.
+        let k = &decl(3).declarators;
+        assert_eq!((k.len(), k[1].name.as_str()), (2, "m"));
+        assert!(matches!(
+            k[0].init,
+            Some(crate::compiler::adapt::syntax::Expr::Conditional { .. })
+        ));
+        assert_eq!(decl(4).block.as_ref().unwrap().members[0].name, "n");
+        assert_eq!(decl(4).declarators[0].array.as_ref().unwrap().len, Some(2));
+        assert_eq!(
+            (decl(5).ty.as_str(), decl(5).struct_members.len()),
+            ("S", 1)
+        );
+        let Item::Function(g) = &it[6] else { panic!() };
+        assert_eq!((g.params.len(), g.params[1].dir), (2, ParamDir::In));
+        assert!(g.params.iter().all(|p| p.name.is_none()));
+    }
+
+    #[test]
+    fn one_bad_item_costs_only_itself() {
+        let it = items(
+            "precision highp float; invariant gl_Position; uniform float a = ; \
+             uniform float b = 1.0; void main() { x = ; } uniform int c;",
+        );
+        assert!(matches!(&it[..3], [Item::Other, Item::Other, Item::Other]));
+        assert!(matches!(&it[3], Item::Decl(d) if d.declarators[0].name == "b"));
+        // A body is the bodies' parser's to read: the item is the function.
+        assert!(matches!(&it[4], Item::Function(f) if f.body.is_some()));
+        assert!(matches!(&it[5], Item::Decl(d) if d.declarators[0].name == "c"));
     }
 
     #[test]

@@ -157,9 +157,10 @@ fn global_initialisers(s: &StageScan, plan: &StagePlan, g: &mut GapEdits) {
             continue;
         }
         for decl in &d.declarators {
-            let (Some((a, b)), Some(eq)) = (decl.init, decl.eq_tok) else {
+            let (Some(init), Some(eq)) = (&decl.init, decl.eq_tok) else {
                 continue;
             };
+            let (a, b) = init.tokens();
             let constant = (a..=b).all(|i| {
                 !t.is_ident(i)
                     || matches!(t.s(i), "true" | "false" | "float" | "int" | "uint" | "bool")

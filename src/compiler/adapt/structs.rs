@@ -16,6 +16,7 @@ use super::bindings::{
 use super::constants::Shape;
 use super::declarations::Declarator;
 use super::declarations::StructDef;
+use super::syntax::Expr;
 use super::AdaptProblem;
 use super::DeclaredUniform;
 use crate::interface::GlslType;
@@ -184,18 +185,13 @@ pub fn shape(s: &StageScan, ty: &str, depth: usize) -> Option<Shape> {
 
 /// The value of a struct uniform's initialiser (an array's when `array` is
 /// its size), components in the order of the block's leaves.
-pub fn initialiser(
-    s: &StageScan,
-    ty: &str,
-    array: Option<u32>,
-    range: (usize, usize),
-) -> Option<Vec<f64>> {
+pub fn initialiser(s: &StageScan, ty: &str, array: Option<u32>, init: &Expr) -> Option<Vec<f64>> {
     let one = shape(s, ty, 0)?;
     let whole = match array {
         Some(n) => Shape::Array(Box::new(one), n),
         None => one,
     };
-    super::constants::evaluate_shaped(&s.toks, &super::constants::Macros::new(), range, &whole)
+    super::constants::evaluate_shaped(&s.toks, init, &whole)
 }
 
 /// A struct uniform `decl` of type `ty` (which [`plain_struct`] takes): its
@@ -219,11 +215,11 @@ pub fn struct_uniform(
         },
         Some(_) => return Err((AdaptProblem::UniformArraySize { name }, Some(span))),
     };
-    let default = match decl.init {
+    let default = match &decl.init {
         None => None,
-        Some((a, b)) => match initialiser(s, ty, array, (a, b)) {
+        Some(init) => match initialiser(s, ty, array, init) {
             Some(v) => Some(v),
-            None => return Err(initialiser_error(s, &name, ty, a, b)),
+            None => return Err(initialiser_error(s, &name, ty, init)),
         },
     };
     let samplers = leaves

@@ -14,6 +14,7 @@ use std::collections::HashMap;
 use super::{sampler_kind, Edit, FunctionLocals, Item, LocalSamplers, Rewrite, SamplerKind};
 use crate::compiler::adapt::bindings::sampler_element;
 use crate::compiler::adapt::constants::evaluate;
+use crate::compiler::adapt::syntax::parse_expr;
 use crate::interface::GlslType;
 
 impl Rewrite<'_, '_> {
@@ -77,12 +78,8 @@ impl Rewrite<'_, '_> {
             return None;
         }
         let close = t.matching(i + 1);
-        let index = evaluate(
-            t,
-            &crate::compiler::adapt::constants::Macros::new(),
-            (i + 2, close.checked_sub(1)?),
-            GlslType::Int,
-        )?;
+        let index = parse_expr(t, i + 2, close.checked_sub(1)?)?;
+        let index = evaluate(t, &index, GlslType::Int)?;
         let k = u32::try_from(*index.first()? as i64).ok()?;
         let element = sampler_element(word, k);
         let kind = *self.plan.samplers.get(&element)?;

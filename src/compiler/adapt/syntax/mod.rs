@@ -1,8 +1,7 @@
-//! The syntax tree of function bodies, and the names in a stage resolved by
-//! scope.
+//! The syntax tree of a stage, and its names resolved by scope.
 //!
-//! In: the significant tokens of a preprocessed stage and its global
-//! [`Item`]s (`declarations.rs` reads the global structure). Out: a [`Body`]
+//! In: the significant tokens of a preprocessed stage. Out: its global
+//! items ([`parse_unit`], the types of `declarations.rs`), a [`Body`]
 //! per function definition (statements and expressions whose spans are token
 //! indices), and [`Names`]: for every identifier token, what scope resolution
 //! says it is (a declaration, a use of a local or parameter and which one, a
@@ -12,12 +11,14 @@
 //! [`MAX_DEPTH`]) is left unresolved, its uses read as global, for the
 //! compilers to report the error with their positions.
 
+mod globals;
 mod parse;
 mod resolve;
 #[cfg(test)]
 mod tests;
 
-pub use parse::{parse_body, ParseError};
+pub use globals::parse_unit;
+pub use parse::{parse_body, parse_expr, ParseError};
 pub use resolve::{resolve, Binding, Names};
 
 /// Token index into [`super::declarations::Tokens`].

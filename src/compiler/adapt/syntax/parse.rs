@@ -44,6 +44,22 @@ pub fn parse_body<'a>(
     Ok(Body { open, stmts, close })
 }
 
+/// The expression that is exactly tokens `first..=last`, or `None`
+/// (`a[i + 1]`'s index, read where a rewrite works on tokens).
+pub fn parse_expr(t: &Tokens, first: Tok, last: Tok) -> Option<Expr> {
+    let mut structs = HashSet::new();
+    let mut p = Parser {
+        t,
+        i: first,
+        end: last + 1,
+        depth: 0,
+        structs: &mut structs,
+        hidden: Vec::new(),
+    };
+    let e = p.expr(COMMA).ok()?;
+    (p.i == p.end).then_some(e)
+}
+
 /// Words that are never a variable's name.
 fn is_reserved(word: &str) -> bool {
     is_builtin_type(word)
@@ -108,26 +124,26 @@ fn binary_precedence(op: &str) -> Option<(u8, bool)> {
     })
 }
 
-const COMMA: u8 = 1;
-const ASSIGNMENT: u8 = 2;
+pub(super) const COMMA: u8 = 1;
+pub(super) const ASSIGNMENT: u8 = 2;
 const CONDITIONAL: u8 = 3;
 
-struct Parser<'t, 'a> {
-    t: &'t Tokens<'a>,
-    i: Tok,
-    /// One past the body's `}`: nothing after it is read.
-    end: Tok,
-    depth: usize,
-    structs: &'t mut HashSet<&'a str>,
+pub(super) struct Parser<'t, 'a> {
+    pub(super) t: &'t Tokens<'a>,
+    pub(super) i: Tok,
+    /// One past the last token to read (a body's `}`, an item's `;`).
+    pub(super) end: Tok,
+    pub(super) depth: usize,
+    pub(super) structs: &'t mut HashSet<&'a str>,
     /// Per open scope, the struct names a variable hides there (`vec4 Name`
     /// after `struct Name`: `Name` is the variable until the scope ends).
-    hidden: Vec<Vec<&'a str>>,
+    pub(super) hidden: Vec<Vec<&'a str>>,
 }
 
-type Parsed<T> = Result<T, ParseError>;
+pub(super) type Parsed<T> = Result<T, ParseError>;
 
 impl<'a> Parser<'_, 'a> {
-    fn s(&self, k: Tok) -> &'a str {
+    pub(super) fn s(&self, k: Tok) -> &'a str {
         if k < self.end {
             self.t.s(k)
         } else {
@@ -135,35 +151,35 @@ impl<'a> Parser<'_, 'a> {
         }
     }
 
-    fn peek(&self) -> &'a str {
+    pub(super) fn peek(&self) -> &'a str {
         self.s(self.i)
     }
 
-    fn error(&self, expected: &'static str) -> ParseError {
+    pub(super) fn error(&self, expected: &'static str) -> ParseError {
         ParseError {
             at: self.i.min(self.end.saturating_sub(1)),
             expected,
         }
     }
 
-    fn bump(&mut self) -> Tok {
+    pub(super) fn bump(&mut self) -> Tok {
         self.i += 1;
         self.i - 1
     }
 
-    fn eat(&mut self, word: &str) -> Option<Tok> {
+    pub(super) fn eat(&mut self, word: &str) -> Option<Tok> {
         (self.peek() == word && self.i < self.end).then(|| self.bump())
     }
 
-    fn expect(&mut self, word: &'static str) -> Parsed<Tok> {
+    pub(super) fn expect(&mut self, word: &'static str) -> Parsed<Tok> {
         self.eat(word).ok_or_else(|| self.error(word))
     }
 
-    fn is_name(&self, k: Tok) -> bool {
+    pub(super) fn is_name(&self, k: Tok) -> bool {
         k < self.end && self.t.is_ident(k) && !is_reserved(self.t.s(k))
     }
 
-    fn name(&mut self) -> Parsed<Tok> {
+    pub(super) fn name(&mut self) -> Parsed<Tok> {
         if self.is_name(self.i) {
             Ok(self.bump())
         } else {
@@ -171,7 +187,7 @@ impl<'a> Parser<'_, 'a> {
         }
     }
 
-    fn is_type(&self, k: Tok) -> bool {
+    pub(super) fn is_type(&self, k: Tok) -> bool {
         let w = self.s(k);
         is_builtin_type(w)
             || (self.structs.contains(w) && !self.hidden.iter().any(|h| h.contains(&w)))
@@ -405,7 +421,7 @@ impl<'a> Parser<'_, 'a> {
     }
 
     /// A variable's declarator (`with_init`) or a struct member's.
-    fn declarator(&mut self, with_init: bool) -> Parsed<Declarator> {
+    pub(super) fn declarator(&mut self, with_init: bool) -> Parsed<Declarator> {
         let name = self.name()?;
         let array = self.array()?;
         let init = match with_init.then(|| self.eat("=")).flatten() {
@@ -420,7 +436,7 @@ impl<'a> Parser<'_, 'a> {
         Ok(Declarator { name, array, init })
     }
 
-    fn type_spec(&mut self) -> Parsed<TypeSpec> {
+    pub(super) fn type_spec(&mut self) -> Parsed<TypeSpec> {
         if self.peek() == "struct" {
             return self.struct_spec();
         }
@@ -437,7 +453,7 @@ impl<'a> Parser<'_, 'a> {
     }
 
     /// `struct S { members }` defined in a body (S becomes a type name).
-    fn struct_spec(&mut self) -> Parsed<TypeSpec> {
+    pub(super) fn struct_spec(&mut self) -> Parsed<TypeSpec> {
         let kw = self.bump();
         let name = match self.is_name(self.i) {
             true => {
@@ -474,7 +490,7 @@ impl<'a> Parser<'_, 'a> {
         })
     }
 
-    fn array(&mut self) -> Parsed<Option<Array>> {
+    pub(super) fn array(&mut self) -> Parsed<Option<Array>> {
         let Some(open) = self.eat("[") else {
             return Ok(None);
         };
@@ -498,7 +514,7 @@ impl<'a> Parser<'_, 'a> {
     }
 
     /// An expression of operators at precedence `min` or tighter.
-    fn expr(&mut self, min: u8) -> Parsed<Expr> {
+    pub(super) fn expr(&mut self, min: u8) -> Parsed<Expr> {
         self.enter()?;
         let mut lhs = self.unary()?;
         let mut chain = 0;

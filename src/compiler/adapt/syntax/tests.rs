@@ -1,13 +1,13 @@
 use super::resolve::Scope;
 use super::*;
-use crate::compiler::adapt::declarations::{self, Tokens};
+use crate::compiler::adapt::declarations::Tokens;
 use crate::compiler::adapt::lex::tokenize;
 
 /// The bindings of every token spelled `word`, in order.
 fn bindings_of(src: &str, word: &str) -> Vec<Binding> {
     let all = tokenize(src);
     let t = Tokens::new(src, &all);
-    let items = declarations::parse(&t);
+    let items = super::parse_unit(&t);
     let (_, names) = resolve(&t, &items);
     assert!(names.unparsed.is_empty(), "{:?}", names.unparsed);
     (0..t.toks.len())
@@ -89,7 +89,7 @@ fn a_syntax_error_leaves_the_body_unresolved() {
     let src = "uniform bool flip;\nvoid main() { float flip = ; flip; }\nvoid g() { flip; }";
     let all = tokenize(src);
     let t = Tokens::new(src, &all);
-    let items = declarations::parse(&t);
+    let items = super::parse_unit(&t);
     let (_, names) = resolve(&t, &items);
     assert_eq!(names.unparsed.len(), 1);
     assert_eq!(t.s(names.unparsed[0].at), ";");
@@ -131,7 +131,7 @@ fn nesting_past_the_limit_is_refused_not_a_stack_overflow() {
     ] {
         let all = tokenize(&src);
         let t = Tokens::new(&src, &all);
-        let items = declarations::parse(&t);
+        let items = super::parse_unit(&t);
         let (_, names) = resolve(&t, &items);
         assert_eq!(names.unparsed.is_empty(), fits, "{}", &src[..40]);
     }
