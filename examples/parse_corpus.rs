@@ -11,13 +11,22 @@
 //! counted apart for files expected to compile, where each one is a gap of
 //! the parser.
 //!
-//! Usage: cargo run --release --example parse_corpus -- DIR...
+//! Usage: cargo run --release --example parse_corpus -- [--dump OUT] DIR...
 //! (`tools/parse-corpus` runs it on glsl/, the student corpus and piglit.)
+//!
+//! `--dump OUT` also writes, for every file the adapter reads up to its
+//! tree, the preprocessed text it parses (`OUT/NNNNN.vert` or `.frag`), and
+//! `OUT/index.tsv`: the dump's name, the file, `generic` or `course`, the
+//! expected verdict (`pass`/`fail`) and the `#version` the preprocessor
+//! read (0 where there is no dump), for every file read. That is the
+//! input of `tools/measure-glsl-lang`, which reads the same files with
+//! glsl-lang.
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use shadelab::compiler::adapt::read_syntax;
+use shadelab::compiler::preprocess::preprocess;
 use shadelab::compiler::{ShaderSource, Stage};
 
 fn files(dir: &Path, out: &mut Vec<PathBuf>) {
@@ -50,7 +59,25 @@ fn kind(path: &Path) -> Option<(Stage, bool)> {
 fn main() {
     let mut paths = Vec::new();
     let mut mesa_fails = std::collections::HashSet::new();
-    for dir in std::env::args().skip(1) {
+    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let dump = match args.iter().position(|a| a == "--dump") {
+        Some(k) if k + 1 < args.len() => {
+            let out = PathBuf::from(args.remove(k + 1));
+            args.remove(k);
+            if let Err(e) = std::fs::create_dir_all(&out) {
+                eprintln!("parse_corpus: {}: {e}", out.display());
+                std::process::exit(1);
+            }
+            Some(out)
+        }
+        Some(_) => {
+            eprintln!("parse_corpus: --dump needs a folder");
+            std::process::exit(2);
+        }
+        None => None,
+    };
+    let mut index = String::new();
+    for dir in args {
         let verdicts = Path::new(&dir).join("../mesa-verdicts.tsv");
         for line in std::fs::read_to_string(verdicts)
             .unwrap_or_default()
@@ -79,6 +106,30 @@ fn main() {
         let start = Instant::now();
         let report = read_syntax(&src, generic);
         time += start.elapsed();
+        if let Some(out) = &dump {
+            let ext = if stage == Stage::Vertex {
+                "vert"
+            } else {
+                "frag"
+            };
+            let name = format!("{:05}.{ext}", index.lines().count());
+            // The text the tree was read from, for the files that got there.
+            let text = std::str::from_utf8(&src.bytes).ok().map(preprocess);
+            let mut version = 0;
+            if let (Ok(_), Some(Ok(pre))) = (&report, text) {
+                version = pre.version;
+                if let Err(e) = std::fs::write(out.join(&name), pre.text) {
+                    eprintln!("parse_corpus: {}: {e}", out.join(&name).display());
+                    std::process::exit(1);
+                }
+            }
+            let kind = if generic { "generic" } else { "course" };
+            let verdict = if expect_fail { "fail" } else { "pass" };
+            index += &format!(
+                "{name}\t{}\t{kind}\t{verdict}\t{version}\n",
+                path.display()
+            );
+        }
         let Ok(report) = report else {
             refused += 1;
             continue;
@@ -92,6 +143,12 @@ fn main() {
                 gaps += 1;
                 println!("{}:{line}: expected {expected}", path.display());
             }
+        }
+    }
+    if let Some(out) = &dump {
+        if let Err(e) = std::fs::write(out.join("index.tsv"), index) {
+            eprintln!("parse_corpus: {}: {e}", out.join("index.tsv").display());
+            std::process::exit(1);
         }
     }
     let files = read + refused;
