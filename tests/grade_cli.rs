@@ -9,12 +9,12 @@ mod skip;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-fn root() -> &'static Path {
+fn root_dir() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
 }
 
 fn glsl(name: &str) -> String {
-    std::fs::read_to_string(root().join("glsl").join(name)).unwrap()
+    std::fs::read_to_string(root_dir().join("glsl").join(name)).unwrap()
 }
 
 fn grade(dir: &Path, args: &[&str]) -> Output {
@@ -201,4 +201,94 @@ fn a_class_is_graded_from_the_command_line_and_its_report_reads_in_a_browser() {
         .filter(|p| p.0.iter().all(|c| (190..=215).contains(c)) && p.0[0] == p.0[1])
         .count();
     assert!(grey > 5000, "no pictures on the page ({grey} grey pixels)");
+}
+
+/// Gradescope's layout: the autograder's files in `source/`, the student's
+/// upload in `submission/` (here a repository's `glsl/` folder), the results
+/// in `results/results.json`, written by the `run_autograder` a course puts
+/// in its image.
+#[test]
+fn run_autograder_grades_a_gradescope_submission_into_results_json() {
+    let tmp = tempfile::tempdir().unwrap();
+    let root = tmp.path();
+    let upload = root.join("submission/glsl");
+    std::fs::create_dir_all(&upload).unwrap();
+    // Three of the nine problems handed in: the others are graded missing.
+    for name in [
+        "vsSimple.txt",
+        "fsSimple.txt",
+        "vsBlinnPhong.txt",
+        "fsBlinnPhong.txt",
+        "vsPhong_b.txt",
+    ] {
+        std::fs::write(upload.join(name), glsl(name)).unwrap();
+    }
+    let broken = glsl("fsPhong_b.txt").replace(
+        "float NL = max(dot(N, L), 0.0);",
+        "float NL = max(dot(N, L), 0.0)",
+    );
+    std::fs::write(upload.join("fsPhong_b.txt"), broken).unwrap();
+    let run = |root: &Path| {
+        Command::new("bash")
+            .arg(root_dir().join("assets/gradescope/run_autograder"))
+            .env("AUTOGRADER_ROOT", root)
+            .env("SHADELAB", env!("CARGO_BIN_EXE_shadelab"))
+            .env("XDG_CACHE_HOME", root.join("cache"))
+            .output()
+            .unwrap()
+    };
+    let o = run(root);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = std::fs::read_to_string(root.join("results/results.json")).unwrap();
+    let json: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let tests = json["tests"].as_array().unwrap();
+    assert_eq!(tests.len(), 9, "{text}");
+    let mut total = 0.0;
+    for t in tests {
+        for field in ["name", "score", "max_score", "output", "visibility"] {
+            assert!(!t[field].is_null(), "{field} missing in {t}");
+        }
+        let (score, max) = (
+            t["score"].as_f64().unwrap(),
+            t["max_score"].as_f64().unwrap(),
+        );
+        total += score;
+        let output = t["output"].as_str().unwrap();
+        match t["name"].as_str().unwrap() {
+            "Phong_b" => {
+                assert_eq!((score, t["status"].as_str()), (0.0, Some("failed")), "{t}");
+                // The compiler's message, on the student's file and line.
+                assert!(output.starts_with("error\n"), "{output}");
+                assert!(output.contains("fsPhong_b.txt:"), "{output}");
+            }
+            "Simple" | "BlinnPhong" => {
+                assert_eq!((score, t["status"].as_str()), (max, Some("passed")), "{t}")
+            }
+            _ => {
+                assert_eq!((score, t["status"].as_str()), (0.0, Some("failed")), "{t}");
+                assert!(output.starts_with("missing\n"), "{output}");
+            }
+        }
+    }
+    assert_eq!(json["score"].as_f64(), Some(total), "{text}");
+    assert!(total > 0.0);
+
+    // Two students' folders are not one submission: no results, so that
+    // Gradescope reports the autograder's failure rather than a zero.
+    let two = root.join("two");
+    for student in ["amy", "bob"] {
+        let dir = two.join("submission").join(student);
+        std::fs::create_dir_all(&dir).unwrap();
+        for f in ["vsSimple.txt", "fsSimple.txt"] {
+            std::fs::write(dir.join(f), glsl(f)).unwrap();
+        }
+    }
+    let o = run(&two);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("--gradescope writes the results of one submission"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!two.join("results/results.json").exists());
 }

@@ -79,6 +79,11 @@ const OUTPUTS: &[(&str, &str, &[&str])] = &[
         &["grade", ".", "--junit", "grade-report/index.html"],
     ),
     (
+        "grade",
+        "--gradescope",
+        &["grade", ".", "--gradescope", "glsl/fsPhong_b.txt"],
+    ),
+    (
         "shader-test",
         "--junit",
         &["shader-test", "t.shader_test", "--junit", "t.shader_test"],

@@ -2,8 +2,9 @@
 //! models (docs/grading.md).
 //!
 //! In: submission or class folders, `--problems`, `--rubric`, `--out`,
-//! `--junit`, `--json`, `--jobs`, and the compile and device flags every command
-//! shares. Out: the HTML report folder, the JUnit file, the JSON document on
+//! `--junit`, `--gradescope`, `--json`, `--jobs`, and the compile and device flags every command
+//! shares. Out: the HTML report folder, the JUnit file, Gradescope's
+//! results.json (one submission), the JSON document on
 //! stdout; a progress bar on a terminal (plain lines otherwise, on stderr).
 //! Exit 0 when every graded problem passed, 1 when any did not, 2 for usage
 //! errors (an unknown problem, a folder that does not exist, an --out folder
@@ -13,7 +14,7 @@ use super::args::{CompileFlags, DeviceFlags};
 use anyhow::Context;
 use clap::Args;
 use shadelab::compiler::CompilerKind;
-use shadelab::grade::report::{html, junit_xml};
+use shadelab::grade::report::{gradescope_json, html, junit_xml};
 use shadelab::grade::rubric::Rubric;
 use shadelab::grade::submissions::{find_submissions, HandIn, Submission};
 use shadelab::grade::{grade, GradeOptions, SubmissionReport};
@@ -42,6 +43,10 @@ pub struct GradeArgs {
     /// Also write JUnit XML here (replaced whole).
     #[arg(long, value_name = "FILE")]
     pub junit: Option<PathBuf>,
+    /// Also write Gradescope's autograder results.json here, for the one
+    /// submission graded (replaced whole; assets/gradescope/run_autograder).
+    #[arg(long, value_name = "FILE")]
+    pub gradescope: Option<PathBuf>,
     /// Print the report as JSON on stdout.
     #[arg(long)]
     pub json: bool,
@@ -108,6 +113,9 @@ fn check_outputs(args: &GradeArgs, subs: &[Submission]) -> Result<(), OutputErro
     if let Some(path) = &args.junit {
         outputs.push(Output::file("--junit", path, Format::Report));
     }
+    if let Some(path) = &args.gradescope {
+        outputs.push(Output::file("--gradescope", path, Format::Report));
+    }
     let reference_files: Vec<PathBuf> = args
         .reference
         .iter()
@@ -139,6 +147,16 @@ pub fn run(args: &GradeArgs) -> anyhow::Result<ExitCode> {
         html::check_destination(&args.out).map_err(|e| UsageError(format!("--out {e}")))?;
     }
     let subs = find_submissions(&args.submissions)?;
+    if args.gradescope.is_some() && subs.len() != 1 {
+        let names: Vec<String> = subs.iter().map(|s| s.name.clone()).collect();
+        return Err(UsageError(format!(
+            "--gradescope writes the results of one submission, and {} were found{}{}",
+            subs.len(),
+            if names.is_empty() { "" } else { ": " },
+            names.join(", ")
+        ))
+        .into());
+    }
     check_outputs(args, &subs)?;
     let problems = if args.problems.is_empty() {
         Problem::ALL.to_vec()
@@ -190,6 +208,12 @@ pub fn run(args: &GradeArgs) -> anyhow::Result<ExitCode> {
     if let Some(path) = &args.junit {
         shadelab::output::save_bytes(path, junit_xml(&class).as_bytes())
             .with_context(|| format!("--junit {}", path.display()))?;
+    }
+    if let Some(path) = &args.gradescope {
+        // One submission, checked before grading.
+        let json = gradescope_json(&class).context("--gradescope: not one submission")?;
+        shadelab::output::save_bytes(path, json.as_bytes())
+            .with_context(|| format!("--gradescope {}", path.display()))?;
     }
     if args.json {
         super::json::print(&class)?;

@@ -114,6 +114,25 @@ pub struct ProblemReport {
     pub seconds: f64,
 }
 
+impl ProblemReport {
+    /// The finding a report heads a problem that did not pass with: the
+    /// first that is not a passing view's `fit`, else the first (JUnit's
+    /// failure message, Gradescope's test output).
+    pub fn headline(&self) -> Option<&Finding> {
+        let failed = self.findings.iter().find(|f| f.kind != "fit");
+        failed.or(self.findings.first())
+    }
+
+    /// Every finding as `[kind] message`, then the compiler's diagnostics.
+    pub fn detail_lines(&self) -> Vec<String> {
+        self.findings
+            .iter()
+            .map(|f| format!("[{}] {}", f.kind, f.message))
+            .chain(self.diagnostics.clone())
+            .collect()
+    }
+}
+
 #[derive(Debug, Clone, Serialize)]
 pub struct SubmissionReport {
     pub name: String,

@@ -29,12 +29,6 @@ pub fn junit_xml(class: &ClassReport) -> String {
             continue;
         }
         for p in &sub.problems {
-            let text: Vec<String> = p
-                .findings
-                .iter()
-                .map(|f| format!("[{}] {}", f.kind, f.message))
-                .chain(p.diagnostics.clone())
-                .collect();
             let status = match p.status {
                 Status::Pass => TestCaseStatus::success(),
                 other => {
@@ -46,14 +40,8 @@ pub fn junit_xml(class: &ClassReport) -> String {
                     let mut s = TestCaseStatus::non_success(kind);
                     s.set_type(format!("{other:?}").to_lowercase());
                     // The finding that failed, not a passing view's `fit`.
-                    let failed = p.findings.iter().find(|f| f.kind != "fit");
-                    s.set_message(
-                        failed
-                            .or(p.findings.first())
-                            .map(|f| f.message.clone())
-                            .unwrap_or_default(),
-                    );
-                    s.set_description(text.join("\n"));
+                    s.set_message(p.headline().map(|f| f.message.clone()).unwrap_or_default());
+                    s.set_description(p.detail_lines().join("\n"));
                     s
                 }
             };
