@@ -150,4 +150,27 @@ fn fields_that_can_be_absent_are_null_not_missing() {
         view.get("fit").is_some() && view.get("reference_image").is_some(),
         "{doc}"
     );
+    // No report written: no path to a picture that is not there.
+    for picture in ["image", "model_image", "heat_map", "reference_image"] {
+        assert!(view[picture].is_null(), "{picture}: {doc}");
+    }
+    let (_, doc) = run(
+        dir.path(),
+        &[
+            "grade",
+            ".",
+            "--problems",
+            "Simple",
+            "--out",
+            "report",
+            "--json",
+        ],
+    );
+    let view = &doc["submissions"][0]["problems"][0]["views"][0];
+    for picture in ["image", "model_image", "heat_map", "reference_image"] {
+        let path = view[picture]
+            .as_str()
+            .unwrap_or_else(|| panic!("{picture}: {doc}"));
+        assert!(dir.path().join("report").join(path).is_file(), "{path}");
+    }
 }

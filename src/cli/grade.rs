@@ -70,7 +70,21 @@ fn parse_problem(text: &str) -> Result<Problem, String> {
     Problem::from_name(text.trim()).map_err(|e| e.to_string())
 }
 
-/// Says each graded submission: a bar on a terminal, else one line each.
+/// The line that says one graded submission.
+fn graded_line(s: &SubmissionReport) -> String {
+    let note = if s.without_shaders() {
+        " (no shader files)"
+    } else {
+        ""
+    };
+    format!(
+        "graded {}: {:.1} / {:.1} points{note}",
+        s.name, s.points, s.max_points
+    )
+}
+
+/// Says each graded submission in a line: above a progress bar on a
+/// terminal, alone otherwise.
 fn progress(total: usize) -> Box<dyn FnMut(&SubmissionReport)> {
     if std::io::stderr().is_terminal() {
         let bar = indicatif::ProgressBar::new(total as u64);
@@ -81,6 +95,7 @@ fn progress(total: usize) -> Box<dyn FnMut(&SubmissionReport)> {
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
         );
         Box::new(move |s: &SubmissionReport| {
+            bar.println(graded_line(s));
             bar.set_message(s.name.clone());
             bar.inc(1);
             if bar.position() == total as u64 {
@@ -88,17 +103,7 @@ fn progress(total: usize) -> Box<dyn FnMut(&SubmissionReport)> {
             }
         })
     } else {
-        Box::new(|s: &SubmissionReport| {
-            let note = if s.without_shaders() {
-                " (no shader files)"
-            } else {
-                ""
-            };
-            eprintln!(
-                "graded {}: {:.1} / {:.1} points{note}",
-                s.name, s.points, s.max_points
-            )
-        })
+        Box::new(|s: &SubmissionReport| eprintln!("{}", graded_line(s)))
     }
 }
 
@@ -197,6 +202,9 @@ pub fn run(args: &GradeArgs) -> anyhow::Result<ExitCode> {
         tick(sub);
         if let (Some(report), Ok(())) = (&report, &written) {
             written = report.add(sub);
+        }
+        if report.is_none() {
+            sub.forget_picture_paths();
         }
         sub.drop_pictures();
     })?;

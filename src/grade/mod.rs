@@ -76,16 +76,17 @@ impl Finding {
 #[derive(Debug, Clone, Serialize)]
 pub struct ViewReport {
     pub scene: &'static str,
-    /// The student's picture, relative to the report folder.
-    pub image: String,
+    /// The student's picture, relative to the report folder; `null` (as
+    /// the other pictures) where no report was written (`--no-html`).
+    pub image: Option<String>,
     /// The largest difference from the fitted model over compared pixels, in 1/255.
     pub residual: f64,
     /// Fraction of compared pixels within the rubric's tolerance.
     pub within: f64,
     pub compared_pixels: usize,
     pub passed: bool,
-    pub model_image: String,
-    pub heat_map: String,
+    pub model_image: Option<String>,
+    pub heat_map: Option<String>,
     /// The reference solution's picture of the same view, for a person to
     /// look at (the verdict is the model fit's, not a comparison with it).
     pub reference_image: Option<String>,
@@ -156,6 +157,17 @@ impl SubmissionReport {
     pub fn drop_pictures(&mut self) {
         for view in self.problems.iter_mut().flat_map(|p| p.views.iter_mut()) {
             view.verdict = None;
+        }
+    }
+
+    /// Forgets the paths of the views' pictures, for a grade that writes
+    /// no report (`--no-html`): a path in the JSON is a file that exists.
+    pub fn forget_picture_paths(&mut self) {
+        for view in self.problems.iter_mut().flat_map(|p| p.views.iter_mut()) {
+            view.image = None;
+            view.model_image = None;
+            view.heat_map = None;
+            view.reference_image = None;
         }
     }
 
@@ -376,7 +388,7 @@ fn view_report(page: &str, problem: Problem, v: ViewVerdict) -> ViewReport {
         .map(|_| format!("{base}-reference.png"));
     ViewReport {
         scene: v.view,
-        image: format!("{base}.png"),
+        image: Some(format!("{base}.png")),
         residual: if v.max_error.is_finite() {
             v.max_error * 255.0
         } else {
@@ -385,8 +397,8 @@ fn view_report(page: &str, problem: Problem, v: ViewVerdict) -> ViewReport {
         within: v.within,
         compared_pixels: v.compared,
         passed: v.passed,
-        model_image: format!("{base}-model.png"),
-        heat_map: format!("{base}-residual.png"),
+        model_image: Some(format!("{base}-model.png")),
+        heat_map: Some(format!("{base}-residual.png")),
         reference_image,
         fit: v.fit.clone(),
         verdict: Some(Arc::new(v)),

@@ -169,19 +169,18 @@ fn write_pictures(root: &Path, view: &ViewReport) -> Result<(), HtmlError> {
         return Ok(());
     };
     let (w, h) = (v.width, v.height);
-    save(
-        &root.join(&view.image),
-        &Picture::rgb8(w, h, &v.student_rgb8),
-    )?;
-    save(
-        &root.join(&view.model_image),
-        &Picture::rgb8(w, h, &v.model_rgb8),
-    )?;
-    if let (Some(path), Some(rgb)) = (&view.reference_image, &v.reference_rgb8) {
-        save(&root.join(path), &Picture::rgb8(w, h, rgb))?;
-    }
     let heat: Vec<u8> = v.errors.iter().flat_map(|e| heat(*e)).collect();
-    save(&root.join(&view.heat_map), &Picture::rgb8(w, h, &heat))?;
+    let pictures = [
+        (&view.image, Some(&v.student_rgb8)),
+        (&view.model_image, Some(&v.model_rgb8)),
+        (&view.reference_image, v.reference_rgb8.as_ref()),
+        (&view.heat_map, Some(&heat)),
+    ];
+    for (path, rgb) in pictures {
+        if let (Some(path), Some(rgb)) = (path, rgb) {
+            save(&root.join(path), &Picture::rgb8(w, h, rgb))?;
+        }
+    }
     Ok(())
 }
 
@@ -308,17 +307,15 @@ fn problem_section(h: &mut String, page: &str, p: &ProblemReport) {
             v.within * 100.0,
             v.residual
         );
-        let reference = v
-            .reference_image
-            .as_ref()
-            .map(|r| (r, "the reference solution"));
-        let figures = [(&v.image, "your picture")]
+        let figures = [
+            (&v.image, "your picture"),
+            (&v.reference_image, "the reference solution"),
+            (&v.model_image, "the fitted model"),
+            (&v.heat_map, "difference from the model"),
+        ];
+        let figures = figures
             .into_iter()
-            .chain(reference)
-            .chain([
-                (&v.model_image, "the fitted model"),
-                (&v.heat_map, "difference from the model"),
-            ]);
+            .filter_map(|(src, c)| Some((src.as_ref()?, c)));
         for (src, caption) in figures {
             let _ = write!(h, "<figure><img src=\"{}\" alt=\"{caption}\"><figcaption>{caption}</figcaption></figure>", esc(src));
         }
