@@ -125,10 +125,7 @@ fn main() {
             }
             let kind = if generic { "generic" } else { "course" };
             let verdict = if expect_fail { "fail" } else { "pass" };
-            index += &format!(
-                "{name}\t{}\t{kind}\t{verdict}\t{version}\n",
-                path.display()
-            );
+            index += &format!("{name}\t{}\t{kind}\t{verdict}\t{version}\n", path.display());
         }
         let Ok(report) = report else {
             refused += 1;

@@ -281,7 +281,8 @@ mod tests {
         let it = items(
             "layout(std140, location = 2) in vec3 p; uniform vector3 c; \
              float[3] a, b[2]; const int k = (1 > 0) ? f(1, 2) : 3, m; \
-             out B { vec3 n; } blk[2]; flat in struct S { int k; } s; \
+             out B { vec3 n; smooth out vec4 m; float[] u; layout(row_major) mat4 r; } blk[2]; \
+             flat in struct S { int k; } s; \
              vec3 g(float, in vec2 [2]);",
         );
         let decl = |i: usize| match &it[i] {
@@ -304,7 +305,20 @@ mod tests {
             k[0].init,
             Some(crate::compiler::adapt::syntax::Expr::Conditional { .. })
         ));
-        assert_eq!(decl(4).block.as_ref().unwrap().members[0].name, "n");
+        // Members keep their names whatever their qualifiers; an array type
+        // is each member's.
+        let members: Vec<_> = decl(4)
+            .block
+            .as_ref()
+            .unwrap()
+            .members
+            .iter()
+            .map(|m| (m.name.as_str(), m.array.is_some()))
+            .collect();
+        assert_eq!(
+            members,
+            [("n", false), ("m", false), ("u", true), ("r", false)]
+        );
         assert_eq!(decl(4).declarators[0].array.as_ref().unwrap().len, Some(2));
         assert_eq!(
             (decl(5).ty.as_str(), decl(5).struct_members.len()),
@@ -319,13 +333,16 @@ mod tests {
     fn one_bad_item_costs_only_itself() {
         let it = items(
             "precision highp float; invariant gl_Position; uniform float a = ; \
-             uniform float b = 1.0; void main() { x = ; } uniform int c;",
+             uniform float b = 1.0; void main() { x = ; } uniform int c; \
+             vec4 f(layout(pixel_center_integer) in float a);",
         );
         assert!(matches!(&it[..3], [Item::Other, Item::Other, Item::Other]));
         assert!(matches!(&it[3], Item::Decl(d) if d.declarators[0].name == "b"));
         // A body is the bodies' parser's to read: the item is the function.
         assert!(matches!(&it[4], Item::Function(f) if f.body.is_some()));
         assert!(matches!(&it[5], Item::Decl(d) if d.declarators[0].name == "c"));
+        // `layout` on a parameter is read past, for spec_rules to refuse.
+        assert!(matches!(&it[6], Item::Function(f) if f.params[0].name.as_deref() == Some("a")));
     }
 
     #[test]

@@ -28,6 +28,23 @@ use crate::compiler::adapt::lex::TokenKind;
 
 const PRECISIONS: [&str; 3] = ["highp", "mediump", "lowp"];
 
+/// Qualifiers a block member or a parameter may be written with, legal or
+/// not (the compilers say which).
+const MEMBER_QUALIFIERS: [&str; 12] = [
+    "flat",
+    "smooth",
+    "noperspective",
+    "centroid",
+    "invariant",
+    "precise",
+    "in",
+    "out",
+    "uniform",
+    "attribute",
+    "varying",
+    "const",
+];
+
 /// Reads the global items of a stage.
 pub fn parse_unit(t: &Tokens) -> Vec<Item> {
     let n = t.toks.len();
@@ -250,27 +267,42 @@ impl Parser<'_, '_> {
         Ok(Item::Struct(None))
     }
 
+    /// Skips the qualifiers at the cursor (storage, interpolation,
+    /// precision, `invariant`, `centroid`, `layout(...)`); whether there
+    /// were any.
+    fn skip_qualifiers(&mut self) -> bool {
+        let start = self.i;
+        loop {
+            match self.peek() {
+                "layout" if self.s(self.i + 1) == "(" => {
+                    self.i = self.t.matching(self.i + 1).min(self.end) + 1;
+                }
+                w if PRECISIONS.contains(&w) || MEMBER_QUALIFIERS.contains(&w) => {
+                    self.bump();
+                }
+                _ => return self.i > start,
+            }
+        }
+    }
+
     /// `{ T a, b[2]; ... }` of a struct or a block.
     fn members(&mut self) -> Parsed<Vec<BlockMember>> {
         self.expect("{")?;
         let mut out = Vec::new();
         while self.eat("}").is_none() {
-            while PRECISIONS.contains(&self.peek())
-                || matches!(
-                    self.peek(),
-                    "flat" | "smooth" | "noperspective" | "centroid" | "invariant"
-                )
-            {
-                self.bump();
-            }
+            // `smooth out vec4 v;`, `layout(row_major) mat4 m;`: what a
+            // member's qualifiers say is the compilers' to judge.
+            self.skip_qualifiers();
             let ty = self.any_name("a member's type")?;
+            let type_array = self.array()?.map(|a| self.spec(a));
             loop {
                 let name = self.any_name("a member's name")?;
+                let array = self.array()?.map(|a| self.spec(a));
                 out.push(BlockMember {
                     ty: self.t.s(ty).to_string(),
                     name: self.t.s(name).to_string(),
                     name_span: self.t.span(name),
-                    array: self.array()?.map(|a| self.spec(a)),
+                    array: array.or_else(|| type_array.clone()),
                 });
                 if self.eat(",").is_none() {
                     break;
@@ -367,6 +399,9 @@ impl Parser<'_, '_> {
                     "out" => dir = ParamDir::Out,
                     "inout" => dir = ParamDir::InOut,
                     w if w == "const" || PRECISIONS.contains(&w) => droppable.push(self.i),
+                    // Not a parameter's qualifier (`layout(...)` is global
+                    // only): read past, for the checks that refuse it.
+                    _ if self.skip_qualifiers() => continue,
                     _ => break,
                 }
                 self.bump();
