@@ -67,6 +67,11 @@ fn chromium() -> Option<PathBuf> {
 
 /// A screenshot of `page` in headless Chromium, as RGB pixels.
 fn screenshot(browser: &Path, page: &Path, out: &Path) -> image::RgbImage {
+    screenshot_url(browser, &format!("file://{}", page.display()), out)
+}
+
+/// A screenshot of `url` in headless Chromium, as RGB pixels.
+fn screenshot_url(browser: &Path, url: &str, out: &Path) -> image::RgbImage {
     let o = Command::new(browser)
         .args([
             "--headless",
@@ -76,7 +81,7 @@ fn screenshot(browser: &Path, page: &Path, out: &Path) -> image::RgbImage {
             "--window-size=1200,1400",
         ])
         .arg(format!("--screenshot={}", out.display()))
-        .arg(format!("file://{}", page.display()))
+        .arg(url)
         .env("HOME", out.parent().unwrap())
         .output()
         .unwrap();
@@ -185,9 +190,24 @@ fn a_class_is_graded_from_the_command_line_and_its_report_reads_in_a_browser() {
             "no {what} cell in the overview"
         );
     }
-    let page = screenshot(
+    // alice passed both: her page folds them, and the overview's link to
+    // a problem opens its fold.
+    let html = std::fs::read_to_string(report.join("alice.html")).unwrap();
+    assert_eq!(html.matches("<details>").count(), 2, "{html}");
+    let index = std::fs::read_to_string(report.join("index.html")).unwrap();
+    assert!(index.contains("href=\"alice.html#Phong_b\""), "{index}");
+    let folded = screenshot(
         &browser,
         &report.join("alice.html"),
+        &dir.path().join("alice-folded.png"),
+    );
+    assert!(
+        pixels_of(&folded, [31, 119, 180]) == 0,
+        "a folded pass shows its histogram"
+    );
+    let page = screenshot_url(
+        &browser,
+        &format!("file://{}#Phong_b", report.join("alice.html").display()),
         &dir.path().join("alice.png"),
     );
     // The histogram's bars (the first view's colour) and the pictures: the

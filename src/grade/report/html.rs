@@ -214,7 +214,8 @@ const STYLE: &str = "body{font-family:sans-serif;margin:1.5em}table{border-colla
 td,th{border:1px solid #999;padding:4px 8px;text-align:center}\
 .pass{background:#b7e4b0}.fail{background:#f4b6b0}.error{background:#f7d28c}\
 .timeout{background:#d8b4f0}.missing{background:#ddd}img{image-rendering:pixelated;width:192px;margin:2px}img.plot{image-rendering:auto;width:560px}\
-pre{background:#f4f4f4;padding:8px;overflow-x:auto}figure{display:inline-block;margin:4px}";
+pre{background:#f4f4f4;padding:8px;overflow-x:auto}figure{display:inline-block;margin:4px}\
+td a{color:inherit;text-decoration:none;display:block}summary{font-size:1.4em;font-weight:bold;margin:.5em 0;cursor:pointer}";
 
 fn status_word(s: Status) -> &'static str {
     match s {
@@ -257,7 +258,12 @@ fn index(class: &ClassReport) -> String {
         } else {
             for p in &sub.problems {
                 let w = status_word(p.status);
-                let _ = write!(h, "<td class=\"{w}\">{w}</td>");
+                let _ = write!(
+                    h,
+                    "<td class=\"{w}\"><a href=\"{}.html#{}\">{w}</a></td>",
+                    esc(&sub.page),
+                    p.problem
+                );
             }
         }
         let _ = write!(h, "<td>{:.1} / {:.1}</td></tr>", sub.points, sub.max_points);
@@ -268,11 +274,15 @@ fn index(class: &ClassReport) -> String {
 
 fn problem_section(h: &mut String, page: &str, p: &ProblemReport) {
     let w = status_word(p.status);
-    let _ = write!(
-        h,
-        "<h2 id=\"{0}\">{0} <span class=\"{w}\">{w}</span> {1:.1} / {2:.1}</h2><ul>",
-        p.problem, p.points, p.max_points
-    );
+    // A pass is folded under a summary of its own (`page`), its heading.
+    if p.status != Status::Pass {
+        let _ = write!(
+            h,
+            "<h2 id=\"{0}\">{0} <span class=\"{w}\">{w}</span> {1:.1} / {2:.1}</h2>",
+            p.problem, p.points, p.max_points
+        );
+    }
+    h.push_str("<ul>");
     for f in &p.findings {
         let _ = write!(h, "<li><b>{}</b>: {}</li>", esc(&f.kind), esc(&f.message));
     }
@@ -352,8 +362,21 @@ fn page(sub: &SubmissionReport) -> String {
         }
         h.push_str("</ul>");
     }
-    for p in &sub.problems {
+    // What did not pass first, open; the passes after it, folded.
+    let (passed, not_passed): (Vec<_>, Vec<_>) =
+        sub.problems.iter().partition(|p| p.status == Status::Pass);
+    for p in not_passed {
         problem_section(&mut h, &sub.page, p);
+    }
+    for p in passed {
+        let _ = write!(
+            h,
+            "<details><summary>{0} <span class=\"pass\">pass</span> {1:.1} / {2:.1}</summary><div id=\"{0}\">",
+            p.problem, p.points, p.max_points
+        );
+        // The anchor inside the fold: a link to it opens the fold.
+        problem_section(&mut h, &sub.page, p);
+        h.push_str("</div></details>");
     }
     h.push_str("</body></html>\n");
     h
