@@ -296,3 +296,123 @@ fn render_all_draws_every_scene_in_one_process_and_replaces_nothing() {
     let both = shadelab(dir.path(), &["render", "--all", "phong_b"]);
     assert_eq!(both.status.code(), Some(2), "{}", stderr(&both));
 }
+
+/// The course's GL viewer's window conventions, in the course pipeline:
+/// `dFdy` has GL's sign, so the flat-shading normal students write,
+/// `cross(dFdx(p), dFdy(p))`, points out of the surface and the sphere is
+/// lit as with its smooth normals (with a flipped sign it points in and the
+/// lit side is black); and `gl_FragCoord` counts from the lower left.
+#[test]
+fn dfdy_and_gl_fragcoord_follow_gl_in_the_course_pipeline() {
+    let dir = tempfile::tempdir().unwrap();
+    let glsl = Path::new(env!("CARGO_MANIFEST_DIR")).join("glsl");
+    let vs = std::fs::read_to_string(glsl.join("vsPhong_b.txt")).unwrap();
+    let fragment = |normal: &str, colour: &str| {
+        format!(
+            "#version 150\n\
+             in vec3 position_cam;\nin vec3 normal_cam;\nin vec3 to_light_cam;\nin vec3 vertex_color;\n\
+             out vec4 frag_color;\n\
+             void main() {{\n\
+                 vec3 N = {normal};\n\
+                 float NL = max(dot(N, normalize(to_light_cam)), 0.0);\n\
+                 frag_color = vec4({colour}, 1.0);\n\
+             }}\n"
+        )
+    };
+    let pairs = [
+        (
+            "Smooth",
+            fragment("normalize(normal_cam)", "vertex_color * (0.1 + 0.8 * NL)"),
+        ),
+        (
+            "Flat",
+            fragment(
+                "normalize(cross(dFdx(position_cam), dFdy(position_cam)))",
+                "vertex_color * (0.1 + 0.8 * NL)",
+            ),
+        ),
+        // Red where GL's window y is below the middle row (128 / 2).
+        (
+            "Rows",
+            fragment(
+                "normal_cam",
+                "gl_FragCoord.y < 64.0 ? vec3(1.0, 0.0, 0.0) : vec3(0.0, 0.0, 1.0)",
+            ),
+        ),
+    ];
+    let mut pictures = Vec::new();
+    for (name, fs) in &pairs {
+        std::fs::write(dir.path().join(format!("vs{name}.txt")), &vs).unwrap();
+        std::fs::write(dir.path().join(format!("fs{name}.txt")), fs).unwrap();
+        let png = format!("{name}.png");
+        let o = shadelab(
+            dir.path(),
+            &[
+                "render",
+                name,
+                "sphere",
+                "-o",
+                &png,
+                "--size",
+                "128x128",
+                "--shader-dir",
+                ".",
+                "--validation",
+            ],
+        );
+        assert_eq!(o.status.code(), Some(0), "{name}: {}", stderr(&o));
+        pictures.push(image::open(dir.path().join(&png)).unwrap().to_rgb8());
+    }
+    let (smooth, flat, rows) = (&pictures[0], &pictures[1], &pictures[2]);
+    // Over the sphere (lit or not: the ambient term marks it), the facets'
+    // shading is the smooth shading's within a few levels on average.
+    let on_sphere: Vec<(u32, u32)> = (0..128)
+        .flat_map(|y| (0..128).map(move |x| (x, y)))
+        .filter(|&(x, y)| smooth.get_pixel(x, y).0.iter().any(|&c| c > 0))
+        .collect();
+    assert!(on_sphere.len() > 3000, "{} pixels", on_sphere.len());
+    let mean = |img: &image::RgbImage| {
+        on_sphere
+            .iter()
+            .map(|&(x, y)| img.get_pixel(x, y).0[0] as f64)
+            .sum::<f64>()
+            / on_sphere.len() as f64
+    };
+    let difference = on_sphere
+        .iter()
+        .map(|&(x, y)| {
+            (smooth.get_pixel(x, y).0[0] as f64 - flat.get_pixel(x, y).0[0] as f64).abs()
+        })
+        .sum::<f64>()
+        / on_sphere.len() as f64;
+    assert!(
+        difference < 6.0,
+        "flat shading differs from smooth by {difference:.1}/255 on average \
+         (smooth mean {:.1}, flat mean {:.1}): dFdy's sign is not GL's",
+        mean(smooth),
+        mean(flat)
+    );
+    // The picture is upright: GL's lower rows (red) are the PNG's last rows.
+    let red = |y: u32| {
+        (0..128)
+            .filter(|&x| rows.get_pixel(x, y).0 == [255, 0, 0])
+            .count()
+    };
+    let blue = |y: u32| {
+        (0..128)
+            .filter(|&x| rows.get_pixel(x, y).0 == [0, 0, 255])
+            .count()
+    };
+    let (below, above) = (
+        (70..120).map(red).sum::<usize>(),
+        (8..58).map(blue).sum::<usize>(),
+    );
+    assert!(
+        below > 1000 && above > 1000,
+        "red below {below}, blue above {above}"
+    );
+    assert_eq!(
+        (8..58).map(red).sum::<usize>() + (70..120).map(blue).sum::<usize>(),
+        0
+    );
+}

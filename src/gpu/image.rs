@@ -283,7 +283,7 @@ impl Drop for Image {
 /// (`dst_extent`), scaled with the nearest sample where the sizes differ (the
 /// viewer: the RGBA32F picture into an 8-bit UNORM swapchain image; the format
 /// conversion clamps to [0, 1] without sRGB encoding, the rule the PNG writer
-/// follows).
+/// follows), turned upright: the picture holds GL's bottom row first.
 ///
 /// # Safety
 /// `cmd` is recording outside rendering; `src` is in TRANSFER_SRC_OPTIMAL and
@@ -311,7 +311,19 @@ pub unsafe fn record_blit(
         .src_subresource(layers)
         .src_offsets([vk::Offset3D::default(), corner(src_extent)])
         .dst_subresource(layers)
-        .dst_offsets([vk::Offset3D::default(), corner(dst_extent)])];
+        // Turned upright: the picture holds GL's bottom row first.
+        .dst_offsets([
+            vk::Offset3D {
+                x: 0,
+                y: dst_extent.height as i32,
+                z: 0,
+            },
+            vk::Offset3D {
+                x: dst_extent.width as i32,
+                y: 0,
+                z: 1,
+            },
+        ])];
     // SAFETY: the caller guarantees the layouts, sizes and format support.
     unsafe {
         device.cmd_blit_image(

@@ -8,10 +8,13 @@
 //! at the fixed offsets of [`Vertex`] for meshes ([`VertexLayout::Framework`]),
 //! or one buffer per input for `shader-test` ([`VertexLayout::PerInput`]); set 0 holds the uniform block and the
 //! textures' images and samplers at the reflected bindings. OpenGL conventions:
-//! the viewport is given a negative height (core since Vulkan 1.1) so +Y is up,
-//! and depth takes OpenGL's [-w, w] through VK_EXT_depth_clip_control where the
-//! device has it (else `uniforms::DepthMapping::ProjectionFixup`). No culling, as
-//! in OpenGL's default; counter-clockwise is front. Refuses: descriptor sets other
+//! framebuffer row r is GL's window row y = r (the viewport is not flipped, so
+//! `gl_FragCoord` counts from the lower left and `dFdy` has GL's sign; readers
+//! of the picture take the bottom row first), and depth takes OpenGL's [-w, w]
+//! through VK_EXT_depth_clip_control where the device has it (else
+//! `uniforms::DepthMapping::ProjectionFixup`). No culling, as in OpenGL's
+//! default; GL's counter-clockwise is front, which is clockwise in framebuffer
+//! coordinates. Refuses: descriptor sets other
 //! than 0, vertex locations outside the fixed layout, matrix inputs in the
 //! per-input layout, empty SPIR-V.
 
@@ -35,9 +38,10 @@ pub struct PipelineDesc<'a> {
     pub vertices: VertexLayout,
     pub topology: vk::PrimitiveTopology,
     pub depth_test: bool,
-    /// Which winding is front-facing in framebuffer coordinates: counter-clockwise
-    /// under the framework's flipped viewport; clockwise where the viewport is
-    /// not flipped and the picture is read bottom row first (`shader-test`).
+    /// Which winding is front-facing in framebuffer coordinates: clockwise
+    /// where the viewport is not flipped and the picture is read bottom row
+    /// first (GL's counter-clockwise, seen with y down); counter-clockwise
+    /// under a flipped viewport.
     pub front_face: vk::FrontFace,
     /// Flat values from each primitive's last vertex (GL's convention) instead
     /// of its first (Vulkan's); honoured where the device enabled
@@ -58,7 +62,7 @@ impl<'a> PipelineDesc<'a> {
             vertices: VertexLayout::Framework,
             topology: vk::PrimitiveTopology::TRIANGLE_LIST,
             depth_test: true,
-            front_face: vk::FrontFace::COUNTER_CLOCKWISE,
+            front_face: vk::FrontFace::CLOCKWISE,
             provoking_last: false,
             polygon_mode: vk::PolygonMode::FILL,
         }

@@ -49,14 +49,26 @@ fn to_u8(x: f32) -> u8 {
     }
 }
 
-/// The pixels of a finished readback, with their NaN and infinity counts.
+/// The rows of `pixels` (each `row` floats) in the opposite order.
+fn upright(mut pixels: Vec<f32>, row: usize) -> Vec<f32> {
+    let rows = pixels.len() / row.max(1);
+    for r in 0..rows / 2 {
+        let (top, bottom) = pixels.split_at_mut((rows - 1 - r) * row);
+        top[r * row..(r + 1) * row].swap_with_slice(&mut bottom[..row]);
+    }
+    pixels
+}
+
+/// The pixels of a finished readback, upright (row 0 at the top), with
+/// their NaN and infinity counts.
 pub(super) fn read_pixels(
     readback: Readback,
     width: u32,
     height: u32,
     bound: Vec<String>,
 ) -> RenderOutput {
-    let rgba = readback.into_pixels();
+    // The framebuffer holds GL's bottom row first (`resources::record_draw`).
+    let rgba = upright(readback.into_pixels(), width as usize * 4);
     let bad = count_non_finite(&rgba, width);
     RenderOutput {
         width,
@@ -93,6 +105,15 @@ impl RenderOutput {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_bottom_row_read_first_is_turned_upright() {
+        let rows: Vec<f32> = (0..3).flat_map(|r| [r as f32; 8]).collect();
+        let up = upright(rows, 8);
+        assert_eq!((up[0], up[8], up[16]), (2.0, 1.0, 0.0));
+        assert_eq!(upright(vec![1.0; 8], 8), vec![1.0; 8]);
+        assert!(upright(Vec::new(), 8).is_empty());
+    }
 
     #[test]
     fn png_values_are_clamped_without_srgb() {

@@ -158,7 +158,10 @@ pub(super) fn record_draw(
     // alive until the caller's fence, and the index count matches the buffer.
     unsafe {
         let set = res.set.as_ref().map(|s| s.raw);
-        pipeline.record_bind(device, cmd, extent, true, &vertices, set);
+        // GL's window conventions: framebuffer row r is window row y = r
+        // (gl_FragCoord from the lower left, dFdy's sign); the picture is
+        // read back bottom row first and turned upright (`read_pixels`).
+        pipeline.record_bind(device, cmd, extent, false, &vertices, set);
         let raw = &device.raw;
         raw.cmd_bind_index_buffer(cmd, res.indices.raw, 0, vk::IndexType::UINT32);
     }
