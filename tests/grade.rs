@@ -633,3 +633,63 @@ fn cook_torrance_as_the_handout_writes_it_passes() {
     let p = problem(&class, "hana", "CookTorrance");
     assert_eq!(p.status, Status::Pass, "{:?}", p.findings);
 }
+
+/// Half-Life with the light *direction*, as the handout words it ("transform
+/// ... light direction to camera space") and as the framework gives it
+/// (`light_direction`), passes, as the light position does; the direction
+/// used where the problem needs a lit side that moves with the light does
+/// not make a wrong answer right: Half-Life with the normal in object space
+/// still fails.
+#[test]
+fn half_life_with_the_light_direction_passes() {
+    let dir = tempfile::tempdir().unwrap();
+    let vs = glsl("vsHalflife.txt");
+    let directional = vs
+        .replace(
+            "uniform vec3 light_position;   // world space",
+            "uniform vec3 light_direction; // world space, toward the light",
+        )
+        .replace(
+            "to_light_cam = light_cam - p;",
+            "to_light_cam = mat3(View) * light_direction;",
+        )
+        .replace(
+            "vec3 light_cam = (View * vec4(light_position, 1.0)).xyz;\n",
+            "",
+        );
+    assert!(
+        directional.contains("mat3(View) * light_direction")
+            && !directional.contains("light_position"),
+        "the reference's vertex shader changed:\n{directional}"
+    );
+    pair(
+        &dir.path().join("dina"),
+        "Halflife",
+        &directional,
+        &glsl("fsHalflife.txt"),
+    );
+    let object_space = directional.replace(
+        "normal_cam = normalize(NormalMatrix * normal);",
+        "normal_cam = normal;",
+    );
+    assert_ne!(object_space, directional);
+    pair(
+        &dir.path().join("otto"),
+        "Halflife",
+        &object_space,
+        &glsl("fsHalflife.txt"),
+    );
+    let subs = find_submissions(&[dir.path().to_path_buf()]).unwrap();
+    let class = grade(&subs, &options_for(vec![Problem::Halflife]), &mut |_| {}).unwrap();
+    let good = problem(&class, "dina", "Halflife");
+    assert_eq!(good.status, Status::Pass, "{:?}", good.findings);
+    assert!(
+        good.findings
+            .iter()
+            .any(|f| f.message.contains("the light as light_direction")),
+        "{:?}",
+        good.findings
+    );
+    let bad = problem(&class, "otto", "Halflife");
+    assert_eq!(bad.status, Status::Fail, "{:?}", bad.findings);
+}

@@ -89,6 +89,10 @@ pub struct Family {
     pub renormalised: bool,
     /// The uv-torus normal comes from the normal map.
     pub normal_map: bool,
+    /// The light is the framework's `light_direction` (one direction for
+    /// every point, the handout's "light direction"), not the direction to
+    /// `light_position` from each point.
+    pub directional: bool,
 }
 
 impl Family {
@@ -98,6 +102,7 @@ impl Family {
             per_vertex: false,
             renormalised: true,
             normal_map: false,
+            directional: false,
         }
     }
 }
@@ -231,7 +236,7 @@ enum Point {
     Corners([Shading; 3], DVec3),
 }
 
-fn shading_at(g: &VertexGeometry, light: DVec3, fam: Family, map: Option<&NormalMap>) -> Shading {
+fn shading_at(g: &VertexGeometry, geo: &Geometry, fam: Family, map: Option<&NormalMap>) -> Shading {
     let mut n = if fam.renormalised {
         normalize(g.normal)
     } else {
@@ -255,7 +260,10 @@ fn shading_at(g: &VertexGeometry, light: DVec3, fam: Family, map: Option<&Normal
     };
     Shading {
         n,
-        l: normalize(light - g.position),
+        l: match fam.directional {
+            true => geo.light_direction,
+            false => normalize(geo.light - g.position),
+        },
         v: normalize(-g.position),
         c: g.color,
         fibre,
@@ -335,10 +343,10 @@ fn point(
         s
     };
     if fam.per_vertex {
-        let s = g.corners(c).map(|v| fix(shading_at(v, g.light, fam, map)));
+        let s = g.corners(c).map(|v| fix(shading_at(v, g, fam, map)));
         Point::Corners(s, c.weights)
     } else {
-        Point::Pixel(fix(shading_at(&g.at(c), g.light, fam, map)))
+        Point::Pixel(fix(shading_at(&g.at(c), g, fam, map)))
     }
 }
 

@@ -58,6 +58,9 @@ fn count(histogram: &mut [u64], e: f64) {
 pub struct FitSummary {
     pub model: &'static str,
     pub per_vertex: bool,
+    /// Which framework uniform the fitted light is: `light_position` (the
+    /// direction to it from each point) or `light_direction`.
+    pub light: &'static str,
     pub specular_gate: &'static str,
     /// Per term, the mean weight over the channels, and the RGB weights.
     pub constants: Vec<(String, f64)>,
@@ -84,6 +87,21 @@ pub fn family_of(problem: Problem) -> Option<Family> {
         Problem::CookTorrance => pp(Model::CookTorrance),
         Problem::Toon => return None,
     })
+}
+
+/// The readings of a problem that the handout allows, each graded as right:
+/// the problem's family, and for Half-Life the light taken as the
+/// framework's `light_direction` ("transform the light direction to camera
+/// space") as well as from `light_position`.
+fn readings(family: Family) -> Vec<Family> {
+    let mut all = vec![family];
+    if family.model == Model::HalfLife {
+        all.push(Family {
+            directional: true,
+            ..family
+        });
+    }
+    all
 }
 
 /// Other readings of a failed picture, each with the finding it makes.
@@ -288,6 +306,11 @@ pub fn summary(f: &Fit) -> FitSummary {
     FitSummary {
         model: f.family.model.name(),
         per_vertex: f.family.per_vertex,
+        light: if f.family.directional {
+            "light_direction"
+        } else {
+            "light_position"
+        },
         specular_gate: match f.gate {
             Gate::Gated => "zero where N.L <= 0",
             Gate::Ungated => "not gated",
@@ -315,9 +338,14 @@ fn describe(s: &FitSummary) -> String {
         })
         .collect();
     format!(
-        "{}{}: {}",
+        "{}{}{}: {}",
         s.model,
         if s.per_vertex { " per vertex" } else { "" },
+        if s.light == "light_direction" {
+            " (the light as light_direction)"
+        } else {
+            ""
+        },
         parts.join(", ")
     )
 }
@@ -413,9 +441,24 @@ pub fn judge_view(
     };
     let nm = view.frame().normal_matrix();
     let map = view.normal_map.as_ref();
-    let prepared = Prepared::new(g, family, rgba, &compare, map, nm);
-    let fitted = fit(&prepared);
-    let r = residual(fitted_pixels(&fitted, &prepared), rgba, n, tol);
+    // Every reading of the problem the handout allows is fitted; the one
+    // that explains the picture best is judged.
+    let (prepared, fitted, r) = readings(family)
+        .into_iter()
+        .map(|family| {
+            let prepared = Prepared::new(g, family, rgba, &compare, map, nm);
+            let fitted = fit(&prepared);
+            let r = residual(fitted_pixels(&fitted, &prepared), rgba, n, tol);
+            (prepared, fitted, r)
+        })
+        .min_by(|a, b| {
+            let rank = |(_, f, r): &(Prepared, Fit, Residual)| {
+                (!(passes(r, tol) && implausible(f).is_none()), f.rms)
+            };
+            let (x, y) = (rank(a), rank(b));
+            x.0.cmp(&y.0).then(x.1.total_cmp(&y.1))
+        })
+        .expect("at least the problem's own reading");
     let s = summary(&fitted);
     let close = passes(&r, tol);
     let (within, max) = (r.within, r.max);
@@ -492,6 +535,7 @@ fn judge_toon(
     let summary = FitSummary {
         model: "toon",
         per_vertex: false,
+        light: "light_position",
         specular_gate: "zero where N.L <= 0",
         constants: toon_constants(fit),
         rgb: fit

@@ -233,6 +233,8 @@ pub struct Geometry {
     pub height: u32,
     /// Camera-space light position.
     pub light: DVec3,
+    /// The framework's `light_direction` in camera space (a unit vector).
+    pub light_direction: DVec3,
     pub vertices: Vec<VertexGeometry>,
     /// Per pixel, the triangle drawn there (an index into the mesh's triangles).
     pub triangles: Vec<Option<u32>>,
@@ -295,6 +297,10 @@ impl Geometry {
             width: w,
             height: h,
             light: consts.light,
+            light_direction: frame
+                .view()
+                .transform_vector3(frame.light_direction())
+                .normalize_or(DVec3::Z),
             vertices: vertices.into_iter().map(|v| v.varyings).collect(),
             triangles: fragments.iter().map(|f| f.map(|f| f.triangle)).collect(),
             covered,
