@@ -693,3 +693,32 @@ fn half_life_with_the_light_direction_passes() {
     let bad = problem(&class, "otto", "Halflife");
     assert_eq!(bad.status, Status::Fail, "{:?}", bad.findings);
 }
+
+/// Aniso with the diffuse term guarded by max(N.L, 0) and the highlight
+/// cut where N.L <= 0, or left unguarded, passes as the reference's form
+/// (both times N.L) does.
+#[test]
+fn aniso_with_other_guards_on_the_highlight_passes() {
+    let dir = tempfile::tempdir().unwrap();
+    let fs = glsl("fsAniso.txt");
+    let line = "vec3 rgb = vertex_color * (ka + kd * diff * s) + ks * pow(spec, shininess) * s;";
+    assert!(fs.contains(line), "the reference's last line changed");
+    let variants = [
+        ("gina", "vec3 rgb = vertex_color * (ka + kd * diff * s) + (s > 0.0 ? ks * pow(spec, shininess) : 0.0);"),
+        ("uma", "vec3 rgb = vertex_color * (ka + kd * diff * s) + ks * pow(spec, shininess);"),
+    ];
+    for (student, new) in variants {
+        pair(
+            &dir.path().join(student),
+            "Aniso",
+            &glsl("vsAniso.txt"),
+            &fs.replace(line, new),
+        );
+    }
+    let subs = find_submissions(&[dir.path().to_path_buf()]).unwrap();
+    let class = grade(&subs, &options_for(vec![Problem::Aniso]), &mut |_| {}).unwrap();
+    for (student, _) in variants {
+        let p = problem(&class, student, "Aniso");
+        assert_eq!(p.status, Status::Pass, "{student}: {:?}", p.findings);
+    }
+}

@@ -183,9 +183,13 @@ impl Split {
                 (base, s.c * nl.max(0.0), [gated, 1.0, nl.max(0.0)])
             }
             Model::Aniso => {
+                // The diffuse term is guarded by max(N.L, 0) against light
+                // from behind; the highlight is too (the reference, times
+                // N.L), or cut where N.L <= 0, or left alone.
                 let (diff, hs) = heidrich_seidel(s.l, s.v, s.fibre);
                 let shadow = nl.max(0.0);
-                (hs, s.c * diff * shadow, [shadow; 3])
+                let gated = if nl <= 0.0 { 0.0 } else { 1.0 };
+                (hs, s.c * diff * shadow, [gated, 1.0, shadow])
             }
             _ => return None,
         };
@@ -504,6 +508,7 @@ pub fn fit(p: &Prepared) -> Fit {
     let gates: &[Gate] = match model {
         Model::Phong | Model::BlinnPhong => &[Gate::Gated, Gate::Ungated, Gate::TimesNl],
         Model::CookTorrance => &[Gate::Gated, Gate::Ungated],
+        Model::Aniso => &[Gate::TimesNl, Gate::Gated, Gate::Ungated],
         _ => &[Gate::Gated],
     };
     // Per gate, a coarse grid of the nonlinear constant on about 3000 points,
