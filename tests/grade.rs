@@ -722,3 +722,46 @@ fn aniso_with_other_guards_on_the_highlight_passes() {
         assert_eq!(p.status, Status::Pass, "{student}: {:?}", p.findings);
     }
 }
+
+/// Phong_a with a high exponent: on the coarse sphere no vertex falls inside
+/// the highlight, so that view alone fits no specular term; the constants
+/// fitted over all the views (the student's, the same in each) explain it,
+/// and it passes. Without a specular term at all it still fails.
+#[test]
+fn phong_a_with_a_highlight_between_the_vertices_passes() {
+    let dir = tempfile::tempdir().unwrap();
+    let vs = glsl("vsPhong_a.txt");
+    let sharp = vs.replace(
+        "uniform float shininess = 32.0;",
+        "uniform float shininess = 100.0;",
+    );
+    assert_ne!(sharp, vs, "the reference's exponent changed");
+    pair(
+        &dir.path().join("hugo"),
+        "Phong_a",
+        &sharp,
+        &glsl("fsPhong_a.txt"),
+    );
+    let dull = vs.replace("uniform float ks = 0.5;", "uniform float ks = 0.0;");
+    assert_ne!(dull, vs, "the reference's ks changed");
+    pair(
+        &dir.path().join("dora"),
+        "Phong_a",
+        &dull,
+        &glsl("fsPhong_a.txt"),
+    );
+    let subs = find_submissions(&[dir.path().to_path_buf()]).unwrap();
+    let class = grade(&subs, &options_for(vec![Problem::PhongA]), &mut |_| {}).unwrap();
+    let sharp = problem(&class, "hugo", "Phong_a");
+    assert_eq!(sharp.status, Status::Pass, "{:?}", sharp.findings);
+    assert!(
+        sharp
+            .findings
+            .iter()
+            .any(|f| f.message.contains("fitted over all the views")),
+        "{:?}",
+        sharp.findings
+    );
+    let dull = problem(&class, "dora", "Phong_a");
+    assert_eq!(dull.status, Status::Fail, "{:?}", dull.findings);
+}

@@ -221,7 +221,7 @@ enum SplitPoint {
 
 /// Per compared pixel, what a family needs, prepared once per family and view.
 pub struct Prepared {
-    family: Family,
+    pub family: Family,
     /// Per point: the shading at the pixel, or at the three corners.
     points: Vec<Point>,
     /// The student's pixel per point, and per channel whether it takes part
@@ -378,26 +378,30 @@ impl Fit {
     }
 }
 
-/// Least squares per channel for a fixed nonlinear constant and gate.
-fn solve(p: &Prepared, theta: f64, gate: Gate, stride: usize) -> (Vec<DVec3>, f64) {
-    let k = p.family.model.terms().len();
+/// Least squares per channel for a fixed nonlinear constant and gate, over
+/// every `stride`-th point of each view in `ps` (one view, or all the
+/// views of a problem for constants they share).
+fn solve(ps: &[&Prepared], theta: f64, gate: Gate, stride: usize) -> (Vec<DVec3>, f64) {
+    let k = ps.first().map_or(0, |p| p.family.model.terms().len());
     let mut ata = [[[0.0; MAX_TERMS]; MAX_TERMS]; 3];
     let mut aty = [[0.0; MAX_TERMS]; 3];
     let mut yty = [0.0; 3];
     let mut rows = 0usize;
-    for i in (0..p.points.len())
-        .step_by(stride)
-        .filter(|i| p.fitted[*i].iter().any(|f| *f))
-    {
-        let t = p.terms(i, theta, gate);
-        for ch in (0..3).filter(|ch| p.fitted[i][*ch]) {
-            rows += 1;
-            let y = p.target[i][ch];
-            yty[ch] += y * y;
-            for a in 0..k {
-                aty[ch][a] += t[a][ch] * y;
-                for b in a..k {
-                    ata[ch][a][b] += t[a][ch] * t[b][ch];
+    for p in ps {
+        for i in (0..p.points.len())
+            .step_by(stride)
+            .filter(|i| p.fitted[*i].iter().any(|f| *f))
+        {
+            let t = p.terms(i, theta, gate);
+            for ch in (0..3).filter(|ch| p.fitted[i][*ch]) {
+                rows += 1;
+                let y = p.target[i][ch];
+                yty[ch] += y * y;
+                for a in 0..k {
+                    aty[ch][a] += t[a][ch] * y;
+                    for b in a..k {
+                        ata[ch][a][b] += t[a][ch] * t[b][ch];
+                    }
                 }
             }
         }
@@ -504,7 +508,53 @@ fn golden(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> (f64, f64) {
 /// Fits the family: per gate a coarse grid of the nonlinear constant and a
 /// golden-section search around its best; the lowest residual wins.
 pub fn fit(p: &Prepared) -> Fit {
-    let model = p.family.model;
+    let (gate, theta, weights, rms) = constants(&[p]);
+    Fit {
+        rms,
+        ..Fit::with(p, gate, theta, weights)
+    }
+}
+
+/// The constants of `family` fitted over all of a problem's views at once
+/// (the student's constants are the same in every view): a term one view
+/// cannot show, such as a small highlight between the vertices of a coarse
+/// mesh, is fitted from the views that show it. Then applied to each view.
+pub fn fit_joint(ps: &[&Prepared]) -> Vec<Fit> {
+    let (gate, theta, weights, _) = constants(ps);
+    ps.iter()
+        .map(|p| Fit::with(p, gate, theta, weights.clone()))
+        .collect()
+}
+
+impl Fit {
+    /// The fit of given constants to one view, its residual over the
+    /// view's fitted pixels and channels.
+    fn with(p: &Prepared, gate: Gate, theta: Option<f64>, weights: Vec<DVec3>) -> Fit {
+        let model: Vec<DVec3> = (0..p.points.len())
+            .map(|i| eval(&weights, &p.terms(i, theta.unwrap_or(1.0), gate)))
+            .collect();
+        let (mut sum, mut rows) = (0.0, 0usize);
+        for (i, m) in model.iter().enumerate() {
+            for ch in (0..3).filter(|ch| p.fitted[i][*ch]) {
+                sum += (m[ch] - p.target[i][ch]).powi(2);
+                rows += 1;
+            }
+        }
+        Fit {
+            family: p.family,
+            gate,
+            theta,
+            weights,
+            model,
+            rms: (sum / rows.max(1) as f64).sqrt(),
+        }
+    }
+}
+
+/// The gate, nonlinear constant, weights and residual of the family of
+/// `ps` (views of one family), over all of them.
+fn constants(ps: &[&Prepared]) -> (Gate, Option<f64>, Vec<DVec3>, f64) {
+    let model = ps[0].family.model;
     let gates: &[Gate] = match model {
         Model::Phong | Model::BlinnPhong => &[Gate::Gated, Gate::Ungated, Gate::TimesNl],
         Model::CookTorrance => &[Gate::Gated, Gate::Ungated],
@@ -515,8 +565,9 @@ pub fn fit(p: &Prepared) -> Fit {
     // then a golden-section search around its best on about 6000; the gate
     // whose search ends lowest wins (a gate chosen on the grid alone can be the
     // wrong one where N.L is small over the highlight, as in a grazing light).
-    let coarse = (p.points.len() / 3000).max(1);
-    let stride = (p.points.len() / 6000).max(1);
+    let points: usize = ps.iter().map(|p| p.points.len()).sum();
+    let coarse = (points / 3000).max(1);
+    let stride = (points / 6000).max(1);
     let (gate, theta) = match model.nonlinear() {
         None => (Gate::Gated, None),
         Some((_, lo, hi)) => {
@@ -526,11 +577,11 @@ pub fn fit(p: &Prepared) -> Fit {
             let mut best = (f64::INFINITY, Gate::Gated, 1.0);
             for &gate in gates {
                 let k = (0..=steps)
-                    .map(|k| (solve(p, at(k).exp(), gate, coarse).1, k))
+                    .map(|k| (solve(ps, at(k).exp(), gate, coarse).1, k))
                     .min_by(|a, b| a.0.total_cmp(&b.0))
                     .map_or(0, |(_, k)| k);
                 let (theta, rms) = golden(
-                    |x| solve(p, x.exp(), gate, stride).1,
+                    |x| solve(ps, x.exp(), gate, stride).1,
                     at(k.saturating_sub(1)),
                     at((k + 1).min(steps)),
                 );
@@ -541,18 +592,8 @@ pub fn fit(p: &Prepared) -> Fit {
             (best.1, Some(best.2))
         }
     };
-    let (weights, rms) = solve(p, theta.unwrap_or(1.0), gate, 1);
-    let model_px = (0..p.points.len())
-        .map(|i| eval(&weights, &p.terms(i, theta.unwrap_or(1.0), gate)))
-        .collect();
-    Fit {
-        family: p.family,
-        gate,
-        theta,
-        weights,
-        model: model_px,
-        rms,
-    }
+    let (weights, rms) = solve(ps, theta.unwrap_or(1.0), gate, 1);
+    (gate, theta, weights, rms)
 }
 
 #[cfg(test)]

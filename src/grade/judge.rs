@@ -401,6 +401,8 @@ fn stray_finding(view: &str, g: &Geometry, compare: &[bool], rgba: &[f32]) -> Op
 /// Judges the student's picture `rgba` of `view`. For Toon, `toon` is the
 /// model fitted to all of the problem's views at once ([`fit_toon`]); without
 /// it the view is fitted alone.
+/// A view's verdict, and its prepared points where its model was fitted
+/// (not Toon's), for [`rejudge_jointly`].
 pub fn judge_view(
     view: &View,
     g: &Geometry,
@@ -408,7 +410,7 @@ pub fn judge_view(
     rgba: &[f32],
     tol: &Tolerance,
     toon: Option<&ToonFit>,
-) -> ViewVerdict {
+) -> (ViewVerdict, Option<Prepared>) {
     let n = (g.width * g.height) as usize;
     let student_rgb8 = rgb8(rgba);
     let mut verdict = ViewVerdict {
@@ -429,7 +431,7 @@ pub fn judge_view(
     };
     if let Some(f) = non_finite_finding(view.name, rgba, g.width) {
         verdict.findings.push(f);
-        return verdict;
+        return (verdict, None);
     }
     let compare = compare_mask(g);
     verdict
@@ -437,7 +439,7 @@ pub fn judge_view(
         .extend(stray_finding(view.name, g, &compare, rgba));
     let Some(family) = family_of(problem) else {
         judge_toon(&mut verdict, view, g, rgba, &compare, tol, toon);
-        return verdict;
+        return (verdict, None);
     };
     let nm = view.frame().normal_matrix();
     let map = view.normal_map.as_ref();
@@ -502,7 +504,68 @@ pub fn judge_view(
         }
     }
     verdict.fit = Some(s);
-    verdict
+    (verdict, Some(prepared))
+}
+
+/// The views whose own fit matches the picture but with implausible
+/// constants (a term the view cannot show, fitted as absent or negative),
+/// judged again against the constants fitted over all the views of the
+/// problem at once: a view within tolerance of those, when they are
+/// plausible, passes. `views`: each view's verdict, picture and prepared
+/// points.
+pub fn rejudge_jointly(
+    views: &mut [(&mut ViewVerdict, &[f32], Option<&Prepared>)],
+    tol: &Tolerance,
+) {
+    let unobserved =
+        |v: &ViewVerdict| v.findings.len() == 1 && v.findings[0].kind == "implausible_constants";
+    let Some(family) = views
+        .iter()
+        .find(|(v, _, p)| unobserved(v) && p.is_some())
+        .and_then(|(_, _, p)| p.map(|p| p.family))
+    else {
+        return;
+    };
+    let same: Vec<usize> = (0..views.len())
+        .filter(|&k| views[k].2.is_some_and(|p| p.family == family))
+        .collect();
+    if same.len() < 2 {
+        return;
+    }
+    let prepared: Vec<&Prepared> = same.iter().filter_map(|&k| views[k].2).collect();
+    let joint = super::fit::fit_joint(&prepared);
+    if implausible(&joint[0]).is_some() {
+        return;
+    }
+    for (&k, fitted) in same.iter().zip(&joint) {
+        let (verdict, rgba, Some(p)) = &mut views[k] else {
+            continue;
+        };
+        if !unobserved(verdict) {
+            continue;
+        }
+        let n = verdict.errors.len();
+        let r = residual(fitted_pixels(fitted, p), rgba, n, tol);
+        if !passes(&r, tol) {
+            continue;
+        }
+        let s = summary(fitted);
+        let fields = json!({"view": verdict.view, "within": r.within,
+            "max_error_255": r.max * 255.0, "joint": true});
+        record(verdict, fitted_pixels(fitted, p), r);
+        verdict.findings = vec![Finding::new(
+            "fit",
+            format!(
+                "view {}: {} (the constants fitted over all the views: this view alone \
+                 cannot show every term)",
+                verdict.view,
+                describe(&s)
+            ),
+            fields,
+        )];
+        verdict.fit = Some(s);
+        verdict.passed = true;
+    }
 }
 
 /// Toon's verdict: the levels, highlight and silhouette read off the picture,

@@ -517,12 +517,23 @@ fn judge_problem(drawn: Drawn, page: &str, p: Problem, tol: &Tolerance) -> Probl
             .collect();
         toon::fit_toon(&inputs)
     });
-    let mut verdicts: Vec<ViewVerdict> = pictures
+    let (mut verdicts, prepared): (Vec<ViewVerdict>, Vec<_>) = pictures
         .views
         .par_iter()
         .zip(pictures.rgba.par_iter())
         .map(|((view, geo), rgba)| judge_view(view, geo, p, rgba, tol, toon.as_ref()))
+        .unzip();
+    // A view that cannot show a term is judged by the constants all the
+    // views share.
+    let mut views: Vec<_> = verdicts
+        .iter_mut()
+        .zip(&pictures.rgba)
+        .zip(&prepared)
+        .map(|((v, rgba), p)| (v, rgba.as_slice(), p.as_ref()))
         .collect();
+    judge::rejudge_jointly(&mut views, tol);
+    drop(views);
+    drop(prepared);
     if let Some(reference) = &pictures.reference {
         for (v, r) in verdicts.iter_mut().zip(reference.iter()) {
             v.reference_rgb8 = Some(r.clone());
