@@ -20,6 +20,12 @@ pub struct Tolerance {
     pub per_channel: f32,
     /// The images match when at most this fraction of pixels is over (0: none).
     pub max_fraction_over: f32,
+    /// Whether alpha counts toward the verdict. By default only colour does:
+    /// the f64 reference writes coverage in alpha and a render writes 1, so
+    /// `reference --float` and `render --float` of the same scene would
+    /// differ everywhere outside the model.
+    #[serde(default)]
+    pub alpha: bool,
 }
 
 impl Default for Tolerance {
@@ -27,6 +33,7 @@ impl Default for Tolerance {
         Tolerance {
             per_channel: 2.0 / 255.0,
             max_fraction_over: 0.0,
+            alpha: false,
         }
     }
 }
@@ -161,6 +168,17 @@ fn check_len(width: u32, height: u32, got: usize) -> Result<(), CompareError> {
     }
 }
 
+impl Tolerance {
+    /// How many of R, G, B, A the verdict reads.
+    fn judged_channels(&self) -> usize {
+        if self.alpha {
+            4
+        } else {
+            3
+        }
+    }
+}
+
 /// The result of comparing two images of the same size.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Comparison {
@@ -193,7 +211,11 @@ impl Comparison {
             self.tolerance.max_fraction_over * 100.0,
             f(self.mean_abs),
             f(self.max_abs),
-        )
+        ) + if self.tolerance.alpha {
+            ""
+        } else {
+            "; alpha not judged (--alpha judges it)"
+        }
     }
 }
 
@@ -239,7 +261,7 @@ pub fn compare_images(
             let e = channel_error(pa[c], pb[c]);
             sum[c] += e as f64;
             max[c] = max[c].max(e);
-            pixel_over |= e > tol.per_channel;
+            pixel_over |= c < tol.judged_channels() && e > tol.per_channel;
         }
         over += pixel_over as usize;
     }
@@ -272,7 +294,7 @@ pub fn difference_image(
         .chunks_exact(4)
         .zip(actual.rgba.chunks_exact(4))
     {
-        let e = (0..4)
+        let e = (0..tol.judged_channels())
             .map(|c| channel_error(pa[c], pb[c]))
             .fold(0.0f32, f32::max);
         if e > tol.per_channel {
@@ -438,8 +460,26 @@ mod tests {
         let loose = Tolerance {
             per_channel: 0.2,
             max_fraction_over: 0.0,
+            alpha: false,
         };
         assert_eq!(compare_images(&a, &b, &loose).unwrap().pixels_over, 0);
+    }
+
+    #[test]
+    fn alpha_counts_only_when_asked() {
+        // A reference picture's coverage against a render's alpha of 1.
+        let a = image(2, 1, |x, _| [0.25, 0.5, 0.75, x as f32]);
+        let b = image(2, 1, |_, _| [0.25, 0.5, 0.75, 1.0]);
+        let colour = compare_images(&a, &b, &Tolerance::default()).unwrap();
+        assert!(colour.within && colour.pixels_over == 0);
+        assert_eq!(colour.max_abs[3], 1.0, "alpha is still reported");
+        let with_alpha = Tolerance {
+            alpha: true,
+            ..Tolerance::default()
+        };
+        assert_eq!(compare_images(&a, &b, &with_alpha).unwrap().pixels_over, 1);
+        let d = difference_image(&a, &b, &Tolerance::default()).unwrap();
+        assert!(d.rgba[0] < 0.3, "no pixel is marked over");
     }
 
     #[test]
@@ -495,6 +535,7 @@ mod tests {
         let tol = Tolerance {
             per_channel: 3.0 / 255.0,
             max_fraction_over: 0.001,
+            alpha: true,
         };
         let text = toml::to_string(&tol).unwrap();
         assert_eq!(toml::from_str::<Tolerance>(&text).unwrap(), tol);

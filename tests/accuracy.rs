@@ -212,3 +212,24 @@ fn accuracy_command_reports_json_and_fails_a_wrong_model() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
 }
+
+/// A picture with nothing to compare (every pixel masked or background) is
+/// no measurement: not met, exit 1, and no error figure that reads as a
+/// perfect picture.
+#[test]
+fn nothing_compared_is_not_met_and_states_no_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = shadelab()
+        .args(["accuracy", "phong_b", "--size", "2x2", "-o"])
+        .arg(dir.path().join("heat.png"))
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{stdout}");
+    assert!(stdout.contains("compared 0 pixels"), "{stdout}");
+    assert!(stdout.contains("NOT met"), "{stdout}");
+    assert!(
+        !stdout.contains("PSNR") && !stdout.contains("max error"),
+        "{stdout}"
+    );
+}

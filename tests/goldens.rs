@@ -67,6 +67,7 @@ fn naga_and_glslang_spirv_draw_every_scene_alike() {
     let tol = Tolerance {
         per_channel: 1.0 / 255.0,
         max_fraction_over: 0.0,
+        alpha: true,
     };
     for entry in Scene::available(&lab::scenes_dir()).unwrap() {
         let name = &entry.name;

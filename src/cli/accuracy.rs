@@ -85,7 +85,10 @@ impl Json<'_> {
                 report.within_4_255 * 100.0
             );
         }
-        if report.non_finite_pixels > 0 {
+        if report.compared_pixels == 0 {
+            // No error to state: "max error 0, PSNR infinite" would read as
+            // a perfect picture.
+        } else if report.non_finite_pixels > 0 {
             // The errors of the other pixels would read as if all were fine.
             outln!(
                 "  max error NaN: {} compared pixels are not finite numbers",

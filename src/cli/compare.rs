@@ -26,6 +26,10 @@ pub struct CompareArgs {
     /// The fraction of pixels (0 to 1) allowed over the tolerance.
     #[arg(long = "max-fraction", value_name = "F", default_value = "0", value_parser = parse_fraction)]
     max_fraction: f32,
+    /// Judge alpha too. By default only colour counts: the f64 reference
+    /// writes coverage in alpha and a render writes 1.
+    #[arg(long)]
+    alpha: bool,
     /// Print the numbers as JSON on stdout.
     #[arg(long)]
     pub json: bool,
@@ -76,6 +80,7 @@ pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
     let tol = Tolerance {
         per_channel: args.tolerance,
         max_fraction_over: args.max_fraction,
+        alpha: args.alpha,
     };
     // Unreadable or mismatched images are exit 2, like a usage mistake: there is
     // no verdict to give.
