@@ -39,6 +39,10 @@ pub struct SceneAccuracy {
     pub pair: String,
     /// Said when the pair drawn is the built-in reference solution.
     pub pair_note: Option<String>,
+    /// The constants both sides drew with, by their GLSL names: the scene's
+    /// parameters, and the pair's own defaults for the reference's
+    /// parameters the scene does not set.
+    pub constants: BTreeMap<String, Vec<f64>>,
 }
 
 /// Renders `scene` with the pair `shader` (default: the scene's own) from
@@ -56,6 +60,23 @@ pub fn measure_scene(
     let found = find_pair(&shader_dir, shader.unwrap_or(&scene.shader))?;
     let pair_note = found.note(&shader_dir);
     let compiled = compile_pair(&found.sources, compile)?;
+    // The reference draws with the constants the GPU does: the scene's, and
+    // where the scene sets none, the pair's own defaults (a student's
+    // `shininess = 24.0` is measured against the model with 24).
+    let mut refscene = refscene;
+    let mut constants = scene.params.clone();
+    let members = compiled.pair.interface.uniform_block.iter();
+    for member in members.flat_map(|b| &b.members) {
+        let Some(default) = &member.default else {
+            continue;
+        };
+        if constants.contains_key(&member.name) {
+            continue;
+        }
+        if refscene.params.set(&member.name, default).is_ok() {
+            constants.insert(member.name.clone(), default.to_vec());
+        }
+    }
     let settings = RenderSettings {
         size: refscene.size,
         msaa: 1,
@@ -87,5 +108,6 @@ pub fn measure_scene(
         accuracy,
         pair: compiled.pair.name.clone(),
         pair_note,
+        constants,
     })
 }

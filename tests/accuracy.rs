@@ -233,3 +233,35 @@ fn nothing_compared_is_not_met_and_states_no_error() {
         "{stdout}"
     );
 }
+
+/// A student's pair with constants of its own is measured against the model
+/// with those constants: the reference takes the pair's defaults where the
+/// scene sets none, and both sides' constants are printed.
+#[test]
+fn a_pair_is_measured_with_its_own_constants() {
+    let dir = tempfile::tempdir().unwrap();
+    let glsl = root().join("glsl");
+    std::fs::copy(glsl.join("vsPhong_b.txt"), dir.path().join("vsMine.txt")).unwrap();
+    let fs = std::fs::read_to_string(glsl.join("fsPhong_b.txt")).unwrap();
+    let mine = fs.replace("shininess = 32.0", "shininess = 24.0");
+    assert_ne!(mine, fs, "the reference's exponent changed");
+    std::fs::write(dir.path().join("fsMine.txt"), mine).unwrap();
+    let out = shadelab()
+        .args([
+            "accuracy", "phong_b", "--json", "--size", "128x128", "--shader",
+        ])
+        .arg(dir.path().join("fsMine.txt"))
+        .arg("-o")
+        .arg(dir.path().join("heat.png"))
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(json["meets_targets"], true, "{stdout}");
+    assert_eq!(json["constants"]["shininess"][0], 24.0, "{stdout}");
+}

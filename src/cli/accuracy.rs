@@ -60,6 +60,9 @@ struct Json<'a> {
     gpu_inf_pixels: usize,
     effects: Vec<&'static str>,
     bound: &'a [String],
+    /// The constants both sides drew with (the scene's parameters and the
+    /// pair's own defaults).
+    constants: &'a std::collections::BTreeMap<String, Vec<f64>>,
 }
 
 impl Json<'_> {
@@ -108,6 +111,20 @@ impl Json<'_> {
                     .psnr_db
                     .map(|p| format!("{p:.1} dB"))
                     .unwrap_or_else(|| "infinite".into())
+            );
+        }
+        if !self.constants.is_empty() {
+            let list: Vec<String> = self
+                .constants
+                .iter()
+                .map(|(name, v)| {
+                    let v: Vec<String> = v.iter().map(|x| format!("{x}")).collect();
+                    format!("{name} = {}", v.join(", "))
+                })
+                .collect();
+            outln!(
+                "  constants (the GPU's and the reference's): {}",
+                list.join("; ")
             );
         }
         outln!(
@@ -185,6 +202,7 @@ pub fn run(args: &AccuracyArgs) -> anyhow::Result<ExitCode> {
         gpu_inf_pixels: out.inf_pixels,
         effects,
         bound: &out.bound,
+        constants: &measured.constants,
     };
     if args.json {
         super::json::print(&json)?;

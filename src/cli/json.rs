@@ -71,6 +71,7 @@ pub const FIELDS: &[(&str, &[&str])] = &[
             "gpu_inf_pixels",
             "effects",
             "bound",
+            "constants",
         ],
     ),
 ];
