@@ -49,6 +49,16 @@ pub enum DiscoverError {
     },
     #[error("{}: {}", path.display(), partner_words(partner))]
     NoPartner { path: PathBuf, partner: PathBuf },
+    #[error(
+        "{} and {} are both the {} shader of `{name}` (pairs are matched without regard to case); rename or remove one",
+        first.display(), second.display(), stage.name()
+    )]
+    Ambiguous {
+        name: String,
+        stage: Stage,
+        first: PathBuf,
+        second: PathBuf,
+    },
 }
 
 /// What `check` compiles: a pair, or a file checked alone.
@@ -170,24 +180,36 @@ pub fn partner_path(path: &Path) -> Option<PathBuf> {
 
 /// The partner file that exists beside `path`: the course's spelling, or a
 /// file of the other stage whose name differs only in case (`VsX.txt` with
-/// `fsx.TXT`).
-pub fn existing_partner(path: &Path) -> Option<PathBuf> {
-    let exact = partner_path(path)?;
-    if exact.is_file() {
-        return Some(exact);
-    }
+/// `fsx.TXT`). Two such files (`VSDUP.txt` and `vsDup.txt` beside
+/// `fsDup.txt`) are ambiguous: an error naming both.
+pub fn existing_partner(path: &Path) -> Result<Option<PathBuf>, DiscoverError> {
+    let Some(exact) = partner_path(path) else {
+        return Ok(None);
+    };
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    let mut found: Vec<PathBuf> = std::fs::read_dir(dir)
-        .ok()?
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Ok(exact.is_file().then_some(exact));
+    };
+    let mut found: Vec<PathBuf> = entries
         .filter_map(Result::ok)
         .map(|e| path.with_file_name(e.file_name()))
         .filter(|p| are_partners(path, p) && p.is_file())
         .collect();
     found.sort();
-    found.into_iter().next()
+    if let [first, second, ..] = &found[..] {
+        let (stage, name, _) =
+            stage_and_naming(first).ok_or_else(|| DiscoverError::UnknownStage(first.clone()))?;
+        return Err(DiscoverError::Ambiguous {
+            name,
+            stage,
+            first: first.clone(),
+            second: second.clone(),
+        });
+    }
+    Ok(found.into_iter().next())
 }
 
 /// Reads one shader file.
@@ -213,20 +235,70 @@ fn read_pair(name: String, vertex: &Path, fragment: &Path) -> Result<PairSources
     })
 }
 
-/// The shader files directly inside `dir`, sorted, as (path, stage, name, naming).
-fn shader_files(dir: &Path) -> Result<Vec<(PathBuf, Stage, String, Naming)>, DiscoverError> {
+type ShaderFile = (PathBuf, Stage, String, Naming);
+
+/// The shader files directly inside `dir`, sorted, as (path, stage, name,
+/// naming); refuses a folder where two files of one stage differ only in
+/// case ([`shader_files_apart`]).
+fn shader_files(dir: &Path) -> Result<Vec<ShaderFile>, DiscoverError> {
+    let (files, mut ambiguous) = shader_files_apart(dir)?;
+    match ambiguous.is_empty() {
+        true => Ok(files),
+        false => Err(ambiguous.remove(0)),
+    }
+}
+
+/// The shader files directly inside `dir`, and apart from them, as errors,
+/// each group of files of one stage whose names differ only in case: which
+/// one would be the pair's is a guess (`VSDUP.txt` and `vsDup.txt`).
+fn shader_files_apart(dir: &Path) -> Result<(Vec<ShaderFile>, Vec<DiscoverError>), DiscoverError> {
     let entries = std::fs::read_dir(dir).map_err(|source| DiscoverError::Unreadable {
         path: dir.to_path_buf(),
         source,
     })?;
-    let mut files: Vec<(PathBuf, Stage, String, Naming)> = entries
+    let mut files: Vec<ShaderFile> = entries
         .filter_map(Result::ok)
         .map(|e| e.path())
         .filter(|p| p.is_file())
         .filter_map(|p| stage_and_naming(&p).map(|(s, n, k)| (p, s, n, k)))
         .collect();
     files.sort_by(|a, b| a.0.cmp(&b.0));
-    Ok(files)
+    let key = |f: &ShaderFile| (f.1, f.3, f.2.to_lowercase());
+    let mut groups: BTreeMap<(Stage, Naming, String), Vec<&ShaderFile>> = BTreeMap::new();
+    for f in &files {
+        groups.entry(key(f)).or_default().push(f);
+    }
+    let ambiguous: Vec<DiscoverError> = groups
+        .values()
+        .filter(|g| g.len() > 1)
+        .map(|g| DiscoverError::Ambiguous {
+            name: g[1].2.clone(),
+            stage: g[0].1,
+            first: g[0].0.clone(),
+            second: g[1].0.clone(),
+        })
+        .collect();
+    // The name of a pair either of whose stages is ambiguous: none of its
+    // files is read.
+    let unclear: Vec<(Naming, String)> = groups
+        .iter()
+        .filter(|(_, g)| g.len() > 1)
+        .map(|((_, naming, name), _)| (*naming, name.clone()))
+        .collect();
+    files.retain(|f| !unclear.contains(&(f.3, f.2.to_lowercase())));
+    Ok((files, ambiguous))
+}
+
+/// The units of a folder as [`discover`] finds them, with the pairs whose
+/// files are ambiguous left out and said apart (a class's folder is graded
+/// with its other pairs).
+pub fn discover_folder(dir: &Path) -> Result<(Vec<CheckUnit>, Vec<DiscoverError>), DiscoverError> {
+    let (files, ambiguous) = shader_files_apart(dir)?;
+    if files.is_empty() && ambiguous.is_empty() {
+        return Err(DiscoverError::NoShaders(dir.to_path_buf()));
+    }
+    let files: Vec<PathBuf> = files.into_iter().map(|(p, ..)| p).collect();
+    Ok((units(files, &[], Pairing::Partners)?, ambiguous))
 }
 
 /// The two files of a pair in a folder.
@@ -301,6 +373,16 @@ pub fn discover_with(paths: &[PathBuf], pairing: Pairing) -> Result<Vec<CheckUni
         }
     }
 
+    units(files, &named, pairing)
+}
+
+/// The pairs and single files of `files` (`named`: the ones named one by
+/// one), each once.
+fn units(
+    files: Vec<PathBuf>,
+    named: &[PathBuf],
+    pairing: Pairing,
+) -> Result<Vec<CheckUnit>, DiscoverError> {
     // Group by the vertex file's path (a fragment file stands for its partner).
     let mut units: BTreeMap<PathBuf, CheckUnit> = BTreeMap::new();
     let mut order: Vec<PathBuf> = Vec::new();
@@ -308,8 +390,8 @@ pub fn discover_with(paths: &[PathBuf], pairing: Pairing) -> Result<Vec<CheckUni
         let (stage, name) =
             stage_of(&file).ok_or_else(|| DiscoverError::UnknownStage(file.clone()))?;
         let partner = match pairing {
-            Pairing::Partners => existing_partner(&file),
-            Pairing::Standalone if named.contains(&file) => named_partner(&file, &named),
+            Pairing::Partners => existing_partner(&file)?,
+            Pairing::Standalone if named.contains(&file) => named_partner(&file, named),
             Pairing::Standalone => None,
         };
         let (vertex, fragment) = match (stage, partner.clone()) {
@@ -365,7 +447,7 @@ pub fn find_pair(shader_dir: &Path, name_or_path: &str) -> Result<PairSources, D
     if as_path.is_file() {
         let (stage, name) =
             stage_of(as_path).ok_or_else(|| DiscoverError::UnknownStage(as_path.to_path_buf()))?;
-        let Some(partner) = existing_partner(as_path) else {
+        let Some(partner) = existing_partner(as_path)? else {
             return Err(DiscoverError::NoPartner {
                 path: as_path.to_path_buf(),
                 partner: partner_path(as_path)
@@ -416,6 +498,41 @@ mod tests {
         let p = dir.join(name);
         std::fs::write(&p, format!("// {name}\n")).unwrap();
         p
+    }
+
+    #[test]
+    fn two_files_of_one_stage_differing_only_in_case_are_ambiguous() {
+        let dir = tempfile::tempdir().unwrap();
+        let upper = touch(dir.path(), "VSDUP.txt");
+        let lower = touch(dir.path(), "vsDup.txt");
+        let fragment = touch(dir.path(), "fsDup.txt");
+        for err in [
+            discover(&[dir.path().to_path_buf()]).unwrap_err(),
+            discover(std::slice::from_ref(&fragment)).unwrap_err(),
+            find_pair(dir.path(), "dup").unwrap_err(),
+        ] {
+            let DiscoverError::Ambiguous {
+                first,
+                second,
+                stage,
+                ..
+            } = &err
+            else {
+                panic!("{err}");
+            };
+            assert_eq!(*stage, Stage::Vertex);
+            assert_eq!((first, second), (&upper, &lower), "{err}");
+        }
+        // A class's folder: the other pairs, and the ambiguous one apart.
+        touch(dir.path(), "vsOther.txt");
+        touch(dir.path(), "fsOther.txt");
+        let (units, ambiguous) = discover_folder(dir.path()).unwrap();
+        assert_eq!(units.len(), 1);
+        assert!(matches!(&units[0], CheckUnit::Pair(p) if p.name == "Other"));
+        assert!(matches!(&ambiguous[..], [DiscoverError::Ambiguous { name, .. }] if name == "Dup"));
+        // With one of them gone, the pair is found again.
+        std::fs::remove_file(&upper).unwrap();
+        assert_eq!(discover(&[fragment]).unwrap().len(), 1);
     }
 
     #[test]

@@ -51,11 +51,21 @@ pub use pair_interface::{
 pub use pipeline::{compile_pair, compile_pair_early, compile_single, EarlyCompile};
 
 /// The two programmable stages the framework uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Stage {
     Vertex,
     Fragment,
+}
+
+impl Stage {
+    /// `vertex` or `fragment`, as messages say it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Stage::Vertex => "vertex",
+            Stage::Fragment => "fragment",
+        }
+    }
 }
 
 /// Which compiler produced the SPIR-V that is drawn.

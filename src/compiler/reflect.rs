@@ -347,10 +347,7 @@ fn show_ty(ty: Option<GlslType>) -> &'static str {
 /// and output locations and types. Empty when they agree.
 pub fn compare(naga: &StageReflection, glslang: &StageReflection) -> Vec<String> {
     let mut out = Vec::new();
-    let stage = match naga.stage {
-        Stage::Vertex => "vertex",
-        Stage::Fragment => "fragment",
-    };
+    let stage = naga.stage.name();
     compare_varyings(stage, "input", &naga.inputs, &glslang.inputs, &mut out);
     compare_varyings(stage, "output", &naga.outputs, &glslang.outputs, &mut out);
 

@@ -15,7 +15,7 @@
 //! Refuses: paths that do not exist, files instead of folders, folders with
 //! neither shader files nor subfolders.
 
-use crate::compiler::discover::{discover, CheckUnit, DiscoverError};
+use crate::compiler::discover::{discover_folder, CheckUnit, DiscoverError};
 use crate::compiler::PairSources;
 use crate::reference::Problem;
 use std::collections::BTreeMap;
@@ -228,8 +228,10 @@ fn shader_folder_within(dir: &Path, depth: u32) -> Option<PathBuf> {
 
 /// The submission in `dir`, or `None` when it holds no shader files.
 fn read_submission(dir: &Path) -> Result<Option<Submission>, SubmissionError> {
-    let units = match discover(&[dir.to_path_buf()]) {
-        Ok(units) => units,
+    // A pair whose files are ambiguous (`VSTOON.txt` beside `vsToon.txt`)
+    // is that problem's finding; the student's other problems are graded.
+    let (units, ambiguous) = match discover_folder(dir) {
+        Ok(found) => found,
         Err(DiscoverError::NoShaders(_)) => return Ok(None),
         Err(e) => return Err(e.into()),
     };
@@ -270,6 +272,17 @@ fn read_submission(dir: &Path) -> Result<Option<Submission>, SubmissionError> {
                 s.hand_ins.insert(ProblemKey::of(p), hand_in);
             }
             Err(_) => s.ignored.push(name),
+        }
+    }
+    for e in ambiguous {
+        if let DiscoverError::Ambiguous { name, .. } = &e {
+            match Problem::from_name(name) {
+                Ok(p) => {
+                    s.hand_ins
+                        .insert(ProblemKey::of(p), HandIn::Partial(e.to_string()));
+                }
+                Err(_) => s.ignored.push(name.clone()),
+            }
         }
     }
     Ok(Some(s))
