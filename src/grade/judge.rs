@@ -325,15 +325,26 @@ pub fn summary(f: &Fit) -> FitSummary {
     }
 }
 
+/// A number to three places, "0.000" for what rounds to zero either way.
+fn three_places(v: f64) -> String {
+    let text = format!("{v:.3}");
+    match text.as_str() {
+        "-0.000" => "0.000".to_string(),
+        _ => text,
+    }
+}
+
 fn describe(s: &FitSummary) -> String {
     let parts: Vec<String> = s
         .constants
         .iter()
         .map(|(n, v)| {
+            // `+ 0.0` makes a negative zero (and what rounds to it) print
+            // without its sign: never "-0.000".
             if n == "exponent" {
-                format!("{n} about {v:.0}")
+                format!("{n} about {:.0}", v + 0.0)
             } else {
-                format!("{n} {v:.3}")
+                format!("{n} {}", three_places(*v))
             }
         })
         .collect();
@@ -487,14 +498,43 @@ pub fn judge_view(
             format!("view {}: {why} ({})", view.name, describe(&s)),
             fields,
         )),
+        // The picture is the model, and what is wrong is already said (stray
+        // pixels outside the model): no residual finding that its own
+        // numbers would contradict.
+        (false, _) if close => {}
         (false, _) => {
+            // Say what missed: the share of close pixels, the largest
+            // difference, or both; never a share that passes as the reason.
+            let share = within >= tol.fraction;
+            let largest = max * 255.0 <= tol.max_255;
+            let why =
+                match (share, largest) {
+                    (false, false) => {
+                        format!(
+                    "{:.1} % of pixels within {}/255 of the best fit (needs {:.0} %), and the \
+                     largest difference {:.0}/255 (at most {:.0}/255)",
+                    within * 100.0, tol.within_255, tol.fraction * 100.0, max * 255.0, tol.max_255
+                )
+                    }
+                    (false, true) => format!(
+                        "{:.1} % of pixels within {}/255 of the best fit (needs {:.0} %)",
+                        within * 100.0,
+                        tol.within_255,
+                        tol.fraction * 100.0
+                    ),
+                    _ => format!(
+                    "the largest difference from the best fit is {:.0}/255 (at most {:.0}/255), \
+                     though {:.1} % of pixels are within {}/255",
+                    max * 255.0, tol.max_255, within * 100.0, tol.within_255
+                ),
+                };
             verdict.findings.push(Finding::new(
                 "residual",
                 format!(
-                    "view {}: the picture is not the {} model: {:.1} % of pixels within {}/255 of the \
-                     best fit (needs {:.0} %), the largest difference {:.0}/255 (best fit {})",
-                    view.name, family.model.name(), within * 100.0, tol.within_255,
-                    tol.fraction * 100.0, max * 255.0, describe(&s)
+                    "view {}: the picture is not the {} model: {why} (best fit {})",
+                    view.name,
+                    family.model.name(),
+                    describe(&s)
                 ),
                 fields,
             ));

@@ -540,13 +540,58 @@ fn judge_problem(drawn: Drawn, page: &str, p: Problem, tol: &Tolerance) -> Probl
         }
     }
     let passed = verdicts.iter().all(|v| v.passed);
+    let findings: Vec<Finding> = verdicts
+        .iter()
+        .flat_map(|v| v.findings.iter().cloned())
+        .collect();
+    report.findings.extend(merge_views(findings));
     for v in verdicts {
-        report.findings.extend(v.findings.iter().cloned());
         report.views.push(view_report(page, p, v));
     }
     report.status = if passed { Status::Pass } else { Status::Fail };
     report.points = if passed { report.max_points } else { 0.0 };
     report
+}
+
+/// The findings of a problem's views with the ones that say the same of
+/// several views said once (`views default, moved: ...`), in the order they
+/// first appear; a `fit` finding, whose constants are each view's own, stays
+/// per view.
+fn merge_views(findings: Vec<Finding>) -> Vec<Finding> {
+    let mut out: Vec<(Finding, Vec<String>, String)> = Vec::new();
+    for f in findings {
+        let split = f
+            .message
+            .strip_prefix("view ")
+            .and_then(|rest| rest.split_once(": "))
+            .map(|(view, text)| (view.to_string(), text.to_string()));
+        match split {
+            Some((view, text)) if f.kind != "fit" => {
+                match out
+                    .iter_mut()
+                    .find(|(g, _, t)| g.kind == f.kind && *t == text)
+                {
+                    Some((_, views, _)) => views.push(view),
+                    None => out.push((f, vec![view], text)),
+                }
+            }
+            // The same sentence without a view (a reading `diagnose` found
+            // in each failing view): once.
+            _ if out
+                .iter()
+                .any(|(g, _, _)| g.kind == f.kind && g.message == f.message) => {}
+            _ => out.push((f, Vec::new(), String::new())),
+        }
+    }
+    out.into_iter()
+        .map(|(mut f, views, text)| {
+            if views.len() > 1 {
+                f.message = format!("views {}: {text}", views.join(", "));
+                f.fields.insert("views".into(), serde_json::json!(views));
+            }
+            f
+        })
+        .collect()
 }
 
 /// The finding of a submission whose folder holds no shader files: where
@@ -676,4 +721,46 @@ pub fn grade(
         submissions: reports,
         summary,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn finding(kind: &str, message: &str) -> Finding {
+        Finding::new(kind, message.to_string(), serde_json::json!({}))
+    }
+
+    #[test]
+    fn what_several_views_say_alike_is_said_once() {
+        let merged = merge_views(vec![
+            finding("fit", "view default: Phong: ambient 0.100"),
+            finding(
+                "not_normalized",
+                "view coarse: the normal is not normalised",
+            ),
+            finding("fit", "view moved: Phong: ambient 0.100"),
+            finding("not_normalized", "view moved: the normal is not normalised"),
+            finding("residual", "view grazing: 90.0 % within"),
+            finding("per_vertex", "the lighting is evaluated per vertex"),
+            finding("per_vertex", "the lighting is evaluated per vertex"),
+            finding("compile", "the pair does not compile"),
+        ]);
+        let messages: Vec<&str> = merged.iter().map(|f| f.message.as_str()).collect();
+        assert_eq!(
+            messages,
+            [
+                "view default: Phong: ambient 0.100",
+                "views coarse, moved: the normal is not normalised",
+                "view moved: Phong: ambient 0.100",
+                "view grazing: 90.0 % within",
+                "the lighting is evaluated per vertex",
+                "the pair does not compile",
+            ]
+        );
+        assert_eq!(
+            merged[1].fields["views"],
+            serde_json::json!(["coarse", "moved"])
+        );
+    }
 }

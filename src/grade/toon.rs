@@ -357,7 +357,10 @@ pub fn toon_findings(fit: &ToonFit, view: &str) -> Vec<Finding> {
     if lit_levels > 3 || (fit.spans_nl && lit_levels != 3) {
         out.push(f(
             "diffuse_levels",
-            format!("the diffuse intensity has {lit_levels} levels; the problem asks for three"),
+            format!(
+                "the diffuse intensity has {lit_levels} level{}; the problem asks for three",
+                if lit_levels == 1 { "" } else { "s" }
+            ),
             json!({"view": view, "levels": lit_levels}),
         ));
     }
