@@ -123,13 +123,22 @@ pub fn measure(
         }
         let diffs = [0, 1, 2].map(|c| (g[c] as f64 - r[c]).abs());
         let e = diffs.iter().copied().fold(0.0, f64::max);
-        errors[i] = e;
+        // Judged in 1/255 of the value where it is above white: f32 keeps
+        // about seven digits, so a channel of 40 is right to about 4e-6 *
+        // 40, not to 1/255 of 1 (a highlight far past white is clamped
+        // before anyone sees it anyway).
+        let judged = [0, 1, 2]
+            .map(|c| diffs[c] / r[c].abs().max(1.0))
+            .iter()
+            .copied()
+            .fold(0.0, f64::max);
+        errors[i] = judged;
         sum += e;
         sum_sq += diffs.iter().map(|d| d * d).sum::<f64>();
-        if e <= 1.0 / 255.0 {
+        if judged <= 1.0 / 255.0 {
             within1 += 1;
         }
-        if e <= 4.0 / 255.0 {
+        if judged <= 4.0 / 255.0 {
             within4 += 1;
         }
         if e > max || worst.is_none() {
@@ -385,6 +394,36 @@ mod tests {
         );
         assert_eq!(heat[compared[1] * 3 + 1], 255, "beyond 8/255 is yellow");
         assert!(measure(&r, &s.mesh.indices, 47, 32, &gpu).is_err());
+    }
+
+    #[test]
+    fn far_above_white_the_error_is_relative() {
+        let s = scene(Problem::PhongB);
+        let mut r = render(&s).unwrap();
+        let gpu0 = as_rgba(&r);
+        let compared: Vec<usize> = measure(&r, &s.mesh.indices, 48, 32, &gpu0)
+            .unwrap()
+            .classes
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| **c == PixelClass::Compared)
+            .map(|(i, _)| i)
+            .collect();
+        // A channel of 40 off by 0.1 (1/400 of it, 25/255 of white) and one
+        // of 0.5 off by 2/255.
+        let (bright, dim) = (compared[0], compared[1]);
+        r.image.rgb[bright].x = 40.0;
+        r.image.rgb[dim].x = 0.5;
+        let mut gpu = as_rgba(&r);
+        gpu[bright * 4] = 40.1;
+        gpu[dim * 4] = 0.5 + 2.0 / 255.0;
+        let rep = measure(&r, &s.mesh.indices, 48, 32, &gpu).unwrap().report;
+        let n = compared.len() as f64;
+        // Only the dim pixel is beyond 1/255; both are within 4/255.
+        assert!((rep.within_1_255 - (n - 1.0) / n).abs() < 1e-12, "{rep:?}");
+        assert_eq!(rep.within_4_255, 1.0);
+        // The absolute error is still what it is.
+        assert!((rep.max_abs_error - 0.1).abs() < 1e-5);
     }
 
     #[test]
