@@ -56,14 +56,13 @@ pub fn measure_scene(
     compile: &CompileOptions,
 ) -> Result<SceneAccuracy, AccuracyError> {
     let shader_dir = shader_dir.into();
-    let refscene = ReferenceScene::from_scene(scene)?;
+    let mut refscene = ReferenceScene::from_scene(scene)?;
     let found = find_pair(&shader_dir, shader.unwrap_or(&scene.shader))?;
     let pair_note = found.note(&shader_dir);
     let compiled = compile_pair(&found.sources, compile)?;
     // The reference draws with the constants the GPU does: the scene's, and
     // where the scene sets none, the pair's own defaults (a student's
     // `shininess = 24.0` is measured against the model with 24).
-    let mut refscene = refscene;
     let mut constants = scene.params.clone();
     let members = compiled.pair.interface.uniform_block.iter();
     for member in members.flat_map(|b| &b.members) {

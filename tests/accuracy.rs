@@ -138,6 +138,17 @@ fn gpu_normal_map_samples_are_the_exact_bilinear_value() {
     );
 }
 
+/// The JSON document of a run that must succeed, and its text.
+fn successful_json(out: &std::process::Output) -> (serde_json::Value, String) {
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(
+        out.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    (serde_json::from_str(&stdout).unwrap(), stdout)
+}
+
 fn shadelab() -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_shadelab"));
     c.current_dir(env!("CARGO_MANIFEST_DIR"));
@@ -161,13 +172,7 @@ fn accuracy_command_reports_json_and_fails_a_wrong_model() {
         .arg(&heat)
         .output()
         .unwrap();
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "{stdout}{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let (json, stdout) = successful_json(&out);
     for key in [
         "compared_pixels",
         "within_1_255",
@@ -255,13 +260,7 @@ fn a_pair_is_measured_with_its_own_constants() {
         .arg(dir.path().join("heat.png"))
         .output()
         .unwrap();
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "{stdout}{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let (json, stdout) = successful_json(&out);
     assert_eq!(json["meets_targets"], true, "{stdout}");
     assert_eq!(json["constants"]["shininess"][0], 24.0, "{stdout}");
 }

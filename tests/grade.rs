@@ -360,6 +360,12 @@ fn options_for(problems: Vec<Problem>) -> GradeOptions {
     }
 }
 
+/// The class in `dir`, graded on `problems`.
+fn grade_class(dir: &Path, problems: Vec<Problem>) -> ClassReport {
+    let subs = find_submissions(&[dir.to_path_buf()]).unwrap();
+    grade(&subs, &options_for(problems), &mut |_| {}).unwrap()
+}
+
 /// Toon, UV, Aniso and Cook-Torrance: the reference solutions with other
 /// constants pass, with those constants read back; the usual mistakes fail with
 /// the finding that names them.
@@ -413,18 +419,15 @@ fn toon_uv_aniso_and_cook_torrance_are_graded_by_their_models() {
     assert_ne!(four, glsl("fsToon.txt"));
     pair(&dir.path().join("hank"), "Toon", &glsl("vsToon.txt"), &four);
 
-    let subs = find_submissions(&[dir.path().to_path_buf()]).unwrap();
-    let class = grade(
-        &subs,
-        &options_for(vec![
+    let class = grade_class(
+        dir.path(),
+        vec![
             Problem::Toon,
             Problem::Uv,
             Problem::Aniso,
             Problem::CookTorrance,
-        ]),
-        &mut |_| {},
-    )
-    .unwrap();
+        ],
+    );
     drawn_by_naga(&class);
     junit_gives_every_testcase_its_time(&class);
     let say = |p: &ProblemReport| format!("{} {:?} {:#?}", p.problem, p.status, p.findings);
@@ -530,13 +533,7 @@ fn a_student_without_shader_files_gets_one_finding_not_one_per_problem() {
     let zed = dir.path().join("zed");
     std::fs::create_dir_all(zed.join("notes")).unwrap();
     std::fs::write(zed.join("README.txt"), "my lab\n").unwrap();
-    let subs = find_submissions(&[dir.path().to_path_buf()]).unwrap();
-    let class = grade(
-        &subs,
-        &options_for(vec![Problem::Simple, Problem::PhongB]),
-        &mut |_| {},
-    )
-    .unwrap();
+    let class = grade_class(dir.path(), vec![Problem::Simple, Problem::PhongB]);
     // amy's missing problem names its files, not `vsNAME.txt`.
     let missing = problem(&class, "amy", "Phong_b");
     assert_eq!(missing.status, Status::Missing);
@@ -597,8 +594,7 @@ fn a_colour_channel_that_is_black_everywhere_is_no_false_fail() {
         &glsl("vsPhong_b.txt"),
         &unnormalised,
     );
-    let subs = find_submissions(&[dir.path().to_path_buf()]).unwrap();
-    let class = grade(&subs, &options_for(vec![Problem::PhongB]), &mut |_| {}).unwrap();
+    let class = grade_class(dir.path(), vec![Problem::PhongB]);
     let good = problem(&class, "ruby", "Phong_b");
     assert_eq!(good.status, Status::Pass, "{:?}", good.findings);
     let bad = problem(&class, "rex", "Phong_b");
@@ -623,13 +619,7 @@ fn cook_torrance_as_the_handout_writes_it_passes() {
         &glsl("vsCookTorrance.txt"),
         &handout,
     );
-    let subs = find_submissions(&[dir.path().to_path_buf()]).unwrap();
-    let class = grade(
-        &subs,
-        &options_for(vec![Problem::CookTorrance]),
-        &mut |_| {},
-    )
-    .unwrap();
+    let class = grade_class(dir.path(), vec![Problem::CookTorrance]);
     let p = problem(&class, "hana", "CookTorrance");
     assert_eq!(p.status, Status::Pass, "{:?}", p.findings);
 }
@@ -679,8 +669,7 @@ fn half_life_with_the_light_direction_passes() {
         &object_space,
         &glsl("fsHalflife.txt"),
     );
-    let subs = find_submissions(&[dir.path().to_path_buf()]).unwrap();
-    let class = grade(&subs, &options_for(vec![Problem::Halflife]), &mut |_| {}).unwrap();
+    let class = grade_class(dir.path(), vec![Problem::Halflife]);
     let good = problem(&class, "dina", "Halflife");
     assert_eq!(good.status, Status::Pass, "{:?}", good.findings);
     assert!(
@@ -715,8 +704,7 @@ fn aniso_with_other_guards_on_the_highlight_passes() {
             &fs.replace(line, new),
         );
     }
-    let subs = find_submissions(&[dir.path().to_path_buf()]).unwrap();
-    let class = grade(&subs, &options_for(vec![Problem::Aniso]), &mut |_| {}).unwrap();
+    let class = grade_class(dir.path(), vec![Problem::Aniso]);
     for (student, _) in variants {
         let p = problem(&class, student, "Aniso");
         assert_eq!(p.status, Status::Pass, "{student}: {:?}", p.findings);
@@ -750,8 +738,7 @@ fn phong_a_with_a_highlight_between_the_vertices_passes() {
         &dull,
         &glsl("fsPhong_a.txt"),
     );
-    let subs = find_submissions(&[dir.path().to_path_buf()]).unwrap();
-    let class = grade(&subs, &options_for(vec![Problem::PhongA]), &mut |_| {}).unwrap();
+    let class = grade_class(dir.path(), vec![Problem::PhongA]);
     let sharp = problem(&class, "hugo", "Phong_a");
     assert_eq!(sharp.status, Status::Pass, "{:?}", sharp.findings);
     assert!(

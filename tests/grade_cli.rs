@@ -47,12 +47,21 @@ fn make_class(class: &Path) {
         std::fs::write(alice.join(f), glsl(f)).unwrap();
     }
     std::fs::write(bob.join("vsPhong_b.txt"), glsl("vsPhong_b.txt")).unwrap();
+    std::fs::write(bob.join("fsPhong_b.txt"), broken_phong_b()).unwrap();
+}
+
+/// The reference fsPhong_b.txt with a syntax error (a missing `;`).
+fn broken_phong_b() -> String {
     let broken = glsl("fsPhong_b.txt").replace(
         "float NL = max(dot(N, L), 0.0);",
         "float NL = max(dot(N, L), 0.0)",
     );
-    assert_ne!(broken, glsl("fsPhong_b.txt"));
-    std::fs::write(bob.join("fsPhong_b.txt"), broken).unwrap();
+    assert_ne!(
+        broken,
+        glsl("fsPhong_b.txt"),
+        "the reference's line changed"
+    );
+    broken
 }
 
 fn chromium() -> Option<PathBuf> {
@@ -243,11 +252,7 @@ fn run_autograder_grades_a_gradescope_submission_into_results_json() {
     ] {
         std::fs::write(upload.join(name), glsl(name)).unwrap();
     }
-    let broken = glsl("fsPhong_b.txt").replace(
-        "float NL = max(dot(N, L), 0.0);",
-        "float NL = max(dot(N, L), 0.0)",
-    );
-    std::fs::write(upload.join("fsPhong_b.txt"), broken).unwrap();
+    std::fs::write(upload.join("fsPhong_b.txt"), broken_phong_b()).unwrap();
     let run = |root: &Path| {
         Command::new("bash")
             .arg(root_dir().join("assets/gradescope/run_autograder"))

@@ -509,10 +509,7 @@ fn golden(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> (f64, f64) {
 /// golden-section search around its best; the lowest residual wins.
 pub fn fit(p: &Prepared) -> Fit {
     let (gate, theta, weights, rms) = constants(&[p]);
-    Fit {
-        rms,
-        ..Fit::with(p, gate, theta, weights)
-    }
+    Fit::with(p, gate, theta, weights, Some(rms))
 }
 
 /// The constants of `family` fitted over all of a problem's views at once
@@ -522,31 +519,41 @@ pub fn fit(p: &Prepared) -> Fit {
 pub fn fit_joint(ps: &[&Prepared]) -> Vec<Fit> {
     let (gate, theta, weights, _) = constants(ps);
     ps.iter()
-        .map(|p| Fit::with(p, gate, theta, weights.clone()))
+        .map(|p| Fit::with(p, gate, theta, weights.clone(), None))
         .collect()
 }
 
 impl Fit {
-    /// The fit of given constants to one view, its residual over the
-    /// view's fitted pixels and channels.
-    fn with(p: &Prepared, gate: Gate, theta: Option<f64>, weights: Vec<DVec3>) -> Fit {
+    /// The fit of given constants to one view: the model at each point,
+    /// and `rms` where the solve already has it, else the residual over
+    /// the view's fitted pixels and channels.
+    fn with(
+        p: &Prepared,
+        gate: Gate,
+        theta: Option<f64>,
+        weights: Vec<DVec3>,
+        rms: Option<f64>,
+    ) -> Fit {
         let model: Vec<DVec3> = (0..p.points.len())
             .map(|i| eval(&weights, &p.terms(i, theta.unwrap_or(1.0), gate)))
             .collect();
-        let (mut sum, mut rows) = (0.0, 0usize);
-        for (i, m) in model.iter().enumerate() {
-            for ch in (0..3).filter(|ch| p.fitted[i][*ch]) {
-                sum += (m[ch] - p.target[i][ch]).powi(2);
-                rows += 1;
+        let rms = rms.unwrap_or_else(|| {
+            let (mut sum, mut rows) = (0.0, 0usize);
+            for (i, m) in model.iter().enumerate() {
+                for ch in (0..3).filter(|ch| p.fitted[i][*ch]) {
+                    sum += (m[ch] - p.target[i][ch]).powi(2);
+                    rows += 1;
+                }
             }
-        }
+            (sum / rows.max(1) as f64).sqrt()
+        });
         Fit {
             family: p.family,
             gate,
             theta,
             weights,
             model,
-            rms: (sum / rows.max(1) as f64).sqrt(),
+            rms,
         }
     }
 }

@@ -339,10 +339,10 @@ fn describe(s: &FitSummary) -> String {
         .constants
         .iter()
         .map(|(n, v)| {
-            // `+ 0.0` makes a negative zero (and what rounds to it) print
-            // without its sign: never "-0.000".
+            // The exponent is searched in a positive range; a weight may
+            // round to zero from below, which prints without its sign.
             if n == "exponent" {
-                format!("{n} about {:.0}", v + 0.0)
+                format!("{n} about {v:.0}")
             } else {
                 format!("{n} {}", three_places(*v))
             }
@@ -411,9 +411,8 @@ fn stray_finding(view: &str, g: &Geometry, compare: &[bool], rgba: &[f32]) -> Op
 
 /// Judges the student's picture `rgba` of `view`. For Toon, `toon` is the
 /// model fitted to all of the problem's views at once ([`fit_toon`]); without
-/// it the view is fitted alone.
-/// A view's verdict, and its prepared points where its model was fitted
-/// (not Toon's), for [`rejudge_jointly`].
+/// it the view is fitted alone. Also gives the view's prepared points where
+/// its model was fitted (not Toon's), for [`rejudge_jointly`].
 pub fn judge_view(
     view: &View,
     g: &Geometry,

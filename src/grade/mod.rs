@@ -60,6 +60,11 @@ pub struct Finding {
 }
 
 impl Finding {
+    /// `[kind] message`, as a report lists a finding under its problem.
+    pub fn line(&self) -> String {
+        format!("[{}] {}", self.kind, self.message)
+    }
+
     pub fn new(kind: &str, message: String, fields: serde_json::Value) -> Finding {
         Finding {
             kind: kind.to_string(),
@@ -128,7 +133,7 @@ impl ProblemReport {
     pub fn detail_lines(&self) -> Vec<String> {
         self.findings
             .iter()
-            .map(|f| format!("[{}] {}", f.kind, f.message))
+            .map(Finding::line)
             .chain(self.diagnostics.clone())
             .collect()
     }

@@ -349,6 +349,18 @@ mod tests {
         );
     }
 
+    /// The pixels of `r` that a GPU picture equal to it is compared on.
+    fn compared(r: &Rendering, s: &ReferenceScene) -> Vec<usize> {
+        measure(r, &s.mesh.indices, 48, 32, &as_rgba(r))
+            .unwrap()
+            .classes
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| **c == PixelClass::Compared)
+            .map(|(i, _)| i)
+            .collect()
+    }
+
     #[test]
     fn nothing_compared_is_no_target_met() {
         // A picture with no covered pixel (a model out of view, a tiny size).
@@ -365,14 +377,7 @@ mod tests {
         let s = scene(Problem::PhongB);
         let r = render(&s).unwrap();
         let mut gpu = as_rgba(&r);
-        let compared: Vec<usize> = measure(&r, &s.mesh.indices, 48, 32, &gpu)
-            .unwrap()
-            .classes
-            .iter()
-            .enumerate()
-            .filter(|(_, c)| **c == PixelClass::Compared)
-            .map(|(i, _)| i)
-            .collect();
+        let compared = compared(&r, &s);
         let n = compared.len() as f64;
         // One pixel off by 2/255, one by 9/255, one NaN.
         gpu[compared[0] * 4] += 2.0 / 255.0;
@@ -400,15 +405,7 @@ mod tests {
     fn far_above_white_the_error_is_relative() {
         let s = scene(Problem::PhongB);
         let mut r = render(&s).unwrap();
-        let gpu0 = as_rgba(&r);
-        let compared: Vec<usize> = measure(&r, &s.mesh.indices, 48, 32, &gpu0)
-            .unwrap()
-            .classes
-            .iter()
-            .enumerate()
-            .filter(|(_, c)| **c == PixelClass::Compared)
-            .map(|(i, _)| i)
-            .collect();
+        let compared = compared(&r, &s);
         // A channel of 40 off by 0.1 (1/400 of it, 25/255 of white) and one
         // of 0.5 off by 2/255.
         let (bright, dim) = (compared[0], compared[1]);

@@ -66,7 +66,11 @@ fn resolve(spec: Option<&mut ArraySpec>, t: &Tokens, known: &Macros) {
 
 /// An integer constant expression over `known` (literals, names, + - * /).
 fn integer(t: &Tokens, known: &Macros, e: &Expr) -> Option<i64> {
-    let v = Eval { t, known }.value(e)?;
+    let v = Eval {
+        t,
+        known: Some(known),
+    }
+    .value(e)?;
     (v.int && v.comps.len() == 1).then(|| v.comps[0] as i64)
 }
 
@@ -129,17 +133,13 @@ pub fn evaluate_shaped(t: &Tokens, e: &Expr, shape: &Shape) -> Option<Vec<f64>> 
 /// Evaluation over the syntax tree of an initialiser.
 struct Eval<'t, 'a> {
     t: &'t Tokens<'a>,
-    known: &'t Macros,
+    /// The named constants it may read (array sizes only).
+    known: Option<&'t Macros>,
 }
-
-static NONE_KNOWN: std::sync::LazyLock<Macros> = std::sync::LazyLock::new(Macros::new);
 
 impl<'t, 'a> Eval<'t, 'a> {
     fn new(t: &'t Tokens<'a>) -> Self {
-        Eval {
-            t,
-            known: &NONE_KNOWN,
-        }
+        Eval { t, known: None }
     }
 
     fn value(&self, e: &Expr) -> Option<Value> {
@@ -156,7 +156,7 @@ impl<'t, 'a> Eval<'t, 'a> {
                 }),
                 number => parse_number(number),
             },
-            Expr::Name(k) => macro_number(self.known.get(s(*k))?),
+            Expr::Name(k) => macro_number(self.known?.get(s(*k))?),
             Expr::Paren { inner, .. } => self.value(inner),
             Expr::Prefix { op, operand } => {
                 let mut v = self.value(operand)?;
@@ -382,7 +382,7 @@ mod tests {
         let known = Macros::from([("BIG".to_string(), "-1.5e3".to_string())]);
         let v = Eval {
             t: &t,
-            known: &known,
+            known: Some(&known),
         }
         .value(&tree(&t)?)?;
         (v.comps.len() == ty.components()).then_some(v.comps)

@@ -5,7 +5,7 @@
 //! `status`, `output`, `visibility`). `assets/gradescope/run_autograder`
 //! writes it where Gradescope looks (docs/grading.md, "Gradescope").
 
-use crate::grade::{ClassReport, Status, SubmissionReport};
+use crate::grade::{ClassReport, Finding, Status, SubmissionReport};
 use serde::Serialize;
 
 #[derive(Serialize)]
@@ -93,7 +93,7 @@ fn tests(sub: &SubmissionReport) -> Vec<Test<'_>> {
                 .filter(|f| !headline.is_some_and(|h| std::ptr::eq(*f, h)));
             let output: Vec<String> = std::iter::once(verdict)
                 .chain(headline.map(|f| f.message.clone()))
-                .chain(others.map(|f| format!("[{}] {}", f.kind, f.message)))
+                .chain(others.map(Finding::line))
                 .chain(p.diagnostics.clone())
                 .collect();
             Test {
