@@ -298,6 +298,24 @@ fn run_autograder_grades_a_gradescope_submission_into_results_json() {
     assert_eq!(json["score"].as_f64(), Some(total), "{text}");
     assert!(total > 0.0);
 
+    // An upload without shader files is that student's result: score 0,
+    // and one test that says where the files were looked for.
+    let nothing = root.join("nothing");
+    std::fs::create_dir_all(nothing.join("submission/lab3")).unwrap();
+    std::fs::write(nothing.join("submission/lab3/notes.txt"), "todo\n").unwrap();
+    let o = run(&nothing);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = std::fs::read_to_string(nothing.join("results/results.json")).unwrap();
+    let json: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(json["score"].as_f64(), Some(0.0), "{text}");
+    let tests = json["tests"].as_array().unwrap();
+    assert_eq!(tests.len(), 1, "{text}");
+    assert_eq!(tests[0]["name"], "shader files");
+    assert!(
+        tests[0]["output"].as_str().unwrap().contains("lab3"),
+        "{text}"
+    );
+
     // Two students' folders are not one submission: no results, so that
     // Gradescope reports the autograder's failure rather than a zero.
     let two = root.join("two");

@@ -16,7 +16,7 @@ use clap::Args;
 use shadelab::compiler::CompilerKind;
 use shadelab::grade::report::{gradescope_json, html, junit_xml};
 use shadelab::grade::rubric::Rubric;
-use shadelab::grade::submissions::{find_submissions, HandIn, Submission};
+use shadelab::grade::submissions::{find_one_submission, find_submissions, HandIn, Submission};
 use shadelab::grade::{grade, GradeOptions, SubmissionReport};
 use shadelab::output::{Format, Output, OutputError};
 use shadelab::reference::Problem;
@@ -151,7 +151,12 @@ pub fn run(args: &GradeArgs) -> anyhow::Result<ExitCode> {
     if !args.no_html {
         html::check_destination(&args.out).map_err(|e| UsageError(format!("--out {e}")))?;
     }
-    let subs = find_submissions(&args.submissions)?;
+    let subs = match (&args.gradescope, &args.submissions[..]) {
+        // One student's upload: a folder without shader files is their
+        // result, not an error.
+        (Some(_), [one]) => find_one_submission(one)?,
+        _ => find_submissions(&args.submissions)?,
+    };
     if args.gradescope.is_some() && subs.len() != 1 {
         let names: Vec<String> = subs.iter().map(|s| s.name.clone()).collect();
         return Err(UsageError(format!(

@@ -144,6 +144,37 @@ pub fn find_submissions(paths: &[PathBuf]) -> Result<Vec<Submission>, Submission
     Ok(out)
 }
 
+/// The submission of one student in `path` (a Gradescope upload), as
+/// [`find_submissions`] reads it; where no shader files are found in it at
+/// all, the student's submission without shaders (its one finding says
+/// where they were looked for), not a class of empty folders or a usage
+/// error: the student gets a result that says what is wrong.
+pub fn find_one_submission(path: &Path) -> Result<Vec<Submission>, SubmissionError> {
+    let nothing = || {
+        let mut one = vec![Submission {
+            name: name_of(path),
+            page: String::new(),
+            path: path.to_path_buf(),
+            hand_ins: BTreeMap::new(),
+            ignored: Vec::new(),
+            looked_in: places_looked(path, 1),
+        }];
+        assign_pages(&mut one);
+        one
+    };
+    match find_submissions(&[path.to_path_buf()]) {
+        Ok(subs)
+            if subs
+                .iter()
+                .all(|s| s.hand_ins.is_empty() && !s.looked_in.is_empty()) =>
+        {
+            Ok(nothing())
+        }
+        Err(SubmissionError::Empty(_)) => Ok(nothing()),
+        other => other,
+    }
+}
+
 /// Gives each submission its report page's name: its name as a file name
 /// ([`super::slug`]), numbered where that is taken (`gr__e`, `gr__e-2` for
 /// `grüße` and `größe`; two folders named `alice`), unique ignoring case (a
