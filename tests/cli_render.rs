@@ -301,7 +301,8 @@ fn render_all_draws_every_scene_in_one_process_and_replaces_nothing() {
 /// `dFdy` has GL's sign, so the flat-shading normal students write,
 /// `cross(dFdx(p), dFdy(p))`, points out of the surface and the sphere is
 /// lit as with its smooth normals (with a flipped sign it points in and the
-/// lit side is black); and `gl_FragCoord` counts from the lower left.
+/// lit side is black); and `gl_FragCoord` counts from the lower left, or
+/// from the upper left where the shader asks for `origin_upper_left`.
 #[test]
 fn dfdy_and_gl_fragcoord_follow_gl_in_the_course_pipeline() {
     let dir = tempfile::tempdir().unwrap();
@@ -339,6 +340,19 @@ fn dfdy_and_gl_fragcoord_follow_gl_in_the_course_pipeline() {
                 "gl_FragCoord.y < 64.0 ? vec3(1.0, 0.0, 0.0) : vec3(0.0, 0.0, 1.0)",
             ),
         ),
+        // The same, with y counted from the top row.
+        (
+            "UpperLeft",
+            fragment(
+                "normal_cam",
+                "gl_FragCoord.y < 64.0 ? vec3(1.0, 0.0, 0.0) : vec3(0.0, 0.0, 1.0)",
+            )
+            .replacen(
+                "#version 150\n",
+                "#version 150\nlayout(origin_upper_left) in vec4 gl_FragCoord;\n",
+                1,
+            ),
+        ),
     ];
     let mut pictures = Vec::new();
     for (name, fs) in &pairs {
@@ -363,7 +377,7 @@ fn dfdy_and_gl_fragcoord_follow_gl_in_the_course_pipeline() {
         assert_eq!(o.status.code(), Some(0), "{name}: {}", stderr(&o));
         pictures.push(image::open(dir.path().join(&png)).unwrap().to_rgb8());
     }
-    let (smooth, flat, rows) = (&pictures[0], &pictures[1], &pictures[2]);
+    let (smooth, flat) = (&pictures[0], &pictures[1]);
     // Over the sphere (lit or not: the ambient term marks it), the facets'
     // shading is the smooth shading's within a few levels on average.
     let on_sphere: Vec<(u32, u32)> = (0..128)
@@ -392,27 +406,23 @@ fn dfdy_and_gl_fragcoord_follow_gl_in_the_course_pipeline() {
         mean(smooth),
         mean(flat)
     );
-    // The picture is upright: GL's lower rows (red) are the PNG's last rows.
-    let red = |y: u32| {
-        (0..128)
-            .filter(|&x| rows.get_pixel(x, y).0 == [255, 0, 0])
-            .count()
-    };
-    let blue = |y: u32| {
-        (0..128)
-            .filter(|&x| rows.get_pixel(x, y).0 == [0, 0, 255])
-            .count()
-    };
-    let (below, above) = (
-        (70..120).map(red).sum::<usize>(),
-        (8..58).map(blue).sum::<usize>(),
-    );
-    assert!(
-        below > 1000 && above > 1000,
-        "red below {below}, blue above {above}"
-    );
-    assert_eq!(
-        (8..58).map(red).sum::<usize>() + (70..120).map(blue).sum::<usize>(),
-        0
-    );
+    // The picture is upright: GL's lower rows (red) are the PNG's last rows;
+    // under `origin_upper_left` they are its first rows.
+    for (rows, red_rows, blue_rows) in [
+        (&pictures[2], 70..120, 8..58),
+        (&pictures[3], 8..58, 70..120),
+    ] {
+        let count = |colour: [u8; 3], ys: std::ops::Range<u32>| {
+            ys.map(|y| {
+                (0..128)
+                    .filter(|&x| rows.get_pixel(x, y).0 == colour)
+                    .count()
+            })
+            .sum::<usize>()
+        };
+        let (red, blue) = ([255, 0, 0], [0, 0, 255]);
+        let (reds, blues) = (count(red, red_rows.clone()), count(blue, blue_rows.clone()));
+        assert!(reds > 1000 && blues > 1000, "red {reds}, blue {blues}");
+        assert_eq!(count(red, blue_rows) + count(blue, red_rows), 0);
+    }
 }

@@ -19,7 +19,7 @@
 //! colour `color` sets ((1, 1, 1, 1) until then). `clip plane` and
 //! `enable`/`disable GL_CLIP_PLANEn` are state each draw's uniforms carry.
 
-use crate::compiler::adapt::depth_mode_uniform;
+use crate::compiler::adapt::{depth_mode_uniform, viewport_uniform};
 use crate::compiler::PairInterface;
 use crate::interface::ScalarKind;
 
@@ -173,9 +173,32 @@ impl State<'_> {
         Ok(())
     }
 
+    /// The framebuffer's size, where the adapter gave a stage that asks for
+    /// `origin_upper_left` a member for it.
+    fn sync_viewport_size(&mut self) -> Result<(), String> {
+        let Some(block) = self.interface.uniform_block.as_ref() else {
+            return Ok(());
+        };
+        let name = viewport_uniform(true);
+        if block.members.iter().any(|m| m.name == name) {
+            let (w, h) = self.size;
+            let set = UniformSet {
+                type_name: "vec2".into(),
+                kind: ValueKind::Float,
+                columns: 1,
+                rows: 2,
+                name: name.to_string(),
+                bits: vec![(w as f32).to_bits(), (h as f32).to_bits()],
+            };
+            self.block.set(Some(block), &set)?;
+        }
+        Ok(())
+    }
+
     /// The uniform block's bytes for a draw now.
     fn draw_uniforms(&mut self) -> Result<Vec<u8>, String> {
         self.sync_depth_modes()?;
+        self.sync_viewport_size()?;
         self.block
             .for_draw(self.interface.uniform_block.as_ref(), &self.gl)
     }

@@ -18,6 +18,7 @@ use super::legacy;
 use super::legacy_state;
 use super::lex::{tokenize, Token, TokenKind};
 use super::limits;
+use super::rewrite::{frag_coord_conventions, viewport_uniform};
 use super::structs::{self, plain_struct};
 use super::syntax::{resolve, Body, Expr, Names};
 use super::AdaptProblem;
@@ -154,6 +155,10 @@ pub struct StageScan<'a> {
     /// The GL state of struct type it reads (`gl_DepthRange`, ...), given
     /// as constants.
     pub state: Vec<&'static legacy_state::StateConstant>,
+    /// The `vec2` uniform of the framebuffer's size that reads of
+    /// `gl_FragCoord` under `origin_upper_left` use (declared by the student
+    /// or added here).
+    pub viewport_uniform: Option<&'static str>,
     /// The number `#version` declares (110 where there is none).
     pub declared_version: u32,
     pub idents: BTreeSet<&'a str>,
@@ -216,12 +221,14 @@ pub fn scan(text: &str, stage: Stage, generic: bool) -> Result<StageScan<'_>, Ve
         legacy: Vec::new(),
         state: Vec::new(),
         declared_version,
+        viewport_uniform: None,
         bodies: Vec::new(),
         names: Names::default(),
     };
     resolve_array_sizes(&mut items, &s.toks);
     sort_items(&mut s, &items, stage, generic, &mut errors);
     s.items = items;
+    declare_viewport_size(&mut s, stage, generic);
     (s.bodies, s.names) = resolve(&s.toks, &s.items);
     errors.extend(limits::call_tree_too_large(&s));
     errors.extend(super::flow::recursion(&s));
@@ -422,6 +429,30 @@ fn loose_uniforms(s: &mut StageScan, d: &GlobalDecl, generic: bool, errors: &mut
             ty,
             array,
             default,
+            structure: None,
+            span,
+        });
+    }
+}
+
+/// The framebuffer's size, for a fragment stage that redeclares
+/// `gl_FragCoord` with `origin_upper_left`: a uniform of its own unless the
+/// student declares it.
+fn declare_viewport_size(s: &mut StageScan, stage: Stage, generic: bool) {
+    let Some((c, span)) = frag_coord_conventions(&s.items, &s.toks, stage) else {
+        return;
+    };
+    if !c.upper_left {
+        return;
+    }
+    let name = viewport_uniform(generic);
+    s.viewport_uniform = Some(name);
+    if !s.uniforms.iter().any(|u| u.name == name) {
+        s.uniforms.push(UniformDecl {
+            name: name.to_string(),
+            ty: GlslType::Vec2,
+            array: None,
+            default: generic.then(|| vec![0.0, 0.0]),
             structure: None,
             span,
         });

@@ -41,6 +41,7 @@ use std::ops::Range;
 
 pub use legacy::depth_mode_uniform;
 pub use problem::AdaptProblem;
+pub use rewrite::viewport_uniform;
 pub use source_map::SourceMap;
 
 use super::diagnostic::{Diagnostic, Label};

@@ -7,6 +7,7 @@
 //! Refuses nothing: every check happened before; this only writes.
 
 mod generic;
+pub use generic::{frag_coord_conventions, viewport_uniform};
 mod legacy_uses;
 mod locations;
 mod matrix_varyings;

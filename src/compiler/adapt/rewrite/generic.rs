@@ -6,6 +6,7 @@
 //! In: the stage being rewritten. Out: more edits on it. Refuses nothing.
 
 use super::{Edit, Item, Rewrite, Stage, Storage};
+use crate::compiler::adapt::declarations::{GlobalDecl, Tokens};
 
 /// The descriptor set of the student's own uniform blocks; set 0 holds the
 /// adapter's block of loose uniforms and the textures.
@@ -14,8 +15,57 @@ pub const OWN_BLOCK_SET: u32 = 1;
 /// What GL's `layout(...) in vec4 gl_FragCoord;` asked for.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct FragCoordConventions {
-    /// `pixel_center_integer`: pixel centres at whole numbers (Vulkan: + 0.5).
+    /// `pixel_center_integer`: pixel centres at whole numbers (the drawn
+    /// `gl_FragCoord` has them at half pixels).
     pub integer_centres: bool,
+    /// `origin_upper_left`: y counts down from the top row. The drawn
+    /// `gl_FragCoord` has GL's lower-left origin (the runners draw GL's
+    /// window), so a read is `height - y`, the height from
+    /// [`viewport_uniform`].
+    pub upper_left: bool,
+}
+
+/// The `vec2` uniform that gives the framebuffer's size to a stage that asks
+/// for `origin_upper_left`: the framework's `viewport_size` in course files,
+/// `shadelab_viewport_size` in generic ones (`shader-test` sets it at each
+/// draw).
+pub fn viewport_uniform(generic: bool) -> &'static str {
+    if generic {
+        "shadelab_viewport_size"
+    } else {
+        "viewport_size"
+    }
+}
+
+/// The conventions a fragment stage's redeclarations of `gl_FragCoord` ask
+/// for, with the span of the first one; `None` where it declares none.
+pub fn frag_coord_conventions(
+    items: &[Item],
+    t: &Tokens,
+    stage: Stage,
+) -> Option<(FragCoordConventions, std::ops::Range<usize>)> {
+    if stage != Stage::Fragment {
+        return None;
+    }
+    let mut found: Option<(FragCoordConventions, std::ops::Range<usize>)> = None;
+    for d in items.iter().filter_map(|item| match item {
+        Item::Decl(d) if is_frag_coord(d) => Some(d),
+        _ => None,
+    }) {
+        let says = |word: &str| (d.first..d.ty_tok).any(|i| t.s(i) == word);
+        let (c, _) = found.get_or_insert((Default::default(), d.declarators[0].name_span.clone()));
+        c.integer_centres |= says("pixel_center_integer");
+        c.upper_left |= says("origin_upper_left");
+    }
+    found
+}
+
+/// `in vec4 gl_FragCoord;`, with any qualifiers.
+fn is_frag_coord(d: &GlobalDecl) -> bool {
+    d.storage == Storage::In
+        && d.block.is_none()
+        && d.declarators.len() == 1
+        && d.declarators[0].name == "gl_FragCoord"
 }
 
 impl Rewrite<'_, '_> {
@@ -85,31 +135,27 @@ impl Rewrite<'_, '_> {
     }
 
     /// `layout(origin_upper_left, pixel_center_integer) in vec4 gl_FragCoord;`
-    /// is GL's; Vulkan's `gl_FragCoord` is always upper-left with centres at
-    /// half pixels. The redeclaration goes, and reads of `gl_FragCoord` give
-    /// the value GL's conventions would (`frag_coord_use`).
+    /// is GL's; the drawn `gl_FragCoord` has GL's defaults (lower-left
+    /// origin, centres at half pixels). The redeclaration goes, and reads of
+    /// `gl_FragCoord` give the value GL's conventions would
+    /// (`frag_coord_use`).
     pub(super) fn frag_coord_conventions(&mut self) {
-        if self.plan.stage != Stage::Fragment {
-            return;
-        }
         let (s, t) = (self.s, &self.s.toks);
+        let Some((conventions, _)) = frag_coord_conventions(&s.items, t, self.plan.stage) else {
+            return;
+        };
+        self.frag_coord = conventions;
         for item in &s.items {
-            let Item::Decl(d) = item else { continue };
-            let redeclared = d.storage == Storage::In
-                && d.block.is_none()
-                && d.declarators.len() == 1
-                && d.declarators[0].name == "gl_FragCoord";
-            if !redeclared {
-                continue;
+            if let Item::Decl(d) = item {
+                if is_frag_coord(d) {
+                    self.edits.push(Edit::replace(t.range(d.first, d.last), ""));
+                }
             }
-            if (d.first..d.ty_tok).any(|i| t.s(i) == "pixel_center_integer") {
-                self.frag_coord.integer_centres = true;
-            }
-            self.edits.push(Edit::replace(t.range(d.first, d.last), ""));
         }
     }
 
-    /// A read of `gl_FragCoord` under `pixel_center_integer`.
+    /// A read of `gl_FragCoord` under `origin_upper_left` or
+    /// `pixel_center_integer`.
     pub(super) fn frag_coord_use(&mut self, i: usize) -> bool {
         let t = &self.s.toks;
         if t.s(i) != "gl_FragCoord" || self.after_dot(i) {
@@ -118,14 +164,21 @@ impl Rewrite<'_, '_> {
         if self.s.names.is_declaration(i) {
             return true;
         }
-        if self.frag_coord.integer_centres {
-            self.edits.push(Edit::replace(
-                t.span(i),
-                "(gl_FragCoord - vec4(0.5, 0.5, 0.0, 0.0))",
-            ));
-            return true;
-        }
-        false
+        let c = self.frag_coord;
+        let shift = if c.integer_centres { " - 0.5" } else { "" };
+        let text = match (c.upper_left, c.integer_centres) {
+            (false, false) => return false,
+            (false, true) => "(gl_FragCoord - vec4(0.5, 0.5, 0.0, 0.0))".to_string(),
+            (true, _) => {
+                let name = self.s.viewport_uniform.unwrap_or("viewport_size");
+                let size = self.plan.members.get(name).map_or(name, |m| m.0.as_str());
+                format!(
+                    "vec4(gl_FragCoord.x{shift}, {size}.y - gl_FragCoord.y{shift}, gl_FragCoord.zw)"
+                )
+            }
+        };
+        self.edits.push(Edit::replace(t.span(i), text));
+        true
     }
 
     /// `gl_VertexID` and `gl_InstanceID` are GL's names; Vulkan GLSL has

@@ -176,7 +176,7 @@ fn own_uniform_blocks_compile_as_std140_in_set_1() {
 
 #[test]
 fn frag_coord_conventions_are_emulated() {
-    let fs = "#version 150\nlayout(origin_upper_left, pixel_center_integer) in vec4 gl_FragCoord;\nout vec4 c;\nvoid main() { c = gl_FragCoord.xyzz; }\n";
+    let fs = "#version 150\nlayout(pixel_center_integer) in vec4 gl_FragCoord;\nout vec4 c;\nvoid main() { c = gl_FragCoord.xyzz; }\n";
     let s = free_stage(Stage::Fragment, fs).unwrap();
     assert!(!s.text.contains("pixel_center_integer"), "{}", s.text);
     assert!(
@@ -189,6 +189,32 @@ fn frag_coord_conventions_are_emulated() {
     if let Some(Err(e)) = glslang_accepts(&s) {
         panic!("{e}");
     }
+}
+
+#[test]
+fn origin_upper_left_reads_y_from_the_top_row() {
+    let fs = "#version 150\nlayout(origin_upper_left) in vec4 gl_FragCoord;\nout vec4 c;\nvoid main() { c = gl_FragCoord; }\n";
+    let s = free_stage(Stage::Fragment, fs).unwrap();
+    assert!(
+        s.text.contains(
+            "vec4(gl_FragCoord.x, shadelab_viewport_size.y - gl_FragCoord.y, gl_FragCoord.zw)"
+        ),
+        "{}",
+        s.text
+    );
+    naga_accepts(&s).unwrap();
+    // Both conventions: whole-number centres, counted from the top.
+    let both = fs.replace(
+        "origin_upper_left",
+        "origin_upper_left, pixel_center_integer",
+    );
+    let s = free_stage(Stage::Fragment, &both).unwrap();
+    assert!(
+        s.text.contains("vec4(gl_FragCoord.x - 0.5, shadelab_viewport_size.y - gl_FragCoord.y - 0.5, gl_FragCoord.zw)"),
+        "{}",
+        s.text
+    );
+    naga_accepts(&s).unwrap();
 }
 
 #[test]
