@@ -12,7 +12,9 @@
 //! (a conditional, which naga lowers to a branch, so it short-circuits),
 //! struct members, array elements and components passed as `out`/`inout`
 //! arguments (copied through a temporary, naga's SPIR-V writer panics on them),
-//! `return 0;` in float functions, and `do`-`while` loops (a `for` loop that
+//! `return 0;` in float functions, unary minus on unsigned values and `%`
+//! between an integer vector and a scalar (`integer_operands`), and
+//! `do`-`while` loops (a `for` loop that
 //! tests the condition at the top of every pass but the first: naga's `continue`
 //! in a `do`-`while` skips the condition, and its condition sees the body's
 //! declarations).
@@ -27,7 +29,9 @@ use super::syntax::{Expr, Stmt, ASSIGNMENT_OPERATORS};
 use super::StagePlan;
 use crate::interface::GlslType;
 
+mod integer_operands;
 mod out_arguments;
+use integer_operands::integer_operands;
 use out_arguments::out_arguments;
 
 #[derive(Default)]
@@ -63,6 +67,7 @@ pub fn close(s: &StageScan, plan: &StagePlan) -> GapEdits {
     out_arguments(s, taken, &mut g);
     parameter_qualifiers(s, &mut g);
     do_while_loops(s, taken, &mut g);
+    integer_operands(s, &mut g);
     g
 }
 

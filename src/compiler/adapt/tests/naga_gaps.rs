@@ -232,3 +232,27 @@ fn do_while_loops_become_for_loops_that_test_the_condition_after_the_first_pass(
     );
     both_compile(&p);
 }
+
+#[test]
+fn unsigned_negation_and_vector_modulo_by_a_scalar_get_operands_of_one_type() {
+    let fs = "#version 150\nuniform uvec2 a;\nuniform uint b;\nuniform ivec3 c;\nuniform int d;\nout vec4 color;\n\
+              uvec3 f(uvec3 w, uint k) { return -w + (7u % w) + w % k; }\n\
+              void main() {\n  uvec2 x = -a; x %= b; ivec3 y = c % d;\n  \
+              { uvec2 b = a; x = x % b; }\n  uint z = -(b);\n  \
+              color = vec4(vec2(x), float(y.x) + float(f(uvec3(z), z).x), -1.0 + float(-d));\n}\n";
+    let vs = "#version 150\nin vec4 p;\nvoid main() { gl_Position = p; }\n";
+    let p = free_pair(vs, fs).unwrap();
+    let t = &p.fragment.text;
+    for expected in [
+        "uvec2 x = (uvec2(0u) - a); x %= uvec2(b); ivec3 y = c % ivec3(d);",
+        // A local `b` of the vector type: nothing to spread.
+        "x = x % b;",
+        "uint z = (uint(0u) - (b));",
+        "return (uvec3(0u) - w) + (uvec3(7u) % w) + w % uvec3(k);",
+        // Signed and float negation stay as written.
+        "-1.0 + float(-d)",
+    ] {
+        contains(t, expected);
+    }
+    both_compile(&p);
+}
