@@ -14,7 +14,8 @@
 //! arguments (copied through a temporary, naga's SPIR-V writer panics on them),
 //! `return 0;` in float functions, unary minus on unsigned values and `%`
 //! between an integer vector and a scalar (`integer_operands`), and
-//! `do`-`while` loops (a `for` loop that
+//! a prototype repeated after its function, arrays declared without a size
+//! (`declarations`), and `do`-`while` loops (a `for` loop that
 //! tests the condition at the top of every pass but the first: naga's `continue`
 //! in a `do`-`while` skips the condition, and its condition sees the body's
 //! declarations).
@@ -29,8 +30,10 @@ use super::syntax::{Expr, Stmt, ASSIGNMENT_OPERATORS};
 use super::StagePlan;
 use crate::interface::GlslType;
 
+mod declarations;
 mod integer_operands;
 mod out_arguments;
+use declarations::{implicit_array_sizes, repeated_prototypes};
 use integer_operands::integer_operands;
 use out_arguments::out_arguments;
 
@@ -68,6 +71,8 @@ pub fn close(s: &StageScan, plan: &StagePlan) -> GapEdits {
     parameter_qualifiers(s, &mut g);
     do_while_loops(s, taken, &mut g);
     integer_operands(s, &mut g);
+    repeated_prototypes(s, &mut g);
+    implicit_array_sizes(s, &mut g);
     g
 }
 

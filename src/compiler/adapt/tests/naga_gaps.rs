@@ -256,3 +256,61 @@ fn unsigned_negation_and_vector_modulo_by_a_scalar_get_operands_of_one_type() {
     }
     both_compile(&p);
 }
+
+#[test]
+fn integer_operand_rewrites_compose_with_a_renamed_name() {
+    // `sample` is a keyword of Vulkan GLSL and is respelled: the negation and
+    // the spread wrap the respelled name.
+    let fs = "#version 130\nuniform uint sample;\nuniform uvec3 v;\nout vec4 color;\n\
+              void main() { uvec3 r = v % sample; uint m = -sample; color = vec4(vec3(r), float(m)); }\n";
+    let vs = "#version 130\nin vec4 p;\nvoid main() { gl_Position = p; }\n";
+    let p = free_pair(vs, fs).unwrap();
+    let t = &p.fragment.text;
+    contains(
+        t,
+        "uvec3 r = v % uvec3(sample_); uint m = (uint(0u) - sample_);",
+    );
+    both_compile(&p);
+}
+
+#[test]
+fn arrays_without_a_size_are_sized_as_glsl_sizes_them() {
+    let fs =
+        "#version 120\nfloat a[];\nconst vec2 k[] = vec2[](vec2(1.0), vec2(2.0), vec2(3.0));\n\
+              float b[];\nuniform int i;\n\
+              void main() {\n  float c[];\n  c[2] = 1.0; a[5] = c[2]; a[1] = 0.5; b[i] = 1.0;\n  \
+              float d[] = float[](1.0, 2.0);\n  \
+              gl_FragColor = vec4(a[5] + a[1], k[2].x, c[2] + d[1], b[0]);\n}\n";
+    let vs = "#version 120\nvoid main() { gl_Position = gl_Vertex; }\n";
+    let p = free_pair(vs, fs).unwrap();
+    let t = &p.fragment.text;
+    for expected in [
+        // The largest constant index used, plus one.
+        "float a[6];",
+        "float c[3];",
+        // The initialiser's element count, in the declaration and the constructor.
+        "const vec2 k[3] = vec2[3](",
+        "float d[2] = float[2](1.0, 2.0);",
+        // Indexed by a variable: GLSL wants a size there; left as written.
+        "float b[];",
+    ] {
+        contains(t, expected);
+    }
+}
+
+#[test]
+fn a_prototype_after_its_function_goes() {
+    let fs =
+        "#version 120\nfloat f(vec4 v);\nfloat f(vec4 v) { return v.x; }\nfloat g(float x[2]);\n\
+              float f(vec4 v);\nfloat f(float x);\nfloat f(float x) { return x; }\n\
+              void main() { gl_FragColor = vec4(f(vec4(0.5)), f(0.25), 0.0, 1.0); }\n";
+    let vs = "#version 120\nvoid main() { gl_Position = gl_Vertex; }\n";
+    let p = free_pair(vs, fs).unwrap();
+    let t = &p.fragment.text;
+    // The first prototype declares f(vec4) and stays, as do the ones of
+    // other signatures; the one after f(vec4)'s body goes.
+    assert_eq!(t.matches("float f(vec4 v);").count(), 1, "{t}");
+    contains(t, "float f(float x);");
+    contains(t, "float g(float x[2]);");
+    both_compile(&p);
+}

@@ -1,0 +1,163 @@
+//! Declarations naga refuses although GLSL allows them:
+//!
+//! - a prototype of a function already declared or defined above it
+//!   (`float f(vec4 v);` after `f`'s body, as a program of several shaders
+//!   joined into one text has): naga says "Prototype already defined". The
+//!   repeated prototype declares nothing new and goes.
+//! - an array declared without a size, which GLSL sizes implicitly: by its
+//!   initialiser (`float a[] = float[](1.0, 2.0);` has 2 elements) or, for
+//!   one without, by the largest constant index the stage uses (`float a[];`
+//!   then `a[5]`: 6 elements, GLSL 1.10 section 4.1.9). naga leaves such an
+//!   array unsized, which its validator refuses. The size is written in.
+//!
+//! In: a [`StageScan`]. Out: edits in [`GapEdits`]. Refuses nothing: an
+//! array indexed by anything but an integer literal, or used whole, is left
+//! as written.
+
+use super::super::bindings::StageScan;
+use super::super::declarations::{Function, Item, Storage, Tokens};
+use super::super::source_map::Edit;
+use super::super::syntax::{Binding, Expr, Stmt, Tok};
+use super::{functions, GapEdits};
+
+/// A prototype after a declaration or definition of the same function.
+pub(super) fn repeated_prototypes(s: &StageScan, g: &mut GapEdits) {
+    let t = &s.toks;
+    let all: Vec<&Function> = functions(s).collect();
+    for (k, f) in all.iter().enumerate() {
+        let repeated = f.body.is_none()
+            && all[..k]
+                .iter()
+                .any(|e| e.name == f.name && signature(t, e) == signature(t, f));
+        if !repeated {
+            continue;
+        }
+        // The prototype runs from after the item before it to its `;`.
+        let close = t.matching(f.name_tok + 1);
+        if t.s(close + 1) != ";" {
+            continue;
+        }
+        let first = (0..f.name_tok)
+            .rev()
+            .find(|&i| matches!(t.s(i), ";" | "}"))
+            .map_or(0, |i| i + 1);
+        g.edits.push(Edit::replace(t.range(first, close + 1), ""));
+    }
+}
+
+/// A function's parameter types, each with its array part as written.
+fn signature(t: &Tokens, f: &Function) -> Vec<String> {
+    f.params
+        .iter()
+        .map(|p| {
+            let mut ty = p.ty.clone();
+            if let Some(n) = p.name_tok.filter(|&n| t.s(n + 1) == "[") {
+                for i in n + 1..=t.matching(n + 1) {
+                    ty.push_str(t.s(i));
+                }
+            }
+            ty
+        })
+        .collect()
+}
+
+/// Arrays declared `[]`, sized from their initialiser or their uses.
+pub(super) fn implicit_array_sizes(s: &StageScan, g: &mut GapEdits) {
+    let t = &s.toks;
+    for item in &s.items {
+        // Only plain globals: a uniform or varying without a size is the
+        // interface's to refuse or to size.
+        let Item::Decl(d) = item else { continue };
+        if !matches!(d.storage, Storage::None | Storage::Const) || d.block.is_some() {
+            continue;
+        }
+        for x in &d.declarators {
+            let Some(name) = token_at(t, x.name_span.start) else {
+                continue;
+            };
+            if t.s(name + 1) != "[" || t.s(name + 2) != "]" {
+                continue;
+            }
+            let size = match &x.init {
+                Some(init) => initialiser_size(t, init, g),
+                None => largest_index(s, name, |b| b == Binding::Global),
+            };
+            if let Some(n) = size {
+                g.edits
+                    .push(Edit::insert(t.span(name + 1).end, n.to_string()));
+            }
+        }
+    }
+    for body in &s.bodies {
+        body.each_stmt(&mut |stmt| {
+            let Stmt::Decl(d) = stmt else { return };
+            for x in &d.declarators {
+                let Some(a) = x.array.as_ref().filter(|a| a.size.is_none()) else {
+                    continue;
+                };
+                let size = match &x.init {
+                    Some(init) => initialiser_size(t, init, g),
+                    None => largest_index(s, x.name, |b| b == Binding::Local(x.name)),
+                };
+                if let Some(n) = size {
+                    g.edits
+                        .push(Edit::insert(t.span(a.open).end, n.to_string()));
+                }
+            }
+        });
+    }
+}
+
+/// The token that starts at byte `at`.
+fn token_at(t: &Tokens, at: usize) -> Option<Tok> {
+    let k = t.toks.partition_point(|tok| tok.span.start < at);
+    (t.span(k).start == at).then_some(k)
+}
+
+/// The most elements an array sized from its initialiser may have. Past it
+/// the array is left unsized, for glslang's SPIR-V: lavapipe compiles
+/// naga's SPIR-V of a large constant array read at a computed index far
+/// more slowly (piglit's `fs-vec4-const-array-indirect-access-*`, Mesa's
+/// shader cache off: 64 elements 1.2 s against glslang's 1.7 s, 128
+/// elements over 10 s against 5.4 s).
+const MAX_SIZED_ELEMENTS: usize = 64;
+
+/// The element count of an array constructor `T[](a, b, ...)` or
+/// `T[N](...)`; an unsized constructor gets the count written in too.
+fn initialiser_size(t: &Tokens, init: &Expr, g: &mut GapEdits) -> Option<usize> {
+    let Expr::Call {
+        array: Some(a),
+        args,
+        ..
+    } = init
+    else {
+        return None;
+    };
+    if args.len() > MAX_SIZED_ELEMENTS {
+        return None;
+    }
+    if a.size.is_none() {
+        g.edits
+            .push(Edit::insert(t.span(a.open).end, args.len().to_string()));
+    }
+    (!args.is_empty()).then_some(args.len())
+}
+
+/// One more than the largest index of `name`'s uses (those `is_use` says
+/// are of this array), when every use is indexed by an integer literal.
+fn largest_index(s: &StageScan, name: Tok, is_use: impl Fn(Binding) -> bool) -> Option<usize> {
+    let t = &s.toks;
+    let word = t.s(name);
+    let mut largest: Option<usize> = None;
+    for i in name + 1..t.toks.len() {
+        if t.s(i) != word || !is_use(s.names.get(i)) || (i > 0 && t.s(i - 1) == ".") {
+            continue;
+        }
+        if t.s(i + 1) != "[" || t.s(i + 3) != "]" {
+            return None;
+        }
+        let k: usize = t.s(i + 2).parse().ok()?;
+        largest = Some(largest.map_or(k, |l| l.max(k)));
+    }
+    largest.map(|k| k + 1)
+}
