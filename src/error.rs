@@ -161,7 +161,7 @@ impl Classify for crate::reference::ReferenceError {
             E::Model(e) => e.class(),
             E::Texture(e) => e.class(),
             E::Output(e) => e.class(),
-            E::SizeMismatch { .. } | E::NormalMapSize { .. } => ErrorClass::Internal,
+            E::SizeMismatch { .. } | E::NormalMapSize { .. } | E::Legend(_) => ErrorClass::Internal,
             _ => ErrorClass::Input,
         }
     }

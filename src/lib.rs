@@ -31,6 +31,7 @@ pub mod error;
 pub mod framework_values;
 pub mod gpu;
 pub mod grade;
+pub mod heat;
 pub mod init;
 pub mod input;
 pub mod interface;

@@ -185,8 +185,27 @@ fn accuracy_command_reports_json_and_fails_a_wrong_model() {
     }
     assert_eq!(json["meets_targets"], true);
     assert!(json["bound"].as_array().is_some_and(|b| !b.is_empty()));
-    let img = image::open(&heat).unwrap();
-    assert_eq!((img.width(), img.height()), (128, 128));
+    // The picture's pixels, then the legend band of the one heat scale
+    // (narrow pictures are widened for it).
+    let img = image::open(&heat).unwrap().to_rgb8();
+    assert_eq!(
+        (img.width(), img.height()),
+        (
+            shadelab::heat::LEGEND_WIDTH,
+            128 + shadelab::heat::LEGEND_ROWS
+        )
+    );
+    let band_has = |c: [u8; 3]| {
+        (128..img.height()).any(|y| (0..img.width()).any(|x| img.get_pixel(x, y).0 == c))
+    };
+    assert!(
+        band_has([255, 255, 0]),
+        "the scale's top colour is in the legend"
+    );
+    assert!(
+        band_has(shadelab::reference::accuracy::NOT_COMPARED[1].0),
+        "masked edges are in the legend"
+    );
 
     // Blinn-Phong measured against the Phong scene's exact model: the highlight
     // differs, so the targets are missed and the exit code says so.

@@ -752,3 +752,33 @@ fn phong_a_with_a_highlight_between_the_vertices_passes() {
     let dull = problem(&class, "dora", "Phong_a");
     assert_eq!(dull.status, Status::Fail, "{:?}", dull.findings);
 }
+
+/// A highlight mirrored away (`reflect(L, N)`) leaves no specular term in
+/// the views that miss it; the findings say so with the weight as it reads,
+/// never as "-0.000".
+#[test]
+fn a_missing_term_is_reported_without_a_negative_zero() {
+    let dir = tempfile::tempdir().unwrap();
+    let fs = rename(
+        &glsl("fsPhong_b.txt"),
+        &[("reflect(-L, N)", "reflect(L, N)")],
+    );
+    pair(
+        &dir.path().join("ivy"),
+        "Phong_b",
+        &glsl("vsPhong_b.txt"),
+        &fs,
+    );
+    let class = grade_class(dir.path(), vec![Problem::PhongB]);
+    let p = problem(&class, "ivy", "Phong_b");
+    assert_eq!(p.status, Status::Fail);
+    let messages: Vec<&str> = p.findings.iter().map(|f| f.message.as_str()).collect();
+    assert!(
+        messages.iter().any(|m| m.contains("no specular term")),
+        "{messages:#?}"
+    );
+    assert!(
+        messages.iter().all(|m| !m.contains("-0.000")),
+        "{messages:#?}"
+    );
+}

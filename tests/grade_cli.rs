@@ -230,6 +230,16 @@ fn a_class_is_graded_from_the_command_line_and_its_report_reads_in_a_browser() {
         .filter(|p| p.0.iter().all(|c| (190..=215).contains(c)) && p.0[0] == p.0[1])
         .count();
     assert!(grey > 5000, "no pictures on the page ({grey} grey pixels)");
+    // Beside each heat map, its legend: the scale's bar, ending in yellow.
+    assert!(html.contains("class=\"legend\""), "{html}");
+    let yellow = page
+        .pixels()
+        .filter(|p| p.0[0] > 240 && p.0[1] > 240 && p.0[2] < 30)
+        .count();
+    assert!(
+        yellow > 10,
+        "no heat-map legend on the page ({yellow} yellow pixels)"
+    );
 }
 
 /// Gradescope's layout: the autograder's files in `source/`, the student's

@@ -269,15 +269,15 @@ fn implausible(f: &Fit) -> Option<String> {
     for (name, w) in terms.iter().zip(&f.weights) {
         if w.min_element() < -ABSENT {
             return Some(format!(
-                "the fitted {name} weight is negative ({:.3})",
-                w.min_element()
+                "the fitted {name} weight is negative ({})",
+                three_places(w.min_element())
             ));
         }
         let optional = matches!(*name, "ambient" | "specular_grazing");
         if !optional && w.max_element() < ABSENT {
             return Some(format!(
-                "the picture has no {name} term (its fitted weight is {:.3}): the problem asks for it",
-                w.max_element()
+                "the picture has no {name} term (its fitted weight is {}): the problem asks for it",
+                three_places(w.max_element())
             ));
         }
     }
@@ -285,7 +285,8 @@ fn implausible(f: &Fit) -> Option<String> {
         let spec = f.weights.get(2).map_or(0.0, |w| w.max_element());
         if spec > 0.02 && (theta < lo * 1.05 || theta > hi / 1.05) {
             return Some(format!(
-                "the fitted {name} ({theta:.3}) is at the end of the plausible range"
+                "the fitted {name} ({}) is at the end of the plausible range",
+                three_places(theta)
             ));
         }
     }

@@ -236,38 +236,44 @@ fn edge_band(reference: &Rendering, indices: &[u32], w: usize, h: usize) -> Vec<
 }
 
 impl Accuracy {
-    /// The heat map: compared pixels from black (exact) through red (4/255) to
-    /// yellow (8/255 and beyond) over a dim copy of nothing; masked edges blue,
-    /// masked discontinuities magenta, the background dark grey, NaN white.
+    /// The heat map: compared pixels on the one error scale of
+    /// [`crate::heat`] (black exact, blue within 1/255, red at 4/255, yellow
+    /// from 8/255, white NaN); the pixels not compared in the colours of
+    /// [`NOT_COMPARED`].
     pub fn heat_map_rgb8(&self) -> Vec<u8> {
         self.classes
             .iter()
             .zip(&self.errors)
             .flat_map(|(class, &e)| match class {
-                PixelClass::Background => [24, 24, 24],
-                PixelClass::MaskedEdge => [0, 0, 160],
-                PixelClass::MaskedDiscontinuity => [140, 0, 140],
-                PixelClass::Compared if !e.is_finite() => [255, 255, 255],
-                PixelClass::Compared => {
-                    let t = e * 255.0 / 4.0;
-                    let red = (t.min(1.0) * 255.0).round() as u8;
-                    let green = ((t - 1.0).clamp(0.0, 1.0) * 255.0).round() as u8;
-                    [red, green, 0]
-                }
+                PixelClass::Background => NOT_COMPARED[0].0,
+                PixelClass::MaskedEdge => NOT_COMPARED[1].0,
+                PixelClass::MaskedDiscontinuity => NOT_COMPARED[2].0,
+                PixelClass::Compared => crate::heat::colour(e),
             })
             .collect()
     }
 
-    /// The heat map as PNG where `to` says; returns the path written.
+    /// The heat map with its legend band as PNG where `to` says; returns
+    /// the path written.
     pub fn write_heat_map(
         &self,
         to: crate::output::Destination,
     ) -> Result<std::path::PathBuf, ReferenceError> {
         let rgb = self.heat_map_rgb8();
-        let picture = crate::output::Picture::rgb8(self.width, self.height, &rgb);
+        let (w, h, rgb) = crate::heat::with_legend(self.width, self.height, &rgb, &NOT_COMPARED)
+            .map_err(ReferenceError::Legend)?;
+        let picture = crate::output::Picture::rgb8(w, h, &rgb);
         Ok(crate::output::save_to(to, &picture)?)
     }
 }
+
+/// The colours of the pixels a heat map does not compare, with what the
+/// legend calls them: no model there, a silhouette edge, a threshold.
+pub const NOT_COMPARED: [([u8; 3], &str); 3] = [
+    ([24, 24, 24], "background"),
+    ([0, 128, 128], "masked edge"),
+    ([150, 0, 150], "masked threshold"),
+];
 
 #[cfg(test)]
 mod tests {

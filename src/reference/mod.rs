@@ -107,6 +107,8 @@ pub enum ReferenceError {
     },
     #[error(transparent)]
     Output(#[from] crate::output::OutputError),
+    #[error("the heat map's legend: {0}")]
+    Legend(String),
 }
 
 /// The problems of the assignment, one reference shader pair each.

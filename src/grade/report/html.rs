@@ -169,38 +169,42 @@ fn write_pictures(root: &Path, view: &ViewReport) -> Result<(), HtmlError> {
         return Ok(());
     };
     let (w, h) = (v.width, v.height);
-    let heat: Vec<u8> = v.errors.iter().flat_map(|e| heat(*e)).collect();
     let pictures = [
         (&view.image, Some(&v.student_rgb8)),
         (&view.model_image, Some(&v.model_rgb8)),
         (&view.reference_image, v.reference_rgb8.as_ref()),
-        (&view.heat_map, Some(&heat)),
     ];
     for (path, rgb) in pictures {
         if let (Some(path), Some(rgb)) = (path, rgb) {
             save(&root.join(path), &Picture::rgb8(w, h, rgb))?;
         }
     }
+    if let Some(path) = &view.heat_map {
+        // The one scale of `accuracy`'s heat map; the page gives its legend
+        // beside the picture (`heat_legend`).
+        let rgb: Vec<u8> = v
+            .errors
+            .iter()
+            .flat_map(|e| crate::heat::colour(*e))
+            .collect();
+        save(&root.join(path), &Picture::rgb8(w, h, &rgb))?;
+    }
     Ok(())
 }
 
-/// Black at 0, blue to 2/255, yellow at 8/255, red beyond.
-fn heat(e: f64) -> [u8; 3] {
-    let e = e * 255.0;
-    if e <= 0.0 {
-        [0, 0, 0]
-    } else if e <= 2.0 {
-        [0, 0, (60.0 + 90.0 * e) as u8]
-    } else if e <= 8.0 {
-        let t = (e - 2.0) / 6.0;
-        [
-            (255.0 * t) as u8,
-            (255.0 * t) as u8,
-            (240.0 * (1.0 - t)) as u8,
-        ]
-    } else {
-        [255, 0, 0]
-    }
+/// The heat maps' legend: the one scale of [`crate::heat`], as a bar with
+/// its stops named.
+fn heat_legend() -> String {
+    let (gradient, named) = crate::heat::css_legend();
+    let ticks: String = named
+        .iter()
+        .map(|(at, name)| format!("<span style=\"left:{at:.1}%\">{name}</span>"))
+        .collect();
+    format!(
+        "<figure class=\"legend\"><div class=\"bar\" style=\"background:{gradient}\"></div>\
+         <div class=\"ticks\">{ticks}</div><figcaption>difference from the model, in 1/255: \
+         black exact, yellow 8 and beyond, white not a number</figcaption></figure>"
+    )
 }
 
 fn esc(s: &str) -> String {
@@ -214,6 +218,8 @@ const STYLE: &str = "body{font-family:sans-serif;margin:1.5em}table{border-colla
 td,th{border:1px solid #999;padding:4px 8px;text-align:center}\
 .pass{background:#b7e4b0}.fail{background:#f4b6b0}.error{background:#f7d28c}\
 .timeout{background:#d8b4f0}.missing{background:#ddd}img{image-rendering:pixelated;width:192px;margin:2px}img.plot{image-rendering:auto;width:560px}\
+figure.legend{width:192px;vertical-align:top}.legend .bar{height:14px;border:1px solid #555}\
+.legend .ticks{position:relative;height:14px;font-size:11px}.legend .ticks span{position:absolute;transform:translateX(-50%)}.legend .ticks span:first-child{transform:none}\
 pre{background:#f4f4f4;padding:8px;overflow-x:auto}figure{display:inline-block;margin:4px}\
 td a{color:inherit;text-decoration:none;display:block}summary{font-size:1.4em;font-weight:bold;margin:.5em 0;cursor:pointer}";
 
@@ -328,6 +334,9 @@ fn problem_section(h: &mut String, page: &str, p: &ProblemReport) {
             .filter_map(|(src, c)| Some((src.as_ref()?, c)));
         for (src, caption) in figures {
             let _ = write!(h, "<figure><img src=\"{}\" alt=\"{caption}\"><figcaption>{caption}</figcaption></figure>", esc(src));
+        }
+        if v.heat_map.is_some() {
+            h.push_str(&heat_legend());
         }
         if let Some(fit) = &v.fit {
             let c: Vec<String> = fit
