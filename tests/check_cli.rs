@@ -390,3 +390,26 @@ fn a_glslang_worker_crash_with_require_glslang_is_an_error() {
         "{d}"
     );
 }
+
+/// glslang names a syntax error's line only; the place on the line is
+/// where the adapter's own parser stopped: the token glslang did not expect.
+#[test]
+fn a_syntax_error_points_at_the_token_on_its_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("flat.frag");
+    std::fs::write(
+        &f,
+        "#version 150\nout vec4 c;\nvoid main() {\n    c = vec4(1.0) }\n",
+    )
+    .unwrap();
+    let (code, stdout, stderr) = run(shadelab(&[
+        "check",
+        "--free-interface",
+        f.to_str().unwrap(),
+    ]));
+    assert_eq!(code, 1, "{stdout}{stderr}");
+    assert!(stdout.contains("syntax error"), "{stdout}");
+    // Line 4, column 19: the `}` where `;` should be.
+    assert!(stdout.contains("flat.frag:4:19"), "{stdout}");
+    assert_no_panic(&stderr);
+}

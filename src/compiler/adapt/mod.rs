@@ -608,6 +608,9 @@ fn link_varyings(
 pub struct SyntaxReport {
     pub parsed: usize,
     pub unparsed: Vec<(usize, &'static str)>,
+    /// Where each body that did not parse stops: the student's bytes of the
+    /// token the parser could not take.
+    pub places: Vec<Range<usize>>,
 }
 
 /// Reads `src` as the adapter does, up to its syntax tree; `Err` where the
@@ -628,6 +631,12 @@ pub fn read_syntax(src: &ShaderSource, generic: bool) -> Result<SyntaxReport, Ve
             .unparsed
             .iter()
             .map(|e| (line(e.at), e.expected))
+            .collect(),
+        places: scan
+            .names
+            .unparsed
+            .iter()
+            .map(|e| input.to_source(scan.toks.span(e.at)))
             .collect(),
     })
 }

@@ -18,6 +18,9 @@ pub fn original_text(src: &ShaderSource) -> String {
 /// name it mentions in each file when that can be found.
 pub fn original_messages(messages: &[GlslangMessage], stages: &[&ShaderSource]) -> Vec<Diagnostic> {
     let texts: Vec<String> = stages.iter().map(|s| original_text(s)).collect();
+    // Where the adapter's parser stopped in each stage, read on the first
+    // syntax error: glslang names a syntax error's line only.
+    let mut stops: Vec<Option<Vec<std::ops::Range<usize>>>> = vec![None; stages.len()];
     let mut out = Vec::new();
     for m in messages {
         // In `-l` mode glslang calls the vertex stage "unknown stage".
@@ -58,7 +61,20 @@ pub fn original_messages(messages: &[GlslangMessage], stages: &[&ShaderSource]) 
                         d.notes.push(note);
                     }
                     None => {
-                        if let Some(span) = token_span(text, line, m.token.as_deref()) {
+                        let stop = m
+                            .message
+                            .contains("syntax error")
+                            .then(|| {
+                                let places = stops[index].get_or_insert_with(|| syntax_stops(src));
+                                places
+                                    .iter()
+                                    .find(|p| line_of(text, p.start) == line)
+                                    .cloned()
+                            })
+                            .flatten();
+                        if let Some(span) =
+                            stop.or_else(|| token_span(text, line, m.token.as_deref()))
+                        {
                             d = d.at(span, text);
                         }
                     }
@@ -212,6 +228,21 @@ fn token_span(text: &str, line: usize, token: Option<&str>) -> Option<std::ops::
     }
     let indent = line_text.len() - line_text.trim_start().len();
     Some(span.start + indent..span.end)
+}
+
+/// Where the adapter's parser stopped in `src`'s bodies that do not parse,
+/// in its bytes: the token a syntax error is at (read as a generic file, so
+/// that any version's file is read).
+fn syntax_stops(src: &ShaderSource) -> Vec<std::ops::Range<usize>> {
+    crate::compiler::adapt::read_syntax(src, true).map_or(Vec::new(), |r| r.places)
+}
+
+/// The 1-based line of byte `offset` in `text`.
+fn line_of(text: &str, offset: usize) -> usize {
+    1 + text.as_bytes()[..offset.min(text.len())]
+        .iter()
+        .filter(|&&b| b == b'\n')
+        .count()
 }
 
 /// The first occurrence of `word` in `text` not inside a longer identifier.
