@@ -18,7 +18,7 @@ pub const STOPS: [(f64, [u8; 3]); 5] = [
     (8.0, [255, 255, 0]),
 ];
 
-/// What a not-a-number error is drawn in.
+/// What a non-finite error (a NaN or infinite pixel) is drawn in.
 pub const NAN: [u8; 3] = [255, 255, 255];
 
 /// The narrowest a picture with its legend is: a narrower heat map is
@@ -30,9 +30,9 @@ pub const LEGEND_ROWS: u32 = 58;
 
 /// The colour of an error (1.0 = full scale): black when exact, dark to
 /// bright blue up to 1/255, blue to red up to 4/255, red to yellow up to
-/// 8/255, yellow beyond; [`NAN`] when not a number.
+/// 8/255, yellow beyond; [`NAN`] when not finite.
 pub fn colour(error: f64) -> [u8; 3] {
-    if error.is_nan() {
+    if !error.is_finite() {
         return NAN;
     }
     let e = (error * 255.0).abs();
@@ -113,7 +113,7 @@ pub fn with_legend(
         }
         // Under the bar, the colours that are not errors.
         let (mut x, y1) = (x0, y0 + 36);
-        for (c, label) in [(NAN, "NaN")].iter().chain(extra.iter()) {
+        for (c, label) in [(NAN, "NaN or inf")].iter().chain(extra.iter()) {
             let square = [(x, y1), (x + 12, y1 + 12)];
             band.draw(&Rectangle::new(square, RGBColor(c[0], c[1], c[2]).filled()))
                 .map_err(err)?;
@@ -140,6 +140,7 @@ mod tests {
         assert_eq!(colour(8.0 / 255.0), [255, 255, 0]);
         assert_eq!(colour(1.0), [255, 255, 0]);
         assert_eq!(colour(f64::NAN), NAN);
+        assert_eq!(colour(f64::INFINITY), NAN);
         // Within the 1/255 target: blue, never red.
         let c = colour(0.5 / 255.0);
         assert!(c[2] > 96 && c[0] == 0, "{c:?}");

@@ -35,7 +35,7 @@ fn bodies<'s>(s: &'s StageScan) -> Vec<(&'s Function, &'s Body)> {
 }
 
 /// Every call in `body` of a function of the stage: (callee, call token).
-fn calls<'a>(s: &StageScan<'a>, body: &Body) -> Vec<(&'a str, Tok)> {
+pub(super) fn calls<'a>(s: &StageScan<'a>, body: &Body) -> Vec<(&'a str, Tok)> {
     let t = &s.toks;
     let mut out = Vec::new();
     body.each_root(&mut |root| {

@@ -14,7 +14,8 @@
 //! arguments (copied through a temporary, naga's SPIR-V writer panics on them),
 //! `return 0;` in float functions, unary minus on unsigned values and `%`
 //! between an integer vector and a scalar (`integer_operands`), and
-//! a prototype repeated after its function, arrays declared without a size
+//! a prototype repeated after its function, callees declared after their
+//! callers, arrays declared without a size
 //! (`declarations`), and `do`-`while` loops (a `for` loop that
 //! tests the condition at the top of every pass but the first: naga's `continue`
 //! in a `do`-`while` skips the condition, and its condition sees the body's
@@ -33,7 +34,7 @@ use crate::interface::GlslType;
 mod declarations;
 mod integer_operands;
 mod out_arguments;
-use declarations::{implicit_array_sizes, repeated_prototypes};
+use declarations::{callees_first, implicit_array_sizes, repeated_prototypes};
 use integer_operands::integer_operands;
 use out_arguments::out_arguments;
 
@@ -72,6 +73,7 @@ pub fn close(s: &StageScan, plan: &StagePlan) -> GapEdits {
     do_while_loops(s, taken, &mut g);
     integer_operands(s, &mut g);
     repeated_prototypes(s, &mut g);
+    callees_first(s, &mut g);
     implicit_array_sizes(s, &mut g);
     g
 }

@@ -203,7 +203,7 @@ fn heat_legend() -> String {
     format!(
         "<figure class=\"legend\"><div class=\"bar\" style=\"background:{gradient}\"></div>\
          <div class=\"ticks\">{ticks}</div><figcaption>difference from the model, in 1/255: \
-         black exact, yellow 8 and beyond, white not a number</figcaption></figure>"
+         black exact, yellow 8 and beyond, white not finite</figcaption></figure>"
     )
 }
 

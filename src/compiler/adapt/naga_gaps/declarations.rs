@@ -10,13 +10,25 @@
 //!   then `a[5]`: 6 elements, GLSL 1.10 section 4.1.9). naga leaves such an
 //!   array unsized, which its validator refuses. The size is written in.
 //!
+//! - functions declared after a function that calls them (`float f(float);
+//!   float g(float);` with `f` calling `g`: prototypes at the top, the
+//!   helpers after `main`, as students write them): naga numbers functions
+//!   in the order they are first declared and its validator wants every
+//!   callee numbered before its caller ("depends on [1] ... which has not
+//!   been processed yet"). Each callee that is not declared yet gets a
+//!   prototype right before its caller's first declaration, callees first,
+//!   and its own prototypes further down go.
+//!
 //! In: a [`StageScan`]. Out: edits in [`GapEdits`]. Refuses nothing: an
 //! array indexed by anything but an integer literal, or used whole, is left
 //! as written.
 
+use std::collections::{BTreeSet, HashMap};
+
 use super::super::bindings::StageScan;
 use super::super::declarations::{Function, Item, Storage, Tokens};
-use super::super::source_map::Edit;
+use super::super::flow::calls;
+use super::super::source_map::{Edit, Piece};
 use super::super::syntax::{Binding, Expr, Stmt, Tok};
 use super::{functions, GapEdits};
 
@@ -37,12 +49,107 @@ pub(super) fn repeated_prototypes(s: &StageScan, g: &mut GapEdits) {
         if t.s(close + 1) != ";" {
             continue;
         }
-        let first = (0..f.name_tok)
-            .rev()
-            .find(|&i| matches!(t.s(i), ";" | "}"))
-            .map_or(0, |i| i + 1);
-        g.edits.push(Edit::replace(t.range(first, close + 1), ""));
+        g.edits
+            .push(Edit::replace(t.range(item_start(t, f), close + 1), ""));
     }
+}
+
+/// The first token of a function's declaration: the one after the item
+/// before it.
+fn item_start(t: &Tokens, f: &Function) -> usize {
+    (0..f.name_tok)
+        .rev()
+        .find(|&i| matches!(t.s(i), ";" | "}"))
+        .map_or(0, |i| i + 1)
+}
+
+/// Callees declared before their callers, as naga's validator needs.
+pub(super) fn callees_first(s: &StageScan, g: &mut GapEdits) {
+    let t = &s.toks;
+    let all: Vec<&Function> = functions(s).filter(|f| f.name != "main").collect();
+    // By name (overloads together): the first declaration and the callees
+    // of every definition.
+    let mut first: Vec<&str> = Vec::new();
+    let mut callees: HashMap<&str, BTreeSet<&str>> = HashMap::new();
+    for f in &all {
+        if !first.contains(&f.name.as_str()) {
+            first.push(&f.name);
+        }
+        if let Some(body) = s.body(f) {
+            let called = callees.entry(&f.name).or_default();
+            called.extend(
+                calls(s, body)
+                    .into_iter()
+                    .map(|(c, _)| c)
+                    .filter(|c| *c != "main"),
+            );
+        }
+    }
+    let mut declared: BTreeSet<&str> = BTreeSet::new();
+    let mut hoisted: BTreeSet<&str> = BTreeSet::new();
+    for &name in &first {
+        let mut pending = Vec::new();
+        for &c in callees.get(name).into_iter().flatten() {
+            post_order(c, name, &callees, &mut declared, &mut pending);
+        }
+        declared.insert(name);
+        if pending.is_empty() {
+            continue;
+        }
+        let Some(caller) = all.iter().find(|f| f.name == name) else {
+            continue;
+        };
+        let mut pieces = Vec::new();
+        for c in &pending {
+            // A prototype per overload with a body: its header as written.
+            for d in all.iter().filter(|f| f.name == *c && f.body.is_some()) {
+                let close = t.matching(d.name_tok + 1);
+                pieces.push(Piece::Original(t.range(item_start(t, d), close)));
+                pieces.push(Piece::Text {
+                    text: "; ".into(),
+                    anchor: t.span(close),
+                });
+            }
+            hoisted.insert(c);
+        }
+        let at = t.span(item_start(t, caller)).start;
+        g.edits.push(Edit {
+            range: at..at,
+            pieces,
+            local: false,
+        });
+    }
+    // The hoisted functions' own prototypes would now repeat them.
+    for f in all
+        .iter()
+        .filter(|f| f.body.is_none() && hoisted.contains(f.name.as_str()))
+    {
+        let close = t.matching(f.name_tok + 1);
+        if t.s(close + 1) == ";" {
+            g.edits
+                .push(Edit::replace(t.range(item_start(t, f), close + 1), ""));
+        }
+    }
+}
+
+/// Declares `name`'s callees, then `name`, unless declared already (or
+/// `name` is `caller` itself: recursion, refused elsewhere).
+fn post_order<'n>(
+    name: &'n str,
+    caller: &'n str,
+    callees: &HashMap<&'n str, BTreeSet<&'n str>>,
+    declared: &mut BTreeSet<&'n str>,
+    pending: &mut Vec<&'n str>,
+) {
+    if name == caller || declared.contains(name) {
+        return;
+    }
+    // Marked first, so that a cycle (refused elsewhere) cannot loop here.
+    declared.insert(name);
+    for &c in callees.get(name).into_iter().flatten() {
+        post_order(c, caller, callees, declared, pending);
+    }
+    pending.push(name);
 }
 
 /// A function's parameter types, each with its array part as written.

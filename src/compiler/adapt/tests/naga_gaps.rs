@@ -314,3 +314,40 @@ fn a_prototype_after_its_function_goes() {
     contains(t, "float g(float x[2]);");
     both_compile(&p);
 }
+
+#[test]
+fn helpers_after_main_are_declared_callees_first() {
+    // Prototypes at the top in the order a student thinks of them: `shade`
+    // calls `lambert`, declared after it, and `lambert` calls `clamp01`,
+    // which has no prototype and is defined last.
+    let fs = "#version 150\nin vec3 n;\nout vec4 color;\n\
+              float shade(vec3 N);\nfloat lambert(vec3 N);\n\
+              void main() { color = vec4(vec3(shade(n)), 1.0); }\n\
+              float shade(vec3 N) { return lambert(N) * 0.8; }\n\
+              float lambert(vec3 N) { return clamp01(dot(normalize(N), vec3(0.0, 0.0, 1.0))); }\n\
+              float clamp01(float x) { return clamp(x, 0.0, 1.0); }\n";
+    let p = ok_pair(VS, fs);
+    let t = &p.fragment.text;
+    // Before `shade` is first declared: `clamp01`, then `lambert`; the
+    // prototype of `lambert` further down goes.
+    let at = |s: &str| t.find(s).unwrap_or_else(|| panic!("{s} in {t}"));
+    assert!(
+        at("float clamp01(float x);") < at("float lambert(vec3 N);"),
+        "{t}"
+    );
+    assert!(
+        at("float lambert(vec3 N);") < at("float shade(vec3 N);"),
+        "{t}"
+    );
+    assert_eq!(t.matches("float lambert(vec3 N);").count(), 1, "{t}");
+    both_compile(&p);
+    // The prototypes are on the line of the first one: `main` stays where
+    // the student wrote it.
+    let main = t.find("void main()").unwrap();
+    let student = fs.find("void main()").unwrap();
+    assert_eq!(p.fragment.source_map.to_original(main), student);
+    assert_eq!(
+        t[..main].matches('\n').count(),
+        fs[..student].matches('\n').count()
+    );
+}
