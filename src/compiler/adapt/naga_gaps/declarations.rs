@@ -29,7 +29,7 @@ use super::super::bindings::StageScan;
 use super::super::declarations::{Function, Item, Storage, Tokens};
 use super::super::flow::calls;
 use super::super::source_map::{Edit, Piece};
-use super::super::syntax::{Binding, Expr, Stmt, Tok};
+use super::super::syntax::{is_builtin_type, Binding, Expr, Stmt, Tok};
 use super::{functions, GapEdits};
 
 /// A prototype after a declaration or definition of the same function.
@@ -85,6 +85,11 @@ pub(super) fn callees_first(s: &StageScan, g: &mut GapEdits) {
             );
         }
     }
+    // Where the stage first spells each name.
+    let mut first_use: HashMap<&str, usize> = HashMap::new();
+    for i in (0..t.toks.len()).filter(|&i| t.is_ident(i)) {
+        first_use.entry(t.s(i)).or_insert(i);
+    }
     let mut declared: BTreeSet<&str> = BTreeSet::new();
     let mut hoisted: BTreeSet<&str> = BTreeSet::new();
     for &name in &first {
@@ -99,10 +104,32 @@ pub(super) fn callees_first(s: &StageScan, g: &mut GapEdits) {
         let Some(caller) = all.iter().find(|f| f.name == name) else {
             continue;
         };
+        let start = item_start(t, caller);
+        let headers: Vec<&&Function> = all
+            .iter()
+            .filter(|f| pending.contains(&f.name.as_str()) && f.body.is_some())
+            .collect();
+        // A header that names something declared below the caller (a struct,
+        // a constant array size) cannot move above it: left as written. A
+        // name the stage first spells after `start` is declared after it.
+        let late_name = headers.iter().any(|d| {
+            let params: Vec<usize> = d.params.iter().filter_map(|p| p.name_tok).collect();
+            (item_start(t, d)..t.matching(d.name_tok + 1)).any(|i| {
+                t.is_ident(i)
+                    && i != d.name_tok
+                    && !params.contains(&i)
+                    && !is_builtin_type(t.s(i))
+                    && !PARAMETER_WORDS.contains(&t.s(i))
+                    && first_use.get(t.s(i)).is_some_and(|&k| k >= start)
+            })
+        });
+        if late_name {
+            continue;
+        }
         let mut pieces = Vec::new();
         for c in &pending {
             // A prototype per overload with a body: its header as written.
-            for d in all.iter().filter(|f| f.name == *c && f.body.is_some()) {
+            for d in headers.iter().filter(|f| f.name == *c) {
                 let close = t.matching(d.name_tok + 1);
                 pieces.push(Piece::Original(t.range(item_start(t, d), close)));
                 pieces.push(Piece::Text {
@@ -112,7 +139,7 @@ pub(super) fn callees_first(s: &StageScan, g: &mut GapEdits) {
             }
             hoisted.insert(c);
         }
-        let at = t.span(item_start(t, caller)).start;
+        let at = t.span(start).start;
         g.edits.push(Edit {
             range: at..at,
             pieces,
@@ -131,6 +158,19 @@ pub(super) fn callees_first(s: &StageScan, g: &mut GapEdits) {
         }
     }
 }
+
+/// The qualifiers a function header may spell.
+const PARAMETER_WORDS: [&str; 9] = [
+    "in",
+    "out",
+    "inout",
+    "const",
+    "highp",
+    "mediump",
+    "lowp",
+    "precise",
+    "invariant",
+];
 
 /// Declares `name`'s callees, then `name`, unless declared already (or
 /// `name` is `caller` itself: recursion, refused elsewhere).
@@ -183,6 +223,21 @@ pub(super) fn implicit_array_sizes(s: &StageScan, g: &mut GapEdits) {
                 continue;
             };
             if t.s(name + 1) != "[" || t.s(name + 2) != "]" {
+                continue;
+            }
+            // GLSL lets a later declaration give the size (`float a[];`
+            // then `float a[4];`): that one decides.
+            let declarations = s
+                .items
+                .iter()
+                .filter_map(|i| match i {
+                    Item::Decl(d) => {
+                        Some(d.declarators.iter().filter(|y| y.name == x.name).count())
+                    }
+                    _ => None,
+                })
+                .sum::<usize>();
+            if declarations > 1 {
                 continue;
             }
             let size = match &x.init {
@@ -263,7 +318,13 @@ fn largest_index(s: &StageScan, name: Tok, is_use: impl Fn(Binding) -> bool) -> 
         if t.s(i + 1) != "[" || t.s(i + 3) != "]" {
             return None;
         }
-        let k: usize = t.s(i + 2).parse().ok()?;
+        // GLSL sizes are `int`s: past that, glslang's own implicit sizing
+        // (the fallback) says what is wrong.
+        let k: usize = t
+            .s(i + 2)
+            .parse()
+            .ok()
+            .filter(|&k: &usize| k < i32::MAX as usize)?;
         largest = Some(largest.map_or(k, |l| l.max(k)));
     }
     largest.map(|k| k + 1)

@@ -351,3 +351,32 @@ fn helpers_after_main_are_declared_callees_first() {
         fs[..student].matches('\n').count()
     );
 }
+
+#[test]
+fn a_callee_whose_header_needs_a_later_declaration_is_left_where_it_is() {
+    // `g`'s header names `S` and `N`, declared after `f`'s prototype: a
+    // prototype of `g` above `f` would not compile, so none is written (and
+    // glslang's SPIR-V is kept, as before).
+    for (decl, header) in [
+        ("struct S { float a; };", "float g(S s)"),
+        ("const int N = 2;", "float g(float v[N])"),
+    ] {
+        let fs = format!(
+            "#version 150\nout vec4 c;\nfloat f(float x);\n{decl}\n{header};\n\
+             void main() {{ c = vec4(f(1.0)); }}\nfloat f(float x) {{ return x; }}\n{header} {{ return 1.0; }}\n"
+        );
+        let vs = "#version 150\nin vec4 p;\nvoid main() { gl_Position = p; }\n";
+        let p = free_pair(vs, &fs).unwrap();
+        let t = &p.fragment.text;
+        assert_eq!(t.matches(&format!("{header};")).count(), 1, "{t}");
+        assert!(t.find(&format!("{header};")) > t.find(decl), "{t}");
+        if let Some(Err(e)) = glslang_accepts(&p.fragment) {
+            panic!("{e}");
+        }
+    }
+    // An implicit size past GLSL's `int` is left to glslang's own sizing.
+    let fs = "#version 120\nfloat a[];\nvoid main() { a[2147483647] = 1.0; gl_FragColor = vec4(a[2147483647]); }\n";
+    let vs = "#version 120\nvoid main() { gl_Position = gl_Vertex; }\n";
+    let p = free_pair(vs, fs).unwrap();
+    contains(&p.fragment.text, "float a[];");
+}
