@@ -12,7 +12,13 @@
 //!   limitation, and glslang's SPIR-V is kept.
 //! - glslang missing, crashing or hanging: "no second opinion", a warning, or an
 //!   error when it is required.
+//! - naga's SPIR-V fails spirv-val or the declared interface and glslang's
+//!   passes: glslang's is kept, naga's findings become warnings.
 //! - `force` keeps one compiler's SPIR-V or fails.
+//!
+//! Which SPIR-V is kept is decided in one place, [`keep`], for the verdict
+//! and for the early one a picture is drawn from while glslang runs
+//! ([`provisional`]).
 //! - spirv-val checks every SPIR-V produced; the reflections of naga's and
 //!   glslang's SPIR-V are compared and a disagreement is reported.
 
@@ -204,35 +210,89 @@ fn decide_all(
     let glslang_words = glslang_spirv(jobs, glslang_out, glslang_missing, opts, &mut found);
     let naga_out = &outputs.naga;
     let naga_words: Option<Words> = naga_out.iter().map(|r| r.as_ref().ok().cloned()).collect();
-
-    let (compiler, kept, fallback_reason) = match choose(
-        jobs,
-        opts,
-        naga_out,
-        naga_words,
-        glslang_words.clone(),
-        glslang_out,
-        &mut found,
+    let naga_failures = |severity| -> Vec<Diagnostic> {
+        jobs.iter()
+            .zip(naga_out)
+            .filter_map(|(j, r)| r.as_ref().err().map(|e| (j, e)))
+            .flat_map(|(j, e)| naga_diagnostic(e, j, severity))
+            .collect()
+    };
+    // naga's SPIR-V, checked unless glslang's is asked for.
+    let mut naga_checked = Findings::default();
+    let naga_checked_stages = match (&naga_words, opts.force) {
+        (Some(n), force) if force != Some(CompilerKind::Glslang) => Some(check_kept(
+            jobs,
+            CompilerKind::Naga,
+            n,
+            glslang_words.as_ref(),
+            &mut naga_checked,
+            timings,
+        )),
+        _ => None,
+    };
+    let state = match (
+        naga_out.iter().find_map(|r| r.as_ref().err()),
+        &naga_checked.errors[..],
     ) {
-        Some(choice) => choice,
-        // As before any SPIR-V was kept: the errors alone.
-        None => return Err(found.errors),
+        (Some(err), _) => NagaState::Refused(err),
+        (None, [first, ..]) => NagaState::FailsChecks(&first.message),
+        (None, []) => NagaState::Passes,
     };
-    let other = match compiler {
-        CompilerKind::Naga => glslang_words.as_ref(),
-        CompilerKind::Glslang => None,
-    };
-    let mut checked = Findings::default();
-    let stages = check_kept(jobs, compiler, &kept, other, &mut checked, timings);
-    let fallback = match (&glslang_words, compiler, opts.force) {
-        (Some(g), CompilerKind::Naga, None) if !checked.errors.is_empty() => {
-            glslang_instead(jobs, g, checked, timings)
+    let Some((compiler, fallback_reason)) = keep(&state, glslang_words.is_some(), opts.force)
+    else {
+        // Nothing is kept: the errors of both, glslang's first (it is what
+        // GL's own compilers say).
+        match (opts.force, &state) {
+            (Some(CompilerKind::Glslang), _) => {
+                let mut e = adapted_errors(jobs, glslang_out);
+                if e.is_empty() {
+                    e.push(Diagnostic::error(
+                        Origin::Glslang,
+                        &jobs[0].original.path,
+                        "glslang's SPIR-V was asked for, but glslang produced none",
+                    ));
+                }
+                found.errors.extend(e);
+            }
+            (Some(CompilerKind::Naga), _) => found.errors.extend(naga_failures(Severity::Error)),
+            _ => {
+                found.errors.extend(adapted_errors(jobs, glslang_out));
+                found.errors.extend(naga_failures(Severity::Error));
+            }
         }
-        _ => Err(checked),
+        return Err(found.errors);
     };
-    let (compiler, fallback_reason, stages, checked) = match fallback {
-        Ok((reason, stages, checked)) => (CompilerKind::Glslang, Some(reason), stages, checked),
-        Err(checked) => (compiler, fallback_reason, stages, checked),
+    let (stages, checked) = match (compiler, glslang_words.as_ref(), naga_checked_stages) {
+        (CompilerKind::Naga, _, Some(stages)) => (stages, naga_checked),
+        (_, Some(g), _) => {
+            let mut checked = Findings::default();
+            let stages = check_kept(jobs, CompilerKind::Glslang, g, None, &mut checked, timings);
+            // naga's limitation, said as a warning beside glslang's SPIR-V;
+            // glslang's failing the checks too gives naga's findings back.
+            match &state {
+                NagaState::Refused(_) if opts.force.is_none() => {
+                    found
+                        .warnings
+                        .extend(naga_failures(Severity::Warning).into_iter().map(limitation));
+                }
+                NagaState::FailsChecks(_) => {
+                    if !checked.errors.is_empty() {
+                        found.errors.extend(naga_checked.errors);
+                        found.warnings.extend(naga_checked.warnings);
+                        return Err(found.failed());
+                    }
+                    checked
+                        .warnings
+                        .extend(naga_checked.errors.into_iter().map(limitation));
+                    checked.warnings.extend(naga_checked.warnings);
+                }
+                _ => {}
+            }
+            (stages, checked)
+        }
+        // `keep` keeps naga's only where naga compiled every stage, and
+        // glslang's only where glslang's SPIR-V is there.
+        _ => unreachable!("keep chose SPIR-V that is not there"),
     };
     found.errors.extend(checked.errors);
     found.warnings.extend(checked.warnings);
@@ -245,6 +305,71 @@ fn decide_all(
         })
     } else {
         Err(found.failed())
+    }
+}
+
+/// What is known of naga's SPIR-V when [`keep`] decides.
+enum NagaState<'a> {
+    /// naga did not compile a stage: its first error.
+    Refused(&'a NagaError),
+    /// naga's SPIR-V fails spirv-val or the declared interface: the first
+    /// finding.
+    FailsChecks(&'a str),
+    /// naga compiled every stage and its SPIR-V passes the checks.
+    Passes,
+}
+
+/// The one rule of whose SPIR-V is kept, for [`decide`] and
+/// [`provisional`] alike: the compiler, with the reason where it is
+/// glslang's, or `None` when nothing can be kept. `glslang`: glslang's
+/// SPIR-V of every stage is there (it is checked once kept). `force` keeps
+/// that compiler's or nothing; otherwise naga's when it passes, and
+/// glslang's when naga refused the text or its SPIR-V fails a check.
+fn keep(
+    naga: &NagaState,
+    glslang: bool,
+    force: Option<CompilerKind>,
+) -> Option<(CompilerKind, Option<String>)> {
+    use CompilerKind::{Glslang, Naga};
+    match (force, naga, glslang) {
+        (Some(Glslang), _, true) => Some((Glslang, Some("glslang's SPIR-V was asked for".into()))),
+        (Some(Glslang), _, false) | (Some(Naga) | None, NagaState::Refused(_), false) => None,
+        (Some(Naga), NagaState::Refused(_), true) => None,
+        (Some(Naga), _, _) | (None, NagaState::Passes, _) => Some((Naga, None)),
+        (None, NagaState::Refused(err), true) => Some((
+            Glslang,
+            Some(format!("naga cannot compile this shader: {err}")),
+        )),
+        (None, NagaState::FailsChecks(first), true) => Some((
+            Glslang,
+            Some(format!(
+                "naga's SPIR-V fails a check that glslang's passes: {first}"
+            )),
+        )),
+        // naga's, with its findings as errors: there is nothing else.
+        (None, NagaState::FailsChecks(_), false) => Some((Naga, None)),
+    }
+}
+
+/// A naga finding said beside glslang's SPIR-V: a warning naming the
+/// limitation.
+fn limitation(mut d: Diagnostic) -> Diagnostic {
+    d.severity = Severity::Warning;
+    d.message = format!(
+        "naga limitation, glslang's SPIR-V is used instead: {}",
+        d.message
+    );
+    d
+}
+
+/// glslang's messages on the adapted text, when it ran.
+fn adapted_errors(
+    jobs: &[StageJob],
+    out: &Option<Result<AdaptedOutput, ToolError>>,
+) -> Vec<Diagnostic> {
+    match out {
+        Some(Ok(out)) => adapted_messages(&out.messages, jobs),
+        _ => Vec::new(),
     }
 }
 
@@ -270,44 +395,6 @@ fn check_kept(
     stages
 }
 
-/// Rule: naga compiled the stages but its SPIR-V fails a check (spirv-val,
-/// the declared interface) that glslang's passes: glslang's SPIR-V is kept,
-/// and naga's failures become warnings naming the limitation. `Err` gives
-/// naga's findings back when glslang's SPIR-V fails too.
-fn glslang_instead(
-    jobs: &[StageJob],
-    glslang: &Words,
-    naga: Findings,
-    timings: &mut CompileTimings,
-) -> Result<(String, Vec<KeptStage>, Findings), Findings> {
-    let mut retry = Findings::default();
-    let stages = check_kept(
-        jobs,
-        CompilerKind::Glslang,
-        glslang,
-        None,
-        &mut retry,
-        timings,
-    );
-    if !retry.errors.is_empty() {
-        return Err(naga);
-    }
-    let reason = format!(
-        "naga's SPIR-V fails a check that glslang's passes: {}",
-        naga.errors[0].message
-    );
-    for mut d in naga.errors {
-        d.severity = Severity::Warning;
-        d.message = format!(
-            "naga limitation, glslang's SPIR-V is used instead: {}",
-            d.message
-        );
-        retry.warnings.push(d);
-    }
-    retry.warnings.extend(naga.warnings);
-    Ok((reason, stages, retry))
-}
-
 /// The verdict [`decide`] will reach, known before glslang's compile of the
 /// adapted text is in: naga's SPIR-V, when glslang accepted the original, naga
 /// compiled every stage and its SPIR-V validates and reflects as declared, and
@@ -321,7 +408,7 @@ pub fn provisional(
     original: Option<&Result<OriginalVerdict, ToolError>>,
     opts: &CompileOptions,
 ) -> Option<Verdict> {
-    if opts.force == Some(CompilerKind::Glslang) || opts.require_glslang {
+    if opts.require_glslang {
         return None;
     }
     if matches!(original, Some(Ok(v)) if !v.accepted) {
@@ -334,7 +421,16 @@ pub fn provisional(
     let mut found = Findings::default();
     validate(jobs, CompilerKind::Naga, &kept, None, &mut found);
     let stages = reflect_kept(jobs, &kept, &mut found);
-    found.errors.is_empty().then_some(Verdict {
+    let state = match found.errors.first() {
+        Some(first) => NagaState::FailsChecks(&first.message),
+        None => NagaState::Passes,
+    };
+    // Known early only where glslang's SPIR-V, there or not, changes nothing.
+    let naga_kept = Some((CompilerKind::Naga, None));
+    let decided = keep(&state, true, opts.force) == naga_kept
+        && keep(&state, false, opts.force) == naga_kept
+        && found.errors.is_empty();
+    decided.then_some(Verdict {
         compiler: CompilerKind::Naga,
         fallback_reason: None,
         stages,
@@ -394,79 +490,6 @@ fn glslang_spirv(
             None
         }
         None => None,
-    }
-}
-
-/// Rule: which compiler's SPIR-V is kept. Forced: that one or fail. Else
-/// naga's when naga compiled every stage; glslang's, with a warning naming
-/// naga's limitation, when naga failed and glslang did not; both failing is an
-/// error with both compilers' messages. `None` when nothing is kept (the
-/// errors are in `found`).
-fn choose(
-    jobs: &[StageJob],
-    opts: &CompileOptions,
-    naga_out: &[Result<Vec<u32>, NagaError>],
-    naga_words: Option<Words>,
-    glslang_words: Option<Words>,
-    glslang_out: &Option<Result<AdaptedOutput, ToolError>>,
-    found: &mut Findings,
-) -> Option<(CompilerKind, Words, Option<String>)> {
-    let first_file = &jobs[0].original.path;
-    let glslang_errors = || match glslang_out {
-        Some(Ok(out)) => adapted_messages(&out.messages, jobs),
-        _ => Vec::new(),
-    };
-    let naga_failures = |severity| -> Vec<Diagnostic> {
-        jobs.iter()
-            .zip(naga_out)
-            .filter_map(|(j, r)| r.as_ref().err().map(|e| (j, e)))
-            .flat_map(|(j, e)| naga_diagnostic(e, j, severity))
-            .collect()
-    };
-    match (opts.force, naga_words, glslang_words) {
-        (Some(CompilerKind::Glslang), _, Some(g)) => Some((
-            CompilerKind::Glslang,
-            g,
-            Some("glslang's SPIR-V was asked for".to_string()),
-        )),
-        (Some(CompilerKind::Glslang), _, None) => {
-            let mut e = glslang_errors();
-            if e.is_empty() {
-                e.push(Diagnostic::error(
-                    Origin::Glslang,
-                    first_file,
-                    "glslang's SPIR-V was asked for, but glslang produced none",
-                ));
-            }
-            found.errors.extend(e);
-            None
-        }
-        (_, Some(n), _) => Some((CompilerKind::Naga, n, None)),
-        (Some(CompilerKind::Naga), None, _) => {
-            found.errors.extend(naga_failures(Severity::Error));
-            None
-        }
-        (None, None, Some(g)) => {
-            let reason = naga_out
-                .iter()
-                .find_map(|r| r.as_ref().err())
-                .map(|err| format!("naga cannot compile this shader: {err}"))
-                .unwrap_or_else(|| "naga cannot compile this shader".to_string());
-            for mut d in naga_failures(Severity::Warning) {
-                d.message = format!(
-                    "naga limitation, glslang's SPIR-V is used instead: {}",
-                    d.message
-                );
-                found.warnings.push(d);
-            }
-            Some((CompilerKind::Glslang, g, Some(reason)))
-        }
-        // glslang's message first: it is what GL's own compilers say.
-        (None, None, None) => {
-            found.errors.extend(glslang_errors());
-            found.errors.extend(naga_failures(Severity::Error));
-            None
-        }
     }
 }
 

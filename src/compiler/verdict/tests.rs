@@ -187,3 +187,42 @@ fn a_uniform_type_mismatch_names_both_files() {
     assert_eq!(link.labels.len(), 1);
     assert_eq!(link.labels[0].file, PathBuf::from("glsl/vsT.txt"));
 }
+
+/// The one rule of whose SPIR-V is kept.
+#[test]
+fn keep_is_naga_when_it_passes_and_glslang_only_when_naga_cannot_or_is_told_not_to() {
+    use super::{keep, NagaState};
+    use CompilerKind::{Glslang, Naga};
+    let refused = NagaError::Parse(Vec::new());
+    let kind = |n: &NagaState, g: bool, f: Option<CompilerKind>| keep(n, g, f).map(|k| k.0);
+    for g in [true, false] {
+        assert_eq!(kind(&NagaState::Passes, g, None), Some(Naga));
+        assert_eq!(kind(&NagaState::Passes, g, Some(Naga)), Some(Naga));
+        assert_eq!(
+            kind(&NagaState::FailsChecks("x"), g, Some(Naga)),
+            Some(Naga)
+        );
+        assert_eq!(kind(&NagaState::Refused(&refused), g, Some(Naga)), None);
+    }
+    assert_eq!(
+        kind(&NagaState::Refused(&refused), true, None),
+        Some(Glslang)
+    );
+    assert_eq!(kind(&NagaState::Refused(&refused), false, None), None);
+    assert_eq!(
+        kind(&NagaState::FailsChecks("x"), true, None),
+        Some(Glslang)
+    );
+    // Nothing else to keep: naga's, whose findings are then the errors.
+    assert_eq!(kind(&NagaState::FailsChecks("x"), false, None), Some(Naga));
+    assert_eq!(kind(&NagaState::Passes, true, Some(Glslang)), Some(Glslang));
+    assert_eq!(kind(&NagaState::Passes, false, Some(Glslang)), None);
+    // Every glslang choice says why.
+    let why = keep(&NagaState::FailsChecks("spirv-val: bad"), true, None)
+        .unwrap()
+        .1;
+    assert_eq!(
+        why.as_deref(),
+        Some("naga's SPIR-V fails a check that glslang's passes: spirv-val: bad")
+    );
+}
