@@ -242,8 +242,8 @@ fn decide_all(
     else {
         // Nothing is kept: the errors of both, glslang's first (it is what
         // GL's own compilers say).
-        match (opts.force, &state) {
-            (Some(CompilerKind::Glslang), _) => {
+        match opts.force {
+            Some(CompilerKind::Glslang) => {
                 let mut e = adapted_errors(jobs, glslang_out);
                 if e.is_empty() {
                     e.push(Diagnostic::error(
@@ -254,8 +254,8 @@ fn decide_all(
                 }
                 found.errors.extend(e);
             }
-            (Some(CompilerKind::Naga), _) => found.errors.extend(naga_failures(Severity::Error)),
-            _ => {
+            Some(CompilerKind::Naga) => found.errors.extend(naga_failures(Severity::Error)),
+            None => {
                 found.errors.extend(adapted_errors(jobs, glslang_out));
                 found.errors.extend(naga_failures(Severity::Error));
             }

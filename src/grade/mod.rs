@@ -75,6 +75,12 @@ impl Finding {
             },
         }
     }
+
+    /// A finding with no fields, for tests.
+    #[cfg(test)]
+    pub(crate) fn plain(kind: &str, message: &str) -> Finding {
+        Finding::new(kind, message.to_string(), serde_json::json!({}))
+    }
 }
 
 /// One view of one problem in the JSON document.
@@ -732,24 +738,20 @@ pub fn grade(
 mod tests {
     use super::*;
 
-    fn finding(kind: &str, message: &str) -> Finding {
-        Finding::new(kind, message.to_string(), serde_json::json!({}))
-    }
-
     #[test]
     fn what_several_views_say_alike_is_said_once() {
         let merged = merge_views(vec![
-            finding("fit", "view default: Phong: ambient 0.100"),
-            finding(
+            Finding::plain("fit", "view default: Phong: ambient 0.100"),
+            Finding::plain(
                 "not_normalized",
                 "view coarse: the normal is not normalised",
             ),
-            finding("fit", "view moved: Phong: ambient 0.100"),
-            finding("not_normalized", "view moved: the normal is not normalised"),
-            finding("residual", "view grazing: 90.0 % within"),
-            finding("per_vertex", "the lighting is evaluated per vertex"),
-            finding("per_vertex", "the lighting is evaluated per vertex"),
-            finding("compile", "the pair does not compile"),
+            Finding::plain("fit", "view moved: Phong: ambient 0.100"),
+            Finding::plain("not_normalized", "view moved: the normal is not normalised"),
+            Finding::plain("residual", "view grazing: 90.0 % within"),
+            Finding::plain("per_vertex", "the lighting is evaluated per vertex"),
+            Finding::plain("per_vertex", "the lighting is evaluated per vertex"),
+            Finding::plain("compile", "the pair does not compile"),
         ]);
         let messages: Vec<&str> = merged.iter().map(|f| f.message.as_str()).collect();
         assert_eq!(

@@ -152,22 +152,11 @@ impl State<'_> {
     /// The depth-mode members the adapter gave the samplers of legacy shadow
     /// lookups, from the textures they read now.
     fn sync_depth_modes(&mut self) -> Result<(), String> {
-        let Some(block) = self.interface.uniform_block.as_ref() else {
-            return Ok(());
-        };
-        for t in &self.interface.textures {
+        for k in 0..self.interface.textures.len() {
+            let t = &self.interface.textures[k];
             let name = depth_mode_uniform(&t.name);
-            let mode = self.textures.depth_mode(&t.name, &t.kind);
-            if let (Some(mode), true) = (mode, block.members.iter().any(|m| m.name == name)) {
-                let set = UniformSet {
-                    type_name: "int".into(),
-                    kind: ValueKind::Int,
-                    columns: 1,
-                    rows: 1,
-                    name,
-                    bits: vec![mode as u32],
-                };
-                self.block.set(Some(block), &set)?;
+            if let Some(mode) = self.textures.depth_mode(&t.name, &t.kind) {
+                self.set_adapter_member(&name, "int", ValueKind::Int, vec![mode as u32])?;
             }
         }
         Ok(())
@@ -176,23 +165,35 @@ impl State<'_> {
     /// The framebuffer's size, where the adapter gave a stage that asks for
     /// `origin_upper_left` a member for it.
     fn sync_viewport_size(&mut self) -> Result<(), String> {
+        let (w, h) = self.size;
+        let bits = vec![(w as f32).to_bits(), (h as f32).to_bits()];
+        self.set_adapter_member(viewport_uniform(true), "vec2", ValueKind::Float, bits)
+    }
+
+    /// Sets a member the adapter added to the uniform block (a scalar or
+    /// vector of `bits.len()` components), where this program has it.
+    fn set_adapter_member(
+        &mut self,
+        name: &str,
+        type_name: &str,
+        kind: ValueKind,
+        bits: Vec<u32>,
+    ) -> Result<(), String> {
         let Some(block) = self.interface.uniform_block.as_ref() else {
             return Ok(());
         };
-        let name = viewport_uniform(true);
-        if block.members.iter().any(|m| m.name == name) {
-            let (w, h) = self.size;
-            let set = UniformSet {
-                type_name: "vec2".into(),
-                kind: ValueKind::Float,
-                columns: 1,
-                rows: 2,
-                name: name.to_string(),
-                bits: vec![(w as f32).to_bits(), (h as f32).to_bits()],
-            };
-            self.block.set(Some(block), &set)?;
+        if !block.members.iter().any(|m| m.name == name) {
+            return Ok(());
         }
-        Ok(())
+        let set = UniformSet {
+            type_name: type_name.into(),
+            kind,
+            columns: 1,
+            rows: bits.len(),
+            name: name.to_string(),
+            bits,
+        };
+        self.block.set(Some(block), &set)
     }
 
     /// The uniform block's bytes for a draw now.

@@ -18,7 +18,7 @@ use super::legacy;
 use super::legacy_state;
 use super::lex::{tokenize, Token, TokenKind};
 use super::limits;
-use super::rewrite::{frag_coord_conventions, viewport_uniform};
+use super::rewrite::{frag_coord_conventions, viewport_uniform, FragCoordConventions};
 use super::structs::{self, plain_struct};
 use super::syntax::{resolve, Body, Expr, Names};
 use super::AdaptProblem;
@@ -155,6 +155,9 @@ pub struct StageScan<'a> {
     /// The GL state of struct type it reads (`gl_DepthRange`, ...), given
     /// as constants.
     pub state: Vec<&'static legacy_state::StateConstant>,
+    /// What the stage's redeclarations of `gl_FragCoord` ask for (a
+    /// fragment stage's; the defaults elsewhere).
+    pub frag_coord: FragCoordConventions,
     /// The `vec2` uniform of the framebuffer's size that reads of
     /// `gl_FragCoord` under `origin_upper_left` use (declared by the student
     /// or added here).
@@ -221,6 +224,7 @@ pub fn scan(text: &str, stage: Stage, generic: bool) -> Result<StageScan<'_>, Ve
         legacy: Vec::new(),
         state: Vec::new(),
         declared_version,
+        frag_coord: FragCoordConventions::default(),
         viewport_uniform: None,
         bodies: Vec::new(),
         names: Names::default(),
@@ -228,7 +232,7 @@ pub fn scan(text: &str, stage: Stage, generic: bool) -> Result<StageScan<'_>, Ve
     resolve_array_sizes(&mut items, &s.toks);
     sort_items(&mut s, &items, stage, generic, &mut errors);
     s.items = items;
-    declare_viewport_size(&mut s, stage, generic);
+    read_frag_coord_layout(&mut s, stage, generic);
     (s.bodies, s.names) = resolve(&s.toks, &s.items);
     errors.extend(limits::call_tree_too_large(&s));
     errors.extend(super::flow::recursion(&s));
@@ -435,13 +439,14 @@ fn loose_uniforms(s: &mut StageScan, d: &GlobalDecl, generic: bool, errors: &mut
     }
 }
 
-/// The framebuffer's size, for a fragment stage that redeclares
-/// `gl_FragCoord` with `origin_upper_left`: a uniform of its own unless the
-/// student declares it.
-fn declare_viewport_size(s: &mut StageScan, stage: Stage, generic: bool) {
+/// The conventions a fragment stage's `gl_FragCoord` redeclaration asks
+/// for, and under `origin_upper_left` the framebuffer's size: a uniform of
+/// its own unless the student declares it.
+fn read_frag_coord_layout(s: &mut StageScan, stage: Stage, generic: bool) {
     let Some((c, span)) = frag_coord_conventions(&s.items, &s.toks, stage) else {
         return;
     };
+    s.frag_coord = c;
     if !c.upper_left {
         return;
     }

@@ -7,7 +7,7 @@
 //! Refuses nothing: every check happened before; this only writes.
 
 mod generic;
-pub use generic::{frag_coord_conventions, viewport_uniform};
+pub use generic::{frag_coord_conventions, viewport_uniform, FragCoordConventions};
 mod legacy_uses;
 mod locations;
 mod matrix_varyings;
@@ -232,8 +232,6 @@ struct Rewrite<'s, 'a> {
     warned: Vec<String>,
     /// (adapted, original) spellings, for messages about the adapted text.
     renames: Vec<(String, String)>,
-    /// GL's fragment-coordinate conventions, where the stage redeclares them.
-    frag_coord: generic::FragCoordConventions,
     /// The uses before this token are rewritten already (a struct's sampler
     /// member replaced its whole path).
     skip_to: usize,
@@ -248,7 +246,6 @@ impl<'s, 'a> Rewrite<'s, 'a> {
             early: Vec::new(),
             warnings: Vec::new(),
             warned: Vec::new(),
-            frag_coord: Default::default(),
             skip_to: 0,
             renames: plan
                 .keyword_renames

@@ -3,7 +3,7 @@
 //! glslang's on the adapted text mapped back through the adapter's source map.
 
 use super::{PositionMap, StageJob};
-use crate::compiler::diagnostic::{line_span, Diagnostic, Label, Origin, Severity};
+use crate::compiler::diagnostic::{line_column, line_span, Diagnostic, Label, Origin, Severity};
 use crate::compiler::glslang::GlslangMessage;
 use crate::compiler::naga_path::NagaError;
 use crate::compiler::{ShaderSource, Stage};
@@ -68,7 +68,7 @@ pub fn original_messages(messages: &[GlslangMessage], stages: &[&ShaderSource]) 
                                 let places = stops[index].get_or_insert_with(|| syntax_stops(src));
                                 places
                                     .iter()
-                                    .find(|p| line_of(text, p.start) == line)
+                                    .find(|p| line_column(text, p.start).0 == line)
                                     .cloned()
                             })
                             .flatten();
@@ -235,14 +235,6 @@ fn token_span(text: &str, line: usize, token: Option<&str>) -> Option<std::ops::
 /// that any version's file is read).
 fn syntax_stops(src: &ShaderSource) -> Vec<std::ops::Range<usize>> {
     crate::compiler::adapt::read_syntax(src, true).map_or(Vec::new(), |r| r.places)
-}
-
-/// The 1-based line of byte `offset` in `text`.
-fn line_of(text: &str, offset: usize) -> usize {
-    1 + text.as_bytes()[..offset.min(text.len())]
-        .iter()
-        .filter(|&&b| b == b'\n')
-        .count()
 }
 
 /// The first occurrence of `word` in `text` not inside a longer identifier.

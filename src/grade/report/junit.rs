@@ -68,10 +68,6 @@ mod tests {
     use super::*;
     use crate::grade::{Finding, ProblemReport, Status, SubmissionReport, Summary};
 
-    fn finding(kind: &str, message: &str) -> Finding {
-        Finding::new(kind, message.to_string(), serde_json::json!({}))
-    }
-
     #[test]
     fn a_failure_is_headed_by_the_finding_that_failed_and_every_case_has_its_time() {
         let problem = ProblemReport {
@@ -81,8 +77,8 @@ mod tests {
             max_points: 1.0,
             // A passing view's fit comes first, the failing view's after it.
             findings: vec![
-                finding("fit", "view default: Phong per vertex"),
-                finding(
+                Finding::plain("fit", "view default: Phong per vertex"),
+                Finding::plain(
                     "residual",
                     "view coarse: the picture is not the Phong model",
                 ),

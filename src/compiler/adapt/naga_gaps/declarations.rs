@@ -41,14 +41,16 @@ pub(super) fn repeated_prototypes(s: &StageScan, g: &mut GapEdits) {
             && all[..k]
                 .iter()
                 .any(|e| e.name == f.name && signature(t, e) == signature(t, f));
-        if !repeated {
-            continue;
+        if repeated {
+            drop_prototype(t, f, g);
         }
-        // The prototype runs from after the item before it to its `;`.
-        let close = t.matching(f.name_tok + 1);
-        if t.s(close + 1) != ";" {
-            continue;
-        }
+    }
+}
+
+/// Removes prototype `f`: from after the item before it to its `;`.
+fn drop_prototype(t: &Tokens, f: &Function, g: &mut GapEdits) {
+    let close = t.matching(f.name_tok + 1);
+    if t.s(close + 1) == ";" {
         g.edits
             .push(Edit::replace(t.range(item_start(t, f), close + 1), ""));
     }
@@ -151,11 +153,7 @@ pub(super) fn callees_first(s: &StageScan, g: &mut GapEdits) {
         .iter()
         .filter(|f| f.body.is_none() && hoisted.contains(f.name.as_str()))
     {
-        let close = t.matching(f.name_tok + 1);
-        if t.s(close + 1) == ";" {
-            g.edits
-                .push(Edit::replace(t.range(item_start(t, f), close + 1), ""));
-        }
+        drop_prototype(t, f, g);
     }
 }
 

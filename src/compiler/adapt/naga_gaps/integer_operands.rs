@@ -38,15 +38,14 @@ pub(super) fn integer_operands(s: &StageScan, g: &mut GapEdits) {
                     let (Some(a), Some(b)) = (type_of(lhs), type_of(rhs)) else {
                         return;
                     };
-                    let scalar = match (a.size, b.size) {
-                        (n, 1) if n > 1 => rhs,
-                        (1, n) if n > 1 && s.toks.s(*op) == "%" => lhs,
-                        _ => return,
-                    };
-                    let vector = if a.size > 1 { a } else { b };
                     if a.kind != b.kind {
                         return;
                     }
+                    let (vector, scalar) = match (a.size, b.size) {
+                        (n, 1) if n > 1 => (a, rhs),
+                        (1, n) if n > 1 && s.toks.s(*op) == "%" => (b, lhs),
+                        _ => return,
+                    };
                     let (first, last) = scalar.tokens();
                     g.edits.push(Edit::insert(
                         s.toks.span(first).start,

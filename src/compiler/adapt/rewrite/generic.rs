@@ -141,10 +141,9 @@ impl Rewrite<'_, '_> {
     /// (`frag_coord_use`).
     pub(super) fn frag_coord_conventions(&mut self) {
         let (s, t) = (self.s, &self.s.toks);
-        let Some((conventions, _)) = frag_coord_conventions(&s.items, t, self.plan.stage) else {
+        if self.plan.stage != Stage::Fragment {
             return;
-        };
-        self.frag_coord = conventions;
+        }
         for item in &s.items {
             if let Item::Decl(d) = item {
                 if is_frag_coord(d) {
@@ -164,7 +163,7 @@ impl Rewrite<'_, '_> {
         if self.s.names.is_declaration(i) {
             return true;
         }
-        let c = self.frag_coord;
+        let c = self.s.frag_coord;
         let shift = if c.integer_centres { " - 0.5" } else { "" };
         let text = match (c.upper_left, c.integer_centres) {
             (false, false) => return false,
