@@ -85,6 +85,13 @@ broken_snapshot!(
     a_syntax_error_has_no_follow_on_missing_entry_point,
     "NoMainAfterSyntax"
 );
+// A helper defined after a syntax error: Mesa (glslparsertest) reports the
+// syntax error alone, not glslang's placeless "No function definition
+// (body) found: half_of(f1;".
+broken_snapshot!(
+    a_syntax_error_has_no_follow_on_missing_function_body,
+    "HelperAfterSyntax"
+);
 
 #[test]
 fn the_repository_shaders_check_clean() {

@@ -140,10 +140,15 @@ fn without_adapted_qualifiers(message: &str) -> String {
 }
 
 /// glslang's placeless messages that a placed error says better: "Missing
-/// entry point" follows from a syntax error that hid `main`, and
-/// "Recursion detected" (with internal names) from the recursion the
-/// adapter names on its line.
-const FOLLOW_ON: [&str; 2] = ["Missing entry point", "Recursion detected"];
+/// entry point" follows from a syntax error that hid `main`, "No function
+/// definition (body) found" (with a mangled name) from one that hid a
+/// function defined after it, and "Recursion detected" (with internal
+/// names) from the recursion the adapter names on its line.
+const FOLLOW_ON: [&str; 3] = [
+    "Missing entry point",
+    "Recursion detected",
+    "No function definition (body) found",
+];
 
 /// A failed verdict's diagnostics as a person reads them: errors before
 /// warnings; a placeless follow-on message ([`FOLLOW_ON`]) dropped where
